@@ -1,0 +1,34 @@
+# workspan: nonlinear workspace mapping for assistive teleoperation.
+# SPDX-License-Identifier: GPL-3.0-or-later
+cmake_minimum_required(VERSION 3.25)
+project(workspan VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(WORKSPAN_WERROR "Treat warnings in project code as errors" OFF)
+option(WORKSPAN_BUILD_TESTS "Build the Catch2 test binary" ON)
+option(WORKSPAN_BUILD_BENCH "Build the benchmarks (bench/)" ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(Ccache)
+include(Warnings)
+include(Dependencies)
+include(Module)
+
+add_subdirectory(lib)
+if(WORKSPAN_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(WORKSPAN_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/experiments/CMakeLists.txt)
+  add_subdirectory(experiments)
+endif()

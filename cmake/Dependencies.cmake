@@ -1,0 +1,26 @@
+# Every dependency is a Debian 12 package (scripts/install-deps.sh); nothing is downloaded.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 2.1 REQUIRED)
+find_package(Threads REQUIRED)
+
+# CGAL 5.5 is header-only; GMP/MPFR come through its own config.
+find_package(CGAL 5.5 REQUIRED)
+find_package(Qhull REQUIRED)
+find_package(TBB REQUIRED)
+find_package(assimp REQUIRED)
+find_package(PCL 1.13 REQUIRED COMPONENTS common io filters kdtree search)
+
+# SuiteSparse 5.x on Debian 12 ships no CMake config: find CHOLMOD by hand.
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+find_library(SUITESPARSE_CONFIG_LIBRARY suitesparseconfig REQUIRED)
+add_library(workspan_cholmod INTERFACE)
+target_include_directories(workspan_cholmod SYSTEM INTERFACE ${CHOLMOD_INCLUDE_DIR})
+target_link_libraries(workspan_cholmod INTERFACE ${CHOLMOD_LIBRARY} ${SUITESPARSE_CONFIG_LIBRARY})
+
+# PCL exports plain variables, not targets: wrap them so its headers are SYSTEM.
+add_library(workspan_pcl INTERFACE)
+target_include_directories(workspan_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
+target_link_libraries(workspan_pcl INTERFACE ${PCL_LIBRARIES})
+target_compile_definitions(workspan_pcl INTERFACE ${PCL_DEFINITIONS})

@@ -1,0 +1,8 @@
+# One folder per figure or table (README "Reproduction"). Every experiments/<name>/*.cpp
+# registers itself (lib/cli/experiment.h) and is compiled into the workspan executable, so
+# `workspan reproduce` runs them all.
+file(GLOB experiment_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/*.cpp)
+if(experiment_sources)
+  target_sources(workspan PRIVATE ${experiment_sources})
+  target_include_directories(workspan PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+endif()

@@ -1,0 +1,55 @@
+# The library is split by what it depends on (see README "Architecture"):
+#   workspan_core        common/ tps/ mapping/   Eigen only: what a robot controller links
+#   workspan_sparse      tps/sparse/             + CHOLMOD (SuiteSparse): the Wendland fit
+#   workspan_io          io/                     + assimp, CGAL PLY, PCL io: point and mesh files
+#   workspan_geometry    boundary/ landmarks/    + CGAL, Qhull, TBB: hulls, alpha shapes, rays
+#   workspan_preprocess  preprocess/             + PCL filters: down-sampling, outlier removal
+#   workspan_demo        demo/                   simulated demonstrations and object workspaces
+#   workspan             cli/                    the command line, links all of the above
+# nlohmann_json is header-only and used inside .cpp files only.
+workspan_module(workspan_core DIRS common tps mapping
+  PUBLIC_DEPS Eigen3::Eigen Threads::Threads
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+target_compile_definitions(workspan_core PRIVATE WORKSPAN_VERSION="${PROJECT_VERSION}")
+
+workspan_module(workspan_sparse DIRS tps/sparse
+  PUBLIC_DEPS workspan_core
+  PRIVATE_DEPS workspan_cholmod)
+
+workspan_module(workspan_io DIRS io
+  PUBLIC_DEPS workspan_core
+  PRIVATE_DEPS assimp::assimp CGAL::CGAL workspan_pcl)
+
+set(geometry_deps workspan_core)
+if(TARGET workspan_io)
+  list(APPEND geometry_deps workspan_io)
+endif()
+workspan_module(workspan_geometry DIRS boundary landmarks
+  PUBLIC_DEPS ${geometry_deps}
+  PRIVATE_DEPS CGAL::CGAL Qhull::qhull_r TBB::tbb)
+
+workspan_module(workspan_preprocess DIRS preprocess
+  PUBLIC_DEPS workspan_core
+  PRIVATE_DEPS workspan_pcl)
+
+set(demo_deps workspan_core)
+if(TARGET workspan_geometry)
+  list(APPEND demo_deps workspan_geometry)
+endif()
+workspan_module(workspan_demo DIRS demo PUBLIC_DEPS ${demo_deps})
+
+# Every library module that exists, for the executable, the tests and the benchmarks.
+set(WORKSPAN_LIBRARIES "")
+foreach(t workspan_core workspan_sparse workspan_io workspan_geometry workspan_preprocess workspan_demo)
+  if(TARGET ${t})
+    list(APPEND WORKSPAN_LIBRARIES ${t})
+  endif()
+endforeach()
+set(WORKSPAN_LIBRARIES ${WORKSPAN_LIBRARIES} PARENT_SCOPE)
+
+# The command line: each lib/cli/cmd_*.cpp registers its own subcommand (cli/command.h).
+file(GLOB cli_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/lib/cli/*.cpp)
+add_executable(workspan ${cli_sources})
+target_link_libraries(workspan PRIVATE ${WORKSPAN_LIBRARIES} CLI11::CLI11 nlohmann_json::nlohmann_json
+                                       workspan_warnings)
+set_target_properties(workspan PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

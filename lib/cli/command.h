@@ -1,0 +1,28 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// How a subcommand joins the `workspan` command line.
+//
+// Each lib/cli/cmd_*.cpp defines a function that adds its subcommand(s) to the app and
+// registers it with a static CommandRegistration; main.cpp adds them in `order`. A command's
+// callback does the work and reports bad input by throwing InputError or ComputeError
+// (common/error.h); main turns those into exit 1 and CLI11's parse errors into exit 2.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <string>
+#include <vector>
+
+namespace workspan::cli {
+
+using CommandSetup = void (*)(CLI::App& app);
+
+struct CommandRegistration {
+  CommandRegistration(int order, CommandSetup setup);
+};
+
+/// The registered commands, sorted by order.
+std::vector<CommandSetup> registered_commands();
+
+/// Options shared by the commands' help texts.
+inline constexpr const char* kPointFileHelp = "point file: .csv (x,y,z columns), .xyz, .ply or .pcd";
+
+}  // namespace workspan::cli

@@ -1,0 +1,59 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// workspan's command line. Exit status (README "Command line"): 0 done; 2 bad usage, with a
+// usage line; 1 bad input or a failed computation, with one line `workspan: error: ...`.
+#include <exception>
+#include <iostream>
+#include <new>
+
+#include "cli/command.h"
+#include "common/error.h"
+#include "common/version.h"
+
+namespace {
+
+int usage_error(const std::string& what) {
+  std::cerr << "workspan: usage: " << what << "\n"
+            << "Run 'workspan --help' for the commands, 'workspan COMMAND --help' for one.\n";
+  return 2;
+}
+
+int input_error(const std::string& what) {
+  std::cerr << "workspan: error: " << what << "\n";
+  return 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"workspan " + workspan::version() +
+               ": map a patient's recorded range of motion onto a robot's object workspace\n"
+               "with a thin plate spline fitted to boundary landmarks."};
+  app.name("workspan");
+  app.set_version_flag("--version", "workspan " + workspan::version());
+  app.require_subcommand(1);
+  app.fallthrough(false);
+  for (const workspan::cli::CommandSetup setup : workspan::cli::registered_commands()) setup(app);
+
+  try {
+    app.parse(argc, argv);
+    return 0;
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    return usage_error(e.what());
+  } catch (const workspan::InputError& e) {
+    return input_error(e.what());
+  } catch (const workspan::ComputeError& e) {
+    return input_error(e.what());
+  } catch (const std::bad_alloc&) {
+    return input_error("out of memory; use a smaller input (down-sample it with 'workspan filter')");
+  } catch (const std::exception& e) {
+    return input_error(std::string("internal error: ") + e.what() + "; please report it with the command line");
+  } catch (...) {
+    return input_error("internal error of unknown kind; please report it with the command line");
+  }
+}

@@ -1,0 +1,176 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "common/csv.h"
+
+#include <cassert>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "common/error.h"
+
+namespace workspan {
+
+namespace {
+
+std::string_view trim(std::string_view s) {
+  const auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
+  while (!s.empty() && blank(s.front())) s.remove_prefix(1);
+  while (!s.empty() && blank(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+std::vector<std::string_view> split_fields(std::string_view line) {
+  std::vector<std::string_view> fields;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = line.find(',', start);
+    fields.push_back(trim(line.substr(start, comma - start)));
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+  return fields;
+}
+
+bool is_skipped(std::string_view line) {
+  const std::string_view t = trim(line);
+  return t.empty() || t.front() == '#';
+}
+
+}  // namespace
+
+int CsvTable::column(std::string_view name) const {
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    if (columns[i] == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+Eigen::MatrixXd CsvTable::select(const std::vector<std::string>& names) const {
+  Eigen::MatrixXd out(values.rows(), static_cast<Eigen::Index>(names.size()));
+  for (std::size_t j = 0; j < names.size(); ++j) {
+    const int c = column(names[j]);
+    assert(c >= 0 && "CsvTable::select: column missing; read_csv's `required` checks this");
+    out.col(static_cast<Eigen::Index>(j)) = values.col(c);
+  }
+  return out;
+}
+
+bool parse_finite_double(std::string_view field, double& out) {
+  field = trim(field);
+  if (field.empty()) return false;
+  if (field.front() == '+') field.remove_prefix(1);  // from_chars rejects a leading '+'
+  const char* end = field.data() + field.size();
+  const auto [ptr, ec] = std::from_chars(field.data(), end, out);
+  return ec == std::errc() && ptr == end && std::isfinite(out);
+}
+
+std::string format_double(double v) {
+  char buffer[32];
+  const auto [ptr, ec] = std::to_chars(buffer, buffer + sizeof buffer, v);
+  (void)ec;  // 32 characters always hold the shortest form of a double
+  return std::string(buffer, ptr);
+}
+
+CsvTable read_csv(const std::filesystem::path& path, const std::vector<std::string>& required) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    throw InputError("cannot open '" + path.string() + "'; check that the file exists and is readable");
+  }
+  const std::string where = path.string();
+  CsvTable table;
+  std::vector<double> data;
+  std::string line;
+  std::size_t line_number = 0;
+  bool have_header = false;
+  while (std::getline(in, line)) {
+    ++line_number;
+    if (is_skipped(line)) continue;
+    const std::vector<std::string_view> fields = split_fields(line);
+    if (!have_header) {
+      for (std::size_t i = 0; i < fields.size(); ++i) {
+        if (fields[i].empty()) {
+          throw InputError(where + ":" + std::to_string(line_number) + ": column " +
+                           std::to_string(i + 1) + " of the header has no name; name every column");
+        }
+        for (const std::string& seen : table.columns) {
+          if (seen == fields[i]) {
+            throw InputError(where + ":" + std::to_string(line_number) + ": column '" + seen +
+                             "' is named twice in the header; give each column its own name");
+          }
+        }
+        table.columns.emplace_back(fields[i]);
+      }
+      for (const std::string& name : required) {
+        if (table.column(name) < 0) {
+          std::string have;
+          for (const std::string& c : table.columns) have += (have.empty() ? "" : ",") + c;
+          throw InputError(where + ":" + std::to_string(line_number) + ": no column '" + name +
+                           "' in the header (" + have + "); the header must name it");
+        }
+      }
+      have_header = true;
+      continue;
+    }
+    if (fields.size() != table.columns.size()) {
+      throw InputError(where + ":" + std::to_string(line_number) + ": " +
+                       std::to_string(fields.size()) + " fields where the header names " +
+                       std::to_string(table.columns.size()) + "; every row needs one value per column");
+    }
+    for (std::size_t i = 0; i < fields.size(); ++i) {
+      double v = 0.0;
+      if (!parse_finite_double(fields[i], v)) {
+        throw InputError(where + ":" + std::to_string(line_number) + ":" + std::to_string(i + 1) +
+                         ": '" + std::string(fields[i]) + "' in column '" + table.columns[i] +
+                         "' is not a finite number; fix or remove the row");
+      }
+      data.push_back(v);
+    }
+  }
+  if (in.bad()) throw InputError("cannot read '" + where + "': read error");
+  if (!have_header) {
+    throw InputError("'" + where + "' is empty; a CSV file needs a header line such as x,y,z and data rows");
+  }
+  const auto cols = static_cast<Eigen::Index>(table.columns.size());
+  const auto rows = static_cast<Eigen::Index>(data.size()) / cols;
+  if (rows == 0) {
+    throw InputError("'" + where + "' has a header but no data rows; add at least one row");
+  }
+  table.values = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+      data.data(), rows, cols);
+  return table;
+}
+
+void write_csv(const std::filesystem::path& path, const std::vector<std::string>& columns,
+               const Eigen::Ref<const Eigen::MatrixXd>& values) {
+  assert(values.cols() == static_cast<Eigen::Index>(columns.size()));
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw InputError("cannot write '" + path.string() + "'; check the folder's permissions");
+  std::string text;
+  for (std::size_t j = 0; j < columns.size(); ++j) text += (j ? "," : "") + columns[j];
+  text += '\n';
+  for (Eigen::Index i = 0; i < values.rows(); ++i) {
+    for (Eigen::Index j = 0; j < values.cols(); ++j) {
+      if (j) text += ',';
+      text += format_double(values(i, j));
+    }
+    text += '\n';
+    if (text.size() > (1u << 20)) {
+      out << text;
+      text.clear();
+    }
+  }
+  out << text;
+  out.flush();
+  if (!out) throw InputError("cannot write '" + path.string() + "': disk full or write error");
+}
+
+Eigen::MatrixX3d read_csv_points(const std::filesystem::path& path) {
+  return read_csv(path, {"x", "y", "z"}).select({"x", "y", "z"});
+}
+
+void write_csv_points(const std::filesystem::path& path, const Eigen::Ref<const Eigen::MatrixX3d>& P) {
+  write_csv(path, {"x", "y", "z"}, P);
+}
+
+}  // namespace workspan

@@ -1,0 +1,46 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Output files that appear whole or not at all.
+//
+// A command stages each output it will write, writes to the staged (temporary) path, and
+// commits once everything succeeded: the files are then renamed onto their final names.
+// If the command throws before commit, the transaction's destructor removes every staged
+// file, so a failed command leaves no output behind, complete or partial.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <vector>
+
+namespace workspan {
+
+class OutputTransaction {
+public:
+  OutputTransaction() = default;
+  OutputTransaction(const OutputTransaction&) = delete;
+  OutputTransaction& operator=(const OutputTransaction&) = delete;
+  ~OutputTransaction();
+
+  /// Reserve `final_path` and return a temporary path beside it with the same extension
+  /// (writers that choose a format by extension keep working). Throws InputError when the
+  /// folder does not exist or `final_path` is a folder.
+  std::filesystem::path stage(const std::filesystem::path& final_path);
+
+  /// Rename every staged file onto its final path. Throws InputError when a staged file
+  /// was never written or a rename fails; then nothing more is renamed.
+  void commit();
+
+private:
+  struct Entry {
+    std::filesystem::path temporary;
+    std::filesystem::path final_path;
+  };
+  std::vector<Entry> entries_;
+  bool committed_ = false;
+};
+
+/// Write one file atomically: `writer` writes to a temporary path, which is renamed onto
+/// `path` when `writer` returns; when it throws, the temporary file is removed.
+void write_atomically(const std::filesystem::path& path,
+                      const std::function<void(const std::filesystem::path& temporary)>& writer);
+
+}  // namespace workspan

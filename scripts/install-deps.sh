@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Install workspan's build and test dependencies from Debian 12 packages.
+# Idempotent: does nothing (and touches no network) when everything is present.
+#   scripts/install-deps.sh          build + test dependencies
+#   scripts/install-deps.sh --bench  also the benchmark peers (scipy, Open3D, OpenBLAS)
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build ccache pkg-config
+  libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev libtbb-dev
+  libsuitesparse-dev libpcl-dev libassimp-dev libqhull-dev
+  catch2 libcli11-dev nlohmann-json3-dev libfmt-dev
+)
+if [[ "${1:-}" == "--bench" ]]; then
+  packages+=(python3-scipy python3-numpy python3-open3d libopenblas0-pthread)
+fi
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]} == 0)); then
+  exit 0
+fi
+echo "install-deps: installing ${missing[*]}" >&2
+sudo_cmd=()
+if [[ $(id -u) -ne 0 ]]; then sudo_cmd=(sudo); fi
+export DEBIAN_FRONTEND=noninteractive
+"${sudo_cmd[@]}" apt-get update -qq
+"${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"

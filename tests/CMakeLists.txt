@@ -1,0 +1,38 @@
+# One Catch2 binary, its files mirroring lib/ (tests/tps/..., tests/boundary/...), each test
+# registered with ctest. For quick work on one stage, `workspan_tests_<stage>` (not built by
+# default) holds only tests/<stage>/.
+find_package(Catch2 2.13 REQUIRED)
+include(Catch)
+
+file(GLOB test_dirs LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
+     CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
+set(all_test_sources "")
+set(stage_dirs "")
+foreach(dir IN LISTS test_dirs)
+  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${dir} AND NOT dir STREQUAL "support")
+    file(GLOB_RECURSE found CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
+    if(found)
+      list(APPEND all_test_sources ${found})
+      list(APPEND stage_dirs ${dir})
+      set(sources_${dir} ${found})
+    endif()
+  endif()
+endforeach()
+
+add_library(workspan_test_support OBJECT main.cpp support/support.cpp)
+target_link_libraries(workspan_test_support PUBLIC Catch2::Catch2 ${WORKSPAN_LIBRARIES} workspan_warnings)
+target_include_directories(workspan_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(workspan_test_support PUBLIC
+  WORKSPAN_EXE="$<TARGET_FILE:workspan>"
+  WORKSPAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  WORKSPAN_BINARY_DIR="${PROJECT_BINARY_DIR}")
+
+add_executable(workspan_tests ${all_test_sources})
+target_link_libraries(workspan_tests PRIVATE workspan_test_support)
+add_dependencies(workspan_tests workspan)
+catch_discover_tests(workspan_tests DISCOVERY_MODE PRE_TEST WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+
+foreach(dir IN LISTS stage_dirs)
+  add_executable(workspan_tests_${dir} EXCLUDE_FROM_ALL ${sources_${dir}})
+  target_link_libraries(workspan_tests_${dir} PRIVATE workspan_test_support)
+endforeach()

@@ -1,0 +1,62 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The command-line contract (README "Command line"): exit codes, one-line errors, no
+// partial output. Runs the real `workspan` binary.
+#include <catch2/catch.hpp>
+
+#include "common/version.h"
+#include "support/support.h"
+
+using Catch::Matchers::Contains;
+using Catch::Matchers::StartsWith;
+using workspan::test::run_workspan;
+using workspan::test::ScratchDir;
+using workspan::test::write_text;
+
+TEST_CASE("cli: --version prints the library version and exits 0", "[cli]") {
+  const auto r = run_workspan("--version");
+  CHECK(r.exit_code == 0);
+  CHECK(r.out == "workspan " + workspan::version() + "\n");
+}
+
+TEST_CASE("cli: --help lists the commands and exits 0", "[cli]") {
+  const auto r = run_workspan("--help");
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.out, Contains("reproduce") && Contains("convert"));
+}
+
+TEST_CASE("cli: bad usage exits 2 with a usage line", "[cli]") {
+  for (const char* args : {"--no-such-flag", "", "no-such-command", "convert --in a.csv",
+                           "convert --in a.csv -o b.csv --bogus"}) {
+    INFO(args);
+    const auto r = run_workspan(args);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.err, StartsWith("workspan: usage: "));
+  }
+}
+
+TEST_CASE("cli: bad input exits 1 with one error line naming the file, and writes nothing", "[cli]") {
+  ScratchDir dir;
+  write_text(dir / "bad.csv", "x,y,z\n1,2,3\n4,five,6\n");
+  const auto r = run_workspan("convert --in bad.csv -o out.csv", dir.path());
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.err, StartsWith("workspan: error: ") && Contains("bad.csv:3:2"));
+  CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+  CHECK(dir.file_count() == 1);  // only bad.csv: no out.csv, no temporary
+
+  const auto missing = run_workspan("convert --in missing.csv -o out.csv", dir.path());
+  CHECK(missing.exit_code == 1);
+  CHECK_THAT(missing.err, StartsWith("workspan: error: ") && Contains("missing.csv"));
+
+  const auto no_folder = run_workspan("convert --in bad.csv -o nowhere/out.csv", dir.path());
+  CHECK(no_folder.exit_code == 1);
+  CHECK_THAT(no_folder.err, Contains("nowhere"));
+}
+
+TEST_CASE("cli: a successful command writes its output whole", "[cli]") {
+  ScratchDir dir;
+  write_text(dir / "p.csv", "t,x,y,z\n0,1,2,3\n");
+  const auto r = run_workspan("convert --in p.csv -o q.csv", dir.path());
+  CHECK(r.exit_code == 0);
+  CHECK(workspan::test::read_text(dir / "q.csv") == "t,x,y,z\n0,1,2,3\n");
+  CHECK(dir.file_count() == 2);
+}

@@ -1,0 +1,43 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Helpers shared by the tests: a scratch folder per test and running the workspan binary.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+namespace workspan::test {
+
+/// A fresh empty folder, removed when the object goes out of scope.
+class ScratchDir {
+public:
+  ScratchDir();
+  ~ScratchDir();
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
+  /// Names of the files in the folder (for "no partial output" checks).
+  std::size_t file_count() const;
+
+private:
+  std::filesystem::path path_;
+};
+
+struct RunResult {
+  int exit_code = -1;  ///< the process's exit status; 128+N when killed by signal N
+  std::string out;     ///< standard output
+  std::string err;     ///< standard error
+};
+
+/// Run `workspan <args>` (args are passed through /bin/sh, quote as needed) in `cwd`.
+RunResult run_workspan(const std::string& args, const std::filesystem::path& cwd = ".");
+
+/// Write `text` to `path`.
+void write_text(const std::filesystem::path& path, const std::string& text);
+/// The whole file as text.
+std::string read_text(const std::filesystem::path& path);
+
+/// Path of a file in the source tree (for shipped datasets).
+std::filesystem::path source_path(const std::string& relative);
+
+}  // namespace workspan::test
