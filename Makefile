@@ -29,7 +29,7 @@ reproduce: build
 bench: configure
 	scripts/install-deps.sh --bench
 	cmake --build $(BUILD) --parallel $(JOBS)
-	$(BUILD)/bin/workspan_bench_all --out results/bench
+	scripts/run-bench.sh results/bench
 
 format:
 	git ls-files '*.cpp' '*.h' | xargs clang-format -i

@@ -1,0 +1,16 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The triangle mesh every stage exchanges: plain Eigen matrices.
+#pragma once
+
+#include <Eigen/Core>
+
+namespace workspan {
+
+/// A triangle mesh. Boundaries are closed, manifold and outward-oriented (counter-clockwise
+/// seen from outside); other meshes (rays, read files) need not be.
+struct TriangleMesh {
+  Eigen::MatrixX3d V;  ///< #V by 3 vertex positions (metres)
+  Eigen::MatrixX3i F;  ///< #F by 3 vertex indices into V, one triangle a row
+};
+
+}  // namespace workspan
