@@ -25,7 +25,8 @@ void add_convert(CLI::App& app) {
   auto opts = std::make_shared<ConvertOptions>();
   CLI::App* cmd = app.add_subcommand("convert", "copy a point file into another point format");
   cmd->add_option("--in", opts->in, kPointFileHelp)->required();
-  cmd->add_option("-o,--out", opts->out, "output point file (format from the extension)")->required();
+  cmd->add_option("-o,--out", opts->out, "output point file (format from the extension)")
+      ->required();
   cmd->callback([opts] { run_convert(*opts); });
 }
 

@@ -22,7 +22,8 @@ ExperimentRegistration::ExperimentRegistration(Experiment e) {
 
 std::vector<Experiment> registered_experiments() {
   auto sorted = experiment_registry();
-  std::sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return a.name < b.name; });
+  std::sort(sorted.begin(), sorted.end(),
+            [](const auto& a, const auto& b) { return a.name < b.name; });
   return sorted;
 }
 
@@ -44,13 +45,15 @@ void run_reproduce(const ReproduceOptions& o) {
     bool found = false;
     for (const Experiment& e : all) found = found || e.name == name;
     if (!found) {
-      throw InputError("no experiment named '" + name + "'; 'workspan reproduce --list' lists them");
+      throw InputError("no experiment named '" + name +
+                       "'; 'workspan reproduce --list' lists them");
     }
   }
   std::filesystem::create_directories(o.out);
   int ran = 0;
   for (const Experiment& e : all) {
-    if (!o.only.empty() && std::find(o.only.begin(), o.only.end(), e.name) == o.only.end()) continue;
+    if (!o.only.empty() && std::find(o.only.begin(), o.only.end(), e.name) == o.only.end())
+      continue;
     const auto start = std::chrono::steady_clock::now();
     const std::filesystem::path dir = std::filesystem::path(o.out) / e.name;
     std::filesystem::create_directories(dir);

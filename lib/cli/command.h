@@ -23,6 +23,7 @@ struct CommandRegistration {
 std::vector<CommandSetup> registered_commands();
 
 /// Options shared by the commands' help texts.
-inline constexpr const char* kPointFileHelp = "point file: .csv (x,y,z columns), .xyz, .ply or .pcd";
+inline constexpr const char* kPointFileHelp =
+    "point file: .csv (x,y,z columns), .xyz, .ply or .pcd";
 
 }  // namespace workspan::cli

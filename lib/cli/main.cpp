@@ -50,9 +50,11 @@ int main(int argc, char** argv) {
   } catch (const workspan::ComputeError& e) {
     return input_error(e.what());
   } catch (const std::bad_alloc&) {
-    return input_error("out of memory; use a smaller input (down-sample it with 'workspan filter')");
+    return input_error(
+        "out of memory; use a smaller input (down-sample it with 'workspan filter')");
   } catch (const std::exception& e) {
-    return input_error(std::string("internal error: ") + e.what() + "; please report it with the command line");
+    return input_error(std::string("internal error: ") + e.what() +
+                       "; please report it with the command line");
   } catch (...) {
     return input_error("internal error of unknown kind; please report it with the command line");
   }

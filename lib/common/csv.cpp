@@ -75,7 +75,8 @@ std::string format_double(double v) {
 CsvTable read_csv(const std::filesystem::path& path, const std::vector<std::string>& required) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    throw InputError("cannot open '" + path.string() + "'; check that the file exists and is readable");
+    throw InputError("cannot open '" + path.string() +
+                     "'; check that the file exists and is readable");
   }
   const std::string where = path.string();
   CsvTable table;
@@ -115,7 +116,8 @@ CsvTable read_csv(const std::filesystem::path& path, const std::vector<std::stri
     if (fields.size() != table.columns.size()) {
       throw InputError(where + ":" + std::to_string(line_number) + ": " +
                        std::to_string(fields.size()) + " fields where the header names " +
-                       std::to_string(table.columns.size()) + "; every row needs one value per column");
+                       std::to_string(table.columns.size()) +
+                       "; every row needs one value per column");
     }
     for (std::size_t i = 0; i < fields.size(); ++i) {
       double v = 0.0;
@@ -129,15 +131,17 @@ CsvTable read_csv(const std::filesystem::path& path, const std::vector<std::stri
   }
   if (in.bad()) throw InputError("cannot read '" + where + "': read error");
   if (!have_header) {
-    throw InputError("'" + where + "' is empty; a CSV file needs a header line such as x,y,z and data rows");
+    throw InputError("'" + where +
+                     "' is empty; a CSV file needs a header line such as x,y,z and data rows");
   }
   const auto cols = static_cast<Eigen::Index>(table.columns.size());
   const auto rows = static_cast<Eigen::Index>(data.size()) / cols;
   if (rows == 0) {
     throw InputError("'" + where + "' has a header but no data rows; add at least one row");
   }
-  table.values = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
-      data.data(), rows, cols);
+  table.values =
+      Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+          data.data(), rows, cols);
   return table;
 }
 
@@ -145,7 +149,8 @@ void write_csv(const std::filesystem::path& path, const std::vector<std::string>
                const Eigen::Ref<const Eigen::MatrixXd>& values) {
   assert(values.cols() == static_cast<Eigen::Index>(columns.size()));
   std::ofstream out(path, std::ios::binary);
-  if (!out) throw InputError("cannot write '" + path.string() + "'; check the folder's permissions");
+  if (!out)
+    throw InputError("cannot write '" + path.string() + "'; check the folder's permissions");
   std::string text;
   for (std::size_t j = 0; j < columns.size(); ++j) text += (j ? "," : "") + columns[j];
   text += '\n';
@@ -169,7 +174,8 @@ Eigen::MatrixX3d read_csv_points(const std::filesystem::path& path) {
   return read_csv(path, {"x", "y", "z"}).select({"x", "y", "z"});
 }
 
-void write_csv_points(const std::filesystem::path& path, const Eigen::Ref<const Eigen::MatrixX3d>& P) {
+void write_csv_points(const std::filesystem::path& path,
+                      const Eigen::Ref<const Eigen::MatrixX3d>& P) {
   write_csv(path, {"x", "y", "z"}, P);
 }
 

@@ -41,7 +41,8 @@ void write_csv(const std::filesystem::path& path, const std::vector<std::string>
 Eigen::MatrixX3d read_csv_points(const std::filesystem::path& path);
 
 /// Write #P by 3 positions as a CSV point file with the header x,y,z.
-void write_csv_points(const std::filesystem::path& path, const Eigen::Ref<const Eigen::MatrixX3d>& P);
+void write_csv_points(const std::filesystem::path& path,
+                      const Eigen::Ref<const Eigen::MatrixX3d>& P);
 
 /// Shortest decimal text that reads back to exactly `v` (std::to_chars).
 std::string format_double(double v);

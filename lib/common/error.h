@@ -16,14 +16,14 @@ namespace workspan {
 /// kind. The message names the file (with line and column where there is one) or the value,
 /// and says what to do about it.
 class InputError : public std::runtime_error {
-public:
+ public:
   using std::runtime_error::runtime_error;
 };
 
 /// A computation that cannot give a trustworthy answer on this input (a singular system,
 /// a shape that falls apart). The message says why and what parameter to change.
 class ComputeError : public std::runtime_error {
-public:
+ public:
   using std::runtime_error::runtime_error;
 };
 

@@ -14,7 +14,7 @@
 namespace workspan {
 
 class OutputTransaction {
-public:
+ public:
   OutputTransaction() = default;
   OutputTransaction(const OutputTransaction&) = delete;
   OutputTransaction& operator=(const OutputTransaction&) = delete;
@@ -29,7 +29,7 @@ public:
   /// was never written or a rename fails; then nothing more is renamed.
   void commit();
 
-private:
+ private:
   struct Entry {
     std::filesystem::path temporary;
     std::filesystem::path final_path;

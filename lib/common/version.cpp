@@ -3,6 +3,8 @@
 
 namespace workspan {
 
-std::string version() { return WORKSPAN_VERSION; }
+std::string version() {
+  return WORKSPAN_VERSION;
+}
 
 }  // namespace workspan

@@ -34,7 +34,8 @@ TEST_CASE("cli: bad usage exits 2 with a usage line", "[cli]") {
   }
 }
 
-TEST_CASE("cli: bad input exits 1 with one error line naming the file, and writes nothing", "[cli]") {
+TEST_CASE("cli: bad input exits 1 with one error line naming the file, and writes nothing",
+          "[cli]") {
   ScratchDir dir;
   write_text(dir / "bad.csv", "x,y,z\n1,2,3\n4,five,6\n");
   const auto r = run_workspan("convert --in bad.csv -o out.csv", dir.path());

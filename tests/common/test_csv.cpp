@@ -30,9 +30,11 @@ TEST_CASE("csv: a write/read round trip is bit-exact", "[common][csv]") {
   }
 }
 
-TEST_CASE("csv: columns may come in any order, with comments, blanks and extra columns", "[common][csv]") {
+TEST_CASE("csv: columns may come in any order, with comments, blanks and extra columns",
+          "[common][csv]") {
   ScratchDir dir;
-  write_text(dir / "p.csv", "# recorded on a Phantom\n\nz, t ,x,y\n3,0.001,1,2\n# pause\n6,0.002,4,5\n");
+  write_text(dir / "p.csv",
+             "# recorded on a Phantom\n\nz, t ,x,y\n3,0.001,1,2\n# pause\n6,0.002,4,5\n");
   const Eigen::MatrixX3d P = read_csv_points(dir / "p.csv");
   REQUIRE(P.rows() == 2);
   CHECK(P.row(0) == Eigen::RowVector3d(1, 2, 3));
@@ -54,8 +56,10 @@ TEST_CASE("csv: every malformed input is rejected with file, line and column", "
     return "no error";
   };
   using Catch::Matchers::Contains;
-  CHECK_THAT(message("x,y,z\n1,2,abc\n"), Contains("bad.csv:2:3") && Contains("'abc'") && Contains("'z'"));
-  CHECK_THAT(message("x,y,z\n1,2,nan\n"), Contains("bad.csv:2:3") && Contains("not a finite number"));
+  CHECK_THAT(message("x,y,z\n1,2,abc\n"),
+             Contains("bad.csv:2:3") && Contains("'abc'") && Contains("'z'"));
+  CHECK_THAT(message("x,y,z\n1,2,nan\n"),
+             Contains("bad.csv:2:3") && Contains("not a finite number"));
   CHECK_THAT(message("x,y,z\n1,inf,2\n"), Contains("bad.csv:2:2"));
   CHECK_THAT(message("x,y,z\n1,2,3\n1,2\n"), Contains("bad.csv:3") && Contains("2 fields"));
   CHECK_THAT(message("x,y\n1,2\n"), Contains("no column 'z'"));

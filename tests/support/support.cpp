@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "support/support.h"
 
+#include <sys/wait.h>
 #include <cstdlib>
 #include <fstream>
 #include <random>
 #include <sstream>
 #include <stdexcept>
-#include <sys/wait.h>
 
 namespace workspan::test {
 
@@ -53,8 +53,8 @@ RunResult run_workspan(const std::string& args, const fs::path& cwd) {
   ScratchDir capture;
   const fs::path out = capture / "stdout";
   const fs::path err = capture / "stderr";
-  const std::string command = "cd '" + fs::absolute(cwd).string() + "' && '" WORKSPAN_EXE "' " + args +
-                              " </dev/null >'" + out.string() + "' 2>'" + err.string() + "'";
+  const std::string command = "cd '" + fs::absolute(cwd).string() + "' && '" WORKSPAN_EXE "' " +
+                              args + " </dev/null >'" + out.string() + "' 2>'" + err.string() + "'";
   const int status = std::system(command.c_str());
   RunResult r;
   if (WIFEXITED(status)) {
@@ -67,6 +67,8 @@ RunResult run_workspan(const std::string& args, const fs::path& cwd) {
   return r;
 }
 
-fs::path source_path(const std::string& relative) { return fs::path(WORKSPAN_SOURCE_DIR) / relative; }
+fs::path source_path(const std::string& relative) {
+  return fs::path(WORKSPAN_SOURCE_DIR) / relative;
+}
 
 }  // namespace workspan::test

@@ -9,7 +9,7 @@ namespace workspan::test {
 
 /// A fresh empty folder, removed when the object goes out of scope.
 class ScratchDir {
-public:
+ public:
   ScratchDir();
   ~ScratchDir();
   ScratchDir(const ScratchDir&) = delete;
@@ -19,7 +19,7 @@ public:
   /// Names of the files in the folder (for "no partial output" checks).
   std::size_t file_count() const;
 
-private:
+ private:
   std::filesystem::path path_;
 };
 
