@@ -29,7 +29,7 @@ reproduce: build
 bench: configure
 	scripts/install-deps.sh --bench
 	cmake --build $(BUILD) --parallel $(JOBS)
-	scripts/run-bench.sh results/bench
+	$(BUILD)/bin/workspan bench --out results/bench
 
 format:
 	git ls-files '*.cpp' '*.h' | xargs clang-format -i

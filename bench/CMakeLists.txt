@@ -1,6 +1,6 @@
 # Each bench/<name>/ with a CMakeLists.txt builds `workspan_bench_<name>` into bin/; every
 # benchmark takes `--quick` (a smoke run for the test suite) and `--out DIR` (default
-# results/bench) and writes <name>.csv and <name>.md there. scripts/run-bench.sh runs them all.
+# results/bench) and writes <name>.csv and <name>.md there. `workspan bench` runs them all.
 file(GLOB bench_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir IN LISTS bench_dirs)
   if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)

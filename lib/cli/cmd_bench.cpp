@@ -1,0 +1,96 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// workspan bench: run every benchmark built beside this executable (bin/workspan_bench_*).
+// The benchmarks are separate programs because they link peers (VTK) that the command line
+// must not depend on; each writes <name>.csv and <name>.md into the output folder.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <iostream>
+
+#include "cli/command.h"
+#include "common/error.h"
+
+namespace workspan::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct BenchOptions {
+  bool quick = false;
+  std::string out = "results/bench";
+  std::vector<std::string> only;
+};
+
+std::vector<fs::path> find_benchmarks() {
+  const fs::path self = fs::read_symlink("/proc/self/exe");
+  std::vector<fs::path> found;
+  for (const auto& entry : fs::directory_iterator(self.parent_path())) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("workspan_bench_", 0) == 0 && entry.is_regular_file())
+      found.push_back(entry.path());
+  }
+  std::sort(found.begin(), found.end());
+  return found;
+}
+
+int run_program(const fs::path& program, const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  std::string name = program.string();
+  argv.push_back(name.data());
+  std::vector<std::string> copies = args;
+  for (std::string& a : copies) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid < 0) throw ComputeError("cannot start '" + name + "': fork failed");
+  if (pid == 0) {
+    ::execv(name.c_str(), argv.data());
+    ::_exit(127);
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+void run_bench(const BenchOptions& o) {
+  const std::vector<fs::path> benchmarks = find_benchmarks();
+  if (benchmarks.empty()) {
+    throw InputError(
+        "no benchmark programs (workspan_bench_*) beside this workspan; build with "
+        "-DWORKSPAN_BUILD_BENCH=ON (the default)");
+  }
+  fs::create_directories(o.out);
+  int ran = 0;
+  for (const fs::path& b : benchmarks) {
+    const std::string name = b.filename().string().substr(std::string("workspan_bench_").size());
+    if (!o.only.empty() && std::find(o.only.begin(), o.only.end(), name) == o.only.end()) continue;
+    std::vector<std::string> args = {"--out", o.out};
+    if (o.quick) args.push_back("--quick");
+    std::cout << "bench: " << name << std::endl;
+    const int code = run_program(b, args);
+    if (code != 0) {
+      throw ComputeError("benchmark '" + name + "' failed with exit status " +
+                         std::to_string(code) + "; run " + b.string() + " --out " + o.out +
+                         " to see why");
+    }
+    ++ran;
+  }
+  std::cout << "bench: ran " << ran << " benchmark" << (ran == 1 ? "" : "s") << " into " << o.out
+            << "\n";
+}
+
+void add_bench(CLI::App& app) {
+  auto opts = std::make_shared<BenchOptions>();
+  CLI::App* cmd =
+      app.add_subcommand("bench", "run the benchmarks beside their peers into results/bench/");
+  cmd->add_flag("--quick", opts->quick, "small sizes only (a smoke run)");
+  cmd->add_option("--out", opts->out, "output folder")->capture_default_str();
+  cmd->add_option("--only", opts->only, "run only these benchmarks (e.g. spline boundary filters)");
+  cmd->callback([opts] { run_bench(*opts); });
+}
+
+const CommandRegistration registration{850, &add_bench};
+
+}  // namespace
+}  // namespace workspan::cli
