@@ -19,8 +19,15 @@ add_library(workspan_cholmod INTERFACE)
 target_include_directories(workspan_cholmod SYSTEM INTERFACE ${CHOLMOD_INCLUDE_DIR})
 target_link_libraries(workspan_cholmod INTERFACE ${CHOLMOD_LIBRARY} ${SUITESPARSE_CONFIG_LIBRARY})
 
-# PCL exports plain variables, not targets: wrap them so its headers are SYSTEM.
+# PCL exports plain variables, and its pcl_* targets carry all of VTK in their link interface
+# (whose MPI target does not resolve in a C++-only project). Link the shared libraries of the
+# PCL modules we use by path instead: what they need comes with them. Headers are SYSTEM.
+set(workspan_pcl_libraries "")
+foreach(module common io filters kdtree search octree)
+  find_library(WORKSPAN_PCL_${module} NAMES pcl_${module} REQUIRED)
+  list(APPEND workspan_pcl_libraries ${WORKSPAN_PCL_${module}})
+endforeach()
 add_library(workspan_pcl INTERFACE)
 target_include_directories(workspan_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
-target_link_libraries(workspan_pcl INTERFACE ${PCL_LIBRARIES})
+target_link_libraries(workspan_pcl INTERFACE ${workspan_pcl_libraries} Boost::system FLANN::FLANN)
 target_compile_definitions(workspan_pcl INTERFACE ${PCL_DEFINITIONS})
