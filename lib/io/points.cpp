@@ -1,0 +1,959 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "io/points.h"
+
+#include <unistd.h>
+#include <algorithm>
+#include <bit>
+#include <cassert>
+#include <cctype>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <string_view>
+
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/io/pcd_io.h>
+
+#include "common/csv.h"
+#include "common/error.h"
+
+namespace workspan {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string lower_extension(const fs::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
+
+std::string read_whole_file(const fs::path& path) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) {
+    throw InputError("cannot read '" + path.string() + "': it is a folder; name a point file");
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    throw InputError("cannot open '" + path.string() +
+                     "'; check that the file exists and is readable");
+  }
+  std::ostringstream s;
+  s << in.rdbuf();
+  if (in.bad()) throw InputError("cannot read '" + path.string() + "': read error");
+  return s.str();
+}
+
+bool is_blank(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
+}
+
+/// Blank-separated tokens of one line.
+std::vector<std::string_view> split_blanks(std::string_view line) {
+  std::vector<std::string_view> tokens;
+  std::size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && is_blank(line[i])) ++i;
+    const std::size_t start = i;
+    while (i < line.size() && !is_blank(line[i])) ++i;
+    if (i > start) tokens.push_back(line.substr(start, i - start));
+  }
+  return tokens;
+}
+
+/// Walks a text buffer line by line, counting lines from 1.
+class LineReader {
+ public:
+  explicit LineReader(std::string_view text, std::size_t start = 0) : text_(text), pos_(start) {}
+  bool next(std::string_view& line) {
+    if (pos_ >= text_.size()) return false;
+    const std::size_t end = text_.find('\n', pos_);
+    const std::size_t stop = end == std::string_view::npos ? text_.size() : end;
+    line = text_.substr(pos_, stop - pos_);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    pos_ = stop + 1;
+    ++number_;
+    return true;
+  }
+  std::size_t number() const { return number_; }
+  std::size_t position() const { return pos_; }
+  void set_number(std::size_t n) { number_ = n; }
+
+ private:
+  std::string_view text_;
+  std::size_t pos_ = 0;
+  std::size_t number_ = 0;
+};
+
+bool is_comment_or_blank(std::string_view line) {
+  std::size_t i = 0;
+  while (i < line.size() && is_blank(line[i])) ++i;
+  return i == line.size() || line[i] == '#';
+}
+
+void check_finite_rows(const fs::path& path, const PointSet& s) {
+  for (Eigen::Index i = 0; i < s.positions.rows(); ++i) {
+    if (!s.positions.row(i).allFinite() || !s.extra.row(i).allFinite()) {
+      throw InputError("'" + path.string() + "': point " + std::to_string(i + 1) +
+                       " has a NaN or infinite value; remove or fix that point");
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// CSV
+
+PointSet read_csv_point_set(const fs::path& path) {
+  const CsvTable table = read_csv(path, {"x", "y", "z"});
+  PointSet s;
+  s.positions = table.select({"x", "y", "z"});
+  for (const std::string& c : table.columns) {
+    if (c != "x" && c != "y" && c != "z") s.extra_names.push_back(c);
+  }
+  s.extra = table.select(s.extra_names);
+  return s;
+}
+
+void write_csv_point_set(const fs::path& path, const PointSet& s) {
+  std::vector<std::string> names;
+  std::vector<int> source;  // -1..-3: x,y,z; >= 0: extra column
+  const int t = s.extra_column("t");
+  if (t >= 0) {
+    names.push_back("t");
+    source.push_back(t);
+  }
+  for (int k = 0; k < 3; ++k) {
+    names.push_back(std::string(1, "xyz"[k]));
+    source.push_back(-1 - k);
+  }
+  for (std::size_t j = 0; j < s.extra_names.size(); ++j) {
+    if (static_cast<int>(j) == t) continue;
+    names.push_back(s.extra_names[j]);
+    source.push_back(static_cast<int>(j));
+  }
+  Eigen::MatrixXd values(s.positions.rows(), static_cast<Eigen::Index>(names.size()));
+  for (std::size_t c = 0; c < source.size(); ++c) {
+    const auto col = static_cast<Eigen::Index>(c);
+    if (source[c] < 0) {
+      values.col(col) = s.positions.col(-1 - source[c]);
+    } else {
+      values.col(col) = s.extra.col(source[c]);
+    }
+  }
+  write_csv(path, names, values);
+}
+
+// ---------------------------------------------------------------------------------------------
+// XYZ
+
+PointSet read_xyz_point_set(const fs::path& path) {
+  const std::string text = read_whole_file(path);
+  const std::string where = path.string();
+  std::vector<double> data;
+  LineReader lines(text);
+  std::string_view line;
+  while (lines.next(line)) {
+    if (is_comment_or_blank(line)) continue;
+    const auto tokens = split_blanks(line);
+    if (tokens.size() != 3) {
+      throw InputError(where + ":" + std::to_string(lines.number()) + ": " +
+                       std::to_string(tokens.size()) +
+                       " fields where an .xyz file has 3 (x y z); use a .csv file for more "
+                       "columns");
+    }
+    for (std::size_t k = 0; k < 3; ++k) {
+      double v = 0.0;
+      if (!parse_finite_double(tokens[k], v)) {
+        throw InputError(where + ":" + std::to_string(lines.number()) + ":" +
+                         std::to_string(k + 1) + ": '" + std::string(tokens[k]) + "' (" + "xyz"[k] +
+                         ") is not a finite number; fix or remove the line");
+      }
+      data.push_back(v);
+    }
+  }
+  if (data.empty()) {
+    throw InputError("'" + where + "' has no points; an .xyz file needs lines of x y z");
+  }
+  PointSet s;
+  s.positions = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(
+      data.data(), static_cast<Eigen::Index>(data.size() / 3), 3);
+  s.extra.resize(s.positions.rows(), 0);
+  return s;
+}
+
+void write_xyz_point_set(const fs::path& path, const PointSet& s) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out)
+    throw InputError("cannot write '" + path.string() + "'; check the folder's permissions");
+  std::string text;
+  for (Eigen::Index i = 0; i < s.positions.rows(); ++i) {
+    text += format_double(s.positions(i, 0)) + ' ' + format_double(s.positions(i, 1)) + ' ' +
+            format_double(s.positions(i, 2)) + '\n';
+    if (text.size() > (1u << 20)) {
+      out << text;
+      text.clear();
+    }
+  }
+  out << text;
+  out.flush();
+  if (!out) throw InputError("cannot write '" + path.string() + "': disk full or write error");
+}
+
+// ---------------------------------------------------------------------------------------------
+// PLY
+
+enum class PlyType { Int8, UInt8, Int16, UInt16, Int32, UInt32, Float32, Float64 };
+
+bool ply_type_from_name(std::string_view name, PlyType& type) {
+  static const std::pair<std::string_view, PlyType> names[] = {
+      {"char", PlyType::Int8},      {"int8", PlyType::Int8},       {"uchar", PlyType::UInt8},
+      {"uint8", PlyType::UInt8},    {"short", PlyType::Int16},     {"int16", PlyType::Int16},
+      {"ushort", PlyType::UInt16},  {"uint16", PlyType::UInt16},   {"int", PlyType::Int32},
+      {"int32", PlyType::Int32},    {"uint", PlyType::UInt32},     {"uint32", PlyType::UInt32},
+      {"float", PlyType::Float32},  {"float32", PlyType::Float32}, {"double", PlyType::Float64},
+      {"float64", PlyType::Float64}};
+  for (const auto& [n, t] : names) {
+    if (n == name) {
+      type = t;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::size_t ply_type_size(PlyType t) {
+  switch (t) {
+    case PlyType::Int8:
+    case PlyType::UInt8:
+      return 1;
+    case PlyType::Int16:
+    case PlyType::UInt16:
+      return 2;
+    case PlyType::Int32:
+    case PlyType::UInt32:
+    case PlyType::Float32:
+      return 4;
+    case PlyType::Float64:
+      return 8;
+  }
+  return 8;
+}
+
+struct PlyProperty {
+  std::string name;
+  bool is_list = false;
+  PlyType count_type = PlyType::UInt8;  ///< lists only
+  PlyType value_type = PlyType::Float32;
+};
+
+struct PlyElement {
+  std::string name;
+  std::size_t count = 0;
+  std::vector<PlyProperty> properties;
+};
+
+enum class PlyFormat { Ascii, BinaryLittle, BinaryBig };
+
+struct PlyHeader {
+  PlyFormat format = PlyFormat::Ascii;
+  std::vector<PlyElement> elements;
+  std::size_t body_offset = 0;  ///< byte offset of the first byte after end_header
+  std::size_t body_line = 0;    ///< number of the last header line (ascii bodies count on)
+};
+
+PlyHeader parse_ply_header(const fs::path& path, std::string_view text) {
+  const std::string where = path.string();
+  const auto fail = [&](std::size_t line, const std::string& what) {
+    throw InputError(where + ":" + std::to_string(line) + ": " + what);
+  };
+  if (text.empty()) {
+    throw InputError("'" + where + "' is empty; a .ply file starts with a 'ply' header");
+  }
+  LineReader lines(text);
+  std::string_view line;
+  lines.next(line);
+  if (line != "ply") fail(1, "not a PLY file (the first line must be 'ply')");
+  PlyHeader h;
+  bool have_format = false;
+  bool ended = false;
+  while (lines.next(line)) {
+    const auto tok = split_blanks(line);
+    if (tok.empty()) continue;
+    const std::size_t n = lines.number();
+    if (tok[0] == "comment" || tok[0] == "obj_info") continue;
+    if (tok[0] == "end_header") {
+      ended = true;
+      break;
+    }
+    if (tok[0] == "format") {
+      if (tok.size() != 3) fail(n, "the format line needs a format and a version");
+      if (tok[1] == "ascii") {
+        h.format = PlyFormat::Ascii;
+      } else if (tok[1] == "binary_little_endian") {
+        h.format = PlyFormat::BinaryLittle;
+      } else if (tok[1] == "binary_big_endian") {
+        h.format = PlyFormat::BinaryBig;
+      } else {
+        fail(n, "unknown PLY format '" + std::string(tok[1]) +
+                    "'; use ascii, binary_little_endian or binary_big_endian");
+      }
+      have_format = true;
+    } else if (tok[0] == "element") {
+      double count = -1.0;
+      if (tok.size() != 3 || !parse_finite_double(tok[2], count) || count < 0 ||
+          count != std::floor(count) || count > 1e15) {
+        fail(n, "an element line needs a name and a non-negative whole count");
+      }
+      h.elements.push_back({std::string(tok[1]), static_cast<std::size_t>(count), {}});
+    } else if (tok[0] == "property") {
+      if (h.elements.empty()) fail(n, "a property comes before any element");
+      PlyProperty p;
+      if (tok.size() == 5 && tok[1] == "list") {
+        p.is_list = true;
+        if (!ply_type_from_name(tok[2], p.count_type) || !ply_type_from_name(tok[3], p.value_type))
+          fail(n, "unknown type in list property '" + std::string(tok[4]) + "'");
+        p.name = std::string(tok[4]);
+      } else if (tok.size() == 3) {
+        if (!ply_type_from_name(tok[1], p.value_type))
+          fail(n, "unknown type '" + std::string(tok[1]) + "' of property '" + std::string(tok[2]) +
+                      "'");
+        p.name = std::string(tok[2]);
+      } else {
+        fail(n, "a property line reads 'property TYPE NAME' or 'property list CTYPE TYPE NAME'");
+      }
+      h.elements.back().properties.push_back(p);
+    } else {
+      fail(n, "unknown header keyword '" + std::string(tok[0]) + "'");
+    }
+  }
+  if (!ended) {
+    throw InputError("'" + where +
+                     "': the PLY header has no end_header line; the file is "
+                     "truncated or not a PLY file");
+  }
+  if (!have_format) fail(lines.number(), "the PLY header has no format line");
+  h.body_offset = lines.position();
+  h.body_line = lines.number();
+  return h;
+}
+
+/// Reads binary PLY values from a buffer with bounds checks.
+class BinaryCursor {
+ public:
+  BinaryCursor(const fs::path& path, std::string_view data, std::size_t pos, bool big_endian)
+      : path_(path),
+        data_(data),
+        pos_(pos),
+        swap_(big_endian != (std::endian::native == std::endian::big)) {}
+
+  double read(PlyType t, const std::string& element, std::size_t index,
+              const std::string& property) {
+    const std::size_t size = ply_type_size(t);
+    if (pos_ + size > data_.size()) {
+      throw InputError("'" + path_.string() + "': the file ends at byte " +
+                       std::to_string(data_.size()) + " inside " + element + " " +
+                       std::to_string(index + 1) + " (property '" + property +
+                       "'); the binary PLY file is truncated");
+    }
+    unsigned char b[8];
+    std::memcpy(b, data_.data() + pos_, size);
+    pos_ += size;
+    if (swap_) std::reverse(b, b + size);
+    switch (t) {
+      case PlyType::Int8:
+        return static_cast<double>(static_cast<std::int8_t>(b[0]));
+      case PlyType::UInt8:
+        return static_cast<double>(b[0]);
+      case PlyType::Int16:
+        return as<std::int16_t>(b);
+      case PlyType::UInt16:
+        return as<std::uint16_t>(b);
+      case PlyType::Int32:
+        return as<std::int32_t>(b);
+      case PlyType::UInt32:
+        return as<std::uint32_t>(b);
+      case PlyType::Float32:
+        return as<float>(b);
+      case PlyType::Float64:
+        return as<double>(b);
+    }
+    return 0.0;
+  }
+  std::size_t position() const { return pos_; }
+  std::size_t remaining() const { return data_.size() - pos_; }
+
+ private:
+  template <typename T>
+  static double as(const unsigned char* b) {
+    T v;
+    std::memcpy(&v, b, sizeof v);
+    return static_cast<double>(v);
+  }
+  const fs::path& path_;
+  std::string_view data_;
+  std::size_t pos_;
+  bool swap_;
+};
+
+PointSet read_ply_point_set(const fs::path& path) {
+  const std::string text = read_whole_file(path);
+  const std::string where = path.string();
+  const PlyHeader h = parse_ply_header(path, text);
+
+  std::size_t vertex_element = h.elements.size();
+  for (std::size_t e = 0; e < h.elements.size(); ++e) {
+    if (h.elements[e].name == "vertex") {
+      vertex_element = e;
+      break;
+    }
+  }
+  if (vertex_element == h.elements.size()) {
+    throw InputError("'" + where + "' has no vertex element; a point file needs vertices x,y,z");
+  }
+  const PlyElement& vertex = h.elements[vertex_element];
+  int column_of[3] = {-1, -1, -1};
+  PointSet s;
+  std::vector<int> extra_of(vertex.properties.size(), -1);
+  for (std::size_t p = 0; p < vertex.properties.size(); ++p) {
+    const PlyProperty& prop = vertex.properties[p];
+    if (prop.is_list) continue;  // per-vertex lists have no column form; skipped
+    const int axis = prop.name == "x" ? 0 : prop.name == "y" ? 1 : prop.name == "z" ? 2 : -1;
+    if (axis >= 0) {
+      column_of[axis] = static_cast<int>(p);
+    } else {
+      extra_of[p] = static_cast<int>(s.extra_names.size());
+      s.extra_names.push_back(prop.name);
+    }
+  }
+  for (int k = 0; k < 3; ++k) {
+    if (column_of[k] < 0) {
+      throw InputError("'" + where + "': the vertex element has no property '" +
+                       std::string(1, "xyz"[k]) + "'; a point file needs x, y and z");
+    }
+  }
+  if (vertex.count == 0) {
+    throw InputError("'" + where + "' has no vertices (element vertex 0); nothing to read");
+  }
+  std::vector<int> axis_of(vertex.properties.size(), -1);
+  for (int k = 0; k < 3; ++k) axis_of[static_cast<std::size_t>(column_of[k])] = k;
+
+  const auto n = static_cast<Eigen::Index>(vertex.count);
+  if (h.format == PlyFormat::Ascii) {
+    // An ascii body holds one element instance a line; we read up to the last vertex.
+    LineReader lines(text, h.body_offset);
+    lines.set_number(h.body_line);
+    std::string_view line;
+    const auto next_line = [&](const std::string& what, std::size_t index) {
+      while (lines.next(line)) {
+        if (!split_blanks(line).empty()) return;
+      }
+      throw InputError("'" + where + "': the file ends before " + what + " " +
+                       std::to_string(index + 1) +
+                       " of the header's count; the file is "
+                       "truncated or the element count is wrong");
+    };
+    for (std::size_t e = 0; e < vertex_element; ++e) {
+      for (std::size_t i = 0; i < h.elements[e].count; ++i) next_line(h.elements[e].name, i);
+    }
+    if (vertex.count > text.size()) {  // every vertex needs at least one byte: truncated
+      throw InputError("'" + where + "': " + std::to_string(vertex.count) +
+                       " vertices cannot fit in a file of " + std::to_string(text.size()) +
+                       " bytes; the element count is wrong or the file is truncated");
+    }
+    s.positions.resize(n, 3);
+    s.extra.resize(n, static_cast<Eigen::Index>(s.extra_names.size()));
+    for (Eigen::Index i = 0; i < n; ++i) {
+      next_line("vertex", static_cast<std::size_t>(i));
+      const auto tok = split_blanks(line);
+      std::size_t t = 0;
+      const std::string at = where + ":" + std::to_string(lines.number()) + ":";
+      for (std::size_t p = 0; p < vertex.properties.size(); ++p) {
+        const PlyProperty& prop = vertex.properties[p];
+        std::size_t values = 1;
+        if (prop.is_list) {
+          double c = -1.0;
+          if (t >= tok.size() || !parse_finite_double(tok[t], c) || c < 0 || c != std::floor(c)) {
+            throw InputError(at + std::to_string(t + 1) + ": list property '" + prop.name +
+                             "' needs a non-negative whole count; fix the vertex line");
+          }
+          ++t;
+          values = static_cast<std::size_t>(c);
+        }
+        for (std::size_t v = 0; v < values; ++v, ++t) {
+          if (t >= tok.size()) {
+            throw InputError(at + std::to_string(t + 1) + ": the vertex line ends before " +
+                             "property '" + prop.name + "'; every vertex needs all properties");
+          }
+          double value = 0.0;
+          if (!parse_finite_double(tok[t], value)) {
+            throw InputError(at + std::to_string(t + 1) + ": '" + std::string(tok[t]) +
+                             "' (property '" + prop.name +
+                             "') is not a finite number; fix or remove the vertex");
+          }
+          if (prop.is_list) continue;
+          if (axis_of[p] >= 0) {
+            s.positions(i, axis_of[p]) = value;
+          } else {
+            s.extra(i, extra_of[p]) = value;
+          }
+        }
+      }
+      if (t != tok.size()) {
+        throw InputError(at + std::to_string(t + 1) + ": " + std::to_string(tok.size()) +
+                         " values where the header's vertex properties need " + std::to_string(t) +
+                         "; fix the header or the line");
+      }
+    }
+    return s;
+  }
+
+  BinaryCursor cursor(path, text, h.body_offset, h.format == PlyFormat::BinaryBig);
+  const auto read_element = [&](const PlyElement& el, std::size_t i, auto&& store) {
+    for (std::size_t p = 0; p < el.properties.size(); ++p) {
+      const PlyProperty& prop = el.properties[p];
+      if (!prop.is_list) {
+        store(p, cursor.read(prop.value_type, el.name, i, prop.name));
+        continue;
+      }
+      const std::size_t at = cursor.position();
+      const double c = cursor.read(prop.count_type, el.name, i, prop.name);
+      if (c < 0) {
+        throw InputError("'" + where + "': byte " + std::to_string(at) + " (" + el.name + " " +
+                         std::to_string(i + 1) + ", list '" + prop.name +
+                         "'): negative list length; the file is corrupt");
+      }
+      for (std::size_t v = 0; v < static_cast<std::size_t>(c); ++v)
+        cursor.read(prop.value_type, el.name, i, prop.name);
+    }
+  };
+  for (std::size_t e = 0; e < vertex_element; ++e) {
+    for (std::size_t i = 0; i < h.elements[e].count; ++i)
+      read_element(h.elements[e], i, [](std::size_t, double) {});
+  }
+  std::size_t min_vertex_bytes = 0;
+  for (const PlyProperty& prop : vertex.properties)
+    min_vertex_bytes += ply_type_size(prop.is_list ? prop.count_type : prop.value_type);
+  if (vertex.count > cursor.remaining() / std::max<std::size_t>(min_vertex_bytes, 1)) {
+    throw InputError("'" + where + "': the header promises " + std::to_string(vertex.count) +
+                     " vertices of at least " + std::to_string(min_vertex_bytes) + " bytes but " +
+                     std::to_string(cursor.remaining()) + " bytes follow byte " +
+                     std::to_string(cursor.position()) + "; the binary PLY file is truncated");
+  }
+  s.positions.resize(n, 3);
+  s.extra.resize(n, static_cast<Eigen::Index>(s.extra_names.size()));
+  for (Eigen::Index i = 0; i < n; ++i) {
+    read_element(vertex, static_cast<std::size_t>(i), [&](std::size_t p, double value) {
+      if (axis_of[p] >= 0) {
+        s.positions(i, axis_of[p]) = value;
+      } else if (extra_of[p] >= 0) {
+        s.extra(i, extra_of[p]) = value;
+      }
+    });
+  }
+  check_finite_rows(path, s);
+  return s;
+}
+
+void check_property_names(const fs::path& path, const PointSet& s) {
+  for (const std::string& name : s.extra_names) {
+    const bool bad = name.empty() || std::any_of(name.begin(), name.end(), [](unsigned char c) {
+                       return std::isspace(c) || !std::isprint(c);
+                     });
+    if (bad || name == "x" || name == "y" || name == "z") {
+      throw InputError("cannot write '" + path.string() + "': column name '" + name +
+                       "' cannot be a property; rename the column (no blanks, not x, y or z)");
+    }
+  }
+}
+
+void write_ply_point_set(const fs::path& path, const PointSet& s, bool binary) {
+  check_property_names(path, s);
+  std::ofstream out(path, std::ios::binary);
+  if (!out)
+    throw InputError("cannot write '" + path.string() + "'; check the folder's permissions");
+  std::string text = "ply\nformat ";
+  text += binary ? "binary_little_endian 1.0\n" : "ascii 1.0\n";
+  text += "comment written by workspan\nelement vertex " + std::to_string(s.positions.rows()) +
+          "\nproperty double x\nproperty double y\nproperty double z\n";
+  for (const std::string& name : s.extra_names) text += "property double " + name + "\n";
+  text += "end_header\n";
+  const Eigen::Index cols = 3 + s.extra.cols();
+  for (Eigen::Index i = 0; i < s.positions.rows(); ++i) {
+    for (Eigen::Index j = 0; j < cols; ++j) {
+      const double v = j < 3 ? s.positions(i, j) : s.extra(i, j - 3);
+      if (binary) {
+        unsigned char b[8];
+        std::memcpy(b, &v, 8);
+        if constexpr (std::endian::native == std::endian::big) std::reverse(b, b + 8);
+        text.append(reinterpret_cast<const char*>(b), 8);
+      } else {
+        if (j) text += ' ';
+        text += format_double(v);
+      }
+    }
+    if (!binary) text += '\n';
+    if (text.size() > (1u << 20)) {
+      out << text;
+      text.clear();
+    }
+  }
+  out << text;
+  out.flush();
+  if (!out) throw InputError("cannot write '" + path.string() + "': disk full or write error");
+}
+
+// ---------------------------------------------------------------------------------------------
+// PCD (PCL's reader and writer)
+
+/// Captures what PCL prints on stderr while it works, so its message can go into our one-line
+/// error instead of the console. PCL reports failures by printing and returning -1.
+class StderrCapture {
+ public:
+  StderrCapture() {
+    std::fflush(stderr);
+    file_ = std::tmpfile();
+    if (file_ == nullptr) return;
+    saved_ = ::dup(2);
+    if (saved_ < 0 || ::dup2(::fileno(file_), 2) < 0) {
+      release();
+    }
+  }
+  ~StderrCapture() { release(); }
+  StderrCapture(const StderrCapture&) = delete;
+  StderrCapture& operator=(const StderrCapture&) = delete;
+
+  /// Restore stderr and return the last non-empty line that was printed.
+  std::string finish() {
+    std::fflush(stderr);
+    std::string text;
+    if (file_ != nullptr && saved_ >= 0) {
+      ::dup2(saved_, 2);
+      ::close(saved_);
+      saved_ = -1;
+      std::rewind(file_);
+      char buffer[4096];
+      std::size_t got = 0;
+      while ((got = std::fread(buffer, 1, sizeof buffer, file_)) > 0) text.append(buffer, got);
+    }
+    release();
+    // Keep the last message, without PCL's "[pcl::PCDReader::read] " prefix or colour codes.
+    std::string last;
+    std::istringstream lines(text);
+    for (std::string l; std::getline(lines, l);) {
+      std::string clean;
+      for (std::size_t i = 0; i < l.size(); ++i) {
+        if (l[i] == '\x1b') {
+          while (i < l.size() && l[i] != 'm') ++i;
+          continue;
+        }
+        clean += l[i];
+      }
+      while (!clean.empty() && std::isspace(static_cast<unsigned char>(clean.back())))
+        clean.pop_back();
+      if (!clean.empty()) last = clean;
+    }
+    if (last.size() > 1 && last.front() == '[') {
+      const std::size_t close = last.find("] ");
+      if (close != std::string::npos) last = last.substr(close + 2);
+    }
+    return last;
+  }
+
+ private:
+  void release() {
+    if (saved_ >= 0) {
+      ::dup2(saved_, 2);
+      ::close(saved_);
+      saved_ = -1;
+    }
+    if (file_ != nullptr) {
+      std::fclose(file_);
+      file_ = nullptr;
+    }
+  }
+  std::FILE* file_ = nullptr;
+  int saved_ = -1;
+};
+
+/// PCL parses bad ascii numbers as 0 without a word (atof), so an ascii body is checked here
+/// first: every token must be a number, with its line and column named otherwise.
+void check_ascii_pcd_body(const fs::path& path, std::string_view text) {
+  LineReader lines(text);
+  std::string_view line;
+  bool in_body = false;
+  while (lines.next(line)) {
+    const auto tok = split_blanks(line);
+    if (tok.empty() || (!in_body && tok[0].front() == '#')) continue;
+    if (!in_body) {
+      if (tok[0] == "DATA") {
+        if (tok.size() < 2 || tok[1] != "ascii") return;  // binary: PCL checks sizes
+        in_body = true;
+      }
+      continue;
+    }
+    for (std::size_t k = 0; k < tok.size(); ++k) {
+      double v = 0.0;
+      if (!parse_finite_double(tok[k], v)) {
+        throw InputError(path.string() + ":" + std::to_string(lines.number()) + ":" +
+                         std::to_string(k + 1) + ": '" + std::string(tok[k]) +
+                         "' is not a finite number; fix or remove the point");
+      }
+    }
+  }
+}
+
+double pcd_value(const pcl::PCLPointCloud2& cloud, std::size_t point, const pcl::PCLPointField& f,
+                 std::size_t element) {
+  std::size_t size = 4;
+  switch (f.datatype) {
+    case pcl::PCLPointField::INT8:
+    case pcl::PCLPointField::UINT8:
+    case pcl::PCLPointField::BOOL:
+      size = 1;
+      break;
+    case pcl::PCLPointField::INT16:
+    case pcl::PCLPointField::UINT16:
+      size = 2;
+      break;
+    case pcl::PCLPointField::INT64:
+    case pcl::PCLPointField::UINT64:
+    case pcl::PCLPointField::FLOAT64:
+      size = 8;
+      break;
+    default:
+      size = 4;
+  }
+  const unsigned char* p = cloud.data.data() + point * cloud.point_step + f.offset + element * size;
+  const auto as = [p](auto v) {
+    std::memcpy(&v, p, sizeof v);
+    return static_cast<double>(v);
+  };
+  switch (f.datatype) {
+    case pcl::PCLPointField::INT8:
+      return as(std::int8_t{});
+    case pcl::PCLPointField::UINT8:
+    case pcl::PCLPointField::BOOL:
+      return as(std::uint8_t{});
+    case pcl::PCLPointField::INT16:
+      return as(std::int16_t{});
+    case pcl::PCLPointField::UINT16:
+      return as(std::uint16_t{});
+    case pcl::PCLPointField::INT32:
+      return as(std::int32_t{});
+    case pcl::PCLPointField::UINT32:
+      return as(std::uint32_t{});
+    case pcl::PCLPointField::INT64:
+      return as(std::int64_t{});
+    case pcl::PCLPointField::UINT64:
+      return as(std::uint64_t{});
+    case pcl::PCLPointField::FLOAT64:
+      return as(double{});
+    default:
+      return as(float{});
+  }
+}
+
+PointSet read_pcd_point_set(const fs::path& path) {
+  const std::string where = path.string();
+  const std::string text = read_whole_file(path);
+  if (text.empty()) {
+    throw InputError("'" + where +
+                     "' is empty; a .pcd file starts with a header (VERSION, "
+                     "FIELDS, ...)");
+  }
+  check_ascii_pcd_body(path, text);
+  pcl::PCLPointCloud2 cloud;
+  Eigen::Vector4f origin;
+  Eigen::Quaternionf orientation;
+  int version = 0;
+  int status = -1;
+  std::string message;
+  {
+    StderrCapture capture;
+    try {
+      status = pcl::PCDReader().read(where, cloud, origin, orientation, version);
+    } catch (const std::exception& e) {
+      status = -1;
+      message = e.what();
+    }
+    const std::string printed = capture.finish();
+    if (message.empty()) message = printed;
+  }
+  if (status < 0) {
+    throw InputError("cannot read '" + where + "' as PCD: " +
+                     (message.empty() ? std::string("PCL's reader failed") : message) +
+                     "; check the header (FIELDS, SIZE, TYPE, COUNT, POINTS, DATA) and the data");
+  }
+  const std::size_t n = static_cast<std::size_t>(cloud.width) * cloud.height;
+  if (n == 0) throw InputError("'" + where + "' has no points; nothing to read");
+  if (cloud.data.size() < n * cloud.point_step) {
+    throw InputError("'" + where + "': the data holds fewer bytes than its " + std::to_string(n) +
+                     " points need; the file is truncated");
+  }
+  PointSet s;
+  const pcl::PCLPointField* axis[3] = {nullptr, nullptr, nullptr};
+  std::vector<std::pair<const pcl::PCLPointField*, std::size_t>> extras;
+  for (const pcl::PCLPointField& f : cloud.fields) {
+    const int k = f.name == "x" ? 0 : f.name == "y" ? 1 : f.name == "z" ? 2 : -1;
+    if (k >= 0) {
+      axis[k] = &f;
+    } else if (f.name != "_") {  // "_" marks padding in PCL's files
+      for (std::size_t c = 0; c < f.count; ++c) {
+        extras.emplace_back(&f, c);
+        s.extra_names.push_back(f.count == 1 ? f.name : f.name + "_" + std::to_string(c));
+      }
+    }
+  }
+  for (int k = 0; k < 3; ++k) {
+    if (axis[k] == nullptr) {
+      throw InputError("'" + where + "' has no field '" + std::string(1, "xyz"[k]) +
+                       "'; a point file needs FIELDS x y z");
+    }
+  }
+  const auto rows = static_cast<Eigen::Index>(n);
+  s.positions.resize(rows, 3);
+  s.extra.resize(rows, static_cast<Eigen::Index>(extras.size()));
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto r = static_cast<Eigen::Index>(i);
+    for (int k = 0; k < 3; ++k) s.positions(r, k) = pcd_value(cloud, i, *axis[k], 0);
+    for (std::size_t e = 0; e < extras.size(); ++e)
+      s.extra(r, static_cast<Eigen::Index>(e)) =
+          pcd_value(cloud, i, *extras[e].first, extras[e].second);
+  }
+  check_finite_rows(path, s);
+  return s;
+}
+
+void write_pcd_point_set(const fs::path& path, const PointSet& s) {
+  check_property_names(path, s);
+  pcl::PCLPointCloud2 cloud;
+  const auto cols = static_cast<std::size_t>(3 + s.extra.cols());
+  for (std::size_t j = 0; j < cols; ++j) {
+    pcl::PCLPointField f;
+    f.name = j < 3 ? std::string(1, "xyz"[j]) : s.extra_names[j - 3];
+    f.offset = static_cast<std::uint32_t>(8 * j);
+    f.datatype = pcl::PCLPointField::FLOAT64;  // doubles: the file round-trips exactly
+    f.count = 1;
+    cloud.fields.push_back(f);
+  }
+  cloud.width = static_cast<std::uint32_t>(s.positions.rows());
+  cloud.height = 1;
+  cloud.is_dense = true;
+  cloud.point_step = static_cast<std::uint32_t>(8 * cols);
+  cloud.row_step = cloud.point_step * cloud.width;
+  cloud.data.resize(static_cast<std::size_t>(cloud.row_step));
+  for (Eigen::Index i = 0; i < s.positions.rows(); ++i) {
+    for (std::size_t j = 0; j < cols; ++j) {
+      const double v = j < 3 ? s.positions(i, static_cast<Eigen::Index>(j))
+                             : s.extra(i, static_cast<Eigen::Index>(j - 3));
+      std::memcpy(cloud.data.data() + static_cast<std::size_t>(i) * cloud.point_step + 8 * j, &v,
+                  8);
+    }
+  }
+  int status = -1;
+  std::string message;
+  {
+    StderrCapture capture;
+    try {
+      status = pcl::PCDWriter().writeBinary(path.string(), cloud);
+    } catch (const std::exception& e) {
+      message = e.what();
+    }
+    const std::string printed = capture.finish();
+    if (message.empty()) message = printed;
+  }
+  if (status != 0) {
+    throw InputError("cannot write '" + path.string() +
+                     "': " + (message.empty() ? std::string("PCL's writer failed") : message));
+  }
+}
+
+}  // namespace
+
+int PointSet::extra_column(const std::string& name) const {
+  for (std::size_t i = 0; i < extra_names.size(); ++i) {
+    if (extra_names[i] == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+bool is_point_file(const fs::path& path) {
+  const std::string ext = lower_extension(path);
+  return ext == ".csv" || ext == ".xyz" || ext == ".ply" || ext == ".pcd";
+}
+
+PointSet read_point_file(const fs::path& path) {
+  const std::string ext = lower_extension(path);
+  PointSet s;
+  if (ext == ".csv") {
+    s = read_csv_point_set(path);
+  } else if (ext == ".xyz") {
+    s = read_xyz_point_set(path);
+  } else if (ext == ".ply") {
+    s = read_ply_point_set(path);
+  } else if (ext == ".pcd") {
+    s = read_pcd_point_set(path);
+  } else {
+    throw InputError("'" + path.string() + "': unknown point file extension '" +
+                     path.extension().string() + "'; use .csv, .xyz, .ply or .pcd");
+  }
+  return s;
+}
+
+Eigen::MatrixX3d read_points(const fs::path& path) {
+  return read_point_file(path).positions;
+}
+
+void write_point_file(const fs::path& path, const PointSet& points,
+                      const PointWriteOptions& options) {
+  assert(points.extra.rows() == points.positions.rows() || points.extra.size() == 0);
+  assert(points.extra.cols() == static_cast<Eigen::Index>(points.extra_names.size()));
+  if (points.positions.rows() == 0) {
+    throw InputError("cannot write '" + path.string() +
+                     "': no points to write (every point was removed?)");
+  }
+  PointSet normalised;
+  const PointSet* s = &points;
+  if (points.extra.rows() != points.positions.rows()) {  // no extra columns given at all
+    normalised.positions = points.positions;
+    normalised.extra.resize(points.positions.rows(), 0);
+    s = &normalised;
+  }
+  const std::string ext = lower_extension(path);
+  if (ext == ".csv") {
+    write_csv_point_set(path, *s);
+  } else if (ext == ".xyz") {
+    write_xyz_point_set(path, *s);
+  } else if (ext == ".ply") {
+    write_ply_point_set(path, *s, options.binary_ply);
+  } else if (ext == ".pcd") {
+    write_pcd_point_set(path, *s);
+  } else {
+    throw InputError("cannot write '" + path.string() + "': unknown point file extension '" +
+                     path.extension().string() + "'; use .csv, .xyz, .ply or .pcd");
+  }
+}
+
+PointSet select_points(const PointSet& points, const std::vector<Eigen::Index>& kept) {
+  PointSet out;
+  out.extra_names = points.extra_names;
+  const auto n = static_cast<Eigen::Index>(kept.size());
+  out.positions.resize(n, 3);
+  out.extra.resize(n, points.extra.cols());
+  const bool has_extra = points.extra.rows() == points.positions.rows();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Index r = kept[static_cast<std::size_t>(i)];
+    assert(r >= 0 && r < points.positions.rows());
+    out.positions.row(i) = points.positions.row(r);
+    if (has_extra) out.extra.row(i) = points.extra.row(r);
+  }
+  return out;
+}
+
+}  // namespace workspan

@@ -1,0 +1,63 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Point files: the demonstrations and clouds every stage reads (README "Command line").
+//
+// The format follows the extension (case-insensitive):
+//   .csv  header naming the columns, x,y,z required in any order, '#' comment lines
+//         (common/csv.h); every other column is carried as an extra column.
+//   .xyz  three numbers a line (x y z), separated by blanks; '#' comment lines.
+//   .ply  the vertex element's x,y,z (any scalar type, usually float or double), in ascii,
+//         binary_little_endian or binary_big_endian; other scalar vertex properties are
+//         carried as extra columns, other elements (faces, edges) are skipped.
+//   .pcd  PCL's format (ascii, binary or binary_compressed) through PCL's reader; the fields
+//         x,y,z are required, other single-valued fields are carried as extra columns.
+// Every value must be finite (NaN or Inf is an error naming the point). Parse errors name the
+// file and the line and column (text formats) or the byte offset and vertex (binary ones).
+#pragma once
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace workspan {
+
+/// A point cloud with optional per-point columns (such as `t` or `outlier`).
+struct PointSet {
+  Eigen::MatrixX3d positions;            ///< #P by 3 positions (metres)
+  std::vector<std::string> extra_names;  ///< names of the extra columns, in file order
+  Eigen::MatrixXd extra;                 ///< #P by extra_names.size() values of the extra columns
+
+  /// Index of the extra column `name`, or -1 when there is none.
+  int extra_column(const std::string& name) const;
+};
+
+/// How write_point_file writes formats that have a choice.
+struct PointWriteOptions {
+  bool binary_ply = false;  ///< .ply: binary_little_endian instead of ascii (both doubles)
+};
+
+/// Read a point file; the format follows the extension (see above). Throws InputError naming
+/// the file (and line and column, or byte offset) and the fix.
+PointSet read_point_file(const std::filesystem::path& path);
+
+/// Only the positions of a point file.
+/// @return #P by 3 positions (metres)
+Eigen::MatrixX3d read_points(const std::filesystem::path& path);
+
+/// Write `points` in the format of the extension. Doubles are written exactly (shortest
+/// round-trip text in .csv, .xyz and ascii .ply; float64 in binary .ply and .pcd).
+/// .csv writes the column `t` first when there is one (a recording's time leads, as in the
+/// t,x,y,z files of a haptic device and of `workspan simulate`), then x,y,z, then the other
+/// extra columns; .ply and .pcd write x,y,z then the extra columns; .xyz writes positions
+/// only. Writes `path` directly: wrap in an OutputTransaction for all-or-nothing output.
+void write_point_file(const std::filesystem::path& path, const PointSet& points,
+                      const PointWriteOptions& options = {});
+
+/// The rows `kept` of `points` (positions and extra columns), in the order given.
+/// @param[in] kept  indices into the rows of points.positions
+PointSet select_points(const PointSet& points, const std::vector<Eigen::Index>& kept);
+
+/// True when the extension names a point format read_point_file knows.
+bool is_point_file(const std::filesystem::path& path);
+
+}  // namespace workspan
