@@ -1,0 +1,271 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The dense fit of the spline: the system L [w; b] = Q of eq. 4-7.
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+#include <Eigen/QR>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <string>
+
+#include "common/error.h"
+#include "tps/spline.h"
+
+namespace workspan {
+namespace {
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
+// A system whose condition estimate exceeds this loses more than ~3 of the 16 digits of a
+// double in w and b beyond what the landmarks warrant: refuse it rather than return a map
+// that may be wrong by centimetres.
+constexpr double kMaxCondition = 1e13;
+
+// Landmarks closer than this (normalised units, i.e. relative to the landmark spread) count
+// as the same point.
+constexpr double kDuplicateTolerance = 1e-12;
+
+// K (eq. 4) for normalised centres C (#n by 3): K_ij = U(||c_i - c_j||), diagonal U(0).
+// Filled a column at a time with Eigen array expressions, so the logarithms are vectorised.
+Eigen::MatrixXd kernel_matrix(Kernel kernel, const Eigen::MatrixX3d& C, double support) {
+  const Eigen::Index n = C.rows();
+  Eigen::MatrixXd K(n, n);
+  Eigen::ArrayXd r2(n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const Eigen::Index m = n - j;  // rows j..n-1 of column j; the rest by symmetry
+    auto seg = r2.head(m);
+    seg = (C.col(0).tail(m).array() - C(j, 0)).square() +
+          (C.col(1).tail(m).array() - C(j, 1)).square() +
+          (C.col(2).tail(m).array() - C(j, 2)).square();
+    switch (kernel) {
+      case Kernel::Paper:
+        seg = seg * seg.max(std::numeric_limits<double>::min()).log();
+        break;
+      case Kernel::Biharmonic:
+        seg = seg.sqrt();
+        break;
+      case Kernel::Wendland: {
+        const Eigen::ArrayXd q = seg.sqrt() / support;
+        const Eigen::ArrayXd a = (1.0 - q).max(0.0);
+        seg = a.square().square() * (4.0 * q + 1.0);
+        break;
+      }
+    }
+    K.col(j).tail(m) = seg.matrix();
+    K.row(j).tail(m) = seg.matrix().transpose();
+  }
+  return K;
+}
+
+// 1-based row list for messages.
+std::string rows_text(Eigen::Index a, Eigen::Index b) {
+  return std::to_string(a + 1) + " and " + std::to_string(b + 1);
+}
+
+}  // namespace
+
+void check_fit_input(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& target,
+                     const FitOptions& options) {
+  if (source.rows() != target.rows()) {
+    throw InputError("source and target landmarks differ in number (" +
+                     std::to_string(source.rows()) + " and " + std::to_string(target.rows()) +
+                     "); row i of the source must pair with row i of the target");
+  }
+  if (source.rows() < 4) {
+    throw InputError("only " + std::to_string(source.rows()) +
+                     " landmark pairs; the affine part of the spline needs at least 4 that are "
+                     "not coplanar");
+  }
+  for (const auto* M : {&source, &target}) {
+    for (Eigen::Index i = 0; i < M->rows(); ++i) {
+      if (!M->row(i).allFinite()) {
+        throw InputError(std::string(M == &source ? "source" : "target") + " landmark " +
+                         std::to_string(i + 1) + " is not finite (NaN or Inf); fix or remove it");
+      }
+    }
+  }
+  if (!std::isfinite(options.lambda) || options.lambda < 0.0) {
+    throw InputError("lambda = " + num(options.lambda) + " is not a finite number >= 0");
+  }
+  if (options.kernel == Kernel::Wendland &&
+      (!std::isfinite(options.support) || options.support <= 0.0)) {
+    throw InputError("the wendland kernel needs a support radius > 0 (--support, metres); got " +
+                     num(options.support));
+  }
+}
+
+ThinPlateSpline fit_tps(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& target,
+                        const FitOptions& options) {
+  check_fit_input(source, target, options);
+  const Kernel kernel = options.kernel;
+  const double sign = kernel_sign(kernel);
+
+  // Centre on the sources' mean and scale by their largest distance from it, so that the
+  // normalised landmarks lie in the unit ball: the affine block R and the kernel values are
+  // then of order 1, which keeps L far better conditioned than in raw metres.
+  //
+  // This changes nothing in the interpolant. U(a r) = a U(r) for Biharmonic; Wendland scales
+  // its support with the coordinates; and for Paper U(a r) = a^2 (U(r) + r^2 ln a^2), where the
+  // extra term's matrix a^2 ln a^2 [||r_i - r_j||^2] applied to any w with R^T w = 0 (the side
+  // conditions of eq. 6) gives a constant vector (||r_i||^2 sum w - 2 r_i . sum w r_j + ...),
+  // which the constant b0 absorbs. So the r^2 ln r^2 interpolant is scale-invariant, and the
+  // weights found here are the original ones times a^2 (Paper), a (Biharmonic) or 1.
+  SplineParts parts;
+  parts.kernel = kernel;
+  parts.support = options.support;
+  parts.lambda = options.lambda;
+  parts.source = source;
+  parts.target = target;
+  parts.centre = source.colwise().mean().transpose();
+  const Eigen::MatrixX3d centred = source.rowwise() - parts.centre.transpose();
+  parts.scale = centred.rowwise().norm().maxCoeff();
+  if (!(parts.scale > 0.0)) {
+    throw InputError(
+        "all source landmarks are the same point; the spline needs at least 4 "
+        "landmarks that are not coplanar");
+  }
+  Eigen::MatrixX3d C = centred / parts.scale;
+
+  // Coplanar (or collinear) sources leave the affine part b1..b3 undetermined.
+  {
+    const Eigen::JacobiSVD<Eigen::MatrixX3d> svd(C);
+    const Eigen::Vector3d sv = svd.singularValues();
+    if (sv(2) <= 1e-9 * sv(0)) {
+      throw InputError(
+          "the source landmarks are coplanar (or collinear), so the affine part of "
+          "the spline is undetermined; use landmarks that span 3D");
+    }
+  }
+
+  // Duplicate sources: at lambda = 0 the same point cannot map to two targets, and two equal
+  // pairs make K singular, so equal pairs are merged. At lambda > 0 duplicates are legitimate
+  // (repeated noisy measurements) and K + lambda I stays regular.
+  Eigen::MatrixX3d T = target;
+  {
+    std::vector<Eigen::Index> order(std::size_t(C.rows()));
+    std::iota(order.begin(), order.end(), Eigen::Index{0});
+    std::sort(order.begin(), order.end(), [&C](Eigen::Index a, Eigen::Index b) {
+      for (int d = 0; d < 3; ++d)
+        if (C(a, d) != C(b, d)) return C(a, d) < C(b, d);
+      return a < b;
+    });
+    const double tscale = 1.0 + target.cwiseAbs().maxCoeff();
+    std::vector<char> keep(order.size(), 1);
+    bool merged = false;
+    for (std::size_t k = 1; k < order.size(); ++k) {
+      const Eigen::Index a = order[k - 1], b = order[k];
+      if ((C.row(a) - C.row(b)).cwiseAbs().maxCoeff() > kDuplicateTolerance) continue;
+      if (options.lambda > 0.0) continue;
+      if ((target.row(a) - target.row(b)).cwiseAbs().maxCoeff() > kDuplicateTolerance * tscale) {
+        throw InputError("source landmarks " + rows_text(std::min(a, b), std::max(a, b)) +
+                         " are the same point but have different targets; remove one of the "
+                         "pairs, or smooth with lambda > 0 (--lambda)");
+      }
+      keep[std::size_t(std::max(a, b))] = 0;  // keep the first of a run of equal pairs
+      merged = true;
+    }
+    if (merged) {
+      Eigen::Index m = 0;
+      for (Eigen::Index i = 0; i < C.rows(); ++i) {
+        if (!keep[std::size_t(i)]) continue;
+        C.row(m) = C.row(i);
+        T.row(m) = T.row(i);
+        ++m;
+      }
+      C.conservativeResize(m, 3);
+      T.conservativeResize(m, 3);
+    }
+  }
+  const Eigen::Index n = C.rows();
+  parts.centres = (C * parts.scale).rowwise() + parts.centre.transpose();
+  if (n < 4) {
+    throw InputError("only " + std::to_string(n) +
+                     " distinct landmark pairs; the affine part needs at least 4");
+  }
+
+  const double s = parts.scale;
+  const double support_n = options.support / s;
+  // lambda in normalised units (see the scaling argument above).
+  const double lambda_n = kernel == Kernel::Paper        ? options.lambda / (s * s)
+                          : kernel == Kernel::Biharmonic ? options.lambda / s
+                                                         : options.lambda;
+
+  const Eigen::MatrixXd K = kernel_matrix(kernel, C, support_n);  // eq. 4
+  Eigen::MatrixXd P(n, 4);                                        // R of eq. 5
+  P.col(0).setOnes();
+  P.rightCols<3>() = C;
+
+  Eigen::MatrixX3d W(n, 3);
+  Eigen::Matrix<double, 4, 3> B;
+  double condition = 0.0;
+  const std::string fix =
+      "; remove nearly coincident landmarks or smooth with lambda > 0 (--lambda, e.g. 1e-6)";
+
+  if (options.solver == Solver::NullSpace) {
+    // P = Q [R1; 0]. With w = Q2 g the side conditions P^T w = 0 hold for every g, and
+    // eq. 6 splits into (Q2^T (K + s lambda I) Q2) g = Q2^T t and R1 b = Q1^T (t - K w).
+    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(P);
+    Eigen::MatrixXd M = qr.householderQ().adjoint() * K;
+    M = M * qr.householderQ();
+    const Eigen::MatrixXd Qt = qr.householderQ().adjoint() * T;
+    const Eigen::Matrix4d R1 = qr.matrixQR().topRows<4>().triangularView<Eigen::Upper>();
+    const Eigen::Index m = n - 4;
+    Eigen::MatrixXd g(m, 3);
+    if (m > 0) {
+      Eigen::MatrixXd A = sign * M.bottomRightCorner(m, m);
+      A.diagonal().array() += lambda_n;
+      const Eigen::LLT<Eigen::MatrixXd> llt(A);
+      if (llt.info() != Eigen::Success) {
+        throw ComputeError(
+            "the spline system is singular (its projected kernel matrix is not "
+            "positive definite)" +
+            fix);
+      }
+      condition = 1.0 / llt.rcond();
+      g = sign * llt.solve(Qt.bottomRows(m));
+    }
+    Eigen::Matrix<double, 4, 3> rhs = Qt.topRows<4>();
+    if (m > 0) rhs -= M.topRightCorner(4, m) * g;
+    B = R1.triangularView<Eigen::Upper>().solve(rhs);
+    const Eigen::Vector4d d = R1.diagonal().cwiseAbs();
+    condition = std::max(condition, d.maxCoeff() / d.minCoeff());
+    Eigen::MatrixXd full = Eigen::MatrixXd::Zero(n, 3);
+    full.bottomRows(m) = g;
+    W = qr.householderQ() * full;
+  } else {
+    // The paper's literal L^-1 Q (eq. 7).
+    Eigen::MatrixXd L = Eigen::MatrixXd::Zero(n + 4, n + 4);
+    L.topLeftCorner(n, n) = K;
+    L.topLeftCorner(n, n).diagonal().array() += sign * lambda_n;
+    L.topRightCorner(n, 4) = P;
+    L.bottomLeftCorner(4, n) = P.transpose();
+    Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(n + 4, 3);
+    Q.topRows(n) = T;
+    const Eigen::PartialPivLU<Eigen::MatrixXd> lu(L);
+    condition = 1.0 / lu.rcond();
+    const Eigen::MatrixXd x = lu.solve(Q);
+    W = x.topRows(n);
+    B = x.bottomRows<4>();
+  }
+
+  if (!std::isfinite(condition) || condition > kMaxCondition || !W.allFinite() || !B.allFinite()) {
+    throw ComputeError("the spline system is badly conditioned (condition estimate " +
+                       num(condition) + ")" + fix);
+  }
+  parts.weights = W;
+  parts.affine = B;
+  parts.condition = condition;
+  // Bending energy, sign * sum_k w_k^T K w_k, converted to the original units.
+  const double unit = kernel == Kernel::Paper        ? 1.0 / (s * s)
+                      : kernel == Kernel::Biharmonic ? 1.0 / s
+                                                     : 1.0;
+  parts.bending_energy = sign * (W.transpose() * K * W).trace() * unit;
+  return ThinPlateSpline(std::move(parts));
+}
+
+}  // namespace workspan

@@ -1,0 +1,135 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The thin plate spline g: R^3 -> R^3 of section II (eq. 2-7): fit and fast evaluation.
+//
+//   g(x) = b0 + B^T x + sum_i w_i U(||x - r_i||)
+//
+// `fit_tps` solves the paper's system L [w; b] = Q (eq. 7) densely, in centred and scaled
+// coordinates; the fitted `ThinPlateSpline` evaluates one point without heap allocation
+// (for a 1 kHz control loop), batches of points on all cores, and the Jacobian dg/dx.
+#pragma once
+
+#include <Eigen/Core>
+#include <limits>
+#include <vector>
+
+#include "tps/kernel.h"
+
+namespace workspan {
+
+/// How the dense system L [w; b] = Q is solved.
+enum class Solver {
+  /// QR null-space projection of the affine block R (eq. 5): w = Q2 g with
+  /// (Q2^T (K + s lambda I) Q2) g = Q2^T t solved by Cholesky (the projected matrix is positive
+  /// definite for every kernel up to its sign s, see kernel_sign). Stable; the default.
+  NullSpace,
+  /// Partial-pivoting LU of the whole (n+4) by (n+4) matrix L (eq. 6): the paper's literal
+  /// L^-1 Q, kept as a reference. About twice the work of NullSpace.
+  LU,
+};
+
+/// Options of fit_tps.
+struct FitOptions {
+  Kernel kernel = Kernel::Paper;
+  /// Smoothing, >= 0: K + lambda I (for Biharmonic K - lambda I, see kernel_sign). 0
+  /// interpolates the landmarks exactly. In the units of U over the original coordinates
+  /// (metres^2 for Paper, metres for Biharmonic, 1 for Wendland).
+  double lambda = 0.0;
+  double support = 0.0;  ///< Wendland support radius R, metres (> 0 for Wendland)
+  Solver solver = Solver::NullSpace;
+};
+
+/// Everything a fitted spline consists of. The kernel part is kept in normalised coordinates
+/// x^ = (x - centre) / scale, in which the fit was solved:
+///
+///   g(x) = affine.row(0) + x^T affine.bottomRows(3) + sum_i weights.row(i) U(||x^ - c^_i||)
+///
+/// with c^_i = (centres.row(i) - centre) / scale and, for Wendland, the support support/scale.
+/// Outputs are in the original units (metres). A spline fitted without normalisation has
+/// centre = 0 and scale = 1.
+struct SplineParts {
+  Kernel kernel = Kernel::Paper;
+  double support = 0.0;  ///< Wendland support radius R, metres (original units)
+  double lambda = 0.0;   ///< smoothing of the fit (see FitOptions::lambda)
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();  ///< normalisation offset, metres
+  double scale = 1.0;                                ///< normalisation scale, metres, > 0
+  Eigen::MatrixX3d centres;  ///< #c by 3 kernel centres r_i, metres (the distinct sources)
+  Eigen::MatrixX3d weights;  ///< #c by 3 kernel weights w_i (normalised frame, see above)
+  Eigen::Matrix<double, 4, 3> affine = Eigen::Matrix<double, 4, 3>::Zero();  ///< b0; b1..b3
+  Eigen::MatrixX3d source;  ///< #n by 3 master landmarks the spline was fitted to (or empty)
+  Eigen::MatrixX3d target;  ///< #n by 3 slave landmarks, row i pairs with source row i
+  /// 1-norm condition estimate of the solved system (NaN when unknown).
+  double condition = std::numeric_limits<double>::quiet_NaN();
+  /// Bending energy if the fit computed it (NaN: computed on demand, O(#c^2)).
+  double bending_energy = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// A fitted spline g. Cheap to copy; evaluation is const and thread-safe.
+class ThinPlateSpline {
+ public:
+  ThinPlateSpline() = default;
+  /// Build from parts (the dense and sparse fits and the mapping-file reader use this).
+  /// Asserts consistent shapes (#centres == #weights, #source == #target) and scale > 0.
+  explicit ThinPlateSpline(SplineParts parts);
+
+  /// g(x). Allocates nothing on the heap: safe in a real-time loop.
+  Eigen::Vector3d operator()(const Eigen::Vector3d& x) const;
+
+  /// dg/dx at x, row i = gradient of output coordinate i (analytic). Allocates nothing.
+  /// At a centre of the Biharmonic kernel (a cone) the one-sided terms are taken as 0.
+  Eigen::Matrix3d jacobian(const Eigen::Vector3d& x) const;
+
+  /// g at every row of X, #X by 3 -> #X by 3. Uses all hardware threads for large batches.
+  Eigen::MatrixX3d evaluate(const Eigen::MatrixX3d& X) const;
+
+  /// dg/dx at every row of X: #X by 9, row-major j11, j12, j13, j21, ..., j33.
+  Eigen::MatrixXd evaluate_jacobians(const Eigen::MatrixX3d& X) const;
+
+  /// s * sum over the 3 output coordinates of w^T K w, in the original units, where s is
+  /// kernel_sign (so the value is >= 0; for Paper and Wendland s = +1, i.e. plain w^T K w;
+  /// for Biharmonic s = -1). It is proportional to the energy of eq. 1 for Biharmonic and the
+  /// kernel's native semi-norm for the others; 0 exactly when g is affine.
+  double bending_energy() const;
+
+  /// The fit's 1-norm condition estimate (see FitOptions / README), NaN when unknown.
+  double condition_estimate() const { return parts_.condition; }
+
+  /// g(source_i) - target_i for every landmark pair: #n by 3 (metres). Zero up to rounding
+  /// when lambda = 0.
+  Eigen::MatrixX3d landmark_residuals() const;
+
+  /// True when every kernel weight is negligible: max |w| <= tol * (1 + max |affine|)
+  /// (both in the normalised frame), i.e. g is the affine map b0 + B^T x.
+  bool is_affine(double tol = 1e-9) const;
+
+  const SplineParts& parts() const { return parts_; }
+  Kernel kernel() const { return parts_.kernel; }
+  Eigen::Index centre_count() const { return parts_.centres.rows(); }
+
+ private:
+  friend struct SplineEval;  // the evaluation loops (spline.cpp)
+  SplineParts parts_;
+  // Evaluation layout: normalised centres and weights as separate coordinate arrays (SoA),
+  // padded with zero-weight centres to a multiple of the evaluation block, so the inner loop
+  // is a fixed-size, vectorised block with no remainder.
+  std::vector<double> cx_, cy_, cz_, wx_, wy_, wz_;
+  double inv_scale_ = 1.0;
+  double support_n_ = 0.0;  // support in normalised units
+};
+
+/// Fit g with g(source_i) = target_i (lambda = 0) or the smoothing spline (lambda > 0).
+/// Coordinates are centred on the sources' mean and scaled by their largest distance from it
+/// before solving. Identical landmark pairs are merged (lambda = 0).
+/// @param[in] source  #n by 3 master landmarks r_i, metres (n >= 4, not coplanar)
+/// @param[in] target  #n by 3 slave landmarks t_i, metres
+/// Throws InputError on bad landmarks (too few, coplanar, count mismatch, NaN/Inf, one source
+/// with two targets at lambda = 0, bad options) and ComputeError when the system is singular
+/// or too badly conditioned to trust (the message suggests lambda).
+ThinPlateSpline fit_tps(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& target,
+                        const FitOptions& options = {});
+
+/// Check the landmark pairs and options as fit_tps does, without fitting (shared with the
+/// sparse fit). Throws InputError.
+void check_fit_input(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& target,
+                     const FitOptions& options);
+
+}  // namespace workspan
