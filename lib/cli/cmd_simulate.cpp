@@ -1,0 +1,85 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// workspan simulate: a simulated demonstration (demo/simulate.h) and its ground truth.
+#include <iostream>
+
+#include "cli/command.h"
+#include "common/csv.h"
+#include "common/error.h"
+#include "common/output.h"
+#include "demo/simulate.h"
+#include "io/mesh_io.h"
+
+namespace workspan::cli {
+namespace {
+
+struct SimulateCliOptions {
+  demo::SimulationOptions sim;
+  std::string out;
+  std::string truth;
+  std::string region;
+  double tremor_mm = 0.1;
+  double resolution_mm = 0.03;
+};
+
+void run_simulate(SimulateCliOptions o) {
+  OutputTransaction tx;  // stage first: a bad output path fails before any work
+  const auto out = tx.stage(o.out);
+  const auto truth = o.truth.empty() ? std::filesystem::path() : tx.stage(o.truth);
+  o.sim.tremor = o.tremor_mm * 1e-3;
+  o.sim.resolution = o.resolution_mm * 1e-3;
+  if (!o.region.empty()) {
+    if (o.sim.scenario != "mesh") {
+      throw InputError("--region is for --scenario mesh (got --scenario " + o.sim.scenario + ")");
+    }
+    o.sim.region = read_mesh(o.region);
+    o.sim.region_name = "region mesh '" + o.region + "'";
+  }
+  const demo::Demonstration d = demo::simulate(o.sim);
+  const bool with_outliers = o.sim.outliers > 0.0;
+  Eigen::MatrixXd table(d.t.size(), with_outliers ? 5 : 4);
+  table.col(0) = d.t;
+  table.middleCols(1, 3) = d.positions;
+  if (with_outliers) {
+    for (Eigen::Index i = 0; i < d.t.size(); ++i) {
+      table(i, 4) = d.outlier[static_cast<std::size_t>(i)] ? 1.0 : 0.0;
+    }
+  }
+  std::vector<std::string> columns = {"t", "x", "y", "z"};
+  if (with_outliers) columns.emplace_back("outlier");
+  write_csv(out, columns, table);
+  if (!o.truth.empty()) {
+    write_mesh_ply(truth, demo::scenario_truth(o.sim.scenario, o.sim));
+  }
+  tx.commit();
+}
+
+void add_simulate(CLI::App& app) {
+  auto opts = std::make_shared<SimulateCliOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "simulate", "simulate a demonstration of an object or arm workspace, and its ground truth");
+  std::string names;
+  for (const auto& n : demo::scenario_names()) names += (names.empty() ? "" : ", ") + n;
+  cmd->add_option("--scenario", opts->sim.scenario, "one of " + names + ", mesh (with --region)")
+      ->required();
+  cmd->add_option("--seed", opts->sim.seed, "random seed: the same seed gives the same file")
+      ->required();
+  cmd->add_option("--duration", opts->sim.duration, "seconds (default 45)");
+  cmd->add_option("--rate", opts->sim.rate, "samples per second (default 1000)");
+  cmd->add_option("--outliers", opts->sim.outliers,
+                  "fraction of samples replaced by labelled spikes, 0..0.5 (adds column outlier)");
+  cmd->add_option("--dimensions", opts->sim.dimensions,
+                  "object size in metres: container W,D,H; mug/pot DIAMETER,H; sphere R")
+      ->delimiter(',');
+  cmd->add_option("--region", opts->region, "closed mesh file: the region of --scenario mesh");
+  cmd->add_option("--body-height", opts->sim.body_height, "arm scenarios: height in metres (1.75)");
+  cmd->add_option("--tremor", opts->tremor_mm, "tremor amplitude per axis, mm (0.1)");
+  cmd->add_option("--resolution", opts->resolution_mm, "device position resolution, mm (0.03)");
+  cmd->add_option("-o,--out", opts->out, "demonstration CSV: t,x,y,z[,outlier]")->required();
+  cmd->add_option("--truth", opts->truth, "ground-truth region mesh (.ply)");
+  cmd->callback([opts] { run_simulate(*opts); });
+}
+
+const CommandRegistration registration{300, &add_simulate};
+
+}  // namespace
+}  // namespace workspan::cli
