@@ -1,0 +1,94 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Measures on workspace boundaries (closed triangle meshes): volume, area, inside tests,
+// closest points, Hausdorff distance, volume IoU and a closed/manifold/orientation check.
+//
+// volume, area and check_mesh are plain loops over the faces; inside, closest_points,
+// hausdorff_distance and volume_iou use CGAL's AABB tree (inside the .cpp files).
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "common/mesh.h"
+
+namespace workspan {
+
+/// Signed volume enclosed by `mesh` (divergence theorem: sum over faces of det(a,b,c)/6).
+/// Positive for a closed outward-oriented mesh, in cubic metres.
+double volume(const TriangleMesh& mesh);
+
+/// Total surface area (square metres).
+double area(const TriangleMesh& mesh);
+
+/// What check_mesh found.
+struct MeshCheck {
+  bool closed = false;       ///< every edge has exactly two faces
+  bool manifold = false;     ///< closed edges, and the faces around each vertex form one fan
+  bool oriented = false;     ///< neighbouring faces traverse their shared edge in opposite order
+  bool outward = false;      ///< oriented and the signed volume is positive
+  int components = 0;        ///< connected components (by shared edges)
+  int degenerate_faces = 0;  ///< faces with a repeated vertex index
+  int zero_area_faces = 0;   ///< faces of exactly zero area (allowed: flat slivers of hulls)
+  std::string message;       ///< "ok", or the first problem found, in words
+  bool ok() const { return closed && manifold && oriented && outward && degenerate_faces == 0; }
+};
+
+/// Check that `mesh` is a valid boundary: closed, manifold, consistently and outward
+/// oriented, with no degenerate face.
+MeshCheck check_mesh(const TriangleMesh& mesh);
+
+/// Throw InputError naming `what` (e.g. "master boundary 'm.ply'") unless check_mesh(mesh)
+/// is ok; the message says what is wrong and suggests `workspan boundary --method alpha-wrap`.
+void require_closed(const TriangleMesh& mesh, const std::string& what);
+
+/// Inside test for each point (CGAL Side_of_triangle_mesh: ray shooting on an AABB tree).
+/// Points on the boundary count as inside. `mesh` must be closed (asserted by require_closed
+/// in callers that take user meshes).
+/// @param[in] P  #P by 3 query points
+/// @return #P flags, true = inside or on the boundary
+std::vector<bool> inside(const TriangleMesh& mesh, const Eigen::MatrixX3d& P);
+
+/// Fraction of the rows of P that inside() accepts (0 for an empty P).
+double fraction_inside(const TriangleMesh& mesh, const Eigen::MatrixX3d& P);
+
+/// Closest point on the surface of `mesh` for each query (AABB tree).
+/// @param[in] P  #P by 3 query points
+/// @return #P by 3 closest surface points
+Eigen::MatrixX3d closest_points(const TriangleMesh& mesh, const Eigen::MatrixX3d& P);
+
+/// Symmetric Hausdorff distance max(h(A,B), h(B,A)), h(A,B) = max over a in A of the
+/// distance from a to the surface B. Each one-sided term is evaluated exactly (AABB closest
+/// point) at a sample of A's surface: all vertices of A plus `samples_per_mesh` points drawn
+/// uniformly by area (fixed seed, so the result is reproducible). The estimate is a lower
+/// bound of the true distance; its error is at most the largest distance from a point of A
+/// to its nearest sample (about sqrt(area(A) / samples) for well-shaped meshes).
+double hausdorff_distance(const TriangleMesh& A, const TriangleMesh& B,
+                          int samples_per_mesh = 20000);
+
+/// How volume_iou computes the intersection.
+enum class IouMethod {
+  Auto,      ///< corefinement when both meshes allow it, else the grid
+  Corefine,  ///< exact: CGAL PMP::corefine_and_compute_intersection (throws if impossible)
+  Grid,      ///< inside tests at the centres of a regular grid over the union's box
+};
+
+struct IouOptions {
+  IouMethod method = IouMethod::Auto;
+  int grid = 96;  ///< cells along the longest side of the box (Grid)
+};
+
+struct IouResult {
+  double iou = 0.0;
+  double intersection_volume = 0.0;  ///< cubic metres
+  IouMethod used = IouMethod::Grid;  ///< Corefine or Grid
+};
+
+/// Volume intersection over union vol(A n B) / vol(A u B) of two closed meshes.
+/// Corefinement is exact up to rounding but needs both meshes closed, outward and free of
+/// self-intersections; the grid works on any closed meshes, its error is about the volume of
+/// the cells the surfaces cross (a relative error of order 3 / grid for compact shapes).
+IouResult volume_iou(const TriangleMesh& A, const TriangleMesh& B, const IouOptions& options);
+double volume_iou(const TriangleMesh& A, const TriangleMesh& B);
+
+}  // namespace workspan

@@ -1,0 +1,238 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "io/mesh_io.h"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/IO/PLY.h>
+
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+#include <algorithm>
+#include <array>
+#include <assimp/Importer.hpp>
+#include <bit>
+#include <cctype>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "common/csv.h"
+#include "common/error.h"
+
+namespace workspan {
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = Kernel::Point_3;
+
+std::string lower_extension(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
+
+std::string quoted(const std::filesystem::path& path) {
+  return "'" + path.string() + "'";
+}
+
+/// Build a mesh from a polygon soup: fan-triangulate, check indices, merge exactly equal
+/// positions (assimp joins vertices per sub-mesh only; STL has none to join).
+TriangleMesh from_soup(const std::filesystem::path& path,
+                       const std::vector<std::array<double, 3>>& P,
+                       const std::vector<std::vector<std::size_t>>& polygons) {
+  std::map<std::array<double, 3>, int> index_of;
+  std::vector<int> remap(P.size());
+  std::vector<std::array<double, 3>> kept;
+  for (std::size_t i = 0; i < P.size(); ++i) {
+    for (const double c : P[i]) {
+      if (!std::isfinite(c)) {
+        throw InputError("mesh file " + quoted(path) + ": vertex " + std::to_string(i) +
+                         " has a non-finite coordinate; fix or re-export the mesh");
+      }
+    }
+    const auto [it, fresh] = index_of.emplace(P[i], static_cast<int>(kept.size()));
+    if (fresh) kept.push_back(P[i]);
+    remap[i] = it->second;
+  }
+  std::vector<std::array<int, 3>> triangles;
+  for (std::size_t f = 0; f < polygons.size(); ++f) {
+    const auto& poly = polygons[f];
+    for (const std::size_t v : poly) {
+      if (v >= P.size()) {
+        throw InputError("mesh file " + quoted(path) + ": face " + std::to_string(f) +
+                         " uses vertex " + std::to_string(v) + " but there are only " +
+                         std::to_string(P.size()) + " vertices; fix or re-export the mesh");
+      }
+    }
+    for (std::size_t k = 1; k + 1 < poly.size(); ++k) {
+      triangles.push_back({remap[poly[0]], remap[poly[k]], remap[poly[k + 1]]});
+    }
+  }
+  if (triangles.empty()) {
+    throw InputError("mesh file " + quoted(path) +
+                     " holds no triangle (a point cloud?); give a triangle mesh, or pass point "
+                     "files where points are expected");
+  }
+  TriangleMesh mesh;
+  mesh.V.resize(static_cast<Eigen::Index>(kept.size()), 3);
+  for (std::size_t i = 0; i < kept.size(); ++i) {
+    for (int c = 0; c < 3; ++c) mesh.V(static_cast<Eigen::Index>(i), c) = kept[i][c];
+  }
+  mesh.F.resize(static_cast<Eigen::Index>(triangles.size()), 3);
+  for (std::size_t f = 0; f < triangles.size(); ++f) {
+    for (int c = 0; c < 3; ++c) mesh.F(static_cast<Eigen::Index>(f), c) = triangles[f][c];
+  }
+  return mesh;
+}
+
+TriangleMesh read_ply_cgal(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("cannot open mesh file " + quoted(path) + "; check its permissions");
+  std::vector<Point> points;
+  std::vector<std::vector<std::size_t>> polygons;
+  if (!CGAL::IO::read_PLY(in, points, polygons, CGAL::parameters::verbose(false))) {
+    throw InputError("mesh file " + quoted(path) +
+                     " is not a readable PLY triangle mesh (header or body malformed); "
+                     "re-export it as PLY with a vertex and a face element");
+  }
+  std::vector<std::array<double, 3>> P(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i)
+    P[i] = {points[i].x(), points[i].y(), points[i].z()};
+  return from_soup(path, P, polygons);
+}
+
+TriangleMesh read_with_assimp(const std::filesystem::path& path) {
+  Assimp::Importer importer;
+  const aiScene* scene =
+      importer.ReadFile(path.string(), aiProcess_JoinIdenticalVertices | aiProcess_Triangulate |
+                                           aiProcess_PreTransformVertices);
+  if (scene == nullptr || scene->mRootNode == nullptr) {
+    std::string why = importer.GetErrorString();
+    std::replace(why.begin(), why.end(), '\n', ' ');
+    throw InputError("mesh file " + quoted(path) + " cannot be read (" + why +
+                     "); re-export it as .ply, .off, .obj, .stl or .gltf");
+  }
+  std::vector<std::array<double, 3>> P;
+  std::vector<std::vector<std::size_t>> polygons;
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    const aiMesh* mesh = scene->mMeshes[m];
+    const std::size_t base = P.size();
+    for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
+      const aiVector3D& p = mesh->mVertices[v];
+      P.push_back({static_cast<double>(p.x), static_cast<double>(p.y), static_cast<double>(p.z)});
+    }
+    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
+      const aiFace& face = mesh->mFaces[f];
+      if (face.mNumIndices < 3) continue;  // points and lines are not part of a surface
+      std::vector<std::size_t> poly(face.mNumIndices);
+      for (unsigned k = 0; k < face.mNumIndices; ++k) poly[k] = base + face.mIndices[k];
+      polygons.push_back(std::move(poly));
+    }
+  }
+  return from_soup(path, P, polygons);
+}
+
+/// Write the raw bytes of `value` in little-endian order.
+template <typename T>
+void put_le(std::ostream& out, T value) {
+  char bytes[sizeof(T)];
+  std::memcpy(bytes, &value, sizeof(T));
+  if constexpr (std::endian::native == std::endian::big) std::reverse(bytes, bytes + sizeof(T));
+  out.write(bytes, sizeof(T));
+}
+
+std::ofstream open_for_writing(const std::filesystem::path& path) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) {
+    throw InputError("cannot write " + quoted(path) +
+                     "; check that its folder exists and is writable");
+  }
+  return out;
+}
+
+void finish(std::ofstream& out, const std::filesystem::path& path) {
+  out.flush();
+  if (!out) throw InputError("writing " + quoted(path) + " failed; check the free disk space");
+}
+
+}  // namespace
+
+TriangleMesh read_mesh(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) {
+    throw InputError("mesh file " + quoted(path) + " does not exist; check the path");
+  }
+  if (std::filesystem::is_directory(path, ec)) {
+    throw InputError("mesh file " + quoted(path) + " is a folder; name a mesh file");
+  }
+  const std::string ext = lower_extension(path);
+  if (ext == ".ply") return read_ply_cgal(path);
+  if (ext == ".off" || ext == ".obj" || ext == ".stl" || ext == ".gltf" || ext == ".glb") {
+    return read_with_assimp(path);
+  }
+  throw InputError("mesh file " + quoted(path) + " has an unknown extension '" + ext +
+                   "'; use .ply, .off, .obj, .stl, .gltf or .glb");
+}
+
+void write_mesh_ply(const std::filesystem::path& path, const TriangleMesh& mesh,
+                    const PlyWriteOptions& options) {
+  const bool colours = options.vertex_colors.rows() > 0;
+  if (colours && options.vertex_colors.rows() != mesh.V.rows()) {
+    throw InputError("write_mesh_ply: " + std::to_string(options.vertex_colors.rows()) +
+                     " colours for " + std::to_string(mesh.V.rows()) +
+                     " vertices; give one colour per vertex");
+  }
+  std::ofstream out = open_for_writing(path);
+  out << "ply\nformat " << (options.binary ? "binary_little_endian" : "ascii") << " 1.0\n"
+      << "comment written by workspan\n"
+      << "element vertex " << mesh.V.rows() << "\n"
+      << "property double x\nproperty double y\nproperty double z\n";
+  if (colours) out << "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+  out << "element face " << mesh.F.rows() << "\n"
+      << "property list uchar int vertex_indices\nend_header\n";
+  for (Eigen::Index i = 0; i < mesh.V.rows(); ++i) {
+    if (options.binary) {
+      for (int c = 0; c < 3; ++c) put_le(out, mesh.V(i, c));
+      if (colours) {
+        for (int c = 0; c < 3; ++c) put_le(out, options.vertex_colors(i, c));
+      }
+    } else {
+      out << format_double(mesh.V(i, 0)) << ' ' << format_double(mesh.V(i, 1)) << ' '
+          << format_double(mesh.V(i, 2));
+      if (colours) {
+        for (int c = 0; c < 3; ++c) out << ' ' << static_cast<int>(options.vertex_colors(i, c));
+      }
+      out << '\n';
+    }
+  }
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+    if (options.binary) {
+      put_le(out, static_cast<std::uint8_t>(3));
+      for (int c = 0; c < 3; ++c) put_le(out, static_cast<std::int32_t>(mesh.F(f, c)));
+    } else {
+      out << "3 " << mesh.F(f, 0) << ' ' << mesh.F(f, 1) << ' ' << mesh.F(f, 2) << '\n';
+    }
+  }
+  finish(out, path);
+}
+
+void write_ply_lines(const std::filesystem::path& path, const Eigen::MatrixX3d& V,
+                     const Eigen::MatrixX2i& E) {
+  std::ofstream out = open_for_writing(path);
+  out << "ply\nformat ascii 1.0\ncomment written by workspan\n"
+      << "element vertex " << V.rows() << "\n"
+      << "property double x\nproperty double y\nproperty double z\n"
+      << "element edge " << E.rows() << "\n"
+      << "property int vertex1\nproperty int vertex2\nend_header\n";
+  for (Eigen::Index i = 0; i < V.rows(); ++i) {
+    out << format_double(V(i, 0)) << ' ' << format_double(V(i, 1)) << ' ' << format_double(V(i, 2))
+        << '\n';
+  }
+  for (Eigen::Index e = 0; e < E.rows(); ++e) out << E(e, 0) << ' ' << E(e, 1) << '\n';
+  finish(out, path);
+}
+
+}  // namespace workspan

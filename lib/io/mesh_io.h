@@ -1,0 +1,45 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Triangle mesh files: reading the formats of README "Files" and writing PLY.
+//
+// PLY is read with CGAL's PLY reader (it keeps double-precision coordinates; assimp converts
+// to float) and written by our own writer: ASCII numbers are printed in the shortest form
+// that reads back to the same double (CGAL's writer prints with the stream's precision, 6
+// digits by default), binary files hold little-endian doubles. Every other format goes
+// through assimp, which merges identical vertices and triangulates polygons.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <filesystem>
+
+#include "common/mesh.h"
+
+namespace workspan {
+
+/// Read a triangle mesh from .ply, .off, .obj, .stl, .gltf or .glb (chosen by extension,
+/// case-insensitive). Polygons are triangulated (fans for PLY), points and lines dropped;
+/// glTF/OBJ node transforms are applied. Throws InputError naming the file when it is
+/// missing, cannot be parsed, holds no triangle, a non-finite coordinate or an index out of
+/// range. The mesh need not be closed: check_mesh (boundary/measures.h) says.
+TriangleMesh read_mesh(const std::filesystem::path& path);
+
+struct PlyWriteOptions {
+  bool binary = false;  ///< binary_little_endian instead of ASCII
+  /// Empty, or #V by 3 per-vertex colours (0..255), written as uchar red, green, blue.
+  Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 3> vertex_colors;
+};
+
+/// Write `mesh` as PLY: vertex x,y,z as double, face vertex_indices as list uchar int.
+/// Writes `path` directly (use an OutputTransaction for all-or-nothing output); throws
+/// InputError when the file cannot be written.
+void write_mesh_ply(const std::filesystem::path& path, const TriangleMesh& mesh,
+                    const PlyWriteOptions& options = {});
+
+/// Write a PLY line set (for rays): vertices x,y,z as double and an `edge` element with int
+/// vertex1, vertex2, ASCII.
+/// @param[in] V  #V by 3 vertex positions
+/// @param[in] E  #E by 2 indices into V, one segment a row
+void write_ply_lines(const std::filesystem::path& path, const Eigen::MatrixX3d& V,
+                     const Eigen::MatrixX2i& E);
+
+}  // namespace workspan
