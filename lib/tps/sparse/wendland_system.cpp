@@ -1,0 +1,278 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "tps/sparse/wendland_system.h"
+
+#include <cholmod.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "common/error.h"
+#include "tps/kernel.h"
+#include "tps/sparse/neighbour_grid.h"
+
+namespace workspan {
+namespace {
+
+std::string fmt(double v, int precision = 3) {
+  std::ostringstream s;
+  s.precision(precision);
+  s << v;
+  return s.str();
+}
+
+/// CHOLMOD's workspace for one fit; errors are read from status, never printed.
+class Cholmod {
+ public:
+  Cholmod() {
+    cholmod_l_start(&cc);
+    cc.print = 0;
+    cc.error_handler = nullptr;
+    cc.quick_return_if_not_posdef = 1;
+  }
+  ~Cholmod() {
+    if (L) cholmod_l_free_factor(&L, &cc);
+    if (A) cholmod_l_free_sparse(&A, &cc);
+    cholmod_l_finish(&cc);
+  }
+  Cholmod(const Cholmod&) = delete;
+  Cholmod& operator=(const Cholmod&) = delete;
+
+  cholmod_common cc{};
+  cholmod_sparse* A = nullptr;  // lower triangle of K + lambda I
+  cholmod_factor* L = nullptr;
+
+  /// X = A^-1 B for a dense #n by k block B (column-major).
+  Eigen::MatrixXd solve(const Eigen::MatrixXd& B) {
+    cholmod_dense b;
+    b.nrow = static_cast<std::size_t>(B.rows());
+    b.ncol = static_cast<std::size_t>(B.cols());
+    b.nzmax = b.nrow * b.ncol;
+    b.d = b.nrow;
+    b.x = const_cast<double*>(B.data());
+    b.z = nullptr;
+    b.xtype = CHOLMOD_REAL;
+    b.dtype = CHOLMOD_DOUBLE;
+    cholmod_dense* x = cholmod_l_solve(CHOLMOD_A, L, &b, &cc);
+    if (!x) throw ComputeError("CHOLMOD could not solve the Wendland system (out of memory?)");
+    Eigen::MatrixXd X =
+        Eigen::Map<const Eigen::MatrixXd>(static_cast<const double*>(x->x), B.rows(), B.cols());
+    cholmod_l_free_dense(&x, &cc);
+    return X;
+  }
+};
+
+void check_inputs(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& target, double support,
+                  double lambda) {
+  if (source.rows() != target.rows()) {
+    throw InputError("source has " + std::to_string(source.rows()) + " landmarks but target has " +
+                     std::to_string(target.rows()) + ": give one target row per source row");
+  }
+  if (source.rows() < 4) {
+    throw InputError("the affine part of the spline needs at least 4 landmarks, got " +
+                     std::to_string(source.rows()));
+  }
+  for (const auto* m : {&source, &target}) {
+    for (Eigen::Index i = 0; i < m->rows(); ++i) {
+      if (!m->row(i).allFinite()) {
+        throw InputError(std::string(m == &source ? "source" : "target") + " landmark row " +
+                         std::to_string(i + 1) + " is not finite (NaN or Inf): fix or drop it");
+      }
+    }
+  }
+  if (!(support > 0.0) || !std::isfinite(support)) {
+    throw InputError("Wendland support must be a finite radius > 0 metres, got " + fmt(support) +
+                     ": pass e.g. --support 0.05");
+  }
+  if (!(lambda >= 0.0) || !std::isfinite(lambda)) {
+    throw InputError("lambda must be finite and >= 0, got " + fmt(lambda));
+  }
+}
+
+/// Throw when the sources span no volume: P (eq. 5) then has dependent columns and the
+/// Schur complement P^T K^-1 P is singular.
+void check_not_coplanar(const Eigen::MatrixX3d& X) {
+  const Eigen::MatrixX3d C = X.rowwise() - X.colwise().mean();
+  const Eigen::JacobiSVD<Eigen::MatrixX3d> svd(C);
+  const Eigen::Vector3d s = svd.singularValues();
+  if (!(s[2] > 1e-9 * s[0])) {
+    throw InputError("the source landmarks are coplanar or collinear (singular values " +
+                     fmt(s[0]) + ", " + fmt(s[1]) + ", " + fmt(s[2]) +
+                     "): the affine part needs landmarks that span a volume");
+  }
+}
+
+}  // namespace
+
+WendlandSystemSolution solve_wendland_system(const Eigen::MatrixX3d& source,
+                                             const Eigen::MatrixX3d& target, double support,
+                                             double lambda, const SparseFitLimits& limits) {
+  check_inputs(source, target, support, lambda);
+  check_not_coplanar(source);
+  const Eigen::Index n = source.rows();
+  const double R = support;
+  const NeighbourGrid grid(source, R);
+  const auto& order = grid.order();
+
+  // Estimate nnz(K) from a sample of rows before touching the full neighbourhood, so that a
+  // support covering everything fails in milliseconds rather than after minutes.
+  {
+    const Eigen::Index samples = std::min<Eigen::Index>(n, 2000);
+    double count = 0.0;
+    for (Eigen::Index s = 0; s < samples; ++s) {
+      const Eigen::Index i = s * n / samples;
+      grid.for_each_within(source.row(i).transpose(), R, [&](Eigen::Index, double) { ++count; });
+    }
+    const double nnz_lower = 0.5 * (count / static_cast<double>(samples) * n + n);
+    const double bytes = 16.0 * nnz_lower;  // value + row index per stored entry
+    if (bytes > limits.max_bytes) {
+      const double shrink = std::sqrt(limits.max_bytes / bytes);
+      throw ComputeError("Wendland support " + fmt(R) + " m couples each landmark with ~" +
+                         fmt(count / samples) + " others: K alone would need ~" + fmt(bytes / 1e9) +
+                         " GB (limit " + fmt(limits.max_bytes / 1e9) +
+                         " GB); use a support of at most ~" + fmt(R * shrink) +
+                         " m or a dense kernel");
+    }
+  }
+
+  // Lower triangle of K + lambda I in compressed columns, two passes (count, fill), entries
+  // of each column in increasing row order. Column j holds rows i >= j with ||s_i - s_j|| < R.
+  Cholmod chol;
+  std::vector<SuiteSparse_long> col_count(static_cast<std::size_t>(n), 0);
+  std::vector<Eigen::Index> first_duplicate;  // pairs (i, j), i > j, of coincident sources
+  for (Eigen::Index j = 0; j < n; ++j) {
+    grid.for_each_within(source.row(j).transpose(), R, [&](Eigen::Index k, double d2) {
+      const Eigen::Index i = order[k];
+      if (i < j) return;
+      ++col_count[j];
+      if (i != j && d2 == 0.0 && first_duplicate.empty()) first_duplicate = {i, j};
+    });
+  }
+  if (!first_duplicate.empty() && lambda == 0.0) {
+    const bool same_target = target.row(first_duplicate[0]) == target.row(first_duplicate[1]);
+    throw ComputeError("source landmarks at rows " + std::to_string(first_duplicate[1] + 1) +
+                       " and " + std::to_string(first_duplicate[0] + 1) + " coincide" +
+                       (same_target ? " (same target): drop one of them"
+                                    : " with different targets: drop one or pass --lambda > 0") +
+                       "; with lambda = 0 the system is singular");
+  }
+  SuiteSparse_long nnz = 0;
+  for (const auto c : col_count) nnz += c;
+  chol.A = cholmod_l_allocate_sparse(n, n, static_cast<std::size_t>(nnz), 1, 1, -1, CHOLMOD_REAL,
+                                     &chol.cc);
+  if (!chol.A) throw ComputeError("out of memory allocating the Wendland matrix K");
+  auto* Ap = static_cast<SuiteSparse_long*>(chol.A->p);
+  auto* Ai = static_cast<SuiteSparse_long*>(chol.A->i);
+  auto* Ax = static_cast<double*>(chol.A->x);
+  Ap[0] = 0;
+  for (Eigen::Index j = 0; j < n; ++j) Ap[j + 1] = Ap[j] + col_count[j];
+  std::vector<std::pair<SuiteSparse_long, double>> column;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    column.clear();
+    grid.for_each_within(source.row(j).transpose(), R, [&](Eigen::Index k, double d2) {
+      const Eigen::Index i = order[k];
+      if (i < j) return;
+      column.emplace_back(
+          i, kernel_value(Kernel::Wendland, std::sqrt(d2), R) + (i == j ? lambda : 0.0));
+    });
+    std::sort(column.begin(), column.end());
+    SuiteSparse_long p = Ap[j];
+    for (const auto& [i, v] : column) {
+      Ai[p] = i;
+      Ax[p++] = v;
+    }
+  }
+
+  // Symbolic analysis gives nnz(L) before the numeric factor is allocated.
+  chol.L = cholmod_l_analyze(chol.A, &chol.cc);
+  if (!chol.L) throw ComputeError("CHOLMOD could not analyse the Wendland matrix (out of memory?)");
+  const double factor_bytes = 8.0 * 1.2 * chol.cc.lnz;  // values, plus supernodal padding
+  if (16.0 * nnz + factor_bytes > limits.max_bytes) {
+    throw ComputeError("the Cholesky factor of the Wendland matrix would need ~" +
+                       fmt(factor_bytes / 1e9) + " GB (limit " + fmt(limits.max_bytes / 1e9) +
+                       " GB): use a smaller --support than " + fmt(R) + " m");
+  }
+  cholmod_l_factorize(chol.A, chol.L, &chol.cc);
+  if (chol.cc.status == CHOLMOD_NOT_POSDEF) {
+    const auto minor = static_cast<std::size_t>(chol.L->minor);
+    const auto* perm = static_cast<const SuiteSparse_long*>(chol.L->Perm);
+    const std::string row =
+        (perm && minor < static_cast<std::size_t>(n)) ? std::to_string(perm[minor] + 1) : "?";
+    throw ComputeError("the Wendland system is not positive definite at source row " + row +
+                       " (near-duplicate landmarks?): drop duplicates or pass --lambda > 0, e.g. " +
+                       fmt(1e-8));
+  }
+  if (chol.cc.status < CHOLMOD_OK) {
+    throw ComputeError("CHOLMOD failed to factor the Wendland matrix (status " +
+                       std::to_string(chol.cc.status) + ", out of memory?)");
+  }
+  const double rcond = cholmod_l_rcond(chol.L, &chol.cc);
+
+  // P in centred, scaled coordinates: its columns then have comparable size and the 4 by 4
+  // Schur complement stays well conditioned wherever the workspace sits.
+  const Eigen::RowVector3d centre = source.colwise().mean();
+  const double scale = std::max((source.rowwise() - centre).cwiseAbs().maxCoeff(), 1e-300);
+  Eigen::MatrixXd P(n, 4);
+  P.col(0).setOnes();
+  P.rightCols(3) = (source.rowwise() - centre) / scale;
+
+  // y = (K + lambda I) x from the stored lower triangle.
+  const auto multiply = [&](const Eigen::MatrixX3d& x) {
+    Eigen::MatrixX3d y = Eigen::MatrixX3d::Zero(n, 3);
+    for (Eigen::Index j = 0; j < n; ++j) {
+      for (SuiteSparse_long p = Ap[j]; p < Ap[j + 1]; ++p) {
+        const SuiteSparse_long i = Ai[p];
+        y.row(i) += Ax[p] * x.row(j);
+        if (i != j) y.row(j) += Ax[p] * x.row(i);
+      }
+    }
+    return y;
+  };
+
+  // Schur complement (eq. 7 eliminated): S = P^T K^-1 P, S b = P^T K^-1 r1 - r2,
+  // K w = r1 - P b. Used twice: the solve and one step of iterative refinement.
+  const Eigen::MatrixXd KiP = chol.solve(P);
+  const Eigen::Matrix4d S = P.transpose() * KiP;
+  const Eigen::LDLT<Eigen::Matrix4d> schur(S);
+  if (schur.info() != Eigen::Success || !(schur.vectorD().minCoeff() > 0.0)) {
+    throw ComputeError(
+        "the Schur complement P^T K^-1 P is singular: the source landmarks do not "
+        "span a volume at this support; use more landmarks or a larger support");
+  }
+  const auto solve_saddle = [&](const Eigen::MatrixX3d& r1, const Eigen::Matrix<double, 4, 3>& r2,
+                                Eigen::MatrixX3d& w, Eigen::Matrix<double, 4, 3>& b) {
+    const Eigen::MatrixXd Kir1 = chol.solve(r1);
+    b = schur.solve(P.transpose() * Kir1 - r2);
+    w = Kir1 - KiP * b;
+  };
+  Eigen::MatrixX3d w;
+  Eigen::Matrix<double, 4, 3> b;
+  solve_saddle(target, Eigen::Matrix<double, 4, 3>::Zero(), w, b);
+  {
+    const Eigen::MatrixX3d r1 = target - multiply(w) - P * b;
+    const Eigen::Matrix<double, 4, 3> r2 = -P.transpose() * w;
+    Eigen::MatrixX3d dw;
+    Eigen::Matrix<double, 4, 3> db;
+    solve_saddle(r1, r2, dw, db);
+    w += dw;
+    b += db;
+  }
+
+  WendlandSystemSolution out;
+  out.weights = w;
+  // Back to metres: b0' + B'^T (x - c) / s = (b0' - B'^T c / s) + (B' / s)^T x.
+  out.affine.row(0) = b.row(0) - centre * b.bottomRows(3) / scale;
+  out.affine.bottomRows(3) = b.bottomRows(3) / scale;
+  const Eigen::MatrixX3d Kw = multiply(w) - lambda * w;
+  out.residuals = Kw + P * b - target;
+  out.bending_energy = (w.transpose() * Kw).trace();
+  out.rcond = rcond;
+  out.nonzeros = static_cast<std::size_t>(nnz);
+  out.factor_nonzeros = chol.cc.lnz;
+  return out;
+}
+
+}  // namespace workspan
