@@ -1,0 +1,156 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Figure 2 of the paper: a unit sphere with six landmarks at (0,0,+-1), (0,+-1,0), (+-1,0,0);
+// the top landmark moves to (0,0,0) and, in a second case, to (0,0,3), the other five stay.
+// Writes the deformed sphere surfaces, the deformed interior points of the cross-section
+// y = 0, and a table of landmark residuals and bending energies, for the paper's kernel and
+// the biharmonic one.
+#include <array>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "cli/experiment.h"
+#include "common/csv.h"
+#include "common/mesh.h"
+#include "common/output.h"
+#include "io/mesh_io.h"
+#include "io/points.h"
+#include "tps/spline.h"
+
+namespace workspan::experiments {
+namespace {
+
+// An icosphere: the icosahedron subdivided `levels` times, vertices pushed onto the unit
+// sphere; outward-oriented.
+TriangleMesh icosphere(int levels) {
+  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
+  std::vector<Eigen::Vector3d> V = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0},
+                                    {0, -1, t}, {0, 1, t}, {0, -1, -t}, {0, 1, -t},
+                                    {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  std::vector<std::array<int, 3>> F = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                                       {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                                       {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                                       {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+  for (auto& v : V) v.normalize();
+  for (int l = 0; l < levels; ++l) {
+    std::map<std::pair<int, int>, int> midpoint;
+    auto mid = [&](int a, int b) {
+      const auto key = std::minmax(a, b);
+      const auto it = midpoint.find(key);
+      if (it != midpoint.end()) return it->second;
+      V.push_back((V[std::size_t(a)] + V[std::size_t(b)]).normalized());
+      return midpoint[key] = int(V.size()) - 1;
+    };
+    std::vector<std::array<int, 3>> next;
+    for (const auto& f : F) {
+      const int a = mid(f[0], f[1]), b = mid(f[1], f[2]), c = mid(f[2], f[0]);
+      next.push_back({f[0], a, c});
+      next.push_back({f[1], b, a});
+      next.push_back({f[2], c, b});
+      next.push_back({a, b, c});
+    }
+    F = std::move(next);
+  }
+  TriangleMesh m;
+  m.V.resize(Eigen::Index(V.size()), 3);
+  for (std::size_t i = 0; i < V.size(); ++i) m.V.row(Eigen::Index(i)) = V[i].transpose();
+  m.F.resize(Eigen::Index(F.size()), 3);
+  for (std::size_t i = 0; i < F.size(); ++i) m.F.row(Eigen::Index(i)) << F[i][0], F[i][1], F[i][2];
+  return m;
+}
+
+// Enclosed volume of a closed, outward-oriented mesh (divergence theorem).
+double enclosed_volume(const TriangleMesh& m) {
+  double v = 0.0;
+  for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
+    const Eigen::Vector3d a = m.V.row(m.F(f, 0)), b = m.V.row(m.F(f, 1)), c = m.V.row(m.F(f, 2));
+    v += a.dot(b.cross(c)) / 6.0;
+  }
+  return v;
+}
+
+// The interior points of the cross-section y = 0: a square grid clipped to the unit disc.
+Eigen::MatrixX3d cross_section(double spacing) {
+  std::vector<Eigen::Vector3d> P;
+  const int k = int(std::floor(1.0 / spacing));
+  for (int i = -k; i <= k; ++i)
+    for (int j = -k; j <= k; ++j) {
+      const double x = i * spacing, z = j * spacing;
+      if (x * x + z * z < 1.0) P.emplace_back(x, 0.0, z);
+    }
+  Eigen::MatrixX3d M(Eigen::Index(P.size()), 3);
+  for (std::size_t i = 0; i < P.size(); ++i) M.row(Eigen::Index(i)) = P[i].transpose();
+  return M;
+}
+
+void run(const std::filesystem::path& out_dir) {
+  Eigen::MatrixX3d S(6, 3);
+  S << 0, 0, 1, 0, 0, -1, 0, 1, 0, 0, -1, 0, 1, 0, 0, -1, 0, 0;
+  const TriangleMesh sphere = icosphere(4);
+  const Eigen::MatrixX3d section = cross_section(0.05);
+
+  OutputTransaction tx;
+  struct Row {
+    std::string kernel;
+    double top_z, residual, energy, volume, top_of_surface, centre_z;
+  };
+  std::vector<Row> rows;
+  const auto sphere_path = tx.stage(out_dir / "sphere.ply");
+  write_mesh_ply(sphere_path, sphere);
+  const auto section_path = tx.stage(out_dir / "section_y0.ply");
+  write_point_file(section_path, PointSet{section, {}, {}});
+  for (Kernel k : {Kernel::Paper, Kernel::Biharmonic}) {
+    for (double top : {0.0, 3.0}) {
+      Eigen::MatrixX3d T = S;
+      T(0, 2) = top;
+      const ThinPlateSpline g = fit_tps(S, T, FitOptions{k});
+      const std::string tag =
+          std::string(kernel_name(k)) + (top == 0.0 ? "_top_to_0" : "_top_to_3");
+      TriangleMesh deformed{g.evaluate(sphere.V), sphere.F};
+      write_mesh_ply(tx.stage(out_dir / ("sphere_" + tag + ".ply")), deformed);
+      write_point_file(tx.stage(out_dir / ("section_y0_" + tag + ".ply")),
+                       PointSet{g.evaluate(section), {}, {}});
+      rows.push_back({kernel_name(k), top, g.landmark_residuals().rowwise().norm().maxCoeff(),
+                      g.bending_energy(), enclosed_volume(deformed), deformed.V.col(2).maxCoeff(),
+                      g(Eigen::Vector3d::Zero()).z()});
+    }
+  }
+  Eigen::MatrixXd table(Eigen::Index(rows.size()), 7);
+  std::ostringstream md;
+  md << "# Figure 2: a unit sphere deformed by moving its top landmark\n\n"
+     << "Six landmarks at (0,0,+-1), (0,+-1,0), (+-1,0,0); the top one, (0,0,1), moves to\n"
+     << "(0,0,top_z), the other five stay. Icosphere with " << sphere.V.rows() << " vertices "
+     << "(undeformed volume " << format_double(enclosed_volume(sphere)) << "), " << section.rows()
+     << " points on the cross-section y = 0.\n\n"
+     << "| kernel | top_z | max landmark residual | bending energy | volume | top of surface "
+        "| g(0,0,0).z |\n|---|---|---|---|---|---|---|\n";
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const Row& r = rows[i];
+    table.row(Eigen::Index(i)) << (r.kernel == "paper" ? 0 : 1), r.top_z, r.residual, r.energy,
+        r.volume, r.top_of_surface, r.centre_z;
+    char line[256];
+    std::snprintf(line, sizeof line, "| %s | %g | %.2e | %.6g | %.6g | %.6g | %.6g |\n",
+                  r.kernel.c_str(), r.top_z, r.residual, r.energy, r.volume, r.top_of_surface,
+                  r.centre_z);
+    md << line;
+  }
+  md << "\nkernel column in fig2_sphere.csv: 0 = paper (r^2 ln r^2), 1 = biharmonic (r).\n";
+  write_csv(tx.stage(out_dir / "fig2_sphere.csv"),
+            {"kernel", "top_z", "max_landmark_residual", "bending_energy", "volume",
+             "top_of_surface", "centre_z"},
+            table);
+  {
+    const auto md_path = tx.stage(out_dir / "fig2_sphere.md");
+    std::ofstream f(md_path);
+    f << md.str();
+  }
+  tx.commit();
+}
+
+const cli::ExperimentRegistration registration{
+    {"fig2_sphere", "Figure 2: unit sphere, top landmark to (0,0,0) and (0,0,3), both kernels",
+     &run}};
+
+}  // namespace
+}  // namespace workspan::experiments

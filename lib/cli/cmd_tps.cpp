@@ -1,0 +1,83 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// workspan tps fit: fit the spline of section II to landmark pairs and write a mapping file.
+#include <cstdio>
+#include <iostream>
+
+#include "cli/command.h"
+#include "common/csv.h"
+#include "common/error.h"
+#include "common/output.h"
+#include "io/points.h"
+#include "tps/mapping_file.h"
+#include "tps/spline.h"
+
+namespace workspan::cli {
+namespace {
+
+struct TpsFitOptions {
+  std::string source;
+  std::string target;
+  std::string kernel = "paper";
+  double support = 0.0;
+  double lambda = 0.0;
+  std::string solver = "nullspace";
+  std::string out;
+};
+
+void run_tps_fit(const TpsFitOptions& o) {
+  OutputTransaction tx;  // stage first: a bad output path fails before any work
+  const auto out = tx.stage(o.out);
+  FitOptions fit;
+  if (!parse_kernel(o.kernel.c_str(), fit.kernel)) {
+    throw InputError("unknown kernel '" + o.kernel + "'; use paper, biharmonic or wendland");
+  }
+  fit.support = o.support;
+  fit.lambda = o.lambda;
+  fit.solver = o.solver == "lu" ? Solver::LU : Solver::NullSpace;
+  const Eigen::MatrixX3d S = read_points(o.source);
+  const Eigen::MatrixX3d T = read_points(o.target);
+  if (S.rows() != T.rows()) {
+    throw InputError("'" + o.source + "' has " + std::to_string(S.rows()) + " points but '" +
+                     o.target + "' has " + std::to_string(T.rows()) +
+                     "; row i of the source must pair with row i of the target");
+  }
+  const ThinPlateSpline g = fit_tps(S, T, fit);
+  write_mapping(out, g);
+  tx.commit();
+  const double residual = g.landmark_residuals().rowwise().norm().maxCoeff();
+  std::printf(
+      "tps fit: %lld landmark pairs (%lld centres), kernel %s, lambda %.6g\n"
+      "  max landmark residual %.3g m, bending energy %.6g, condition estimate %.3g\n"
+      "  wrote %s\n",
+      static_cast<long long>(S.rows()), static_cast<long long>(g.centre_count()),
+      kernel_name(fit.kernel), fit.lambda, residual, g.bending_energy(), g.condition_estimate(),
+      o.out.c_str());
+}
+
+void add_tps(CLI::App& app) {
+  CLI::App* tps = app.add_subcommand("tps", "the thin plate spline (section II)");
+  tps->require_subcommand(1);
+  auto opts = std::make_shared<TpsFitOptions>();
+  CLI::App* fit = tps->add_subcommand(
+      "fit", "fit a spline to landmark pairs (row i of --source maps to row i of --target)");
+  fit->add_option("--source", opts->source, std::string("master landmarks, ") + kPointFileHelp)
+      ->required();
+  fit->add_option("--target", opts->target, std::string("slave landmarks, ") + kPointFileHelp)
+      ->required();
+  fit->add_option("--kernel", opts->kernel,
+                  "paper: U = r^2 ln r^2 (eq. 3, default); biharmonic: U = r (the 3D minimiser "
+                  "of eq. 1); wendland: compact support --support")
+      ->check(CLI::IsMember({"paper", "biharmonic", "wendland"}));
+  fit->add_option("--support", opts->support, "wendland support radius, metres");
+  fit->add_option("--lambda", opts->lambda, "smoothing >= 0 (0 interpolates the landmarks)");
+  fit->add_option("--solver", opts->solver,
+                  "nullspace (QR projection + Cholesky, default) or lu (the paper's L^-1 Q)")
+      ->check(CLI::IsMember({"nullspace", "lu"}));
+  fit->add_option("-o,--out", opts->out, "mapping file to write (JSON)")->required();
+  fit->callback([opts] { run_tps_fit(*opts); });
+}
+
+const CommandRegistration registration{300, &add_tps};
+
+}  // namespace
+}  // namespace workspan::cli
