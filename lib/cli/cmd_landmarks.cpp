@@ -1,0 +1,160 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// workspan landmarks: landmark pairs on a master and a slave boundary (paper section III-B).
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+
+#include "cli/command.h"
+#include "common/csv.h"
+#include "common/error.h"
+#include "common/output.h"
+#include "io/mesh_io.h"
+#include "landmarks/landmarks.h"
+
+namespace workspan::cli {
+namespace {
+
+struct LandmarksCliOptions {
+  std::string master;
+  std::string slave;
+  std::string method;
+  int d = 10;
+  int count = 100;
+  double c_theta = PaperRayOptions{}.c_theta;
+  double c_phi = PaperRayOptions{}.c_phi;
+  std::string centre = "median";
+  std::string out;
+  std::string rays;
+  std::string report;
+};
+
+nlohmann::json boundary_json(const BoundaryLandmarkReport& b) {
+  const auto vec = [](const Eigen::Vector3d& v) {
+    return std::vector<double>{v.x(), v.y(), v.z()};
+  };
+  return {{"centre", vec(b.normalisation.centre)},
+          {"centre_method", centre_method_name(b.normalisation.method)},
+          {"scale", vec(b.normalisation.scale)},
+          {"origin", vec(b.origin)},
+          {"origin_moved", b.origin_moved},
+          {"misses", b.misses},
+          {"multiple_crossings", b.multiple_crossings}};
+}
+
+nlohmann::json report_json(const LandmarkPairs& p) {
+  const LandmarkReport& r = p.report;
+  return {{"method", landmark_method_name(r.method)},
+          {"pairs", p.master.rows()},
+          {"rays", r.rays},
+          {"min_separation_rad", r.ray_set.min_separation},
+          {"repeats", r.ray_set.repeats},
+          {"repeat_tolerance_rad", r.ray_set.tolerance},
+          {"merged", r.merged},
+          {"dropped", r.dropped},
+          {"repaired", r.repaired},
+          {"energies", r.energies},
+          {"master", boundary_json(r.master)},
+          {"slave", boundary_json(r.slave)}};
+}
+
+void run_landmarks(const LandmarksCliOptions& o) {
+  LandmarkOptions options;
+  options.method = parse_landmark_method(o.method);
+  options.centre = parse_centre_method(o.centre);
+  options.paper.d = o.d;
+  options.paper.c_theta = o.c_theta;
+  options.paper.c_phi = o.c_phi;
+  options.count = o.count;
+  // Check the numbers before any file work, so that a bad flag costs nothing.
+  if (options.method == LandmarkMethod::PaperRays) {
+    (void)paper_ray_directions(options.paper);
+  } else {
+    (void)fibonacci_directions(options.count);
+  }
+
+  OutputTransaction tx;  // stage first: a bad output path fails before any work
+  const auto pairs_path = tx.stage(o.out);
+  const auto rays_path = o.rays.empty() ? std::filesystem::path() : tx.stage(o.rays);
+  const auto report_path = o.report.empty() ? std::filesystem::path() : tx.stage(o.report);
+
+  const TriangleMesh master = read_mesh(o.master);
+  const TriangleMesh slave = read_mesh(o.slave);
+  LandmarkPairs pairs;
+  try {
+    pairs = compute_landmarks(master, slave, options);
+  } catch (const InputError& e) {
+    // Name the files: the library speaks of "the master boundary".
+    throw InputError(std::string(e.what()) + " (master '" + o.master + "', slave '" + o.slave +
+                     "')");
+  }
+
+  Eigen::MatrixXd table(pairs.master.rows(), 6);
+  table << pairs.master, pairs.slave;
+  write_csv(pairs_path, {"mx", "my", "mz", "sx", "sy", "sz"}, table);
+  if (!rays_path.empty()) {
+    Eigen::MatrixX3d V;
+    Eigen::MatrixX2i E;
+    landmark_ray_lines(pairs, V, E);
+    write_ply_lines(rays_path, V, E);
+  }
+  if (!report_path.empty()) {
+    std::ofstream f(report_path);
+    f << report_json(pairs).dump(2) << "\n";
+    if (!f) throw InputError("cannot write '" + o.report + "'");
+  }
+  tx.commit();
+
+  const LandmarkReport& r = pairs.report;
+  std::cout << "landmarks: " << landmark_method_name(r.method) << ", " << pairs.master.rows()
+            << " pairs from " << r.rays << " directions; merged " << r.merged << ", misses "
+            << r.master.misses.size() << " (master) " << r.slave.misses.size()
+            << " (slave), smallest ray separation "
+            << r.ray_set.min_separation * 180.0 / std::numbers::pi << " deg, repeats "
+            << r.ray_set.repeats << "\n";
+  if (r.master.origin_moved || r.slave.origin_moved) {
+    std::cout << "landmarks: the " << (r.master.origin_moved ? "master" : "")
+              << (r.master.origin_moved && r.slave.origin_moved ? " and " : "")
+              << (r.slave.origin_moved ? "slave" : "")
+              << " centre lies outside its boundary; rays start at an interior point\n";
+  }
+  if (!r.energies.empty()) {
+    std::cout << "landmarks: bending energy per sweep:";
+    for (double e : r.energies) std::cout << " " << e;
+    std::cout << " (dropped " << r.dropped << ", re-paired " << r.repaired << ")\n";
+  }
+}
+
+void add_landmarks(CLI::App& app) {
+  auto opts = std::make_shared<LandmarksCliOptions>();
+  CLI::App* cmd =
+      app.add_subcommand("landmarks",
+                         "landmark pairs on a master and a slave boundary (paper rays, Fibonacci "
+                         "rays or angle-matched vertices)");
+  cmd->add_option("--master", opts->master, "master boundary mesh (closed: .ply .off .obj .stl)")
+      ->required();
+  cmd->add_option("--slave", opts->slave, "slave boundary mesh (closed)")->required();
+  cmd->add_option("--method", opts->method, "paper-rays | fibonacci | angle-matched")->required();
+  cmd->add_option("--d", opts->d, "paper-rays: d*d rays of eq. 10-11 (d >= 2)")
+      ->capture_default_str();
+  cmd->add_option("--count", opts->count,
+                  "fibonacci: rays; angle-matched: seed directions (N >= 5)")
+      ->capture_default_str();
+  cmd->add_option("--c-theta", opts->c_theta, "paper-rays: constant c of eq. 11 for theta (rad)")
+      ->capture_default_str();
+  cmd->add_option("--c-phi", opts->c_phi, "paper-rays: constant c of eq. 11 for phi (rad)")
+      ->capture_default_str();
+  cmd->add_option("--centre", opts->centre,
+                  "centre moved to the origin: median (per-axis, of the vertices) | centroid")
+      ->capture_default_str();
+  cmd->add_option("-o,--out", opts->out, "landmark pairs CSV (mx,my,mz,sx,sy,sz)")->required();
+  cmd->add_option("--rays", opts->rays, "also write the rays as a PLY line set");
+  cmd->add_option("--report", opts->report, "also write the report as JSON");
+  cmd->callback([opts] { run_landmarks(*opts); });
+}
+
+const CommandRegistration registration{420, &add_landmarks};
+
+}  // namespace
+}  // namespace workspan::cli
