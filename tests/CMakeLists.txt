@@ -22,6 +22,13 @@ endforeach()
 add_library(workspan_test_support OBJECT main.cpp support/support.cpp)
 target_link_libraries(workspan_test_support PUBLIC Catch2::Catch2 ${WORKSPAN_LIBRARIES} workspan_warnings)
 target_include_directories(workspan_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# VTK's vtkThinPlateSplineTransform is the reference the spline is checked against
+# (tests/tps/test_vtk_agreement.cpp). Tests only: VTK must never enter lib/.
+find_package(VTK COMPONENTS CommonCore CommonTransforms QUIET)
+if(VTK_FOUND)
+  target_link_libraries(workspan_test_support PUBLIC VTK::CommonCore VTK::CommonTransforms)
+  target_compile_definitions(workspan_test_support PUBLIC WORKSPAN_HAVE_VTK=1)
+endif()
 target_compile_definitions(workspan_test_support PUBLIC
   WORKSPAN_EXE="$<TARGET_FILE:workspan>"
   WORKSPAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

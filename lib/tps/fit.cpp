@@ -44,7 +44,8 @@ Eigen::MatrixXd kernel_matrix(Kernel kernel, const Eigen::MatrixX3d& C, double s
           (C.col(2).tail(m).array() - C(j, 2)).square();
     switch (kernel) {
       case Kernel::Paper:
-        seg = seg * seg.max(std::numeric_limits<double>::min()).log();
+        for (Eigen::Index i = 0; i < m; ++i)
+          seg[i] = seg[i] > 0.0 ? seg[i] * std::log(seg[i]) : 0.0;
         break;
       case Kernel::Biharmonic:
         seg = seg.sqrt();

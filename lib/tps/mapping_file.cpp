@@ -123,7 +123,8 @@ ThinPlateSpline parse_mapping(const std::string& text, const std::string& name) 
   try {
     j = json::parse(text);
   } catch (const json::parse_error& e) {
-    if (e.byte >= text.size()) {
+    // nlohmann reports running out of text as "unexpected end of input".
+    if (std::string(e.what()).find("end of input") != std::string::npos) {
       r.fail("the file is truncated (the JSON ends early, after " + std::to_string(text.size()) +
              " bytes)");
     }

@@ -21,7 +21,15 @@ template <Kernel K>
 inline Block kernel_of_r2(const Block& r2, double support) {
   if constexpr (K == Kernel::Paper) {
     // r^2 ln r^2, and 0 at r = 0 (eq. 3): r2 = 0 times a finite log is exactly 0.
+#ifdef __AVX2__
     return r2 * r2.max(std::numeric_limits<double>::min()).log();
+#else
+    // Without AVX2, Eigen's packet log emulates 64-bit integer lanes and is slower than
+    // glibc's scalar log (measured: about 1.4 times).
+    Block u;
+    for (int i = 0; i < kBlock; ++i) u[i] = r2[i] > 0.0 ? r2[i] * std::log(r2[i]) : 0.0;
+    return u;
+#endif
   } else if constexpr (K == Kernel::Biharmonic) {
     return r2.sqrt();
   } else {
@@ -36,8 +44,9 @@ inline Block kernel_of_r2(const Block& r2, double support) {
 template <Kernel K>
 inline Block derivative_over_r_of_r2(const Block& r2, double support) {
   if constexpr (K == Kernel::Paper) {
-    const Block f = 2.0 * (r2.max(std::numeric_limits<double>::min()).log() + 1.0);
-    return (r2 > 0.0).select(f, 0.0);
+    Block f;
+    for (int i = 0; i < kBlock; ++i) f[i] = r2[i] > 0.0 ? 2.0 * (std::log(r2[i]) + 1.0) : 0.0;
+    return f;
   } else if constexpr (K == Kernel::Biharmonic) {
     return (r2 > 0.0).select(r2.max(std::numeric_limits<double>::min()).rsqrt(), 0.0);
   } else {

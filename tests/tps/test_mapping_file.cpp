@@ -1,0 +1,114 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The mapping file (tps/mapping_file.h): bit-exact round trip, schema and version checks.
+#include <catch2/catch.hpp>
+
+#include <Eigen/Dense>
+#include <cstring>
+#include <random>
+
+#include "common/error.h"
+#include "support/support.h"
+#include "tps/mapping_file.h"
+
+using namespace workspan;
+using Catch::Matchers::Contains;
+using workspan::test::read_text;
+using workspan::test::ScratchDir;
+using workspan::test::write_text;
+
+namespace {
+
+Eigen::MatrixX3d random_points(int n, unsigned seed, double scale) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-scale, scale);
+  Eigen::MatrixX3d P(n, 3);
+  for (Eigen::Index i = 0; i < P.size(); ++i) P.data()[i] = u(rng);
+  return P;
+}
+
+bool same_bits(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() &&
+         std::memcmp(a.data(), b.data(), sizeof(double) * std::size_t(a.size())) == 0;
+}
+
+ThinPlateSpline example_spline(Kernel k) {
+  const auto S = random_points(50, 3, 0.2);
+  Eigen::MatrixX3d T = S * 1.7;
+  T.col(2) += S.col(0).array().square().matrix();
+  FitOptions o{k, 1e-7, k == Kernel::Wendland ? 0.3 : 0.0};
+  return fit_tps(S, T, o);
+}
+
+}  // namespace
+
+TEST_CASE("mapping file: write/read round trip is bit-exact and evaluates to the same bits",
+          "[tps][mapping_file]") {
+  ScratchDir dir;
+  for (Kernel k : {Kernel::Paper, Kernel::Biharmonic, Kernel::Wendland}) {
+    INFO(kernel_name(k));
+    const ThinPlateSpline g = example_spline(k);
+    write_mapping(dir / "map.json", g);
+    const ThinPlateSpline h = read_mapping(dir / "map.json");
+    const SplineParts &a = g.parts(), &b = h.parts();
+    CHECK(a.kernel == b.kernel);
+    CHECK(std::memcmp(&a.support, &b.support, sizeof(double)) == 0);
+    CHECK(std::memcmp(&a.lambda, &b.lambda, sizeof(double)) == 0);
+    CHECK(std::memcmp(&a.scale, &b.scale, sizeof(double)) == 0);
+    CHECK(same_bits(a.centre, b.centre));
+    CHECK(same_bits(a.centres, b.centres));
+    CHECK(same_bits(a.weights, b.weights));
+    CHECK(same_bits(a.affine, b.affine));
+    CHECK(same_bits(a.source, b.source));
+    CHECK(same_bits(a.target, b.target));
+    CHECK(h.bending_energy() == g.bending_energy());
+    CHECK(h.condition_estimate() == g.condition_estimate());
+    const auto X = random_points(200, 9, 0.3);
+    CHECK(same_bits(g.evaluate(X), h.evaluate(X)));
+    // Writing the re-read spline gives the same text.
+    CHECK(mapping_json(h) == read_text(dir / "map.json"));
+  }
+}
+
+TEST_CASE("mapping file: unknown fields are ignored and extra fields can be added",
+          "[tps][mapping_file]") {
+  const ThinPlateSpline g = example_spline(Kernel::Paper);
+  const std::string text = mapping_json(g, R"({"boundary": {"path": "slave.ply"}})");
+  CHECK_THAT(text, Contains("\"boundary\""));
+  const ThinPlateSpline h = parse_mapping(text, "map.json");
+  CHECK(same_bits(h.parts().weights, g.parts().weights));
+  CHECK_THROWS_AS(mapping_json(g, R"({"kernel": "x"})"), InputError);
+}
+
+TEST_CASE("mapping file: bad files are rejected with a message naming the file",
+          "[tps][mapping_file]") {
+  const std::string good = mapping_json(example_spline(Kernel::Paper));
+  auto rejects = [](const std::string& text, const std::string& needle) {
+    INFO(needle);
+    try {
+      (void)parse_mapping(text, "bad.json");
+      FAIL("no error");
+    } catch (const InputError& e) {
+      CHECK_THAT(e.what(), Contains("bad.json") && Contains(needle));
+    }
+  };
+  auto replaced = [&good](const std::string& from, const std::string& to) {
+    std::string s = good;
+    const auto at = s.find(from);
+    REQUIRE(at != std::string::npos);
+    return s.replace(at, from.size(), to);
+  };
+  rejects(good.substr(0, good.size() / 2), "truncated");
+  rejects("", "truncated");
+  rejects("{\"a\": 1}", "not a workspan mapping file");
+  rejects("[1, 2]", "not a workspan mapping file");
+  rejects("{\"format\": \"workspan-mapping\", \"version\": 1, ]", "not valid JSON");
+  rejects(replaced("\"version\": 1", "\"version\": 2"), "version 2 is not supported");
+  rejects(replaced("\"kernel\": \"paper\"", "\"kernel\": \"gaussian\""), "kernel");
+  rejects(replaced("\"units\": \"m\"", "\"units\": \"mm\""), "units");
+  rejects(replaced("\"weights\"", "\"weightz\""), "missing field \"weights\"");
+  rejects(replaced("\"affine\": [", "\"affine\": [[1, 2, 3], "), "affine");
+  rejects(replaced("\"scale\": ", "\"scale\": -"), "scale");
+  rejects(replaced("\"lambda\": ", "\"lambda\": \"x\", \"lambda_old\": "), "lambda");
+  ScratchDir dir;
+  CHECK_THROWS_WITH(read_mapping(dir / "missing.json"), Contains("missing.json"));
+}

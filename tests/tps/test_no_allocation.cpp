@@ -1,0 +1,66 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// One-point evaluation and the Jacobian allocate nothing on the heap (the 1 kHz loop).
+//
+// The test binary's malloc counts calls made while a flag is set and forwards to glibc's
+// allocator (__libc_malloc), so free() and every other allocator entry point stay glibc's.
+// Eigen's dynamic matrices and operator new both come through malloc.
+#include <catch2/catch.hpp>
+
+#include <Eigen/Dense>
+#include <atomic>
+#include <cstddef>
+#include <random>
+
+#include "tps/spline.h"
+
+extern "C" void* __libc_malloc(std::size_t size);
+
+namespace {
+thread_local bool counting = false;
+thread_local long allocations = 0;
+}  // namespace
+
+extern "C" void* malloc(std::size_t size) {
+  if (counting) ++allocations;
+  return __libc_malloc(size);
+}
+
+using namespace workspan;
+
+TEST_CASE("tps: one-point evaluation and Jacobian make no heap allocation", "[tps]") {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Eigen::MatrixX3d S(101, 3);  // not a multiple of the evaluation block
+  for (Eigen::Index i = 0; i < S.size(); ++i) S.data()[i] = u(rng);
+  const Eigen::MatrixX3d T = 1.5 * S + S.cwiseProduct(S);
+  // The counter itself works: a dynamic Eigen vector allocates.
+  counting = true;
+  allocations = 0;
+  {
+    Eigen::VectorXd v(1000);
+    v.setOnes();
+    REQUIRE(v.sum() == 1000.0);
+  }
+  counting = false;
+  REQUIRE(allocations >= 1);
+
+  FitOptions wendland{Kernel::Wendland, 0.0, 0.7};
+  for (const FitOptions& o :
+       {FitOptions{Kernel::Paper}, FitOptions{Kernel::Biharmonic}, wendland}) {
+    INFO(kernel_name(o.kernel));
+    const ThinPlateSpline g = fit_tps(S, T, o);
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d jsum = Eigen::Matrix3d::Zero();
+    counting = true;
+    allocations = 0;
+    for (int k = 0; k < 100; ++k) {
+      const Eigen::Vector3d x(0.01 * k - 0.5, 0.3, -0.2);
+      sum += g(x);
+      jsum += g.jacobian(x);
+    }
+    counting = false;
+    CHECK(allocations == 0);
+    CHECK(sum.allFinite());
+    CHECK(jsum.allFinite());
+  }
+}
