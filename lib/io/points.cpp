@@ -681,30 +681,129 @@ class StderrCapture {
   int saved_ = -1;
 };
 
-/// PCL parses bad ascii numbers as 0 without a word (atof), so an ascii body is checked here
-/// first: every token must be a number, with its line and column named otherwise.
-void check_ascii_pcd_body(const fs::path& path, std::string_view text) {
+/// PCL's reader trusts its header (a garbage file can crash it) and parses bad ascii numbers
+/// as 0 without a word (atof), so the header and an ascii body are checked here first, with
+/// the line and column named; PCL then reads what passed.
+void check_pcd(const fs::path& path, std::string_view text) {
+  const std::string where = path.string();
+  const auto fail = [&](std::size_t line, const std::string& what) {
+    throw InputError(where + ":" + std::to_string(line) + ": " + what);
+  };
+  const auto whole = [](std::string_view t, double& v) {
+    return parse_finite_double(t, v) && v >= 0 && v == std::floor(v) && v < 1e12;
+  };
   LineReader lines(text);
   std::string_view line;
-  bool in_body = false;
+  std::size_t fields = 0;
+  std::vector<double> sizes, counts;
+  double width = -1, height = -1, points = -1;
+  std::string data;
   while (lines.next(line)) {
     const auto tok = split_blanks(line);
-    if (tok.empty() || (!in_body && tok[0].front() == '#')) continue;
-    if (!in_body) {
-      if (tok[0] == "DATA") {
-        if (tok.size() < 2 || tok[1] != "ascii") return;  // binary: PCL checks sizes
-        in_body = true;
-      }
+    if (tok.empty() || tok[0].front() == '#') continue;
+    const std::size_t n = lines.number();
+    const std::string_view key = tok[0];
+    const std::size_t values = tok.size() - 1;
+    if (key == "VERSION") {
       continue;
+    } else if (key == "FIELDS" || key == "COLUMNS") {
+      fields = values;
+      if (fields == 0) fail(n, "FIELDS names no field; a point file needs FIELDS x y z");
+    } else if (key == "SIZE" || key == "TYPE" || key == "COUNT") {
+      if (fields == 0) fail(n, std::string(key) + " comes before FIELDS");
+      if (values != fields) {
+        fail(n, std::string(key) + " has " + std::to_string(values) + " entries for " +
+                    std::to_string(fields) + " fields");
+      }
+      for (std::size_t k = 1; k < tok.size(); ++k) {
+        double v = 0;
+        if (key == "TYPE") {
+          if (tok[k] != "F" && tok[k] != "I" && tok[k] != "U")
+            fail(n, "TYPE '" + std::string(tok[k]) + "' is not F, I or U");
+        } else if (!whole(tok[k], v) || (key == "SIZE" && v != 1 && v != 2 && v != 4 && v != 8) ||
+                   (key == "COUNT" && v < 1)) {
+          fail(n, std::string(key) + " entry '" + std::string(tok[k]) + "' is not valid");
+        } else {
+          (key == "SIZE" ? sizes : counts).push_back(v);
+        }
+      }
+    } else if (key == "WIDTH" || key == "HEIGHT" || key == "POINTS") {
+      double v = 0;
+      if (values != 1 || !whole(tok[1], v)) fail(n, std::string(key) + " needs one whole number");
+      (key == "WIDTH" ? width : key == "HEIGHT" ? height : points) = v;
+    } else if (key == "VIEWPOINT") {
+      if (values != 7) fail(n, "VIEWPOINT needs 7 numbers (tx ty tz qw qx qy qz)");
+    } else if (key == "DATA") {
+      if (values != 1 || (tok[1] != "ascii" && tok[1] != "binary" && tok[1] != "binary_compressed"))
+        fail(n, "DATA must be ascii, binary or binary_compressed");
+      data = std::string(tok[1]);
+      break;
+    } else {
+      fail(n, "unknown PCD header line '" + std::string(key) +
+                  "'; is this a .pcd file? (expected VERSION, FIELDS, SIZE, TYPE, COUNT, WIDTH, "
+                  "HEIGHT, VIEWPOINT, POINTS, DATA)");
+    }
+  }
+  if (data.empty()) {
+    throw InputError("'" + where +
+                     "': no DATA line ends the PCD header; the file is truncated "
+                     "or not a .pcd file");
+  }
+  if (fields == 0 || sizes.size() != fields || width < 0 || height < 0) {
+    throw InputError("'" + where + "': the PCD header needs FIELDS, SIZE, TYPE, WIDTH and HEIGHT");
+  }
+  if (counts.empty()) counts.assign(fields, 1.0);
+  if (points < 0) points = width * height;
+  if (points != width * height) {
+    throw InputError("'" + where + "': POINTS " + format_double(points) + " is not WIDTH x HEIGHT");
+  }
+  double per_point = 0, values_per_point = 0;
+  for (std::size_t f = 0; f < fields; ++f) {
+    per_point += sizes[f] * counts[f];
+    values_per_point += counts[f];
+  }
+  const std::size_t body = lines.position();
+  const double remaining = static_cast<double>(text.size() > body ? text.size() - body : 0);
+  if (data == "binary" && remaining < points * per_point) {
+    throw InputError("'" + where + "': " + format_double(points) + " points of " +
+                     format_double(per_point) + " bytes need " + format_double(points * per_point) +
+                     " bytes after the header at byte " + std::to_string(body) + ", the file has " +
+                     format_double(remaining) + "; the binary PCD file is truncated");
+  }
+  if (data == "binary_compressed") {
+    std::uint32_t sizes_of[2] = {0, 0};
+    if (remaining < 8) {
+      throw InputError("'" + where + "': the compressed PCD data is truncated at byte " +
+                       std::to_string(text.size()));
+    }
+    std::memcpy(sizes_of, text.data() + body, 8);
+    if (sizes_of[0] > remaining - 8 || sizes_of[1] != points * per_point) {
+      throw InputError("'" + where + "': the compressed PCD data at byte " + std::to_string(body) +
+                       " is truncated or its sizes do not match the header");
+    }
+  }
+  if (data != "ascii") return;
+  double rows = 0;
+  while (lines.next(line)) {
+    const auto tok = split_blanks(line);
+    if (tok.empty()) continue;
+    ++rows;
+    if (static_cast<double>(tok.size()) != values_per_point) {
+      fail(lines.number(), std::to_string(tok.size()) + " values where the header's fields need " +
+                               format_double(values_per_point));
     }
     for (std::size_t k = 0; k < tok.size(); ++k) {
       double v = 0.0;
       if (!parse_finite_double(tok[k], v)) {
-        throw InputError(path.string() + ":" + std::to_string(lines.number()) + ":" +
+        throw InputError(where + ":" + std::to_string(lines.number()) + ":" +
                          std::to_string(k + 1) + ": '" + std::string(tok[k]) +
                          "' is not a finite number; fix or remove the point");
       }
     }
+  }
+  if (rows != points) {
+    throw InputError("'" + where + "': " + format_double(rows) + " data lines where POINTS says " +
+                     format_double(points) + "; the file is truncated or POINTS is wrong");
   }
 }
 
@@ -767,7 +866,7 @@ PointSet read_pcd_point_set(const fs::path& path) {
                      "' is empty; a .pcd file starts with a header (VERSION, "
                      "FIELDS, ...)");
   }
-  check_ascii_pcd_body(path, text);
+  check_pcd(path, text);
   pcl::PCLPointCloud2 cloud;
   Eigen::Vector4f origin;
   Eigen::Quaternionf orientation;

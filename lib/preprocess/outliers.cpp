@@ -1,0 +1,157 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "preprocess/outliers.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include <pcl/filters/radius_outlier_removal.h>
+#include <pcl/filters/statistical_outlier_removal.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include "common/error.h"
+#include "preprocess/kdtree.h"
+
+namespace workspan {
+
+namespace {
+
+std::string number(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
+pcl::PointCloud<pcl::PointXYZ>::Ptr to_pcl(const Eigen::Ref<const Eigen::MatrixX3d>& P) {
+  auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  cloud->resize(static_cast<std::size_t>(P.rows()));
+  for (Eigen::Index i = 0; i < P.rows(); ++i) {
+    (*cloud)[static_cast<std::size_t>(i)] = pcl::PointXYZ(
+        static_cast<float>(P(i, 0)), static_cast<float>(P(i, 1)), static_cast<float>(P(i, 2)));
+  }
+  cloud->width = static_cast<std::uint32_t>(P.rows());
+  cloud->height = 1;
+  cloud->is_dense = true;
+  return cloud;
+}
+
+std::vector<Eigen::Index> to_kept(const pcl::Indices& indices) {
+  return std::vector<Eigen::Index>(indices.begin(), indices.end());
+}
+
+void check_statistical(const Eigen::Ref<const Eigen::MatrixX3d>& P, const StatisticalOptions& o) {
+  if (o.k < 1) {
+    throw InputError("statistical outlier removal: k = " + std::to_string(o.k) +
+                     "; use k >= 1 neighbours (2 is the default)");
+  }
+  if (!std::isfinite(o.std_ratio)) {
+    throw InputError("statistical outlier removal: std_ratio must be a finite number");
+  }
+  if (P.rows() <= o.k) {
+    throw InputError("statistical outlier removal: k = " + std::to_string(o.k) +
+                     " needs more than " + std::to_string(o.k) + " points, the cloud has " +
+                     std::to_string(P.rows()) + "; use a smaller k");
+  }
+  if (!P.allFinite())
+    throw InputError("statistical outlier removal: a position is NaN or infinite");
+}
+
+}  // namespace
+
+Eigen::VectorXd mean_neighbour_distances(const Eigen::Ref<const Eigen::MatrixX3d>& P, int k) {
+  const KdTree3 tree(P);
+  Eigen::VectorXd d(P.rows());
+  parallel_chunks(P.rows(), [&](Eigen::Index begin, Eigen::Index end) {
+    std::vector<Eigen::Index> index(static_cast<std::size_t>(k + 1));
+    std::vector<double> d2(static_cast<std::size_t>(k + 1));
+    for (Eigen::Index i = begin; i < end; ++i) {
+      const int found = tree.nearest(P.row(i).transpose(), k + 1, index.data(), d2.data());
+      // Entry 0 is the point itself (or a duplicate of it, at the same distance 0).
+      double sum = 0.0;
+      for (int j = 1; j < found; ++j) sum += std::sqrt(d2[static_cast<std::size_t>(j)]);
+      d[i] = found > 1 ? sum / (found - 1) : 0.0;
+    }
+  });
+  return d;
+}
+
+FilterResult statistical_outlier_removal(const Eigen::Ref<const Eigen::MatrixX3d>& P,
+                                         const StatisticalOptions& o) {
+  check_statistical(P, o);
+  FilterResult r;
+  r.report.step = "statistical";
+  r.report.parameters = "k=" + std::to_string(o.k) + " std_ratio=" + number(o.std_ratio);
+  r.report.input_count = P.rows();
+  if (o.backend == FilterBackend::Pcl) {
+    pcl::StatisticalOutlierRemoval<pcl::PointXYZ> sor;
+    sor.setInputCloud(to_pcl(P));
+    sor.setMeanK(o.k);
+    sor.setStddevMulThresh(o.std_ratio);
+    pcl::Indices kept;
+    sor.filter(kept);
+    r.kept = to_kept(kept);
+    r.report.note = "PCL StatisticalOutlierRemoval";
+  } else {
+    const Eigen::VectorXd d = mean_neighbour_distances(P, o.k);
+    // The same statistics as PCL: mean and sample standard deviation of the mean distances.
+    const double n = static_cast<double>(d.size());
+    const double sum = d.sum();
+    const double sq_sum = d.squaredNorm();
+    const double mean = sum / n;
+    const double variance = n > 1 ? (sq_sum - sum * sum / n) / (n - 1) : 0.0;
+    const double threshold = mean + o.std_ratio * std::sqrt(std::max(variance, 0.0));
+    for (Eigen::Index i = 0; i < d.size(); ++i) {
+      if (d[i] <= threshold) r.kept.push_back(i);
+    }
+    char note[96];
+    std::snprintf(note, sizeof note, "mean distance %.3g m, threshold %.3g m", mean, threshold);
+    r.report.note = note;
+  }
+  r.report.kept_count = static_cast<Eigen::Index>(r.kept.size());
+  return r;
+}
+
+FilterResult radius_outlier_removal(const Eigen::Ref<const Eigen::MatrixX3d>& P,
+                                    const RadiusOptions& o) {
+  if (!(o.radius > 0.0) || !std::isfinite(o.radius)) {
+    throw InputError("radius outlier removal: radius = " + number(o.radius) +
+                     "; use a radius > 0 in metres (0.0015 is the default)");
+  }
+  if (o.min_neighbours < 1) {
+    throw InputError("radius outlier removal: min_neighbours = " +
+                     std::to_string(o.min_neighbours) + "; use at least 1");
+  }
+  if (!P.allFinite()) throw InputError("radius outlier removal: a position is NaN or infinite");
+  FilterResult r;
+  r.report.step = "radius";
+  r.report.parameters =
+      "radius=" + number(o.radius) + " min_neighbours=" + std::to_string(o.min_neighbours);
+  r.report.input_count = P.rows();
+  if (o.backend == FilterBackend::Pcl) {
+    pcl::RadiusOutlierRemoval<pcl::PointXYZ> ror;
+    ror.setInputCloud(to_pcl(P));
+    ror.setRadiusSearch(o.radius);
+    ror.setMinNeighborsInRadius(o.min_neighbours);
+    pcl::Indices kept;
+    ror.filter(kept);
+    r.kept = to_kept(kept);
+    r.report.note = "PCL RadiusOutlierRemoval";
+  } else {
+    const KdTree3 tree(P);
+    std::vector<char> keep(static_cast<std::size_t>(P.rows()), 0);
+    const Eigen::Index need = o.min_neighbours + 1;  // the count includes the point itself
+    parallel_chunks(P.rows(), [&](Eigen::Index begin, Eigen::Index end) {
+      for (Eigen::Index i = begin; i < end; ++i) {
+        keep[static_cast<std::size_t>(i)] =
+            tree.count_within(P.row(i).transpose(), o.radius, need) >= need;
+      }
+    });
+    for (Eigen::Index i = 0; i < P.rows(); ++i) {
+      if (keep[static_cast<std::size_t>(i)]) r.kept.push_back(i);
+    }
+  }
+  r.report.kept_count = static_cast<Eigen::Index>(r.kept.size());
+  return r;
+}
+
+}  // namespace workspan

@@ -1,0 +1,212 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "preprocess/voxel.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <limits>
+
+#include <pcl/filters/uniform_sampling.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include "common/error.h"
+
+namespace workspan {
+
+namespace {
+
+std::string number(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
+void check_leaf(const Eigen::Ref<const Eigen::MatrixX3d>& P, double leaf) {
+  if (!(leaf > 0.0) || !std::isfinite(leaf)) {
+    throw InputError("voxel down-sampling: leaf = " + number(leaf) +
+                     "; use a voxel edge > 0 in metres (0.002 is the default)");
+  }
+  if (!P.allFinite()) throw InputError("voxel down-sampling: a position is NaN or infinite");
+}
+
+struct Keyed {
+  std::int64_t key[3];
+  Eigen::Index row;
+};
+
+std::vector<Eigen::Index> voxel_fast(const Eigen::Ref<const Eigen::MatrixX3d>& P, double leaf) {
+  const double limit = 0x1p62;
+  std::vector<Keyed> keyed(static_cast<std::size_t>(P.rows()));
+  for (Eigen::Index i = 0; i < P.rows(); ++i) {
+    Keyed& k = keyed[static_cast<std::size_t>(i)];
+    for (int a = 0; a < 3; ++a) {
+      const double v = std::floor(P(i, a) / leaf);
+      if (std::abs(v) > limit) {
+        throw InputError("voxel down-sampling: coordinate " + number(P(i, a)) + " / leaf " +
+                         number(leaf) + " exceeds a 64-bit voxel index; use a larger leaf");
+      }
+      k.key[a] = static_cast<std::int64_t>(v);
+    }
+    k.row = i;
+  }
+  std::sort(keyed.begin(), keyed.end(), [](const Keyed& a, const Keyed& b) {
+    if (a.key[0] != b.key[0]) return a.key[0] < b.key[0];
+    if (a.key[1] != b.key[1]) return a.key[1] < b.key[1];
+    if (a.key[2] != b.key[2]) return a.key[2] < b.key[2];
+    return a.row < b.row;
+  });
+  std::vector<Eigen::Index> kept;
+  for (std::size_t begin = 0; begin < keyed.size();) {
+    std::size_t end = begin + 1;
+    const auto same = [&](std::size_t j) {
+      return keyed[j].key[0] == keyed[begin].key[0] && keyed[j].key[1] == keyed[begin].key[1] &&
+             keyed[j].key[2] == keyed[begin].key[2];
+    };
+    while (end < keyed.size() && same(end)) ++end;
+    Eigen::Vector3d centre;
+    for (int a = 0; a < 3; ++a) centre[a] = (static_cast<double>(keyed[begin].key[a]) + 0.5) * leaf;
+    // Rows are ascending within the voxel: a strict '<' keeps the earliest on a tie.
+    Eigen::Index best = keyed[begin].row;
+    double best_d = (P.row(best).transpose() - centre).squaredNorm();
+    for (std::size_t j = begin + 1; j < end; ++j) {
+      const double d = (P.row(keyed[j].row).transpose() - centre).squaredNorm();
+      if (d < best_d) {
+        best_d = d;
+        best = keyed[j].row;
+      }
+    }
+    kept.push_back(best);
+    begin = end;
+  }
+  std::sort(kept.begin(), kept.end());
+  return kept;
+}
+
+/// PCL's voxel index of a coordinate, computed as PCL does (float times inverse leaf).
+std::int64_t pcl_voxel(float v, float inverse_leaf) {
+  return static_cast<std::int64_t>(std::floor(v * inverse_leaf));
+}
+
+/// Split `rows` into blocks each spanning at most 2^31 - 1 of PCL's voxels (the int32 index
+/// of UniformSampling and VoxelGrid), cutting between voxels so that no voxel is shared.
+void split_for_pcl(const std::vector<Eigen::Vector3f>& points, float inverse_leaf,
+                   std::vector<Eigen::Index> rows, std::vector<std::vector<Eigen::Index>>& blocks) {
+  std::int64_t lo[3], hi[3];
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = std::numeric_limits<std::int64_t>::max();
+    hi[a] = std::numeric_limits<std::int64_t>::min();
+  }
+  for (const Eigen::Index r : rows) {
+    for (int a = 0; a < 3; ++a) {
+      const std::int64_t v = pcl_voxel(points[static_cast<std::size_t>(r)][a], inverse_leaf);
+      lo[a] = std::min(lo[a], v);
+      hi[a] = std::max(hi[a], v);
+    }
+  }
+  double count = 1.0;
+  int widest = 0;
+  for (int a = 0; a < 3; ++a) {
+    count *= static_cast<double>(hi[a] - lo[a] + 1);
+    if (hi[a] - lo[a] > hi[widest] - lo[widest]) widest = a;
+  }
+  if (count <= static_cast<double>(std::numeric_limits<std::int32_t>::max())) {
+    blocks.push_back(std::move(rows));
+    return;
+  }
+  const std::int64_t mid = lo[widest] + (hi[widest] - lo[widest]) / 2;
+  std::vector<Eigen::Index> left, right;
+  for (const Eigen::Index r : rows) {
+    (pcl_voxel(points[static_cast<std::size_t>(r)][widest], inverse_leaf) <= mid ? left : right)
+        .push_back(r);
+  }
+  rows.clear();
+  rows.shrink_to_fit();
+  split_for_pcl(points, inverse_leaf, std::move(left), blocks);
+  split_for_pcl(points, inverse_leaf, std::move(right), blocks);
+}
+
+std::vector<Eigen::Index> voxel_pcl(const Eigen::Ref<const Eigen::MatrixX3d>& P, double leaf,
+                                    std::size_t& block_count) {
+  const auto inverse_leaf = static_cast<float>(1.0 / leaf);
+  std::vector<Eigen::Vector3f> points(static_cast<std::size_t>(P.rows()));
+  const double limit = static_cast<double>(std::numeric_limits<std::int32_t>::max());
+  for (Eigen::Index i = 0; i < P.rows(); ++i) {
+    points[static_cast<std::size_t>(i)] = P.row(i).transpose().cast<float>();
+    for (int a = 0; a < 3; ++a) {
+      if (std::abs(std::floor(points[static_cast<std::size_t>(i)][a] * inverse_leaf)) >= limit) {
+        throw InputError("voxel down-sampling: coordinate " + number(P(i, a)) + " / leaf " +
+                         number(leaf) +
+                         " exceeds PCL's 32-bit voxel index; use the fast backend or a larger "
+                         "leaf, or move the cloud nearer the origin");
+      }
+    }
+  }
+  std::vector<Eigen::Index> all(static_cast<std::size_t>(P.rows()));
+  for (Eigen::Index i = 0; i < P.rows(); ++i) all[static_cast<std::size_t>(i)] = i;
+  std::vector<std::vector<Eigen::Index>> blocks;
+  split_for_pcl(points, inverse_leaf, std::move(all), blocks);
+  block_count = blocks.size();
+
+  std::vector<Eigen::Index> kept;
+  for (const std::vector<Eigen::Index>& block : blocks) {
+    auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+    cloud->resize(block.size());
+    for (std::size_t j = 0; j < block.size(); ++j) {
+      const Eigen::Vector3f& p = points[static_cast<std::size_t>(block[j])];
+      (*cloud)[j] = pcl::PointXYZ(p.x(), p.y(), p.z());
+    }
+    cloud->width = static_cast<std::uint32_t>(block.size());
+    cloud->height = 1;
+    cloud->is_dense = true;
+    pcl::UniformSampling<pcl::PointXYZ> sampling(true);  // true: record the removed indices
+    sampling.setInputCloud(cloud);
+    sampling.setRadiusSearch(leaf);
+    pcl::PointCloud<pcl::PointXYZ> out;
+    sampling.filter(out);
+    std::vector<char> removed(block.size(), 0);
+    for (const auto r : *sampling.getRemovedIndices()) removed[static_cast<std::size_t>(r)] = 1;
+    for (std::size_t j = 0; j < block.size(); ++j) {
+      if (!removed[j]) kept.push_back(block[j]);
+    }
+  }
+  std::sort(kept.begin(), kept.end());
+  return kept;
+}
+
+}  // namespace
+
+double voxel_count(const Eigen::Ref<const Eigen::MatrixX3d>& P, double leaf) {
+  if (P.rows() == 0) return 0.0;
+  const Eigen::RowVector3d lo = P.colwise().minCoeff();
+  const Eigen::RowVector3d hi = P.colwise().maxCoeff();
+  double count = 1.0;
+  for (int a = 0; a < 3; ++a) {
+    count *= std::floor(hi[a] / leaf) - std::floor(lo[a] / leaf) + 1.0;
+  }
+  return count;
+}
+
+FilterResult voxel_downsample(const Eigen::Ref<const Eigen::MatrixX3d>& P, const VoxelOptions& o) {
+  check_leaf(P, o.leaf);
+  FilterResult r;
+  r.report.step = "voxel";
+  r.report.parameters = "leaf=" + number(o.leaf);
+  r.report.input_count = P.rows();
+  if (o.backend == FilterBackend::Pcl) {
+    std::size_t blocks = 0;
+    r.kept = voxel_pcl(P, o.leaf, blocks);
+    r.report.note = "PCL UniformSampling";
+    if (blocks > 1) {
+      r.report.note += ", in " + std::to_string(blocks) + " blocks: the bounding box holds " +
+                       number(voxel_count(P, o.leaf)) + " voxels, more than PCL's int32 index";
+    }
+  } else {
+    r.kept = voxel_fast(P, o.leaf);
+  }
+  r.report.kept_count = static_cast<Eigen::Index>(r.kept.size());
+  return r;
+}
+
+}  // namespace workspan
