@@ -9,6 +9,7 @@
 #include "common/output.h"
 #include "io/points.h"
 #include "tps/mapping_file.h"
+#include "tps/sparse/wendland_fit.h"
 #include "tps/spline.h"
 
 namespace workspan::cli {
@@ -41,7 +42,9 @@ void run_tps_fit(const TpsFitOptions& o) {
                      o.target + "' has " + std::to_string(T.rows()) +
                      "; row i of the source must pair with row i of the target");
   }
-  const ThinPlateSpline g = fit_tps(S, T, fit);
+  // Wendland's K is sparse: CHOLMOD through the Schur complement scales to 10^5 landmarks.
+  const ThinPlateSpline g =
+      fit.kernel == Kernel::Wendland ? fit_wendland_sparse(S, T, fit) : fit_tps(S, T, fit);
   write_mapping(out, g);
   tx.commit();
   const double residual = g.landmark_residuals().rowwise().norm().maxCoeff();

@@ -123,8 +123,11 @@ ThinPlateSpline parse_mapping(const std::string& text, const std::string& name) 
   try {
     j = json::parse(text);
   } catch (const json::parse_error& e) {
-    // nlohmann reports running out of text as "unexpected end of input".
-    if (std::string(e.what()).find("end of input") != std::string::npos) {
+    // Running out of text: nlohmann says "unexpected end of input", or fails on the last
+    // byte inside an unfinished token (a string cut off before its closing quote).
+    const std::string what = e.what();
+    const bool at_end = e.byte >= text.size() && what.find("unexpected '") == std::string::npos;
+    if (what.find("end of input") != std::string::npos || at_end) {
       r.fail("the file is truncated (the JSON ends early, after " + std::to_string(text.size()) +
              " bytes)");
     }
