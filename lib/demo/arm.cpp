@@ -144,6 +144,8 @@ ArmModel arm_preset(const std::string& name, double body_height) {
     m.lower = degrees(0, 0, -22, 75, 0, 10, -5, 0.35);
     m.upper = degrees(5, 8, 35, 100, 0, 20, 5, 0.45);
     m.elbow_coupling = 2.0;
+    m.min_speed = 0.25;
+    m.max_speed = 0.7;
     m.rest = degrees(2, 4, 5, 90, 0, 15, 0, 0.4);
   } else {
     std::string names;

@@ -59,6 +59,9 @@ struct ArmModel {
   /// the angle between the upper arm and the downward vertical.
   double elbow_coupling = 0.0;
   Eigen::Vector3d shoulder = Eigen::Vector3d::Zero();  ///< shoulder centre, device frame
+  /// Joint speed of the demonstrations' movements, radians per second: each movement draws
+  /// its mean speed uniformly from this range (hypertonic arms move slowly).
+  double min_speed = 0.4, max_speed = 1.2;
 };
 
 /// The joint centres and the end-effector for one posture, device frame, metres.

@@ -372,12 +372,12 @@ Demonstration simulate(const SimulationOptions& o) {
 
   if (is_arm(o.scenario)) {
     const ArmModel m = arm_preset(o.scenario, o.body_height);
-    // Joint speeds of 35..115 degrees/s per movement (the grip reach counts as if one unit
-    // of hand fraction were one radian, times two).
+    // Mean joint speeds from the model's range (23..69 degrees/s by default; the grip reach
+    // counts as if one unit of hand fraction were two radians).
     const auto duration_of = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
       Eigen::VectorXd d = (b - a).cwiseAbs();
       d[kGripReach] *= 2.0;
-      return std::max(0.3, d.maxCoeff() / plan_random.uniform(0.6, 2.0));
+      return std::max(0.3, d.maxCoeff() / plan_random.uniform(m.min_speed, m.max_speed));
     };
     const auto next = [&](const Eigen::VectorXd&) -> Eigen::VectorXd {
       return arm_target(m, plan_random);
