@@ -371,6 +371,10 @@ Demonstration simulate(const SimulationOptions& o) {
   for (Eigen::Index k = 0; k < count; ++k) demo.t[k] = static_cast<double>(k) / o.rate;
 
   if (is_arm(o.scenario)) {
+    if (!o.dimensions.empty()) {
+      throw InputError("--dimensions sets an object's size; the arm scenario '" + o.scenario +
+                       "' takes --body-height instead");
+    }
     const ArmModel m = arm_preset(o.scenario, o.body_height);
     // Mean joint speeds from the model's range (23..69 degrees/s by default; the grip reach
     // counts as if one unit of hand fraction were two radians).

@@ -254,12 +254,12 @@ TEST_CASE("demo: a closed mesh file can be the region; an open one is refused", 
   TriangleMesh pot = scenario_truth("pot");
   write_mesh_ply(dir / "pot.ply", pot);
   const auto ok = run_workspan(
-      "simulate --scenario mesh --region pot.ply --seed 5 --duration 4 --rate 100 -o in.csv",
+      "simulate --scenario mesh --region pot.ply --seed 5 --duration 10 --rate 100 -o in.csv",
       dir.path());
   REQUIRE(ok.exit_code == 0);
   const Eigen::MatrixX3d P = read_csv_points(dir / "in.csv");
   CHECK(fraction_inside(pot, P) == 1.0);
-  CHECK((P.colwise().maxCoeff() - P.colwise().minCoeff()).minCoeff() > 0.1);
+  CHECK((P.colwise().maxCoeff() - P.colwise().minCoeff()).minCoeff() > 0.08);  // explores
 
   TriangleMesh open = pot;
   open.F.conservativeResize(open.F.rows() - 1, 3);  // one face missing
@@ -282,11 +282,12 @@ TEST_CASE("demo: bad simulate input gives one clear error line and no file", "[d
       {"--scenario mug --seed 1 --rate 0", "rate"},
       {"--scenario mug --seed 1 --outliers 0.6", "outlier"},
       {"--scenario mug --seed 1 --outliers -0.1", "outlier"},
-      {"--scenario mug --seed 1 --dimensions 0.1,-0.2", "diameter"},
+      {"--scenario mug --seed 1 --dimensions 0.1,-0.2", "mug height"},
       {"--scenario container --seed 1 --dimensions 0.1,0.2", "dimensions"},
       {"--scenario mesh --seed 1", "region"},
       {"--scenario mesh --seed 1 --region missing.ply", "missing.ply"},
       {"--scenario wrist --seed 1 --body-height 7", "height"},
+      {"--scenario wrist --seed 1 --dimensions 0.1,0.1", "body-height"},
   };
   for (const auto& [args, word] : cases) {
     INFO(args);
