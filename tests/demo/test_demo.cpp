@@ -316,3 +316,44 @@ TEST_CASE("demo: a shipped dataset regenerates byte for byte with its command", 
   CHECK(read_text(dir / "mug_truth.ply") ==
         read_text(workspan::test::source_path("datasets/mug_truth.ply")));
 }
+
+TEST_CASE("demo: the tremor's spectrum peaks between 8 and 12 Hz", "[demo]") {
+  SimulationOptions o = short_run("container");
+  o.resolution = 0.0;
+  const Demonstration with = simulate(o);
+  o.tip_radius = o.tip_radius + std::sqrt(3.0) * o.tremor;  // same wall margin, same targets
+  o.tremor = 0.0;
+  const Demonstration without = simulate(o);
+  const Eigen::VectorXd x = with.positions.col(0) - without.positions.col(0);
+  double best_power = 0.0, best_frequency = 0.0;
+  for (double f = 0.5; f <= 60.0; f += 0.25) {
+    double re = 0.0, im = 0.0;
+    for (Eigen::Index k = 0; k < x.size(); ++k) {
+      re += x[k] * std::cos(2.0 * std::numbers::pi * f * with.t[k]);
+      im += x[k] * std::sin(2.0 * std::numbers::pi * f * with.t[k]);
+    }
+    if (re * re + im * im > best_power) {
+      best_power = re * re + im * im;
+      best_frequency = f;
+    }
+  }
+  CHECK(best_frequency >= 8.0);
+  CHECK(best_frequency <= 12.0);
+}
+
+TEST_CASE("demo: the hypertonic elbow extends less the higher the shoulder lifts", "[demo]") {
+  const ArmModel m = arm_preset("hypertonic");
+  JointAngles low = m.rest, high = m.rest;
+  low[kShoulderFlexion] = m.lower[kShoulderFlexion];
+  low[kShoulderAbduction] = m.lower[kShoulderAbduction];
+  high[kShoulderFlexion] = m.upper[kShoulderFlexion];
+  high[kShoulderAbduction] = m.upper[kShoulderAbduction];
+  CHECK(shoulder_elevation(m, high) > shoulder_elevation(m, low) + 5 * kDeg);
+  CHECK(elbow_flexion_floor(m, high) > elbow_flexion_floor(m, low) + 10 * kDeg);
+  high[kElbowFlexion] = m.lower[kElbowFlexion];  // try to extend fully
+  CHECK(constrain(m, high)[kElbowFlexion] == Approx(elbow_flexion_floor(m, high)));
+  CHECK(!within_limits(m, high));
+  // The healthy arm has no such coupling.
+  const ArmModel healthy = arm_preset("healthy");
+  CHECK(elbow_flexion_floor(healthy, healthy.upper) == healthy.lower[kElbowFlexion]);
+}
