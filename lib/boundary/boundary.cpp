@@ -38,9 +38,11 @@ void validate_samples(const Eigen::MatrixX3d& P) {
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(X.transpose() * X);
   // Principal extents (square roots of the eigenvalues), ascending.
   const Eigen::Vector3d s = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt();
-  if (!(s(0) > 1e-9 * s(2))) {
+  // The eigenvalues are squares: their rounding (1e-16 of the largest) limits the extents
+  // to about 1e-8 relative, so flat means thinner than 1e-7 of the largest extent.
+  if (!(s(0) > 1e-7 * s(2))) {
     throw InputError(std::string("the samples are ") +
-                     (s(1) > 1e-9 * s(2) ? "coplanar" : "collinear") +
+                     (s(1) > 1e-7 * s(2) ? "coplanar" : "collinear") +
                      " (no spread across a plane); a boundary needs samples spanning 3D");
   }
 }

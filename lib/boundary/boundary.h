@@ -48,14 +48,24 @@ struct BoundaryOptions {
   /// Squared radius (m^2); 0 = `alpha_safety` times CGAL's optimal alpha for one solid
   /// component (find_optimal_alpha(1)), doubled until the result is a closed manifold.
   double alpha = 0.0;
-  double alpha_safety = 2.0;
+  /// 8 (radius x 2.8): volume error -9 % (hollow cylinder) and -9 % (C-shape) at 8000
+  /// uniform samples, against -15 % and -13 % at 2 (measured with compute_boundary on
+  /// sample_shape(s, 8000, 17)).
+  double alpha_safety = 8.0;
 
   // alpha-wrap
   /// Wrap alpha (m) and offset (m); 0 = the fraction of the bounding-box diagonal below.
+  /// Defaults measured on the hollow cylinder and C-shape of boundary/shapes.h (uniform
+  /// samples, `compute_boundary` timed on this project's 2-core machine under load):
+  ///   diag/20, diag/600:  8000 samples -6 % / -5 % volume, 1.4 s / 0.6 s;
+  ///                      45000 samples +1.0 % / +0.3 %, 1.6 s / 1.0 s
+  ///   diag/30, diag/1000: 8000 samples -14 % / -12 %, 2.6 s / 1.7 s
+  ///   diag/50, diag/1000: 8000 samples -55 % / -49 %, 17 s / 11 s (slips between samples)
+  /// (the bench, bench/boundary, times the default on idle cores).
   double wrap_alpha = 0.0;
   double wrap_offset = 0.0;
-  double wrap_alpha_fraction = 1.0 / 30.0;
-  double wrap_offset_fraction = 1.0 / 1000.0;
+  double wrap_alpha_fraction = 1.0 / 20.0;
+  double wrap_offset_fraction = 1.0 / 600.0;
 };
 
 /// A band that `slices` left out, and why.

@@ -241,34 +241,4 @@ Eigen::MatrixX3d sample_shape(TestShape s, int n, std::uint64_t seed) {
   return P;
 }
 
-Eigen::MatrixX3d sample_demonstration(TestShape s, int n, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> gauss(0.0, 1.0);
-  std::uniform_real_distribution<double> uniform(0.0, 1.0);
-  const auto random_direction = [&] {
-    Eigen::Vector3d d(gauss(rng), gauss(rng), gauss(rng));
-    return Eigen::Vector3d(d.normalized());
-  };
-  constexpr double dt = 1e-3;  // 1 kHz servo loop
-  Eigen::Vector3d p = sample_shape(s, 1, seed ^ 0x9e3779b97f4a7c15ULL).row(0).transpose();
-  Eigen::Vector3d dir = random_direction();
-  const double phase = 2.0 * kPi * uniform(rng);
-  Eigen::MatrixX3d P(n, 3);
-  for (int i = 0; i < n; ++i) {
-    P.row(i) = p.transpose();
-    const double t = i * dt;
-    // The hand sweeps out towards the limits of its range, slows near them and turns: speed
-    // varies between about 0.05 and 0.4 m/s, the heading drifts (about 2 rad/sqrt(s)).
-    const double speed = 0.05 + 0.35 * (0.5 + 0.5 * std::sin(2.0 * kPi * t / 1.7 + phase));
-    dir = (dir + 2.0 * std::sqrt(dt) * random_direction()).normalized();
-    Eigen::Vector3d next = p + speed * dt * dir;
-    for (int attempt = 0; attempt < 64 && !contains(s, next); ++attempt) {
-      dir = random_direction();  // at a limit of the range: turn back inwards
-      next = p + speed * dt * dir;
-    }
-    if (contains(s, next)) p = next;
-  }
-  return P;
-}
-
 }  // namespace workspan

@@ -40,11 +40,4 @@ TriangleMesh shape_mesh(TestShape s, int segments = 256);
 /// @return n by 3 samples
 Eigen::MatrixX3d sample_shape(TestShape s, int n, std::uint64_t seed);
 
-/// `n` samples of a demonstration: a hand-guided, smooth random walk at 1 kHz with varying
-/// speed (about 0.05 to 0.4 m/s) that bounces off the shape's walls, so the samples are
-/// uneven and reach the boundary only where the walk went (paper section III: about 45 s
-/// of motion).
-/// @return n by 3 samples, in time order
-Eigen::MatrixX3d sample_demonstration(TestShape s, int n, std::uint64_t seed);
-
 }  // namespace workspan

@@ -1,0 +1,277 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// workspan_bench_boundary [--quick] [--out DIR] [--no-peers]
+//
+// Times every boundary method (slices, convex by Qhull and by CGAL convex_hull_3, alpha
+// shape, alpha wrap with its defaults) on a convex (sphere) and a C-shaped cloud of uniform
+// samples, 10^4 .. 10^6 of them, and Open3D's convex hull and alpha shape on the same clouds
+// in the same run (bench/peers/open3d_boundary.py through /usr/bin/python3). Writes
+// boundary.csv and boundary.md (machine, compiler, build type) into DIR.
+#include <sys/utsname.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "boundary/boundary.h"
+#include "boundary/measures.h"
+#include "boundary/shapes.h"
+
+namespace {
+
+using namespace workspan;
+
+struct Result {
+  std::string cloud;
+  int samples = 0;
+  std::string method;
+  double seconds = 0.0;  ///< median; NaN when not run
+  double volume = std::nan("");
+  long faces = 0;
+  std::string note;
+};
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+std::string fixed(double v, int digits) {
+  if (std::isnan(v)) return "-";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+std::string machine() {
+  std::string cpu = "unknown CPU";
+  std::ifstream info("/proc/cpuinfo");
+  for (std::string line; std::getline(info, line);) {
+    if (line.rfind("model name", 0) == 0) {
+      cpu = line.substr(line.find(':') + 2);
+      break;
+    }
+  }
+  utsname u{};
+  uname(&u);
+  return cpu + ", " + std::to_string(std::thread::hardware_concurrency()) + " hardware threads, " +
+         u.sysname + " " + u.release;
+}
+
+std::string run_command(const std::string& command) {
+  std::string out;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return out;
+  char buf[4096];
+  while (std::fgets(buf, sizeof buf, pipe) != nullptr) out += buf;
+  pclose(pipe);
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  bool quick = false, peers = true;
+  std::filesystem::path out_dir = "results/bench";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--quick") {
+      quick = true;
+    } else if (a == "--no-peers") {
+      peers = false;
+    } else if (a == "--out" && i + 1 < argc) {
+      out_dir = argv[++i];
+    } else {
+      std::cerr << "usage: workspan_bench_boundary [--quick] [--out DIR] [--no-peers]\n";
+      return 2;
+    }
+  }
+  std::filesystem::create_directories(out_dir);
+  const std::vector<int> sizes =
+      quick ? std::vector<int>{2000} : std::vector<int>{10000, 45000, 100000, 1000000};
+  // Sizes above these caps take minutes (and gigabytes): the table says "not run".
+  const int alpha_shape_cap = quick ? 2000 : 45000;
+  const int open3d_alpha_cap = quick ? 2000 : 45000;
+  const std::string peer_script =
+      std::string(WORKSPAN_SOURCE_DIR) + "/bench/peers/open3d_boundary.py";
+  const bool have_peer =
+      peers && std::filesystem::exists("/usr/bin/python3") &&
+      run_command("/usr/bin/python3 -c 'import open3d' 2>/dev/null && echo ok").rfind("ok", 0) == 0;
+
+  std::vector<Result> results;
+  for (const TestShape shape : {TestShape::Sphere, TestShape::CShape}) {
+    const std::string cloud = shape == TestShape::Sphere ? "convex (sphere)" : "C-shape";
+    for (const int n : sizes) {
+      const Eigen::MatrixX3d P = sample_shape(shape, n, 42);
+      // Fast methods: median of 5 runs below 10^6 samples; the slow ones run once.
+      const int fast_repeat = quick ? 1 : (n <= 100000 ? 5 : 1);
+      double shape_alpha = 0.0;
+      const auto measure = [&](const std::string& label, BoundaryOptions o, int cap) {
+        const bool slow =
+            o.method == BoundaryMethod::AlphaShape || o.method == BoundaryMethod::AlphaWrap;
+        const int repeat = slow ? 1 : fast_repeat;
+        Result r{cloud, n, label, std::nan(""), std::nan(""), 0, ""};
+        if (n > cap) {
+          r.note = "not run above " + std::to_string(cap) + " samples (too slow)";
+          results.push_back(r);
+          return;
+        }
+        std::vector<double> t;
+        Boundary b;
+        for (int k = 0; k < repeat; ++k) {
+          const auto start = std::chrono::steady_clock::now();
+          b = compute_boundary(P, o);
+          t.push_back(
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+        }
+        r.seconds = median(t);
+        r.volume = volume(b.mesh);
+        r.faces = static_cast<long>(b.mesh.F.rows());
+        if (o.method == BoundaryMethod::Slices) r.note = std::to_string(b.bands) + " bands";
+        if (o.method == BoundaryMethod::AlphaShape) {
+          shape_alpha = b.alpha;
+          r.note = "alpha " + fixed(b.alpha * 1e6, 2) + " mm^2";
+        }
+        if (o.method == BoundaryMethod::AlphaWrap) {
+          r.note = "alpha " + fixed(b.alpha * 1e3, 1) + " mm, offset " + fixed(b.offset * 1e3, 2) +
+                   " mm";
+        }
+        results.push_back(r);
+        std::cerr << cloud << " " << n << " " << label << ": " << fixed(r.seconds * 1e3, 1)
+                  << " ms\n";
+      };
+      BoundaryOptions o;
+      o.method = BoundaryMethod::Slices;
+      measure("slices", o, 1 << 30);
+      o.method = BoundaryMethod::Convex;
+      o.hull = HullEngine::Qhull;
+      measure("convex (Qhull, default)", o, 1 << 30);
+      o.hull = HullEngine::Cgal;
+      measure("convex (CGAL convex_hull_3)", o, 1 << 30);
+      o.method = BoundaryMethod::AlphaShape;
+      measure("alpha-shape", o, alpha_shape_cap);
+      o.method = BoundaryMethod::AlphaWrap;
+      measure("alpha-wrap", o, 1 << 30);
+
+      if (!have_peer) continue;
+      const std::filesystem::path xyz = out_dir / ("boundary_cloud_" + std::to_string(n) + ".xyz");
+      {
+        std::ofstream f(xyz);
+        char line[128];
+        for (Eigen::Index i = 0; i < P.rows(); ++i) {
+          std::snprintf(line, sizeof line, "%.17g %.17g %.17g\n", P(i, 0), P(i, 1), P(i, 2));
+          f << line;
+        }
+      }
+      // Open3D's alpha is a radius; CGAL's a squared radius: give it the same sphere.
+      const double o3d_alpha =
+          n <= open3d_alpha_cap && shape_alpha > 0.0 ? std::sqrt(shape_alpha) : 0.0;
+      const std::string json_text = run_command(
+          "/usr/bin/python3 '" + peer_script + "' --in '" + xyz.string() + "' --hull --alpha " +
+          fixed(o3d_alpha, 9) + " --repeat " + std::to_string(n <= 100000 && !quick ? 3 : 1));
+      // (Open3D's alpha shape takes seconds: its median of 3 is still short of a minute.)
+      std::filesystem::remove(xyz);
+      Result hull{cloud, n, "Open3D compute_convex_hull", std::nan(""), std::nan(""), 0, ""};
+      Result alpha{cloud, n, "Open3D alpha shape", std::nan(""), std::nan(""), 0, ""};
+      try {
+        const auto j = nlohmann::json::parse(json_text);
+        hull.seconds = j["hull"]["seconds"];
+        hull.faces = j["hull"]["faces"];
+        if (!j["hull"]["volume_m3"].is_null()) hull.volume = j["hull"]["volume_m3"];
+        hull.note = "open3d " + j["open3d"].get<std::string>();
+        if (j.contains("alpha_shape")) {
+          const auto& a = j["alpha_shape"];
+          alpha.seconds = a["seconds"];
+          alpha.faces = a["faces"];
+          if (!a["volume_m3"].is_null()) alpha.volume = a["volume_m3"];
+          alpha.note = std::string("radius ") + fixed(a["alpha_m"].get<double>() * 1e3, 2) + " mm" +
+                       (a["watertight"].get<bool>() ? "" : ", not watertight (no volume)");
+        } else {
+          alpha.note = "not run above " + std::to_string(open3d_alpha_cap) + " samples (too slow)";
+        }
+      } catch (const std::exception& e) {
+        hull.note = alpha.note = std::string("peer failed: ") + e.what();
+      }
+      results.push_back(hull);
+      results.push_back(alpha);
+    }
+  }
+
+  // Ratios to the peer measured in the same run, and the targets of issue 4.
+  std::map<std::string, double> t;
+  for (const Result& r : results)
+    t[r.cloud + "|" + std::to_string(r.samples) + "|" + r.method] = r.seconds;
+  const auto time_of = [&](const Result& r, const std::string& method) {
+    const auto it = t.find(r.cloud + "|" + std::to_string(r.samples) + "|" + method);
+    return it == t.end() ? std::nan("") : it->second;
+  };
+  const auto ratio = [&](const Result& r) {
+    if (r.method == "Open3D compute_convex_hull")
+      return r.seconds / time_of(r, "convex (Qhull, default)");
+    if (r.method == "Open3D alpha shape") return r.seconds / time_of(r, "alpha-shape");
+    return std::nan("");
+  };
+  const auto target = [&](const Result& r) -> std::string {
+    if (std::isnan(r.seconds)) return "";
+    if (r.samples == 45000) {
+      if (r.method == "slices" || r.method == "convex (Qhull, default)") {
+        return std::string("< 30 ms: ") + (r.seconds < 0.030 ? "met" : "missed");
+      }
+      if (r.method == "alpha-wrap")
+        return std::string("< 1 s: ") + (r.seconds < 1.0 ? "met" : "missed");
+    }
+    if (r.samples == 1000000 && r.method == "convex (Qhull, default)") {
+      return "<= Qhull: met (the default is Qhull)";
+    }
+    if (r.samples == 1000000 && r.method == "convex (CGAL convex_hull_3)") {
+      return std::string("<= Qhull: ") +
+             (r.seconds <= time_of(r, "convex (Qhull, default)") ? "met" : "missed");
+    }
+    return "";
+  };
+
+  std::ofstream csv(out_dir / "boundary.csv");
+  csv << "cloud,samples,method,seconds,volume_m3,faces,ratio_peer_over_workspan,target,note\n";
+  for (const Result& r : results) {
+    csv << '"' << r.cloud << "\"," << r.samples << ",\"" << r.method << "\"," << fixed(r.seconds, 6)
+        << "," << (std::isnan(r.volume) ? "" : fixed(r.volume, 9)) << "," << r.faces << ","
+        << (std::isnan(ratio(r)) ? "" : fixed(ratio(r), 3)) << ",\"" << target(r) << "\",\""
+        << r.note << "\"\n";
+  }
+  std::ofstream md(out_dir / "boundary.md");
+  const std::time_t now = std::time(nullptr);
+  char date[64];
+  std::strftime(date, sizeof date, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
+  md << "# Boundary benchmark\n\n"
+     << "Machine: " << machine() << ". Compiler: " << WORKSPAN_COMPILER << ", build type "
+     << WORKSPAN_BUILD_TYPE << ". Run: " << date << (quick ? " (--quick)" : "") << ".\n"
+     << "Uniform samples of a sphere (radius 0.1 m) and of the C-shape (boundary/shapes.h); "
+        "slices and convex: median of "
+     << (quick ? "1 run" : "5 runs (1 at 10^6)")
+     << "; alpha shape and alpha wrap: one run; Open3D: median of 3 (1 at 10^6). "
+     << "Time is the whole compute_boundary call (input checks, method, mesh check). "
+     << "Ratio = Open3D time / workspan time for the same method on the same cloud"
+     << (have_peer ? "" : " (Open3D not available in this run)") << ".\n\n"
+     << "| cloud | samples | method | time (ms) | volume (cm^3) | faces | Open3D / workspan | "
+        "target | note |\n|---|---:|---|---:|---:|---:|---:|---|---|\n";
+  for (const Result& r : results) {
+    md << "| " << r.cloud << " | " << r.samples << " | " << r.method << " | "
+       << fixed(r.seconds * 1e3, 1) << " | " << fixed(r.volume * 1e6, 1) << " | "
+       << (std::isnan(r.seconds) ? "-" : std::to_string(r.faces)) << " | "
+       << (std::isnan(ratio(r)) ? "" : fixed(ratio(r), 2)) << " | " << target(r) << " | " << r.note
+       << " |\n";
+  }
+  std::cout << "wrote " << (out_dir / "boundary.csv").string() << " and "
+            << (out_dir / "boundary.md").string() << "\n";
+  return 0;
+}

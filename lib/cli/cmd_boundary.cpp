@@ -1,0 +1,160 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// workspan boundary: a workspace boundary mesh from demonstration samples (section III-A).
+#include <chrono>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "boundary/boundary.h"
+#include "boundary/measures.h"
+#include "cli/command.h"
+#include "common/error.h"
+#include "common/output.h"
+#include "io/mesh_io.h"
+#include "io/points.h"
+
+namespace workspan::cli {
+namespace {
+
+struct BoundaryCommand {
+  std::string method = "slices";
+  std::string in;
+  std::string out;
+  std::string axis = "z";
+  std::string hull = "qhull";
+  double slice_thickness = 0.0;
+  double alpha = 0.0;
+  double offset = 0.0;
+  double alpha_fraction = 0.0;
+  double offset_fraction = 0.0;
+  std::string report;
+  bool binary = false;
+};
+
+nlohmann::json report_json(const BoundaryCommand& c, const Boundary& b,
+                           const Eigen::MatrixX3d& samples, double read_seconds) {
+  nlohmann::json j;
+  j["method"] = method_name(b.method);
+  j["input"] = c.in;
+  j["output"] = c.out;
+  j["samples"] = samples.rows();
+  j["volume_m3"] = volume(b.mesh);
+  j["area_m2"] = area(b.mesh);
+  j["vertices"] = b.mesh.V.rows();
+  j["faces"] = b.mesh.F.rows();
+  j["fraction_inside"] = fraction_inside(b.mesh, samples);
+  j["seconds"] = {{"read", read_seconds}, {"boundary", b.seconds}};
+  nlohmann::json p;
+  switch (b.method) {
+    case BoundaryMethod::Slices:
+      p["axis"] = b.axis == SliceAxis::Z ? "z" : "x";
+      p["slice_thickness_m"] = b.slice_thickness;
+      p["bands"] = b.bands;
+      break;
+    case BoundaryMethod::Convex:
+      p["hull"] = hull_engine_name(b.hull);
+      break;
+    case BoundaryMethod::AlphaShape:
+      p["alpha_m2"] = b.alpha;
+      p["optimal_alpha_m2"] = b.optimal_alpha;
+      break;
+    case BoundaryMethod::AlphaWrap:
+      p["alpha_m"] = b.alpha;
+      p["offset_m"] = b.offset;
+      p["bounding_box_diagonal_m"] = bounding_box_diagonal(samples);
+      break;
+  }
+  j["parameters"] = p;
+  nlohmann::json skipped = nlohmann::json::array();
+  for (const SkippedBand& s : b.skipped) {
+    skipped.push_back({{"band", s.band},
+                       {"lo", s.lo},
+                       {"hi", s.hi},
+                       {"samples", s.samples},
+                       {"reason", s.reason}});
+  }
+  j["skipped_bands"] = skipped;
+  j["notes"] = b.notes;
+  return j;
+}
+
+void run_boundary(const BoundaryCommand& c) {
+  OutputTransaction tx;  // stage first: a bad output path fails before any work
+  const auto mesh_path = tx.stage(c.out);
+  std::filesystem::path report_path;
+  if (!c.report.empty()) report_path = tx.stage(c.report);
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const Eigen::MatrixX3d samples = read_points(c.in);
+  const double read_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  BoundaryOptions o;
+  o.method = parse_boundary_method(c.method);
+  o.axis = c.axis == "x" ? SliceAxis::X : SliceAxis::Z;
+  o.hull = c.hull == "cgal" ? HullEngine::Cgal : HullEngine::Qhull;
+  o.slice_thickness = c.slice_thickness;
+  if (o.method == BoundaryMethod::AlphaShape) o.alpha = c.alpha;
+  if (o.method == BoundaryMethod::AlphaWrap) {
+    o.wrap_alpha = c.alpha;
+    o.wrap_offset = c.offset;
+    if (c.alpha_fraction != 0.0) o.wrap_alpha_fraction = c.alpha_fraction;
+    if (c.offset_fraction != 0.0) o.wrap_offset_fraction = c.offset_fraction;
+  }
+  Boundary b;
+  try {
+    b = compute_boundary(samples, o);
+  } catch (const InputError& e) {
+    throw InputError("'" + c.in + "': " + e.what());
+  } catch (const ComputeError& e) {
+    throw ComputeError("'" + c.in + "': " + e.what());
+  }
+
+  PlyWriteOptions ply;
+  ply.binary = c.binary;
+  write_mesh_ply(mesh_path, b.mesh, ply);
+  if (!report_path.empty()) {
+    std::ofstream r(report_path);
+    r << report_json(c, b, samples, read_seconds).dump(2) << "\n";
+    if (!r) throw InputError("cannot write report '" + c.report + "'");
+  }
+  tx.commit();
+}
+
+void add_boundary(CLI::App& app) {
+  auto c = std::make_shared<BoundaryCommand>();
+  CLI::App* cmd =
+      app.add_subcommand("boundary", "workspace boundary (closed mesh) of demonstration samples");
+  cmd->add_option("--method", c->method,
+                  "slices (the paper's stacked 2D hulls), convex (3D hull), alpha-shape, "
+                  "alpha-wrap")
+      ->required()
+      ->check(CLI::IsMember({"slices", "convex", "alpha-shape", "alpha-wrap"}));
+  cmd->add_option("--in", c->in, kPointFileHelp)->required();
+  cmd->add_option("-o,--out", c->out, "output boundary mesh (.ply, double precision)")->required();
+  cmd->add_option("--axis", c->axis, "slices: z (horizontal bands) or x (vertical)")
+      ->check(CLI::IsMember({"z", "x"}));
+  cmd->add_option("--slice-thickness", c->slice_thickness,
+                  "slices: band thickness H in metres (default: from the data, recorded in "
+                  "the report)");
+  cmd->add_option("--alpha", c->alpha,
+                  "alpha-shape: squared radius in m^2 (default: 8 x CGAL's optimal); "
+                  "alpha-wrap: radius in metres (default: 1/20 of the bounding-box diagonal)");
+  cmd->add_option("--offset", c->offset,
+                  "alpha-wrap: offset in metres (default: 1/600 of the bounding-box diagonal)");
+  cmd->add_option("--alpha-fraction", c->alpha_fraction,
+                  "alpha-wrap: alpha as a fraction of the bounding-box diagonal");
+  cmd->add_option("--offset-fraction", c->offset_fraction,
+                  "alpha-wrap: offset as a fraction of the bounding-box diagonal");
+  cmd->add_option("--hull", c->hull, "convex: qhull (default, faster) or cgal (convex_hull_3)")
+      ->check(CLI::IsMember({"qhull", "cgal"}));
+  cmd->add_option("--report", c->report,
+                  "JSON report: volume, area, counts, parameters, timing, fraction of samples "
+                  "inside, skipped bands");
+  cmd->add_flag("--binary", c->binary, "write binary PLY (default ASCII, exact doubles)");
+  cmd->callback([c] { run_boundary(*c); });
+}
+
+const CommandRegistration registration{300, &add_boundary};
+
+}  // namespace
+}  // namespace workspan::cli

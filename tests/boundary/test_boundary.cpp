@@ -1,0 +1,215 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The four boundary methods on shapes with known boundaries (boundary/shapes.h).
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <limits>
+
+#include "boundary/boundary.h"
+#include "boundary/measures.h"
+#include "boundary/shapes.h"
+#include "common/error.h"
+
+using workspan::Boundary;
+using workspan::BoundaryMethod;
+using workspan::BoundaryOptions;
+using workspan::TestShape;
+
+namespace {
+
+Boundary run(const Eigen::MatrixX3d& P, BoundaryMethod method, BoundaryOptions o = {}) {
+  o.method = method;
+  return workspan::compute_boundary(P, o);
+}
+
+double relative_error(double v, double truth) {
+  return std::abs(v - truth) / truth;
+}
+
+}  // namespace
+
+TEST_CASE("boundary: the convex hull holds every sample and matches convex volumes", "[boundary]") {
+  for (const TestShape s : {TestShape::Box, TestShape::Cylinder, TestShape::Sphere}) {
+    const Eigen::MatrixX3d P = workspan::sample_shape(s, 4000, 11);
+    for (const auto engine : {workspan::HullEngine::Qhull, workspan::HullEngine::Cgal}) {
+      INFO(workspan::shape_name(s) << " " << workspan::hull_engine_name(engine));
+      BoundaryOptions o;
+      o.hull = engine;
+      const Boundary b = run(P, BoundaryMethod::Convex, o);
+      CHECK(workspan::check_mesh(b.mesh).ok());
+      CHECK(workspan::fraction_inside(b.mesh, P) == 1.0);
+      // The hull of 4000 uniform samples misses a shell of order n^(-2/3) of the volume
+      // (measured: sphere 7.0 %, the worst), never more than the true shape.
+      const double v = workspan::volume(b.mesh);
+      CHECK(v < workspan::shape_volume(s));
+      CHECK(relative_error(v, workspan::shape_volume(s)) < 0.08);
+    }
+  }
+}
+
+TEST_CASE("boundary: Qhull and CGAL give the same hull", "[boundary]") {
+  const Eigen::MatrixX3d P = workspan::sample_shape(TestShape::CShape, 3000, 5);
+  BoundaryOptions cgal;
+  cgal.hull = workspan::HullEngine::Cgal;
+  const Boundary q = run(P, BoundaryMethod::Convex);
+  const Boundary c = run(P, BoundaryMethod::Convex, cgal);
+  CHECK(workspan::volume(q.mesh) == Approx(workspan::volume(c.mesh)).epsilon(1e-12));
+  CHECK(q.mesh.V.rows() == c.mesh.V.rows());
+}
+
+TEST_CASE("boundary: slices on a convex shape come close to the convex hull", "[boundary]") {
+  for (const TestShape s : {TestShape::Sphere, TestShape::Cylinder}) {
+    const Eigen::MatrixX3d P = workspan::sample_shape(s, 6000, 3);
+    const double hull = workspan::volume(run(P, BoundaryMethod::Convex).mesh);
+    for (const auto axis : {workspan::SliceAxis::Z, workspan::SliceAxis::X}) {
+      INFO(workspan::shape_name(s) << " axis " << (axis == workspan::SliceAxis::Z ? "z" : "x"));
+      BoundaryOptions o;
+      o.axis = axis;
+      const Boundary b = run(P, BoundaryMethod::Slices, o);
+      CHECK(workspan::check_mesh(b.mesh).ok());
+      CHECK(b.bands == 12);  // 6000 samples / 500 per band
+      CHECK(b.slice_thickness > 0.0);
+      CHECK(b.skipped.empty());
+      // Measured: sphere 6.6 % (z) and 6.2 % (x) from the hull, the cylinder closer.
+      CHECK(relative_error(workspan::volume(b.mesh), hull) < 0.08);
+    }
+  }
+}
+
+TEST_CASE("boundary: slices report the bands they skip", "[boundary]") {
+  // Two slabs with an empty gap between them.
+  Eigen::MatrixX3d P = workspan::sample_shape(TestShape::Box, 2000, 9);
+  for (Eigen::Index i = 0; i < P.rows(); ++i) P(i, 2) += P(i, 2) > 0.0 ? 0.1 : -0.1;
+  BoundaryOptions o;
+  o.slice_thickness = 0.02;
+  const Boundary b = run(P, BoundaryMethod::Slices, o);
+  CHECK(workspan::check_mesh(b.mesh).ok());
+  CHECK(b.slice_thickness == 0.02);
+  REQUIRE(b.skipped.size() >= 8);  // the 0.2 m gap holds 10 bands, the end ones partly
+  for (const auto& skip : b.skipped) {
+    CHECK(skip.reason == "fewer than 3 samples");
+    CHECK(skip.lo > -0.1);
+    CHECK(skip.hi < 0.1 + 1e-12);
+  }
+}
+
+TEST_CASE("boundary: the alpha wrap encloses every sample and is a closed manifold", "[boundary]") {
+  for (const TestShape s : {TestShape::Sphere, TestShape::CShape}) {
+    INFO(workspan::shape_name(s));
+    const Eigen::MatrixX3d P = workspan::sample_shape(s, 5000, 21);
+    const Boundary b = run(P, BoundaryMethod::AlphaWrap);
+    const workspan::MeshCheck c = workspan::check_mesh(b.mesh);
+    CHECK(c.ok());
+    CHECK(c.components == 1);
+    CHECK(workspan::fraction_inside(b.mesh, P) == 1.0);
+    CHECK(b.alpha == Approx(workspan::bounding_box_diagonal(P) / 20.0));
+  }
+}
+
+TEST_CASE("boundary: the alpha-shape volume grows with alpha", "[boundary]") {
+  const Eigen::MatrixX3d P = workspan::sample_shape(TestShape::CShape, 3000, 4);
+  const Boundary first = run(P, BoundaryMethod::AlphaShape);
+  CHECK(workspan::check_mesh(first.mesh).ok());
+  CHECK(first.alpha >= 8.0 * first.optimal_alpha);
+  double previous = workspan::volume(first.mesh);
+  int compared = 0;
+  for (const double factor : {2.0, 4.0, 16.0, 64.0, 1000.0}) {
+    INFO("alpha x " << factor);
+    BoundaryOptions o;
+    o.alpha = first.alpha * factor;
+    try {
+      const Boundary b = run(P, BoundaryMethod::AlphaShape, o);
+      const double v = workspan::volume(b.mesh);
+      CHECK(v >= previous * (1.0 - 1e-12));
+      previous = v;
+      ++compared;
+    } catch (const workspan::ComputeError&) {
+      // A user alpha whose shape touches itself at an edge is refused (not manifold); the
+      // nesting of alpha shapes still holds across the ones that are manifold.
+    }
+  }
+  CHECK(compared >= 2);
+  // A huge alpha gives the convex hull.
+  CHECK(previous == Approx(workspan::volume(run(P, BoundaryMethod::Convex).mesh)).epsilon(1e-9));
+}
+
+TEST_CASE(
+    "boundary: on hollow and C-shaped workspaces the alpha methods are far closer to "
+    "the true volume than the convex methods",
+    "[boundary]") {
+  for (const TestShape s : {TestShape::HollowCylinder, TestShape::CShape}) {
+    INFO(workspan::shape_name(s));
+    const Eigen::MatrixX3d P = workspan::sample_shape(s, 8000, 17);
+    const double truth = workspan::shape_volume(s);
+    const double e_convex =
+        relative_error(workspan::volume(run(P, BoundaryMethod::Convex).mesh), truth);
+    const double e_slices =
+        relative_error(workspan::volume(run(P, BoundaryMethod::Slices).mesh), truth);
+    const double e_shape =
+        relative_error(workspan::volume(run(P, BoundaryMethod::AlphaShape).mesh), truth);
+    const double e_wrap =
+        relative_error(workspan::volume(run(P, BoundaryMethod::AlphaWrap).mesh), truth);
+    INFO("errors: convex " << e_convex << " slices " << e_slices << " alpha-shape " << e_shape
+                           << " alpha-wrap " << e_wrap);
+    // Measured (seed 17, 8000 samples): convex hull +53 % (hollow) / +58 % (C), slices
+    // +50 % / +53 %; alpha shape -9 % / -9 %, alpha wrap -6 % / -5 %.
+    CHECK(e_convex > 0.4);
+    CHECK(e_slices > 0.4);
+    CHECK(e_shape < 0.12);
+    CHECK(e_wrap < 0.08);
+  }
+}
+
+TEST_CASE("boundary: bad samples are rejected with one clear message", "[boundary]") {
+  const auto rejects = [](const Eigen::MatrixX3d& P, const std::string& part,
+                          BoundaryMethod m = BoundaryMethod::Convex) {
+    INFO(part);
+    try {
+      run(P, m);
+      FAIL("no error");
+    } catch (const workspan::InputError& e) {
+      CHECK_THAT(e.what(), Catch::Matchers::Contains(part));
+      CHECK(std::string(e.what()).find('\n') == std::string::npos);
+    }
+  };
+  rejects(Eigen::MatrixX3d::Random(3, 3), "at least 4 samples");
+  Eigen::MatrixX3d nan = Eigen::MatrixX3d::Random(10, 3);
+  nan(4, 1) = std::numeric_limits<double>::quiet_NaN();
+  rejects(nan, "sample 4");
+  nan(4, 1) = std::numeric_limits<double>::infinity();
+  rejects(nan, "non-finite");
+  Eigen::MatrixX3d flat = Eigen::MatrixX3d::Random(50, 3);
+  flat.col(2).setConstant(0.25);
+  rejects(flat, "z = 0.25");
+  Eigen::MatrixX3d plane = Eigen::MatrixX3d::Random(50, 3);
+  plane.col(2) = plane.col(0) + plane.col(1);  // tilted plane: no constant coordinate
+  for (const BoundaryMethod m : {BoundaryMethod::Convex, BoundaryMethod::Slices,
+                                 BoundaryMethod::AlphaShape, BoundaryMethod::AlphaWrap}) {
+    rejects(plane, "coplanar", m);
+  }
+  Eigen::MatrixX3d line(20, 3);
+  for (int i = 0; i < 20; ++i) line.row(i) << i, 2.0 * i, -0.5 * i;
+  rejects(line, "collinear");
+}
+
+TEST_CASE("boundary: an alpha too small to hold the shape together is an error", "[boundary]") {
+  const Eigen::MatrixX3d P = workspan::sample_shape(TestShape::Sphere, 2000, 8);
+  BoundaryOptions o;
+  o.alpha = 1e-10;  // m^2: far below the sample spacing
+  CHECK_THROWS_AS(run(P, BoundaryMethod::AlphaShape, o), workspan::ComputeError);
+  o.alpha = -1.0;
+  CHECK_THROWS_AS(run(P, BoundaryMethod::AlphaShape, o), workspan::InputError);
+  BoundaryOptions w;
+  w.wrap_alpha = 1e-7;  // metres: the wrap would need billions of cells
+  CHECK_THROWS_AS(run(P, BoundaryMethod::AlphaWrap, w), workspan::InputError);
+  BoundaryOptions h;
+  h.slice_thickness = 1e-9;
+  CHECK_THROWS_AS(run(P, BoundaryMethod::Slices, h), workspan::InputError);
+}
+
+TEST_CASE("boundary: method names round-trip", "[boundary]") {
+  for (const BoundaryMethod m : {BoundaryMethod::Slices, BoundaryMethod::Convex,
+                                 BoundaryMethod::AlphaShape, BoundaryMethod::AlphaWrap}) {
+    CHECK(workspan::parse_boundary_method(workspan::method_name(m)) == m);
+  }
+  CHECK_THROWS_AS(workspan::parse_boundary_method("hull"), workspan::InputError);
+}
