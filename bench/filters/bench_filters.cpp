@@ -117,19 +117,19 @@ int sweep_defaults(const fs::path& out_dir, bool quick) {
   struct Candidate {
     std::string filter, parameters;
     std::function<FilterResult(const Eigen::MatrixX3d&)> run;
-    double worst_removed = 1.0, worst_kept = 1.0;
+    double worst_removed = 1.0, worst_kept = 1.0, worst_clean_removed = 0.0;
   };
   std::vector<Candidate> candidates;
-  for (int k : {5, 10, 20, 30, 50})
-    for (double std_ratio : {1.0, 2.0, 3.0, 4.0})
+  for (int k : {1, 2, 3, 5, 10, 20, 50})
+    for (double std_ratio : {0.5, 1.0, 1.5, 2.0, 3.0})
       candidates.push_back(
           {"statistical", "k=" + std::to_string(k) + " std_ratio=" + fixed(std_ratio, 1),
            [=](const Eigen::MatrixX3d& P) {
              return statistical_outlier_removal(P, {.k = k, .std_ratio = std_ratio});
            }});
-  for (double radius : {0.002, 0.005, 0.01, 0.02})
-    for (int min : {1, 2, 5, 10, 20})
-      candidates.push_back({"radius", "radius=" + fixed(radius, 3) + " min=" + std::to_string(min),
+  for (double radius : {0.001, 0.0015, 0.002, 0.005, 0.01})
+    for (int min : {1, 2, 3, 5, 10})
+      candidates.push_back({"radius", "radius=" + fixed(radius, 4) + " min=" + std::to_string(min),
                             [=](const Eigen::MatrixX3d& P) {
                               return radius_outlier_removal(
                                   P, {.radius = radius, .min_neighbours = min});
@@ -142,30 +142,40 @@ int sweep_defaults(const fs::path& out_dir, bool quick) {
     so.outliers = 0.01;
     const demo::Demonstration d = demo::simulate(so);
     std::cerr << scenario << " seed " << seed << ": " << d.positions.rows() << " samples\n";
+    so.outliers = 0.0;  // the same demonstration without spikes
+    const demo::Demonstration clean = demo::simulate(so);
     for (Candidate& c : candidates) {
       const auto [removed, kept] = score(c.run(d.positions), d.outlier);
       c.worst_removed = std::min(c.worst_removed, removed);
       c.worst_kept = std::min(c.worst_kept, kept);
+      const auto [unused, clean_kept] = score(c.run(clean.positions), clean.outlier);
+      (void)unused;
+      c.worst_clean_removed = std::max(c.worst_clean_removed, 1.0 - clean_kept);
     }
   }
   OutputTransaction tx;
   const fs::path csv_path = tx.stage(out_dir / "filter_defaults.csv");
   const fs::path md_path = tx.stage(out_dir / "filter_defaults.md");
   std::ofstream csv(csv_path), md(md_path);
-  csv << "filter,parameters,worst_outliers_removed,worst_inliers_kept,meets_issue_5\n";
+  csv << "filter,parameters,worst_outliers_removed,worst_inliers_kept,meets_issue_5,"
+         "worst_removed_without_outliers\n";
   md << "# Filter defaults: outliers removed and inliers kept, worst case\n\n"
      << "Demonstrations: `workspan simulate --scenario S --seed N --outliers 0.01` for S in ";
   for (std::size_t i = 0; i < demos.size(); i += 2) md << (i ? ", " : "") << demos[i].first;
   md << " and N in 1, 2 (" << (quick ? "5" : "45") << " s at 1 kHz). Issue 5 asks for >= 95 % of "
-     << "outliers removed and >= 98 % of inliers kept.\n\n"
-     << "| filter | parameters | outliers removed (worst) | inliers kept (worst) | meets |\n"
-     << "|---|---|---|---|---|\n";
+     << "outliers removed and >= 98 % of inliers kept. Last column: the worst share a filter "
+     << "removes from the same demonstrations simulated without outliers.\n\n"
+     << "| filter | parameters | outliers removed (worst) | inliers kept (worst) | meets | "
+        "removed without outliers (worst) |\n"
+     << "|---|---|---|---|---|---|\n";
   for (const Candidate& c : candidates) {
     const bool meets = c.worst_removed >= 0.95 && c.worst_kept >= 0.98;
     csv << c.filter << "," << c.parameters << "," << fixed(c.worst_removed, 4) << ","
-        << fixed(c.worst_kept, 4) << "," << (meets ? "yes" : "no") << "\n";
+        << fixed(c.worst_kept, 4) << "," << (meets ? "yes" : "no") << ","
+        << fixed(c.worst_clean_removed, 4) << "\n";
     md << "| " << c.filter << " | " << c.parameters << " | " << fixed(100 * c.worst_removed, 2)
-       << " % | " << fixed(100 * c.worst_kept, 2) << " % | " << (meets ? "yes" : "no") << " |\n";
+       << " % | " << fixed(100 * c.worst_kept, 2) << " % | " << (meets ? "yes" : "no") << " | "
+       << fixed(100 * c.worst_clean_removed, 2) << " % |\n";
   }
   csv.close();
   md.close();
@@ -236,31 +246,37 @@ int main(int argc, char** argv) {
         out.parameters = parameters;
         return out;
       };
-      Row s = row("statistical",
-                  "k=" + std::to_string(sor.k) + " std_ratio=" + fixed(sor.std_ratio, 1));
+      // The defaults, and the issue's comparison point (k = 20, std_ratio = 2).
+      const std::vector<StatisticalOptions> sors = {sor, {.k = 20, .std_ratio = 2.0}};
+      std::vector<Row> block;
+      for (const StatisticalOptions& so_ : sors) {
+        Row s = row("statistical",
+                    "k=" + std::to_string(so_.k) + " std_ratio=" + fixed(so_.std_ratio, 1));
+        StatisticalOptions pcl_options = so_;
+        pcl_options.backend = FilterBackend::Pcl;
+        s.fast = timed(
+            c.repeat, [&] { return statistical_outlier_removal(P, so_); }, s.kept_fast);
+        std::cerr << "  PCL statistical k=" << so_.k << "...\n";
+        s.pcl = timed(
+            c.repeat, [&] { return statistical_outlier_removal(P, pcl_options); }, s.kept_pcl);
+        block.push_back(s);
+      }
       Row r = row("radius",
-                  "radius=" + fixed(ror.radius, 3) + " min=" + std::to_string(ror.min_neighbours));
-      Row v = row("voxel", "leaf=" + fixed(voxel.leaf, 3));
-      s.fast = timed(
-          c.repeat, [&] { return statistical_outlier_removal(P, sor); }, s.kept_fast);
+                  "radius=" + fixed(ror.radius, 4) + " min=" + std::to_string(ror.min_neighbours));
+      Row v = row("voxel", "leaf=" + fixed(voxel.leaf, 4));
       r.fast = timed(
           c.repeat, [&] { return radius_outlier_removal(P, ror); }, r.kept_fast);
       v.fast = timed(
           c.repeat, [&] { return voxel_downsample(P, voxel); }, v.kept_fast);
-      StatisticalOptions sor_pcl = sor;
-      sor_pcl.backend = FilterBackend::Pcl;
       RadiusOptions ror_pcl = ror;
       ror_pcl.backend = FilterBackend::Pcl;
       VoxelOptions voxel_pcl = voxel;
       voxel_pcl.backend = FilterBackend::Pcl;
-      std::cerr << "  PCL...\n";
-      s.pcl = timed(
-          c.repeat, [&] { return statistical_outlier_removal(P, sor_pcl); }, s.kept_pcl);
+      std::cerr << "  PCL radius, voxel...\n";
       r.pcl = timed(
           c.repeat, [&] { return radius_outlier_removal(P, ror_pcl); }, r.kept_pcl);
       v.pcl = timed(
           c.repeat, [&] { return voxel_downsample(P, voxel_pcl); }, v.kept_pcl);
-      v.note = "Open3D keeps voxel centroids, workspan and PCL a sample per voxel";
 
       if (have_peer) {
         std::cerr << "  Open3D...\n";
@@ -268,27 +284,31 @@ int main(int argc, char** argv) {
         PointSet ps;
         ps.positions = P;
         write_point_file(xyz, ps);
-        const std::string command =
-            "/usr/bin/python3 '" + peer_script + "' --in '" + xyz.string() + "' --sor-k " +
-            std::to_string(sor.k) + " --sor-std " + fixed(sor.std_ratio, 6) + " --ror-radius " +
-            fixed(ror.radius, 9) + " --ror-min " + std::to_string(ror.min_neighbours) +
-            " --voxel " + fixed(voxel.leaf, 9) + " --repeat " + std::to_string(c.repeat) + " 2>&1";
+        std::string command = "/usr/bin/python3 '" + peer_script + "' --in '" + xyz.string() + "'";
+        for (const StatisticalOptions& so_ : sors)
+          command += " --sor " + std::to_string(so_.k) + "," + fixed(so_.std_ratio, 6);
+        command += " --ror-radius " + fixed(ror.radius, 9) + " --ror-min " +
+                   std::to_string(ror.min_neighbours) + " --voxel " + fixed(voxel.leaf, 9) +
+                   " --repeat " + std::to_string(c.repeat) + " 2>&1";
         const std::string text = run_command(command);
         try {
           const auto j = nlohmann::json::parse(text.substr(text.find('{')));
-          s.open3d = j["statistical"]["seconds"];
-          s.kept_open3d = j["statistical"]["kept"];
+          for (std::size_t q = 0; q < block.size(); ++q) {
+            block[q].open3d = j["statistical"][q]["seconds"];
+            block[q].kept_open3d = j["statistical"][q]["kept"];
+          }
           r.open3d = j["radius"]["seconds"];
           r.kept_open3d = j["radius"]["kept"];
           v.open3d = j["voxel"]["seconds"];
           v.kept_open3d = j["voxel"]["kept"];
         } catch (const std::exception& e) {
-          s.note = r.note = v.note = "peer failed: " + text.substr(0, 200);
+          for (Row& b : block) b.note = "peer failed: " + text.substr(0, 200);
+          r.note = v.note = "peer failed: " + text.substr(0, 200);
         }
       }
-      rows.push_back(s);
-      rows.push_back(r);
-      rows.push_back(v);
+      block.push_back(r);
+      block.push_back(v);
+      rows.insert(rows.end(), block.begin(), block.end());
     }
     fs::remove_all(scratch);
 

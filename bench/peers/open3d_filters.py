@@ -7,9 +7,9 @@ line), times Open3D's remove_statistical_outlier, remove_radius_outlier and voxe
 with the parameters given, and prints one JSON object with the median time (seconds) and the
 number of points each kept. Only the algorithm is timed, not reading the file.
 
-Parameters mean what they mean in workspan: --ror-min counts the OTHER points within the
-radius (PCL's MinNeighborsInRadius); Open3D's nb_points counts the point itself, so it gets
---ror-min + 1.
+Parameters mean what they mean in workspan: --sor K counts the OTHER points (PCL's MeanK)
+and --ror-min the OTHER points within the radius (PCL's MinNeighborsInRadius); Open3D counts
+the point itself in both, so it gets K + 1 and --ror-min + 1.
 """
 import argparse
 import json
@@ -34,8 +34,8 @@ def timed(function, repeat):
 def main():
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--in", dest="path", required=True, help="point cloud, .xyz")
-    parser.add_argument("--sor-k", type=int, default=20)
-    parser.add_argument("--sor-std", type=float, default=2.0)
+    parser.add_argument("--sor", action="append", default=[],
+                        help="K,STD (repeatable): workspan's k other neighbours")
     parser.add_argument("--ror-radius", type=float, default=0.01)
     parser.add_argument("--ror-min", type=int, default=5)
     parser.add_argument("--voxel", type=float, default=0.002)
@@ -48,10 +48,17 @@ def main():
     cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
     out = {"open3d": o3d.__version__, "samples": int(points.shape[0])}
 
-    seconds, (_, kept) = timed(
-        lambda: cloud.remove_statistical_outlier(nb_neighbors=args.sor_k, std_ratio=args.sor_std),
-        args.repeat)
-    out["statistical"] = {"seconds": seconds, "kept": len(kept)}
+    out["statistical"] = []
+    for spec in args.sor:
+        k, std = spec.split(",")
+        # Open3D's neighbours include the point itself (distance 0): k + 1 of them give the
+        # same mean distances up to the factor k / (k + 1), so the same threshold test.
+        seconds, (_, kept) = timed(
+            lambda: cloud.remove_statistical_outlier(nb_neighbors=int(k) + 1,
+                                                     std_ratio=float(std)),
+            args.repeat)
+        out["statistical"].append({"k": int(k), "std": float(std), "seconds": seconds,
+                                   "kept": len(kept)})
 
     seconds, (_, kept) = timed(
         lambda: cloud.remove_radius_outlier(nb_points=args.ror_min + 1, radius=args.ror_radius),

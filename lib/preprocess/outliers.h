@@ -14,13 +14,14 @@ namespace workspan {
 /// distance d_i to its k nearest other points; a point is removed when
 /// d_i > mean(d) + std_ratio * stddev(d).
 /// Defaults: chosen on simulated demonstrations with 1 % injected spikes (every scenario,
-/// seeds 1 and 2; `workspan_bench_filters --defaults`): k = 2, std_ratio = 1 removed >= 95.8 %
-/// of the spikes and kept >= 99.9 % of the inliers in every one. Along a 1 kHz trajectory an
-/// inlier's two nearest neighbours are its time neighbours (0.1-1 mm away); larger k pulls in
-/// other passes and hides spikes that land near the path. The threshold is relative: on a
-/// recording WITHOUT outliers these defaults still remove the 15-18 % of samples with the
-/// largest gaps (the fast movements); prefer the radius filter there. PCL's own defaults
-/// (k = 1, std_ratio = 0) remove every point above the mean distance.
+/// seeds 1 and 2; `workspan_bench_filters --defaults` writes the sweep): k = 2, std_ratio = 1
+/// removed >= 97.3 % of the spikes and kept >= 99.99 % of the inliers in every one. Along a
+/// 1 kHz trajectory an inlier's two nearest neighbours are its time neighbours (0.1-1 mm
+/// away); a larger k pulls in other passes and hides spikes that land near the path. The
+/// threshold is relative: on a recording WITHOUT outliers these defaults still remove up to
+/// 19 % of the samples (those with the largest gaps, the fast movements); prefer the radius
+/// filter when a recording may be clean. PCL's own defaults (k = 1, std_ratio = 0) remove
+/// every point above the mean distance.
 struct StatisticalOptions {
   int k = 2;               ///< neighbours per point (>= 1, < #P)
   double std_ratio = 1.0;  ///< threshold in standard deviations above the mean (finite)
@@ -29,9 +30,9 @@ struct StatisticalOptions {
 
 /// Radius outlier removal (PCL's RadiusOutlierRemoval): a point is removed when fewer than
 /// min_neighbours other points lie within `radius` of it (distance <= radius, as PCL).
-/// Defaults (same measurement): radius 1.5 mm, 2 neighbours removed >= 96.4 % of the spikes
-/// and kept >= 99.3 % of the inliers with 1 % spikes, and <= 0.8 % of a recording without
-/// outliers. The radius is absolute: it suits the device's speed at 1 kHz (a sample moves
+/// Defaults (same sweep): radius 1.5 mm, 2 neighbours removed >= 97.1 % of the spikes and
+/// kept >= 99.97 % of the inliers, and removed nothing from the recordings without outliers.
+/// The radius is absolute: it suits a hand-held device sampled at 1 kHz (a sample moves
 /// 0.1-1 mm a millisecond); scale it with the sampling interval for other rates.
 struct RadiusOptions {
   double radius = 0.0015;  ///< metres (> 0)

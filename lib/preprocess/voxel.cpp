@@ -38,49 +38,93 @@ struct Keyed {
 
 std::vector<Eigen::Index> voxel_fast(const Eigen::Ref<const Eigen::MatrixX3d>& P, double leaf) {
   const double limit = 0x1p62;
-  std::vector<Keyed> keyed(static_cast<std::size_t>(P.rows()));
-  for (Eigen::Index i = 0; i < P.rows(); ++i) {
-    Keyed& k = keyed[static_cast<std::size_t>(i)];
+  const Eigen::Index n = P.rows();
+  if (n == 0) return {};
+  std::vector<std::int64_t> key(static_cast<std::size_t>(3 * n));
+  std::int64_t lo[3], hi[3];
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = std::numeric_limits<std::int64_t>::max();
+    hi[a] = std::numeric_limits<std::int64_t>::min();
+  }
+  for (Eigen::Index i = 0; i < n; ++i) {
     for (int a = 0; a < 3; ++a) {
       const double v = std::floor(P(i, a) / leaf);
       if (std::abs(v) > limit) {
         throw InputError("voxel down-sampling: coordinate " + number(P(i, a)) + " / leaf " +
                          number(leaf) + " exceeds a 64-bit voxel index; use a larger leaf");
       }
-      k.key[a] = static_cast<std::int64_t>(v);
+      const auto k = static_cast<std::int64_t>(v);
+      key[static_cast<std::size_t>(3 * i + a)] = k;
+      lo[a] = std::min(lo[a], k);
+      hi[a] = std::max(hi[a], k);
     }
-    k.row = i;
   }
-  std::sort(keyed.begin(), keyed.end(), [](const Keyed& a, const Keyed& b) {
-    if (a.key[0] != b.key[0]) return a.key[0] < b.key[0];
-    if (a.key[1] != b.key[1]) return a.key[1] < b.key[1];
-    if (a.key[2] != b.key[2]) return a.key[2] < b.key[2];
-    return a.row < b.row;
-  });
-  std::vector<Eigen::Index> kept;
-  for (std::size_t begin = 0; begin < keyed.size();) {
-    std::size_t end = begin + 1;
-    const auto same = [&](std::size_t j) {
-      return keyed[j].key[0] == keyed[begin].key[0] && keyed[j].key[1] == keyed[begin].key[1] &&
-             keyed[j].key[2] == keyed[begin].key[2];
-    };
-    while (end < keyed.size() && same(end)) ++end;
-    Eigen::Vector3d centre;
-    for (int a = 0; a < 3; ++a) centre[a] = (static_cast<double>(keyed[begin].key[a]) + 0.5) * leaf;
-    // Rows are ascending within the voxel: a strict '<' keeps the earliest on a tie.
-    Eigen::Index best = keyed[begin].row;
-    double best_d = (P.row(best).transpose() - centre).squaredNorm();
-    for (std::size_t j = begin + 1; j < end; ++j) {
-      const double d = (P.row(keyed[j].row).transpose() - centre).squaredNorm();
-      if (d < best_d) {
-        best_d = d;
-        best = keyed[j].row;
+  const auto centre_distance = [&](Eigen::Index i) {
+    double d = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      const double c = (static_cast<double>(key[static_cast<std::size_t>(3 * i + a)]) + 0.5) * leaf;
+      d += (P(i, a) - c) * (P(i, a) - c);
+    }
+    return d;
+  };
+  double span[3];
+  double voxels = 1.0;
+  for (int a = 0; a < 3; ++a) {
+    span[a] = static_cast<double>(hi[a] - lo[a]) + 1.0;
+    voxels *= span[a];
+  }
+  std::vector<char> keep(static_cast<std::size_t>(n), 0);
+  if (voxels <= std::max(8.0 * static_cast<double>(n), 4194304.0)) {
+    // Few voxels: a dense grid of the best sample so far, one pass (no sort, no hash).
+    const auto sx = static_cast<std::int64_t>(span[0]), sy = static_cast<std::int64_t>(span[1]);
+    std::vector<Eigen::Index> best(static_cast<std::size_t>(voxels), -1);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const std::int64_t* k = &key[static_cast<std::size_t>(3 * i)];
+      const auto cell =
+          static_cast<std::size_t>((k[0] - lo[0]) + sx * ((k[1] - lo[1]) + sy * (k[2] - lo[2])));
+      Eigen::Index& b = best[cell];
+      // Rows come in ascending order: a strict '<' keeps the earliest on a tie.
+      if (b < 0 || centre_distance(i) < centre_distance(b)) b = i;
+    }
+    for (const Eigen::Index b : best) {
+      if (b >= 0) keep[static_cast<std::size_t>(b)] = 1;
+    }
+  } else {
+    // Many voxels: sort the samples by voxel, then pick per run.
+    std::vector<Keyed> keyed(static_cast<std::size_t>(n));
+    for (Eigen::Index i = 0; i < n; ++i) {
+      Keyed& k = keyed[static_cast<std::size_t>(i)];
+      for (int a = 0; a < 3; ++a) k.key[a] = key[static_cast<std::size_t>(3 * i + a)];
+      k.row = i;
+    }
+    std::sort(keyed.begin(), keyed.end(), [](const Keyed& a, const Keyed& b) {
+      if (a.key[0] != b.key[0]) return a.key[0] < b.key[0];
+      if (a.key[1] != b.key[1]) return a.key[1] < b.key[1];
+      if (a.key[2] != b.key[2]) return a.key[2] < b.key[2];
+      return a.row < b.row;
+    });
+    for (std::size_t begin = 0; begin < keyed.size();) {
+      std::size_t end = begin + 1;
+      while (end < keyed.size() && keyed[end].key[0] == keyed[begin].key[0] &&
+             keyed[end].key[1] == keyed[begin].key[1] && keyed[end].key[2] == keyed[begin].key[2])
+        ++end;
+      Eigen::Index best = keyed[begin].row;
+      double best_d = centre_distance(best);
+      for (std::size_t j = begin + 1; j < end; ++j) {
+        const double d = centre_distance(keyed[j].row);
+        if (d < best_d) {
+          best_d = d;
+          best = keyed[j].row;
+        }
       }
+      keep[static_cast<std::size_t>(best)] = 1;
+      begin = end;
     }
-    kept.push_back(best);
-    begin = end;
   }
-  std::sort(kept.begin(), kept.end());
+  std::vector<Eigen::Index> kept;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (keep[static_cast<std::size_t>(i)]) kept.push_back(i);
+  }
   return kept;
 }
 
