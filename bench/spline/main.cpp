@@ -350,7 +350,8 @@ struct ScipyPeer {
 
   // Adds a task and returns its id; the files it needs must already be written in dir.
   std::string add(nlohmann::json task) {
-    const std::string id = "t" + std::to_string(tasks.size());
+    std::string id = "t";
+    id += std::to_string(tasks.size());  // not "t" + ...: GCC 12 -Wrestrict false positive
     task["id"] = id;
     tasks.push_back(std::move(task));
     return id;
