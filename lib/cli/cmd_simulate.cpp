@@ -47,10 +47,24 @@ void run_simulate(SimulateCliOptions o) {
   std::vector<std::string> columns = {"t", "x", "y", "z"};
   if (with_outliers) columns.emplace_back("outlier");
   write_csv(out, columns, table);
+  demo::TruthReport report;
   if (!o.truth.empty()) {
-    write_mesh_ply(truth, demo::scenario_truth(o.sim.scenario, o.sim));
+    write_mesh_ply(truth, demo::scenario_truth(o.sim.scenario, o.sim, &report));
   }
   tx.commit();
+  std::size_t spikes = 0;
+  for (const bool b : d.outlier) spikes += b;
+  std::cout << "simulate: " << d.t.size() << " samples (" << spikes << " outliers) -> " << o.out
+            << "\n";
+  if (!o.truth.empty()) {
+    // The truth's parameters, so that a shipped truth says how it was made.
+    std::cout << "simulate: truth " << report.method << ", volume " << report.volume << " m^3";
+    if (report.alpha > 0.0) {
+      std::cout << ", " << report.joint_samples << " postures, alpha " << report.alpha
+                << " m, offset " << report.offset << " m";
+    }
+    std::cout << " -> " << o.truth << "\n";
+  }
 }
 
 void add_simulate(CLI::App& app) {
