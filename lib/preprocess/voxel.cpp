@@ -74,20 +74,33 @@ std::vector<Eigen::Index> voxel_fast(const Eigen::Ref<const Eigen::MatrixX3d>& P
     voxels *= span[a];
   }
   std::vector<char> keep(static_cast<std::size_t>(n), 0);
-  if (voxels <= std::max(8.0 * static_cast<double>(n), 4194304.0)) {
-    // Few voxels: a dense grid of the best sample so far, one pass (no sort, no hash).
-    const auto sx = static_cast<std::int64_t>(span[0]), sy = static_cast<std::int64_t>(span[1]);
-    std::vector<Eigen::Index> best(static_cast<std::size_t>(voxels), -1);
+  if (voxels < 0x1p63) {
+    // The voxel's linear index in the bounding box fits 64 bits: an open-addressing hash
+    // table from that index to the best sample so far, one pass (no sort).
+    const auto sx = static_cast<std::uint64_t>(span[0]), sy = static_cast<std::uint64_t>(span[1]);
+    std::size_t capacity = 16;
+    while (capacity < 2 * static_cast<std::size_t>(n)) capacity *= 2;
+    std::vector<std::uint64_t> slot_key(capacity, 0);
+    std::vector<Eigen::Index> slot_best(capacity, -1);
     for (Eigen::Index i = 0; i < n; ++i) {
       const std::int64_t* k = &key[static_cast<std::size_t>(3 * i)];
-      const auto cell =
-          static_cast<std::size_t>((k[0] - lo[0]) + sx * ((k[1] - lo[1]) + sy * (k[2] - lo[2])));
-      Eigen::Index& b = best[cell];
+      const std::uint64_t cell = static_cast<std::uint64_t>(k[0] - lo[0]) +
+                                 sx * (static_cast<std::uint64_t>(k[1] - lo[1]) +
+                                       sy * static_cast<std::uint64_t>(k[2] - lo[2]));
+      std::size_t h =
+          static_cast<std::size_t>((cell * 0x9E3779B97F4A7C15ull) >> 17) & (capacity - 1);
+      while (slot_best[h] >= 0 && slot_key[h] != cell) h = (h + 1) & (capacity - 1);
+      Eigen::Index& best = slot_best[h];
       // Rows come in ascending order: a strict '<' keeps the earliest on a tie.
-      if (b < 0 || centre_distance(i) < centre_distance(b)) b = i;
+      if (best < 0) {
+        slot_key[h] = cell;
+        best = i;
+      } else if (centre_distance(i) < centre_distance(best)) {
+        best = i;
+      }
     }
-    for (const Eigen::Index b : best) {
-      if (b >= 0) keep[static_cast<std::size_t>(b)] = 1;
+    for (const Eigen::Index best : slot_best) {
+      if (best >= 0) keep[static_cast<std::size_t>(best)] = 1;
     }
   } else {
     // Many voxels: sort the samples by voxel, then pick per run.
