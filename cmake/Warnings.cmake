@@ -2,6 +2,11 @@
 add_library(workspan_warnings INTERFACE)
 target_compile_options(workspan_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local
                                                    -Wnon-virtual-dtor -Wno-psabi)
+# GCC 12 at -O3 reports impossible memcpy overlaps inside std::string concatenation
+# (GCC bug 105329): a false positive in the standard library, not in our code.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(workspan_warnings INTERFACE -Wno-restrict)
+endif()
 if(WORKSPAN_WERROR)
   target_compile_options(workspan_warnings INTERFACE -Werror)
 endif()
