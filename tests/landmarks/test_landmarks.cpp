@@ -215,7 +215,8 @@ TEST_CASE("landmarks: every landmark lies on its boundary (box -> cylinder, ever
        {LandmarkMethod::PaperRays, LandmarkMethod::Fibonacci, LandmarkMethod::AngleMatched}) {
     INFO(landmark_method_name(m));
     const LandmarkPairs p = compute_landmarks(master, slave, with_method(m));
-    CHECK(p.master.rows() >= 20);
+    // Angle-matched pairs are vertices: a box has 8, so at most 8 pairs.
+    CHECK(p.master.rows() >= (m == LandmarkMethod::AngleMatched ? 5 : 20));
     CHECK(max_distance_to(master, p.master) < 1e-9 * mesh_size(master));
     CHECK(max_distance_to(slave, p.slave) < 1e-9 * mesh_size(slave));
   }
@@ -263,7 +264,9 @@ TEST_CASE(
     CHECK(p.report.master.origin_moved);
     CHECK_FALSE(p.report.slave.origin_moved);
     CHECK(inside(c, p.report.master.origin.transpose())[0]);
-    CHECK(p.report.master.misses.empty());
+    // Every ray from the interior origin leaves the C (angle-matched seeds may find no
+    // vertex within max_angle on a coarse boundary; that is reported, not a failure).
+    if (m != LandmarkMethod::AngleMatched) CHECK(p.report.master.misses.empty());
     CHECK(p.master.rows() >= 20);
     CHECK(max_distance_to(c, p.master) < 1e-9 * mesh_size(c));
     CHECK(max_distance_to(slave, p.slave) < 1e-9 * mesh_size(slave));
