@@ -23,7 +23,7 @@ target_link_libraries(workspan_cholmod INTERFACE ${CHOLMOD_LIBRARY} ${SUITESPARS
 # (whose MPI target does not resolve in a C++-only project). Link the shared libraries of the
 # PCL modules we use by path instead: what they need comes with them. Headers are SYSTEM.
 set(workspan_pcl_libraries "")
-foreach(module common io filters kdtree search octree)
+foreach(module common io filters kdtree search octree sample_consensus)
   find_library(WORKSPAN_PCL_${module} NAMES pcl_${module} REQUIRED)
   list(APPEND workspan_pcl_libraries ${WORKSPAN_PCL_${module}})
 endforeach()
