@@ -5,6 +5,7 @@
 #include <Eigen/QR>
 #include <Eigen/SVD>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 #include <string>
@@ -196,14 +197,15 @@ ThinPlateSpline fit_tps(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& 
                           : kernel == Kernel::Biharmonic ? options.lambda / s
                                                          : options.lambda;
 
-  const Eigen::MatrixXd K = kernel_matrix(kernel, C, support_n);  // eq. 4
-  Eigen::MatrixXd P(n, 4);                                        // R of eq. 5
+  Eigen::MatrixXd K = kernel_matrix(kernel, C, support_n);  // eq. 4
+  Eigen::MatrixXd P(n, 4);                                  // R of eq. 5
   P.col(0).setOnes();
   P.rightCols<3>() = C;
 
   Eigen::MatrixX3d W(n, 3);
   Eigen::Matrix<double, 4, 3> B;
   double condition = 0.0;
+  double bending_n = 0.0;
   const std::string fix =
       "; remove nearly coincident landmarks or smooth with lambda > 0 (--lambda, e.g. 1e-6)";
 
@@ -211,16 +213,38 @@ ThinPlateSpline fit_tps(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& 
     // P = Q [R1; 0]. With w = Q2 g the side conditions P^T w = 0 hold for every g, and
     // eq. 6 splits into (Q2^T (K + s lambda I) Q2) g = Q2^T t and R1 b = Q1^T (t - K w).
     const Eigen::HouseholderQR<Eigen::MatrixXd> qr(P);
-    Eigen::MatrixXd M = qr.householderQ().adjoint() * K;
-    M = M * qr.householderQ();
-    const Eigen::MatrixXd Qt = qr.householderQ().adjoint() * T;
+    // Q = H0 H1 H2 H3 with H_k = I - tau_k v_k v_k^T. Applied by hand as rank-one updates:
+    // Eigen's HouseholderSequence products were many times slower here, and this way
+    // Q^T K Q is formed in place in K (O(n^2), no second n by n matrix).
+    std::array<Eigen::VectorXd, 4> v;
+    for (int k = 0; k < 4; ++k) {
+      v[std::size_t(k)] = Eigen::VectorXd::Zero(n);
+      v[std::size_t(k)](k) = 1.0;
+      v[std::size_t(k)].tail(n - k - 1) = qr.matrixQR().col(k).tail(n - k - 1);
+    }
+    const auto reflect = [&](int k, auto&& X) {  // X = H_k X
+      const Eigen::RowVectorXd w = qr.hCoeffs()(k) * (v[std::size_t(k)].transpose() * X);
+      X.noalias() -= v[std::size_t(k)] * w;
+    };
+    Eigen::MatrixXd& M = K;  // becomes Q^T K Q, symmetric after each two-sided step
+    for (int k = 0; k < 4; ++k) {
+      reflect(k, M);
+      const Eigen::VectorXd w = qr.hCoeffs()(k) * (M * v[std::size_t(k)]);
+      M.noalias() -= w * v[std::size_t(k)].transpose();
+    }
+    Eigen::MatrixXd Qt = T;  // Q^T t
+    for (int k = 0; k < 4; ++k) reflect(k, Qt);
     const Eigen::Matrix4d R1 = qr.matrixQR().topRows<4>().triangularView<Eigen::Upper>();
     const Eigen::Index m = n - 4;
     Eigen::MatrixXd g(m, 3);
+    double energy_n = 0.0;  // sum_k w_k^T K w_k = sum_k g_k^T M22 g_k, normalised units
     if (m > 0) {
-      Eigen::MatrixXd A = sign * M.bottomRightCorner(m, m);
+      // Top-right block M12 first: the factorisation below overwrites M22 in place.
+      const Eigen::MatrixXd M12 = M.topRightCorner(4, m);
+      auto A = M.bottomRightCorner(m, m);
+      A *= sign;
       A.diagonal().array() += lambda_n;
-      const Eigen::LLT<Eigen::MatrixXd> llt(A);
+      const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(A);
       if (llt.info() != Eigen::Success) {
         throw ComputeError(
             "the spline system is singular (its projected kernel matrix is not "
@@ -229,15 +253,19 @@ ThinPlateSpline fit_tps(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& 
       }
       condition = 1.0 / llt.rcond();
       g = sign * llt.solve(Qt.bottomRows(m));
+      // (M22 + s lambda I) g = Q2^T t, so g^T M22 g = g^T Q2^T t - s lambda g^T g.
+      energy_n = (g.cwiseProduct(Qt.bottomRows(m))).sum() - sign * lambda_n * g.squaredNorm();
+      Eigen::Matrix<double, 4, 3> rhs = Qt.topRows<4>() - M12 * g;
+      B = R1.triangularView<Eigen::Upper>().solve(rhs);
+    } else {
+      B = R1.triangularView<Eigen::Upper>().solve(Qt.topRows<4>());
     }
-    Eigen::Matrix<double, 4, 3> rhs = Qt.topRows<4>();
-    if (m > 0) rhs -= M.topRightCorner(4, m) * g;
-    B = R1.triangularView<Eigen::Upper>().solve(rhs);
     const Eigen::Vector4d d = R1.diagonal().cwiseAbs();
     condition = std::max(condition, d.maxCoeff() / d.minCoeff());
-    Eigen::MatrixXd full = Eigen::MatrixXd::Zero(n, 3);
-    full.bottomRows(m) = g;
-    W = qr.householderQ() * full;
+    W.setZero();
+    W.bottomRows(m) = g;
+    for (int k = 3; k >= 0; --k) reflect(k, W);  // w = Q [0; g]
+    bending_n = energy_n;
   } else {
     // The paper's literal L^-1 Q (eq. 7).
     Eigen::MatrixXd L = Eigen::MatrixXd::Zero(n + 4, n + 4);
@@ -252,6 +280,7 @@ ThinPlateSpline fit_tps(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& 
     const Eigen::MatrixXd x = lu.solve(Q);
     W = x.topRows(n);
     B = x.bottomRows<4>();
+    bending_n = (W.transpose() * K * W).trace();
   }
 
   if (!std::isfinite(condition) || condition > kMaxCondition || !W.allFinite() || !B.allFinite()) {
@@ -265,7 +294,7 @@ ThinPlateSpline fit_tps(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& 
   const double unit = kernel == Kernel::Paper        ? 1.0 / (s * s)
                       : kernel == Kernel::Biharmonic ? 1.0 / s
                                                      : 1.0;
-  parts.bending_energy = sign * (W.transpose() * K * W).trace() * unit;
+  parts.bending_energy = sign * bending_n * unit;
   return ThinPlateSpline(std::move(parts));
 }
 
