@@ -4,6 +4,7 @@
 // Writes the deformed sphere surfaces, the deformed interior points of the cross-section
 // y = 0, and a table of landmark residuals and bending energies, for the paper's kernel and
 // the biharmonic one.
+#include <Eigen/Geometry>
 #include <array>
 #include <cmath>
 #include <fstream>
