@@ -1,11 +1,18 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// workspan apply: send points through a mapping file's spline (and its Jacobian).
+// workspan apply: send points through a mapping file's spline (and its Jacobian), optionally
+// clamped into the slave boundary.
+#include <iostream>
+#include <optional>
+
 #include "cli/command.h"
 #include "common/csv.h"
 #include "common/error.h"
 #include "common/output.h"
+#include "io/mesh_io.h"
 #include "io/points.h"
+#include "mapping/clamp.h"
 #include "tps/mapping_file.h"
+#include "tps/sparse/sparse_evaluator.h"
 #include "tps/spline.h"
 
 namespace workspan::cli {
@@ -16,20 +23,41 @@ struct ApplyOptions {
   std::string in;
   std::string out;
   bool jacobian = false;
+  bool clamp = false;
+  std::string boundary;
 };
 
 void run_apply(const ApplyOptions& o) {
   OutputTransaction tx;
   const auto out = tx.stage(o.out);
+  if (!o.boundary.empty() && !o.clamp) {
+    throw InputError("--boundary '" + o.boundary + "' is only used with --clamp; add --clamp");
+  }
+  if (o.clamp && o.boundary.empty()) {
+    throw InputError("--clamp needs the slave boundary: name its mesh with --boundary SB.ply");
+  }
   const ThinPlateSpline g = read_mapping(o.mapping);
+  std::optional<BoundaryClamp> clamp;
+  if (o.clamp) clamp.emplace(read_mesh(o.boundary));
   const Eigen::MatrixX3d P = read_points(o.in);
+  // A compactly supported (Wendland) map of many landmarks visits only the centres near
+  // each point; the other kernels are global and go through the spline itself.
+  std::optional<SparseSplineEvaluator> sparse;
+  if (g.kernel() == Kernel::Wendland) sparse.emplace(g);
   std::vector<std::string> columns{"x", "y", "z"};
   Eigen::MatrixXd values(P.rows(), o.jacobian ? 12 : 3);
-  values.leftCols<3>() = g.evaluate(P);
+  values.leftCols<3>() = sparse ? sparse->evaluate(P) : g.evaluate(P);
   if (o.jacobian) {
+    // The Jacobian is the spline's, dg/dx at p, also where the output is clamped.
     for (int r = 1; r <= 3; ++r)
       for (int c = 1; c <= 3; ++c) columns.push_back("j" + std::to_string(r) + std::to_string(c));
-    values.rightCols<9>() = g.evaluate_jacobians(P);
+    values.rightCols<9>() = sparse ? sparse->evaluate_jacobians(P) : g.evaluate_jacobians(P);
+  }
+  if (clamp) {
+    Eigen::Index moved = 0;
+    values.leftCols<3>() = clamp->clamp(Eigen::MatrixX3d(values.leftCols<3>()), &moved);
+    std::cout << "apply: clamped " << moved << " of " << P.rows()
+              << " points onto the slave boundary\n";
   }
   if (!values.allFinite()) {
     throw ComputeError("the mapping '" + o.mapping + "' gives non-finite values on '" + o.in +
@@ -49,6 +77,10 @@ void add_apply(CLI::App& app) {
   cmd->add_option("-o,--out", opts->out, "output CSV: x,y,z (and j11..j33 with --jacobian)")
       ->required();
   cmd->add_flag("--jacobian", opts->jacobian, "also write dg/dx, row-major, as j11,j12,...,j33");
+  cmd->add_flag("--clamp", opts->clamp,
+                "move every output outside the slave boundary onto its closest boundary point");
+  cmd->add_option("--boundary", opts->boundary,
+                  "slave boundary mesh for --clamp (closed: .ply .off .obj .stl .gltf .glb)");
   cmd->callback([opts] { run_apply(*opts); });
 }
 
