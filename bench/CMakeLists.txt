@@ -1,6 +1,8 @@
 # Each bench/<name>/ with a CMakeLists.txt builds `workspan_bench_<name>` into bin/; every
 # benchmark takes `--quick` (a smoke run for the test suite) and `--out DIR` (default
 # results/bench) and writes <name>.csv and <name>.md there. `workspan bench` runs them all.
+# bench_support/: helpers shared by the benchmarks (header-only), included as "bench_support/...".
+include_directories(${CMAKE_CURRENT_SOURCE_DIR})
 file(GLOB bench_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir IN LISTS bench_dirs)
   if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)

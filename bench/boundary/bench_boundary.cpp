@@ -23,6 +23,7 @@
 #include <thread>
 #include <vector>
 
+#include "bench_support/report.h"
 #include "boundary/boundary.h"
 #include "boundary/measures.h"
 #include "boundary/shapes.h"
@@ -46,37 +47,9 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-std::string fixed(double v, int digits) {
-  if (std::isnan(v)) return "-";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-
-std::string machine() {
-  std::string cpu = "unknown CPU";
-  std::ifstream info("/proc/cpuinfo");
-  for (std::string line; std::getline(info, line);) {
-    if (line.rfind("model name", 0) == 0) {
-      cpu = line.substr(line.find(':') + 2);
-      break;
-    }
-  }
-  utsname u{};
-  uname(&u);
-  return cpu + ", " + std::to_string(std::thread::hardware_concurrency()) + " hardware threads, " +
-         u.sysname + " " + u.release;
-}
-
-std::string run_command(const std::string& command) {
-  std::string out;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return out;
-  char buf[4096];
-  while (std::fgets(buf, sizeof buf, pipe) != nullptr) out += buf;
-  pclose(pipe);
-  return out;
-}
+using bench::fixed;
+using bench::machine;
+using bench::run_command;
 
 }  // namespace
 
