@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "io/mesh_io.h"
+#include "io/points.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/IO/PLY.h>
@@ -94,6 +95,9 @@ TriangleMesh read_ply_cgal(const std::filesystem::path& path) {
   std::vector<Point> points;
   std::vector<std::vector<std::size_t>> polygons;
   if (!CGAL::IO::read_PLY(in, points, polygons, CGAL::parameters::verbose(false))) {
+    // CGAL does not say where the file goes wrong; the point reader's PLY parser does (line
+    // and column, or byte offset): let it name the place when the vertex data is at fault.
+    read_point_file(path);
     throw InputError("mesh file " + quoted(path) +
                      " is not a readable PLY triangle mesh (header or body malformed); "
                      "re-export it as PLY with a vertex and a face element");

@@ -145,3 +145,14 @@ TEST_CASE("mesh_io: missing, unknown, malformed and face-less files are rejected
   write_text(dir / "garbage.stl", "this is not an stl file at all");
   CHECK_THROWS_AS(workspan::read_mesh(dir / "garbage.stl"), InputError);
 }
+
+TEST_CASE("mesh_io: a malformed PLY mesh is rejected with the line and column at fault",
+          "[io][mesh]") {
+  ScratchDir dir;
+  write_text(dir / "bad.ply",
+             "ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\n"
+             "property double z\nelement face 1\nproperty list uchar int vertex_indices\n"
+             "end_header\n0 0 0\n1 0 zz\n0 1 0\n3 0 1 2\n");
+  CHECK_THROWS_WITH(workspan::read_mesh(dir / "bad.ply"),
+                    Contains("bad.ply:11:3") && Contains("'zz'"));
+}
