@@ -9,6 +9,7 @@
 #include "common/csv.h"
 #include "support/support.h"
 #include "tps/mapping_file.h"
+#include "tps/sparse/sparse_evaluator.h"
 
 using namespace workspan;
 using Catch::Matchers::Contains;
@@ -58,8 +59,18 @@ TEST_CASE("cli tps: fit then apply reproduces the targets and the spline", "[tps
                                                  "j23", "j31", "j32", "j33"});
     const ThinPlateSpline g = read_mapping(dir / "map.json");
     const Eigen::MatrixX3d P = read_csv_points(dir / "p.csv");
-    CHECK(qj.values.leftCols<3>() == g.evaluate(P));
-    CHECK(qj.values.rightCols<9>() == g.evaluate_jacobians(P));
+    // apply evaluates a Wendland map through the sparse evaluator (only the centres within
+    // the support): bit-identical to it, and equal to the spline to rounding.
+    if (g.kernel() == Kernel::Wendland) {
+      const SparseSplineEvaluator sparse(g);
+      CHECK(qj.values.leftCols<3>() == sparse.evaluate(P));
+      CHECK(qj.values.rightCols<9>() == sparse.evaluate_jacobians(P));
+      CHECK((qj.values.leftCols<3>() - g.evaluate(P)).cwiseAbs().maxCoeff() <= 1e-12);
+      CHECK((qj.values.rightCols<9>() - g.evaluate_jacobians(P)).cwiseAbs().maxCoeff() <= 1e-10);
+    } else {
+      CHECK(qj.values.leftCols<3>() == g.evaluate(P));
+      CHECK(qj.values.rightCols<9>() == g.evaluate_jacobians(P));
+    }
   }
 }
 
