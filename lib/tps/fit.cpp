@@ -101,37 +101,18 @@ void check_fit_input(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& tar
   }
 }
 
-ThinPlateSpline fit_tps(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& target,
-                        const FitOptions& options) {
-  check_fit_input(source, target, options);
-  const Kernel kernel = options.kernel;
-  const double sign = kernel_sign(kernel);
-
-  // Centre on the sources' mean and scale by their largest distance from it, so that the
-  // normalised landmarks lie in the unit ball: the affine block R and the kernel values are
-  // then of order 1, which keeps L far better conditioned than in raw metres.
-  //
-  // This changes nothing in the interpolant. U(a r) = a U(r) for Biharmonic; Wendland scales
-  // its support with the coordinates; and for Paper U(a r) = a^2 (U(r) + r^2 ln a^2), where the
-  // extra term's matrix a^2 ln a^2 [||r_i - r_j||^2] applied to any w with R^T w = 0 (the side
-  // conditions of eq. 6) gives a constant vector (||r_i||^2 sum w - 2 r_i . sum w r_j + ...),
-  // which the constant b0 absorbs. So the r^2 ln r^2 interpolant is scale-invariant, and the
-  // weights found here are the original ones times a^2 (Paper), a (Biharmonic) or 1.
-  SplineParts parts;
-  parts.kernel = kernel;
-  parts.support = options.support;
-  parts.lambda = options.lambda;
-  parts.source = source;
-  parts.target = target;
-  parts.centre = source.colwise().mean().transpose();
-  const Eigen::MatrixX3d centred = source.rowwise() - parts.centre.transpose();
-  parts.scale = centred.rowwise().norm().maxCoeff();
-  if (!(parts.scale > 0.0)) {
+NormalisedLandmarks normalise_landmarks(const Eigen::MatrixX3d& source,
+                                        const Eigen::MatrixX3d& target, double lambda) {
+  NormalisedLandmarks nl;
+  nl.centre = source.colwise().mean().transpose();
+  const Eigen::MatrixX3d centred = source.rowwise() - nl.centre.transpose();
+  nl.scale = centred.rowwise().norm().maxCoeff();
+  if (!(nl.scale > 0.0)) {
     throw InputError(
         "all source landmarks are the same point; the spline needs at least 4 "
         "landmarks that are not coplanar");
   }
-  Eigen::MatrixX3d C = centred / parts.scale;
+  Eigen::MatrixX3d C = centred / nl.scale;
 
   // Coplanar (or collinear) sources leave the affine part b1..b3 undetermined.
   {
@@ -162,7 +143,7 @@ ThinPlateSpline fit_tps(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& 
     for (std::size_t k = 1; k < order.size(); ++k) {
       const Eigen::Index a = order[k - 1], b = order[k];
       if ((C.row(a) - C.row(b)).cwiseAbs().maxCoeff() > kDuplicateTolerance) continue;
-      if (options.lambda > 0.0) continue;
+      if (lambda > 0.0) continue;
       if ((target.row(a) - target.row(b)).cwiseAbs().maxCoeff() > kDuplicateTolerance * tscale) {
         throw InputError("source landmarks " + rows_text(std::min(a, b), std::max(a, b)) +
                          " are the same point but have different targets; remove one of the "
@@ -183,12 +164,44 @@ ThinPlateSpline fit_tps(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& 
       T.conservativeResize(m, 3);
     }
   }
-  const Eigen::Index n = C.rows();
-  parts.centres = (C * parts.scale).rowwise() + parts.centre.transpose();
-  if (n < 4) {
-    throw InputError("only " + std::to_string(n) +
+  if (C.rows() < 4) {
+    throw InputError("only " + std::to_string(C.rows()) +
                      " distinct landmark pairs; the affine part needs at least 4");
   }
+  nl.C = std::move(C);
+  nl.T = std::move(T);
+  return nl;
+}
+
+ThinPlateSpline fit_tps(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& target,
+                        const FitOptions& options) {
+  check_fit_input(source, target, options);
+  const Kernel kernel = options.kernel;
+  const double sign = kernel_sign(kernel);
+
+  // Centre on the sources' mean and scale by their largest distance from it, so that the
+  // normalised landmarks lie in the unit ball: the affine block R and the kernel values are
+  // then of order 1, which keeps L far better conditioned than in raw metres.
+  //
+  // This changes nothing in the interpolant. U(a r) = a U(r) for Biharmonic; Wendland scales
+  // its support with the coordinates; and for Paper U(a r) = a^2 (U(r) + r^2 ln a^2), where the
+  // extra term's matrix a^2 ln a^2 [||r_i - r_j||^2] applied to any w with R^T w = 0 (the side
+  // conditions of eq. 6) gives a constant vector (||r_i||^2 sum w - 2 r_i . sum w r_j + ...),
+  // which the constant b0 absorbs. So the r^2 ln r^2 interpolant is scale-invariant, and the
+  // weights found here are the original ones times a^2 (Paper), a (Biharmonic) or 1.
+  SplineParts parts;
+  parts.kernel = kernel;
+  parts.support = options.support;
+  parts.lambda = options.lambda;
+  parts.source = source;
+  parts.target = target;
+  NormalisedLandmarks normalised = normalise_landmarks(source, target, options.lambda);
+  parts.centre = normalised.centre;
+  parts.scale = normalised.scale;
+  Eigen::MatrixX3d C = std::move(normalised.C);
+  const Eigen::MatrixX3d T = std::move(normalised.T);
+  const Eigen::Index n = C.rows();
+  parts.centres = (C * parts.scale).rowwise() + parts.centre.transpose();
 
   const double s = parts.scale;
   const double support_n = options.support / s;

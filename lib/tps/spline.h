@@ -132,4 +132,18 @@ ThinPlateSpline fit_tps(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& 
 void check_fit_input(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& target,
                      const FitOptions& options);
 
+/// The landmarks in the frame both fits solve in (shared with the sparse fit).
+struct NormalisedLandmarks {
+  Eigen::MatrixX3d C;      ///< #n by 3 sources, (source - centre) / scale, in the unit ball
+  Eigen::MatrixX3d T;      ///< #n by 3 targets of the kept pairs (metres)
+  Eigen::Vector3d centre;  ///< mean of the sources (metres)
+  double scale = 1.0;      ///< largest distance of a source from the centre (metres)
+};
+
+/// Centre and scale the sources, refuse coincident or coplanar ones, and at lambda = 0 merge
+/// identical pairs (refusing one source with two targets, naming both rows). Throws
+/// InputError; the result has at least 4 pairs.
+NormalisedLandmarks normalise_landmarks(const Eigen::MatrixX3d& source,
+                                        const Eigen::MatrixX3d& target, double lambda);
+
 }  // namespace workspan
