@@ -156,3 +156,27 @@ TEST_CASE("mesh_io: a malformed PLY mesh is rejected with the line and column at
   CHECK_THROWS_WITH(workspan::read_mesh(dir / "bad.ply"),
                     Contains("bad.ply:11:3") && Contains("'zz'"));
 }
+
+TEST_CASE("mesh_io: malformed OFF and OBJ files are rejected with the line and column at fault",
+          "[io][mesh]") {
+  ScratchDir dir;
+  const auto message = [&](const std::string& name, const std::string& text) -> std::string {
+    write_text(dir / name, text);
+    try {
+      workspan::read_mesh(dir / name);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  CHECK_THAT(message("a.off", "OFF\n4 1 0\n0 0 0\n1 0 x\n0 1 0\n"),
+             Contains("a.off:4:5") && Contains("'x'"));
+  CHECK_THAT(message("b.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n"),
+             Contains("b.off:6:7") && Contains("'7'"));
+  CHECK_THAT(message("c.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n"),
+             Contains("c.off:") && Contains("ends"));
+  CHECK_THAT(message("d.obj", "v 0 0 0\nv 1 0 0\nf 1 2 9\n"),
+             Contains("d.obj:3:7") && Contains("'9'"));
+  CHECK_THAT(message("e.obj", "v 0 0 0\nv 1 zz 0\nv 0 1 0\nf 1 2 3\n"),
+             Contains("e.obj:2:5") && Contains("'zz'"));
+}
