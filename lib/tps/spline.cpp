@@ -2,6 +2,8 @@
 // Evaluation of a fitted spline (eq. 2): one point, batches, Jacobians, diagnostics.
 #include "tps/spline.h"
 
+#include "common/parallel.h"
+
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -105,26 +107,6 @@ struct SplineEval {
       for (int d = 0; d < 3; ++d) J(c, d) += j[3 * c + d].sum();
     return J * s.inv_scale_;  // chain rule through x^ = (x - centre) / scale
   }
-
-  template <typename F>
-  static void for_rows(Eigen::Index rows, Eigen::Index cost_per_row, const F& f) {
-    // Threads only pay off beyond a few hundred microseconds of work.
-    const double work = double(rows) * double(std::max<Eigen::Index>(cost_per_row, 1));
-    unsigned threads = std::max(1u, std::thread::hardware_concurrency());
-    if (work < 2e5) threads = 1;
-    threads = unsigned(std::min<Eigen::Index>(threads, std::max<Eigen::Index>(rows, 1)));
-    if (threads <= 1) {
-      f(Eigen::Index{0}, rows);
-      return;
-    }
-    std::vector<std::thread> pool;
-    const Eigen::Index chunk = (rows + threads - 1) / threads;
-    for (unsigned t = 0; t < threads; ++t) {
-      const Eigen::Index begin = t * chunk, end = std::min(rows, begin + chunk);
-      if (begin < end) pool.emplace_back([&f, begin, end] { f(begin, end); });
-    }
-    for (std::thread& th : pool) th.join();
-  }
 };
 
 ThinPlateSpline::ThinPlateSpline(SplineParts parts) : parts_(std::move(parts)) {
@@ -176,20 +158,24 @@ Eigen::Matrix3d ThinPlateSpline::jacobian(const Eigen::Vector3d& x) const {
 namespace {
 template <Kernel K>
 void evaluate_rows(const ThinPlateSpline& s, const Eigen::MatrixX3d& X, Eigen::MatrixX3d& out) {
-  SplineEval::for_rows(X.rows(), s.centre_count(), [&](Eigen::Index begin, Eigen::Index end) {
-    for (Eigen::Index i = begin; i < end; ++i)
-      out.row(i) = SplineEval::value<K>(s, X.row(i).transpose()).transpose();
-  });
+  parallel_for_rows(X.rows(),
+                    double(X.rows()) * double(std::max<Eigen::Index>(s.centre_count(), 1)),
+                    [&](Eigen::Index begin, Eigen::Index end) {
+                      for (Eigen::Index i = begin; i < end; ++i)
+                        out.row(i) = SplineEval::value<K>(s, X.row(i).transpose()).transpose();
+                    });
 }
 template <Kernel K>
 void jacobian_rows(const ThinPlateSpline& s, const Eigen::MatrixX3d& X, Eigen::MatrixXd& out) {
-  SplineEval::for_rows(X.rows(), 3 * s.centre_count(), [&](Eigen::Index begin, Eigen::Index end) {
-    for (Eigen::Index i = begin; i < end; ++i) {
-      const Eigen::Matrix3d J = SplineEval::jacobian<K>(s, X.row(i).transpose());
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) out(i, 3 * r + c) = J(r, c);
-    }
-  });
+  parallel_for_rows(X.rows(),
+                    double(X.rows()) * double(std::max<Eigen::Index>(3 * s.centre_count(), 1)),
+                    [&](Eigen::Index begin, Eigen::Index end) {
+                      for (Eigen::Index i = begin; i < end; ++i) {
+                        const Eigen::Matrix3d J = SplineEval::jacobian<K>(s, X.row(i).transpose());
+                        for (int r = 0; r < 3; ++r)
+                          for (int c = 0; c < 3; ++c) out(i, 3 * r + c) = J(r, c);
+                      }
+                    });
 }
 }  // namespace
 

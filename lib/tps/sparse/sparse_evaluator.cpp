@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "tps/sparse/sparse_evaluator.h"
 
+#include "common/parallel.h"
+
 #include <algorithm>
 #include <string>
 #include <thread>
@@ -9,28 +11,6 @@
 #include "common/error.h"
 
 namespace workspan {
-namespace {
-
-// Run f(begin, end) over row ranges on all hardware threads once the work is worth it.
-template <typename F>
-void for_rows(Eigen::Index rows, double cost_per_row, const F& f) {
-  unsigned threads = std::max(1u, std::thread::hardware_concurrency());
-  if (static_cast<double>(rows) * cost_per_row < 2e5) threads = 1;
-  threads = static_cast<unsigned>(std::min<Eigen::Index>(threads, std::max<Eigen::Index>(rows, 1)));
-  if (threads <= 1) {
-    f(Eigen::Index{0}, rows);
-    return;
-  }
-  std::vector<std::thread> pool;
-  const Eigen::Index chunk = (rows + threads - 1) / threads;
-  for (unsigned t = 0; t < threads; ++t) {
-    const Eigen::Index begin = t * chunk, end = std::min(rows, begin + chunk);
-    if (begin < end) pool.emplace_back([&f, begin, end] { f(begin, end); });
-  }
-  for (std::thread& th : pool) th.join();
-}
-
-}  // namespace
 
 SparseSplineEvaluator::SparseSplineEvaluator(const ThinPlateSpline& spline) {
   const SplineParts& p = spline.parts();
@@ -79,7 +59,7 @@ Eigen::Matrix3d SparseSplineEvaluator::jacobian(const Eigen::Vector3d& x) const 
 
 Eigen::MatrixX3d SparseSplineEvaluator::evaluate(const Eigen::MatrixX3d& X) const {
   Eigen::MatrixX3d out(X.rows(), 3);
-  for_rows(X.rows(), 50.0, [&](Eigen::Index begin, Eigen::Index end) {
+  parallel_for_rows(X.rows(), double(X.rows()) * 50.0, [&](Eigen::Index begin, Eigen::Index end) {
     for (Eigen::Index i = begin; i < end; ++i)
       out.row(i) = (*this)(X.row(i).transpose()).transpose();
   });
@@ -88,7 +68,7 @@ Eigen::MatrixX3d SparseSplineEvaluator::evaluate(const Eigen::MatrixX3d& X) cons
 
 Eigen::MatrixXd SparseSplineEvaluator::evaluate_jacobians(const Eigen::MatrixX3d& X) const {
   Eigen::MatrixXd out(X.rows(), 9);
-  for_rows(X.rows(), 100.0, [&](Eigen::Index begin, Eigen::Index end) {
+  parallel_for_rows(X.rows(), double(X.rows()) * 100.0, [&](Eigen::Index begin, Eigen::Index end) {
     for (Eigen::Index i = begin; i < end; ++i) {
       const Eigen::Matrix3d J = jacobian(X.row(i).transpose());
       for (int r = 0; r < 3; ++r)
