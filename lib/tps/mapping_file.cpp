@@ -59,6 +59,17 @@ struct Reader {
     return finite(*it, key);
   }
 
+  // A whole number in [0, limit) (a vertex index).
+  int index(const json& v, const std::string& where, Eigen::Index limit) const {
+    if (!v.is_number_integer()) fail("field \"" + where + "\" must be a whole number");
+    const long long i = v.get<long long>();
+    if (i < 0 || i >= limit) {
+      fail("field \"" + where + "\" = " + std::to_string(i) + " names no vertex (there are " +
+           std::to_string(limit) + ")");
+    }
+    return static_cast<int>(i);
+  }
+
   // A #rows by 3 matrix from an array of 3-arrays (rows < 0: any number of rows).
   Eigen::MatrixX3d matrix(const json& v, const std::string& where, Eigen::Index expected) const {
     if (!v.is_array()) fail("field \"" + where + "\" must be an array of [x, y, z] rows");
@@ -117,8 +128,10 @@ void write_mapping(const std::filesystem::path& path, const ThinPlateSpline& spl
   if (!out) throw InputError("cannot write mapping file '" + path.string() + "'");
 }
 
-ThinPlateSpline parse_mapping(const std::string& text, const std::string& name) {
-  const Reader r{name};
+namespace {
+
+// The file's JSON, checked to be a workspan mapping of a version this reader knows.
+json parse_mapping_json(const std::string& text, const Reader& r) {
   json j;
   try {
     j = json::parse(text);
@@ -141,6 +154,10 @@ ThinPlateSpline parse_mapping(const std::string& text, const std::string& name) 
     r.fail("mapping file version " + version.dump() + " is not supported (this workspan reads " +
            "version " + std::to_string(kVersion) + ")");
   }
+  return j;
+}
+
+ThinPlateSpline spline_from_json(const json& j, const Reader& r) {
   const json& units = r.field(j, "units", "");
   if (units != "m") r.fail("field \"units\" must be \"m\" (metres)");
   SplineParts p;
@@ -174,15 +191,69 @@ ThinPlateSpline parse_mapping(const std::string& text, const std::string& name) 
   return ThinPlateSpline(std::move(p));
 }
 
-ThinPlateSpline read_mapping(const std::filesystem::path& path) {
+std::optional<TriangleMesh> boundary_from_json(const json& j, const Reader& r) {
+  const auto it = j.find("slave_boundary");
+  if (it == j.end() || it->is_null()) return std::nullopt;
+  if (!it->is_object()) r.fail("field \"slave_boundary\" must be an object");
+  TriangleMesh mesh;
+  mesh.V = r.matrix(r.field(*it, "vertices", "slave_boundary."), "slave_boundary.vertices", -1);
+  const json& faces = r.field(*it, "faces", "slave_boundary.");
+  if (!faces.is_array() || faces.empty()) {
+    r.fail("field \"slave_boundary.faces\" must be a non-empty array of [i, j, k] rows");
+  }
+  mesh.F.resize(Eigen::Index(faces.size()), 3);
+  for (std::size_t f = 0; f < faces.size(); ++f) {
+    const json& row = faces[f];
+    const std::string at = "slave_boundary.faces[" + std::to_string(f) + "]";
+    if (!row.is_array() || row.size() != 3) r.fail("field \"" + at + "\" must be [i, j, k]");
+    for (int c = 0; c < 3; ++c) {
+      mesh.F(Eigen::Index(f), c) = r.index(row[std::size_t(c)], at, mesh.V.rows());
+    }
+  }
+  return mesh;
+}
+
+std::string read_text(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     throw InputError("cannot open mapping file '" + path.string() +
-                     "'; check the path (write one with 'workspan tps fit')");
+                     "'; check the path (write one with 'workspan tps fit' or 'workspan map')");
   }
   std::ostringstream buf;
   buf << in.rdbuf();
-  return parse_mapping(buf.str(), path.string());
+  return buf.str();
+}
+
+}  // namespace
+
+ThinPlateSpline parse_mapping(const std::string& text, const std::string& name) {
+  const Reader r{name};
+  return spline_from_json(parse_mapping_json(text, r), r);
+}
+
+ThinPlateSpline read_mapping(const std::filesystem::path& path) {
+  return parse_mapping(read_text(path), path.string());
+}
+
+std::string slave_boundary_json(const TriangleMesh& boundary) {
+  const json j = {{"vertices", rows(boundary.V)}, {"faces", rows(boundary.F)}};
+  return j.dump();
+}
+
+std::optional<TriangleMesh> parse_mapping_boundary(const std::string& text,
+                                                   const std::string& name) {
+  const Reader r{name};
+  return boundary_from_json(parse_mapping_json(text, r), r);
+}
+
+MappingFile read_mapping_file(const std::filesystem::path& path) {
+  const Reader r{path.string()};
+  const json j = parse_mapping_json(read_text(path), r);
+  return {spline_from_json(j, r), boundary_from_json(j, r)};
+}
+
+std::optional<TriangleMesh> read_mapping_boundary(const std::filesystem::path& path) {
+  return parse_mapping_boundary(read_text(path), path.string());
 }
 
 }  // namespace workspan

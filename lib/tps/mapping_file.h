@@ -15,11 +15,24 @@
 // The fields mean what SplineParts (tps/spline.h) says. Doubles are written in the shortest
 // form that reads back to the same double, so a write/read round trip is bit-exact and the
 // re-read spline evaluates to the same bits.
+//
+// Optional members (still version 1: readers of the spline ignore them):
+//
+//   "slave_boundary": { "vertices": [[x, y, z], ...], "faces": [[i, j, k], ...] }
+//       the closed, outward-oriented slave boundary (metres; faces index vertices from 0),
+//       written by `workspan map` so that `workspan apply --clamp` needs no --boundary.
+//       Same writer conventions as the rest (exact doubles). read_mapping_boundary reads it.
+//   "pipeline": { "preset": ..., "filter": ..., "boundary": {...}, "landmarks": {...},
+//                 "kernel": ..., "lambda": ..., "counts": {...} }
+//       what `workspan map` did to make the spline (pipeline/pipeline.h, README "map");
+//       a record for people and scripts, not read back by workspan.
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 
+#include "common/mesh.h"
 #include "tps/spline.h"
 
 namespace workspan {
@@ -40,5 +53,31 @@ ThinPlateSpline parse_mapping(const std::string& text, const std::string& name);
 /// JSON (a truncated file says so), is not a workspan mapping, has another version, or has
 /// fields of the wrong shape or non-finite numbers.
 ThinPlateSpline read_mapping(const std::filesystem::path& path);
+
+/// The value of the optional "slave_boundary" member for `boundary`: the JSON text
+/// {"vertices": [[x, y, z], ...], "faces": [[i, j, k], ...]}, doubles exact. Pass it inside
+/// `extra_json` of write_mapping.
+std::string slave_boundary_json(const TriangleMesh& boundary);
+
+/// The "slave_boundary" of a mapping file's text, or nullopt when it has none (absent or
+/// null). Checks the shapes, that every coordinate is finite and every index is a whole
+/// number naming a vertex; whether the mesh is closed is left to its user (BoundaryClamp).
+/// Throws InputError naming `name` and the field at fault.
+std::optional<TriangleMesh> parse_mapping_boundary(const std::string& text,
+                                                   const std::string& name);
+
+/// A mapping file's spline and, when it carries one, its slave boundary.
+struct MappingFile {
+  ThinPlateSpline spline;
+  std::optional<TriangleMesh> slave_boundary;
+};
+
+/// Read a mapping file whole (one read and parse): read_mapping's checks, then
+/// parse_mapping_boundary's.
+MappingFile read_mapping_file(const std::filesystem::path& path);
+
+/// Only the slave boundary of a mapping file (nullopt when it has none). Throws InputError
+/// like read_mapping when the file cannot be read or is not a workspan mapping.
+std::optional<TriangleMesh> read_mapping_boundary(const std::filesystem::path& path);
 
 }  // namespace workspan

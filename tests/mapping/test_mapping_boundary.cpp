@@ -1,0 +1,80 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The optional "slave_boundary" of a mapping file (tps/mapping_file.h): exact round trip,
+// absent means nullopt, bad shapes name the field, read_mapping ignores it.
+#include <catch2/catch.hpp>
+
+#include <cstring>
+
+#include "common/error.h"
+#include "support/support.h"
+#include "tps/mapping_file.h"
+
+using namespace workspan;
+using Catch::Matchers::Contains;
+using workspan::test::ScratchDir;
+
+namespace {
+
+TriangleMesh tetrahedron() {
+  TriangleMesh m;
+  m.V.resize(4, 3);
+  m.V << 0.1, 0.2, 0.30000000000000004, 1.0 / 3.0, 0, 0, 0, 1e-300, 0, 0, 0, -0.7;
+  m.F.resize(4, 3);
+  m.F << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3;
+  return m;
+}
+
+ThinPlateSpline identity_spline() {
+  Eigen::MatrixX3d S(5, 3);
+  S << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 1, 1;
+  return fit_tps(S, S);
+}
+
+}  // namespace
+
+TEST_CASE("mapping file: the slave boundary round-trips exactly and is optional",
+          "[mapping][mapping_file]") {
+  ScratchDir dir;
+  const TriangleMesh t = tetrahedron();
+  write_mapping(dir / "with.json", identity_spline(),
+                "{\"slave_boundary\": " + slave_boundary_json(t) + "}");
+  const std::optional<TriangleMesh> b = read_mapping_boundary(dir / "with.json");
+  REQUIRE(b);
+  REQUIRE(b->V.rows() == 4);
+  CHECK(std::memcmp(b->V.data(), t.V.data(), sizeof(double) * 12) == 0);
+  CHECK(b->F == t.F);
+  CHECK(read_mapping(dir / "with.json").parts().affine == identity_spline().parts().affine);
+
+  write_mapping(dir / "without.json", identity_spline());
+  CHECK_FALSE(read_mapping_boundary(dir / "without.json"));
+  CHECK_FALSE(read_mapping_file(dir / "without.json").slave_boundary);
+}
+
+TEST_CASE("mapping file: a bad slave boundary is an error naming the file and the field",
+          "[mapping][mapping_file]") {
+  const std::string base = mapping_json(identity_spline());
+  const auto with = [&](const std::string& member) {
+    return base.substr(0, base.rfind('}')) + ", \"slave_boundary\": " + member + "}";
+  };
+  const struct {
+    std::string member;
+    const char* says;
+  } cases[] = {
+      {"[1, 2]", "must be an object"},
+      {"{\"faces\": [[0, 1, 2]]}", "slave_boundary.vertices"},
+      {"{\"vertices\": [[0, 0, 0], [1, 0, 0], [0, 1, 0]], \"faces\": [[0, 1, 3]]}",
+       "names no vertex"},
+      {"{\"vertices\": [[0, 0, 0], [1, 0, 0], [0, 1, 0]], \"faces\": [[0, 1.5, 2]]}",
+       "whole number"},
+      {"{\"vertices\": [[0, 0, 0], [1, 0, \"x\"], [0, 1, 0]], \"faces\": [[0, 1, 2]]}",
+       "slave_boundary.vertices[1]"},
+      {"{\"vertices\": [[0, 0, 0]], \"faces\": []}", "slave_boundary.faces"},
+  };
+  for (const auto& c : cases) {
+    INFO(c.member);
+    CHECK_THROWS_WITH(parse_mapping_boundary(with(c.member), "m.json"),
+                      Contains("m.json") && Contains(c.says));
+    CHECK_NOTHROW(parse_mapping(with(c.member), "m.json"));  // the spline alone still reads
+  }
+  CHECK_FALSE(parse_mapping_boundary(with("null"), "m.json"));
+}
