@@ -5,6 +5,8 @@
 #   workspan_geometry    boundary/ landmarks/    + CGAL, Qhull, TBB: hulls, alpha shapes, rays
 #   workspan_preprocess  preprocess/             + PCL filters: down-sampling, outlier removal
 #   workspan_demo        demo/                   simulated demonstrations and object workspaces
+#   workspan_pipeline    pipeline/               the stages chained: demonstrations -> mapping
+#                                                (`workspan map`), presets, reports, export
 #   workspan             cli/                    the command line, links all of the above
 # nlohmann_json is header-only and used inside .cpp files only.
 workspan_module(workspan_core DIRS common tps mapping
@@ -38,9 +40,18 @@ if(TARGET workspan_geometry)
 endif()
 workspan_module(workspan_demo DIRS demo PUBLIC_DEPS ${demo_deps})
 
+# The pipeline composes every stage, so it needs every stage's module.
+if(TARGET workspan_geometry AND TARGET workspan_preprocess AND TARGET workspan_sparse
+   AND TARGET workspan_io)
+  workspan_module(workspan_pipeline DIRS pipeline
+    PUBLIC_DEPS workspan_geometry workspan_preprocess workspan_sparse workspan_io
+    PRIVATE_DEPS nlohmann_json::nlohmann_json)
+endif()
+
 # Every library module that exists, for the executable, the tests and the benchmarks.
 set(WORKSPAN_LIBRARIES "")
-foreach(t workspan_core workspan_sparse workspan_io workspan_geometry workspan_preprocess workspan_demo)
+foreach(t workspan_core workspan_sparse workspan_io workspan_geometry workspan_preprocess workspan_demo
+          workspan_pipeline)
   if(TARGET ${t})
     list(APPEND WORKSPAN_LIBRARIES ${t})
   endif()

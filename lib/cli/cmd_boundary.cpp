@@ -11,6 +11,7 @@
 #include "common/output.h"
 #include "io/mesh_io.h"
 #include "io/points.h"
+#include "pipeline/reports.h"
 
 namespace workspan::cli {
 namespace {
@@ -29,53 +30,6 @@ struct BoundaryCommand {
   std::string report;
   bool binary = false;
 };
-
-nlohmann::json report_json(const BoundaryCommand& c, const Boundary& b,
-                           const Eigen::MatrixX3d& samples, double read_seconds) {
-  nlohmann::json j;
-  j["method"] = method_name(b.method);
-  j["input"] = c.in;
-  j["output"] = c.out;
-  j["samples"] = samples.rows();
-  j["volume_m3"] = volume(b.mesh);
-  j["area_m2"] = area(b.mesh);
-  j["vertices"] = b.mesh.V.rows();
-  j["faces"] = b.mesh.F.rows();
-  j["fraction_inside"] = fraction_inside(b.mesh, samples);
-  j["seconds"] = {{"read", read_seconds}, {"boundary", b.seconds}};
-  nlohmann::json p;
-  switch (b.method) {
-    case BoundaryMethod::Slices:
-      p["axis"] = b.axis == SliceAxis::Z ? "z" : "x";
-      p["slice_thickness_m"] = b.slice_thickness;
-      p["bands"] = b.bands;
-      break;
-    case BoundaryMethod::Convex:
-      p["hull"] = hull_engine_name(b.hull);
-      break;
-    case BoundaryMethod::AlphaShape:
-      p["alpha_m2"] = b.alpha;
-      p["optimal_alpha_m2"] = b.optimal_alpha;
-      break;
-    case BoundaryMethod::AlphaWrap:
-      p["alpha_m"] = b.alpha;
-      p["offset_m"] = b.offset;
-      p["bounding_box_diagonal_m"] = bounding_box_diagonal(samples);
-      break;
-  }
-  j["parameters"] = p;
-  nlohmann::json skipped = nlohmann::json::array();
-  for (const SkippedBand& s : b.skipped) {
-    skipped.push_back({{"band", s.band},
-                       {"lo", s.lo},
-                       {"hi", s.hi},
-                       {"samples", s.samples},
-                       {"reason", s.reason}});
-  }
-  j["skipped_bands"] = skipped;
-  j["notes"] = b.notes;
-  return j;
-}
 
 void run_boundary(const BoundaryCommand& c) {
   OutputTransaction tx;  // stage first: a bad output path fails before any work
@@ -113,8 +67,13 @@ void run_boundary(const BoundaryCommand& c) {
   ply.binary = c.binary;
   write_mesh_ply(mesh_path, b.mesh, ply);
   if (!report_path.empty()) {
+    nlohmann::json j =
+        nlohmann::json::parse(boundary_report_json(b, measure_boundary(b, samples), samples));
+    j["input"] = c.in;
+    j["output"] = c.out;
+    j["seconds"]["read"] = read_seconds;
     std::ofstream r(report_path);
-    r << report_json(c, b, samples, read_seconds).dump(2) << "\n";
+    r << j.dump(2) << "\n";
     if (!r) throw InputError("cannot write report '" + c.report + "'");
   }
   tx.commit();

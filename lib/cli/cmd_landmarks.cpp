@@ -12,6 +12,7 @@
 #include "common/output.h"
 #include "io/mesh_io.h"
 #include "landmarks/landmarks.h"
+#include "pipeline/reports.h"
 
 namespace workspan::cli {
 namespace {
@@ -29,35 +30,6 @@ struct LandmarksCliOptions {
   std::string rays;
   std::string report;
 };
-
-nlohmann::json boundary_json(const BoundaryLandmarkReport& b) {
-  const auto vec = [](const Eigen::Vector3d& v) {
-    return std::vector<double>{v.x(), v.y(), v.z()};
-  };
-  return {{"centre", vec(b.normalisation.centre)},
-          {"centre_method", centre_method_name(b.normalisation.method)},
-          {"scale", vec(b.normalisation.scale)},
-          {"origin", vec(b.origin)},
-          {"origin_moved", b.origin_moved},
-          {"misses", b.misses},
-          {"multiple_crossings", b.multiple_crossings}};
-}
-
-nlohmann::json report_json(const LandmarkPairs& p) {
-  const LandmarkReport& r = p.report;
-  return {{"method", landmark_method_name(r.method)},
-          {"pairs", p.master.rows()},
-          {"rays", r.rays},
-          {"min_separation_rad", r.ray_set.min_separation},
-          {"repeats", r.ray_set.repeats},
-          {"repeat_tolerance_rad", r.ray_set.tolerance},
-          {"merged", r.merged},
-          {"dropped", r.dropped},
-          {"repaired", r.repaired},
-          {"energies", r.energies},
-          {"master", boundary_json(r.master)},
-          {"slave", boundary_json(r.slave)}};
-}
 
 void run_landmarks(const LandmarksCliOptions& o) {
   LandmarkOptions options;
@@ -101,7 +73,7 @@ void run_landmarks(const LandmarksCliOptions& o) {
   }
   if (!report_path.empty()) {
     std::ofstream f(report_path);
-    f << report_json(pairs).dump(2) << "\n";
+    f << nlohmann::json::parse(landmark_report_json(pairs)).dump(2) << "\n";
     if (!f) throw InputError("cannot write '" + o.report + "'");
   }
   tx.commit();

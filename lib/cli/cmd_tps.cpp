@@ -8,8 +8,8 @@
 #include "common/error.h"
 #include "common/output.h"
 #include "io/points.h"
+#include "pipeline/pipeline.h"
 #include "tps/mapping_file.h"
-#include "tps/sparse/wendland_fit.h"
 #include "tps/spline.h"
 
 namespace workspan::cli {
@@ -42,9 +42,7 @@ void run_tps_fit(const TpsFitOptions& o) {
                      o.target + "' has " + std::to_string(T.rows()) +
                      "; row i of the source must pair with row i of the target");
   }
-  // Wendland's K is sparse: CHOLMOD through the Schur complement scales to 10^5 landmarks.
-  const ThinPlateSpline g =
-      fit.kernel == Kernel::Wendland ? fit_wendland_sparse(S, T, fit) : fit_tps(S, T, fit);
+  const ThinPlateSpline g = fit_spline(S, T, fit);  // dense, or CHOLMOD for Wendland
   write_mapping(out, g);
   tx.commit();
   const double residual = g.landmark_residuals().rowwise().norm().maxCoeff();

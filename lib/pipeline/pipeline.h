@@ -1,0 +1,173 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The whole pipeline, from a master and a slave demonstration to a mapping (`workspan map`):
+//
+//   filter (preprocess/: outliers, eq. 8) -> boundary (boundary/: eq. 9 or better)
+//   -> landmark pairs (landmarks/: eq. 10-11 or better) -> spline fit (tps/: eq. 2-7)
+//   -> check (the master boundary sent through g, against the slave boundary)
+//
+// Each stage is the library function the single-stage commands call; this file only chains
+// them, records what each did, and names the stage and the demonstration in its errors.
+// Two presets: `paper`, the paper's choices, and `recommended`, what this project's own
+// measurements (README tables) say works better; explicit overrides win over either.
+#pragma once
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "boundary/boundary.h"
+#include "common/mesh.h"
+#include "landmarks/landmarks.h"
+#include "pipeline/reports.h"
+#include "preprocess/report.h"
+#include "tps/spline.h"
+
+namespace workspan {
+
+enum class MapPreset {
+  /// The paper's choices: temporal down-sampling to m = kPaperDownsample samples (eq. 8),
+  /// slices (section III-A), paper rays d = 10 (eq. 10-11), the paper kernel r^2 ln r^2
+  /// (eq. 3), lambda = 0.
+  Paper,
+  /// The measured better choices (README "map"): radius outlier removal with a 5 mm radius
+  /// (kRecommendedFilter), the 3D convex hull, Fibonacci rays (N = 100), the biharmonic
+  /// kernel r (the 3D minimiser of eq. 1), lambda = 0.
+  Recommended,
+};
+
+/// "paper" or "recommended".
+std::string preset_name(MapPreset preset);
+/// Inverse of preset_name; throws InputError naming the value.
+MapPreset parse_map_preset(const std::string& name);
+
+/// m of eq. 8 in the paper preset. The paper leaves m open. Measured (experiments/tab_map,
+/// README "map"): on 45 s demonstrations the slices boundary of m = 2,000 samples follows the
+/// true workspace better than that of 10,000 in every scenario (volume IoU 0.32-0.76 against
+/// 0.25-0.68): the automatic band thickness gives 4 thick bands, and a thin band of a
+/// trajectory holds too few passes for its hull to reach the walls.
+inline constexpr Eigen::Index kPaperDownsample = 2000;
+
+/// The recommended preset's filter. The radius filter's own default (1.5 mm) is made for
+/// 1 kHz recordings: on the shipped 100 Hz datasets it removes 37-43 % of the real samples.
+/// At 5 mm it removes 0-2 % of those, no inlier of a 1 kHz recording, and 84-93 % of 1-5 cm
+/// spikes (91 % at 100 Hz); a spike it keeps lies within 5 mm of a real sample, so it moves
+/// a hull by at most that much.
+inline constexpr const char* kRecommendedFilter = "ror=0.005,2";
+
+/// Everything build_map does, as plain options of the stages. map_options() fills them from
+/// a preset and overrides; a caller may also edit any field directly.
+struct MapOptions {
+  MapPreset preset = MapPreset::Recommended;  ///< the preset the fields started from
+  /// Filter steps for both demonstrations, in parse_filter_spec syntax ("ror",
+  /// "sor=2,1;downsample=5000", "none" or "" for no filtering).
+  std::string filter;
+  BoundaryOptions boundary;   ///< both demonstrations
+  LandmarkOptions landmarks;  ///< pairs on the two boundaries
+  FitOptions fit;             ///< the spline through the pairs
+  /// A demonstration with fewer samples than this after filtering is refused: a filter that
+  /// left so few has removed the workspace, not its outliers.
+  Eigen::Index min_samples = 20;
+};
+
+/// What an explicit flag sets, over the preset (unset: the preset's value).
+struct MapOverrides {
+  std::optional<std::string> filter;
+  std::optional<BoundaryMethod> boundary;
+  std::optional<LandmarkMethod> landmarks;
+  std::optional<Kernel> kernel;
+  std::optional<double> lambda;
+  std::optional<double> support;  ///< Wendland support radius (metres)
+};
+
+/// The options of `preset` with `overrides` applied on top, checked (check_map_options).
+MapOptions map_options(MapPreset preset, const MapOverrides& overrides = {});
+
+/// Throws InputError for options no stage can run with: a filter spec that does not parse
+/// (naming the step), lambda not a finite number >= 0, a Wendland kernel without a support
+/// radius > 0, min_samples < 5. Cheap: run it before reading any file.
+void check_map_options(const MapOptions& options);
+
+/// One demonstration through filter and boundary.
+struct MapSideReport {
+  Eigen::Index samples = 0;           ///< samples in the demonstration
+  Eigen::Index kept = 0;              ///< samples left after filtering
+  std::vector<FilterReport> filters;  ///< one per filter step run
+  double filter_seconds = 0.0;
+  BoundaryMeasures measures;  ///< of the boundary, over the kept samples
+};
+
+struct MapReport {
+  MapSideReport master;
+  MapSideReport slave;
+  Eigen::Index pairs = 0;  ///< landmark pairs the spline was fitted to
+  double landmark_seconds = 0.0;
+  double fit_seconds = 0.0;
+  double max_residual = 0.0;    ///< largest |g(r_i) - t_i| (metres)
+  double bending_energy = 0.0;  ///< ThinPlateSpline::bending_energy()
+  double condition = 0.0;       ///< 1-norm condition estimate of the solved system
+  /// Fraction of the master boundary's vertices whose image g(v) lies inside (or on) the
+  /// slave boundary: how much of the recorded workspace's edge lands in the object.
+  double boundary_inside = 0.0;
+  /// Fraction of the kept master samples whose image lies inside the slave boundary.
+  double samples_inside = 0.0;
+  double mapped_volume = 0.0;  ///< volume enclosed by g(master boundary), m^3
+  double check_seconds = 0.0;
+  double total_seconds = 0.0;
+};
+
+/// Everything build_map made.
+struct MapResult {
+  MapOptions options;                     ///< as used
+  std::vector<Eigen::Index> master_kept;  ///< rows of the master input kept by the filter
+  std::vector<Eigen::Index> slave_kept;   ///< rows of the slave input kept by the filter
+  Eigen::MatrixX3d master_samples;        ///< #kept by 3 filtered master samples (metres)
+  Eigen::MatrixX3d slave_samples;         ///< #kept by 3 filtered slave samples (metres)
+  Boundary master_boundary;
+  Boundary slave_boundary;
+  LandmarkPairs landmarks;
+  ThinPlateSpline spline;  ///< g: master -> slave, fitted to the landmark pairs
+  /// The master boundary with every vertex sent through g (faces unchanged): the image of
+  /// the master workspace, which should cover the slave boundary.
+  TriangleMesh mapped_master_boundary;
+  MapReport report;
+};
+
+/// How build_map names the demonstrations in its errors (the CLI passes the files).
+struct MapNames {
+  std::string master = "the master demonstration";
+  std::string slave = "the slave demonstration";
+};
+
+/// Run the pipeline. Errors keep their kind (InputError: bad data or options; ComputeError:
+/// a stage that could not give a trustworthy answer) and say which stage failed on which
+/// demonstration, with the stage's own message and fix.
+/// @param[in] master_samples  #M by 3 master (patient) demonstration samples, metres
+/// @param[in] slave_samples   #S by 3 slave (object) demonstration samples, metres
+MapResult build_map(const Eigen::MatrixX3d& master_samples, const Eigen::MatrixX3d& slave_samples,
+                    const MapOptions& options, const MapNames& names = {});
+
+/// The spline through landmark pairs with the kernel of `options`: fit_tps (dense) for the
+/// global kernels, fit_wendland_sparse (CHOLMOD) for Wendland, whose K is sparse.
+/// @param[in] source  #n by 3 master landmarks (metres)
+/// @param[in] target  #n by 3 slave landmarks (metres)
+ThinPlateSpline fit_spline(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& target,
+                           const FitOptions& options);
+
+/// The "pipeline" member of the mapping file (JSON object text): preset, filter spec,
+/// boundary method and parameters used, landmark method and its parameters, kernel,
+/// support, lambda, and the counts (samples, kept, boundary vertices and faces, pairs).
+std::string map_pipeline_json(const MapResult& result);
+
+/// The report (JSON object text): the options used (map_pipeline_json), each stage's report
+/// (filter steps, boundary_report_json of both boundaries, landmark_report_json), the fit
+/// (residual, bending energy, condition) and the check, with timings in seconds.
+std::string map_report_json(const MapResult& result);
+
+/// Write the mapping file: the spline in the schema of tps/mapping_file.h plus the members
+/// "slave_boundary" (for apply --clamp) and "pipeline". Writes `path` directly: wrap it in an
+/// OutputTransaction for all-or-nothing output.
+void write_map(const std::filesystem::path& path, const MapResult& result);
+
+}  // namespace workspan

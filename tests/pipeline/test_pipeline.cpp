@@ -1,0 +1,210 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// build_map (pipeline/pipeline.h) on small simulated demonstrations of scenario 1 (container
+// -> mug): the spline reproduces every slave landmark, the mapped master samples land in the
+// object, the mapping file reads back bit-identically, the presets are what they say and
+// explicit overrides win, and errors name the stage and the demonstration.
+#include <catch2/catch.hpp>
+
+#include <cstring>
+#include <nlohmann/json.hpp>
+
+#include "boundary/measures.h"
+#include "common/error.h"
+#include "demo/simulate.h"
+#include "pipeline/export.h"
+#include "pipeline/pipeline.h"
+#include "support/support.h"
+#include "tps/mapping_file.h"
+
+using namespace workspan;
+using Catch::Matchers::Contains;
+
+namespace {
+
+// 6 s at 500 Hz: 3000 samples, enough for every boundary method, fast enough for a test.
+Eigen::MatrixX3d short_demo(const std::string& scenario, std::uint64_t seed) {
+  demo::SimulationOptions o;
+  o.scenario = scenario;
+  o.seed = seed;
+  o.duration = 6.0;
+  o.rate = 500.0;
+  return demo::simulate(o).positions;
+}
+
+const Eigen::MatrixX3d& master_demo() {
+  static const Eigen::MatrixX3d d = short_demo("container", 1);
+  return d;
+}
+
+const Eigen::MatrixX3d& slave_demo() {
+  static const Eigen::MatrixX3d d = short_demo("mug", 2);
+  return d;
+}
+
+const MapResult& mapped(MapPreset preset) {
+  static const MapResult paper =
+      build_map(master_demo(), slave_demo(), map_options(MapPreset::Paper));
+  static const MapResult recommended =
+      build_map(master_demo(), slave_demo(), map_options(MapPreset::Recommended));
+  return preset == MapPreset::Paper ? paper : recommended;
+}
+
+bool same_bits(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() &&
+         std::memcmp(a.data(), b.data(), sizeof(double) * std::size_t(a.size())) == 0;
+}
+
+}  // namespace
+
+TEST_CASE("pipeline: the spline reproduces every slave landmark", "[pipeline]") {
+  for (MapPreset p : {MapPreset::Paper, MapPreset::Recommended}) {
+    INFO(preset_name(p));
+    const MapResult& m = mapped(p);
+    REQUIRE(m.report.pairs >= 50);
+    CHECK(m.report.max_residual < 1e-12);  // metres; lambda = 0 interpolates
+    const Eigen::MatrixX3d image = m.spline.evaluate(m.landmarks.master);
+    CHECK((image - m.landmarks.slave).cwiseAbs().maxCoeff() < 1e-12);
+    CHECK(m.report.master.measures.fraction_inside > 0.0);
+    CHECK(m.report.slave.measures.volume > 0.0);
+  }
+}
+
+TEST_CASE("pipeline: mapped master samples land inside the slave object", "[pipeline]") {
+  // The object is the mug scenario's truth; the slave boundary is only what 6 s of slave
+  // demonstration reached, so fewer mapped samples land inside it. Measured on these
+  // demonstrations: recommended 100 % in the object, 32.2 % in the slave boundary; paper
+  // 100 % and 23.9 %.
+  const TriangleMesh mug = demo::scenario_truth("mug");
+  for (MapPreset p : {MapPreset::Paper, MapPreset::Recommended}) {
+    INFO(preset_name(p));
+    const MapResult& m = mapped(p);
+    const double in_object = fraction_inside(mug, m.spline.evaluate(m.master_samples));
+    INFO("in object " << in_object << ", in slave boundary " << m.report.samples_inside);
+    CHECK(in_object >= 0.95);
+    CHECK(m.report.samples_inside >= 0.15);
+    CHECK(m.report.samples_inside ==
+          Approx(fraction_inside(m.slave_boundary.mesh, m.spline.evaluate(m.master_samples))));
+  }
+}
+
+TEST_CASE("pipeline: MAP.json reads back bit-identically and carries the slave boundary",
+          "[pipeline][mapping_file]") {
+  test::ScratchDir dir;
+  for (MapPreset p : {MapPreset::Paper, MapPreset::Recommended}) {
+    INFO(preset_name(p));
+    const MapResult& m = mapped(p);
+    write_map(dir / "map.json", m);
+    const ThinPlateSpline g = read_mapping(dir / "map.json");
+    CHECK(same_bits(g.evaluate(m.master_samples), m.spline.evaluate(m.master_samples)));
+    CHECK(same_bits(g.parts().weights, m.spline.parts().weights));
+    const std::optional<TriangleMesh> b = read_mapping_boundary(dir / "map.json");
+    REQUIRE(b);
+    CHECK(same_bits(b->V, m.slave_boundary.mesh.V));
+    CHECK(b->F == m.slave_boundary.mesh.F);
+    const MappingFile whole = read_mapping_file(dir / "map.json");
+    CHECK(same_bits(whole.spline.parts().affine, m.spline.parts().affine));
+    REQUIRE(whole.slave_boundary);
+
+    const auto j = nlohmann::json::parse(test::read_text(dir / "map.json"));
+    const auto& pipe = j.at("pipeline");
+    CHECK(pipe.at("preset") == preset_name(p));
+    CHECK(pipe.at("filter") == m.options.filter);
+    CHECK(pipe.at("boundary").at("method") == method_name(m.options.boundary.method));
+    CHECK(pipe.at("landmarks").at("method") == landmark_method_name(m.options.landmarks.method));
+    CHECK(pipe.at("kernel") == kernel_name(m.options.fit.kernel));
+    CHECK(pipe.at("counts").at("pairs") == m.report.pairs);
+    CHECK(pipe.at("counts").at("master").at("kept") == m.report.master.kept);
+  }
+}
+
+TEST_CASE("pipeline: the presets are the documented choices and overrides win", "[pipeline]") {
+  const MapOptions paper = map_options(MapPreset::Paper);
+  CHECK(paper.filter == "downsample=2000");
+  CHECK(paper.boundary.method == BoundaryMethod::Slices);
+  CHECK(paper.landmarks.method == LandmarkMethod::PaperRays);
+  CHECK(paper.landmarks.paper.d == 10);
+  CHECK(paper.fit.kernel == Kernel::Paper);
+  CHECK(paper.fit.lambda == 0.0);
+
+  const MapOptions rec = map_options(MapPreset::Recommended);
+  CHECK(rec.filter == "ror=0.005,2");
+  CHECK(rec.boundary.method == BoundaryMethod::Convex);
+  CHECK(rec.landmarks.method == LandmarkMethod::Fibonacci);
+  CHECK(rec.landmarks.count == 100);
+  CHECK(rec.fit.kernel == Kernel::Biharmonic);
+  CHECK(rec.fit.lambda == 0.0);
+  CHECK(MapOptions{}.preset == MapPreset::Recommended);
+
+  MapOverrides o;
+  o.filter = "none";
+  o.boundary = BoundaryMethod::AlphaWrap;
+  o.landmarks = LandmarkMethod::AngleMatched;
+  o.kernel = Kernel::Wendland;
+  o.support = 0.05;
+  o.lambda = 1e-6;
+  const MapOptions both = map_options(MapPreset::Paper, o);
+  CHECK(both.preset == MapPreset::Paper);
+  CHECK(both.filter == "none");
+  CHECK(both.boundary.method == BoundaryMethod::AlphaWrap);
+  CHECK(both.landmarks.method == LandmarkMethod::AngleMatched);
+  CHECK(both.fit.kernel == Kernel::Wendland);
+  CHECK(both.fit.support == 0.05);
+  CHECK(both.fit.lambda == 1e-6);
+
+  // The two presets give different maps of the same demonstrations.
+  CHECK(mapped(MapPreset::Paper).report.master.kept == 2000);
+  CHECK(mapped(MapPreset::Recommended).report.master.kept > 2000);
+  CHECK(mapped(MapPreset::Paper).spline.kernel() == Kernel::Paper);
+  CHECK(mapped(MapPreset::Recommended).spline.kernel() == Kernel::Biharmonic);
+}
+
+TEST_CASE("pipeline: bad options and failing stages name the stage and the demonstration",
+          "[pipeline]") {
+  MapOverrides bad_filter;
+  bad_filter.filter = "ror=-1,2";
+  CHECK_THROWS_WITH(map_options(MapPreset::Recommended, bad_filter), Contains("ror"));
+  MapOverrides negative;
+  negative.lambda = -1.0;
+  CHECK_THROWS_AS(map_options(MapPreset::Recommended, negative), InputError);
+  MapOverrides wendland;
+  wendland.kernel = Kernel::Wendland;
+  CHECK_THROWS_WITH(map_options(MapPreset::Recommended, wendland), Contains("--support"));
+
+  const MapNames names{"master 'm.csv'", "slave 's.csv'"};
+  MapOverrides few;
+  few.filter = "downsample=10";
+  CHECK_THROWS_WITH(
+      build_map(master_demo(), slave_demo(), map_options(MapPreset::Paper, few), names),
+      Contains("master 'm.csv'") && Contains("only 10 of 3000"));
+
+  Eigen::MatrixX3d flat = slave_demo();
+  flat.col(2).setZero();  // a planar "workspace": no boundary encloses it
+  try {
+    build_map(master_demo(), flat, map_options(MapPreset::Recommended), names);
+    FAIL("a planar slave demonstration gave a map");
+  } catch (const InputError& e) {
+    CHECK_THAT(e.what(), Contains("slave 's.csv'") && Contains("boundary (convex)"));
+  }
+
+  Eigen::MatrixX3d nan = master_demo();
+  nan(7, 1) = std::numeric_limits<double>::quiet_NaN();
+  CHECK_THROWS_WITH(build_map(nan, slave_demo(), map_options(MapPreset::Paper), names),
+                    Contains("master 'm.csv'") && Contains("NaN"));
+}
+
+TEST_CASE("pipeline: an export folder that the command created is removed when it fails",
+          "[pipeline]") {
+  test::ScratchDir dir;
+  {
+    ExportFolder folder(dir / "a/b");
+    CHECK(std::filesystem::is_directory(dir / "a/b"));
+  }
+  CHECK_FALSE(std::filesystem::exists(dir / "a"));
+  {
+    ExportFolder folder(dir / "kept/");
+    folder.keep();
+  }
+  CHECK(std::filesystem::is_directory(dir / "kept"));
+  test::write_text(dir / "file", "x");
+  CHECK_THROWS_WITH(ExportFolder(dir / "file"), Contains("is a file"));
+}
