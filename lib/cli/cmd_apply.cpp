@@ -33,12 +33,27 @@ void run_apply(const ApplyOptions& o) {
   if (!o.boundary.empty() && !o.clamp) {
     throw InputError("--boundary '" + o.boundary + "' is only used with --clamp; add --clamp");
   }
-  if (o.clamp && o.boundary.empty()) {
+  const MappingFile file = read_mapping_file(o.mapping);
+  const ThinPlateSpline& g = file.spline;
+  // The slave boundary: the mesh named with --boundary wins over the one a mapping file from
+  // `workspan map` carries.
+  std::optional<BoundaryClamp> clamp;
+  std::string clamp_source;
+  if (o.clamp && !o.boundary.empty()) {
+    clamp.emplace(read_mesh(o.boundary));
+    clamp_source = "'" + o.boundary + "'";
+  } else if (o.clamp && file.slave_boundary) {
+    try {
+      clamp.emplace(*file.slave_boundary);
+    } catch (const InputError& e) {
+      throw InputError(o.mapping + ": its \"slave_boundary\": " + e.what() +
+                       "; write the mapping again with 'workspan map' or name a mesh with "
+                       "--boundary SB.ply");
+    }
+    clamp_source = "in '" + o.mapping + "'";
+  } else if (o.clamp) {
     throw InputError("--clamp needs the slave boundary: name its mesh with --boundary SB.ply");
   }
-  const ThinPlateSpline g = read_mapping(o.mapping);
-  std::optional<BoundaryClamp> clamp;
-  if (o.clamp) clamp.emplace(read_mesh(o.boundary));
   const Eigen::MatrixX3d P = read_points(o.in);
   // A compactly supported (Wendland) map of many landmarks visits only the centres near
   // each point; the other kernels are global and go through the spline itself.
@@ -57,7 +72,7 @@ void run_apply(const ApplyOptions& o) {
     Eigen::Index moved = 0;
     values.leftCols<3>() = clamp->clamp(Eigen::MatrixX3d(values.leftCols<3>()), &moved);
     std::cout << "apply: clamped " << moved << " of " << P.rows()
-              << " points onto the slave boundary\n";
+              << " points onto the slave boundary " << clamp_source << "\n";
   }
   if (!values.allFinite()) {
     throw ComputeError("the mapping '" + o.mapping + "' gives non-finite values on '" + o.in +
@@ -78,9 +93,12 @@ void add_apply(CLI::App& app) {
       ->required();
   cmd->add_flag("--jacobian", opts->jacobian, "also write dg/dx, row-major, as j11,j12,...,j33");
   cmd->add_flag("--clamp", opts->clamp,
-                "move every output outside the slave boundary onto its closest boundary point");
+                "move every output outside the slave boundary onto its closest boundary point; "
+                "the boundary is the one a mapping file from 'map' carries, or --boundary");
   cmd->add_option("--boundary", opts->boundary,
-                  "slave boundary mesh for --clamp (closed: .ply .off .obj .stl .gltf .glb)");
+                  "slave boundary mesh for --clamp (closed: .ply .off .obj .stl .gltf .glb); "
+                  "needed for a mapping from 'tps fit', and wins over the boundary a mapping "
+                  "from 'map' carries");
   cmd->callback([opts] { run_apply(*opts); });
 }
 

@@ -1,0 +1,193 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// workspan map: the whole pipeline, from a master and a slave demonstration to a mapping file
+// (pipeline/pipeline.h): filter, boundaries, landmark pairs, spline, check.
+#include <cstdio>
+#include <iostream>
+#include <optional>
+
+#include "cli/command.h"
+#include "common/error.h"
+#include "common/output.h"
+#include "io/points.h"
+#include "pipeline/export.h"
+#include "pipeline/pipeline.h"
+
+namespace workspan::cli {
+namespace {
+
+struct MapCliOptions {
+  std::string master;
+  std::string slave;
+  std::string out;
+  std::string preset = "recommended";
+  std::string boundary;
+  std::string landmarks;
+  std::string kernel;
+  double lambda = 0.0;
+  double support = 0.0;
+  std::string filter;
+  std::string export_dir;
+  CLI::Option* boundary_flag = nullptr;
+  CLI::Option* landmarks_flag = nullptr;
+  CLI::Option* kernel_flag = nullptr;
+  CLI::Option* lambda_flag = nullptr;
+  CLI::Option* support_flag = nullptr;
+  CLI::Option* filter_flag = nullptr;
+};
+
+/// The preset with every flag that was given on top, whatever the order of the flags.
+MapOptions options_from(const MapCliOptions& c) {
+  MapOverrides o;
+  if (c.filter_flag->count() > 0) o.filter = c.filter;
+  if (c.boundary_flag->count() > 0) o.boundary = parse_boundary_method(c.boundary);
+  if (c.landmarks_flag->count() > 0) o.landmarks = parse_landmark_method(c.landmarks);
+  if (c.kernel_flag->count() > 0) {
+    Kernel k{};
+    if (!parse_kernel(c.kernel.c_str(), k)) {
+      throw InputError("unknown kernel '" + c.kernel + "'; use paper, biharmonic or wendland");
+    }
+    o.kernel = k;
+  }
+  if (c.lambda_flag->count() > 0) o.lambda = c.lambda;
+  if (c.support_flag->count() > 0) o.support = c.support;
+  try {
+    return map_options(parse_map_preset(c.preset), o);
+  } catch (const InputError& e) {
+    throw InputError(std::string("map: ") + e.what());
+  }
+}
+
+std::string litres(double m3) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g l", m3 * 1000.0);
+  return buf;
+}
+
+std::string percent(double fraction) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f %%", fraction * 100.0);
+  return buf;
+}
+
+void print_side(const char* role, const std::string& file, const MapSideReport& r,
+                const Boundary& b) {
+  std::printf(
+      "  %s '%s': %lld samples, %lld kept; boundary %s: %lld vertices, %s, %s of the kept "
+      "samples inside (%.2f s)\n",
+      role, file.c_str(), static_cast<long long>(r.samples), static_cast<long long>(r.kept),
+      method_name(b.method).c_str(), static_cast<long long>(b.mesh.V.rows()),
+      litres(r.measures.volume).c_str(), percent(r.measures.fraction_inside).c_str(),
+      r.filter_seconds + b.seconds);
+}
+
+void print_summary(const MapCliOptions& c, const MapResult& m) {
+  const MapOptions& o = m.options;
+  const MapReport& r = m.report;
+  std::printf("map: preset %s; filter %s, boundary %s, landmarks %s, kernel %s, lambda %g\n",
+              preset_name(o.preset).c_str(), o.filter.empty() ? "none" : o.filter.c_str(),
+              method_name(o.boundary.method).c_str(),
+              landmark_method_name(o.landmarks.method).c_str(), kernel_name(o.fit.kernel),
+              o.fit.lambda);
+  print_side("master", c.master, r.master, m.master_boundary);
+  print_side("slave", c.slave, r.slave, m.slave_boundary);
+  const LandmarkReport& lr = m.landmarks.report;
+  std::printf("  landmarks: %lld pairs from %d directions; merged %d, misses %zu + %zu (%.2f s)\n",
+              static_cast<long long>(r.pairs), lr.rays, lr.merged, lr.master.misses.size(),
+              lr.slave.misses.size(), r.landmark_seconds);
+  std::printf(
+      "  spline: max landmark residual %.3g m, bending energy %.6g, condition estimate %.3g "
+      "(%.2f s)\n",
+      r.max_residual, r.bending_energy, r.condition, r.fit_seconds);
+  std::printf(
+      "  check: g maps %s of the master boundary's vertices and %s of the master samples "
+      "inside the slave boundary; g(master boundary) encloses %s (slave boundary %s)\n",
+      percent(r.boundary_inside).c_str(), percent(r.samples_inside).c_str(),
+      litres(r.mapped_volume).c_str(), litres(r.slave.measures.volume).c_str());
+  std::printf("  wrote %s (with the slave boundary, for apply --clamp)%s%s%s in %.2f s\n",
+              c.out.c_str(), c.export_dir.empty() ? "" : " and the export in '",
+              c.export_dir.c_str(), c.export_dir.empty() ? "" : "'", r.total_seconds);
+}
+
+void run_map(const MapCliOptions& c) {
+  // Check every flag before touching a file, so that a bad value costs nothing.
+  const MapOptions options = options_from(c);
+
+  std::optional<ExportFolder> folder;  // before the transaction: removed after its files
+  OutputTransaction tx;                // stage first: a bad output path fails before any work
+  const auto map_path = tx.stage(c.out);
+  std::optional<MapExportPaths> exports;
+  if (!c.export_dir.empty()) {
+    folder.emplace(c.export_dir);
+    exports = stage_map_export(tx, c.export_dir);
+  }
+
+  const PointSet master = read_point_file(c.master);
+  const PointSet slave = read_point_file(c.slave);
+  const MapResult m = build_map(
+      master.positions, slave.positions, options,
+      {"master demonstration '" + c.master + "'", "slave demonstration '" + c.slave + "'"});
+  write_map(map_path, m);
+  if (exports) write_map_export(*exports, m, master, slave);
+  tx.commit();
+  if (folder) folder->keep();
+  print_summary(c, m);
+}
+
+void add_map(CLI::App& app) {
+  auto c = std::make_shared<MapCliOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "map",
+      "the whole pipeline: two demonstrations -> filter -> boundaries -> landmark pairs -> "
+      "spline -> MAP.json (the format of 'tps fit', plus the slave boundary for "
+      "'apply --clamp')");
+  cmd->add_option("--master", c->master,
+                  std::string("master (patient) demonstration, ") + kPointFileHelp)
+      ->required();
+  cmd->add_option("--slave", c->slave,
+                  std::string("slave (object) demonstration, ") + kPointFileHelp)
+      ->required();
+  cmd->add_option("-o,--out", c->out, "mapping file to write (JSON)")->required();
+  cmd->add_option(
+         "--preset", c->preset,
+         "recommended (the default, and the better choice: filter " +
+             std::string(kRecommendedFilter) +
+             ", convex boundaries, fibonacci landmarks N=100, biharmonic kernel, lambda 0; "
+             "README 'map' has the measurements) or paper (the paper's choices: filter "
+             "downsample=" +
+             std::to_string(kPaperDownsample) +
+             " (eq. 8), slices, paper-rays d=10, paper kernel, lambda 0). Every other flag "
+             "overrides the preset, wherever it stands on the command line")
+      ->check(CLI::IsMember({"paper", "recommended"}));
+  c->boundary_flag =
+      cmd->add_option("--boundary", c->boundary,
+                      "boundary method for both demonstrations: slices, convex, alpha-shape, "
+                      "alpha-wrap (its default parameters, as 'workspan boundary')")
+          ->check(CLI::IsMember({"slices", "convex", "alpha-shape", "alpha-wrap"}));
+  c->landmarks_flag =
+      cmd->add_option("--landmarks", c->landmarks,
+                      "landmark method: paper-rays (d=10), fibonacci (N=100), angle-matched "
+                      "(N=100 seeds)")
+          ->check(CLI::IsMember({"paper-rays", "fibonacci", "angle-matched"}));
+  c->kernel_flag = cmd->add_option("--kernel", c->kernel,
+                                   "paper: U = r^2 ln r^2 (eq. 3); biharmonic: U = r (the 3D "
+                                   "minimiser of eq. 1); wendland: compact support --support")
+                       ->check(CLI::IsMember({"paper", "biharmonic", "wendland"}));
+  c->lambda_flag =
+      cmd->add_option("--lambda", c->lambda, "smoothing >= 0 (0 interpolates the landmarks)");
+  c->support_flag = cmd->add_option("--support", c->support, "wendland support radius, metres");
+  c->filter_flag = cmd->add_option(
+      "--filter", c->filter,
+      "filter steps for both demonstrations, ';'-separated, run in the order sor, ror, voxel, "
+      "downsample: sor[=K,STD], ror[=RADIUS,MIN], voxel[=LEAF], downsample=M, or none "
+      "(quote it: --filter 'ror;downsample=5000')");
+  cmd->add_option("--export", c->export_dir,
+                  "also write the intermediate results into this folder (created if missing): "
+                  "filtered samples (.csv), both boundaries (.ply), landmark pairs and rays, the "
+                  "master boundary mapped through g (.ply), report.json");
+  cmd->callback([c] { run_map(*c); });
+}
+
+const CommandRegistration registration{430, &add_map};
+
+}  // namespace
+}  // namespace workspan::cli
