@@ -152,7 +152,8 @@ void add_map(CLI::App& app) {
          "recommended (the default, and the better choice: filter " +
              std::string(kRecommendedFilter) +
              ", convex boundaries, fibonacci landmarks N=100, biharmonic kernel, lambda 0; "
-             "README 'map' has the measurements) or paper (the paper's choices: filter "
+             "README 'The whole pipeline' has the measurements) or paper (the paper's choices: "
+             "filter "
              "downsample=" +
              std::to_string(kPaperDownsample) +
              " (eq. 8), slices, paper-rays d=10, paper kernel, lambda 0). Every other flag "

@@ -31,7 +31,7 @@ enum class MapPreset {
   /// slices (section III-A), paper rays d = 10 (eq. 10-11), the paper kernel r^2 ln r^2
   /// (eq. 3), lambda = 0.
   Paper,
-  /// The measured better choices (README "map", experiments/tab_map): radius outlier
+  /// The measured better choices (README "The whole pipeline", experiments/tab_map): radius outlier
   /// removal with a 5 mm radius (kRecommendedFilter), the 3D convex hull (on 45 s
   /// demonstrations, which reach only part of their workspace, it follows the truth better
   /// than the alpha wrap at its default alpha, which shrinks onto the trajectory), Fibonacci
@@ -45,8 +45,8 @@ std::string preset_name(MapPreset preset);
 MapPreset parse_map_preset(const std::string& name);
 
 /// m of eq. 8 in the paper preset. The paper leaves m open. Measured (experiments/tab_map,
-/// README "map"): on 45 s clean demonstrations the slices boundary of m = 2,000 samples
-/// follows the true workspace better than that of 10,000 in every scenario (master volume
+/// README "The whole pipeline"): on 45 s clean demonstrations the slices boundary of m = 2,000
+/// samples follows the true workspace better than that of 10,000 in every scenario (master volume
 /// IoU 0.32-0.76 against 0.25-0.69): the automatic band thickness gives 4 thick bands, and a
 /// thin band of a trajectory holds too few passes for its hull to reach the walls.
 inline constexpr Eigen::Index kPaperDownsample = 2000;
