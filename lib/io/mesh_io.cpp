@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "io/mesh_io.h"
-#include "io/mesh_text_check.h"
+#include "io/mesh_check.h"
 #include "io/points.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -110,10 +110,10 @@ TriangleMesh read_ply_cgal(const std::filesystem::path& path) {
 }
 
 TriangleMesh read_with_assimp(const std::filesystem::path& path) {
-  // Check OFF and OBJ text first: assimp's errors name no position, and some malformed files
-  // (an OFF face index past the vertex list) get through its importer and abort the process
-  // in its triangulation step.
-  locate_text_mesh_error(path);
+  // Check the file first (io/mesh_check.h): assimp's errors name no position, and some
+  // malformed files get through its importers (an OFF face index past the vertex list aborts
+  // the process; a glTF index past the vertex count silently changes the mesh).
+  locate_mesh_error(path);
   Assimp::Importer importer;
   const aiScene* scene =
       importer.ReadFile(path.string(), aiProcess_JoinIdenticalVertices | aiProcess_Triangulate |

@@ -175,6 +175,12 @@ TEST_CASE("mesh_io: malformed OFF and OBJ files are rejected with the line and c
              Contains("b.off:6:7") && Contains("'7'"));
   CHECK_THAT(message("c.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n"),
              Contains("c.off:") && Contains("ends"));
+  CHECK_THAT(message("header.off", "OFX\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),
+             Contains("header.off:1:1") && Contains("'OFF' header"));
+  CHECK_THAT(message("split.off", "OFF\n3 1 0\n0 0\n0\n1 0 0\n0 1 0\n3 0 1 2\n"),
+             Contains("split.off:3:3") && Contains("fewer than three coordinates"));
+  CHECK_THAT(message("nofaces.off", "OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n"),
+             Contains("nofaces.off:2:3") && Contains("no faces"));
   CHECK_THAT(message("d.obj", "v 0 0 0\nv 1 0 0\nf 1 2 9\n"),
              Contains("d.obj:3:7") && Contains("'9'"));
   CHECK_THAT(message("e.obj", "v 0 0 0\nv 1 zz 0\nv 0 1 0\nf 1 2 3\n"),

@@ -1,0 +1,300 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "io/mesh_check.h"
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "common/csv.h"
+
+namespace workspan {
+
+using detail::fail_at;
+
+namespace {
+
+struct Token {
+  std::string text;
+  std::size_t column;  // 1-based
+};
+
+/// Whitespace-separated tokens of one line, up to a comment character (0: none).
+std::vector<Token> tokens(const std::string& line, char comment) {
+  std::vector<Token> out;
+  std::size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && std::isspace(static_cast<unsigned char>(line[i]))) ++i;
+    if (i >= line.size() || (comment != 0 && line[i] == comment)) break;
+    const std::size_t start = i;
+    while (i < line.size() && !std::isspace(static_cast<unsigned char>(line[i]))) ++i;
+    out.push_back({line.substr(start, i - start), start + 1});
+  }
+  return out;
+}
+
+/// Tokens across lines, each with its line and column: for the formats whose records may be
+/// split over lines (OFF) or whose layout is a token grammar (ASCII STL).
+class TokenReader {
+ public:
+  TokenReader(const std::filesystem::path& path, std::istream& in, char comment)
+      : path_(path), in_(in), comment_(comment) {}
+
+  /// The next token; false at the end of the file.
+  bool next(Token& t) {
+    while (pending_.empty()) {
+      if (!std::getline(in_, text_)) return false;
+      ++lines_read_;
+      pending_ = tokens(text_, comment_);
+      std::reverse(pending_.begin(), pending_.end());
+    }
+    t = pending_.back();
+    pending_.pop_back();
+    line_ = lines_read_;
+    return true;
+  }
+
+  /// The next token, or an error naming what the file ends before.
+  Token require(const std::string& ends_before) {
+    Token t;
+    if (!next(t)) fail_at(path_, lines_read_, 1, "the file ends before " + ends_before);
+    return t;
+  }
+
+  /// The line of the token or line last returned (the last line read at the end of the file).
+  std::size_t line() const { return line_; }
+
+  /// Drop what is left of the current line (colours after OFF coordinates, an STL name).
+  void skip_line() { pending_.clear(); }
+
+  /// The tokens of the next line that has any (what is left of the current line is dropped);
+  /// empty at the end of the file.
+  std::vector<Token> next_line() {
+    pending_.clear();
+    std::vector<Token> out;
+    while (out.empty() && std::getline(in_, text_)) {
+      ++lines_read_;
+      out = tokens(text_, comment_);
+    }
+    line_ = lines_read_;
+    return out;
+  }
+
+  [[noreturn]] void fail(const Token& t, const std::string& what,
+                         const std::string& fix = detail::kMeshFix) const {
+    fail_at(path_, line_, t.column, what, fix);
+  }
+
+ private:
+  const std::filesystem::path& path_;
+  std::istream& in_;
+  char comment_;
+  std::string text_;
+  std::vector<Token> pending_;  // tokens of the current line still to read, last first
+  std::size_t lines_read_ = 0;
+  std::size_t line_ = 0;  // the line of the token last returned
+};
+
+bool parse_index(const std::string& s, long long& out) {
+  double v = 0;
+  if (!parse_finite_double(s, v) || v != static_cast<double>(static_cast<long long>(v)))
+    return false;
+  out = static_cast<long long>(v);
+  return true;
+}
+
+/// OFF as assimp reads it: the header, then one vertex a line (colours may follow), then one
+/// face a line (its vertex count, the indices, maybe a colour).
+void check_off(const std::filesystem::path& path, std::ifstream& in) {
+  TokenReader r(path, in, '#');
+  Token t;
+  if (!r.next(t)) fail_at(path, 1, 1, "the file is empty");
+  const bool off = t.text == "OFF";
+  if (!off && (t.text.size() < 3 || t.text.compare(t.text.size() - 3, 3, "OFF") != 0))
+    r.fail(t, "expected the 'OFF' header, found '" + t.text + "'");
+  if (!off) return;                 // COFF, NOFF, 4OFF ...: left to assimp
+  long long counts[3] = {0, 0, 0};  // vertices, faces, edges
+  for (int k = 0; k < 3; ++k) {
+    t = r.require("the vertex, face and edge counts");
+    if (!parse_index(t.text, counts[k]) || counts[k] < 0)
+      r.fail(t, "'" + t.text + "' is not a count", "write three whole numbers after OFF");
+    if (k < 2 && counts[k] == 0)
+      r.fail(t, std::string("the file declares no ") + (k == 0 ? "vertices" : "faces"));
+  }
+  for (long long v = 0; v < counts[0]; ++v) {
+    const std::string vertex =
+        "vertex " + std::to_string(v + 1) + " of " + std::to_string(counts[0]);
+    const std::vector<Token> line = r.next_line();
+    if (line.empty()) fail_at(path, r.line(), 1, "the file ends before " + vertex);
+    if (line.size() < 3)
+      r.fail(line.back(), vertex + " has fewer than three coordinates on its line");
+    for (int k = 0; k < 3; ++k) {
+      double x = 0;
+      if (!parse_finite_double(line[k].text, x))
+        r.fail(line[k], "'" + line[k].text + "' is not a finite number (" + vertex + ")");
+    }
+  }
+  for (long long f = 0; f < counts[1]; ++f) {
+    const std::string face = "face " + std::to_string(f + 1) + " of " + std::to_string(counts[1]);
+    const std::vector<Token> line = r.next_line();
+    if (line.empty()) fail_at(path, r.line(), 1, "the file ends before " + face);
+    long long n = 0;
+    if (!parse_index(line[0].text, n) || n < 3)
+      r.fail(line[0], "'" + line[0].text + "' is not a face's vertex count (3 or more)");
+    if (static_cast<long long>(line.size()) < 1 + n)
+      r.fail(line.back(),
+             face + " lists fewer than its " + std::to_string(n) + " vertices on its line");
+    for (long long k = 1; k <= n; ++k) {
+      const Token& i = line[static_cast<std::size_t>(k)];
+      long long index = 0;
+      if (!parse_index(i.text, index) || index < 0 || index >= counts[0]) {
+        r.fail(i, "face index '" + i.text + "' is not a vertex (0 to " +
+                      std::to_string(counts[0] - 1) + ")");
+      }
+    }
+  }
+}
+
+void check_obj(const std::filesystem::path& path, std::ifstream& in) {
+  std::string line;
+  std::size_t number = 0;
+  long long vertices = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    const std::vector<Token> t = tokens(line, '#');
+    if (t.empty()) continue;
+    if (t[0].text == "v") {
+      if (t.size() < 4) fail_at(path, number, t[0].column, "a vertex needs three coordinates");
+      for (std::size_t k = 1; k < 4; ++k) {
+        double x = 0;
+        if (!parse_finite_double(t[k].text, x))
+          fail_at(path, number, t[k].column, "'" + t[k].text + "' is not a finite number");
+      }
+      ++vertices;
+    } else if (t[0].text == "f") {
+      if (t.size() < 4) fail_at(path, number, t[0].column, "a face needs at least three vertices");
+      for (std::size_t k = 1; k < t.size(); ++k) {
+        const std::string index_text = t[k].text.substr(0, t[k].text.find('/'));
+        long long index = 0;
+        // OBJ counts from 1; negative indices count back from the latest vertex.
+        if (!parse_index(index_text, index) || index == 0 || index > vertices ||
+            -index > vertices) {
+          fail_at(path, number, t[k].column,
+                  "face index '" + index_text + "' is not one of the " + std::to_string(vertices) +
+                      " vertices defined so far");
+        }
+      }
+    }
+  }
+}
+
+bool keyword_is(const Token& t, const char* word) {
+  if (t.text.size() != std::strlen(word)) return false;
+  for (std::size_t i = 0; i < t.text.size(); ++i) {
+    if (std::tolower(static_cast<unsigned char>(t.text[i])) != word[i]) return false;
+  }
+  return true;
+}
+
+/// ASCII STL: one or more `solid [name]` ... `endsolid [name]` blocks of facets, each
+/// `facet normal nx ny nz` `outer loop` three `vertex x y z` `endloop` `endfacet`.
+void check_ascii_stl(const std::filesystem::path& path, std::ifstream& in) {
+  TokenReader r(path, in, 0);
+  const auto expect = [&](const char* word, const std::string& where) {
+    const Token t = r.require("'" + std::string(word) + "' " + where);
+    if (!keyword_is(t, word))
+      r.fail(t, "expected '" + std::string(word) + "' " + where + ", found '" + t.text + "'");
+  };
+  const auto numbers = [&](const std::string& what) {
+    for (int k = 0; k < 3; ++k) {
+      const Token t = r.require("the three numbers of " + what);
+      double x = 0;
+      if (!parse_finite_double(t.text, x))
+        r.fail(t, "'" + t.text + "' is not a finite number (" + what + ")");
+    }
+  };
+  Token t;
+  std::size_t facets = 0;
+  while (r.next(t)) {  // one solid per turn
+    if (!keyword_is(t, "solid")) r.fail(t, "expected 'solid', found '" + t.text + "'");
+    r.skip_line();  // the solid's name
+    for (;;) {
+      t = r.require("'endsolid'");
+      if (keyword_is(t, "endsolid")) break;
+      if (!keyword_is(t, "facet"))
+        r.fail(t, "expected 'facet' or 'endsolid', found '" + t.text + "'");
+      const std::string facet = "facet " + std::to_string(++facets);
+      expect("normal", "after 'facet'");
+      numbers("the normal of " + facet);
+      expect("outer", "in " + facet);
+      expect("loop", "after 'outer'");
+      for (int v = 1; v <= 3; ++v) {
+        expect("vertex", "(vertex " + std::to_string(v) + " of " + facet + ")");
+        numbers("vertex " + std::to_string(v) + " of " + facet);
+      }
+      const Token end = r.require("'endloop' in " + facet);
+      if (keyword_is(end, "vertex"))
+        r.fail(end, facet + " has more than three vertices", "triangulate the mesh before export");
+      if (!keyword_is(end, "endloop"))
+        r.fail(end, "expected 'endloop' in " + facet + ", found '" + end.text + "'");
+      expect("endfacet", "after 'endloop'");
+    }
+    r.skip_line();  // the solid's name again
+  }
+}
+
+/// STL: binary when the size matches the triangle count at byte 80 (a binary header may
+/// itself start with "solid"), else ASCII when it starts with "solid", else a broken binary.
+void check_stl(const std::filesystem::path& path, std::ifstream& in) {
+  std::array<char, 84> head{};
+  in.read(head.data(), head.size());
+  const auto got = static_cast<std::size_t>(in.gcount());
+  std::error_code ec;
+  const auto size = static_cast<std::uintmax_t>(std::filesystem::file_size(path, ec));
+  std::uint32_t triangles = 0;  // little-endian at byte 80
+  if (got == head.size()) {
+    for (int b = 3; b >= 0; --b)
+      triangles = (triangles << 8) | static_cast<unsigned char>(head[80 + b]);
+    if (size == 84 + 50ull * triangles) return;
+  }
+  std::size_t first = 0;
+  while (first < got && std::isspace(static_cast<unsigned char>(head[first]))) ++first;
+  if (got - first >= 5 && std::equal(head.begin() + first, head.begin() + first + 5, "solid")) {
+    in.clear();
+    in.seekg(0);
+    check_ascii_stl(path, in);
+    return;
+  }
+  if (got < head.size()) {
+    throw InputError(path.string() + ": byte " + std::to_string(got) +
+                     ": a binary STL needs an 84-byte header and an ASCII STL starts with "
+                     "'solid'; the file is neither (truncated?): re-export it");
+  }
+  throw InputError(path.string() + ": byte 80: the binary STL header declares " +
+                   std::to_string(triangles) + " triangles, which take " +
+                   std::to_string(84 + 50ull * triangles) + " bytes, but the file has " +
+                   std::to_string(size) + " (truncated, or not STL): re-export it");
+}
+
+}  // namespace
+
+void locate_mesh_error(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (ext == ".gltf" || ext == ".glb") {
+    check_gltf(path);
+    return;
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return;  // the reader itself reports an unreadable file
+  if (ext == ".off") check_off(path, in);
+  if (ext == ".obj") check_obj(path, in);
+  if (ext == ".stl") check_stl(path, in);
+}
+
+}  // namespace workspan
