@@ -126,8 +126,8 @@ void run_tab_map(const std::filesystem::path& out_dir) {
   const auto md_path = tx.stage(out_dir / "tab_map.md");
   std::ostringstream csv, md;
   csv << "scenario,variant,master_kept,slave_kept,master_iou,slave_iou,pairs,condition,"
-         "bending_energy,boundary_inside,samples_inside,samples_inside_truth,mapped_volume_ratio,"
-         "seconds\n";
+         "bending_energy,boundary_inside,samples_inside,max_outside_m,folded,samples_inside_truth,"
+         "mapped_volume_ratio,seconds\n";
   md << "`workspan map` (pipeline/pipeline.h) on the paper's three scenarios, the C-shaped "
         "workspace of Figure 1 (hypertonic arm) and scenario 1 with 1 % spikes of 1-5 cm in both "
         "demonstrations. Demonstrations simulated with `demo::simulate` (45 s at 1 kHz; master "
@@ -135,15 +135,18 @@ void run_tab_map(const std::filesystem::path& out_dir) {
         "recommended preset with one change. *kept*: samples left by the filter (master / "
         "slave); *IoU*: volume IoU of each boundary with its truth (master / slave); *inside*: "
         "fraction of the master boundary's vertices / of the master samples whose image lies "
-        "inside the computed slave boundary; *in object*: fraction of the master samples whose "
+        "inside the computed slave boundary; *outside*: the largest distance of a mapped master "
+        "sample outside that boundary (what `apply --clamp` moves it by); *folded*: fraction of "
+        "the master samples where det(dg/dx) <= 0 (g not locally invertible); *in object*: "
+        "fraction of the master samples whose "
         "image lies inside the slave TRUTH (the object); *volume*: volume of g(master boundary) "
         "over the slave truth's; *reach*: fraction of the cells (edge: the truth's bounding-box "
         "diagonal / 25) inside the slave truth that a mapped master sample lands in, and in "
         "brackets the same for the slave demonstration itself; time: the whole build_map, wall "
         "clock on the 2-core build machine.\n\n"
-     << "| scenario | variant | kept | IoU | pairs | condition | bending energy | inside | in "
-        "object | volume | reach | time (s) |\n"
-     << "|---|---|---|---|---:|---:|---:|---|---:|---:|---:|---:|\n";
+     << "| scenario | variant | kept | IoU | pairs | condition | bending energy | inside | outside "
+        "(mm) | folded | in object | volume | reach | time (s) |\n"
+     << "|---|---|---|---|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|\n";
   const std::vector<Variant> rows = variants();
   for (const Scenario& sc : scenarios) {
     std::fprintf(stderr, "tab_map: %s\n", sc.label.c_str());
@@ -165,12 +168,14 @@ void run_tab_map(const std::filesystem::path& out_dir) {
           << "," << format_double(iou_m) << "," << format_double(iou_s) << "," << r.pairs << ","
           << format_double(r.condition) << "," << format_double(r.bending_energy) << ","
           << format_double(r.boundary_inside) << "," << format_double(r.samples_inside) << ","
+          << format_double(r.max_outside) << "," << format_double(r.folded) << ","
           << format_double(in_truth) << "," << format_double(vol_ratio) << ","
           << format_double(r.total_seconds) << "\n";
       md << "| " << sc.label << " | " << v.label << " | " << r.master.kept << " / " << r.slave.kept
          << " | " << fixed(iou_m, 3) << " / " << fixed(iou_s, 3) << " | " << r.pairs << " | "
          << sci(r.condition) << " | " << sci(r.bending_energy) << " | "
          << fixed(100 * r.boundary_inside, 1) << " % / " << fixed(100 * r.samples_inside, 1)
+         << " % | " << fixed(1000 * r.max_outside, 1) << " | " << fixed(100 * r.folded, 1)
          << " % | " << fixed(100 * in_truth, 1) << " % | " << fixed(vol_ratio, 3) << " | "
          << fixed(100 * reach, 1) << " % (" << fixed(100 * reach_demo, 1) << " %) | "
          << fixed(r.total_seconds, 2) << " |\n";

@@ -100,9 +100,11 @@ void print_summary(const MapCliOptions& c, const MapResult& m) {
       r.max_residual, r.bending_energy, r.condition, r.fit_seconds);
   std::printf(
       "  check: g maps %s of the master boundary's vertices and %s of the master samples "
-      "inside the slave boundary; g(master boundary) encloses %s (slave boundary %s)\n",
-      percent(r.boundary_inside).c_str(), percent(r.samples_inside).c_str(),
-      litres(r.mapped_volume).c_str(), litres(r.slave.measures.volume).c_str());
+      "inside the slave boundary (the farthest outside by %.3g mm); g folds (det dg/dx <= 0) at "
+      "%s of the master samples; g(master boundary) encloses %s (slave boundary %s)\n",
+      percent(r.boundary_inside).c_str(), percent(r.samples_inside).c_str(), 1000 * r.max_outside,
+      percent(r.folded).c_str(), litres(r.mapped_volume).c_str(),
+      litres(r.slave.measures.volume).c_str());
   std::printf("  wrote %s (with the slave boundary, for apply --clamp)%s%s%s in %.2f s\n",
               c.out.c_str(), c.export_dir.empty() ? "" : " and the export in '",
               c.export_dir.c_str(), c.export_dir.empty() ? "" : "'", r.total_seconds);

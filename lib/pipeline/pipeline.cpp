@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "pipeline/pipeline.h"
 
+#include <Eigen/LU>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -9,6 +11,7 @@
 #include "boundary/measures.h"
 #include "common/csv.h"
 #include "common/error.h"
+#include "mapping/clamp.h"
 #include "preprocess/pipeline.h"
 #include "tps/mapping_file.h"
 #include "tps/sparse/wendland_fit.h"
@@ -34,6 +37,20 @@ auto in_stage(const std::string& prefix, F&& stage) {
   } catch (const ComputeError& e) {
     throw ComputeError(prefix + ": " + e.what());
   }
+}
+
+/// Fraction of the rows of X where det(dg/dx) <= 0.
+double fraction_folded(const ThinPlateSpline& g, const Eigen::MatrixX3d& X) {
+  if (X.rows() == 0) return 0.0;
+  const Eigen::MatrixXd J = g.evaluate_jacobians(X);  // #X by 9, row-major dg/dx
+  Eigen::Index folded = 0;
+  for (Eigen::Index i = 0; i < J.rows(); ++i) {
+    const Eigen::Matrix<double, 1, 9> row = J.row(i);
+    const Eigen::Matrix3d j =
+        Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(row.data());
+    if (j.determinant() <= 0.0) ++folded;
+  }
+  return static_cast<double>(folded) / static_cast<double>(X.rows());
 }
 
 std::string filter_label(const std::string& spec) {
@@ -251,7 +268,12 @@ MapResult build_map(const Eigen::MatrixX3d& master_samples, const Eigen::MatrixX
                        ") gives non-finite values on the master boundary; try --lambda 1e-6");
   }
   r.boundary_inside = fraction_inside(m.slave_boundary.mesh, m.mapped_master_boundary.V);
-  r.samples_inside = fraction_inside(m.slave_boundary.mesh, m.spline.evaluate(m.master_samples));
+  const Eigen::MatrixX3d image = m.spline.evaluate(m.master_samples);
+  r.samples_inside = fraction_inside(m.slave_boundary.mesh, image);
+  const BoundaryClamp slave(m.slave_boundary.mesh);
+  for (Eigen::Index i = 0; i < image.rows(); ++i)
+    r.max_outside = std::max(r.max_outside, slave.signed_distance(image.row(i).transpose()));
+  r.folded = fraction_folded(m.spline, m.master_samples);
   r.mapped_volume = volume(m.mapped_master_boundary);
   r.check_seconds = seconds_since(t);
   r.total_seconds = seconds_since(start);
@@ -281,6 +303,8 @@ std::string map_report_json(const MapResult& m) {
                   {"check",
                    {{"master_boundary_vertices_inside_slave", r.boundary_inside},
                     {"master_samples_inside_slave", r.samples_inside},
+                    {"max_outside_m", r.max_outside},
+                    {"folded", r.folded},
                     {"mapped_master_volume_m3", r.mapped_volume},
                     {"slave_volume_m3", r.slave.measures.volume},
                     {"seconds", r.check_seconds}}},

@@ -114,6 +114,12 @@ struct MapReport {
   double boundary_inside = 0.0;
   /// Fraction of the kept master samples whose image lies inside the slave boundary.
   double samples_inside = 0.0;
+  /// Largest distance of a mapped master sample outside the slave boundary (metres): the
+  /// most `apply --clamp` moves a point of the recording.
+  double max_outside = 0.0;
+  /// Fraction of the kept master samples where g folds: det(dg/dx) <= 0, so that g is not
+  /// locally invertible there and a hand movement can send the robot the mirrored way.
+  double folded = 0.0;
   double mapped_volume = 0.0;  ///< volume enclosed by g(master boundary), m^3
   double check_seconds = 0.0;
   double total_seconds = 0.0;

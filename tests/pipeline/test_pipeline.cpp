@@ -5,6 +5,9 @@
 // explicit overrides win, and errors name the stage and the demonstration.
 #include <catch2/catch.hpp>
 
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <nlohmann/json.hpp>
 
@@ -207,4 +210,41 @@ TEST_CASE("pipeline: an export folder that the command created is removed when i
   CHECK(std::filesystem::is_directory(dir / "kept"));
   test::write_text(dir / "file", "x");
   CHECK_THROWS_WITH(ExportFolder(dir / "file"), Contains("is a file"));
+}
+
+TEST_CASE("pipeline: the fold fraction and the largest distance outside match direct measures",
+          "[pipeline]") {
+  for (MapPreset p : {MapPreset::Paper, MapPreset::Recommended}) {
+    INFO(preset_name(p));
+    const MapResult& m = mapped(p);
+    const Eigen::MatrixX3d& X = m.master_samples;
+    // det(dg/dx) from central differences of g itself, not from its analytic Jacobian.
+    const double h = 1e-6;
+    Eigen::Index folded = 0;
+    for (Eigen::Index i = 0; i < X.rows(); ++i) {
+      Eigen::Matrix3d J;
+      for (int c = 0; c < 3; ++c) {
+        Eigen::MatrixX3d pm(2, 3);
+        pm.row(0) = X.row(i);
+        pm.row(1) = X.row(i);
+        pm(0, c) += h;
+        pm(1, c) -= h;
+        const Eigen::MatrixX3d g = m.spline.evaluate(pm);
+        J.col(c) = (g.row(0) - g.row(1)).transpose() / (2 * h);
+      }
+      if (J.determinant() <= 0.0) ++folded;
+    }
+    const double fraction = static_cast<double>(folded) / static_cast<double>(X.rows());
+    INFO("folded: report " << m.report.folded << ", differences " << fraction);
+    CHECK(std::abs(m.report.folded - fraction) <= 1e-3);
+    // The farthest mapped sample outside the slave boundary, by exact point-to-mesh distance.
+    const Eigen::MatrixX3d image = m.spline.evaluate(X);
+    const Eigen::MatrixX3d closest = closest_points(m.slave_boundary.mesh, image);
+    const std::vector<bool> in = inside(m.slave_boundary.mesh, image);
+    double farthest = 0.0;
+    for (Eigen::Index i = 0; i < image.rows(); ++i)
+      if (!in[static_cast<std::size_t>(i)])
+        farthest = std::max(farthest, (image.row(i) - closest.row(i)).norm());
+    CHECK(m.report.max_outside == Approx(farthest).margin(1e-9));
+  }
 }
