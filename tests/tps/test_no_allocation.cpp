@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <random>
 
+#include "mapping/inverse.h"
 #include "tps/spline.h"
 
 extern "C" void* __libc_malloc(std::size_t size);
@@ -62,5 +63,27 @@ TEST_CASE("tps: one-point evaluation and Jacobian make no heap allocation", "[tp
     CHECK(allocations == 0);
     CHECK(sum.allFinite());
     CHECK(jsum.allFinite());
+  }
+}
+
+TEST_CASE("mapping: inverting one point makes no heap allocation", "[mapping][inverse]") {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Eigen::MatrixX3d S(60, 3);
+  for (Eigen::Index i = 0; i < S.size(); ++i) S.data()[i] = u(rng);
+  const Eigen::MatrixX3d T = 1.2 * S + 0.1 * S.cwiseProduct(S);
+  for (Kernel k : {Kernel::Paper, Kernel::Biharmonic}) {
+    INFO(kernel_name(k));
+    const ThinPlateSpline g = fit_tps(S, T, FitOptions{k});
+    int converged = 0;
+    counting = true;
+    allocations = 0;
+    for (int i = 0; i < 100; ++i) {
+      const Eigen::Vector3d y = g(Eigen::Vector3d(0.005 * i - 0.25, 0.1, -0.2));
+      converged += invert(g, y, inverse_start(g, y)).converged;
+    }
+    counting = false;
+    CHECK(allocations == 0);
+    CHECK(converged == 100);
   }
 }
