@@ -31,8 +31,9 @@ struct InverseOptions {
   int max_iterations = 50;
   /// Longest step, as a fraction of the spline's normalisation scale (the largest distance of
   /// a master landmark from their mean, SplineParts::scale, so 1 is the radius of the
-  /// landmarks' cloud): beyond the landmarks a thin plate spline grows like r^2 ln r, and an
-  /// uncapped Newton step from a poor start can jump far out where the model means nothing.
+  /// landmarks' cloud): beyond the landmarks a spline grows like its kernel (r^2 ln r for the
+  /// paper's), and an uncapped Newton step from a poor start can jump far out where the model
+  /// means nothing.
   double max_step_fraction = 1.0;
 };
 
