@@ -7,7 +7,6 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <cmath>
-#include <fstream>
 #include <map>
 #include <sstream>
 
@@ -141,11 +140,7 @@ void run(const std::filesystem::path& out_dir) {
             {"kernel", "top_z", "max_landmark_residual", "bending_energy", "volume",
              "top_of_surface", "centre_z"},
             table);
-  {
-    const auto md_path = tx.stage(out_dir / "fig2_sphere.md");
-    std::ofstream f(md_path);
-    f << md.str();
-  }
+  write_text_file(tx.stage(out_dir / "fig2_sphere.md"), md.str());
   tx.commit();
 }
 

@@ -10,7 +10,6 @@
 // (write_map_export), plus the normalised meshes and the pair lines, which only the figure
 // needs.
 #include <cstdio>
-#include <fstream>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -32,6 +31,8 @@ namespace workspan::experiments {
 namespace {
 
 namespace fs = std::filesystem;
+using cli::fixed;
+using cli::sci;
 
 struct Scenario {
   std::string label;   ///< for the table
@@ -46,18 +47,6 @@ const std::vector<Scenario>& scenarios() {
       {"2: wrist -> pot", "2_wrist_to_pot", "wrist", "pot"},
       {"3: shoulder -> pot", "3_shoulder_to_pot", "shoulder", "pot"}};
   return s;
-}
-
-std::string fixed(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-
-std::string sci(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.2e", v);
-  return buf;
 }
 
 /// A simulated demonstration with its time column, as a recording would be.
@@ -182,14 +171,8 @@ void run_fig5(const fs::path& out_dir) {
         "median, with a line from each ray origin to its landmarks: the third column), "
         "`landmark_pairs.ply` (a line from each master landmark to its slave partner: the last "
         "column).\n";
-  const auto write_text = [](const fs::path& p, const std::string& text) {
-    std::ofstream f(p, std::ios::binary);
-    f << text;
-    f.flush();
-    if (!f) throw InputError("cannot write '" + p.string() + "'");
-  };
-  write_text(csv_path, csv.str());
-  write_text(md_path, md.str());
+  write_text_file(csv_path, csv.str());
+  write_text_file(md_path, md.str());
   tx.commit();
   for (auto& f : folders) f->keep();
 }

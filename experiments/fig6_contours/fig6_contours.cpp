@@ -21,7 +21,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <memory>
 #include <numbers>
 #include <sstream>
@@ -46,6 +45,8 @@ namespace workspan::experiments {
 namespace {
 
 namespace fs = std::filesystem;
+using cli::fixed;
+using cli::sci;
 
 struct Scenario {
   std::string label;
@@ -61,18 +62,6 @@ constexpr double kWallFraction = 0.9;   ///< contour at 90 % of the way from the
 constexpr int kLineOffsets = 9;         ///< lines per direction, offsets -0.8 .. 0.8
 constexpr int kLinePoints = 101;        ///< points per line
 constexpr double kLineEndInset = 0.02;  ///< each line ends 2 % of its length inside the hull
-
-std::string fixed(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-
-std::string sci(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.2e", v);
-  return buf;
-}
 
 Eigen::MatrixX3d demonstration(const std::string& scenario, std::uint64_t seed) {
   demo::SimulationOptions o;
@@ -234,13 +223,6 @@ double chord_deviation(const Eigen::MatrixX3d& P) {
     worst = std::max(worst, (d - d.dot(u) * u).norm());
   }
   return worst / length;
-}
-
-void write_file(const fs::path& p, const std::string& text) {
-  std::ofstream f(p, std::ios::binary);
-  f << text;
-  f.flush();
-  if (!f) throw InputError("cannot write '" + p.string() + "'");
 }
 
 void run_fig6(const fs::path& out_dir) {
@@ -469,9 +451,9 @@ void run_fig6(const fs::path& out_dir) {
         "`boundary_contours.ply` (the loops), `master_paths_wall.ply` and "
         "`master_paths_boundary.ply` (their master paths; a segment is left out where an end did "
         "not converge); scenario 3 also `master_lines.ply` and per preset `mapped_lines.ply`.\n";
-  write_file(csv_path, csv.str());
-  write_file(lines_csv_path, lines_csv.str());
-  write_file(md_path, md.str());
+  write_text_file(csv_path, csv.str());
+  write_text_file(lines_csv_path, lines_csv.str());
+  write_text_file(md_path, md.str());
   tx.commit();
   for (auto& f : folders) f->keep();
 }

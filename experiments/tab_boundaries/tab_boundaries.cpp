@@ -10,8 +10,6 @@
 // distance and volume IoU against the truth, the fraction of samples it encloses and its time go
 // into tab_boundaries.csv/.md; every boundary mesh is written as PLY beside them.
 #include <chrono>
-#include <cstdio>
-#include <fstream>
 #include <numbers>
 #include <sstream>
 
@@ -31,12 +29,6 @@ struct Row {
   std::string parameters;
   BoundaryOptions options;
 };
-
-std::string fixed(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
 
 void run_tab_boundaries(const std::filesystem::path& out_dir) {
   constexpr TestShape shape = TestShape::CShape;
@@ -129,7 +121,7 @@ void run_tab_boundaries(const std::filesystem::path& out_dir) {
             {"method", "volume_m3", "volume_error", "hausdorff_m", "iou", "iou_exact",
              "fraction_inside", "seconds", "vertices", "faces"},
             values);
-  std::ofstream(md_path) << md.str();
+  write_text_file(md_path, md.str());
   tx.commit();
 }
 

@@ -3,8 +3,6 @@
 // options as scripts/make-datasets.sh, and described: samples, bounding box, truth volume,
 // convex-hull volume over truth volume (how far from convex the region is), and the share of
 // the truth's volume the demonstration's own convex hull covers.
-#include <fstream>
-#include <iomanip>
 #include <sstream>
 
 #include "boundary/boundary.h"
@@ -36,12 +34,6 @@ constexpr Dataset kDatasets[] = {
     {"sphere_demo.csv", "sphere", 501, 0.0},
     {"container_outliers_demo.csv", "container", 601, 0.01},
 };
-
-std::string fixed(double v, int digits) {
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(digits) << v;
-  return s.str();
-}
 
 void run(const std::filesystem::path& out_dir) {
   OutputTransaction tx;
@@ -104,7 +96,7 @@ void run(const std::filesystem::path& out_dir) {
   for (Eigen::Index i = 0; i < table.rows(); ++i) numbered(i, 0) = static_cast<double>(i);
   numbered.rightCols(table.cols()) = table;
   write_csv(csv_path, named, numbered);
-  std::ofstream(md_path) << md.str();
+  write_text_file(md_path, md.str());
   tx.commit();
 }
 

@@ -11,8 +11,6 @@
 // its bending energy (sum of w^T K w over x, y, z) and condition estimate go into
 // tab_landmarks.csv/.md with the ray statistics.
 #include <chrono>
-#include <cstdio>
-#include <fstream>
 #include <numbers>
 #include <sstream>
 
@@ -37,18 +35,6 @@ struct Method {
   std::string label;
   LandmarkOptions options;
 };
-
-std::string fixed(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-
-std::string sci(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.3e", v);
-  return buf;
-}
 
 Eigen::MatrixX3d demonstration(const std::string& scenario, std::uint64_t seed) {
   demo::SimulationOptions o;
@@ -133,13 +119,13 @@ void run_tab_landmarks(const std::filesystem::path& out_dir) {
         md << "| " << sc.label << " | " << bname << " | " << me.label << " | " << p.master.rows()
            << " | " << r.merged << " | " << r.ray_set.repeats << " | " << fixed(min_sep_deg, 2)
            << " | " << misses << " | " << multi << " | " << (moved.empty() ? "-" : moved) << " | "
-           << sci(g.bending_energy()) << " | " << sci(g.condition_estimate()) << " | " << sweeps
-           << " |\n";
+           << sci(g.bending_energy(), 3) << " | " << sci(g.condition_estimate(), 3) << " | "
+           << sweeps << " |\n";
       }
     }
   }
-  std::ofstream(csv_path) << csv.str();
-  std::ofstream(md_path) << md.str();
+  write_text_file(csv_path, csv.str());
+  write_text_file(md_path, md.str());
   tx.commit();
 }
 

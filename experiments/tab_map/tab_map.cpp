@@ -9,7 +9,6 @@
 // TRUE workspace, the object, is what the robot needs).
 #include <chrono>
 #include <cstdio>
-#include <fstream>
 #include <sstream>
 
 #include "boundary/measures.h"
@@ -33,18 +32,6 @@ struct Variant {
   std::string label;
   MapOptions options;
 };
-
-std::string fixed(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-
-std::string sci(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.2e", v);
-  return buf;
-}
 
 Eigen::MatrixX3d demonstration(const std::string& scenario, std::uint64_t seed, double outliers) {
   demo::SimulationOptions o;
@@ -181,8 +168,8 @@ void run_tab_map(const std::filesystem::path& out_dir) {
          << fixed(r.total_seconds, 2) << " |\n";
     }
   }
-  std::ofstream(csv_path) << csv.str();
-  std::ofstream(md_path) << md.str();
+  write_text_file(csv_path, csv.str());
+  write_text_file(md_path, md.str());
   tx.commit();
 }
 

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // workspan reproduce: run every experiment (experiments/*) and write its tables and meshes.
 #include <chrono>
+#include <cstdio>
 #include <iostream>
 
 #include "cli/command.h"
@@ -25,6 +26,18 @@ std::vector<Experiment> registered_experiments() {
   std::sort(sorted.begin(), sorted.end(),
             [](const auto& a, const auto& b) { return a.name < b.name; });
   return sorted;
+}
+
+std::string fixed(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+std::string sci(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*e", digits, v);
+  return buf;
 }
 
 namespace {

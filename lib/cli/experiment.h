@@ -24,4 +24,8 @@ struct ExperimentRegistration {
 /// The registered experiments, sorted by name.
 std::vector<Experiment> registered_experiments();
 
+/// Table cells: `v` with `digits` decimals ("%.*f"), or in scientific notation ("%.*e").
+std::string fixed(double v, int digits);
+std::string sci(double v, int digits = 2);
+
 }  // namespace workspan::cli

@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 #include <atomic>
+#include <fstream>
 #include <system_error>
 
 #include "common/error.h"
@@ -66,6 +67,16 @@ void write_atomically(const fs::path& path, const std::function<void(const fs::p
   OutputTransaction out;
   writer(out.stage(path));
   out.commit();
+}
+
+void write_text_file(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream f(path, std::ios::binary | std::ios::trunc);
+  f << text;
+  f.flush();
+  if (!f) {
+    throw InputError("cannot write '" + path.string() +
+                     "'; check that its folder exists and the disk has room");
+  }
 }
 
 }  // namespace workspan

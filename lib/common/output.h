@@ -9,6 +9,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <string>
 #include <vector>
 
 namespace workspan {
@@ -42,5 +43,9 @@ class OutputTransaction {
 /// `path` when `writer` returns; when it throws, the temporary file is removed.
 void write_atomically(const std::filesystem::path& path,
                       const std::function<void(const std::filesystem::path& temporary)>& writer);
+
+/// Write `text` to `path` (typically a staged output) as it is, or throw InputError naming
+/// the file when it cannot be written (a full disk, a vanished folder).
+void write_text_file(const std::filesystem::path& path, const std::string& text);
 
 }  // namespace workspan
