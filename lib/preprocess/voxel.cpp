@@ -76,31 +76,54 @@ std::vector<Eigen::Index> voxel_fast(const Eigen::Ref<const Eigen::MatrixX3d>& P
   std::vector<char> keep(static_cast<std::size_t>(n), 0);
   if (voxels < 0x1p63) {
     // The voxel's linear index in the bounding box fits 64 bits: an open-addressing hash
-    // table from that index to the best sample so far, one pass (no sort).
+    // table from that index to the best sample so far, one pass (no sort). The table grows
+    // with the voxels actually hit (far fewer than the samples), so it stays in cache, and a
+    // recording's consecutive samples mostly share a voxel, so the last one is remembered.
     const auto sx = static_cast<std::uint64_t>(span[0]), sy = static_cast<std::uint64_t>(span[1]);
-    std::size_t capacity = 16;
-    while (capacity < 2 * static_cast<std::size_t>(n)) capacity *= 2;
-    std::vector<std::uint64_t> slot_key(capacity, 0);
-    std::vector<Eigen::Index> slot_best(capacity, -1);
+    struct Slot {
+      std::uint64_t cell = 0;
+      Eigen::Index best = -1;  // -1: empty
+      double distance = 0.0;   // of best from its voxel's centre
+    };
+    std::vector<Slot> table(1024);
+    std::size_t used = 0;
+    const auto slot_of = [&](std::uint64_t cell) {
+      std::size_t h =
+          static_cast<std::size_t>((cell * 0x9E3779B97F4A7C15ull) >> 17) & (table.size() - 1);
+      while (table[h].best >= 0 && table[h].cell != cell) h = (h + 1) & (table.size() - 1);
+      return h;
+    };
+    std::uint64_t last_cell = 0;
+    std::size_t last_slot = table.size();  // none yet
     for (Eigen::Index i = 0; i < n; ++i) {
       const std::int64_t* k = &key[static_cast<std::size_t>(3 * i)];
       const std::uint64_t cell = static_cast<std::uint64_t>(k[0] - lo[0]) +
                                  sx * (static_cast<std::uint64_t>(k[1] - lo[1]) +
                                        sy * static_cast<std::uint64_t>(k[2] - lo[2]));
-      std::size_t h =
-          static_cast<std::size_t>((cell * 0x9E3779B97F4A7C15ull) >> 17) & (capacity - 1);
-      while (slot_best[h] >= 0 && slot_key[h] != cell) h = (h + 1) & (capacity - 1);
-      Eigen::Index& best = slot_best[h];
-      // Rows come in ascending order: a strict '<' keeps the earliest on a tie.
-      if (best < 0) {
-        slot_key[h] = cell;
-        best = i;
-      } else if (centre_distance(i) < centre_distance(best)) {
-        best = i;
+      const double d = centre_distance(i);
+      if (last_slot < table.size() && cell == last_cell) {
+        // Rows come in ascending order: a strict '<' keeps the earliest on a tie.
+        if (d < table[last_slot].distance) table[last_slot] = {cell, i, d};
+        continue;
       }
+      std::size_t h = slot_of(cell);
+      if (table[h].best < 0) {
+        table[h] = {cell, i, d};
+        if (2 * ++used > table.size()) {  // keep the load under 1/2
+          std::vector<Slot> old(2 * table.size());
+          old.swap(table);
+          for (const Slot& e : old)
+            if (e.best >= 0) table[slot_of(e.cell)] = e;
+          h = slot_of(cell);
+        }
+      } else if (d < table[h].distance) {
+        table[h] = {cell, i, d};
+      }
+      last_cell = cell;
+      last_slot = h;
     }
-    for (const Eigen::Index best : slot_best) {
-      if (best >= 0) keep[static_cast<std::size_t>(best)] = 1;
+    for (const Slot& e : table) {
+      if (e.best >= 0) keep[static_cast<std::size_t>(e.best)] = 1;
     }
   } else {
     // Many voxels: sort the samples by voxel, then pick per run.

@@ -140,6 +140,41 @@ TEST_CASE("radius filter: the fast implementation keeps the same points as PCL's
 }
 
 TEST_CASE(
+    "voxel down-sampling of a recording-like random walk keeps exactly the sample nearest "
+    "each voxel's centre, the earliest on a tie",
+    "[preprocess]") {
+  // Consecutive samples share voxels (the fast path reuses the last voxel's slot) and the
+  // walk visits thousands of voxels (the hash table grows several times).
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> step(0.0, 2e-4);
+  Eigen::MatrixX3d P(60000, 3);
+  Eigen::RowVector3d x(0.01, -0.02, 0.03);
+  for (Eigen::Index i = 0; i < P.rows(); ++i) {
+    for (int a = 0; a < 3; ++a) x(a) += step(rng);
+    P.row(i) = x;
+  }
+  P.row(P.rows() - 1) = P.row(P.rows() - 3);  // an exact tie: the earlier row must win
+  const double leaf = 0.001;
+  std::map<std::array<long, 3>, std::pair<double, Eigen::Index>> best;
+  for (Eigen::Index i = 0; i < P.rows(); ++i) {
+    std::array<long, 3> v;
+    double d = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      v[static_cast<std::size_t>(a)] = static_cast<long>(std::floor(P(i, a) / leaf));
+      const double c = (static_cast<double>(v[static_cast<std::size_t>(a)]) + 0.5) * leaf;
+      d += (P(i, a) - c) * (P(i, a) - c);
+    }
+    const auto [it, fresh] = best.emplace(v, std::pair{d, i});
+    if (!fresh && d < it->second.first) it->second = {d, i};
+  }
+  std::vector<Eigen::Index> expected;
+  for (const auto& [v, e] : best) expected.push_back(e.second);
+  std::sort(expected.begin(), expected.end());
+  REQUIRE(expected.size() > 4000);
+  CHECK(workspan::voxel_downsample(P, {.leaf = leaf}).kept == expected);
+}
+
+TEST_CASE(
     "voxel down-sampling keeps one sample per occupied voxel, nearest its centre, as "
     "PCL's UniformSampling",
     "[preprocess]") {
