@@ -162,7 +162,7 @@ void check_off(const std::filesystem::path& path, std::ifstream& in) {
 void check_obj(const std::filesystem::path& path, std::ifstream& in) {
   std::string line;
   std::size_t number = 0;
-  long long vertices = 0;
+  long long vertices = 0, faces = 0;
   while (std::getline(in, line)) {
     ++number;
     const std::vector<Token> t = tokens(line, '#');
@@ -188,7 +188,13 @@ void check_obj(const std::filesystem::path& path, std::ifstream& in) {
                       " vertices defined so far");
         }
       }
+      ++faces;
     }
+  }
+  if (vertices == 0 || faces == 0) {
+    fail_at(path, std::max<std::size_t>(number, 1), 1,
+            std::string("the file defines no ") +
+                (vertices == 0 ? "vertex ('v x y z' lines)" : "face ('f i j k' lines)"));
   }
 }
 
