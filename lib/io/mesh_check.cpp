@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <charconv>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
@@ -99,12 +100,13 @@ class TokenReader {
   std::size_t line_ = 0;  // the line of the token last returned
 };
 
+/// A whole number written as one: an optional sign and digits ("4." or "4e0" is not an index
+/// to assimp's readers).
 bool parse_index(const std::string& s, long long& out) {
-  double v = 0;
-  if (!parse_finite_double(s, v) || v != static_cast<double>(static_cast<long long>(v)))
-    return false;
-  out = static_cast<long long>(v);
-  return true;
+  const char* begin = s.data() + (!s.empty() && s[0] == '+' ? 1 : 0);
+  const char* end = s.data() + s.size();
+  const std::from_chars_result r = std::from_chars(begin, end, out);
+  return begin != end && r.ec == std::errc() && r.ptr == end;
 }
 
 /// OFF as assimp reads it: the header, then one vertex a line (colours may follow), then one

@@ -186,6 +186,8 @@ TEST_CASE("mesh_io: malformed OFF and OBJ files are rejected with the line and c
   CHECK_THAT(message("empty.obj", ""), Contains("empty.obj:1:1") && Contains("no vertex"));
   CHECK_THAT(message("nofaces.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n"),
              Contains("nofaces.obj:3:1") && Contains("no face"));
+  CHECK_THAT(message("dot.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3.\n"),
+             Contains("dot.obj:4:7") && Contains("'3.'"));
   CHECK_THAT(message("e.obj", "v 0 0 0\nv 1 zz 0\nv 0 1 0\nf 1 2 3\n"),
              Contains("e.obj:2:5") && Contains("'zz'"));
 }
