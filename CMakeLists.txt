@@ -17,7 +17,6 @@ option(WORKSPAN_BUILD_BENCH "Build the benchmarks (bench/)" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(Ccache)
-include(Arch)
 include(Warnings)
 include(Dependencies)
 include(Module)
