@@ -6,24 +6,17 @@
 
 #include <Eigen/Dense>
 #include <cmath>
-#include <random>
 
 #include "common/error.h"
 #include "mapping/inverse.h"
+#include "support/support.h"
 #include "tps/spline.h"
 
 using namespace workspan;
 using Catch::Matchers::Contains;
+using workspan::test::random_points;
 
 namespace {
-
-Eigen::MatrixX3d random_points(int n, double half, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-half, half);
-  Eigen::MatrixX3d P(n, 3);
-  for (Eigen::Index i = 0; i < P.size(); ++i) P.data()[i] = u(rng);
-  return P;
-}
 
 // A smooth, fold-free bend of the cube [-1, 1]^3 (dg/dx = I + O(0.2) everywhere in it).
 Eigen::MatrixX3d bend(const Eigen::MatrixX3d& S) {
@@ -51,7 +44,7 @@ ThinPlateSpline folding_spline() {
 }  // namespace
 
 TEST_CASE("inverse: an affine map is inverted exactly, in one Newton step", "[mapping][inverse]") {
-  const Eigen::MatrixX3d S = random_points(12, 0.1, 1);
+  const Eigen::MatrixX3d S = random_points(12, 1, 0.1);
   Eigen::Matrix3d A;
   A << 0.5, 0.1, 0.0, -0.2, 0.3, 0.05, 0.0, 0.1, 0.4;
   const Eigen::RowVector3d b(0.01, -0.02, 0.3);
@@ -60,7 +53,7 @@ TEST_CASE("inverse: an affine map is inverted exactly, in one Newton step", "[ma
     INFO(kernel_name(k));
     const ThinPlateSpline g = fit_tps(S, T, FitOptions{k});
     REQUIRE(g.is_affine());
-    const Eigen::MatrixX3d X = random_points(50, 0.1, 2);
+    const Eigen::MatrixX3d X = random_points(50, 2, 0.1);
     for (Eigen::Index i = 0; i < X.rows(); ++i) {
       const Eigen::Vector3d truth = X.row(i).transpose();
       const Eigen::Vector3d y = A * truth + b.transpose();
@@ -77,13 +70,13 @@ TEST_CASE("inverse: an affine map is inverted exactly, in one Newton step", "[ma
 
 TEST_CASE("inverse: g(invert(y)) = y to 1e-10 on a fitted non-affine spline",
           "[mapping][inverse]") {
-  const Eigen::MatrixX3d S = random_points(60, 1.0, 3);
+  const Eigen::MatrixX3d S = random_points(60, 3, 1.0);
   const Eigen::MatrixX3d T = bend(S);
   for (Kernel k : {Kernel::Paper, Kernel::Biharmonic}) {
     INFO(kernel_name(k));
     const ThinPlateSpline g = fit_tps(S, T, FitOptions{k});
     REQUIRE_FALSE(g.is_affine());
-    const Eigen::MatrixX3d X = random_points(200, 0.9, 4);
+    const Eigen::MatrixX3d X = random_points(200, 4, 0.9);
     for (Eigen::Index i = 0; i < X.rows(); ++i) {
       REQUIRE(g.jacobian(X.row(i).transpose()).determinant() > 0.0);  // fold-free here
       const Eigen::Vector3d y = g(X.row(i).transpose());
@@ -99,7 +92,7 @@ TEST_CASE("inverse: g(invert(y)) = y to 1e-10 on a fitted non-affine spline",
 
 TEST_CASE("inverse: a path continues from each solution and needs few iterations a point",
           "[mapping][inverse]") {
-  const Eigen::MatrixX3d S = random_points(60, 1.0, 5);
+  const Eigen::MatrixX3d S = random_points(60, 5, 1.0);
   const ThinPlateSpline g = fit_tps(S, bend(S), FitOptions{Kernel::Biharmonic});
   // The image of a circle of radius 0.6 in the master's z = 0.2 plane.
   const int n = 400;
@@ -214,7 +207,7 @@ TEST_CASE("inverse: non-finite positions and bad options are refused", "[mapping
 }
 
 TEST_CASE("inverse: the start is the landmark whose partner is nearest", "[mapping][inverse]") {
-  const Eigen::MatrixX3d S = random_points(20, 1.0, 7);
+  const Eigen::MatrixX3d S = random_points(20, 7, 1.0);
   const Eigen::MatrixX3d T = bend(S);
   const ThinPlateSpline g = fit_tps(S, T);
   for (Eigen::Index i = 0; i < S.rows(); ++i) {

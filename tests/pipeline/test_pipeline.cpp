@@ -8,7 +8,6 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <nlohmann/json.hpp>
 
 #include "boundary/measures.h"
@@ -21,6 +20,7 @@
 
 using namespace workspan;
 using Catch::Matchers::Contains;
+using workspan::test::same_bits;
 
 namespace {
 
@@ -50,11 +50,6 @@ const MapResult& mapped(MapPreset preset) {
   static const MapResult recommended =
       build_map(master_demo(), slave_demo(), map_options(MapPreset::Recommended));
   return preset == MapPreset::Paper ? paper : recommended;
-}
-
-bool same_bits(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
-  return a.rows() == b.rows() && a.cols() == b.cols() &&
-         std::memcmp(a.data(), b.data(), sizeof(double) * std::size_t(a.size())) == 0;
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 
 #include <sys/wait.h>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -69,6 +70,19 @@ RunResult run_workspan(const std::string& args, const fs::path& cwd) {
 
 fs::path source_path(const std::string& relative) {
   return fs::path(WORKSPAN_SOURCE_DIR) / relative;
+}
+
+Eigen::MatrixX3d random_points(int n, unsigned seed, double half, double offset) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-half, half);
+  Eigen::MatrixX3d P(n, 3);
+  for (Eigen::Index i = 0; i < P.size(); ++i) P.data()[i] = offset + u(rng);
+  return P;
+}
+
+bool same_bits(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() &&
+         std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) == 0;
 }
 
 }  // namespace workspan::test

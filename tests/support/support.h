@@ -2,6 +2,7 @@
 // Helpers shared by the tests: a scratch folder per test and running the workspan binary.
 #pragma once
 
+#include <Eigen/Core>
 #include <filesystem>
 #include <string>
 
@@ -36,6 +37,13 @@ RunResult run_workspan(const std::string& args, const std::filesystem::path& cwd
 void write_text(const std::filesystem::path& path, const std::string& text);
 /// The whole file as text.
 std::string read_text(const std::filesystem::path& path);
+
+/// #n by 3 points, each coordinate offset + uniform in [-half, half], drawn from
+/// std::mt19937(seed) in storage order (the x column first).
+Eigen::MatrixX3d random_points(int n, unsigned seed, double half = 1.0, double offset = 0.0);
+
+/// True when a and b have the same shape and the same bits (not only equal values).
+bool same_bits(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b);
 
 /// Path of a file in the source tree (for shipped datasets).
 std::filesystem::path source_path(const std::string& relative);

@@ -4,7 +4,6 @@
 
 #include <Eigen/Dense>
 #include <cstring>
-#include <random>
 
 #include "common/error.h"
 #include "support/support.h"
@@ -12,24 +11,13 @@
 
 using namespace workspan;
 using Catch::Matchers::Contains;
+using workspan::test::random_points;
 using workspan::test::read_text;
+using workspan::test::same_bits;
 using workspan::test::ScratchDir;
 using workspan::test::write_text;
 
 namespace {
-
-Eigen::MatrixX3d random_points(int n, unsigned seed, double scale) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-scale, scale);
-  Eigen::MatrixX3d P(n, 3);
-  for (Eigen::Index i = 0; i < P.size(); ++i) P.data()[i] = u(rng);
-  return P;
-}
-
-bool same_bits(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
-  return a.rows() == b.rows() && a.cols() == b.cols() &&
-         std::memcmp(a.data(), b.data(), sizeof(double) * std::size_t(a.size())) == 0;
-}
 
 ThinPlateSpline example_spline(Kernel k) {
   const auto S = random_points(50, 3, 0.2);

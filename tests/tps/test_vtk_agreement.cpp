@@ -10,21 +10,14 @@
 #include <vtkThinPlateSplineTransform.h>
 
 #include <Eigen/Dense>
-#include <random>
 
+#include "support/support.h"
 #include "tps/spline.h"
 
 using namespace workspan;
+using workspan::test::random_points;
 
 namespace {
-
-Eigen::MatrixX3d random_points(int n, unsigned seed, double scale, double offset) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-scale, scale);
-  Eigen::MatrixX3d P(n, 3);
-  for (Eigen::Index i = 0; i < P.size(); ++i) P.data()[i] = offset + u(rng);
-  return P;
-}
 
 vtkNew<vtkPoints> to_vtk(const Eigen::MatrixX3d& P) {
   vtkNew<vtkPoints> points;
