@@ -61,24 +61,6 @@ struct Row {
   std::string note;
 };
 
-/// Score one filter on one labelled demonstration: the fraction of the outliers it removed
-/// and of the inliers it kept.
-std::pair<double, double> score(const FilterResult& r, const std::vector<bool>& outlier) {
-  std::vector<char> kept(outlier.size(), 0);
-  for (const Eigen::Index k : r.kept) kept[static_cast<std::size_t>(k)] = 1;
-  double outliers = 0, removed = 0, inliers = 0, kept_inliers = 0;
-  for (std::size_t i = 0; i < outlier.size(); ++i) {
-    if (outlier[i]) {
-      ++outliers;
-      removed += !kept[i];
-    } else {
-      ++inliers;
-      kept_inliers += kept[i];
-    }
-  }
-  return {outliers > 0 ? removed / outliers : 1.0, kept_inliers / inliers};
-}
-
 /// --defaults: how the filters' defaults were chosen. Every scenario of `workspan simulate`
 /// (45 s at 1 kHz, 1 % injected outliers, seeds 1 and 2); for each parameter pair the worst
 /// case over the demonstrations of outliers removed and inliers kept.
@@ -118,10 +100,10 @@ int sweep_defaults(const fs::path& out_dir, bool quick) {
     so.outliers = 0.0;  // the same demonstration without spikes
     const demo::Demonstration clean = demo::simulate(so);
     for (Candidate& c : candidates) {
-      const auto [removed, kept] = score(c.run(d.positions), d.outlier);
+      const auto [removed, kept] = score_outliers(c.run(d.positions), d.outlier);
       c.worst_removed = std::min(c.worst_removed, removed);
       c.worst_kept = std::min(c.worst_kept, kept);
-      const auto [unused, clean_kept] = score(c.run(clean.positions), clean.outlier);
+      const auto [unused, clean_kept] = score_outliers(c.run(clean.positions), clean.outlier);
       (void)unused;
       c.worst_clean_removed = std::max(c.worst_clean_removed, 1.0 - clean_kept);
     }

@@ -18,4 +18,23 @@ std::string FilterReport::summary() const {
   return s;
 }
 
+OutlierScore score_outliers(const FilterResult& result, const std::vector<bool>& outlier) {
+  std::vector<char> kept(outlier.size(), 0);
+  for (const Eigen::Index k : result.kept) kept[static_cast<std::size_t>(k)] = 1;
+  double outliers = 0, removed = 0, inliers = 0, kept_inliers = 0;
+  for (std::size_t i = 0; i < outlier.size(); ++i) {
+    if (outlier[i]) {
+      ++outliers;
+      removed += !kept[i];
+    } else {
+      ++inliers;
+      kept_inliers += kept[i];
+    }
+  }
+  OutlierScore score;
+  if (outliers > 0) score.removed = removed / outliers;
+  if (inliers > 0) score.kept = kept_inliers / inliers;
+  return score;
+}
+
 }  // namespace workspan

@@ -27,6 +27,16 @@ struct FilterResult {
   FilterReport report;
 };
 
+/// How well a filter did on a demonstration whose outliers are labelled (workspan simulate
+/// --outliers writes the labels).
+struct OutlierScore {
+  double removed = 1.0;  ///< fraction of the labelled outliers removed (1 when there are none)
+  double kept = 1.0;     ///< fraction of the other samples kept (1 when there are none)
+};
+
+/// Score `result` (run on all rows of the demonstration) against `outlier`, one label a row.
+OutlierScore score_outliers(const FilterResult& result, const std::vector<bool>& outlier);
+
 /// Which implementation computes a filter. Fast is this project's k-d tree / hash grid code
 /// (threaded); Pcl is PCL's own filter, kept as the reference the fast one is checked against.
 enum class FilterBackend { Fast, Pcl };

@@ -6,31 +6,7 @@
 
 #include "demo/simulate.h"
 #include "preprocess/outliers.h"
-
-namespace {
-
-struct Score {
-  double removed = 0.0;  ///< fraction of the labelled outliers removed
-  double kept = 0.0;     ///< fraction of the inliers kept
-};
-
-Score score(const workspan::FilterResult& r, const std::vector<bool>& outlier) {
-  std::vector<char> kept(outlier.size(), 0);
-  for (const Eigen::Index k : r.kept) kept[static_cast<std::size_t>(k)] = 1;
-  double outliers = 0, removed = 0, inliers = 0, kept_inliers = 0;
-  for (std::size_t i = 0; i < outlier.size(); ++i) {
-    if (outlier[i]) {
-      ++outliers;
-      removed += !kept[i];
-    } else {
-      ++inliers;
-      kept_inliers += kept[i];
-    }
-  }
-  return {removed / outliers, kept_inliers / inliers};
-}
-
-}  // namespace
+#include "preprocess/report.h"
 
 TEST_CASE(
     "filter defaults: with 1 % spikes the statistical and radius filters remove >= 95 % "
@@ -44,8 +20,10 @@ TEST_CASE(
     o.outliers = 0.01;
     const workspan::demo::Demonstration d = workspan::demo::simulate(o);
     REQUIRE(d.positions.rows() == 45000);
-    const Score sor = score(workspan::statistical_outlier_removal(d.positions), d.outlier);
-    const Score ror = score(workspan::radius_outlier_removal(d.positions), d.outlier);
+    const workspan::OutlierScore sor =
+        workspan::score_outliers(workspan::statistical_outlier_removal(d.positions), d.outlier);
+    const workspan::OutlierScore ror =
+        workspan::score_outliers(workspan::radius_outlier_removal(d.positions), d.outlier);
     INFO(scenario << ": statistical removed " << sor.removed << " kept " << sor.kept
                   << "; radius removed " << ror.removed << " kept " << ror.kept);
     CHECK(sor.removed >= 0.95);

@@ -281,3 +281,16 @@ TEST_CASE("pipeline: steps run in the fixed order and the kept rows index the in
   CHECK(result.kept[10] ==
         sor.kept[static_cast<std::size_t>(vox.kept[static_cast<std::size_t>(down.kept[10])])]);
 }
+
+TEST_CASE("score_outliers counts the labelled outliers removed and the other samples kept",
+          "[preprocess]") {
+  workspan::FilterResult r;
+  r.kept = {0, 2, 3, 5};  // rows 1 and 4 removed
+  const std::vector<bool> outlier{false, true, false, true, false, false};
+  const workspan::OutlierScore s = workspan::score_outliers(r, outlier);
+  CHECK(s.removed == 0.5);  // row 1 of the outliers 1 and 3
+  CHECK(s.kept == 0.75);    // rows 0, 2, 5 of the inliers 0, 2, 4, 5
+  const workspan::OutlierScore none = workspan::score_outliers(r, std::vector<bool>(6, false));
+  CHECK(none.removed == 1.0);
+  CHECK(none.kept == 4.0 / 6.0);
+}
