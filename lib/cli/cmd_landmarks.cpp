@@ -85,6 +85,10 @@ void run_landmarks(const LandmarksCliOptions& o) {
             << " (slave), smallest ray separation "
             << r.ray_set.min_separation * 180.0 / std::numbers::pi << " deg, repeats "
             << r.ray_set.repeats << "\n";
+  std::cout << "landmarks: rays start " << r.master.inscribed_radius << " m (master, "
+            << origin_method_name(r.master.origin_method) << ") and " << r.slave.inscribed_radius
+            << " m (slave, " << origin_method_name(r.slave.origin_method)
+            << ") inside their boundaries\n";
   if (r.master.origin_moved || r.slave.origin_moved) {
     std::cout << "landmarks: the " << (r.master.origin_moved ? "master" : "")
               << (r.master.origin_moved && r.slave.origin_moved ? " and " : "")
@@ -118,7 +122,8 @@ void add_landmarks(CLI::App& app) {
   cmd->add_option("--c-phi", opts->c_phi, "paper-rays: constant c of eq. 11 for phi (rad)")
       ->capture_default_str();
   cmd->add_option("--centre", opts->centre,
-                  "centre moved to the origin: median (per-axis, of the vertices) | centroid")
+                  "ray origin: median (per-axis, of the vertices; the paper's) | centroid (of "
+                  "the volume) | deepest (centre of the largest inscribed ball)")
       ->capture_default_str();
   cmd->add_option("-o,--out", opts->out, "landmark pairs CSV (mx,my,mz,sx,sy,sz)")->required();
   cmd->add_option("--rays", opts->rays, "also write the rays as a PLY line set");

@@ -34,6 +34,20 @@ LandmarkMethod parse_landmark_method(const std::string& name) {
                    "'; use paper-rays, fibonacci or angle-matched");
 }
 
+std::string origin_method_name(OriginMethod m) {
+  switch (m) {
+    case OriginMethod::Median:
+      return "median";
+    case OriginMethod::VolumeCentroid:
+      return "centroid";
+    case OriginMethod::Deepest:
+      return "deepest";
+    case OriginMethod::InteriorGrid:
+      return "interior-grid";
+  }
+  return "?";
+}
+
 double landmark_bending_energy(const Eigen::MatrixX3d& M, const Eigen::MatrixX3d& S) {
   return fit_tps(M, S).bending_energy();
 }
@@ -46,21 +60,40 @@ struct PreparedBoundary {
   TriangleMesh mesh;  // normalised
   BoundaryRayCaster caster;
   InteriorOrigin origin;
+  double inscribed_radius = 0.0;  // distance from the origin to the boundary, metres
 };
 
 PreparedBoundary prepare(const TriangleMesh& boundary, CentreMethod centre) {
   const Normalisation n = normalisation(boundary, centre);
   TriangleMesh normalised{to_normalised(n, boundary.V), boundary.F};
   BoundaryRayCaster caster(normalised);
-  // The centre maps to the origin of the normalised frame (the start of every line L_j).
+  // The centre maps to the origin of the normalised frame (the start of every line L_j);
+  // the deepest point is inside by construction, so it is never moved.
   const InteriorOrigin origin = interior_origin(caster, normalised.V, Eigen::Vector3d::Zero());
-  return PreparedBoundary{n, std::move(normalised), std::move(caster), origin};
+  // The clearance in metres: the normalisation scales the axes differently, so the
+  // normalised distance does not map back; measure on the original boundary.
+  const double radius =
+      surface_distance(boundary, from_normalised(n, origin.point.transpose()).row(0).transpose());
+  return PreparedBoundary{n, std::move(normalised), std::move(caster), origin, radius};
 }
 
 void fill_boundary_report(const PreparedBoundary& b, BoundaryLandmarkReport& r) {
   r.normalisation = b.normalisation;
   r.origin = from_normalised(b.normalisation, b.origin.point.transpose()).row(0).transpose();
   r.origin_moved = b.origin.moved;
+  r.inscribed_radius = b.inscribed_radius;
+  switch (b.normalisation.method) {
+    case CentreMethod::Median:
+      r.origin_method = OriginMethod::Median;
+      break;
+    case CentreMethod::VolumeCentroid:
+      r.origin_method = OriginMethod::VolumeCentroid;
+      break;
+    case CentreMethod::Deepest:
+      r.origin_method = OriginMethod::Deepest;
+      break;
+  }
+  if (b.origin.moved) r.origin_method = OriginMethod::InteriorGrid;
 }
 
 // Keep the first of every group of pairs whose master or slave landmarks coincide (within
@@ -327,6 +360,20 @@ LandmarkPairs compute_landmarks(const TriangleMesh& master, const TriangleMesh& 
       return angle_matched_landmarks(m, s, o);
   }
   throw InputError("unknown landmark method");
+}
+
+BoundaryStarCheck check_star_shaped(const TriangleMesh& boundary, CentreMethod centre,
+                                    int directions) {
+  if (boundary.V.rows() == 0 || boundary.F.rows() == 0) {
+    throw InputError("the boundary is empty; pass a closed triangle mesh");
+  }
+  const Eigen::MatrixX3d D = fibonacci_directions(directions);  // options before geometry
+  require_closed(boundary, "boundary");
+  const PreparedBoundary b = prepare(boundary, centre);
+  BoundaryStarCheck out;
+  fill_boundary_report(b, out.origin);
+  out.rays = check_star_shaped(b.caster, b.origin.point, D, kPaperRayLength);
+  return out;
 }
 
 void landmark_ray_lines(const LandmarkPairs& pairs, Eigen::MatrixX3d& V, Eigen::MatrixX2i& E) {

@@ -19,6 +19,7 @@
 
 #include "common/mesh.h"
 #include "landmarks/normalisation.h"
+#include "landmarks/ray_cast.h"
 #include "landmarks/ray_sets.h"
 
 namespace workspan {
@@ -59,10 +60,27 @@ struct LandmarkOptions {
   AngleMatchOptions angle;
 };
 
+/// Where the rays of a boundary start.
+enum class OriginMethod {
+  Median,          ///< the vertex median (CentreMethod::Median), inside the boundary
+  VolumeCentroid,  ///< the volume centroid (CentreMethod::VolumeCentroid), inside
+  Deepest,         ///< the deepest point of the normalised boundary (CentreMethod::Deepest)
+  InteriorGrid,    ///< the centre lay outside: the deepest of a grid (interior_origin())
+};
+
+/// "median", "centroid", "deepest" or "interior-grid".
+std::string origin_method_name(OriginMethod m);
+
 /// What happened on one boundary.
 struct BoundaryLandmarkReport {
   Normalisation normalisation;
-  Eigen::Vector3d origin = Eigen::Vector3d::Zero();  ///< ray origin, original coordinates
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();   ///< ray origin, original coordinates
+  OriginMethod origin_method = OriginMethod::Median;  ///< how `origin` was found
+  /// Distance from `origin` to the boundary surface, original coordinates (metres): the
+  /// radius of the largest ball around the origin inside the boundary. For Deepest this is
+  /// the inscribed ball of the NORMALISED boundary mapped back, so it can be smaller than
+  /// the largest ball of the original boundary when the extents differ between axes.
+  double inscribed_radius = 0.0;
   bool origin_moved = false;            ///< the centre was outside: see interior_origin()
   std::vector<int> misses;              ///< rays (or seed directions) that found no landmark
   std::vector<int> multiple_crossings;  ///< rays that crossed the boundary more than once
@@ -96,6 +114,23 @@ struct LandmarkPairs {
 /// @param[in] slave   closed boundary of the slave (object) workspace
 LandmarkPairs compute_landmarks(const TriangleMesh& master, const TriangleMesh& slave,
                                 const LandmarkOptions& options = {});
+
+/// Whether a boundary is star-shaped from the origin its landmark rays start at.
+struct BoundaryStarCheck {
+  /// The frame and the origin exactly as compute_landmarks() finds them (misses and
+  /// multiple_crossings stay empty: see `rays`).
+  BoundaryLandmarkReport origin;
+  StarShapedCheck rays;  ///< per direction of fibonacci_directions(directions)
+};
+
+/// The star-shapedness check of ray_cast.h in the frame the landmarks use: the boundary is
+/// normalised, its origin found as compute_landmarks() does with `centre`, and
+/// `directions` Fibonacci rays are cast from it. Throws InputError for an empty or open
+/// boundary or fewer than 5 directions.
+/// @param[in] boundary  closed triangle mesh
+BoundaryStarCheck check_star_shaped(const TriangleMesh& boundary,
+                                    CentreMethod centre = CentreMethod::Median,
+                                    int directions = 1000);
 
 /// The rays as a line set for viewing: one segment from the master origin to each master
 /// landmark, then one from the slave origin to each slave landmark (original coordinates).

@@ -8,17 +8,28 @@
 #include <vector>
 
 #include "common/error.h"
+#include "landmarks/ray_cast.h"
 
 namespace workspan {
 
 std::string centre_method_name(CentreMethod m) {
-  return m == CentreMethod::Median ? "median" : "centroid";
+  switch (m) {
+    case CentreMethod::Median:
+      return "median";
+    case CentreMethod::VolumeCentroid:
+      return "centroid";
+    case CentreMethod::Deepest:
+      return "deepest";
+  }
+  return "?";
 }
 
 CentreMethod parse_centre_method(const std::string& name) {
-  if (name == "median") return CentreMethod::Median;
-  if (name == "centroid") return CentreMethod::VolumeCentroid;
-  throw InputError("unknown centre '" + name + "'; use median or centroid");
+  for (CentreMethod m :
+       {CentreMethod::Median, CentreMethod::VolumeCentroid, CentreMethod::Deepest}) {
+    if (name == centre_method_name(m)) return m;
+  }
+  throw InputError("unknown centre '" + name + "'; use median, centroid or deepest");
 }
 
 namespace {
@@ -69,10 +80,22 @@ Normalisation normalisation(const TriangleMesh& boundary, CentreMethod method) {
                        "; a flat boundary cannot be normalised (eq. 10 needs a solid)");
     }
   }
-  if (method == CentreMethod::Median) {
-    for (int axis = 0; axis < 3; ++axis) n.centre(axis) = median(boundary.V.col(axis));
-  } else {
-    n.centre = volume_centroid(boundary);
+  switch (method) {
+    case CentreMethod::Median:
+      for (int axis = 0; axis < 3; ++axis) n.centre(axis) = median(boundary.V.col(axis));
+      break;
+    case CentreMethod::VolumeCentroid:
+      n.centre = volume_centroid(boundary);
+      break;
+    case CentreMethod::Deepest: {
+      // Search in the scaled frame about the bounding box's middle (any centre gives the
+      // same geometry; this one keeps the coordinates small), then move the centre there.
+      Normalisation box = n;
+      box.centre = 0.5 * (boundary.V.colwise().maxCoeff() + boundary.V.colwise().minCoeff());
+      const BoundaryRayCaster caster(TriangleMesh{to_normalised(box, boundary.V), boundary.F});
+      n.centre = box.centre + deepest_point(caster).point.cwiseProduct(n.scale);
+      break;
+    }
   }
   return n;
 }

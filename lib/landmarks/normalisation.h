@@ -11,7 +11,12 @@
 //
 // "Median" is read as the per-axis median of the boundary's vertices (the paper's
 // reading); the volume centroid of the closed boundary is offered as an option because a
-// vertex median depends on how densely each part of the boundary is tessellated.
+// vertex median depends on how densely each part of the boundary is tessellated. Both can
+// lie close to the boundary's wall (a hull's vertex median sits where its vertices crowd),
+// so that many rays end on a small patch; "deepest" takes the centre of the largest ball
+// inscribed in the boundary AFTER scaling (the frame the rays are cast in): the centre is
+// that point itself, so the rays still start at the normalised origin 0, and every
+// direction has the same clearance, the inscribed radius, before it can meet the wall.
 #pragma once
 
 #include <Eigen/Core>
@@ -25,11 +30,13 @@ namespace workspan {
 enum class CentreMethod {
   Median,          ///< per-axis median of the boundary's vertices (the paper's reading)
   VolumeCentroid,  ///< centroid of the solid the closed boundary encloses
+  Deepest,         ///< deepest interior point of the boundary scaled by its extent (the
+                   ///< centre of its largest inscribed ball): see deepest_point()
 };
 
-/// "median" or "centroid".
+/// "median", "centroid" or "deepest".
 std::string centre_method_name(CentreMethod m);
-/// Parse "median" or "centroid"; throws InputError naming the value otherwise.
+/// Parse "median", "centroid" or "deepest"; throws InputError naming the value otherwise.
 CentreMethod parse_centre_method(const std::string& name);
 
 /// The affine map from original to normalised coordinates, q = (p - centre) ./ scale.
@@ -40,9 +47,10 @@ struct Normalisation {
 };
 
 /// The paper's normalisation of `boundary`. Throws InputError when the boundary has no
-/// vertex or a zero extent along an axis (a flat boundary cannot be normalised).
+/// vertex or a zero extent along an axis (a flat boundary cannot be normalised); for
+/// Deepest, ComputeError when no interior point is found (see deepest_point()).
 /// @param[in] boundary  closed triangle mesh (only V is used for the median; V and F for
-///                      the centroid)
+///                      the centroid and the deepest point)
 Normalisation normalisation(const TriangleMesh& boundary, CentreMethod method);
 
 /// @param[in] P  #P by 3 positions in original coordinates

@@ -9,6 +9,10 @@
 //    the number of crossings is reported per ray;
 //  - origin outside the boundary: see interior_origin();
 //  - a ray that crosses nothing is a miss; it is reported, never dropped silently.
+// Crossings closer together along a ray than 1e-9 of the boundary's bounding-box diagonal
+// count as one: a ray through an edge or a vertex is reported by every triangle there, and
+// a ray that only touches the boundary (enters and leaves at one point) counts once, not
+// twice. A ray lying in a triangle's plane contributes the far end of the overlap.
 // The AABB tree (CGAL, exact predicates) lives in the .cpp file.
 #pragma once
 
@@ -25,6 +29,27 @@ struct RayHit {
   bool hit = false;                                 ///< false: the ray crossed nothing
   Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< outermost crossing
   int crossings = 0;  ///< distinct crossings along the ray (1 for a convex boundary)
+};
+
+class BoundaryRayCaster;
+
+/// How hard deepest_point() looks.
+struct DeepestPointOptions {
+  int grid = 10;  ///< coarse candidates: grid^3 cell centres over the bounding box (>= 2)
+  int seeds = 8;  ///< at most this many seeds (coarse local maxima) refined (>= 1)
+  /// Refinement stops when no step gains more than tolerance * 1e-3 * extent in distance
+  /// (extent: the largest side of the bounding box); the point is then within about
+  /// tolerance * extent of the local maximum (exact to rounding on a convex boundary).
+  double tolerance = 1e-9;
+  int max_iterations = 100;  ///< refinement steps per seed
+};
+
+/// The centre of the largest ball inscribed in a closed boundary.
+struct DeepestPoint {
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< inside the boundary
+  double radius = 0.0;  ///< distance from `point` to the boundary surface (mesh units)
+  int seeds = 0;        ///< seeds refined
+  int iterations = 0;   ///< refinement steps, all seeds together
 };
 
 /// An AABB tree over a boundary's triangles, for many ray, inside and distance queries.
@@ -55,6 +80,8 @@ class BoundaryRayCaster {
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+  friend DeepestPoint deepest_point(const BoundaryRayCaster& caster,
+                                    const DeepestPointOptions& options);
 };
 
 /// Result of casting a set of rays from one origin.
@@ -85,5 +112,63 @@ struct InteriorOrigin {
 /// @param[in] V  #V by 3 boundary vertices (for the bounding box)
 InteriorOrigin interior_origin(const BoundaryRayCaster& caster, const Eigen::MatrixX3d& V,
                                const Eigen::Vector3d& preferred, int grid = 24);
+
+/// The deepest point of a closed boundary: the interior point farthest from its surface,
+/// i.e. the centre of the largest inscribed ball (a pole of inaccessibility), in the
+/// caster's coordinates. Deterministic.
+///
+/// 1. Coarse: lines along x, y and z through the centres of a grid^3 grid over the
+///    bounding box. Their crossings tell which cell centres are inside (two of three
+///    lines agree) and each one's clearance along its lines, an upper bound of its depth
+///    that is concave inside a convex boundary like the depth itself. Inside cells at
+///    least as clear as their 26 neighbours are the seeds, clearest first: one or a few
+///    per basin of the distance function.
+/// 2. Refine each seed (checked inside with contains()) by linear programming: the
+///    distance to triangle t is convex, so d_t(p + s) >= d_t(p) + g_t . s (g_t the unit
+///    vector from t's closest point to p), and the signed distance to t's plane is a
+///    lower bound of d_t too. The step s, |s_i| <= a trust radius, that maximises the
+///    smallest of these linear lower bounds is a small linear programme (simplex method
+///    with constraint generation); the new point is at least as deep as the model says
+///    and still inside. The planes make the model exact on a convex boundary (a hull:
+///    its Chebyshev centre in two or three steps), the tangents (exact to first order)
+///    decide where the planes are not tight; each step takes whichever model goes
+///    deeper, and the refinement stops when neither gains. Inside a convex boundary the
+///    distance is concave, so the local maximum is the global one.
+/// 3. Non-convex boundaries: a seed from which an earlier maximum is reached along a
+///    straight path that never gets shallower than the seed is skipped (same basin; every
+///    seed of a convex boundary); of the others up to options.seeds are refined and the
+///    deepest result is returned.
+/// When the deepest ball is not unique (a long slab), the point is one of its centres.
+/// Throws InputError for bad options, ComputeError when no cell centre is inside (a
+/// boundary thinner than the grid). About 1 ms for a 2,000-face hull (plus 1 ms to build
+/// the caster).
+DeepestPoint deepest_point(const BoundaryRayCaster& caster,
+                           const DeepestPointOptions& options = {});
+
+/// Distance from p to the surface of `mesh`, by a loop over its faces: for one point this
+/// is cheaper than building a tree.
+double surface_distance(const TriangleMesh& mesh, const Eigen::Vector3d& p);
+
+/// Rays from one origin that cross a boundary more than once.
+struct StarShapedCheck {
+  bool star_shaped = false;    ///< origin inside, every ray crosses exactly once
+  bool origin_inside = false;  ///< caster.contains(origin)
+  std::vector<int> multiple;   ///< directions whose ray crosses more than once
+  std::vector<int> misses;     ///< directions whose ray crosses nothing (segment too short,
+                               ///< or the origin outside)
+  std::vector<int> crossings;  ///< #D crossings per ray
+};
+
+/// Whether a boundary is star-shaped from `origin`, tested along the rays origin + t D.row(j),
+/// t in [0, length] (length: long enough to leave the boundary's bounding box). A boundary
+/// is star-shaped from an inside origin when no ray crosses it more than once. Crossings
+/// are merged as in cast() (closer than 1e-9 of the bounding-box diagonal), so a ray
+/// through an edge or a vertex, or one that grazes the boundary, counts once: a convex
+/// boundary is never flagged from an inside origin; a non-star boundary is flagged when
+/// one of the directions crosses one of its hidden parts (use enough directions, e.g.
+/// fibonacci_directions(1000)).
+/// @param[in] D  #D by 3 unit directions
+StarShapedCheck check_star_shaped(const BoundaryRayCaster& caster, const Eigen::Vector3d& origin,
+                                  const Eigen::MatrixX3d& D, double length);
 
 }  // namespace workspan

@@ -20,6 +20,8 @@ json boundary_landmarks_json(const BoundaryLandmarkReport& b) {
           {"centre_method", centre_method_name(b.normalisation.method)},
           {"scale", vec(b.normalisation.scale)},
           {"origin", vec(b.origin)},
+          {"origin_method", origin_method_name(b.origin_method)},
+          {"inscribed_radius_m", b.inscribed_radius},
           {"origin_moved", b.origin_moved},
           {"misses", b.misses},
           {"multiple_crossings", b.multiple_crossings}};
