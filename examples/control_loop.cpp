@@ -1,4 +1,5 @@
-// A 1 kHz teleoperation loop: master position in, slave set point out, through the spline.
+// A 1 kHz teleoperation loop: master position in, slave set point out, through the mapping
+// (any model: the paper's spline, or the fold-free radial and flow models).
 // Links workspan_core only (Eigen and the standard library). Usage: control_loop MAP.json
 #include <algorithm>
 #include <chrono>
@@ -8,8 +9,8 @@
 #include <numbers>
 #include <thread>
 
-#include "tps/mapping_file.h"
-#include "tps/spline.h"
+#include "mapping/mapping.h"
+#include "mapping/mapping_file.h"
 
 int main(int argc, char** argv) {
   if (argc != 2) {
@@ -18,9 +19,9 @@ int main(int argc, char** argv) {
   }
   try {
     // Load once, before the loop: reading the file allocates, evaluating does not.
-    const workspan::ThinPlateSpline g = workspan::read_mapping(argv[1]);
-    const Eigen::Vector3d centre = g.parts().centre;
-    const double radius = 0.5 * g.parts().scale;
+    const workspan::Mapping g = workspan::read_map(argv[1]);
+    const Eigen::Vector3d centre = g.master_centre();
+    const double radius = 0.5 * g.master_scale();
 
     using clock = std::chrono::steady_clock;
     auto tick = clock::now();
@@ -32,7 +33,9 @@ int main(int argc, char** argv) {
       const Eigen::Vector3d master = centre + radius * Eigen::Vector3d(std::cos(a), std::sin(a), 0);
 
       const auto start = clock::now();
-      const Eigen::Vector3d slave = g(master);  // no heap allocation
+      Eigen::Vector3d slave;
+      Eigen::Matrix3d J;  // dg/dx: how a hand movement moves the robot (det > 0: no fold)
+      g.evaluate(master, slave, J);  // no heap allocation
       const double us = std::chrono::duration<double, std::micro>(clock::now() - start).count();
       worst_us = std::max(worst_us, us);
 

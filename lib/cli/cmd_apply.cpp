@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// workspan apply: send points through a mapping file's spline (and its Jacobian), optionally
-// clamped into the slave boundary.
+// workspan apply: send points through a mapping file's mapping, any model (and its Jacobian),
+// optionally clamped into the slave boundary.
 #include <iostream>
 #include <optional>
 
@@ -11,7 +11,7 @@
 #include "io/mesh_io.h"
 #include "io/points.h"
 #include "mapping/clamp.h"
-#include "tps/mapping_file.h"
+#include "mapping/mapping_file.h"
 #include "tps/sparse/sparse_evaluator.h"
 #include "tps/spline.h"
 
@@ -34,7 +34,7 @@ void run_apply(const ApplyOptions& o) {
     throw InputError("--boundary '" + o.boundary + "' is only used with --clamp; add --clamp");
   }
   const MappingFile file = read_mapping_file(o.mapping);
-  const ThinPlateSpline& g = file.spline;
+  const Mapping& g = file.mapping;
   // The slave boundary: the mesh named with --boundary wins over the one a mapping file from
   // `workspan map` carries.
   std::optional<BoundaryClamp> clamp;
@@ -58,12 +58,12 @@ void run_apply(const ApplyOptions& o) {
   // A compactly supported (Wendland) map of many landmarks visits only the centres near
   // each point; the other kernels are global and go through the spline itself.
   std::optional<SparseSplineEvaluator> sparse;
-  if (g.kernel() == Kernel::Wendland) sparse.emplace(g);
+  if (g.tps() && g.tps()->kernel() == Kernel::Wendland) sparse.emplace(*g.tps());
   std::vector<std::string> columns{"x", "y", "z"};
   Eigen::MatrixXd values(P.rows(), o.jacobian ? 12 : 3);
   values.leftCols<3>() = sparse ? sparse->evaluate(P) : g.evaluate(P);
   if (o.jacobian) {
-    // The Jacobian is the spline's, dg/dx at p, also where the output is clamped.
+    // The Jacobian is the mapping's, dg/dx at p, also where the output is clamped.
     for (int r = 1; r <= 3; ++r)
       for (int c = 1; c <= 3; ++c) columns.push_back("j" + std::to_string(r) + std::to_string(c));
     values.rightCols<9>() = sparse ? sparse->evaluate_jacobians(P) : g.evaluate_jacobians(P);

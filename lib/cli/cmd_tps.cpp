@@ -9,7 +9,7 @@
 #include "common/output.h"
 #include "io/points.h"
 #include "pipeline/pipeline.h"
-#include "tps/mapping_file.h"
+#include "mapping/mapping_file.h"
 #include "tps/spline.h"
 
 namespace workspan::cli {

@@ -48,10 +48,18 @@ std::string vector_text(const Eigen::Vector3d& v) {
          ")";
 }
 
+double master_scale(const ThinPlateSpline& g) {
+  return g.parts().scale;
+}
+double master_scale(const Mapping& g) {
+  return g.master_scale();
+}
+
 // The solver proper; inputs already checked. Allocates nothing.
-InverseResult solve(const ThinPlateSpline& g, const Eigen::Vector3d& y, const Eigen::Vector3d& x0,
+template <typename G>
+InverseResult solve(const G& g, const Eigen::Vector3d& y, const Eigen::Vector3d& x0,
                     const InverseOptions& o) {
-  const double max_step = o.max_step_fraction * g.parts().scale;
+  const double max_step = o.max_step_fraction * master_scale(g);
   InverseResult out;
   Eigen::Vector3d x = x0;
   Eigen::Vector3d r = g(x) - y;
@@ -126,6 +134,40 @@ InverseResult solve(const ThinPlateSpline& g, const Eigen::Vector3d& y, const Ei
   return out;
 }
 
+template <typename G>
+InverseResult checked_invert(const G& g, const Eigen::Vector3d& y, const Eigen::Vector3d& x0,
+                             const InverseOptions& options) {
+  check_options(options);
+  if (!y.allFinite()) {
+    throw InputError("invert: the slave position " + vector_text(y) +
+                     " is not finite; give a position in metres");
+  }
+  if (!x0.allFinite()) {
+    throw InputError("invert: the start " + vector_text(x0) +
+                     " is not finite; start from the previous solution or inverse_start(g, y)");
+  }
+  return solve(g, y, x0, options);
+}
+
+// The master landmark whose slave landmark is nearest y (there is at least one).
+Eigen::Vector3d nearest_landmark_start(const Eigen::MatrixX3d& source,
+                                       const Eigen::MatrixX3d& target, const Eigen::Vector3d& y) {
+  Eigen::Index best = 0;
+  double best_d2 = std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < target.rows(); ++i) {
+    const double d2 = (target.row(i).transpose() - y).squaredNorm();
+    if (d2 < best_d2) {
+      best_d2 = d2;
+      best = i;
+    }
+  }
+  return source.row(best).transpose();
+}
+
+template <typename G>
+InversePath checked_invert_path(const G& g, const Eigen::MatrixX3d& Y, const Eigen::Vector3d& x0,
+                                const InverseOptions& options);
+
 }  // namespace
 
 const char* inverse_status_name(InverseStatus status) {
@@ -142,32 +184,25 @@ const char* inverse_status_name(InverseStatus status) {
 
 InverseResult invert(const ThinPlateSpline& g, const Eigen::Vector3d& y, const Eigen::Vector3d& x0,
                      const InverseOptions& options) {
-  check_options(options);
-  if (!y.allFinite()) {
-    throw InputError("invert: the slave position " + vector_text(y) +
-                     " is not finite; give a position in metres");
-  }
-  if (!x0.allFinite()) {
-    throw InputError("invert: the start " + vector_text(x0) +
-                     " is not finite; start from the previous solution or inverse_start(g, y)");
-  }
-  return solve(g, y, x0, options);
+  return checked_invert(g, y, x0, options);
+}
+
+InverseResult invert(const Mapping& g, const Eigen::Vector3d& y, const Eigen::Vector3d& x0,
+                     const InverseOptions& options) {
+  return checked_invert(g, y, x0, options);
+}
+
+Eigen::Vector3d inverse_start(const Mapping& g, const Eigen::Vector3d& y) {
+  if (const ThinPlateSpline* t = g.tps()) return inverse_start(*t, y);
+  // The radial model keeps directions and grows along them: its inverse is exact.
+  if (const RadialMap* r = g.radial(); r != nullptr && y.allFinite()) return r->inverse(y);
+  if (g.source().rows() > 0) return nearest_landmark_start(g.source(), g.target(), y);
+  return g.master_centre();
 }
 
 Eigen::Vector3d inverse_start(const ThinPlateSpline& g, const Eigen::Vector3d& y) {
   const SplineParts& p = g.parts();
-  if (p.source.rows() > 0) {
-    Eigen::Index best = 0;
-    double best_d2 = std::numeric_limits<double>::infinity();
-    for (Eigen::Index i = 0; i < p.target.rows(); ++i) {
-      const double d2 = (p.target.row(i).transpose() - y).squaredNorm();
-      if (d2 < best_d2) {
-        best_d2 = d2;
-        best = i;
-      }
-    }
-    return p.source.row(best).transpose();
-  }
+  if (p.source.rows() > 0) return nearest_landmark_start(p.source, p.target, y);
   // Affine part in the normalised frame: g(x) ~ b0 + B^T (x - centre) / scale.
   const Eigen::Matrix3d Bt = p.affine.bottomRows<3>().transpose();
   const Eigen::PartialPivLU<Eigen::Matrix3d> lu(Bt);
@@ -179,6 +214,19 @@ Eigen::Vector3d inverse_start(const ThinPlateSpline& g, const Eigen::Vector3d& y
 
 InversePath invert_path(const ThinPlateSpline& g, const Eigen::MatrixX3d& Y,
                         const Eigen::Vector3d& x0, const InverseOptions& options) {
+  return checked_invert_path(g, Y, x0, options);
+}
+
+InversePath invert_path(const Mapping& g, const Eigen::MatrixX3d& Y, const Eigen::Vector3d& x0,
+                        const InverseOptions& options) {
+  return checked_invert_path(g, Y, x0, options);
+}
+
+namespace {
+
+template <typename G>
+InversePath checked_invert_path(const G& g, const Eigen::MatrixX3d& Y, const Eigen::Vector3d& x0,
+                                const InverseOptions& options) {
   check_options(options);
   if (!x0.allFinite()) {
     throw InputError("invert_path: the start " + vector_text(x0) +
@@ -209,5 +257,7 @@ InversePath invert_path(const ThinPlateSpline& g, const Eigen::MatrixX3d& Y,
   }
   return path;
 }
+
+}  // namespace
 
 }  // namespace workspan

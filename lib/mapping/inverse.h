@@ -20,6 +20,7 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "mapping/mapping.h"
 #include "tps/spline.h"
 
 namespace workspan {
@@ -70,12 +71,18 @@ struct InverseResult {
 /// point converges in 1-5 iterations of 1 Jacobian and 1-2 evaluations each.
 InverseResult invert(const ThinPlateSpline& g, const Eigen::Vector3d& y, const Eigen::Vector3d& x0,
                      const InverseOptions& options = {});
+/// The same for any model (Mapping::master_scale() sets the step cap).
+InverseResult invert(const Mapping& g, const Eigen::Vector3d& y, const Eigen::Vector3d& x0,
+                     const InverseOptions& options = {});
 
 /// A start for invert: the master landmark r_i whose slave landmark t_i = g(r_i) is nearest y
 /// (g's own preimage of a point near y); when the spline keeps no landmarks, the preimage of y
 /// under the affine part of g (or the normalisation centre if that part is singular).
 /// Allocates nothing.
 Eigen::Vector3d inverse_start(const ThinPlateSpline& g, const Eigen::Vector3d& y);
+/// The same for any model; for the radial model its exact inverse (RadialMap::inverse), so
+/// invert only polishes it.
+Eigen::Vector3d inverse_start(const Mapping& g, const Eigen::Vector3d& y);
 
 /// The inverse along a path.
 struct InversePath {
@@ -97,5 +104,7 @@ struct InversePath {
 /// Throws InputError naming the row when a row of Y is not finite, or for bad options.
 InversePath invert_path(const ThinPlateSpline& g, const Eigen::MatrixX3d& Y,
                         const Eigen::Vector3d& x0, const InverseOptions& options = {});
+InversePath invert_path(const Mapping& g, const Eigen::MatrixX3d& Y, const Eigen::Vector3d& x0,
+                        const InverseOptions& options = {});
 
 }  // namespace workspan

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-#include "tps/mapping_file.h"
+#include "mapping/mapping_file.h"
 
 #include <cmath>
 #include <fstream>
@@ -14,7 +14,8 @@ namespace {
 using nlohmann::json;
 
 constexpr const char* kFormat = "workspan-mapping";
-constexpr int kVersion = 1;
+constexpr int kTpsVersion = 1;    // the paper's spline: what every workspan reads
+constexpr int kModelVersion = 2;  // the fold-free models (mapping/mapping.h)
 
 // NaN (an unknown diagnostic) is written as null.
 json number(double v) {
@@ -89,24 +90,66 @@ struct Reader {
   }
 };
 
-}  // namespace
+json vec3(const Eigen::Vector3d& v) {
+  return {v.x(), v.y(), v.z()};
+}
 
-std::string mapping_json(const ThinPlateSpline& spline, const std::string& extra_json) {
+// The spline's own members (version 1's, and each step of a flow).
+json spline_members(const ThinPlateSpline& spline, bool with_landmarks) {
   const SplineParts& p = spline.parts();
   json j;
-  j["format"] = kFormat;
-  j["version"] = kVersion;
-  j["units"] = "m";
   j["kernel"] = kernel_name(p.kernel);
   j["support"] = p.support;
   j["lambda"] = p.lambda;
-  j["normalisation"] = {{"centre", {p.centre.x(), p.centre.y(), p.centre.z()}}, {"scale", p.scale}};
-  j["landmarks"] = {{"source", rows(p.source)}, {"target", rows(p.target)}};
+  j["normalisation"] = {{"centre", vec3(p.centre)}, {"scale", p.scale}};
+  if (with_landmarks) j["landmarks"] = {{"source", rows(p.source)}, {"target", rows(p.target)}};
   j["centres"] = rows(p.centres);
   j["weights"] = rows(p.weights);
   j["affine"] = rows(p.affine);
   j["condition"] = number(p.condition);
-  j["bending_energy"] = number(spline.bending_energy());
+  if (with_landmarks) j["bending_energy"] = number(spline.bending_energy());
+  return j;
+}
+
+json model_json(const Mapping& mapping) {
+  json j;
+  j["format"] = kFormat;
+  if (const ThinPlateSpline* t = mapping.tps()) {
+    j["version"] = kTpsVersion;
+    j["units"] = "m";
+    j.update(spline_members(*t, true));
+    return j;
+  }
+  j["version"] = kModelVersion;
+  j["model"] = map_model_name(mapping.model());
+  j["units"] = "m";
+  if (const RadialMap* r = mapping.radial()) {
+    const RadialParts& p = r->parts();
+    j["master_frame"] = {{"origin", vec3(p.master.origin)}, {"scale", vec3(p.master.scale)}};
+    j["slave_frame"] = {{"origin", vec3(p.slave.origin)}, {"scale", vec3(p.slave.scale)}};
+    j["core"] = {{"radius", p.core_radius}, {"scale", p.core_scale}};
+    j["directions"] = rows(p.directions);
+    j["weights"] = std::vector<double>(p.weights.data(), p.weights.data() + p.weights.size());
+    j["polynomial"] = {p.polynomial(0), p.polynomial(1), p.polynomial(2), p.polynomial(3)};
+    if (!p.hulls.empty()) {
+      j["hulls"] = {{"master_planes", rows(p.hulls.master_planes)},
+                    {"slave_planes", rows(p.hulls.slave_planes)},
+                    {"sharpness", p.hulls.sharpness}};
+    }
+  } else {
+    json steps = json::array();
+    for (const ThinPlateSpline& step : mapping.flow()->steps())
+      steps.push_back(spline_members(step, false));
+    j["steps"] = std::move(steps);
+  }
+  j["landmarks"] = {{"source", rows(mapping.source())}, {"target", rows(mapping.target())}};
+  return j;
+}
+
+}  // namespace
+
+std::string mapping_json(const Mapping& mapping, const std::string& extra_json) {
+  json j = model_json(mapping);
   if (!extra_json.empty()) {
     const json extra = json::parse(extra_json);
     if (!extra.is_object()) throw InputError("extra mapping fields must be a JSON object");
@@ -119,9 +162,9 @@ std::string mapping_json(const ThinPlateSpline& spline, const std::string& extra
   return j.dump(1) + "\n";
 }
 
-void write_mapping(const std::filesystem::path& path, const ThinPlateSpline& spline,
+void write_mapping(const std::filesystem::path& path, const Mapping& mapping,
                    const std::string& extra_json) {
-  const std::string text = mapping_json(spline, extra_json);
+  const std::string text = mapping_json(mapping, extra_json);
   std::ofstream out(path, std::ios::binary);
   out << text;
   out.flush();
@@ -150,45 +193,159 @@ json parse_mapping_json(const std::string& text, const Reader& r) {
     r.fail("not a workspan mapping file (no \"format\": \"workspan-mapping\")");
   }
   const json& version = r.field(j, "version", "");
-  if (!version.is_number_integer() || version.get<long long>() != kVersion) {
+  if (!version.is_number_integer() ||
+      (version.get<long long>() != kTpsVersion && version.get<long long>() != kModelVersion)) {
     r.fail("mapping file version " + version.dump() + " is not supported (this workspan reads " +
-           "version " + std::to_string(kVersion) + ")");
+           "versions " + std::to_string(kTpsVersion) + " and " + std::to_string(kModelVersion) +
+           ")");
   }
+  const json& units = r.field(j, "units", "");
+  if (units != "m") r.fail("field \"units\" must be \"m\" (metres)");
   return j;
 }
 
-ThinPlateSpline spline_from_json(const json& j, const Reader& r) {
-  const json& units = r.field(j, "units", "");
-  if (units != "m") r.fail("field \"units\" must be \"m\" (metres)");
-  SplineParts p;
-  const json& kernel = r.field(j, "kernel", "");
-  if (!kernel.is_string() || !parse_kernel(kernel.get<std::string>().c_str(), p.kernel)) {
-    r.fail("field \"kernel\" must be \"paper\", \"biharmonic\" or \"wendland\"");
+MapModel model_of(const json& j, const Reader& r) {
+  if (j["version"].get<long long>() == kTpsVersion) return MapModel::Tps;
+  const json& model = r.field(j, "model", "");
+  if (model.is_string()) {
+    const std::string m = model.get<std::string>();
+    if (m == "radial") return MapModel::Radial;
+    if (m == "flow") return MapModel::Flow;
   }
-  p.support = r.finite(r.field(j, "support", ""), "support");
-  p.lambda = r.finite(r.field(j, "lambda", ""), "lambda");
+  r.fail("field \"model\" = " + model.dump() +
+         " is not a model this workspan knows (radial or flow in version 2)");
+}
+
+Eigen::Vector3d vector3(const json& v, const std::string& where, const Reader& r) {
+  if (!v.is_array() || v.size() != 3) r.fail("field \"" + where + "\" must be [x, y, z]");
+  Eigen::Vector3d out;
+  for (int d = 0; d < 3; ++d) out(d) = r.finite(v[std::size_t(d)], where);
+  return out;
+}
+
+// A spline's members from `j`; `at` prefixes field names in messages ("" or "steps[3].").
+SplineParts spline_parts_from_json(const json& j, const Reader& r, const std::string& at,
+                                   bool with_landmarks) {
+  SplineParts p;
+  const json& kernel = r.field(j, "kernel", at);
+  if (!kernel.is_string() || !parse_kernel(kernel.get<std::string>().c_str(), p.kernel)) {
+    r.fail("field \"" + at + "kernel\" must be \"paper\", \"biharmonic\" or \"wendland\"");
+  }
+  p.support = r.finite(r.field(j, "support", at), at + "support");
+  p.lambda = r.finite(r.field(j, "lambda", at), at + "lambda");
   if (p.kernel == Kernel::Wendland && !(p.support > 0.0)) r.fail("wendland support must be > 0");
   if (p.lambda < 0.0) r.fail("lambda must be >= 0");
-  const json& norm = r.field(j, "normalisation", "");
-  if (!norm.is_object()) r.fail("field \"normalisation\" must be an object");
-  const json& centre = r.field(norm, "centre", "normalisation.");
-  if (!centre.is_array() || centre.size() != 3)
-    r.fail("\"normalisation.centre\" must be [x, y, z]");
-  for (int d = 0; d < 3; ++d)
-    p.centre(d) = r.finite(centre[std::size_t(d)], "normalisation.centre");
-  p.scale = r.finite(r.field(norm, "scale", "normalisation."), "normalisation.scale");
-  if (!(p.scale > 0.0)) r.fail("\"normalisation.scale\" must be > 0");
+  const json& norm = r.field(j, "normalisation", at);
+  if (!norm.is_object()) r.fail("field \"" + at + "normalisation\" must be an object");
+  p.centre =
+      vector3(r.field(norm, "centre", at + "normalisation."), at + "normalisation.centre", r);
+  p.scale = r.finite(r.field(norm, "scale", at + "normalisation."), at + "normalisation.scale");
+  if (!(p.scale > 0.0)) r.fail("\"" + at + "normalisation.scale\" must be > 0");
+  if (with_landmarks) {
+    const json& landmarks = r.field(j, "landmarks", at);
+    if (!landmarks.is_object()) r.fail("field \"landmarks\" must be an object");
+    p.source = r.matrix(r.field(landmarks, "source", "landmarks."), "landmarks.source", -1);
+    p.target =
+        r.matrix(r.field(landmarks, "target", "landmarks."), "landmarks.target", p.source.rows());
+  }
+  p.centres = r.matrix(r.field(j, "centres", at), at + "centres", -1);
+  p.weights = r.matrix(r.field(j, "weights", at), at + "weights", p.centres.rows());
+  p.affine = r.matrix(r.field(j, "affine", at), at + "affine", 4);
+  p.condition = r.optional_number(j, "condition");
+  if (with_landmarks) p.bending_energy = r.optional_number(j, "bending_energy");
+  return p;
+}
+
+ThinPlateSpline spline_from_json(const json& j, const Reader& r) {
+  return ThinPlateSpline(spline_parts_from_json(j, r, "", true));
+}
+
+void landmarks_from_json(const json& j, const Reader& r, Eigen::MatrixX3d& source,
+                         Eigen::MatrixX3d& target) {
   const json& landmarks = r.field(j, "landmarks", "");
   if (!landmarks.is_object()) r.fail("field \"landmarks\" must be an object");
-  p.source = r.matrix(r.field(landmarks, "source", "landmarks."), "landmarks.source", -1);
-  p.target =
-      r.matrix(r.field(landmarks, "target", "landmarks."), "landmarks.target", p.source.rows());
-  p.centres = r.matrix(r.field(j, "centres", ""), "centres", -1);
-  p.weights = r.matrix(r.field(j, "weights", ""), "weights", p.centres.rows());
-  p.affine = r.matrix(r.field(j, "affine", ""), "affine", 4);
-  p.condition = r.optional_number(j, "condition");
-  p.bending_energy = r.optional_number(j, "bending_energy");
-  return ThinPlateSpline(std::move(p));
+  source = r.matrix(r.field(landmarks, "source", "landmarks."), "landmarks.source", -1);
+  target = r.matrix(r.field(landmarks, "target", "landmarks."), "landmarks.target", source.rows());
+}
+
+RadialFrame frame_from_json(const json& j, const char* key, const Reader& r) {
+  const json& f = r.field(j, key, "");
+  const std::string at = std::string(key) + ".";
+  if (!f.is_object()) r.fail(std::string("field \"") + key + "\" must be an object");
+  RadialFrame frame;
+  frame.origin = vector3(r.field(f, "origin", at), at + "origin", r);
+  frame.scale = vector3(r.field(f, "scale", at), at + "scale", r);
+  if (!(frame.scale.minCoeff() > 0.0)) r.fail("field \"" + at + "scale\" must be > 0");
+  return frame;
+}
+
+RadialMap radial_from_json(const json& j, const Reader& r) {
+  RadialParts p;
+  p.master = frame_from_json(j, "master_frame", r);
+  p.slave = frame_from_json(j, "slave_frame", r);
+  const json& core = r.field(j, "core", "");
+  if (!core.is_object()) r.fail("field \"core\" must be an object");
+  p.core_radius = r.finite(r.field(core, "radius", "core."), "core.radius");
+  p.core_scale = r.finite(r.field(core, "scale", "core."), "core.scale");
+  if (!(p.core_radius > 0.0) || !(p.core_scale > 0.0)) r.fail("\"core\" values must be > 0");
+  p.directions = r.matrix(r.field(j, "directions", ""), "directions", -1);
+  for (Eigen::Index i = 0; i < p.directions.rows(); ++i) {
+    if (std::abs(p.directions.row(i).norm() - 1.0) > 1e-9)
+      r.fail("field \"directions[" + std::to_string(i) + "]\" is not a unit vector");
+  }
+  const json& weights = r.field(j, "weights", "");
+  if (!weights.is_array() || Eigen::Index(weights.size()) != p.directions.rows()) {
+    r.fail("field \"weights\" must be an array of " + std::to_string(p.directions.rows()) +
+           " numbers, one per direction");
+  }
+  p.weights.resize(p.directions.rows());
+  for (std::size_t i = 0; i < weights.size(); ++i)
+    p.weights(Eigen::Index(i)) = r.finite(weights[i], "weights[" + std::to_string(i) + "]");
+  const json& poly = r.field(j, "polynomial", "");
+  if (!poly.is_array() || poly.size() != 4) r.fail("field \"polynomial\" must be [p0, p1, p2, p3]");
+  for (int i = 0; i < 4; ++i) p.polynomial(i) = r.finite(poly[std::size_t(i)], "polynomial");
+  if (const auto h = j.find("hulls"); h != j.end() && !h->is_null()) {
+    if (!h->is_object()) r.fail("field \"hulls\" must be an object");
+    p.hulls.master_planes =
+        r.matrix(r.field(*h, "master_planes", "hulls."), "hulls.master_planes", -1);
+    p.hulls.slave_planes =
+        r.matrix(r.field(*h, "slave_planes", "hulls."), "hulls.slave_planes", -1);
+    p.hulls.sharpness = r.finite(r.field(*h, "sharpness", "hulls."), "hulls.sharpness");
+    if (p.hulls.master_planes.rows() == 0 || p.hulls.slave_planes.rows() == 0 ||
+        !(p.hulls.sharpness > 0.0)) {
+      r.fail("field \"hulls\" needs planes on both sides and a sharpness > 0");
+    }
+  }
+  landmarks_from_json(j, r, p.source, p.target);
+  return RadialMap(std::move(p));
+}
+
+FlowMap flow_from_json(const json& j, const Reader& r) {
+  const json& steps = r.field(j, "steps", "");
+  if (!steps.is_array() || steps.empty()) r.fail("field \"steps\" must be a non-empty array");
+  std::vector<ThinPlateSpline> splines;
+  splines.reserve(steps.size());
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    const std::string at = "steps[" + std::to_string(k) + "].";
+    if (!steps[k].is_object())
+      r.fail("field \"steps[" + std::to_string(k) + "]\" must be an object");
+    splines.emplace_back(spline_parts_from_json(steps[k], r, at, false));
+  }
+  Eigen::MatrixX3d source, target;
+  landmarks_from_json(j, r, source, target);
+  return FlowMap(std::move(splines), std::move(source), std::move(target));
+}
+
+Mapping mapping_from_json(const json& j, const Reader& r) {
+  switch (model_of(j, r)) {
+    case MapModel::Tps:
+      return spline_from_json(j, r);
+    case MapModel::Radial:
+      return radial_from_json(j, r);
+    case MapModel::Flow:
+      return flow_from_json(j, r);
+  }
+  r.fail("unknown model");
 }
 
 std::optional<TriangleMesh> boundary_from_json(const json& j, const Reader& r) {
@@ -226,9 +383,25 @@ std::string read_text(const std::filesystem::path& path) {
 
 }  // namespace
 
+Mapping parse_map(const std::string& text, const std::string& name) {
+  const Reader r{name};
+  return mapping_from_json(parse_mapping_json(text, r), r);
+}
+
+Mapping read_map(const std::filesystem::path& path) {
+  return parse_map(read_text(path), path.string());
+}
+
 ThinPlateSpline parse_mapping(const std::string& text, const std::string& name) {
   const Reader r{name};
-  return spline_from_json(parse_mapping_json(text, r), r);
+  const json j = parse_mapping_json(text, r);
+  const MapModel model = model_of(j, r);
+  if (model != MapModel::Tps) {
+    throw InputError(name + ": holds a " + map_model_name(model) +
+                     " mapping (version 2), not a thin plate spline; read it with read_map "
+                     "(mapping/mapping_file.h), which evaluates every model");
+  }
+  return spline_from_json(j, r);
 }
 
 ThinPlateSpline read_mapping(const std::filesystem::path& path) {
@@ -249,7 +422,7 @@ std::optional<TriangleMesh> parse_mapping_boundary(const std::string& text,
 MappingFile read_mapping_file(const std::filesystem::path& path) {
   const Reader r{path.string()};
   const json j = parse_mapping_json(read_text(path), r);
-  return {spline_from_json(j, r), boundary_from_json(j, r)};
+  return {mapping_from_json(j, r), boundary_from_json(j, r)};
 }
 
 std::optional<TriangleMesh> read_mapping_boundary(const std::filesystem::path& path) {

@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The mapping file: a fitted spline as JSON, read by `workspan apply` and robot controllers.
+// The mapping file: a fitted mapping as JSON, read by `workspan apply` and robot controllers.
 //
-// Schema (version 1; unknown fields are ignored, so later versions may add fields such as a
-// slave boundary without breaking readers of version 1):
+// A thin plate spline is written as version 1, which every workspan reads; the fold-free
+// models (mapping/mapping.h) as version 2, which a version-1 reader refuses by its version
+// check instead of evaluating something else. Version 1 (unknown fields are ignored, so
+// optional members such as a slave boundary do not break readers of version 1):
 //
 //   { "format": "workspan-mapping", "version": 1, "units": "m",
 //     "kernel": "paper" | "biharmonic" | "wendland", "support": R, "lambda": L,
@@ -16,7 +18,23 @@
 // form that reads back to the same double, so a write/read round trip is bit-exact and the
 // re-read spline evaluates to the same bits.
 //
-// Optional members (still version 1: readers of the spline ignore them):
+// Version 2 has the same "format" and "units" and a "model" member:
+//
+//   { "format": "workspan-mapping", "version": 2, "model": "radial", "units": "m",
+//     "master_frame": { "origin": [x, y, z], "scale": [ax, ay, az] }, "slave_frame": {...},
+//     "core": { "radius": eps, "scale": s0 },
+//     "directions": [[ux, uy, uz], ...], "weights": [c, ...], "polynomial": [p0, p1, p2, p3],
+//     "hulls": { "master_planes": [[ax, ay, az], ...], "slave_planes": [...],
+//                "sharpness": beta }   (the hull variant only)
+//     "landmarks": { "source": [...], "target": [...] } }
+//   { "format": "workspan-mapping", "version": 2, "model": "flow", "units": "m",
+//     "steps": [ { "kernel", "support", "lambda", "normalisation", "centres", "weights",
+//                  "affine", "condition" } (as in version 1, without landmarks), ... ],
+//     "landmarks": { "source": [...], "target": [...] } }
+//
+// with the fields of RadialParts (mapping/radial.h) and FlowMap (mapping/flow.h).
+//
+// Optional members of either version (readers of the mapping ignore them):
 //
 //   "slave_boundary": { "vertices": [[x, y, z], ...], "faces": [[i, j, k], ...] }
 //       the closed, outward-oriented slave boundary (metres; faces index vertices from 0),
@@ -33,25 +51,34 @@
 #include <string>
 
 #include "common/mesh.h"
+#include "mapping/mapping.h"
 #include "tps/spline.h"
 
 namespace workspan {
 
-/// The mapping file's JSON text for `spline`. `extra_json`, when not empty, is a JSON object
-/// whose members are added at the top level (e.g. a slave boundary for clamping); it may not
-/// redefine the schema's own fields.
-std::string mapping_json(const ThinPlateSpline& spline, const std::string& extra_json = {});
+/// The mapping file's JSON text for `mapping` (a ThinPlateSpline converts: version 1).
+/// `extra_json`, when not empty, is a JSON object whose members are added at the top level
+/// (e.g. a slave boundary for clamping); it may not redefine the schema's own fields.
+std::string mapping_json(const Mapping& mapping, const std::string& extra_json = {});
 
-/// Write `spline` to `path` (directly: wrap in an OutputTransaction for all-or-nothing output).
-void write_mapping(const std::filesystem::path& path, const ThinPlateSpline& spline,
+/// Write `mapping` to `path` (directly: wrap in an OutputTransaction for all-or-nothing
+/// output).
+void write_mapping(const std::filesystem::path& path, const Mapping& mapping,
                    const std::string& extra_json = {});
 
-/// Parse a mapping file's text; `name` (the file) is used in error messages.
+/// Parse a mapping file's text, any model; `name` (the file) is used in error messages.
+Mapping parse_map(const std::string& text, const std::string& name);
+
+/// Read a mapping file of any model. Throws InputError naming the file when it cannot be
+/// read, is not JSON (a truncated file says so), is not a workspan mapping, has a version or
+/// model this reader does not know, or has fields of the wrong shape or non-finite numbers.
+Mapping read_map(const std::filesystem::path& path);
+
+/// The thin plate spline of a version-1 mapping file's text. A file of another model is
+/// refused (InputError) with a message that names its model and read_map.
 ThinPlateSpline parse_mapping(const std::string& text, const std::string& name);
 
-/// Read a mapping file. Throws InputError naming the file when it cannot be read, is not
-/// JSON (a truncated file says so), is not a workspan mapping, has another version, or has
-/// fields of the wrong shape or non-finite numbers.
+/// Read a thin plate spline mapping file (read_map's checks; other models are refused).
 ThinPlateSpline read_mapping(const std::filesystem::path& path);
 
 /// The value of the optional "slave_boundary" member for `boundary`: the JSON text
@@ -66,13 +93,13 @@ std::string slave_boundary_json(const TriangleMesh& boundary);
 std::optional<TriangleMesh> parse_mapping_boundary(const std::string& text,
                                                    const std::string& name);
 
-/// A mapping file's spline and, when it carries one, its slave boundary.
+/// A mapping file's mapping and, when it carries one, its slave boundary.
 struct MappingFile {
-  ThinPlateSpline spline;
+  Mapping mapping;
   std::optional<TriangleMesh> slave_boundary;
 };
 
-/// Read a mapping file whole (one read and parse): read_mapping's checks, then
+/// Read a mapping file whole (one read and parse): read_map's checks, then
 /// parse_mapping_boundary's.
 MappingFile read_mapping_file(const std::filesystem::path& path);
 

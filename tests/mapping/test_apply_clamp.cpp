@@ -5,8 +5,8 @@
 #include "common/csv.h"
 #include "io/mesh_io.h"
 #include "mapping/clamp.h"
+#include "mapping/mapping_file.h"
 #include "support/support.h"
-#include "tps/mapping_file.h"
 #include "tps/spline.h"
 
 using namespace workspan;

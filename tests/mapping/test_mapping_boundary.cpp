@@ -1,13 +1,13 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The optional "slave_boundary" of a mapping file (tps/mapping_file.h): exact round trip,
+// The optional "slave_boundary" of a mapping file (mapping/mapping_file.h): exact round trip,
 // absent means nullopt, bad shapes name the field, read_mapping ignores it.
 #include <catch2/catch.hpp>
 
 #include <cstring>
 
 #include "common/error.h"
+#include "mapping/mapping_file.h"
 #include "support/support.h"
-#include "tps/mapping_file.h"
 
 using namespace workspan;
 using Catch::Matchers::Contains;

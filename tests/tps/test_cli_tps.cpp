@@ -8,7 +8,7 @@
 
 #include "common/csv.h"
 #include "support/support.h"
-#include "tps/mapping_file.h"
+#include "mapping/mapping_file.h"
 #include "tps/sparse/sparse_evaluator.h"
 
 using namespace workspan;

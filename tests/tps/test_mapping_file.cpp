@@ -1,13 +1,13 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The mapping file (tps/mapping_file.h): bit-exact round trip, schema and version checks.
+// The mapping file (mapping/mapping_file.h): bit-exact round trip, schema and version checks.
 #include <catch2/catch.hpp>
 
 #include <Eigen/Dense>
 #include <cstring>
 
 #include "common/error.h"
+#include "mapping/mapping_file.h"
 #include "support/support.h"
-#include "tps/mapping_file.h"
 
 using namespace workspan;
 using Catch::Matchers::Contains;
@@ -90,7 +90,8 @@ TEST_CASE("mapping file: bad files are rejected with a message naming the file",
   rejects("{\"a\": 1}", "not a workspan mapping file");
   rejects("[1, 2]", "not a workspan mapping file");
   rejects("{\"format\": \"workspan-mapping\", \"version\": 1, ]", "not valid JSON");
-  rejects(replaced("\"version\": 1", "\"version\": 2"), "version 2 is not supported");
+  rejects(replaced("\"version\": 1", "\"version\": 3"), "version 3 is not supported");
+  rejects(replaced("\"version\": 1", "\"version\": 2"), "missing field \"model\"");
   rejects(replaced("\"kernel\": \"paper\"", "\"kernel\": \"gaussian\""), "kernel");
   rejects(replaced("\"units\": \"m\"", "\"units\": \"mm\""), "units");
   rejects(replaced("\"weights\"", "\"weightz\""), "missing field \"weights\"");

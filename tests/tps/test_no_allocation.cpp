@@ -8,10 +8,14 @@
 
 #include <Eigen/Dense>
 #include <atomic>
+#include <cmath>
 #include <cstddef>
 #include <random>
 
+#include "mapping/flow.h"
 #include "mapping/inverse.h"
+#include "mapping/mapping.h"
+#include "mapping/radial.h"
 #include "tps/spline.h"
 
 extern "C" void* __libc_malloc(std::size_t size);
@@ -84,6 +88,79 @@ TEST_CASE("mapping: inverting one point makes no heap allocation", "[mapping][in
     }
     counting = false;
     CHECK(allocations == 0);
+    CHECK(converged == 100);
+  }
+}
+
+TEST_CASE("mapping: the flow's one-point value and Jacobian make no heap allocation",
+          "[mapping][flow]") {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Eigen::MatrixX3d S(50, 3);
+  for (Eigen::Index i = 0; i < S.size(); ++i) S.data()[i] = u(rng);
+  const Eigen::MatrixX3d T = 1.2 * S + 0.3 * S.cwiseProduct(S);
+  for (Kernel k : {Kernel::Paper, Kernel::Biharmonic}) {
+    INFO(kernel_name(k));
+    FlowOptions o;
+    o.fit.kernel = k;
+    const FlowMap f = fit_flow(S, T, S, o);
+    REQUIRE(f.steps().size() >= 2);
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero(), y;
+    Eigen::Matrix3d jsum = Eigen::Matrix3d::Zero(), J;
+    counting = true;
+    allocations = 0;
+    for (int i = 0; i < 100; ++i) {
+      const Eigen::Vector3d x(0.01 * i - 0.5, 0.3, -0.2);
+      sum += f(x);
+      jsum += f.jacobian(x);
+      f.evaluate(x, y, J);
+      sum += y;
+      jsum += J;
+    }
+    counting = false;
+    CHECK(allocations == 0);
+    CHECK(sum.allFinite());
+    CHECK(jsum.allFinite());
+  }
+}
+
+TEST_CASE("mapping: every model's one-point value, Jacobian and inverse make no heap allocation",
+          "[mapping][radial]") {
+  // Landmarks on a stretched sphere about one origin and an ellipsoid about another, along the
+  // same directions (the radial model's input).
+  const int n = 61;  // not a multiple of the evaluation block
+  Eigen::MatrixX3d S(n, 3), T(n, 3);
+  const double golden = 3.141592653589793 * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < n; ++i) {
+    const double z = 1.0 - (2.0 * i + 1.0) / n, r = std::sqrt(1.0 - z * z);
+    const Eigen::Vector3d u(r * std::cos(golden * i), r * std::sin(golden * i), z);
+    S.row(i) = (0.3 * (1.0 + 0.2 * u.x() * u.x()) * u).transpose();
+    T.row(i) = (Eigen::Vector3d(1, 2, 3) + 0.5 * (1.0 + 0.4 * u.z() * u.z()) * u).transpose();
+  }
+  const RadialFrame master{Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones()};
+  const RadialFrame slave{Eigen::Vector3d(1, 2, 3), Eigen::Vector3d::Ones()};
+  FlowOptions flow;
+  const Mapping models[] = {Mapping(fit_tps(S, T, FitOptions{Kernel::Biharmonic})),
+                            Mapping(fit_radial(S, T, master, slave)),
+                            Mapping(fit_flow(S, T, S, flow))};
+  for (const Mapping& g : models) {
+    INFO(map_model_name(g.model()));
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero(), y;
+    Eigen::Matrix3d jsum = Eigen::Matrix3d::Zero(), J;
+    int converged = 0;
+    counting = true;
+    allocations = 0;
+    for (int i = 0; i < 100; ++i) {
+      const Eigen::Vector3d x(0.004 * i - 0.2, 0.05, -0.1);
+      g.evaluate(x, y, J);
+      sum += g(x) + y;
+      jsum += g.jacobian(x) + J;
+      converged += invert(g, y, inverse_start(g, y)).converged;
+    }
+    counting = false;
+    CHECK(allocations == 0);
+    CHECK(sum.allFinite());
+    CHECK(jsum.allFinite());
     CHECK(converged == 100);
   }
 }

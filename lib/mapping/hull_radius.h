@@ -1,0 +1,79 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The radial function of a convex boundary, smoothed at its edges (for the radial model,
+// mapping/radial.h).
+//
+// Seen from an interior origin, a convex polytope with facet planes n_f . q = d_f (d_f > 0)
+// is left by the ray t u at t = rho(u) with
+//
+//   1 / rho(u) = max_f a_f . u,   a_f = n_f / d_f
+//
+// exact, but with a kink wherever the maximising facet changes (the edges). The smooth
+// version replaces the max by a log-sum-exp of sharpness beta:
+//
+//   h(u) = (1 / beta) log sum_f exp(beta a_f . u)  >=  max_f a_f . u
+//
+// so rho~ = 1 / h <= rho: the smoothed surface lies inside the polytope, on it within rounding
+// away from the edges, and at most log(k) / beta below it in h where k facets meet. The other
+// side, SmoothSide::Outer, takes the Boltzmann average of the same weights instead,
+//
+//   h(u) = sum_f w_f a_f . u / sum_f w_f,   w_f = exp(beta a_f . u)   <=  max_f a_f . u,
+//
+// so that the smoothed surface lies outside the polytope (on it away from the edges). Both are
+// smooth (C-infinity), so a radial map built from them has a continuous Jacobian everywhere;
+// the radial model rounds the master hull outward and the slave hull inward, so that the
+// master boundary lands inside the slave boundary.
+// Facets far below the max (beta (M - a_f . u) > 45: their share is below 1e-19) are
+// skipped: a cube map of cells over the sphere of directions keeps, per cell, the facets that
+// can come within that window anywhere in the cell, so an evaluation visits a few dozen facets
+// and allocates nothing. The skipped terms change h by less than a double's rounding.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "common/mesh.h"
+
+namespace workspan {
+
+/// Which side of the polytope the smoothed surface keeps to.
+enum class SmoothSide {
+  Inner,  ///< log-sum-exp: rho~ <= rho
+  Outer,  ///< Boltzmann average: rho~ >= rho
+};
+
+class SmoothHullRadius {
+ public:
+  SmoothHullRadius() = default;
+  /// @param[in] planes     #F by 3 rows a_f = n_f / d_f (the polytope's facets in the frame
+  ///                       whose origin is the ray origin); see hull_planes()
+  /// @param[in] sharpness  beta > 0, in the units of 1 / rho
+  SmoothHullRadius(Eigen::MatrixX3d planes, double sharpness, SmoothSide side = SmoothSide::Inner);
+
+  /// h(u) = 1 / rho~(u) for a unit direction u, and its gradient dh/du (ambient, in `grad`
+  /// when not null). Allocates nothing.
+  double inverse_radius(const Eigen::Vector3d& u, Eigen::Vector3d* grad = nullptr) const;
+
+  const Eigen::MatrixX3d& planes() const { return planes_; }
+  double sharpness() const { return beta_; }
+  bool empty() const { return planes_.rows() == 0; }
+
+ private:
+  int cell_of(const Eigen::Vector3d& u) const;
+  Eigen::MatrixX3d planes_;
+  double beta_ = 0.0;
+  SmoothSide side_ = SmoothSide::Inner;
+  // Per cube-map cell: candidate facets as SoA runs [first, first + count) in ax_/ay_/az_,
+  // count a multiple of the evaluation block, padded with entries of live_ = 0.
+  std::vector<int> first_, count_;
+  std::vector<double> ax_, ay_, az_, live_;  // live_: 1 for a facet, 0 for padding
+};
+
+/// The facet planes a_f = n_f / d_f of a closed convex boundary in a frame
+/// q = (x - origin) ./ scale, one per distinct plane (coplanar triangles merged).
+/// @param[in] boundary  closed, outward-oriented convex triangle mesh (metres)
+/// Throws InputError when the boundary is not convex (a vertex lies outside a facet's plane
+/// by more than `tolerance` of the frame's unit) or the origin is not inside every plane.
+Eigen::MatrixX3d hull_planes(const TriangleMesh& boundary, const Eigen::Vector3d& origin,
+                             const Eigen::Vector3d& scale, double tolerance = 1e-9);
+
+}  // namespace workspan

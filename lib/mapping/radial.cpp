@@ -1,0 +1,346 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The radial model (radial.h): fit and allocation-free evaluation.
+#include "mapping/radial.h"
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "common/error.h"
+
+namespace workspan {
+namespace {
+
+// Centres are visited in fixed blocks of this many; Eigen vectorises the block arithmetic.
+constexpr int kBlock = 4;
+using Block = Eigen::Array<double, kBlock, 1>;
+using ConstBlockMap = Eigen::Map<const Block>;
+
+// The spherical spline f(u) = sum_j c_j |u - u_j|^3 + p0 + p.u and its ambient gradient.
+using SplineValue = RadialMap::LogStretch;
+
+// Smoothstep core blend: H = psi'(r) and psi(r) / r for t = r / eps (radial.h).
+struct Blend {
+  double H = 1.0;           // psi'
+  double psi_over_r = 1.0;  // psi / r
+};
+
+Blend blend(double r, double eps) {
+  Blend b;
+  const double t = r / eps;
+  if (t < 1.0) {
+    b.H = t * t * (3.0 - 2.0 * t);
+    b.psi_over_r = t * t * (1.0 - 0.5 * t);
+  } else {
+    b.psi_over_r = 1.0 - 0.5 * eps / r;
+  }
+  return b;
+}
+
+std::string point_text(const Eigen::Vector3d& p) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "(%.6g, %.6g, %.6g)", p.x(), p.y(), p.z());
+  return buf;
+}
+
+void check_frame(const RadialFrame& f, const char* side) {
+  if (!f.origin.allFinite() || !f.scale.allFinite() || !(f.scale.minCoeff() > 0.0)) {
+    throw InputError(std::string("radial map: the ") + side + " frame (origin " +
+                     point_text(f.origin) + ", scale " + point_text(f.scale) +
+                     ") must be finite with every scale > 0");
+  }
+}
+
+}  // namespace
+
+RadialMap::RadialMap(RadialParts parts) : parts_(std::move(parts)) {
+  assert(parts_.directions.rows() == parts_.weights.rows());
+  assert(parts_.source.rows() == parts_.target.rows());
+  check_frame(parts_.master, "master");
+  check_frame(parts_.slave, "slave");
+  if (!(parts_.core_radius > 0.0) || !std::isfinite(parts_.core_radius) ||
+      !(parts_.core_scale > 0.0) || !std::isfinite(parts_.core_scale)) {
+    throw InputError("radial map: the core radius and scale must be finite and > 0");
+  }
+  inv_master_scale_ = parts_.master.scale.cwiseInverse();
+  if (!parts_.hulls.empty()) {
+    // The master hull rounded outward, the slave hull inward (hull_radius.h): the master
+    // boundary then lands on or inside the slave boundary.
+    master_hull_ =
+        SmoothHullRadius(parts_.hulls.master_planes, parts_.hulls.sharpness, SmoothSide::Outer);
+    slave_hull_ = SmoothHullRadius(parts_.hulls.slave_planes, parts_.hulls.sharpness);
+  }
+  const Eigen::Index n = parts_.directions.rows();
+  const std::size_t padded = std::size_t((n + kBlock - 1) / kBlock * kBlock);
+  cx_.assign(padded, 0.0);
+  cy_.assign(padded, 0.0);
+  cz_.assign(padded, 0.0);
+  cw_.assign(padded, 0.0);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    cx_[std::size_t(j)] = parts_.directions(j, 0);
+    cy_[std::size_t(j)] = parts_.directions(j, 1);
+    cz_[std::size_t(j)] = parts_.directions(j, 2);
+    cw_[std::size_t(j)] = parts_.weights(j);
+  }
+}
+
+namespace {
+
+SplineValue spherical_spline(const std::vector<double>& cx, const std::vector<double>& cy,
+                             const std::vector<double>& cz, const std::vector<double>& cw,
+                             const Eigen::Vector4d& p, const Eigen::Vector3d& u) {
+  Block f = Block::Zero(), gx = Block::Zero(), gy = Block::Zero(), gz = Block::Zero();
+  for (std::size_t j = 0; j < cx.size(); j += kBlock) {
+    const Block dx = u.x() - ConstBlockMap(cx.data() + j);
+    const Block dy = u.y() - ConstBlockMap(cy.data() + j);
+    const Block dz = u.z() - ConstBlockMap(cz.data() + j);
+    const Block r = (dx * dx + dy * dy + dz * dz).sqrt();
+    const Block w = ConstBlockMap(cw.data() + j);
+    const Block wr = w * r;
+    f += wr * r * r;           // c_j |u - u_j|^3
+    const Block g = 3.0 * wr;  // gradient: 3 c_j |u - u_j| (u - u_j)
+    gx += g * dx;
+    gy += g * dy;
+    gz += g * dz;
+  }
+  SplineValue v;
+  v.f = f.sum() + p(0) + p.tail<3>().dot(u);
+  v.grad = Eigen::Vector3d(gx.sum(), gy.sum(), gz.sum()) + p.tail<3>();
+  return v;
+}
+
+}  // namespace
+
+namespace {
+
+// The hull variant's part of log s and its gradient: beyond the core a master radius r goes to
+// R = s (r - eps/2) + s0 eps/2 (radial.h), so the smoothed master radius rho~_m = 1 / h_m
+// goes to rho~_s when s = (rho~_s - cs) / (rho~_m - cm), cm = eps/2, cs = s0 eps/2.
+SplineValue hull_log_ratio(const SmoothHullRadius& m, const SmoothHullRadius& s,
+                           const Eigen::Vector3d& u, double cm, double cs) {
+  Eigen::Vector3d gm, gs;
+  const double hm = m.inverse_radius(u, &gm), hs = s.inverse_radius(u, &gs);
+  // d/du log(1/h - c) = -grad h / (h (1 - c h))
+  const double km = 1.0 - cm * hm, ks = 1.0 - cs * hs;
+  SplineValue v;
+  v.f = std::log(ks / hs) - std::log(km / hm);
+  v.grad = gm / (hm * km) - gs / (hs * ks);
+  return v;
+}
+
+}  // namespace
+
+RadialMap::LogStretch RadialMap::hull_part(const Eigen::Vector3d& u) const {
+  const double half = 0.5 * parts_.core_radius;
+  return hull_log_ratio(master_hull_, slave_hull_, u, half, parts_.core_scale * half);
+}
+
+double RadialMap::stretch(const Eigen::Vector3d& u) const {
+  double f = spherical_spline(cx_, cy_, cz_, cw_, parts_.polynomial, u).f;
+  if (!master_hull_.empty()) f += hull_part(u).f;
+  return std::exp(f);
+}
+
+void RadialMap::evaluate(const Eigen::Vector3d& x, Eigen::Vector3d& y, Eigen::Matrix3d& J) const {
+  const RadialParts& p = parts_;
+  const Eigen::Vector3d q = (x - p.master.origin).cwiseProduct(inv_master_scale_);
+  const double r = q.norm();
+  const double s0 = p.core_scale;
+  Eigen::Matrix3d Jq;
+  Eigen::Vector3d qs;
+  if (!(r > 0.0)) {  // the origin itself (or NaN, which propagates through q)
+    qs = s0 * q;
+    Jq = s0 * Eigen::Matrix3d::Identity();
+  } else {
+    const Eigen::Vector3d u = q / r;
+    SplineValue sv = spherical_spline(cx_, cy_, cz_, cw_, p.polynomial, u);
+    if (!master_hull_.empty()) {
+      const SplineValue hv = hull_part(u);
+      sv.f += hv.f;
+      sv.grad += hv.grad;
+    }
+    const double s = std::exp(sv.f);
+    const Eigen::Vector3d grad_s = s * sv.grad;
+    const Eigen::Vector3d tangential = grad_s - u * u.dot(grad_s);  // P grad s
+    const Blend b = blend(r, p.core_radius);
+    const double delta = s - s0;
+    // R = s0 r + delta psi(r); g_q = R u.
+    qs = (s0 + delta * b.psi_over_r) * q;
+    // J_q = s0 I + (psi / r) (u (P grad s)^T + delta P) + delta H u u^T   (radial.h)
+    const Eigen::Matrix3d uu = u * u.transpose();
+    Jq = (s0 + b.psi_over_r * delta) * Eigen::Matrix3d::Identity() +
+         b.psi_over_r * (u * tangential.transpose()) + delta * (b.H - b.psi_over_r) * uu;
+  }
+  y = p.slave.origin + p.slave.scale.cwiseProduct(qs);
+  J = p.slave.scale.asDiagonal() * Jq * inv_master_scale_.asDiagonal();
+}
+
+Eigen::Vector3d RadialMap::operator()(const Eigen::Vector3d& x) const {
+  Eigen::Vector3d y;
+  Eigen::Matrix3d J;
+  evaluate(x, y, J);
+  return y;
+}
+
+Eigen::Matrix3d RadialMap::jacobian(const Eigen::Vector3d& x) const {
+  Eigen::Vector3d y;
+  Eigen::Matrix3d J;
+  evaluate(x, y, J);
+  return J;
+}
+
+Eigen::Vector3d RadialMap::inverse(const Eigen::Vector3d& y) const {
+  const RadialParts& p = parts_;
+  const Eigen::Vector3d qs = (y - p.slave.origin).cwiseQuotient(p.slave.scale);
+  const double rho = qs.norm();
+  if (!(rho > 0.0)) return p.master.origin + p.master.scale.cwiseProduct(qs / p.core_scale);
+  const Eigen::Vector3d u = qs / rho;
+  const double s = stretch(u), s0 = p.core_scale, eps = p.core_radius;
+  // Beyond the core, R = s (r - eps/2) + s0 eps/2 is affine in r.
+  double r = (rho - 0.5 * s0 * eps) / s + 0.5 * eps;
+  if (r < eps) {
+    // Inside the core R(r) = s0 r + (s - s0) eps (t^3 - t^4/2), increasing in r: bisect.
+    double lo = 0.0, hi = eps;
+    for (int it = 0; it < 100 && hi - lo > 1e-17 * eps; ++it) {
+      const double mid = 0.5 * (lo + hi), t = mid / eps;
+      const double R = s0 * mid + (s - s0) * eps * t * t * t * (1.0 - 0.5 * t);
+      (R < rho ? lo : hi) = mid;
+    }
+    r = 0.5 * (lo + hi);
+  }
+  return p.master.origin + p.master.scale.cwiseProduct(r * u);
+}
+
+RadialMap fit_radial(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& target,
+                     const RadialFrame& master, const RadialFrame& slave,
+                     const RadialOptions& options, const RadialHulls& hulls) {
+  check_frame(master, "master");
+  check_frame(slave, "slave");
+  if (source.rows() != target.rows()) {
+    throw InputError("radial map: " + std::to_string(source.rows()) + " master and " +
+                     std::to_string(target.rows()) +
+                     " slave landmarks; give one slave landmark per master landmark");
+  }
+  if (!(options.core_fraction > 0.0 && options.core_fraction < 1.0)) {
+    throw InputError("radial map: core_fraction " + std::to_string(options.core_fraction) +
+                     " must lie in (0, 1)");
+  }
+  if (!source.allFinite() || !target.allFinite()) {
+    throw InputError("radial map: a landmark is not finite; remove it");
+  }
+  const Eigen::Index n = source.rows();
+  const Eigen::Vector3d inv_m = master.scale.cwiseInverse(), inv_s = slave.scale.cwiseInverse();
+  // Directions and radii in the normalised frames; pairs sharing a direction are merged.
+  Eigen::MatrixX3d U(n, 3);
+  Eigen::VectorXd rho_m(n), rho_s(n);
+  Eigen::Index kept = 0;
+  const double cos_tol = std::cos(options.direction_tolerance);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Vector3d qm = (source.row(i).transpose() - master.origin).cwiseProduct(inv_m);
+    const Eigen::Vector3d qs = (target.row(i).transpose() - slave.origin).cwiseProduct(inv_s);
+    const double rm = qm.norm(), rs = qs.norm();
+    if (!(rm > 1e-12) || !(rs > 1e-12)) {
+      throw InputError("radial map: landmark pair " + std::to_string(i) +
+                       " sits at its ray origin; every landmark must lie on the boundary, away "
+                       "from the origin");
+    }
+    const Eigen::Vector3d um = qm / rm, us = qs / rs;
+    if (um.dot(us) < cos_tol) {
+      throw InputError(
+          "radial map: landmark pair " + std::to_string(i) + " (master " +
+          point_text(source.row(i).transpose()) + ", slave " +
+          point_text(target.row(i).transpose()) + ") is not on a common ray of the two frames (" +
+          std::to_string(std::acos(std::clamp(um.dot(us), -1.0, 1.0)) * 180.0 / std::numbers::pi) +
+          " degrees apart); the radial model needs ray landmarks (paper-rays or fibonacci) cast "
+          "from these origins");
+    }
+    bool merged = false;
+    for (Eigen::Index k = 0; k < kept && !merged; ++k) {
+      if (U.row(k).dot(um) < 1.0 - 1e-12) continue;
+      const double a = rs / rm, b = rho_s(k) / rho_m(k);
+      if (std::abs(a - b) > 1e-9 * std::max(a, b)) {
+        throw InputError("radial map: landmark pairs " + std::to_string(k) + " and " +
+                         std::to_string(i) +
+                         " share a direction but stretch it differently; a star-shaped "
+                         "boundary is crossed once per ray (use the flow model otherwise)");
+      }
+      merged = true;
+    }
+    if (merged) continue;
+    U.row(kept) = um.transpose();
+    rho_m(kept) = rm;
+    rho_s(kept) = rs;
+    ++kept;
+  }
+  if (kept < 4) {
+    throw InputError("radial map: " + std::to_string(kept) +
+                     " distinct landmark directions; at least 4 are needed");
+  }
+  U.conservativeResize(kept, 3);
+  rho_m.conservativeResize(kept);
+  rho_s.conservativeResize(kept);
+
+  RadialParts p;
+  p.master = master;
+  p.slave = slave;
+  const Eigen::ArrayXd log_ratio = (rho_s.array() / rho_m.array()).log();
+  p.core_scale = std::exp(log_ratio.mean());
+  // eps keeps every landmark outside the core, and keeps R(eps) = (s0 + s) eps / 2 below
+  // every slave radius, so the values below are > 0.
+  double nearest_m = rho_m.minCoeff(), nearest_s = rho_s.minCoeff();
+  if (!hulls.empty()) {  // the nearest facet of each hull, in every direction
+    nearest_m = std::min(nearest_m, 1.0 / hulls.master_planes.rowwise().norm().maxCoeff());
+    nearest_s = std::min(nearest_s, 1.0 / hulls.slave_planes.rowwise().norm().maxCoeff());
+  }
+  p.core_radius = options.core_fraction * std::min(nearest_m, nearest_s / p.core_scale);
+  const double half = 0.5 * p.core_radius;
+  // Beyond the core R(rho_m) = s (rho_m - eps/2) + s0 eps/2 must equal rho_s.
+  Eigen::VectorXd f =
+      ((rho_s.array() - p.core_scale * half) / (rho_m.array() - half)).log().matrix();
+  // The hull variant: the spline carries only what the smoothed hulls' ratio misses.
+  if (!hulls.empty()) {
+    if (hulls.slave_planes.rows() == 0) {
+      throw InputError("radial map: the hull variant needs the planes of both boundaries");
+    }
+    const SmoothHullRadius hm(hulls.master_planes, hulls.sharpness, SmoothSide::Outer);
+    const SmoothHullRadius hs(hulls.slave_planes, hulls.sharpness);
+    for (Eigen::Index j = 0; j < kept; ++j)
+      f(j) -= hull_log_ratio(hm, hs, U.row(j).transpose(), half, p.core_scale * half).f;
+    p.hulls = hulls;
+  }
+
+  // Interpolating spline: [K P; P^T 0] [c; p] = [f; 0], K_jk = |u_j - u_k|^3, P = [1 u].
+  const Eigen::Index m = kept;
+  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(m + 4, m + 4);
+  for (Eigen::Index j = 0; j < m; ++j) {
+    for (Eigen::Index k = 0; k < j; ++k) {
+      const double d = (U.row(j) - U.row(k)).norm();
+      L(j, k) = L(k, j) = d * d * d;
+    }
+    L(j, m) = L(m, j) = 1.0;
+    for (int c = 0; c < 3; ++c) L(j, m + 1 + c) = L(m + 1 + c, j) = U(j, c);
+  }
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(m + 4);
+  rhs.head(m) = f;
+  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(L);
+  const Eigen::VectorXd sol = lu.solve(rhs);
+  if (!sol.allFinite() ||
+      (L * sol - rhs).cwiseAbs().maxCoeff() > 1e-9 * (1.0 + f.cwiseAbs().maxCoeff())) {
+    throw ComputeError(
+        "radial map: the spherical spline through " + std::to_string(m) +
+        " landmark directions is singular (the directions are coplanar or nearly repeated); "
+        "cast more rays in other directions");
+  }
+  p.directions = U;
+  p.weights = sol.head(m);
+  p.polynomial = sol.tail<4>();
+  p.source = source;
+  p.target = target;
+  return RadialMap(std::move(p));
+}
+
+}  // namespace workspan

@@ -1,0 +1,122 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The radial model: a star-shaped map between two workspaces, fold-free by construction
+// (README "Mapping models").
+//
+// Each workspace has a frame: its ray origin o (an interior point, landmarks/) and its
+// per-axis extent a, q = (x - o) ./ a. The landmark rays are cast in these frames, so pair j
+// lies on one direction u_j in both: r_j = o_m + a_m .* (rho_m,j u_j), t_j = o_s + a_s .*
+// (rho_s,j u_j). The map keeps directions and stretches radii:
+//
+//   q_m = (x - o_m) ./ a_m,  r = |q_m|,  u = q_m / r,   g(x) = o_s + a_s .* (R(r, u) u)
+//   R(r, u) = s0 (r - psi(r)) + s(u) psi(r),   psi' = H(r / eps) in [0, 1],   psi(0) = 0
+//
+// with H the smoothstep 3t^2 - 2t^3 on [0, 1] (1 beyond), so psi(r) = r - eps / 2 for
+// r >= eps. Inside the core r < eps the map blends into the linear s0 q_m, which makes dg/dx
+// continuous at the origin. s(u) = exp(f(u)), f a spherical spline (kernel |u - v|^3 plus a
+// linear polynomial) through the values that put every landmark exactly on its target.
+//
+// Two variants of f:
+//  - spline: f is the spline alone. Between the landmark directions it interpolates, so the
+//    image of the master boundary misses the slave boundary by the spline's error there.
+//  - hull (both boundaries convex): f = log h_m - log h_s + spline, with h the smoothed
+//    inverse radial functions of the two hulls (mapping/hull_radius.h), so s is the ratio of
+//    the two boundaries' own radii, smoothed only at their edges, and the spline corrects the
+//    small remainder at the landmarks. The master boundary goes onto the slave boundary
+//    everywhere, not only at the landmarks.
+// For a map that keeps directions, det dR-map = (R / r)^2 dR/dr, and here
+//   dR/dr = s0 (1 - H) + s(u) H > 0,   R / r > 0,
+// so det dg/dx = prod(a_s) / prod(a_m) (R / r)^2 dR/dr > 0 everywhere: no fold anywhere in
+// R^3, whatever the landmarks. The image of the master boundary is the slave boundary up to
+// the spline's error between landmark directions (measured: README "Mapping models").
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "mapping/hull_radius.h"
+
+namespace workspan {
+
+/// A workspace's frame for the radial model: q = (x - origin) ./ scale.
+struct RadialFrame {
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();  ///< ray origin (metres)
+  Eigen::Vector3d scale = Eigen::Vector3d::Ones();   ///< per-axis extent (metres, > 0)
+};
+
+/// The hull variant's input: the facet planes of both convex boundaries in their frames.
+struct RadialHulls {
+  Eigen::MatrixX3d master_planes;  ///< hull_planes() of the master boundary, its frame
+  Eigen::MatrixX3d slave_planes;   ///< hull_planes() of the slave boundary, its frame
+  /// beta of SmoothHullRadius (units of 1 / rho in the normalised frames, where the boundary
+  /// has extent 1): a kink is rounded over about 1 / (beta |a_f - a_g|) radians.
+  double sharpness = 100.0;
+  bool empty() const { return master_planes.rows() == 0; }
+};
+
+struct RadialOptions {
+  /// eps as a fraction of the smallest landmark radius (master side, normalised frame).
+  double core_fraction = 0.25;
+  /// Largest angle (radians) between the master and slave directions of a pair: the pairs
+  /// must lie on common rays of the two frames.
+  double direction_tolerance = 1e-6;
+};
+
+/// Everything a radial map consists of (the mapping file stores these).
+struct RadialParts {
+  RadialFrame master, slave;
+  double core_radius = 0.0;     ///< eps (normalised master units), > 0
+  double core_scale = 1.0;      ///< s0, > 0
+  Eigen::MatrixX3d directions;  ///< #d by 3 unit directions u_j (spline centres)
+  Eigen::VectorXd weights;      ///< #d spline weights c_j
+  Eigen::Vector4d polynomial = Eigen::Vector4d::Zero();  ///< f(u) += p0 + p1 ux + p2 uy + p3 uz
+  Eigen::MatrixX3d source;                               ///< #n by 3 master landmarks (metres)
+  Eigen::MatrixX3d target;                               ///< #n by 3 slave landmarks (metres)
+  RadialHulls hulls;  ///< the hull variant's planes (empty: the spline variant)
+};
+
+/// A fitted radial map. Cheap to copy; evaluation is const and thread-safe.
+class RadialMap {
+ public:
+  RadialMap() = default;
+  /// Asserts consistent shapes; throws InputError when a scale or the core is not > 0.
+  explicit RadialMap(RadialParts parts);
+
+  Eigen::Vector3d operator()(const Eigen::Vector3d& x) const;  ///< allocates nothing
+  Eigen::Matrix3d jacobian(const Eigen::Vector3d& x) const;    ///< allocates nothing
+  void evaluate(const Eigen::Vector3d& x, Eigen::Vector3d& y, Eigen::Matrix3d& J) const;
+
+  /// s(u) for a unit direction u (normalised frames): the radial stretch beyond the core.
+  double stretch(const Eigen::Vector3d& u) const;
+
+  /// The exact inverse: g^-1(y) (directions are kept and R is increasing in r).
+  Eigen::Vector3d inverse(const Eigen::Vector3d& y) const;
+
+  const RadialParts& parts() const { return parts_; }
+
+  /// log s at a direction and its ambient gradient (evaluation internals).
+  struct LogStretch {
+    double f = 0.0;
+    Eigen::Vector3d grad = Eigen::Vector3d::Zero();
+  };
+
+ private:
+  LogStretch hull_part(const Eigen::Vector3d& u) const;
+  RadialParts parts_;
+  // SoA copy of the directions and weights, padded to a multiple of 4 with zero weights.
+  std::vector<double> cx_, cy_, cz_, cw_;
+  Eigen::Vector3d inv_master_scale_ = Eigen::Vector3d::Ones();
+  SmoothHullRadius master_hull_, slave_hull_;  // the hull variant (empty otherwise)
+};
+
+/// Fit the radial map through landmark pairs cast along common rays of the two frames.
+/// @param[in] source  #n by 3 master landmarks (metres), n >= 4
+/// @param[in] target  #n by 3 slave landmarks
+/// Throws InputError naming the pair when a pair is not on a common ray (the landmarks were
+/// not cast from these origins: use ray landmarks, paper-rays or fibonacci), a landmark sits
+/// at its origin, or two pairs share a direction with different radii.
+/// With `hulls` not empty, the hull variant (both boundaries convex about their origins).
+RadialMap fit_radial(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& target,
+                     const RadialFrame& master, const RadialFrame& slave,
+                     const RadialOptions& options = {}, const RadialHulls& hulls = {});
+
+}  // namespace workspan

@@ -1,0 +1,351 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The radial model (mapping/radial.h): fold-free on random star-shaped pairs of boundaries
+// (extreme aspect ratios, a 50x stretch across directions, an origin near the wall), exact at
+// the landmarks, analytic Jacobian, exact inverse, bit-exact mapping file.
+#include <catch2/catch.hpp>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "common/error.h"
+#include "mapping/hull_radius.h"
+#include "mapping/inverse.h"
+#include "mapping/mapping.h"
+#include "mapping/mapping_file.h"
+#include "mapping/radial.h"
+#include "support/support.h"
+
+using namespace workspan;
+
+namespace {
+
+// n quasi-uniform unit directions (Fibonacci sphere).
+Eigen::MatrixX3d fibonacci(int n) {
+  Eigen::MatrixX3d D(n, 3);
+  const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < n; ++i) {
+    const double z = 1.0 - (2.0 * i + 1.0) / n;
+    const double r = std::sqrt(1.0 - z * z);
+    D.row(i) << r * std::cos(golden * i), r * std::sin(golden * i), z;
+  }
+  return D;
+}
+
+// A random smooth star-shaped radial function rho(u) > 0: exp of a few random lobes, scaled
+// so that max / min over the directions is about `spread`.
+struct RadialShape {
+  Eigen::MatrixX3d lobes;  // lobe axes
+  Eigen::VectorXd amp;
+
+  double log_rho(const Eigen::Vector3d& u) const {
+    double f = 0.0;
+    for (Eigen::Index k = 0; k < lobes.rows(); ++k)
+      f += amp(k) * std::exp(4.0 * (lobes.row(k).dot(u) - 1.0));
+    return f;
+  }
+};
+
+RadialShape random_shape(std::mt19937& rng, double spread) {
+  std::normal_distribution<double> n(0, 1);
+  RadialShape s;
+  s.lobes.resize(6, 3);
+  s.amp.resize(6);
+  for (int k = 0; k < 6; ++k) {
+    Eigen::Vector3d a(n(rng), n(rng), n(rng));
+    s.lobes.row(k) = a.normalized().transpose();
+    s.amp(k) = n(rng);
+  }
+  // Rescale the amplitudes so that the log-range is log(spread).
+  const Eigen::MatrixX3d D = fibonacci(2000);
+  double lo = 1e300, hi = -1e300;
+  for (Eigen::Index i = 0; i < D.rows(); ++i) {
+    const double f = s.log_rho(D.row(i).transpose());
+    lo = std::min(lo, f);
+    hi = std::max(hi, f);
+  }
+  s.amp *= std::log(spread) / (hi - lo);
+  return s;
+}
+
+struct Case {
+  RadialFrame master, slave;
+  Eigen::MatrixX3d source, target;
+};
+
+// Landmarks on the two star-shaped boundaries along n common directions of the frames.
+Case random_case(unsigned seed, double spread, const Eigen::Vector3d& master_scale,
+                 const Eigen::Vector3d& slave_scale, int n = 100) {
+  std::mt19937 rng(seed);
+  const RadialShape m = random_shape(rng, std::sqrt(spread));
+  const RadialShape s = random_shape(rng, std::sqrt(spread));
+  Case c;
+  c.master.origin = Eigen::Vector3d(0.1, -0.2, 0.3);
+  c.master.scale = master_scale;
+  c.slave.origin = Eigen::Vector3d(1.0, 2.0, -0.5);
+  c.slave.scale = slave_scale;
+  const Eigen::MatrixX3d U = fibonacci(n);
+  c.source.resize(n, 3);
+  c.target.resize(n, 3);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d u = U.row(i).transpose();
+    c.source.row(i) =
+        (c.master.origin + c.master.scale.cwiseProduct(std::exp(m.log_rho(u)) * u)).transpose();
+    c.target.row(i) =
+        (c.slave.origin + c.slave.scale.cwiseProduct(std::exp(s.log_rho(u)) * u)).transpose();
+  }
+  return c;
+}
+
+Eigen::Matrix3d central_differences(const RadialMap& g, const Eigen::Vector3d& x, double h) {
+  Eigen::Matrix3d J;
+  for (int c = 0; c < 3; ++c) {
+    Eigen::Vector3d d = Eigen::Vector3d::Zero();
+    d(c) = h;
+    J.col(c) = (g(x + d) - g(x - d)) / (2.0 * h);
+  }
+  return J;
+}
+
+}  // namespace
+
+TEST_CASE("radial: no fold anywhere on a dense grid, for random star-shaped pairs",
+          "[mapping][radial]") {
+  struct Variant {
+    const char* name;
+    double spread;
+    Eigen::Vector3d ms, ss;
+  };
+  const Variant variants[] = {
+      {"moderate", 3.0, {0.3, 0.2, 0.25}, {0.2, 0.2, 0.3}},
+      {"extreme aspect", 3.0, {0.5, 0.01, 0.2}, {0.02, 0.6, 0.05}},
+      {"50x stretch across directions", 50.0, {0.3, 0.2, 0.25}, {0.2, 0.2, 0.3}},
+  };
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    for (const Variant& v : variants) {
+      INFO(v.name << ", seed " << seed);
+      const Case c = random_case(seed, v.spread, v.ms, v.ss);
+      const RadialMap g = fit_radial(c.source, c.target, c.master, c.slave);
+      // A 41^3 grid over the master landmarks' box, grown by half: inside, outside, and
+      // through the core around the origin.
+      const Eigen::Vector3d lo = c.source.colwise().minCoeff().transpose();
+      const Eigen::Vector3d hi = c.source.colwise().maxCoeff().transpose();
+      const Eigen::Vector3d mid = 0.5 * (lo + hi), half = 0.75 * (hi - lo);
+      const int n = 41;
+      double min_det = 1e300;
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j)
+          for (int k = 0; k < n; ++k) {
+            const Eigen::Vector3d f(2.0 * i / (n - 1) - 1, 2.0 * j / (n - 1) - 1,
+                                    2.0 * k / (n - 1) - 1);
+            const Eigen::Vector3d x = mid + half.cwiseProduct(f);
+            min_det = std::min(min_det, g.jacobian(x).determinant());
+          }
+      CHECK(min_det > 0.0);
+      // At the origin and next to it the map is the core's s0 scaling, not a fold either.
+      CHECK(g.jacobian(c.master.origin).determinant() > 0.0);
+      CHECK(g.jacobian(c.master.origin + Eigen::Vector3d(1e-9, 0, 0)).determinant() > 0.0);
+    }
+  }
+}
+
+TEST_CASE("radial: every landmark maps exactly onto its target", "[mapping][radial]") {
+  for (double spread : {1.5, 50.0}) {
+    const Case c = random_case(11, spread, {0.4, 0.05, 0.2}, {0.1, 0.3, 0.3});
+    const Mapping g = fit_radial(c.source, c.target, c.master, c.slave);
+    CHECK(g.landmark_residuals().rowwise().norm().maxCoeff() <= 1e-9);
+  }
+}
+
+TEST_CASE("radial: the analytic Jacobian equals central differences, core and beyond",
+          "[mapping][radial]") {
+  const Case c = random_case(5, 10.0, {0.3, 0.1, 0.2}, {0.2, 0.25, 0.15});
+  const RadialMap g = fit_radial(c.source, c.target, c.master, c.slave);
+  const double eps = g.parts().core_radius;
+  std::mt19937 rng(9);
+  std::normal_distribution<double> n(0, 1);
+  for (int t = 0; t < 200; ++t) {
+    const Eigen::Vector3d u = Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
+    // Radii (normalised units) in the core, at its edge and beyond the landmarks.
+    const double r = eps * (0.05 + 0.02 * t);
+    const Eigen::Vector3d x = c.master.origin + c.master.scale.cwiseProduct(r * u);
+    const Eigen::Matrix3d J = g.jacobian(x);
+    const Eigen::Matrix3d F = central_differences(g, x, 1e-7 * c.master.scale.minCoeff());
+    INFO("r / eps = " << r / eps);
+    CHECK((J - F).norm() <= 1e-5 * J.norm());
+    CHECK(J.determinant() > 0.0);
+  }
+}
+
+TEST_CASE("radial: the inverse is exact and invert converges at once from it",
+          "[mapping][radial][inverse]") {
+  const Case c = random_case(3, 20.0, {0.3, 0.1, 0.2}, {0.2, 0.25, 0.15});
+  const Mapping g = fit_radial(c.source, c.target, c.master, c.slave);
+  const RadialMap& r = *g.radial();
+  std::mt19937 rng(4);
+  std::normal_distribution<double> n(0, 1);
+  for (int t = 0; t < 300; ++t) {
+    const Eigen::Vector3d u = Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
+    const double rad = 0.002 * t * r.parts().core_radius * 10.0;
+    const Eigen::Vector3d x = c.master.origin + c.master.scale.cwiseProduct(rad * u);
+    const Eigen::Vector3d y = g(x);
+    CHECK((r.inverse(y) - x).norm() <= 1e-12 * (1.0 + x.norm()));
+    const InverseResult res = invert(g, y, inverse_start(g, y));
+    CHECK(res.converged);
+    CHECK(res.iterations <= 1);
+  }
+}
+
+TEST_CASE("radial: pairs not on common rays are refused, naming the pair", "[mapping][radial]") {
+  Case c = random_case(2, 3.0, {0.3, 0.2, 0.25}, {0.2, 0.2, 0.3});
+  c.target.row(7) += Eigen::RowVector3d(0.05, 0.0, 0.0);
+  try {
+    (void)fit_radial(c.source, c.target, c.master, c.slave);
+    FAIL("no error");
+  } catch (const InputError& e) {
+    CHECK_THAT(e.what(), Catch::Contains("pair 7") && Catch::Contains("common ray"));
+  }
+}
+
+TEST_CASE("radial: the mapping file round-trips bit-identically and old readers refuse it",
+          "[mapping][radial][mapping_file]") {
+  test::ScratchDir dir;
+  const Case c = random_case(8, 5.0, {0.3, 0.2, 0.25}, {0.2, 0.2, 0.3});
+  const Mapping g = fit_radial(c.source, c.target, c.master, c.slave);
+  write_mapping(dir / "radial.json", g);
+  const Mapping back = read_map(dir / "radial.json");
+  REQUIRE(back.model() == MapModel::Radial);
+  const Eigen::MatrixX3d X = test::random_points(500, 3, 0.3, 0.1);
+  CHECK(test::same_bits(back.evaluate(X), g.evaluate(X)));
+  CHECK(test::same_bits(back.evaluate_jacobians(X), g.evaluate_jacobians(X)));
+  CHECK(mapping_json(back) == mapping_json(g));
+  // The thin plate spline reader names the model and the reader to use.
+  try {
+    (void)read_mapping(dir / "radial.json");
+    FAIL("no error");
+  } catch (const InputError& e) {
+    CHECK_THAT(e.what(), Catch::Contains("radial") && Catch::Contains("read_map"));
+  }
+  // A version-1 reader refuses by the version; a later model name is refused by this one.
+  std::string text = test::read_text(dir / "radial.json");
+  const auto at = text.find("\"radial\"");
+  REQUIRE(at != std::string::npos);
+  text.replace(at, 8, "\"spiral\"");
+  test::write_text(dir / "spiral.json", text);
+  try {
+    (void)read_map(dir / "spiral.json");
+    FAIL("no error");
+  } catch (const InputError& e) {
+    CHECK_THAT(e.what(), Catch::Contains("spiral.json") && Catch::Contains("\"spiral\""));
+  }
+}
+
+namespace {
+
+// A convex polytope: the convex hull of a stretched, rotated icosahedron-like point set is
+// awkward to build without CGAL here, so take an axis-aligned box with one corner cut off
+// (7 planes) given directly as planes a_f = n_f / d_f about the origin.
+Eigen::MatrixX3d cut_box_planes(const Eigen::Vector3d& origin) {
+  // Box [-1, 2] x [-0.5, 0.5] x [-0.3, 0.9] and the cut x + y + z <= 2.
+  std::vector<std::pair<Eigen::Vector3d, double>> planes = {
+      {{1, 0, 0}, 2.0},
+      {{-1, 0, 0}, 1.0},
+      {{0, 1, 0}, 0.5},
+      {{0, -1, 0}, 0.5},
+      {{0, 0, 1}, 0.9},
+      {{0, 0, -1}, 0.3},
+      {Eigen::Vector3d(1, 1, 1).normalized(), 2.0 / std::sqrt(3.0)}};
+  Eigen::MatrixX3d A(Eigen::Index(planes.size()), 3);
+  for (std::size_t f = 0; f < planes.size(); ++f) {
+    const Eigen::Vector3d& n = planes[f].first;
+    A.row(Eigen::Index(f)) = (n / (planes[f].second - n.dot(origin))).transpose();
+  }
+  return A;
+}
+
+}  // namespace
+
+TEST_CASE("hull radius: the smoothed radii bracket the polytope's and meet it on its faces",
+          "[mapping][radial]") {
+  const Eigen::Vector3d origin(0.2, -0.1, 0.1);
+  const Eigen::MatrixX3d A = cut_box_planes(origin);
+  const SmoothHullRadius inner(A, 100.0, SmoothSide::Inner), outer(A, 100.0, SmoothSide::Outer);
+  const Eigen::MatrixX3d D = fibonacci(4000);
+  int on_face = 0;
+  for (Eigen::Index i = 0; i < D.rows(); ++i) {
+    const Eigen::Vector3d u = D.row(i).transpose();
+    const Eigen::VectorXd dots = A * u;
+    const double exact = dots.maxCoeff();  // 1 / rho
+    const double hi = inner.inverse_radius(u), lo = outer.inverse_radius(u);
+    CHECK(hi >= exact * (1.0 - 1e-14));
+    CHECK(lo <= exact * (1.0 + 1e-14));
+    CHECK(hi - exact <= std::log(7.0) / 100.0 + 1e-12);
+    // Away from every edge (the second-best facet 0.5 below in a.u), both are exact.
+    Eigen::VectorXd sorted = dots;
+    std::sort(sorted.data(), sorted.data() + sorted.size());
+    if (sorted(sorted.size() - 1) - sorted(sorted.size() - 2) > 0.5) {
+      ++on_face;
+      CHECK(std::abs(hi - exact) <= 1e-12 * exact);
+      CHECK(std::abs(lo - exact) <= 1e-12 * exact);
+    }
+    // The gradients are those of the functions (central differences along two tangents).
+    for (const SmoothHullRadius* h : {&inner, &outer}) {
+      Eigen::Vector3d g;
+      h->inverse_radius(u, &g);
+      const Eigen::Vector3d t = u.unitOrthogonal();
+      const double step = 1e-6;
+      const double fd = (h->inverse_radius((u + step * t).normalized()) -
+                         h->inverse_radius((u - step * t).normalized())) /
+                        (2.0 * step);
+      CHECK(std::abs(g.dot(t) - fd) <= 1e-5 * (1.0 + std::abs(fd)));
+    }
+  }
+  CHECK(on_face > 1000);
+}
+
+TEST_CASE("radial hull variant: fold-free, landmarks exact, the master boundary onto the slave's",
+          "[mapping][radial]") {
+  // Master: the cut box about one origin; slave: the same polytope scaled and shifted (a
+  // different frame), landmarks on common rays.
+  const Eigen::Vector3d om(0.2, -0.1, 0.1);
+  const Eigen::MatrixX3d Am = cut_box_planes(om);
+  Eigen::MatrixX3d As = cut_box_planes(Eigen::Vector3d(-0.3, 0.2, 0.0));
+  As.col(2) *= 0.5;  // a different shape: stretched twice along z in its frame
+  RadialFrame master{om, Eigen::Vector3d::Ones()}, slave{Eigen::Vector3d(5, 6, 7), {2, 1, 1}};
+  const Eigen::MatrixX3d U = fibonacci(100);
+  Eigen::MatrixX3d S(100, 3), T(100, 3);
+  for (int i = 0; i < 100; ++i) {
+    const Eigen::Vector3d u = U.row(i).transpose();
+    S.row(i) = (master.origin + u / (Am * u).maxCoeff()).transpose();
+    T.row(i) = (slave.origin + slave.scale.cwiseProduct(u / (As * u).maxCoeff())).transpose();
+  }
+  RadialHulls hulls;
+  hulls.master_planes = Am;
+  hulls.slave_planes = As;
+  const Mapping g = fit_radial(S, T, master, slave, RadialOptions{}, hulls);
+  CHECK(g.landmark_residuals().rowwise().norm().maxCoeff() <= 1e-9);
+  const RadialMap& r = *g.radial();
+  double worst = 0.0, min_det = 1e300;
+  const Eigen::MatrixX3d D = fibonacci(3000);
+  for (Eigen::Index i = 0; i < D.rows(); ++i) {
+    const Eigen::Vector3d u = D.row(i).transpose();
+    // A master boundary point goes onto the slave boundary, up to the edges' rounding.
+    const Eigen::Vector3d x = master.origin + u / (Am * u).maxCoeff();
+    const Eigen::Vector3d q = (g(x) - slave.origin).cwiseQuotient(slave.scale);
+    const double slave_radius = 1.0 / (As * q.normalized()).maxCoeff();
+    worst = std::max(worst, std::abs(q.norm() - slave_radius) / slave_radius);
+    for (double t : {0.01, 0.3, 0.99, 1.5})
+      min_det =
+          std::min(min_det, r.jacobian(master.origin + t * (x - master.origin)).determinant());
+  }
+  CHECK(worst <= 0.03);
+  CHECK(min_det > 0.0);
+  test::ScratchDir dir;
+  write_mapping(dir / "hull.json", g);
+  const Mapping back = read_map(dir / "hull.json");
+  const Eigen::MatrixX3d X = test::random_points(300, 5, 0.5, 0.1);
+  CHECK(test::same_bits(back.evaluate(X), g.evaluate(X)));
+  CHECK(test::same_bits(back.evaluate_jacobians(X), g.evaluate_jacobians(X)));
+}
