@@ -8,6 +8,7 @@
 #include "cli/command.h"
 #include "common/error.h"
 #include "common/output.h"
+#include "io/mesh_io.h"
 #include "io/points.h"
 #include "pipeline/export.h"
 #include "pipeline/pipeline.h"
@@ -18,6 +19,7 @@ namespace {
 struct MapCliOptions {
   std::string master;
   std::string slave;
+  std::string slave_boundary;
   std::string out;
   std::string preset = "recommended";
   std::string boundary;
@@ -27,6 +29,13 @@ struct MapCliOptions {
   double support = 0.0;
   std::string filter;
   std::string export_dir;
+  std::string model;
+  std::string centre;
+  bool allow_folds = false;
+  int count = 0;
+  CLI::Option* count_flag = nullptr;
+  CLI::Option* model_flag = nullptr;
+  CLI::Option* centre_flag = nullptr;
   CLI::Option* boundary_flag = nullptr;
   CLI::Option* landmarks_flag = nullptr;
   CLI::Option* kernel_flag = nullptr;
@@ -51,7 +60,12 @@ MapOptions options_from(const MapCliOptions& c) {
   if (c.lambda_flag->count() > 0) o.lambda = c.lambda;
   if (c.support_flag->count() > 0) o.support = c.support;
   try {
-    return map_options(parse_map_preset(c.preset), o);
+    if (c.model_flag->count() > 0) o.model = parse_map_model(c.model);
+    if (c.centre_flag->count() > 0) o.centre = parse_centre_method(c.centre);
+    if (c.count_flag->count() > 0) o.landmark_count = c.count;
+    MapOptions options = map_options(parse_map_preset(c.preset), o);
+    options.allow_folds = c.allow_folds;
+    return options;
   } catch (const InputError& e) {
     throw InputError(std::string("map: ") + e.what());
   }
@@ -83,21 +97,36 @@ void print_side(const char* role, const std::string& file, const MapSideReport& 
 void print_summary(const MapCliOptions& c, const MapResult& m) {
   const MapOptions& o = m.options;
   const MapReport& r = m.report;
-  std::printf("map: preset %s; filter %s, boundary %s, landmarks %s, kernel %s, lambda %g\n",
-              preset_name(o.preset).c_str(), o.filter.empty() ? "none" : o.filter.c_str(),
-              method_name(o.boundary.method).c_str(),
-              landmark_method_name(o.landmarks.method).c_str(), kernel_name(o.fit.kernel),
-              o.fit.lambda);
+  std::printf(
+      "map: preset %s; filter %s, boundary %s, landmarks %s from the %s, model %s, kernel %s, "
+      "lambda %g\n",
+      preset_name(o.preset).c_str(), o.filter.empty() ? "none" : o.filter.c_str(),
+      method_name(o.boundary.method).c_str(), landmark_method_name(o.landmarks.method).c_str(),
+      centre_method_name(o.landmarks.centre).c_str(), map_model_name(o.model),
+      o.model == MapModel::Radial ? "-" : kernel_name(o.fit.kernel), o.fit.lambda);
   print_side("master", c.master, r.master, m.master_boundary);
-  print_side("slave", c.slave, r.slave, m.slave_boundary);
+  if (r.slave_boundary_given) {
+    std::printf("  slave boundary '%s' (given): %lld vertices, %s\n", c.slave_boundary.c_str(),
+                static_cast<long long>(m.slave_boundary.mesh.V.rows()),
+                litres(r.slave.measures.volume).c_str());
+  } else {
+    print_side("slave", c.slave, r.slave, m.slave_boundary);
+  }
   const LandmarkReport& lr = m.landmarks.report;
   std::printf("  landmarks: %lld pairs from %d directions; merged %d, misses %zu + %zu (%.2f s)\n",
               static_cast<long long>(r.pairs), lr.rays, lr.merged, lr.master.misses.size(),
               lr.slave.misses.size(), r.landmark_seconds);
-  std::printf(
-      "  spline: max landmark residual %.3g m, bending energy %.6g, condition estimate %.3g "
-      "(%.2f s)\n",
-      r.max_residual, r.bending_energy, r.condition, r.fit_seconds);
+  if (m.mapping.tps()) {
+    std::printf(
+        "  spline: max landmark residual %.3g m, bending energy %.6g, condition estimate %.3g "
+        "(%.2f s)\n",
+        r.max_residual, r.bending_energy, r.condition, r.fit_seconds);
+  } else if (m.mapping.flow()) {
+    std::printf("  flow: %d steps, max landmark residual %.3g m (%.2f s)\n", r.flow_steps,
+                r.max_residual, r.fit_seconds);
+  } else {
+    std::printf("  radial: max landmark residual %.3g m (%.3f s)\n", r.max_residual, r.fit_seconds);
+  }
   std::printf(
       "  check: g maps %s of the master boundary's vertices and %s of the master samples "
       "inside the slave boundary (the farthest outside by %.3g mm); g folds (det dg/dx <= 0) at "
@@ -124,10 +153,18 @@ void run_map(const MapCliOptions& c) {
   }
 
   const PointSet master = read_point_file(c.master);
-  const PointSet slave = read_point_file(c.slave);
-  const MapResult m = build_map(
-      master.positions, slave.positions, options,
-      {"master demonstration '" + c.master + "'", "slave demonstration '" + c.slave + "'"});
+  const std::string master_name = "master demonstration '" + c.master + "'";
+  PointSet slave;
+  MapResult m;
+  if (!c.slave_boundary.empty()) {
+    const TriangleMesh object = read_mesh(c.slave_boundary);
+    m = build_map(master.positions, object, options,
+                  {master_name, "slave boundary '" + c.slave_boundary + "'"});
+  } else {
+    slave = read_point_file(c.slave);
+    m = build_map(master.positions, slave.positions, options,
+                  {master_name, "slave demonstration '" + c.slave + "'"});
+  }
   write_map(map_path, m);
   if (exports) write_map_export(*exports, m, master, slave);
   tx.commit();
@@ -145,9 +182,17 @@ void add_map(CLI::App& app) {
   cmd->add_option("--master", c->master,
                   std::string("master (patient) demonstration, ") + kPointFileHelp)
       ->required();
-  cmd->add_option("--slave", c->slave,
-                  std::string("slave (object) demonstration, ") + kPointFileHelp)
-      ->required();
+  CLI::Option* slave = cmd->add_option(
+      "--slave", c->slave, std::string("slave (object) demonstration, ") + kPointFileHelp);
+  CLI::Option* slave_boundary = cmd->add_option(
+      "--slave-boundary", c->slave_boundary,
+      "the slave workspace as a known closed mesh (an object's CAD model: .ply .off .obj .stl "
+      ".gltf .glb) instead of --slave: a 45 s demonstration reaches only part of an object");
+  slave->excludes(slave_boundary);
+  slave_boundary->excludes(slave);
+  CLI::Option_group* slave_group = cmd->add_option_group("slave");
+  slave_group->add_options(slave, slave_boundary);
+  slave_group->require_option(1);
   cmd->add_option("-o,--out", c->out, "mapping file to write (JSON)")->required();
   cmd->add_option(
          "--preset", c->preset,
@@ -183,6 +228,24 @@ void add_map(CLI::App& app) {
       "filter steps for both demonstrations, ';'-separated, run in the order sor, ror, voxel, "
       "downsample: sor[=K,STD], ror[=RADIUS,MIN], voxel[=LEAF], downsample=M, or none "
       "(quote it: --filter 'ror;downsample=5000')");
+  c->count_flag = cmd->add_option("--count", c->count,
+                                  "landmark directions for fibonacci (seed directions for "
+                                  "angle-matched); the presets use 100");
+  c->model_flag =
+      cmd->add_option("--model", c->model,
+                      "mapping model: radial (fold-free star-shaped map about the ray origins; "
+                      "the recommended preset's), flow (fold-free composition of small spline "
+                      "steps, for boundaries that are not star-shaped), tps (the paper's "
+                      "spline, which can fold)")
+          ->check(CLI::IsMember({"tps", "radial", "flow"}));
+  c->centre_flag =
+      cmd->add_option("--centre", c->centre,
+                      "origin of the landmark rays on both boundaries: deepest (the centre of the "
+                      "largest inscribed ball; recommended), median (the paper's), centroid")
+          ->check(CLI::IsMember({"median", "centroid", "deepest"}));
+  cmd->add_flag("--allow-folds", c->allow_folds,
+                "write the mapping even where it folds (det dg/dx <= 0 on the master workspace); "
+                "without it such a mapping is refused");
   cmd->add_option("--export", c->export_dir,
                   "also write the intermediate results into this folder (created if missing): "
                   "filtered samples (.csv), both boundaries (.ply), landmark pairs and rays, the "

@@ -5,15 +5,19 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "boundary/measures.h"
 #include "common/csv.h"
 #include "common/error.h"
+#include "common/subdivide.h"
 #include "mapping/clamp.h"
+#include "mapping/mapping_file.h"
+#include "pipeline/quality.h"
 #include "preprocess/pipeline.h"
-#include "tps/mapping_file.h"
 #include "tps/sparse/wendland_fit.h"
 
 namespace workspan {
@@ -39,18 +43,13 @@ auto in_stage(const std::string& prefix, F&& stage) {
   }
 }
 
-/// Fraction of the rows of X where det(dg/dx) <= 0.
-double fraction_folded(const ThinPlateSpline& g, const Eigen::MatrixX3d& X) {
-  if (X.rows() == 0) return 0.0;
-  const Eigen::MatrixXd J = g.evaluate_jacobians(X);  // #X by 9, row-major dg/dx
-  Eigen::Index folded = 0;
-  for (Eigen::Index i = 0; i < J.rows(); ++i) {
-    const Eigen::Matrix<double, 1, 9> row = J.row(i);
-    const Eigen::Matrix3d j =
-        Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(row.data());
-    if (j.determinant() <= 0.0) ++folded;
-  }
-  return static_cast<double>(folded) / static_cast<double>(X.rows());
+// The mapped master boundary is measured on a subdivision with edges of at most this fraction
+// of the boundary's bounding-box diagonal (and at most this many faces).
+constexpr double kMappedBoundaryEdge = 0.02;
+constexpr Eigen::Index kMappedBoundaryFaces = 400000;
+
+json finite_or_null(double v) {
+  return std::isfinite(v) ? json(v) : json(nullptr);
 }
 
 std::string filter_label(const std::string& spec) {
@@ -92,10 +91,17 @@ void run_side(const Eigen::MatrixX3d& samples, const MapOptions& o, const Filter
   report.measures = measure_boundary(boundary, filtered);
 }
 
-std::string fit_label(const FitOptions& f) {
-  std::string s = std::string("kernel ") + kernel_name(f.kernel);
+std::string fit_label(const MapOptions& o) {
+  const FitOptions& f = o.fit;
+  if (o.model == MapModel::Radial) return "radial model";
+  std::string s = std::string(o.model == MapModel::Flow ? "flow of splines, " : "") + "kernel " +
+                  kernel_name(f.kernel);
   if (f.kernel == Kernel::Wendland) s += ", support " + format_double(f.support) + " m";
   return s + ", lambda " + format_double(f.lambda);
+}
+
+RadialFrame radial_frame(const BoundaryLandmarkReport& r) {
+  return RadialFrame{r.origin, r.normalisation.scale};
 }
 
 json side_counts(const MapSideReport& r, const Boundary& b) {
@@ -141,10 +147,18 @@ json pipeline_object(const MapResult& m) {
       landmarks["count"] = o.landmarks.count;
       break;
   }
+  if (m.report.slave_boundary_given) boundary["slave"] = {{"given", true}};
+  json model = {{"name", map_model_name(o.model)}, {"allow_folds", o.allow_folds}};
+  if (const RadialMap* r = m.mapping.radial()) {
+    model["variant"] = r->parts().hulls.empty() ? "spline" : "hull";
+    if (!r->parts().hulls.empty()) model["sharpness"] = r->parts().hulls.sharpness;
+  }
+  if (o.model == MapModel::Flow) model["steps"] = m.report.flow_steps;
   return {{"preset", preset_name(o.preset)},
           {"filter", filter_label(o.filter)},
           {"boundary", boundary},
           {"landmarks", landmarks},
+          {"model", model},
           {"kernel", kernel_name(o.fit.kernel)},
           {"support", o.fit.support},
           {"lambda", o.fit.lambda},
@@ -184,6 +198,8 @@ MapOptions map_options(MapPreset preset, const MapOverrides& overrides) {
       o.landmarks.method = LandmarkMethod::PaperRays;
       o.landmarks.paper.d = 10;
       o.fit.kernel = Kernel::Paper;
+      o.model = MapModel::Tps;
+      o.landmarks.centre = CentreMethod::Median;
       break;
     case MapPreset::Recommended:
       o.filter = kRecommendedFilter;
@@ -191,6 +207,8 @@ MapOptions map_options(MapPreset preset, const MapOverrides& overrides) {
       o.landmarks.method = LandmarkMethod::Fibonacci;
       o.landmarks.count = 100;
       o.fit.kernel = Kernel::Biharmonic;
+      o.model = MapModel::Radial;
+      o.landmarks.centre = CentreMethod::Deepest;
       break;
   }
   o.fit.lambda = 0.0;
@@ -200,6 +218,14 @@ MapOptions map_options(MapPreset preset, const MapOverrides& overrides) {
   if (overrides.kernel) o.fit.kernel = *overrides.kernel;
   if (overrides.lambda) o.fit.lambda = *overrides.lambda;
   if (overrides.support) o.fit.support = *overrides.support;
+  if (overrides.model) o.model = *overrides.model;
+  if (o.model == MapModel::Radial && (overrides.kernel || overrides.lambda || overrides.support)) {
+    throw InputError(
+        "the radial model has no kernel, lambda or support (it interpolates the landmark "
+        "stretches over the sphere of directions); choose the tps or flow model to use them");
+  }
+  if (overrides.centre) o.landmarks.centre = *overrides.centre;
+  if (overrides.landmark_count) o.landmarks.count = *overrides.landmark_count;
   check_map_options(o);
   return o;
 }
@@ -210,7 +236,8 @@ void check_map_options(const MapOptions& o) {
     throw InputError("lambda = " + format_double(o.fit.lambda) +
                      " must be a finite number >= 0 (0 interpolates the landmarks)");
   }
-  if (o.fit.kernel == Kernel::Wendland && !(o.fit.support > 0.0 && std::isfinite(o.fit.support))) {
+  if (o.model != MapModel::Radial && o.fit.kernel == Kernel::Wendland &&
+      !(o.fit.support > 0.0 && std::isfinite(o.fit.support))) {
     throw InputError(
         "the wendland kernel needs a support radius > 0 in metres (--support R); got " +
         format_double(o.fit.support));
@@ -227,6 +254,133 @@ ThinPlateSpline fit_spline(const Eigen::MatrixX3d& source, const Eigen::MatrixX3
                                             : fit_tps(source, target, options);
 }
 
+namespace {
+
+/// The radial model sends each ray from the origin to one point of the slave boundary: refuse a
+/// boundary that a ray from its origin crosses more than once, naming the directions.
+void require_star_shaped(const TriangleMesh& boundary, const MapOptions& o,
+                         const std::string& name) {
+  constexpr int kDirections = 1000;
+  const BoundaryStarCheck check = check_star_shaped(boundary, o.landmarks.centre, kDirections);
+  if (check.rays.star_shaped) return;
+  const Eigen::MatrixX3d D = fibonacci_directions(kDirections);
+  std::string where;
+  for (std::size_t k = 0; k < std::min<std::size_t>(3, check.rays.multiple.size()); ++k) {
+    const Eigen::RowVector3d u = D.row(check.rays.multiple[k]);
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%s(%.3f, %.3f, %.3f)", k ? ", " : "", u.x(), u.y(), u.z());
+    where += buf;
+  }
+  throw InputError("the boundary of " + name + " is not star-shaped from its ray origin (" +
+                   centre_method_name(o.landmarks.centre) + "): the rays in " +
+                   std::to_string(check.rays.multiple.size()) + " of " +
+                   std::to_string(kDirections) + " directions cross it more than once (e.g. " +
+                   where +
+                   " in its normalised frame), so the radial model cannot map it; use --model "
+                   "flow, or a convex boundary (--boundary convex)");
+}
+
+/// The mapping model through the landmark pairs of `m`.
+Mapping fit_model(MapResult& m, const MapOptions& o, const MapNames& names) {
+  const Eigen::MatrixX3d& M = m.landmarks.master;
+  const Eigen::MatrixX3d& S = m.landmarks.slave;
+  switch (o.model) {
+    case MapModel::Tps:
+      return fit_spline(M, S, o.fit);
+    case MapModel::Radial: {
+      require_star_shaped(m.master_boundary.mesh, o, names.master);
+      require_star_shaped(m.slave_boundary.mesh, o, names.slave);
+      const RadialFrame fm = radial_frame(m.landmarks.report.master);
+      const RadialFrame fs = radial_frame(m.landmarks.report.slave);
+      // Convex boundaries: the hull variant, which follows the boundaries between the landmark
+      // directions too; otherwise (a star-shaped alpha wrap) the spline variant.
+      RadialHulls hulls;
+      hulls.sharpness = o.radial_sharpness;
+      try {
+        hulls.master_planes = hull_planes(m.master_boundary.mesh, fm.origin, fm.scale);
+        hulls.slave_planes = hull_planes(m.slave_boundary.mesh, fs.origin, fs.scale);
+      } catch (const InputError&) {
+        hulls = RadialHulls{};
+      }
+      if (!o.radial_hull) hulls = RadialHulls{};
+      return fit_radial(M, S, fm, fs, RadialOptions{}, hulls);
+    }
+    case MapModel::Flow: {
+      FlowOptions f;
+      f.fit = o.fit;
+      FlowReport fr;
+      // Every step must be near the identity wherever the map is checked afterwards.
+      const Eigen::MatrixX3d grid = grid_inside(m.master_boundary.mesh, o.quality.grid);
+      Eigen::MatrixX3d check(m.master_samples.rows() + grid.rows(), 3);
+      check << m.master_samples, grid;
+      FlowMap flow = fit_flow(M, S, check, f, &fr);
+      m.report.flow_steps = fr.steps;
+      return flow;
+    }
+  }
+  throw ComputeError("unknown mapping model");
+}
+
+/// Landmarks, model fit and check, once both boundaries are known.
+void finish_map(MapResult& m, const MapNames& names, Clock::time_point start) {
+  const MapOptions& options = m.options;
+  MapReport& r = m.report;
+  auto t = Clock::now();
+  m.landmarks = in_stage("landmarks (" + landmark_method_name(options.landmarks.method) +
+                             ") between the boundaries of " + names.master + " and " + names.slave,
+                         [&] {
+                           return compute_landmarks(m.master_boundary.mesh, m.slave_boundary.mesh,
+                                                    options.landmarks);
+                         });
+  r.landmark_seconds = seconds_since(t);
+  r.pairs = m.landmarks.master.rows();
+
+  t = Clock::now();
+  const std::string what =
+      options.model == MapModel::Tps ? "spline" : map_model_name(options.model);
+  m.mapping = in_stage(what + " fit (" + fit_label(options) + ") through " +
+                           std::to_string(r.pairs) + " landmark pairs",
+                       [&] { return fit_model(m, options, names); });
+  r.fit_seconds = seconds_since(t);
+  r.max_residual = m.mapping.landmark_residuals().rowwise().norm().maxCoeff();
+  const ThinPlateSpline* tps = m.mapping.tps();
+  r.bending_energy = tps ? tps->bending_energy() : std::numeric_limits<double>::quiet_NaN();
+  r.condition = tps ? tps->condition_estimate() : std::numeric_limits<double>::quiet_NaN();
+
+  t = Clock::now();
+  // g of a refined master boundary: g bends every face, so the coarse hull's chords would
+  // misstate the image's volume and distance to the slave boundary (common/subdivide.h).
+  const Eigen::MatrixX3d& MV = m.master_boundary.mesh.V;
+  const double diagonal = (MV.colwise().maxCoeff() - MV.colwise().minCoeff()).norm();
+  const TriangleMesh refined =
+      subdivide(m.master_boundary.mesh, kMappedBoundaryEdge * diagonal, kMappedBoundaryFaces);
+  m.mapped_master_boundary.V = m.mapping.evaluate(refined.V);
+  m.mapped_master_boundary.F = refined.F;
+  if (!m.mapped_master_boundary.V.allFinite()) {
+    throw ComputeError("the fitted mapping (" + fit_label(options) +
+                       ") gives non-finite values on the master boundary; try --lambda 1e-6");
+  }
+  r.quality = in_stage("check", [&] {
+    return measure_map(m.mapping, refined, m.slave_boundary.mesh, m.master_samples,
+                       options.quality);
+  });
+  const MapQuality& q = r.quality;
+  r.boundary_inside = q.boundary_inside;
+  r.samples_inside = q.samples_inside;
+  r.max_outside = q.max_outside;
+  r.folded = q.samples.fraction;
+  r.mapped_volume = volume(m.mapped_master_boundary);
+  r.check_seconds = seconds_since(t);
+  r.total_seconds = seconds_since(start);
+  if (folds(q) && !options.allow_folds) {
+    throw ComputeError("the " + std::string(map_model_name(options.model)) + " mapping (" +
+                       fit_label(options) + ") is refused: " + fold_message(q) +
+                       " (--allow-folds writes it anyway)");
+  }
+}
+
+}  // namespace
+
 MapResult build_map(const Eigen::MatrixX3d& master_samples, const Eigen::MatrixX3d& slave_samples,
                     const MapOptions& options, const MapNames& names) {
   const auto start = Clock::now();
@@ -239,44 +393,28 @@ MapResult build_map(const Eigen::MatrixX3d& master_samples, const Eigen::MatrixX
            m.master_boundary, r.master);
   run_side(slave_samples, options, filter, names.slave, m.slave_kept, m.slave_samples,
            m.slave_boundary, r.slave);
+  finish_map(m, names, start);
+  return m;
+}
 
-  auto t = Clock::now();
-  m.landmarks = in_stage("landmarks (" + landmark_method_name(options.landmarks.method) +
-                             ") between the boundaries of " + names.master + " and " + names.slave,
-                         [&] {
-                           return compute_landmarks(m.master_boundary.mesh, m.slave_boundary.mesh,
-                                                    options.landmarks);
-                         });
-  r.landmark_seconds = seconds_since(t);
-  r.pairs = m.landmarks.master.rows();
-
-  t = Clock::now();
-  m.spline =
-      in_stage("spline fit (" + fit_label(options.fit) + ") through " + std::to_string(r.pairs) +
-                   " landmark pairs",
-               [&] { return fit_spline(m.landmarks.master, m.landmarks.slave, options.fit); });
-  r.fit_seconds = seconds_since(t);
-  r.max_residual = m.spline.landmark_residuals().rowwise().norm().maxCoeff();
-  r.bending_energy = m.spline.bending_energy();
-  r.condition = m.spline.condition_estimate();
-
-  t = Clock::now();
-  m.mapped_master_boundary.V = m.spline.evaluate(m.master_boundary.mesh.V);
-  m.mapped_master_boundary.F = m.master_boundary.mesh.F;
-  if (!m.mapped_master_boundary.V.allFinite()) {
-    throw ComputeError("the fitted spline (" + fit_label(options.fit) +
-                       ") gives non-finite values on the master boundary; try --lambda 1e-6");
-  }
-  r.boundary_inside = fraction_inside(m.slave_boundary.mesh, m.mapped_master_boundary.V);
-  const Eigen::MatrixX3d image = m.spline.evaluate(m.master_samples);
-  r.samples_inside = fraction_inside(m.slave_boundary.mesh, image);
-  const BoundaryClamp slave(m.slave_boundary.mesh);
-  for (Eigen::Index i = 0; i < image.rows(); ++i)
-    r.max_outside = std::max(r.max_outside, slave.signed_distance(image.row(i).transpose()));
-  r.folded = fraction_folded(m.spline, m.master_samples);
-  r.mapped_volume = volume(m.mapped_master_boundary);
-  r.check_seconds = seconds_since(t);
-  r.total_seconds = seconds_since(start);
+MapResult build_map(const Eigen::MatrixX3d& master_samples, const TriangleMesh& slave_boundary,
+                    const MapOptions& options, const MapNames& names) {
+  const auto start = Clock::now();
+  check_map_options(options);
+  require_closed(slave_boundary, names.slave);
+  const FilterPipeline filter = parse_filter_spec(options.filter);
+  MapResult m;
+  m.options = options;
+  MapReport& r = m.report;
+  run_side(master_samples, options, filter, names.master, m.master_kept, m.master_samples,
+           m.master_boundary, r.master);
+  m.slave_boundary.mesh = slave_boundary;
+  m.slave_boundary.method = options.boundary.method;
+  m.slave_boundary.notes = "given: " + names.slave;
+  r.slave_boundary_given = true;
+  r.slave.measures.volume = volume(slave_boundary);
+  r.slave.measures.area = area(slave_boundary);
+  finish_map(m, names, start);
   return m;
 }
 
@@ -293,18 +431,21 @@ std::string map_report_json(const MapResult& m) {
                   {"landmark_seconds", r.landmark_seconds},
                   {"fit",
                    {{"pairs", r.pairs},
-                    {"centres", m.spline.centre_count()},
+                    {"model", map_model_name(m.mapping.model())},
+                    {"flow_steps", r.flow_steps},
+                    {"centres", m.mapping.tps() ? m.mapping.tps()->centre_count() : 0},
                     {"kernel", kernel_name(m.options.fit.kernel)},
                     {"max_residual_m", r.max_residual},
-                    {"bending_energy", r.bending_energy},
-                    {"condition", std::isfinite(r.condition) ? json(r.condition) : json(nullptr)},
-                    {"affine", m.spline.is_affine()},
+                    {"bending_energy", finite_or_null(r.bending_energy)},
+                    {"condition", finite_or_null(r.condition)},
+                    {"affine", m.mapping.tps() != nullptr && m.mapping.tps()->is_affine()},
                     {"seconds", r.fit_seconds}}},
                   {"check",
                    {{"master_boundary_vertices_inside_slave", r.boundary_inside},
                     {"master_samples_inside_slave", r.samples_inside},
                     {"max_outside_m", r.max_outside},
                     {"folded", r.folded},
+                    {"quality", json::parse(map_quality_json(r.quality))},
                     {"mapped_master_volume_m3", r.mapped_volume},
                     {"slave_volume_m3", r.slave.measures.volume},
                     {"seconds", r.check_seconds}}},
@@ -316,7 +457,7 @@ void write_map(const std::filesystem::path& path, const MapResult& result) {
   const json extra = {
       {"slave_boundary", json::parse(slave_boundary_json(result.slave_boundary.mesh))},
       {"pipeline", pipeline_object(result)}};
-  write_mapping(path, result.spline, extra.dump());
+  write_mapping(path, result.mapping, extra.dump());
 }
 
 }  // namespace workspan

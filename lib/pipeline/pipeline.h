@@ -20,6 +20,8 @@
 #include "boundary/boundary.h"
 #include "common/mesh.h"
 #include "landmarks/landmarks.h"
+#include "mapping/mapping.h"
+#include "pipeline/quality.h"
 #include "pipeline/reports.h"
 #include "preprocess/report.h"
 #include "tps/spline.h"
@@ -67,7 +69,20 @@ struct MapOptions {
   std::string filter;
   BoundaryOptions boundary;   ///< both demonstrations
   LandmarkOptions landmarks;  ///< pairs on the two boundaries
-  FitOptions fit;             ///< the spline through the pairs
+  /// The mapping model through the pairs (README "Mapping models"): the paper's TPS, or a
+  /// fold-free model.
+  MapModel model = MapModel::Radial;
+  FitOptions fit;  ///< the spline through the pairs (Tps), or each step's (Flow)
+  /// Refuse (ComputeError, nothing written) a mapping that folds anywhere it is checked
+  /// (det dg/dx <= 0 on a kept master sample or a grid point inside the master boundary).
+  /// false keeps it, so that the paper's own behaviour can be measured.
+  bool allow_folds = false;
+  QualityOptions quality;  ///< the check after the fit (grid, trajectory rate)
+  /// Radial model on two convex boundaries: the hull variant (mapping/radial.h), which sends
+  /// the master boundary onto the slave boundary between the landmark directions too; false,
+  /// or a boundary that is not convex: the spline variant.
+  bool radial_hull = true;
+  double radial_sharpness = 100.0;  ///< RadialHulls::sharpness of the hull variant
   /// A demonstration with fewer samples than this after filtering is refused: a filter that
   /// left so few has removed the workspace, not its outliers.
   Eigen::Index min_samples = 20;
@@ -81,6 +96,9 @@ struct MapOverrides {
   std::optional<Kernel> kernel;
   std::optional<double> lambda;
   std::optional<double> support;  ///< Wendland support radius (metres)
+  std::optional<MapModel> model;
+  std::optional<int> landmark_count;   ///< Fibonacci directions (or angle-matched seeds)
+  std::optional<CentreMethod> centre;  ///< origin of the landmark rays on both boundaries
 };
 
 /// The options of `preset` with `overrides` applied on top, checked (check_map_options).
@@ -103,14 +121,18 @@ struct MapSideReport {
 struct MapReport {
   MapSideReport master;
   MapSideReport slave;
-  Eigen::Index pairs = 0;  ///< landmark pairs the spline was fitted to
+  /// True when the slave boundary was given (build_map's mesh overload), not computed from a
+  /// demonstration: slave.samples and slave.kept are 0 then.
+  bool slave_boundary_given = false;
+  Eigen::Index pairs = 0;  ///< landmark pairs the mapping was fitted to
+  int flow_steps = 0;      ///< Flow: K, the number of composed steps
   double landmark_seconds = 0.0;
   double fit_seconds = 0.0;
   double max_residual = 0.0;    ///< largest |g(r_i) - t_i| (metres)
-  double bending_energy = 0.0;  ///< ThinPlateSpline::bending_energy()
-  double condition = 0.0;       ///< 1-norm condition estimate of the solved system
-  /// Fraction of the master boundary's vertices whose image g(v) lies inside (or on) the
-  /// slave boundary: how much of the recorded workspace's edge lands in the object.
+  double bending_energy = 0.0;  ///< ThinPlateSpline::bending_energy() (Tps; NaN otherwise)
+  double condition = 0.0;       ///< 1-norm condition estimate of the solved system (Tps)
+  /// Fraction of the vertices of g(master boundary) (mapped_master_boundary) inside (or on)
+  /// the slave boundary: how much of the recorded workspace's edge lands in the object.
   double boundary_inside = 0.0;
   /// Fraction of the kept master samples whose image lies inside the slave boundary.
   double samples_inside = 0.0;
@@ -121,6 +143,10 @@ struct MapReport {
   /// locally invertible there and a hand movement can send the robot the mirrored way.
   double folded = 0.0;
   double mapped_volume = 0.0;  ///< volume enclosed by g(master boundary), m^3
+  /// Everything the check measured (pipeline/quality.h): folds on the samples and on a grid
+  /// inside the master boundary, det and anisotropy percentiles, boundary match, reach,
+  /// smoothness, evaluation time. The fields above are taken from it.
+  MapQuality quality;
   double check_seconds = 0.0;
   double total_seconds = 0.0;
 };
@@ -135,9 +161,10 @@ struct MapResult {
   Boundary master_boundary;
   Boundary slave_boundary;
   LandmarkPairs landmarks;
-  ThinPlateSpline spline;  ///< g: master -> slave, fitted to the landmark pairs
-  /// The master boundary with every vertex sent through g (faces unchanged): the image of
-  /// the master workspace, which should cover the slave boundary.
+  Mapping mapping;  ///< g: master -> slave, fitted to the landmark pairs
+  /// g(master boundary): the master boundary subdivided (edges of at most 2 % of its
+  /// bounding-box diagonal) and every vertex sent through g: the image of the master
+  /// workspace, which should cover the slave boundary.
   TriangleMesh mapped_master_boundary;
   MapReport report;
 };
@@ -154,6 +181,13 @@ struct MapNames {
 /// @param[in] master_samples  #M by 3 master (patient) demonstration samples, metres
 /// @param[in] slave_samples   #S by 3 slave (object) demonstration samples, metres
 MapResult build_map(const Eigen::MatrixX3d& master_samples, const Eigen::MatrixX3d& slave_samples,
+                    const MapOptions& options, const MapNames& names = {});
+
+/// The same onto a known slave boundary (an object's CAD mesh, `map --slave-boundary`)
+/// instead of one computed from a slave demonstration, which reaches only part of the
+/// object. names.slave names the mesh.
+/// @param[in] slave_boundary  closed, outward-oriented mesh of the slave workspace (metres)
+MapResult build_map(const Eigen::MatrixX3d& master_samples, const TriangleMesh& slave_boundary,
                     const MapOptions& options, const MapNames& names = {});
 
 /// The spline through landmark pairs with the kernel of `options`: fit_tps (dense) for the
@@ -173,7 +207,7 @@ std::string map_pipeline_json(const MapResult& result);
 /// (residual, bending energy, condition) and the check, with timings in seconds.
 std::string map_report_json(const MapResult& result);
 
-/// Write the mapping file: the spline in the schema of tps/mapping_file.h plus the members
+/// Write the mapping file: the spline in the schema of mapping/mapping_file.h plus the members
 /// "slave_boundary" (for apply --clamp) and "pipeline". Writes `path` directly: wrap it in an
 /// OutputTransaction for all-or-nothing output.
 void write_map(const std::filesystem::path& path, const MapResult& result);

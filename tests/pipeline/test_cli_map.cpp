@@ -9,8 +9,8 @@
 #include "common/csv.h"
 #include "io/mesh_io.h"
 #include "mapping/clamp.h"
+#include "mapping/mapping_file.h"
 #include "support/support.h"
-#include "tps/mapping_file.h"
 
 using Catch::Matchers::Contains;
 using Catch::Matchers::StartsWith;
@@ -79,12 +79,15 @@ TEST_CASE("cli map: the same result as the single-stage commands, byte for byte"
           "[pipeline][cli]") {
   ScratchDir dir;
   write_demos(dir);
-  REQUIRE(run_workspan("map --master m.csv --slave s.csv -o map.json --filter none --export ex",
+  // The recommended preset's stages with the paper's spline model.
+  REQUIRE(run_workspan("map --master m.csv --slave s.csv -o map.json --filter none --model tps "
+                       "--allow-folds --export ex",
                        dir.path())
               .exit_code == 0);
   REQUIRE(run_workspan("boundary --method convex --in m.csv -o bm.ply", dir.path()).exit_code == 0);
   REQUIRE(run_workspan("boundary --method convex --in s.csv -o bs.ply", dir.path()).exit_code == 0);
-  REQUIRE(run_workspan("landmarks --master bm.ply --slave bs.ply --method fibonacci -o pairs.csv",
+  REQUIRE(run_workspan("landmarks --master bm.ply --slave bs.ply --method fibonacci --centre "
+                       "deepest -o pairs.csv",
                        dir.path())
               .exit_code == 0);
   CHECK(read_text(dir / "bm.ply") == read_text(dir / "ex/master_boundary.ply"));
@@ -109,7 +112,8 @@ TEST_CASE("cli map: --export writes every intermediate result", "[pipeline][cli]
   ScratchDir dir;
   write_demos(dir);
   const auto r = run_workspan(
-      "map --master m.csv --slave s.csv -o map.json --preset paper --export out/ex", dir.path());
+      "map --master m.csv --slave s.csv -o map.json --preset paper --allow-folds --export out/ex",
+      dir.path());
   REQUIRE(r.exit_code == 0);
   for (const char* f :
        {"master_samples.csv", "slave_samples.csv", "master_boundary.ply", "slave_boundary.ply",
@@ -134,18 +138,20 @@ TEST_CASE("cli map: --export writes every intermediate result", "[pipeline][cli]
   const workspan::TriangleMesh mapped =
       workspan::read_mesh(dir / "out/ex/mapped_master_boundary.ply");
   const workspan::TriangleMesh master = workspan::read_mesh(dir / "out/ex/master_boundary.ply");
-  CHECK(mapped.F == master.F);
+  // g(master boundary) is measured and written on a subdivision of the master boundary.
+  CHECK(mapped.F.rows() >= master.F.rows());
+  CHECK(report.at("check").at("quality").at("grid").at("points").get<int>() > 0);
 }
 
 TEST_CASE("cli map: flags override the preset wherever they stand", "[pipeline][cli]") {
   ScratchDir dir;
   write_demos(dir);
   REQUIRE(run_workspan("map --kernel paper --preset paper --boundary convex --master m.csv "
-                       "--slave s.csv -o a.json",
+                       "--slave s.csv -o a.json --allow-folds",
                        dir.path())
               .exit_code == 0);
-  REQUIRE(run_workspan("map --preset paper --master m.csv --slave s.csv -o b.json --kernel paper "
-                       "--boundary convex",
+  REQUIRE(run_workspan("map --preset paper --allow-folds --master m.csv --slave s.csv -o b.json "
+                       "--kernel paper --boundary convex",
                        dir.path())
               .exit_code == 0);
   CHECK(read_text(dir / "a.json") == read_text(dir / "b.json"));
@@ -155,8 +161,8 @@ TEST_CASE("cli map: flags override the preset wherever they stand", "[pipeline][
   CHECK(a.at("pipeline").at("filter") == "downsample=2000");
   CHECK(a.at("kernel") == "paper");
 
-  REQUIRE(run_workspan("map --master m.csv --slave s.csv -o c.json --kernel wendland --support "
-                       "0.2 --lambda 1e-9",
+  REQUIRE(run_workspan("map --master m.csv --slave s.csv -o c.json --model tps --allow-folds "
+                       "--kernel wendland --support 0.2 --lambda 1e-9",
                        dir.path())
               .exit_code == 0);
   const auto c = nlohmann::json::parse(read_text(dir / "c.json"));
@@ -188,12 +194,19 @@ TEST_CASE("cli map: bad input exits 1 with one error line and leaves no output",
       {"--master m.csv --slave flat.csv -o map.json --export ex", "flat.csv"},
       {"--master m.csv --slave s.csv -o map.json --filter 'sor;bogus' --export ex", "bogus"},
       {"--master m.csv --slave s.csv -o map.json --lambda -1 --export ex", "lambda"},
-      {"--master m.csv --slave s.csv -o map.json --kernel wendland --export ex", "--support"},
+      {"--master m.csv --slave s.csv -o map.json --model tps --kernel wendland --export ex",
+       "--support"},
+      {"--master m.csv --slave s.csv -o map.json --kernel paper --export ex",
+       "radial model has no kernel"},
+      {"--master m.csv --slave-boundary missing.ply -o map.json --export ex", "missing.ply"},
+      // The paper's spline folds on these demonstrations: refused, nothing written.
+      {"--master m.csv --slave s.csv -o map.json --preset paper --export ex", "--allow-folds"},
       {"--master m.csv --slave s.csv -o map.json --export afile", "afile"},
       {"--master m.csv --slave s.csv -o nowhere/map.json --export ex", "nowhere"},
       // A singular fit: with lambda = 0 a Wendland support 10^5 times the workspace makes K
       // a matrix of ones to within rounding (measured: "not positive definite").
-      {"--master m.csv --slave s.csv -o map.json --kernel wendland --support 10000 --export ex",
+      {"--master m.csv --slave s.csv -o map.json --model tps --kernel wendland --support 10000 "
+       "--export ex",
        "spline fit"},
   };
   for (const auto& c : cases) {
@@ -206,6 +219,9 @@ TEST_CASE("cli map: bad input exits 1 with one error line and leaves no output",
   }
   // Bad usage: exit 2.
   CHECK(run_workspan("map --master m.csv -o map.json", dir.path()).exit_code == 2);
+  CHECK(run_workspan("map --master m.csv --slave s.csv --slave-boundary b.ply -o map.json",
+                     dir.path())
+            .exit_code == 2);
   CHECK(run_workspan("map --master m.csv --slave s.csv -o map.json --preset best", dir.path())
             .exit_code == 2);
 }

@@ -13,10 +13,10 @@
 #include "boundary/measures.h"
 #include "common/error.h"
 #include "demo/simulate.h"
+#include "mapping/mapping_file.h"
 #include "pipeline/export.h"
 #include "pipeline/pipeline.h"
 #include "support/support.h"
-#include "tps/mapping_file.h"
 
 using namespace workspan;
 using Catch::Matchers::Contains;
@@ -44,9 +44,15 @@ const Eigen::MatrixX3d& slave_demo() {
   return d;
 }
 
+// The paper preset's spline folds, so it is built with allow_folds (as `reproduce` does).
+MapOptions paper_allowing_folds() {
+  MapOptions o = map_options(MapPreset::Paper);
+  o.allow_folds = true;
+  return o;
+}
+
 const MapResult& mapped(MapPreset preset) {
-  static const MapResult paper =
-      build_map(master_demo(), slave_demo(), map_options(MapPreset::Paper));
+  static const MapResult paper = build_map(master_demo(), slave_demo(), paper_allowing_folds());
   static const MapResult recommended =
       build_map(master_demo(), slave_demo(), map_options(MapPreset::Recommended));
   return preset == MapPreset::Paper ? paper : recommended;
@@ -60,7 +66,7 @@ TEST_CASE("pipeline: the spline reproduces every slave landmark", "[pipeline]") 
     const MapResult& m = mapped(p);
     REQUIRE(m.report.pairs >= 50);
     CHECK(m.report.max_residual < 1e-12);  // metres; lambda = 0 interpolates
-    const Eigen::MatrixX3d image = m.spline.evaluate(m.landmarks.master);
+    const Eigen::MatrixX3d image = m.mapping.evaluate(m.landmarks.master);
     CHECK((image - m.landmarks.slave).cwiseAbs().maxCoeff() < 1e-12);
     CHECK(m.report.master.measures.fraction_inside > 0.0);
     CHECK(m.report.slave.measures.volume > 0.0);
@@ -76,12 +82,12 @@ TEST_CASE("pipeline: mapped master samples land inside the slave object", "[pipe
   for (MapPreset p : {MapPreset::Paper, MapPreset::Recommended}) {
     INFO(preset_name(p));
     const MapResult& m = mapped(p);
-    const double in_object = fraction_inside(mug, m.spline.evaluate(m.master_samples));
+    const double in_object = fraction_inside(mug, m.mapping.evaluate(m.master_samples));
     INFO("in object " << in_object << ", in slave boundary " << m.report.samples_inside);
     CHECK(in_object >= 0.95);
     CHECK(m.report.samples_inside >= 0.15);
     CHECK(m.report.samples_inside ==
-          Approx(fraction_inside(m.slave_boundary.mesh, m.spline.evaluate(m.master_samples))));
+          Approx(fraction_inside(m.slave_boundary.mesh, m.mapping.evaluate(m.master_samples))));
   }
 }
 
@@ -92,15 +98,18 @@ TEST_CASE("pipeline: MAP.json reads back bit-identically and carries the slave b
     INFO(preset_name(p));
     const MapResult& m = mapped(p);
     write_map(dir / "map.json", m);
-    const ThinPlateSpline g = read_mapping(dir / "map.json");
-    CHECK(same_bits(g.evaluate(m.master_samples), m.spline.evaluate(m.master_samples)));
-    CHECK(same_bits(g.parts().weights, m.spline.parts().weights));
+    const Mapping g = read_map(dir / "map.json");
+    CHECK(g.model() == m.mapping.model());
+    CHECK(same_bits(g.evaluate(m.master_samples), m.mapping.evaluate(m.master_samples)));
+    CHECK(same_bits(g.evaluate_jacobians(m.master_samples),
+                    m.mapping.evaluate_jacobians(m.master_samples)));
     const std::optional<TriangleMesh> b = read_mapping_boundary(dir / "map.json");
     REQUIRE(b);
     CHECK(same_bits(b->V, m.slave_boundary.mesh.V));
     CHECK(b->F == m.slave_boundary.mesh.F);
     const MappingFile whole = read_mapping_file(dir / "map.json");
-    CHECK(same_bits(whole.spline.parts().affine, m.spline.parts().affine));
+    CHECK(
+        same_bits(whole.mapping.evaluate(m.master_samples), m.mapping.evaluate(m.master_samples)));
     REQUIRE(whole.slave_boundary);
 
     const auto j = nlohmann::json::parse(test::read_text(dir / "map.json"));
@@ -152,8 +161,9 @@ TEST_CASE("pipeline: the presets are the documented choices and overrides win", 
   // The two presets give different maps of the same demonstrations.
   CHECK(mapped(MapPreset::Paper).report.master.kept == 2000);
   CHECK(mapped(MapPreset::Recommended).report.master.kept > 2000);
-  CHECK(mapped(MapPreset::Paper).spline.kernel() == Kernel::Paper);
-  CHECK(mapped(MapPreset::Recommended).spline.kernel() == Kernel::Biharmonic);
+  REQUIRE(mapped(MapPreset::Paper).mapping.tps());
+  CHECK(mapped(MapPreset::Paper).mapping.tps()->kernel() == Kernel::Paper);
+  CHECK(mapped(MapPreset::Recommended).mapping.model() == MapModel::Radial);
 }
 
 TEST_CASE("pipeline: bad options and failing stages name the stage and the demonstration",
@@ -166,7 +176,10 @@ TEST_CASE("pipeline: bad options and failing stages name the stage and the demon
   CHECK_THROWS_AS(map_options(MapPreset::Recommended, negative), InputError);
   MapOverrides wendland;
   wendland.kernel = Kernel::Wendland;
-  CHECK_THROWS_WITH(map_options(MapPreset::Recommended, wendland), Contains("--support"));
+  CHECK_THROWS_WITH(map_options(MapPreset::Paper, wendland), Contains("--support"));
+  // The recommended preset's radial model has no kernel: a kernel flag is refused, not ignored.
+  CHECK_THROWS_WITH(map_options(MapPreset::Recommended, wendland),
+                    Contains("radial model has no kernel"));
 
   const MapNames names{"master 'm.csv'", "slave 's.csv'"};
   MapOverrides few;
@@ -207,6 +220,30 @@ TEST_CASE("pipeline: an export folder that the command created is removed when i
   CHECK_THROWS_WITH(ExportFolder(dir / "file"), Contains("is a file"));
 }
 
+TEST_CASE("pipeline: a mapping that folds is refused unless folds are allowed", "[pipeline]") {
+  REQUIRE(mapped(MapPreset::Paper).report.quality.samples.folded +
+              mapped(MapPreset::Paper).report.quality.grid.folded >
+          0);
+  try {
+    (void)build_map(master_demo(), slave_demo(), map_options(MapPreset::Paper));
+    FAIL("a folding spline was accepted");
+  } catch (const ComputeError& e) {
+    CHECK_THAT(e.what(), Contains("refused") && Contains("det dg/dx") && Contains("--allow-folds"));
+  }
+  // The fold-free models do not fold on the samples or the grid.
+  for (MapModel model : {MapModel::Radial, MapModel::Flow}) {
+    INFO(map_model_name(model));
+    MapOverrides o;
+    o.model = model;
+    const MapResult m =
+        build_map(master_demo(), slave_demo(), map_options(MapPreset::Recommended, o));
+    CHECK(m.report.quality.samples.folded == 0);
+    CHECK(m.report.quality.grid.folded == 0);
+    CHECK(m.report.quality.grid.points > 1000);
+    CHECK(m.report.max_residual <= 1e-9);
+  }
+}
+
 TEST_CASE("pipeline: the fold fraction and the largest distance outside match direct measures",
           "[pipeline]") {
   for (MapPreset p : {MapPreset::Paper, MapPreset::Recommended}) {
@@ -224,7 +261,7 @@ TEST_CASE("pipeline: the fold fraction and the largest distance outside match di
         pm.row(1) = X.row(i);
         pm(0, c) += h;
         pm(1, c) -= h;
-        const Eigen::MatrixX3d g = m.spline.evaluate(pm);
+        const Eigen::MatrixX3d g = m.mapping.evaluate(pm);
         J.col(c) = (g.row(0) - g.row(1)).transpose() / (2 * h);
       }
       if (J.determinant() <= 0.0) ++folded;
@@ -233,7 +270,7 @@ TEST_CASE("pipeline: the fold fraction and the largest distance outside match di
     INFO("folded: report " << m.report.folded << ", differences " << fraction);
     CHECK(std::abs(m.report.folded - fraction) <= 1e-3);
     // The farthest mapped sample outside the slave boundary, by exact point-to-mesh distance.
-    const Eigen::MatrixX3d image = m.spline.evaluate(X);
+    const Eigen::MatrixX3d image = m.mapping.evaluate(X);
     const Eigen::MatrixX3d closest = closest_points(m.slave_boundary.mesh, image);
     const std::vector<bool> in = inside(m.slave_boundary.mesh, image);
     double farthest = 0.0;

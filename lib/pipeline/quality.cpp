@@ -1,0 +1,542 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "pipeline/quality.h"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <numeric>
+#include <optional>
+#include <random>
+#include <utility>
+#include <vector>
+
+#include "boundary/measures.h"
+#include "common/error.h"
+#include "common/parallel.h"
+#include "mapping/clamp.h"
+
+namespace workspan {
+
+namespace {
+
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+constexpr int kMinGrid = 40;
+constexpr int kMaxGrid = 256;
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
+Eigen::Matrix3d jacobian_row(const Eigen::MatrixXd& J, Eigen::Index i) {
+  Eigen::Matrix3d j;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) j(r, c) = J(i, 3 * r + c);
+  return j;
+}
+
+/// The nearest-rank p-quantile (p in [0, 1]) of v, which it reorders; NaN when v is empty.
+double quantile(std::vector<double>& v, double p) {
+  if (v.empty()) return kNaN;
+  const auto n = static_cast<double>(v.size());
+  const auto rank = static_cast<std::size_t>(std::clamp(std::ceil(p * n) - 1.0, 0.0, n - 1.0));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(rank), v.end());
+  return v[rank];
+}
+
+/// sigma_max / sigma_min of J: the two largest singular values from the eigenvalues of J^T J
+/// (accurate), the smallest as |det| / (sigma_max sigma_mid), which keeps its relative accuracy
+/// where J^T J's smallest eigenvalue would drown in rounding.
+double anisotropy(const Eigen::Matrix3d& J, double det) {
+  if (!J.allFinite() || !std::isfinite(det)) return kInf;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+  es.computeDirect(J.transpose() * J, Eigen::EigenvaluesOnly);
+  const double s_max = std::sqrt(std::max(es.eigenvalues()(2), 0.0));
+  const double s_mid = std::sqrt(std::max(es.eigenvalues()(1), 0.0));
+  const double s_min = s_max * s_mid > 0.0 ? std::abs(det) / (s_max * s_mid) : 0.0;
+  return s_min > 0.0 ? s_max / std::min(s_min, s_mid) : kInf;
+}
+
+/// det dg/dx and anisotropy at every row of P, from its Jacobians J (#P by 9, row-major).
+FoldSummary summarise_folds(const Eigen::MatrixX3d& P, const Eigen::MatrixXd& J,
+                            double volume_change) {
+  FoldSummary s;
+  s.points = P.rows();
+  if (P.rows() == 0) return s;
+  std::vector<double> det(static_cast<std::size_t>(P.rows()));
+  std::vector<double> aniso(det.size());
+  parallel_for_rows(P.rows(), 200.0 * double(P.rows()), [&](Eigen::Index begin, Eigen::Index end) {
+    for (Eigen::Index i = begin; i < end; ++i) {
+      const Eigen::Matrix3d j = jacobian_row(J, i);
+      const double d = j.determinant();
+      det[static_cast<std::size_t>(i)] = d;
+      aniso[static_cast<std::size_t>(i)] = anisotropy(j, d);
+    }
+  });
+  Eigen::Index worst = 0;
+  // A non-finite det ranks below every finite one: -inf for the percentiles and the worst.
+  const auto ranked = [](double d) { return std::isfinite(d) ? d : -kInf; };
+  for (Eigen::Index i = 0; i < P.rows(); ++i) {
+    const double d = det[static_cast<std::size_t>(i)];
+    if (!(d > 0.0) || !std::isfinite(d)) ++s.folded;
+    if (ranked(d) < ranked(det[static_cast<std::size_t>(worst)])) worst = i;
+  }
+  s.fraction = double(s.folded) / double(s.points);
+  s.worst_point = P.row(worst).transpose();
+  s.worst_det = det[static_cast<std::size_t>(worst)];
+  s.min_det_rel = s.worst_det / volume_change;
+  for (double& d : det) d = ranked(d) / volume_change;
+  s.p1_det_rel = quantile(det, 0.01);
+  s.anisotropy_p50 = quantile(aniso, 0.50);
+  s.anisotropy_p99 = quantile(aniso, 0.99);
+  s.anisotropy_max = *std::max_element(aniso.begin(), aniso.end());
+  return s;
+}
+
+/// p99.9 over consecutive rows of |J_k+1 - J_k|_F / |J_k|_F (inf where that is not finite).
+double smoothness(const Eigen::MatrixXd& J) {
+  if (J.rows() < 2) return kNaN;
+  std::vector<double> change(static_cast<std::size_t>(J.rows() - 1));
+  for (Eigen::Index k = 0; k + 1 < J.rows(); ++k) {
+    const double c = (J.row(k + 1) - J.row(k)).norm() / J.row(k).norm();
+    change[static_cast<std::size_t>(k)] = std::isfinite(c) ? c : kInf;
+  }
+  return quantile(change, 0.999);
+}
+
+/// Signed distance of every row of P to the boundary (negative inside), on all cores; inf for
+/// a row that is not finite (it is nowhere, so outside).
+std::vector<double> signed_distances(const BoundaryClamp& boundary, const Eigen::MatrixX3d& P) {
+  std::vector<double> d(static_cast<std::size_t>(P.rows()));
+  parallel_for_rows(P.rows(), 2000.0 * double(P.rows()), [&](Eigen::Index begin, Eigen::Index end) {
+    for (Eigen::Index i = begin; i < end; ++i) {
+      const Eigen::Vector3d p = P.row(i).transpose();
+      d[static_cast<std::size_t>(i)] = p.allFinite() ? boundary.signed_distance(p) : kInf;
+    }
+  });
+  return d;
+}
+
+double fraction_at_most_zero(const std::vector<double>& d) {
+  if (d.empty()) return kNaN;
+  const auto n = std::count_if(d.begin(), d.end(), [](double v) { return v <= 0.0; });
+  return double(n) / double(d.size());
+}
+
+/// A grid of n^3 cells over a box: centre of cell (i, j, k) = lo + (i + 0.5, j + 0.5, k + 0.5) h,
+/// stored x fastest.
+struct Grid {
+  Eigen::Vector3d lo = Eigen::Vector3d::Zero(), h = Eigen::Vector3d::Ones();
+  int n = 0;
+  Eigen::Index cells() const { return Eigen::Index(n) * n * n; }
+  Eigen::Index index(int i, int j, int k) const { return (Eigen::Index(k) * n + j) * n + i; }
+  Eigen::Vector3d centre(int i, int j, int k) const {
+    return lo + Eigen::Vector3d(i + 0.5, j + 0.5, k + 0.5).cwiseProduct(h);
+  }
+};
+
+Grid box_grid(const Eigen::MatrixX3d& V, int n) {
+  Grid g;
+  g.lo = V.colwise().minCoeff().transpose();
+  g.h = (V.colwise().maxCoeff().transpose() - g.lo) / double(n);
+  g.n = n;
+  return g;
+}
+
+/// The sign of orient2d(a, b, p) = (b - a) x (p - a) for the canonical edge a -> b, where a zero
+/// is decided as for the point moved by (e, e^2), e -> 0: a consistent tie rule, so a column
+/// through an edge or a vertex crosses the surface as a column beside it would.
+int edge_side(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double px, double py, double& e) {
+  const double dx = b.x() - a.x(), dy = b.y() - a.y();
+  e = dx * (py - a.y()) - dy * (px - a.x());
+  if (e != 0.0) return e > 0.0 ? 1 : -1;
+  if (dy != 0.0) return dy < 0.0 ? 1 : -1;
+  return dx > 0.0 ? 1 : (dx < 0.0 ? -1 : 0);
+}
+
+/// Inside flags of every cell centre of `grid` for the closed mesh: one ray along z per column,
+/// the crossings of the faces over the column's (x, y) with their orientation, and a cell
+/// inside where the winding number below it is not zero (or it lies on a crossing). Each edge's
+/// side is computed once per column from its vertices in index order, so the two faces of an
+/// edge agree; a column whose crossings do not balance (rounding) is decided by inside().
+std::vector<char> inside_cells(const TriangleMesh& mesh, const Grid& grid) {
+  struct Crossing {
+    double z;
+    int sign;  // +1: the face looks up (the ray leaves), -1: it looks down (the ray enters)
+  };
+  const int n = grid.n;
+  std::vector<std::vector<Crossing>> columns(static_cast<std::size_t>(n) * n);
+  // Columns whose centre may lie over [lo, hi] on one axis, one more each side (the edge test
+  // decides); clamped in double first, so a far-away face cannot overflow the int.
+  const auto column_range = [&](double lo, double hi, int axis, int& first, int& last) {
+    const auto column = [&](double x) {
+      return std::clamp((x - grid.lo[axis]) / grid.h[axis] - 0.5, -1.0, double(n));
+    };
+    first = std::max(0, int(std::floor(column(lo))));
+    last = std::min(n - 1, int(std::ceil(column(hi))));
+  };
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+    const int v[3] = {mesh.F(f, 0), mesh.F(f, 1), mesh.F(f, 2)};
+    Eigen::Vector3d p[3];
+    for (int k = 0; k < 3; ++k) p[k] = mesh.V.row(v[k]).transpose();
+    const Eigen::Vector3d lo = p[0].cwiseMin(p[1]).cwiseMin(p[2]);
+    const Eigen::Vector3d hi = p[0].cwiseMax(p[1]).cwiseMax(p[2]);
+    int i0, i1, j0, j1;
+    column_range(lo.x(), hi.x(), 0, i0, i1);
+    column_range(lo.y(), hi.y(), 1, j0, j1);
+    for (int j = j0; j <= j1; ++j) {
+      for (int i = i0; i <= i1; ++i) {
+        const Eigen::Vector3d c = grid.centre(i, j, 0);
+        // Edge k runs p[k] -> p[k+1]; e[k] is twice the signed area (p[k], p[k+1], c), the
+        // barycentric weight of the opposite vertex p[k+2].
+        double e[3];
+        int side = 0;
+        bool hit = true;
+        for (int k = 0; k < 3 && hit; ++k) {
+          const int a = v[k], b = v[(k + 1) % 3];
+          const int s = a < b ? edge_side(p[k], p[(k + 1) % 3], c.x(), c.y(), e[k])
+                              : -edge_side(p[(k + 1) % 3], p[k], c.x(), c.y(), e[k]);
+          if (a > b) e[k] = -e[k];
+          if (s == 0 || (side != 0 && s != side)) hit = false;
+          side = s;
+        }
+        if (!hit) continue;
+        const double sum = e[0] + e[1] + e[2];
+        const double z =
+            sum != 0.0 ? (e[1] * p[0].z() + e[2] * p[1].z() + e[0] * p[2].z()) / sum : p[0].z();
+        columns[static_cast<std::size_t>(j) * n + i].push_back({z, side});
+      }
+    }
+  }
+  std::vector<char> in(static_cast<std::size_t>(grid.cells()), 0);
+  std::vector<Eigen::Index> unsure;  // cells of columns whose crossings do not balance
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < n; ++i) {
+      auto& col = columns[static_cast<std::size_t>(j) * n + i];
+      int total = 0;
+      for (const Crossing& x : col) total += x.sign;
+      if (total != 0) {
+        for (int k = 0; k < n; ++k) unsure.push_back(grid.index(i, j, k));
+        continue;
+      }
+      std::sort(col.begin(), col.end(),
+                [](const Crossing& a, const Crossing& b) { return a.z < b.z; });
+      std::size_t next = 0;
+      int winding = 0;
+      for (int k = 0; k < n; ++k) {
+        const double z = grid.centre(i, j, k).z();
+        while (next < col.size() && col[next].z < z) winding -= col[next++].sign;
+        in[static_cast<std::size_t>(grid.index(i, j, k))] =
+            winding != 0 || (next < col.size() && col[next].z == z);
+      }
+    }
+  }
+  if (!unsure.empty()) {
+    Eigen::MatrixX3d P(static_cast<Eigen::Index>(unsure.size()), 3);
+    for (std::size_t r = 0; r < unsure.size(); ++r) {
+      const Eigen::Index c = unsure[r];
+      P.row(Eigen::Index(r)) =
+          grid.centre(int(c % n), int(c / n % n), int(c / (Eigen::Index(n) * n))).transpose();
+    }
+    const std::vector<bool> exact = inside(mesh, P);
+    for (std::size_t r = 0; r < unsure.size(); ++r)
+      in[static_cast<std::size_t>(unsure[r])] = exact[r];
+  }
+  return in;
+}
+
+/// The surface sample of hausdorff_distance (boundary/measures.h): all vertices, then `count`
+/// points uniform by area from the same generator and seed, so both give the same distance.
+Eigen::MatrixX3d surface_samples(const TriangleMesh& mesh, int count) {
+  const Eigen::Index nf = mesh.F.rows();
+  std::vector<double> cumulative(static_cast<std::size_t>(nf));
+  double total = 0.0;
+  for (Eigen::Index f = 0; f < nf; ++f) {
+    const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0));
+    const Eigen::Vector3d b = mesh.V.row(mesh.F(f, 1));
+    const Eigen::Vector3d c = mesh.V.row(mesh.F(f, 2));
+    total += (b - a).cross(c - a).norm();
+    cumulative[static_cast<std::size_t>(f)] = total;
+  }
+  Eigen::MatrixX3d S(mesh.V.rows() + (total > 0.0 ? count : 0), 3);
+  S.topRows(mesh.V.rows()) = mesh.V;
+  if (total <= 0.0) return S;
+  std::mt19937_64 rng(20260101);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int s = 0; s < count; ++s) {
+    const double pick = unit(rng) * total;
+    const auto f = static_cast<Eigen::Index>(std::min<std::size_t>(
+        std::lower_bound(cumulative.begin(), cumulative.end(), pick) - cumulative.begin(),
+        cumulative.size() - 1));
+    double u = unit(rng), v = unit(rng);
+    if (u + v > 1.0) u = 1.0 - u, v = 1.0 - v;
+    const Eigen::RowVector3d a = mesh.V.row(mesh.F(f, 0));
+    S.row(mesh.V.rows() + s) =
+        a + u * (mesh.V.row(mesh.F(f, 1)) - a) + v * (mesh.V.row(mesh.F(f, 2)) - a);
+  }
+  return S;
+}
+
+/// Largest and mean distance from the surface of A to the surface `b`, over surface_samples(A)
+/// (the mean over the area samples only, which are uniform). `vertex_distances`, when not
+/// empty, holds the (signed) distances of A's vertices to b, already known.
+std::pair<double, double> one_sided(const TriangleMesh& A, const BoundaryClamp& b, int samples,
+                                    const std::vector<double>& vertex_distances = {}) {
+  const Eigen::MatrixX3d S = surface_samples(A, samples);
+  const Eigen::Index nv = A.V.rows();
+  std::vector<double> d;
+  if (!vertex_distances.empty()) {
+    d = vertex_distances;
+    const std::vector<double> more = signed_distances(b, S.bottomRows(S.rows() - nv));
+    d.insert(d.end(), more.begin(), more.end());
+  } else {
+    d = signed_distances(b, S);
+  }
+  for (double& x : d) x = std::abs(x);
+  const auto first = d.begin() + (S.rows() > nv ? nv : 0);
+  const double mean = std::accumulate(first, d.end(), 0.0) / double(d.end() - first);
+  return {*std::max_element(d.begin(), d.end()), mean};
+}
+
+/// Median and p99 of `count` one-point evaluations at master samples (microseconds).
+void time_evaluations(const Mapping& g, const Eigen::MatrixX3d& X, int count, MapQuality& q) {
+  if (count <= 0 || X.rows() == 0) return;
+  std::vector<double> us(static_cast<std::size_t>(count));
+  Eigen::Vector3d y, sink = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d J;
+  for (int w = 0; w < 16; ++w) g.evaluate(X.row(0).transpose(), y, J);  // warm the caches
+  for (int t = 0; t < count; ++t) {
+    const Eigen::Vector3d x = X.row(Eigen::Index(t) * X.rows() / count).transpose();
+    const auto start = Clock::now();
+    g.evaluate(x, y, J);
+    us[static_cast<std::size_t>(t)] =
+        std::chrono::duration<double, std::micro>(Clock::now() - start).count();
+    sink += y + J.col(0);  // keeps the calls from being optimised away
+  }
+  volatile double keep = sink.sum();
+  (void)keep;
+  q.eval_p50_us = quantile(us, 0.50);
+  q.eval_p99_us = quantile(us, 0.99);
+}
+
+void check_boundary(const TriangleMesh& mesh, const char* which) {
+  if (mesh.V.rows() == 0 || mesh.F.rows() == 0) {
+    throw InputError(std::string("the ") + which +
+                     " boundary is empty; give a closed outward triangle mesh");
+  }
+  if (!mesh.V.allFinite()) {
+    throw InputError(std::string("the ") + which +
+                     " boundary has NaN or Inf vertices; give a closed outward triangle mesh");
+  }
+  if (mesh.F.minCoeff() < 0 || mesh.F.maxCoeff() >= mesh.V.rows()) {
+    throw InputError(std::string("the ") + which +
+                     " boundary has a face index outside its vertex list; give a closed mesh");
+  }
+  const double v = volume(mesh);
+  if (!(v > 0.0) || !std::isfinite(v)) {
+    throw InputError(std::string("the ") + which + " boundary encloses a volume of " + number(v) +
+                     " m^3, not > 0; give a closed outward-oriented mesh (check_mesh says why)");
+  }
+}
+
+json finite_or_null(double v) {
+  return std::isfinite(v) ? json(v) : json(nullptr);
+}
+
+json fold_json(const FoldSummary& s) {
+  return {{"points", s.points},
+          {"folded", s.folded},
+          {"fraction", finite_or_null(s.fraction)},
+          {"worst_point_m",
+           {finite_or_null(s.worst_point.x()), finite_or_null(s.worst_point.y()),
+            finite_or_null(s.worst_point.z())}},
+          {"worst_det", finite_or_null(s.worst_det)},
+          {"min_det_rel", finite_or_null(s.min_det_rel)},
+          {"p1_det_rel", finite_or_null(s.p1_det_rel)},
+          {"anisotropy_p50", finite_or_null(s.anisotropy_p50)},
+          {"anisotropy_p99", finite_or_null(s.anisotropy_p99)},
+          {"anisotropy_max", finite_or_null(s.anisotropy_max)}};
+}
+
+/// "12.3 % of the 4000 master samples", or "none of the 0 ..." when there are none.
+std::string share(const FoldSummary& s, const std::string& what) {
+  const std::string of = " of the " + std::to_string(s.points) + " " + what;
+  if (s.points == 0) return "none" + of;
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f %%", 100.0 * s.fraction);
+  return buf + of;
+}
+
+}  // namespace
+
+Eigen::MatrixX3d grid_inside(const TriangleMesh& boundary, int cells) {
+  const Grid grid = box_grid(boundary.V, cells);
+  const std::vector<char> in = inside_cells(boundary, grid);
+  Eigen::MatrixX3d G(std::count(in.begin(), in.end(), 1), 3);
+  Eigen::Index r = 0;
+  for (int k = 0; k < cells; ++k)
+    for (int j = 0; j < cells; ++j)
+      for (int i = 0; i < cells; ++i)
+        if (in[static_cast<std::size_t>(grid.index(i, j, k))]) G.row(r++) = grid.centre(i, j, k);
+  return G;
+}
+
+MapQuality measure_map(const Mapping& g, const TriangleMesh& master_boundary,
+                       const TriangleMesh& slave_boundary, const Eigen::MatrixX3d& master_samples,
+                       const QualityOptions& options) {
+  const auto start = Clock::now();
+  if (options.grid < kMinGrid || options.grid > kMaxGrid) {
+    throw InputError("quality grid = " + std::to_string(options.grid) +
+                     " cells per axis is out of range; use " + std::to_string(kMinGrid) + " to " +
+                     std::to_string(kMaxGrid) + " (at least 40^3 cells)");
+  }
+  if (!(options.sample_rate > 0.0) || !std::isfinite(options.sample_rate)) {
+    throw InputError("sample rate = " + number(options.sample_rate) +
+                     " Hz is not a positive number; give the master samples' rate (e.g. 1000)");
+  }
+  if (options.timing_points < 0) {
+    throw InputError("timing points = " + std::to_string(options.timing_points) +
+                     " is negative; use 0 (no timing) or more");
+  }
+  if (options.surface_samples < 0) {
+    throw InputError("surface samples = " + std::to_string(options.surface_samples) +
+                     " is negative; use 0 (vertices only) or more (default 20000)");
+  }
+  if (!master_samples.allFinite()) {
+    throw InputError("the master samples hold NaN or Inf; filter them out before measuring");
+  }
+  check_boundary(master_boundary, "master");
+  check_boundary(slave_boundary, "slave");
+
+  MapQuality q;
+  // Timed first, on one thread, while no other work runs.
+  time_evaluations(g, master_samples, options.timing_points, q);
+
+  q.volume_change = volume(slave_boundary) / volume(master_boundary);
+  const BoundaryClamp slave(slave_boundary);  // every query against the slave boundary
+
+  // Folds, at the samples and on the grid inside the master boundary.
+  const Eigen::MatrixXd JX = g.evaluate_jacobians(master_samples);
+  q.samples = summarise_folds(master_samples, JX, q.volume_change);
+  q.smoothness_p999 = smoothness(JX);
+  q.smoothness_p999_per_s = q.smoothness_p999 * options.sample_rate;
+  q.grid_cells = Eigen::Index(options.grid) * options.grid * options.grid;
+  const Eigen::MatrixX3d G = grid_inside(master_boundary, options.grid);
+  q.grid = summarise_folds(G, g.evaluate_jacobians(G), q.volume_change);
+
+  // The landmarks and the mapped samples.
+  if (g.source().rows() > 0) q.max_residual = g.landmark_residuals().rowwise().norm().maxCoeff();
+  if (master_samples.rows() > 0) {
+    const std::vector<double> d = signed_distances(slave, g.evaluate(master_samples));
+    q.samples_inside = fraction_at_most_zero(d);
+    q.max_outside = std::max(0.0, *std::max_element(d.begin(), d.end()));
+  }
+
+  // The mapped master boundary against the slave boundary.
+  const TriangleMesh mapped{g.evaluate(master_boundary.V), master_boundary.F};
+  const std::vector<double> vertex_distances = signed_distances(slave, mapped.V);
+  q.boundary_inside = fraction_at_most_zero(vertex_distances);
+  if (mapped.V.allFinite()) {
+    q.volume_ratio = volume(mapped) / volume(slave_boundary);
+    std::optional<BoundaryClamp> image;
+    try {
+      image.emplace(mapped);
+    } catch (const InputError&) {
+      throw InputError(
+          "the master boundary is not a closed manifold mesh; give a closed outward boundary "
+          "(e.g. 'workspan boundary --method alpha-wrap')");
+    }
+    const auto [to_slave, to_slave_mean] =
+        one_sided(mapped, slave, options.surface_samples, vertex_distances);
+    const auto [to_image, to_image_mean] =
+        one_sided(slave_boundary, *image, options.surface_samples);
+    q.hausdorff = std::max(to_slave, to_image);
+    q.mean_distance = 0.5 * (to_slave_mean + to_image_mean);
+    // Reach: cells of one grid over the slave boundary's box, inside both.
+    const Grid grid = box_grid(slave_boundary.V, options.grid);
+    const std::vector<char> in_slave = inside_cells(slave_boundary, grid);
+    const std::vector<char> in_image = inside_cells(mapped, grid);
+    Eigen::Index object = 0, reached = 0;
+    for (std::size_t c = 0; c < in_slave.size(); ++c) {
+      object += in_slave[c];
+      reached += in_slave[c] && in_image[c];
+    }
+    if (object > 0) q.reach = double(reached) / double(object);
+  } else {
+    q.hausdorff = kInf;
+    q.mean_distance = kInf;
+  }
+  q.seconds = seconds_since(start);
+  return q;
+}
+
+bool folds(const MapQuality& quality) {
+  return quality.samples.folded > 0 || quality.grid.folded > 0;
+}
+
+std::string map_quality_json(const MapQuality& q) {
+  const json j = {{"samples", fold_json(q.samples)},
+                  {"grid", fold_json(q.grid)},
+                  {"grid_cells", q.grid_cells},
+                  {"volume_change", finite_or_null(q.volume_change)},
+                  {"max_residual_m", finite_or_null(q.max_residual)},
+                  {"samples_inside", finite_or_null(q.samples_inside)},
+                  {"max_outside_m", finite_or_null(q.max_outside)},
+                  {"boundary_inside", finite_or_null(q.boundary_inside)},
+                  {"volume_ratio", finite_or_null(q.volume_ratio)},
+                  {"hausdorff_m", finite_or_null(q.hausdorff)},
+                  {"mean_distance_m", finite_or_null(q.mean_distance)},
+                  {"reach", finite_or_null(q.reach)},
+                  {"smoothness_p999", finite_or_null(q.smoothness_p999)},
+                  {"smoothness_p999_per_s", finite_or_null(q.smoothness_p999_per_s)},
+                  {"eval_p50_us", finite_or_null(q.eval_p50_us)},
+                  {"eval_p99_us", finite_or_null(q.eval_p99_us)},
+                  {"seconds", finite_or_null(q.seconds)}};
+  return j.dump();
+}
+
+std::string fold_message(const MapQuality& q) {
+  const std::string samples = share(q.samples, "master samples");
+  const std::string grid = share(q.grid, "grid points inside the master boundary");
+  if (q.samples.points == 0 && q.grid.points == 0) {
+    return "g was measured nowhere: " + samples + " and " + grid +
+           "; give master samples or a master boundary that holds grid cells";
+  }
+  // The worse of the two worst points (a non-finite det is the worst).
+  const auto ranked = [](double d) { return std::isfinite(d) ? d : -kInf; };
+  const bool on_grid =
+      q.samples.points == 0 ||
+      (q.grid.points > 0 && ranked(q.grid.worst_det) < ranked(q.samples.worst_det));
+  const FoldSummary& w = on_grid ? q.grid : q.samples;
+  char where[160];
+  std::snprintf(where, sizeof where, "(%.4f, %.4f, %.4f) m", w.worst_point.x(), w.worst_point.y(),
+                w.worst_point.z());
+  const std::string at = std::string(on_grid ? "grid point " : "master sample ") + where;
+  const std::string det = "det dg/dx = " + number(w.worst_det) + " (" + number(w.min_det_rel) +
+                          " x the average volume change " + number(q.volume_change) + ")";
+  if (!folds(q)) {
+    return "g folds nowhere (det dg/dx > 0) on the " + std::to_string(q.samples.points) +
+           " master samples and the " + std::to_string(q.grid.points) +
+           " grid points inside the master boundary; smallest " + det + " at " + at;
+  }
+  return "g folds (det dg/dx <= 0) on " + samples + " and " + grid + ", worst at " + at + " with " +
+         det +
+         ": a hand movement there drives the robot the mirrored way; use a fold-free model "
+         "(radial or flow) or smooth the spline (--lambda)";
+}
+
+}  // namespace workspan
