@@ -1,14 +1,18 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// fig5_pipeline: the paper's Figure 5 as meshes, for its three scenarios (section IV) and both
-// presets of `workspan map`: the raw demonstrations, the two boundaries, the normalised
-// boundaries with the landmark lines (section III-B), the landmark pairs joining each master
-// landmark to its slave partner, and g(master boundary); plus a table of the counts, volumes,
-// pairs and the check numbers of MapReport.
+// fig5_pipeline: the paper's Figure 5 as meshes, for its three scenarios (section IV) and every
+// mapping model of `workspan map` side by side: the paper preset (its thin plate spline) and the
+// recommended preset with each model (radial, its default; flow; tps). Per scenario the raw
+// demonstrations; per variant the two boundaries, the normalised boundaries with the landmark
+// lines (section III-B), the landmark pairs joining each master landmark to its slave partner,
+// and g(master boundary), the image of the master workspace under that model; plus a table of
+// the counts, volumes, pairs and the check numbers of MapReport.
 //
-// Demonstrations are simulated as in tab_map (demo/simulate.h, 45 s at 1 kHz; master seed 1,
-// slave seed 2). The files of one preset are those of `workspan map --export`
-// (write_map_export), plus the normalised meshes and the pair lines, which only the figure
-// needs.
+// Demonstrations are simulated as in tab_map (demo/simulate.h; master seed 1, slave seed 2).
+// The files of one variant are those of `workspan map --export` (write_map_export), plus the
+// normalised meshes and the pair lines, which only the figure needs. Every variant keeps its
+// map when it folds (allow_folds): the paper's spline folds, and the table measures it.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <sstream>
@@ -49,6 +53,45 @@ const std::vector<Scenario>& scenarios() {
   return s;
 }
 
+/// A preset and a mapping model: one folder per scenario, named <preset>_<model>.
+struct Variant {
+  MapPreset preset;
+  MapModel model;
+  std::string name() const { return preset_name(preset) + "_" + map_model_name(model); }
+  MapOptions options() const {
+    MapOverrides o;
+    // Each preset's own model needs no override (a radial override of the paper preset
+    // would be refused for its kernel).
+    if (model != map_options(preset).model) o.model = model;
+    MapOptions m = map_options(preset, o);
+    m.allow_folds = true;  // the paper's spline folds; its folds are what is measured
+    return m;
+  }
+};
+
+/// The paper's Figure 5, and the recommended preset with each mapping model.
+const std::vector<Variant>& variants() {
+  static const std::vector<Variant> v = {{MapPreset::Paper, MapModel::Tps},
+                                         {MapPreset::Recommended, MapModel::Radial},
+                                         {MapPreset::Recommended, MapModel::Flow},
+                                         {MapPreset::Recommended, MapModel::Tps}};
+  return v;
+}
+
+/// A fraction as a percentage, exactly 0 as "0" (so that a tiny fraction is not read as none).
+std::string percent(double f) {
+  if (f == 0.0) return "0";
+  return fixed(100 * f, 100 * f < 0.1 ? 3 : 1) + " %";
+}
+
+/// "-" for a value a model does not have (a condition number without a linear system).
+std::string sci_or_dash(double v) {
+  return std::isfinite(v) ? sci(v) : "–";
+}
+
+constexpr std::uint64_t kMasterSeed = 1;
+constexpr std::uint64_t kSlaveSeed = 2;
+
 /// A simulated demonstration with its time column, as a recording would be.
 PointSet demonstration(const std::string& scenario, std::uint64_t seed) {
   demo::SimulationOptions o;
@@ -86,6 +129,32 @@ void pair_lines(const LandmarkPairs& pairs, Eigen::MatrixX3d& V, Eigen::MatrixX2
   for (Eigen::Index i = 0; i < n; ++i) E.row(i) << int(i), int(n + i);
 }
 
+/// One sentence per variant, from the table's own rows: on how many scenarios it folds, and on
+/// how much of the samples and of the grid.
+std::string fold_summary(
+    const std::vector<std::pair<std::string, std::vector<MapQuality>>>& by_variant) {
+  std::string s = "Folds, from the rows below:";
+  for (std::size_t v = 0; v < by_variant.size(); ++v) {
+    const auto& [name, qs] = by_variant[v];
+    int folding = 0;
+    double most_samples = 0.0, most_grid = 0.0;
+    for (const MapQuality& q : qs) {
+      folding += folds(q);
+      most_samples = std::max(most_samples, q.samples.fraction);
+      most_grid = std::max(most_grid, q.grid.fraction);
+    }
+    s += std::string(v ? ";" : "") + " `" + name + "` folds on " + std::to_string(folding) +
+         " of the " + std::to_string(qs.size()) + " scenarios";
+    if (folding > 0) {
+      s += " (on up to " + percent(most_samples) + " of the samples and " + percent(most_grid) +
+           " of the grid)";
+    }
+  }
+  return s +
+         ". The radial model cannot fold by construction and the flow checks every step "
+         "for it; a spline fitted through the pairs is not constrained.";
+}
+
 void run_fig5(const fs::path& out_dir) {
   // Every folder is made before any file is staged; ExportFolder removes the ones it made if
   // the run fails, after the transaction has removed its staged files (declared after them).
@@ -94,37 +163,30 @@ void run_fig5(const fs::path& out_dir) {
   const auto csv_path = tx.stage(out_dir / "fig5.csv");
   const auto md_path = tx.stage(out_dir / "fig5.md");
   std::ostringstream csv, md;
-  csv << "scenario,preset,master_samples,slave_samples,master_kept,slave_kept,"
+  csv << "scenario,variant,preset,model,master_samples,slave_samples,master_kept,slave_kept,"
          "master_boundary_vertices,slave_boundary_vertices,master_volume_m3,slave_volume_m3,"
-         "mapped_volume_m3,pairs,max_residual_m,condition,bending_energy,boundary_inside,"
-         "samples_inside,max_outside_m,folded\n";
-  md << "Figure 5 of the paper as files: for each scenario the raw demonstrations, and for each "
-        "preset of `workspan map` the two boundaries, the normalised boundaries with the "
-        "landmark lines, the landmark pairs and g(master boundary) (folder per scenario and "
-        "preset). Demonstrations simulated with `demo::simulate` (45 s at 1 kHz; master seed 1, "
-        "slave seed 2). *samples*, *kept*: samples of each demonstration and those left by the "
-        "preset's filter (master / slave); *vertices*: of each boundary; *volume*: of the master "
-        "boundary, the slave boundary and g(master boundary), litres; *residual*: largest "
-        "|g(r_i) - t_i| over the pairs; *inside*: fraction of the master boundary's vertices / of "
-        "the kept master samples whose image lies inside the slave boundary; *outside*: the "
-        "largest distance of a mapped master sample outside it; *folded*: fraction of the kept "
-        "master samples where det(dg/dx) <= 0.\n\n"
-     << "| scenario | preset | samples | kept | vertices | volume (l) | pairs | residual (m) | "
-        "condition | bending energy | inside | outside (mm) | folded |\n"
-     << "|---|---|---|---|---|---|---:|---:|---:|---:|---|---:|---:|\n";
+         "mapped_volume_m3,pairs,flow_steps,max_residual_m,condition,bending_energy,"
+         "boundary_inside,samples_inside,max_outside_m,folded,folded_grid,volume_ratio,"
+         "hausdorff_m,fit_seconds\n";
+  std::ostringstream rows;
+  Eigen::Index samples_m = 0, samples_s = 0;
+  std::vector<std::pair<std::string, std::vector<MapQuality>>> folds_by_variant;
+  for (const Variant& v : variants()) folds_by_variant.push_back({v.name(), {}});
   for (const Scenario& sc : scenarios()) {
     std::fprintf(stderr, "fig5_pipeline: %s\n", sc.label.c_str());
     const fs::path dir = out_dir / sc.folder;
     folders.push_back(std::make_unique<ExportFolder>(dir));
-    const PointSet demo_m = demonstration(sc.master, 1);
-    const PointSet demo_s = demonstration(sc.slave, 2);
+    const PointSet demo_m = demonstration(sc.master, kMasterSeed);
+    const PointSet demo_s = demonstration(sc.slave, kSlaveSeed);
+    samples_m = demo_m.positions.rows();
+    samples_s = demo_s.positions.rows();
     write_point_file(tx.stage(dir / "master_demonstration.ply"), demo_m);
     write_point_file(tx.stage(dir / "slave_demonstration.ply"), demo_s);
-    for (MapPreset preset : {MapPreset::Paper, MapPreset::Recommended}) {
-      const std::string name = preset_name(preset);
+    for (const Variant& variant : variants()) {
+      const std::string name = variant.name();
       const fs::path pdir = dir / name;
       folders.push_back(std::make_unique<ExportFolder>(pdir));
-      const MapResult m = build_map(demo_m.positions, demo_s.positions, map_options(preset));
+      const MapResult m = build_map(demo_m.positions, demo_s.positions, variant.options());
       write_map_export(stage_map_export(tx, pdir), m, demo_m, demo_s);
 
       const LandmarkReport& lr = m.landmarks.report;
@@ -142,33 +204,75 @@ void run_fig5(const fs::path& out_dir) {
       write_ply_lines(tx.stage(pdir / "landmark_pairs.ply"), V, E);
 
       const MapReport& r = m.report;
+      const MapQuality& q = r.quality;
+      for (auto& [n, qs] : folds_by_variant)
+        if (n == name) qs.push_back(q);
+      const std::string preset = preset_name(variant.preset);
+      const std::string model = map_model_name(variant.model);
       const Eigen::Index vm = m.master_boundary.mesh.V.rows(), vs = m.slave_boundary.mesh.V.rows();
-      csv << '"' << sc.label << "\"," << name << "," << r.master.samples << "," << r.slave.samples
-          << "," << r.master.kept << "," << r.slave.kept << "," << vm << "," << vs << ","
+      csv << '"' << sc.label << "\"," << name << "," << preset << "," << model << ","
+          << r.master.samples << "," << r.slave.samples << "," << r.master.kept << ","
+          << r.slave.kept << "," << vm << "," << vs << ","
           << format_double(r.master.measures.volume) << ","
           << format_double(r.slave.measures.volume) << "," << format_double(r.mapped_volume) << ","
-          << r.pairs << "," << format_double(r.max_residual) << "," << format_double(r.condition)
-          << "," << format_double(r.bending_energy) << "," << format_double(r.boundary_inside)
-          << "," << format_double(r.samples_inside) << "," << format_double(r.max_outside) << ","
-          << format_double(r.folded) << "\n";
-      md << "| " << sc.label << " | " << name << " | " << r.master.samples << " / "
-         << r.slave.samples << " | " << r.master.kept << " / " << r.slave.kept << " | " << vm
-         << " / " << vs << " | " << fixed(1000 * r.master.measures.volume, 3) << " / "
-         << fixed(1000 * r.slave.measures.volume, 3) << " / " << fixed(1000 * r.mapped_volume, 3)
-         << " | " << r.pairs << " | " << sci(r.max_residual) << " | " << sci(r.condition) << " | "
-         << sci(r.bending_energy) << " | " << fixed(100 * r.boundary_inside, 1) << " % / "
-         << fixed(100 * r.samples_inside, 1) << " % | " << fixed(1000 * r.max_outside, 1) << " | "
-         << fixed(100 * r.folded, 1) << " % |\n";
+          << r.pairs << "," << r.flow_steps << "," << format_double(r.max_residual) << ","
+          << format_double(r.condition) << "," << format_double(r.bending_energy) << ","
+          << format_double(r.boundary_inside) << "," << format_double(r.samples_inside) << ","
+          << format_double(r.max_outside) << "," << format_double(r.folded) << ","
+          << format_double(q.grid.fraction) << "," << format_double(q.volume_ratio) << ","
+          << format_double(q.hausdorff) << "," << format_double(r.fit_seconds) << "\n";
+      rows << "| " << sc.label << " | " << preset << " | " << model << " | " << r.master.kept
+           << " / " << r.slave.kept << " | " << vm << " / " << vs << " | "
+           << fixed(1000 * r.master.measures.volume, 3) << " / "
+           << fixed(1000 * r.slave.measures.volume, 3) << " / " << fixed(1000 * r.mapped_volume, 3)
+           << " | " << r.pairs << " | " << sci(r.max_residual) << " | " << sci_or_dash(r.condition)
+           << " | " << sci_or_dash(r.bending_energy) << " | " << fixed(100 * r.boundary_inside, 1)
+           << " % / " << fixed(100 * r.samples_inside, 1) << " % | "
+           << fixed(1000 * r.max_outside, 1) << " | " << fixed(q.volume_ratio, 3) << " | "
+           << fixed(1000 * q.hausdorff, 1) << " | " << percent(r.folded) << " / "
+           << percent(q.grid.fraction) << " |\n";
     }
   }
+  md << "Figure 5 of the paper as files: for each scenario the raw demonstrations, and for the "
+        "paper preset of `workspan map` (its thin plate spline) and the recommended preset with "
+        "each mapping model (`radial`, its default; `flow`; `tps`) the two boundaries, the "
+        "normalised boundaries with the landmark lines, the landmark pairs and g(master "
+        "boundary), the image of the master workspace under that model (one folder per scenario "
+        "and variant, named `<preset>_<model>`). Demonstrations simulated with `demo::simulate` "
+        "("
+     << samples_m << " master and " << samples_s << " slave samples; master seed " << kMasterSeed
+     << ", slave seed " << kSlaveSeed
+     << "). Every map is kept even where it folds (`allow_folds`; `workspan map` refuses a "
+        "folding map without `--allow-folds`). *kept*: samples left by the preset's filter "
+        "(master / slave); *vertices*: of each boundary; *volume*: of the master boundary, the "
+        "slave boundary and g(master boundary), litres; *residual*: largest |g(r_i) - t_i| over "
+        "the pairs; *condition*, *bending energy*: of the spline's linear system and of the "
+        "spline (only the tps model solves one); *inside*: fraction of the master boundary's "
+        "vertices / of the kept master samples whose image lies inside the slave boundary; "
+        "*outside*: the largest distance of a mapped master sample outside it; *volume ratio*: "
+        "vol(g(master boundary)) / vol(slave boundary); *Hausdorff*: symmetric distance between "
+        "the surfaces g(master boundary) and slave boundary; *folds*: fraction of the kept "
+        "master samples / of the points of a grid inside the master boundary where "
+        "det(dg/dx) <= 0 (g is not locally invertible there). "
+     << fold_summary(folds_by_variant) << "\n\n"
+     << "| scenario | preset | model | kept | vertices | volume (l) | pairs | residual (m) | "
+        "condition | bending energy | inside | outside (mm) | volume ratio | Hausdorff (mm) | "
+        "folds samples / grid |\n"
+     << "|---|---|---|---|---|---|---:|---:|---:|---:|---|---:|---:|---:|---|\n"
+     << rows.str();
   md << "\nFiles per scenario folder: `master_demonstration.ply`, `slave_demonstration.ply` (the "
-        "raw samples with their time t, Figure 5's first column); per preset folder the export "
+        "raw samples with their time t, Figure 5's first column); per variant folder "
+        "(`paper_tps`, `recommended_radial`, `recommended_flow`, `recommended_tps`) the export "
         "of `workspan map --export` (`master_boundary.ply`, `slave_boundary.ply`: the second "
         "column; `landmarks.csv`, `landmark_rays.ply`, `mapped_master_boundary.ply`: g(master "
-        "boundary), `master_samples.csv`, `slave_samples.csv`, `report.json`) and "
-        "`normalised_master_boundary.ply`, `normalised_slave_boundary.ply`, "
-        "`normalised_landmark_lines.ply` (each boundary divided by its extent and centred on its "
-        "median, with a line from each ray origin to its landmarks: the third column), "
+        "boundary) under that variant's model, `master_samples.csv`, `slave_samples.csv`, "
+        "`report.json`) and `normalised_master_boundary.ply`, `normalised_slave_boundary.ply`, "
+        "`normalised_landmark_lines.ply` (each boundary divided by its extent and centred on the "
+        "preset's ray origin, "
+     << centre_method_name(map_options(MapPreset::Paper).landmarks.centre) << " for the paper and "
+     << centre_method_name(map_options(MapPreset::Recommended).landmarks.centre)
+     << " for the recommended preset (`--centre`), with a line from the origin to each landmark: "
+        "the third column), "
         "`landmark_pairs.ply` (a line from each master landmark to its slave partner: the last "
         "column).\n";
   write_text_file(csv_path, csv.str());
@@ -180,7 +284,7 @@ void run_fig5(const fs::path& out_dir) {
 const cli::ExperimentRegistration registration{
     {"fig5_pipeline",
      "Figure 5: demonstrations, boundaries, normalised boundaries and landmark lines, pairs "
-     "and g(master boundary) per scenario and preset",
+     "and g(master boundary) per scenario, preset and mapping model",
      &run_fig5}};
 
 }  // namespace

@@ -4,7 +4,7 @@
 // stayed straight in the middle of the workspace and bent near its boundary); it shows plots
 // only. Here:
 //
-//  - contours: for each scenario and preset, horizontal loops at 4 heights are pulled back
+//  - contours: for each scenario and variant, horizontal loops at 4 heights are pulled back
 //    through g with the inverse (mapping/inverse.h, invert_path: each point starts from the
 //    previous solution), which gives the master path the patient would have to move. Two loops
 //    a height: on the object's wall (from the slave truth, slightly inside it: what the paper's
@@ -16,8 +16,12 @@
 //    forward through g; each line's largest deviation from its chord, relative to the chord's
 //    length, against the line's distance from the workspace centre.
 //
-// Both presets of `workspan map` side by side (paper: the paper's figure; recommended).
-// Demonstrations as in tab_map and fig5_pipeline (45 s at 1 kHz; master seed 1, slave seed 2).
+// Every mapping model side by side, as in fig5_pipeline: the paper preset (its thin plate
+// spline: the paper's figure) and the recommended preset with each model (radial, its default;
+// flow; tps), one folder per variant named <preset>_<model>. The inverse works for every model
+// (mapping/inverse.h, Mapping overloads; for the radial model inverse_start is already exact).
+// Every variant keeps its map where it folds (allow_folds): the folds are measured.
+// Demonstrations as in tab_map and fig5_pipeline (master seed 1, slave seed 2).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -59,9 +63,43 @@ struct Scenario {
 constexpr int kHeights = 4;             ///< contour heights, at 1/5 .. 4/5 of the object's height
 constexpr int kContourPoints = 180;     ///< points per contour (2 degrees apart)
 constexpr double kWallFraction = 0.9;   ///< contour at 90 % of the way from the axis to the wall
-constexpr int kLineOffsets = 9;         ///< lines per direction, offsets -0.8 .. 0.8
+constexpr int kLineOffsets = 9;         ///< lines per direction, offsets -kLineReach .. kLineReach
+constexpr double kLineReach = 0.8;      ///< outermost offset, as a fraction of the hull's reach
+constexpr double kInnerLines = 0.2;     ///< |offset| <= this: a line near the centre
+constexpr double kOuterLines = 0.6;     ///< |offset| >= this: a line near the boundary
 constexpr int kLinePoints = 101;        ///< points per line
 constexpr double kLineEndInset = 0.02;  ///< each line ends 2 % of its length inside the hull
+
+constexpr std::uint64_t kMasterSeed = 1;
+constexpr std::uint64_t kSlaveSeed = 2;
+
+/// A preset and a mapping model (as fig5_pipeline): one folder per scenario, <preset>_<model>.
+struct Variant {
+  MapPreset preset;
+  MapModel model;
+  std::string name() const { return preset_name(preset) + "_" + map_model_name(model); }
+  MapOptions options() const {
+    MapOverrides o;
+    if (model != map_options(preset).model) o.model = model;
+    MapOptions m = map_options(preset, o);
+    m.allow_folds = true;  // the paper's spline folds; its folds are what is measured
+    return m;
+  }
+};
+
+const std::vector<Variant>& variants() {
+  static const std::vector<Variant> v = {{MapPreset::Paper, MapModel::Tps},
+                                         {MapPreset::Recommended, MapModel::Radial},
+                                         {MapPreset::Recommended, MapModel::Flow},
+                                         {MapPreset::Recommended, MapModel::Tps}};
+  return v;
+}
+
+/// A fraction as a percentage, exactly 0 as "0".
+std::string percent(double f) {
+  if (f == 0.0) return "0";
+  return fixed(100 * f, 100 * f < 0.1 ? 3 : 1) + " %";
+}
 
 Eigen::MatrixX3d demonstration(const std::string& scenario, std::uint64_t seed) {
   demo::SimulationOptions o;
@@ -173,7 +211,7 @@ struct MasterLines {
   Eigen::MatrixX3d points;       ///< #lines * kLinePoints by 3, line after line
   std::vector<char> direction;   ///< 'x' or 'y' per line
   std::vector<double> offset;    ///< signed offset from the centre (metres)
-  std::vector<double> fraction;  ///< offset over the reach on that side, -0.8 .. 0.8
+  std::vector<double> fraction;  ///< offset over the reach on that side, within +-kLineReach
   std::vector<double> length;    ///< metres
 };
 
@@ -193,7 +231,7 @@ MasterLines master_lines(const TriangleMesh& hull, const Eigen::Vector3d& centre
     const double reach_plus = (exit(centre, across) - centre).norm();
     const double reach_minus = (exit(centre, -across) - centre).norm();
     for (int k = 0; k < kLineOffsets; ++k) {
-      const double f = -0.8 + 1.6 * k / (kLineOffsets - 1);
+      const double f = -kLineReach + 2 * kLineReach * k / (kLineOffsets - 1);
       const double offset = f >= 0 ? f * reach_plus : f * reach_minus;
       const Eigen::Vector3d p0 = centre + offset * across;
       const Eigen::Vector3d a = exit(p0, -along), b = exit(p0, along);
@@ -230,49 +268,66 @@ void run_fig6(const fs::path& out_dir) {
       {"1: container -> mug", "1_container_to_mug", "container", "mug"},
       {"2: wrist -> pot", "2_wrist_to_pot", "wrist", "pot"},
       {"3: shoulder -> pot", "3_shoulder_to_pot", "shoulder", "pot", true}};
-  const std::vector<MapPreset> presets = {MapPreset::Paper, MapPreset::Recommended};
+  const std::vector<Variant>& variant_list = variants();
+  const InverseOptions inverse_options;
   std::vector<std::unique_ptr<ExportFolder>> folders;  // outlive tx: see fig5_pipeline
   OutputTransaction tx;
   const auto csv_path = tx.stage(out_dir / "fig6.csv");
   const auto lines_csv_path = tx.stage(out_dir / "fig6_lines.csv");
   const auto md_path = tx.stage(out_dir / "fig6.md");
   std::ostringstream csv, lines_csv, md, lines_md;
-  csv << "scenario,height_m,contour,preset,points,converged,max_residual_m,max_iterations,"
-         "folded_points,stalled_points,g_folded_samples,slave_contour_length_m,"
+  csv << "scenario,height_m,contour,variant,preset,model,points,converged,max_residual_m,"
+         "max_iterations,folded_points,stalled_points,g_folded_samples,g_folded_grid,"
+         "slave_contour_length_m,"
          "master_path_length_m,contour_inside_slave_boundary,path_inside_master_boundary,"
          "path_max_outside_m\n";
-  lines_csv << "scenario,direction,offset_m,offset_fraction,length_m,preset,deviation,"
+  lines_csv << "scenario,direction,offset_m,offset_fraction,length_m,variant,preset,model,"
+               "deviation,"
                "middle_half_deviation,inside_master_boundary\n";
+  std::string variant_names;
+  for (std::size_t p = 0; p < variant_list.size(); ++p)
+    variant_names += (p ? (p + 1 == variant_list.size() ? " and `" : ", `") : "`") +
+                     variant_list[p].name() + "`";
   md << "Figure 6 without a user: horizontal loops of " << kContourPoints << " points at "
-     << kHeights
-     << " heights (1/5 to 4/5 of the object's height), pulled back through g by the inverse "
-        "(`invert_path`, mapping/inverse.h: damped Newton, each point started from the previous "
-        "solution, converged when |g(x) - y| <= 1e-12 m) to the master path the patient would "
-        "have to move. Two loops per height: *object wall*, at 90 % of the way from the object's "
-        "axis to the wall of the slave truth (the contour the paper's user traced), and *slave "
-        "boundary*, at 90 % of the way to the preset's computed slave boundary (inside what g "
-        "was fitted to reach: a 45 s demonstration does not reach every wall). Demonstrations "
-        "simulated with `demo::simulate` (45 s at 1 kHz; master seed 1, slave seed 2), maps by "
-        "`build_map` with each preset. *converged*: points solved, of the loop's points; "
-        "*residual*: largest |g(x) - y| over all points; *iter*: most Newton iterations of one "
-        "point; *g folds*: fraction of the kept master samples where det(dg/dx) <= 0 "
-        "(MapReport::folded); *lengths*: of the slave loop and of the master path (mm); *loop in "
-        "slave boundary*: fraction of the loop inside the computed slave boundary; *path in "
-        "master boundary*: whether the whole master path lies inside the master boundary (else "
-        "the fraction inside and the farthest it leaves it); *inverse*: how the inverse behaved "
-        "where g folds (det dg/dx <= 0 at a solution: a mirrored branch; stalled: a local minimum "
-        "of |g - y|, where the loop leaves the image of the branch the path is on).\n\n"
-     << "| scenario | height (mm) | loop | preset | converged | residual (m) | iter | g folds | "
-        "lengths slave / master (mm) | loop in slave boundary | path in master boundary | "
-        "inverse |\n"
-     << "|---|---:|---|---|---:|---:|---:|---:|---|---:|---|---|\n";
+     << kHeights << " heights (from 1/" << kHeights + 1 << " to " << kHeights << "/" << kHeights + 1
+     << " of the object's height), pulled back through g by the inverse (`invert_path`, "
+        "mapping/inverse.h: damped Newton, each point started from the previous solution, "
+        "converged when |g(x) - y| <= "
+     << sci(inverse_options.tolerance, 0)
+     << " m) to the master path the patient would have to move, for every mapping model: the "
+        "paper preset (its thin plate spline) and the recommended preset with each model ("
+     << variant_names
+     << "; every map kept where it folds, `allow_folds`). Two loops per height: *object wall*, "
+        "at "
+     << fixed(100 * kWallFraction, 0)
+     << " % of the way from the object's axis to the wall of the slave truth (the contour the "
+        "paper's user traced), and *slave boundary*, at the same fraction of the way to the "
+        "variant's computed slave boundary (inside what g was fitted to reach: a demonstration "
+        "does not reach every wall). Demonstrations simulated with `demo::simulate` (master "
+        "seed "
+     << kMasterSeed << ", slave seed " << kSlaveSeed
+     << "), maps by `build_map`. *converged*: points solved, of the loop's points; *residual*: "
+        "largest |g(x) - y| over all points; *iter*: most Newton iterations of one point; *g "
+        "folds*: fraction of the kept master samples / of a grid inside the master boundary "
+        "where det(dg/dx) <= 0 (MapQuality); *lengths*: of the slave loop and of the master "
+        "path (mm); *loop in slave boundary*: fraction of the loop inside the computed slave "
+        "boundary; *path in master boundary*: whether the whole master path lies inside the "
+        "master boundary (else the fraction inside and the farthest it leaves it); *inverse*: "
+        "how the inverse behaved where g folds (det dg/dx <= 0 at a solution: a mirrored "
+        "branch; stalled: a local minimum of |g - y|, where the loop leaves the image of the "
+        "branch the path is on). Where g folds a slave point can have several master preimages "
+        "or none; a fold-free model has exactly one preimage for every point of its image.\n\n"
+     << "| scenario | height (mm) | loop | preset | model | converged | residual (m) | iter | g "
+        "folds samples / grid | lengths slave / master (mm) | loop in slave boundary | path in "
+        "master boundary | inverse |\n"
+     << "|---|---:|---|---|---|---:|---:|---:|---|---|---:|---|---|\n";
 
   for (const Scenario& sc : scenarios) {
     std::fprintf(stderr, "fig6_contours: %s\n", sc.label.c_str());
     const fs::path dir = out_dir / sc.folder;
     folders.push_back(std::make_unique<ExportFolder>(dir));
-    const Eigen::MatrixX3d demo_m = demonstration(sc.master, 1);
-    const Eigen::MatrixX3d demo_s = demonstration(sc.slave, 2);
+    const Eigen::MatrixX3d demo_m = demonstration(sc.master, kMasterSeed);
+    const Eigen::MatrixX3d demo_s = demonstration(sc.slave, kSlaveSeed);
     const TriangleMesh truth = demo::scenario_truth(sc.slave);
     const ContourFrame frame = contour_frame(truth);
     const Eigen::MatrixX3d wall = contours_inside(truth, frame, "the object's wall");
@@ -280,18 +335,18 @@ void run_fig6(const fs::path& out_dir) {
                     loop_edges(kHeights, kContourPoints, {}));
 
     std::vector<MapResult> maps;
-    for (MapPreset p : presets) maps.push_back(build_map(demo_m, demo_s, map_options(p)));
+    for (const Variant& v : variant_list) maps.push_back(build_map(demo_m, demo_s, v.options()));
 
-    // Per preset and family: the slave loops and their master paths, height after height.
+    // Per variant and family: the slave loops and their master paths, height after height.
     struct Family {
       std::string label;
       Eigen::MatrixX3d Y;              // kHeights * kContourPoints by 3
       std::vector<InversePath> paths;  // kHeights
     };
-    std::vector<std::vector<Family>> families(presets.size());
-    for (std::size_t p = 0; p < presets.size(); ++p) {
+    std::vector<std::vector<Family>> families(variant_list.size());
+    for (std::size_t p = 0; p < variant_list.size(); ++p) {
       const MapResult& m = maps[p];
-      const fs::path pdir = dir / preset_name(presets[p]);
+      const fs::path pdir = dir / variant_list[p].name();
       folders.push_back(std::make_unique<ExportFolder>(pdir));
       const Eigen::MatrixX3d recorded =
           contours_inside(m.slave_boundary.mesh, frame, "the slave boundary");
@@ -304,7 +359,7 @@ void run_fig6(const fs::path& out_dir) {
         for (int h = 0; h < kHeights; ++h) {
           const Eigen::MatrixX3d Y = fam.Y.middleRows(h * kContourPoints, kContourPoints);
           fam.paths.push_back(
-              invert_path(m.spline, Y, inverse_start(m.spline, Y.row(0).transpose())));
+              invert_path(m.mapping, Y, inverse_start(m.mapping, Y.row(0).transpose())));
           X.middleRows(h * kContourPoints, kContourPoints) = fam.paths.back().X;
           for (const InverseResult& r : fam.paths.back().points) converged.push_back(r.converged);
         }
@@ -317,7 +372,7 @@ void run_fig6(const fs::path& out_dir) {
     for (int h = 0; h < kHeights; ++h) {
       const double z = frame.heights[std::size_t(h)];
       for (std::size_t f = 0; f < 2; ++f) {
-        for (std::size_t p = 0; p < presets.size(); ++p) {
+        for (std::size_t p = 0; p < variant_list.size(); ++p) {
           const MapResult& m = maps[p];
           const Family& fam = families[p][f];
           const Eigen::MatrixX3d Y = fam.Y.middleRows(h * kContourPoints, kContourPoints);
@@ -334,30 +389,35 @@ void run_fig6(const fs::path& out_dir) {
           }
           const double n = double(Y.rows());
           const double slave_length = loop_length(Y), master_length = loop_length(path.X);
-          const std::string name = preset_name(presets[p]);
-          csv << '"' << sc.label << "\"," << format_double(z) << ",\"" << fam.label << "\"," << name
-              << "," << Y.rows() << "," << path.converged << "," << format_double(path.max_residual)
-              << "," << path.max_iterations << "," << path.folded << "," << stalled << ","
-              << format_double(m.report.folded) << "," << format_double(slave_length) << ","
-              << format_double(master_length) << "," << format_double(in_slave / n) << ","
-              << format_double(in_master / n) << "," << format_double(outside) << "\n";
+          const std::string preset = preset_name(variant_list[p].preset);
+          const std::string model = map_model_name(variant_list[p].model);
+          const MapQuality& q = m.report.quality;
+          csv << '"' << sc.label << "\"," << format_double(z) << ",\"" << fam.label << "\","
+              << variant_list[p].name() << "," << preset << "," << model << "," << Y.rows() << ","
+              << path.converged << "," << format_double(path.max_residual) << ","
+              << path.max_iterations << "," << path.folded << "," << stalled << ","
+              << format_double(q.samples.fraction) << "," << format_double(q.grid.fraction) << ","
+              << format_double(slave_length) << "," << format_double(master_length) << ","
+              << format_double(in_slave / n) << "," << format_double(in_master / n) << ","
+              << format_double(outside) << "\n";
           const std::string inside_text =
               in_master == Y.rows() ? "yes"
                                     : "no: " + fixed(100 * in_master / n, 1) + " % in, up to " +
                                           fixed(1000 * outside, 1) + " mm out";
           md << "| " << sc.label << " | " << fixed(1000 * z, 1) << " | " << fam.label << " | "
-             << name << " | " << path.converged << " / " << Y.rows() << " | "
+             << preset << " | " << model << " | " << path.converged << " / " << Y.rows() << " | "
              << sci(path.max_residual) << " | " << path.max_iterations << " | "
-             << fixed(100 * m.report.folded, 1) << " % | " << fixed(1000 * slave_length, 0) << " / "
-             << fixed(1000 * master_length, 0) << " | " << fixed(100 * in_slave / n, 1) << " % | "
-             << inside_text << " | " << fold_behaviour(path) << " |\n";
+             << percent(q.samples.fraction) << " / " << percent(q.grid.fraction) << " | "
+             << fixed(1000 * slave_length, 0) << " / " << fixed(1000 * master_length, 0) << " | "
+             << fixed(100 * in_slave / n, 1) << " % | " << inside_text << " | "
+             << fold_behaviour(path) << " |\n";
         }
       }
     }
 
     if (!sc.lines) continue;
     // The master lines: through the convex hull of the raw master demonstration (the same
-    // lines for both presets), in the horizontal plane through its centroid.
+    // lines for every variant), in the horizontal plane through its centroid.
     BoundaryOptions hull_options;
     hull_options.method = BoundaryMethod::Convex;
     const TriangleMesh hull = compute_boundary(demo_m, hull_options).mesh;
@@ -365,15 +425,15 @@ void run_fig6(const fs::path& out_dir) {
     const MasterLines L = master_lines(hull, centre);
     const Eigen::Index lines = Eigen::Index(L.length.size());
     write_ply_lines(tx.stage(dir / "master_lines.ply"), L.points, line_edges(lines, kLinePoints));
-    // Per preset and line: deviation of the whole line, of its middle half, and the fraction of
-    // the line inside the preset's master boundary.
+    // Per variant and line: deviation of the whole line, of its middle half, and the fraction of
+    // the line inside the variant's master boundary.
     const Eigen::Index quarter = kLinePoints / 4, half = kLinePoints - 2 * quarter;
-    std::vector<std::vector<double>> deviation(presets.size()), middle(presets.size()),
-        inside_fraction(presets.size());
-    for (std::size_t p = 0; p < presets.size(); ++p) {
+    std::vector<std::vector<double>> deviation(variant_list.size()), middle(variant_list.size()),
+        inside_fraction(variant_list.size());
+    for (std::size_t p = 0; p < variant_list.size(); ++p) {
       const MapResult& m = maps[p];
-      const Eigen::MatrixX3d mapped = m.spline.evaluate(L.points);
-      write_ply_lines(tx.stage(dir / preset_name(presets[p]) / "mapped_lines.ply"), mapped,
+      const Eigen::MatrixX3d mapped = m.mapping.evaluate(L.points);
+      write_ply_lines(tx.stage(dir / variant_list[p].name() / "mapped_lines.ply"), mapped,
                       line_edges(lines, kLinePoints));
       const BoundaryClamp master(m.master_boundary.mesh);
       for (Eigen::Index l = 0; l < lines; ++l) {
@@ -390,55 +450,63 @@ void run_fig6(const fs::path& out_dir) {
              << "): in the horizontal plane through the centroid of the convex hull of the master "
                 "demonstration, "
              << kLineOffsets << " lines along x and " << kLineOffsets
-             << " along y, offset from the centroid by -0.8 .. 0.8 of the hull's reach on that "
-                "side (*offset*: signed, mm, and as that fraction of the reach), each clipped to "
-                "the hull less 2 % at each end and sampled at "
-             << kLinePoints
-             << " points; the same lines for both presets. *deviation*: largest distance of "
+             << " along y, offset from the centroid by -" << fixed(kLineReach, 1) << " .. "
+             << fixed(kLineReach, 1)
+             << " of the hull's reach on that side (*offset*: signed, mm, and as that fraction of "
+                "the reach), each clipped to the hull less "
+             << fixed(100 * kLineEndInset, 0) << " % at each end and sampled at " << kLinePoints
+             << " points; the same lines for every variant. *deviation*: largest distance of "
                 "g(line) from the chord joining its mapped ends, over the chord's length (0 for "
                 "a line that stays straight); *middle half*: the same for the middle half of the "
                 "line alone (its ends are on the boundary); *in boundary*: fraction of the line "
-                "inside that preset's master boundary (outside it g extrapolates).\n\n"
-             << "| line | offset (mm) | offset / reach | length (mm) | deviation paper / "
-                "recommended | middle half paper / recommended | in boundary paper / "
-                "recommended |\n"
+                "inside that variant's master boundary (outside it g extrapolates). Each cell "
+                "lists the variants in the order "
+             << variant_names << ".\n\n"
+             << "| line | offset (mm) | offset / reach | length (mm) | deviation | middle half | "
+                "in boundary |\n"
              << "|---|---:|---:|---:|---|---|---|\n";
+    const auto cells = [&](const std::vector<std::vector<double>>& v, std::size_t i, int digits) {
+      std::string c;
+      for (std::size_t p = 0; p < v.size(); ++p)
+        c += (p ? " / " : "") + fixed(100 * v[p][i], digits) + " %";
+      return c;
+    };
     for (Eigen::Index l = 0; l < lines; ++l) {
       const std::size_t i = std::size_t(l);
-      for (std::size_t p = 0; p < presets.size(); ++p) {
+      for (std::size_t p = 0; p < variant_list.size(); ++p) {
         lines_csv << '"' << sc.label << "\"," << L.direction[i] << "," << format_double(L.offset[i])
                   << "," << format_double(L.fraction[i]) << "," << format_double(L.length[i]) << ","
-                  << preset_name(presets[p]) << "," << format_double(deviation[p][i]) << ","
-                  << format_double(middle[p][i]) << "," << format_double(inside_fraction[p][i])
-                  << "\n";
+                  << variant_list[p].name() << "," << preset_name(variant_list[p].preset) << ","
+                  << map_model_name(variant_list[p].model) << "," << format_double(deviation[p][i])
+                  << "," << format_double(middle[p][i]) << ","
+                  << format_double(inside_fraction[p][i]) << "\n";
       }
       lines_md << "| along " << L.direction[i] << " | " << fixed(1000 * L.offset[i], 1) << " | "
                << fixed(L.fraction[i], 1) << " | " << fixed(1000 * L.length[i], 1) << " | "
-               << fixed(100 * deviation[0][i], 2) << " % / " << fixed(100 * deviation[1][i], 2)
-               << " % | " << fixed(100 * middle[0][i], 2) << " % / " << fixed(100 * middle[1][i], 2)
-               << " % | " << fixed(100 * inside_fraction[0][i], 0) << " % / "
-               << fixed(100 * inside_fraction[1][i], 0) << " % |\n";
+               << cells(deviation, i, 2) << " | " << cells(middle, i, 2) << " | "
+               << cells(inside_fraction, i, 0) << " |\n";
     }
     // The paper's claim as numbers: central lines against the outer ones.
-    lines_md << "\nMean over the lines with |offset / reach| <= 0.2 against those with >= 0.6, "
-                "of the deviation and of the middle half's:";
-    for (std::size_t p = 0; p < presets.size(); ++p) {
+    lines_md << "\nMean over the lines with |offset / reach| <= " << fixed(kInnerLines, 1)
+             << " against those with >= " << fixed(kOuterLines, 1)
+             << ", of the deviation and of the middle half's:";
+    for (std::size_t p = 0; p < variant_list.size(); ++p) {
       double inner = 0.0, outer = 0.0, inner_mid = 0.0, outer_mid = 0.0;
       int n_inner = 0, n_outer = 0;
       for (std::size_t i = 0; i < L.fraction.size(); ++i) {
         const double f = std::abs(L.fraction[i]);
-        if (f <= 0.2 + 1e-9) {
+        if (f <= kInnerLines + 1e-9) {
           inner += deviation[p][i];
           inner_mid += middle[p][i];
           ++n_inner;
         }
-        if (f >= 0.6 - 1e-9) {
+        if (f >= kOuterLines - 1e-9) {
           outer += deviation[p][i];
           outer_mid += middle[p][i];
           ++n_outer;
         }
       }
-      lines_md << (p ? "; " : " ") << preset_name(presets[p]) << " "
+      lines_md << (p ? "; " : " ") << "`" << variant_list[p].name() << "` "
                << fixed(100 * inner / n_inner, 2) << " % against "
                << fixed(100 * outer / n_outer, 2) << " % (middle half "
                << fixed(100 * inner_mid / n_inner, 2) << " % against "
@@ -447,10 +515,13 @@ void run_fig6(const fs::path& out_dir) {
     lines_md << ".\n";
   }
   md << lines_md.str();
-  md << "\nFiles (PLY line sets): per scenario folder `wall_contours.ply`, per preset folder "
+  md << "\nFiles (PLY line sets): per scenario folder `wall_contours.ply`, per variant folder "
+        "(<preset>_<model>: "
+     << variant_names
+     << ") "
         "`boundary_contours.ply` (the loops), `master_paths_wall.ply` and "
         "`master_paths_boundary.ply` (their master paths; a segment is left out where an end did "
-        "not converge); scenario 3 also `master_lines.ply` and per preset `mapped_lines.ply`.\n";
+        "not converge); scenario 3 also `master_lines.ply` and per variant `mapped_lines.ply`.\n";
   write_text_file(csv_path, csv.str());
   write_text_file(lines_csv_path, lines_csv.str());
   write_text_file(md_path, md.str());
@@ -461,7 +532,7 @@ void run_fig6(const fs::path& out_dir) {
 const cli::ExperimentRegistration registration{
     {"fig6_contours",
      "Figure 6: object contours pulled back through the inverse of g, and straight master lines "
-     "mapped forward (scenario 3), per preset",
+     "mapped forward (scenario 3), per preset and mapping model",
      &run_fig6}};
 
 }  // namespace

@@ -1,25 +1,57 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// tab_map: the whole pipeline (`workspan map`, pipeline/pipeline.h) with its two presets, and
-// single changes to the recommended one, on the paper's three scenarios (section IV).
+// tab_map: the whole pipeline (`workspan map`, pipeline/pipeline.h) with its two presets, every
+// mapping model and ray origin, single changes to the recommended preset, the recommended
+// preset onto the object's true boundary (`map --slave-boundary`), and two baselines a
+// teleoperation researcher compares with (uniform scaling, per-axis scaling of the bounding
+// boxes), on the paper's three scenarios (section IV), the C-shaped hypertonic arm and
+// demonstrations with 1 % spikes.
 //
-// Demonstrations are simulated (demo/simulate.h, 45 s at 1 kHz; master seed 1, slave seed 2,
-// as tab_landmarks) and each scenario has a ground truth (demo::scenario_truth), so a row can
-// be scored where the paper could only plot: how well each boundary follows its workspace
-// (volume IoU with the truth), and where the mapped master samples land (inside the slave's
-// TRUE workspace, the object, is what the robot needs).
+// Every row is scored by the pipeline's own check (measure_map, pipeline/quality.h): folds on
+// the samples and on a grid, det and anisotropy percentiles, the landmark residual, where the
+// mapped samples and g(master boundary) land against the slave boundary, reach, smoothness and
+// evaluation time. The baselines are affine maps built as a ThinPlateSpline without kernel
+// centres and measured with the same call against the recommended run's boundaries. Each
+// scenario has a ground truth (demo::scenario_truth), so the boundaries (volume IoU) and the
+// mapped samples (inside the object) are scored against it too.
+//
+// The paper's thin plate spline folds (det dg/dx <= 0), and build_map refuses a folding map
+// unless allow_folds is set: every variant here sets it, so that the folds are measured rather
+// than refused, and the note column says which rows `workspan map` would refuse.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <exception>
+#include <limits>
+#include <optional>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "boundary/measures.h"
 #include "cli/experiment.h"
 #include "common/csv.h"
+#include "common/error.h"
 #include "common/output.h"
+#include "common/subdivide.h"
 #include "demo/simulate.h"
 #include "pipeline/pipeline.h"
+#include "pipeline/quality.h"
 
 namespace workspan::cli {
 namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+constexpr std::uint64_t kMasterSeed = 1;
+constexpr std::uint64_t kSlaveSeed = 2;
+// g(master boundary) is measured on the master boundary subdivided to edges of at most this
+// fraction of its bounding-box diagonal (and at most this many faces): the values build_map
+// uses (pipeline.cpp), so that a baseline is measured on the same surface as a pipeline row.
+constexpr double kMappedBoundaryEdge = 0.02;
+constexpr Eigen::Index kMappedBoundaryFaces = 100000;
+// The note column keeps an error's first words.
+constexpr int kNoteWords = 24;
 
 struct Scenario {
   std::string label;
@@ -28,9 +60,30 @@ struct Scenario {
   double outliers = 0.0;  ///< fraction of spikes in both demonstrations
 };
 
+enum class Kind {
+  Pipeline,  ///< build_map on the two demonstrations
+  Truth,     ///< build_map onto the slave truth (`map --slave-boundary`)
+  Uniform,   ///< baseline: g(x) = o_s + k (x - o_m), k = cbrt(vol slave / vol master)
+  Box,       ///< baseline: g(x) = c_s + (x - c_m) .* ext_s ./ ext_m, bounding boxes
+};
+
 struct Variant {
   std::string label;
+  Kind kind = Kind::Pipeline;
   MapOptions options;
+  bool spikes_only = false;  ///< only where the demonstrations have outliers (filter rows)
+};
+
+/// One row of the table: what was measured, or the note saying why nothing was.
+struct Row {
+  std::string scenario, variant, model, centre, note;
+  bool ran = false;
+  Eigen::Index master_kept = 0, slave_kept = 0, pairs = 0;
+  int flow_steps = 0;
+  double condition = kNaN, bending_energy = kNaN;
+  double fit_seconds = kNaN, total_seconds = kNaN;
+  double master_iou = kNaN, slave_iou = kNaN, in_object = kNaN;
+  MapQuality q;
 };
 
 Eigen::MatrixX3d demonstration(const std::string& scenario, std::uint64_t seed, double outliers) {
@@ -41,65 +94,307 @@ Eigen::MatrixX3d demonstration(const std::string& scenario, std::uint64_t seed, 
   return demo::simulate(o).positions;
 }
 
-/// Fraction of the cells of a grid over `truth` (cell edge: its bounding-box diagonal / 25)
-/// whose centre lies inside `truth` and that hold at least one of the points P: how much of
-/// the object the mapped master samples reach.
-double coverage(const TriangleMesh& truth, const Eigen::MatrixX3d& P) {
-  const Eigen::RowVector3d lo = truth.V.colwise().minCoeff(), hi = truth.V.colwise().maxCoeff();
-  const double cell = (hi - lo).norm() / 25.0;
-  const Eigen::Array3i n = ((hi - lo) / cell).array().ceil().cast<int>().max(1);
-  const auto index = [&](int i, int j, int k) { return (std::size_t(k) * n(1) + j) * n(0) + i; };
-  Eigen::MatrixX3d centres(n.prod(), 3);
-  for (int k = 0; k < n(2); ++k)
-    for (int j = 0; j < n(1); ++j)
-      for (int i = 0; i < n(0); ++i)
-        centres.row(Eigen::Index(index(i, j, k))) =
-            lo + cell * Eigen::RowVector3d(i + 0.5, j + 0.5, k + 0.5);
-  const std::vector<bool> in = inside(truth, centres);
-  std::vector<char> hit(in.size(), 0);
-  for (Eigen::Index r = 0; r < P.rows(); ++r) {
-    const Eigen::Array3d c = (P.row(r) - lo).array() / cell;
-    if ((c < 0).any() || (c >= n.cast<double>()).any()) continue;
-    hit[index(int(c(0)), int(c(1)), int(c(2)))] = 1;
-  }
-  std::size_t total = 0, reached = 0;
-  for (std::size_t c = 0; c < in.size(); ++c) {
-    total += in[c];
-    reached += in[c] && hit[c];
-  }
-  return total ? double(reached) / double(total) : 0.0;
+MapOptions with_folds_allowed(MapOptions o) {
+  // The paper's spline folds, and its folds are what is measured: keep every map (the note
+  // says which ones `workspan map` refuses).
+  o.allow_folds = true;
+  return o;
 }
 
 std::vector<Variant> variants() {
   std::vector<Variant> v;
-  const auto with = [](MapPreset p, const std::string& label, auto&& set) {
+  const auto pipeline = [](MapPreset p, const std::string& label, auto&& set) {
     MapOverrides o;
     set(o);
-    return Variant{label, map_options(p, o)};
+    return Variant{label, Kind::Pipeline, with_folds_allowed(map_options(p, o))};
   };
-  v.push_back({"paper", map_options(MapPreset::Paper)});
-  v.push_back(with(MapPreset::Paper, "paper, downsample=10000",
-                   [](MapOverrides& o) { o.filter = "downsample=10000"; }));
-  v.push_back({"recommended", map_options(MapPreset::Recommended)});
-  v.push_back(with(MapPreset::Recommended, "recommended, --filter none",
-                   [](MapOverrides& o) { o.filter = "none"; }));
-  v.push_back(with(MapPreset::Recommended, "recommended, --filter ror (r = 1.5 mm)",
-                   [](MapOverrides& o) { o.filter = "ror"; }));
-  v.push_back(with(MapPreset::Recommended, "recommended, --boundary alpha-wrap",
-                   [](MapOverrides& o) { o.boundary = BoundaryMethod::AlphaWrap; }));
+  const auto none = [](MapOverrides&) {};
+  v.push_back(pipeline(MapPreset::Paper, "paper (tps, median)", none));
+  v.push_back(pipeline(MapPreset::Paper, "paper, downsample=10000",
+                       [](MapOverrides& o) { o.filter = "downsample=10000"; }));
+  v.push_back(pipeline(MapPreset::Recommended, "recommended (radial, deepest)", none));
+  v.push_back(pipeline(MapPreset::Recommended, "recommended, --model flow",
+                       [](MapOverrides& o) { o.model = MapModel::Flow; }));
+  v.push_back(pipeline(MapPreset::Recommended, "recommended, --model tps",
+                       [](MapOverrides& o) { o.model = MapModel::Tps; }));
+  v.push_back(pipeline(MapPreset::Recommended, "recommended, --centre median",
+                       [](MapOverrides& o) { o.centre = CentreMethod::Median; }));
+  v.push_back(pipeline(MapPreset::Recommended, "recommended, --model tps --centre median",
+                       [](MapOverrides& o) {
+                         o.model = MapModel::Tps;
+                         o.centre = CentreMethod::Median;
+                       }));
+  v.push_back(pipeline(MapPreset::Recommended, "recommended, --model tps --kernel paper",
+                       [](MapOverrides& o) {
+                         o.model = MapModel::Tps;
+                         o.kernel = Kernel::Paper;
+                       }));
+  // The radial model refuses the slices and alpha-wrap boundaries where they are not
+  // star-shaped from their origins (the alpha-wrap row shows the refusal); the flow maps both.
+  v.push_back(pipeline(MapPreset::Recommended, "recommended, --boundary slices --model flow",
+                       [](MapOverrides& o) {
+                         o.boundary = BoundaryMethod::Slices;
+                         o.model = MapModel::Flow;
+                       }));
+  v.push_back(pipeline(MapPreset::Recommended, "recommended, --boundary alpha-wrap",
+                       [](MapOverrides& o) { o.boundary = BoundaryMethod::AlphaWrap; }));
+  v.push_back(pipeline(MapPreset::Recommended, "recommended, --boundary alpha-wrap --model flow",
+                       [](MapOverrides& o) {
+                         o.boundary = BoundaryMethod::AlphaWrap;
+                         o.model = MapModel::Flow;
+                       }));
   {
-    Variant w = with(MapPreset::Recommended, "recommended, alpha-wrap alpha = diag/5",
-                     [](MapOverrides& o) { o.boundary = BoundaryMethod::AlphaWrap; });
-    w.options.boundary.wrap_alpha_fraction = 0.2;
-    v.push_back(w);
+    Variant f = pipeline(MapPreset::Recommended, "recommended, --filter none",
+                         [](MapOverrides& o) { o.filter = "none"; });
+    f.spikes_only = true;  // on a clean recording the filter removes nothing: the same row
+    v.push_back(f);
   }
-  v.push_back(with(MapPreset::Recommended, "recommended, --boundary slices",
-                   [](MapOverrides& o) { o.boundary = BoundaryMethod::Slices; }));
-  v.push_back(with(MapPreset::Recommended, "recommended, --landmarks paper-rays",
-                   [](MapOverrides& o) { o.landmarks = LandmarkMethod::PaperRays; }));
-  v.push_back(with(MapPreset::Recommended, "recommended, --kernel paper",
-                   [](MapOverrides& o) { o.kernel = Kernel::Paper; }));
+  {
+    Variant t =
+        pipeline(MapPreset::Recommended, "recommended, --slave-boundary (the object)", none);
+    t.kind = Kind::Truth;
+    v.push_back(t);
+  }
+  const MapOptions recommended = with_folds_allowed(map_options(MapPreset::Recommended));
+  v.push_back({"baseline: uniform scaling about the origins", Kind::Uniform, recommended});
+  v.push_back({"baseline: per-axis scaling of the boxes", Kind::Box, recommended});
   return v;
+}
+
+/// The first kNoteWords words of an error message, for the note column.
+std::string first_words(const std::string& message) {
+  std::istringstream in(message);
+  std::string word, out;
+  int n = 0;
+  while (in >> word) {
+    if (n == kNoteWords) return out + " ...";
+    out += (n++ ? " " : "") + word;
+  }
+  return out;
+}
+
+/// An affine map g(x) = b + A x as a thin plate spline without kernel centres (SplineParts:
+/// centre 0 and scale 1, so affine row 0 is b and rows 1..3 are A^T), carrying the landmark
+/// pairs so that its residual at them is measured like a fitted model's.
+Mapping affine_mapping(const Eigen::Matrix3d& A, const Eigen::Vector3d& b,
+                       const LandmarkPairs& pairs) {
+  SplineParts p;
+  p.kernel = Kernel::Biharmonic;
+  p.centre = Eigen::Vector3d::Zero();
+  p.scale = 1.0;
+  p.affine.row(0) = b.transpose();
+  p.affine.bottomRows<3>() = A.transpose();
+  p.source = pairs.master;
+  p.target = pairs.slave;
+  p.bending_energy = 0.0;
+  return Mapping(ThinPlateSpline(std::move(p)));
+}
+
+/// Volume IoU of a boundary with a truth, once per distinct boundary (model changes keep the
+/// boundaries, and the exact IoU costs a corefinement).
+class IouCache {
+ public:
+  explicit IouCache(const TriangleMesh& truth) : truth_(truth) {}
+  double operator()(const TriangleMesh& mesh) {
+    for (const auto& [m, iou] : seen_)
+      if (m.V.rows() == mesh.V.rows() && m.F.rows() == mesh.F.rows() && m.V == mesh.V &&
+          m.F == mesh.F)
+        return iou;
+    const double iou = volume_iou(mesh, truth_);
+    seen_.emplace_back(mesh, iou);
+    return iou;
+  }
+
+ private:
+  const TriangleMesh& truth_;
+  std::vector<std::pair<TriangleMesh, double>> seen_;
+};
+
+void fill_from_result(Row& row, const MapResult& m, const TriangleMesh& truth_s) {
+  const MapReport& r = m.report;
+  row.ran = true;
+  row.master_kept = r.master.kept;
+  row.slave_kept = r.slave.kept;
+  row.pairs = r.pairs;
+  row.flow_steps = r.flow_steps;
+  row.condition = r.condition;
+  row.bending_energy = r.bending_energy;
+  row.fit_seconds = r.fit_seconds;
+  row.total_seconds = r.total_seconds;
+  row.q = r.quality;
+  row.in_object = fraction_inside(truth_s, m.mapping.evaluate(m.master_samples));
+}
+
+/// The note of a row that ran: what `workspan map` would do with this map.
+std::string fold_note(const Row& row) {
+  if (!folds(row.q)) return "";
+  return "folds: `map` refuses it without --allow-folds";
+}
+
+// ---- cells ----
+
+std::string dash() {
+  return "–";
+}
+
+/// A fraction as a percentage: exactly 0 as "0", tiny ones in scientific notation.
+std::string percent(double f, int digits = 1) {
+  if (!std::isfinite(f)) return dash();
+  if (f == 0.0) return "0";
+  const double p = 100.0 * f;
+  if (std::abs(p) < std::pow(10.0, -digits)) return sci(p, 0) + " %";
+  return fixed(p, digits) + " %";
+}
+
+/// Three significant digits.
+std::string sig(double v) {
+  if (std::isnan(v)) return dash();
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
+std::string fixed_or_dash(double v, int digits) {
+  return std::isfinite(v) ? fixed(v, digits) : (std::isinf(v) ? "inf" : dash());
+}
+
+std::string csv_number(double v) {
+  return std::isnan(v) ? "" : format_double(v);
+}
+
+std::string md_escape(std::string s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '|') out += '\\';
+    out += c;
+  }
+  return out;
+}
+
+std::string quoted(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
+
+const char* kCsvHeader =
+    "scenario,variant,model,centre,note,master_kept,slave_kept,pairs,flow_steps,condition,"
+    "bending_energy,folded_samples,folded_grid,grid_points,min_det_rel_samples,min_det_rel_grid,"
+    "p1_det_rel_samples,p1_det_rel_grid,anisotropy_p99_samples,anisotropy_p99_grid,"
+    "max_residual_m,samples_inside,max_outside_m,boundary_inside,volume_ratio,hausdorff_m,"
+    "mean_distance_m,reach,smoothness_p999,eval_p99_us,fit_seconds,total_seconds,master_iou,"
+    "slave_iou,samples_in_object\n";
+
+void write_csv_row(std::ostringstream& csv, const Row& r) {
+  csv << quoted(r.scenario) << "," << quoted(r.variant) << "," << r.model << "," << r.centre << ","
+      << quoted(r.note) << ",";
+  if (!r.ran) {
+    // The measured columns stay empty.
+    for (int i = 0; i < 30; ++i) csv << (i ? "," : "");
+    csv << "\n";
+    return;
+  }
+  const MapQuality& q = r.q;
+  csv << r.master_kept << "," << r.slave_kept << "," << r.pairs << "," << r.flow_steps << ","
+      << csv_number(r.condition) << "," << csv_number(r.bending_energy) << ","
+      << csv_number(q.samples.fraction) << "," << csv_number(q.grid.fraction) << ","
+      << q.grid.points << "," << csv_number(q.samples.min_det_rel) << ","
+      << csv_number(q.grid.min_det_rel) << "," << csv_number(q.samples.p1_det_rel) << ","
+      << csv_number(q.grid.p1_det_rel) << "," << csv_number(q.samples.anisotropy_p99) << ","
+      << csv_number(q.grid.anisotropy_p99) << "," << csv_number(q.max_residual) << ","
+      << csv_number(q.samples_inside) << "," << csv_number(q.max_outside) << ","
+      << csv_number(q.boundary_inside) << "," << csv_number(q.volume_ratio) << ","
+      << csv_number(q.hausdorff) << "," << csv_number(q.mean_distance) << "," << csv_number(q.reach)
+      << "," << csv_number(q.smoothness_p999) << "," << csv_number(q.eval_p99_us) << ","
+      << csv_number(r.fit_seconds) << "," << csv_number(r.total_seconds) << ","
+      << csv_number(r.master_iou) << "," << csv_number(r.slave_iou) << ","
+      << csv_number(r.in_object) << "\n";
+}
+
+const char* kMdHeader =
+    "| variant | folds samples / grid | min det_rel samples / grid | p1 det_rel samples / grid | "
+    "anisotropy p99 samples / grid | residual (m) | inside | outside (mm) | volume | Hausdorff "
+    "(mm) | reach | smoothness p99.9 | eval p99 (us) | fit (ms) | IoU master / slave | in object "
+    "| note |\n"
+    "|---|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---|\n";
+
+void write_md_row(std::ostringstream& md, const Row& r) {
+  md << "| " << r.variant << " | ";
+  if (!r.ran) {
+    for (int i = 0; i < 15; ++i) md << dash() << " | ";
+    md << md_escape(r.note) << " |\n";
+    return;
+  }
+  const MapQuality& q = r.q;
+  md << percent(q.samples.fraction) << " / " << percent(q.grid.fraction) << " | "
+     << sig(q.samples.min_det_rel) << " / " << sig(q.grid.min_det_rel) << " | "
+     << sig(q.samples.p1_det_rel) << " / " << sig(q.grid.p1_det_rel) << " | "
+     << sig(q.samples.anisotropy_p99) << " / " << sig(q.grid.anisotropy_p99) << " | "
+     << (std::isfinite(q.max_residual) ? sci(q.max_residual, 1) : dash()) << " | "
+     << percent(q.samples_inside) << " | " << fixed_or_dash(1000 * q.max_outside, 1) << " | "
+     << fixed_or_dash(q.volume_ratio, 3) << " | " << fixed_or_dash(1000 * q.hausdorff, 1) << " | "
+     << percent(q.reach) << " | " << sig(q.smoothness_p999) << " | "
+     << fixed_or_dash(q.eval_p99_us, 2) << " | " << fixed_or_dash(1000 * r.fit_seconds, 2) << " | "
+     << fixed_or_dash(r.master_iou, 3) << " / " << fixed_or_dash(r.slave_iou, 3) << " | "
+     << percent(r.in_object) << " | " << md_escape(r.note) << " |\n";
+}
+
+/// "a-b" (or "a" when both are the same) of already formatted bounds.
+std::string range(const std::string& lo, const std::string& hi) {
+  return lo == hi ? lo : lo + " to " + hi;
+}
+
+/// What the rows of one variant say about folds, over the scenarios where it ran.
+std::string fold_summary(const std::string& variant, const std::vector<Row>& rows) {
+  double lo_s = 1.0, hi_s = 0.0, lo_g = 1.0, hi_g = 0.0;
+  int ran = 0, folding = 0, failed = 0;
+  for (const Row& r : rows) {
+    if (r.variant != variant) continue;
+    if (!r.ran) {
+      ++failed;
+      continue;
+    }
+    ++ran;
+    folding += folds(r.q);
+    lo_s = std::min(lo_s, r.q.samples.fraction);
+    hi_s = std::max(hi_s, r.q.samples.fraction);
+    lo_g = std::min(lo_g, r.q.grid.fraction);
+    hi_g = std::max(hi_g, r.q.grid.fraction);
+  }
+  std::string s = "- *" + variant + "*: ";
+  if (ran == 0) return s + "did not run on any scenario (see its notes)";
+  if (folding == 0) {
+    s += ran == 1 ? "folds at no sample and no grid point"
+                  : "folds at no sample and no grid point in any of its " + std::to_string(ran) +
+                        " rows";
+  } else {
+    s += "folds in " + std::to_string(folding) + " of its " + std::to_string(ran) +
+         (ran == 1 ? " row" : " rows") + ", on " + range(percent(lo_s), percent(hi_s)) +
+         " of the samples and " + range(percent(lo_g), percent(hi_g)) + " of the grid";
+  }
+  if (failed) s += " (" + std::to_string(failed) + " more failed, see the notes)";
+  return s;
+}
+
+/// How many of the rows of each model fold, over every scenario and variant.
+std::string model_summary(const std::vector<Row>& rows) {
+  std::string s;
+  for (const char* model : {"tps", "radial", "flow", "affine"}) {
+    int ran = 0, folding = 0;
+    for (const Row& r : rows) {
+      if (r.model != model || !r.ran) continue;
+      ++ran;
+      folding += folds(r.q);
+    }
+    if (ran == 0) continue;
+    s += (s.empty() ? "" : "; ") + std::string(model) + ": " + std::to_string(folding) + " of " +
+         std::to_string(ran) + " rows fold";
+  }
+  return s;
 }
 
 void run_tab_map(const std::filesystem::path& out_dir) {
@@ -108,73 +403,171 @@ void run_tab_map(const std::filesystem::path& out_dir) {
                                            {"3: shoulder -> pot", "shoulder", "pot"},
                                            {"C: hypertonic -> pot", "hypertonic", "pot"},
                                            {"1 + 1 % spikes", "container", "mug", 0.01}};
+  const std::vector<Variant> variant_list = variants();
+  const QualityOptions quality = variant_list.front().options.quality;
   OutputTransaction tx;
   const auto csv_path = tx.stage(out_dir / "tab_map.csv");
   const auto md_path = tx.stage(out_dir / "tab_map.md");
-  std::ostringstream csv, md;
-  csv << "scenario,variant,master_kept,slave_kept,master_iou,slave_iou,pairs,condition,"
-         "bending_energy,boundary_inside,samples_inside,max_outside_m,folded,samples_inside_truth,"
-         "mapped_volume_ratio,seconds\n";
-  md << "`workspan map` (pipeline/pipeline.h) on the paper's three scenarios, the C-shaped "
-        "workspace of Figure 1 (hypertonic arm) and scenario 1 with 1 % spikes of 1-5 cm in both "
-        "demonstrations. Demonstrations simulated with `demo::simulate` (45 s at 1 kHz; master "
-        "seed 1, slave seed 2); truths from `demo::scenario_truth`. Each row is a preset or the "
-        "recommended preset with one change. *kept*: samples left by the filter (master / "
-        "slave); *IoU*: volume IoU of each boundary with its truth (master / slave); *inside*: "
-        "fraction of the master boundary's vertices / of the master samples whose image lies "
-        "inside the computed slave boundary; *outside*: the largest distance of a mapped master "
-        "sample outside that boundary (what `apply --clamp` moves it by); *folded*: fraction of "
-        "the master samples where det(dg/dx) <= 0 (g not locally invertible); *in object*: "
-        "fraction of the master samples whose "
-        "image lies inside the slave TRUTH (the object); *volume*: volume of g(master boundary) "
-        "over the slave truth's; *reach*: fraction of the cells (edge: the truth's bounding-box "
-        "diagonal / 25) inside the slave truth that a mapped master sample lands in, and in "
-        "brackets the same for the slave demonstration itself; time: the whole build_map, wall "
-        "clock on the 2-core build machine.\n\n"
-     << "| scenario | variant | kept | IoU | pairs | condition | bending energy | inside | outside "
-        "(mm) | folded | in object | volume | reach | time (s) |\n"
-     << "|---|---|---|---|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|\n";
-  const std::vector<Variant> rows = variants();
+  std::ostringstream csv, tables;
+  csv << kCsvHeader;
+  std::vector<Row> all_rows;
+
   for (const Scenario& sc : scenarios) {
     std::fprintf(stderr, "tab_map: %s\n", sc.label.c_str());
-    const Eigen::MatrixX3d demo_m = demonstration(sc.master, 1, sc.outliers);
-    const Eigen::MatrixX3d demo_s = demonstration(sc.slave, 2, sc.outliers);
+    const Eigen::MatrixX3d demo_m = demonstration(sc.master, kMasterSeed, sc.outliers);
+    const Eigen::MatrixX3d demo_s = demonstration(sc.slave, kSlaveSeed, sc.outliers);
     const TriangleMesh truth_m = demo::scenario_truth(sc.master);
     const TriangleMesh truth_s = demo::scenario_truth(sc.slave);
-    const double truth_s_volume = volume(truth_s);
-    for (const Variant& v : rows) {
-      const MapResult m = build_map(demo_m, demo_s, v.options);
-      const MapReport& r = m.report;
-      const double iou_m = volume_iou(m.master_boundary.mesh, truth_m);
-      const double iou_s = volume_iou(m.slave_boundary.mesh, truth_s);
-      const double in_truth = fraction_inside(truth_s, m.spline.evaluate(m.master_samples));
-      const double vol_ratio = r.mapped_volume / truth_s_volume;
-      const double reach = coverage(truth_s, m.spline.evaluate(m.master_samples));
-      const double reach_demo = coverage(truth_s, demo_s);
-      csv << '"' << sc.label << "\",\"" << v.label << "\"," << r.master.kept << "," << r.slave.kept
-          << "," << format_double(iou_m) << "," << format_double(iou_s) << "," << r.pairs << ","
-          << format_double(r.condition) << "," << format_double(r.bending_energy) << ","
-          << format_double(r.boundary_inside) << "," << format_double(r.samples_inside) << ","
-          << format_double(r.max_outside) << "," << format_double(r.folded) << ","
-          << format_double(in_truth) << "," << format_double(vol_ratio) << ","
-          << format_double(r.total_seconds) << "\n";
-      md << "| " << sc.label << " | " << v.label << " | " << r.master.kept << " / " << r.slave.kept
-         << " | " << fixed(iou_m, 3) << " / " << fixed(iou_s, 3) << " | " << r.pairs << " | "
-         << sci(r.condition) << " | " << sci(r.bending_energy) << " | "
-         << fixed(100 * r.boundary_inside, 1) << " % / " << fixed(100 * r.samples_inside, 1)
-         << " % | " << fixed(1000 * r.max_outside, 1) << " | " << fixed(100 * r.folded, 1)
-         << " % | " << fixed(100 * in_truth, 1) << " % | " << fixed(vol_ratio, 3) << " | "
-         << fixed(100 * reach, 1) << " % (" << fixed(100 * reach_demo, 1) << " %) | "
-         << fixed(r.total_seconds, 2) << " |\n";
+    IouCache iou_m(truth_m), iou_s(truth_s);
+    std::optional<MapResult> recommended;  // its boundaries and origins serve the baselines
+
+    tables << "\n**" << sc.label << "**\n\n" << kMdHeader;
+    for (const Variant& v : variant_list) {
+      if (v.spikes_only && sc.outliers == 0.0) continue;
+      Row row;
+      row.scenario = sc.label;
+      row.variant = v.label;
+      row.model = v.kind == Kind::Uniform || v.kind == Kind::Box ? "affine"
+                                                                 : map_model_name(v.options.model);
+      row.centre = centre_method_name(v.options.landmarks.centre);
+      try {
+        if (v.kind == Kind::Pipeline || v.kind == Kind::Truth) {
+          const MapResult m = v.kind == Kind::Pipeline
+                                  ? build_map(demo_m, demo_s, v.options)
+                                  : build_map(demo_m, truth_s, v.options,
+                                              {"the master demonstration", "the object"});
+          fill_from_result(row, m, truth_s);
+          row.master_iou = iou_m(m.master_boundary.mesh);
+          // onto the truth itself the slave boundary is the truth
+          row.slave_iou = v.kind == Kind::Truth ? 1.0 : iou_s(m.slave_boundary.mesh);
+          if (v.kind == Kind::Pipeline && v.label.starts_with("recommended (")) recommended = m;
+        } else {
+          if (!recommended) throw ComputeError("the recommended row did not run");
+          const MapResult& m = *recommended;
+          const auto start = Clock::now();
+          const TriangleMesh& MB = m.master_boundary.mesh;
+          const TriangleMesh& SB = m.slave_boundary.mesh;
+          Eigen::Matrix3d A;
+          Eigen::Vector3d b;
+          if (v.kind == Kind::Uniform) {
+            const double k = std::cbrt(volume(SB) / volume(MB));
+            const Eigen::Vector3d om = m.landmarks.report.master.origin;
+            const Eigen::Vector3d os = m.landmarks.report.slave.origin;
+            A = k * Eigen::Matrix3d::Identity();
+            b = os - k * om;
+          } else {
+            const Eigen::Vector3d lo_m = MB.V.colwise().minCoeff(),
+                                  hi_m = MB.V.colwise().maxCoeff();
+            const Eigen::Vector3d lo_s = SB.V.colwise().minCoeff(),
+                                  hi_s = SB.V.colwise().maxCoeff();
+            const Eigen::Vector3d ratio = (hi_s - lo_s).cwiseQuotient(hi_m - lo_m);
+            A = ratio.asDiagonal();
+            b = 0.5 * (lo_s + hi_s) - A * (0.5 * (lo_m + hi_m));
+          }
+          const Mapping g = affine_mapping(A, b, m.landmarks);
+          row.fit_seconds = std::chrono::duration<double>(Clock::now() - start).count();
+          const Eigen::MatrixX3d& V = MB.V;
+          const double diagonal = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+          const TriangleMesh refined =
+              subdivide(MB, kMappedBoundaryEdge * diagonal, kMappedBoundaryFaces);
+          row.q = measure_map(g, refined, SB, m.master_samples, m.options.quality);
+          row.ran = true;
+          row.master_kept = m.report.master.kept;
+          row.slave_kept = m.report.slave.kept;
+          row.pairs = m.report.pairs;
+          row.condition = kNaN;
+          row.bending_energy = 0.0;
+          row.total_seconds = std::chrono::duration<double>(Clock::now() - start).count();
+          row.master_iou = iou_m(MB);
+          row.slave_iou = iou_s(SB);
+          row.in_object = fraction_inside(truth_s, g.evaluate(m.master_samples));
+        }
+        row.note = fold_note(row);
+      } catch (const std::exception& e) {
+        Row failed;
+        failed.scenario = row.scenario;
+        failed.variant = row.variant;
+        failed.model = row.model;
+        failed.centre = row.centre;
+        failed.note = first_words(e.what());
+        row = failed;
+      }
+      std::fprintf(stderr, "tab_map:   %s%s\n", v.label.c_str(), row.ran ? "" : " (failed)");
+      write_csv_row(csv, row);
+      write_md_row(tables, row);
+      all_rows.push_back(row);
     }
   }
+
+  std::ostringstream md;
+  md << "`workspan map` (pipeline/pipeline.h) on the paper's three scenarios, the C-shaped "
+        "workspace of Figure 1 (hypertonic arm) and scenario 1 with "
+     << fixed(100 * scenarios.back().outliers, 0)
+     << " % spikes in both demonstrations, one table per scenario. Demonstrations simulated "
+        "with `demo::simulate` (master seed "
+     << kMasterSeed << ", slave seed " << kSlaveSeed
+     << "); truths from `demo::scenario_truth`. Rows: the two presets (*paper*: slices, paper "
+        "rays from the boundaries' vertex medians, the paper's thin plate spline; "
+        "*recommended*: convex hull, Fibonacci rays from each boundary's deepest point, the "
+        "radial model), the recommended preset with one or two flags changed (the mapping "
+        "model, the ray origin, the kernel, the boundary, and on the spiky "
+        "recording the filter), the recommended preset onto the object's true boundary instead "
+        "of the slave demonstration's (`map --slave-boundary`), and two affine baselines scored "
+        "against the recommended row's boundaries: uniform scaling about the two ray origins by "
+        "the cube root of the boundaries' volume ratio, and per-axis scaling of the master "
+        "boundary's bounding box onto the slave boundary's. Every row is measured by "
+        "`measure_map` (pipeline/quality.h), the check `workspan map` runs; every map is kept "
+        "(`allow_folds`), and the note says which ones `map` refuses.\n\n"
+     << "Columns. *folds*: fraction of the kept master samples, and of the centres of the "
+     << quality.grid
+     << "^3 grid cells over the master boundary's box that lie inside it, where "
+        "det(dg/dx) <= 0: there g is not locally invertible and a hand moving forward can drive "
+        "the robot backward. *det_rel*: det(dg/dx) over the volume change vol(slave boundary) / "
+        "vol(master boundary), so 1 is the average squeeze of the one workspace onto the "
+        "other; *min* is the worst point, *p1* the 1st percentile (negative where it folds). "
+        "*anisotropy p99*: 99th percentile of the ratio of the largest to the smallest singular "
+        "value of dg/dx (1: locally a rotation and a uniform scaling; large: a hand movement "
+        "in one direction is amplified far more than in another). *residual*: largest "
+        "|g(r_i) - t_i| over the landmark pairs. *inside*: mapped master samples inside the "
+        "slave boundary before clamping; *outside*: the farthest a mapped sample lies outside "
+        "it (what `apply --clamp` moves it by). *volume*: vol(g(master boundary)) / vol(slave "
+        "boundary) (1: the image fills the slave workspace; negative: turned inside out). "
+        "*Hausdorff*: symmetric surface distance between g(master boundary) and the slave "
+        "boundary. *reach*: fraction of the slave boundary's interior (grid cells) that "
+        "g(master boundary) encloses: how much of the object the patient can reach. "
+        "*smoothness p99.9*: 99.9th percentile over consecutive recorded samples of the "
+        "relative change of dg/dx, |J(x_k+1) - J(x_k)| / |J(x_k)| (how abruptly the feel of "
+        "the map changes). *eval p99*: 99th percentile of one evaluation of g and dg/dx, one "
+        "point on one thread (the 1 kHz loop's cost). *fit*: the model fit through the pairs "
+        "(for a baseline: building it). *IoU*: volume IoU of the master and the slave boundary "
+        "with their truths. *in object*: mapped master samples inside the slave TRUTH (the "
+        "object, what the robot needs). *note*: why a row did not run (the error's first "
+        "words), or that `map` would refuse it. All times are wall clock on the build "
+        "machine, one run.\n\n"
+     << "Folds, counted from the rows below. By model: " << model_summary(all_rows)
+     << ". The radial model cannot fold by construction (wherever its boundaries are "
+        "star-shaped from their origins; it refuses them otherwise), the flow checks every step "
+        "on the samples and the grid, and a thin plate spline through the pairs is not "
+        "constrained at all. By row:\n\n";
+  std::vector<std::string> summarised;
+  for (const Variant& v : variant_list) {
+    bool any = false;
+    for (const Row& r : all_rows) any = any || r.variant == v.label;
+    if (!any) continue;
+    summarised.push_back(fold_summary(v.label, all_rows));
+  }
+  for (const std::string& line : summarised) md << line << "\n";
+  md << tables.str();
+
   write_text_file(csv_path, csv.str());
   write_text_file(md_path, md.str());
   tx.commit();
 }
 
 const ExperimentRegistration registration{
-    {"tab_map", "the whole pipeline (workspan map): presets and single changes, scored on truths",
+    {"tab_map",
+     "the whole pipeline (workspan map): presets, models, origins, single changes and baselines, "
+     "scored by the pipeline's check and on truths",
      &run_tab_map}};
 
 }  // namespace

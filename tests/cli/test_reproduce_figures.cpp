@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // `workspan reproduce --only fig5_pipeline` and `--only fig6_contours` write every file they
 // promise: each mesh readable by read_mesh, each point cloud by read_point_file, each line set
-// as a line set (edges indexing its vertices), and tables with one row per scenario, preset
-// (and height, loop or line).
+// as a line set (edges indexing its vertices), and tables with one row per scenario and variant
+// (a preset with a mapping model: paper_tps, recommended_radial, recommended_flow,
+// recommended_tps), and height, loop or line. The fold-free models fold nowhere.
 #include <catch2/catch.hpp>
 
 #include <Eigen/Core>
@@ -127,7 +128,9 @@ std::set<std::string> ply_files(const fs::path& dir) {
 
 const std::vector<std::string> kScenarioFolders = {"1_container_to_mug", "2_wrist_to_pot",
                                                    "3_shoulder_to_pot"};
-const std::vector<std::string> kPresets = {"paper", "recommended"};
+/// Folder names <preset>_<model>, in the order of the tables' rows.
+const std::vector<std::string> kVariants = {"paper_tps", "recommended_radial", "recommended_flow",
+                                            "recommended_tps"};
 
 }  // namespace
 
@@ -140,22 +143,30 @@ TEST_CASE("reproduce: fig5_pipeline writes the meshes of Figure 5 and its table"
   const fs::path out = dir / "out/fig5_pipeline";
 
   const TextTable t = read_table(out / "fig5.csv");
-  REQUIRE(t.rows.size() == 6);  // 3 scenarios x 2 presets
+  REQUIRE(t.rows.size() == 12);  // 3 scenarios x 4 variants
   std::set<std::string> seen;
   for (std::size_t i = 0; i < t.rows.size(); ++i) {
-    seen.insert(t.text(i, "scenario") + "/" + t.text(i, "preset"));
+    INFO(t.text(i, "scenario") << " " << t.text(i, "variant"));
+    seen.insert(t.text(i, "scenario") + "/" + t.text(i, "variant"));
+    CHECK(t.text(i, "variant") == t.text(i, "preset") + "_" + t.text(i, "model"));
     CHECK(t.number(i, "pairs") >= 5);
-    CHECK(t.number(i, "max_residual_m") <= 1e-12);
-    for (const char* c : {"boundary_inside", "samples_inside", "folded"}) {
+    CHECK(t.number(i, "max_residual_m") <= 1e-10);  // every model interpolates its pairs
+    for (const char* c : {"boundary_inside", "samples_inside", "folded", "folded_grid"}) {
       CHECK(t.number(i, c) >= 0.0);
       CHECK(t.number(i, c) <= 1.0);
     }
+    if (t.text(i, "model") != "tps") {  // fold-free by construction or by check
+      CHECK(t.number(i, "folded") == 0.0);
+      CHECK(t.number(i, "folded_grid") == 0.0);
+    }
+    if (t.text(i, "model") == "flow") CHECK(t.number(i, "flow_steps") >= 1);
     CHECK(t.number(i, "mapped_volume_m3") > 0.0);
   }
-  CHECK(seen.size() == 6);
+  CHECK(seen.size() == 12);
   const std::string md = read_text(out / "fig5.md");
-  for (const char* label : {"| 1: container -> mug | paper |", "| 2: wrist -> pot | recommended |",
-                            "| 3: shoulder -> pot | paper |"})
+  for (const char* label :
+       {"| 1: container -> mug | paper | tps |", "| 2: wrist -> pot | recommended | radial |",
+        "| 2: wrist -> pot | recommended | flow |", "| 3: shoulder -> pot | recommended | tps |"})
     CHECK_THAT(md, Contains(label));
 
   std::set<std::string> expected;
@@ -169,7 +180,7 @@ TEST_CASE("reproduce: fig5_pipeline writes the meshes of Figure 5 and its table"
       CHECK(p.positions.rows() == 45000);  // 45 s at 1 kHz
       CHECK(p.extra_column("t") >= 0);
     }
-    for (const std::string& preset : kPresets) {
+    for (const std::string& preset : kVariants) {
       INFO(preset);
       const fs::path pd = out / sc / preset;
       for (const char* mesh :
@@ -179,8 +190,8 @@ TEST_CASE("reproduce: fig5_pipeline writes the meshes of Figure 5 and its table"
         const workspan::TriangleMesh m = workspan::read_mesh(pd / mesh);
         CHECK(m.F.rows() > 0);
       }
-      // The rows of the table follow the folders (scenario, then preset).
-      CHECK(t.text(row, "preset") == preset);
+      // The rows of the table follow the folders (scenario, then variant).
+      CHECK(t.text(row, "variant") == preset);
       const workspan::TriangleMesh mb = workspan::read_mesh(pd / "master_boundary.ply");
       CHECK(mb.V.rows() == Eigen::Index(t.number(row, "master_boundary_vertices")));
       // A normalised boundary has extent 1 along every axis (section III-B).
@@ -220,13 +231,20 @@ TEST_CASE("reproduce: fig6_contours writes the paths and lines of Figure 6 and i
   REQUIRE(r.exit_code == 0);
   const fs::path out = dir / "out/fig6_contours";
 
-  // 3 scenarios x 4 heights x 2 loops (object wall, slave boundary) x 2 presets.
+  // 3 scenarios x 4 heights x 2 loops (object wall, slave boundary) x 4 variants.
   const TextTable t = read_table(out / "fig6.csv");
-  REQUIRE(t.rows.size() == 48);
+  REQUIRE(t.rows.size() == 96);
   std::set<std::string> keys;
   for (std::size_t i = 0; i < t.rows.size(); ++i) {
     keys.insert(t.text(i, "scenario") + t.text(i, "height_m") + t.text(i, "contour") +
-                t.text(i, "preset"));
+                t.text(i, "variant"));
+    CHECK(t.text(i, "variant") == t.text(i, "preset") + "_" + t.text(i, "model"));
+    if (t.text(i, "model") != "tps") {
+      CHECK(t.number(i, "g_folded_samples") == 0.0);
+      CHECK(t.number(i, "g_folded_grid") == 0.0);
+    }
+    // det dg/dx > 0 everywhere for the radial model, so no solution lies on a mirrored branch.
+    if (t.text(i, "model") == "radial") CHECK(t.number(i, "folded_points") == 0);
     const double points = t.number(i, "points"), converged = t.number(i, "converged");
     CHECK(points == 180);
     CHECK(converged <= points);
@@ -242,20 +260,23 @@ TEST_CASE("reproduce: fig6_contours writes the paths and lines of Figure 6 and i
       CHECK(t.number(i, "contour_inside_slave_boundary") == 1.0);
     CHECK(t.number(i, "master_path_length_m") > 0.0);
   }
-  CHECK(keys.size() == 48);
+  CHECK(keys.size() == 96);
 
-  // Scenario 3's lines: 9 offsets in each of 2 directions, for both presets.
+  // Scenario 3's lines: 9 offsets in each of 2 directions, for every variant.
   const TextTable lines = read_table(out / "fig6_lines.csv");
-  REQUIRE(lines.rows.size() == 36);
+  REQUIRE(lines.rows.size() == 72);
   for (std::size_t i = 0; i < lines.rows.size(); ++i) {
     CHECK(lines.number(i, "deviation") >= 0.0);
     CHECK(lines.number(i, "middle_half_deviation") >= 0.0);
     CHECK(std::abs(lines.number(i, "offset_fraction")) <= 0.8 + 1e-12);
   }
   const std::string md = read_text(out / "fig6.md");
-  CHECK_THAT(md, Contains("| 2: wrist -> pot | -14.0 | object wall | paper |") &&
-                     Contains("| 3: shoulder -> pot | 42.0 | slave boundary | recommended |") &&
-                     Contains("| along x | 0.0 | 0.0 |") && Contains("| along y |"));
+  CHECK_THAT(md,
+             Contains("| 2: wrist -> pot | -14.0 | object wall | paper | tps |") &&
+                 Contains("| 3: shoulder -> pot | 42.0 | slave boundary | recommended | "
+                          "radial |") &&
+                 Contains("| 1: container -> mug | 10.0 | object wall | recommended | flow |") &&
+                 Contains("| along x | 0.0 | 0.0 |") && Contains("| along y |"));
 
   std::set<std::string> expected;
   const Eigen::Index loop_points = 4 * 180;
@@ -265,7 +286,7 @@ TEST_CASE("reproduce: fig6_contours writes the paths and lines of Figure 6 and i
     const LineSet wall = read_line_set(out / sc / "wall_contours.ply");
     CHECK(wall.V.rows() == loop_points);
     CHECK(wall.E.rows() == loop_points);  // 4 closed loops
-    for (const std::string& preset : kPresets) {
+    for (const std::string& preset : kVariants) {
       for (const char* f :
            {"boundary_contours.ply", "master_paths_wall.ply", "master_paths_boundary.ply"}) {
         expected.insert(sc + "/" + preset + "/" + f);
@@ -280,7 +301,7 @@ TEST_CASE("reproduce: fig6_contours writes the paths and lines of Figure 6 and i
   const LineSet master = read_line_set(out / "3_shoulder_to_pot/master_lines.ply");
   CHECK(master.V.rows() == line_points);
   CHECK(master.E.rows() == 18 * 100);
-  for (const std::string& preset : kPresets) {
+  for (const std::string& preset : kVariants) {
     expected.insert("3_shoulder_to_pot/" + preset + "/mapped_lines.ply");
     const LineSet mapped =
         read_line_set(out / ("3_shoulder_to_pot/" + preset + "/mapped_lines.ply"));
