@@ -57,6 +57,11 @@ double fraction_inside(const TriangleMesh& mesh, const Eigen::MatrixX3d& P);
 /// @return #P by 3 closest surface points
 Eigen::MatrixX3d closest_points(const TriangleMesh& mesh, const Eigen::MatrixX3d& P);
 
+/// The surface sample hausdorff_distance measures from: every vertex of `mesh`, then `count`
+/// points drawn uniformly by area (fixed seed, so the same mesh gives the same points).
+/// @return #V + count by 3 points (#V when the mesh has no area)
+Eigen::MatrixX3d surface_samples(const TriangleMesh& mesh, int count);
+
 /// Symmetric Hausdorff distance max(h(A,B), h(B,A)), h(A,B) = max over a in A of the
 /// distance from a to the surface B. Each one-sided term is evaluated exactly (AABB closest
 /// point) at a sample of A's surface: all vertices of A plus `samples_per_mesh` points drawn

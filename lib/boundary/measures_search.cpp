@@ -58,7 +58,17 @@ void parallel_rows(Eigen::Index n, const std::function<void(Eigen::Index)>& body
                     });
 }
 
-/// All vertices of `mesh` plus `count` points drawn uniformly by area (fixed seed).
+double one_sided(const TriangleMesh& A, const Tree& treeB, int samples) {
+  const Eigen::MatrixX3d S = surface_samples(A, samples);
+  std::vector<double> d2(static_cast<std::size_t>(S.rows()));
+  parallel_rows(S.rows(), [&](Eigen::Index i) {
+    d2[static_cast<std::size_t>(i)] = treeB.squared_distance(to_point(S, i));
+  });
+  return d2.empty() ? 0.0 : std::sqrt(*std::max_element(d2.begin(), d2.end()));
+}
+
+}  // namespace
+
 Eigen::MatrixX3d surface_samples(const TriangleMesh& mesh, int count) {
   const Eigen::Index nf = mesh.F.rows();
   std::vector<double> cumulative(static_cast<std::size_t>(nf));
@@ -88,17 +98,6 @@ Eigen::MatrixX3d surface_samples(const TriangleMesh& mesh, int count) {
   }
   return S;
 }
-
-double one_sided(const TriangleMesh& A, const Tree& treeB, int samples) {
-  const Eigen::MatrixX3d S = surface_samples(A, samples);
-  std::vector<double> d2(static_cast<std::size_t>(S.rows()));
-  parallel_rows(S.rows(), [&](Eigen::Index i) {
-    d2[static_cast<std::size_t>(i)] = treeB.squared_distance(to_point(S, i));
-  });
-  return d2.empty() ? 0.0 : std::sqrt(*std::max_element(d2.begin(), d2.end()));
-}
-
-}  // namespace
 
 std::vector<bool> inside(const TriangleMesh& mesh, const Eigen::MatrixX3d& P) {
   const Mesh sm = to_surface_mesh(mesh);

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // workspan map: the whole pipeline, from a master and a slave demonstration to a mapping file
 // (pipeline/pipeline.h): filter, boundaries, landmark pairs, spline, check.
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <optional>
@@ -134,6 +135,15 @@ void print_summary(const MapCliOptions& c, const MapResult& m) {
       percent(r.boundary_inside).c_str(), percent(r.samples_inside).c_str(), 1000 * r.max_outside,
       percent(r.folded).c_str(), litres(r.mapped_volume).c_str(),
       litres(r.slave.measures.volume).c_str());
+  const MapQuality& q = r.quality;
+  std::printf(
+      "  quality: det dg/dx <= 0 at %lld of %lld samples and %lld of %lld grid points (smallest "
+      "det / volume change %.3g); Hausdorff to the slave boundary %.3g mm; reach %s; "
+      "smoothness p99.9 %.3g; value + Jacobian p99 %.3g us\n",
+      static_cast<long long>(q.samples.folded), static_cast<long long>(q.samples.points),
+      static_cast<long long>(q.grid.folded), static_cast<long long>(q.grid.points),
+      std::min(q.samples.min_det_rel, q.grid.min_det_rel), 1000 * q.hausdorff,
+      percent(q.reach).c_str(), q.smoothness_p999, q.eval_p99_us);
   std::printf("  wrote %s (with the slave boundary, for apply --clamp)%s%s%s in %.2f s\n",
               c.out.c_str(), c.export_dir.empty() ? "" : " and the export in '",
               c.export_dir.c_str(), c.export_dir.empty() ? "" : "'", r.total_seconds);

@@ -12,8 +12,9 @@
 namespace workspan {
 namespace {
 
-constexpr int kCells = 16;        // cells per cube-map face edge
-constexpr int kSub = 4;           // sub-cells per cell edge, for the candidate bound
+constexpr int kCells = 16;  // cells per cube-map face edge
+constexpr int kSub = 1;     // sub-cells per cell edge, for the candidate bound (more: fewer
+                         // candidates, a slower fit; measured: 4 cost 5x the fit for 10 % of eval)
 constexpr double kWindow = 45.0;  // beta (M - a.u) beyond this: exp < 3e-20, skipped
 constexpr int kBlock = 4;
 using Block = Eigen::Array<double, kBlock, 1>;

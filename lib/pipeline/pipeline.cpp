@@ -379,20 +379,25 @@ void finish_map(MapResult& m, const MapNames& names, Clock::time_point start) {
   }
 }
 
+/// Check the options, then filter and bound the master demonstration.
+MapResult start_map(const Eigen::MatrixX3d& master_samples, const MapOptions& options,
+                    const MapNames& names) {
+  check_map_options(options);
+  MapResult m;
+  m.options = options;
+  run_side(master_samples, options, parse_filter_spec(options.filter), names.master, m.master_kept,
+           m.master_samples, m.master_boundary, m.report.master);
+  return m;
+}
+
 }  // namespace
 
 MapResult build_map(const Eigen::MatrixX3d& master_samples, const Eigen::MatrixX3d& slave_samples,
                     const MapOptions& options, const MapNames& names) {
   const auto start = Clock::now();
-  check_map_options(options);
-  const FilterPipeline filter = parse_filter_spec(options.filter);
-  MapResult m;
-  m.options = options;
-  MapReport& r = m.report;
-  run_side(master_samples, options, filter, names.master, m.master_kept, m.master_samples,
-           m.master_boundary, r.master);
-  run_side(slave_samples, options, filter, names.slave, m.slave_kept, m.slave_samples,
-           m.slave_boundary, r.slave);
+  MapResult m = start_map(master_samples, options, names);
+  run_side(slave_samples, options, parse_filter_spec(options.filter), names.slave, m.slave_kept,
+           m.slave_samples, m.slave_boundary, m.report.slave);
   finish_map(m, names, start);
   return m;
 }
@@ -400,14 +405,9 @@ MapResult build_map(const Eigen::MatrixX3d& master_samples, const Eigen::MatrixX
 MapResult build_map(const Eigen::MatrixX3d& master_samples, const TriangleMesh& slave_boundary,
                     const MapOptions& options, const MapNames& names) {
   const auto start = Clock::now();
-  check_map_options(options);
   require_closed(slave_boundary, names.slave);
-  const FilterPipeline filter = parse_filter_spec(options.filter);
-  MapResult m;
-  m.options = options;
+  MapResult m = start_map(master_samples, options, names);
   MapReport& r = m.report;
-  run_side(master_samples, options, filter, names.master, m.master_kept, m.master_samples,
-           m.master_boundary, r.master);
   m.slave_boundary.mesh = slave_boundary;
   m.slave_boundary.method = options.boundary.method;
   m.slave_boundary.notes = "given: " + names.slave;

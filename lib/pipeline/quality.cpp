@@ -259,38 +259,6 @@ std::vector<char> inside_cells(const TriangleMesh& mesh, const Grid& grid) {
   return in;
 }
 
-/// The surface sample of hausdorff_distance (boundary/measures.h): all vertices, then `count`
-/// points uniform by area from the same generator and seed, so both give the same distance.
-Eigen::MatrixX3d surface_samples(const TriangleMesh& mesh, int count) {
-  const Eigen::Index nf = mesh.F.rows();
-  std::vector<double> cumulative(static_cast<std::size_t>(nf));
-  double total = 0.0;
-  for (Eigen::Index f = 0; f < nf; ++f) {
-    const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0));
-    const Eigen::Vector3d b = mesh.V.row(mesh.F(f, 1));
-    const Eigen::Vector3d c = mesh.V.row(mesh.F(f, 2));
-    total += (b - a).cross(c - a).norm();
-    cumulative[static_cast<std::size_t>(f)] = total;
-  }
-  Eigen::MatrixX3d S(mesh.V.rows() + (total > 0.0 ? count : 0), 3);
-  S.topRows(mesh.V.rows()) = mesh.V;
-  if (total <= 0.0) return S;
-  std::mt19937_64 rng(20260101);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  for (int s = 0; s < count; ++s) {
-    const double pick = unit(rng) * total;
-    const auto f = static_cast<Eigen::Index>(std::min<std::size_t>(
-        std::lower_bound(cumulative.begin(), cumulative.end(), pick) - cumulative.begin(),
-        cumulative.size() - 1));
-    double u = unit(rng), v = unit(rng);
-    if (u + v > 1.0) u = 1.0 - u, v = 1.0 - v;
-    const Eigen::RowVector3d a = mesh.V.row(mesh.F(f, 0));
-    S.row(mesh.V.rows() + s) =
-        a + u * (mesh.V.row(mesh.F(f, 1)) - a) + v * (mesh.V.row(mesh.F(f, 2)) - a);
-  }
-  return S;
-}
-
 /// Largest and mean distance from the surface of A to the surface `b`, over surface_samples(A)
 /// (the mean over the area samples only, which are uniform). `vertex_distances`, when not
 /// empty, holds the (signed) distances of A's vertices to b, already known.
