@@ -187,8 +187,8 @@ void add_map(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "map",
       "the whole pipeline: two demonstrations -> filter -> boundaries -> landmark pairs -> "
-      "spline -> MAP.json (the format of 'tps fit', plus the slave boundary for "
-      "'apply --clamp')");
+      "mapping model -> check (refused where it folds) -> MAP.json (read by 'apply', with the "
+      "slave boundary for 'apply --clamp')");
   cmd->add_option("--master", c->master,
                   std::string("master (patient) demonstration, ") + kPointFileHelp)
       ->required();
@@ -208,13 +208,13 @@ void add_map(CLI::App& app) {
          "--preset", c->preset,
          "recommended (the default, and the better choice: filter " +
              std::string(kRecommendedFilter) +
-             ", convex boundaries, fibonacci landmarks N=100, biharmonic kernel, lambda 0; "
-             "README 'The whole pipeline' has the measurements) or paper (the paper's choices: "
-             "filter "
-             "downsample=" +
+             ", convex boundaries, fibonacci landmarks N=100 from the deepest interior points, "
+             "the fold-free radial model; README 'Mapping models' has the measurements) or "
+             "paper (the paper's choices: filter downsample=" +
              std::to_string(kPaperDownsample) +
-             " (eq. 8), slices, paper-rays d=10, paper kernel, lambda 0). Every other flag "
-             "overrides the preset, wherever it stands on the command line")
+             " (eq. 8), slices, paper-rays d=10 from the vertex medians, the thin plate spline "
+             "with the paper kernel, lambda 0; it folds, so add --allow-folds). Every other "
+             "flag overrides the preset, wherever it stands on the command line")
       ->check(CLI::IsMember({"paper", "recommended"}));
   c->boundary_flag =
       cmd->add_option("--boundary", c->boundary,
