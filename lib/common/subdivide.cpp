@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <unordered_map>
+#include <vector>
 
 namespace workspan {
 namespace {
@@ -52,6 +53,82 @@ TriangleMesh subdivide(const TriangleMesh& mesh, double max_edge, Eigen::Index m
   TriangleMesh m = mesh;
   while (m.F.rows() > 0 && longest_edge(m) > max_edge && 4 * m.F.rows() <= max_faces)
     m = split_once(m);
+  return m;
+}
+
+}  // namespace workspan
+
+namespace workspan {
+
+TriangleMesh refine_by_image(
+    const TriangleMesh& mesh,
+    const std::function<Eigen::MatrixX3d(const Eigen::MatrixX3d&)>& image_of, double max_image_edge,
+    Eigen::Index max_faces, Eigen::MatrixX3d& image) {
+  TriangleMesh m = mesh;
+  image = image_of(m.V);
+  const double limit2 = max_image_edge * max_image_edge;
+  for (;;) {
+    std::unordered_map<std::uint64_t, int> midpoint;  // split edge (lo, hi) -> new vertex
+    const auto key = [](int a, int b) {
+      return (std::uint64_t(std::min(a, b)) << 32) | std::uint32_t(std::max(a, b));
+    };
+    std::vector<Eigen::RowVector3d> added;
+    Eigen::Index new_faces = 0;
+    for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
+      int split = 0;
+      for (int e = 0; e < 3; ++e) {
+        const int a = m.F(f, e), b = m.F(f, (e + 1) % 3);
+        if ((image.row(a) - image.row(b)).squaredNorm() <= limit2) continue;
+        ++split;
+        const auto [it, inserted] = midpoint.try_emplace(key(a, b), int(m.V.rows() + added.size()));
+        if (inserted) added.push_back(0.5 * (m.V.row(a) + m.V.row(b)));
+      }
+      new_faces += split;  // a triangle with k split edges becomes k + 1
+    }
+    if (added.empty() || m.F.rows() + new_faces > max_faces) break;
+    Eigen::MatrixX3d P(Eigen::Index(added.size()), 3);
+    for (std::size_t i = 0; i < added.size(); ++i) P.row(Eigen::Index(i)) = added[i];
+    const Eigen::MatrixX3d Q = image_of(P);
+    const Eigen::Index nv = m.V.rows();
+    m.V.conservativeResize(nv + P.rows(), 3);
+    m.V.bottomRows(P.rows()) = P;
+    image.conservativeResize(nv + P.rows(), 3);
+    image.bottomRows(P.rows()) = Q;
+    Eigen::MatrixX3i F(m.F.rows() + new_faces, 3);
+    Eigen::Index next = 0;
+    const auto mid = [&](int a, int b) {
+      const auto it = midpoint.find(key(a, b));
+      return it == midpoint.end() ? -1 : it->second;
+    };
+    for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
+      int v[3] = {m.F(f, 0), m.F(f, 1), m.F(f, 2)};
+      int s[3] = {mid(v[0], v[1]), mid(v[1], v[2]), mid(v[2], v[0])};  // s[e]: on edge e
+      const int k = (s[0] >= 0) + (s[1] >= 0) + (s[2] >= 0);
+      if (k == 0) {
+        F.row(next++) << v[0], v[1], v[2];
+      } else if (k == 3) {
+        F.row(next++) << v[0], s[0], s[2];
+        F.row(next++) << s[0], v[1], s[1];
+        F.row(next++) << s[2], s[1], v[2];
+        F.row(next++) << s[0], s[1], s[2];
+      } else {
+        // Rotate so that edge 0 (v0 v1) is split and, for k = 2, edge 2 (v2 v0) is not.
+        int r = 0;
+        while (!(s[r] >= 0 && (k == 1 || s[(r + 2) % 3] < 0))) ++r;
+        const int a = v[r], b = v[(r + 1) % 3], c = v[(r + 2) % 3];
+        const int ab = s[r], bc = s[(r + 1) % 3];
+        if (k == 1) {
+          F.row(next++) << a, ab, c;
+          F.row(next++) << ab, b, c;
+        } else {
+          F.row(next++) << ab, b, bc;
+          F.row(next++) << a, ab, bc;
+          F.row(next++) << a, bc, c;
+        }
+      }
+    }
+    m.F = std::move(F);
+  }
   return m;
 }
 

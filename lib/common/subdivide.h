@@ -8,6 +8,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <functional>
 
 #include "common/mesh.h"
 
@@ -20,5 +21,21 @@ namespace workspan {
 /// @param[in] mesh      #V by 3 vertices, #F by 3 faces
 /// @param[in] max_edge  longest edge wanted (mesh units), > 0
 TriangleMesh subdivide(const TriangleMesh& mesh, double max_edge, Eigen::Index max_faces = 200000);
+
+}  // namespace workspan
+
+namespace workspan {
+
+/// Refine `mesh` where a map stretches it: every edge whose image under `image_of` is longer
+/// than `max_image_edge` is split at its midpoint (in the mesh's own space), and each triangle
+/// is split into 2, 3 or 4 according to how many of its edges were split, so neighbours stay
+/// conforming (no T-junctions) and orientation is kept. Repeated until no image edge is longer
+/// or the next round would pass `max_faces`.
+/// @param[in] image_of  #P by 3 -> #P by 3, the map applied to a batch of points
+/// @param[out] image    #V by 3 images of the returned mesh's vertices
+TriangleMesh refine_by_image(
+    const TriangleMesh& mesh,
+    const std::function<Eigen::MatrixX3d(const Eigen::MatrixX3d&)>& image_of, double max_image_edge,
+    Eigen::Index max_faces, Eigen::MatrixX3d& image);
 
 }  // namespace workspan

@@ -179,7 +179,7 @@ Eigen::MatrixX3d hull_planes(const TriangleMesh& boundary, const Eigen::Vector3d
     const Eigen::Vector3d p = unit / d;
     bool seen = false;
     for (Eigen::Index k = 0; k < kept && !seen; ++k)
-      seen = (planes.row(k).transpose() - p).norm() <= 1e-7 * p.norm();
+      seen = (planes.row(k).transpose() - p).norm() <= 1e-11 * p.norm();
     if (!seen) planes.row(kept++) = p.transpose();
   }
   planes.conservativeResize(kept, 3);

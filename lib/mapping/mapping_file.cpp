@@ -134,7 +134,9 @@ json model_json(const Mapping& mapping) {
     if (!p.hulls.empty()) {
       j["hulls"] = {{"master_planes", rows(p.hulls.master_planes)},
                     {"slave_planes", rows(p.hulls.slave_planes)},
-                    {"sharpness", p.hulls.sharpness}};
+                    {"sharpness", p.hulls.sharpness},
+                    {"margin", p.hulls.margin},
+                    {"correction_support", p.hulls.correction_support}};
     }
   } else {
     json steps = json::array();
@@ -311,6 +313,11 @@ RadialMap radial_from_json(const json& j, const Reader& r) {
     p.hulls.slave_planes =
         r.matrix(r.field(*h, "slave_planes", "hulls."), "hulls.slave_planes", -1);
     p.hulls.sharpness = r.finite(r.field(*h, "sharpness", "hulls."), "hulls.sharpness");
+    p.hulls.margin = r.finite(r.field(*h, "margin", "hulls."), "hulls.margin");
+    p.hulls.correction_support =
+        r.finite(r.field(*h, "correction_support", "hulls."), "hulls.correction_support");
+    if (!(p.hulls.margin >= 0.0 && p.hulls.margin < 0.1) || !(p.hulls.correction_support > 0.0))
+      r.fail("field \"hulls\": margin must lie in [0, 0.1) and correction_support be > 0");
     if (p.hulls.master_planes.rows() == 0 || p.hulls.slave_planes.rows() == 0 ||
         !(p.hulls.sharpness > 0.0)) {
       r.fail("field \"hulls\" needs planes on both sides and a sharpness > 0");

@@ -25,7 +25,8 @@
 //     "core": { "radius": eps, "scale": s0 },
 //     "directions": [[ux, uy, uz], ...], "weights": [c, ...], "polynomial": [p0, p1, p2, p3],
 //     "hulls": { "master_planes": [[ax, ay, az], ...], "slave_planes": [...],
-//                "sharpness": beta }   (the hull variant only)
+//                "sharpness": beta, "margin": m, "correction_support": R }
+//                (the hull variant only; the weights are then the Wendland bumps')
 //     "landmarks": { "source": [...], "target": [...] } }
 //   { "format": "workspan-mapping", "version": 2, "model": "flow", "units": "m",
 //     "steps": [ { "kernel", "support", "lambda", "normalisation", "centres", "weights",

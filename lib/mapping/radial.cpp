@@ -2,6 +2,7 @@
 // The radial model (radial.h): fit and allocation-free evaluation.
 #include "mapping/radial.h"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <algorithm>
@@ -90,6 +91,33 @@ RadialMap::RadialMap(RadialParts parts) : parts_(std::move(parts)) {
 
 namespace {
 
+// The hull variant's correction: Wendland's C2 kernel phi(d) = (1 - d/R)^4 (4 d/R + 1) of the
+// chordal distance d = |u - u_j|, zero beyond R (positive definite in R^3, so on the sphere).
+SplineValue wendland_correction(const std::vector<double>& cx, const std::vector<double>& cy,
+                                const std::vector<double>& cz, const std::vector<double>& cw,
+                                double support, const Eigen::Vector3d& u) {
+  Block f = Block::Zero(), gx = Block::Zero(), gy = Block::Zero(), gz = Block::Zero();
+  const double inv = 1.0 / support;
+  for (std::size_t j = 0; j < cx.size(); j += kBlock) {
+    const Block dx = u.x() - ConstBlockMap(cx.data() + j);
+    const Block dy = u.y() - ConstBlockMap(cy.data() + j);
+    const Block dz = u.z() - ConstBlockMap(cz.data() + j);
+    const Block q = (dx * dx + dy * dy + dz * dz).sqrt() * inv;
+    const Block a = (1.0 - q).max(0.0);
+    const Block a3 = a * a * a;
+    const Block w = ConstBlockMap(cw.data() + j);
+    f += w * a3 * a * (4.0 * q + 1.0);
+    const Block g = (-20.0 * inv * inv) * w * a3;  // d phi / du = -20 / R^2 (1 - q)^3 (u - u_j)
+    gx += g * dx;
+    gy += g * dy;
+    gz += g * dz;
+  }
+  SplineValue v;
+  v.f = f.sum();
+  v.grad = Eigen::Vector3d(gx.sum(), gy.sum(), gz.sum());
+  return v;
+}
+
 SplineValue spherical_spline(const std::vector<double>& cx, const std::vector<double>& cy,
                              const std::vector<double>& cz, const std::vector<double>& cw,
                              const Eigen::Vector4d& p, const Eigen::Vector3d& u) {
@@ -139,10 +167,17 @@ RadialMap::LogStretch RadialMap::hull_part(const Eigen::Vector3d& u) const {
   return hull_log_ratio(master_hull_, slave_hull_, u, half, parts_.core_scale * half);
 }
 
+RadialMap::LogStretch RadialMap::log_stretch(const Eigen::Vector3d& u) const {
+  if (master_hull_.empty()) return spherical_spline(cx_, cy_, cz_, cw_, parts_.polynomial, u);
+  SplineValue v = hull_part(u);
+  const SplineValue c = wendland_correction(cx_, cy_, cz_, cw_, parts_.hulls.correction_support, u);
+  v.f += c.f + std::log1p(-parts_.hulls.margin);
+  v.grad += c.grad;
+  return v;
+}
+
 double RadialMap::stretch(const Eigen::Vector3d& u) const {
-  double f = spherical_spline(cx_, cy_, cz_, cw_, parts_.polynomial, u).f;
-  if (!master_hull_.empty()) f += hull_part(u).f;
-  return std::exp(f);
+  return std::exp(log_stretch(u).f);
 }
 
 void RadialMap::evaluate(const Eigen::Vector3d& x, Eigen::Vector3d& y, Eigen::Matrix3d& J) const {
@@ -157,12 +192,7 @@ void RadialMap::evaluate(const Eigen::Vector3d& x, Eigen::Vector3d& y, Eigen::Ma
     Jq = s0 * Eigen::Matrix3d::Identity();
   } else {
     const Eigen::Vector3d u = q / r;
-    SplineValue sv = spherical_spline(cx_, cy_, cz_, cw_, p.polynomial, u);
-    if (!master_hull_.empty()) {
-      const SplineValue hv = hull_part(u);
-      sv.f += hv.f;
-      sv.grad += hv.grad;
-    }
+    const SplineValue sv = log_stretch(u);
     const double s = std::exp(sv.f);
     const Eigen::Vector3d grad_s = s * sv.grad;
     const Eigen::Vector3d tangential = grad_s - u * u.dot(grad_s);  // P grad s
@@ -308,9 +338,38 @@ RadialMap fit_radial(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& tar
     }
     const SmoothHullRadius hm(hulls.master_planes, hulls.sharpness, SmoothSide::Outer);
     const SmoothHullRadius hs(hulls.slave_planes, hulls.sharpness);
+    if (!(hulls.margin >= 0.0 && hulls.margin < 0.1) || !(hulls.correction_support > 0.0)) {
+      throw InputError(
+          "radial map: the hull variant's margin must lie in [0, 0.1) and its "
+          "correction support be > 0");
+    }
     for (Eigen::Index j = 0; j < kept; ++j)
-      f(j) -= hull_log_ratio(hm, hs, U.row(j).transpose(), half, p.core_scale * half).f;
+      f(j) -= hull_log_ratio(hm, hs, U.row(j).transpose(), half, p.core_scale * half).f +
+              std::log1p(-hulls.margin);
     p.hulls = hulls;
+    // The correction: Wendland bumps about the landmark directions, zero between them, so the
+    // margin holds there and every landmark is exact.
+    Eigen::MatrixXd K(kept, kept);
+    for (Eigen::Index j = 0; j < kept; ++j) {
+      for (Eigen::Index k = 0; k <= j; ++k) {
+        const double q = (U.row(j) - U.row(k)).norm() / hulls.correction_support;
+        const double a = std::max(0.0, 1.0 - q);
+        K(j, k) = K(k, j) = a * a * a * a * (4.0 * q + 1.0);
+      }
+    }
+    const Eigen::LLT<Eigen::MatrixXd> llt(K);
+    const Eigen::VectorXd c = llt.solve(f);
+    if (llt.info() != Eigen::Success || !c.allFinite()) {
+      throw ComputeError(
+          "radial map: the landmark correction is singular (repeated landmark "
+          "directions); cast rays in distinct directions");
+    }
+    p.directions = U;
+    p.weights = c;
+    p.polynomial.setZero();
+    p.source = source;
+    p.target = target;
+    return RadialMap(std::move(p));
   }
 
   // Interpolating spline: [K P; P^T 0] [c; p] = [f; 0], K_jk = |u_j - u_k|^3, P = [1 u].

@@ -18,11 +18,12 @@
 // Two variants of f:
 //  - spline: f is the spline alone. Between the landmark directions it interpolates, so the
 //    image of the master boundary misses the slave boundary by the spline's error there.
-//  - hull (both boundaries convex): f = log h_m - log h_s + spline, with h the smoothed
-//    inverse radial functions of the two hulls (mapping/hull_radius.h), so s is the ratio of
-//    the two boundaries' own radii, smoothed only at their edges, and the spline corrects the
-//    small remainder at the landmarks. The master boundary goes onto the slave boundary
-//    everywhere, not only at the landmarks.
+//  - hull (both boundaries convex): f = log(hull ratio) + log(1 - margin) + c, with the hull
+//    ratio from the smoothed radial functions of the two hulls (mapping/hull_radius.h), so s is
+//    the ratio of the two boundaries' own radii, smoothed only at their edges, and c a sum of
+//    compactly supported (Wendland) bumps about the landmark directions that makes every
+//    landmark exact. Between the landmarks the master boundary goes onto the slave boundary
+//    shrunk by the margin; at the landmarks onto it exactly.
 // For a map that keeps directions, det dR-map = (R / r)^2 dR/dr, and here
 //   dR/dr = s0 (1 - H) + s(u) H > 0,   R / r > 0,
 // so det dg/dx = prod(a_s) / prod(a_m) (R / r)^2 dR/dr > 0 everywhere: no fold anywhere in
@@ -49,7 +50,13 @@ struct RadialHulls {
   Eigen::MatrixX3d slave_planes;   ///< hull_planes() of the slave boundary, its frame
   /// beta of SmoothHullRadius (units of 1 / rho in the normalised frames, where the boundary
   /// has extent 1): a kink is rounded over about 1 / (beta |a_f - a_g|) radians.
-  double sharpness = 100.0;
+  double sharpness = 400.0;
+  /// The image of the master boundary is kept this fraction of the slave radius inside the
+  /// smoothed slave hull between the landmarks (the hulls' rounding is smaller at this
+  /// sharpness), so that samples at the limits of the recording land inside the object.
+  double margin = 0.003;
+  /// Chordal radius of the Wendland bumps that make every landmark exact (zero beyond).
+  double correction_support = 0.3;
   bool empty() const { return master_planes.rows() == 0; }
 };
 
@@ -101,6 +108,7 @@ class RadialMap {
 
  private:
   LogStretch hull_part(const Eigen::Vector3d& u) const;
+  LogStretch log_stretch(const Eigen::Vector3d& u) const;
   RadialParts parts_;
   // SoA copy of the directions and weights, padded to a multiple of 4 with zero weights.
   std::vector<double> cx_, cy_, cz_, cw_;

@@ -45,8 +45,11 @@ auto in_stage(const std::string& prefix, F&& stage) {
 
 // The mapped master boundary is measured on a subdivision with edges of at most this fraction
 // of the boundary's bounding-box diagonal (and at most this many faces).
-constexpr double kMappedBoundaryEdge = 0.02;
-constexpr Eigen::Index kMappedBoundaryFaces = 400000;
+constexpr double kMappedBoundaryEdge = 0.04;
+constexpr Eigen::Index kMappedBoundaryFaces = 200000;
+// ... and then wherever g stretches an edge beyond this fraction of the slave boundary's
+// bounding-box diagonal.
+constexpr double kMappedImageEdge = 0.02;
 
 json finite_or_null(double v) {
   return std::isfinite(v) ? json(v) : json(nullptr);
@@ -349,12 +352,19 @@ void finish_map(MapResult& m, const MapNames& names, Clock::time_point start) {
 
   t = Clock::now();
   // g of a refined master boundary: g bends every face, so the coarse hull's chords would
-  // misstate the image's volume and distance to the slave boundary (common/subdivide.h).
-  const Eigen::MatrixX3d& MV = m.master_boundary.mesh.V;
-  const double diagonal = (MV.colwise().maxCoeff() - MV.colwise().minCoeff()).norm();
-  const TriangleMesh refined =
-      subdivide(m.master_boundary.mesh, kMappedBoundaryEdge * diagonal, kMappedBoundaryFaces);
-  m.mapped_master_boundary.V = m.mapping.evaluate(refined.V);
+  // misstate the image's volume and distance to the slave boundary (common/subdivide.h):
+  // a uniform subdivision, then more where g stretches an edge beyond a fraction of the slave
+  // boundary's size.
+  const auto diagonal = [](const Eigen::MatrixX3d& V) {
+    return (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+  };
+  const TriangleMesh base =
+      subdivide(m.master_boundary.mesh, kMappedBoundaryEdge * diagonal(m.master_boundary.mesh.V),
+                kMappedBoundaryFaces / 4);
+  const TriangleMesh refined = refine_by_image(
+      base, [&](const Eigen::MatrixX3d& P) { return m.mapping.evaluate(P); },
+      kMappedImageEdge * diagonal(m.slave_boundary.mesh.V), kMappedBoundaryFaces,
+      m.mapped_master_boundary.V);
   m.mapped_master_boundary.F = refined.F;
   if (!m.mapped_master_boundary.V.allFinite()) {
     throw ComputeError("the fitted mapping (" + fit_label(options) +

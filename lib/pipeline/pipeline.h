@@ -82,7 +82,7 @@ struct MapOptions {
   /// the master boundary onto the slave boundary between the landmark directions too; false,
   /// or a boundary that is not convex: the spline variant.
   bool radial_hull = true;
-  double radial_sharpness = 100.0;  ///< RadialHulls::sharpness of the hull variant
+  double radial_sharpness = 400.0;  ///< RadialHulls::sharpness of the hull variant
   /// A demonstration with fewer samples than this after filtering is refused: a filter that
   /// left so few has removed the workspace, not its outliers.
   Eigen::Index min_samples = 20;
@@ -162,9 +162,10 @@ struct MapResult {
   Boundary slave_boundary;
   LandmarkPairs landmarks;
   Mapping mapping;  ///< g: master -> slave, fitted to the landmark pairs
-  /// g(master boundary): the master boundary subdivided (edges of at most 2 % of its
-  /// bounding-box diagonal) and every vertex sent through g: the image of the master
-  /// workspace, which should cover the slave boundary.
+  /// g(master boundary): the master boundary subdivided (edges of at most 4 % of its
+  /// bounding-box diagonal, then split wherever an edge's image is longer than 2 % of the
+  /// slave boundary's) and every vertex sent through g: the image of the master workspace,
+  /// which should cover the slave boundary.
   TriangleMesh mapped_master_boundary;
   MapReport report;
 };

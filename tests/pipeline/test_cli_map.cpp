@@ -39,9 +39,16 @@ TEST_CASE("cli map: MAP.json goes to apply, and apply --clamp uses its slave bou
   REQUIRE(r.exit_code == 0);
   CHECK_THAT(r.out, StartsWith("map: preset recommended") && Contains("wrote map.json"));
 
-  const auto raw = run_workspan("apply map.json --in m.csv -o raw.csv", dir.path());
+  // The recorded samples map inside the slave boundary (the radial model keeps the master
+  // boundary inside it); points beyond the recording, the samples pushed out by half their
+  // distance from their mean, land outside and give the clamp work.
+  const Eigen::MatrixX3d P = workspan::read_csv_points(dir / "m.csv");
+  const Eigen::RowVector3d mean = P.colwise().mean();
+  const Eigen::MatrixX3d far = (1.5 * (P.rowwise() - mean)).rowwise() + mean;
+  workspan::write_csv(dir / "far.csv", {"x", "y", "z"}, far);
+  const auto raw = run_workspan("apply map.json --in far.csv -o raw.csv", dir.path());
   REQUIRE(raw.exit_code == 0);
-  const auto clamped = run_workspan("apply map.json --in m.csv -o q.csv --clamp", dir.path());
+  const auto clamped = run_workspan("apply map.json --in far.csv -o q.csv --clamp", dir.path());
   REQUIRE(clamped.exit_code == 0);
   CHECK_THAT(clamped.out, Contains("slave boundary in 'map.json'"));
   const auto boundary = workspan::read_mapping_boundary(dir / "map.json");
