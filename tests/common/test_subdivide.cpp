@@ -1,0 +1,79 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// common/subdivide.h: both refinements keep a closed, outward mesh and its volume, and
+// refine_by_image leaves no image edge longer than asked.
+#include <catch2/catch.hpp>
+
+#include <map>
+#include <utility>
+
+#include "common/subdivide.h"
+
+using namespace workspan;
+
+namespace {
+
+TriangleMesh unit_box() {
+  TriangleMesh box;
+  box.V.resize(8, 3);
+  for (int i = 0; i < 8; ++i) box.V.row(i) << (i & 1), (i >> 1 & 1), (i >> 2 & 1);
+  box.F.resize(12, 3);
+  box.F << 0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6,
+      1, 3, 5, 3, 7, 5;
+  return box;
+}
+
+// Every directed edge appears once and its reverse once: closed, manifold, consistently oriented.
+bool closed_and_oriented(const TriangleMesh& m) {
+  std::map<std::pair<int, int>, int> directed;
+  for (Eigen::Index f = 0; f < m.F.rows(); ++f)
+    for (int e = 0; e < 3; ++e) ++directed[{m.F(f, e), m.F(f, (e + 1) % 3)}];
+  for (const auto& [edge, count] : directed) {
+    if (count != 1) return false;
+    const auto it = directed.find({edge.second, edge.first});
+    if (it == directed.end() || it->second != 1) return false;
+  }
+  return true;
+}
+
+double signed_volume(const TriangleMesh& m) {
+  double v = 0.0;
+  for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
+    const Eigen::Vector3d a = m.V.row(m.F(f, 0)), b = m.V.row(m.F(f, 1)), c = m.V.row(m.F(f, 2));
+    v += a.dot(b.cross(c)) / 6.0;
+  }
+  return v;
+}
+
+}  // namespace
+
+TEST_CASE("subdivide: refinements keep the mesh closed, oriented and of the same volume",
+          "[common]") {
+  const TriangleMesh box = unit_box();
+  const TriangleMesh uniform = subdivide(box, 0.3);
+  CHECK(uniform.F.rows() == 12 * 64);
+  CHECK(closed_and_oriented(uniform));
+  CHECK(signed_volume(uniform) == Approx(1.0).epsilon(1e-12));
+
+  // A map that stretches x by 10 near x = 1: only the stretched part is refined.
+  const auto stretch = [](const Eigen::MatrixX3d& P) {
+    Eigen::MatrixX3d Q = P;
+    Q.col(0) = 10.0 * P.col(0).array().cube();
+    return Q;
+  };
+  Eigen::MatrixX3d image;
+  const TriangleMesh refined = refine_by_image(box, stretch, 0.5, 1000000, image);
+  CHECK(closed_and_oriented(refined));
+  CHECK(signed_volume(refined) == Approx(1.0).epsilon(1e-12));
+  REQUIRE(image.rows() == refined.V.rows());
+  CHECK(image.isApprox(stretch(refined.V)));
+  double longest = 0.0;
+  for (Eigen::Index f = 0; f < refined.F.rows(); ++f)
+    for (int e = 0; e < 3; ++e)
+      longest = std::max(
+          longest, (image.row(refined.F(f, e)) - image.row(refined.F(f, (e + 1) % 3))).norm());
+  CHECK(longest <= 0.5);
+  // The face cap stops it early, still conforming.
+  const TriangleMesh capped = refine_by_image(box, stretch, 0.01, 500, image);
+  CHECK(capped.F.rows() <= 500);
+  CHECK(closed_and_oriented(capped));
+}
