@@ -263,6 +263,15 @@ RadialMap fit_radial(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& tar
     throw InputError("radial map: a landmark is not finite; remove it");
   }
   const Eigen::Index n = source.rows();
+  // The interpolation is a dense n x n solve: beyond a few thousand directions it costs
+  // minutes and gigabytes, and the boundary is followed by the hulls, not by more rays.
+  constexpr Eigen::Index kMaxPairs = 3000;
+  if (n > kMaxPairs) {
+    throw InputError("radial map: " + std::to_string(n) +
+                     " landmark pairs; the radial model "
+                     "takes at most " +
+                     std::to_string(kMaxPairs) + " (cast fewer rays: --count)");
+  }
   const Eigen::Vector3d inv_m = master.scale.cwiseInverse(), inv_s = slave.scale.cwiseInverse();
   // Directions and radii in the normalised frames; pairs sharing a direction are merged.
   Eigen::MatrixX3d U(n, 3);

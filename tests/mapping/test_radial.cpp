@@ -198,6 +198,13 @@ TEST_CASE("radial: the inverse is exact and invert converges at once from it",
   }
 }
 
+TEST_CASE("radial: more pairs than a dense solve can take are refused, naming the count",
+          "[mapping][radial]") {
+  const Case c = random_case(4, 2.0, {0.3, 0.2, 0.25}, {0.2, 0.2, 0.3}, 3001);
+  CHECK_THROWS_WITH(fit_radial(c.source, c.target, c.master, c.slave),
+                    Catch::Contains("3001") && Catch::Contains("--count"));
+}
+
 TEST_CASE("radial: pairs not on common rays are refused, naming the pair", "[mapping][radial]") {
   Case c = random_case(2, 3.0, {0.3, 0.2, 0.25}, {0.2, 0.2, 0.3});
   c.target.row(7) += Eigen::RowVector3d(0.05, 0.0, 0.0);
