@@ -24,6 +24,7 @@
 #include "common/error.h"
 #include "common/output.h"
 #include "demo/simulate.h"
+#include "figure_variants.h"
 #include "io/mesh_io.h"
 #include "io/points.h"
 #include "landmarks/landmarks.h"
@@ -51,37 +52,6 @@ const std::vector<Scenario>& scenarios() {
       {"2: wrist -> pot", "2_wrist_to_pot", "wrist", "pot"},
       {"3: shoulder -> pot", "3_shoulder_to_pot", "shoulder", "pot"}};
   return s;
-}
-
-/// A preset and a mapping model: one folder per scenario, named <preset>_<model>.
-struct Variant {
-  MapPreset preset;
-  MapModel model;
-  std::string name() const { return preset_name(preset) + "_" + map_model_name(model); }
-  MapOptions options() const {
-    MapOverrides o;
-    // Each preset's own model needs no override (a radial override of the paper preset
-    // would be refused for its kernel).
-    if (model != map_options(preset).model) o.model = model;
-    MapOptions m = map_options(preset, o);
-    m.allow_folds = true;  // the paper's spline folds; its folds are what is measured
-    return m;
-  }
-};
-
-/// The paper's Figure 5, and the recommended preset with each mapping model.
-const std::vector<Variant>& variants() {
-  static const std::vector<Variant> v = {{MapPreset::Paper, MapModel::Tps},
-                                         {MapPreset::Recommended, MapModel::Radial},
-                                         {MapPreset::Recommended, MapModel::Flow},
-                                         {MapPreset::Recommended, MapModel::Tps}};
-  return v;
-}
-
-/// A fraction as a percentage, exactly 0 as "0" (so that a tiny fraction is not read as none).
-std::string percent(double f) {
-  if (f == 0.0) return "0";
-  return fixed(100 * f, 100 * f < 0.1 ? 3 : 1) + " %";
 }
 
 /// "-" for a value a model does not have (a condition number without a linear system).
@@ -171,7 +141,7 @@ void run_fig5(const fs::path& out_dir) {
   std::ostringstream rows;
   Eigen::Index samples_m = 0, samples_s = 0;
   std::vector<std::pair<std::string, std::vector<MapQuality>>> folds_by_variant;
-  for (const Variant& v : variants()) folds_by_variant.push_back({v.name(), {}});
+  for (const Variant& v : figure_variants()) folds_by_variant.push_back({v.name(), {}});
   for (const Scenario& sc : scenarios()) {
     std::fprintf(stderr, "fig5_pipeline: %s\n", sc.label.c_str());
     const fs::path dir = out_dir / sc.folder;
@@ -182,7 +152,7 @@ void run_fig5(const fs::path& out_dir) {
     samples_s = demo_s.positions.rows();
     write_point_file(tx.stage(dir / "master_demonstration.ply"), demo_m);
     write_point_file(tx.stage(dir / "slave_demonstration.ply"), demo_s);
-    for (const Variant& variant : variants()) {
+    for (const Variant& variant : figure_variants()) {
       const std::string name = variant.name();
       const fs::path pdir = dir / name;
       folders.push_back(std::make_unique<ExportFolder>(pdir));

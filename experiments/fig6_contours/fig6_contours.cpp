@@ -37,6 +37,7 @@
 #include "common/error.h"
 #include "common/output.h"
 #include "demo/simulate.h"
+#include "figure_variants.h"
 #include "io/mesh_io.h"
 #include "landmarks/normalisation.h"
 #include "landmarks/ray_cast.h"
@@ -72,34 +73,6 @@ constexpr double kLineEndInset = 0.02;  ///< each line ends 2 % of its length in
 
 constexpr std::uint64_t kMasterSeed = 1;
 constexpr std::uint64_t kSlaveSeed = 2;
-
-/// A preset and a mapping model (as fig5_pipeline): one folder per scenario, <preset>_<model>.
-struct Variant {
-  MapPreset preset;
-  MapModel model;
-  std::string name() const { return preset_name(preset) + "_" + map_model_name(model); }
-  MapOptions options() const {
-    MapOverrides o;
-    if (model != map_options(preset).model) o.model = model;
-    MapOptions m = map_options(preset, o);
-    m.allow_folds = true;  // the paper's spline folds; its folds are what is measured
-    return m;
-  }
-};
-
-const std::vector<Variant>& variants() {
-  static const std::vector<Variant> v = {{MapPreset::Paper, MapModel::Tps},
-                                         {MapPreset::Recommended, MapModel::Radial},
-                                         {MapPreset::Recommended, MapModel::Flow},
-                                         {MapPreset::Recommended, MapModel::Tps}};
-  return v;
-}
-
-/// A fraction as a percentage, exactly 0 as "0".
-std::string percent(double f) {
-  if (f == 0.0) return "0";
-  return fixed(100 * f, 100 * f < 0.1 ? 3 : 1) + " %";
-}
 
 Eigen::MatrixX3d demonstration(const std::string& scenario, std::uint64_t seed) {
   demo::SimulationOptions o;
@@ -268,7 +241,7 @@ void run_fig6(const fs::path& out_dir) {
       {"1: container -> mug", "1_container_to_mug", "container", "mug"},
       {"2: wrist -> pot", "2_wrist_to_pot", "wrist", "pot"},
       {"3: shoulder -> pot", "3_shoulder_to_pot", "shoulder", "pot", true}};
-  const std::vector<Variant>& variant_list = variants();
+  const std::vector<Variant>& variant_list = figure_variants();
   const InverseOptions inverse_options;
   std::vector<std::unique_ptr<ExportFolder>> folders;  // outlive tx: see fig5_pipeline
   OutputTransaction tx;

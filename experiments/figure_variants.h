@@ -1,0 +1,43 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The map variants Figures 5 and 6 (experiments fig5_pipeline, fig6_contours) draw side by
+// side: the paper's spline, and the recommended preset with each mapping model.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "cli/experiment.h"
+#include "pipeline/pipeline.h"
+
+namespace workspan::experiments {
+
+struct Variant {
+  MapPreset preset;
+  MapModel model;
+  std::string name() const { return preset_name(preset) + "_" + map_model_name(model); }
+  MapOptions options() const {
+    MapOverrides o;
+    // Each preset's own model needs no override (a radial override of the paper preset
+    // would be refused for its kernel).
+    if (model != map_options(preset).model) o.model = model;
+    MapOptions m = map_options(preset, o);
+    m.allow_folds = true;  // the paper's spline folds; its folds are what is measured
+    return m;
+  }
+};
+
+inline const std::vector<Variant>& figure_variants() {
+  static const std::vector<Variant> v = {{MapPreset::Paper, MapModel::Tps},
+                                         {MapPreset::Recommended, MapModel::Radial},
+                                         {MapPreset::Recommended, MapModel::Flow},
+                                         {MapPreset::Recommended, MapModel::Tps}};
+  return v;
+}
+
+/// A fraction as a percentage, exactly 0 as "0" (so that a tiny fraction is not read as none).
+inline std::string percent(double f) {
+  if (f == 0.0) return "0";
+  return cli::fixed(100 * f, 100 * f < 0.1 ? 3 : 1) + " %";
+}
+
+}  // namespace workspan::experiments
