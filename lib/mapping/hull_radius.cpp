@@ -12,9 +12,7 @@
 namespace workspan {
 namespace {
 
-constexpr int kCells = 16;  // cells per cube-map face edge
-constexpr int kSub = 1;     // sub-cells per cell edge, for the candidate bound (more: fewer
-                         // candidates, a slower fit; measured: 4 cost 5x the fit for 10 % of eval)
+constexpr int kCells = 16;        // cells per cube-map face edge
 constexpr double kWindow = 45.0;  // beta (M - a.u) beyond this: exp < 3e-20, skipped
 constexpr int kBlock = 4;
 using Block = Eigen::Array<double, kBlock, 1>;
@@ -59,52 +57,54 @@ SmoothHullRadius::SmoothHullRadius(Eigen::MatrixX3d planes, double sharpness, Sm
   const int cells = 6 * kCells * kCells;
   first_.resize(std::size_t(cells));
   count_.resize(std::size_t(cells));
-  std::vector<int> candidates;
+  // Every cell's centre direction and chord radius (about its corners and edge midpoints,
+  // with a margin), then a_f . c for every facet and cell in one product.
+  Eigen::Matrix3Xd centres(3, cells);
+  Eigen::VectorXd delta(cells);
   for (int face = 0; face < 6; ++face) {
     for (int i = 0; i < kCells; ++i) {
       for (int j = 0; j < kCells; ++j) {
         const double s0 = -1.0 + 2.0 * i / kCells, s1 = -1.0 + 2.0 * (i + 1) / kCells;
         const double t0 = -1.0 + 2.0 * j / kCells, t1 = -1.0 + 2.0 * (j + 1) / kCells;
-        // The cell in kSub x kSub sub-cells: for u in sub-cell c (chord radius delta),
-        // max_g a_g.u >= M_c - |a_best| delta and a_f.u <= a_f.c + |a_f| delta, so facet f
-        // can be within the window of the max only if a_f.c >= M_c - (|a_f| + |a_best|)
-        // delta - window / beta at one of the sub-cells.
-        std::vector<char> keep(std::size_t(F), 0);
-        for (int si = 0; si < kSub; ++si) {
-          for (int sj = 0; sj < kSub; ++sj) {
-            const double a0 = s0 + (s1 - s0) * si / kSub, a1 = s0 + (s1 - s0) * (si + 1) / kSub;
-            const double b0 = t0 + (t1 - t0) * sj / kSub, b1 = t0 + (t1 - t0) * (sj + 1) / kSub;
-            const Eigen::Vector3d c = face_direction(face, 0.5 * (a0 + a1), 0.5 * (b0 + b1));
-            double delta = 0.0;
-            for (double x : {a0, 0.5 * (a0 + a1), a1})
-              for (double y : {b0, 0.5 * (b0 + b1), b1})
-                delta = std::max(delta, (face_direction(face, x, y) - c).norm());
-            delta *= 1.05;
-            const Eigen::VectorXd dots = planes_ * c;
-            Eigen::Index best = 0;
-            const double M = dots.maxCoeff(&best);
-            for (Eigen::Index f = 0; f < F; ++f) {
-              if (dots(f) >= M - (norms(f) + norms(best)) * delta - kWindow / beta_)
-                keep[std::size_t(f)] = 1;
-            }
-          }
-        }
-        candidates.clear();
-        for (Eigen::Index f = 0; f < F; ++f)
-          if (keep[std::size_t(f)]) candidates.push_back(int(f));
         const int cell = (face * kCells + i) * kCells + j;
-        first_[std::size_t(cell)] = int(ax_.size());
-        const std::size_t padded = (candidates.size() + kBlock - 1) / kBlock * kBlock;
-        count_[std::size_t(cell)] = int(padded);
-        for (std::size_t k = 0; k < padded; ++k) {
-          const bool live = k < candidates.size();
-          const int f = live ? candidates[k] : candidates[0];
-          ax_.push_back(planes_(f, 0));
-          ay_.push_back(planes_(f, 1));
-          az_.push_back(planes_(f, 2));
-          live_.push_back(live ? 1.0 : 0.0);
-        }
+        const Eigen::Vector3d c = face_direction(face, 0.5 * (s0 + s1), 0.5 * (t0 + t1));
+        double d = 0.0;
+        for (double x : {s0, 0.5 * (s0 + s1), s1})
+          for (double y : {t0, 0.5 * (t0 + t1), t1})
+            d = std::max(d, (face_direction(face, x, y) - c).norm());
+        centres.col(cell) = c;
+        delta(cell) = 1.05 * d;
       }
+    }
+  }
+  const Eigen::MatrixXd dots = planes_ * centres;  // F by cells
+  std::vector<int> candidates;
+  for (int cell = 0; cell < cells; ++cell) {
+    // Facet f matters at u only if a_f.u >= max_g a_g.u - window / beta, so only if
+    // (a_f - a_best).u >= -window / beta for the cell centre's best facet; over the cell
+    // (|u - c| <= delta) that needs (a_f - a_best).c >= -window / beta - |a_f - a_best| delta.
+    // |a_f - a_best| <= |a_f| + |a_best| gives a cheap first test.
+    Eigen::Index best = 0;
+    const double M = dots.col(cell).maxCoeff(&best);
+    const double window = kWindow / beta_;
+    const Eigen::RowVector3d a_best = planes_.row(best);
+    candidates.clear();
+    for (Eigen::Index f = 0; f < F; ++f) {
+      const double gap = M - dots(f, cell);  // >= 0
+      if (gap > window + (norms(f) + norms(best)) * delta(cell)) continue;
+      if (gap <= window + (planes_.row(f) - a_best).norm() * delta(cell))
+        candidates.push_back(int(f));
+    }
+    first_[std::size_t(cell)] = int(ax_.size());
+    const std::size_t padded = (candidates.size() + kBlock - 1) / kBlock * kBlock;
+    count_[std::size_t(cell)] = int(padded);
+    for (std::size_t k = 0; k < padded; ++k) {
+      const bool live = k < candidates.size();
+      const int f = live ? candidates[k] : candidates[0];
+      ax_.push_back(planes_(f, 0));
+      ay_.push_back(planes_(f, 1));
+      az_.push_back(planes_(f, 2));
+      live_.push_back(live ? 1.0 : 0.0);
     }
   }
 }

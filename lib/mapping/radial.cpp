@@ -167,6 +167,12 @@ RadialMap::LogStretch RadialMap::hull_part(const Eigen::Vector3d& u) const {
   return hull_log_ratio(master_hull_, slave_hull_, u, half, parts_.core_scale * half);
 }
 
+void RadialMap::set_weights(const Eigen::VectorXd& weights) {
+  assert(weights.size() == parts_.directions.rows());
+  parts_.weights = weights;
+  for (Eigen::Index j = 0; j < weights.size(); ++j) cw_[std::size_t(j)] = weights(j);
+}
+
 RadialMap::LogStretch RadialMap::log_stretch(const Eigen::Vector3d& u) const {
   if (master_hull_.empty()) return spherical_spline(cx_, cy_, cz_, cw_, parts_.polynomial, u);
   SplineValue v = hull_part(u);
@@ -345,17 +351,21 @@ RadialMap fit_radial(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& tar
     if (hulls.slave_planes.rows() == 0) {
       throw InputError("radial map: the hull variant needs the planes of both boundaries");
     }
-    const SmoothHullRadius hm(hulls.master_planes, hulls.sharpness, SmoothSide::Outer);
-    const SmoothHullRadius hs(hulls.slave_planes, hulls.sharpness);
     if (!(hulls.margin >= 0.0 && hulls.margin < 0.1) || !(hulls.correction_support > 0.0)) {
       throw InputError(
           "radial map: the hull variant's margin must lie in [0, 0.1) and its "
           "correction support be > 0");
     }
-    for (Eigen::Index j = 0; j < kept; ++j)
-      f(j) -= hull_log_ratio(hm, hs, U.row(j).transpose(), half, p.core_scale * half).f +
-              std::log1p(-hulls.margin);
+    // The map with no correction yet builds the two hulls' cell tables once.
     p.hulls = hulls;
+    p.directions = U;
+    p.weights = Eigen::VectorXd::Zero(kept);
+    p.polynomial.setZero();
+    p.source = source;
+    p.target = target;
+    RadialMap map(std::move(p));
+    for (Eigen::Index j = 0; j < kept; ++j)
+      f(j) -= map.hull_part(U.row(j).transpose()).f + std::log1p(-hulls.margin);
     // The correction: Wendland bumps about the landmark directions, zero between them, so the
     // margin holds there and every landmark is exact.
     Eigen::MatrixXd K(kept, kept);
@@ -373,12 +383,8 @@ RadialMap fit_radial(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& tar
           "radial map: the landmark correction is singular (repeated landmark "
           "directions); cast rays in distinct directions");
     }
-    p.directions = U;
-    p.weights = c;
-    p.polynomial.setZero();
-    p.source = source;
-    p.target = target;
-    return RadialMap(std::move(p));
+    map.set_weights(c);
+    return map;
   }
 
   // Interpolating spline: [K P; P^T 0] [c; p] = [f; 0], K_jk = |u_j - u_k|^3, P = [1 u].

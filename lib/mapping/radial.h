@@ -109,6 +109,9 @@ class RadialMap {
  private:
   LogStretch hull_part(const Eigen::Vector3d& u) const;
   LogStretch log_stretch(const Eigen::Vector3d& u) const;
+  void set_weights(const Eigen::VectorXd& weights);  // the fit, once the tables are built
+  friend RadialMap fit_radial(const Eigen::MatrixX3d&, const Eigen::MatrixX3d&, const RadialFrame&,
+                              const RadialFrame&, const RadialOptions&, const RadialHulls&);
   RadialParts parts_;
   // SoA copy of the directions and weights, padded to a multiple of 4 with zero weights.
   std::vector<double> cx_, cy_, cz_, cw_;
