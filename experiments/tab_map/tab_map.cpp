@@ -32,7 +32,6 @@
 #include "common/csv.h"
 #include "common/error.h"
 #include "common/output.h"
-#include "common/subdivide.h"
 #include "demo/simulate.h"
 #include "pipeline/pipeline.h"
 #include "pipeline/quality.h"
@@ -45,11 +44,6 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 constexpr std::uint64_t kMasterSeed = 1;
 constexpr std::uint64_t kSlaveSeed = 2;
-// g(master boundary) is measured on the master boundary subdivided to edges of at most this
-// fraction of its bounding-box diagonal (and at most this many faces): the values build_map
-// uses (pipeline.cpp), so that a baseline is measured on the same surface as a pipeline row.
-constexpr double kMappedBoundaryEdge = 0.02;
-constexpr Eigen::Index kMappedBoundaryFaces = 100000;
 // The note column keeps an error's first words.
 constexpr int kNoteWords = 24;
 
@@ -466,11 +460,10 @@ void run_tab_map(const std::filesystem::path& out_dir) {
           }
           const Mapping g = affine_mapping(A, b, m.landmarks);
           row.fit_seconds = std::chrono::duration<double>(Clock::now() - start).count();
-          const Eigen::MatrixX3d& V = MB.V;
-          const double diagonal = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
-          const TriangleMesh refined =
-              subdivide(MB, kMappedBoundaryEdge * diagonal, kMappedBoundaryFaces);
-          row.q = measure_map(g, refined, SB, m.master_samples, m.options.quality);
+          // Measured on the same refinement of the master boundary as a pipeline row.
+          TriangleMesh refined;
+          const TriangleMesh image = map_master_boundary(g, MB, SB, refined);
+          row.q = measure_map(g, refined, SB, m.master_samples, m.options.quality, &image.V);
           row.ran = true;
           row.master_kept = m.report.master.kept;
           row.slave_kept = m.report.slave.kept;

@@ -117,32 +117,36 @@ Eigen::MatrixXd Mapping::evaluate_jacobians(const Eigen::MatrixX3d& X) const {
   return out;
 }
 
+namespace {
+
+// Each model's landmark pairs.
+const Eigen::MatrixX3d& sources(const ThinPlateSpline& g) {
+  return g.parts().source;
+}
+const Eigen::MatrixX3d& sources(const RadialMap& g) {
+  return g.parts().source;
+}
+const Eigen::MatrixX3d& sources(const FlowMap& g) {
+  return g.source();
+}
+const Eigen::MatrixX3d& targets(const ThinPlateSpline& g) {
+  return g.parts().target;
+}
+const Eigen::MatrixX3d& targets(const RadialMap& g) {
+  return g.parts().target;
+}
+const Eigen::MatrixX3d& targets(const FlowMap& g) {
+  return g.target();
+}
+
+}  // namespace
+
 const Eigen::MatrixX3d& Mapping::source() const {
-  return std::visit(
-      [](const auto& g) -> const Eigen::MatrixX3d& {
-        using G = std::decay_t<decltype(g)>;
-        if constexpr (std::is_same_v<G, ThinPlateSpline>)
-          return g.parts().source;
-        else if constexpr (std::is_same_v<G, RadialMap>)
-          return g.parts().source;
-        else
-          return g.source();
-      },
-      m_);
+  return std::visit([](const auto& g) -> const Eigen::MatrixX3d& { return sources(g); }, m_);
 }
 
 const Eigen::MatrixX3d& Mapping::target() const {
-  return std::visit(
-      [](const auto& g) -> const Eigen::MatrixX3d& {
-        using G = std::decay_t<decltype(g)>;
-        if constexpr (std::is_same_v<G, ThinPlateSpline>)
-          return g.parts().target;
-        else if constexpr (std::is_same_v<G, RadialMap>)
-          return g.parts().target;
-        else
-          return g.target();
-      },
-      m_);
+  return std::visit([](const auto& g) -> const Eigen::MatrixX3d& { return targets(g); }, m_);
 }
 
 Eigen::MatrixX3d Mapping::landmark_residuals() const {

@@ -351,28 +351,16 @@ void finish_map(MapResult& m, const MapNames& names, Clock::time_point start) {
   r.condition = tps ? tps->condition_estimate() : std::numeric_limits<double>::quiet_NaN();
 
   t = Clock::now();
-  // g of a refined master boundary: g bends every face, so the coarse hull's chords would
-  // misstate the image's volume and distance to the slave boundary (common/subdivide.h):
-  // a uniform subdivision, then more where g stretches an edge beyond a fraction of the slave
-  // boundary's size.
-  const auto diagonal = [](const Eigen::MatrixX3d& V) {
-    return (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
-  };
-  const TriangleMesh base =
-      subdivide(m.master_boundary.mesh, kMappedBoundaryEdge * diagonal(m.master_boundary.mesh.V),
-                kMappedBoundaryFaces / 4);
-  const TriangleMesh refined = refine_by_image(
-      base, [&](const Eigen::MatrixX3d& P) { return m.mapping.evaluate(P); },
-      kMappedImageEdge * diagonal(m.slave_boundary.mesh.V), kMappedBoundaryFaces,
-      m.mapped_master_boundary.V);
-  m.mapped_master_boundary.F = refined.F;
+  TriangleMesh refined;
+  m.mapped_master_boundary =
+      map_master_boundary(m.mapping, m.master_boundary.mesh, m.slave_boundary.mesh, refined);
   if (!m.mapped_master_boundary.V.allFinite()) {
     throw ComputeError("the fitted mapping (" + fit_label(options) +
                        ") gives non-finite values on the master boundary; try --lambda 1e-6");
   }
   r.quality = in_stage("check", [&] {
-    return measure_map(m.mapping, refined, m.slave_boundary.mesh, m.master_samples,
-                       options.quality);
+    return measure_map(m.mapping, refined, m.slave_boundary.mesh, m.master_samples, options.quality,
+                       &m.mapped_master_boundary.V);
   });
   const MapQuality& q = r.quality;
   r.boundary_inside = q.boundary_inside;
@@ -401,6 +389,21 @@ MapResult start_map(const Eigen::MatrixX3d& master_samples, const MapOptions& op
 }
 
 }  // namespace
+
+TriangleMesh map_master_boundary(const Mapping& g, const TriangleMesh& master_boundary,
+                                 const TriangleMesh& slave_boundary, TriangleMesh& refined) {
+  const auto diagonal = [](const Eigen::MatrixX3d& V) {
+    return (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+  };
+  const TriangleMesh base = subdivide(
+      master_boundary, kMappedBoundaryEdge * diagonal(master_boundary.V), kMappedBoundaryFaces / 4);
+  TriangleMesh image;
+  refined = refine_by_image(
+      base, [&](const Eigen::MatrixX3d& P) { return g.evaluate(P); },
+      kMappedImageEdge * diagonal(slave_boundary.V), kMappedBoundaryFaces, image.V);
+  image.F = refined.F;
+  return image;
+}
 
 MapResult build_map(const Eigen::MatrixX3d& master_samples, const Eigen::MatrixX3d& slave_samples,
                     const MapOptions& options, const MapNames& names) {

@@ -191,6 +191,15 @@ MapResult build_map(const Eigen::MatrixX3d& master_samples, const Eigen::MatrixX
 MapResult build_map(const Eigen::MatrixX3d& master_samples, const TriangleMesh& slave_boundary,
                     const MapOptions& options, const MapNames& names = {});
 
+/// g(master boundary), measured on a refinement of the master boundary: subdivided to edges
+/// of at most 4 % of its bounding-box diagonal, then split wherever g stretches an edge past
+/// 2 % of the slave boundary's (common/subdivide.h), so that chords of a coarse hull do not
+/// stand in for the curved image. build_map and the experiments' baselines both use it.
+/// @param[out] refined  the refined master boundary (same faces as the returned image)
+/// @return the image: refined.V sent through g, refined.F
+TriangleMesh map_master_boundary(const Mapping& g, const TriangleMesh& master_boundary,
+                                 const TriangleMesh& slave_boundary, TriangleMesh& refined);
+
 /// The spline through landmark pairs with the kernel of `options`: fit_tps (dense) for the
 /// global kernels, fit_wendland_sparse (CHOLMOD) for Wendland, whose K is sparse.
 /// @param[in] source  #n by 3 master landmarks (metres)

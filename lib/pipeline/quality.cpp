@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "pipeline/quality.h"
 
+#include <cassert>
+
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
@@ -365,7 +367,7 @@ Eigen::MatrixX3d grid_inside(const TriangleMesh& boundary, int cells) {
 
 MapQuality measure_map(const Mapping& g, const TriangleMesh& master_boundary,
                        const TriangleMesh& slave_boundary, const Eigen::MatrixX3d& master_samples,
-                       const QualityOptions& options) {
+                       const QualityOptions& options, const Eigen::MatrixX3d* master_image) {
   const auto start = Clock::now();
   if (options.grid < kMinGrid || options.grid > kMaxGrid) {
     throw InputError("quality grid = " + std::to_string(options.grid) +
@@ -415,7 +417,9 @@ MapQuality measure_map(const Mapping& g, const TriangleMesh& master_boundary,
   }
 
   // The mapped master boundary against the slave boundary.
-  const TriangleMesh mapped{g.evaluate(master_boundary.V), master_boundary.F};
+  assert(!master_image || master_image->rows() == master_boundary.V.rows());
+  const TriangleMesh mapped{master_image ? *master_image : g.evaluate(master_boundary.V),
+                            master_boundary.F};
   const std::vector<double> vertex_distances = signed_distances(slave, mapped.V);
   q.boundary_inside = fraction_at_most_zero(vertex_distances);
   if (mapped.V.allFinite()) {

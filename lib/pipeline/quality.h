@@ -138,9 +138,12 @@ Eigen::MatrixX3d grid_inside(const TriangleMesh& boundary, int cells);
 /// @param[in] master_boundary  closed outward mesh of the master workspace (metres)
 /// @param[in] slave_boundary   closed outward mesh of the slave workspace (metres)
 /// @param[in] master_samples   #m by 3 kept master samples in time order (metres)
+/// @param[in] master_image     g(master_boundary.V) when the caller has it already (#V by 3;
+///                             nullptr: measure_map evaluates it)
 MapQuality measure_map(const Mapping& g, const TriangleMesh& master_boundary,
                        const TriangleMesh& slave_boundary, const Eigen::MatrixX3d& master_samples,
-                       const QualityOptions& options = {});
+                       const QualityOptions& options = {},
+                       const Eigen::MatrixX3d* master_image = nullptr);
 
 /// True when g folds somewhere it was measured: at a master sample or a grid point.
 bool folds(const MapQuality& quality);

@@ -204,6 +204,12 @@ TEST_CASE("quality: a spline with a landmark pushed through a corner folds where
   few.surface_samples = 500;
   CHECK(measure_map(g, ball, cube, sphere_trajectory(a), few).hausdorff ==
         Approx(hausdorff_distance(image, cube, 500)).epsilon(1e-12));
+  // Given the image it already has (build_map's), measure_map measures the same.
+  const MapQuality given = measure_map(g, ball, cube, sphere_trajectory(a), {}, &image.V);
+  CHECK(given.hausdorff == b.hausdorff);
+  CHECK(given.volume_ratio == b.volume_ratio);
+  CHECK(given.boundary_inside == b.boundary_inside);
+  CHECK(given.reach == b.reach);
 }
 
 TEST_CASE("quality: the grid has at least 40^3 cells and counts only points inside the master",
