@@ -12,38 +12,12 @@
 namespace workspan {
 namespace {
 
-constexpr int kCells = 16;        // cells per cube-map face edge
-constexpr double kWindow = 45.0;  // beta (M - a.u) beyond this: exp < 3e-20, skipped
-constexpr int kBlock = 4;
+constexpr double kWindow = 40.0;  // beta (M - a.u) beyond this: exp < 5e-18, skipped
+constexpr int kBlock = CellLists::kBlock;
 using Block = Eigen::Array<double, kBlock, 1>;
 using ConstBlockMap = Eigen::Map<const Block>;
 
-// The unit direction of point (s, t) in [-1, 1]^2 of cube face `face` (axis face / 2, sign
-// of face % 2).
-Eigen::Vector3d face_direction(int face, double s, double t) {
-  const int axis = face / 2;
-  Eigen::Vector3d v;
-  v(axis) = face % 2 ? -1.0 : 1.0;
-  v((axis + 1) % 3) = s;
-  v((axis + 2) % 3) = t;
-  return v.normalized();
-}
-
 }  // namespace
-
-int SmoothHullRadius::cell_of(const Eigen::Vector3d& u) const {
-  const Eigen::Vector3d a = u.cwiseAbs();
-  int axis = 0;
-  if (a(1) > a(axis)) axis = 1;
-  if (a(2) > a(axis)) axis = 2;
-  const int face = 2 * axis + (u(axis) < 0.0 ? 1 : 0);
-  const double inv = 1.0 / a(axis);
-  const auto index = [&](double c) {
-    const int i = int((c * inv + 1.0) * 0.5 * kCells);
-    return std::clamp(i, 0, kCells - 1);
-  };
-  return (face * kCells + index(u((axis + 1) % 3))) * kCells + index(u((axis + 2) % 3));
-}
 
 SmoothHullRadius::SmoothHullRadius(Eigen::MatrixX3d planes, double sharpness, SmoothSide side)
     : planes_(std::move(planes)), beta_(sharpness), side_(side) {
@@ -52,72 +26,85 @@ SmoothHullRadius::SmoothHullRadius(Eigen::MatrixX3d planes, double sharpness, Sm
         "smooth hull radius: needs at least one finite facet plane and a finite "
         "sharpness > 0");
   }
+  // Facet f matters at u only if a_f.u >= max_g a_g.u - window / beta, so only if
+  // (a_f - a_best).u >= -window / beta for the best facet at a cell's centre c; over the cell
+  // (|u - c| <= delta) that needs gap = (a_best - a_f).c <= window / beta + |a_f - a_best| delta.
+  // Coarse maps first, the coarsest over every facet; then each finer cell over the list of the
+  // coarser cell that holds it (whatever can matter in a cell can in every cell holding it).
+  const double window = kWindow / beta_;
   const Eigen::Index F = planes_.rows();
-  const Eigen::VectorXd norms = planes_.rowwise().norm();
-  const int cells = 6 * kCells * kCells;
-  first_.resize(std::size_t(cells));
-  count_.resize(std::size_t(cells));
-  // Every cell's centre direction and chord radius (about its corners and edge midpoints,
-  // with a margin), then a_f . c for every facet and cell in one product.
-  Eigen::Matrix3Xd centres(3, cells);
-  Eigen::VectorXd delta(cells);
-  for (int face = 0; face < 6; ++face) {
-    for (int i = 0; i < kCells; ++i) {
-      for (int j = 0; j < kCells; ++j) {
-        const double s0 = -1.0 + 2.0 * i / kCells, s1 = -1.0 + 2.0 * (i + 1) / kCells;
-        const double t0 = -1.0 + 2.0 * j / kCells, t1 = -1.0 + 2.0 * (j + 1) / kCells;
-        const int cell = (face * kCells + i) * kCells + j;
-        const Eigen::Vector3d c = face_direction(face, 0.5 * (s0 + s1), 0.5 * (t0 + t1));
-        double d = 0.0;
-        for (double x : {s0, 0.5 * (s0 + s1), s1})
-          for (double y : {t0, 0.5 * (t0 + t1), t1})
-            d = std::max(d, (face_direction(face, x, y) - c).norm());
-        centres.col(cell) = c;
-        delta(cell) = 1.05 * d;
-      }
-    }
+  const std::size_t nf = std::size_t(F);
+  std::vector<double> px(nf), py(nf), pz(nf), n2(nf);
+  for (Eigen::Index f = 0; f < F; ++f) {
+    px[std::size_t(f)] = planes_(f, 0);
+    py[std::size_t(f)] = planes_(f, 1);
+    pz[std::size_t(f)] = planes_(f, 2);
+    n2[std::size_t(f)] = planes_.row(f).squaredNorm();
   }
-  const Eigen::MatrixXd dots = planes_ * centres;  // F by cells
-  std::vector<int> candidates;
-  for (int cell = 0; cell < cells; ++cell) {
-    // Facet f matters at u only if a_f.u >= max_g a_g.u - window / beta, so only if
-    // (a_f - a_best).u >= -window / beta for the cell centre's best facet; over the cell
-    // (|u - c| <= delta) that needs (a_f - a_best).c >= -window / beta - |a_f - a_best| delta.
-    // |a_f - a_best| <= |a_f| + |a_best| gives a cheap first test.
-    Eigen::Index best = 0;
-    const double M = dots.col(cell).maxCoeff(&best);
-    const double window = kWindow / beta_;
-    const Eigen::RowVector3d a_best = planes_.row(best);
-    candidates.clear();
-    for (Eigen::Index f = 0; f < F; ++f) {
-      const double gap = M - dots(f, cell);  // >= 0
-      if (gap > window + (norms(f) + norms(best)) * delta(cell)) continue;
-      if (gap <= window + (planes_.row(f) - a_best).norm() * delta(cell))
-        candidates.push_back(int(f));
+  std::vector<double> dots;
+  std::vector<std::pair<double, int>> kept;
+  const auto select = [&](const std::vector<int>& pool, const Eigen::Vector3d& c, double delta,
+                          bool sorted, std::vector<int>& out) {
+    dots.resize(pool.size());
+    double M = -std::numeric_limits<double>::infinity();
+    std::size_t best = 0;
+    for (std::size_t k = 0; k < pool.size(); ++k) {
+      const std::size_t f = std::size_t(pool[k]);
+      dots[k] = px[f] * c.x() + py[f] * c.y() + pz[f] * c.z();
+      if (dots[k] > M) M = dots[k], best = f;
     }
-    first_[std::size_t(cell)] = int(ax_.size());
-    const std::size_t padded = (candidates.size() + kBlock - 1) / kBlock * kBlock;
-    count_[std::size_t(cell)] = int(padded);
-    for (std::size_t k = 0; k < padded; ++k) {
-      const bool live = k < candidates.size();
-      const int f = live ? candidates[k] : candidates[0];
-      ax_.push_back(planes_(f, 0));
-      ay_.push_back(planes_(f, 1));
-      az_.push_back(planes_(f, 2));
-      live_.push_back(live ? 1.0 : 0.0);
+    const double bx = px[best], by = py[best], bz = pz[best], b2 = n2[best], d2 = delta * delta;
+    kept.clear();
+    for (std::size_t k = 0; k < pool.size(); ++k) {
+      const std::size_t f = std::size_t(pool[k]);
+      const double over = M - dots[k] - window;
+      if (over > 0.0 &&
+          over * over > (n2[f] + b2 - 2.0 * (px[f] * bx + py[f] * by + pz[f] * bz)) * d2)
+        continue;
+      kept.emplace_back(M - dots[k], int(f));
     }
+    if (sorted) std::sort(kept.begin(), kept.end());  // nearest first
+    out.resize(kept.size());
+    for (std::size_t k = 0; k < kept.size(); ++k) out[k] = kept[k].second;
+  };
+  // Coarse maps of 4 and 8 cells per face edge narrow the pool for the fine one.
+  static const DirectionCells coarse4 = DirectionCells::build(4),
+                              coarse8 = DirectionCells::build(8);
+  std::vector<std::vector<int>> pools4(std::size_t(coarse4.radius.size()));
+  std::vector<int> all(std::size_t(planes_.rows()));
+  for (std::size_t f = 0; f < all.size(); ++f) all[f] = int(f);
+  for (Eigen::Index cell = 0; cell < coarse4.radius.size(); ++cell)
+    select(all, coarse4.centres.col(cell), coarse4.radius(cell), false, pools4[std::size_t(cell)]);
+  std::vector<std::vector<int>> pools8(std::size_t(coarse8.radius.size()));
+  for (Eigen::Index cell = 0; cell < coarse8.radius.size(); ++cell) {
+    const Eigen::Vector3d c = coarse8.centres.col(cell);
+    select(pools4[std::size_t(DirectionCells::cell_of(c, 4))], c, coarse8.radius(cell), false,
+           pools8[std::size_t(cell)]);
   }
+  const DirectionCells& fine = DirectionCells::get();
+  std::vector<std::vector<int>> candidates(std::size_t(DirectionCells::kCount));
+  for (int cell = 0; cell < DirectionCells::kCount; ++cell) {
+    const Eigen::Vector3d c = fine.centres.col(cell);
+    select(pools8[std::size_t(DirectionCells::cell_of(c, 8))], c, fine.radius(cell), true,
+           candidates[std::size_t(cell)]);
+  }
+  cells_ = CellLists(planes_, candidates);
+  live_.resize(cells_.index.size());
+  for (std::size_t k = 0; k < live_.size(); ++k) live_[k] = cells_.index[k] >= 0 ? 1.0 : 0.0;
 }
 
 double SmoothHullRadius::inverse_radius(const Eigen::Vector3d& u, Eigen::Vector3d* grad) const {
-  const int cell = cell_of(u);
-  const std::size_t first = std::size_t(first_[std::size_t(cell)]);
-  const std::size_t end = first + std::size_t(count_[std::size_t(cell)]);
+  const std::size_t cell = std::size_t(DirectionCells::cell_of(u));
+  const std::size_t first = std::size_t(cells_.first[cell]);
+  const std::size_t end = first + std::size_t(cells_.count[cell]);
+  const double* ax = cells_.x.data();
+  const double* ay = cells_.y.data();
+  const double* az = cells_.z.data();
   // Padding repeats a live facet, so it never raises the max.
   Block m = Block::Constant(-std::numeric_limits<double>::infinity());
   for (std::size_t k = first; k < end; k += kBlock) {
-    const Block d = u.x() * ConstBlockMap(ax_.data() + k) + u.y() * ConstBlockMap(ay_.data() + k) +
-                    u.z() * ConstBlockMap(az_.data() + k);
+    const Block d = u.x() * ConstBlockMap(ax + k) + u.y() * ConstBlockMap(ay + k) +
+                    u.z() * ConstBlockMap(az + k);
     m = m.max(d);
   }
   const double M = m.maxCoeff();
@@ -125,9 +112,9 @@ double SmoothHullRadius::inverse_radius(const Eigen::Vector3d& u, Eigen::Vector3
   Block T = Block::Zero(), tx = Block::Zero(), ty = Block::Zero(), tz = Block::Zero();
   const bool outer = side_ == SmoothSide::Outer;
   for (std::size_t k = first; k < end; k += kBlock) {
-    const Block x = ConstBlockMap(ax_.data() + k), y = ConstBlockMap(ay_.data() + k),
-                z = ConstBlockMap(az_.data() + k);
+    const Block x = ConstBlockMap(ax + k), y = ConstBlockMap(ay + k), z = ConstBlockMap(az + k);
     const Block d = u.x() * x + u.y() * y + u.z() * z - M;  // a_f . u - M <= 0
+    if (beta_ * d.maxCoeff() < -kWindow) continue;          // all four negligible
     const Block w = ConstBlockMap(live_.data() + k) * (beta_ * d).exp();
     S += w;
     gx += w * x;
@@ -161,9 +148,11 @@ Eigen::MatrixX3d hull_planes(const TriangleMesh& boundary, const Eigen::Vector3d
                              const Eigen::Vector3d& scale, double tolerance) {
   const Eigen::MatrixX3d Q =
       (boundary.V.rowwise() - origin.transpose()).array().rowwise() / scale.transpose().array();
-  Eigen::MatrixX3d planes(boundary.F.rows(), 3);
-  Eigen::Index kept = 0;
-  for (Eigen::Index f = 0; f < boundary.F.rows(); ++f) {
+  const Eigen::Index F = boundary.F.rows();
+  Eigen::MatrixX3d all(F, 3);
+  std::vector<Eigen::Index> faces;  // the faces with a plane
+  faces.reserve(std::size_t(F));
+  for (Eigen::Index f = 0; f < F; ++f) {
     const Eigen::Vector3d a = Q.row(boundary.F(f, 0)), b = Q.row(boundary.F(f, 1)),
                           c = Q.row(boundary.F(f, 2));
     const Eigen::Vector3d n = (b - a).cross(c - a);
@@ -173,15 +162,43 @@ Eigen::MatrixX3d hull_planes(const TriangleMesh& boundary, const Eigen::Vector3d
     if (!(d > tolerance)) {
       throw InputError("the boundary is not convex about its ray origin: face " +
                        std::to_string(f) +
-                       " faces the origin or passes through it; the hull variant of the radial "
-                       "model needs a convex boundary (--boundary convex)");
+                       " faces the origin or passes through it; the hull variant of the "
+                       "radial model needs a convex boundary (--boundary convex)");
     }
-    const Eigen::Vector3d p = unit / d;
-    bool seen = false;
-    for (Eigen::Index k = 0; k < kept && !seen; ++k)
-      seen = (planes.row(k).transpose() - p).norm() <= 1e-11 * p.norm();
-    if (!seen) planes.row(kept++) = p.transpose();
+    all.row(f) = (unit / d).transpose();
+    faces.push_back(f);
   }
+  // Coplanar triangles give the same plane (to rounding): keep each plane once, at its first
+  // face. Sorted by the first coordinate, equal planes lie within the tolerance of each other.
+  constexpr double kSame = 1e-11;  // relative
+  double largest = 0.0;
+  for (Eigen::Index f : faces) largest = std::max(largest, all.row(f).norm());
+  std::vector<Eigen::Index> order = faces;
+  std::sort(order.begin(), order.end(),
+            [&](Eigen::Index i, Eigen::Index j) { return all(i, 0) < all(j, 0); });
+  // Union-find over equal planes; each set's root is its first face.
+  std::vector<Eigen::Index> root(static_cast<std::size_t>(F));
+  for (Eigen::Index f = 0; f < F; ++f) root[std::size_t(f)] = f;
+  const auto find = [&](Eigen::Index f) {
+    while (root[std::size_t(f)] != f)
+      f = root[std::size_t(f)] = root[std::size_t(root[std::size_t(f)])];
+    return f;
+  };
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const Eigen::Index f = order[k];
+    for (std::size_t j = k; j-- > 0;) {
+      const Eigen::Index g = order[j];
+      if (all(f, 0) - all(g, 0) > kSame * largest) break;
+      if ((all.row(f) - all.row(g)).norm() <= kSame * all.row(f).norm()) {
+        const Eigen::Index a = find(f), b = find(g);
+        root[std::size_t(std::max(a, b))] = std::min(a, b);
+      }
+    }
+  }
+  Eigen::MatrixX3d planes(Eigen::Index(faces.size()), 3);
+  Eigen::Index kept = 0;
+  for (Eigen::Index f : faces)
+    if (find(f) == f) planes.row(kept++) = all.row(f);
   planes.conservativeResize(kept, 3);
   if (kept < 4)
     throw InputError("the boundary has fewer than 4 facet planes; it encloses no volume");

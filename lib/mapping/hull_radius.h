@@ -22,16 +22,19 @@
 // smooth (C-infinity), so a radial map built from them has a continuous Jacobian everywhere;
 // the radial model rounds the master hull outward and the slave hull inward, so that the
 // master boundary lands inside the slave boundary.
-// Facets far below the max (beta (M - a_f . u) > 45: their share is below 1e-19) are
-// skipped: a cube map of cells over the sphere of directions keeps, per cell, the facets that
-// can come within that window anywhere in the cell, so an evaluation visits a few dozen facets
-// and allocates nothing. The skipped terms change h by less than a double's rounding.
+// Facets far below the max (beta (M - a_f . u) > 40: each one's share is below 5e-18) are
+// skipped: a cube map of cells over the sphere of directions (direction_cells.h) keeps, per
+// cell, the facets that can come within that window anywhere in the cell, nearest first, and
+// an evaluation takes the exponential only of the blocks of four that reach the window, so it
+// allocates nothing and visits a few dozen facets. The skipped terms change h by less than a
+// double's rounding.
 #pragma once
 
 #include <Eigen/Core>
 #include <vector>
 
 #include "common/mesh.h"
+#include "mapping/direction_cells.h"
 
 namespace workspan {
 
@@ -58,14 +61,13 @@ class SmoothHullRadius {
   bool empty() const { return planes_.rows() == 0; }
 
  private:
-  int cell_of(const Eigen::Vector3d& u) const;
   Eigen::MatrixX3d planes_;
   double beta_ = 0.0;
   SmoothSide side_ = SmoothSide::Inner;
-  // Per cube-map cell: candidate facets as SoA runs [first, first + count) in ax_/ay_/az_,
-  // count a multiple of the evaluation block, padded with entries of live_ = 0.
-  std::vector<int> first_, count_;
-  std::vector<double> ax_, ay_, az_, live_;  // live_: 1 for a facet, 0 for padding
+  // Per cube-map cell, the facets that can come within the window anywhere in the cell,
+  // nearest first (at the cell's centre); live_ is 1 for a facet, 0 for padding.
+  CellLists cells_;
+  std::vector<double> live_;
 };
 
 /// The facet planes a_f = n_f / d_f of a closed convex boundary in a frame

@@ -17,7 +17,7 @@ namespace workspan {
 namespace {
 
 // Centres are visited in fixed blocks of this many; Eigen vectorises the block arithmetic.
-constexpr int kBlock = 4;
+constexpr int kBlock = CellLists::kBlock;
 using Block = Eigen::Array<double, kBlock, 1>;
 using ConstBlockMap = Eigen::Map<const Block>;
 
@@ -74,6 +74,21 @@ RadialMap::RadialMap(RadialParts parts) : parts_(std::move(parts)) {
     master_hull_ =
         SmoothHullRadius(parts_.hulls.master_planes, parts_.hulls.sharpness, SmoothSide::Outer);
     slave_hull_ = SmoothHullRadius(parts_.hulls.slave_planes, parts_.hulls.sharpness);
+    // A bump reaches cell c only if |c - u_j| <= support + the cell's radius.
+    const DirectionCells& cells = DirectionCells::get();
+    const double support = parts_.hulls.correction_support;
+    const Eigen::MatrixXd dist2 = ((-2.0 * parts_.directions * cells.centres).colwise() +
+                                   parts_.directions.rowwise().squaredNorm())
+                                      .rowwise() +
+                                  cells.centres.colwise().squaredNorm();  // #d by cells
+    std::vector<std::vector<int>> candidates(std::size_t(DirectionCells::kCount));
+    for (int c = 0; c < DirectionCells::kCount; ++c) {
+      const double reach = support + cells.radius(c);
+      for (Eigen::Index j = 0; j < parts_.directions.rows(); ++j)
+        if (dist2(j, c) <= reach * reach * (1.0 + 1e-12))
+          candidates[std::size_t(c)].push_back(int(j));
+    }
+    bump_cells_ = CellLists(parts_.directions, candidates);
   }
   const Eigen::Index n = parts_.directions.rows();
   const std::size_t padded = std::size_t((n + kBlock - 1) / kBlock * kBlock);
@@ -87,25 +102,31 @@ RadialMap::RadialMap(RadialParts parts) : parts_(std::move(parts)) {
     cz_[std::size_t(j)] = parts_.directions(j, 2);
     cw_[std::size_t(j)] = parts_.weights(j);
   }
+  bump_w_.assign(bump_cells_.index.size(), 0.0);
+  for (std::size_t k = 0; k < bump_w_.size(); ++k)
+    if (bump_cells_.index[k] >= 0) bump_w_[k] = parts_.weights(bump_cells_.index[k]);
 }
 
 namespace {
 
 // The hull variant's correction: Wendland's C2 kernel phi(d) = (1 - d/R)^4 (4 d/R + 1) of the
-// chordal distance d = |u - u_j|, zero beyond R (positive definite in R^3, so on the sphere).
-SplineValue wendland_correction(const std::vector<double>& cx, const std::vector<double>& cy,
-                                const std::vector<double>& cz, const std::vector<double>& cw,
+// chordal distance d = |u - u_j|, zero beyond R (positive definite in R^3, so on the sphere),
+// summed over the bumps that reach u's cell.
+SplineValue wendland_correction(const CellLists& cells, const std::vector<double>& weights,
                                 double support, const Eigen::Vector3d& u) {
   Block f = Block::Zero(), gx = Block::Zero(), gy = Block::Zero(), gz = Block::Zero();
   const double inv = 1.0 / support;
-  for (std::size_t j = 0; j < cx.size(); j += kBlock) {
-    const Block dx = u.x() - ConstBlockMap(cx.data() + j);
-    const Block dy = u.y() - ConstBlockMap(cy.data() + j);
-    const Block dz = u.z() - ConstBlockMap(cz.data() + j);
+  const std::size_t cell = std::size_t(DirectionCells::cell_of(u));
+  const std::size_t first = std::size_t(cells.first[cell]);
+  const std::size_t end = first + std::size_t(cells.count[cell]);
+  for (std::size_t j = first; j < end; j += kBlock) {
+    const Block dx = u.x() - ConstBlockMap(cells.x.data() + j);
+    const Block dy = u.y() - ConstBlockMap(cells.y.data() + j);
+    const Block dz = u.z() - ConstBlockMap(cells.z.data() + j);
     const Block q = (dx * dx + dy * dy + dz * dz).sqrt() * inv;
     const Block a = (1.0 - q).max(0.0);
     const Block a3 = a * a * a;
-    const Block w = ConstBlockMap(cw.data() + j);
+    const Block w = ConstBlockMap(weights.data() + j);
     f += w * a3 * a * (4.0 * q + 1.0);
     const Block g = (-20.0 * inv * inv) * w * a3;  // d phi / du = -20 / R^2 (1 - q)^3 (u - u_j)
     gx += g * dx;
@@ -171,12 +192,15 @@ void RadialMap::set_weights(const Eigen::VectorXd& weights) {
   assert(weights.size() == parts_.directions.rows());
   parts_.weights = weights;
   for (Eigen::Index j = 0; j < weights.size(); ++j) cw_[std::size_t(j)] = weights(j);
+  for (std::size_t k = 0; k < bump_w_.size(); ++k)
+    if (bump_cells_.index[k] >= 0) bump_w_[k] = weights(bump_cells_.index[k]);
 }
 
 RadialMap::LogStretch RadialMap::log_stretch(const Eigen::Vector3d& u) const {
   if (master_hull_.empty()) return spherical_spline(cx_, cy_, cz_, cw_, parts_.polynomial, u);
   SplineValue v = hull_part(u);
-  const SplineValue c = wendland_correction(cx_, cy_, cz_, cw_, parts_.hulls.correction_support, u);
+  const SplineValue c =
+      wendland_correction(bump_cells_, bump_w_, parts_.hulls.correction_support, u);
   v.f += c.f + std::log1p(-parts_.hulls.margin);
   v.grad += c.grad;
   return v;

@@ -117,6 +117,10 @@ class RadialMap {
   std::vector<double> cx_, cy_, cz_, cw_;
   Eigen::Vector3d inv_master_scale_ = Eigen::Vector3d::Ones();
   SmoothHullRadius master_hull_, slave_hull_;  // the hull variant (empty otherwise)
+  // The hull variant's bumps per cube-map cell: those whose support reaches the cell, with
+  // their weights (0 for padding).
+  CellLists bump_cells_;
+  std::vector<double> bump_w_;
 };
 
 /// Fit the radial map through landmark pairs cast along common rays of the two frames.

@@ -291,21 +291,29 @@ Mapping fit_model(MapResult& m, const MapOptions& o, const MapNames& names) {
     case MapModel::Tps:
       return fit_spline(M, S, o.fit);
     case MapModel::Radial: {
-      require_star_shaped(m.master_boundary.mesh, o, names.master);
-      require_star_shaped(m.slave_boundary.mesh, o, names.slave);
       const RadialFrame fm = radial_frame(m.landmarks.report.master);
       const RadialFrame fs = radial_frame(m.landmarks.report.slave);
       // Convex boundaries: the hull variant, which follows the boundaries between the landmark
-      // directions too; otherwise (a star-shaped alpha wrap) the spline variant.
+      // directions too; otherwise (a star-shaped alpha wrap) the spline variant. A convex
+      // boundary with its origin inside every facet plane (what hull_planes checks) is crossed
+      // once by every ray from that origin, so only a boundary that is not convex is cast.
+      const auto planes = [](const TriangleMesh& mesh, const RadialFrame& f) {
+        try {
+          return hull_planes(mesh, f.origin, f.scale);
+        } catch (const InputError&) {
+          return Eigen::MatrixX3d();
+        }
+      };
       RadialHulls hulls;
       hulls.sharpness = o.radial_sharpness;
-      try {
-        hulls.master_planes = hull_planes(m.master_boundary.mesh, fm.origin, fm.scale);
-        hulls.slave_planes = hull_planes(m.slave_boundary.mesh, fs.origin, fs.scale);
-      } catch (const InputError&) {
+      hulls.master_planes = planes(m.master_boundary.mesh, fm);
+      hulls.slave_planes = planes(m.slave_boundary.mesh, fs);
+      if (hulls.master_planes.rows() == 0)
+        require_star_shaped(m.master_boundary.mesh, o, names.master);
+      if (hulls.slave_planes.rows() == 0)
+        require_star_shaped(m.slave_boundary.mesh, o, names.slave);
+      if (!o.radial_hull || hulls.master_planes.rows() == 0 || hulls.slave_planes.rows() == 0)
         hulls = RadialHulls{};
-      }
-      if (!o.radial_hull) hulls = RadialHulls{};
       return fit_radial(M, S, fm, fs, RadialOptions{}, hulls);
     }
     case MapModel::Flow: {

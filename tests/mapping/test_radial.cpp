@@ -356,3 +356,52 @@ TEST_CASE("radial hull variant: fold-free, landmarks exact, the master boundary 
   CHECK(test::same_bits(back.evaluate(X), g.evaluate(X)));
   CHECK(test::same_bits(back.evaluate_jacobians(X), g.evaluate_jacobians(X)));
 }
+
+TEST_CASE("hull radius: the cell tables skip nothing that counts (many facets, every side)",
+          "[mapping][radial]") {
+  // 600 planes tangent to an ellipsoid in random directions: a polytope with many small facets
+  // and shallow edges, like the convex hull of a dense recording.
+  std::mt19937 rng(7);
+  std::normal_distribution<double> normal;
+  const Eigen::Vector3d axes(0.9, 0.35, 0.5);
+  Eigen::MatrixX3d A(600, 3);
+  for (Eigen::Index f = 0; f < A.rows(); ++f) {
+    const Eigen::Vector3d v = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+    // The tangent plane at the ellipsoid point p = axes .* v: n = v ./ axes, n . x = n . p.
+    const Eigen::Vector3d n = v.cwiseQuotient(axes);
+    A.row(f) = (n / n.dot(axes.cwiseProduct(v))).transpose();
+  }
+  const Eigen::MatrixX3d D = fibonacci(20000);
+  for (double beta : {30.0, 400.0}) {
+    for (SmoothSide side : {SmoothSide::Inner, SmoothSide::Outer}) {
+      const SmoothHullRadius h(A, beta, side);
+      double worst = 0.0, worst_grad = 0.0;
+      for (Eigen::Index i = 0; i < D.rows(); ++i) {
+        const Eigen::Vector3d u = D.row(i).transpose();
+        // The reference: every facet, no table.
+        const Eigen::ArrayXd d = (A * u).array();
+        const double M = d.maxCoeff();
+        const Eigen::ArrayXd w = (beta * (d - M)).exp();
+        const Eigen::Vector3d mean_a = (A.transpose() * w.matrix()) / w.sum();
+        double ref;
+        Eigen::Vector3d ref_grad;
+        if (side == SmoothSide::Inner) {
+          ref = M + std::log(w.sum()) / beta;
+          ref_grad = mean_a;
+        } else {
+          const double mean_d = (w * (d - M)).sum() / w.sum();
+          ref = M + mean_d;
+          const Eigen::Vector3d mean_da = (A.transpose() * (w * (d - M)).matrix()) / w.sum();
+          ref_grad = mean_a + beta * (mean_da - mean_d * mean_a);
+        }
+        Eigen::Vector3d grad;
+        const double got = h.inverse_radius(u, &grad);
+        worst = std::max(worst, std::abs(got - ref) / ref);
+        worst_grad = std::max(worst_grad, (grad - ref_grad).norm() / ref_grad.norm());
+      }
+      CAPTURE(beta, side == SmoothSide::Inner);
+      CHECK(worst <= 1e-14);
+      CHECK(worst_grad <= 1e-12);
+    }
+  }
+}
