@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Install workspan's build and test dependencies from Debian 12 packages.
 # Idempotent: does nothing (and touches no network) when everything is present.
-#   scripts/install-deps.sh          build + test dependencies
+#   scripts/install-deps.sh          build + test dependencies (with the Python module's)
 #   scripts/install-deps.sh --bench  also the benchmark peers (scipy, Open3D, OpenBLAS)
 set -euo pipefail
 
@@ -10,9 +10,11 @@ packages=(
   libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev libtbb-dev
   libsuitesparse-dev libpcl-dev libassimp-dev libqhull-dev
   catch2 libcli11-dev nlohmann-json3-dev libfmt-dev
+  # the Python module (python/) and its tests: pytest, scipy as the reference of the fit
+  python3-dev pybind11-dev python3-numpy python3-pytest python3-scipy
 )
 if [[ "${1:-}" == "--bench" ]]; then
-  packages+=(python3-scipy python3-numpy python3-open3d libopenblas0-pthread)
+  packages+=(python3-open3d libopenblas0-pthread)
 fi
 
 missing=()
