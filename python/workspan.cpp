@@ -485,27 +485,36 @@ Attributes:
   master_kept, slave_kept (k,) int64: rows of the inputs the filter kept
   report                  dict: the report `workspan map --export` writes as report.json
                           (options, each stage's report, the fit, the check; seconds))doc")
-      .def_property_readonly("mapping", [](const PyMapResult& r) { return r.mapping; })
+      .def_property_readonly(
+          "mapping", [](const PyMapResult& r) { return r.mapping; }, "Map: g, master -> slave.")
       .def_property_readonly(
           "master_boundary",
-          [](const PyMapResult& r) { return mesh_tuple(r.result->master_boundary.mesh); })
+          [](const PyMapResult& r) { return mesh_tuple(r.result->master_boundary.mesh); },
+          "(vertices, faces) of the master boundary, metres.")
       .def_property_readonly(
           "slave_boundary",
-          [](const PyMapResult& r) { return mesh_tuple(r.result->slave_boundary.mesh); })
+          [](const PyMapResult& r) { return mesh_tuple(r.result->slave_boundary.mesh); },
+          "(vertices, faces) of the slave boundary, metres.")
       .def_property_readonly(
           "mapped_master_boundary",
-          [](const PyMapResult& r) { return mesh_tuple(r.result->mapped_master_boundary); })
-      .def_property_readonly("landmarks",
-                             [](const PyMapResult& r) {
-                               return py::make_tuple(to_array(r.result->landmarks.master),
-                                                     to_array(r.result->landmarks.slave));
-                             })
-      .def_property_readonly("master_kept",
-                             [](const PyMapResult& r) { return to_array(r.result->master_kept); })
-      .def_property_readonly("slave_kept",
-                             [](const PyMapResult& r) { return to_array(r.result->slave_kept); })
+          [](const PyMapResult& r) { return mesh_tuple(r.result->mapped_master_boundary); },
+          "(vertices, faces): the refined master boundary sent through g, metres.")
       .def_property_readonly(
-          "report", [](const PyMapResult& r) { return json_loads(map_report_json(*r.result)); })
+          "landmarks",
+          [](const PyMapResult& r) {
+            return py::make_tuple(to_array(r.result->landmarks.master),
+                                  to_array(r.result->landmarks.slave));
+          },
+          "(master, slave): (p, 3) float64 landmark pairs, metres.")
+      .def_property_readonly(
+          "master_kept", [](const PyMapResult& r) { return to_array(r.result->master_kept); },
+          "(k,) int64: rows of master the filter kept.")
+      .def_property_readonly(
+          "slave_kept", [](const PyMapResult& r) { return to_array(r.result->slave_kept); },
+          "(k,) int64: rows of slave the filter kept (empty for a given slave boundary).")
+      .def_property_readonly(
+          "report", [](const PyMapResult& r) { return json_loads(map_report_json(*r.result)); },
+          "dict: report.json of `workspan map --export` (options, stages, fit, check, seconds).")
       .def(
           "save",
           [](const PyMapResult& r, const std::string& path) {
@@ -600,10 +609,12 @@ Attributes:
   positions  (n, 3) float64: end-effector positions, metres, device frame
   outlier    (n,) bool: True for an injected spike
   joints     (n, k) float64: arm scenarios' postures before tremor (empty for objects))doc")
-      .def_readonly("t", &PyDemonstration::t)
-      .def_readonly("positions", &PyDemonstration::positions)
-      .def_readonly("outlier", &PyDemonstration::outlier)
-      .def_readonly("joints", &PyDemonstration::joints);
+      .def_readonly("t", &PyDemonstration::t, "(n,) float64: sample times, seconds.")
+      .def_readonly("positions", &PyDemonstration::positions,
+                    "(n, 3) float64: end-effector positions, metres, device frame.")
+      .def_readonly("outlier", &PyDemonstration::outlier, "(n,) bool: True for an injected spike.")
+      .def_readonly("joints", &PyDemonstration::joints,
+                    "(n, k) float64: arm postures before tremor, radians (empty for objects).");
 
   auto sim_options = [](const std::string& scenario, std::uint64_t seed, double duration,
                         double rate, double outliers, const std::vector<double>& dimensions,
@@ -1001,12 +1012,16 @@ Attributes:
   iterations   (n,) int32: Newton iterations taken
   residual     (n,) float64: |g(x) - y|, metres
   determinant  (n,) float64: det dg/dx at x (<= 0: x lies where g folds))doc")
-      .def_readonly("x", &PyInverse::x)
-      .def_readonly("converged", &PyInverse::converged)
-      .def_readonly("status", &PyInverse::status)
-      .def_readonly("iterations", &PyInverse::iterations)
-      .def_readonly("residual", &PyInverse::residual)
-      .def_readonly("determinant", &PyInverse::determinant);
+      .def_readonly("x", &PyInverse::x,
+                    "(n, 3) float64: the master positions found (the best iterate where not "
+                    "converged), metres.")
+      .def_readonly("converged", &PyInverse::converged, "(n,) bool: |g(x) - y| <= tolerance.")
+      .def_readonly("status", &PyInverse::status,
+                    "list of n str: converged, stalled or max-iterations.")
+      .def_readonly("iterations", &PyInverse::iterations, "(n,) int32: Newton iterations taken.")
+      .def_readonly("residual", &PyInverse::residual, "(n,) float64: |g(x) - y|, metres.")
+      .def_readonly("determinant", &PyInverse::determinant,
+                    "(n,) float64: det dg/dx at x (<= 0: g folds there).");
 
   py::class_<PyMap>(m, "Map", R"doc(A mapping g: master workspace -> slave workspace, any model.
 

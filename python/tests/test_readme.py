@@ -1,0 +1,33 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+# The README's "From Python" example runs as written; every public name has a docstring.
+import inspect
+import re
+
+import workspan
+from conftest import SOURCE_DIR
+
+
+def test_readme_example_runs(tmp_path, monkeypatch):
+    text = (SOURCE_DIR / "README.md").read_text()
+    section = text.split("<!-- section:python -->")[1].split("<!-- /section:python -->")[0]
+    blocks = re.findall(r"```python\n(.*?)```", section, re.S)
+    assert len(blocks) == 1
+    monkeypatch.chdir(tmp_path)
+    exec(compile(blocks[0], "README.md", "exec"), {})
+    assert (tmp_path / "map.json").is_file() and (tmp_path / "tps.json").is_file()
+
+
+def test_every_public_name_is_documented():
+    names = [n for n in dir(workspan) if not n.startswith("_")]
+    assert {"Spline", "Map", "map", "simulate", "boundary", "landmarks", "filter", "volume",
+            "inside", "hausdorff"} <= set(names)
+    for name in names:
+        obj = getattr(workspan, name)
+        assert obj.__doc__ and len(obj.__doc__.strip()) > 20, name
+        if inspect.isclass(obj) and name not in ("InputError", "ComputeError"):
+            for member, value in vars(obj).items():
+                if not member.startswith("_"):
+                    assert value.__doc__ and value.__doc__.strip(), f"{name}.{member}"
+    assert "(n, 3)" in workspan.Spline.fit.__doc__ and "metres" in workspan.Spline.fit.__doc__
+    assert issubclass(workspan.InputError, ValueError)
+    assert issubclass(workspan.ComputeError, ValueError)
