@@ -715,7 +715,8 @@ volume (m^3), analytic_volume (m^3, objects), joint_samples, alpha and offset (m
   m.def(
       "filter",
       [](const py::handle& points, const py::object& sor, const py::object& ror,
-         const py::object& voxel, const py::object& downsample, const std::string& backend) {
+         const py::object& voxel, const py::object& downsample, const std::string& backend,
+         bool return_reports) {
         const Points P = points_arg(points, "points", 0);
         // The steps as a filter spec (parse_filter_spec checks and names them, as `map
         // --filter` does); doubles in their exact shortest form.
@@ -778,11 +779,12 @@ volume (m^3), analytic_volume (m^3, objects), joint_samples, alpha and offset (m
           d["summary"] = r.summary();
           reports.append(d);
         }
-        return py::make_tuple(to_array(result.kept), reports);
+        if (return_reports) return py::object(py::make_tuple(to_array(result.kept), reports));
+        return py::object(to_array(result.kept));
       },
       py::arg("points"), py::kw_only(), py::arg("sor") = py::none(), py::arg("ror") = py::none(),
       py::arg("voxel") = py::none(), py::arg("downsample") = py::none(),
-      py::arg("backend") = "fast",
+      py::arg("backend") = "fast", py::arg("return_reports") = false,
       R"doc(Outlier removal and down-sampling, as `workspan filter`; the steps run in the order
 sor, ror, voxel, downsample whatever the order of the arguments.
 
@@ -794,9 +796,10 @@ ror: radius outlier removal: True (0.0015 m, 2) or (RADIUS metres, MIN): remove 
 voxel: True (0.002 m) or LEAF (metres): one sample per voxel, the one nearest its centre.
 downsample: M: keep M samples evenly spaced in index (eq. 8), first and last included.
 backend: "fast" (this project's k-d tree and voxel hash) or "pcl" (PCL's filters).
-Returns: (kept, reports): (k,) int64 ascending row indices of points that every step kept
-(points[kept] is `workspan filter`'s output), and one dict per step run (step, parameters,
-input, kept, note, summary).)doc");
+return_reports: also return the steps' reports.
+Returns: kept, (k,) int64: the ascending row indices of points that every step kept
+(points[kept] is `workspan filter`'s output); with return_reports, (kept, reports) with one
+dict per step run (step, parameters, input, kept, note, summary: the line the CLI prints).)doc");
 
   // ------------------------------------------------------------------------------- boundary
   m.def(

@@ -133,7 +133,8 @@ def test_landmarks_are_the_clis(demos, cli, tmp_path, method, flags):
 ])
 def test_filter_keeps_the_clis_rows(demos, cli, tmp_path, kwargs, flags):
     P = workspan.read_points(str(demos / "slave.csv"))
-    kept, reports = workspan.filter(P, **kwargs)
+    kept, reports = workspan.filter(P, **kwargs, return_reports=True)
+    assert np.array_equal(workspan.filter(P, **kwargs), kept)
     out = cli("filter", "--in", demos / "slave.csv", *flags, "-o", tmp_path / "f.csv").stdout
     assert np.array_equal(P[kept], workspan.read_points(str(tmp_path / "f.csv")))
     assert kept.dtype == np.int64 and np.all(np.diff(kept) > 0)

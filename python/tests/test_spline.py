@@ -245,7 +245,7 @@ def test_long_calls_release_the_gil():
     rng = np.random.default_rng(4)
     S = rng.uniform(-1, 1, (400, 3))
     g = workspan.Spline.fit(S, np.sin(S))
-    X = rng.uniform(-1, 1, (150_000, 3))
+    X = rng.uniform(-1, 1, (400_000, 3))
     t0 = time.perf_counter()
     g(X)
     alone = time.perf_counter() - t0
