@@ -36,6 +36,7 @@
 #include "io/mesh_io.h"
 #include "io/points.h"
 #include "landmarks/landmarks.h"
+#include "mapping/clamp.h"
 #include "mapping/inverse.h"
 #include "mapping/mapping.h"
 #include "mapping/mapping_file.h"
@@ -254,6 +255,8 @@ struct PyMap {
   Mapping mapping;
   std::shared_ptr<const SparseSplineEvaluator> sparse;
   std::optional<TriangleMesh> slave_boundary;
+  /// The clamp onto slave_boundary, built on first use (under the GIL).
+  mutable std::shared_ptr<const BoundaryClamp> clamp;
 
   PyMap() = default;
   explicit PyMap(Mapping m, std::optional<TriangleMesh> boundary = std::nullopt)
@@ -283,7 +286,36 @@ struct PySpline : PyMap {
   const ThinPlateSpline& spline() const { return *mapping.tps(); }
 };
 
-py::object evaluate(const PyMap& g, const py::handle& points) {
+/// The clamp `g(points, clamp=True, boundary=...)` uses, as `workspan apply --clamp
+/// [--boundary]` chooses it: the mesh given wins over the one the mapping file carries.
+std::shared_ptr<const BoundaryClamp> clamp_for(const PyMap& g, bool clamp,
+                                               const py::object& boundary) {
+  if (!boundary.is_none() && !clamp) {
+    throw InputError("boundary is only used with clamp=True; add clamp=True");
+  }
+  if (!clamp) return nullptr;
+  if (!boundary.is_none())
+    return std::make_shared<const BoundaryClamp>(mesh_arg(boundary, "boundary"));
+  if (!g.slave_boundary) {
+    throw InputError(
+        "clamp=True needs the slave boundary: this mapping carries none (a mapping "
+        "file from 'workspan map' does); pass boundary=(vertices, faces)");
+  }
+  if (!g.clamp) {
+    try {
+      g.clamp = std::make_shared<const BoundaryClamp>(*g.slave_boundary);
+    } catch (const InputError& e) {
+      throw InputError(std::string("the mapping's \"slave_boundary\": ") + e.what() +
+                       "; write the mapping again with 'workspan map' or pass "
+                       "boundary=(vertices, faces)");
+    }
+  }
+  return g.clamp;
+}
+
+py::object evaluate(const PyMap& g, const py::handle& points, bool clamp,
+                    const py::object& boundary) {
+  const std::shared_ptr<const BoundaryClamp> c = clamp_for(g, clamp, boundary);
   const Points P = points_arg(points, "points", 0, true);
   py::array_t<double> out = P.single ? new_array({3}) : new_array({P.rows, 3});
   double* y = out.mutable_data();
@@ -291,7 +323,7 @@ py::object evaluate(const PyMap& g, const py::handle& points) {
     py::gil_scoped_release release;
     parallel_for_rows(P.rows, double(P.rows) * g.cost(), [&](Eigen::Index b, Eigen::Index e) {
       for (Eigen::Index i = b; i < e; ++i) {
-        const Eigen::Vector3d v = g.value(P.row(i));
+        const Eigen::Vector3d v = c ? c->clamp(g.value(P.row(i))) : g.value(P.row(i));
         y[3 * i] = v.x();
         y[3 * i + 1] = v.y();
         y[3 * i + 2] = v.z();
@@ -1060,12 +1092,15 @@ thread-safe, releases the GIL and runs on all cores.)doc")
           py::arg("path"),
           R"doc(Write the mapping file (JSON; doubles exact, so a re-read map evaluates to the same
 bits), with the slave boundary when the map carries one. Written whole or not at all.)doc")
-      .def("__call__", &evaluate, py::arg("points"),
-           R"doc(g at every point.
+      .def("__call__", &evaluate, py::arg("points"), py::kw_only(), py::arg("clamp") = false,
+           py::arg("boundary") = py::none(),
+           R"doc(g at every point, as `workspan apply` (the same doubles).
 
 points: (n, 3) float64 master positions, metres (or one point of shape (3,)).
-Returns: (n, 3) float64 slave positions, metres (or (3,)); the same doubles as
-`workspan apply`.)doc")
+clamp: move every output outside the slave boundary onto its closest boundary point
+  (`apply --clamp`): the boundary is the one the mapping file carries (`workspan map` writes
+  it), or boundary=(vertices, faces), a closed mesh in metres, which wins.
+Returns: (n, 3) float64 slave positions, metres (or (3,)).)doc")
       .def("jacobian", &jacobians, py::arg("points"),
            R"doc(dg/dx at every point, analytic.
 

@@ -216,3 +216,33 @@ def test_map_onto_a_known_slave_boundary(demos, cli, tmp_path):
     r.save(str(tmp_path / "py.json"))
     assert (tmp_path / "py.json").read_bytes() == (tmp_path / "cli.json").read_bytes()
     assert np.array_equal(r.slave_boundary[0], pot[0])
+
+
+def test_clamp_is_apply_clamp(demos, cli, tmp_path):
+    master = workspan.read_points(str(demos / "master.csv"))
+    cli("map", "--master", demos / "master.csv", "--slave", demos / "slave.csv", "--preset",
+        "paper", "--allow-folds", "-o", tmp_path / "m.json")
+    g = workspan.Map.load(str(tmp_path / "m.json"))
+    P = 1.3 * (master[::7] - master.mean(0)) + master.mean(0)  # beyond the recording too
+    write_points_csv(tmp_path / "p.csv", P)
+    out = cli("apply", tmp_path / "m.json", "--in", tmp_path / "p.csv", "-o", tmp_path / "q.csv",
+              "--clamp").stdout
+    q = read_csv_columns(tmp_path / "q.csv")
+    clamped = g(P, clamp=True)
+    assert np.array_equal(clamped, np.column_stack([q["x"], q["y"], q["z"]]))
+    moved = int(np.any(clamped != g(P), axis=1).sum())
+    assert moved > 0 and f"clamped {moved} of {len(P)} points" in out
+    mask = np.any(clamped != g(P), axis=1)
+    assert not workspan.inside(g.slave_boundary, g(P)[mask]).any()  # only outputs outside moved
+    # Another boundary (the pot's truth) wins, as --boundary does.
+    cli("apply", tmp_path / "m.json", "--in", tmp_path / "p.csv", "-o", tmp_path / "r.csv",
+        "--clamp", "--boundary", demos / "pot.ply")
+    r = read_csv_columns(tmp_path / "r.csv")
+    pot = workspan.read_mesh(str(demos / "pot.ply"))
+    assert np.array_equal(g(P, clamp=True, boundary=pot), np.column_stack([r["x"], r["y"], r["z"]]))
+    with pytest.raises(workspan.InputError, match="only used with clamp=True"):
+        g(P, boundary=pot)
+    assert g.spline.slave_boundary is not None  # the spline of the file keeps it
+    fitted = workspan.Spline.fit(g.source, g.target, kernel="paper")
+    with pytest.raises(workspan.InputError, match="needs the slave boundary"):
+        fitted(P, clamp=True)
