@@ -3,11 +3,11 @@
 //
 // Conventions (README "From Python"):
 //  - Point sets are numpy arrays of shape (n, 3), dtype float64, C- or Fortran-ordered, in
-//    metres. Evaluation (Map.__call__, jacobian, invert, inside) reads them in place, with no
-//    copy; the stages that take a whole point set (fits, boundaries, filters) copy once into the
-//    column-major matrix the library works on. Other arrays (integer dtype, a strided view,
-//    another shape) are refused with a ValueError saying how to convert them; Python lists are
-//    converted.
+//    metres (or any strided view of float64, such as points[::2]). Evaluation (Map.__call__,
+//    jacobian) reads them in place, with no copy; the stages that take a whole point set (fits,
+//    boundaries, filters) copy once into the column-major matrix the library works on. Other
+//    arrays (integer or float32 dtype, another shape) are refused with a ValueError saying how
+//    to convert them; Python lists are converted.
 //  - Meshes are (vertices, faces) pairs: (V, 3) float64 and (F, 3) integer indices from 0.
 //  - The library's errors are raised as workspan.InputError and workspan.ComputeError, both
 //    ValueError subclasses, with the library's message (the CLI prints the same one after
@@ -70,7 +70,7 @@ struct Points {
   /// The library's column-major copy.
   Eigen::MatrixX3d matrix() const {
     Eigen::MatrixX3d M(rows, 3);
-    if (cs == rows && rs == 1) {  // Fortran order: the same layout
+    if (cs == rows && rs == 1) {  // Fortran order: the same layout as the library's
       if (rows > 0) std::memcpy(M.data(), data, sizeof(double) * std::size_t(3 * rows));
     } else {
       for (Eigen::Index i = 0; i < rows; ++i) M.row(i) = row(i).transpose();
@@ -113,33 +113,33 @@ Points points_arg(const py::handle& obj, const std::string& name, Eigen::Index m
   Points p;
   p.array = a;
   p.data = static_cast<const double*>(a.data());
+  const py::ssize_t d = sizeof(double);
   if (allow_single && a.ndim() == 1 && a.shape(0) == 3) {
     p.single = true;
     p.rows = 1;
     p.rs = 3;
-    p.cs = a.strides(0) / py::ssize_t(sizeof(double));
-    if (a.strides(0) != py::ssize_t(sizeof(double))) {
-      throw InputError("'" + name + "' is a strided view; pass numpy.ascontiguousarray(" + name +
-                       ")");
+    p.cs = a.strides(0) / d;
+    if (a.strides(0) % d != 0) {
+      throw InputError("'" + name + "' has strides that are not whole doubles; pass numpy.array(" +
+                       name + ")");
     }
   } else {
     if (a.ndim() != 2 || a.shape(1) != 3) {
       throw InputError("'" + name + "' must have shape (n, 3), one point (x, y, z) per row; got " +
                        "shape " + shape_text(a));
     }
+    // Any layout whose strides are whole doubles is read in place: C and Fortran order, and
+    // views such as points[::2] or points[::-1].
     p.rows = a.shape(0);
-    const py::ssize_t d = sizeof(double);
-    const bool c_order = a.strides(1) == d && (a.shape(0) <= 1 || a.strides(0) == 3 * d);
-    const bool f_order = a.strides(0) == d && (a.shape(1) <= 1 || a.strides(1) == a.shape(0) * d);
-    if (!c_order && !f_order && p.rows > 0) {
-      throw InputError("'" + name + "' is a strided view (neither C- nor Fortran-contiguous); " +
-                       "pass numpy.ascontiguousarray(" + name + ")");
+    if (a.strides(0) % d != 0 || a.strides(1) % d != 0) {
+      throw InputError("'" + name + "' has strides that are not whole doubles; pass numpy.array(" +
+                       name + ")");
     }
-    p.rs = c_order || p.rows == 0 ? 3 : 1;
-    p.cs = c_order || p.rows == 0 ? 1 : p.rows;
+    p.rs = a.strides(0) / d;
+    p.cs = a.strides(1) / d;
   }
   if (reinterpret_cast<std::uintptr_t>(p.data) % alignof(double) != 0) {
-    throw InputError("'" + name + "' is not aligned; pass numpy.array(" + name + ")");
+    throw InputError("'" + name + "' is not aligned to 8 bytes; pass numpy.array(" + name + ")");
   }
   if (p.rows < min_rows) {
     throw InputError("'" + name + "' has " + std::to_string(p.rows) + " points; at least " +
@@ -463,9 +463,9 @@ landmark pairs on the two workspaces' boundaries. This module is the C++ library
 arrays; `workspan --help` is the same library on files.
 
 Conventions:
-  points   numpy array of shape (n, 3), dtype float64, C- or Fortran-ordered, metres. Other
-           dtypes and strided views are refused (convert with .astype(numpy.float64) or
-           numpy.ascontiguousarray); Python lists are converted. Evaluation reads the array in
+  points   numpy array of shape (n, 3), dtype float64, metres: C- or Fortran-ordered, or a
+           view such as points[::2]. Other dtypes are refused (convert with
+           .astype(numpy.float64)); Python lists are converted. Evaluation reads the array in
            place, without a copy.
   meshes   (vertices, faces) pairs: (V, 3) float64 metres and (F, 3) integer indices from 0;
            boundaries are closed and outward-oriented. Returned faces are int32.

@@ -132,6 +132,14 @@ def test_fortran_order_and_lists_give_the_same_bits():
     assert np.array_equal(g(P), g(np.asfortranarray(P)))
     assert np.array_equal(g.jacobian(P), g.jacobian(np.asfortranarray(P)))
     assert g(P).flags.c_contiguous and g(P).dtype == np.float64
+    # Views are read in place, whatever their strides.
+    for view in (P[::3], P[::-1], np.asfortranarray(P)[5:40], (np.zeros((300, 7)) + 0.3)[:, 2:5]):
+        assert np.array_equal(g(view), g(np.ascontiguousarray(view)))
+        assert np.array_equal(g.jacobian(view), g.jacobian(np.ascontiguousarray(view)))
+    assert np.array_equal(g(P[7]), g(P[7:8])[0]) and g(P[7]).shape == (3,)
+    assert np.array_equal(g(P[:, 0:3][4]), g(P)[4])
+    h = workspan.Spline.fit(S[::-1], T[::-1])
+    assert np.array_equal(h.source, S[::-1])
 
 
 def bad_inputs():
@@ -145,7 +153,6 @@ def bad_inputs():
         (nan, T, r"'source' row 4 is not finite"),
         (np.zeros((0, 3)), np.zeros((0, 3)), r"landmark pairs"),
         (S, T[:-1], r"40.*39|39.*40"),
-        (S[::2], T[::2].copy(), r"strided view"),
         ("points", T, r"numpy array"),
     ]
 
@@ -160,7 +167,8 @@ def test_bad_points_to_evaluate():
     g = workspan.Spline.fit(*landmarks())
     for bad, message in [(np.zeros((5, 2)), "shape"), (np.zeros((5, 3), dtype=int), "dtype"),
                          (np.full((2, 3), np.inf), "row 0 is not finite"),
-                         (np.zeros((10, 3))[::2], "strided")]:
+                         (np.ndarray((4, 3), float, bytes(200), strides=(25, 8)), "whole doubles"),
+                         (np.ndarray((4, 3), float, bytes(200), offset=1), "aligned")]:
         with pytest.raises(workspan.InputError, match=message):
             g(bad)
         with pytest.raises(ValueError, match=message):
