@@ -2,12 +2,13 @@
 # configure and build in Release under build/ (ccache makes rebuilds cheap).
 #   make reproduce   run every experiment: results/ gets the tables and meshes
 #   make test        build everything and run every test through ctest
+#   make notebooks   execute notebooks/ with the Python module into notebooks-export/
 BUILD ?= build
 JOBS ?= $(shell nproc)
 # CI (CI=true) treats warnings in project code as errors.
 WERROR := $(if $(filter true 1,$(CI)),ON,OFF)
 
-.PHONY: all deps configure build test reproduce bench format clean
+.PHONY: all deps configure build test reproduce bench notebooks format clean
 
 all: build
 
@@ -30,6 +31,10 @@ bench: configure
 	scripts/install-deps.sh --bench
 	cmake --build $(BUILD) --parallel $(JOBS)
 	$(BUILD)/bin/workspan bench --out results/bench
+
+notebooks: build
+	scripts/install-deps.sh --notebooks
+	scripts/notebooks.sh $(BUILD)
 
 format:
 	git ls-files '*.cpp' '*.h' | xargs clang-format -i

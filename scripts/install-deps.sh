@@ -3,6 +3,7 @@
 # Idempotent: does nothing (and touches no network) when everything is present.
 #   scripts/install-deps.sh          build + test dependencies (with the Python module's)
 #   scripts/install-deps.sh --bench  also the benchmark peers (scipy, Open3D, OpenBLAS)
+#   scripts/install-deps.sh --notebooks  also Jupyter's nbconvert and kernel, matplotlib
 set -euo pipefail
 
 packages=(
@@ -15,6 +16,9 @@ packages=(
 )
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(python3-open3d libopenblas0-pthread)
+fi
+if [[ "${1:-}" == "--notebooks" ]]; then
+  packages+=(python3-nbconvert python3-ipykernel python3-matplotlib)
 fi
 
 missing=()
