@@ -67,7 +67,7 @@ TriangleMesh refine_by_image(
   TriangleMesh m = mesh;
   image = image_of(m.V);
   const double limit2 = max_image_edge * max_image_edge;
-  for (;;) {
+  for (int round = 0; round < kMaxRefineRounds; ++round) {
     std::unordered_map<std::uint64_t, int> midpoint;  // split edge (lo, hi) -> new vertex
     const auto key = [](int a, int b) {
       return (std::uint64_t(std::min(a, b)) << 32) | std::uint32_t(std::max(a, b));

@@ -29,8 +29,12 @@ namespace workspan {
 /// Refine `mesh` where a map stretches it: every edge whose image under `image_of` is longer
 /// than `max_image_edge` is split at its midpoint (in the mesh's own space), and each triangle
 /// is split into 2, 3 or 4 according to how many of its edges were split, so neighbours stay
-/// conforming (no T-junctions) and orientation is kept. Repeated until no image edge is longer
-/// or the next round would pass `max_faces`.
+/// conforming (no T-junctions) and orientation is kept. Repeated until no image edge is longer,
+/// the next round would pass `max_faces`, or after `kMaxRefineRounds` rounds: where the map is
+/// very anisotropic, the split of one edge can leave a new edge of the same image length (a
+/// midpoint joined to the opposite vertex), a few per round without end, and each round costs
+/// a pass over the whole mesh.
+constexpr int kMaxRefineRounds = 16;
 /// @param[in] image_of  #P by 3 -> #P by 3, the map applied to a batch of points
 /// @param[out] image    #V by 3 images of the returned mesh's vertices
 TriangleMesh refine_by_image(

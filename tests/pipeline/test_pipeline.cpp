@@ -280,3 +280,22 @@ TEST_CASE("pipeline: the fold fraction and the largest distance outside match di
     CHECK(m.report.max_outside == Approx(farthest).margin(1e-9));
   }
 }
+
+TEST_CASE("map: the master boundary's refinement ends where the map is strongly anisotropic",
+          "[pipeline]") {
+  // Wrist -> pot from 8 s demonstrations: the radial map stretches some master edges about 20
+  // times, and splitting them left new edges as long in the image, a few per round; without
+  // the round limit the check ran for minutes, up to the face limit (200,000).
+  demo::SimulationOptions o;
+  o.duration = 8.0;
+  o.rate = 500.0;
+  o.scenario = "wrist";
+  o.seed = 4;
+  const Eigen::MatrixX3d master = demo::simulate(o).positions;
+  o.scenario = "pot";
+  o.seed = 5;
+  const Eigen::MatrixX3d slave = demo::simulate(o).positions;
+  const MapResult m = build_map(master, slave, map_options(MapPreset::Recommended));
+  CHECK(m.mapped_master_boundary.F.rows() < 180000);
+  CHECK(m.report.quality.samples.folded == 0);
+}
