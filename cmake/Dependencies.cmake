@@ -3,6 +3,8 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
 find_package(Threads REQUIRED)
+# Google Highway: the spline's hot loops for every x86-64 instruction set, chosen at run time.
+find_package(hwy 1.0 REQUIRED)
 
 # CGAL 5.5 is header-only; GMP/MPFR come through its own config.
 find_package(CGAL 5.5 REQUIRED)

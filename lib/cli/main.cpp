@@ -8,6 +8,7 @@
 #include "cli/command.h"
 #include "common/error.h"
 #include "common/version.h"
+#include "tps/simd.h"
 
 namespace {
 
@@ -25,11 +26,17 @@ int input_error(const std::string& what) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  try {
+    workspan::simd::select_target_from_environment();  // WORKSPAN_SIMD
+  } catch (const workspan::InputError& e) {
+    return input_error(e.what());
+  }
   CLI::App app{"workspan " + workspan::version() +
                ": map a patient's recorded range of motion onto a robot's object workspace\n"
                "with a thin plate spline fitted to boundary landmarks."};
   app.name("workspan");
-  app.set_version_flag("--version", "workspan " + workspan::version());
+  app.set_version_flag("--version",
+                       "workspan " + workspan::version() + "\nsimd: " + workspan::simd::describe());
   app.require_subcommand(1);
   app.fallthrough(false);
   for (const workspan::cli::CommandSetup setup : workspan::cli::registered_commands()) setup(app);

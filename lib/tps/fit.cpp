@@ -11,6 +11,7 @@
 #include <string>
 
 #include "common/error.h"
+#include "tps/simd.h"
 #include "tps/spline.h"
 
 namespace workspan {
@@ -32,35 +33,19 @@ constexpr double kMaxCondition = 1e13;
 constexpr double kDuplicateTolerance = 1e-12;
 
 // K (eq. 4) for normalised centres C (#n by 3): K_ij = U(||c_i - c_j||), diagonal U(0).
-// Filled a column at a time with Eigen array expressions, so the logarithms are vectorised.
+// The lower triangle comes from the run-time dispatched loops (tps/simd.h), the upper one
+// is mirrored from it in tiles.
 Eigen::MatrixXd kernel_matrix(Kernel kernel, const Eigen::MatrixX3d& C, double support) {
   const Eigen::Index n = C.rows();
   Eigen::MatrixXd K(n, n);
-  Eigen::ArrayXd r2(n);
-  for (Eigen::Index j = 0; j < n; ++j) {
-    const Eigen::Index m = n - j;  // rows j..n-1 of column j; the rest by symmetry
-    auto seg = r2.head(m);
-    seg = (C.col(0).tail(m).array() - C(j, 0)).square() +
-          (C.col(1).tail(m).array() - C(j, 1)).square() +
-          (C.col(2).tail(m).array() - C(j, 2)).square();
-    switch (kernel) {
-      case Kernel::Paper:
-        for (Eigen::Index i = 0; i < m; ++i)
-          seg[i] = seg[i] > 0.0 ? seg[i] * std::log(seg[i]) : 0.0;
-        break;
-      case Kernel::Biharmonic:
-        seg = seg.sqrt();
-        break;
-      case Kernel::Wendland: {
-        const Eigen::ArrayXd q = seg.sqrt() / support;
-        const Eigen::ArrayXd a = (1.0 - q).max(0.0);
-        seg = a.square().square() * (4.0 * q + 1.0);
-        break;
-      }
-    }
-    K.col(j).tail(m) = seg.matrix();
-    K.row(j).tail(m) = seg.matrix().transpose();
-  }
+  simd::kernel_matrix_lower(kernel, C.col(0).data(), C.col(1).data(), C.col(2).data(),
+                            std::size_t(n), support, K.data());
+  constexpr Eigen::Index kTile = 32;
+  for (Eigen::Index j0 = 0; j0 < n; j0 += kTile)
+    for (Eigen::Index i0 = j0; i0 < n; i0 += kTile)
+      for (Eigen::Index j = j0; j < std::min(n, j0 + kTile); ++j)
+        for (Eigen::Index i = std::max(i0, j + 1); i < std::min(n, i0 + kTile); ++i)
+          K(j, i) = K(i, j);
   return K;
 }
 
@@ -176,6 +161,7 @@ NormalisedLandmarks normalise_landmarks(const Eigen::MatrixX3d& source,
 ThinPlateSpline fit_tps(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& target,
                         const FitOptions& options) {
   check_fit_input(source, target, options);
+  simd::select_target_from_environment();
   const Kernel kernel = options.kernel;
   const double sign = kernel_sign(kernel);
 

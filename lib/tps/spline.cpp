@@ -3,6 +3,7 @@
 #include "tps/spline.h"
 
 #include "common/parallel.h"
+#include "tps/simd.h"
 
 #include <algorithm>
 #include <cassert>
@@ -10,102 +11,18 @@
 #include <thread>
 
 namespace workspan {
-namespace {
 
-// Centres are processed in fixed blocks of this many: the block's arithmetic, including the
-// logarithm of the Paper kernel, is vectorised by Eigen on fixed-size arrays on the stack.
-constexpr int kBlock = 8;
-using Block = Eigen::Array<double, kBlock, 1>;
-using ConstBlockMap = Eigen::Map<const Block>;
-
-// U(r) for a block of squared distances r2 (normalised units).
-template <Kernel K>
-inline Block kernel_of_r2(const Block& r2, double support) {
-  if constexpr (K == Kernel::Paper) {
-    // r^2 ln r^2, and 0 at r = 0 (eq. 3): r2 = 0 times a finite log is exactly 0.
-#ifdef __AVX2__
-    return r2 * r2.max(std::numeric_limits<double>::min()).log();
-#else
-    // Without AVX2, Eigen's packet log emulates 64-bit integer lanes and is slower than
-    // glibc's scalar log (measured: about 1.4 times).
-    Block u;
-    for (int i = 0; i < kBlock; ++i) u[i] = r2[i] > 0.0 ? r2[i] * std::log(r2[i]) : 0.0;
-    return u;
-#endif
-  } else if constexpr (K == Kernel::Biharmonic) {
-    return r2.sqrt();
-  } else {
-    const Block q = r2.sqrt() / support;
-    const Block a = (1.0 - q).max(0.0);
-    const Block a2 = a * a;
-    return a2 * a2 * (4.0 * q + 1.0);
-  }
-}
-
-// (dU/dr)/r for a block of squared distances (see kernel_derivative_over_r).
-template <Kernel K>
-inline Block derivative_over_r_of_r2(const Block& r2, double support) {
-  if constexpr (K == Kernel::Paper) {
-    Block f;
-    for (int i = 0; i < kBlock; ++i) f[i] = r2[i] > 0.0 ? 2.0 * (std::log(r2[i]) + 1.0) : 0.0;
-    return f;
-  } else if constexpr (K == Kernel::Biharmonic) {
-    return (r2 > 0.0).select(r2.max(std::numeric_limits<double>::min()).rsqrt(), 0.0);
-  } else {
-    const Block a = (1.0 - r2.sqrt() / support).max(0.0);
-    return (-20.0 / (support * support)) * a * a * a;
-  }
-}
-
-}  // namespace
-
-// The evaluation loops, one instantiation per kernel so the kernel switch is outside them.
+// The evaluation loops are in tps/simd.cpp, compiled for every instruction set and chosen
+// at run time; this wraps the spline's layout and Eigen's storage into raw pointers.
 struct SplineEval {
-  template <Kernel K>
-  static Eigen::Vector3d value(const ThinPlateSpline& s, const Eigen::Vector3d& x) {
-    const Eigen::Vector3d p = (x - s.parts_.centre) * s.inv_scale_;
-    Block ax = Block::Zero(), ay = Block::Zero(), az = Block::Zero();
-    const std::size_t n = s.cx_.size();
-    for (std::size_t k = 0; k < n; k += kBlock) {
-      const Block dx = ConstBlockMap(s.cx_.data() + k) - p.x();
-      const Block dy = ConstBlockMap(s.cy_.data() + k) - p.y();
-      const Block dz = ConstBlockMap(s.cz_.data() + k) - p.z();
-      const Block u = kernel_of_r2<K>(dx * dx + dy * dy + dz * dz, s.support_n_);
-      ax += ConstBlockMap(s.wx_.data() + k) * u;
-      ay += ConstBlockMap(s.wy_.data() + k) * u;
-      az += ConstBlockMap(s.wz_.data() + k) * u;
-    }
-    const auto& A = s.parts_.affine;
-    Eigen::Vector3d g = A.row(0).transpose() + A.bottomRows<3>().transpose() * p;
-    g += Eigen::Vector3d(ax.sum(), ay.sum(), az.sum());
-    return g;
-  }
-
-  template <Kernel K>
-  static Eigen::Matrix3d jacobian(const ThinPlateSpline& s, const Eigen::Vector3d& x) {
-    const Eigen::Vector3d p = (x - s.parts_.centre) * s.inv_scale_;
-    // j[3 * k + j] accumulates d g_k / d x^_j over the centres.
-    Block j[9];
-    for (Block& b : j) b.setZero();
-    const std::size_t n = s.cx_.size();
-    for (std::size_t k = 0; k < n; k += kBlock) {
-      // d = x^ - c^_i; grad_x^ U(||d||) = (U'/r) d.
-      const Block dx = p.x() - ConstBlockMap(s.cx_.data() + k);
-      const Block dy = p.y() - ConstBlockMap(s.cy_.data() + k);
-      const Block dz = p.z() - ConstBlockMap(s.cz_.data() + k);
-      const Block f = derivative_over_r_of_r2<K>(dx * dx + dy * dy + dz * dz, s.support_n_);
-      const Block fw[3] = {f * ConstBlockMap(s.wx_.data() + k), f * ConstBlockMap(s.wy_.data() + k),
-                           f * ConstBlockMap(s.wz_.data() + k)};
-      for (int c = 0; c < 3; ++c) {
-        j[3 * c + 0] += fw[c] * dx;
-        j[3 * c + 1] += fw[c] * dy;
-        j[3 * c + 2] += fw[c] * dz;
-      }
-    }
-    Eigen::Matrix3d J = s.parts_.affine.bottomRows<3>().transpose();  // J(k, j) = b_{j+1, k}
-    for (int c = 0; c < 3; ++c)
-      for (int d = 0; d < 3; ++d) J(c, d) += j[3 * c + d].sum();
-    return J * s.inv_scale_;  // chain rule through x^ = (x - centre) / scale
+  static simd::Centres centres(const ThinPlateSpline& s) {
+    const SplineParts& p = s.parts_;
+    return simd::Centres{s.cx_.data(), s.cy_.data(),
+                         s.cz_.data(), s.wx_.data(),
+                         s.wy_.data(), s.wz_.data(),
+                         s.cx_.size(), p.kernel,
+                         s.support_n_, {p.centre.x(), p.centre.y(), p.centre.z()},
+                         s.inv_scale_, p.affine.data()};
   }
 };
 
@@ -113,10 +30,11 @@ ThinPlateSpline::ThinPlateSpline(SplineParts parts) : parts_(std::move(parts)) {
   assert(parts_.centres.rows() == parts_.weights.rows());
   assert(parts_.source.rows() == parts_.target.rows());
   assert(parts_.scale > 0.0);
+  simd::select_target_from_environment();
   inv_scale_ = 1.0 / parts_.scale;
   support_n_ = parts_.support * inv_scale_;
   const std::size_t n = std::size_t(parts_.centres.rows());
-  const std::size_t padded = (n + kBlock - 1) / kBlock * kBlock;
+  const std::size_t padded = (n + simd::kCentreBlock - 1) / simd::kCentreBlock * simd::kCentreBlock;
   // Padding centres sit at the origin with zero weight: they add exactly 0.
   for (auto* v : {&cx_, &cy_, &cz_, &wx_, &wy_, &wz_}) v->assign(padded, 0.0);
   for (std::size_t i = 0; i < n; ++i) {
@@ -132,82 +50,51 @@ ThinPlateSpline::ThinPlateSpline(SplineParts parts) : parts_(std::move(parts)) {
 }
 
 Eigen::Vector3d ThinPlateSpline::operator()(const Eigen::Vector3d& x) const {
-  switch (parts_.kernel) {
-    case Kernel::Paper:
-      return SplineEval::value<Kernel::Paper>(*this, x);
-    case Kernel::Biharmonic:
-      return SplineEval::value<Kernel::Biharmonic>(*this, x);
-    case Kernel::Wendland:
-      return SplineEval::value<Kernel::Wendland>(*this, x);
-  }
-  return Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  const simd::Centres c = SplineEval::centres(*this);
+  Eigen::Vector3d g;
+  const double* in[3] = {x.data(), x.data() + 1, x.data() + 2};
+  double* out[3] = {g.data(), g.data() + 1, g.data() + 2};
+  simd::evaluate(c, in, 1, out);
+  return g;
 }
 
 Eigen::Matrix3d ThinPlateSpline::jacobian(const Eigen::Vector3d& x) const {
-  switch (parts_.kernel) {
-    case Kernel::Paper:
-      return SplineEval::jacobian<Kernel::Paper>(*this, x);
-    case Kernel::Biharmonic:
-      return SplineEval::jacobian<Kernel::Biharmonic>(*this, x);
-    case Kernel::Wendland:
-      return SplineEval::jacobian<Kernel::Wendland>(*this, x);
-  }
-  return Eigen::Matrix3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  const simd::Centres c = SplineEval::centres(*this);
+  Eigen::Matrix3d J;
+  const double* in[3] = {x.data(), x.data() + 1, x.data() + 2};
+  double* out[9];
+  for (int r = 0; r < 3; ++r)
+    for (int col = 0; col < 3; ++col) out[3 * r + col] = &J(r, col);
+  simd::jacobian(c, in, 1, out);
+  return J;
 }
-
-namespace {
-template <Kernel K>
-void evaluate_rows(const ThinPlateSpline& s, const Eigen::MatrixX3d& X, Eigen::MatrixX3d& out) {
-  parallel_for_rows(X.rows(),
-                    double(X.rows()) * double(std::max<Eigen::Index>(s.centre_count(), 1)),
-                    [&](Eigen::Index begin, Eigen::Index end) {
-                      for (Eigen::Index i = begin; i < end; ++i)
-                        out.row(i) = SplineEval::value<K>(s, X.row(i).transpose()).transpose();
-                    });
-}
-template <Kernel K>
-void jacobian_rows(const ThinPlateSpline& s, const Eigen::MatrixX3d& X, Eigen::MatrixXd& out) {
-  parallel_for_rows(X.rows(),
-                    double(X.rows()) * double(std::max<Eigen::Index>(3 * s.centre_count(), 1)),
-                    [&](Eigen::Index begin, Eigen::Index end) {
-                      for (Eigen::Index i = begin; i < end; ++i) {
-                        const Eigen::Matrix3d J = SplineEval::jacobian<K>(s, X.row(i).transpose());
-                        for (int r = 0; r < 3; ++r)
-                          for (int c = 0; c < 3; ++c) out(i, 3 * r + c) = J(r, c);
-                      }
-                    });
-}
-}  // namespace
 
 Eigen::MatrixX3d ThinPlateSpline::evaluate(const Eigen::MatrixX3d& X) const {
-  Eigen::MatrixX3d out(X.rows(), 3);
-  switch (parts_.kernel) {
-    case Kernel::Paper:
-      evaluate_rows<Kernel::Paper>(*this, X, out);
-      break;
-    case Kernel::Biharmonic:
-      evaluate_rows<Kernel::Biharmonic>(*this, X, out);
-      break;
-    case Kernel::Wendland:
-      evaluate_rows<Kernel::Wendland>(*this, X, out);
-      break;
-  }
+  const Eigen::Index m = X.rows();
+  Eigen::MatrixX3d out(m, 3);
+  const simd::Centres c = SplineEval::centres(*this);
+  parallel_for_rows(
+      m, double(m) * double(std::max<Eigen::Index>(centre_count(), 1)),
+      [&](Eigen::Index begin, Eigen::Index end) {
+        const double* in[3] = {X.data() + begin, X.data() + m + begin, X.data() + 2 * m + begin};
+        double* o[3] = {out.data() + begin, out.data() + m + begin, out.data() + 2 * m + begin};
+        simd::evaluate(c, in, std::size_t(end - begin), o);
+      });
   return out;
 }
 
 Eigen::MatrixXd ThinPlateSpline::evaluate_jacobians(const Eigen::MatrixX3d& X) const {
-  Eigen::MatrixXd out(X.rows(), 9);
-  switch (parts_.kernel) {
-    case Kernel::Paper:
-      jacobian_rows<Kernel::Paper>(*this, X, out);
-      break;
-    case Kernel::Biharmonic:
-      jacobian_rows<Kernel::Biharmonic>(*this, X, out);
-      break;
-    case Kernel::Wendland:
-      jacobian_rows<Kernel::Wendland>(*this, X, out);
-      break;
-  }
+  const Eigen::Index m = X.rows();
+  Eigen::MatrixXd out(m, 9);
+  const simd::Centres c = SplineEval::centres(*this);
+  parallel_for_rows(
+      m, double(m) * double(std::max<Eigen::Index>(3 * centre_count(), 1)),
+      [&](Eigen::Index begin, Eigen::Index end) {
+        const double* in[3] = {X.data() + begin, X.data() + m + begin, X.data() + 2 * m + begin};
+        double* o[9];
+        for (int k = 0; k < 9; ++k) o[k] = out.data() + k * m + begin;
+        simd::jacobian(c, in, std::size_t(end - begin), o);
+      });
   return out;
 }
 

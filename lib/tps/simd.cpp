@@ -1,0 +1,329 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The spline's hot loops for every instruction set Highway targets (tps/simd.h). This file
+// is compiled once per target through hwy/foreach_target.h (each pass with that target's
+// instruction set enabled by attributes, the rest of the program stays on the baseline);
+// HWY_DYNAMIC_DISPATCH calls the best one the CPU has, or the one select_target chose.
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "tps/simd.cpp"
+// clang-format off
+#include <hwy/foreach_target.h>  // must come before highway.h
+#include <hwy/highway.h>
+#include <hwy/contrib/math/math-inl.h>
+// clang-format on
+
+#include <cstdint>
+#include <cstdlib>
+#include <limits>
+
+#include "tps/simd.h"
+
+HWY_BEFORE_NAMESPACE();
+namespace workspan::simd::HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+using D = hn::ScalableTag<double>;
+using V = hn::Vec<D>;
+
+// ln x for x >= the smallest normal double (the callers clamp): Highway's Log without its
+// rescaling of subnormal inputs.
+HWY_INLINE V LogNormal(D d, V x) {
+  return hn::impl::Log<D, V, /*kAllowSubnormals=*/false>(d, x);
+}
+
+// U(r) from the squared distance r2 (tps/kernel.h, kernel_value).
+template <Kernel K>
+HWY_INLINE V KernelOfR2(D d, V r2, V support) {
+  if constexpr (K == Kernel::Paper) {
+    // r^2 ln r^2, and 0 at r = 0 (eq. 3): 0 times the finite log of the smallest normal.
+    const V tiny = hn::Set(d, std::numeric_limits<double>::min());
+    return hn::Mul(r2, LogNormal(d, hn::Max(r2, tiny)));
+  } else if constexpr (K == Kernel::Biharmonic) {
+    return hn::Sqrt(r2);
+  } else {
+    const V q = hn::Div(hn::Sqrt(r2), support);
+    const V a = hn::Max(hn::Sub(hn::Set(d, 1.0), q), hn::Zero(d));
+    const V a2 = hn::Mul(a, a);
+    return hn::Mul(hn::Mul(a2, a2), hn::MulAdd(hn::Set(d, 4.0), q, hn::Set(d, 1.0)));
+  }
+}
+
+// (dU/dr) / r from the squared distance (tps/kernel.h, kernel_derivative_over_r).
+template <Kernel K>
+HWY_INLINE V DerivativeOverR(D d, V r2, V support) {
+  const auto positive = hn::Lt(hn::Zero(d), r2);
+  if constexpr (K == Kernel::Paper) {
+    const V tiny = hn::Set(d, std::numeric_limits<double>::min());
+    const V l = LogNormal(d, hn::Max(r2, tiny));
+    return hn::IfThenElseZero(positive, hn::Mul(hn::Set(d, 2.0), hn::Add(l, hn::Set(d, 1.0))));
+  } else if constexpr (K == Kernel::Biharmonic) {
+    const V tiny = hn::Set(d, std::numeric_limits<double>::min());
+    return hn::IfThenElseZero(positive, hn::Div(hn::Set(d, 1.0), hn::Sqrt(hn::Max(r2, tiny))));
+  } else {
+    const V q = hn::Div(hn::Sqrt(r2), support);
+    const V a = hn::Max(hn::Sub(hn::Set(d, 1.0), q), hn::Zero(d));
+    const double s = hn::GetLane(support);
+    return hn::Mul(hn::Mul(hn::Set(d, -20.0 / (s * s)), a), hn::Mul(a, a));
+  }
+}
+
+template <Kernel K>
+HWY_INLINE void KernelMatrixLowerT(const double* cx, const double* cy, const double* cz,
+                                   std::size_t n, double support, double* out) {
+  const D d;
+  const std::size_t N = hn::Lanes(d);
+  const V sup = hn::Set(d, support);
+  HWY_ALIGN double bx[HWY_MAX_BYTES / sizeof(double)], by[HWY_MAX_BYTES / sizeof(double)],
+      bz[HWY_MAX_BYTES / sizeof(double)], bu[HWY_MAX_BYTES / sizeof(double)];
+  for (std::size_t j = 0; j < n; ++j) {
+    const V xj = hn::Set(d, cx[j]), yj = hn::Set(d, cy[j]), zj = hn::Set(d, cz[j]);
+    double* col = out + j * n;
+    std::size_t i = j;
+    for (; i + N <= n; i += N) {
+      const V dx = hn::Sub(hn::LoadU(d, cx + i), xj);
+      const V dy = hn::Sub(hn::LoadU(d, cy + i), yj);
+      const V dz = hn::Sub(hn::LoadU(d, cz + i), zj);
+      const V r2 = hn::MulAdd(dx, dx, hn::MulAdd(dy, dy, hn::Mul(dz, dz)));
+      hn::StoreU(KernelOfR2<K>(d, r2, sup), d, col + i);
+    }
+    if (i < n) {  // the last rows through a padded block (padding: the centre j itself)
+      const std::size_t rest = n - i;
+      for (std::size_t k = 0; k < N; ++k) {
+        bx[k] = k < rest ? cx[i + k] : cx[j];
+        by[k] = k < rest ? cy[i + k] : cy[j];
+        bz[k] = k < rest ? cz[i + k] : cz[j];
+      }
+      const V dx = hn::Sub(hn::Load(d, bx), xj);
+      const V dy = hn::Sub(hn::Load(d, by), yj);
+      const V dz = hn::Sub(hn::Load(d, bz), zj);
+      const V r2 = hn::MulAdd(dx, dx, hn::MulAdd(dy, dy, hn::Mul(dz, dz)));
+      hn::Store(KernelOfR2<K>(d, r2, sup), d, bu);
+      for (std::size_t k = 0; k < rest; ++k) col[i + k] = bu[k];
+    }
+  }
+}
+
+void KernelMatrixLower(Kernel kernel, const double* cx, const double* cy, const double* cz,
+                       std::size_t n, double support, double* K) {
+  switch (kernel) {
+    case Kernel::Paper:
+      return KernelMatrixLowerT<Kernel::Paper>(cx, cy, cz, n, support, K);
+    case Kernel::Biharmonic:
+      return KernelMatrixLowerT<Kernel::Biharmonic>(cx, cy, cz, n, support, K);
+    case Kernel::Wendland:
+      return KernelMatrixLowerT<Kernel::Wendland>(cx, cy, cz, n, support, K);
+  }
+}
+
+template <Kernel K>
+HWY_INLINE void EvaluateT(const Centres& c, const double* const x[3], std::size_t m,
+                          double* const out[3]) {
+  const D d;
+  const std::size_t N = hn::Lanes(d);
+  const V sup = hn::Set(d, c.support);
+  const double* A = c.affine;
+  for (std::size_t i = 0; i < m; ++i) {
+    const double p[3] = {(x[0][i] - c.centre[0]) * c.inv_scale,
+                         (x[1][i] - c.centre[1]) * c.inv_scale,
+                         (x[2][i] - c.centre[2]) * c.inv_scale};
+    const V px = hn::Set(d, p[0]), py = hn::Set(d, p[1]), pz = hn::Set(d, p[2]);
+    V ax = hn::Zero(d), ay = hn::Zero(d), az = hn::Zero(d);
+    for (std::size_t k = 0; k < c.count; k += N) {
+      const V dx = hn::Sub(hn::LoadU(d, c.x + k), px);
+      const V dy = hn::Sub(hn::LoadU(d, c.y + k), py);
+      const V dz = hn::Sub(hn::LoadU(d, c.z + k), pz);
+      const V u = KernelOfR2<K>(d, hn::MulAdd(dx, dx, hn::MulAdd(dy, dy, hn::Mul(dz, dz))), sup);
+      ax = hn::MulAdd(hn::LoadU(d, c.wx + k), u, ax);
+      ay = hn::MulAdd(hn::LoadU(d, c.wy + k), u, ay);
+      az = hn::MulAdd(hn::LoadU(d, c.wz + k), u, az);
+    }
+    const double sums[3] = {hn::GetLane(hn::SumOfLanes(d, ax)), hn::GetLane(hn::SumOfLanes(d, ay)),
+                            hn::GetLane(hn::SumOfLanes(d, az))};
+    for (int k = 0; k < 3; ++k) {
+      const double* a = A + 4 * k;  // output k: b0_k, b1_k, b2_k, b3_k
+      out[k][i] = a[0] + (a[1] * p[0] + a[2] * p[1] + a[3] * p[2]) + sums[k];
+    }
+  }
+}
+
+void Evaluate(const Centres& c, const double* const x[3], std::size_t m, double* const out[3]) {
+  switch (c.kernel) {
+    case Kernel::Paper:
+      return EvaluateT<Kernel::Paper>(c, x, m, out);
+    case Kernel::Biharmonic:
+      return EvaluateT<Kernel::Biharmonic>(c, x, m, out);
+    case Kernel::Wendland:
+      return EvaluateT<Kernel::Wendland>(c, x, m, out);
+  }
+}
+
+template <Kernel K>
+HWY_INLINE void JacobianT(const Centres& c, const double* const x[3], std::size_t m,
+                          double* const out[9]) {
+  const D d;
+  const std::size_t N = hn::Lanes(d);
+  const V sup = hn::Set(d, c.support);
+  const double* A = c.affine;
+  for (std::size_t i = 0; i < m; ++i) {
+    const V px = hn::Set(d, (x[0][i] - c.centre[0]) * c.inv_scale);
+    const V py = hn::Set(d, (x[1][i] - c.centre[1]) * c.inv_scale);
+    const V pz = hn::Set(d, (x[2][i] - c.centre[2]) * c.inv_scale);
+    V j[9];
+    for (V& v : j) v = hn::Zero(d);
+    for (std::size_t k = 0; k < c.count; k += N) {
+      // d = x^ - c^_k; grad_x^ U(||d||) = (U'/r) d.
+      const V dx = hn::Sub(px, hn::LoadU(d, c.x + k));
+      const V dy = hn::Sub(py, hn::LoadU(d, c.y + k));
+      const V dz = hn::Sub(pz, hn::LoadU(d, c.z + k));
+      const V f =
+          DerivativeOverR<K>(d, hn::MulAdd(dx, dx, hn::MulAdd(dy, dy, hn::Mul(dz, dz))), sup);
+      const V fw[3] = {hn::Mul(f, hn::LoadU(d, c.wx + k)), hn::Mul(f, hn::LoadU(d, c.wy + k)),
+                       hn::Mul(f, hn::LoadU(d, c.wz + k))};
+      for (int r = 0; r < 3; ++r) {
+        j[3 * r + 0] = hn::MulAdd(fw[r], dx, j[3 * r + 0]);
+        j[3 * r + 1] = hn::MulAdd(fw[r], dy, j[3 * r + 1]);
+        j[3 * r + 2] = hn::MulAdd(fw[r], dz, j[3 * r + 2]);
+      }
+    }
+    for (int r = 0; r < 3; ++r)
+      for (int col = 0; col < 3; ++col)  // J(r, col) = b_{col+1, r} + sum, then the chain rule
+        out[3 * r + col][i] =
+            (A[4 * r + 1 + col] + hn::GetLane(hn::SumOfLanes(d, j[3 * r + col]))) * c.inv_scale;
+  }
+}
+
+void Jacobian(const Centres& c, const double* const x[3], std::size_t m, double* const out[9]) {
+  switch (c.kernel) {
+    case Kernel::Paper:
+      return JacobianT<Kernel::Paper>(c, x, m, out);
+    case Kernel::Biharmonic:
+      return JacobianT<Kernel::Biharmonic>(c, x, m, out);
+    case Kernel::Wendland:
+      return JacobianT<Kernel::Wendland>(c, x, m, out);
+  }
+}
+
+std::int64_t ThisTarget() {
+  return HWY_TARGET;
+}
+
+}  // namespace workspan::simd::HWY_NAMESPACE
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+#include <mutex>
+
+#include "common/error.h"
+
+namespace workspan::simd {
+
+HWY_EXPORT(KernelMatrixLower);
+HWY_EXPORT(Evaluate);
+HWY_EXPORT(Jacobian);
+HWY_EXPORT(ThisTarget);
+
+namespace {
+
+struct TargetName {
+  std::int64_t bit;
+  const char* name;
+  const char* what;
+};
+// Best first. The last is Highway's portable baseline (one lane; HWY_SCALAR in Highway 1.0.3
+// with GCC 12, HWY_EMU128 elsewhere), compiled for the x86-64 baseline.
+constexpr TargetName kTargets[] = {
+    {HWY_AVX3, "avx3", "AVX-512"},
+    {HWY_AVX2, "avx2", "AVX2 and FMA"},
+    {HWY_SSE4, "sse4", "SSE4.2"},
+    {HWY_SSSE3, "ssse3", "SSSE3"},
+    {HWY_EMU128, "scalar", "the x86-64 baseline"},
+    {HWY_SCALAR, "scalar", "the x86-64 baseline"},
+};
+
+// What the CPU supports and this build compiled (hwy::SetSupportedTargetsForTest mocks the
+// CPU in tests).
+std::int64_t full_mask() {
+  return hwy::SupportedTargets() & HWY_TARGETS;
+}
+
+std::string names_of(std::int64_t mask) {
+  std::string s;
+  for (const TargetName& t : kTargets) {
+    if (mask & t.bit) s += std::string(s.empty() ? "" : " ") + t.name;
+  }
+  return s;
+}
+
+// The dispatch tables index by the chosen-target mask: setting it to the CPU's targets
+// without the better ones makes every HWY_DYNAMIC_DISPATCH call the forced target.
+void select(const std::string& name, const std::string& source) {
+  const std::int64_t full = full_mask();
+  if (name.empty() || name == "auto") {
+    hwy::GetChosenTarget().Update(full);
+    return;
+  }
+  const TargetName* found = nullptr;
+  for (const TargetName& t : kTargets)
+    if (!found && name == t.name && (HWY_TARGETS & t.bit)) found = &t;
+  if (!found) {
+    throw InputError(
+        source + "=" + name +
+        " is not an instruction set of this build; use auto or one of: " + names_of(HWY_TARGETS));
+  }
+  if (!(full & found->bit)) {
+    throw InputError(source + "=" + name + ": this CPU lacks " + found->what + "; it runs " +
+                     names_of(full) + ", so use one of those (or auto)");
+  }
+  hwy::GetChosenTarget().Update(full & ~(found->bit - 1));  // without every better target
+}
+
+}  // namespace
+
+std::vector<std::string> available_targets() {
+  std::vector<std::string> out;
+  for (const TargetName& t : kTargets)
+    if (full_mask() & t.bit) out.emplace_back(t.name);
+  return out;
+}
+
+std::string current_target() {
+  const std::int64_t bit = HWY_DYNAMIC_DISPATCH(ThisTarget)();
+  for (const TargetName& t : kTargets)
+    if (t.bit == bit) return t.name;
+  return hwy::TargetName(bit);
+}
+
+void select_target(const std::string& name) {
+  select(name, "the instruction set");
+}
+
+void select_target_from_environment() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    const char* env = std::getenv("WORKSPAN_SIMD");
+    select(env ? env : "", "WORKSPAN_SIMD");
+  });
+}
+
+std::string describe() {
+  const std::string current = current_target();
+  std::string what;
+  for (const TargetName& t : kTargets)
+    if (current == t.name) what = t.what;
+  return current + " (" + what + "; this CPU: " + names_of(full_mask()) + ")";
+}
+
+void kernel_matrix_lower(Kernel kernel, const double* cx, const double* cy, const double* cz,
+                         std::size_t n, double support, double* K) {
+  HWY_DYNAMIC_DISPATCH(KernelMatrixLower)(kernel, cx, cy, cz, n, support, K);
+}
+
+void evaluate(const Centres& c, const double* const x[3], std::size_t m, double* const out[3]) {
+  HWY_DYNAMIC_DISPATCH(Evaluate)(c, x, m, out);
+}
+
+void jacobian(const Centres& c, const double* const x[3], std::size_t m, double* const out[9]) {
+  HWY_DYNAMIC_DISPATCH(Jacobian)(c, x, m, out);
+}
+
+}  // namespace workspan::simd
+#endif  // HWY_ONCE

@@ -1,0 +1,166 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The run-time dispatched hot loops (tps/simd.h): every instruction set this machine has
+// agrees with a scalar reference written here from tps/kernel.h (std::log, std::sqrt), and
+// forcing a target works or is refused clearly.
+#include <catch2/catch.hpp>
+
+#include <hwy/targets.h>
+#include <Eigen/Dense>
+#include <cmath>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "common/error.h"
+#include "support/support.h"
+#include "tps/simd.h"
+#include "tps/spline.h"
+
+using namespace workspan;
+using Catch::Matchers::Contains;
+
+namespace {
+
+constexpr double kTol = 1e-13;  // relative to the largest magnitude of the reference
+
+double rel_diff(const Eigen::MatrixXd& a, const Eigen::MatrixXd& ref) {
+  return (a - ref).cwiseAbs().maxCoeff() / ref.cwiseAbs().maxCoeff();
+}
+
+// g and dg/dx of the spline's parts, term by term with the scalar kernel functions.
+Eigen::Vector3d reference_value(const SplineParts& p, const Eigen::Vector3d& x) {
+  const Eigen::Vector3d q = (x - p.centre) / p.scale;
+  Eigen::Vector3d g = p.affine.row(0).transpose() + p.affine.bottomRows<3>().transpose() * q;
+  for (Eigen::Index i = 0; i < p.centres.rows(); ++i) {
+    const Eigen::Vector3d c = (p.centres.row(i).transpose() - p.centre) / p.scale;
+    g += p.weights.row(i).transpose() * kernel_value(p.kernel, (q - c).norm(), p.support / p.scale);
+  }
+  return g;
+}
+
+Eigen::Matrix3d reference_jacobian(const SplineParts& p, const Eigen::Vector3d& x) {
+  const Eigen::Vector3d q = (x - p.centre) / p.scale;
+  Eigen::Matrix3d J = p.affine.bottomRows<3>().transpose();
+  for (Eigen::Index i = 0; i < p.centres.rows(); ++i) {
+    const Eigen::Vector3d d = q - (p.centres.row(i).transpose() - p.centre) / p.scale;
+    const double f = kernel_derivative_over_r(p.kernel, d.norm(), p.support / p.scale);
+    J += p.weights.row(i).transpose() * (f * d.transpose());
+  }
+  return J / p.scale;
+}
+
+// Restores the best target when a test section ends, also when it fails.
+struct RestoreTarget {
+  ~RestoreTarget() {
+    hwy::SetSupportedTargetsForTest(0);
+    simd::select_target("auto");
+  }
+};
+
+}  // namespace
+
+TEST_CASE("simd: the machine's targets include the portable baseline, best first", "[tps][simd]") {
+  const std::vector<std::string> targets = simd::available_targets();
+  REQUIRE(!targets.empty());
+  CHECK(targets.back() == "scalar");
+  RestoreTarget restore;
+  simd::select_target("auto");
+  CHECK(simd::current_target() == targets.front());
+  CHECK_THAT(simd::describe(), Contains(targets.front()));
+}
+
+TEST_CASE("simd: every target assembles K as the scalar reference does", "[tps][simd]") {
+  RestoreTarget restore;
+  const Eigen::MatrixX3d C = test::random_points(37, 5, 0.6);  // 37: a tail in every width
+  for (const std::string& target : simd::available_targets()) {
+    simd::select_target(target);
+    REQUIRE(simd::current_target() == target);
+    for (Kernel kernel : {Kernel::Paper, Kernel::Biharmonic, Kernel::Wendland}) {
+      INFO(target << " " << kernel_name(kernel));
+      const double support = 0.9;
+      const Eigen::Index n = C.rows();
+      Eigen::MatrixXd K = Eigen::MatrixXd::Constant(n, n, -7.0);
+      simd::kernel_matrix_lower(kernel, C.col(0).data(), C.col(1).data(), C.col(2).data(),
+                                std::size_t(n), support, K.data());
+      Eigen::MatrixXd ref = Eigen::MatrixXd::Constant(n, n, -7.0);
+      for (Eigen::Index j = 0; j < n; ++j)
+        for (Eigen::Index i = j; i < n; ++i)
+          ref(i, j) = kernel_value(kernel, (C.row(i) - C.row(j)).norm(), support);
+      CHECK(rel_diff(K, ref) <= kTol);  // the upper triangle is untouched (-7 in both)
+      CHECK(K.diagonal().cwiseAbs().maxCoeff() == kernel_value(kernel, 0.0, support));
+    }
+  }
+}
+
+TEST_CASE("simd: every target evaluates g and dg/dx as the scalar reference does", "[tps][simd]") {
+  RestoreTarget restore;
+  const Eigen::MatrixX3d S = test::random_points(61, 7, 0.2, 0.3);
+  const Eigen::MatrixX3d T = 1.3 * S + 2.0 * S.cwiseProduct(S);
+  // Queries include the landmarks themselves (r = 0 against one centre).
+  Eigen::MatrixX3d X(50, 3);
+  X.topRows(40) = test::random_points(40, 8, 0.25, 0.3);
+  X.bottomRows(10) = S.topRows(10);
+  FitOptions wendland{Kernel::Wendland, 0.0, 0.3};
+  for (const FitOptions& o :
+       {FitOptions{Kernel::Paper}, FitOptions{Kernel::Biharmonic}, wendland}) {
+    const ThinPlateSpline g = fit_tps(S, T, o);
+    Eigen::MatrixX3d ref(X.rows(), 3);
+    Eigen::MatrixXd ref_j(X.rows(), 9);
+    for (Eigen::Index i = 0; i < X.rows(); ++i) {
+      ref.row(i) = reference_value(g.parts(), X.row(i).transpose()).transpose();
+      const Eigen::Matrix3d J = reference_jacobian(g.parts(), X.row(i).transpose());
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) ref_j(i, 3 * r + c) = J(r, c);
+    }
+    for (const std::string& target : simd::available_targets()) {
+      INFO(target << " " << kernel_name(o.kernel));
+      simd::select_target(target);
+      CHECK(rel_diff(g.evaluate(X), ref) <= kTol);
+      CHECK(rel_diff(g.evaluate_jacobians(X), ref_j) <= kTol);
+      Eigen::MatrixX3d one(X.rows(), 3);
+      Eigen::MatrixXd one_j(X.rows(), 9);
+      for (Eigen::Index i = 0; i < X.rows(); ++i) {
+        one.row(i) = g(X.row(i).transpose()).transpose();
+        const Eigen::Matrix3d J = g.jacobian(X.row(i).transpose());
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c) one_j(i, 3 * r + c) = J(r, c);
+      }
+      CHECK(rel_diff(one, ref) <= kTol);
+      CHECK(rel_diff(one_j, ref_j) <= kTol);
+      // The fit itself (K assembled by this target) agrees with the best target's fit.
+      const ThinPlateSpline h = fit_tps(S, T, o);
+      CHECK(rel_diff(h.parts().weights, g.parts().weights) <= 1e-10);
+      CHECK(rel_diff(h.evaluate(X), ref) <= 1e-12);
+    }
+  }
+}
+
+TEST_CASE("simd: forcing an unknown target or one the CPU lacks is refused", "[tps][simd]") {
+  RestoreTarget restore;
+  CHECK_THROWS_AS(simd::select_target("avx9"), InputError);
+  CHECK_THROWS_WITH(simd::select_target("avx9"), Contains("avx9") && Contains("scalar"));
+  // A CPU with SSE4 at most (mocked): avx2 is refused, sse4 and scalar are accepted.
+  hwy::SetSupportedTargetsForTest(HWY_SSE4 | HWY_SSSE3 | HWY_SCALAR | HWY_EMU128);
+  CHECK_THROWS_WITH(simd::select_target("avx2"), Contains("lacks AVX2") && Contains("sse4"));
+  CHECK_NOTHROW(simd::select_target("sse4"));
+  CHECK(simd::current_target() == "sse4");
+  CHECK_NOTHROW(simd::select_target("auto"));
+  CHECK(simd::current_target() == "sse4");
+}
+
+TEST_CASE("simd: WORKSPAN_SIMD forces the target of the command line, or is refused",
+          "[tps][simd][cli]") {
+  const std::vector<std::string> targets = simd::available_targets();
+  ::setenv("WORKSPAN_SIMD", "scalar", 1);
+  const test::RunResult scalar = test::run_workspan("--version");
+  ::setenv("WORKSPAN_SIMD", "avx9", 1);
+  const test::RunResult bad = test::run_workspan("--version");
+  ::unsetenv("WORKSPAN_SIMD");
+  const test::RunResult best = test::run_workspan("--version");
+  CHECK(scalar.exit_code == 0);
+  CHECK_THAT(scalar.out, Contains("simd: scalar"));
+  CHECK(best.exit_code == 0);
+  CHECK_THAT(best.out, Contains("simd: " + targets.front()));
+  CHECK(bad.exit_code == 1);
+  CHECK_THAT(bad.err, Contains("workspan: error: WORKSPAN_SIMD=avx9"));
+}
