@@ -5,6 +5,12 @@ find_package(CLI11 2.1 REQUIRED)
 find_package(Threads REQUIRED)
 # Google Highway: the spline's hot loops for every x86-64 instruction set, chosen at run time.
 find_package(hwy 1.0 REQUIRED)
+# LAPACK and BLAS for the dense fit: Debian's OpenBLAS (threaded, run-time CPU dispatch),
+# linked by its own name so that the alternatives for libblas.so.3/liblapack.so.3 do not
+# matter.
+find_library(WORKSPAN_OPENBLAS NAMES openblas
+             PATHS /usr/lib/x86_64-linux-gnu/openblas-pthread NO_DEFAULT_PATH)
+find_library(WORKSPAN_OPENBLAS NAMES openblas REQUIRED)
 
 # CGAL 5.5 is header-only; GMP/MPFR come through its own config.
 find_package(CGAL 5.5 REQUIRED)

@@ -11,7 +11,7 @@
 # nlohmann_json is header-only and used inside .cpp files only.
 workspan_module(workspan_core DIRS common tps mapping
   PUBLIC_DEPS Eigen3::Eigen Threads::Threads
-  PRIVATE_DEPS nlohmann_json::nlohmann_json hwy::hwy)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json hwy::hwy ${WORKSPAN_OPENBLAS})
 target_compile_definitions(workspan_core PRIVATE WORKSPAN_VERSION="${PROJECT_VERSION}")
 
 workspan_module(workspan_sparse DIRS tps/sparse

@@ -7,8 +7,10 @@
 
 #include "cli/command.h"
 #include "common/error.h"
+#include "common/threads.h"
 #include "common/version.h"
 #include "tps/simd.h"
+#include "tps/spline.h"
 
 namespace {
 
@@ -28,6 +30,7 @@ int input_error(const std::string& what) {
 int main(int argc, char** argv) {
   try {
     workspan::simd::select_target_from_environment();  // WORKSPAN_SIMD
+    workspan::thread_count();                          // checks WORKSPAN_THREADS
   } catch (const workspan::InputError& e) {
     return input_error(e.what());
   }
@@ -35,8 +38,9 @@ int main(int argc, char** argv) {
                ": map a patient's recorded range of motion onto a robot's object workspace\n"
                "with a thin plate spline fitted to boundary landmarks."};
   app.name("workspan");
-  app.set_version_flag("--version",
-                       "workspan " + workspan::version() + "\nsimd: " + workspan::simd::describe());
+  app.set_version_flag("--version", "workspan " + workspan::version() +
+                                        "\nsimd: " + workspan::simd::describe() +
+                                        "\nlapack: " + workspan::lapack_description());
   app.require_subcommand(1);
   app.fallthrough(false);
   for (const workspan::cli::CommandSetup setup : workspan::cli::registered_commands()) setup(app);

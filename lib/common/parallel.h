@@ -7,15 +7,21 @@
 #include <thread>
 #include <vector>
 
+#include "common/threads.h"
+
 namespace workspan {
 
 /// Call f(begin, end) on contiguous chunks of [0, rows) in parallel. `work` estimates the
 /// whole batch's cost in elementary operations: below about 2e5 (a few hundred microseconds)
-/// threads do not pay for their start-up, and f runs once on this thread.
+/// threads do not pay for their start-up, and f runs once on this thread. At most
+/// thread_count() threads (common/threads.h).
 template <typename F>
 void parallel_for_rows(Eigen::Index rows, double work, const F& f) {
-  unsigned threads = std::max(1u, std::thread::hardware_concurrency());
-  if (work < 2e5) threads = 1;
+  if (work < 2e5) {
+    f(Eigen::Index{0}, rows);
+    return;
+  }
+  unsigned threads = static_cast<unsigned>(thread_count());
   threads = static_cast<unsigned>(std::min<Eigen::Index>(threads, std::max<Eigen::Index>(rows, 1)));
   if (threads <= 1) {
     f(Eigen::Index{0}, rows);

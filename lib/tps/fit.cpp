@@ -1,16 +1,18 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The dense fit of the spline: the system L [w; b] = Q of eq. 4-7.
-#include <Eigen/Cholesky>
-#include <Eigen/LU>
 #include <Eigen/QR>
 #include <Eigen/SVD>
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstddef>
+#include <limits>
 #include <numeric>
 #include <string>
+#include <vector>
 
 #include "common/error.h"
+#include "common/threads.h"
 #include "tps/simd.h"
 #include "tps/spline.h"
 
@@ -32,21 +34,61 @@ constexpr double kMaxCondition = 1e13;
 // as the same point.
 constexpr double kDuplicateTolerance = 1e-12;
 
-// K (eq. 4) for normalised centres C (#n by 3): K_ij = U(||c_i - c_j||), diagonal U(0).
-// The lower triangle comes from the run-time dispatched loops (tps/simd.h), the upper one
-// is mirrored from it in tiles.
-Eigen::MatrixXd kernel_matrix(Kernel kernel, const Eigen::MatrixX3d& C, double support) {
+// K (eq. 4) for normalised centres C (#n by 3): K_ij = U(||c_i - c_j||), diagonal U(0), in
+// the lower triangle (from the run-time dispatched loops, tps/simd.h); the strictly upper
+// part is left unset (the null-space solve reads only the lower one).
+Eigen::MatrixXd kernel_matrix_lower(Kernel kernel, const Eigen::MatrixX3d& C, double support) {
   const Eigen::Index n = C.rows();
   Eigen::MatrixXd K(n, n);
   simd::kernel_matrix_lower(kernel, C.col(0).data(), C.col(1).data(), C.col(2).data(),
                             std::size_t(n), support, K.data());
+  return K;
+}
+
+// Copy the lower triangle of K into the upper one, in tiles.
+void mirror_lower(Eigen::MatrixXd& K) {
+  const Eigen::Index n = K.rows();
   constexpr Eigen::Index kTile = 32;
   for (Eigen::Index j0 = 0; j0 < n; j0 += kTile)
     for (Eigen::Index i0 = j0; i0 < n; i0 += kTile)
       for (Eigen::Index j = j0; j < std::min(n, j0 + kTile); ++j)
         for (Eigen::Index i = std::max(i0, j + 1); i < std::min(n, i0 + kTile); ++i)
           K(j, i) = K(i, j);
-  return K;
+}
+
+// LAPACK and BLAS through OpenBLAS (the Fortran interface, 32-bit integers; the trailing
+// size_t arguments are the hidden lengths of the character arguments).
+extern "C" {
+void dpotrf_(const char* uplo, const int* n, double* a, const int* lda, int* info, std::size_t);
+void dpotrs_(const char* uplo, const int* n, const int* nrhs, const double* a, const int* lda,
+             double* b, const int* ldb, int* info, std::size_t);
+void dpocon_(const char* uplo, const int* n, const double* a, const int* lda, const double* anorm,
+             double* rcond, double* work, int* iwork, int* info, std::size_t);
+double dlansy_(const char* norm, const char* uplo, const int* n, const double* a, const int* lda,
+               double* work, std::size_t, std::size_t);
+void dgetrf_(const int* m, const int* n, double* a, const int* lda, int* ipiv, int* info);
+void dgetrs_(const char* trans, const int* n, const int* nrhs, const double* a, const int* lda,
+             const int* ipiv, double* b, const int* ldb, int* info, std::size_t);
+void dgecon_(const char* norm, const int* n, const double* a, const int* lda, const double* anorm,
+             double* rcond, double* work, int* iwork, int* info, std::size_t);
+double dlange_(const char* norm, const int* m, const int* n, const double* a, const int* lda,
+               double* work, std::size_t);
+void dsymm_(const char* side, const char* uplo, const int* m, const int* n, const double* alpha,
+            const double* a, const int* lda, const double* b, const int* ldb, const double* beta,
+            double* c, const int* ldc, std::size_t, std::size_t);
+void dsyr2k_(const char* uplo, const char* trans, const int* n, const int* k, const double* alpha,
+             const double* a, const int* lda, const double* b, const int* ldb, const double* beta,
+             double* c, const int* ldc, std::size_t, std::size_t);
+void openblas_set_num_threads(int n);
+char* openblas_get_config();
+char* openblas_get_corename();
+}
+
+int lapack_int(Eigen::Index v) {
+  if (v > Eigen::Index(std::numeric_limits<int>::max()))
+    throw InputError("too many landmarks (" + std::to_string(v) +
+                     ") for the dense fit; use the wendland kernel (sparse fit)");
+  return int(v);
 }
 
 // 1-based row list for messages.
@@ -158,6 +200,12 @@ NormalisedLandmarks normalise_landmarks(const Eigen::MatrixX3d& source,
   return nl;
 }
 
+std::string lapack_description() {
+  const int threads = thread_count();
+  return std::string(openblas_get_config()) + ", core " + openblas_get_corename() + ", " +
+         std::to_string(threads) + (threads == 1 ? " thread" : " threads");
+}
+
 ThinPlateSpline fit_tps(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& target,
                         const FitOptions& options) {
   check_fit_input(source, target, options);
@@ -196,8 +244,8 @@ ThinPlateSpline fit_tps(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& 
                           : kernel == Kernel::Biharmonic ? options.lambda / s
                                                          : options.lambda;
 
-  Eigen::MatrixXd K = kernel_matrix(kernel, C, support_n);  // eq. 4
-  Eigen::MatrixXd P(n, 4);                                  // R of eq. 5
+  Eigen::MatrixXd K = kernel_matrix_lower(kernel, C, support_n);  // eq. 4, lower triangle
+  Eigen::MatrixXd P(n, 4);                                        // R of eq. 5
   P.col(0).setOnes();
   P.rightCols<3>() = C;
 
@@ -207,76 +255,119 @@ ThinPlateSpline fit_tps(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& 
   double bending_n = 0.0;
   const std::string fix =
       "; remove nearly coincident landmarks or smooth with lambda > 0 (--lambda, e.g. 1e-6)";
+  openblas_set_num_threads(thread_count());
+  const int N = lapack_int(n);
 
   if (options.solver == Solver::NullSpace) {
     // P = Q [R1; 0]. With w = Q2 g the side conditions P^T w = 0 hold for every g, and
     // eq. 6 splits into (Q2^T (K + s lambda I) Q2) g = Q2^T t and R1 b = Q1^T (t - K w).
     const Eigen::HouseholderQR<Eigen::MatrixXd> qr(P);
-    // Q = H0 H1 H2 H3 with H_k = I - tau_k v_k v_k^T. Applied by hand as rank-one updates:
-    // Eigen's HouseholderSequence products were many times slower here, and this way
-    // Q^T K Q is formed in place in K (O(n^2), no second n by n matrix).
-    std::array<Eigen::VectorXd, 4> v;
+    // Q = H0 H1 H2 H3 = I - V Tf V^T (H_k = I - tau_k v_k v_k^T; the compact WY form, Tf upper
+    // triangular as LAPACK's dlarft builds it).
+    Eigen::MatrixXd V = Eigen::MatrixXd::Zero(n, 4);
     for (int k = 0; k < 4; ++k) {
-      v[std::size_t(k)] = Eigen::VectorXd::Zero(n);
-      v[std::size_t(k)](k) = 1.0;
-      v[std::size_t(k)].tail(n - k - 1) = qr.matrixQR().col(k).tail(n - k - 1);
+      V(k, k) = 1.0;
+      V.col(k).tail(n - k - 1) = qr.matrixQR().col(k).tail(n - k - 1);
     }
-    const auto reflect = [&](int k, auto&& X) {  // X = H_k X
-      const Eigen::RowVectorXd w = qr.hCoeffs()(k) * (v[std::size_t(k)].transpose() * X);
-      X.noalias() -= v[std::size_t(k)] * w;
-    };
-    Eigen::MatrixXd& M = K;  // becomes Q^T K Q, symmetric after each two-sided step
+    Eigen::Matrix4d Tf = Eigen::Matrix4d::Zero();
     for (int k = 0; k < 4; ++k) {
-      reflect(k, M);
-      const Eigen::VectorXd w = qr.hCoeffs()(k) * (M * v[std::size_t(k)]);
-      M.noalias() -= w * v[std::size_t(k)].transpose();
+      const double tau = qr.hCoeffs()(k);
+      Tf(k, k) = tau;
+      if (k > 0) {
+        const Eigen::VectorXd vtv = V.leftCols(k).transpose() * V.col(k);
+        const Eigen::MatrixXd Tk = Tf.topLeftCorner(k, k);  // upper triangular
+        Tf.col(k).head(k) = -tau * (Tk * vtv);
+      }
     }
-    Eigen::MatrixXd Qt = T;  // Q^T t
-    for (int k = 0; k < 4; ++k) reflect(k, Qt);
+    // M = Q^T K Q in place in K's lower triangle, as one symmetric rank-8 update:
+    // with Y = K V, Z = Y Tf and S = Tf^T (V^T Y) Tf, Q^T K Q = K - V X^T - X V^T for
+    // X = Z - V S / 2 (dsymm and dsyr2k read and write only the lower triangle).
+    Eigen::MatrixXd Y(n, 4);
+    {
+      const int four = 4;
+      const double one = 1.0, zero = 0.0;
+      dsymm_("L", "L", &N, &four, &one, K.data(), &N, V.data(), &N, &zero, Y.data(), &N, 1, 1);
+    }
+    const Eigen::MatrixXd Z = Y * Tf;
+    Eigen::Matrix4d S = Tf.transpose() * (V.transpose() * Y) * Tf;
+    S = 0.5 * (S + S.transpose()).eval();
+    const Eigen::MatrixXd X = Z - 0.5 * V * S;
+    {
+      const int four = 4;
+      const double minus_one = -1.0, one = 1.0;
+      dsyr2k_("L", "N", &N, &four, &minus_one, V.data(), &N, X.data(), &N, &one, K.data(), &N, 1,
+              1);
+    }
+    Eigen::MatrixXd& M = K;  // lower triangle: Q^T K Q
+    const Eigen::MatrixX3d Qt = T - V * (Tf.transpose() * (V.transpose() * T));  // Q^T t
     const Eigen::Matrix4d R1 = qr.matrixQR().topRows<4>().triangularView<Eigen::Upper>();
     const Eigen::Index m = n - 4;
     Eigen::MatrixXd g(m, 3);
     double energy_n = 0.0;  // sum_k w_k^T K w_k = sum_k g_k^T M22 g_k, normalised units
     if (m > 0) {
-      // Top-right block M12 first: the factorisation below overwrites M22 in place.
-      const Eigen::MatrixXd M12 = M.topRightCorner(4, m);
-      auto A = M.bottomRightCorner(m, m);
-      A *= sign;
-      A.diagonal().array() += lambda_n;
-      const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(A);
-      if (llt.info() != Eigen::Success) {
+      // M21 (lower triangle) first: the factorisation below overwrites M22 in place.
+      const Eigen::MatrixXd M21 = M.bottomLeftCorner(m, 4);
+      // A = s M22 + lambda I, lower triangle, factorised in place by LAPACK's dpotrf.
+      double* A = M.data() + 4 * n + 4;  // M(4, 4), leading dimension n
+      for (Eigen::Index j = 0; j < m; ++j) {
+        double* col = A + j * n;
+        for (Eigen::Index i = j; i < m; ++i) col[i] *= sign;
+        col[j] += lambda_n;
+      }
+      const int mm = lapack_int(m), three = 3;
+      int info = 0;
+      std::vector<double> work(std::size_t(3 * m));
+      std::vector<int> iwork(static_cast<std::size_t>(m));
+      const double anorm = dlansy_("1", "L", &mm, A, &N, work.data(), 1, 1);
+      dpotrf_("L", &mm, A, &N, &info, 1);
+      if (info != 0) {
         throw ComputeError(
             "the spline system is singular (its projected kernel matrix is not "
             "positive definite)" +
             fix);
       }
-      condition = 1.0 / llt.rcond();
-      g = sign * llt.solve(Qt.bottomRows(m));
+      double rcond = 0.0;
+      dpocon_("L", &mm, A, &N, &anorm, &rcond, work.data(), iwork.data(), &info, 1);
+      condition = 1.0 / rcond;
+      g = Qt.bottomRows(m);
+      dpotrs_("L", &mm, &three, A, &N, g.data(), &mm, &info, 1);
+      g *= sign;
       // (M22 + s lambda I) g = Q2^T t, so g^T M22 g = g^T Q2^T t - s lambda g^T g.
       energy_n = (g.cwiseProduct(Qt.bottomRows(m))).sum() - sign * lambda_n * g.squaredNorm();
-      Eigen::Matrix<double, 4, 3> rhs = Qt.topRows<4>() - M12 * g;
+      Eigen::Matrix<double, 4, 3> rhs = Qt.topRows<4>() - M21.transpose() * g;
       B = R1.triangularView<Eigen::Upper>().solve(rhs);
     } else {
       B = R1.triangularView<Eigen::Upper>().solve(Qt.topRows<4>());
     }
     const Eigen::Vector4d d = R1.diagonal().cwiseAbs();
     condition = std::max(condition, d.maxCoeff() / d.minCoeff());
+    // w = Q [0; g] = [0; g] - V Tf V^T [0; g]
     W.setZero();
     W.bottomRows(m) = g;
-    for (int k = 3; k >= 0; --k) reflect(k, W);  // w = Q [0; g]
+    W -= V * (Tf * (V.transpose() * W));
     bending_n = energy_n;
   } else {
-    // The paper's literal L^-1 Q (eq. 7).
-    Eigen::MatrixXd L = Eigen::MatrixXd::Zero(n + 4, n + 4);
+    // The paper's literal L^-1 Q (eq. 7), by LAPACK's partial-pivoting LU (dgetrf).
+    mirror_lower(K);
+    const Eigen::Index nl = n + 4;
+    Eigen::MatrixXd L = Eigen::MatrixXd::Zero(nl, nl);
     L.topLeftCorner(n, n) = K;
     L.topLeftCorner(n, n).diagonal().array() += sign * lambda_n;
     L.topRightCorner(n, 4) = P;
     L.bottomLeftCorner(4, n) = P.transpose();
-    Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(n + 4, 3);
-    Q.topRows(n) = T;
-    const Eigen::PartialPivLU<Eigen::MatrixXd> lu(L);
-    condition = 1.0 / lu.rcond();
-    const Eigen::MatrixXd x = lu.solve(Q);
+    Eigen::MatrixXd x = Eigen::MatrixXd::Zero(nl, 3);
+    x.topRows(n) = T;
+    const int NL = lapack_int(nl), three = 3;
+    std::vector<double> work(std::size_t(4 * nl));
+    std::vector<int> ipiv(static_cast<std::size_t>(nl)), iwork(static_cast<std::size_t>(nl));
+    int info = 0;
+    const double anorm = dlange_("1", &NL, &NL, L.data(), &NL, work.data(), 1);
+    dgetrf_(&NL, &NL, L.data(), &NL, ipiv.data(), &info);
+    double rcond = 0.0;  // an exactly singular L (a zero pivot, info > 0) is refused below
+    if (info == 0)
+      dgecon_("1", &NL, L.data(), &NL, &anorm, &rcond, work.data(), iwork.data(), &info, 1);
+    condition = 1.0 / rcond;
+    dgetrs_("N", &NL, &three, L.data(), &NL, ipiv.data(), x.data(), &NL, &info, 1);
     W = x.topRows(n);
     B = x.bottomRows<4>();
     bending_n = (W.transpose() * K * W).trace();

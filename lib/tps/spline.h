@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "tps/kernel.h"
@@ -126,6 +127,10 @@ class ThinPlateSpline {
 /// or too badly conditioned to trust (the message suggests lambda).
 ThinPlateSpline fit_tps(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& target,
                         const FitOptions& options = {});
+
+/// The LAPACK the dense fit uses and its threads, for --version and the benchmark headers:
+/// "OpenBLAS 0.3.21 ..., core Haswell, 2 threads" (OpenBLAS's own configuration string).
+std::string lapack_description();
 
 /// Check the landmark pairs and options as fit_tps does, without fitting (shared with the
 /// sparse fit). Throws InputError.

@@ -1,0 +1,17 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// How many threads the batch loops (common/parallel.h) and the dense factorisation (LAPACK
+// through OpenBLAS, tps/fit.cpp) use: all hardware threads unless WORKSPAN_THREADS or
+// set_thread_count says otherwise.
+#pragma once
+
+namespace workspan {
+
+/// The thread count in force: set_thread_count's if one was set, else WORKSPAN_THREADS (a
+/// positive integer) if set, else std::thread::hardware_concurrency() (at least 1). Throws
+/// InputError naming the variable when WORKSPAN_THREADS is not a positive integer.
+int thread_count();
+
+/// Use `n` threads from now on (n >= 1); 0 returns to the default above.
+void set_thread_count(int n);
+
+}  // namespace workspan

@@ -1,0 +1,78 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The thread count (common/threads.h: WORKSPAN_THREADS, set_thread_count) changes how the
+// dense factorisation (OpenBLAS) and the batch loops split their work, not the results.
+#include <catch2/catch.hpp>
+
+#include <Eigen/Dense>
+#include <cstdlib>
+#include <string>
+
+#include "common/error.h"
+#include "common/threads.h"
+#include "support/support.h"
+#include "tps/spline.h"
+
+using namespace workspan;
+using Catch::Matchers::Contains;
+
+namespace {
+
+double rel_diff(const Eigen::MatrixXd& a, const Eigen::MatrixXd& ref) {
+  return (a - ref).cwiseAbs().maxCoeff() / ref.cwiseAbs().maxCoeff();
+}
+
+struct RestoreThreads {
+  ~RestoreThreads() { set_thread_count(0); }
+};
+
+}  // namespace
+
+TEST_CASE("threads: fits and evaluations agree across thread counts to 1e-13", "[tps][threads]") {
+  RestoreThreads restore;
+  // Large enough that OpenBLAS splits the factorisation and the batch is split over threads.
+  const Eigen::MatrixX3d S = test::random_points(700, 21, 0.2);
+  const Eigen::MatrixX3d T = S + 0.3 * S.cwiseProduct(S).rowwise().reverse();
+  const Eigen::MatrixX3d X = test::random_points(20000, 22, 0.22);
+  for (Solver solver : {Solver::NullSpace, Solver::LU}) {
+    for (Kernel kernel : {Kernel::Paper, Kernel::Biharmonic}) {
+      INFO(kernel_name(kernel) << (solver == Solver::LU ? " LU" : " null-space"));
+      FitOptions o;
+      o.kernel = kernel;
+      o.solver = solver;
+      set_thread_count(1);
+      const ThinPlateSpline g1 = fit_tps(S, T, o);
+      const Eigen::MatrixX3d y1 = g1.evaluate(X);
+      const Eigen::MatrixXd j1 = g1.evaluate_jacobians(X);
+      for (int threads : {2, 3}) {
+        INFO(threads << " threads");
+        set_thread_count(threads);
+        REQUIRE(thread_count() == threads);
+        const ThinPlateSpline g = fit_tps(S, T, o);
+        CHECK(rel_diff(g.evaluate(X), y1) <= 1e-13);
+        CHECK(rel_diff(g1.evaluate(X), y1) == 0.0);  // evaluation: the same bits
+        CHECK(rel_diff(g1.evaluate_jacobians(X), j1) == 0.0);
+        CHECK(std::abs(g.bending_energy() - g1.bending_energy()) <=
+              1e-11 * std::abs(g1.bending_energy()));
+      }
+    }
+  }
+}
+
+TEST_CASE("threads: WORKSPAN_THREADS sets the count, a bad value is refused",
+          "[tps][threads][cli]") {
+  RestoreThreads restore;
+  ::setenv("WORKSPAN_THREADS", "3", 1);
+  CHECK(thread_count() == 3);
+  ::setenv("WORKSPAN_THREADS", "0", 1);
+  CHECK_THROWS_AS(thread_count(), InputError);
+  CHECK_THROWS_WITH(thread_count(), Contains("WORKSPAN_THREADS=0"));
+  const test::RunResult bad = test::run_workspan("--version");
+  ::setenv("WORKSPAN_THREADS", "1", 1);
+  const test::RunResult one = test::run_workspan("--version");
+  ::unsetenv("WORKSPAN_THREADS");
+  CHECK(thread_count() >= 1);
+  CHECK(bad.exit_code == 1);
+  CHECK_THAT(bad.err, Contains("workspan: error: WORKSPAN_THREADS=0 is not a positive integer"));
+  CHECK(one.exit_code == 0);
+  CHECK_THAT(one.out, Contains("1 thread"));
+}
