@@ -1,5 +1,5 @@
 # The library is split by what it depends on (see README "Architecture"):
-#   workspan_core        common/ tps/ mapping/   Eigen only: what a robot controller links
+#   workspan_core        common/ tps/ mapping/   Eigen (+ Highway, OpenBLAS inside .cpp): what a controller links
 #   workspan_sparse      tps/sparse/             + CHOLMOD (SuiteSparse): the Wendland fit
 #   workspan_io          io/                     + assimp, CGAL PLY, PCL io: point and mesh files
 #   workspan_geometry    boundary/ landmarks/    + CGAL, Qhull, TBB: hulls, alpha shapes, rays

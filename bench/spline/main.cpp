@@ -40,6 +40,8 @@
 
 #include "common/error.h"
 #include "common/output.h"
+#include "common/threads.h"
+#include "tps/simd.h"
 #include "tps/sparse/sparse_evaluator.h"
 #include "tps/sparse/wendland_fit.h"
 #include "tps/spline.h"
@@ -394,8 +396,9 @@ std::string solver_name(Solver s) {
 }
 
 int run(const Config& cfg) {
+  workspan::simd::select_target_from_environment();
   const bool quick = cfg.quick;
-  const unsigned threads = std::max(1u, std::thread::hardware_concurrency());
+  const unsigned threads = static_cast<unsigned>(workspan::thread_count());
   if (!fs::is_directory(cfg.out)) fs::create_directories(cfg.out);
   workspan::OutputTransaction tx;
   const fs::path csv_path = tx.stage(cfg.out / "spline.csv");
@@ -484,24 +487,36 @@ int run(const Config& cfg) {
     }
   }
   // Evaluation sizes m = 10^3 .. 10^7 (capped by eval_m_max_pairs for our own rows).
-  std::vector<std::pair<long, long>> eval_cases;  // (n, m)
+  // The biharmonic kernel (a square root, no logarithm) at the sizes scipy is measured at.
+  struct EvalCase {
+    Kernel kernel;
+    long n, m;
+  };
+  std::vector<EvalCase> eval_cases;
   for (long n : eval_n)
     for (long m = quick ? 100 : 1000; m <= 10000000 && n * m <= eval_m_max_pairs; m *= 10)
-      eval_cases.emplace_back(n, m);
-  std::map<std::pair<long, long>, std::string> scipy_eval_id;
+      eval_cases.push_back({Kernel::Paper, n, m});
+  for (long n : eval_n)
+    for (long m = quick ? 100 : 100000; m <= 1000000 && n * m <= eval_m_max_pairs; m *= 10)
+      if (static_cast<double>(n) * static_cast<double>(m) <= scipy_max_pairs)
+        eval_cases.push_back({Kernel::Biharmonic, n, m});
+  const auto eval_key = [](Kernel k, long n, long m) {
+    return std::string(workspan::kernel_name(k)) + "-" + std::to_string(n) + "-" +
+           std::to_string(m);
+  };
+  std::map<std::string, std::string> scipy_eval_id;
   std::map<long, Eigen::MatrixX3d> eval_queries;  // m -> m query points
-  for (const auto& [n, m] : eval_cases) {
+  for (const auto& [kernel, n, m] : eval_cases) {
     if (!eval_queries.count(m)) eval_queries[m] = query_points(m, 5);
     if (static_cast<double>(n) * static_cast<double>(m) > scipy_max_pairs) continue;
     const fs::path qp = tmp / ("q" + std::to_string(m) + ".f64");
     if (!fs::exists(qp)) write_f64(qp, eval_queries[m]);
-    auto t = base_task(n, Kernel::Paper);
+    auto t = base_task(n, kernel);
     t["kind"] = "eval";
     t["repeats"] = static_cast<double>(n) * static_cast<double>(m) <= 1e7 ? 3 : 1;
     t["query"] = qp.string();
-    t["out"] =
-        (tmp / ("scipy-eval-" + std::to_string(n) + "-" + std::to_string(m) + ".f64")).string();
-    scipy_eval_id[{n, m}] = scipy.add(t);
+    t["out"] = (tmp / ("scipy-eval-" + eval_key(kernel, n, m) + ".f64")).string();
+    scipy_eval_id[eval_key(kernel, n, m)] = scipy.add(t);
   }
   const Eigen::MatrixX3d Ql = query_points(1000, 17);  // latency and Jacobian queries
   write_f64(tmp / "ql.f64", Ql);
@@ -577,9 +592,9 @@ int run(const Config& cfg) {
         } else {
           r.note = "no scipy/VTK Wendland kernel";
         }
-        if (k == Kernel::Paper && solver == Solver::NullSpace && n == 1000) {
-          r.target = "<= 20 ms";
-          r.met = r.ours <= 20.0 ? "met" : "missed";
+        if (k == Kernel::Paper && solver == Solver::NullSpace && n >= 1000 && n <= 4000) {
+          r.target = ">= 3x scipy";  // issue 11
+          r.met = std::isfinite(r.scipy) ? (r.scipy / r.ours >= 3.0 ? "met" : "missed") : "";
         }
         flush_progress(r);
         rows.push_back(r);
@@ -621,18 +636,20 @@ int run(const Config& cfg) {
     rows.push_back(r);
   }
 
-  // ---- Evaluation throughput against m and n (paper kernel, all threads).
+  // ---- Evaluation throughput against m and n (paper and biharmonic kernels, all threads).
   std::cerr << "workspan_bench_spline: evaluation...\n";
-  for (const auto& [n, m] : eval_cases) {
+  for (const auto& [kernel, n, m] : eval_cases) {
     const auto& [S, T] = landmarks(n);
-    const ThinPlateSpline g = workspan::fit_tps(S, T, {});
+    FitOptions eo;
+    eo.kernel = kernel;
+    const ThinPlateSpline g = workspan::fit_tps(S, T, eo);
     const Eigen::MatrixX3d& Q = eval_queries[m];
     Eigen::MatrixX3d out;
     const double pairs = static_cast<double>(n) * static_cast<double>(m);
     const double t = time_median([&] { out = g.evaluate(Q); }, pairs >= 1e9 ? 1 : 3, 0.3);
     Row r;
     r.group = "eval";
-    r.name = "paper / batch";
+    r.name = std::string(workspan::kernel_name(kernel)) + " / batch";
     r.n = n;
     r.m = m;
     r.unit = "ns per pair";
@@ -640,23 +657,34 @@ int run(const Config& cfg) {
     const double per_core = r.ours * threads;
     r.note = "workspan on " + std::to_string(threads) + " threads: " + fmt(per_core) +
              " ns per pair per core, " + fmt(t) + " s";
-    if (const auto id = scipy_eval_id.find({n, m}); id != scipy_eval_id.end()) {
+    if (const auto id = scipy_eval_id.find(eval_key(kernel, n, m)); id != scipy_eval_id.end()) {
       if (const auto res = scipy.result(id->second)) {
         r.scipy = 1e9 * (*res)["eval_s"].get<double>() / pairs;
-        r.scipy_agree = agreement(out, read_f64(tmp / ("scipy-eval-" + std::to_string(n) + "-" +
-                                                       std::to_string(m) + ".f64")));
+        r.scipy_agree =
+            agreement(out, read_f64(tmp / ("scipy-eval-" + eval_key(kernel, n, m) + ".f64")));
       }
     }
-    if (n <= vtk_fit_max && pairs <= vtk_max_pairs) {
+    // Issue 11's targets, on the largest m scipy is measured at for each n.
+    const bool largest_scipy_m =
+        static_cast<double>(n) * static_cast<double>(m) <= scipy_max_pairs &&
+        static_cast<double>(n) * static_cast<double>(m * 10) > scipy_max_pairs;
+    if (largest_scipy_m && kernel == Kernel::Paper) {
+      r.target = "<= 1 ns per pair per core, >= 10x scipy";
+      r.met =
+          per_core <= 1.0 && std::isfinite(r.scipy) && r.scipy / r.ours >= 10.0 ? "met" : "missed";
+    }
+    if (largest_scipy_m && kernel == Kernel::Biharmonic) {
+      r.target = "<= 0.6 ns per pair per core";
+      r.met = per_core <= 0.6 ? "met" : "missed";
+    }
+    if (kernel == Kernel::Paper && n <= vtk_fit_max && pairs <= vtk_max_pairs) {
       VtkSpline v(S, T, Kernel::Paper);
       Eigen::MatrixX3d vo;
       const double tv = time_median([&] { vo = v.evaluate(Q); }, 1, 0.2, 3);
       r.vtk = 1e9 * tv / pairs;
       r.vtk_agree = agreement(out, vo);
     }
-    if (n == 100 && m == 1000000) {
-      r.target = "<= 2 ns per pair per core";
-      r.met = per_core <= 2.0 ? "met" : "missed";
+    if (kernel == Kernel::Paper && n == 100 && m == 1000000) {
       flush_progress(r);
       rows.push_back(r);
       Row total = r;
@@ -760,8 +788,8 @@ int run(const Config& cfg) {
       r.note = std::to_string(latency_calls) + " calls (scipy " +
                (ts.empty() ? std::string("-") : std::to_string(ts.size())) + ")";
       if (n == 100 && p == 99.0) {
-        r.target = "< 1 us";
-        r.met = r.ours < 1.0 ? "met" : "missed";
+        r.target = "<= 0.3 us";  // issue 11
+        r.met = r.ours <= 0.3 ? "met" : "missed";
       }
       flush_progress(r);
       rows.push_back(r);
@@ -844,6 +872,9 @@ int run(const Config& cfg) {
       {"compiler", WORKSPAN_CXX_COMPILER},
       {"build type", WORKSPAN_BUILD_TYPE},
       {"VTK", std::string(VTK_VERSION)},
+      {"workspan's instruction set (chosen at run time; WORKSPAN_SIMD forces a lower one)",
+       workspan::simd::describe()},
+      {"workspan's LAPACK", workspan::lapack_description()},
   };
   if (scipy.available && !scipy.info.is_null()) {
     header.emplace_back("scipy", scipy.info["scipy"].get<std::string>() + " (numpy " +

@@ -15,7 +15,9 @@ using workspan::test::write_text;
 TEST_CASE("cli: --version prints the library version and exits 0", "[cli]") {
   const auto r = run_workspan("--version");
   CHECK(r.exit_code == 0);
-  CHECK(r.out == "workspan " + workspan::version() + "\n");
+  // The version, then the instruction set chosen at run time and the LAPACK.
+  CHECK_THAT(r.out, StartsWith("workspan " + workspan::version() + "\nsimd: "));
+  CHECK_THAT(r.out, Contains("\nlapack: OpenBLAS"));
 }
 
 TEST_CASE("cli: --help lists the commands and exits 0", "[cli]") {
