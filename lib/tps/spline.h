@@ -79,7 +79,8 @@ class ThinPlateSpline {
   /// At a centre of the Biharmonic kernel (a cone) the one-sided terms are taken as 0.
   Eigen::Matrix3d jacobian(const Eigen::Vector3d& x) const;
 
-  /// g at every row of X, #X by 3 -> #X by 3. Uses all hardware threads for large batches.
+  /// g at every row of X, #X by 3 -> #X by 3. Large batches use thread_count() threads
+  /// (common/threads.h: all hardware threads unless WORKSPAN_THREADS says otherwise).
   Eigen::MatrixX3d evaluate(const Eigen::MatrixX3d& X) const;
 
   /// dg/dx at every row of X: #X by 9, row-major j11, j12, j13, j21, ..., j33.
