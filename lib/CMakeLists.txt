@@ -1,5 +1,5 @@
 # The library is split by what it depends on (see README "Architecture"):
-#   workspan_core        common/ tps/ mapping/   Eigen only: what a robot controller links
+#   workspan_core        common/ tps/ mapping/   Eigen (+ Highway, OpenBLAS inside .cpp): what a controller links
 #   workspan_sparse      tps/sparse/             + CHOLMOD (SuiteSparse): the Wendland fit
 #   workspan_io          io/                     + assimp, CGAL PLY, PCL io: point and mesh files
 #   workspan_geometry    boundary/ landmarks/    + CGAL, Qhull, TBB: hulls, alpha shapes, rays
@@ -11,7 +11,7 @@
 # nlohmann_json is header-only and used inside .cpp files only.
 workspan_module(workspan_core DIRS common tps mapping
   PUBLIC_DEPS Eigen3::Eigen Threads::Threads
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json hwy::hwy ${WORKSPAN_OPENBLAS})
 target_compile_definitions(workspan_core PRIVATE WORKSPAN_VERSION="${PROJECT_VERSION}")
 
 workspan_module(workspan_sparse DIRS tps/sparse

@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "tps/kernel.h"
@@ -78,7 +79,8 @@ class ThinPlateSpline {
   /// At a centre of the Biharmonic kernel (a cone) the one-sided terms are taken as 0.
   Eigen::Matrix3d jacobian(const Eigen::Vector3d& x) const;
 
-  /// g at every row of X, #X by 3 -> #X by 3. Uses all hardware threads for large batches.
+  /// g at every row of X, #X by 3 -> #X by 3. Large batches use thread_count() threads
+  /// (common/threads.h: all hardware threads unless WORKSPAN_THREADS says otherwise).
   Eigen::MatrixX3d evaluate(const Eigen::MatrixX3d& X) const;
 
   /// dg/dx at every row of X: #X by 9, row-major j11, j12, j13, j21, ..., j33.
@@ -126,6 +128,10 @@ class ThinPlateSpline {
 /// or too badly conditioned to trust (the message suggests lambda).
 ThinPlateSpline fit_tps(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& target,
                         const FitOptions& options = {});
+
+/// The LAPACK the dense fit uses and its threads, for --version and the benchmark headers:
+/// "OpenBLAS 0.3.21 ..., core Haswell, 2 threads" (OpenBLAS's own configuration string).
+std::string lapack_description();
 
 /// Check the landmark pairs and options as fit_tps does, without fitting (shared with the
 /// sparse fit). Throws InputError.
