@@ -1,13 +1,16 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "common/csv.h"
 
+#include <algorithm>
 #include <cassert>
 #include <charconv>
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <unordered_set>
 
 #include "common/error.h"
+#include "common/input.h"
 
 namespace workspan {
 
@@ -73,20 +76,34 @@ std::string format_double(double v) {
 }
 
 CsvTable read_csv(const std::filesystem::path& path, const std::vector<std::string>& required) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    throw InputError("cannot open '" + path.string() +
-                     "'; check that the file exists and is readable");
-  }
+  const std::string text = read_input_file(path, "CSV file");
   const std::string where = path.string();
   CsvTable table;
   std::vector<double> data;
-  std::string line;
+  std::unordered_set<std::string_view> names;
   std::size_t line_number = 0;
   bool have_header = false;
-  while (std::getline(in, line)) {
+  for (std::size_t pos = 0; pos < text.size();) {
+    const std::size_t newline = text.find('\n', pos);
+    const std::size_t stop = newline == std::string::npos ? text.size() : newline;
+    const std::string_view line(text.data() + pos, stop - pos);
+    pos = stop + 1;
     ++line_number;
+    if (line.size() > kMaxLineBytes) {
+      throw InputError(where + ":" + std::to_string(line_number) + ": the line has " +
+                       std::to_string(line.size()) + " bytes, more than the limit of " +
+                       std::to_string(kMaxLineBytes) + "; is this a CSV file of numbers?");
+    }
     if (is_skipped(line)) continue;
+    if (!have_header) {
+      const std::size_t commas =
+          static_cast<std::size_t>(std::count(line.begin(), line.end(), ','));
+      if (commas + 1 > kMaxCsvColumns) {
+        throw InputError(where + ":" + std::to_string(line_number) + ": the header names " +
+                         std::to_string(commas + 1) + " columns, more than the limit of " +
+                         std::to_string(kMaxCsvColumns) + "; keep the columns you need");
+      }
+    }
     const std::vector<std::string_view> fields = split_fields(line);
     if (!have_header) {
       for (std::size_t i = 0; i < fields.size(); ++i) {
@@ -94,11 +111,10 @@ CsvTable read_csv(const std::filesystem::path& path, const std::vector<std::stri
           throw InputError(where + ":" + std::to_string(line_number) + ": column " +
                            std::to_string(i + 1) + " of the header has no name; name every column");
         }
-        for (const std::string& seen : table.columns) {
-          if (seen == fields[i]) {
-            throw InputError(where + ":" + std::to_string(line_number) + ": column '" + seen +
-                             "' is named twice in the header; give each column its own name");
-          }
+        if (!names.insert(fields[i]).second) {
+          throw InputError(where + ":" + std::to_string(line_number) + ": column '" +
+                           std::string(fields[i]) +
+                           "' is named twice in the header; give each column its own name");
         }
         table.columns.emplace_back(fields[i]);
       }
@@ -129,7 +145,6 @@ CsvTable read_csv(const std::filesystem::path& path, const std::vector<std::stri
       data.push_back(v);
     }
   }
-  if (in.bad()) throw InputError("cannot read '" + where + "': read error");
   if (!have_header) {
     throw InputError("'" + where +
                      "' is empty; a CSV file needs a header line such as x,y,z and data rows");

@@ -15,6 +15,9 @@
 
 namespace workspan {
 
+/// Most columns a CSV header may name (a limit against runaway input).
+inline constexpr std::size_t kMaxCsvColumns = 10000;
+
 /// A table read from a CSV file.
 struct CsvTable {
   std::vector<std::string> columns;  ///< column names in file order
@@ -28,7 +31,8 @@ struct CsvTable {
 
 /// Read `path`. Each name in `required` must be a column (in any order), or an InputError
 /// names the missing column. Parse errors name the file, line and column. A table with no
-/// data row is an error.
+/// data row is an error. Limits (common/input.h): a regular file of at most 1 GiB, lines of
+/// at most 1 MiB, at most kMaxCsvColumns columns.
 CsvTable read_csv(const std::filesystem::path& path, const std::vector<std::string>& required = {});
 
 /// Write `values` (#rows by columns.size()) under the header `columns`. Writes `path`

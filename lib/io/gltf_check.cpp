@@ -17,6 +17,8 @@
 
 #include "io/mesh_check.h"
 
+#include "common/input.h"
+
 namespace workspan {
 namespace {
 
@@ -483,6 +485,7 @@ class GltfCheck {
                     name + ".uri names '" + buffer.file.string() + "', which does not exist",
                     "keep the .bin file beside the .gltf");
         }
+        check_input_file(buffer.file, "glTF buffer");  // a size limit: no sparse 3 GB buffer
         available = static_cast<long long>(std::filesystem::file_size(buffer.file, ec));
       }
       if (available < buffer.length) {

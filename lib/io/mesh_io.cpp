@@ -22,6 +22,7 @@
 
 #include "common/csv.h"
 #include "common/error.h"
+#include "common/input.h"
 
 namespace workspan {
 namespace {
@@ -91,6 +92,7 @@ TriangleMesh from_soup(const std::filesystem::path& path,
 }
 
 TriangleMesh read_ply_cgal(const std::filesystem::path& path) {
+  check_ply_header(path);  // CGAL's reader trusts the header (duplicated or float counts)
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError("cannot open mesh file " + quoted(path) + "; check its permissions");
   std::vector<Point> points;
@@ -170,13 +172,7 @@ void finish(std::ofstream& out, const std::filesystem::path& path) {
 }  // namespace
 
 TriangleMesh read_mesh(const std::filesystem::path& path) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) {
-    throw InputError("mesh file " + quoted(path) + " does not exist; check the path");
-  }
-  if (std::filesystem::is_directory(path, ec)) {
-    throw InputError("mesh file " + quoted(path) + " is a folder; name a mesh file");
-  }
+  check_input_file(path, "mesh file");
   const std::string ext = lower_extension(path);
   if (ext == ".ply") return read_ply_cgal(path);
   if (ext == ".off" || ext == ".obj" || ext == ".stl" || ext == ".gltf" || ext == ".glb") {

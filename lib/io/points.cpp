@@ -20,6 +20,7 @@
 
 #include "common/csv.h"
 #include "common/error.h"
+#include "common/input.h"
 
 namespace workspan {
 
@@ -35,19 +36,7 @@ std::string lower_extension(const fs::path& path) {
 }
 
 std::string read_whole_file(const fs::path& path) {
-  std::error_code ec;
-  if (fs::is_directory(path, ec)) {
-    throw InputError("cannot read '" + path.string() + "': it is a folder; name a point file");
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    throw InputError("cannot open '" + path.string() +
-                     "'; check that the file exists and is readable");
-  }
-  std::ostringstream s;
-  s << in.rdbuf();
-  if (in.bad()) throw InputError("cannot read '" + path.string() + "': read error");
-  return s.str();
+  return read_input_file(path, "point file");
 }
 
 bool is_blank(char c) {
@@ -159,6 +148,11 @@ PointSet read_xyz_point_set(const fs::path& path) {
   LineReader lines(text);
   std::string_view line;
   while (lines.next(line)) {
+    if (line.size() > kMaxLineBytes) {
+      throw InputError(where + ":" + std::to_string(lines.number()) + ": the line has " +
+                       std::to_string(line.size()) + " bytes, more than the limit of " +
+                       std::to_string(kMaxLineBytes) + "; is this an .xyz file?");
+    }
     if (is_comment_or_blank(line)) continue;
     const auto tokens = split_blanks(line);
     if (tokens.size() != 3) {
@@ -310,6 +304,12 @@ PlyHeader parse_ply_header(const fs::path& path, std::string_view text) {
           count != std::floor(count) || count > 1e15) {
         fail(n, "an element line needs a name and a non-negative whole count");
       }
+      for (const PlyElement& seen : h.elements) {
+        if (seen.name == tok[1]) {
+          fail(n,
+               "element '" + seen.name + "' is declared twice; a PLY file holds each element once");
+        }
+      }
       h.elements.push_back({std::string(tok[1]), static_cast<std::size_t>(count), {}});
     } else if (tok[0] == "property") {
       if (h.elements.empty()) fail(n, "a property comes before any element");
@@ -318,6 +318,10 @@ PlyHeader parse_ply_header(const fs::path& path, std::string_view text) {
         p.is_list = true;
         if (!ply_type_from_name(tok[2], p.count_type) || !ply_type_from_name(tok[3], p.value_type))
           fail(n, "unknown type in list property '" + std::string(tok[4]) + "'");
+        if (p.count_type == PlyType::Float32 || p.count_type == PlyType::Float64) {
+          fail(n, "list property '" + std::string(tok[4]) + "' has a count of type '" +
+                      std::string(tok[2]) + "'; a list count must be an integer type (uchar, int)");
+        }
         p.name = std::string(tok[4]);
       } else if (tok.size() == 3) {
         if (!ply_type_from_name(tok[1], p.value_type))
@@ -326,6 +330,12 @@ PlyHeader parse_ply_header(const fs::path& path, std::string_view text) {
         p.name = std::string(tok[2]);
       } else {
         fail(n, "a property line reads 'property TYPE NAME' or 'property list CTYPE TYPE NAME'");
+      }
+      for (const PlyProperty& seen : h.elements.back().properties) {
+        if (seen.name == p.name) {
+          fail(n, "property '" + p.name + "' of element '" + h.elements.back().name +
+                      "' is declared twice; give each property its own name");
+        }
       }
       h.elements.back().properties.push_back(p);
     } else {
@@ -696,6 +706,8 @@ void check_pcd(const fs::path& path, std::string_view text) {
   std::string_view line;
   std::size_t fields = 0;
   std::vector<double> sizes, counts;
+  std::vector<char> types;
+  std::vector<std::size_t> type_lines;
   double width = -1, height = -1, points = -1;
   std::string data;
   while (lines.next(line)) {
@@ -720,6 +732,8 @@ void check_pcd(const fs::path& path, std::string_view text) {
         if (key == "TYPE") {
           if (tok[k] != "F" && tok[k] != "I" && tok[k] != "U")
             fail(n, "TYPE '" + std::string(tok[k]) + "' is not F, I or U");
+          types.push_back(tok[k][0]);
+          type_lines.push_back(n);
         } else if (!whole(tok[k], v) || (key == "SIZE" && v != 1 && v != 2 && v != 4 && v != 8) ||
                    (key == "COUNT" && v < 1)) {
           fail(n, std::string(key) + " entry '" + std::string(tok[k]) + "' is not valid");
@@ -752,6 +766,16 @@ void check_pcd(const fs::path& path, std::string_view text) {
   if (fields == 0 || sizes.size() != fields || width < 0 || height < 0) {
     throw InputError("'" + where + "': the PCD header needs FIELDS, SIZE, TYPE, WIDTH and HEIGHT");
   }
+  if (types.size() != fields) {
+    throw InputError("'" + where + "': the PCD header has no TYPE line; give each field a TYPE");
+  }
+  for (std::size_t f = 0; f < fields; ++f) {
+    if (types[f] == 'F' && sizes[f] != 4 && sizes[f] != 8) {
+      fail(type_lines[f], "field " + std::to_string(f + 1) + " has TYPE F and SIZE " +
+                              format_double(sizes[f]) +
+                              "; a float field has SIZE 4 or 8 (fix SIZE or TYPE)");
+    }
+  }
   if (counts.empty()) counts.assign(fields, 1.0);
   if (points < 0) points = width * height;
   if (points != width * height) {
@@ -783,6 +807,13 @@ void check_pcd(const fs::path& path, std::string_view text) {
     }
   }
   if (data != "ascii") return;
+  // The TYPE and SIZE of each value of a line, to check that the value fits them (PCL's
+  // reader would silently wrap 300 into a U 1 field, or round 2.5 into an I field).
+  std::vector<std::pair<char, double>> kind_of_value;
+  for (std::size_t f = 0; f < fields; ++f) {
+    for (double c = 0; c < counts[f] && kind_of_value.size() <= kMaxLineBytes; ++c)
+      kind_of_value.emplace_back(types[f], sizes[f]);
+  }
   double rows = 0;
   while (lines.next(line)) {
     const auto tok = split_blanks(line);
@@ -798,6 +829,25 @@ void check_pcd(const fs::path& path, std::string_view text) {
         throw InputError(where + ":" + std::to_string(lines.number()) + ":" +
                          std::to_string(k + 1) + ": '" + std::string(tok[k]) +
                          "' is not a finite number; fix or remove the point");
+      }
+      if (k >= kind_of_value.size()) continue;  // beyond the cap of checked values
+      const auto [type, size] = kind_of_value[k];
+      const double bits = 8.0 * size;
+      bool fits = true;
+      if (type == 'F') {
+        fits = size == 8 || std::abs(v) <= static_cast<double>(std::numeric_limits<float>::max());
+      } else if (v != std::floor(v)) {
+        fits = false;
+      } else if (type == 'U') {
+        fits = v >= 0 && v < std::exp2(bits);
+      } else {
+        fits = v >= -std::exp2(bits - 1) && v < std::exp2(bits - 1);
+      }
+      if (!fits) {
+        throw InputError(where + ":" + std::to_string(lines.number()) + ":" +
+                         std::to_string(k + 1) + ": '" + std::string(tok[k]) +
+                         "' does not fit the field's TYPE " + std::string(1, type) + " SIZE " +
+                         format_double(size) + "; fix the value or the header");
       }
     }
   }
@@ -828,7 +878,13 @@ double pcd_value(const pcl::PCLPointCloud2& cloud, std::size_t point, const pcl:
     default:
       size = 4;
   }
-  const unsigned char* p = cloud.data.data() + point * cloud.point_step + f.offset + element * size;
+  const std::size_t at = point * cloud.point_step + f.offset + element * size;
+  if (f.offset + (element + 1) * size > cloud.point_step || at + size > cloud.data.size()) {
+    throw InputError("PCD field '" + f.name + "' (" + std::to_string(size) +
+                     "-byte values) does not fit its " + std::to_string(cloud.point_step) +
+                     "-byte points; check the header's SIZE, TYPE and COUNT");
+  }
+  const unsigned char* p = cloud.data.data() + at;
   const auto as = [p](auto v) {
     std::memcpy(&v, p, sizeof v);
     return static_cast<double>(v);
@@ -980,6 +1036,10 @@ int PointSet::extra_column(const std::string& name) const {
     if (extra_names[i] == name) return static_cast<int>(i);
   }
   return -1;
+}
+
+void check_ply_header(const fs::path& path) {
+  parse_ply_header(path, read_whole_file(path));
 }
 
 bool is_point_file(const fs::path& path) {

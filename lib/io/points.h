@@ -57,6 +57,11 @@ void write_point_file(const std::filesystem::path& path, const PointSet& points,
 /// @param[in] kept  indices into the rows of points.positions
 PointSet select_points(const PointSet& points, const std::vector<Eigen::Index>& kept);
 
+/// Check the header of a .ply file (points or mesh) as read_point_file does: known types,
+/// integer list counts, no element or property declared twice. Throws InputError naming the
+/// line.
+void check_ply_header(const std::filesystem::path& path);
+
 /// True when the extension names a point format read_point_file knows.
 bool is_point_file(const std::filesystem::path& path);
 

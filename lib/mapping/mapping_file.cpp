@@ -6,7 +6,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "common/csv.h"
 #include "common/error.h"
+#include "common/input.h"
 
 namespace workspan {
 namespace {
@@ -176,10 +178,40 @@ void write_mapping(const std::filesystem::path& path, const Mapping& mapping,
 namespace {
 
 // The file's JSON, checked to be a workspan mapping of a version this reader knows.
+/// A SAX pass that only finds where the parser stops: the byte of a number beyond a double,
+/// which nlohmann reports as out_of_range without a position.
+struct ErrorLocator : nlohmann::json_sax<json> {
+  std::size_t byte = 0;
+  std::string token;
+  bool null() override { return true; }
+  bool boolean(bool) override { return true; }
+  bool number_integer(number_integer_t) override { return true; }
+  bool number_unsigned(number_unsigned_t) override { return true; }
+  bool number_float(number_float_t, const string_t&) override { return true; }
+  bool string(string_t&) override { return true; }
+  bool binary(binary_t&) override { return true; }
+  bool start_object(std::size_t) override { return true; }
+  bool key(string_t&) override { return true; }
+  bool end_object() override { return true; }
+  bool start_array(std::size_t) override { return true; }
+  bool end_array() override { return true; }
+  bool parse_error(std::size_t position, const std::string& last_token,
+                   const nlohmann::detail::exception&) override {
+    byte = position;
+    token = last_token;
+    return false;
+  }
+};
+
 json parse_mapping_json(const std::string& text, const Reader& r) {
   json j;
   try {
     j = json::parse(text);
+  } catch (const json::out_of_range&) {
+    ErrorLocator where;
+    json::sax_parse(text, &where);
+    r.fail("the number '" + where.token.substr(0, 40) + "' at byte " + std::to_string(where.byte) +
+           " is beyond the range of a double");
   } catch (const json::parse_error& e) {
     // Running out of text: nlohmann says "unexpected end of input", or fails on the last
     // byte inside an unfinished token (a string cut off before its closing quote).
@@ -230,7 +262,8 @@ SplineParts spline_parts_from_json(const json& j, const Reader& r, const std::st
                                    bool with_landmarks) {
   SplineParts p;
   const json& kernel = r.field(j, "kernel", at);
-  if (!kernel.is_string() || !parse_kernel(kernel.get<std::string>().c_str(), p.kernel)) {
+  if (!kernel.is_string() || kernel.get<std::string>().find('\0') != std::string::npos ||
+      !parse_kernel(kernel.get<std::string>().c_str(), p.kernel)) {
     r.fail("field \"" + at + "kernel\" must be \"paper\", \"biharmonic\" or \"wendland\"");
   }
   p.support = r.finite(r.field(j, "support", at), at + "support");
@@ -251,6 +284,16 @@ SplineParts spline_parts_from_json(const json& j, const Reader& r, const std::st
         r.matrix(r.field(landmarks, "target", "landmarks."), "landmarks.target", p.source.rows());
   }
   p.centres = r.matrix(r.field(j, "centres", at), at + "centres", -1);
+  if (p.centres.rows() > 0) {
+    // Finite coordinates can still span an infinite box (-1e308 to 1e308), which no
+    // neighbour grid or distance can cover: refuse it here.
+    const Eigen::Vector3d extent = p.centres.colwise().maxCoeff() - p.centres.colwise().minCoeff();
+    if (!extent.allFinite()) {
+      r.fail("field \"" + at +
+             "centres\" spans more than the largest double; the centres "
+             "are corrupt");
+    }
+  }
   p.weights = r.matrix(r.field(j, "weights", at), at + "weights", p.centres.rows());
   p.affine = r.matrix(r.field(j, "affine", at), at + "affine", 4);
   p.condition = r.optional_number(j, "condition");
@@ -378,14 +421,12 @@ std::optional<TriangleMesh> boundary_from_json(const json& j, const Reader& r) {
 }
 
 std::string read_text(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) {
     throw InputError("cannot open mapping file '" + path.string() +
                      "'; check the path (write one with 'workspan tps fit' or 'workspan map')");
   }
-  std::ostringstream buf;
-  buf << in.rdbuf();
-  return buf.str();
+  return read_input_file(path, "mapping file");
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include <Eigen/Dense>
 #include <cstring>
+#include <nlohmann/json.hpp>
 
 #include "common/error.h"
 #include "mapping/mapping_file.h"
@@ -100,4 +101,40 @@ TEST_CASE("mapping file: bad files are rejected with a message naming the file",
   rejects(replaced("\"lambda\": ", "\"lambda\": \"x\", \"lambda_old\": "), "lambda");
   ScratchDir dir;
   CHECK_THROWS_WITH(read_mapping(dir / "missing.json"), Contains("missing.json"));
+}
+
+TEST_CASE(
+    "mapping file: numbers beyond a double, a kernel name with a NUL and centres "
+    "spanning an infinite box are clear errors",
+    "[tps][mapping_file][hardening]") {
+  const std::string good = mapping_json(example_spline(Kernel::Wendland));
+  auto rejects = [](const std::string& text, const std::string& needle) {
+    INFO(needle);
+    try {
+      (void)parse_map(text, "bad.json");
+      FAIL("no error");
+    } catch (const InputError& e) {
+      CHECK_THAT(e.what(), Contains("bad.json") && Contains(needle));
+      CHECK_THAT(e.what(), !Contains("internal") && !Contains("json.exception"));
+    }
+  };
+  auto replaced = [&good](const std::string& from, const std::string& to) {
+    std::string s = good;
+    const auto at = s.find(from);
+    REQUIRE(at != std::string::npos);
+    return s.replace(at, from.size(), to);
+  };
+  // 1e309 once escaped as "internal error: [json.exception.out_of_range.406]".
+  const std::string huge = replaced("\"lambda\": ", "\"lambda\": 1e309, \"old\": ");
+  rejects(huge, "'1e309'");
+  rejects(huge, "at byte " + std::to_string(huge.find("1e309") + 5));
+  rejects(replaced("\"kernel\": \"wendland\"", "\"kernel\": \"wendland\\u0000\""), "kernel");
+  // Centres at -1e308 and 1e308: each finite, but the box between them is not; the neighbour
+  // grid of the evaluator once searched for a cell size forever.
+  nlohmann::json j = nlohmann::json::parse(good);
+  REQUIRE(j["centres"].size() >= 2);
+  j["centres"][0] = {-1e308, 0.0, 0.0};
+  j["centres"][1] = {1e308, 0.0, 0.0};
+  const std::string two = j.dump();
+  rejects(two, "centres");
 }

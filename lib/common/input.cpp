@@ -1,0 +1,61 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "common/input.h"
+
+#include <fstream>
+#include <sstream>
+#include <system_error>
+
+#include "common/error.h"
+
+namespace workspan {
+
+namespace fs = std::filesystem;
+
+void check_input_file(const fs::path& path, const std::string& what) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec || !fs::exists(st)) {
+    throw InputError("cannot open " + what + " '" + path.string() +
+                     "': it does not exist; check the path");
+  }
+  if (fs::is_directory(st)) {
+    throw InputError("cannot read " + what + " '" + path.string() +
+                     "': it is a folder; name a file");
+  }
+  if (!fs::is_regular_file(st)) {
+    throw InputError("cannot read " + what + " '" + path.string() +
+                     "': it is not a regular file (a device, FIFO or socket has no end); "
+                     "copy the data into a file first");
+  }
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (ec) {
+    throw InputError("cannot read " + what + " '" + path.string() + "': " + ec.message());
+  }
+  if (size > kMaxInputBytes) {
+    throw InputError(what + " '" + path.string() + "' has " + std::to_string(size) +
+                     " bytes, more than the limit of " + std::to_string(kMaxInputBytes) +
+                     " (1 GiB); down-sample or split it");
+  }
+}
+
+std::string read_input_file(const fs::path& path, const std::string& what) {
+  check_input_file(path, what);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    throw InputError("cannot open " + what + " '" + path.string() +
+                     "'; check that the file is readable");
+  }
+  std::string text;
+  char buffer[1 << 16];
+  while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
+    text.append(buffer, static_cast<std::size_t>(in.gcount()));
+    if (text.size() > kMaxInputBytes) {  // the file grew while it was read
+      throw InputError(what + " '" + path.string() + "' grew past the limit of " +
+                       std::to_string(kMaxInputBytes) + " bytes while it was read");
+    }
+  }
+  if (in.bad()) throw InputError("cannot read " + what + " '" + path.string() + "': read error");
+  return text;
+}
+
+}  // namespace workspan
