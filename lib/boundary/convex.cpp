@@ -1,9 +1,11 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The 3D convex hull C of the samples (eq. 9), by Qhull (default) or CGAL's convex_hull_3.
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Surface_mesh.h>
 #include <CGAL/convex_hull_3.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <memory>
@@ -23,27 +25,46 @@ namespace {
 
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Point = Kernel::Point_3;
+using Mesh = CGAL::Surface_mesh<Point>;
 
 TriangleMesh hull_cgal(const Eigen::MatrixX3d& P) {
+  // CGAL 5.5's convex_hull_3 corrupts memory on repeated points (a double erase in its
+  // quickhull, CGAL issue #6543): it gets each distinct point once.
   std::vector<Point> points(static_cast<std::size_t>(P.rows()));
   for (Eigen::Index i = 0; i < P.rows(); ++i) points[i] = Point(P(i, 0), P(i, 1), P(i, 2));
-  std::vector<Point> vertices;
-  std::vector<std::array<std::size_t, 3>> faces;
-  CGAL::convex_hull_3(points.begin(), points.end(), vertices, faces);
-  if (faces.size() < 4) {
+  std::sort(points.begin(), points.end());
+  points.erase(std::unique(points.begin(), points.end()), points.end());
+  if (points.size() < 4) {
+    throw InputError("the samples hold only " + std::to_string(points.size()) +
+                     " distinct points; a convex hull needs at least 4 spanning 3D");
+  }
+  // Into a Surface_mesh, whose indices are valid once its garbage is collected (the
+  // polygon-soup output of convex_hull_3 gives faces indexing past its vertex list).
+  Mesh hull;
+  CGAL::convex_hull_3(points.begin(), points.end(), hull);
+  hull.collect_garbage();
+  if (hull.number_of_faces() < 4 || !CGAL::is_closed(hull)) {
     throw InputError(
         "the samples are coplanar, so they have no 3D convex hull; give samples "
         "spanning 3D");
   }
   TriangleMesh m;
-  m.V.resize(static_cast<Eigen::Index>(vertices.size()), 3);
-  for (std::size_t i = 0; i < vertices.size(); ++i) {
-    m.V.row(static_cast<Eigen::Index>(i)) << vertices[i].x(), vertices[i].y(), vertices[i].z();
+  m.V.resize(static_cast<Eigen::Index>(hull.number_of_vertices()), 3);
+  for (const Mesh::Vertex_index v : hull.vertices()) {
+    const Point& p = hull.point(v);
+    m.V.row(static_cast<Eigen::Index>(v.idx())) << p.x(), p.y(), p.z();
+  }
+  std::vector<std::array<int, 3>> faces;
+  for (const Mesh::Face_index f : hull.faces()) {
+    std::vector<int> around;
+    for (const Mesh::Vertex_index v : vertices_around_face(hull.halfedge(f), hull))
+      around.push_back(static_cast<int>(v.idx()));
+    for (std::size_t k = 1; k + 1 < around.size(); ++k)  // convex faces: a fan is exact
+      faces.push_back({around[0], around[k], around[k + 1]});
   }
   m.F.resize(static_cast<Eigen::Index>(faces.size()), 3);
   for (std::size_t f = 0; f < faces.size(); ++f) {
-    for (int k = 0; k < 3; ++k)
-      m.F(static_cast<Eigen::Index>(f), k) = static_cast<int>(faces[f][k]);
+    for (int k = 0; k < 3; ++k) m.F(static_cast<Eigen::Index>(f), k) = faces[f][k];
   }
   return m;
 }

@@ -213,3 +213,30 @@ TEST_CASE("boundary: method names round-trip", "[boundary]") {
   }
   CHECK_THROWS_AS(workspan::parse_boundary_method("hull"), workspan::InputError);
 }
+
+TEST_CASE("boundary: the CGAL hull of repeated points (CGAL issue #6543) equals Qhull's",
+          "[boundary][hardening]") {
+  // 4 points each given twice once corrupted the heap inside convex_hull_3; half the samples
+  // repeated once crashed it; the shipped container demo read past the vertex array.
+  Eigen::MatrixX3d tetra(8, 3);
+  tetra << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1;
+  const Eigen::MatrixX3d S = workspan::sample_shape(TestShape::Sphere, 500, 2);
+  Eigen::MatrixX3d half(750, 3);
+  half << S, S.topRows(250);
+  for (const Eigen::MatrixX3d& P : {tetra, half}) {
+    BoundaryOptions cgal;
+    cgal.hull = workspan::HullEngine::Cgal;
+    const Boundary c = run(P, BoundaryMethod::Convex, cgal);
+    const Boundary q = run(P, BoundaryMethod::Convex);
+    CHECK(workspan::check_mesh(c.mesh).ok());
+    CHECK(c.mesh.F.maxCoeff() < c.mesh.V.rows());
+    CHECK(workspan::volume(c.mesh) == Approx(workspan::volume(q.mesh)).epsilon(1e-12));
+  }
+  CHECK(workspan::volume(run(tetra, BoundaryMethod::Convex).mesh) == Approx(1.0 / 6.0));
+  // Fewer than 4 distinct points: a clear error, not a crash.
+  Eigen::MatrixX3d three(6, 3);
+  three << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 1, 0;
+  BoundaryOptions cgal;
+  cgal.hull = workspan::HullEngine::Cgal;
+  CHECK_THROWS_AS(run(three, BoundaryMethod::Convex, cgal), workspan::InputError);
+}
