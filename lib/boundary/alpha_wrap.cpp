@@ -36,6 +36,10 @@ double positive_or(double absolute, double fraction, double diagonal, const char
 
 void alpha_wrap_boundary(const Eigen::MatrixX3d& P, const BoundaryOptions& options, Boundary& out) {
   const double diagonal = bounding_box_diagonal(P);
+  if (!(diagonal > 0.0) || !std::isfinite(diagonal)) {
+    throw InputError("the samples span no volume (bounding-box diagonal " +
+                     format_double(diagonal) + " m); alpha-wrap needs samples spread in 3D");
+  }
   const double alpha =
       positive_or(options.wrap_alpha, options.wrap_alpha_fraction, diagonal, "alpha");
   const double offset =
@@ -48,6 +52,15 @@ void alpha_wrap_boundary(const Eigen::MatrixX3d& P, const BoundaryOptions& optio
                      " m workspace (the wrap would not finish); use alpha >= " +
                      format_double(diagonal / 2000.0) +
                      " m and offset >= " + format_double(diagonal / 1e6) + " m");
+  }
+  // Above these the wrap is the samples' hull blown up to a size where CGAL's refinement
+  // never ends (offset 1e20) or divides by zero (an infinite offset).
+  if (!(alpha <= 10.0 * diagonal) || !(offset <= diagonal)) {
+    throw InputError("alpha-wrap alpha " + format_double(alpha) + " m / offset " +
+                     format_double(offset) + " m is too large for a " + format_double(diagonal) +
+                     " m workspace; use alpha <= " + format_double(10.0 * diagonal) +
+                     " m (10 diagonals) and offset <= " + format_double(diagonal) +
+                     " m (1 diagonal)");
   }
   std::vector<Point> points(static_cast<std::size_t>(P.rows()));
   for (Eigen::Index i = 0; i < P.rows(); ++i) points[i] = Point(P(i, 0), P(i, 1), P(i, 2));

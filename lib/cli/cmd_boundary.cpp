@@ -94,16 +94,23 @@ void add_boundary(CLI::App& app) {
       ->check(CLI::IsMember({"z", "x"}));
   cmd->add_option("--slice-thickness", c->slice_thickness,
                   "slices: band thickness H in metres (default: from the data, recorded in "
-                  "the report)");
+                  "the report; at most 100)")
+      ->each(finite_number("--slice-thickness", 100.0));
   cmd->add_option("--alpha", c->alpha,
-                  "alpha-shape: squared radius in m^2 (default: 8 x CGAL's optimal); "
-                  "alpha-wrap: radius in metres (default: 1/20 of the bounding-box diagonal)");
+                  "alpha-shape: squared radius in m^2, at most 1e6 (default: 8 x CGAL's optimal); "
+                  "alpha-wrap: radius in metres (default: 1/20 of the bounding-box diagonal; at "
+                  "most 10 diagonals)")
+      ->each(finite_number("--alpha", 1e6));
   cmd->add_option("--offset", c->offset,
-                  "alpha-wrap: offset in metres (default: 1/600 of the bounding-box diagonal)");
+                  "alpha-wrap: offset in metres (default: 1/600 of the bounding-box diagonal; "
+                  "at most 1 diagonal)")
+      ->each(finite_number("--offset", 1e3));
   cmd->add_option("--alpha-fraction", c->alpha_fraction,
-                  "alpha-wrap: alpha as a fraction of the bounding-box diagonal");
+                  "alpha-wrap: alpha as a fraction of the bounding-box diagonal, in (0, 10]")
+      ->each(finite_number("--alpha-fraction", 10.0));
   cmd->add_option("--offset-fraction", c->offset_fraction,
-                  "alpha-wrap: offset as a fraction of the bounding-box diagonal");
+                  "alpha-wrap: offset as a fraction of the bounding-box diagonal, in (0, 1]")
+      ->each(finite_number("--offset-fraction", 1.0));
   cmd->add_option("--hull", c->hull, "convex: qhull (default, faster) or cgal (convex_hull_3)")
       ->check(CLI::IsMember({"qhull", "cgal"}));
   cmd->add_option("--report", c->report,

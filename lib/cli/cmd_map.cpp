@@ -240,7 +240,7 @@ void add_map(CLI::App& app) {
       "(quote it: --filter 'ror;downsample=5000')");
   c->count_flag = cmd->add_option("--count", c->count,
                                   "landmark directions for fibonacci (seed directions for "
-                                  "angle-matched); the presets use 100");
+                                  "angle-matched; 5 to 20000); the presets use 100");
   c->model_flag =
       cmd->add_option("--model", c->model,
                       "mapping model: radial (fold-free star-shaped map about the ray origins; "

@@ -77,7 +77,8 @@ void add_simulate(CLI::App& app) {
       ->required();
   cmd->add_option("--seed", opts->sim.seed, "random seed: the same seed gives the same file")
       ->required();
-  cmd->add_option("--duration", opts->sim.duration, "seconds (default 45)");
+  cmd->add_option("--duration", opts->sim.duration,
+                  "seconds (default 45; duration x rate at most 2e7 samples)");
   cmd->add_option("--rate", opts->sim.rate, "samples per second (default 1000)");
   cmd->add_option("--outliers", opts->sim.outliers,
                   "fraction of samples replaced by labelled spikes, 0..0.5 (adds column outlier)");

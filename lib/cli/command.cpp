@@ -2,7 +2,12 @@
 #include "cli/command.h"
 
 #include <algorithm>
+#include <charconv>
+#include <cmath>
 #include <utility>
+
+#include "common/csv.h"
+#include "common/error.h"
 
 namespace workspan::cli {
 
@@ -15,6 +20,22 @@ std::vector<std::pair<int, CommandSetup>>& registry() {
 
 CommandRegistration::CommandRegistration(int order, CommandSetup setup) {
   registry().emplace_back(order, setup);
+}
+
+std::function<void(const std::string&)> finite_number(const std::string& flag, double max,
+                                                      bool zero_ok) {
+  return [flag, max, zero_ok](const std::string& value) {
+    double v = 0.0;
+    const char* begin = value.data();
+    const char* end = begin + value.size();
+    if (begin != end && *begin == '+') ++begin;
+    const auto [ptr, ec] = std::from_chars(begin, end, v);
+    if (ptr != end || (ec != std::errc() && ec != std::errc::result_out_of_range)) return;
+    if (ec == std::errc() && std::isfinite(v) && v <= max && (v > 0.0 || (zero_ok && v == 0.0)))
+      return;
+    throw InputError(flag + " " + value + " is outside " + (zero_ok ? "[0, " : "(0, ") +
+                     format_double(max) + "]; give a finite number in that range");
+  };
 }
 
 std::vector<CommandSetup> registered_commands() {

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,13 @@ struct CommandRegistration {
 
 /// The registered commands, sorted by order.
 std::vector<CommandSetup> registered_commands();
+
+/// A check for a number flag, for CLI::Option::each: the value must be a finite number in
+/// (0, max] (or [0, max] with `zero_ok`), else InputError (exit 1) names the flag, the value
+/// and the range. Catches inf, nan and an explicit 0 where 0 would silently mean "the
+/// default". Text that is no number at all is left to CLI11 (a usage error, exit 2).
+std::function<void(const std::string&)> finite_number(const std::string& flag, double max,
+                                                      bool zero_ok = false);
 
 /// Options shared by the commands' help texts.
 inline constexpr const char* kPointFileHelp =

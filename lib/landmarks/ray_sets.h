@@ -25,12 +25,18 @@ inline constexpr double kPaperRayLength = 1.7320508075688772;  // sqrt(3)
 ///   u = [sin(theta) cos(phi), sin(theta) sin(phi), cos(theta)].
 /// theta runs over a full turn, so (theta, phi) and (2 pi - theta, phi + pi) name the same
 /// direction: the set repeats directions (see ray_set_statistics). Throws InputError when
-/// d < 2.
+/// d < 2 or d > kMaxRayGridD.
 /// @return d*d by 3 unit directions, row (k - 1) * d + (l - 1)
 Eigen::MatrixX3d paper_ray_directions(const PaperRayOptions& options = {});
 
+/// Most rays a landmark set casts (--count, d*d for --d): the pairing and its checks grow
+/// faster than linearly, and 20000 rays take a few seconds.
+inline constexpr int kMaxRays = 20000;
+/// Largest d of the paper's ray grid (d*d <= kMaxRays).
+inline constexpr int kMaxRayGridD = 141;
+
 /// N quasi-uniform unit directions on a Fibonacci sphere: z_i = 1 - (2 i + 1) / N,
-/// phi_i = i * pi (3 - sqrt 5). Throws InputError when N < 5.
+/// phi_i = i * pi (3 - sqrt 5). Throws InputError when N < 5 or N > kMaxRays.
 /// @return N by 3 unit directions
 Eigen::MatrixX3d fibonacci_directions(int count);
 

@@ -91,3 +91,55 @@ TEST_CASE("cli boundary: bad usage exits 2", "[boundary][cli]") {
     CHECK(dir.file_count() == 0);
   }
 }
+
+TEST_CASE("cli boundary: zero, infinite and huge alpha, offset and thickness are refused",
+          "[boundary][cli][hardening]") {
+  ScratchDir dir;
+  workspan::write_csv_points(dir / "demo.csv",
+                             workspan::sample_shape(workspan::TestShape::Sphere, 800, 4));
+  for (const char* flags :
+       {"--method alpha-shape --alpha 0", "--method slices --slice-thickness 0",
+        "--method alpha-wrap --offset inf", "--method alpha-wrap --offset 1e20",
+        "--method alpha-wrap --offset-fraction 1e300", "--method alpha-wrap --alpha nan",
+        "--method alpha-wrap --alpha-fraction -1", "--method slices --slice-thickness 1e9"}) {
+    INFO(flags);
+    const auto r =
+        run_workspan(std::string("boundary ") + flags + " --in demo.csv -o b.ply", dir.path());
+    CHECK(r.exit_code == 1);
+    CHECK_THAT(r.err, StartsWith("workspan: error: --") && Contains("outside"));
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+    CHECK(dir.file_count() == 1);
+  }
+  // Within the flags' limits but too large for this 2 m workspace: the library refuses.
+  const auto big =
+      run_workspan("boundary --method alpha-wrap --offset 500 --in demo.csv -o b.ply", dir.path());
+  CHECK(big.exit_code == 1);
+  CHECK_THAT(big.err, StartsWith("workspan: error: ") && Contains("too large"));
+  CHECK(dir.file_count() == 1);
+  const auto help = run_workspan("boundary --help");
+  CHECK_THAT(help.out, Contains("at most 1 diagonal") && Contains("in (0, 1]"));
+  // Text that is no number stays a usage error.
+  CHECK(run_workspan("boundary --method alpha-wrap --alpha abc --in demo.csv -o b.ply", dir.path())
+            .exit_code == 2);
+}
+
+TEST_CASE("cli boundary: --hull cgal on the shipped datasets and on repeated points",
+          "[boundary][cli][hardening]") {
+  ScratchDir dir;
+  write_text(dir / "twice.csv", "x,y,z\n0,0,0\n1,0,0\n0,1,0\n0,0,1\n0,0,0\n1,0,0\n0,1,0\n0,0,1\n");
+  for (const std::string& in :
+       {workspan::test::source_path("datasets/container_outliers_demo.csv").string(),
+        workspan::test::source_path("datasets/hypertonic_demo.csv").string(),
+        (dir / "twice.csv").string()}) {
+    INFO(in);
+    const auto c =
+        run_workspan("boundary --method convex --hull cgal --in '" + in + "' -o c.ply", dir.path());
+    REQUIRE(c.exit_code == 0);
+    const auto q = run_workspan("boundary --method convex --in '" + in + "' -o q.ply", dir.path());
+    REQUIRE(q.exit_code == 0);
+    const workspan::TriangleMesh mc = workspan::read_mesh(dir / "c.ply");
+    const workspan::TriangleMesh mq = workspan::read_mesh(dir / "q.ply");
+    CHECK(workspan::check_mesh(mc).ok());
+    CHECK(workspan::volume(mc) == Approx(workspan::volume(mq)).epsilon(1e-9));
+  }
+}
