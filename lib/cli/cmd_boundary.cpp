@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // workspan boundary: a workspace boundary mesh from demonstration samples (section III-A).
 #include <chrono>
-#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "boundary/boundary.h"
@@ -72,9 +71,7 @@ void run_boundary(const BoundaryCommand& c) {
     j["input"] = c.in;
     j["output"] = c.out;
     j["seconds"]["read"] = read_seconds;
-    std::ofstream r(report_path);
-    r << j.dump(2) << "\n";
-    if (!r) throw InputError("cannot write report '" + c.report + "'");
+    write_text_file(report_path, j.dump(2) + "\n");
   }
   tx.commit();
 }

@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // workspan landmarks: landmark pairs on a master and a slave boundary (paper section III-B).
 #include <cmath>
-#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <numbers>
@@ -72,9 +71,7 @@ void run_landmarks(const LandmarksCliOptions& o) {
     write_ply_lines(rays_path, V, E);
   }
   if (!report_path.empty()) {
-    std::ofstream f(report_path);
-    f << nlohmann::json::parse(landmark_report_json(pairs)).dump(2) << "\n";
-    if (!f) throw InputError("cannot write '" + o.report + "'");
+    write_text_file(report_path, nlohmann::json::parse(landmark_report_json(pairs)).dump(2) + "\n");
   }
   tx.commit();
 

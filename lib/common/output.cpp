@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "common/output.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 #include <atomic>
 #include <fstream>
@@ -20,29 +21,70 @@ OutputTransaction::~OutputTransaction() {
   }
 }
 
-fs::path OutputTransaction::stage(const fs::path& final_path) {
-  static std::atomic<unsigned> counter{0};
-  if (final_path.empty()) throw InputError("empty output path; name the file to write");
-  const fs::path parent = final_path.has_parent_path() ? final_path.parent_path() : fs::path(".");
+namespace {
+
+/// The file `path` names, through symlinks and "./" or "a/../" spellings, for comparing
+/// outputs by identity rather than by spelling.
+fs::path identity(const fs::path& path) {
   std::error_code ec;
+  fs::path p = fs::absolute(path, ec);
+  // Follow a symlink at the end by hand: weakly_canonical stops at a dangling one, and the
+  // file it points to is the one written.
+  for (int hop = 0; hop < 40 && fs::is_symlink(fs::symlink_status(p, ec)); ++hop) {
+    const fs::path target = fs::read_symlink(p, ec);
+    if (ec) break;
+    p = target.is_absolute() ? target : p.parent_path() / target;
+  }
+  const fs::path canonical = fs::weakly_canonical(p, ec);
+  return ec ? p.lexically_normal() : canonical;
+}
+
+/// Flush a written file to the disk, so that a full disk or a failing device shows here
+/// rather than after the rename (or never).
+bool sync_file(const fs::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  const bool ok = ::fsync(fd) == 0;
+  return ::close(fd) == 0 && ok;
+}
+
+}  // namespace
+
+fs::path OutputTransaction::stage(const fs::path& requested) {
+  static std::atomic<unsigned> counter{0};
+  if (requested.empty()) throw InputError("empty output path; name the file to write");
+  std::error_code ec;
+  // A symlink at the destination stays: its target is the file written.
+  const fs::path final_path =
+      fs::is_symlink(fs::symlink_status(requested, ec)) ? identity(requested) : requested;
+  const fs::path parent = final_path.has_parent_path() ? final_path.parent_path() : fs::path(".");
   if (!fs::is_directory(parent, ec)) {
-    throw InputError("cannot write '" + final_path.string() + "': folder '" + parent.string() +
+    throw InputError("cannot write '" + requested.string() + "': folder '" + parent.string() +
                      "' does not exist; create it first");
   }
-  if (fs::is_directory(final_path, ec)) {
-    throw InputError("cannot write '" + final_path.string() +
+  const fs::file_status st = fs::status(final_path, ec);
+  if (fs::is_directory(st)) {
+    throw InputError("cannot write '" + requested.string() +
                      "': it is a folder; name a file instead");
   }
+  if (fs::exists(st) && !fs::is_regular_file(st)) {
+    throw InputError("cannot write '" + requested.string() +
+                     "': it is a device, FIFO or socket, not a file; name a regular file");
+  }
+  const fs::path id = identity(final_path);
   for (const Entry& e : entries_) {
-    if (e.final_path == final_path) {
-      throw InputError("output '" + final_path.string() +
-                       "' is named twice; give each output its own file");
+    if (identity(e.final_path) == id) {
+      throw InputError("output '" + requested.string() + "' names the same file as '" +
+                       e.requested.string() + "'; give each output its own file");
     }
   }
-  const std::string name = "." + final_path.stem().string() + ".partial-" +
-                           std::to_string(::getpid()) + "-" + std::to_string(counter++) +
-                           final_path.extension().string();
-  entries_.push_back({parent / name, final_path});
+  // Hidden, named as temporary, and within the 255 bytes a file name may have.
+  const std::string tail = ".partial-" + std::to_string(::getpid()) + "-" +
+                           std::to_string(counter++) + final_path.extension().string();
+  std::string stem = final_path.stem().string();
+  const std::size_t room = 255 - 1 - tail.size();
+  if (stem.size() > room) stem.resize(room);
+  entries_.push_back({parent / ("." + stem + tail), final_path, requested});
   return entries_.back().temporary;
 }
 
@@ -50,14 +92,18 @@ void OutputTransaction::commit() {
   for (const Entry& e : entries_) {
     std::error_code ec;
     if (!fs::exists(e.temporary, ec)) {
-      throw InputError("output '" + e.final_path.string() + "' was not written");
+      throw InputError("output '" + e.requested.string() + "' was not written");
+    }
+    if (!sync_file(e.temporary)) {
+      throw InputError("cannot write '" + e.requested.string() +
+                       "': the data did not reach the disk; check the free space");
     }
   }
   for (const Entry& e : entries_) {
     std::error_code ec;
     fs::rename(e.temporary, e.final_path, ec);
     if (ec) {
-      throw InputError("cannot write '" + e.final_path.string() + "': " + ec.message());
+      throw InputError("cannot write '" + e.requested.string() + "': " + ec.message());
     }
   }
   committed_ = true;

@@ -23,17 +23,21 @@ class OutputTransaction {
 
   /// Reserve `final_path` and return a temporary path beside it with the same extension
   /// (writers that choose a format by extension keep working). Throws InputError when the
-  /// folder does not exist or `final_path` is a folder.
+  /// folder does not exist, `final_path` is a folder, a device, FIFO or socket, or names the
+  /// same file as an output staged before (compared by identity: "./x" and "x", or a
+  /// symlink, are one file). A symlink at `final_path` stays; its target is replaced.
   std::filesystem::path stage(const std::filesystem::path& final_path);
 
-  /// Rename every staged file onto its final path. Throws InputError when a staged file
-  /// was never written or a rename fails; then nothing more is renamed.
+  /// Flush every staged file to the disk (fsync), then rename each onto its final path.
+  /// Throws InputError when a staged file was never written, cannot be flushed (a full
+  /// disk) or a rename fails; then nothing more is renamed.
   void commit();
 
  private:
   struct Entry {
     std::filesystem::path temporary;
-    std::filesystem::path final_path;
+    std::filesystem::path final_path;  ///< the file renamed onto (a symlink's target)
+    std::filesystem::path requested;   ///< as the caller named it, for messages
   };
   std::vector<Entry> entries_;
   bool committed_ = false;

@@ -986,47 +986,41 @@ PointSet read_pcd_point_set(const fs::path& path) {
 }
 
 void write_pcd_point_set(const fs::path& path, const PointSet& s) {
+  // Written here, not by PCL's PCDWriter::writeBinary: that one writes through a memory map,
+  // and a full disk then kills the process with SIGBUS instead of failing a write.
   check_property_names(path, s);
-  pcl::PCLPointCloud2 cloud;
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out)
+    throw InputError("cannot write '" + path.string() + "'; check the folder's permissions");
   const auto cols = static_cast<std::size_t>(3 + s.extra.cols());
+  std::string fields = "x y z", sizes, types, counts;
+  for (const std::string& name : s.extra_names) fields += " " + name;
   for (std::size_t j = 0; j < cols; ++j) {
-    pcl::PCLPointField f;
-    f.name = j < 3 ? std::string(1, "xyz"[j]) : s.extra_names[j - 3];
-    f.offset = static_cast<std::uint32_t>(8 * j);
-    f.datatype = pcl::PCLPointField::FLOAT64;  // doubles: the file round-trips exactly
-    f.count = 1;
-    cloud.fields.push_back(f);
+    sizes += j ? " 8" : "8";  // doubles: the file round-trips exactly
+    types += j ? " F" : "F";
+    counts += j ? " 1" : "1";
   }
-  cloud.width = static_cast<std::uint32_t>(s.positions.rows());
-  cloud.height = 1;
-  cloud.is_dense = true;
-  cloud.point_step = static_cast<std::uint32_t>(8 * cols);
-  cloud.row_step = cloud.point_step * cloud.width;
-  cloud.data.resize(static_cast<std::size_t>(cloud.row_step));
+  const std::string n = std::to_string(s.positions.rows());
+  std::string text = "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS " + fields +
+                     "\nSIZE " + sizes + "\nTYPE " + types + "\nCOUNT " + counts + "\nWIDTH " + n +
+                     "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + n + "\nDATA binary\n";
   for (Eigen::Index i = 0; i < s.positions.rows(); ++i) {
     for (std::size_t j = 0; j < cols; ++j) {
       const double v = j < 3 ? s.positions(i, static_cast<Eigen::Index>(j))
                              : s.extra(i, static_cast<Eigen::Index>(j - 3));
-      std::memcpy(cloud.data.data() + static_cast<std::size_t>(i) * cloud.point_step + 8 * j, &v,
-                  8);
+      unsigned char b[8];
+      std::memcpy(b, &v, 8);
+      if constexpr (std::endian::native == std::endian::big) std::reverse(b, b + 8);
+      text.append(reinterpret_cast<const char*>(b), 8);
+    }
+    if (text.size() > (1u << 20)) {
+      out << text;
+      text.clear();
     }
   }
-  int status = -1;
-  std::string message;
-  {
-    StderrCapture capture;
-    try {
-      status = pcl::PCDWriter().writeBinary(path.string(), cloud);
-    } catch (const std::exception& e) {
-      message = e.what();
-    }
-    const std::string printed = capture.finish();
-    if (message.empty()) message = printed;
-  }
-  if (status != 0) {
-    throw InputError("cannot write '" + path.string() +
-                     "': " + (message.empty() ? std::string("PCL's writer failed") : message));
-  }
+  out << text;
+  out.flush();
+  if (!out) throw InputError("cannot write '" + path.string() + "': disk full or write error");
 }
 
 }  // namespace

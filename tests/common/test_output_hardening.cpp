@@ -1,0 +1,104 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Outputs under hostile conditions (issue 14): a full disk (/dev/full) fails every writer
+// with an error instead of a signal or an empty file; outputs are compared by file identity.
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "common/csv.h"
+#include "common/error.h"
+#include "common/output.h"
+#include "io/mesh_io.h"
+#include "io/points.h"
+#include "support/support.h"
+
+using namespace workspan;
+using Catch::Matchers::Contains;
+using workspan::test::ScratchDir;
+
+namespace {
+
+PointSet some_points(int n) {
+  PointSet s;
+  s.positions = workspan::test::random_points(n, 7);
+  s.extra_names = {"t"};
+  s.extra = Eigen::MatrixXd::Constant(n, 1, 0.25);
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("output: every writer fails on a full disk with an error, not a signal",
+          "[common][output][hardening]") {
+  const std::filesystem::path full = "/dev/full";
+  REQUIRE(std::filesystem::exists(full));
+  // PCL's PCD writer wrote through a memory map and died of SIGBUS on a full disk.
+  for (const char* ext : {".pcd", ".csv", ".xyz", ".ply"}) {
+    INFO(ext);
+    // The writers pick the format by extension: a symlink with that extension to /dev/full.
+    ScratchDir dir;
+    const auto link = dir / (std::string("full") + ext);
+    std::filesystem::create_symlink(full, link);
+    CHECK_THROWS_AS(write_point_file(link, some_points(20000)), InputError);
+    CHECK_THROWS_AS(write_point_file(link, some_points(3), {.binary_ply = true}), InputError);
+  }
+  CHECK_THROWS_AS(write_text_file(full, std::string(100, 'x')), InputError);
+  CHECK_THROWS_AS(write_csv(full, {"a"}, Eigen::MatrixXd::Ones(3, 1)), InputError);
+  TriangleMesh m;
+  m.V = Eigen::MatrixXd::Identity(3, 3);
+  m.F.resize(1, 3);
+  m.F << 0, 1, 2;
+  CHECK_THROWS_AS(write_mesh_ply(full, m), InputError);
+}
+
+TEST_CASE("output: the PCD writer's files read back exactly", "[common][output][hardening]") {
+  ScratchDir dir;
+  const PointSet s = some_points(500);
+  write_point_file(dir / "p.pcd", s);
+  const PointSet r = read_point_file(dir / "p.pcd");
+  CHECK(workspan::test::same_bits(r.positions, s.positions));
+  REQUIRE(r.extra_names == s.extra_names);
+  CHECK(workspan::test::same_bits(r.extra, s.extra));
+}
+
+TEST_CASE("output: one file named two ways is refused; symlinks stay, devices are refused",
+          "[common][output][hardening]") {
+  ScratchDir dir;
+  std::filesystem::create_directory(dir / "real");
+  std::filesystem::create_directory_symlink(dir / "real", dir / "alias");
+  std::filesystem::create_symlink("b.ply", dir / "link.ply");  // dangling until b.ply exists
+  const auto twice = [&](const std::filesystem::path& a, const std::filesystem::path& b) {
+    OutputTransaction tx;
+    tx.stage(a);
+    return tx.stage(b);
+  };
+  CHECK_THROWS_WITH(twice(dir / "b.ply", dir / "." / "b.ply"), Contains("same file"));
+  CHECK_THROWS_WITH(twice(dir / "b.ply", dir / "real" / ".." / "b.ply"), Contains("same file"));
+  CHECK_THROWS_WITH(twice(dir / "real/x.csv", dir / "alias/x.csv"), Contains("same file"));
+  CHECK_THROWS_WITH(twice(dir / "b.ply", dir / "link.ply"), Contains("same file"));
+  CHECK_NOTHROW(twice(dir / "b.ply", dir / "c.ply"));
+  {
+    OutputTransaction tx;
+    CHECK_THROWS_WITH(tx.stage("/dev/null"), Contains("device"));
+  }
+  // Writing through a symlink replaces its target and keeps the link.
+  {
+    OutputTransaction tx;
+    std::ofstream(tx.stage(dir / "link.ply")) << "through";
+    tx.commit();
+  }
+  CHECK(std::filesystem::is_symlink(dir / "link.ply"));
+  CHECK(workspan::test::read_text(dir / "b.ply") == "through");
+  // A 250-character name is valid; its temporary name must be too.
+  const std::string name = std::string(246, 'n') + ".csv";
+  {
+    OutputTransaction tx;
+    const auto staged = tx.stage(dir / name);
+    CHECK(staged.filename().string().size() <= 255);
+    std::ofstream(staged) << "long";
+    tx.commit();
+  }
+  CHECK(workspan::test::read_text(dir / name) == "long");
+}
