@@ -60,7 +60,7 @@ void run_bench(const BenchOptions& o) {
         "no benchmark programs (workspan_bench_*) beside this workspan; build with "
         "-DWORKSPAN_BUILD_BENCH=ON (the default)");
   }
-  fs::create_directories(o.out);
+  create_output_folder("--out", o.out);
   int ran = 0;
   for (const fs::path& b : benchmarks) {
     const std::string name = b.filename().string().substr(std::string("workspan_bench_").size());

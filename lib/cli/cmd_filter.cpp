@@ -136,6 +136,12 @@ void run_filter(const FilterCommandOptions& o) {
     std::cout << "labelled outliers removed: " << outliers_removed << " of " << outliers
               << "; inliers kept: " << inliers_kept << " of " << inliers << "\n";
   }
+  if (result.kept.empty()) {
+    throw InputError("the filter removed every one of the " +
+                     std::to_string(points.positions.rows()) + " points of '" + o.in +
+                     "'; nothing written (loosen the filter: a larger --ror RADIUS or --voxel "
+                     "LEAF, a smaller --ror MIN)");
+  }
   write_point_file(out, select_points(points, result.kept), {.binary_ply = o.binary});
   tx.commit();
   std::cout << "wrote " << result.kept.size() << " of " << points.positions.rows() << " points to "

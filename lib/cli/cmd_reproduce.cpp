@@ -62,14 +62,14 @@ void run_reproduce(const ReproduceOptions& o) {
                        "'; 'workspan reproduce --list' lists them");
     }
   }
-  std::filesystem::create_directories(o.out);
+  create_output_folder("--out", o.out);
   int ran = 0;
   for (const Experiment& e : all) {
     if (!o.only.empty() && std::find(o.only.begin(), o.only.end(), e.name) == o.only.end())
       continue;
     const auto start = std::chrono::steady_clock::now();
     const std::filesystem::path dir = std::filesystem::path(o.out) / e.name;
-    std::filesystem::create_directories(dir);
+    create_output_folder("--out", dir);
     e.run(dir);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -38,6 +38,21 @@ std::function<void(const std::string&)> finite_number(const std::string& flag, d
   };
 }
 
+void create_output_folder(const std::string& flag, const std::filesystem::path& dir) {
+  namespace fs = std::filesystem;
+  if (dir.empty()) throw InputError(flag + " is empty; name the folder to write into");
+  std::error_code ec;
+  const fs::file_status st = fs::status(dir, ec);
+  if (fs::exists(st) && !fs::is_directory(st)) {
+    throw InputError(flag + " '" + dir.string() + "' is a file, not a folder; name a folder");
+  }
+  fs::create_directories(dir, ec);
+  if (ec) {
+    throw InputError("cannot create " + flag + " folder '" + dir.string() + "': " + ec.message() +
+                     "; name a folder you can write to");
+  }
+}
+
 std::vector<CommandSetup> registered_commands() {
   auto sorted = registry();
   std::stable_sort(sorted.begin(), sorted.end(),

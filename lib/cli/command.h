@@ -8,6 +8,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <functional>
 #include <string>
 #include <vector>
@@ -29,6 +30,11 @@ std::vector<CommandSetup> registered_commands();
 /// default". Text that is no number at all is left to CLI11 (a usage error, exit 2).
 std::function<void(const std::string&)> finite_number(const std::string& flag, double max,
                                                       bool zero_ok = false);
+
+/// Create the output folder `dir` named by `flag` (and its parents), or throw InputError
+/// naming the flag and the folder: an empty path, a path that is a file, or one that cannot
+/// be created (instead of a raw filesystem exception).
+void create_output_folder(const std::string& flag, const std::filesystem::path& dir);
 
 /// Options shared by the commands' help texts.
 inline constexpr const char* kPointFileHelp =

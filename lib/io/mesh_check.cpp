@@ -164,12 +164,26 @@ void check_off(const std::filesystem::path& path, std::ifstream& in) {
 void check_obj(const std::filesystem::path& path, std::ifstream& in) {
   std::string line;
   std::size_t number = 0;
-  long long vertices = 0, faces = 0;
+  long long vertices = 0, faces = 0, textures = 0, normals = 0;
+  // An index of a face corner: 1-based, negative counts back from the latest one defined.
+  const auto check_index = [&](const std::string& text, long long defined, const char* what,
+                               std::size_t column) {
+    long long index = 0;
+    if (!parse_index(text, index) || index == 0 || index > defined || -index > defined) {
+      fail_at(path, number, column,
+              std::string(what) + " index '" + text + "' is not one of the " +
+                  std::to_string(defined) + " " + what + "s defined so far");
+    }
+  };
   while (std::getline(in, line)) {
     ++number;
     const std::vector<Token> t = tokens(line, '#');
     if (t.empty()) continue;
-    if (t[0].text == "v") {
+    if (t[0].text == "vt") {
+      ++textures;
+    } else if (t[0].text == "vn") {
+      ++normals;
+    } else if (t[0].text == "v") {
       if (t.size() < 4) fail_at(path, number, t[0].column, "a vertex needs three coordinates");
       for (std::size_t k = 1; k < 4; ++k) {
         double x = 0;
@@ -180,14 +194,26 @@ void check_obj(const std::filesystem::path& path, std::ifstream& in) {
     } else if (t[0].text == "f") {
       if (t.size() < 4) fail_at(path, number, t[0].column, "a face needs at least three vertices");
       for (std::size_t k = 1; k < t.size(); ++k) {
-        const std::string index_text = t[k].text.substr(0, t[k].text.find('/'));
+        // v, v/vt, v//vn or v/vt/vn; OBJ counts from 1, negative indices count back.
+        const std::string& corner = t[k].text;
+        const std::size_t slash = corner.find('/');
+        const std::string index_text = corner.substr(0, slash);
         long long index = 0;
-        // OBJ counts from 1; negative indices count back from the latest vertex.
         if (!parse_index(index_text, index) || index == 0 || index > vertices ||
             -index > vertices) {
           fail_at(path, number, t[k].column,
                   "face index '" + index_text + "' is not one of the " + std::to_string(vertices) +
                       " vertices defined so far");
+        }
+        if (slash == std::string::npos) continue;
+        const std::size_t slash2 = corner.find('/', slash + 1);
+        const std::string vt = corner.substr(
+            slash + 1, slash2 == std::string::npos ? std::string::npos : slash2 - slash - 1);
+        if (!vt.empty() || slash2 == std::string::npos)
+          check_index(vt, textures, "texture coordinate", t[k].column + slash + 1);
+        if (slash2 != std::string::npos) {
+          const std::string vn = corner.substr(slash2 + 1);
+          check_index(vn, normals, "normal", t[k].column + slash2 + 1);
         }
       }
       ++faces;

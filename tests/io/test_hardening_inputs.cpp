@@ -178,3 +178,19 @@ TEST_CASE("hardening: CSV lines and headers past their limits are refused quickl
   write_text(dir / "long.xyz", std::string(2u << 20, '1') + "\n");
   CHECK_THAT(point_error(dir / "long.xyz"), Contains("long.xyz:1") && Contains("limit"));
 }
+
+TEST_CASE("hardening: OBJ texture and normal indices out of range are refused", "[io][hardening]") {
+  ScratchDir dir;
+  const std::string head = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvt 0 0\nvn 0 0 1\n";
+  const auto obj = [&](const std::string& name, const std::string& faces) {
+    write_text(dir / name, head + faces);
+    return error_of([&] { workspan::read_mesh(dir / name); });
+  };
+  CHECK_THAT(obj("n.obj", "f 1//1 2//1 3//7\nf 1 2 4\nf 1 3 4\nf 2 3 4\n"),
+             Contains("n.obj:7:") && Contains("normal index '7'"));
+  CHECK_THAT(obj("t.obj", "f 1/2 2/1 3/1\nf 1 2 4\nf 1 3 4\nf 2 3 4\n"),
+             Contains("t.obj:7:") && Contains("texture coordinate index '2'"));
+  CHECK_THAT(obj("b.obj", "f 1/1/1 2/1/0 3/1/1\nf 1 2 4\nf 1 3 4\nf 2 3 4\n"),
+             Contains("normal index '0'"));
+  CHECK(obj("ok.obj", "f 1/1/1 3/-1/-1 2//1\nf 1 2 4\nf 1 4 3\nf 2 3 4\n").empty());
+}

@@ -119,3 +119,23 @@ TEST_CASE("clamp: a mesh that is not closed is rejected with the edge named", "[
                     Catch::Matchers::Contains("not closed") && Catch::Matchers::Contains("edge"));
   CHECK_THROWS_AS(BoundaryClamp(TriangleMesh{}), InputError);
 }
+
+TEST_CASE("clamp: a flat, collapsed or inside-out boundary is refused, not clamped wrongly",
+          "[mapping][clamp][hardening]") {
+  using Catch::Matchers::Contains;
+  const TriangleMesh cube = box_mesh(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones());
+  TriangleMesh inverted = cube;
+  inverted.F.col(1).swap(inverted.F.col(2));
+  CHECK_THROWS_WITH(BoundaryClamp(inverted), Contains("inside out"));
+  TriangleMesh flat = cube;
+  flat.V.col(2).setZero();  // closed and manifold, zero volume
+  CHECK_THROWS_WITH(BoundaryClamp(flat), Contains("no volume"));
+  TriangleMesh collapsed = cube;
+  collapsed.V.setConstant(0.5);
+  CHECK_THROWS_WITH(BoundaryClamp(collapsed), Contains("no volume"));
+  // The outward cube itself still clamps.
+  const BoundaryClamp ok(cube);
+  Eigen::MatrixX3d P(1, 3);
+  P << 2.0, 0.5, 0.5;
+  CHECK(ok.clamp(P).row(0).isApprox(Eigen::RowVector3d(1.0, 0.5, 0.5)));
+}
