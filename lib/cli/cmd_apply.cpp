@@ -40,10 +40,17 @@ void run_apply(const ApplyOptions& o) {
   std::optional<BoundaryClamp> clamp;
   std::string clamp_source;
   if (o.clamp && !o.boundary.empty()) {
-    clamp.emplace(read_mesh(o.boundary));
+    const TriangleMesh mesh = read_mesh(o.boundary);
+    try {
+      require_enclosing_boundary(mesh);
+    } catch (const InputError& e) {
+      throw InputError("--boundary '" + o.boundary + "': " + e.what());
+    }
+    clamp.emplace(mesh);
     clamp_source = "'" + o.boundary + "'";
   } else if (o.clamp && file.slave_boundary) {
     try {
+      require_enclosing_boundary(*file.slave_boundary);
       clamp.emplace(*file.slave_boundary);
     } catch (const InputError& e) {
       throw InputError(o.mapping + ": its \"slave_boundary\": " + e.what() +

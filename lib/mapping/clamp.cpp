@@ -32,6 +32,38 @@ double corner_angle(const Eigen::Vector3d& at, const Eigen::Vector3d& u, const E
 
 }  // namespace
 
+void require_enclosing_boundary(const TriangleMesh& boundary) {
+  // Closed and manifold is not enough: clamping relies on outward faces around a volume (a
+  // flat, collapsed or inside-out mesh clamped 1,994 of 2,000 points, or none, without a
+  // word).
+  const Eigen::Index nf = boundary.F.rows(), nv = boundary.V.rows();
+  if (nf == 0 || nv == 0 || !boundary.V.allFinite() || boundary.F.minCoeff() < 0 ||
+      boundary.F.maxCoeff() >= nv) {
+    return;  // BoundaryClamp names these
+  }
+  const Eigen::RowVector3d lo = boundary.V.colwise().minCoeff();
+  const double size = (boundary.V.colwise().maxCoeff() - lo).norm();
+  double volume6 = 0.0;
+  for (Eigen::Index f = 0; f < nf; ++f) {
+    const Eigen::Vector3d a = boundary.V.row(boundary.F(f, 0)) - lo,
+                          b = boundary.V.row(boundary.F(f, 1)) - lo,
+                          c = boundary.V.row(boundary.F(f, 2)) - lo;
+    volume6 += a.dot(b.cross(c));
+  }
+  if (!(std::abs(volume6) > 1e-9 * size * size * size)) {
+    throw InputError(
+        "the slave boundary mesh encloses no volume (it is flat or collapsed); give a closed "
+        "boundary around the slave workspace");
+  }
+  if (volume6 < 0.0) {
+    throw InputError(
+        "the slave boundary mesh is inside out (its faces point inward, volume " +
+        std::to_string(volume6 / 6.0) +
+        " m^3); reverse the order of every face's vertices or write it again with 'workspan "
+        "boundary'");
+  }
+}
+
 BoundaryClamp::BoundaryClamp(const TriangleMesh& boundary) : mesh_(boundary) {
   const Eigen::Index nf = mesh_.F.rows(), nv = mesh_.V.rows();
   if (nf == 0 || nv == 0) {
@@ -76,29 +108,6 @@ BoundaryClamp::BoundaryClamp(const TriangleMesh& boundary) : mesh_(boundary) {
     const Eigen::Vector3d n = face_normal_[e[1] / 3] + face_normal_[e[2] / 3];
     edge_normal_[e[1]] = n;
     edge_normal_[e[2]] = n;
-  }
-  // Closed and manifold is not enough: the clamp's inside test and its projection rely on
-  // outward faces around a volume (a flat, collapsed or inside-out mesh clamped 1,994 of
-  // 2,000 points, or none, without a word).
-  const Eigen::RowVector3d lo = mesh_.V.colwise().minCoeff();
-  const double size = (mesh_.V.colwise().maxCoeff() - lo).norm();
-  double volume6 = 0.0;
-  for (Eigen::Index f = 0; f < nf; ++f) {
-    const Eigen::Vector3d a = mesh_.V.row(mesh_.F(f, 0)) - lo, b = mesh_.V.row(mesh_.F(f, 1)) - lo,
-                          c = mesh_.V.row(mesh_.F(f, 2)) - lo;
-    volume6 += a.dot(b.cross(c));
-  }
-  if (!(std::abs(volume6) > 1e-9 * size * size * size)) {
-    throw InputError(
-        "the slave boundary mesh encloses no volume (it is flat or collapsed); give a closed "
-        "boundary around the slave workspace");
-  }
-  if (volume6 < 0.0) {
-    throw InputError(
-        "the slave boundary mesh is inside out (its faces point inward, volume " +
-        std::to_string(volume6 / 6.0) +
-        " m^3); reverse the order of every face's vertices or write it again with 'workspan "
-        "boundary'");
   }
   order_.resize(nf);
   std::iota(order_.begin(), order_.end(), 0);

@@ -19,6 +19,12 @@
 
 namespace workspan {
 
+/// Throw InputError unless `boundary` encloses a volume with outward faces: a flat or
+/// collapsed mesh (zero volume) and an inside-out one (negative volume) are refused. Call it
+/// before clamping onto a mesh from outside (a file); BoundaryClamp itself also serves as a
+/// distance structure for meshes that may be inverted (a folded mapping's image).
+void require_enclosing_boundary(const TriangleMesh& boundary);
+
 class BoundaryClamp {
  public:
   /// @param[in] boundary  closed, manifold, outward-oriented triangle mesh (the slave

@@ -88,3 +88,28 @@ TEST_CASE("apply --clamp: a missing or open boundary is an input error and write
   CHECK_THAT(without_clamp.err, Contains("--clamp"));
   CHECK(dir.file_count() == files);
 }
+
+TEST_CASE("apply --clamp: an inside-out or flat boundary is refused, not clamped wrongly",
+          "[mapping][clamp][cli][hardening]") {
+  ScratchDir dir;
+  Eigen::MatrixX3d S(5, 3);
+  S << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 1, 1;
+  write_mapping(dir / "map.json", fit_tps(S, S));
+  write_csv_points(dir / "p.csv", S * 0.5);
+  TriangleMesh inverted = unit_box();
+  inverted.F.col(1).swap(inverted.F.col(2));
+  write_mesh_ply(dir / "inverted.ply", inverted);
+  TriangleMesh flat = unit_box();
+  flat.V.col(2) *= 1e-12;  // closed, manifold, distinct vertices, no volume
+  write_mesh_ply(dir / "flat.ply", flat);
+  const std::size_t files = dir.file_count();
+  for (const auto& [mesh, why] :
+       {std::pair{"inverted.ply", "inside out"}, std::pair{"flat.ply", "no volume"}}) {
+    INFO(mesh);
+    const auto r = run_workspan(
+        std::string("apply map.json --in p.csv -o q.csv --clamp --boundary ") + mesh, dir.path());
+    CHECK(r.exit_code == 1);
+    CHECK_THAT(r.err, Contains(mesh) && Contains(why));
+  }
+  CHECK(dir.file_count() == files);
+}

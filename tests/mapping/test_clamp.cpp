@@ -126,14 +126,15 @@ TEST_CASE("clamp: a flat, collapsed or inside-out boundary is refused, not clamp
   const TriangleMesh cube = box_mesh(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones());
   TriangleMesh inverted = cube;
   inverted.F.col(1).swap(inverted.F.col(2));
-  CHECK_THROWS_WITH(BoundaryClamp(inverted), Contains("inside out"));
+  CHECK_THROWS_WITH(require_enclosing_boundary(inverted), Contains("inside out"));
   TriangleMesh flat = cube;
   flat.V.col(2).setZero();  // closed and manifold, zero volume
-  CHECK_THROWS_WITH(BoundaryClamp(flat), Contains("no volume"));
+  CHECK_THROWS_WITH(require_enclosing_boundary(flat), Contains("no volume"));
   TriangleMesh collapsed = cube;
   collapsed.V.setConstant(0.5);
-  CHECK_THROWS_WITH(BoundaryClamp(collapsed), Contains("no volume"));
-  // The outward cube itself still clamps.
+  CHECK_THROWS_WITH(require_enclosing_boundary(collapsed), Contains("no volume"));
+  // The outward cube itself passes and clamps.
+  CHECK_NOTHROW(require_enclosing_boundary(cube));
   const BoundaryClamp ok(cube);
   Eigen::MatrixX3d P(1, 3);
   P << 2.0, 0.5, 0.5;
