@@ -11,14 +11,32 @@
 
 namespace {
 
+/// The message with control characters from the input (a NUL, an escape sequence, a line
+/// break) shown as \xNN, so that the error stays one plain line.
+std::string printable(const std::string& what) {
+  std::string out;
+  for (const char ch : what) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c < 0x20 || c == 0x7f) {
+      static const char hex[] = "0123456789abcdef";
+      out += "\\x";
+      out += hex[c >> 4];
+      out += hex[c & 15];
+    } else {
+      out += ch;
+    }
+  }
+  return out;
+}
+
 int usage_error(const std::string& what) {
-  std::cerr << "workspan: usage: " << what << "\n"
+  std::cerr << "workspan: usage: " << printable(what) << "\n"
             << "Run 'workspan --help' for the commands, 'workspan COMMAND --help' for one.\n";
   return 2;
 }
 
 int input_error(const std::string& what) {
-  std::cerr << "workspan: error: " << what << "\n";
+  std::cerr << "workspan: error: " << printable(what) << "\n";
   return 1;
 }
 

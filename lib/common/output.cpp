@@ -2,9 +2,12 @@
 #include "common/output.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 #include <atomic>
+#include <cstring>
 #include <fstream>
+#include <mutex>
 #include <system_error>
 
 #include "common/error.h"
@@ -13,15 +16,59 @@ namespace workspan {
 
 namespace fs = std::filesystem;
 
-OutputTransaction::~OutputTransaction() {
-  if (committed_) return;
-  for (const Entry& e : entries_) {
-    std::error_code ignored;
-    fs::remove(e.temporary, ignored);
+namespace {
+
+// The staged temporaries of the live transactions, for the SIGINT/SIGTERM/SIGHUP handler to
+// remove before the process dies (SIGKILL cannot be caught: its temporaries stay hidden,
+// named .NAME.partial-PID-N). Fixed storage and atomics only: a handler may touch nothing
+// else.
+constexpr int kSlots = 256;
+constexpr std::size_t kPathBytes = 4096;
+char g_staged[kSlots][kPathBytes];
+std::atomic<int> g_slot_used[kSlots];
+
+extern "C" void remove_staged_and_die(int sig) {
+  for (int i = 0; i < kSlots; ++i) {
+    if (g_slot_used[i].load() == 1) ::unlink(g_staged[i]);
   }
+  ::signal(sig, SIG_DFL);
+  ::raise(sig);
 }
 
-namespace {
+void install_handlers() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    for (const int sig : {SIGINT, SIGTERM, SIGHUP}) {
+      struct sigaction old {};
+      if (::sigaction(sig, nullptr, &old) == 0 && old.sa_handler == SIG_IGN) continue;
+      struct sigaction sa {};
+      sa.sa_handler = remove_staged_and_die;
+      sigemptyset(&sa.sa_mask);
+      ::sigaction(sig, &sa, nullptr);
+    }
+  });
+}
+
+/// Register `path` for removal on a signal; -1 when it does not fit (it then stays behind
+/// if the process is interrupted, hidden and named as temporary).
+int register_staged(const fs::path& path) {
+  install_handlers();
+  const std::string text = fs::absolute(path).string();
+  if (text.size() >= kPathBytes) return -1;
+  for (int i = 0; i < kSlots; ++i) {
+    int expected = 0;
+    if (g_slot_used[i].compare_exchange_strong(expected, 2)) {  // 2: being written
+      std::memcpy(g_staged[i], text.c_str(), text.size() + 1);
+      g_slot_used[i].store(1);
+      return i;
+    }
+  }
+  return -1;
+}
+
+void unregister_staged(int slot) {
+  if (slot >= 0) g_slot_used[slot].store(0);
+}
 
 /// The file `path` names, through symlinks and "./" or "a/../" spellings, for comparing
 /// outputs by identity rather than by spelling.
@@ -49,6 +96,16 @@ bool sync_file(const fs::path& path) {
 }
 
 }  // namespace
+
+OutputTransaction::~OutputTransaction() {
+  for (const Entry& e : entries_) {
+    if (!committed_) {
+      std::error_code ignored;
+      fs::remove(e.temporary, ignored);
+    }
+    unregister_staged(e.slot);
+  }
+}
 
 fs::path OutputTransaction::stage(const fs::path& requested) {
   static std::atomic<unsigned> counter{0};
@@ -84,7 +141,8 @@ fs::path OutputTransaction::stage(const fs::path& requested) {
   std::string stem = final_path.stem().string();
   const std::size_t room = 255 - 1 - tail.size();
   if (stem.size() > room) stem.resize(room);
-  entries_.push_back({parent / ("." + stem + tail), final_path, requested});
+  const fs::path temporary = parent / ("." + stem + tail);
+  entries_.push_back({temporary, final_path, requested, register_staged(temporary)});
   return entries_.back().temporary;
 }
 
@@ -102,6 +160,7 @@ void OutputTransaction::commit() {
   for (const Entry& e : entries_) {
     std::error_code ec;
     fs::rename(e.temporary, e.final_path, ec);
+    if (!ec) unregister_staged(e.slot);  // renamed: a signal must not remove the result
     if (ec) {
       throw InputError("cannot write '" + e.requested.string() + "': " + ec.message());
     }

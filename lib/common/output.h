@@ -4,7 +4,8 @@
 // A command stages each output it will write, writes to the staged (temporary) path, and
 // commits once everything succeeded: the files are then renamed onto their final names.
 // If the command throws before commit, the transaction's destructor removes every staged
-// file, so a failed command leaves no output behind, complete or partial.
+// file, so a failed command leaves no output behind, complete or partial. SIGINT, SIGTERM
+// and SIGHUP remove the staged files of live transactions before the process dies.
 #pragma once
 
 #include <filesystem>
@@ -38,6 +39,7 @@ class OutputTransaction {
     std::filesystem::path temporary;
     std::filesystem::path final_path;  ///< the file renamed onto (a symlink's target)
     std::filesystem::path requested;   ///< as the caller named it, for messages
+    int slot = -1;                     ///< its place in the signal handler's list
   };
   std::vector<Entry> entries_;
   bool committed_ = false;

@@ -3,7 +3,13 @@
 // once crashed, hung, succeeded silently or printed an internal error.
 #include <catch2/catch.hpp>
 
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <chrono>
+#include <csignal>
+#include <cstdlib>
 #include <filesystem>
 
 #include "support/support.h"
@@ -101,4 +107,55 @@ TEST_CASE("cli hardening: work limits end runaway requests at once", "[cli][hard
     one_error_line(r);
     CHECK_THAT(r.err, Contains("not a regular file"));
   }
+}
+
+TEST_CASE("cli hardening: SIGINT and SIGTERM in the middle of a command leave no file",
+          "[cli][hardening]") {
+  const auto has_partial = [](const std::filesystem::path& dir) {
+    for (const auto& e : std::filesystem::directory_iterator(dir)) {
+      if (e.path().filename().string().find(".partial-") != std::string::npos) return true;
+    }
+    return false;
+  };
+  for (const int sig : {SIGINT, SIGTERM}) {
+    INFO(sig);
+    ScratchDir dir;
+    const pid_t pid = ::fork();
+    REQUIRE(pid >= 0);
+    if (pid == 0) {
+      // A 3e6-sample simulation writes its CSV for a second or more.
+      ::signal(SIGINT, SIG_DFL);
+      ::signal(SIGTERM, SIG_DFL);
+      if (::chdir(dir.path().c_str()) != 0) ::_exit(99);
+      const int null = ::open("/dev/null", O_WRONLY);
+      ::dup2(null, 1);
+      ::dup2(null, 2);
+      ::execl(WORKSPAN_EXE, WORKSPAN_EXE, "simulate", "--scenario", "mug", "--seed", "1",
+              "--duration", "3000", "-o", "s.csv", static_cast<char*>(nullptr));
+      ::_exit(98);
+    }
+    // Interrupt once the hidden temporary exists (within 30 s).
+    bool seen = false;
+    for (int i = 0; i < 3000 && !seen; ++i) {
+      seen = has_partial(dir.path());
+      if (!seen) ::usleep(10000);
+    }
+    ::kill(pid, sig);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    CHECK(seen);  // the signal came while the temporary existed
+    CHECK(WIFSIGNALED(status));
+    CHECK(WTERMSIG(status) == sig);  // died of the signal, after removing its temporaries
+    CHECK(dir.file_count() == 0);    // no s.csv, no .partial
+  }
+}
+
+TEST_CASE("cli hardening: control characters from the input are shown escaped",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  write_text(dir / "esc.csv", std::string("x,y,z\n1,\x1b[31m\r2,3\n"));
+  const auto r = run_workspan("convert --in esc.csv -o o.csv", dir.path());
+  one_error_line(r);
+  CHECK_THAT(r.err, Contains("\\x1b[31m"));
+  CHECK(r.err.find('\x1b') == std::string::npos);
 }
