@@ -4,6 +4,7 @@
 #include <exception>
 #include <iostream>
 #include <new>
+#include <regex>
 
 #include "cli/command.h"
 #include "common/error.h"
@@ -29,6 +30,13 @@ std::string printable(const std::string& what) {
   return out;
 }
 
+/// The message with each hidden temporary of an OutputTransaction (DIR/.NAME.partial-PID-N.EXT,
+/// named by a writer that failed on it) shown as the output it stands for (DIR/NAME.EXT).
+std::string without_temporaries(const std::string& what) {
+  static const std::regex temporary(R"((^|[/'" ])(\./)?\.([^/'"]+?)\.partial-[0-9]+-[0-9]+)");
+  return std::regex_replace(what, temporary, "$1$3");
+}
+
 int usage_error(const std::string& what) {
   std::cerr << "workspan: usage: " << printable(what) << "\n"
             << "Run 'workspan --help' for the commands, 'workspan COMMAND --help' for one.\n";
@@ -36,7 +44,7 @@ int usage_error(const std::string& what) {
 }
 
 int input_error(const std::string& what) {
-  std::cerr << "workspan: error: " << printable(what) << "\n";
+  std::cerr << "workspan: error: " << printable(without_temporaries(what)) << "\n";
   return 1;
 }
 

@@ -159,3 +159,16 @@ TEST_CASE("cli hardening: control characters from the input are shown escaped",
   CHECK_THAT(r.err, Contains("\\x1b[31m"));
   CHECK(r.err.find('\x1b') == std::string::npos);
 }
+
+TEST_CASE("cli hardening: a writer's error names the output, not its hidden temporary",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  std::filesystem::create_directory(dir / "sub");
+  write_text(dir / "sp.csv", "x,y,z,a b\n1,2,3,4\n");
+  for (const char* out : {"out.ply", "sub/out.pcd"}) {
+    INFO(out);
+    const auto r = run_workspan(std::string("convert --in sp.csv -o ") + out, dir.path());
+    one_error_line(r);  // checks that no ".partial-" is named
+    CHECK_THAT(r.err, Contains(std::string("'") + out + "'"));
+  }
+}
