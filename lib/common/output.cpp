@@ -5,6 +5,9 @@
 #include <signal.h>
 #include <unistd.h>
 #include <atomic>
+#include <cerrno>
+#include <charconv>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <mutex>
@@ -68,6 +71,25 @@ int register_staged(const fs::path& path) {
 
 void unregister_staged(int slot) {
   if (slot >= 0) g_slot_used[slot].store(0);
+}
+
+/// Remove the temporaries that an earlier run killed by SIGKILL left for `final_path`
+/// (.NAME.partial-PID-N.EXT whose process no longer exists).
+void remove_stale_temporaries(const fs::path& parent, const std::string& stem) {
+  const std::string prefix = "." + stem + ".partial-";
+  std::error_code ec;
+  for (fs::directory_iterator it(parent, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.compare(0, prefix.size(), prefix) != 0) continue;
+    long long pid = 0;
+    const char* first = name.data() + prefix.size();
+    const auto [ptr, err] = std::from_chars(first, name.data() + name.size(), pid);
+    if (err != std::errc() || ptr == first || *ptr != '-' || pid <= 0 || pid > INT32_MAX) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) {
+      std::error_code ignored;
+      fs::remove(it->path(), ignored);
+    }
+  }
 }
 
 /// The file `path` names, through symlinks and "./" or "a/../" spellings, for comparing
@@ -141,6 +163,7 @@ fs::path OutputTransaction::stage(const fs::path& requested) {
   std::string stem = final_path.stem().string();
   const std::size_t room = 255 - 1 - tail.size();
   if (stem.size() > room) stem.resize(room);
+  remove_stale_temporaries(parent, stem);
   const fs::path temporary = parent / ("." + stem + tail);
   entries_.push_back({temporary, final_path, requested, register_staged(temporary)});
   return entries_.back().temporary;

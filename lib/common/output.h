@@ -5,7 +5,9 @@
 // commits once everything succeeded: the files are then renamed onto their final names.
 // If the command throws before commit, the transaction's destructor removes every staged
 // file, so a failed command leaves no output behind, complete or partial. SIGINT, SIGTERM
-// and SIGHUP remove the staged files of live transactions before the process dies.
+// and SIGHUP remove the staged files of live transactions before the process dies; what a
+// SIGKILL leaves (hidden, .NAME.partial-PID-N.EXT) is removed when an output of that name is
+// next staged and process PID no longer exists.
 #pragma once
 
 #include <filesystem>

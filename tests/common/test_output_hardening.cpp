@@ -3,6 +3,8 @@
 // with an error instead of a signal or an empty file; outputs are compared by file identity.
 #include <catch2/catch.hpp>
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -101,4 +103,24 @@ TEST_CASE("output: one file named two ways is refused; symlinks stay, devices ar
     tx.commit();
   }
   CHECK(workspan::test::read_text(dir / name) == "long");
+}
+
+TEST_CASE("output: temporaries left by a killed run are removed by the next one",
+          "[common][output][hardening]") {
+  ScratchDir dir;
+  // PID 2147483000 exceeds any pid_max: that process does not exist.
+  workspan::test::write_text(dir / ".out.partial-2147483000-0.csv", "half");
+  // A live process's temporary (ours) and other hidden files stay.
+  const std::string live = ".out.partial-" + std::to_string(::getpid()) + "-999.csv";
+  workspan::test::write_text(dir / live, "busy");
+  workspan::test::write_text(dir / ".other.partial-2147483000-0.csv", "not ours");
+  {
+    OutputTransaction tx;
+    std::ofstream(tx.stage(dir / "out.csv")) << "whole";
+    tx.commit();
+  }
+  CHECK_FALSE(std::filesystem::exists(dir / ".out.partial-2147483000-0.csv"));
+  CHECK(std::filesystem::exists(dir / live));
+  CHECK(std::filesystem::exists(dir / ".other.partial-2147483000-0.csv"));
+  CHECK(workspan::test::read_text(dir / "out.csv") == "whole");
 }
