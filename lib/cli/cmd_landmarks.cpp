@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // workspan landmarks: landmark pairs on a master and a slave boundary (paper section III-B).
 #include <cmath>
-#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <numbers>
@@ -72,9 +71,7 @@ void run_landmarks(const LandmarksCliOptions& o) {
     write_ply_lines(rays_path, V, E);
   }
   if (!report_path.empty()) {
-    std::ofstream f(report_path);
-    f << nlohmann::json::parse(landmark_report_json(pairs)).dump(2) << "\n";
-    if (!f) throw InputError("cannot write '" + o.report + "'");
+    write_text_file(report_path, nlohmann::json::parse(landmark_report_json(pairs)).dump(2) + "\n");
   }
   tx.commit();
 
@@ -112,10 +109,10 @@ void add_landmarks(CLI::App& app) {
       ->required();
   cmd->add_option("--slave", opts->slave, "slave boundary mesh (closed)")->required();
   cmd->add_option("--method", opts->method, "paper-rays | fibonacci | angle-matched")->required();
-  cmd->add_option("--d", opts->d, "paper-rays: d*d rays of eq. 10-11 (d >= 2)")
+  cmd->add_option("--d", opts->d, "paper-rays: d*d rays of eq. 10-11 (2 <= d <= 141)")
       ->capture_default_str();
   cmd->add_option("--count", opts->count,
-                  "fibonacci: rays; angle-matched: seed directions (N >= 5)")
+                  "fibonacci: rays; angle-matched: seed directions (5 <= N <= 20000)")
       ->capture_default_str();
   cmd->add_option("--c-theta", opts->c_theta, "paper-rays: constant c of eq. 11 for theta (rad)")
       ->capture_default_str();

@@ -4,6 +4,7 @@
 #include <exception>
 #include <iostream>
 #include <new>
+#include <regex>
 
 #include "cli/command.h"
 #include "common/error.h"
@@ -14,14 +15,39 @@
 
 namespace {
 
+/// The message with control characters from the input (a NUL, an escape sequence, a line
+/// break) shown as \xNN, so that the error stays one plain line.
+std::string printable(const std::string& what) {
+  std::string out;
+  for (const char ch : what) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c < 0x20 || c == 0x7f) {
+      static const char hex[] = "0123456789abcdef";
+      out += "\\x";
+      out += hex[c >> 4];
+      out += hex[c & 15];
+    } else {
+      out += ch;
+    }
+  }
+  return out;
+}
+
+/// The message with each hidden temporary of an OutputTransaction (DIR/.NAME.partial-PID-N.EXT,
+/// named by a writer that failed on it) shown as the output it stands for (DIR/NAME.EXT).
+std::string without_temporaries(const std::string& what) {
+  static const std::regex temporary(R"((^|[/'" ])(\./)?\.([^/'"]+?)\.partial-[0-9]+-[0-9]+)");
+  return std::regex_replace(what, temporary, "$1$3");
+}
+
 int usage_error(const std::string& what) {
-  std::cerr << "workspan: usage: " << what << "\n"
+  std::cerr << "workspan: usage: " << printable(what) << "\n"
             << "Run 'workspan --help' for the commands, 'workspan COMMAND --help' for one.\n";
   return 2;
 }
 
 int input_error(const std::string& what) {
-  std::cerr << "workspan: error: " << what << "\n";
+  std::cerr << "workspan: error: " << printable(without_temporaries(what)) << "\n";
   return 1;
 }
 

@@ -1,9 +1,16 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "common/output.h"
 
+#include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 #include <atomic>
+#include <cerrno>
+#include <charconv>
+#include <cstdint>
+#include <cstring>
 #include <fstream>
+#include <mutex>
 #include <system_error>
 
 #include "common/error.h"
@@ -12,37 +19,153 @@ namespace workspan {
 
 namespace fs = std::filesystem;
 
-OutputTransaction::~OutputTransaction() {
-  if (committed_) return;
-  for (const Entry& e : entries_) {
-    std::error_code ignored;
-    fs::remove(e.temporary, ignored);
+namespace {
+
+// The staged temporaries of the live transactions, for the SIGINT/SIGTERM/SIGHUP handler to
+// remove before the process dies (SIGKILL cannot be caught: its temporaries stay hidden,
+// named .NAME.partial-PID-N). Fixed storage and atomics only: a handler may touch nothing
+// else.
+constexpr int kSlots = 256;
+constexpr std::size_t kPathBytes = 4096;
+char g_staged[kSlots][kPathBytes];
+std::atomic<int> g_slot_used[kSlots];
+
+extern "C" void remove_staged_and_die(int sig) {
+  for (int i = 0; i < kSlots; ++i) {
+    if (g_slot_used[i].load() == 1) ::unlink(g_staged[i]);
+  }
+  ::signal(sig, SIG_DFL);
+  ::raise(sig);
+}
+
+void install_handlers() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    for (const int sig : {SIGINT, SIGTERM, SIGHUP}) {
+      struct sigaction old {};
+      if (::sigaction(sig, nullptr, &old) == 0 && old.sa_handler == SIG_IGN) continue;
+      struct sigaction sa {};
+      sa.sa_handler = remove_staged_and_die;
+      sigemptyset(&sa.sa_mask);
+      ::sigaction(sig, &sa, nullptr);
+    }
+  });
+}
+
+/// Register `path` for removal on a signal; -1 when it does not fit (it then stays behind
+/// if the process is interrupted, hidden and named as temporary).
+int register_staged(const fs::path& path) {
+  install_handlers();
+  const std::string text = fs::absolute(path).string();
+  if (text.size() >= kPathBytes) return -1;
+  for (int i = 0; i < kSlots; ++i) {
+    int expected = 0;
+    if (g_slot_used[i].compare_exchange_strong(expected, 2)) {  // 2: being written
+      std::memcpy(g_staged[i], text.c_str(), text.size() + 1);
+      g_slot_used[i].store(1);
+      return i;
+    }
+  }
+  return -1;
+}
+
+void unregister_staged(int slot) {
+  if (slot >= 0) g_slot_used[slot].store(0);
+}
+
+/// Remove the temporaries that an earlier run killed by SIGKILL left for `final_path`
+/// (.NAME.partial-PID-N.EXT whose process no longer exists).
+void remove_stale_temporaries(const fs::path& parent, const std::string& stem) {
+  const std::string prefix = "." + stem + ".partial-";
+  std::error_code ec;
+  for (fs::directory_iterator it(parent, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.compare(0, prefix.size(), prefix) != 0) continue;
+    long long pid = 0;
+    const char* first = name.data() + prefix.size();
+    const auto [ptr, err] = std::from_chars(first, name.data() + name.size(), pid);
+    if (err != std::errc() || ptr == first || *ptr != '-' || pid <= 0 || pid > INT32_MAX) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) {
+      std::error_code ignored;
+      fs::remove(it->path(), ignored);
+    }
   }
 }
 
-fs::path OutputTransaction::stage(const fs::path& final_path) {
-  static std::atomic<unsigned> counter{0};
-  if (final_path.empty()) throw InputError("empty output path; name the file to write");
-  const fs::path parent = final_path.has_parent_path() ? final_path.parent_path() : fs::path(".");
+/// The file `path` names, through symlinks and "./" or "a/../" spellings, for comparing
+/// outputs by identity rather than by spelling.
+fs::path identity(const fs::path& path) {
   std::error_code ec;
+  fs::path p = fs::absolute(path, ec);
+  // Follow a symlink at the end by hand: weakly_canonical stops at a dangling one, and the
+  // file it points to is the one written.
+  for (int hop = 0; hop < 40 && fs::is_symlink(fs::symlink_status(p, ec)); ++hop) {
+    const fs::path target = fs::read_symlink(p, ec);
+    if (ec) break;
+    p = target.is_absolute() ? target : p.parent_path() / target;
+  }
+  const fs::path canonical = fs::weakly_canonical(p, ec);
+  return ec ? p.lexically_normal() : canonical;
+}
+
+/// Flush a written file to the disk, so that a full disk or a failing device shows here
+/// rather than after the rename (or never).
+bool sync_file(const fs::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  const bool ok = ::fsync(fd) == 0;
+  return ::close(fd) == 0 && ok;
+}
+
+}  // namespace
+
+OutputTransaction::~OutputTransaction() {
+  for (const Entry& e : entries_) {
+    if (!committed_) {
+      std::error_code ignored;
+      fs::remove(e.temporary, ignored);
+    }
+    unregister_staged(e.slot);
+  }
+}
+
+fs::path OutputTransaction::stage(const fs::path& requested) {
+  static std::atomic<unsigned> counter{0};
+  if (requested.empty()) throw InputError("empty output path; name the file to write");
+  std::error_code ec;
+  // A symlink at the destination stays: its target is the file written.
+  const fs::path final_path =
+      fs::is_symlink(fs::symlink_status(requested, ec)) ? identity(requested) : requested;
+  const fs::path parent = final_path.has_parent_path() ? final_path.parent_path() : fs::path(".");
   if (!fs::is_directory(parent, ec)) {
-    throw InputError("cannot write '" + final_path.string() + "': folder '" + parent.string() +
+    throw InputError("cannot write '" + requested.string() + "': folder '" + parent.string() +
                      "' does not exist; create it first");
   }
-  if (fs::is_directory(final_path, ec)) {
-    throw InputError("cannot write '" + final_path.string() +
+  const fs::file_status st = fs::status(final_path, ec);
+  if (fs::is_directory(st)) {
+    throw InputError("cannot write '" + requested.string() +
                      "': it is a folder; name a file instead");
   }
+  if (fs::exists(st) && !fs::is_regular_file(st)) {
+    throw InputError("cannot write '" + requested.string() +
+                     "': it is a device, FIFO or socket, not a file; name a regular file");
+  }
+  const fs::path id = identity(final_path);
   for (const Entry& e : entries_) {
-    if (e.final_path == final_path) {
-      throw InputError("output '" + final_path.string() +
-                       "' is named twice; give each output its own file");
+    if (identity(e.final_path) == id) {
+      throw InputError("output '" + requested.string() + "' names the same file as '" +
+                       e.requested.string() + "'; give each output its own file");
     }
   }
-  const std::string name = "." + final_path.stem().string() + ".partial-" +
-                           std::to_string(::getpid()) + "-" + std::to_string(counter++) +
-                           final_path.extension().string();
-  entries_.push_back({parent / name, final_path});
+  // Hidden, named as temporary, and within the 255 bytes a file name may have.
+  const std::string tail = ".partial-" + std::to_string(::getpid()) + "-" +
+                           std::to_string(counter++) + final_path.extension().string();
+  std::string stem = final_path.stem().string();
+  const std::size_t room = 255 - 1 - tail.size();
+  if (stem.size() > room) stem.resize(room);
+  remove_stale_temporaries(parent, stem);
+  const fs::path temporary = parent / ("." + stem + tail);
+  entries_.push_back({temporary, final_path, requested, register_staged(temporary)});
   return entries_.back().temporary;
 }
 
@@ -50,14 +173,19 @@ void OutputTransaction::commit() {
   for (const Entry& e : entries_) {
     std::error_code ec;
     if (!fs::exists(e.temporary, ec)) {
-      throw InputError("output '" + e.final_path.string() + "' was not written");
+      throw InputError("output '" + e.requested.string() + "' was not written");
+    }
+    if (!sync_file(e.temporary)) {
+      throw InputError("cannot write '" + e.requested.string() +
+                       "': the data did not reach the disk; check the free space");
     }
   }
   for (const Entry& e : entries_) {
     std::error_code ec;
     fs::rename(e.temporary, e.final_path, ec);
+    if (!ec) unregister_staged(e.slot);  // renamed: a signal must not remove the result
     if (ec) {
-      throw InputError("cannot write '" + e.final_path.string() + "': " + ec.message());
+      throw InputError("cannot write '" + e.requested.string() + "': " + ec.message());
     }
   }
   committed_ = true;

@@ -1,0 +1,174 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The command-line contract on hostile input (issue 14), through the real binary: each case
+// once crashed, hung, succeeded silently or printed an internal error.
+#include <catch2/catch.hpp>
+
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdlib>
+#include <filesystem>
+
+#include "support/support.h"
+
+using Catch::Matchers::Contains;
+using Catch::Matchers::StartsWith;
+using workspan::test::read_text;
+using workspan::test::run_workspan;
+using workspan::test::ScratchDir;
+using workspan::test::write_text;
+
+namespace {
+
+void one_error_line(const workspan::test::RunResult& r) {
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.err, StartsWith("workspan: error: "));
+  CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+  CHECK_THAT(r.err, !Contains("internal error") && !Contains(".partial-"));
+}
+
+const char* kTetra = "x,y,z\n0,0,0\n1,0,0\n0,1,0\n0,0,1\n0.2,0.2,0.2\n";
+
+}  // namespace
+
+TEST_CASE("cli hardening: reproduce and bench --out naming a file or nothing", "[cli][hardening]") {
+  ScratchDir dir;
+  write_text(dir / "afile", "x");
+  for (const char* args : {"reproduce --out afile --only fig2_sphere", "reproduce --out ''",
+                           "bench --out afile --quick --only spline", "bench --out '' --quick"}) {
+    INFO(args);
+    const auto r = run_workspan(args, dir.path());
+    one_error_line(r);
+    CHECK_THAT(r.err, Contains("--out"));
+  }
+  CHECK(read_text(dir / "afile") == "x");
+}
+
+TEST_CASE("cli hardening: -o and --report naming one file two ways", "[cli][hardening]") {
+  ScratchDir dir;
+  write_text(dir / "tet.csv", kTetra);
+  std::filesystem::create_directory(dir / "real");
+  std::filesystem::create_directory_symlink("real", dir / "alias");
+  for (const char* outs : {"-o b.ply --report ./b.ply", "-o real/b.ply --report alias/b.ply",
+                           "-o b.ply --report real/../b.ply"}) {
+    INFO(outs);
+    const auto r =
+        run_workspan(std::string("boundary --method convex --in tet.csv ") + outs, dir.path());
+    one_error_line(r);
+    CHECK_THAT(r.err, Contains("same file"));
+    CHECK_FALSE(std::filesystem::exists(dir / "b.ply"));
+    CHECK(std::filesystem::is_empty(dir / "real"));
+  }
+  // A device at -o is refused, not replaced by a regular file.
+  const auto dev = run_workspan("convert --in tet.csv -o /dev/null", dir.path());
+  one_error_line(dev);
+  CHECK(std::filesystem::is_character_file("/dev/null"));
+}
+
+TEST_CASE("cli hardening: a filter that removes every sample keeps the previous output",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  write_text(dir / "two.csv", "x,y,z\n0,0,0\n5,5,5\n");
+  write_text(dir / "prev.csv", "old\n");
+  const auto r = run_workspan("filter --in two.csv -o prev.csv --ror 0.001,3", dir.path());
+  one_error_line(r);
+  CHECK_THAT(r.err, Contains("two.csv") && Contains("removed every"));
+  CHECK(read_text(dir / "prev.csv") == "old\n");
+  CHECK(dir.file_count() == 2);
+}
+
+TEST_CASE("cli hardening: work limits end runaway requests at once", "[cli][hardening]") {
+  ScratchDir dir;
+  const auto sim =
+      run_workspan("simulate --scenario mug --seed 1 -o s.csv --truth t.ply", dir.path());
+  REQUIRE(sim.exit_code == 0);
+  const auto start = std::chrono::steady_clock::now();
+  for (const char* args :
+       {"landmarks --master t.ply --slave t.ply --method fibonacci --count 1000000 -o l.csv",
+        "landmarks --master t.ply --slave t.ply --method paper-rays --d 1000 -o l.csv",
+        "simulate --scenario mug --seed 1 --duration 1e9 -o s2.csv"}) {
+    INFO(args);
+    one_error_line(run_workspan(args, dir.path()));
+  }
+  CHECK(std::chrono::steady_clock::now() - start < std::chrono::seconds(10));
+  CHECK_THAT(run_workspan("landmarks --help").out, Contains("20000"));
+  CHECK_THAT(run_workspan("simulate --help").out, Contains("2e7"));
+  // /dev/zero behind each kind of input path: refused, not read forever.
+  std::filesystem::create_symlink("/dev/zero", dir / "z.csv");
+  std::filesystem::create_symlink("/dev/zero", dir / "z.obj");
+  std::filesystem::create_symlink("/dev/zero", dir / "z.json");
+  for (const char* args : {"convert --in z.csv -o o.csv", "apply z.json --in s.csv -o o.csv",
+                           "landmarks --master z.obj --slave t.ply --method fibonacci -o l.csv"}) {
+    INFO(args);
+    const auto r = run_workspan(args, dir.path());
+    one_error_line(r);
+    CHECK_THAT(r.err, Contains("not a regular file"));
+  }
+}
+
+TEST_CASE("cli hardening: SIGINT and SIGTERM in the middle of a command leave no file",
+          "[cli][hardening]") {
+  const auto has_partial = [](const std::filesystem::path& dir) {
+    for (const auto& e : std::filesystem::directory_iterator(dir)) {
+      if (e.path().filename().string().find(".partial-") != std::string::npos) return true;
+    }
+    return false;
+  };
+  for (const int sig : {SIGINT, SIGTERM}) {
+    INFO(sig);
+    ScratchDir dir;
+    const pid_t pid = ::fork();
+    REQUIRE(pid >= 0);
+    if (pid == 0) {
+      // A 3e6-sample simulation writes its CSV for a second or more.
+      ::signal(SIGINT, SIG_DFL);
+      ::signal(SIGTERM, SIG_DFL);
+      if (::chdir(dir.path().c_str()) != 0) ::_exit(99);
+      const int null = ::open("/dev/null", O_WRONLY);
+      ::dup2(null, 1);
+      ::dup2(null, 2);
+      ::execl(WORKSPAN_EXE, WORKSPAN_EXE, "simulate", "--scenario", "mug", "--seed", "1",
+              "--duration", "3000", "-o", "s.csv", static_cast<char*>(nullptr));
+      ::_exit(98);
+    }
+    // Interrupt once the hidden temporary exists (within 30 s).
+    bool seen = false;
+    for (int i = 0; i < 3000 && !seen; ++i) {
+      seen = has_partial(dir.path());
+      if (!seen) ::usleep(10000);
+    }
+    ::kill(pid, sig);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    CHECK(seen);  // the signal came while the temporary existed
+    CHECK(WIFSIGNALED(status));
+    CHECK(WTERMSIG(status) == sig);  // died of the signal, after removing its temporaries
+    CHECK(dir.file_count() == 0);    // no s.csv, no .partial
+  }
+}
+
+TEST_CASE("cli hardening: control characters from the input are shown escaped",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  write_text(dir / "esc.csv", std::string("x,y,z\n1,\x1b[31m\r2,3\n"));
+  const auto r = run_workspan("convert --in esc.csv -o o.csv", dir.path());
+  one_error_line(r);
+  CHECK_THAT(r.err, Contains("\\x1b[31m"));
+  CHECK(r.err.find('\x1b') == std::string::npos);
+}
+
+TEST_CASE("cli hardening: a writer's error names the output, not its hidden temporary",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  std::filesystem::create_directory(dir / "sub");
+  write_text(dir / "sp.csv", "x,y,z,a b\n1,2,3,4\n");
+  for (const char* out : {"out.ply", "sub/out.pcd"}) {
+    INFO(out);
+    const auto r = run_workspan(std::string("convert --in sp.csv -o ") + out, dir.path());
+    one_error_line(r);  // checks that no ".partial-" is named
+    CHECK_THAT(r.err, Contains(std::string("'") + out + "'"));
+  }
+}
