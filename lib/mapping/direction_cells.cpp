@@ -52,8 +52,9 @@ int DirectionCells::cell_of(const Eigen::Vector3d& u, int K) {
   const int face = 2 * axis + (u(axis) < 0.0 ? 1 : 0);
   const double inv = 1.0 / a(axis);
   const auto index = [&](double c) {
-    const int i = int((c * inv + 1.0) * 0.5 * K);
-    return std::clamp(i, 0, K - 1);
+    const double t = (c * inv + 1.0) * 0.5 * K;
+    if (!(t >= 0.0)) return 0;  // also NaN (a direction from a non-finite point)
+    return t < double(K) ? int(t) : K - 1;
   };
   return (face * K + index(u((axis + 1) % 3))) * K + index(u((axis + 2) % 3));
 }
