@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <set>
 #include <string>
@@ -206,6 +207,16 @@ TEST_CASE("tps_sparse: the neighbour grid finds exactly the points within the ra
         REQUIRE(found == expect);
       }
     }
+  }
+}
+
+TEST_CASE("tps_sparse: the neighbour grid refuses points that span no finite box", "[tps_sparse]") {
+  Eigen::MatrixX3d P = random_points(20, 33);
+  for (const double bad : {std::numeric_limits<double>::infinity(),
+                           std::numeric_limits<double>::quiet_NaN(), 1.7e308}) {
+    P(3, 1) = bad;
+    P(4, 1) = -1.7e308;  // with 1.7e308, a span beyond the largest double
+    CHECK_THROWS_AS(workspan::NeighbourGrid(P, 0.1), workspan::InputError);
   }
 }
 

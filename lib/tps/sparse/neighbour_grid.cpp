@@ -4,6 +4,8 @@
 #include <cassert>
 #include <numeric>
 
+#include "common/error.h"
+
 namespace workspan {
 
 NeighbourGrid::NeighbourGrid(const Eigen::MatrixX3d& P, double radius) {
@@ -12,6 +14,13 @@ NeighbourGrid::NeighbourGrid(const Eigen::MatrixX3d& P, double radius) {
   if (n == 0) return;
   origin_ = P.colwise().minCoeff().transpose();
   const Eigen::Vector3d extent = P.colwise().maxCoeff().transpose() - origin_;
+  // A NaN or Inf coordinate, or a span past the largest double, has no grid (the loop below
+  // would never end).
+  if (!P.allFinite() || !extent.allFinite()) {
+    throw InputError(
+        "neighbour grid: the points span a box that is not finite (a NaN or Inf coordinate, or "
+        "coordinates too far apart for a double); remove those points");
+  }
 
   // Cells no smaller than the radius; grow them when a tiny radius over a large box would
   // need far more cells than points (memory), since a bigger cell only costs extra distance
