@@ -30,11 +30,15 @@ target_link_libraries(workspan_cholmod INTERFACE ${CHOLMOD_LIBRARY} ${SUITESPARS
 # PCL exports plain variables, and its pcl_* targets carry all of VTK in their link interface
 # (whose MPI target does not resolve in a C++-only project). Link the shared libraries of the
 # PCL modules we use by path instead: what they need comes with them. Headers are SYSTEM.
+# PCL's io library (and the VTK, OpenNI and Boost it brings) is linked only into the PCD reader
+# plugin (lib/io/pcl_plugin), loaded when a .pcd file is read: linked into the program, it cost
+# every run ~55 ms of start-up (bench/README.md, "Command line").
 set(workspan_pcl_libraries "")
-foreach(module common io filters kdtree search octree sample_consensus)
+foreach(module common filters kdtree search octree sample_consensus)
   find_library(WORKSPAN_PCL_${module} NAMES pcl_${module} REQUIRED)
   list(APPEND workspan_pcl_libraries ${WORKSPAN_PCL_${module}})
 endforeach()
+find_library(WORKSPAN_PCL_io NAMES pcl_io REQUIRED)
 add_library(workspan_pcl INTERFACE)
 target_include_directories(workspan_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
 target_link_libraries(workspan_pcl INTERFACE ${workspan_pcl_libraries} Boost::system FLANN::FLANN)

@@ -32,6 +32,10 @@ set(WORKSPAN_PYTHON_INSTALL_DIR
     "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
     CACHE STRING "Where `cmake --install` puts the Python module (relative to the prefix)")
 install(TARGETS workspan_python LIBRARY DESTINATION ${WORKSPAN_PYTHON_INSTALL_DIR})
+# The PCD reader plugin (lib/io/pcl_plugin), looked up beside the module that reads a .pcd.
+if(TARGET workspan_pcd_reader)
+  install(TARGETS workspan_pcd_reader LIBRARY DESTINATION ${WORKSPAN_PYTHON_INSTALL_DIR})
+endif()
 
 if(WORKSPAN_BUILD_TESTS)
   add_test(NAME python.pytest

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "io/points.h"
 
+#include <dlfcn.h>
 #include <unistd.h>
 #include <algorithm>
 #include <bit>
@@ -16,11 +17,11 @@
 #include <string_view>
 
 #include <pcl/PCLPointCloud2.h>
-#include <pcl/io/pcd_io.h>
 
 #include "common/csv.h"
 #include "common/error.h"
 #include "common/input.h"
+#include "io/pcl_plugin/pcd_reader.h"
 
 namespace workspan {
 
@@ -914,6 +915,33 @@ double pcd_value(const pcl::PCLPointCloud2& cloud, std::size_t point, const pcl:
   }
 }
 
+/// PCL's PCD reader, from the plugin (io/pcl_plugin/pcd_reader.cpp) loaded on first use:
+/// beside the program or module holding this code, else where the build put it.
+WorkspanPcdRead pcd_reader() {
+  static const WorkspanPcdRead read = []() -> WorkspanPcdRead {
+    std::vector<std::string> candidates;
+    Dl_info self{};
+    if (::dladdr(reinterpret_cast<void*>(&read_points), &self) != 0 && self.dli_fname) {
+      candidates.push_back(
+          (fs::path(self.dli_fname).parent_path() / WORKSPAN_PCD_PLUGIN_NAME).string());
+    }
+    candidates.emplace_back(WORKSPAN_PCD_PLUGIN_PATH);
+    std::string errors;
+    for (const std::string& c : candidates) {
+      if (void* handle = ::dlopen(c.c_str(), RTLD_NOW | RTLD_LOCAL)) {
+        if (void* f = ::dlsym(handle, "workspan_pcd_read"))
+          return reinterpret_cast<WorkspanPcdRead>(f);
+      }
+      const char* e = ::dlerror();
+      errors += std::string(errors.empty() ? "" : "; ") + (e ? e : c);
+    }
+    throw InputError("cannot read PCD files: the PCD reader plugin " WORKSPAN_PCD_PLUGIN_NAME
+                     " did not load (" +
+                     errors + "); rebuild workspan or use a .csv, .xyz or .ply file");
+  }();
+  return read;
+}
+
 PointSet read_pcd_point_set(const fs::path& path) {
   const std::string where = path.string();
   const std::string text = read_whole_file(path);
@@ -924,19 +952,11 @@ PointSet read_pcd_point_set(const fs::path& path) {
   }
   check_pcd(path, text);
   pcl::PCLPointCloud2 cloud;
-  Eigen::Vector4f origin;
-  Eigen::Quaternionf orientation;
-  int version = 0;
   int status = -1;
   std::string message;
   {
     StderrCapture capture;
-    try {
-      status = pcl::PCDReader().read(where, cloud, origin, orientation, version);
-    } catch (const std::exception& e) {
-      status = -1;
-      message = e.what();
-    }
+    status = pcd_reader()(where, cloud, message);
     const std::string printed = capture.finish();
     if (message.empty()) message = printed;
   }
