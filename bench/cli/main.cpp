@@ -1,0 +1,198 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// workspan_bench_cli: what the command line adds to the library (issue 11). `workspan tps
+// fit` on n landmark pairs, the whole process, against the library's fit_spline in this
+// process; `workspan apply` on m points, the whole process, against read_points + evaluate +
+// write_csv in this process. Median of the repeats; writes cli.csv and cli.md.
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "bench_support/report.h"
+#include "common/csv.h"
+#include "io/points.h"
+#include "mapping/mapping_file.h"
+#include "pipeline/pipeline.h"
+
+extern char** environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+double seconds_of(const std::function<void()>& f) {
+  const auto t0 = Clock::now();
+  f();
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// The workspan executable with `args`, stdout to /dev/null; wall seconds. Exits on failure.
+std::string workspan_executable = WORKSPAN_EXECUTABLE;
+
+double run_workspan(const std::vector<std::string>& args) {
+  std::vector<std::string> all{workspan_executable};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  const auto t0 = Clock::now();
+  pid_t pid = 0;
+  if (posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ) != 0) {
+    std::cerr << "workspan_bench_cli: cannot run " << argv[0] << "\n";
+    std::exit(1);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+  posix_spawn_file_actions_destroy(&actions);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    std::cerr << "workspan_bench_cli: " << argv[0] << " " << args.front() << " failed\n";
+    std::exit(1);
+  }
+  return s;
+}
+
+// n landmark pairs: points on an ellipsoid and a smooth nonlinear warp of them.
+void landmarks(Eigen::Index n, Eigen::MatrixX3d& S, Eigen::MatrixX3d& T) {
+  std::mt19937_64 rng(1);
+  std::normal_distribution<double> normal;
+  S.resize(n, 3);
+  T.resize(n, 3);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    Eigen::Vector3d u(normal(rng), normal(rng), normal(rng));
+    u.normalize();
+    const Eigen::Vector3d s = u.cwiseProduct(Eigen::Vector3d(0.19, 0.13, 0.095));
+    S.row(i) = s;
+    T.row(i) = 1.3 * s + 0.02 * (7.0 * s).array().sin().matrix() + Eigen::Vector3d(0.4, 0, 0.1);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  bool quick = false;
+  int repeats = 0;
+  fs::path out = "results/bench";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--quick") {
+      quick = true;
+    } else if (a == "--out" && i + 1 < argc) {
+      out = argv[++i];
+    } else if (a == "--workspan" && i + 1 < argc) {
+      workspan_executable = argv[++i];  // another build of the command line, e.g. an older one
+    } else if (a == "--repeats" && i + 1 < argc) {
+      repeats = std::max(1, std::atoi(argv[++i]));
+    } else {
+      std::cerr
+          << "usage: workspan_bench_cli [--quick] [--out DIR] [--repeats N] [--workspan PATH]\n";
+      return 2;
+    }
+  }
+  const Eigen::Index n_fit = quick ? 200 : 2000;
+  const Eigen::Index n_map = quick ? 100 : 1000;
+  const Eigen::Index m = quick ? 10000 : 1000000;
+  if (repeats == 0) repeats = quick ? 1 : 5;
+  fs::create_directories(out);
+  const fs::path work = out / "cli-inputs";
+  fs::create_directories(work);
+  using namespace workspan;
+
+  Eigen::MatrixX3d S, T;
+  landmarks(n_fit, S, T);
+  write_csv_points(work / "source.csv", S);
+  write_csv_points(work / "target.csv", T);
+  Eigen::MatrixX3d S2, T2;
+  landmarks(n_map, S2, T2);
+  write_mapping(work / "map.json", fit_spline(S2, T2, FitOptions{}));
+  {
+    std::mt19937_64 rng(2);
+    std::uniform_real_distribution<double> box(-0.2, 0.2);
+    Eigen::MatrixX3d P(m, 3);
+    for (Eigen::Index i = 0; i < m; ++i)
+      for (int k = 0; k < 3; ++k) P(i, k) = box(rng);
+    write_csv_points(work / "points.csv", P);
+  }
+
+  // tps fit: the library's fit alone, the in-process read + fit + write, the whole process.
+  std::vector<double> fit, fit_io, fit_cli;
+  for (int r = 0; r < repeats; ++r) {
+    Eigen::MatrixX3d A, B;
+    fit_io.push_back(seconds_of([&] {
+      A = read_points(work / "source.csv");
+      B = read_points(work / "target.csv");
+      ThinPlateSpline g = fit_spline(A, B, FitOptions{});
+      write_mapping(work / "fit-inproc.json", g);
+    }));
+    fit.push_back(seconds_of([&] { (void)fit_spline(A, B, FitOptions{}); }));
+    fit_cli.push_back(
+        run_workspan({"tps", "fit", "--source", (work / "source.csv").string(), "--target",
+                      (work / "target.csv").string(), "-o", (work / "fit-cli.json").string()}));
+  }
+  // apply: read, evaluate, write in this process, and the whole process.
+  std::vector<double> rd, ev, wr, ap_cli;
+  const Mapping g = read_map(work / "map.json");
+  for (int r = 0; r < repeats; ++r) {
+    Eigen::MatrixX3d P, Y;
+    rd.push_back(seconds_of([&] { P = read_points(work / "points.csv"); }));
+    ev.push_back(seconds_of([&] { Y = g.evaluate(P); }));
+    wr.push_back(seconds_of([&] { write_csv_points(work / "apply-inproc.csv", Y); }));
+    ap_cli.push_back(
+        run_workspan({"apply", (work / "map.json").string(), "--in", (work / "points.csv").string(),
+                      "-o", (work / "apply-cli.csv").string()}));
+  }
+  const double f = median(fit), fio = median(fit_io), fc = median(fit_cli);
+  const double r0 = median(rd), e0 = median(ev), w0 = median(wr), ac = median(ap_cli);
+  const double base = r0 + e0 + w0;
+  const double start = median([&] {
+    std::vector<double> v;
+    for (int r = 0; r < repeats; ++r) v.push_back(run_workspan({"--version"}));
+    return v;
+  }());
+
+  std::ofstream csv(out / "cli.csv");
+  csv << "command,n,m,in_process_s,cli_s,ratio,target\n";
+  csv << "tps fit," << n_fit << ",," << f << "," << fc << "," << fc / f << ",1.5\n";
+  csv << "apply," << n_map << "," << m << "," << base << "," << ac << "," << ac / base << ",1.5\n";
+  std::ofstream md(out / "cli.md");
+  using bench::fixed;
+  md << "Command line: " << workspan_executable << ". Machine: " << bench::machine()
+     << ". Median of " << repeats
+     << " runs; times in ms; `workspan --version` (start-up alone): " << fixed(1e3 * start, 1)
+     << " ms.\n\n"
+     << "| command | landmarks | points | in process | parts | whole process | ratio | target "
+        "|\n|---|--:|--:|--:|---|--:|--:|---|\n"
+     << "| tps fit | " << n_fit << " |  | " << fixed(1e3 * f, 1) << " | fit_spline "
+     << fixed(1e3 * f, 1) << "; read + fit + write " << fixed(1e3 * fio, 1) << " | "
+     << fixed(1e3 * fc, 1) << " | " << fixed(fc / f, 2)
+     << " | <= 1.5: " << (fc / f <= 1.5 ? "met" : "missed") << " |\n"
+     << "| apply | " << n_map << " | " << m << " | " << fixed(1e3 * base, 1) << " | read "
+     << fixed(1e3 * r0, 1) << ", evaluate " << fixed(1e3 * e0, 1) << ", write "
+     << fixed(1e3 * w0, 1) << " | " << fixed(1e3 * ac, 1) << " | " << fixed(ac / base, 2)
+     << " | <= 1.5: " << (ac / base <= 1.5 ? "met" : "missed") << " |\n";
+  md.close();
+  std::cout << std::ifstream(out / "cli.md").rdbuf();
+  fs::remove_all(work);
+  return 0;
+}
