@@ -23,8 +23,9 @@ std::string_view trim(std::string_view s) {
   return s;
 }
 
-std::vector<std::string_view> split_fields(std::string_view line) {
-  std::vector<std::string_view> fields;
+// The fields of `line` into `fields` (reused from line to line: no allocation per row).
+void split_fields(std::string_view line, std::vector<std::string_view>& fields) {
+  fields.clear();
   std::size_t start = 0;
   while (true) {
     const std::size_t comma = line.find(',', start);
@@ -32,7 +33,6 @@ std::vector<std::string_view> split_fields(std::string_view line) {
     if (comma == std::string_view::npos) break;
     start = comma + 1;
   }
-  return fields;
 }
 
 bool is_skipped(std::string_view line) {
@@ -81,6 +81,7 @@ CsvTable read_csv(const std::filesystem::path& path, const std::vector<std::stri
   CsvTable table;
   std::vector<double> data;
   std::unordered_set<std::string_view> names;
+  std::vector<std::string_view> fields;
   std::size_t line_number = 0;
   bool have_header = false;
   for (std::size_t pos = 0; pos < text.size();) {
@@ -104,7 +105,7 @@ CsvTable read_csv(const std::filesystem::path& path, const std::vector<std::stri
                          std::to_string(kMaxCsvColumns) + "; keep the columns you need");
       }
     }
-    const std::vector<std::string_view> fields = split_fields(line);
+    split_fields(line, fields);
     if (!have_header) {
       for (std::size_t i = 0; i < fields.size(); ++i) {
         if (fields[i].empty()) {
@@ -127,6 +128,16 @@ CsvTable read_csv(const std::filesystem::path& path, const std::vector<std::stri
         }
       }
       have_header = true;
+      // At most one row per remaining line, and a row of k numbers takes at least 2k bytes:
+      // reserve once (capped at 512 MB, untouched until used) instead of growing and copying.
+      const std::size_t rest = text.size() - std::min(pos, text.size());
+      const auto lines_left =
+          static_cast<std::size_t>(
+              std::count(text.end() - static_cast<std::ptrdiff_t>(rest), text.end(), '\n')) +
+          1;
+      const std::size_t cols = table.columns.size();
+      const std::size_t rows_bound = std::min(lines_left, rest / (2 * cols) + 1);
+      data.reserve(std::min(rows_bound * cols, std::size_t{1} << 26));
       continue;
     }
     if (fields.size() != table.columns.size()) {

@@ -46,6 +46,10 @@ std::string read_input_file(const fs::path& path, const std::string& what) {
                      "'; check that the file is readable");
   }
   std::string text;
+  // The size checked above, reserved once: no regrowth (and copy) of a large file's text.
+  std::error_code size_error;
+  const std::uintmax_t size = fs::file_size(path, size_error);
+  if (!size_error && size <= kMaxInputBytes) text.reserve(static_cast<std::size_t>(size));
   char buffer[1 << 16];
   while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
     text.append(buffer, static_cast<std::size_t>(in.gcount()));
