@@ -180,10 +180,15 @@ void write_csv(const std::filesystem::path& path, const std::vector<std::string>
   std::string text;
   for (std::size_t j = 0; j < columns.size(); ++j) text += (j ? "," : "") + columns[j];
   text += '\n';
+  // Each number straight into the text with std::to_chars, the shortest form format_double
+  // writes, without a string per number (most of them are longer than the small-string buffer).
+  char number[32];
   for (Eigen::Index i = 0; i < values.rows(); ++i) {
     for (Eigen::Index j = 0; j < values.cols(); ++j) {
       if (j) text += ',';
-      text += format_double(values(i, j));
+      const auto [end, ec] = std::to_chars(number, number + sizeof number, values(i, j));
+      (void)ec;  // 32 characters always hold the shortest form of a double
+      text.append(number, end);
     }
     text += '\n';
     if (text.size() > (1u << 20)) {
