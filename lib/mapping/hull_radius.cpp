@@ -8,14 +8,12 @@
 #include <string>
 
 #include "common/error.h"
+#include "mapping/hull_simd.h"
 
 namespace workspan {
 namespace {
 
 constexpr double kWindow = 40.0;  // beta (M - a.u) beyond this: exp < 5e-18, skipped
-constexpr int kBlock = CellLists::kBlock;
-using Block = Eigen::Array<double, kBlock, 1>;
-using ConstBlockMap = Eigen::Map<const Block>;
 
 }  // namespace
 
@@ -96,49 +94,25 @@ SmoothHullRadius::SmoothHullRadius(Eigen::MatrixX3d planes, double sharpness, Sm
 double SmoothHullRadius::inverse_radius(const Eigen::Vector3d& u, Eigen::Vector3d* grad) const {
   const std::size_t cell = std::size_t(DirectionCells::cell_of(u));
   const std::size_t first = std::size_t(cells_.first[cell]);
-  const std::size_t end = first + std::size_t(cells_.count[cell]);
-  const double* ax = cells_.x.data();
-  const double* ay = cells_.y.data();
-  const double* az = cells_.z.data();
-  // Padding repeats a live facet, so it never raises the max.
-  Block m = Block::Constant(-std::numeric_limits<double>::infinity());
-  for (std::size_t k = first; k < end; k += kBlock) {
-    const Block d = u.x() * ConstBlockMap(ax + k) + u.y() * ConstBlockMap(ay + k) +
-                    u.z() * ConstBlockMap(az + k);
-    m = m.max(d);
-  }
-  const double M = m.maxCoeff();
-  Block S = Block::Zero(), gx = Block::Zero(), gy = Block::Zero(), gz = Block::Zero();
-  Block T = Block::Zero(), tx = Block::Zero(), ty = Block::Zero(), tz = Block::Zero();
+  const std::size_t count = std::size_t(cells_.count[cell]);
   const bool outer = side_ == SmoothSide::Outer;
-  for (std::size_t k = first; k < end; k += kBlock) {
-    const Block x = ConstBlockMap(ax + k), y = ConstBlockMap(ay + k), z = ConstBlockMap(az + k);
-    const Block d = u.x() * x + u.y() * y + u.z() * z - M;  // a_f . u - M <= 0
-    if (beta_ * d.maxCoeff() < -kWindow) continue;          // all four negligible
-    const Block w = ConstBlockMap(live_.data() + k) * (beta_ * d).exp();
-    S += w;
-    gx += w * x;
-    gy += w * y;
-    gz += w * z;
-    if (outer) {  // sum w d and sum w d a, for the Boltzmann average and its gradient
-      const Block wd = w * d;
-      T += wd;
-      tx += wd * x;
-      ty += wd * y;
-      tz += wd * z;
-    }
-  }
-  const double sum = S.sum();
-  const Eigen::Vector3d mean_a = Eigen::Vector3d(gx.sum(), gy.sum(), gz.sum()) / sum;
+  const double direction[3] = {u.x(), u.y(), u.z()};
+  double sums[8];
+  // M, and the sums of w = exp(beta (a.u - M)) (and of w (a.u - M)) over the cell's facets.
+  const double M =
+      simd::hull_sums(cells_.x.data() + first, cells_.y.data() + first, cells_.z.data() + first,
+                      live_.data() + first, count, direction, beta_, kWindow, outer, sums);
+  const double sum = sums[0];
+  const Eigen::Vector3d mean_a = Eigen::Vector3d(sums[1], sums[2], sums[3]) / sum;
   if (!outer) {
     if (grad) *grad = mean_a;
     return M + std::log(sum) / beta_;
   }
   // B = M + sum w d / sum w; with p = w / sum w and e = d - mean d:
   // dB/du = sum p a (1 + beta e) = mean_a + beta (sum p d a - mean_d mean_a).
-  const double mean_d = T.sum() / sum;
+  const double mean_d = sums[4] / sum;
   if (grad) {
-    const Eigen::Vector3d mean_da = Eigen::Vector3d(tx.sum(), ty.sum(), tz.sum()) / sum;
+    const Eigen::Vector3d mean_da = Eigen::Vector3d(sums[5], sums[6], sums[7]) / sum;
     *grad = mean_a + beta_ * (mean_da - mean_d * mean_a);
   }
   return M + mean_d;

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <string>
 
 #include "common/error.h"
 #include "mapping/hull_radius.h"
@@ -17,6 +18,7 @@
 #include "mapping/mapping_file.h"
 #include "mapping/radial.h"
 #include "support/support.h"
+#include "tps/simd.h"
 
 using namespace workspan;
 
@@ -372,36 +374,41 @@ TEST_CASE("hull radius: the cell tables skip nothing that counts (many facets, e
     A.row(f) = (n / n.dot(axes.cwiseProduct(v))).transpose();
   }
   const Eigen::MatrixX3d D = fibonacci(20000);
-  for (double beta : {30.0, 400.0}) {
-    for (SmoothSide side : {SmoothSide::Inner, SmoothSide::Outer}) {
-      const SmoothHullRadius h(A, beta, side);
-      double worst = 0.0, worst_grad = 0.0;
-      for (Eigen::Index i = 0; i < D.rows(); ++i) {
-        const Eigen::Vector3d u = D.row(i).transpose();
-        // The reference: every facet, no table.
-        const Eigen::ArrayXd d = (A * u).array();
-        const double M = d.maxCoeff();
-        const Eigen::ArrayXd w = (beta * (d - M)).exp();
-        const Eigen::Vector3d mean_a = (A.transpose() * w.matrix()) / w.sum();
-        double ref;
-        Eigen::Vector3d ref_grad;
-        if (side == SmoothSide::Inner) {
-          ref = M + std::log(w.sum()) / beta;
-          ref_grad = mean_a;
-        } else {
-          const double mean_d = (w * (d - M)).sum() / w.sum();
-          ref = M + mean_d;
-          const Eigen::Vector3d mean_da = (A.transpose() * (w * (d - M)).matrix()) / w.sum();
-          ref_grad = mean_a + beta * (mean_da - mean_d * mean_a);
+  // Every instruction set this CPU runs (mapping/hull_simd.h), against the same reference.
+  for (const std::string& target : simd::available_targets()) {
+    simd::select_target(target);
+    for (double beta : {30.0, 400.0}) {
+      for (SmoothSide side : {SmoothSide::Inner, SmoothSide::Outer}) {
+        const SmoothHullRadius h(A, beta, side);
+        double worst = 0.0, worst_grad = 0.0;
+        for (Eigen::Index i = 0; i < D.rows(); ++i) {
+          const Eigen::Vector3d u = D.row(i).transpose();
+          // The reference: every facet, no table.
+          const Eigen::ArrayXd d = (A * u).array();
+          const double M = d.maxCoeff();
+          const Eigen::ArrayXd w = (beta * (d - M)).exp();
+          const Eigen::Vector3d mean_a = (A.transpose() * w.matrix()) / w.sum();
+          double ref;
+          Eigen::Vector3d ref_grad;
+          if (side == SmoothSide::Inner) {
+            ref = M + std::log(w.sum()) / beta;
+            ref_grad = mean_a;
+          } else {
+            const double mean_d = (w * (d - M)).sum() / w.sum();
+            ref = M + mean_d;
+            const Eigen::Vector3d mean_da = (A.transpose() * (w * (d - M)).matrix()) / w.sum();
+            ref_grad = mean_a + beta * (mean_da - mean_d * mean_a);
+          }
+          Eigen::Vector3d grad;
+          const double got = h.inverse_radius(u, &grad);
+          worst = std::max(worst, std::abs(got - ref) / ref);
+          worst_grad = std::max(worst_grad, (grad - ref_grad).norm() / ref_grad.norm());
         }
-        Eigen::Vector3d grad;
-        const double got = h.inverse_radius(u, &grad);
-        worst = std::max(worst, std::abs(got - ref) / ref);
-        worst_grad = std::max(worst_grad, (grad - ref_grad).norm() / ref_grad.norm());
+        CAPTURE(target, beta, side == SmoothSide::Inner);
+        CHECK(worst <= 1e-14);
+        CHECK(worst_grad <= 1e-12);
       }
-      CAPTURE(beta, side == SmoothSide::Inner);
-      CHECK(worst <= 1e-14);
-      CHECK(worst_grad <= 1e-12);
     }
   }
+  simd::select_target("auto");
 }

@@ -1,0 +1,94 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// mapping/hull_simd.h, compiled once per target through hwy/foreach_target.h (tps/simd.cpp
+// explains the scheme).
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "mapping/hull_simd.cpp"
+// clang-format off
+#include <hwy/foreach_target.h>  // must come before highway.h
+#include <hwy/highway.h>
+#include <hwy/contrib/math/math-inl.h>
+// clang-format on
+
+#include <limits>
+
+#include "mapping/hull_simd.h"
+
+HWY_BEFORE_NAMESPACE();
+namespace workspan::simd::HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+double HullSums(const double* ax, const double* ay, const double* az, const double* live,
+                std::size_t n, const double* u, double beta, double window, bool outer,
+                double* sums) {
+  const hn::ScalableTag<double> d;
+  using V = hn::Vec<decltype(d)>;
+  const std::size_t N = hn::Lanes(d);
+  const V ux = hn::Set(d, u[0]), uy = hn::Set(d, u[1]), uz = hn::Set(d, u[2]);
+  const V neg_inf = hn::Set(d, -std::numeric_limits<double>::infinity());
+  const auto dots = [&](std::size_t k, std::size_t count, V& x, V& y, V& z, V& l) {
+    if (count >= N) {
+      x = hn::LoadU(d, ax + k);
+      y = hn::LoadU(d, ay + k);
+      z = hn::LoadU(d, az + k);
+      l = hn::LoadU(d, live + k);
+      return hn::MulAdd(uz, z, hn::MulAdd(uy, y, hn::Mul(ux, x)));
+    }
+    const auto m = hn::FirstN(d, count);  // the last, partial vector: the rest reads as 0
+    x = hn::MaskedLoad(m, d, ax + k);
+    y = hn::MaskedLoad(m, d, ay + k);
+    z = hn::MaskedLoad(m, d, az + k);
+    l = hn::MaskedLoad(m, d, live + k);
+    return hn::IfThenElse(m, hn::MulAdd(uz, z, hn::MulAdd(uy, y, hn::Mul(ux, x))), neg_inf);
+  };
+  V x, y, z, l;
+  V m = neg_inf;
+  for (std::size_t k = 0; k < n; k += N) m = hn::Max(m, dots(k, n - k, x, y, z, l));
+  const double M = hn::GetLane(hn::MaxOfLanes(d, m));
+  const V vM = hn::Set(d, M), vbeta = hn::Set(d, beta);
+  const double cut = -window / beta;  // d - M below this: negligible
+  V S = hn::Zero(d), gx = hn::Zero(d), gy = hn::Zero(d), gz = hn::Zero(d);
+  V T = hn::Zero(d), tx = hn::Zero(d), ty = hn::Zero(d), tz = hn::Zero(d);
+  for (std::size_t k = 0; k < n; k += N) {
+    const V e = hn::Sub(dots(k, n - k, x, y, z, l), vM);    // d - M <= 0 (-inf past the end)
+    if (hn::GetLane(hn::MaxOfLanes(d, e)) < cut) continue;  // every lane negligible
+    const V w = hn::Mul(l, hn::Exp(d, hn::Max(hn::Mul(vbeta, e), hn::Set(d, -700.0))));
+    S = hn::Add(S, w);
+    gx = hn::MulAdd(w, x, gx);
+    gy = hn::MulAdd(w, y, gy);
+    gz = hn::MulAdd(w, z, gz);
+    if (outer) {
+      const V we = hn::Mul(w, hn::IfThenZeroElse(hn::IsInf(e), e));
+      T = hn::Add(T, we);
+      tx = hn::MulAdd(we, x, tx);
+      ty = hn::MulAdd(we, y, ty);
+      tz = hn::MulAdd(we, z, tz);
+    }
+  }
+  const auto sum = [&](V v) { return hn::GetLane(hn::SumOfLanes(d, v)); };
+  sums[0] = sum(S);
+  sums[1] = sum(gx);
+  sums[2] = sum(gy);
+  sums[3] = sum(gz);
+  sums[4] = sum(T);
+  sums[5] = sum(tx);
+  sums[6] = sum(ty);
+  sums[7] = sum(tz);
+  return M;
+}
+
+}  // namespace workspan::simd::HWY_NAMESPACE
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace workspan::simd {
+
+HWY_EXPORT(HullSums);
+
+double hull_sums(const double* ax, const double* ay, const double* az, const double* live,
+                 std::size_t n, const double u[3], double beta, double window, bool outer,
+                 double sums[8]) {
+  return HWY_DYNAMIC_DISPATCH(HullSums)(ax, ay, az, live, n, u, beta, window, outer, sums);
+}
+
+}  // namespace workspan::simd
+#endif  // HWY_ONCE
