@@ -11,6 +11,7 @@
 
 #include "common/error.h"
 #include "common/input.h"
+#include "common/output.h"
 
 namespace workspan {
 
@@ -174,10 +175,8 @@ CsvTable read_csv(const std::filesystem::path& path, const std::vector<std::stri
 void write_csv(const std::filesystem::path& path, const std::vector<std::string>& columns,
                const Eigen::Ref<const Eigen::MatrixXd>& values) {
   assert(values.cols() == static_cast<Eigen::Index>(columns.size()));
-  std::ofstream out(path, std::ios::binary);
-  if (!out)
-    throw InputError("cannot write '" + path.string() + "'; check the folder's permissions");
-  std::string text;
+  ChunkedWriter w(path);
+  std::string& text = w.text;
   for (std::size_t j = 0; j < columns.size(); ++j) text += (j ? "," : "") + columns[j];
   text += '\n';
   // Each number straight into the text with std::to_chars, the shortest form format_double
@@ -191,14 +190,9 @@ void write_csv(const std::filesystem::path& path, const std::vector<std::string>
       text.append(number, end);
     }
     text += '\n';
-    if (text.size() > (1u << 20)) {
-      out << text;
-      text.clear();
-    }
+    w.row_done();
   }
-  out << text;
-  out.flush();
-  if (!out) throw InputError("cannot write '" + path.string() + "': disk full or write error");
+  w.finish();
 }
 
 Eigen::MatrixX3d read_csv_points(const std::filesystem::path& path) {

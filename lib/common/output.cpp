@@ -207,4 +207,21 @@ void write_text_file(const std::filesystem::path& path, const std::string& text)
   }
 }
 
+ChunkedWriter::ChunkedWriter(const std::filesystem::path& path)
+    : path_(path), out_(path, std::ios::binary) {
+  if (!out_)
+    throw InputError("cannot write '" + path.string() + "'; check the folder's permissions");
+}
+
+void ChunkedWriter::flush() {
+  out_ << text;
+  text.clear();
+}
+
+void ChunkedWriter::finish() {
+  flush();
+  out_.flush();
+  if (!out_) throw InputError("cannot write '" + path_.string() + "': disk full or write error");
+}
+
 }  // namespace workspan

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <string>
 #include <vector>
@@ -55,5 +56,24 @@ void write_atomically(const std::filesystem::path& path,
 /// Write `text` to `path` (typically a staged output) as it is, or throw InputError naming
 /// the file when it cannot be written (a full disk, a vanished folder).
 void write_text_file(const std::filesystem::path& path, const std::string& text);
+
+/// A file written through a text buffer, about 1 MiB at a time, every write checked: the
+/// constructor throws InputError naming the file when it cannot be opened, finish() when the
+/// writes failed (a full disk). Append to `text`, call row_done() after each row.
+class ChunkedWriter {
+ public:
+  explicit ChunkedWriter(const std::filesystem::path& path);
+  std::string text;
+  void row_done() {
+    if (text.size() > kChunk) flush();
+  }
+  void finish();
+
+ private:
+  static constexpr std::size_t kChunk = std::size_t(1) << 20;
+  void flush();
+  std::filesystem::path path_;
+  std::ofstream out_;
+};
 
 }  // namespace workspan

@@ -21,6 +21,7 @@
 #include "common/csv.h"
 #include "common/error.h"
 #include "common/input.h"
+#include "common/output.h"
 #include "io/pcl_plugin/pcd_reader.h"
 
 namespace workspan {
@@ -183,21 +184,14 @@ PointSet read_xyz_point_set(const fs::path& path) {
 }
 
 void write_xyz_point_set(const fs::path& path, const PointSet& s) {
-  std::ofstream out(path, std::ios::binary);
-  if (!out)
-    throw InputError("cannot write '" + path.string() + "'; check the folder's permissions");
-  std::string text;
+  ChunkedWriter w(path);
+  std::string& text = w.text;
   for (Eigen::Index i = 0; i < s.positions.rows(); ++i) {
     text += format_double(s.positions(i, 0)) + ' ' + format_double(s.positions(i, 1)) + ' ' +
             format_double(s.positions(i, 2)) + '\n';
-    if (text.size() > (1u << 20)) {
-      out << text;
-      text.clear();
-    }
+    w.row_done();
   }
-  out << text;
-  out.flush();
-  if (!out) throw InputError("cannot write '" + path.string() + "': disk full or write error");
+  w.finish();
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -585,10 +579,9 @@ void check_property_names(const fs::path& path, const PointSet& s) {
 
 void write_ply_point_set(const fs::path& path, const PointSet& s, bool binary) {
   check_property_names(path, s);
-  std::ofstream out(path, std::ios::binary);
-  if (!out)
-    throw InputError("cannot write '" + path.string() + "'; check the folder's permissions");
-  std::string text = "ply\nformat ";
+  ChunkedWriter w(path);
+  std::string& text = w.text;
+  text = "ply\nformat ";
   text += binary ? "binary_little_endian 1.0\n" : "ascii 1.0\n";
   text += "comment written by workspan\nelement vertex " + std::to_string(s.positions.rows()) +
           "\nproperty double x\nproperty double y\nproperty double z\n";
@@ -609,14 +602,9 @@ void write_ply_point_set(const fs::path& path, const PointSet& s, bool binary) {
       }
     }
     if (!binary) text += '\n';
-    if (text.size() > (1u << 20)) {
-      out << text;
-      text.clear();
-    }
+    w.row_done();
   }
-  out << text;
-  out.flush();
-  if (!out) throw InputError("cannot write '" + path.string() + "': disk full or write error");
+  w.finish();
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1009,9 +997,7 @@ void write_pcd_point_set(const fs::path& path, const PointSet& s) {
   // Written here, not by PCL's PCDWriter::writeBinary: that one writes through a memory map,
   // and a full disk then kills the process with SIGBUS instead of failing a write.
   check_property_names(path, s);
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out)
-    throw InputError("cannot write '" + path.string() + "'; check the folder's permissions");
+  ChunkedWriter w(path);
   const auto cols = static_cast<std::size_t>(3 + s.extra.cols());
   std::string fields = "x y z", sizes, types, counts;
   for (const std::string& name : s.extra_names) fields += " " + name;
@@ -1021,9 +1007,10 @@ void write_pcd_point_set(const fs::path& path, const PointSet& s) {
     counts += j ? " 1" : "1";
   }
   const std::string n = std::to_string(s.positions.rows());
-  std::string text = "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS " + fields +
-                     "\nSIZE " + sizes + "\nTYPE " + types + "\nCOUNT " + counts + "\nWIDTH " + n +
-                     "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + n + "\nDATA binary\n";
+  std::string& text = w.text;
+  text = "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS " + fields + "\nSIZE " +
+         sizes + "\nTYPE " + types + "\nCOUNT " + counts + "\nWIDTH " + n +
+         "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + n + "\nDATA binary\n";
   for (Eigen::Index i = 0; i < s.positions.rows(); ++i) {
     for (std::size_t j = 0; j < cols; ++j) {
       const double v = j < 3 ? s.positions(i, static_cast<Eigen::Index>(j))
@@ -1033,14 +1020,9 @@ void write_pcd_point_set(const fs::path& path, const PointSet& s) {
       if constexpr (std::endian::native == std::endian::big) std::reverse(b, b + 8);
       text.append(reinterpret_cast<const char*>(b), 8);
     }
-    if (text.size() > (1u << 20)) {
-      out << text;
-      text.clear();
-    }
+    w.row_done();
   }
-  out << text;
-  out.flush();
-  if (!out) throw InputError("cannot write '" + path.string() + "': disk full or write error");
+  w.finish();
 }
 
 }  // namespace
