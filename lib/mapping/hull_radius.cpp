@@ -11,25 +11,30 @@
 #include "mapping/hull_simd.h"
 
 namespace workspan {
-namespace {
-
-constexpr double kWindow = 40.0;  // beta (M - a.u) beyond this: exp < 5e-18, skipped
-
-}  // namespace
-
-SmoothHullRadius::SmoothHullRadius(Eigen::MatrixX3d planes, double sharpness, SmoothSide side)
-    : planes_(std::move(planes)), beta_(sharpness), side_(side) {
+SmoothHullRadius::SmoothHullRadius(Eigen::MatrixX3d planes, double sharpness, SmoothSide side,
+                                   double window, int cells_per_edge)
+    : planes_(std::move(planes)),
+      beta_(sharpness),
+      window_(window),
+      cells_per_edge_(cells_per_edge),
+      side_(side) {
   if (!(beta_ > 0.0) || !std::isfinite(beta_) || planes_.rows() == 0 || !planes_.allFinite()) {
     throw InputError(
         "smooth hull radius: needs at least one finite facet plane and a finite "
         "sharpness > 0");
+  }
+  if (cells_per_edge_ != 4 && cells_per_edge_ != 8 && cells_per_edge_ != DirectionCells::kCells)
+    throw InputError("smooth hull radius: cells per edge must be 4, 8 or 16");
+  if (!(window_ >= 10.0 && window_ <= 50.0)) {
+    throw InputError("smooth hull radius: the window " + std::to_string(window_) +
+                     " must lie in [10, 50]");
   }
   // Facet f matters at u only if a_f.u >= max_g a_g.u - window / beta, so only if
   // (a_f - a_best).u >= -window / beta for the best facet at a cell's centre c; over the cell
   // (|u - c| <= delta) that needs gap = (a_best - a_f).c <= window / beta + |a_f - a_best| delta.
   // Coarse maps first, the coarsest over every facet; then each finer cell over the list of the
   // coarser cell that holds it (whatever can matter in a cell can in every cell holding it).
-  const double window = kWindow / beta_;
+  const double span = window_ / beta_;
   const Eigen::Index F = planes_.rows();
   const std::size_t nf = std::size_t(F);
   std::vector<double> px(nf), py(nf), pz(nf), n2(nf);
@@ -55,7 +60,7 @@ SmoothHullRadius::SmoothHullRadius(Eigen::MatrixX3d planes, double sharpness, Sm
     kept.clear();
     for (std::size_t k = 0; k < pool.size(); ++k) {
       const std::size_t f = std::size_t(pool[k]);
-      const double over = M - dots[k] - window;
+      const double over = M - dots[k] - span;
       if (over > 0.0 &&
           over * over > (n2[f] + b2 - 2.0 * (px[f] * bx + py[f] * by + pz[f] * bz)) * d2)
         continue;
@@ -65,26 +70,28 @@ SmoothHullRadius::SmoothHullRadius(Eigen::MatrixX3d planes, double sharpness, Sm
     out.resize(kept.size());
     for (std::size_t k = 0; k < kept.size(); ++k) out[k] = kept[k].second;
   };
-  // Coarse maps of 4 and 8 cells per face edge narrow the pool for the fine one.
+  // Coarse maps of 4 and 8 cells per face edge narrow the pool for the finer ones; the last
+  // level (cells_per_edge) keeps its lists, sorted.
   static const DirectionCells coarse4 = DirectionCells::build(4),
                               coarse8 = DirectionCells::build(8);
-  std::vector<std::vector<int>> pools4(std::size_t(coarse4.radius.size()));
-  std::vector<int> all(std::size_t(planes_.rows()));
-  for (std::size_t f = 0; f < all.size(); ++f) all[f] = int(f);
-  for (Eigen::Index cell = 0; cell < coarse4.radius.size(); ++cell)
-    select(all, coarse4.centres.col(cell), coarse4.radius(cell), false, pools4[std::size_t(cell)]);
-  std::vector<std::vector<int>> pools8(std::size_t(coarse8.radius.size()));
-  for (Eigen::Index cell = 0; cell < coarse8.radius.size(); ++cell) {
-    const Eigen::Vector3d c = coarse8.centres.col(cell);
-    select(pools4[std::size_t(DirectionCells::cell_of(c, 4))], c, coarse8.radius(cell), false,
-           pools8[std::size_t(cell)]);
-  }
   const DirectionCells& fine = DirectionCells::get();
-  std::vector<std::vector<int>> candidates(std::size_t(DirectionCells::kCount));
-  for (int cell = 0; cell < DirectionCells::kCount; ++cell) {
-    const Eigen::Vector3d c = fine.centres.col(cell);
-    select(pools8[std::size_t(DirectionCells::cell_of(c, 8))], c, fine.radius(cell), true,
-           candidates[std::size_t(cell)]);
+  const DirectionCells* levels[3] = {&coarse4, &coarse8, &fine};
+  const int per_edge[3] = {4, 8, DirectionCells::kCells};
+  std::vector<std::vector<int>> pools(1), candidates;
+  pools[0].resize(std::size_t(planes_.rows()));
+  for (std::size_t f = 0; f < pools[0].size(); ++f) pools[0][f] = int(f);
+  for (int level = 0; level < 3; ++level) {
+    const DirectionCells& map = *levels[level];
+    const bool last = per_edge[level] == cells_per_edge_;
+    candidates.assign(std::size_t(map.radius.size()), {});
+    for (Eigen::Index cell = 0; cell < map.radius.size(); ++cell) {
+      const Eigen::Vector3d c = map.centres.col(cell);
+      const std::size_t parent =
+          level == 0 ? 0 : std::size_t(DirectionCells::cell_of(c, per_edge[level - 1]));
+      select(pools[parent], c, map.radius(cell), last, candidates[std::size_t(cell)]);
+    }
+    if (last) break;
+    pools.swap(candidates);
   }
   cells_ = CellLists(planes_, candidates);
   live_.resize(cells_.index.size());
@@ -92,7 +99,7 @@ SmoothHullRadius::SmoothHullRadius(Eigen::MatrixX3d planes, double sharpness, Sm
 }
 
 double SmoothHullRadius::inverse_radius(const Eigen::Vector3d& u, Eigen::Vector3d* grad) const {
-  const std::size_t cell = std::size_t(DirectionCells::cell_of(u));
+  const std::size_t cell = std::size_t(DirectionCells::cell_of(u, cells_per_edge_));
   const std::size_t first = std::size_t(cells_.first[cell]);
   const std::size_t count = std::size_t(cells_.count[cell]);
   const bool outer = side_ == SmoothSide::Outer;
@@ -101,7 +108,7 @@ double SmoothHullRadius::inverse_radius(const Eigen::Vector3d& u, Eigen::Vector3
   // M, and the sums of w = exp(beta (a.u - M)) (and of w (a.u - M)) over the cell's facets.
   const double M =
       simd::hull_sums(cells_.x.data() + first, cells_.y.data() + first, cells_.z.data() + first,
-                      live_.data() + first, count, direction, beta_, kWindow, outer, sums);
+                      live_.data() + first, count, direction, beta_, window_, outer, sums);
   const double sum = sums[0];
   const Eigen::Vector3d mean_a = Eigen::Vector3d(sums[1], sums[2], sums[3]) / sum;
   if (!outer) {
@@ -176,10 +183,17 @@ Eigen::MatrixX3d hull_planes(const TriangleMesh& boundary, const Eigen::Vector3d
   planes.conservativeResize(kept, 3);
   if (kept < 4)
     throw InputError("the boundary has fewer than 4 facet planes; it encloses no volume");
-  // Convex: every vertex on the inner side of every plane (a_f . q <= 1).
-  const Eigen::MatrixXd side = Q * planes.transpose();
-  Eigen::Index v = 0, f = 0;
-  const double worst = side.maxCoeff(&v, &f);
+  // Convex: every vertex on the inner side of every plane (a_f . q <= 1). Plane by plane, not
+  // as one #V by #F product: that matrix is megabytes of fresh pages for a dense hull.
+  Eigen::Index v = 0;
+  double worst = -std::numeric_limits<double>::infinity();
+  for (Eigen::Index f = 0; f < kept; ++f) {
+    const double ax = planes(f, 0), ay = planes(f, 1), az = planes(f, 2);
+    for (Eigen::Index i = 0; i < Q.rows(); ++i) {
+      const double side = ax * Q(i, 0) + ay * Q(i, 1) + az * Q(i, 2);
+      if (side > worst) worst = side, v = i;
+    }
+  }
   if (worst > 1.0 + 1e3 * tolerance) {
     throw InputError("the boundary is not convex: vertex " + std::to_string(v) +
                      " lies outside the plane of one of its facets; the hull variant of the "

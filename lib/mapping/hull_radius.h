@@ -22,12 +22,15 @@
 // smooth (C-infinity), so a radial map built from them has a continuous Jacobian everywhere;
 // the radial model rounds the master hull outward and the slave hull inward, so that the
 // master boundary lands inside the slave boundary.
-// Facets far below the max (beta (M - a_f . u) > 40: each one's share is below 5e-18) are
-// skipped: a cube map of cells over the sphere of directions (direction_cells.h) keeps, per
-// cell, the facets that can come within that window anywhere in the cell, nearest first, and
-// an evaluation takes the exponential only of the blocks of four that reach the window, so it
-// allocates nothing and visits a few dozen facets. The skipped terms change h by less than a
-// double's rounding.
+// Facets far below the max (beta (M - a_f . u) > W, the window: with the default W = 40 each
+// one's share is below 5e-18) are skipped: a cube map of cells over the sphere of directions
+// (direction_cells.h) keeps, per cell, the facets that can come within that window anywhere in the
+// cell, nearest first, and an evaluation takes the exponential only of the blocks of four that
+// reach the window, so it allocates nothing and visits a few dozen facets. With W = 40 the skipped
+// terms change h by less than a double's rounding; a smaller W visits fewer facets and makes h
+// piecewise smooth, with steps of about (facets skipped) e^-W / beta where a cell's list ends (W =
+// 25: about 1e-11 of h). Either way h keeps to its side of the polytope: a log-sum-exp over a
+// subset holding the largest term is still >= the max, and any weighted average is <= it.
 #pragma once
 
 #include <Eigen/Core>
@@ -50,7 +53,13 @@ class SmoothHullRadius {
   /// @param[in] planes     #F by 3 rows a_f = n_f / d_f (the polytope's facets in the frame
   ///                       whose origin is the ray origin); see hull_planes()
   /// @param[in] sharpness  beta > 0, in the units of 1 / rho
-  SmoothHullRadius(Eigen::MatrixX3d planes, double sharpness, SmoothSide side = SmoothSide::Inner);
+  /// @param[in] window     W in [10, 50]: facets with beta (M - a_f . u) > W are skipped
+  /// @param[in] cells_per_edge  the cube map's resolution, 4, 8 or 16: a wide window (low
+  ///                       sharpness) puts most facets of a cell's list in every cell
+  ///                       around it, so fewer, larger cells cost the evaluation little and
+  ///                       the tables far less memory
+  SmoothHullRadius(Eigen::MatrixX3d planes, double sharpness, SmoothSide side = SmoothSide::Inner,
+                   double window = 40.0, int cells_per_edge = DirectionCells::kCells);
 
   /// h(u) = 1 / rho~(u) for a unit direction u, and its gradient dh/du (ambient, in `grad`
   /// when not null). Allocates nothing.
@@ -63,6 +72,8 @@ class SmoothHullRadius {
  private:
   Eigen::MatrixX3d planes_;
   double beta_ = 0.0;
+  double window_ = 40.0;
+  int cells_per_edge_ = DirectionCells::kCells;
   SmoothSide side_ = SmoothSide::Inner;
   // Per cube-map cell, the facets that can come within the window anywhere in the cell,
   // nearest first (at the cell's centre); live_ is 1 for a facet, 0 for padding.

@@ -18,6 +18,7 @@ using nlohmann::json;
 constexpr const char* kFormat = "workspan-mapping";
 constexpr int kTpsVersion = 1;    // the paper's spline: what every workspan reads
 constexpr int kModelVersion = 2;  // the fold-free models (mapping/mapping.h)
+constexpr int kShellVersion = 3;  // version 2 with the radial hull variant's shell profile
 
 // NaN (an unknown diagnostic) is written as null.
 json number(double v) {
@@ -122,7 +123,12 @@ json model_json(const Mapping& mapping) {
     j.update(spline_members(*t, true));
     return j;
   }
-  j["version"] = kModelVersion;
+  const RadialMap* radial = mapping.radial();
+  const bool shell = radial && !radial->parts().hulls.empty() &&
+                     radial->parts().hulls.profile == RadialProfile::Shell;
+  // A version 2 reader would evaluate a shell map with the core profile: a new version makes
+  // it refuse the file instead.
+  j["version"] = shell ? kShellVersion : kModelVersion;
   j["model"] = map_model_name(mapping.model());
   j["units"] = "m";
   if (const RadialMap* r = mapping.radial()) {
@@ -139,6 +145,12 @@ json model_json(const Mapping& mapping) {
                     {"sharpness", p.hulls.sharpness},
                     {"margin", p.hulls.margin},
                     {"correction_support", p.hulls.correction_support}};
+      if (shell) {
+        j["hulls"]["profile"] = "shell";
+        j["hulls"]["master_sharpness"] = p.hulls.master_sharpness;
+        j["hulls"]["shell_start"] = p.hulls.shell_start;
+        j["hulls"]["shell_peak"] = p.hulls.shell_peak;
+      }
     }
   } else {
     json steps = json::array();
@@ -227,10 +239,10 @@ json parse_mapping_json(const std::string& text, const Reader& r) {
     r.fail("not a workspan mapping file (no \"format\": \"workspan-mapping\")");
   }
   const json& version = r.field(j, "version", "");
-  if (!version.is_number_integer() ||
-      (version.get<long long>() != kTpsVersion && version.get<long long>() != kModelVersion)) {
+  if (!version.is_number_integer() || version.get<long long>() < kTpsVersion ||
+      version.get<long long>() > kShellVersion) {
     r.fail("mapping file version " + version.dump() + " is not supported (this workspan reads " +
-           "versions " + std::to_string(kTpsVersion) + " and " + std::to_string(kModelVersion) +
+           "versions " + std::to_string(kTpsVersion) + " to " + std::to_string(kShellVersion) +
            ")");
   }
   const json& units = r.field(j, "units", "");
@@ -244,10 +256,10 @@ MapModel model_of(const json& j, const Reader& r) {
   if (model.is_string()) {
     const std::string m = model.get<std::string>();
     if (m == "radial") return MapModel::Radial;
-    if (m == "flow") return MapModel::Flow;
+    if (m == "flow" && j["version"].get<long long>() == kModelVersion) return MapModel::Flow;
   }
   r.fail("field \"model\" = " + model.dump() +
-         " is not a model this workspan knows (radial or flow in version 2)");
+         " is not a model this workspan knows (radial or flow in versions 2 and 3)");
 }
 
 Eigen::Vector3d vector3(const json& v, const std::string& where, const Reader& r) {
@@ -365,7 +377,25 @@ RadialMap radial_from_json(const json& j, const Reader& r) {
         !(p.hulls.sharpness > 0.0)) {
       r.fail("field \"hulls\" needs planes on both sides and a sharpness > 0");
     }
+    p.hulls.profile = RadialProfile::Core;
+    if (j["version"].get<long long>() == kShellVersion) {
+      if (r.field(*h, "profile", "hulls.") != "shell")
+        r.fail("field \"hulls.profile\" must be \"shell\" in version 3");
+      p.hulls.profile = RadialProfile::Shell;
+      p.hulls.master_sharpness =
+          r.finite(r.field(*h, "master_sharpness", "hulls."), "hulls.master_sharpness");
+      p.hulls.shell_start = r.finite(r.field(*h, "shell_start", "hulls."), "hulls.shell_start");
+      p.hulls.shell_peak = r.finite(r.field(*h, "shell_peak", "hulls."), "hulls.shell_peak");
+      if (!(p.hulls.master_sharpness > 0.0) ||
+          !(p.hulls.shell_start > 0.0 && p.hulls.shell_start < p.hulls.shell_peak &&
+            p.hulls.shell_peak < 1.0))
+        r.fail(
+            "field \"hulls\": master_sharpness must be > 0 and 0 < shell_start < "
+            "shell_peak < 1");
+    }
   }
+  if (j["version"].get<long long>() == kShellVersion && p.hulls.empty())
+    r.fail("version 3 is a radial map with hulls; field \"hulls\" is missing");
   landmarks_from_json(j, r, p.source, p.target);
   return RadialMap(std::move(p));
 }
@@ -445,8 +475,9 @@ ThinPlateSpline parse_mapping(const std::string& text, const std::string& name) 
   const json j = parse_mapping_json(text, r);
   const MapModel model = model_of(j, r);
   if (model != MapModel::Tps) {
-    throw InputError(name + ": holds a " + map_model_name(model) +
-                     " mapping (version 2), not a thin plate spline; read it with read_map "
+    throw InputError(name + ": holds a " + map_model_name(model) + " mapping (version " +
+                     j["version"].dump() +
+                     "), not a thin plate spline; read it with read_map "
                      "(mapping/mapping_file.h), which evaluates every model");
   }
   return spline_from_json(j, r);

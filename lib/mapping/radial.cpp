@@ -24,6 +24,13 @@ using ConstBlockMap = Eigen::Map<const Block>;
 // The spherical spline f(u) = sum_j c_j |u - u_j|^3 + p0 + p.u and its ambient gradient.
 using SplineValue = RadialMap::LogStretch;
 
+// The shell profile's master hull skips facets beyond this window (hull_radius.h): its lower
+// sharpness would otherwise put several times more facets in every sum, for terms below 1e-11.
+constexpr double kShellMasterWindow = 25.0;
+// ... and its cube map has 8 cells per edge: at that window most of a cell's facets are in
+// every cell around it, and 16 per edge would take 4 times the memory and 3 times the build.
+constexpr int kShellMasterCells = 8;
+
 // Smoothstep core blend: H = psi'(r) and psi(r) / r for t = r / eps (radial.h).
 struct Blend {
   double H = 1.0;           // psi'
@@ -40,6 +47,52 @@ Blend blend(double r, double eps) {
     b.psi_over_r = 1.0 - 0.5 * eps / r;
   }
   return b;
+}
+
+}  // namespace
+
+// The shell ramp (radial.h): H = Psi' rises from 0 to 1 over [a, b] and falls to h1 over
+// [b, 1], both by smoothsteps, and stays h1 beyond; h1 = Psi(1) = (1 - a) / (1 + b), so that
+// dR/dr on the boundary is R / r there, the stretch of the two radii.
+ShellRamp::ShellRamp(double a, double b) : a_(a), b_(b), h1_((1.0 - a) / (1.0 + b)) {}
+
+ShellRamp::Value ShellRamp::operator()(double t) const {
+  Value out;
+  if (t <= a_) return out;
+  const double k = 1.0 - h1_;
+  if (t < b_) {
+    const double w = b_ - a_, x = (t - a_) / w;
+    out.Psi = w * x * x * x * (1.0 - 0.5 * x);
+    out.H = x * x * (3.0 - 2.0 * x);
+  } else if (t < 1.0) {
+    const double w = 1.0 - b_, y = (t - b_) / w;
+    out.Psi = 0.5 * (b_ - a_) + w * (y - k * y * y * y * (1.0 - 0.5 * y));
+    out.H = 1.0 - k * y * y * (3.0 - 2.0 * y);
+  } else {
+    out.Psi = h1_ * t;  // Psi(1) = h1, slope h1
+    out.H = h1_;
+  }
+  return out;
+}
+
+namespace {
+
+// The smooth floor that keeps s = s0 + D above 0: D itself down to -s0 / 2, then an
+// exponential approach to -s0 (C1). floor_inverse undoes it.
+double floor_D(double D, double s0, double* slope) {
+  const double half = 0.5 * s0;
+  if (D >= -half) {
+    *slope = 1.0;
+    return D;
+  }
+  const double e = std::exp((D + half) / half);
+  *slope = e;
+  return -s0 + half * e;
+}
+
+double floor_inverse(double D, double s0) {
+  const double half = 0.5 * s0;
+  return D >= -half ? D : -half + half * std::log((D + s0) / half);
 }
 
 std::string point_text(const Eigen::Vector3d& p) {
@@ -71,21 +124,30 @@ RadialMap::RadialMap(RadialParts parts) : parts_(std::move(parts)) {
   if (!parts_.hulls.empty()) {
     // The master hull rounded outward, the slave hull inward (hull_radius.h): the master
     // boundary then lands on or inside the slave boundary.
-    master_hull_ =
-        SmoothHullRadius(parts_.hulls.master_planes, parts_.hulls.sharpness, SmoothSide::Outer);
-    slave_hull_ = SmoothHullRadius(parts_.hulls.slave_planes, parts_.hulls.sharpness);
+    const RadialHulls& h = parts_.hulls;
+    if (h.profile == RadialProfile::Shell) {
+      if (!(h.master_sharpness > 0.0) || !std::isfinite(h.master_sharpness) ||
+          !(h.shell_start > 0.0 && h.shell_start < h.shell_peak && h.shell_peak < 1.0)) {
+        throw InputError(
+            "radial map: the shell profile needs a master sharpness > 0 and 0 < shell start < "
+            "shell peak < 1");
+      }
+      ramp_ = ShellRamp(h.shell_start, h.shell_peak);
+      master_hull_ = SmoothHullRadius(h.master_planes, h.master_sharpness, SmoothSide::Outer,
+                                      kShellMasterWindow, kShellMasterCells);
+    } else {
+      master_hull_ = SmoothHullRadius(h.master_planes, h.sharpness, SmoothSide::Outer);
+    }
+    slave_hull_ = SmoothHullRadius(h.slave_planes, h.sharpness);
     // A bump reaches cell c only if |c - u_j| <= support + the cell's radius.
     const DirectionCells& cells = DirectionCells::get();
     const double support = parts_.hulls.correction_support;
-    const Eigen::MatrixXd dist2 = ((-2.0 * parts_.directions * cells.centres).colwise() +
-                                   parts_.directions.rowwise().squaredNorm())
-                                      .rowwise() +
-                                  cells.centres.colwise().squaredNorm();  // #d by cells
     std::vector<std::vector<int>> candidates(std::size_t(DirectionCells::kCount));
     for (int c = 0; c < DirectionCells::kCount; ++c) {
-      const double reach = support + cells.radius(c);
+      const double reach = support + cells.radius(c), reach2 = reach * reach * (1.0 + 1e-12);
+      const Eigen::Vector3d centre = cells.centres.col(c);
       for (Eigen::Index j = 0; j < parts_.directions.rows(); ++j)
-        if (dist2(j, c) <= reach * reach * (1.0 + 1e-12))
+        if ((parts_.directions.row(j).transpose() - centre).squaredNorm() <= reach2)
           candidates[std::size_t(c)].push_back(int(j));
     }
     bump_cells_ = CellLists(parts_.directions, candidates);
@@ -188,6 +250,59 @@ RadialMap::LogStretch RadialMap::hull_part(const Eigen::Vector3d& u) const {
   return hull_log_ratio(master_hull_, slave_hull_, u, half, parts_.core_scale * half);
 }
 
+RadialMap::Shell RadialMap::shell(const Eigen::Vector3d& u) const {
+  const RadialParts& p = parts_;
+  Eigen::Vector3d gm, gs;
+  const double hm = master_hull_.inverse_radius(u, &gm), hs = slave_hull_.inverse_radius(u, &gs);
+  const SplineValue c = wendland_correction(bump_cells_, bump_w_, p.hulls.correction_support, u);
+  // The target radius T = (1 - margin) e^c / h_s, and tau = T / rho = T h_m.
+  const double tau = (1.0 - p.hulls.margin) * std::exp(c.f) * hm / hs;
+  const Eigen::Vector3d grad_tau = tau * (c.grad - gs / hs + gm / hm);
+  const double inv_P1 = 1.0 / ramp_.h1();  // 1 / Psi(1)
+  Shell out;
+  double slope = 1.0;
+  out.D = floor_D((tau - p.core_scale) * inv_P1, p.core_scale, &slope);
+  out.grad_D = (slope * inv_P1) * grad_tau;
+  out.rho = 1.0 / hm;
+  out.grad_rho = -gm / (hm * hm);
+  return out;
+}
+
+void RadialMap::fit_shell(const Eigen::MatrixX3d& U, const Eigen::VectorXd& rho_m,
+                          const Eigen::VectorXd& rho_s, Eigen::VectorXd& values) {
+  // s0: the smallest ratio tau of the target radius to the master radius, over the landmarks
+  // and the centres of the cube map's cells, so that D >= 0 there and the floor is far away
+  // (it engages only below tau = s0 (1 - Psi(1) / 2)).
+  const double keep = 1.0 - parts_.hulls.margin;
+  const auto tau0 = [&](const Eigen::Vector3d& u) {
+    return keep * master_hull_.inverse_radius(u) / slave_hull_.inverse_radius(u);
+  };
+  double s0 = (rho_s.array() / rho_m.array()).minCoeff();
+  const DirectionCells& cells = DirectionCells::get();
+  for (int c = 0; c < DirectionCells::kCount; ++c) s0 = std::min(s0, tau0(cells.centres.col(c)));
+  for (Eigen::Index j = 0; j < U.rows(); ++j) s0 = std::min(s0, tau0(U.row(j).transpose()));
+  if (!(s0 > 0.0) || !std::isfinite(s0))
+    throw ComputeError("radial map: the hulls give no positive stretch; check both boundaries");
+  parts_.core_scale = s0;
+  // Landmark j: R(rho_m,j) = rho_s,j fixes D_j; the correction c_j then scales the target
+  // radius so that the shell gives that D.
+  const double P1 = ramp_.h1();
+  values.resize(U.rows());
+  for (Eigen::Index j = 0; j < U.rows(); ++j) {
+    const Eigen::Vector3d u = U.row(j).transpose();
+    const double hm = master_hull_.inverse_radius(u), hs = slave_hull_.inverse_radius(u);
+    const double rho = 1.0 / hm, Psi = ramp_(rho_m(j) * hm).Psi;
+    const double D = (rho_s(j) - s0 * rho_m(j)) / (rho * Psi);
+    if (!(Psi > 1e-3 * P1) || !(D > -s0) || !std::isfinite(D)) {
+      throw ComputeError("radial map: landmark pair " + std::to_string(j) +
+                         " lies deep inside the master hull (the landmarks must lie on the "
+                         "master boundary); cast them on the master boundary");
+    }
+    const double tau = s0 + P1 * floor_inverse(D, s0);
+    values(j) = std::log(tau * rho * hs / keep);
+  }
+}
+
 void RadialMap::set_weights(const Eigen::VectorXd& weights) {
   assert(weights.size() == parts_.directions.rows());
   parts_.weights = weights;
@@ -207,6 +322,7 @@ RadialMap::LogStretch RadialMap::log_stretch(const Eigen::Vector3d& u) const {
 }
 
 double RadialMap::stretch(const Eigen::Vector3d& u) const {
+  if (is_shell()) return parts_.core_scale + shell(u).D;
   return std::exp(log_stretch(u).f);
 }
 
@@ -220,6 +336,20 @@ void RadialMap::evaluate(const Eigen::Vector3d& x, Eigen::Vector3d& y, Eigen::Ma
   if (!(r > 0.0)) {  // the origin itself (or NaN, which propagates through q)
     qs = s0 * q;
     Jq = s0 * Eigen::Matrix3d::Identity();
+  } else if (is_shell()) {
+    const Eigen::Vector3d u = q / r;
+    const Shell sh = shell(u);
+    const double t = r / sh.rho;
+    const ShellRamp::Value w = ramp_(t);
+    // R = s0 r + D rho Psi(t); at fixed r, d(rho Psi(r / rho)) / d rho = Psi - t H.
+    const double R_over_r = s0 + sh.D * w.Psi / t;
+    const double dR_dr = s0 + sh.D * w.H;
+    const Eigen::Vector3d grad_R =
+        (sh.rho * w.Psi) * sh.grad_D + (sh.D * (w.Psi - t * w.H)) * sh.grad_rho;
+    const Eigen::Vector3d tangential = (grad_R - u * u.dot(grad_R)) / r;
+    qs = R_over_r * q;
+    Jq = R_over_r * Eigen::Matrix3d::Identity() + (dR_dr - R_over_r) * (u * u.transpose()) +
+         u * tangential.transpose();
   } else {
     const Eigen::Vector3d u = q / r;
     const SplineValue sv = log_stretch(u);
@@ -259,6 +389,25 @@ Eigen::Vector3d RadialMap::inverse(const Eigen::Vector3d& y) const {
   const double rho = qs.norm();
   if (!(rho > 0.0)) return p.master.origin + p.master.scale.cwiseProduct(qs / p.core_scale);
   const Eigen::Vector3d u = qs / rho;
+  if (is_shell()) {
+    const Shell sh = shell(u);
+    const double s0 = p.core_scale, a = p.hulls.shell_start;
+    const auto R = [&](double r) { return s0 * r + sh.D * sh.rho * ramp_(r / sh.rho).Psi; };
+    double r = 0.0;
+    if (rho <= s0 * a * sh.rho) {
+      r = rho / s0;  // inside the shell's start the map is s0 q
+    } else if (const double R1 = R(sh.rho); rho >= R1) {
+      r = sh.rho + (rho - R1) / (s0 + sh.D * ramp_.h1());  // beyond, R is affine in r
+    } else {  // R is increasing in r: bisect over the shell
+      double lo = a * sh.rho, hi = sh.rho;
+      for (int it = 0; it < 200 && hi - lo > 1e-16 * sh.rho; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (R(mid) < rho ? lo : hi) = mid;
+      }
+      r = 0.5 * (lo + hi);
+    }
+    return p.master.origin + p.master.scale.cwiseProduct(r * u);
+  }
   const double s = stretch(u), s0 = p.core_scale, eps = p.core_radius;
   // Beyond the core, R = s (r - eps/2) + s0 eps/2 is affine in r.
   double r = (rho - 0.5 * s0 * eps) / s + 0.5 * eps;
@@ -388,8 +537,12 @@ RadialMap fit_radial(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& tar
     p.source = source;
     p.target = target;
     RadialMap map(std::move(p));
-    for (Eigen::Index j = 0; j < kept; ++j)
-      f(j) -= map.hull_part(U.row(j).transpose()).f + std::log1p(-hulls.margin);
+    if (hulls.profile == RadialProfile::Shell) {
+      map.fit_shell(U, rho_m, rho_s, f);
+    } else {
+      for (Eigen::Index j = 0; j < kept; ++j)
+        f(j) -= map.hull_part(U.row(j).transpose()).f + std::log1p(-hulls.margin);
+    }
     // The correction: Wendland bumps about the landmark directions, zero between them, so the
     // margin holds there and every landmark is exact.
     Eigen::MatrixXd K(kept, kept);

@@ -24,7 +24,30 @@
 //    compactly supported (Wendland) bumps about the landmark directions that makes every
 //    landmark exact. Between the landmarks the master boundary goes onto the slave boundary
 //    shrunk by the margin; at the landmarks onto it exactly.
-// For a map that keeps directions, det dR-map = (R / r)^2 dR/dr, and here
+//
+// How the stretch comes in between the origin and the boundary (the hull variant's profile):
+//  - core (mapping files of version 2): as above, the full stretch s(u) beyond the core r >= eps.
+//    The Jacobian then depends on the direction alone at every radius, so a hand crossing the
+//    direction of a hull edge feels the edge's rounding as much in the middle of the workspace
+//    as at its boundary, and more the nearer the origin (one step turns u the most there).
+//  - shell (version 3, the default): the stretch comes in over the outer shell only,
+//
+//      R(r, u) = s0 r + D(u) rho(u) Psi(r / rho(u)),   t = r / rho(u),   Psi(0) = 0,
+//
+//    with rho(u) the smoothed master radius (t = 1 on the smoothed master boundary) and
+//    H = Psi' in [0, 1]: 0 for t <= a (inside, the map is the uniform scaling s0 q_m), rising to
+//    1 over [a, b] and falling to h1 = (1 - a) / (1 + b) over [b, 1] (smoothsteps), h1 beyond.
+//    Then Psi(1) = h1 = H(1), so on the boundary dR/dr = R / r: the map stretches the normal
+//    no more than the tangents there, and a sample a fraction inside the master boundary
+//    lands that fraction inside the slave boundary, no farther. s0 is the smallest ratio of the
+//    target radius to rho over the landmarks and a cube map of directions; D = s - s0 puts the
+//    smoothed master boundary on the target radius (the smoothed slave radius shrunk by the
+//    margin, times the landmarks' Wendland correction e^c), kept above -s0 by a smooth floor,
+//    so that s = s0 + D > 0 whatever the values. The master hull is rounded more than the
+//    slave hull (master_sharpness): the recording touches the master hull at its vertices, so
+//    its rounding is what a hand there feels.
+// For a map that keeps directions, det dR-map = (R / r)^2 dR/dr (in the frame of u and two
+// tangents the Jacobian is triangular), and with either profile
 //   dR/dr = s0 (1 - H) + s(u) H > 0,   R / r > 0,
 // so det dg/dx = prod(a_s) / prod(a_m) (R / r)^2 dR/dr > 0 everywhere: no fold anywhere in
 // R^3, whatever the landmarks. The image of the master boundary is the slave boundary up to
@@ -44,6 +67,12 @@ struct RadialFrame {
   Eigen::Vector3d scale = Eigen::Vector3d::Ones();   ///< per-axis extent (metres, > 0)
 };
 
+/// How the hull variant's stretch comes in between the origin and the boundary (above).
+enum class RadialProfile {
+  Core,   ///< the full stretch beyond a small core (mapping files of version 2)
+  Shell,  ///< ramped in over the shell t in [shell_start, 1] (version 3)
+};
+
 /// The hull variant's input: the facet planes of both convex boundaries in their frames.
 struct RadialHulls {
   Eigen::MatrixX3d master_planes;  ///< hull_planes() of the master boundary, its frame
@@ -56,7 +85,17 @@ struct RadialHulls {
   /// sharpness), so that samples at the limits of the recording land inside the object.
   double margin = 0.003;
   /// Chordal radius of the Wendland bumps that make every landmark exact (zero beyond).
-  double correction_support = 0.3;
+  double correction_support = 0.15;
+  RadialProfile profile = RadialProfile::Shell;
+  /// Shell: the master hull's beta (Core: `sharpness` on both sides).
+  double master_sharpness = 70.0;
+  /// Shell: a, where the stretch starts, and b, where dR/dr peaks, as fractions of the
+  /// smoothed master radius, 0 < a < b < 1.
+  double shell_start = 0.5;
+  double shell_peak = 0.85;
+  /// What the core profile used for margin and correction_support (mapping files of
+  /// version 2 store their own).
+  static constexpr double kCoreMargin = 0.003, kCoreSupport = 0.3;
   bool empty() const { return master_planes.rows() == 0; }
 };
 
@@ -68,10 +107,25 @@ struct RadialOptions {
   double direction_tolerance = 1e-6;
 };
 
+/// The shell profile's Psi(t) and H(t) = Psi'(t) (above), t = r / rho(u).
+class ShellRamp {
+ public:
+  ShellRamp() = default;
+  ShellRamp(double a, double b);  ///< 0 < a < b < 1
+  struct Value {
+    double Psi = 0.0, H = 0.0;
+  };
+  Value operator()(double t) const;
+  double h1() const { return h1_; }  ///< Psi(1) = H(1)
+
+ private:
+  double a_ = 0.5, b_ = 0.85, h1_ = 0.5 / 1.85;
+};
+
 /// Everything a radial map consists of (the mapping file stores these).
 struct RadialParts {
   RadialFrame master, slave;
-  double core_radius = 0.0;     ///< eps (normalised master units), > 0
+  double core_radius = 0.0;     ///< eps (normalised master units), > 0 (core profile)
   double core_scale = 1.0;      ///< s0, > 0
   Eigen::MatrixX3d directions;  ///< #d by 3 unit directions u_j (spline centres)
   Eigen::VectorXd weights;      ///< #d spline weights c_j
@@ -108,8 +162,20 @@ class RadialMap {
 
  private:
   LogStretch hull_part(const Eigen::Vector3d& u) const;
+  /// The shell profile at a direction: rho, D and their ambient gradients.
+  struct Shell {
+    double rho = 0.0, D = 0.0;
+    Eigen::Vector3d grad_rho = Eigen::Vector3d::Zero(), grad_D = Eigen::Vector3d::Zero();
+  };
+  Shell shell(const Eigen::Vector3d& u) const;
+  bool is_shell() const {
+    return !master_hull_.empty() && parts_.hulls.profile == RadialProfile::Shell;
+  }
   LogStretch log_stretch(const Eigen::Vector3d& u) const;
   void set_weights(const Eigen::VectorXd& weights);  // the fit, once the tables are built
+  // The shell fit: sets s0, and the correction's value at each landmark direction.
+  void fit_shell(const Eigen::MatrixX3d& U, const Eigen::VectorXd& rho_m,
+                 const Eigen::VectorXd& rho_s, Eigen::VectorXd& values);
   friend RadialMap fit_radial(const Eigen::MatrixX3d&, const Eigen::MatrixX3d&, const RadialFrame&,
                               const RadialFrame&, const RadialOptions&, const RadialHulls&);
   RadialParts parts_;
@@ -117,6 +183,7 @@ class RadialMap {
   std::vector<double> cx_, cy_, cz_, cw_;
   Eigen::Vector3d inv_master_scale_ = Eigen::Vector3d::Ones();
   SmoothHullRadius master_hull_, slave_hull_;  // the hull variant (empty otherwise)
+  ShellRamp ramp_;                             // the shell profile's
   // The hull variant's bumps per cube-map cell: those whose support reaches the cell, with
   // their weights (0 for padding).
   CellLists bump_cells_;

@@ -154,7 +154,16 @@ json pipeline_object(const MapResult& m) {
   json model = {{"name", map_model_name(o.model)}, {"allow_folds", o.allow_folds}};
   if (const RadialMap* r = m.mapping.radial()) {
     model["variant"] = r->parts().hulls.empty() ? "spline" : "hull";
-    if (!r->parts().hulls.empty()) model["sharpness"] = r->parts().hulls.sharpness;
+    if (const RadialHulls& h = r->parts().hulls; !h.empty()) {
+      model["sharpness"] = h.sharpness;
+      const bool shell = h.profile == RadialProfile::Shell;
+      model["profile"] = shell ? "shell" : "core";
+      if (shell) {
+        model["master_sharpness"] = h.master_sharpness;
+        model["shell_start"] = h.shell_start;
+        model["shell_peak"] = h.shell_peak;
+      }
+    }
   }
   if (o.model == MapModel::Flow) model["steps"] = m.report.flow_steps;
   return {{"preset", preset_name(o.preset)},
@@ -306,6 +315,15 @@ Mapping fit_model(MapResult& m, const MapOptions& o, const MapNames& names) {
       };
       RadialHulls hulls;
       hulls.sharpness = o.radial_sharpness;
+      hulls.profile = o.radial_profile;
+      hulls.master_sharpness = o.radial_master_sharpness;
+      hulls.shell_start = o.radial_shell_start;
+      hulls.shell_peak = o.radial_shell_peak;
+      if (o.radial_profile == RadialProfile::Core) {  // the version-2 map, as it was
+        hulls.master_sharpness = o.radial_sharpness;
+        hulls.margin = RadialHulls::kCoreMargin;
+        hulls.correction_support = RadialHulls::kCoreSupport;
+      }
       hulls.master_planes = planes(m.master_boundary.mesh, fm);
       hulls.slave_planes = planes(m.slave_boundary.mesh, fs);
       if (hulls.master_planes.rows() == 0)

@@ -82,7 +82,13 @@ struct MapOptions {
   /// the master boundary onto the slave boundary between the landmark directions too; false,
   /// or a boundary that is not convex: the spline variant.
   bool radial_hull = true;
-  double radial_sharpness = 400.0;  ///< RadialHulls::sharpness of the hull variant
+  double radial_sharpness = 400.0;  ///< RadialHulls::sharpness of the hull variant (slave hull)
+  /// RadialHulls::profile, master_sharpness, shell_start and shell_peak of the hull variant
+  /// (the core profile takes radial_sharpness on both sides, and its own margin and support).
+  RadialProfile radial_profile = RadialProfile::Shell;
+  double radial_master_sharpness = 70.0;
+  double radial_shell_start = 0.5;
+  double radial_shell_peak = 0.85;
   /// A demonstration with fewer samples than this after filtering is refused: a filter that
   /// left so few has removed the workspace, not its outliers.
   Eigen::Index min_samples = 20;

@@ -377,9 +377,18 @@ TEST_CASE("hull radius: the cell tables skip nothing that counts (many facets, e
   // Every instruction set this CPU runs (mapping/hull_simd.h), against the same reference.
   for (const std::string& target : simd::available_targets()) {
     simd::select_target(target);
-    for (double beta : {30.0, 400.0}) {
+    // The default window and cube map, and the shell profile's master hull (radial.cpp): a
+    // narrower window on a coarser map, whose skipped terms are below 1e-10 of h.
+    struct Config {
+      double beta, window;
+      int cells;
+      double tolerance;
+    };
+    for (const Config& config : {Config{30.0, 40.0, 16, 1e-14}, Config{400.0, 40.0, 16, 1e-14},
+                                 Config{70.0, 25.0, 8, 1e-10}}) {
+      const double beta = config.beta;
       for (SmoothSide side : {SmoothSide::Inner, SmoothSide::Outer}) {
-        const SmoothHullRadius h(A, beta, side);
+        const SmoothHullRadius h(A, beta, side, config.window, config.cells);
         double worst = 0.0, worst_grad = 0.0;
         for (Eigen::Index i = 0; i < D.rows(); ++i) {
           const Eigen::Vector3d u = D.row(i).transpose();
@@ -404,11 +413,162 @@ TEST_CASE("hull radius: the cell tables skip nothing that counts (many facets, e
           worst = std::max(worst, std::abs(got - ref) / ref);
           worst_grad = std::max(worst_grad, (grad - ref_grad).norm() / ref_grad.norm());
         }
-        CAPTURE(target, beta, side == SmoothSide::Inner);
-        CHECK(worst <= 1e-14);
-        CHECK(worst_grad <= 1e-12);
+        CAPTURE(target, beta, config.window, side == SmoothSide::Inner);
+        CHECK(worst <= config.tolerance);
+        CHECK(worst_grad <= 100.0 * config.tolerance);
       }
     }
   }
   simd::select_target("auto");
+}
+
+namespace {
+
+// #n planes a_f = n_f / d_f (about `origin`) tangent to the ellipsoid with these semi-axes
+// (centred at 0) in random directions: a polytope of many small facets, like a dense hull.
+Eigen::MatrixX3d ellipsoid_planes(unsigned seed, int n, const Eigen::Vector3d& axes,
+                                  const Eigen::Vector3d& origin) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> normal;
+  Eigen::MatrixX3d A(n, 3);
+  for (int f = 0; f < n; ++f) {
+    const Eigen::Vector3d v = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+    const Eigen::Vector3d normal_f = v.cwiseQuotient(axes).normalized();
+    const double d = normal_f.dot(axes.cwiseProduct(v));  // tangent at axes .* v
+    A.row(f) = (normal_f / (d - normal_f.dot(origin))).transpose();
+  }
+  return A;
+}
+
+struct HullCase {
+  RadialFrame master, slave;
+  RadialHulls hulls;
+  Eigen::MatrixX3d source, target;
+};
+
+// Landmarks on both polytopes along 100 common directions of the frames.
+HullCase hull_case(const Eigen::MatrixX3d& Am, const Eigen::MatrixX3d& As, RadialProfile profile) {
+  HullCase c;
+  c.master = {Eigen::Vector3d(0.1, 0.2, -0.3), Eigen::Vector3d(0.3, 0.2, 0.25)};
+  c.slave = {Eigen::Vector3d(1.0, -2.0, 0.5), Eigen::Vector3d(0.2, 0.4, 0.3)};
+  c.hulls.master_planes = Am;
+  c.hulls.slave_planes = As;
+  c.hulls.profile = profile;
+  if (profile == RadialProfile::Core) {
+    c.hulls.master_sharpness = c.hulls.sharpness;
+    c.hulls.margin = RadialHulls::kCoreMargin;
+    c.hulls.correction_support = RadialHulls::kCoreSupport;
+  }
+  const Eigen::MatrixX3d U = fibonacci(100);
+  c.source.resize(100, 3);
+  c.target.resize(100, 3);
+  for (int i = 0; i < 100; ++i) {
+    const Eigen::Vector3d u = U.row(i).transpose();
+    c.source.row(i) =
+        (c.master.origin + c.master.scale.cwiseProduct(u / (Am * u).maxCoeff())).transpose();
+    c.target.row(i) =
+        (c.slave.origin + c.slave.scale.cwiseProduct(u / (As * u).maxCoeff())).transpose();
+  }
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE(
+    "radial hull variant, both profiles: no fold on a dense grid, landmarks exact, "
+    "Jacobian, inverse and file exact (extreme aspect, origin near the wall)",
+    "[mapping][radial]") {
+  // Master: a flat ellipsoid (20:1) seen from near its wall; slave: an elongated one, so the
+  // stretch varies about 20x across directions.
+  const Eigen::MatrixX3d Am =
+      ellipsoid_planes(3, 400, {1.0, 0.3, 0.05}, Eigen::Vector3d(0.8, 0.05, 0.0));
+  const Eigen::MatrixX3d As = ellipsoid_planes(4, 150, {0.2, 1.0, 0.4}, Eigen::Vector3d::Zero());
+  for (RadialProfile profile : {RadialProfile::Shell, RadialProfile::Core}) {
+    const bool shell = profile == RadialProfile::Shell;
+    CAPTURE(shell);
+    const HullCase c = hull_case(Am, As, profile);
+    const Mapping g = fit_radial(c.source, c.target, c.master, c.slave, RadialOptions{}, c.hulls);
+    const RadialMap& r = *g.radial();
+    CHECK(g.landmark_residuals().rowwise().norm().maxCoeff() <= 1e-9);
+    // det > 0 from the origin to beyond the boundary, along 3000 directions.
+    const Eigen::MatrixX3d D = fibonacci(3000);
+    double min_det = 1e300;
+    for (Eigen::Index i = 0; i < D.rows(); ++i) {
+      const Eigen::Vector3d u = D.row(i).transpose();
+      const double rho = 1.0 / (Am * u).maxCoeff();
+      for (double t : {0.001, 0.1, 0.3, 0.5, 0.6, 0.7, 0.8, 0.85, 0.9, 0.95, 0.99, 1.0, 1.3}) {
+        const Eigen::Vector3d x = c.master.origin + c.master.scale.cwiseProduct(t * rho * u);
+        min_det = std::min(min_det, r.jacobian(x).determinant());
+      }
+    }
+    CHECK(min_det > 0.0);
+    // The analytic Jacobian against central differences, and the exact inverse, at radii
+    // across the shell's pieces.
+    std::mt19937 rng(5);
+    std::normal_distribution<double> n(0, 1);
+    std::uniform_real_distribution<double> t01(0.05, 1.4);
+    for (int k = 0; k < 300; ++k) {
+      const Eigen::Vector3d u = Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
+      const double rho = 1.0 / (Am * u).maxCoeff();
+      const Eigen::Vector3d x = c.master.origin + c.master.scale.cwiseProduct(t01(rng) * rho * u);
+      const Eigen::Matrix3d J = r.jacobian(x);
+      const Eigen::Matrix3d F = central_differences(r, x, 1e-7 * c.master.scale.minCoeff());
+      CHECK((J - F).norm() <= 1e-5 * J.norm());
+      CHECK((r.inverse(r(x)) - x).norm() <= 1e-12 * (1.0 + x.norm()));
+    }
+    // Through the file: the shell needs version 3, which a version-2 reader refuses.
+    test::ScratchDir dir;
+    write_mapping(dir / "hull.json", g);
+    const std::string text = test::read_text(dir / "hull.json");
+    CHECK_THAT(text, Catch::Contains(shell ? "\"version\": 3" : "\"version\": 2"));
+    CHECK((text.find("\"shell\"") != std::string::npos) == shell);
+    const Mapping back = read_map(dir / "hull.json");
+    const Eigen::MatrixX3d X = test::random_points(300, 6, 0.3, 0.1);
+    CHECK(test::same_bits(back.evaluate(X), g.evaluate(X)));
+    CHECK(test::same_bits(back.evaluate_jacobians(X), g.evaluate_jacobians(X)));
+    CHECK(mapping_json(back) == mapping_json(g));
+  }
+}
+
+TEST_CASE("radial shell: a version-3 file without its profile fields is refused, naming them",
+          "[mapping][radial][mapping_file]") {
+  const Eigen::MatrixX3d Am = ellipsoid_planes(5, 100, {0.5, 0.4, 0.3}, Eigen::Vector3d::Zero());
+  const HullCase c = hull_case(Am, Am, RadialProfile::Shell);
+  const std::string good =
+      mapping_json(fit_radial(c.source, c.target, c.master, c.slave, RadialOptions{}, c.hulls));
+  for (const std::string field : {"shell_peak", "shell_start", "master_sharpness", "profile"}) {
+    std::string bad = good;
+    const auto at = bad.find("\"" + field + "\"");
+    REQUIRE(at != std::string::npos);
+    bad.replace(at, field.size() + 2, "\"x" + field + "\"");
+    try {
+      (void)parse_map(bad, "shell.json");
+      FAIL("no error for " << field);
+    } catch (const InputError& e) {
+      CHECK_THAT(e.what(), Catch::Contains("shell.json") && Catch::Contains(field));
+    }
+  }
+}
+
+TEST_CASE("radial shell: Psi is C1 with Psi' = H in [0, 1], and Psi(1) = H(1) = h1",
+          "[mapping][radial]") {
+  for (const auto& [a, b] : {std::pair{0.5, 0.85}, std::pair{0.2, 0.4}, std::pair{0.7, 0.95}}) {
+    const ShellRamp ramp(a, b);
+    CHECK(ramp.h1() == Approx((1.0 - a) / (1.0 + b)));
+    CHECK(ramp(1.0).Psi == Approx(ramp.h1()).epsilon(1e-14));
+    CHECK(ramp(1.0).H == Approx(ramp.h1()).epsilon(1e-14));
+    const double h = 1e-6;
+    for (double t = 0.0; t <= 1.6; t += 0.0137) {
+      const ShellRamp::Value v = ramp(t);
+      CHECK(v.H >= 0.0);
+      CHECK(v.H <= 1.0);
+      CHECK((ramp(t + h).Psi - ramp(t - h).Psi) / (2 * h) == Approx(v.H).margin(1e-8));
+      // H itself continuous (|H'| <= 1.5 / the narrower piece): no jump at the pieces' ends.
+      CHECK(std::abs(ramp(t + h).H - ramp(t - h).H) <= 4.0 * h / std::min(b - a, 1.0 - b));
+    }
+    for (double end : {a, b, 1.0}) {
+      CHECK(std::abs(ramp(end + 1e-12).Psi - ramp(end - 1e-12).Psi) <= 1e-11);
+      CHECK(std::abs(ramp(end + 1e-12).H - ramp(end - 1e-12).H) <= 1e-10);
+    }
+  }
 }
