@@ -109,15 +109,29 @@ FoldSummary summarise_folds(const Eigen::MatrixX3d& P, const Eigen::MatrixXd& J,
   return s;
 }
 
-/// p99.9 over consecutive rows of |J_k+1 - J_k|_F / |J_k|_F (inf where that is not finite).
-double smoothness(const Eigen::MatrixXd& J) {
+/// p99.9 over consecutive rows of |J_k+1 - J_k|_F / |J_k|_F (inf where that is not finite),
+/// over the steps no longer than jump_factor times the 90th percentile of |x_k+1 - x_k|;
+/// `skipped` counts the others.
+double smoothness(const Eigen::MatrixXd& J, const Eigen::MatrixX3d& X, double jump_factor,
+                  Eigen::Index& skipped) {
+  skipped = 0;
   if (J.rows() < 2) return kNaN;
-  std::vector<double> change(static_cast<std::size_t>(J.rows() - 1));
+  std::vector<double> step(static_cast<std::size_t>(J.rows() - 1));
+  for (Eigen::Index k = 0; k + 1 < J.rows(); ++k)
+    step[static_cast<std::size_t>(k)] = (X.row(k + 1) - X.row(k)).norm();
+  std::vector<double> reordered = step;  // quantile reorders its argument
+  const double longest = jump_factor * quantile(reordered, 0.90);
+  std::vector<double> change;
+  change.reserve(step.size());
   for (Eigen::Index k = 0; k + 1 < J.rows(); ++k) {
+    if (!(step[static_cast<std::size_t>(k)] <= longest)) {
+      ++skipped;
+      continue;
+    }
     const double c = (J.row(k + 1) - J.row(k)).norm() / J.row(k).norm();
-    change[static_cast<std::size_t>(k)] = std::isfinite(c) ? c : kInf;
+    change.push_back(std::isfinite(c) ? c : kInf);
   }
-  return quantile(change, 0.999);
+  return change.empty() ? kNaN : quantile(change, 0.999);
 }
 
 /// Signed distance of every row of P to the boundary (negative inside), on all cores; inf for
@@ -378,6 +392,11 @@ MapQuality measure_map(const Mapping& g, const TriangleMesh& master_boundary,
     throw InputError("sample rate = " + number(options.sample_rate) +
                      " Hz is not a positive number; give the master samples' rate (e.g. 1000)");
   }
+  if (!(options.jump_factor > 1.0) || !std::isfinite(options.jump_factor)) {
+    throw InputError(
+        "jump factor = " + number(options.jump_factor) +
+        " is not a number > 1; give how many times the usual step a jump is (e.g. 10)");
+  }
   if (options.timing_points < 0) {
     throw InputError("timing points = " + std::to_string(options.timing_points) +
                      " is negative; use 0 (no timing) or more");
@@ -402,7 +421,7 @@ MapQuality measure_map(const Mapping& g, const TriangleMesh& master_boundary,
   // Folds, at the samples and on the grid inside the master boundary.
   const Eigen::MatrixXd JX = g.evaluate_jacobians(master_samples);
   q.samples = summarise_folds(master_samples, JX, q.volume_change);
-  q.smoothness_p999 = smoothness(JX);
+  q.smoothness_p999 = smoothness(JX, master_samples, options.jump_factor, q.smoothness_skipped);
   q.smoothness_p999_per_s = q.smoothness_p999 * options.sample_rate;
   q.grid_cells = Eigen::Index(options.grid) * options.grid * options.grid;
   const Eigen::MatrixX3d G = grid_inside(master_boundary, options.grid);
@@ -475,6 +494,7 @@ std::string map_quality_json(const MapQuality& q) {
                   {"reach", finite_or_null(q.reach)},
                   {"smoothness_p999", finite_or_null(q.smoothness_p999)},
                   {"smoothness_p999_per_s", finite_or_null(q.smoothness_p999_per_s)},
+                  {"smoothness_skipped_steps", q.smoothness_skipped},
                   {"eval_p50_us", finite_or_null(q.eval_p50_us)},
                   {"eval_p99_us", finite_or_null(q.eval_p99_us)},
                   {"seconds", finite_or_null(q.seconds)}};

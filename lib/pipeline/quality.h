@@ -38,6 +38,12 @@ struct QualityOptions {
   /// Rate of the master samples' rows (Hz), which are in time order: turns the per-sample
   /// change of dg/dx into a change per second. > 0.
   double sample_rate = 1000.0;
+  /// The smoothness leaves out a step between consecutive samples longer than this many
+  /// times the 90th percentile of the recording's step lengths (> 1): such a step is a spike
+  /// the filter kept or a gap in the recording, not a movement of the hand. (In every clean
+  /// simulated recording the longest step is at most 6 times that percentile; the spikes
+  /// that the radius filter keeps in tab_map's spiky recording jump 40 to 140 times it.)
+  double jump_factor = 10.0;
   /// One-point evaluations timed (Mapping::evaluate(x, y, J)), >= 0; 0 skips the timing.
   int timing_points = 2000;
   /// Area-uniform points per surface for the Hausdorff and mean distances, besides the
@@ -106,9 +112,11 @@ struct MapQuality {
   /// this is the region it winds around.
   double reach = nan;
   /// 99.9th percentile over consecutive master samples of |J(x_k+1) - J(x_k)|_F / |J(x_k)|_F,
-  /// J = dg/dx: how much the feel of the map changes from one sample to the next.
+  /// J = dg/dx: how much the feel of the map changes from one sample to the next. Over the
+  /// steps that are not jumps (QualityOptions::jump_factor).
   double smoothness_p999 = nan;
-  double smoothness_p999_per_s = nan;  ///< the same per second: smoothness_p999 * sample_rate
+  Eigen::Index smoothness_skipped = 0;  ///< steps left out as jumps
+  double smoothness_p999_per_s = nan;   ///< the same per second: smoothness_p999 * sample_rate
   /// One-point value and Jacobian (Mapping::evaluate(x, y, J)) at master samples, one at a
   /// time on one thread: median and 99th percentile, microseconds.
   double eval_p50_us = nan;

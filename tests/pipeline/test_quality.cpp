@@ -312,10 +312,10 @@ TEST_CASE("quality: the JSON has every field, units in the names, NaN as null",
   const Mapping id = affine_map(Eigen::Matrix3d::Identity());
   const MapQuality q = measure_map(id, test_box(), test_box(), trajectory(kHalf));
   const nlohmann::json j = nlohmann::json::parse(map_quality_json(q));
-  for (const char* key :
-       {"samples", "grid", "grid_cells", "volume_change", "max_residual_m", "samples_inside",
-        "max_outside_m", "boundary_inside", "volume_ratio", "hausdorff_m", "reach",
-        "smoothness_p999", "smoothness_p999_per_s", "eval_p50_us", "eval_p99_us", "seconds"}) {
+  for (const char* key : {"samples", "grid", "grid_cells", "volume_change", "max_residual_m",
+                          "samples_inside", "max_outside_m", "boundary_inside", "volume_ratio",
+                          "hausdorff_m", "reach", "smoothness_p999", "smoothness_p999_per_s",
+                          "smoothness_skipped_steps", "eval_p50_us", "eval_p99_us", "seconds"}) {
     INFO(key);
     CHECK(j.contains(key));
   }
@@ -347,4 +347,37 @@ TEST_CASE("quality: without master samples the grid still measures folds, sample
   CHECK(j["samples"]["fraction"].is_null());
   CHECK(j["samples_inside"].is_null());
   CHECK(j["eval_p50_us"].is_null());
+}
+
+TEST_CASE("quality: the smoothness leaves out jumps (kept spikes), counts them, and nothing else",
+          "[pipeline][quality]") {
+  // The spline of the folding test above: its Jacobian changes along the trajectory.
+  const double a = 0.1;
+  Eigen::MatrixX3d source(9, 3);
+  for (int k = 0; k < 8; ++k) source.row(k) << (k & 1 ? a : -a), (k & 2 ? a : -a), (k & 4 ? a : -a);
+  source.row(8).setZero();
+  Eigen::MatrixX3d target = source;
+  target.row(8) << 0.3 * a, 0.2 * a, 0.1 * a;
+  const Mapping g(fit_tps(source, target));
+  const TriangleMesh cube = test::box(Eigen::Vector3d::Constant(-a), Eigen::Vector3d::Constant(a));
+  const Eigen::MatrixX3d clean = sphere_trajectory(a);
+  const MapQuality q = measure_map(g, cube, cube, clean);
+  CHECK(q.smoothness_skipped == 0);  // no step of a smooth recording is a jump
+  REQUIRE(q.smoothness_p999 > 0.0);
+  // Three samples replaced by spikes far from their neighbours: 6 jumps, left out.
+  Eigen::MatrixX3d spiky = clean;
+  for (Eigen::Index k : {500, 1700, 3100}) spiky.row(k) = Eigen::RowVector3d(-0.9 * a, 0.9 * a, 0);
+  const MapQuality s = measure_map(g, cube, cube, spiky);
+  CHECK(s.smoothness_skipped == 6);
+  CHECK(s.smoothness_p999 == Approx(q.smoothness_p999).epsilon(0.05));
+  // Counted as jumps, they would dominate the percentile: with a factor that admits them the
+  // smoothness is that of the spikes.
+  QualityOptions admit;
+  admit.jump_factor = 1e6;
+  const MapQuality w = measure_map(g, cube, cube, spiky, admit);
+  CHECK(w.smoothness_skipped == 0);
+  CHECK(w.smoothness_p999 > 2.0 * q.smoothness_p999);
+  QualityOptions bad;
+  bad.jump_factor = 1.0;
+  CHECK_THROWS_AS(measure_map(g, cube, cube, spiky, bad), InputError);
 }
