@@ -1,7 +1,10 @@
 #!/usr/bin/python3
 # SPDX-License-Identifier: GPL-3.0-or-later
 """The radial hull map's smoothness against its boundary match: a numpy model of the hull
-variant (mapping/radial.h) and of one smoother alternative, on one `workspan map` result.
+variant with its core profile (mapping/radial.h, mapping files of version 2) and of one
+smoother alternative, on one `workspan map` result. This is the measurement that led to the
+shell profile workspan now uses (version 3; tab_map measures it): the core profile's
+Jacobian depends on the direction alone at every radius.
 
   workspan simulate --scenario shoulder --seed 1 -o m.csv
   workspan simulate --scenario pot --seed 2 -o s.csv
@@ -9,8 +12,10 @@ variant (mapping/radial.h) and of one smoother alternative, on one `workspan map
   /usr/bin/python3 experiments/tab_map/smoothness_frontier.py map.json m.csv
 
 Rows:
-  hull, beta B     the hull variant as workspan evaluates it (no landmark bumps: they change
-                   the smoothness by under 1 %), its hulls rounded with sharpness B;
+  hull, beta B     the hull variant with the core profile as workspan evaluates a version-2
+                   file (no landmark bumps: they change the smoothness by under 1 %), its
+                   hulls rounded with sharpness B; s0 and the core radius as fit_radial sets
+                   them for that profile, from the file's landmarks and planes;
   shell, margin M  log s averaged over directions with a Wendland partition of unity (support
                    sigma radians, 4000 Fibonacci centres), and blended in from a smoother
                    interior; the slave radius shrunk by M.
@@ -54,8 +59,17 @@ class Frames:
         self.as_ = np.array(m["slave_frame"]["scale"])
         self.Pm = np.array(m["hulls"]["master_planes"])
         self.Ps = np.array(m["hulls"]["slave_planes"])
-        self.s0 = m["core"]["scale"]
-        self.eps = m["core"]["radius"]
+        # s0 and eps as fit_radial sets them for the core profile: s0 the geometric mean of the
+        # landmarks' stretches, eps a quarter of the nearest landmark or facet (master; slave
+        # over s0). A version-3 file stores the shell profile's own s0, not this one.
+        src = np.array(m["landmarks"]["source"])
+        dst = np.array(m["landmarks"]["target"])
+        rm = np.linalg.norm((src - self.om) / self.am, axis=1)
+        rs = np.linalg.norm((dst - self.os) / self.as_, axis=1)
+        self.s0 = float(np.exp(np.mean(np.log(rs / rm))))
+        near_m = min(rm.min(), 1 / np.linalg.norm(self.Pm, axis=1).max())
+        near_s = min(rs.min(), 1 / np.linalg.norm(self.Ps, axis=1).max())
+        self.eps = 0.25 * min(near_m, near_s / self.s0)
 
     def polar(self, X):
         q = (X - self.om) / self.am
@@ -75,12 +89,12 @@ class Frames:
 
 
 class Hull(Frames):
-    """The hull variant of workspan's radial map (without the landmark bumps)."""
+    """The hull variant of workspan's radial map, core profile (without the landmark bumps)."""
 
     def __init__(self, m, beta):
         super().__init__(m)
         self.beta = beta
-        self.margin = m["hulls"]["margin"]
+        self.margin = 0.003  # RadialHulls::kCoreMargin
 
     def __call__(self, X):
         r, u = self.polar(X)

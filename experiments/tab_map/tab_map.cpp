@@ -107,6 +107,13 @@ std::vector<Variant> variants() {
   v.push_back(pipeline(MapPreset::Paper, "paper, downsample=10000",
                        [](MapOverrides& o) { o.filter = "downsample=10000"; }));
   v.push_back(pipeline(MapPreset::Recommended, "recommended (radial, deepest)", none));
+  {
+    // The radial hull map before the shell profile (mapping files of version 2): the stretch
+    // in full from a small core outward, one sharpness for both hulls.
+    Variant core = pipeline(MapPreset::Recommended, "recommended, core profile (version 2)", none);
+    core.options.radial_profile = RadialProfile::Core;
+    v.push_back(core);
+  }
   v.push_back(pipeline(MapPreset::Recommended, "recommended, --model flow",
                        [](MapOverrides& o) { o.model = MapModel::Flow; }));
   v.push_back(pipeline(MapPreset::Recommended, "recommended, --model tps",
@@ -280,7 +287,8 @@ const char* kCsvHeader =
     "bending_energy,folded_samples,folded_grid,grid_points,min_det_rel_samples,min_det_rel_grid,"
     "p1_det_rel_samples,p1_det_rel_grid,anisotropy_p99_samples,anisotropy_p99_grid,"
     "max_residual_m,samples_inside,max_outside_m,boundary_inside,volume_ratio,hausdorff_m,"
-    "mean_distance_m,reach,smoothness_p999,eval_p99_us,fit_seconds,total_seconds,master_iou,"
+    "mean_distance_m,reach,smoothness_p999,smoothness_skipped_steps,eval_p99_us,fit_seconds,"
+    "total_seconds,master_iou,"
     "slave_iou,samples_in_object\n";
 
 void write_csv_row(std::ostringstream& csv, const Row& r) {
@@ -303,10 +311,10 @@ void write_csv_row(std::ostringstream& csv, const Row& r) {
       << csv_number(q.samples_inside) << "," << csv_number(q.max_outside) << ","
       << csv_number(q.boundary_inside) << "," << csv_number(q.volume_ratio) << ","
       << csv_number(q.hausdorff) << "," << csv_number(q.mean_distance) << "," << csv_number(q.reach)
-      << "," << csv_number(q.smoothness_p999) << "," << csv_number(q.eval_p99_us) << ","
-      << csv_number(r.fit_seconds) << "," << csv_number(r.total_seconds) << ","
-      << csv_number(r.master_iou) << "," << csv_number(r.slave_iou) << ","
-      << csv_number(r.in_object) << "\n";
+      << "," << csv_number(q.smoothness_p999) << "," << q.smoothness_skipped << ","
+      << csv_number(q.eval_p99_us) << "," << csv_number(r.fit_seconds) << ","
+      << csv_number(r.total_seconds) << "," << csv_number(r.master_iou) << ","
+      << csv_number(r.slave_iou) << "," << csv_number(r.in_object) << "\n";
 }
 
 const char* kMdHeader =
@@ -391,6 +399,94 @@ std::string model_summary(const std::vector<Row>& rows) {
   return s;
 }
 
+// ---- the fold-free issue's targets, on the scenarios above and on new seeds and shapes ----
+
+/// The targets a recommended map is held to (README, "Where the recommended preset stands").
+struct Targets {
+  double residual = 1e-9;    // m
+  double inside = 0.97;      // fraction of mapped samples inside the slave boundary
+  double outside = 0.005;    // m
+  double volume = 0.97;      // vol(g(master boundary)) / vol(slave boundary)
+  double hausdorff = 0.005;  // m
+  double smoothness = 0.1;   // p99.9
+  double eval_us = 1.0;      // p99, one point
+  double fit_seconds = 0.010;
+};
+
+/// The targets a row misses, by name ("" when it meets them all).
+std::string missed_targets(const Row& r) {
+  const Targets t;
+  const MapQuality& q = r.q;
+  std::string out;
+  const auto miss = [&](bool bad, const char* name) {
+    if (bad) out += (out.empty() ? "" : ", ") + std::string(name);
+  };
+  miss(folds(q), "folds");
+  miss(!(q.max_residual <= t.residual), "residual");
+  miss(!(q.samples_inside >= t.inside), "inside");
+  miss(!(q.max_outside <= t.outside), "outside");
+  miss(!(q.volume_ratio >= t.volume), "volume");
+  miss(!(q.hausdorff <= t.hausdorff), "Hausdorff");
+  miss(!(q.smoothness_p999 <= t.smoothness), "smoothness");
+  miss(!(q.eval_p99_us <= t.eval_us), "eval");
+  miss(!(r.fit_seconds <= t.fit_seconds), "fit");
+  return out;
+}
+
+/// More recordings for the recommended preset: other seeds of the paper's pairs, and shapes
+/// tab_map's scenarios do not have (the healthy arm's large, fast workspace; a sphere of
+/// radius 1 m as the object; the wrist onto the mug).
+struct Recording {
+  std::string master, slave;
+  std::uint64_t master_seed, slave_seed;
+};
+
+std::vector<Recording> more_recordings() {
+  std::vector<Recording> out;
+  for (const auto& [m, s] :
+       std::vector<std::pair<std::string, std::string>>{{"container", "mug"},
+                                                        {"wrist", "pot"},
+                                                        {"shoulder", "pot"},
+                                                        {"hypertonic", "pot"},
+                                                        {"wrist", "mug"},
+                                                        {"healthy", "container"},
+                                                        {"healthy", "pot"},
+                                                        {"shoulder", "sphere"}}) {
+    out.push_back({m, s, 3, 4});
+    out.push_back({m, s, 5, 6});
+  }
+  return out;
+}
+
+const char* kTargetsCsvHeader =
+    "recording,master_seed,slave_seed,folded_samples,folded_grid,max_residual_m,samples_inside,"
+    "max_outside_m,volume_ratio,hausdorff_m,smoothness_p999,smoothness_skipped_steps,"
+    "eval_p99_us,fit_seconds,missed\n";
+
+void write_targets_rows(std::ostream& csv, std::ostream& md, const std::string& label,
+                        std::uint64_t ms, std::uint64_t ss, const Row& r) {
+  const MapQuality& q = r.q;
+  const std::string missed = r.ran ? missed_targets(r) : "did not run: " + r.note;
+  csv << quoted(label) << "," << ms << "," << ss << "," << csv_number(q.samples.fraction) << ","
+      << csv_number(q.grid.fraction) << "," << csv_number(q.max_residual) << ","
+      << csv_number(q.samples_inside) << "," << csv_number(q.max_outside) << ","
+      << csv_number(q.volume_ratio) << "," << csv_number(q.hausdorff) << ","
+      << csv_number(q.smoothness_p999) << "," << q.smoothness_skipped << ","
+      << csv_number(q.eval_p99_us) << "," << csv_number(r.fit_seconds) << "," << quoted(missed)
+      << "\n";
+  md << "| " << md_escape(label) << " | " << ms << " / " << ss << " | ";
+  if (!r.ran) {
+    md << "– | – | – | – | – | – | – | – | – | " << md_escape(missed) << " |\n";
+    return;
+  }
+  md << percent(q.samples.fraction) << " / " << percent(q.grid.fraction) << " | "
+     << sci(q.max_residual, 1) << " | " << percent(q.samples_inside) << " | "
+     << fixed_or_dash(1000 * q.max_outside, 2) << " | " << fixed_or_dash(q.volume_ratio, 3) << " | "
+     << fixed_or_dash(1000 * q.hausdorff, 1) << " | " << sig(q.smoothness_p999) << " | "
+     << fixed_or_dash(q.eval_p99_us, 2) << " | " << fixed_or_dash(1000 * r.fit_seconds, 1) << " | "
+     << (missed.empty() ? "none" : md_escape(missed)) << " |\n";
+}
+
 void run_tab_map(const std::filesystem::path& out_dir) {
   const std::vector<Scenario> scenarios = {{"1: container -> mug", "container", "mug"},
                                            {"2: wrist -> pot", "wrist", "pot"},
@@ -402,7 +498,9 @@ void run_tab_map(const std::filesystem::path& out_dir) {
   OutputTransaction tx;
   const auto csv_path = tx.stage(out_dir / "tab_map.csv");
   const auto md_path = tx.stage(out_dir / "tab_map.md");
-  std::ostringstream csv, tables;
+  const auto targets_csv_path = tx.stage(out_dir / "tab_map_targets.csv");
+  std::ostringstream csv, tables, targets_csv, targets_md;
+  targets_csv << kTargetsCsvHeader;
   csv << kCsvHeader;
   std::vector<Row> all_rows;
 
@@ -488,8 +586,31 @@ void run_tab_map(const std::filesystem::path& out_dir) {
       std::fprintf(stderr, "tab_map:   %s%s\n", v.label.c_str(), row.ran ? "" : " (failed)");
       write_csv_row(csv, row);
       write_md_row(tables, row);
+      if (v.kind == Kind::Pipeline && v.label.starts_with("recommended ("))
+        write_targets_rows(targets_csv, targets_md, sc.label, kMasterSeed, kSlaveSeed, row);
       all_rows.push_back(row);
     }
+  }
+
+  // The recommended preset alone on more recordings, against the targets.
+  const MapOptions recommended_options = with_folds_allowed(map_options(MapPreset::Recommended));
+  for (const Recording& rec : more_recordings()) {
+    const std::string label = rec.master + " -> " + rec.slave;
+    std::fprintf(stderr, "tab_map: %s, seeds %llu / %llu\n", label.c_str(),
+                 static_cast<unsigned long long>(rec.master_seed),
+                 static_cast<unsigned long long>(rec.slave_seed));
+    Row row;
+    try {
+      const MapResult m =
+          build_map(demonstration(rec.master, rec.master_seed, 0.0),
+                    demonstration(rec.slave, rec.slave_seed, 0.0), recommended_options);
+      row.ran = true;
+      row.q = m.report.quality;
+      row.fit_seconds = m.report.fit_seconds;
+    } catch (const std::exception& e) {
+      row.note = first_words(e.what());
+    }
+    write_targets_rows(targets_csv, targets_md, label, rec.master_seed, rec.slave_seed, row);
   }
 
   std::ostringstream md;
@@ -530,7 +651,12 @@ void run_tab_map(const std::filesystem::path& out_dir) {
         "g(master boundary) encloses: how much of the object the patient can reach. "
         "*smoothness p99.9*: 99.9th percentile over consecutive recorded samples of the "
         "relative change of dg/dx, |J(x_k+1) - J(x_k)| / |J(x_k)| (how abruptly the feel of "
-        "the map changes). *eval p99*: 99th percentile of one evaluation of g and dg/dx, one "
+        "the map changes), leaving out jumps, steps more than "
+     << quality.jump_factor
+     << " times the 90th percentile of the recording's steps: a spike the filter kept, not a "
+        "movement of the hand (the CSV counts them, smoothness_skipped_steps). *eval p99*: 99th "
+        "percentile of one evaluation of g and dg/dx, "
+        "one "
         "point on one thread (the 1 kHz loop's cost). *fit*: the model fit through the pairs "
         "(for a baseline: building it). *IoU*: volume IoU of the master and the slave boundary "
         "with their truths. *in object*: mapped master samples inside the slave TRUTH (the "
@@ -551,9 +677,26 @@ void run_tab_map(const std::filesystem::path& out_dir) {
   }
   for (const std::string& line : summarised) md << line << "\n";
   md << tables.str();
+  const Targets t;
+  md << "\n**The recommended preset against the fold-free targets**\n\n"
+     << "The *recommended (radial, deepest)* row of each table above, then the recommended "
+        "preset on more recordings (the seeds column: master / slave; the sphere has radius "
+        "1 m), against the targets: no fold, residual <= "
+     << sci(t.residual, 0) << " m, inside >= " << percent(t.inside, 0)
+     << ", outside <= " << fixed(1000 * t.outside, 0) << " mm, volume >= " << t.volume
+     << ", Hausdorff <= " << fixed(1000 * t.hausdorff, 0)
+     << " mm, smoothness p99.9 <= " << t.smoothness << ", eval p99 <= " << t.eval_us
+     << " us, fit <= " << fixed(1000 * t.fit_seconds, 0)
+     << " ms. *missed* names the targets a row misses (tab_map_targets.csv has the same "
+        "rows).\n\n"
+     << "| recording | seeds | folds samples / grid | residual (m) | inside | outside (mm) | "
+        "volume | Hausdorff (mm) | smoothness p99.9 | eval p99 (us) | fit (ms) | missed |\n"
+     << "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n"
+     << targets_md.str();
 
   write_text_file(csv_path, csv.str());
   write_text_file(md_path, md.str());
+  write_text_file(targets_csv_path, targets_csv.str());
   tx.commit();
 }
 
