@@ -16,7 +16,7 @@ Rows:
                    file (no landmark bumps: they change the smoothness by under 1 %), its
                    hulls rounded with sharpness B; s0 and the core radius as fit_radial sets
                    them for that profile, from the file's landmarks and planes;
-  shell, margin M  log s averaged over directions with a Wendland partition of unity (support
+  averaged, margin M  log s averaged over directions with a Wendland partition of unity (support
                    sigma radians, 4000 Fibonacci centres), and blended in from a smoother
                    interior; the slave radius shrunk by M.
 Columns: smoothness p99.9 of |J(x_k+1) - J(x_k)| / |J(x_k)| along the recording (the Jacobian
@@ -125,7 +125,7 @@ def Q(x):
     return x ** 3 - 0.5 * x ** 4
 
 
-class Shell(Frames):
+class Averaged(Frames):
     """R = rho(u) [s0 Psi0(t) + S(u) Psi1(t) + s(u) Psi2(t)], t = r / rho(u): a linear core, a
     widely smoothed stretch S inside, the narrowly smoothed s that meets the boundary outside;
     every weight >= 0 and summing to 1, so dR/dr > 0 (no fold)."""
@@ -179,7 +179,7 @@ def main():
     print("| variant | smoothness p99.9 | inside | boundary error p99 / max (mm) |")
     print("|---|---|---|---|")
     rows = [(f"hull, beta {b:g}", lambda b=b: Hull(m, b)) for b in (400, 100, 30)]
-    rows += [(f"shell, margin {k:g} %", lambda k=k: Shell(m, k / 100)) for k in (0, 1, 2)]
+    rows += [(f"averaged, margin {k:g} %", lambda k=k: Averaged(m, k / 100)) for k in (0, 1, 2)]
     for label, make in rows:
         s, inside, p99, worst = measure(make(), X)
         print(f"| {label} | {s:.3f} | {100 * inside:.1f} % | {p99:.2f} / {worst:.2f} |", flush=True)

@@ -3,7 +3,9 @@
 //
 // A thin plate spline is written as version 1, which every workspan reads; the fold-free
 // models (mapping/mapping.h) as version 2, which a version-1 reader refuses by its version
-// check instead of evaluating something else. Version 1 (unknown fields are ignored, so
+// check instead of evaluating something else, and the radial hull map with its shell profile
+// (mapping/radial.h) as version 3, which a version-2 reader refuses the same way (it would
+// evaluate the core profile). Version 1 (unknown fields are ignored, so
 // optional members such as a slave boundary do not break readers of version 1):
 //
 //   { "format": "workspan-mapping", "version": 1, "units": "m",

@@ -57,6 +57,16 @@ double det_at(const Mapping& g, const Eigen::Vector3d& x) {
   return g.jacobian(x).determinant();
 }
 
+/// A spline that keeps the 8 corners of the cube [-a, a]^3 and sends its centre to `centre`.
+Mapping corner_spline(double a, const Eigen::Vector3d& centre) {
+  Eigen::MatrixX3d source(9, 3);
+  for (int k = 0; k < 8; ++k) source.row(k) << (k & 1 ? a : -a), (k & 2 ? a : -a), (k & 4 ? a : -a);
+  source.row(8).setZero();
+  Eigen::MatrixX3d target = source;
+  target.row(8) = centre.transpose();
+  return Mapping(fit_tps(source, target));
+}
+
 }  // namespace
 
 TEST_CASE("quality: the identity of a boundary onto itself folds nowhere and covers it exactly",
@@ -166,12 +176,7 @@ TEST_CASE("quality: a spline with a landmark pushed through a corner folds where
           "[pipeline][quality]") {
   // The 8 corners of a 0.2 m cube stay put; its centre is sent past the corner (1, 1, 1).
   const double a = 0.1;
-  Eigen::MatrixX3d source(9, 3);
-  for (int k = 0; k < 8; ++k) source.row(k) << (k & 1 ? a : -a), (k & 2 ? a : -a), (k & 4 ? a : -a);
-  source.row(8).setZero();
-  Eigen::MatrixX3d target = source;
-  target.row(8) << 1.5 * a, 1.5 * a, 1.5 * a;
-  const Mapping g(fit_tps(source, target));
+  const Mapping g = corner_spline(a, Eigen::Vector3d::Constant(1.5 * a));
   const TriangleMesh cube = test::box(Eigen::Vector3d::Constant(-a), Eigen::Vector3d::Constant(a));
   const MapQuality q = measure_map(g, cube, cube, sphere_trajectory(a));
 
@@ -353,12 +358,7 @@ TEST_CASE("quality: the smoothness leaves out jumps (kept spikes), counts them, 
           "[pipeline][quality]") {
   // The spline of the folding test above: its Jacobian changes along the trajectory.
   const double a = 0.1;
-  Eigen::MatrixX3d source(9, 3);
-  for (int k = 0; k < 8; ++k) source.row(k) << (k & 1 ? a : -a), (k & 2 ? a : -a), (k & 4 ? a : -a);
-  source.row(8).setZero();
-  Eigen::MatrixX3d target = source;
-  target.row(8) << 0.3 * a, 0.2 * a, 0.1 * a;
-  const Mapping g(fit_tps(source, target));
+  const Mapping g = corner_spline(a, Eigen::Vector3d(0.3 * a, 0.2 * a, 0.1 * a));
   const TriangleMesh cube = test::box(Eigen::Vector3d::Constant(-a), Eigen::Vector3d::Constant(a));
   const Eigen::MatrixX3d clean = sphere_trajectory(a);
   const MapQuality q = measure_map(g, cube, cube, clean);
