@@ -9,6 +9,7 @@
 #include <hwy/contrib/math/math-inl.h>
 // clang-format on
 
+#include <cmath>
 #include <limits>
 
 #include "mapping/hull_simd.h"
@@ -40,18 +41,41 @@ double HullSums(const double* ax, const double* ay, const double* az, const doub
     l = hn::MaskedLoad(m, d, live + k);
     return hn::IfThenElse(m, hn::MulAdd(uz, z, hn::MulAdd(uy, y, hn::Mul(ux, x))), neg_inf);
   };
+  // One pass with a running max M: a vector whose largest d exceeds M rescales what has been
+  // summed to the new M (w by e^(beta (M_old - M_new)), the outer sums of w (d - M) also
+  // shifted by M_old - M_new). The lists are sorted nearest first, so that is rare. A vector
+  // is skipped when all its d are below the running M by more than the window; the final M is
+  // at least as large, so what is kept is a superset of the two-pass choice, never less.
   V x, y, z, l;
-  V m = neg_inf;
-  for (std::size_t k = 0; k < n; k += N) m = hn::Max(m, dots(k, n - k, x, y, z, l));
-  const double M = hn::GetLane(hn::MaxOfLanes(d, m));
-  const V vM = hn::Set(d, M), vbeta = hn::Set(d, beta);
-  const double cut = -window / beta;  // d - M below this: negligible
+  double M = -std::numeric_limits<double>::infinity();
+  const V vbeta = hn::Set(d, beta), floor = hn::Set(d, -700.0);
+  const double cut = window / beta;  // d below M - cut: negligible
   V S = hn::Zero(d), gx = hn::Zero(d), gy = hn::Zero(d), gz = hn::Zero(d);
   V T = hn::Zero(d), tx = hn::Zero(d), ty = hn::Zero(d), tz = hn::Zero(d);
   for (std::size_t k = 0; k < n; k += N) {
-    const V e = hn::Sub(dots(k, n - k, x, y, z, l), vM);    // d - M <= 0 (-inf past the end)
-    if (hn::GetLane(hn::MaxOfLanes(d, e)) < cut) continue;  // every lane negligible
-    const V w = hn::Mul(l, hn::Exp(d, hn::Max(hn::Mul(vbeta, e), hn::Set(d, -700.0))));
+    const V dk = dots(k, n - k, x, y, z, l);
+    const double top = hn::GetLane(hn::MaxOfLanes(d, dk));
+    if (top > M) {
+      if (M > -std::numeric_limits<double>::infinity()) {
+        const double shift = M - top;  // < 0
+        const V f = hn::Set(d, std::exp(beta * shift)), vs = hn::Set(d, shift);
+        if (outer) {  // sum w (d - M): each term's (d - M) grows by shift, w shrinks by f
+          T = hn::Mul(f, hn::MulAdd(vs, S, T));
+          tx = hn::Mul(f, hn::MulAdd(vs, gx, tx));
+          ty = hn::Mul(f, hn::MulAdd(vs, gy, ty));
+          tz = hn::Mul(f, hn::MulAdd(vs, gz, tz));
+        }
+        S = hn::Mul(f, S);
+        gx = hn::Mul(f, gx);
+        gy = hn::Mul(f, gy);
+        gz = hn::Mul(f, gz);
+      }
+      M = top;
+    } else if (top < M - cut) {
+      continue;  // every lane negligible
+    }
+    const V e = hn::Sub(dk, hn::Set(d, M));  // d - M <= 0 (-inf past the end)
+    const V w = hn::Mul(l, hn::Exp(d, hn::Max(hn::Mul(vbeta, e), floor)));
     S = hn::Add(S, w);
     gx = hn::MulAdd(w, x, gx);
     gy = hn::MulAdd(w, y, gy);
