@@ -75,8 +75,11 @@ enum class RadialProfile {
 
 /// The hull variant's input: the facet planes of both convex boundaries in their frames.
 struct RadialHulls {
-  Eigen::MatrixX3d master_planes;  ///< hull_planes() of the master boundary, its frame
-  Eigen::MatrixX3d slave_planes;   ///< hull_planes() of the slave boundary, its frame
+  /// hull_planes() of the master boundary in its frame, or the planes of a coarser convex
+  /// polytope that contains it (what `workspan map` gives the shell profile: the outer rounding
+  /// then still holds the master boundary).
+  Eigen::MatrixX3d master_planes;
+  Eigen::MatrixX3d slave_planes;  ///< hull_planes() of the slave boundary, its frame
   /// beta of SmoothHullRadius (units of 1 / rho in the normalised frames, where the boundary
   /// has extent 1): a kink is rounded over about 1 / (beta |a_f - a_g|) radians.
   double sharpness = 400.0;
@@ -88,7 +91,7 @@ struct RadialHulls {
   double correction_support = 0.15;
   RadialProfile profile = RadialProfile::Shell;
   /// Shell: the master hull's beta (Core: `sharpness` on both sides).
-  double master_sharpness = 70.0;
+  double master_sharpness = 60.0;
   /// Shell: a, where the stretch starts, and b, where dR/dr peaks, as fractions of the
   /// smoothed master radius, 0 < a < b < 1.
   double shell_start = 0.5;

@@ -9,7 +9,9 @@
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <unordered_map>
 
+#include "boundary/boundary.h"
 #include "boundary/measures.h"
 #include "common/csv.h"
 #include "common/error.h"
@@ -292,6 +294,58 @@ void require_star_shaped(const TriangleMesh& boundary, const MapOptions& o,
                    "flow, or a convex boundary (--boundary convex)");
 }
 
+/// Grid cell (normalised master units) of the shell profile's thinned master hull.
+constexpr double kShellMasterCell = 0.01;
+
+/// The shell profile's master planes (mapping/radial.h): a coarser polytope that contains the
+/// master hull. At the master hull's rounding (about 1 / 70 of its radius) the small facets
+/// of a dense recording's hull are not seen, but each one costs an exponential in every
+/// evaluation near its direction. So the hull's vertices (normalised frame) are thinned to
+/// the farthest from the origin in each cell of a grid of `cell`, their convex hull taken,
+/// and each of its planes pushed out until it supports every vertex of the master hull: an
+/// outer polytope (the master boundary stays inside it, as the outer rounding needs) that
+/// exceeds the hull by less than about `cell`.
+Eigen::MatrixX3d coarse_outer_planes(const TriangleMesh& hull, const RadialFrame& f, double cell) {
+  const Eigen::MatrixX3d Q =
+      (hull.V.rowwise() - f.origin.transpose()).array().rowwise() / f.scale.transpose().array();
+  std::unordered_map<std::uint64_t, Eigen::Index> farthest;
+  const auto key = [&](const Eigen::Vector3d& q) {
+    std::uint64_t k = 0;
+    for (int c = 0; c < 3; ++c)
+      k = k * 1000003u + std::uint64_t(std::int64_t(std::floor(q(c) / cell)) + (1 << 20));
+    return k;
+  };
+  for (Eigen::Index v = 0; v < Q.rows(); ++v) {
+    const auto [it, added] = farthest.try_emplace(key(Q.row(v).transpose()), v);
+    if (!added && Q.row(v).squaredNorm() > Q.row(it->second).squaredNorm()) it->second = v;
+  }
+  if (farthest.size() < 8) return hull_planes(hull, f.origin, f.scale);
+  std::vector<Eigen::Index> kept;
+  kept.reserve(farthest.size());
+  for (const auto& [k, v] : farthest) kept.push_back(v);
+  std::sort(kept.begin(), kept.end());  // the hull's input in a fixed order
+  Eigen::MatrixX3d P(Eigen::Index(kept.size()), 3);
+  for (std::size_t i = 0; i < kept.size(); ++i) P.row(Eigen::Index(i)) = hull.V.row(kept[i]);
+  TriangleMesh coarse;
+  try {
+    coarse = convex_hull(P);
+  } catch (const std::exception&) {
+    return hull_planes(hull, f.origin, f.scale);  // degenerate thinning: keep the hull
+  }
+  Eigen::MatrixX3d A;
+  try {
+    A = hull_planes(coarse, f.origin, f.scale);
+  } catch (const InputError&) {
+    return hull_planes(hull, f.origin, f.scale);  // the origin outside the thinned hull
+  }
+  for (Eigen::Index p = 0; p < A.rows(); ++p) {
+    const Eigen::Vector3d n = A.row(p).transpose().normalized();
+    const double d = (Q * n).maxCoeff();  // > 0: the origin is inside the master hull
+    A.row(p) = (n / d).transpose();
+  }
+  return A;
+}
+
 /// The mapping model through the landmark pairs of `m`.
 Mapping fit_model(MapResult& m, const MapOptions& o, const MapNames& names) {
   const Eigen::MatrixX3d& M = m.landmarks.master;
@@ -330,6 +384,8 @@ Mapping fit_model(MapResult& m, const MapOptions& o, const MapNames& names) {
         require_star_shaped(m.master_boundary.mesh, o, names.master);
       if (hulls.slave_planes.rows() == 0)
         require_star_shaped(m.slave_boundary.mesh, o, names.slave);
+      if (o.radial_profile == RadialProfile::Shell && hulls.master_planes.rows() > 0)
+        hulls.master_planes = coarse_outer_planes(m.master_boundary.mesh, fm, kShellMasterCell);
       if (!o.radial_hull || hulls.master_planes.rows() == 0 || hulls.slave_planes.rows() == 0)
         hulls = RadialHulls{};
       return fit_radial(M, S, fm, fs, RadialOptions{}, hulls);

@@ -86,7 +86,7 @@ struct MapOptions {
   /// RadialHulls::profile, master_sharpness, shell_start and shell_peak of the hull variant
   /// (the core profile takes radial_sharpness on both sides, and its own margin and support).
   RadialProfile radial_profile = RadialProfile::Shell;
-  double radial_master_sharpness = 70.0;
+  double radial_master_sharpness = 60.0;
   double radial_shell_start = 0.5;
   double radial_shell_peak = 0.85;
   /// A demonstration with fewer samples than this after filtering is refused: a filter that

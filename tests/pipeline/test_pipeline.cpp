@@ -299,3 +299,33 @@ TEST_CASE("map: the master boundary's refinement ends where the map is strongly 
   CHECK(m.mapped_master_boundary.F.rows() < 180000);
   CHECK(m.report.quality.samples.folded == 0);
 }
+
+TEST_CASE("pipeline: the shell's master planes are a coarser polytope holding the master hull",
+          "[pipeline]") {
+  const MapResult& m = mapped(MapPreset::Recommended);
+  const RadialMap* r = m.mapping.radial();
+  REQUIRE(r != nullptr);
+  const RadialParts& p = r->parts();
+  REQUIRE(p.hulls.profile == RadialProfile::Shell);
+  const Eigen::MatrixX3d fine =
+      hull_planes(m.master_boundary.mesh, p.master.origin, p.master.scale);
+  const Eigen::MatrixX3d& coarse = p.hulls.master_planes;
+  CHECK(coarse.rows() <= fine.rows());  // (a short recording has few hull vertices to thin)
+  // Every vertex of the master boundary on the inner side of every coarse plane (a . q <= 1),
+  // and some vertex on each plane: pushed out exactly to support the hull.
+  const Eigen::MatrixX3d Q =
+      (m.master_boundary.mesh.V.rowwise() - p.master.origin.transpose()).array().rowwise() /
+      p.master.scale.transpose().array();
+  const Eigen::MatrixXd side = Q * coarse.transpose();
+  CHECK(side.maxCoeff() <= 1.0 + 1e-12);
+  CHECK((side.colwise().maxCoeff().array() - 1.0).abs().maxCoeff() <= 1e-12);
+  // The coarse polytope exceeds the hull by little along the rays: at most 2 % of the radius.
+  for (Eigen::Index i = 0; i < 2000; ++i) {
+    const double z = 1.0 - (2.0 * double(i) + 1.0) / 2000.0, phi = 2.399963229728653 * double(i);
+    const Eigen::Vector3d u(std::sqrt(1 - z * z) * std::cos(phi),
+                            std::sqrt(1 - z * z) * std::sin(phi), z);
+    const double rho_fine = 1.0 / (fine * u).maxCoeff(), rho_coarse = 1.0 / (coarse * u).maxCoeff();
+    CHECK(rho_coarse >= rho_fine * (1.0 - 1e-12));
+    CHECK(rho_coarse <= rho_fine * 1.02);
+  }
+}
