@@ -2,6 +2,7 @@
 // workspan's command line. Exit status (README "Command line"): 0 done; 2 bad usage, with a
 // usage line; 1 bad input or a failed computation, with one line `workspan: error: ...`.
 #include <exception>
+#include <functional>
 #include <iostream>
 #include <new>
 #include <regex>
@@ -64,9 +65,18 @@ int main(int argc, char** argv) {
                ": map a patient's recorded range of motion onto a robot's object workspace\n"
                "with a thin plate spline fitted to boundary landmarks."};
   app.name("workspan");
-  app.set_version_flag("--version", "workspan " + workspan::version() +
-                                        "\nsimd: " + workspan::simd::describe() +
-                                        "\nlapack: " + workspan::lapack_description());
+  app.set_version_flag("--version", std::function<std::string()>([] {
+                         return "workspan " + workspan::version() +
+                                "\nsimd: " + workspan::simd::describe() +
+                                "\nlapack: " + workspan::lapack_description();
+                       }));
+  // Before the command, so that it holds for the whole run (the version line shows it too).
+  app.add_option_function<int>(
+         "--threads", [](int n) { workspan::set_thread_count(n); },
+         "threads of OpenBLAS and of the batch loops, given before the command (default: "
+         "WORKSPAN_THREADS, else every hardware thread; 1 for a real-time caller)")
+      ->check(CLI::Range(1, 1024))
+      ->trigger_on_parse();
   app.require_subcommand(1);
   app.fallthrough(false);
   for (const workspan::cli::CommandSetup setup : workspan::cli::registered_commands()) setup(app);

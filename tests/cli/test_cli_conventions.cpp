@@ -20,6 +20,23 @@ TEST_CASE("cli: --version prints the library version and exits 0", "[cli]") {
   CHECK_THAT(r.out, Contains("\nlapack: OpenBLAS"));
 }
 
+TEST_CASE("cli: --threads before the command sets the thread count; a bad one is a usage error",
+          "[cli]") {
+  CHECK_THAT(run_workspan("--threads 1 --version").out, Contains(", 1 thread\n"));
+  CHECK_THAT(run_workspan("--threads 3 --version").out, Contains(", 3 threads\n"));
+  ScratchDir dir;
+  const auto ok = run_workspan("--threads 1 simulate --scenario mug --seed 1 --duration 0.5 -o " +
+                               (dir / "m.csv").string());
+  CHECK(ok.exit_code == 0);
+  for (const char* bad :
+       {"--threads 0 --version", "--threads x --version", "--threads --version"}) {
+    INFO(bad);
+    const auto r = run_workspan(bad);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.err, StartsWith("workspan: usage: ") && Contains("--threads"));
+  }
+}
+
 TEST_CASE("cli: --help lists the commands and exits 0", "[cli]") {
   const auto r = run_workspan("--help");
   CHECK(r.exit_code == 0);
