@@ -287,7 +287,8 @@ const char* kCsvHeader =
     "bending_energy,folded_samples,folded_grid,grid_points,min_det_rel_samples,min_det_rel_grid,"
     "p1_det_rel_samples,p1_det_rel_grid,anisotropy_p99_samples,anisotropy_p99_grid,"
     "max_residual_m,samples_inside,max_outside_m,boundary_inside,volume_ratio,hausdorff_m,"
-    "mean_distance_m,reach,smoothness_p999,smoothness_skipped_steps,eval_p99_us,fit_seconds,"
+    "mean_distance_m,reach,smoothness_p999,smoothness_skipped_steps,eval_p99_us,"
+    "eval_p99_in_order_us,fit_seconds,"
     "total_seconds,master_iou,"
     "slave_iou,samples_in_object\n";
 
@@ -312,15 +313,17 @@ void write_csv_row(std::ostringstream& csv, const Row& r) {
       << csv_number(q.boundary_inside) << "," << csv_number(q.volume_ratio) << ","
       << csv_number(q.hausdorff) << "," << csv_number(q.mean_distance) << "," << csv_number(q.reach)
       << "," << csv_number(q.smoothness_p999) << "," << q.smoothness_skipped << ","
-      << csv_number(q.eval_p99_us) << "," << csv_number(r.fit_seconds) << ","
-      << csv_number(r.total_seconds) << "," << csv_number(r.master_iou) << ","
-      << csv_number(r.slave_iou) << "," << csv_number(r.in_object) << "\n";
+      << csv_number(q.eval_p99_us) << "," << csv_number(q.eval_p99_in_order_us) << ","
+      << csv_number(r.fit_seconds) << "," << csv_number(r.total_seconds) << ","
+      << csv_number(r.master_iou) << "," << csv_number(r.slave_iou) << ","
+      << csv_number(r.in_object) << "\n";
 }
 
 const char* kMdHeader =
     "| variant | folds samples / grid | min det_rel samples / grid | p1 det_rel samples / grid | "
     "anisotropy p99 samples / grid | residual (m) | inside | outside (mm) | volume | Hausdorff "
-    "(mm) | reach | smoothness p99.9 | eval p99 (us) | fit (ms) | IoU master / slave | in object "
+    "(mm) | reach | smoothness p99.9 | eval p99 spread / in order (us) | fit (ms) | IoU master / "
+    "slave | in object "
     "| note |\n"
     "|---|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---|\n";
 
@@ -340,9 +343,10 @@ void write_md_row(std::ostringstream& md, const Row& r) {
      << percent(q.samples_inside) << " | " << fixed_or_dash(1000 * q.max_outside, 1) << " | "
      << fixed_or_dash(q.volume_ratio, 3) << " | " << fixed_or_dash(1000 * q.hausdorff, 1) << " | "
      << percent(q.reach) << " | " << sig(q.smoothness_p999) << " | "
-     << fixed_or_dash(q.eval_p99_us, 2) << " | " << fixed_or_dash(1000 * r.fit_seconds, 2) << " | "
-     << fixed_or_dash(r.master_iou, 3) << " / " << fixed_or_dash(r.slave_iou, 3) << " | "
-     << percent(r.in_object) << " | " << md_escape(r.note) << " |\n";
+     << fixed_or_dash(q.eval_p99_us, 2) << " / " << fixed_or_dash(q.eval_p99_in_order_us, 2)
+     << " | " << fixed_or_dash(1000 * r.fit_seconds, 2) << " | " << fixed_or_dash(r.master_iou, 3)
+     << " / " << fixed_or_dash(r.slave_iou, 3) << " | " << percent(r.in_object) << " | "
+     << md_escape(r.note) << " |\n";
 }
 
 /// "a-b" (or "a" when both are the same) of already formatted bounds.
@@ -461,7 +465,7 @@ std::vector<Recording> more_recordings() {
 const char* kTargetsCsvHeader =
     "recording,master_seed,slave_seed,folded_samples,folded_grid,max_residual_m,samples_inside,"
     "max_outside_m,volume_ratio,hausdorff_m,smoothness_p999,smoothness_skipped_steps,"
-    "eval_p99_us,fit_seconds,missed\n";
+    "eval_p99_us,eval_p99_in_order_us,fit_seconds,missed\n";
 
 void write_targets_rows(std::ostream& csv, std::ostream& md, const std::string& label,
                         std::uint64_t ms, std::uint64_t ss, const Row& r) {
@@ -472,8 +476,8 @@ void write_targets_rows(std::ostream& csv, std::ostream& md, const std::string& 
       << csv_number(q.samples_inside) << "," << csv_number(q.max_outside) << ","
       << csv_number(q.volume_ratio) << "," << csv_number(q.hausdorff) << ","
       << csv_number(q.smoothness_p999) << "," << q.smoothness_skipped << ","
-      << csv_number(q.eval_p99_us) << "," << csv_number(r.fit_seconds) << "," << quoted(missed)
-      << "\n";
+      << csv_number(q.eval_p99_us) << "," << csv_number(q.eval_p99_in_order_us) << ","
+      << csv_number(r.fit_seconds) << "," << quoted(missed) << "\n";
   md << "| " << md_escape(label) << " | " << ms << " / " << ss << " | ";
   if (!r.ran) {
     md << "– | – | – | – | – | – | – | – | – | " << md_escape(missed) << " |\n";
@@ -483,7 +487,8 @@ void write_targets_rows(std::ostream& csv, std::ostream& md, const std::string& 
      << sci(q.max_residual, 1) << " | " << percent(q.samples_inside) << " | "
      << fixed_or_dash(1000 * q.max_outside, 2) << " | " << fixed_or_dash(q.volume_ratio, 3) << " | "
      << fixed_or_dash(1000 * q.hausdorff, 1) << " | " << sig(q.smoothness_p999) << " | "
-     << fixed_or_dash(q.eval_p99_us, 2) << " | " << fixed_or_dash(1000 * r.fit_seconds, 1) << " | "
+     << fixed_or_dash(q.eval_p99_us, 2) << " / " << fixed_or_dash(q.eval_p99_in_order_us, 2)
+     << " | " << fixed_or_dash(1000 * r.fit_seconds, 1) << " | "
      << (missed.empty() ? "none" : md_escape(missed)) << " |\n";
 }
 
@@ -655,9 +660,12 @@ void run_tab_map(const std::filesystem::path& out_dir) {
      << quality.jump_factor
      << " times the 90th percentile of the recording's steps: a spike the filter kept, not a "
         "movement of the hand (the CSV counts them, smoothness_skipped_steps). *eval p99*: 99th "
-        "percentile of one evaluation of g and dg/dx, "
-        "one "
-        "point on one thread (the 1 kHz loop's cost). *fit*: the model fit through the pairs "
+        "percentile of one evaluation of g and dg/dx, one point at a time on one thread (the "
+        "1 kHz loop's cost): *spread* at "
+     << quality.timing_points
+     << " samples spread over the recording, each call in another part of the workspace; *in "
+        "order* at as many consecutive samples from its middle, as the loop calls it (the "
+        "targets table judges the spread one). *fit*: the model fit through the pairs "
         "(for a baseline: building it). *IoU*: volume IoU of the master and the slave boundary "
         "with their truths. *in object*: mapped master samples inside the slave TRUTH (the "
         "object, what the robot needs). *note*: why a row did not run (the error's first "
@@ -690,7 +698,8 @@ void run_tab_map(const std::filesystem::path& out_dir) {
      << " ms. *missed* names the targets a row misses (tab_map_targets.csv has the same "
         "rows).\n\n"
      << "| recording | seeds | folds samples / grid | residual (m) | inside | outside (mm) | "
-        "volume | Hausdorff (mm) | smoothness p99.9 | eval p99 (us) | fit (ms) | missed |\n"
+        "volume | Hausdorff (mm) | smoothness p99.9 | eval p99 spread / in order (us) | fit (ms) | "
+        "missed |\n"
      << "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n"
      << targets_md.str();
 

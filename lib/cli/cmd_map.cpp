@@ -139,11 +139,11 @@ void print_summary(const MapCliOptions& c, const MapResult& m) {
   std::printf(
       "  quality: det dg/dx <= 0 at %lld of %lld samples and %lld of %lld grid points (smallest "
       "det / volume change %.3g); Hausdorff to the slave boundary %.3g mm; reach %s; "
-      "smoothness p99.9 %.3g; value + Jacobian p99 %.3g us\n",
+      "smoothness p99.9 %.3g; value + Jacobian p99 %.3g us (%.3g us at consecutive samples)\n",
       static_cast<long long>(q.samples.folded), static_cast<long long>(q.samples.points),
       static_cast<long long>(q.grid.folded), static_cast<long long>(q.grid.points),
       std::min(q.samples.min_det_rel, q.grid.min_det_rel), 1000 * q.hausdorff,
-      percent(q.reach).c_str(), q.smoothness_p999, q.eval_p99_us);
+      percent(q.reach).c_str(), q.smoothness_p999, q.eval_p99_us, q.eval_p99_in_order_us);
   std::printf("  wrote %s (with the slave boundary, for apply --clamp)%s%s%s in %.2f s\n",
               c.out.c_str(), c.export_dir.empty() ? "" : " and the export in '",
               c.export_dir.c_str(), c.export_dir.empty() ? "" : "'", r.total_seconds);

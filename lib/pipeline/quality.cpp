@@ -296,25 +296,36 @@ std::pair<double, double> one_sided(const TriangleMesh& A, const BoundaryClamp& 
   return {*std::max_element(d.begin(), d.end()), mean};
 }
 
-/// Median and p99 of `count` one-point evaluations at master samples (microseconds).
+/// Median and p99 of `count` one-point evaluations at master samples (microseconds): spread
+/// over the recording (each call in another part of the workspace), and at `count`
+/// consecutive samples from the middle of it, as a 1 kHz loop calls it.
 void time_evaluations(const Mapping& g, const Eigen::MatrixX3d& X, int count, MapQuality& q) {
   if (count <= 0 || X.rows() == 0) return;
-  std::vector<double> us(static_cast<std::size_t>(count));
   Eigen::Vector3d y, sink = Eigen::Vector3d::Zero();
   Eigen::Matrix3d J;
-  for (int w = 0; w < 16; ++w) g.evaluate(X.row(0).transpose(), y, J);  // warm the caches
-  for (int t = 0; t < count; ++t) {
-    const Eigen::Vector3d x = X.row(Eigen::Index(t) * X.rows() / count).transpose();
-    const auto start = Clock::now();
-    g.evaluate(x, y, J);
-    us[static_cast<std::size_t>(t)] =
-        std::chrono::duration<double, std::micro>(Clock::now() - start).count();
-    sink += y + J.col(0);  // keeps the calls from being optimised away
-  }
+  const auto time_rows = [&](auto row_of) {
+    std::vector<double> us(static_cast<std::size_t>(count));
+    for (int w = 0; w < 16; ++w) g.evaluate(X.row(row_of(0)).transpose(), y, J);  // warm up
+    for (int t = 0; t < count; ++t) {
+      const Eigen::Vector3d x = X.row(row_of(t)).transpose();
+      const auto start = Clock::now();
+      g.evaluate(x, y, J);
+      us[static_cast<std::size_t>(t)] =
+          std::chrono::duration<double, std::micro>(Clock::now() - start).count();
+      sink += y + J.col(0);  // keeps the calls from being optimised away
+    }
+    return us;
+  };
+  std::vector<double> spread = time_rows([&](int t) { return Eigen::Index(t) * X.rows() / count; });
+  const Eigen::Index first = std::max<Eigen::Index>(0, (X.rows() - count) / 2);
+  std::vector<double> in_order =
+      time_rows([&](int t) { return std::min<Eigen::Index>(first + t, X.rows() - 1); });
   volatile double keep = sink.sum();
   (void)keep;
-  q.eval_p50_us = quantile(us, 0.50);
-  q.eval_p99_us = quantile(us, 0.99);
+  q.eval_p50_us = quantile(spread, 0.50);
+  q.eval_p99_us = quantile(spread, 0.99);
+  q.eval_p50_in_order_us = quantile(in_order, 0.50);
+  q.eval_p99_in_order_us = quantile(in_order, 0.99);
 }
 
 void check_boundary(const TriangleMesh& mesh, const char* which) {
@@ -497,6 +508,8 @@ std::string map_quality_json(const MapQuality& q) {
                   {"smoothness_skipped_steps", q.smoothness_skipped},
                   {"eval_p50_us", finite_or_null(q.eval_p50_us)},
                   {"eval_p99_us", finite_or_null(q.eval_p99_us)},
+                  {"eval_p50_in_order_us", finite_or_null(q.eval_p50_in_order_us)},
+                  {"eval_p99_in_order_us", finite_or_null(q.eval_p99_in_order_us)},
                   {"seconds", finite_or_null(q.seconds)}};
   return j.dump();
 }

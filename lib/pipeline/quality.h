@@ -117,10 +117,15 @@ struct MapQuality {
   double smoothness_p999 = nan;
   Eigen::Index smoothness_skipped = 0;  ///< steps left out as jumps
   double smoothness_p999_per_s = nan;   ///< the same per second: smoothness_p999 * sample_rate
-  /// One-point value and Jacobian (Mapping::evaluate(x, y, J)) at master samples, one at a
-  /// time on one thread: median and 99th percentile, microseconds.
+  /// One-point value and Jacobian (Mapping::evaluate(x, y, J)) at master samples spread over
+  /// the recording (about every rows / timing_points-th), one at a time on one thread:
+  /// median and 99th percentile, microseconds.
   double eval_p50_us = nan;
   double eval_p99_us = nan;
+  /// The same at consecutive master samples from the middle of the recording, as a 1 kHz
+  /// loop calls it (each call near the last one).
+  double eval_p50_in_order_us = nan;
+  double eval_p99_in_order_us = nan;
   double seconds = 0.0;  ///< wall time of measure_map
 };
 

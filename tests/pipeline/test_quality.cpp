@@ -100,6 +100,8 @@ TEST_CASE("quality: the identity of a boundary onto itself folds nowhere and cov
     CHECK(std::isnan(q.max_residual));  // no landmarks
     CHECK(q.eval_p50_us > 0.0);
     CHECK(q.eval_p99_us >= q.eval_p50_us);
+    CHECK(q.eval_p50_in_order_us > 0.0);
+    CHECK(q.eval_p99_in_order_us >= q.eval_p50_in_order_us);
     CHECK_FALSE(folds(q));
     CHECK_THAT(fold_message(q), Contains("folds nowhere"));
   }
@@ -317,10 +319,11 @@ TEST_CASE("quality: the JSON has every field, units in the names, NaN as null",
   const Mapping id = affine_map(Eigen::Matrix3d::Identity());
   const MapQuality q = measure_map(id, test_box(), test_box(), trajectory(kHalf));
   const nlohmann::json j = nlohmann::json::parse(map_quality_json(q));
-  for (const char* key : {"samples", "grid", "grid_cells", "volume_change", "max_residual_m",
-                          "samples_inside", "max_outside_m", "boundary_inside", "volume_ratio",
-                          "hausdorff_m", "reach", "smoothness_p999", "smoothness_p999_per_s",
-                          "smoothness_skipped_steps", "eval_p50_us", "eval_p99_us", "seconds"}) {
+  for (const char* key :
+       {"samples", "grid", "grid_cells", "volume_change", "max_residual_m", "samples_inside",
+        "max_outside_m", "boundary_inside", "volume_ratio", "hausdorff_m", "reach",
+        "smoothness_p999", "smoothness_p999_per_s", "smoothness_skipped_steps", "eval_p50_us",
+        "eval_p99_us", "eval_p50_in_order_us", "eval_p99_in_order_us", "seconds"}) {
     INFO(key);
     CHECK(j.contains(key));
   }
@@ -352,6 +355,7 @@ TEST_CASE("quality: without master samples the grid still measures folds, sample
   CHECK(j["samples"]["fraction"].is_null());
   CHECK(j["samples_inside"].is_null());
   CHECK(j["eval_p50_us"].is_null());
+  CHECK(j["eval_p99_in_order_us"].is_null());
 }
 
 TEST_CASE("quality: the smoothness leaves out jumps (kept spikes), counts them, and nothing else",
