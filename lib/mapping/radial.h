@@ -149,7 +149,8 @@ class RadialMap {
   Eigen::Matrix3d jacobian(const Eigen::Vector3d& x) const;    ///< allocates nothing
   void evaluate(const Eigen::Vector3d& x, Eigen::Vector3d& y, Eigen::Matrix3d& J) const;
 
-  /// s(u) for a unit direction u (normalised frames): the radial stretch beyond the core.
+  /// s(u) for a unit direction u (normalised frames): with the core profile the radial
+  /// stretch beyond the core; with the shell profile s0 + D(u), dR/dr where H = 1.
   double stretch(const Eigen::Vector3d& u) const;
 
   /// The exact inverse: g^-1(y) (directions are kept and R is increasing in r).

@@ -298,11 +298,11 @@ void require_star_shaped(const TriangleMesh& boundary, const MapOptions& o,
 constexpr double kShellMasterCell = 0.01;
 
 /// The shell profile's master planes (mapping/radial.h): a coarser polytope that contains the
-/// master hull. At the master hull's rounding (about 1 / 70 of its radius) the small facets
-/// of a dense recording's hull are not seen, but each one costs an exponential in every
-/// evaluation near its direction. So the hull's vertices (normalised frame) are thinned to
-/// the farthest from the origin in each cell of a grid of `cell`, their convex hull taken,
-/// and each of its planes pushed out until it supports every vertex of the master hull: an
+/// master hull. At the master hull's rounding (sharpness 60: about 1 / 60 of the normalised
+/// radius) the small facets of a dense recording's hull are not seen, but each one costs an
+/// exponential in every evaluation near its direction. So the hull's vertices (normalised frame)
+/// are thinned to the farthest from the origin in each cell of a grid of `cell`, their convex hull
+/// taken, and each of its planes pushed out until it supports every vertex of the master hull: an
 /// outer polytope (the master boundary stays inside it, as the outer rounding needs) that
 /// exceeds the hull by less than about `cell`.
 Eigen::MatrixX3d coarse_outer_planes(const TriangleMesh& hull, const RadialFrame& f, double cell) {
