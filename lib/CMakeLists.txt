@@ -77,3 +77,7 @@ add_executable(workspan ${cli_sources})
 target_link_libraries(workspan PRIVATE ${WORKSPAN_LIBRARIES} CLI11::CLI11 nlohmann_json::nlohmann_json
                                        workspan_warnings)
 set_target_properties(workspan PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+# `workspan replay` counts the heap allocations inside its loop (cli/cmd_replay.cpp): the C
+# allocation functions of the executable's own code go through its counting wrappers.
+target_link_options(workspan PRIVATE
+  "LINKER:--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=posix_memalign,--wrap=aligned_alloc")
