@@ -5,10 +5,10 @@
 #include <optional>
 
 #include "cli/command.h"
+#include "cli/slave_clamp.h"
 #include "common/csv.h"
 #include "common/error.h"
 #include "common/output.h"
-#include "io/mesh_io.h"
 #include "io/points.h"
 #include "mapping/clamp.h"
 #include "mapping/mapping_file.h"
@@ -30,37 +30,10 @@ struct ApplyOptions {
 void run_apply(const ApplyOptions& o) {
   OutputTransaction tx;
   const auto out = tx.stage(o.out);
-  if (!o.boundary.empty() && !o.clamp) {
-    throw InputError("--boundary '" + o.boundary + "' is only used with --clamp; add --clamp");
-  }
   const MappingFile file = read_mapping_file(o.mapping);
   const Mapping& g = file.mapping;
-  // The slave boundary: the mesh named with --boundary wins over the one a mapping file from
-  // `workspan map` carries.
-  std::optional<BoundaryClamp> clamp;
-  std::string clamp_source;
-  if (o.clamp && !o.boundary.empty()) {
-    const TriangleMesh mesh = read_mesh(o.boundary);
-    try {
-      require_enclosing_boundary(mesh);
-    } catch (const InputError& e) {
-      throw InputError("--boundary '" + o.boundary + "': " + e.what());
-    }
-    clamp.emplace(mesh);
-    clamp_source = "'" + o.boundary + "'";
-  } else if (o.clamp && file.slave_boundary) {
-    try {
-      require_enclosing_boundary(*file.slave_boundary);
-      clamp.emplace(*file.slave_boundary);
-    } catch (const InputError& e) {
-      throw InputError(o.mapping + ": its \"slave_boundary\": " + e.what() +
-                       "; write the mapping again with 'workspan map' or name a mesh with "
-                       "--boundary SB.ply");
-    }
-    clamp_source = "in '" + o.mapping + "'";
-  } else if (o.clamp) {
-    throw InputError("--clamp needs the slave boundary: name its mesh with --boundary SB.ply");
-  }
+  SlaveClamp slave = slave_clamp(o.clamp, o.boundary, file, o.mapping);
+  std::optional<BoundaryClamp>& clamp = slave.clamp;
   const Eigen::MatrixX3d P = read_points(o.in);
   // A compactly supported (Wendland) map of many landmarks visits only the centres near
   // each point; the other kernels are global and go through the spline itself.
@@ -79,7 +52,7 @@ void run_apply(const ApplyOptions& o) {
     Eigen::Index moved = 0;
     values.leftCols<3>() = clamp->clamp(Eigen::MatrixX3d(values.leftCols<3>()), &moved);
     std::cout << "apply: clamped " << moved << " of " << P.rows()
-              << " points onto the slave boundary " << clamp_source << "\n";
+              << " points onto the slave boundary " << slave.source << "\n";
   }
   if (!values.allFinite()) {
     throw ComputeError("the mapping '" + o.mapping + "' gives non-finite values on '" + o.in +

@@ -24,8 +24,8 @@
 
 #include "cli/alloc_count.h"
 #include "cli/command.h"
+#include "cli/slave_clamp.h"
 #include "common/error.h"
-#include "io/mesh_io.h"
 #include "io/points.h"
 #include "mapping/clamp.h"
 #include "mapping/mapping_file.h"
@@ -73,24 +73,10 @@ double percentile(std::vector<double> v, double p) {
 }
 
 void run_replay(const ReplayOptions& o) {
-  if (!o.boundary.empty() && !o.clamp) {
-    throw InputError("--boundary '" + o.boundary + "' is only used with --clamp; add --clamp");
-  }
   const MappingFile file = read_mapping_file(o.mapping);
   const Mapping& g = file.mapping;
-  std::optional<BoundaryClamp> clamp;
-  if (o.clamp) {
-    if (!o.boundary.empty()) {
-      const TriangleMesh mesh = read_mesh(o.boundary);
-      require_enclosing_boundary(mesh);
-      clamp.emplace(mesh);
-    } else if (file.slave_boundary) {
-      require_enclosing_boundary(*file.slave_boundary);
-      clamp.emplace(*file.slave_boundary);
-    } else {
-      throw InputError("--clamp needs the slave boundary: name its mesh with --boundary SB.ply");
-    }
-  }
+  const SlaveClamp slave = slave_clamp(o.clamp, o.boundary, file, o.mapping);
+  const std::optional<BoundaryClamp>& clamp = slave.clamp;
   const Eigen::MatrixX3d X = read_points(o.in);
   if (X.rows() < 2) {
     throw InputError("'" + o.in + "' holds " + std::to_string(X.rows()) +

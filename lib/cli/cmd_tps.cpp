@@ -8,8 +8,8 @@
 #include "common/error.h"
 #include "common/output.h"
 #include "io/points.h"
-#include "pipeline/pipeline.h"
 #include "mapping/mapping_file.h"
+#include "pipeline/pipeline.h"
 #include "tps/spline.h"
 
 namespace workspan::cli {

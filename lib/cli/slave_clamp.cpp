@@ -1,0 +1,43 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "cli/slave_clamp.h"
+
+#include "common/error.h"
+#include "io/mesh_io.h"
+
+namespace workspan::cli {
+
+SlaveClamp slave_clamp(bool clamp, const std::string& boundary, const MappingFile& file,
+                       const std::string& mapping) {
+  if (!boundary.empty() && !clamp) {
+    throw InputError("--boundary '" + boundary + "' is only used with --clamp; add --clamp");
+  }
+  SlaveClamp out;
+  if (!clamp) return out;
+  // The mesh named with --boundary wins over the one a mapping file from `workspan map`
+  // carries.
+  if (!boundary.empty()) {
+    const TriangleMesh mesh = read_mesh(boundary);
+    try {
+      require_enclosing_boundary(mesh);
+    } catch (const InputError& e) {
+      throw InputError("--boundary '" + boundary + "': " + e.what());
+    }
+    out.clamp.emplace(mesh);
+    out.source = "'" + boundary + "'";
+  } else if (file.slave_boundary) {
+    try {
+      require_enclosing_boundary(*file.slave_boundary);
+      out.clamp.emplace(*file.slave_boundary);
+    } catch (const InputError& e) {
+      throw InputError(mapping + ": its \"slave_boundary\": " + e.what() +
+                       "; write the mapping again with 'workspan map' or name a mesh with "
+                       "--boundary SB.ply");
+    }
+    out.source = "in '" + mapping + "'";
+  } else {
+    throw InputError("--clamp needs the slave boundary: name its mesh with --boundary SB.ply");
+  }
+  return out;
+}
+
+}  // namespace workspan::cli
