@@ -385,7 +385,7 @@ TEST_CASE("hull radius: the cell tables skip nothing that counts (many facets, e
       double tolerance;
     };
     for (const Config& config : {Config{30.0, 40.0, 16, 1e-14}, Config{400.0, 40.0, 16, 1e-14},
-                                 Config{70.0, 25.0, 8, 1e-10}}) {
+                                 Config{60.0, 25.0, 8, 1e-10}}) {
       const double beta = config.beta;
       for (SmoothSide side : {SmoothSide::Inner, SmoothSide::Outer}) {
         const SmoothHullRadius h(A, beta, side, config.window, config.cells);
