@@ -5,7 +5,7 @@
 // shape keeps only the tetrahedra whose circumsphere radius^2 <= alpha (plus what they need),
 // so its boundary is the set of REGULAR facets. At exactly find_optimal_alpha(1) the shape
 // can touch itself at an edge or a vertex (non-manifold), so the default takes a safety
-// factor above it and doubles alpha until the facets form a closed manifold.
+// factor above it and doubles alpha until the facets form one closed manifold piece.
 #include <CGAL/Alpha_shape_3.h>
 #include <CGAL/Alpha_shape_cell_base_3.h>
 #include <CGAL/Alpha_shape_vertex_base_3.h>
@@ -103,9 +103,20 @@ void alpha_shape_boundary(const Eigen::MatrixX3d& P, const BoundaryOptions& opti
                          "out for the default");
     }
     if (components > 1) {
-      throw ComputeError("alpha " + format_double(alpha) + " m^2 splits the alpha shape into " +
-                         std::to_string(components) + " pieces; use --alpha >= " +
-                         format_double(out.optimal_alpha) + " (one solid component)");
+      // CGAL's optimal alpha for one solid component can still leave several at a larger
+      // alpha on sparse samples (a 20 s recording of the container at 200 Hz: 2 pieces at 8x
+      // the optimum), so the default doubles alpha here too.
+      if (!automatic || attempt == 8) {
+        throw ComputeError("alpha " + format_double(alpha) + " m^2 splits the alpha shape into " +
+                           std::to_string(components) +
+                           " pieces; use a larger --alpha (CGAL's smallest for one solid "
+                           "component: " +
+                           format_double(out.optimal_alpha) + " m^2) or --method alpha-wrap");
+      }
+      notes << "alpha " << format_double(alpha) << " split the shape into " << components
+            << " pieces, doubled; ";
+      alpha *= 2.0;
+      continue;
     }
     const MeshCheck check = check_mesh(mesh);
     if (check.ok()) {

@@ -46,7 +46,7 @@ struct BoundaryOptions {
 
   // alpha-shape
   /// Squared radius (m^2); 0 = `alpha_safety` times CGAL's optimal alpha for one solid
-  /// component (find_optimal_alpha(1)), doubled until the result is a closed manifold.
+  /// component (find_optimal_alpha(1)), doubled until the result is one closed manifold piece.
   double alpha = 0.0;
   /// 8 (radius x 2.8): volume error -9 % (hollow cylinder) and -9 % (C-shape) at 8000
   /// uniform samples, against -15 % and -13 % at 2 (measured with compute_boundary on

@@ -8,6 +8,7 @@
 #include "boundary/measures.h"
 #include "boundary/shapes.h"
 #include "common/error.h"
+#include "demo/simulate.h"
 
 using workspan::Boundary;
 using workspan::BoundaryMethod;
@@ -239,4 +240,28 @@ TEST_CASE("boundary: the CGAL hull of repeated points (CGAL issue #6543) equals 
   BoundaryOptions cgal;
   cgal.hull = workspan::HullEngine::Cgal;
   CHECK_THROWS_AS(run(three, BoundaryMethod::Convex, cgal), workspan::InputError);
+}
+
+TEST_CASE("boundary: the default alpha shape doubles alpha until it is one piece", "[boundary]") {
+  // A short recording of the container, 20 s at 200 Hz: at 8x CGAL's optimal alpha for one
+  // solid component the regularized shape still has 2 pieces, which the default used to refuse.
+  workspan::demo::SimulationOptions s;
+  s.scenario = "container";
+  s.seed = 1;
+  s.duration = 20.0;
+  s.rate = 200.0;
+  const Eigen::MatrixX3d P = workspan::demo::simulate(s).positions;
+  const Boundary b = run(P, BoundaryMethod::AlphaShape);
+  CHECK(workspan::check_mesh(b.mesh).ok());
+  CHECK(workspan::volume(b.mesh) > 0.0);
+  CHECK_THAT(b.notes, Catch::Matchers::Contains("pieces, doubled"));
+  // A given alpha is the user's: the same split is an error naming a way out.
+  BoundaryOptions o;
+  o.alpha = 8.0 * b.optimal_alpha;
+  try {
+    (void)run(P, BoundaryMethod::AlphaShape, o);
+    FAIL("no error");
+  } catch (const workspan::ComputeError& e) {
+    CHECK_THAT(e.what(), Catch::Matchers::Contains("pieces; use a larger --alpha"));
+  }
 }
