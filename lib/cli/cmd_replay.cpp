@@ -26,6 +26,7 @@
 #include "cli/command.h"
 #include "cli/slave_clamp.h"
 #include "common/error.h"
+#include "common/quantile.h"
 #include "io/points.h"
 #include "mapping/clamp.h"
 #include "mapping/mapping_file.h"
@@ -65,11 +66,8 @@ std::string make_real_time() {
   return got;
 }
 
-double percentile(std::vector<double> v, double p) {
-  const auto n = double(v.size());
-  const auto rank = std::size_t(std::clamp(std::ceil(p * n) - 1.0, 0.0, n - 1.0));
-  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(rank), v.end());
-  return v[rank];
+double percentile(std::vector<double> v, double p) {  // a copy: quantile reorders it
+  return quantile(v, p);
 }
 
 void run_replay(const ReplayOptions& o) {

@@ -259,7 +259,7 @@ MapModel model_of(const json& j, const Reader& r) {
     if (m == "flow" && j["version"].get<long long>() == kModelVersion) return MapModel::Flow;
   }
   r.fail("field \"model\" = " + model.dump() +
-         " is not a model this workspan knows (radial or flow in versions 2 and 3)");
+         " is not a model this workspan knows (radial in versions 2 and 3, flow in version 2)");
 }
 
 Eigen::Vector3d vector3(const json& v, const std::string& where, const Reader& r) {

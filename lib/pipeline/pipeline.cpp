@@ -305,7 +305,9 @@ constexpr double kShellMasterCell = 0.01;
 /// taken, and each of its planes pushed out until it supports every vertex of the master hull: an
 /// outer polytope (the master boundary stays inside it, as the outer rounding needs) that
 /// exceeds the hull by less than about `cell`.
-Eigen::MatrixX3d coarse_outer_planes(const TriangleMesh& hull, const RadialFrame& f, double cell) {
+/// `fine` is hull_planes() of `hull`, returned as it is where the thinning cannot be used.
+Eigen::MatrixX3d coarse_outer_planes(const TriangleMesh& hull, const Eigen::MatrixX3d& fine,
+                                     const RadialFrame& f, double cell) {
   const Eigen::MatrixX3d Q =
       (hull.V.rowwise() - f.origin.transpose()).array().rowwise() / f.scale.transpose().array();
   std::unordered_map<std::uint64_t, Eigen::Index> farthest;
@@ -319,7 +321,7 @@ Eigen::MatrixX3d coarse_outer_planes(const TriangleMesh& hull, const RadialFrame
     const auto [it, added] = farthest.try_emplace(key(Q.row(v).transpose()), v);
     if (!added && Q.row(v).squaredNorm() > Q.row(it->second).squaredNorm()) it->second = v;
   }
-  if (farthest.size() < 8) return hull_planes(hull, f.origin, f.scale);
+  if (farthest.size() < 8) return fine;
   std::vector<Eigen::Index> kept;
   kept.reserve(farthest.size());
   for (const auto& [k, v] : farthest) kept.push_back(v);
@@ -330,13 +332,13 @@ Eigen::MatrixX3d coarse_outer_planes(const TriangleMesh& hull, const RadialFrame
   try {
     coarse = convex_hull(P);
   } catch (const std::exception&) {
-    return hull_planes(hull, f.origin, f.scale);  // degenerate thinning: keep the hull
+    return fine;  // degenerate thinning: keep the hull
   }
   Eigen::MatrixX3d A;
   try {
     A = hull_planes(coarse, f.origin, f.scale);
   } catch (const InputError&) {
-    return hull_planes(hull, f.origin, f.scale);  // the origin outside the thinned hull
+    return fine;  // the origin outside the thinned hull
   }
   for (Eigen::Index p = 0; p < A.rows(); ++p) {
     const Eigen::Vector3d n = A.row(p).transpose().normalized();
@@ -385,7 +387,8 @@ Mapping fit_model(MapResult& m, const MapOptions& o, const MapNames& names) {
       if (hulls.slave_planes.rows() == 0)
         require_star_shaped(m.slave_boundary.mesh, o, names.slave);
       if (o.radial_profile == RadialProfile::Shell && hulls.master_planes.rows() > 0)
-        hulls.master_planes = coarse_outer_planes(m.master_boundary.mesh, fm, kShellMasterCell);
+        hulls.master_planes =
+            coarse_outer_planes(m.master_boundary.mesh, hulls.master_planes, fm, kShellMasterCell);
       if (!o.radial_hull || hulls.master_planes.rows() == 0 || hulls.slave_planes.rows() == 0)
         hulls = RadialHulls{};
       return fit_radial(M, S, fm, fs, RadialOptions{}, hulls);

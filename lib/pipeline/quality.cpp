@@ -20,6 +20,7 @@
 #include "boundary/measures.h"
 #include "common/error.h"
 #include "common/parallel.h"
+#include "common/quantile.h"
 #include "mapping/clamp.h"
 
 namespace workspan {
@@ -49,15 +50,6 @@ Eigen::Matrix3d jacobian_row(const Eigen::MatrixXd& J, Eigen::Index i) {
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) j(r, c) = J(i, 3 * r + c);
   return j;
-}
-
-/// The nearest-rank p-quantile (p in [0, 1]) of v, which it reorders; NaN when v is empty.
-double quantile(std::vector<double>& v, double p) {
-  if (v.empty()) return kNaN;
-  const auto n = static_cast<double>(v.size());
-  const auto rank = static_cast<std::size_t>(std::clamp(std::ceil(p * n) - 1.0, 0.0, n - 1.0));
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(rank), v.end());
-  return v[rank];
 }
 
 /// sigma_max / sigma_min of J: the two largest singular values from the eigenvalues of J^T J

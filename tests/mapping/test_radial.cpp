@@ -536,6 +536,18 @@ TEST_CASE("radial shell: a version-3 file without its profile fields is refused,
   const HullCase c = hull_case(Am, Am, RadialProfile::Shell);
   const std::string good =
       mapping_json(fit_radial(c.source, c.target, c.master, c.slave, RadialOptions{}, c.hulls));
+  {  // version 3 is the radial model's only: a flow there is refused
+    std::string bad = good;
+    const auto at = bad.find("\"radial\"");
+    REQUIRE(at != std::string::npos);
+    bad.replace(at, 8, "\"flow\"");
+    try {
+      (void)parse_map(bad, "shell.json");
+      FAIL("no error for a flow in version 3");
+    } catch (const InputError& e) {
+      CHECK_THAT(e.what(), Catch::Contains("shell.json") && Catch::Contains("flow in version 2"));
+    }
+  }
   for (const std::string field : {"shell_peak", "shell_start", "master_sharpness", "profile"}) {
     std::string bad = good;
     const auto at = bad.find("\"" + field + "\"");
