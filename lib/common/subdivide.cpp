@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 namespace workspan {
@@ -63,37 +64,65 @@ namespace workspan {
 TriangleMesh refine_by_image(
     const TriangleMesh& mesh,
     const std::function<Eigen::MatrixX3d(const Eigen::MatrixX3d&)>& image_of, double max_image_edge,
-    Eigen::Index max_faces, Eigen::MatrixX3d& image) {
+    Eigen::Index max_faces, Eigen::MatrixX3d& image, double max_deviation) {
   TriangleMesh m = mesh;
   image = image_of(m.V);
   const double limit2 = max_image_edge * max_image_edge;
+  const double deviation2 = max_deviation * max_deviation;
+  const bool bend = max_deviation > 0.0;
+  const auto key = [](int a, int b) {
+    return (std::uint64_t(std::min(a, b)) << 32) | std::uint32_t(std::max(a, b));
+  };
+  std::unordered_set<std::uint64_t> settled;  // edges whose chord is close enough (bend)
   for (int round = 0; round < kMaxRefineRounds; ++round) {
-    std::unordered_map<std::uint64_t, int> midpoint;  // split edge (lo, hi) -> new vertex
-    const auto key = [](int a, int b) {
-      return (std::uint64_t(std::min(a, b)) << 32) | std::uint32_t(std::max(a, b));
-    };
-    std::vector<Eigen::RowVector3d> added;
-    Eigen::Index new_faces = 0;
+    // The edges to look at: every edge whose image is too long, and (bend) every edge not yet
+    // settled, whose midpoint's image is compared with its chord's midpoint.
+    std::unordered_map<std::uint64_t, int> candidate;  // edge (lo, hi) -> row in P
+    std::vector<std::pair<int, int>> edges;
+    std::vector<char> too_long;
     for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
-      int split = 0;
       for (int e = 0; e < 3; ++e) {
         const int a = m.F(f, e), b = m.F(f, (e + 1) % 3);
-        if ((image.row(a) - image.row(b)).squaredNorm() <= limit2) continue;
-        ++split;
-        const auto [it, inserted] = midpoint.try_emplace(key(a, b), int(m.V.rows() + added.size()));
-        if (inserted) added.push_back(0.5 * (m.V.row(a) + m.V.row(b)));
+        const bool longer = (image.row(a) - image.row(b)).squaredNorm() > limit2;
+        if (!longer && (!bend || settled.count(key(a, b)))) continue;
+        if (candidate.try_emplace(key(a, b), int(edges.size())).second) {
+          edges.emplace_back(a, b);
+          too_long.push_back(longer);
+        }
       }
-      new_faces += split;  // a triangle with k split edges becomes k + 1
     }
-    if (added.empty() || m.F.rows() + new_faces > max_faces) break;
-    Eigen::MatrixX3d P(Eigen::Index(added.size()), 3);
-    for (std::size_t i = 0; i < added.size(); ++i) P.row(Eigen::Index(i)) = added[i];
+    if (edges.empty()) break;
+    Eigen::MatrixX3d P(Eigen::Index(edges.size()), 3);
+    for (std::size_t i = 0; i < edges.size(); ++i)
+      P.row(Eigen::Index(i)) = 0.5 * (m.V.row(edges[i].first) + m.V.row(edges[i].second));
     const Eigen::MatrixX3d Q = image_of(P);
-    const Eigen::Index nv = m.V.rows();
-    m.V.conservativeResize(nv + P.rows(), 3);
-    m.V.bottomRows(P.rows()) = P;
-    image.conservativeResize(nv + P.rows(), 3);
-    image.bottomRows(P.rows()) = Q;
+    // Split the long edges and the bent ones; the others are settled.
+    std::unordered_map<std::uint64_t, int> midpoint;  // split edge (lo, hi) -> new vertex
+    std::vector<Eigen::Index> added;                  // rows of P and Q
+    for (std::size_t i = 0; i < edges.size(); ++i) {
+      const auto [a, b] = edges[i];
+      const bool split =
+          too_long[i] ||
+          (Q.row(Eigen::Index(i)) - 0.5 * (image.row(a) + image.row(b))).squaredNorm() > deviation2;
+      if (!split) {
+        settled.insert(key(a, b));
+        continue;
+      }
+      midpoint.emplace(key(a, b), int(m.V.rows() + Eigen::Index(added.size())));
+      added.push_back(Eigen::Index(i));
+    }
+    Eigen::Index new_faces = 0;  // a triangle with k split edges becomes k + 1
+    for (Eigen::Index f = 0; f < m.F.rows(); ++f)
+      for (int e = 0; e < 3; ++e)
+        new_faces += midpoint.count(key(m.F(f, e), m.F(f, (e + 1) % 3))) ? 1 : 0;
+    if (added.empty() || m.F.rows() + new_faces > max_faces) break;
+    const Eigen::Index nv = m.V.rows(), na = Eigen::Index(added.size());
+    m.V.conservativeResize(nv + na, 3);
+    image.conservativeResize(nv + na, 3);
+    for (Eigen::Index i = 0; i < na; ++i) {
+      m.V.row(nv + i) = P.row(added[std::size_t(i)]);
+      image.row(nv + i) = Q.row(added[std::size_t(i)]);
+    }
     Eigen::MatrixX3i F(m.F.rows() + new_faces, 3);
     Eigen::Index next = 0;
     const auto mid = [&](int a, int b) {

@@ -26,8 +26,10 @@ TriangleMesh subdivide(const TriangleMesh& mesh, double max_edge, Eigen::Index m
 
 namespace workspan {
 
-/// Refine `mesh` where a map stretches it: every edge whose image under `image_of` is longer
-/// than `max_image_edge` is split at its midpoint (in the mesh's own space), and each triangle
+/// Refine `mesh` where a map stretches or bends it: every edge whose image under `image_of` is
+/// longer than `max_image_edge`, or (max_deviation > 0) whose midpoint's image lies farther
+/// than `max_deviation` from the midpoint of its image (the chord), is split at its midpoint
+/// (in the mesh's own space), and each triangle
 /// is split into 2, 3 or 4 according to how many of its edges were split, so neighbours stay
 /// conforming (no T-junctions) and orientation is kept. Repeated until no image edge is longer,
 /// the next round would pass `max_faces`, or after `kMaxRefineRounds` rounds: where the map is
@@ -37,9 +39,11 @@ namespace workspan {
 constexpr int kMaxRefineRounds = 16;
 /// @param[in] image_of  #P by 3 -> #P by 3, the map applied to a batch of points
 /// @param[out] image    #V by 3 images of the returned mesh's vertices
+/// The bend test maps the midpoint of every edge once (an edge that passes is not looked at
+/// again), so it costs about one evaluation per edge of the result.
 TriangleMesh refine_by_image(
     const TriangleMesh& mesh,
     const std::function<Eigen::MatrixX3d(const Eigen::MatrixX3d&)>& image_of, double max_image_edge,
-    Eigen::Index max_faces, Eigen::MatrixX3d& image);
+    Eigen::Index max_faces, Eigen::MatrixX3d& image, double max_deviation = 0.0);
 
 }  // namespace workspan

@@ -82,7 +82,7 @@ struct RadialHulls {
   Eigen::MatrixX3d slave_planes;  ///< hull_planes() of the slave boundary, its frame
   /// beta of SmoothHullRadius (units of 1 / rho in the normalised frames, where the boundary
   /// has extent 1): a kink is rounded over about 1 / (beta |a_f - a_g|) radians.
-  double sharpness = 400.0;
+  double sharpness = 200.0;
   /// The image of the master boundary is kept this fraction of the slave radius inside the
   /// smoothed slave hull between the landmarks (the hulls' rounding is smaller at this
   /// sharpness), so that samples at the limits of the recording land inside the object.
@@ -94,11 +94,11 @@ struct RadialHulls {
   double master_sharpness = 60.0;
   /// Shell: a, where the stretch starts, and b, where dR/dr peaks, as fractions of the
   /// smoothed master radius, 0 < a < b < 1.
-  double shell_start = 0.5;
-  double shell_peak = 0.85;
-  /// What the core profile used for margin and correction_support (mapping files of
-  /// version 2 store their own).
-  static constexpr double kCoreMargin = 0.003, kCoreSupport = 0.3;
+  double shell_start = 0.6;
+  double shell_peak = 0.9;
+  /// What the core profile used for sharpness (both sides), margin and correction_support
+  /// (mapping files of version 2 store their own).
+  static constexpr double kCoreSharpness = 400.0, kCoreMargin = 0.003, kCoreSupport = 0.3;
   bool empty() const { return master_planes.rows() == 0; }
 };
 
@@ -122,7 +122,7 @@ class ShellRamp {
   double h1() const { return h1_; }  ///< Psi(1) = H(1)
 
  private:
-  double a_ = 0.5, b_ = 0.85, h1_ = 0.5 / 1.85;
+  double a_ = 0.6, b_ = 0.9, h1_ = 0.4 / 1.9;
 };
 
 /// Everything a radial map consists of (the mapping file stores these).

@@ -47,11 +47,17 @@ auto in_stage(const std::string& prefix, F&& stage) {
 
 // The mapped master boundary is measured on a subdivision with edges of at most this fraction
 // of the boundary's bounding-box diagonal (and at most this many faces).
-constexpr double kMappedBoundaryEdge = 0.04;
+constexpr double kMappedBoundaryEdge = 0.08;
 constexpr Eigen::Index kMappedBoundaryFaces = 200000;
 // ... and then wherever g stretches an edge beyond this fraction of the slave boundary's
 // bounding-box diagonal.
-constexpr double kMappedImageEdge = 0.02;
+constexpr double kMappedImageEdge = 0.04;
+// ... and wherever the image of an edge's midpoint lies farther from its chord than this
+// fraction of that diagonal, or than kMappedChordCap metres: near a rounded edge or corner of
+// the slave boundary the chords would otherwise cut it (on a sphere of radius 1 m, 60 mm chords
+// put the Hausdorff distance at 28 mm where the surface itself is 8 mm from the corner).
+constexpr double kMappedChord = 0.002;
+constexpr double kMappedChordCap = 0.001;
 
 json finite_or_null(double v) {
   return std::isfinite(v) ? json(v) : json(nullptr);
@@ -376,7 +382,7 @@ Mapping fit_model(MapResult& m, const MapOptions& o, const MapNames& names) {
       hulls.shell_start = o.radial_shell_start;
       hulls.shell_peak = o.radial_shell_peak;
       if (o.radial_profile == RadialProfile::Core) {  // the version-2 map, as it was
-        hulls.master_sharpness = o.radial_sharpness;
+        hulls.sharpness = hulls.master_sharpness = RadialHulls::kCoreSharpness;
         hulls.margin = RadialHulls::kCoreMargin;
         hulls.correction_support = RadialHulls::kCoreSupport;
       }
@@ -485,7 +491,8 @@ TriangleMesh map_master_boundary(const Mapping& g, const TriangleMesh& master_bo
   TriangleMesh image;
   refined = refine_by_image(
       base, [&](const Eigen::MatrixX3d& P) { return g.evaluate(P); },
-      kMappedImageEdge * diagonal(slave_boundary.V), kMappedBoundaryFaces, image.V);
+      kMappedImageEdge * diagonal(slave_boundary.V), kMappedBoundaryFaces, image.V,
+      std::min(kMappedChord * diagonal(slave_boundary.V), kMappedChordCap));
   image.F = refined.F;
   return image;
 }

@@ -82,13 +82,14 @@ struct MapOptions {
   /// the master boundary onto the slave boundary between the landmark directions too; false,
   /// or a boundary that is not convex: the spline variant.
   bool radial_hull = true;
-  double radial_sharpness = 400.0;  ///< RadialHulls::sharpness of the hull variant (slave hull)
+  double radial_sharpness = 200.0;  ///< RadialHulls::sharpness of the hull variant (slave hull)
   /// RadialHulls::profile, master_sharpness, shell_start and shell_peak of the hull variant
-  /// (the core profile takes radial_sharpness on both sides, and its own margin and support).
+  /// (the core profile ignores these and radial_sharpness: it takes the sharpness, margin and
+  /// support it had, RadialHulls::kCore*).
   RadialProfile radial_profile = RadialProfile::Shell;
   double radial_master_sharpness = 60.0;
-  double radial_shell_start = 0.5;
-  double radial_shell_peak = 0.85;
+  double radial_shell_start = 0.6;
+  double radial_shell_peak = 0.9;
   /// A demonstration with fewer samples than this after filtering is refused: a filter that
   /// left so few has removed the workspace, not its outliers.
   Eigen::Index min_samples = 20;
@@ -168,10 +169,11 @@ struct MapResult {
   Boundary slave_boundary;
   LandmarkPairs landmarks;
   Mapping mapping;  ///< g: master -> slave, fitted to the landmark pairs
-  /// g(master boundary): the master boundary subdivided (edges of at most 4 % of its
-  /// bounding-box diagonal, then split wherever an edge's image is longer than 2 % of the
-  /// slave boundary's) and every vertex sent through g: the image of the master workspace,
-  /// which should cover the slave boundary.
+  /// g(master boundary): the master boundary subdivided (edges of at most 8 % of its
+  /// bounding-box diagonal, then split wherever an edge's image is longer than 4 % of the
+  /// slave boundary's, or its midpoint's image lies more than 0.2 % of that diagonal, at most
+  /// 1 mm, from the image's chord) and every vertex sent through g: the image of the master
+  /// workspace, which should cover the slave boundary.
   TriangleMesh mapped_master_boundary;
   MapReport report;
 };

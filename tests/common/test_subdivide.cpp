@@ -77,3 +77,44 @@ TEST_CASE("subdivide: refinements keep the mesh closed, oriented and of the same
   CHECK(capped.F.rows() <= 500);
   CHECK(closed_and_oriented(capped));
 }
+
+TEST_CASE("subdivide: refine_by_image with a chord tolerance follows a bending map", "[common]") {
+  // The box centred at the origin, sent onto the sphere of radius 1 about it: every image
+  // edge bends. A corner of the box's image is where a coarse mesh's chords cut deepest.
+  TriangleMesh box = unit_box();
+  box.V.array() -= 0.5;
+  const auto to_sphere = [](const Eigen::MatrixX3d& P) {
+    Eigen::MatrixX3d Q = P;
+    Q.rowwise().normalize();
+    return Q;
+  };
+  // The largest distance from the image of an edge's midpoint to its chord's midpoint.
+  const auto worst_chord = [&](const TriangleMesh& m, const Eigen::MatrixX3d& image) {
+    double worst = 0.0;
+    for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
+      for (int e = 0; e < 3; ++e) {
+        const int a = m.F(f, e), b = m.F(f, (e + 1) % 3);
+        const Eigen::MatrixX3d mid = 0.5 * (m.V.row(a) + m.V.row(b));
+        worst =
+            std::max(worst, (to_sphere(mid).row(0) - 0.5 * (image.row(a) + image.row(b))).norm());
+      }
+    }
+    return worst;
+  };
+  Eigen::MatrixX3d image;
+  // Image edges up to 0.3 long: the length test alone leaves chords about 1 % of the radius
+  // off the sphere.
+  const TriangleMesh by_length = refine_by_image(box, to_sphere, 0.3, 1000000, image);
+  CHECK(worst_chord(by_length, image) > 0.005);
+  const TriangleMesh bent = refine_by_image(box, to_sphere, 0.3, 1000000, image, 0.001);
+  CHECK(closed_and_oriented(bent));
+  CHECK(image.isApprox(to_sphere(bent.V)));
+  CHECK(worst_chord(bent, image) <= 0.001);
+  CHECK(bent.F.rows() > by_length.F.rows());
+  // Nothing to bend: an affine map keeps the length test's mesh.
+  const auto affine = [](const Eigen::MatrixX3d& P) { return Eigen::MatrixX3d(2.0 * P); };
+  Eigen::MatrixX3d flat_image;
+  const TriangleMesh flat = refine_by_image(box, affine, 0.3, 1000000, flat_image, 0.001);
+  const TriangleMesh flat_by_length = refine_by_image(box, affine, 0.3, 1000000, flat_image);
+  CHECK(flat.F.rows() == flat_by_length.F.rows());
+}
