@@ -139,11 +139,13 @@ void print_summary(const MapCliOptions& c, const MapResult& m) {
   std::printf(
       "  quality: det dg/dx <= 0 at %lld of %lld samples and %lld of %lld grid points (smallest "
       "det / volume change %.3g); Hausdorff to the slave boundary %.3g mm; reach %s; "
-      "smoothness p99.9 %.3g; value + Jacobian p99 %.3g us (%.3g us at consecutive samples)\n",
+      "smoothness p99.9 %.3g per sample (%.3g per second at %.4g Hz); value + Jacobian p99 "
+      "%.3g us (%.3g us at consecutive samples)\n",
       static_cast<long long>(q.samples.folded), static_cast<long long>(q.samples.points),
       static_cast<long long>(q.grid.folded), static_cast<long long>(q.grid.points),
       std::min(q.samples.min_det_rel, q.grid.min_det_rel), 1000 * q.hausdorff,
-      percent(q.reach).c_str(), q.smoothness_p999, q.eval_p99_us, q.eval_p99_in_order_us);
+      percent(q.reach).c_str(), q.smoothness_p999, q.smoothness_p999_per_s, q.sample_rate,
+      q.eval_p99_us, q.eval_p99_in_order_us);
   std::printf("  wrote %s (with the slave boundary, for apply --clamp)%s%s%s in %.2f s\n",
               c.out.c_str(), c.export_dir.empty() ? "" : " and the export in '",
               c.export_dir.c_str(), c.export_dir.empty() ? "" : "'", r.total_seconds);
@@ -151,7 +153,7 @@ void print_summary(const MapCliOptions& c, const MapResult& m) {
 
 void run_map(const MapCliOptions& c) {
   // Check every flag before touching a file, so that a bad value costs nothing.
-  const MapOptions options = options_from(c);
+  MapOptions options = options_from(c);
 
   std::optional<ExportFolder> folder;  // before the transaction: removed after its files
   OutputTransaction tx;                // stage first: a bad output path fails before any work
@@ -163,6 +165,8 @@ void run_map(const MapCliOptions& c) {
   }
 
   const PointSet master = read_point_file(c.master);
+  // The smoothness is a change per recorded step: its rate is the recording's own.
+  if (const double rate = recording_rate(master); rate > 0.0) options.quality.sample_rate = rate;
   const std::string master_name = "master demonstration '" + c.master + "'";
   PointSet slave;
   MapResult m;

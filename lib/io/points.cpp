@@ -1034,6 +1034,23 @@ int PointSet::extra_column(const std::string& name) const {
   return -1;
 }
 
+double recording_rate(const PointSet& points) {
+  const int t = points.extra_column("t");
+  const Eigen::Index n = points.extra.rows();
+  if (t < 0 || n < 2) return 0.0;
+  std::vector<double> steps;
+  steps.reserve(static_cast<std::size_t>(n - 1));
+  for (Eigen::Index i = 0; i + 1 < n; ++i) {
+    const double step = points.extra(i + 1, t) - points.extra(i, t);
+    if (std::isfinite(step)) steps.push_back(step);
+  }
+  if (steps.size() * 2 < static_cast<std::size_t>(n - 1)) return 0.0;  // mostly not numbers
+  const auto mid = steps.begin() + std::ptrdiff_t(steps.size() / 2);
+  std::nth_element(steps.begin(), mid, steps.end());
+  const double rate = 1.0 / *mid;
+  return *mid > 0.0 && std::isfinite(rate) ? rate : 0.0;
+}
+
 void check_ply_header(const fs::path& path) {
   parse_ply_header(path, read_whole_file(path));
 }

@@ -40,6 +40,11 @@ struct PointWriteOptions {
 /// the file (and line and column, or byte offset) and the fix.
 PointSet read_point_file(const std::filesystem::path& path);
 
+/// The rate of a recording from its `t` column (seconds): 1 / the median of the steps of t
+/// between consecutive rows (robust to a dropped sample or a pause), or 0 when there is no t
+/// column, fewer than 2 rows, or that median is not a finite step > 0 (t not increasing).
+double recording_rate(const PointSet& points);
+
 /// Only the positions of a point file.
 /// @return #P by 3 positions (metres)
 Eigen::MatrixX3d read_points(const std::filesystem::path& path);

@@ -426,6 +426,7 @@ MapQuality measure_map(const Mapping& g, const TriangleMesh& master_boundary,
   q.samples = summarise_folds(master_samples, JX, q.volume_change);
   q.smoothness_p999 = smoothness(JX, master_samples, options.jump_factor, q.smoothness_skipped);
   q.smoothness_p999_per_s = q.smoothness_p999 * options.sample_rate;
+  q.sample_rate = options.sample_rate;
   q.grid_cells = Eigen::Index(options.grid) * options.grid * options.grid;
   const Eigen::MatrixX3d G = grid_inside(master_boundary, options.grid);
   q.grid = summarise_folds(G, g.evaluate_jacobians(G), q.volume_change);
@@ -497,6 +498,7 @@ std::string map_quality_json(const MapQuality& q) {
                   {"reach", finite_or_null(q.reach)},
                   {"smoothness_p999", finite_or_null(q.smoothness_p999)},
                   {"smoothness_p999_per_s", finite_or_null(q.smoothness_p999_per_s)},
+                  {"sample_rate_hz", finite_or_null(q.sample_rate)},
                   {"smoothness_skipped_steps", q.smoothness_skipped},
                   {"eval_p50_us", finite_or_null(q.eval_p50_us)},
                   {"eval_p99_us", finite_or_null(q.eval_p99_us)},

@@ -36,7 +36,8 @@ struct QualityOptions {
   /// slave boundary's (reach): grid^3 cells each, >= 40 (at least 40^3 cells), <= 256.
   int grid = 40;
   /// Rate of the master samples' rows (Hz), which are in time order: turns the per-sample
-  /// change of dg/dx into a change per second. > 0.
+  /// change of dg/dx into a change per second. > 0. `workspan map` takes it from the master
+  /// recording's t column when it has one (recording_rate, io/points.h).
   double sample_rate = 1000.0;
   /// The smoothness leaves out a step between consecutive samples longer than this many
   /// times the 90th percentile of the recording's step lengths (> 1): such a step is a spike
@@ -117,6 +118,7 @@ struct MapQuality {
   double smoothness_p999 = nan;
   Eigen::Index smoothness_skipped = 0;  ///< steps left out as jumps
   double smoothness_p999_per_s = nan;   ///< the same per second: smoothness_p999 * sample_rate
+  double sample_rate = nan;             ///< QualityOptions::sample_rate, as used (Hz)
   /// One-point value and Jacobian (Mapping::evaluate(x, y, J)) at master samples spread over
   /// the recording (about every rows / timing_points-th), one at a time on one thread:
   /// median and 99th percentile, microseconds.

@@ -107,6 +107,21 @@ TEST_CASE("points: xyz round-trips positions exactly and drops extra columns", "
   CHECK(workspan::read_points(dir / "p.xyz") == s.positions);
 }
 
+TEST_CASE("points: a recording's rate is the median step of its t column", "[io][points]") {
+  PointSet s;
+  s.positions = Eigen::MatrixX3d::Zero(6, 3);
+  CHECK(workspan::recording_rate(s) == 0.0);  // no t column
+  s.extra_names = {"outlier", "t"};
+  s.extra.resize(6, 2);
+  s.extra.col(0).setZero();
+  s.extra.col(1) << 0.0, 0.01, 0.02, 0.05, 0.06, 0.07;  // 100 Hz with two samples dropped
+  CHECK(workspan::recording_rate(s) == Approx(100.0).epsilon(1e-9));
+  s.extra.col(1) << 0.0, 0.0, 0.0, 0.0, 0.01, 0.02;  // t not increasing: unknown
+  CHECK(workspan::recording_rate(s) == 0.0);
+  s.extra.col(1).setConstant(std::numeric_limits<double>::quiet_NaN());
+  CHECK(workspan::recording_rate(s) == 0.0);
+}
+
 TEST_CASE("points: csv puts t first and carries columns in any order", "[io][points]") {
   ScratchDir dir;
   write_text(dir / "in.csv", "# a comment\nz,outlier,x,t,y\n3,0,1,0.5,2\n6,1,4,0.6,5\n");

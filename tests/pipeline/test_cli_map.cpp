@@ -148,6 +148,12 @@ TEST_CASE("cli map: --export writes every intermediate result", "[pipeline][cli]
   // g(master boundary) is measured and written on a subdivision of the master boundary.
   CHECK(mapped.F.rows() >= master.F.rows());
   CHECK(report.at("check").at("quality").at("grid").at("points").get<int>() > 0);
+  // The demonstrations were recorded at 500 Hz (their t column): the smoothness per second
+  // is per sample times 500, not the 1 kHz a recording without t is taken to have.
+  const auto& q = report.at("check").at("quality");
+  CHECK(q.at("sample_rate_hz").get<double>() == Approx(500.0).epsilon(1e-9));
+  CHECK(q.at("smoothness_p999_per_s").get<double>() ==
+        Approx(500.0 * q.at("smoothness_p999").get<double>()));
 }
 
 TEST_CASE("cli map: flags override the preset wherever they stand", "[pipeline][cli]") {
