@@ -14,6 +14,7 @@
 #include <utility>
 
 #include "common/error.h"
+#include "common/format.h"
 #include "common/parallel.h"
 
 namespace workspan {
@@ -29,12 +30,6 @@ constexpr double kSameLandmark = 1e-12;
 // Paths that come this close (relative to the extent) are named in the message when max_steps
 // is not enough: they are the likely reason.
 constexpr double kPathsClose = 0.02;
-
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", v);
-  return buf;
-}
 
 std::string point_text(const Eigen::Vector3d& p) {
   char buf[96];
@@ -52,7 +47,7 @@ void check_options(const FlowOptions& o) {
                      std::to_string(o.min_steps) + "; raise max_steps (256 is the default)");
   }
   if (!(o.margin > 0.0 && o.margin < 1.0)) {
-    throw InputError("flow: margin = " + num(o.margin) +
+    throw InputError("flow: margin = " + format_g(o.margin) +
                      " is not in (0, 1); |J_k - I|_2 < 1 is what keeps every step fold-free "
                      "(0.9 is the default)");
   }
@@ -102,7 +97,7 @@ double landmark_extent(const Eigen::MatrixX3d& S, const Eigen::MatrixX3d& T) {
 std::string paths_text(const PathApproach& a) {
   if (a.i < 0) return "no two landmark paths differ";
   return "landmark paths " + std::to_string(a.i + 1) + " and " + std::to_string(a.j + 1) +
-         " come within " + num(a.distance) + " m of each other at t = " + num(a.t);
+         " come within " + format_g(a.distance) + " m of each other at t = " + format_g(a.t);
 }
 
 // Moves every row of X through g (X <- g(X)) and writes |dg/dx - I|_2 at the old position into
@@ -210,7 +205,7 @@ FlowMap fit_flow(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& target,
                          "of the pairs");
     }
     throw ComputeError("flow: the paths of landmark pairs " + pairs +
-                       " meet at t = " + num(closest.t) + ", at " + point_text(where) +
+                       " meet at t = " + format_g(closest.t) + ", at " + point_text(where) +
                        ", so the intermediate landmarks coincide there and no step can separate "
                        "them: re-pair or remove one of the pairs");
   }
@@ -247,9 +242,9 @@ FlowMap fit_flow(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& target,
         steps.push_back(fit_tps(from, to, options.fit));
       } catch (const std::exception& e) {
         throw ComputeError("flow: step " + std::to_string(k) + " of " + std::to_string(K) +
-                           " (t = " + num(double(k - 1) / K) + " to " + num(double(k) / K) +
-                           ") cannot be fitted: " + e.what() + "; " + paths_text(closest) +
-                           ": re-pair or remove one of those pairs");
+                           " (t = " + format_g(double(k - 1) / K) + " to " +
+                           format_g(double(k) / K) + ") cannot be fitted: " + e.what() + "; " +
+                           paths_text(closest) + ": re-pair or remove one of those pairs");
       }
       advance(steps.back(), X, deviation);
       Eigen::Index row = 0;
@@ -276,11 +271,11 @@ FlowMap fit_flow(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& target,
                                               : "check point " + std::to_string(worst.row - n + 1);
       const std::string hint =
           closest.distance <= kPathsClose * extent ? " (" + paths_text(closest) + ")" : "";
-      throw ComputeError("flow: " + std::to_string(K) + " steps are not enough: at " + which + " " +
-                         point_text(points.row(worst.row).transpose()) + " step " +
-                         std::to_string(worst.step) + " has |J_k - I|_2 = " + num(worst.deviation) +
-                         " > margin " + num(options.margin) +
-                         "; raise max_steps, or check the landmark pairing" + hint);
+      throw ComputeError(
+          "flow: " + std::to_string(K) + " steps are not enough: at " + which + " " +
+          point_text(points.row(worst.row).transpose()) + " step " + std::to_string(worst.step) +
+          " has |J_k - I|_2 = " + format_g(worst.deviation) + " > margin " +
+          format_g(options.margin) + "; raise max_steps, or check the landmark pairing" + hint);
     }
     K = int(std::min<long>(2L * K, options.max_steps));
   }

@@ -19,6 +19,7 @@
 
 #include "boundary/measures.h"
 #include "common/error.h"
+#include "common/format.h"
 #include "common/parallel.h"
 #include "common/quantile.h"
 #include "mapping/clamp.h"
@@ -37,12 +38,6 @@ constexpr int kMaxGrid = 256;
 
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
-std::string number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
-  return buf;
 }
 
 Eigen::Matrix3d jacobian_row(const Eigen::MatrixXd& J, Eigen::Index i) {
@@ -335,7 +330,8 @@ void check_boundary(const TriangleMesh& mesh, const char* which) {
   }
   const double v = volume(mesh);
   if (!(v > 0.0) || !std::isfinite(v)) {
-    throw InputError(std::string("the ") + which + " boundary encloses a volume of " + number(v) +
+    throw InputError(std::string("the ") + which + " boundary encloses a volume of " +
+                     format_g(v, 4) +
                      " m^3, not > 0; give a closed outward-oriented mesh (check_mesh says why)");
   }
 }
@@ -392,12 +388,12 @@ MapQuality measure_map(const Mapping& g, const TriangleMesh& master_boundary,
                      std::to_string(kMaxGrid) + " (at least 40^3 cells)");
   }
   if (!(options.sample_rate > 0.0) || !std::isfinite(options.sample_rate)) {
-    throw InputError("sample rate = " + number(options.sample_rate) +
+    throw InputError("sample rate = " + format_g(options.sample_rate, 4) +
                      " Hz is not a positive number; give the master samples' rate (e.g. 1000)");
   }
   if (!(options.jump_factor > 1.0) || !std::isfinite(options.jump_factor)) {
     throw InputError(
-        "jump factor = " + number(options.jump_factor) +
+        "jump factor = " + format_g(options.jump_factor, 4) +
         " is not a number > 1; give how many times the usual step a jump is (e.g. 10)");
   }
   if (options.timing_points < 0) {
@@ -525,8 +521,9 @@ std::string fold_message(const MapQuality& q) {
   std::snprintf(where, sizeof where, "(%.4f, %.4f, %.4f) m", w.worst_point.x(), w.worst_point.y(),
                 w.worst_point.z());
   const std::string at = std::string(on_grid ? "grid point " : "master sample ") + where;
-  const std::string det = "det dg/dx = " + number(w.worst_det) + " (" + number(w.min_det_rel) +
-                          " x the average volume change " + number(q.volume_change) + ")";
+  const std::string det = "det dg/dx = " + format_g(w.worst_det, 4) + " (" +
+                          format_g(w.min_det_rel, 4) + " x the average volume change " +
+                          format_g(q.volume_change, 4) + ")";
   if (!folds(q)) {
     return "g folds nowhere (det dg/dx > 0) on the " + std::to_string(q.samples.points) +
            " master samples and the " + std::to_string(q.grid.points) +

@@ -10,17 +10,12 @@
 #include <pcl/point_types.h>
 
 #include "common/error.h"
+#include "common/format.h"
 #include "preprocess/kdtree.h"
 
 namespace workspan {
 
 namespace {
-
-std::string number(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%g", v);
-  return b;
-}
 
 pcl::PointCloud<pcl::PointXYZ>::Ptr to_pcl(const Eigen::Ref<const Eigen::MatrixX3d>& P) {
   auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
@@ -80,7 +75,7 @@ FilterResult statistical_outlier_removal(const Eigen::Ref<const Eigen::MatrixX3d
   check_statistical(P, o);
   FilterResult r;
   r.report.step = "statistical";
-  r.report.parameters = "k=" + std::to_string(o.k) + " std_ratio=" + number(o.std_ratio);
+  r.report.parameters = "k=" + std::to_string(o.k) + " std_ratio=" + format_g(o.std_ratio, 6);
   r.report.input_count = P.rows();
   if (o.backend == FilterBackend::Pcl) {
     pcl::StatisticalOutlierRemoval<pcl::PointXYZ> sor;
@@ -114,7 +109,7 @@ FilterResult statistical_outlier_removal(const Eigen::Ref<const Eigen::MatrixX3d
 FilterResult radius_outlier_removal(const Eigen::Ref<const Eigen::MatrixX3d>& P,
                                     const RadiusOptions& o) {
   if (!(o.radius > 0.0) || !std::isfinite(o.radius)) {
-    throw InputError("radius outlier removal: radius = " + number(o.radius) +
+    throw InputError("radius outlier removal: radius = " + format_g(o.radius, 6) +
                      "; use a radius > 0 in metres (0.0015 is the default)");
   }
   if (o.min_neighbours < 1) {
@@ -125,7 +120,7 @@ FilterResult radius_outlier_removal(const Eigen::Ref<const Eigen::MatrixX3d>& P,
   FilterResult r;
   r.report.step = "radius";
   r.report.parameters =
-      "radius=" + number(o.radius) + " min_neighbours=" + std::to_string(o.min_neighbours);
+      "radius=" + format_g(o.radius, 6) + " min_neighbours=" + std::to_string(o.min_neighbours);
   r.report.input_count = P.rows();
   if (o.backend == FilterBackend::Pcl) {
     pcl::RadiusOutlierRemoval<pcl::PointXYZ> ror;

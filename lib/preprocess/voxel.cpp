@@ -12,20 +12,15 @@
 #include <pcl/point_types.h>
 
 #include "common/error.h"
+#include "common/format.h"
 
 namespace workspan {
 
 namespace {
 
-std::string number(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%g", v);
-  return b;
-}
-
 void check_leaf(const Eigen::Ref<const Eigen::MatrixX3d>& P, double leaf) {
   if (!(leaf > 0.0) || !std::isfinite(leaf)) {
-    throw InputError("voxel down-sampling: leaf = " + number(leaf) +
+    throw InputError("voxel down-sampling: leaf = " + format_g(leaf, 6) +
                      "; use a voxel edge > 0 in metres (0.002 is the default)");
   }
   if (!P.allFinite()) throw InputError("voxel down-sampling: a position is NaN or infinite");
@@ -50,8 +45,8 @@ std::vector<Eigen::Index> voxel_fast(const Eigen::Ref<const Eigen::MatrixX3d>& P
     for (int a = 0; a < 3; ++a) {
       const double v = std::floor(P(i, a) / leaf);
       if (std::abs(v) > limit) {
-        throw InputError("voxel down-sampling: coordinate " + number(P(i, a)) + " / leaf " +
-                         number(leaf) + " exceeds a 64-bit voxel index; use a larger leaf");
+        throw InputError("voxel down-sampling: coordinate " + format_g(P(i, a), 6) + " / leaf " +
+                         format_g(leaf, 6) + " exceeds a 64-bit voxel index; use a larger leaf");
       }
       const auto k = static_cast<std::int64_t>(v);
       key[static_cast<std::size_t>(3 * i + a)] = k;
@@ -216,8 +211,8 @@ std::vector<Eigen::Index> voxel_pcl(const Eigen::Ref<const Eigen::MatrixX3d>& P,
     points[static_cast<std::size_t>(i)] = P.row(i).transpose().cast<float>();
     for (int a = 0; a < 3; ++a) {
       if (std::abs(std::floor(points[static_cast<std::size_t>(i)][a] * inverse_leaf)) >= limit) {
-        throw InputError("voxel down-sampling: coordinate " + number(P(i, a)) + " / leaf " +
-                         number(leaf) +
+        throw InputError("voxel down-sampling: coordinate " + format_g(P(i, a), 6) + " / leaf " +
+                         format_g(leaf, 6) +
                          " exceeds PCL's 32-bit voxel index; use the fast backend or a larger "
                          "leaf, or move the cloud nearer the origin");
       }
@@ -272,7 +267,7 @@ FilterResult voxel_downsample(const Eigen::Ref<const Eigen::MatrixX3d>& P, const
   check_leaf(P, o.leaf);
   FilterResult r;
   r.report.step = "voxel";
-  r.report.parameters = "leaf=" + number(o.leaf);
+  r.report.parameters = "leaf=" + format_g(o.leaf, 6);
   r.report.input_count = P.rows();
   if (o.backend == FilterBackend::Pcl) {
     std::size_t blocks = 0;
@@ -280,7 +275,7 @@ FilterResult voxel_downsample(const Eigen::Ref<const Eigen::MatrixX3d>& P, const
     r.report.note = "PCL UniformSampling";
     if (blocks > 1) {
       r.report.note += ", in " + std::to_string(blocks) + " blocks: the bounding box holds " +
-                       number(voxel_count(P, o.leaf)) + " voxels, more than PCL's int32 index";
+                       format_g(voxel_count(P, o.leaf), 6) + " voxels, more than PCL's int32 index";
     }
   } else {
     r.kept = voxel_fast(P, o.leaf);

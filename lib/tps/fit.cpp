@@ -12,18 +12,13 @@
 #include <vector>
 
 #include "common/error.h"
+#include "common/format.h"
 #include "common/threads.h"
 #include "tps/simd.h"
 #include "tps/spline.h"
 
 namespace workspan {
 namespace {
-
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", v);
-  return buf;
-}
 
 // A system whose condition estimate exceeds this loses more than ~3 of the 16 digits of a
 // double in w and b beyond what the landmarks warrant: refuse it rather than return a map
@@ -119,12 +114,12 @@ void check_fit_input(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& tar
     }
   }
   if (!std::isfinite(options.lambda) || options.lambda < 0.0) {
-    throw InputError("lambda = " + num(options.lambda) + " is not a finite number >= 0");
+    throw InputError("lambda = " + format_g(options.lambda) + " is not a finite number >= 0");
   }
   if (options.kernel == Kernel::Wendland &&
       (!std::isfinite(options.support) || options.support <= 0.0)) {
     throw InputError("the wendland kernel needs a support radius > 0 (--support, metres); got " +
-                     num(options.support));
+                     format_g(options.support));
   }
 }
 
@@ -375,7 +370,7 @@ ThinPlateSpline fit_tps(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& 
 
   if (!std::isfinite(condition) || condition > kMaxCondition || !W.allFinite() || !B.allFinite()) {
     throw ComputeError("the spline system is badly conditioned (condition estimate " +
-                       num(condition) + ")" + fix);
+                       format_g(condition) + ")" + fix);
   }
   parts.weights = W;
   parts.affine = B;

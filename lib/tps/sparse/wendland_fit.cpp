@@ -10,18 +10,13 @@
 #include <vector>
 
 #include "common/error.h"
+#include "common/format.h"
 
 namespace workspan {
 namespace {
 
 // The same tolerances as the dense fit (tps/fit.cpp), so both treat a landmark set alike.
 constexpr double kMaxCondition = 1e13;
-
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", v);
-  return buf;
-}
 
 }  // namespace
 
@@ -54,7 +49,7 @@ ThinPlateSpline fit_wendland_sparse(const Eigen::MatrixX3d& source, const Eigen:
   const double condition = sol.rcond > 0.0 ? 1.0 / sol.rcond : HUGE_VAL;
   if (!(condition <= kMaxCondition) || !sol.weights.allFinite() || !sol.affine.allFinite()) {
     throw ComputeError("the Wendland system is badly conditioned (condition estimate " +
-                       num(condition) +
+                       format_g(condition) +
                        "); remove nearly coincident landmarks, use a smaller --support or smooth "
                        "with lambda > 0 (--lambda, e.g. 1e-6)");
   }

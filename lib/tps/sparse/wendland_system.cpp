@@ -11,18 +11,12 @@
 #include <vector>
 
 #include "common/error.h"
+#include "common/format.h"
 #include "tps/kernel.h"
 #include "tps/sparse/neighbour_grid.h"
 
 namespace workspan {
 namespace {
-
-std::string fmt(double v, int precision = 3) {
-  std::ostringstream s;
-  s.precision(precision);
-  s << v;
-  return s.str();
-}
 
 /// CHOLMOD's workspace for one fit; errors are read from status, never printed.
 class Cholmod {
@@ -84,11 +78,11 @@ void check_inputs(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& target
     }
   }
   if (!(support > 0.0) || !std::isfinite(support)) {
-    throw InputError("Wendland support must be a finite radius > 0 metres, got " + fmt(support) +
-                     ": pass e.g. --support 0.05");
+    throw InputError("Wendland support must be a finite radius > 0 metres, got " +
+                     format_g(support) + ": pass e.g. --support 0.05");
   }
   if (!(lambda >= 0.0) || !std::isfinite(lambda)) {
-    throw InputError("lambda must be finite and >= 0, got " + fmt(lambda));
+    throw InputError("lambda must be finite and >= 0, got " + format_g(lambda));
   }
 }
 
@@ -100,7 +94,7 @@ void check_not_coplanar(const Eigen::MatrixX3d& X) {
   const Eigen::Vector3d s = svd.singularValues();
   if (!(s[2] > 1e-9 * s[0])) {
     throw InputError("the source landmarks are coplanar or collinear (singular values " +
-                     fmt(s[0]) + ", " + fmt(s[1]) + ", " + fmt(s[2]) +
+                     format_g(s[0]) + ", " + format_g(s[1]) + ", " + format_g(s[2]) +
                      "): the affine part needs landmarks that span a volume");
   }
 }
@@ -130,10 +124,10 @@ WendlandSystemSolution solve_wendland_system(const Eigen::MatrixX3d& source,
     const double bytes = 16.0 * nnz_lower;  // value + row index per stored entry
     if (bytes > limits.max_bytes) {
       const double shrink = std::sqrt(limits.max_bytes / bytes);
-      throw ComputeError("Wendland support " + fmt(R) + " m couples each landmark with ~" +
-                         fmt(count / samples) + " others: K alone would need ~" + fmt(bytes / 1e9) +
-                         " GB (limit " + fmt(limits.max_bytes / 1e9) +
-                         " GB); use a support of at most ~" + fmt(R * shrink) +
+      throw ComputeError("Wendland support " + format_g(R) + " m couples each landmark with ~" +
+                         format_g(count / samples) + " others: K alone would need ~" +
+                         format_g(bytes / 1e9) + " GB (limit " + format_g(limits.max_bytes / 1e9) +
+                         " GB); use a support of at most ~" + format_g(R * shrink) +
                          " m or a dense kernel");
     }
   }
@@ -192,8 +186,9 @@ WendlandSystemSolution solve_wendland_system(const Eigen::MatrixX3d& source,
   const double factor_bytes = 8.0 * 1.2 * chol.cc.lnz;  // values, plus supernodal padding
   if (16.0 * nnz + factor_bytes > limits.max_bytes) {
     throw ComputeError("the Cholesky factor of the Wendland matrix would need ~" +
-                       fmt(factor_bytes / 1e9) + " GB (limit " + fmt(limits.max_bytes / 1e9) +
-                       " GB): use a smaller --support than " + fmt(R) + " m");
+                       format_g(factor_bytes / 1e9) + " GB (limit " +
+                       format_g(limits.max_bytes / 1e9) + " GB): use a smaller --support than " +
+                       format_g(R) + " m");
   }
   cholmod_l_factorize(chol.A, chol.L, &chol.cc);
   if (chol.cc.status == CHOLMOD_NOT_POSDEF) {
@@ -203,7 +198,7 @@ WendlandSystemSolution solve_wendland_system(const Eigen::MatrixX3d& source,
         (perm && minor < static_cast<std::size_t>(n)) ? std::to_string(perm[minor] + 1) : "?";
     throw ComputeError("the Wendland system is not positive definite at source row " + row +
                        " (near-duplicate landmarks?): drop duplicates or pass --lambda > 0, e.g. " +
-                       fmt(1e-8));
+                       format_g(1e-8));
   }
   if (chol.cc.status < CHOLMOD_OK) {
     throw ComputeError("CHOLMOD failed to factor the Wendland matrix (status " +
