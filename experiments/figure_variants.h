@@ -3,10 +3,13 @@
 // side: the paper's spline, and the recommended preset with each mapping model.
 #pragma once
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
 #include "cli/experiment.h"
+#include "common/output.h"
+#include "io/mesh_io.h"
 #include "pipeline/pipeline.h"
 
 namespace workspan::experiments {
@@ -32,6 +35,13 @@ inline const std::vector<Variant>& figure_variants() {
                                          {MapPreset::Recommended, MapModel::Flow},
                                          {MapPreset::Recommended, MapModel::Tps}};
   return v;
+}
+
+/// A line set at `path` (a PLY edge element) and beside it as tubes (write_line_set), both
+/// staged in `tx`.
+inline void stage_line_set(OutputTransaction& tx, const std::filesystem::path& path,
+                           const Eigen::MatrixX3d& V, const Eigen::MatrixX2i& E) {
+  write_line_set(tx.stage(path), tx.stage(tubes_path(path)), V, E);
 }
 
 /// A fraction as a percentage, exactly 0 as "0" (so that a tiny fraction is not read as none).

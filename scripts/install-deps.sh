@@ -13,6 +13,8 @@ packages=(
   catch2 libcli11-dev nlohmann-json3-dev libfmt-dev
   # the Python module (python/) and its tests: pytest, scipy as the reference of the fit
   python3-dev pybind11-dev python3-numpy python3-pytest python3-scipy
+  # VTK's PLY reader (ParaView's), which the tests read the line sets' tubes with
+  python3-vtk9
 )
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(python3-open3d libopenblas0-pthread)

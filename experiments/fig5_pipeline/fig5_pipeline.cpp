@@ -169,9 +169,9 @@ void run_fig5(const fs::path& out_dir) {
       Eigen::MatrixX3d V;
       Eigen::MatrixX2i E;
       landmark_ray_lines(normalised_pairs(m.landmarks), V, E);
-      write_ply_lines(tx.stage(pdir / "normalised_landmark_lines.ply"), V, E);
+      stage_line_set(tx, pdir / "normalised_landmark_lines.ply", V, E);
       pair_lines(m.landmarks, V, E);
-      write_ply_lines(tx.stage(pdir / "landmark_pairs.ply"), V, E);
+      stage_line_set(tx, pdir / "landmark_pairs.ply", V, E);
 
       const MapReport& r = m.report;
       const MapQuality& q = r.quality;

@@ -304,8 +304,7 @@ void run_fig6(const fs::path& out_dir) {
     const TriangleMesh truth = demo::scenario_truth(sc.slave);
     const ContourFrame frame = contour_frame(truth);
     const Eigen::MatrixX3d wall = contours_inside(truth, frame, "the object's wall");
-    write_ply_lines(tx.stage(dir / "wall_contours.ply"), wall,
-                    loop_edges(kHeights, kContourPoints, {}));
+    stage_line_set(tx, dir / "wall_contours.ply", wall, loop_edges(kHeights, kContourPoints, {}));
 
     std::vector<MapResult> maps;
     for (const Variant& v : variant_list) maps.push_back(build_map(demo_m, demo_s, v.options()));
@@ -323,8 +322,8 @@ void run_fig6(const fs::path& out_dir) {
       folders.push_back(std::make_unique<ExportFolder>(pdir));
       const Eigen::MatrixX3d recorded =
           contours_inside(m.slave_boundary.mesh, frame, "the slave boundary");
-      write_ply_lines(tx.stage(pdir / "boundary_contours.ply"), recorded,
-                      loop_edges(kHeights, kContourPoints, {}));
+      stage_line_set(tx, pdir / "boundary_contours.ply", recorded,
+                     loop_edges(kHeights, kContourPoints, {}));
       families[p] = {{"object wall", wall, {}}, {"slave boundary", recorded, {}}};
       for (Family& fam : families[p]) {
         Eigen::MatrixX3d X(fam.Y.rows(), 3);
@@ -338,7 +337,7 @@ void run_fig6(const fs::path& out_dir) {
         }
         const std::string file =
             fam.label == "object wall" ? "master_paths_wall.ply" : "master_paths_boundary.ply";
-        write_ply_lines(tx.stage(pdir / file), X, loop_edges(kHeights, kContourPoints, converged));
+        stage_line_set(tx, pdir / file, X, loop_edges(kHeights, kContourPoints, converged));
       }
     }
 
@@ -397,7 +396,7 @@ void run_fig6(const fs::path& out_dir) {
     const Eigen::Vector3d centre = volume_centroid(hull);
     const MasterLines L = master_lines(hull, centre);
     const Eigen::Index lines = Eigen::Index(L.length.size());
-    write_ply_lines(tx.stage(dir / "master_lines.ply"), L.points, line_edges(lines, kLinePoints));
+    stage_line_set(tx, dir / "master_lines.ply", L.points, line_edges(lines, kLinePoints));
     // Per variant and line: deviation of the whole line, of its middle half, and the fraction of
     // the line inside the variant's master boundary.
     const Eigen::Index quarter = kLinePoints / 4, half = kLinePoints - 2 * quarter;
@@ -406,8 +405,8 @@ void run_fig6(const fs::path& out_dir) {
     for (std::size_t p = 0; p < variant_list.size(); ++p) {
       const MapResult& m = maps[p];
       const Eigen::MatrixX3d mapped = m.mapping.evaluate(L.points);
-      write_ply_lines(tx.stage(dir / variant_list[p].name() / "mapped_lines.ply"), mapped,
-                      line_edges(lines, kLinePoints));
+      stage_line_set(tx, dir / variant_list[p].name() / "mapped_lines.ply", mapped,
+                     line_edges(lines, kLinePoints));
       const BoundaryClamp master(m.master_boundary.mesh);
       for (Eigen::Index l = 0; l < lines; ++l) {
         const Eigen::MatrixX3d line = mapped.middleRows(l * kLinePoints, kLinePoints);

@@ -262,8 +262,9 @@ void add_map(CLI::App& app) {
                 "without it such a mapping is refused");
   cmd->add_option("--export", c->export_dir,
                   "also write the intermediate results into this folder (created if missing): "
-                  "filtered samples (.csv), both boundaries (.ply), landmark pairs and rays, the "
-                  "master boundary mapped through g (.ply), report.json");
+                  "filtered samples (.csv), both boundaries (.ply), landmark pairs and rays (the "
+                  "rays also as tubes, landmark_rays_tubes.ply, which every mesh viewer draws), "
+                  "the master boundary mapped through g (.ply), report.json");
   cmd->callback([c] { run_map(*c); });
 }
 

@@ -23,6 +23,7 @@
 #include "common/csv.h"
 #include "common/error.h"
 #include "common/input.h"
+#include "common/tubes.h"
 
 namespace workspan {
 namespace {
@@ -238,6 +239,18 @@ void write_ply_lines(const std::filesystem::path& path, const Eigen::MatrixX3d& 
   }
   for (Eigen::Index e = 0; e < E.rows(); ++e) out << E(e, 0) << ' ' << E(e, 1) << '\n';
   finish(out, path);
+}
+
+std::filesystem::path tubes_path(const std::filesystem::path& lines) {
+  std::filesystem::path tubes = lines;
+  tubes.replace_filename(lines.stem().string() + "_tubes.ply");
+  return tubes;
+}
+
+void write_line_set(const std::filesystem::path& lines, const std::filesystem::path& tubes,
+                    const Eigen::MatrixX3d& V, const Eigen::MatrixX2i& E) {
+  write_ply_lines(lines, V, E);
+  write_mesh_ply(tubes, line_tubes(V, E, tube_radius(V, E)));
 }
 
 }  // namespace workspan

@@ -42,4 +42,13 @@ void write_mesh_ply(const std::filesystem::path& path, const TriangleMesh& mesh,
 void write_ply_lines(const std::filesystem::path& path, const Eigen::MatrixX3d& V,
                      const Eigen::MatrixX2i& E);
 
+/// Where a line set's tubes go: `lines.ply` -> `lines_tubes.ply`, beside it.
+std::filesystem::path tubes_path(const std::filesystem::path& lines);
+
+/// A line set twice: `lines` as write_ply_lines writes it, and `tubes` as a triangle PLY of
+/// line_tubes (common/tubes.h) at tube_radius, which MeshLab, ParaView and Blender draw as
+/// lines (they show a PLY edge element as bare points).
+void write_line_set(const std::filesystem::path& lines, const std::filesystem::path& tubes,
+                    const Eigen::MatrixX3d& V, const Eigen::MatrixX2i& E);
+
 }  // namespace workspan

@@ -62,6 +62,7 @@ MapExportPaths stage_map_export(OutputTransaction& tx, const fs::path& dir) {
   p.slave_boundary = tx.stage(dir / "slave_boundary.ply");
   p.landmarks = tx.stage(dir / "landmarks.csv");
   p.rays = tx.stage(dir / "landmark_rays.ply");
+  p.rays_tubes = tx.stage(tubes_path(dir / "landmark_rays.ply"));
   p.mapped_master_boundary = tx.stage(dir / "mapped_master_boundary.ply");
   p.report = tx.stage(dir / "report.json");
   return p;
@@ -79,7 +80,7 @@ void write_map_export(const MapExportPaths& paths, const MapResult& m,
   Eigen::MatrixX3d V;
   Eigen::MatrixX2i E;
   landmark_ray_lines(m.landmarks, V, E);
-  write_ply_lines(paths.rays, V, E);
+  write_line_set(paths.rays, paths.rays_tubes, V, E);
   write_mesh_ply(paths.mapped_master_boundary, m.mapped_master_boundary);
   std::ofstream report(paths.report, std::ios::binary);
   report << map_report_json(m);

@@ -52,7 +52,7 @@ class ExportFolder {
 struct MapExportPaths {
   std::filesystem::path master_samples, slave_samples;
   std::filesystem::path master_boundary, slave_boundary;
-  std::filesystem::path landmarks, rays, mapped_master_boundary, report;
+  std::filesystem::path landmarks, rays, rays_tubes, mapped_master_boundary, report;
 };
 
 /// Stage every export file of `dir` (which must exist) in `tx`.

@@ -119,6 +119,23 @@ LineSet read_line_set(const fs::path& path) {
 }
 
 /// Every .ply under `dir`, by name relative to it.
+/// The line set `rel` under `dir`, with the tubes written beside it (io/mesh_io.h,
+/// write_line_set): both go into `expected`, and the tubes hold 4 (6 - 1) triangles per segment
+/// of nonzero length.
+LineSet read_line_set_and_tubes(const fs::path& dir, const std::string& rel,
+                                std::set<std::string>& expected) {
+  const LineSet ls = read_line_set(dir / rel);
+  const std::string tubes = workspan::tubes_path(fs::path(rel)).string();
+  expected.insert(rel);
+  expected.insert(tubes);
+  Eigen::Index segments = 0;
+  for (Eigen::Index e = 0; e < ls.E.rows(); ++e)
+    segments += (ls.V.row(ls.E(e, 0)) - ls.V.row(ls.E(e, 1))).norm() > 0.0 ? 1 : 0;
+  const workspan::TriangleMesh t = workspan::read_mesh(dir / tubes);
+  CHECK(t.F.rows() == 20 * segments);
+  return ls;
+}
+
 std::set<std::string> ply_files(const fs::path& dir) {
   std::set<std::string> names;
   for (const auto& e : fs::recursive_directory_iterator(dir))
@@ -203,17 +220,15 @@ TEST_CASE("reproduce: fig5_pipeline writes the meshes of Figure 5 and its table"
       }
       // The pairs: one segment from each master landmark to its slave partner.
       const Eigen::Index pairs = Eigen::Index(t.number(row, "pairs"));
-      const LineSet lp = read_line_set(pd / "landmark_pairs.ply");
+      const std::string pdr = sc + "/" + preset + "/";
+      const LineSet lp = read_line_set_and_tubes(out, pdr + "landmark_pairs.ply", expected);
       CHECK(lp.V.rows() == 2 * pairs);
       REQUIRE(lp.E.rows() == pairs);
       for (Eigen::Index e = 0; e < pairs; ++e) CHECK(lp.E(e, 1) == lp.E(e, 0) + pairs);
       for (const char* lines : {"landmark_rays.ply", "normalised_landmark_lines.ply"}) {
-        const LineSet ls = read_line_set(pd / lines);
+        const LineSet ls = read_line_set_and_tubes(out, pdr + lines, expected);
         CHECK(ls.E.rows() == 2 * pairs);  // one ray per landmark, master and slave
       }
-      expected.insert({sc + "/" + preset + "/landmark_pairs.ply",
-                       sc + "/" + preset + "/landmark_rays.ply",
-                       sc + "/" + preset + "/normalised_landmark_lines.ply"});
       for (const char* other :
            {"landmarks.csv", "master_samples.csv", "slave_samples.csv", "report.json"})
         CHECK(fs::is_regular_file(pd / other));
@@ -282,29 +297,26 @@ TEST_CASE("reproduce: fig6_contours writes the paths and lines of Figure 6 and i
   const Eigen::Index loop_points = 4 * 180;
   for (const std::string& sc : kScenarioFolders) {
     INFO(sc);
-    expected.insert(sc + "/wall_contours.ply");
-    const LineSet wall = read_line_set(out / sc / "wall_contours.ply");
+    const LineSet wall = read_line_set_and_tubes(out, sc + "/wall_contours.ply", expected);
     CHECK(wall.V.rows() == loop_points);
     CHECK(wall.E.rows() == loop_points);  // 4 closed loops
     for (const std::string& preset : kVariants) {
       for (const char* f :
            {"boundary_contours.ply", "master_paths_wall.ply", "master_paths_boundary.ply"}) {
-        expected.insert(sc + "/" + preset + "/" + f);
-        const LineSet s = read_line_set(out / sc / preset / f);
+        const LineSet s = read_line_set_and_tubes(out, sc + "/" + preset + "/" + f, expected);
         CHECK(s.V.rows() == loop_points);
         CHECK(s.E.rows() <= loop_points);  // a segment with an unsolved end is left out
       }
     }
   }
   const Eigen::Index line_points = 18 * 101;
-  expected.insert("3_shoulder_to_pot/master_lines.ply");
-  const LineSet master = read_line_set(out / "3_shoulder_to_pot/master_lines.ply");
+  const LineSet master =
+      read_line_set_and_tubes(out, "3_shoulder_to_pot/master_lines.ply", expected);
   CHECK(master.V.rows() == line_points);
   CHECK(master.E.rows() == 18 * 100);
   for (const std::string& preset : kVariants) {
-    expected.insert("3_shoulder_to_pot/" + preset + "/mapped_lines.ply");
     const LineSet mapped =
-        read_line_set(out / ("3_shoulder_to_pot/" + preset + "/mapped_lines.ply"));
+        read_line_set_and_tubes(out, "3_shoulder_to_pot/" + preset + "/mapped_lines.ply", expected);
     CHECK(mapped.V.rows() == line_points);
     CHECK(mapped.E == master.E);
   }

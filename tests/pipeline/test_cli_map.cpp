@@ -122,9 +122,9 @@ TEST_CASE("cli map: --export writes every intermediate result", "[pipeline][cli]
       "map --master m.csv --slave s.csv -o map.json --preset paper --allow-folds --export out/ex",
       dir.path());
   REQUIRE(r.exit_code == 0);
-  for (const char* f :
-       {"master_samples.csv", "slave_samples.csv", "master_boundary.ply", "slave_boundary.ply",
-        "landmarks.csv", "landmark_rays.ply", "mapped_master_boundary.ply", "report.json"}) {
+  for (const char* f : {"master_samples.csv", "slave_samples.csv", "master_boundary.ply",
+                        "slave_boundary.ply", "landmarks.csv", "landmark_rays.ply",
+                        "landmark_rays_tubes.ply", "mapped_master_boundary.ply", "report.json"}) {
     INFO(f);
     CHECK(std::filesystem::is_regular_file(dir / "out/ex" / f));
   }
