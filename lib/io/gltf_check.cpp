@@ -27,14 +27,17 @@ struct Json {
   enum class Kind { Null, Bool, Number, String, Array, Object };
   Kind kind = Kind::Null;
   double number = 0;
-  std::string text;                                   // String
-  std::vector<Json> items;                            // Array
-  std::vector<std::pair<std::string, Json>> members;  // Object
-  std::size_t offset = 0;                             // byte offset of the value's start
+  std::string text;         // String
+  std::vector<Json> items;  // Array
+  // Object: member names and values, in file order (two vectors: a vector of pairs of
+  // std::string and the incomplete Json does not compile with clang and libstdc++).
+  std::vector<std::string> keys;
+  std::vector<Json> values;
+  std::size_t offset = 0;  // byte offset of the value's start
 
   const Json* find(std::string_view key) const {
-    for (const auto& [k, v] : members)
-      if (k == key) return &v;
+    for (std::size_t i = 0; i < keys.size(); ++i)
+      if (keys[i] == key) return &values[i];
     return nullptr;
   }
 };
@@ -112,7 +115,9 @@ class JsonParser {
         skip_space();
         if (at_ >= s_.size() || s_[at_] != ':') unexpected("':' after a member name");
         ++at_;
-        v.members.emplace_back(std::move(key), value(depth + 1));
+        Json member = value(depth + 1);
+        v.keys.push_back(std::move(key));
+        v.values.push_back(std::move(member));
         skip_space();
         if (at_ < s_.size() && s_[at_] == ',') {
           ++at_;

@@ -142,7 +142,7 @@ RadialMap::RadialMap(RadialParts parts) : parts_(std::move(parts)) {
     // A bump reaches cell c only if |c - u_j| <= support + the cell's radius.
     const DirectionCells& cells = DirectionCells::get();
     const double support = parts_.hulls.correction_support;
-    std::vector<std::vector<int>> candidates(std::size_t(DirectionCells::kCount));
+    std::vector<std::vector<int>> candidates(static_cast<std::size_t>(DirectionCells::kCount));
     for (int c = 0; c < DirectionCells::kCount; ++c) {
       const double reach = support + cells.radius(c), reach2 = reach * reach * (1.0 + 1e-12);
       const Eigen::Vector3d centre = cells.centres.col(c);
