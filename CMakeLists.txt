@@ -17,14 +17,22 @@ option(WORKSPAN_BUILD_BENCH "Build the benchmarks (bench/)" ON)
 # The Python module (python/): built when Python 3 development files and pybind11 are found;
 # -DWORKSPAN_PYTHON=ON makes their absence an error, OFF skips the module.
 set(WORKSPAN_PYTHON AUTO CACHE STRING "Build the Python module: AUTO, ON or OFF")
+# Fuzzing and sanitizer builds (tests/fuzz/README.md; `make fuzz`, `make sanitize`, `make tsan`),
+# each in its own build folder; the default build is unchanged by them.
+option(WORKSPAN_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only) instead of replays" OFF)
+set(WORKSPAN_SANITIZE "" CACHE STRING "Sanitizers for the whole build, e.g. address,undefined or thread")
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(Ccache)
 include(Warnings)
 include(Dependencies)
 include(Module)
+include(Sanitize)
 
 add_subdirectory(lib)
+if(WORKSPAN_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 if(WORKSPAN_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

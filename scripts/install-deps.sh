@@ -4,6 +4,7 @@
 #   scripts/install-deps.sh          build + test dependencies (with the Python module's)
 #   scripts/install-deps.sh --bench  also the benchmark peers (scipy, Open3D, OpenBLAS)
 #   scripts/install-deps.sh --notebooks  also Jupyter's nbconvert and kernel, matplotlib
+#   scripts/install-deps.sh --fuzz   also clang-14 with libFuzzer and its sanitizer runtimes
 set -euo pipefail
 
 packages=(
@@ -16,6 +17,9 @@ packages=(
 )
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(python3-open3d libopenblas0-pthread)
+fi
+if [[ "${1:-}" == "--fuzz" ]]; then
+  packages+=(clang-14 libclang-rt-14-dev)
 fi
 if [[ "${1:-}" == "--notebooks" ]]; then
   packages+=(python3-nbconvert python3-ipykernel python3-matplotlib)

@@ -9,7 +9,7 @@ file(GLOB test_dirs LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
 set(all_test_sources "")
 set(stage_dirs "")
 foreach(dir IN LISTS test_dirs)
-  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${dir} AND NOT dir STREQUAL "support")
+  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${dir} AND NOT dir STREQUAL "support" AND NOT dir STREQUAL "fuzz")
     file(GLOB_RECURSE found CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
     if(found)
       list(APPEND all_test_sources ${found})
@@ -45,3 +45,9 @@ foreach(dir IN LISTS stage_dirs)
   add_executable(workspan_tests_${dir} EXCLUDE_FROM_ALL ${sources_${dir}})
   target_link_libraries(workspan_tests_${dir} PRIVATE workspan_test_support)
 endforeach()
+
+# The fuzz targets' replays of their corpus and crash reproducers (tests/fuzz/README.md); a
+# WORKSPAN_FUZZ build adds the libFuzzer targets from the top level instead.
+if(NOT WORKSPAN_FUZZ)
+  add_subdirectory(fuzz)
+endif()
