@@ -89,8 +89,11 @@ bool is_comment_or_blank(std::string_view line) {
 }
 
 void check_finite_rows(const fs::path& path, const PointSet& s) {
+  // No row of a matrix without columns is taken: its data pointer is null, and Eigen's row()
+  // offsets it (undefined behaviour; UBSan, tests/fuzz/crashes/ply_points/).
+  const bool extras = s.extra.cols() > 0;
   for (Eigen::Index i = 0; i < s.positions.rows(); ++i) {
-    if (!s.positions.row(i).allFinite() || !s.extra.row(i).allFinite()) {
+    if (!s.positions.row(i).allFinite() || (extras && !s.extra.row(i).allFinite())) {
       throw InputError("'" + path.string() + "': point " + std::to_string(i + 1) +
                        " has a NaN or infinite value; remove or fix that point");
     }
