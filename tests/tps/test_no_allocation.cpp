@@ -18,17 +18,34 @@
 #include "mapping/radial.h"
 #include "tps/spline.h"
 
-extern "C" void* __libc_malloc(std::size_t size);
-
 namespace {
 thread_local bool counting = false;
 thread_local long allocations = 0;
 }  // namespace
 
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+// Under ASan or TSan (make sanitize, make tsan) malloc is the sanitizer's, and a replacement
+// that forwards to glibc would hand the sanitizer's free() memory it never allocated: count
+// through the sanitizer's allocation hook instead (declared here: GCC ships no header for it).
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*,
+                                                                             std::size_t),
+                                                         void (*free_hook)(const volatile void*));
+
+namespace {
+[[maybe_unused]] const int hooks_installed = __sanitizer_install_malloc_and_free_hooks(
+    [](const volatile void*, std::size_t) {
+      if (counting) ++allocations;
+    },
+    [](const volatile void*) {});
+}  // namespace
+#else
+extern "C" void* __libc_malloc(std::size_t size);
+
 extern "C" void* malloc(std::size_t size) {
   if (counting) ++allocations;
   return __libc_malloc(size);
 }
+#endif
 
 using namespace workspan;
 
