@@ -92,7 +92,10 @@ TriangleMesh from_soup(const std::filesystem::path& path,
 }
 
 TriangleMesh read_ply_cgal(const std::filesystem::path& path) {
-  check_ply_header(path);  // CGAL's reader trusts the header (duplicated or float counts)
+  // CGAL's reader trusts the header (duplicated or float counts), and with assertions off it
+  // dereferences a null pointer on a coordinate that is not float or double
+  // (tests/fuzz/crashes/ply_mesh/).
+  check_ply_mesh_header(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError("cannot open mesh file " + quoted(path) + "; check its permissions");
   std::vector<Point> points;

@@ -1041,6 +1041,56 @@ void check_ply_header(const fs::path& path) {
   parse_ply_header(path, read_whole_file(path));
 }
 
+void check_ply_mesh_header(const fs::path& path) {
+  const PlyHeader h = parse_ply_header(path, read_whole_file(path));
+  const auto find = [](const PlyElement& e, std::string_view name) -> const PlyProperty* {
+    for (const PlyProperty& p : e.properties)
+      if (p.name == name) return &p;
+    return nullptr;
+  };
+  const auto scalar_of = [](const PlyProperty* p, PlyType a, PlyType b) {
+    return p != nullptr && !p->is_list && (p->value_type == a || p->value_type == b);
+  };
+  const auto refuse = [&](const PlyElement& e, const PlyProperty& p, const std::string& need) {
+    static const char* const names[] = {"char", "uchar", "short", "ushort",
+                                        "int",  "uint",  "float", "double"};
+    const std::string type =
+        p.is_list ? std::string("a list") : std::string(names[static_cast<int>(p.value_type)]);
+    throw InputError("'" + path.string() + "': property '" + p.name + "' of element '" + e.name +
+                     "' is " + type + "; a PLY mesh needs it as " + need +
+                     " (re-export the mesh with float or double coordinates)");
+  };
+  const auto require = [&](const PlyElement& e, const char* name, PlyType a, PlyType b,
+                           const std::string& need) {
+    const PlyProperty* p = find(e, name);
+    if (p != nullptr && !scalar_of(p, a, b)) refuse(e, *p, need);
+  };
+  for (const PlyElement& e : h.elements) {
+    const bool vertex = e.name == "vertex" || e.name == "vertices";
+    if (vertex) {
+      for (const char* c : {"x", "y", "z"})
+        require(e, c, PlyType::Float32, PlyType::Float64, "float or double");
+    }
+    if (vertex || e.name == "face" || e.name == "faces") {
+      // Colours are read when red (or r), green (or g) and blue (or b) are all uchar; then red,
+      // green, blue when red is uchar, else r, g, b: each of those three must be uchar.
+      const auto u8 = [&](const char* n) {
+        return scalar_of(find(e, n), PlyType::UInt8, PlyType::UInt8);
+      };
+      if ((u8("red") || u8("r")) && (u8("green") || u8("g")) && (u8("blue") || u8("b"))) {
+        const bool full = u8("red");
+        for (const char* c : {full ? "red" : "r", full ? "green" : "g", full ? "blue" : "b"})
+          require(e, c, PlyType::UInt8, PlyType::UInt8, "uchar, as the other colour channels");
+      }
+    }
+    if (e.name == "halfedge") {
+      for (const char* c : {"source", "target"})
+        require(e, c, PlyType::UInt32, PlyType::UInt32, "uint");
+      for (const char* c : {"u", "v"}) require(e, c, PlyType::Float32, PlyType::Float32, "float");
+    }
+  }
+}
+
 bool is_point_file(const fs::path& path) {
   const std::string ext = lower_extension(path);
   return ext == ".csv" || ext == ".xyz" || ext == ".ply" || ext == ".pcd";

@@ -62,6 +62,12 @@ PointSet select_points(const PointSet& points, const std::vector<Eigen::Index>& 
 /// line.
 void check_ply_header(const std::filesystem::path& path);
 
+/// check_ply_header, then the property types CGAL's PLY mesh reader (io/mesh_io.h) can take
+/// without crashing: vertex x, y, z float or double; the colour channels it picks uchar; a
+/// halfedge element's source and target uint, u and v float. Throws InputError naming the
+/// property.
+void check_ply_mesh_header(const std::filesystem::path& path);
+
 /// True when the extension names a point format read_point_file knows.
 bool is_point_file(const std::filesystem::path& path);
 
