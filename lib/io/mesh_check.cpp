@@ -9,6 +9,7 @@
 #include <cstring>
 #include <fstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "common/csv.h"
@@ -115,10 +116,20 @@ void check_off(const std::filesystem::path& path, std::ifstream& in) {
   TokenReader r(path, in, '#');
   Token t;
   if (!r.next(t)) fail_at(path, 1, 1, "the file is empty");
-  const bool off = t.text == "OFF";
-  if (!off && (t.text.size() < 3 || t.text.compare(t.text.size() - 3, 3, "OFF") != 0))
-    r.fail(t, "expected the 'OFF' header, found '" + t.text + "'");
-  if (!off) return;                 // COFF, NOFF, 4OFF ...: left to assimp
+  // The header as assimp reads it: [ST][C][N][4][n]OFF, one token (assimp also takes what
+  // follows "OFF" in the same token as the counts: tests/fuzz/crashes/off/).
+  const auto is_off_header = [](std::string_view h) {
+    for (const std::string_view prefix : {"ST", "C", "N", "4", "n"})
+      if (h.substr(0, prefix.size()) == prefix) h.remove_prefix(prefix.size());
+    return h == "OFF";
+  };
+  if (!is_off_header(t.text))
+    r.fail(t,
+           "expected the 'OFF' header (OFF, COFF, NOFF, 4OFF, STOFF ...), found '" + t.text + "'");
+  if (t.text.find('n') != std::string::npos)
+    r.fail(t, "the nOFF variant (a dimension before the counts) is not supported",
+           "write the mesh as plain OFF (three coordinates a vertex)");
+  const bool homogeneous = t.text.find('4') != std::string::npos;
   long long counts[3] = {0, 0, 0};  // vertices, faces, edges
   for (int k = 0; k < 3; ++k) {
     t = r.require("the vertex, face and edge counts");
@@ -132,12 +143,15 @@ void check_off(const std::filesystem::path& path, std::ifstream& in) {
         "vertex " + std::to_string(v + 1) + " of " + std::to_string(counts[0]);
     const std::vector<Token> line = r.next_line();
     if (line.empty()) fail_at(path, r.line(), 1, "the file ends before " + vertex);
-    if (line.size() < 3)
-      r.fail(line.back(), vertex + " has fewer than three coordinates on its line");
-    for (int k = 0; k < 3; ++k) {
+    const std::size_t coordinates = homogeneous ? 4 : 3;
+    if (line.size() < coordinates)
+      r.fail(line.back(), vertex + " has fewer than " + std::to_string(coordinates) +
+                              " coordinates on its line");
+    for (std::size_t k = 0; k < coordinates; ++k) {
       double x = 0;
       if (!parse_finite_double(line[k].text, x))
         r.fail(line[k], "'" + line[k].text + "' is not a finite number (" + vertex + ")");
+      if (k == 3 && x == 0) r.fail(line[k], "the homogeneous coordinate of " + vertex + " is 0");
     }
   }
   for (long long f = 0; f < counts[1]; ++f) {
@@ -147,6 +161,9 @@ void check_off(const std::filesystem::path& path, std::ifstream& in) {
     long long n = 0;
     if (!parse_index(line[0].text, n) || n < 3)
       r.fail(line[0], "'" + line[0].text + "' is not a face's vertex count (3 or more)");
+    if (n > 9)  // assimp's OFF reader drops such a face and then miscounts the rest
+      r.fail(line[0], face + " has " + line[0].text + " vertices; at most 9 are read",
+             "triangulate the mesh before export");
     if (static_cast<long long>(line.size()) < 1 + n)
       r.fail(line.back(),
              face + " lists fewer than its " + std::to_string(n) + " vertices on its line");
@@ -243,9 +260,14 @@ void check_ascii_stl(const std::filesystem::path& path, std::ifstream& in) {
     if (!keyword_is(t, word))
       r.fail(t, "expected '" + std::string(word) + "' " + where + ", found '" + t.text + "'");
   };
+  // assimp reads a keyword's three numbers on the keyword's own line (tests/fuzz/crashes/
+  // stl_ascii/: numbers split over lines made it fail, and leak, after this check passed).
   const auto numbers = [&](const std::string& what) {
+    const std::size_t keyword_line = r.line();
     for (int k = 0; k < 3; ++k) {
       const Token t = r.require("the three numbers of " + what);
+      if (r.line() != keyword_line)
+        r.fail(t, "the three numbers of " + what + " must be on the line of their keyword");
       double x = 0;
       if (!parse_finite_double(t.text, x))
         r.fail(t, "'" + t.text + "' is not a finite number (" + what + ")");
@@ -262,7 +284,10 @@ void check_ascii_stl(const std::filesystem::path& path, std::ifstream& in) {
       if (!keyword_is(t, "facet"))
         r.fail(t, "expected 'facet' or 'endsolid', found '" + t.text + "'");
       const std::string facet = "facet " + std::to_string(++facets);
+      const std::size_t facet_line = r.line();
       expect("normal", "after 'facet'");
+      if (r.line() != facet_line)
+        fail_at(path, r.line(), 1, "'normal' of " + facet + " must be on the line of 'facet'");
       numbers("the normal of " + facet);
       expect("outer", "in " + facet);
       expect("loop", "after 'outer'");
