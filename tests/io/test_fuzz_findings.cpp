@@ -1,0 +1,99 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// What the fuzz targets (tests/fuzz/) found in the readers: each input is refused with one
+// message naming the file and the fault. The reproducers themselves are replayed by the
+// fuzz_replay_<target> tests (tests/fuzz/crashes/<target>/).
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <string>
+
+#include "common/error.h"
+#include "io/mesh_io.h"
+#include "io/points.h"
+#include "support/support.h"
+
+using Catch::Matchers::Contains;
+using workspan::InputError;
+using workspan::test::ScratchDir;
+using workspan::test::write_text;
+
+namespace {
+
+std::string mesh_error(const std::filesystem::path& p) {
+  try {
+    workspan::read_mesh(p);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+const std::string kTetrahedronBody =
+    "0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+
+}  // namespace
+
+TEST_CASE("fuzz findings: a PLY mesh with coordinates CGAL cannot read is refused, naming them",
+          "[io][hardening]") {
+  ScratchDir dir;
+  const auto ply = [&](const std::string& name, const std::string& z_type,
+                       const std::string& more = "") {
+    write_text(dir / name,
+               "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\n"
+               "property float y\nproperty " +
+                   z_type + " z\n" + more +
+                   "element face 4\nproperty list uchar int vertex_indices\n"
+                   "end_header\n" +
+                   kTetrahedronBody);
+    return mesh_error(dir / name);
+  };
+  CHECK_THAT(ply("u16.ply", "uint16"), Contains("u16.ply") && Contains("'z'") &&
+                                           Contains("ushort") && Contains("float or double"));
+  CHECK_THAT(ply("i.ply", "int"), Contains("'z'") && Contains("int"));
+  CHECK(ply("d.ply", "double").empty());
+  // A colour channel of another type than its siblings.
+  write_text(dir / "c.ply",
+             "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
+             "property float z\nproperty uchar red\nproperty float green\nproperty uchar g\n"
+             "property uchar blue\nelement face 4\nproperty list uchar int vertex_indices\n"
+             "end_header\n0 0 0 1 1 1 1\n1 0 0 1 1 1 1\n0 1 0 1 1 1 1\n0 0 1 1 1 1 1\n"
+             "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
+  CHECK_THAT(mesh_error(dir / "c.ply"), Contains("'green'") && Contains("uchar"));
+}
+
+TEST_CASE("fuzz findings: OFF headers and faces assimp misreads are refused", "[io][hardening]") {
+  ScratchDir dir;
+  const auto off = [&](const std::string& name, const std::string& text) {
+    write_text(dir / name, text);
+    return mesh_error(dir / name);
+  };
+  CHECK_THAT(off("glued.off", "OFF4#x\n4 4 0\n" + kTetrahedronBody),
+             Contains("glued.off:1:1") && Contains("'OFF4#x'"));
+  CHECK_THAT(off("n.off", "nOFF\n3\n4 4 0\n" + kTetrahedronBody), Contains("nOFF"));
+  CHECK_THAT(off("ten.off", "OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n10 0 1 2 3 0 1 2 3 0 1\n"),
+             Contains("ten.off:7:1") && Contains("at most 9"));
+  CHECK_THAT(off("w.off",
+                 "4OFF\n4 4 0\n0 0 0 1\n1 0 0 0\n0 1 0 1\n0 0 1 1\n3 0 2 1\n3 0 1 3\n"
+                 "3 0 3 2\n3 1 2 3\n"),
+             Contains("w.off:4:7") && Contains("homogeneous"));
+  CHECK(off("ok.off", "OFF\n4 4 0\n" + kTetrahedronBody).empty());
+  CHECK(off("c.off",
+            "COFF\n4 4 0\n0 0 0 1 0 0 1\n1 0 0 1 0 0 1\n0 1 0 1 0 0 1\n0 0 1 1 0 0 1\n"
+            "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n")
+            .empty());
+}
+
+TEST_CASE("fuzz findings: ASCII STL numbers split over lines are refused, naming the place",
+          "[io][hardening]") {
+  ScratchDir dir;
+  write_text(dir / "split.stl",
+             "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0\n0\n"
+             "vertex 0 1 0\nendloop\nendfacet\nendsolid t\n");
+  CHECK_THAT(mesh_error(dir / "split.stl"),
+             Contains("split.stl:6:1") && Contains("on the line of their keyword"));
+  write_text(dir / "normal.stl",
+             "solid t\nfacet\nnormal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n"
+             "vertex 0 1 0\nendloop\nendfacet\nendsolid t\n");
+  CHECK_THAT(mesh_error(dir / "normal.stl"),
+             Contains("normal.stl:3") && Contains("on the line of 'facet'"));
+}
