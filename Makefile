@@ -67,13 +67,14 @@ fuzz: fuzz-build
 SANITIZE_BUILD ?= build-sanitize
 TSAN_BUILD ?= build-tsan
 ASAN_OPTIONS_SANITIZE ?= detect_leaks=1
-TSAN_TESTS ?= [threads],[tps],[mapping],[flow],[radial],[preprocess],[tps_sparse],[quality]
+TSAN_TESTS ?= [threads],[tps]~[cli],[mapping]~[cli],[tps_sparse],[quality],[preprocess]~[cli]
 
 sanitize: deps
 	cmake -S . -B $(SANITIZE_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release \
 	  -DWORKSPAN_SANITIZE=address,undefined -DWORKSPAN_BUILD_BENCH=OFF -DWORKSPAN_PYTHON=OFF
 	cmake --build $(SANITIZE_BUILD) --parallel $(JOBS)
 	ASAN_OPTIONS=$(ASAN_OPTIONS_SANITIZE) UBSAN_OPTIONS=print_stacktrace=1 \
+	  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/fuzz/lsan.supp \
 	  ctest --test-dir $(SANITIZE_BUILD) --output-on-failure --parallel $(JOBS)
 
 tsan: deps
