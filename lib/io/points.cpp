@@ -786,6 +786,34 @@ void check_pcd(const fs::path& path, std::string_view text) {
                      " bytes after the header at byte " + std::to_string(body) + ", the file has " +
                      format_double(remaining) + "; the binary PCD file is truncated");
   }
+  if (data != "ascii") {
+    // PCL's header reader goes on after the DATA line while the lines it finds are blank,
+    // comments or start with a header keyword: binary data whose first bytes read as such a line
+    // redefine the cloud, and one reading "FIELDS" alone crashed it (tests/fuzz/crashes/pcd/).
+    static constexpr std::string_view keywords[] = {"VERSION",   "FIELDS", "COLUMNS", "SIZE",
+                                                    "TYPE",      "COUNT",  "WIDTH",   "HEIGHT",
+                                                    "VIEWPOINT", "POINTS", "DATA"};
+    std::size_t at = body;
+    while (at < text.size()) {
+      const std::size_t end = std::min(text.find('\n', at), text.size());
+      std::string_view first(text.data() + at, end - at);
+      while (!first.empty() && (first.front() == ' ' || first.front() == '\t'))
+        first.remove_prefix(1);
+      if (first.empty() || first.front() == '\r' || first.front() == '#') {
+        at = end + 1;
+        continue;
+      }
+      for (const std::string_view k : keywords) {
+        if (first.substr(0, k.size()) == k) {
+          throw InputError("'" + where + "': the binary data at byte " + std::to_string(at) +
+                           " starts with '" + std::string(k) +
+                           "', which PCL's reader takes for a header line; the file is corrupt "
+                           "(re-export it)");
+        }
+      }
+      break;
+    }
+  }
   if (data == "binary_compressed") {
     std::uint32_t sizes_of[2] = {0, 0};
     if (remaining < 8) {
@@ -1041,8 +1069,83 @@ void check_ply_header(const fs::path& path) {
   parse_ply_header(path, read_whole_file(path));
 }
 
+/// Every element of the body, as far as its list lengths go: each is a whole number >= 0 that
+/// the rest of its line (ascii) or of the file (binary) can hold, and no element has more
+/// instances than the file has bytes. CGAL's PLY reader resizes a list to its length before
+/// reading it, so a negative int16 length threw std::length_error and a length of 4e9 asked
+/// for 16 GB (tests/fuzz/crashes/ply_mesh/).
+void check_ply_lists(const fs::path& path, std::string_view text, const PlyHeader& h) {
+  const std::string where = path.string();
+  for (const PlyElement& el : h.elements) {
+    if (el.count > text.size()) {
+      throw InputError("'" + where + "': element '" + el.name + "' declares " +
+                       std::to_string(el.count) + " instances in a file of " +
+                       std::to_string(text.size()) + " bytes; the count is wrong");
+    }
+  }
+  if (h.format == PlyFormat::Ascii) {
+    LineReader lines(text, h.body_offset);
+    lines.set_number(h.body_line);
+    std::string_view line;
+    for (const PlyElement& el : h.elements) {
+      for (std::size_t i = 0; i < el.count; ++i) {
+        std::vector<std::string_view> tok;
+        while (tok.empty()) {
+          if (!lines.next(line)) {
+            throw InputError("'" + where + "': the file ends before " + el.name + " " +
+                             std::to_string(i + 1) + " of " + std::to_string(el.count) +
+                             "; the file is truncated or the element count is wrong");
+          }
+          tok = split_blanks(line);
+        }
+        std::size_t t = 0;
+        for (const PlyProperty& prop : el.properties) {
+          if (!prop.is_list) {
+            ++t;
+            continue;
+          }
+          double c = -1.0;
+          if (t >= tok.size() || !parse_finite_double(tok[t], c) || c < 0 || c != std::floor(c) ||
+              c > static_cast<double>(tok.size() - t - 1)) {
+            throw InputError(where + ":" + std::to_string(lines.number()) + ":" +
+                             std::to_string(t + 1) + ": list '" + prop.name + "' of " + el.name +
+                             " " + std::to_string(i + 1) +
+                             " needs a whole length >= 0 and that many values on its line");
+          }
+          t += 1 + static_cast<std::size_t>(c);
+        }
+      }
+    }
+    return;
+  }
+  BinaryCursor cursor(path, text, h.body_offset, h.format == PlyFormat::BinaryBig);
+  for (const PlyElement& el : h.elements) {
+    for (std::size_t i = 0; i < el.count; ++i) {
+      for (const PlyProperty& prop : el.properties) {
+        if (!prop.is_list) {
+          cursor.read(prop.value_type, el.name, i, prop.name);
+          continue;
+        }
+        const std::size_t at = cursor.position();
+        const double c = cursor.read(prop.count_type, el.name, i, prop.name);
+        const std::size_t size = ply_type_size(prop.value_type);
+        if (c < 0 || c > static_cast<double>(cursor.remaining() / size)) {
+          throw InputError("'" + where + "': byte " + std::to_string(at) + " (" + el.name + " " +
+                           std::to_string(i + 1) + ", list '" + prop.name + "'): length " +
+                           format_double(c) +
+                           " is negative or past the end of the file; the "
+                           "file is corrupt");
+        }
+        for (std::size_t v = 0; v < static_cast<std::size_t>(c); ++v)
+          cursor.read(prop.value_type, el.name, i, prop.name);
+      }
+    }
+  }
+}
+
 void check_ply_mesh_header(const fs::path& path) {
-  const PlyHeader h = parse_ply_header(path, read_whole_file(path));
+  const std::string text = read_whole_file(path);
+  const PlyHeader h = parse_ply_header(path, text);
   const auto find = [](const PlyElement& e, std::string_view name) -> const PlyProperty* {
     for (const PlyProperty& p : e.properties)
       if (p.name == name) return &p;
@@ -1089,6 +1192,7 @@ void check_ply_mesh_header(const fs::path& path) {
       for (const char* c : {"u", "v"}) require(e, c, PlyType::Float32, PlyType::Float32, "float");
     }
   }
+  check_ply_lists(path, text, h);
 }
 
 bool is_point_file(const fs::path& path) {

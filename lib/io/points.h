@@ -64,8 +64,8 @@ void check_ply_header(const std::filesystem::path& path);
 
 /// check_ply_header, then the property types CGAL's PLY mesh reader (io/mesh_io.h) can take
 /// without crashing: vertex x, y, z float or double; the colour channels it picks uchar; a
-/// halfedge element's source and target uint, u and v float. Throws InputError naming the
-/// property.
+/// halfedge element's source and target uint, u and v float; and every list length of the body
+/// whole, >= 0 and within the file. Throws InputError naming the property or the place.
 void check_ply_mesh_header(const std::filesystem::path& path);
 
 /// True when the extension names a point format read_point_file knows.
