@@ -110,6 +110,22 @@ bool parse_index(const std::string& s, long long& out) {
   return begin != end && r.ec == std::errc() && r.ptr == end;
 }
 
+/// assimp's text readers stop a line (or the file) at a NUL byte, so a text mesh holding one is
+/// read misaligned after this check passed it (an OFF file aborted assimp's triangulation:
+/// tests/fuzz/crashes/off/). Refuse it, naming the line and column; rewinds `in`.
+void check_no_nul(const std::filesystem::path& path, std::ifstream& in) {
+  std::string line;
+  std::size_t number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    const std::size_t at = line.find('\0');
+    if (at != std::string::npos)
+      fail_at(path, number, at + 1, "a NUL byte in a text mesh file (corrupt or binary data)");
+  }
+  in.clear();
+  in.seekg(0);
+}
+
 /// OFF as assimp reads it: the header, then one vertex a line (colours may follow), then one
 /// face a line (its vertex count, the indices, maybe a colour).
 void check_off(const std::filesystem::path& path, std::ifstream& in) {
@@ -243,6 +259,8 @@ void check_obj(const std::filesystem::path& path, std::ifstream& in) {
   }
 }
 
+/// `word` in any case: for the keywords assimp skips without reading (outer, loop, endloop,
+/// endfacet).
 bool keyword_is(const Token& t, const char* word) {
   if (t.text.size() != std::strlen(word)) return false;
   for (std::size_t i = 0; i < t.text.size(); ++i) {
@@ -251,13 +269,22 @@ bool keyword_is(const Token& t, const char* word) {
   return true;
 }
 
+/// Exactly `word`: assimp finds solid, facet, normal, vertex and endsolid case-sensitively and
+/// skips any other spelling, so a 'veRtex' left a facet short after this check passed it, and
+/// assimp failed and leaked (tests/fuzz/crashes/stl_ascii/).
+bool keyword_exact(const Token& t, const char* word) {
+  return t.text == word;
+}
+
 /// ASCII STL: one or more `solid [name]` ... `endsolid [name]` blocks of facets, each
 /// `facet normal nx ny nz` `outer loop` three `vertex x y z` `endloop` `endfacet`.
 void check_ascii_stl(const std::filesystem::path& path, std::ifstream& in) {
   TokenReader r(path, in, 0);
   const auto expect = [&](const char* word, const std::string& where) {
     const Token t = r.require("'" + std::string(word) + "' " + where);
-    if (!keyword_is(t, word))
+    const bool read_by_assimp =
+        std::strcmp(word, "normal") == 0 || std::strcmp(word, "vertex") == 0;
+    if (!(read_by_assimp ? keyword_exact(t, word) : keyword_is(t, word)))
       r.fail(t, "expected '" + std::string(word) + "' " + where + ", found '" + t.text + "'");
   };
   // assimp reads a keyword's three numbers on the keyword's own line (tests/fuzz/crashes/
@@ -276,12 +303,12 @@ void check_ascii_stl(const std::filesystem::path& path, std::ifstream& in) {
   Token t;
   std::size_t facets = 0;
   while (r.next(t)) {  // one solid per turn
-    if (!keyword_is(t, "solid")) r.fail(t, "expected 'solid', found '" + t.text + "'");
+    if (!keyword_exact(t, "solid")) r.fail(t, "expected 'solid', found '" + t.text + "'");
     r.skip_line();  // the solid's name
     for (;;) {
       t = r.require("'endsolid'");
-      if (keyword_is(t, "endsolid")) break;
-      if (!keyword_is(t, "facet"))
+      if (keyword_exact(t, "endsolid")) break;
+      if (!keyword_exact(t, "facet"))
         r.fail(t, "expected 'facet' or 'endsolid', found '" + t.text + "'");
       const std::string facet = "facet " + std::to_string(++facets);
       const std::size_t facet_line = r.line();
@@ -296,7 +323,7 @@ void check_ascii_stl(const std::filesystem::path& path, std::ifstream& in) {
         numbers("vertex " + std::to_string(v) + " of " + facet);
       }
       const Token end = r.require("'endloop' in " + facet);
-      if (keyword_is(end, "vertex"))
+      if (keyword_exact(end, "vertex"))
         r.fail(end, facet + " has more than three vertices", "triangulate the mesh before export");
       if (!keyword_is(end, "endloop"))
         r.fail(end, "expected 'endloop' in " + facet + ", found '" + end.text + "'");
@@ -325,6 +352,7 @@ void check_stl(const std::filesystem::path& path, std::ifstream& in) {
   if (got - first >= 5 && std::equal(head.begin() + first, head.begin() + first + 5, "solid")) {
     in.clear();
     in.seekg(0);
+    check_no_nul(path, in);
     check_ascii_stl(path, in);
     return;
   }
@@ -351,6 +379,7 @@ void locate_mesh_error(const std::filesystem::path& path) {
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) return;  // the reader itself reports an unreadable file
+  if (ext == ".off" || ext == ".obj") check_no_nul(path, in);
   if (ext == ".off") check_off(path, in);
   if (ext == ".obj") check_obj(path, in);
   if (ext == ".stl") check_stl(path, in);
