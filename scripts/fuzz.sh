@@ -15,11 +15,9 @@ if [ ${#targets[@]} -eq 0 ]; then
   targets=(csv xyz ply_points pcd ply_mesh off obj stl_ascii stl_binary gltf glb mapping_file
            mapping_eval filter_spec)
 fi
-# Leaks are findings too, except inside the libraries PCL's reader plugin loads. A request
-# too large for any allocator throws std::bad_alloc as in the normal build (PCL's reader asks
-# for terabytes on some garbage headers and reports the exception as a clean error) instead of
-# stopping ASan. The PCD reader sends stderr to a file while PCL runs, so sanitizer reports go
-# to OUT/logs/<target>.sanitizer.<pid> (printed below) instead of stderr.
+# Leaks are findings too, except inside the libraries PCL's reader plugin loads. The PCD reader
+# sends stderr to a file while PCL runs, so sanitizer reports go to
+# OUT/logs/<target>.sanitizer.<pid> (printed below) instead of stderr.
 export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/tests/fuzz/lsan.supp}
 summary=()
 failed=0
@@ -31,7 +29,7 @@ for t in "${targets[@]}"; do
   echo "== fuzz_$t: $seconds s (log: $log)"
   start=$(date +%s)
   rm -f "$out/logs/$t.sanitizer".*
-  ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=1:log_path=$out/logs/$t.sanitizer} \
+  ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:log_path=$out/logs/$t.sanitizer} \
   UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:log_path=$out/logs/$t.sanitizer} \
   "$exe" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=2048 -print_final_stats=1 \
     -dict="tests/fuzz/dict/$t.dict" -artifact_prefix="$out/crashes/$t/" \
