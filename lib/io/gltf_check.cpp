@@ -754,7 +754,21 @@ void check_gltf(const std::filesystem::path& path) {
     // optional BIN chunk, each chunk a length, a type and its bytes.
     if (all.size() < 12 || all.substr(0, 4) != "glTF")
       fail_byte(path, 0, "not a GLB file (it does not start with 'glTF'); re-export it as .glb");
-    if (le32(all, 4) == 1) return;  // glTF 1.0 binary: assimp's own reader
+    if (le32(all, 4) == 1) {
+      // glTF 1.0 binary: assimp's own reader, which allocates the content length it is given
+      // before it looks at the file (a 57-byte file asked for 4 GB: tests/fuzz/crashes/glb/).
+      // Header: magic, version, length, content length, content format (0: JSON).
+      if (all.size() < 20) fail_byte(path, all.size(), "the GLB 1.0 header is truncated");
+      if (le32(all, 8) != all.size()) {
+        fail_byte(path, 8,
+                  "the header gives a length of " + std::to_string(le32(all, 8)) +
+                      " bytes but the file has " + std::to_string(all.size()) + " (truncated?)");
+      }
+      if (le32(all, 12) > all.size() - 20)
+        fail_byte(path, 12, "the GLB 1.0 content runs past the end of the file");
+      if (le32(all, 16) != 0) fail_byte(path, 16, "the GLB 1.0 content format is not 0 (JSON)");
+      return;
+    }
     if (le32(all, 4) != 2)
       fail_byte(path, 4, "GLB version " + std::to_string(le32(all, 4)) + " is not 2; re-export it");
     if (le32(all, 8) != all.size()) {
