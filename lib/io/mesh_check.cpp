@@ -161,7 +161,7 @@ void check_off(const std::filesystem::path& path, std::ifstream& in) {
     if (line.empty()) fail_at(path, r.line(), 1, "the file ends before " + vertex);
     const std::size_t coordinates = homogeneous ? 4 : 3;
     if (line.size() < coordinates)
-      r.fail(line.back(), vertex + " has fewer than " + std::to_string(coordinates) +
+      r.fail(line.back(), vertex + " has fewer than " + (homogeneous ? "four" : "three") +
                               " coordinates on its line");
     for (std::size_t k = 0; k < coordinates; ++k) {
       double x = 0;
