@@ -702,7 +702,18 @@ void check_pcd(const fs::path& path, std::string_view text) {
   std::vector<std::size_t> type_lines;
   double width = -1, height = -1, points = -1;
   std::string data;
-  while (lines.next(line)) {
+  std::vector<std::string_view> names;
+  for (std::size_t start = lines.position(); lines.next(line); start = lines.position()) {
+    // PCL's header reader skips only empty lines: a line of blanks (a lone '\r' too) ends its
+    // header there, and a leading blank shifts the values of a line by one, so the header
+    // came out empty and PCL crashed (tests/fuzz/crashes/pcd/). Both are refused.
+    const std::size_t raw_end = std::min(text.find('\n', start), text.size());
+    const std::string_view raw = text.substr(start, raw_end - start);
+    if (!raw.empty() && (raw.front() == ' ' || raw.front() == '\t' || raw.front() == '\r')) {
+      fail(lines.number(),
+           "a PCD header line starts with a blank or is blank (PCL's reader then misreads the "
+           "header); remove the blanks or the line");
+    }
     const auto tok = split_blanks(line);
     if (tok.empty() || tok[0].front() == '#') continue;
     const std::size_t n = lines.number();
@@ -713,6 +724,15 @@ void check_pcd(const fs::path& path, std::string_view text) {
     } else if (key == "FIELDS" || key == "COLUMNS") {
       fields = values;
       if (fields == 0) fail(n, "FIELDS names no field; a point file needs FIELDS x y z");
+      names.assign(tok.begin() + 1, tok.end());
+      for (std::size_t a = 0; a < names.size(); ++a) {
+        for (std::size_t b = 0; b < a; ++b) {
+          if (names[a] == names[b] && names[a] != "_") {  // "_" marks padding, often repeated
+            fail(n, "field '" + std::string(names[a]) +
+                        "' is named twice; give each field its own name");
+          }
+        }
+      }
     } else if (key == "SIZE" || key == "TYPE" || key == "COUNT") {
       if (fields == 0) fail(n, std::string(key) + " comes before FIELDS");
       if (values != fields) {
