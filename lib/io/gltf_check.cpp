@@ -657,6 +657,17 @@ class GltfCheck {
         const Accessor position = accessor(position_ref, name + ".attributes.POSITION", "VEC3",
                                            {5126}, "VEC3 of floats (5126)");
         const long long mode = optional_integer(prim, "mode", name, 4, 0, 6);
+        // assimp makes count - 1 segments of a line strip or loop and count - 2 triangles of a
+        // triangle strip or fan, unsigned: one vertex too few asked for 4e9 faces
+        // (tests/fuzz/crashes/glb/).
+        const long long fewest = mode == 2 || mode == 3 ? 2 : mode == 5 || mode == 6 ? 3 : 0;
+        const auto check_count = [&](long long count, const Json& at, const std::string& what) {
+          if (count < fewest) {
+            src_.fail(at.offset, what + " has " + std::to_string(count) + " elements; mode " +
+                                     std::to_string(mode) + " needs at least " +
+                                     std::to_string(fewest));
+          }
+        };
         if (const Json* ref = prim.find("indices")) {
           const std::string what = name + ".indices";
           const Accessor indices = accessor(*ref, what, "SCALAR", {5121, 5123, 5125},
@@ -665,11 +676,15 @@ class GltfCheck {
             src_.fail(ref->offset, what + " holds " + std::to_string(indices.count) +
                                        " indices, not a multiple of 3 for triangles");
           }
+          check_count(indices.count, *ref, what);
           check_index_values(indices, *ref, what, position.count);
-        } else if (mode == 4 && position.count % 3 != 0) {
-          src_.fail(position_ref.offset, name + " has no indices and " +
-                                             std::to_string(position.count) +
-                                             " vertices, not a multiple of 3 for triangles");
+        } else {
+          check_count(position.count, position_ref, name + ".attributes.POSITION");
+          if (mode == 4 && position.count % 3 != 0) {
+            src_.fail(position_ref.offset, name + " has no indices and " +
+                                               std::to_string(position.count) +
+                                               " vertices, not a multiple of 3 for triangles");
+          }
         }
       }
     }

@@ -26,14 +26,20 @@ struct Token {
 };
 
 /// Whitespace-separated tokens of one line, up to a comment character (0: none).
+/// The blanks of assimp's text readers (IsSpaceOrNewLine): not '\v', which std::isspace
+/// counts, so "\vvertex" was a keyword here and skipped by assimp (tests/fuzz/crashes/stl_ascii/).
+bool is_blank(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\n';
+}
+
 std::vector<Token> tokens(const std::string& line, char comment) {
   std::vector<Token> out;
   std::size_t i = 0;
   while (i < line.size()) {
-    while (i < line.size() && std::isspace(static_cast<unsigned char>(line[i]))) ++i;
+    while (i < line.size() && is_blank(line[i])) ++i;
     if (i >= line.size() || (comment != 0 && line[i] == comment)) break;
     const std::size_t start = i;
-    while (i < line.size() && !std::isspace(static_cast<unsigned char>(line[i]))) ++i;
+    while (i < line.size() && !is_blank(line[i])) ++i;
     out.push_back({line.substr(start, i - start), start + 1});
   }
   return out;
