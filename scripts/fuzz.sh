@@ -37,6 +37,9 @@ for t in "${targets[@]}"; do
   rc=$?
   elapsed=$(( $(date +%s) - start ))
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+  # A crash inside PCL's reader happens while stderr goes to a file (io/points.cpp), so the
+  # final statistics are lost: the last status line's count is then the figure (a lower bound).
+  [ -n "$execs" ] || execs=$(grep -oE '^#[0-9]+' "$log" | tail -1 | tr -d '#')
   cov=$(grep -oE 'cov: [0-9]+ ft: [0-9]+' "$log" | tail -1)
   crashes=$(find "$out/crashes/$t" -type f | wc -l)
   line=$(printf '%-13s execs %-10s seconds %-5s %-22s crashes %s (exit %s)' "$t" "${execs:-?}" \
