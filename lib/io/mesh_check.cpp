@@ -25,13 +25,13 @@ struct Token {
   std::size_t column;  // 1-based
 };
 
-/// Whitespace-separated tokens of one line, up to a comment character (0: none).
 /// The blanks of assimp's text readers (IsSpaceOrNewLine): not '\v', which std::isspace
 /// counts, so "\vvertex" was a keyword here and skipped by assimp (tests/fuzz/crashes/stl_ascii/).
 bool is_blank(char c) {
   return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\n';
 }
 
+/// Blank-separated tokens of one line, up to a comment character (0: none).
 std::vector<Token> tokens(const std::string& line, char comment) {
   std::vector<Token> out;
   std::size_t i = 0;
