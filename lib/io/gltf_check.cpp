@@ -27,14 +27,17 @@ struct Json {
   enum class Kind { Null, Bool, Number, String, Array, Object };
   Kind kind = Kind::Null;
   double number = 0;
-  std::string text;                                   // String
-  std::vector<Json> items;                            // Array
-  std::vector<std::pair<std::string, Json>> members;  // Object
-  std::size_t offset = 0;                             // byte offset of the value's start
+  std::string text;         // String
+  std::vector<Json> items;  // Array
+  // Object: member names and values, in file order (two vectors: a vector of pairs of
+  // std::string and the incomplete Json does not compile with clang and libstdc++).
+  std::vector<std::string> keys;
+  std::vector<Json> values;
+  std::size_t offset = 0;  // byte offset of the value's start
 
   const Json* find(std::string_view key) const {
-    for (const auto& [k, v] : members)
-      if (k == key) return &v;
+    for (std::size_t i = 0; i < keys.size(); ++i)
+      if (keys[i] == key) return &values[i];
     return nullptr;
   }
 };
@@ -112,7 +115,9 @@ class JsonParser {
         skip_space();
         if (at_ >= s_.size() || s_[at_] != ':') unexpected("':' after a member name");
         ++at_;
-        v.members.emplace_back(std::move(key), value(depth + 1));
+        Json member = value(depth + 1);
+        v.keys.push_back(std::move(key));
+        v.values.push_back(std::move(member));
         skip_space();
         if (at_ < s_.size() && s_[at_] == ',') {
           ++at_;
@@ -652,6 +657,17 @@ class GltfCheck {
         const Accessor position = accessor(position_ref, name + ".attributes.POSITION", "VEC3",
                                            {5126}, "VEC3 of floats (5126)");
         const long long mode = optional_integer(prim, "mode", name, 4, 0, 6);
+        // assimp makes count - 1 segments of a line strip or loop and count - 2 triangles of a
+        // triangle strip or fan, unsigned: one vertex too few asked for 4e9 faces
+        // (tests/fuzz/crashes/glb/).
+        const long long fewest = mode == 2 || mode == 3 ? 2 : mode == 5 || mode == 6 ? 3 : 0;
+        const auto check_count = [&](long long count, const Json& at, const std::string& what) {
+          if (count < fewest) {
+            src_.fail(at.offset, what + " has " + std::to_string(count) + " elements; mode " +
+                                     std::to_string(mode) + " needs at least " +
+                                     std::to_string(fewest));
+          }
+        };
         if (const Json* ref = prim.find("indices")) {
           const std::string what = name + ".indices";
           const Accessor indices = accessor(*ref, what, "SCALAR", {5121, 5123, 5125},
@@ -660,11 +676,15 @@ class GltfCheck {
             src_.fail(ref->offset, what + " holds " + std::to_string(indices.count) +
                                        " indices, not a multiple of 3 for triangles");
           }
+          check_count(indices.count, *ref, what);
           check_index_values(indices, *ref, what, position.count);
-        } else if (mode == 4 && position.count % 3 != 0) {
-          src_.fail(position_ref.offset, name + " has no indices and " +
-                                             std::to_string(position.count) +
-                                             " vertices, not a multiple of 3 for triangles");
+        } else {
+          check_count(position.count, position_ref, name + ".attributes.POSITION");
+          if (mode == 4 && position.count % 3 != 0) {
+            src_.fail(position_ref.offset, name + " has no indices and " +
+                                               std::to_string(position.count) +
+                                               " vertices, not a multiple of 3 for triangles");
+          }
         }
       }
     }
@@ -749,7 +769,21 @@ void check_gltf(const std::filesystem::path& path) {
     // optional BIN chunk, each chunk a length, a type and its bytes.
     if (all.size() < 12 || all.substr(0, 4) != "glTF")
       fail_byte(path, 0, "not a GLB file (it does not start with 'glTF'); re-export it as .glb");
-    if (le32(all, 4) == 1) return;  // glTF 1.0 binary: assimp's own reader
+    if (le32(all, 4) == 1) {
+      // glTF 1.0 binary: assimp's own reader, which allocates the content length it is given
+      // before it looks at the file (a 57-byte file asked for 4 GB: tests/fuzz/crashes/glb/).
+      // Header: magic, version, length, content length, content format (0: JSON).
+      if (all.size() < 20) fail_byte(path, all.size(), "the GLB 1.0 header is truncated");
+      if (le32(all, 8) != all.size()) {
+        fail_byte(path, 8,
+                  "the header gives a length of " + std::to_string(le32(all, 8)) +
+                      " bytes but the file has " + std::to_string(all.size()) + " (truncated?)");
+      }
+      if (le32(all, 12) > all.size() - 20)
+        fail_byte(path, 12, "the GLB 1.0 content runs past the end of the file");
+      if (le32(all, 16) != 0) fail_byte(path, 16, "the GLB 1.0 content format is not 0 (JSON)");
+      return;
+    }
     if (le32(all, 4) != 2)
       fail_byte(path, 4, "GLB version " + std::to_string(le32(all, 4)) + " is not 2; re-export it");
     if (le32(all, 8) != all.size()) {

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <fstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "common/csv.h"
@@ -24,15 +25,21 @@ struct Token {
   std::size_t column;  // 1-based
 };
 
-/// Whitespace-separated tokens of one line, up to a comment character (0: none).
+/// The blanks of assimp's text readers (IsSpaceOrNewLine): not '\v', which std::isspace
+/// counts, so "\vvertex" was a keyword here and skipped by assimp (tests/fuzz/crashes/stl_ascii/).
+bool is_blank(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\n';
+}
+
+/// Blank-separated tokens of one line, up to a comment character (0: none).
 std::vector<Token> tokens(const std::string& line, char comment) {
   std::vector<Token> out;
   std::size_t i = 0;
   while (i < line.size()) {
-    while (i < line.size() && std::isspace(static_cast<unsigned char>(line[i]))) ++i;
+    while (i < line.size() && is_blank(line[i])) ++i;
     if (i >= line.size() || (comment != 0 && line[i] == comment)) break;
     const std::size_t start = i;
-    while (i < line.size() && !std::isspace(static_cast<unsigned char>(line[i]))) ++i;
+    while (i < line.size() && !is_blank(line[i])) ++i;
     out.push_back({line.substr(start, i - start), start + 1});
   }
   return out;
@@ -109,16 +116,42 @@ bool parse_index(const std::string& s, long long& out) {
   return begin != end && r.ec == std::errc() && r.ptr == end;
 }
 
+/// assimp's text readers stop a line (or the file) at a NUL byte, so a text mesh holding one is
+/// read misaligned after this check passed it (an OFF file aborted assimp's triangulation:
+/// tests/fuzz/crashes/off/). Refuse it, naming the line and column; rewinds `in`.
+void check_no_nul(const std::filesystem::path& path, std::ifstream& in) {
+  std::string line;
+  std::size_t number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    const std::size_t at = line.find('\0');
+    if (at != std::string::npos)
+      fail_at(path, number, at + 1, "a NUL byte in a text mesh file (corrupt or binary data)");
+  }
+  in.clear();
+  in.seekg(0);
+}
+
 /// OFF as assimp reads it: the header, then one vertex a line (colours may follow), then one
 /// face a line (its vertex count, the indices, maybe a colour).
 void check_off(const std::filesystem::path& path, std::ifstream& in) {
   TokenReader r(path, in, '#');
   Token t;
   if (!r.next(t)) fail_at(path, 1, 1, "the file is empty");
-  const bool off = t.text == "OFF";
-  if (!off && (t.text.size() < 3 || t.text.compare(t.text.size() - 3, 3, "OFF") != 0))
-    r.fail(t, "expected the 'OFF' header, found '" + t.text + "'");
-  if (!off) return;                 // COFF, NOFF, 4OFF ...: left to assimp
+  // The header as assimp reads it: [ST][C][N][4][n]OFF, one token (assimp also takes what
+  // follows "OFF" in the same token as the counts: tests/fuzz/crashes/off/).
+  const auto is_off_header = [](std::string_view h) {
+    for (const std::string_view prefix : {"ST", "C", "N", "4", "n"})
+      if (h.substr(0, prefix.size()) == prefix) h.remove_prefix(prefix.size());
+    return h == "OFF";
+  };
+  if (!is_off_header(t.text))
+    r.fail(t,
+           "expected the 'OFF' header (OFF, COFF, NOFF, 4OFF, STOFF ...), found '" + t.text + "'");
+  if (t.text.find('n') != std::string::npos)
+    r.fail(t, "the nOFF variant (a dimension before the counts) is not supported",
+           "write the mesh as plain OFF (three coordinates a vertex)");
+  const bool homogeneous = t.text.find('4') != std::string::npos;
   long long counts[3] = {0, 0, 0};  // vertices, faces, edges
   for (int k = 0; k < 3; ++k) {
     t = r.require("the vertex, face and edge counts");
@@ -132,12 +165,15 @@ void check_off(const std::filesystem::path& path, std::ifstream& in) {
         "vertex " + std::to_string(v + 1) + " of " + std::to_string(counts[0]);
     const std::vector<Token> line = r.next_line();
     if (line.empty()) fail_at(path, r.line(), 1, "the file ends before " + vertex);
-    if (line.size() < 3)
-      r.fail(line.back(), vertex + " has fewer than three coordinates on its line");
-    for (int k = 0; k < 3; ++k) {
+    const std::size_t coordinates = homogeneous ? 4 : 3;
+    if (line.size() < coordinates)
+      r.fail(line.back(), vertex + " has fewer than " + (homogeneous ? "four" : "three") +
+                              " coordinates on its line");
+    for (std::size_t k = 0; k < coordinates; ++k) {
       double x = 0;
       if (!parse_finite_double(line[k].text, x))
         r.fail(line[k], "'" + line[k].text + "' is not a finite number (" + vertex + ")");
+      if (k == 3 && x == 0) r.fail(line[k], "the homogeneous coordinate of " + vertex + " is 0");
     }
   }
   for (long long f = 0; f < counts[1]; ++f) {
@@ -147,6 +183,9 @@ void check_off(const std::filesystem::path& path, std::ifstream& in) {
     long long n = 0;
     if (!parse_index(line[0].text, n) || n < 3)
       r.fail(line[0], "'" + line[0].text + "' is not a face's vertex count (3 or more)");
+    if (n > 9)  // assimp's OFF reader drops such a face and then miscounts the rest
+      r.fail(line[0], face + " has " + line[0].text + " vertices; at most 9 are read",
+             "triangulate the mesh before export");
     if (static_cast<long long>(line.size()) < 1 + n)
       r.fail(line.back(),
              face + " lists fewer than its " + std::to_string(n) + " vertices on its line");
@@ -226,6 +265,8 @@ void check_obj(const std::filesystem::path& path, std::ifstream& in) {
   }
 }
 
+/// `word` in any case: for the keywords assimp skips without reading (outer, loop, endloop,
+/// endfacet).
 bool keyword_is(const Token& t, const char* word) {
   if (t.text.size() != std::strlen(word)) return false;
   for (std::size_t i = 0; i < t.text.size(); ++i) {
@@ -234,18 +275,32 @@ bool keyword_is(const Token& t, const char* word) {
   return true;
 }
 
+/// Exactly `word`: assimp finds solid, facet, normal, vertex and endsolid case-sensitively and
+/// skips any other spelling, so a 'veRtex' left a facet short after this check passed it, and
+/// assimp failed and leaked (tests/fuzz/crashes/stl_ascii/).
+bool keyword_exact(const Token& t, const char* word) {
+  return t.text == word;
+}
+
 /// ASCII STL: one or more `solid [name]` ... `endsolid [name]` blocks of facets, each
 /// `facet normal nx ny nz` `outer loop` three `vertex x y z` `endloop` `endfacet`.
 void check_ascii_stl(const std::filesystem::path& path, std::ifstream& in) {
   TokenReader r(path, in, 0);
   const auto expect = [&](const char* word, const std::string& where) {
     const Token t = r.require("'" + std::string(word) + "' " + where);
-    if (!keyword_is(t, word))
+    const bool read_by_assimp =
+        std::strcmp(word, "normal") == 0 || std::strcmp(word, "vertex") == 0;
+    if (!(read_by_assimp ? keyword_exact(t, word) : keyword_is(t, word)))
       r.fail(t, "expected '" + std::string(word) + "' " + where + ", found '" + t.text + "'");
   };
+  // assimp reads a keyword's three numbers on the keyword's own line (tests/fuzz/crashes/
+  // stl_ascii/: numbers split over lines made it fail, and leak, after this check passed).
   const auto numbers = [&](const std::string& what) {
+    const std::size_t keyword_line = r.line();
     for (int k = 0; k < 3; ++k) {
       const Token t = r.require("the three numbers of " + what);
+      if (r.line() != keyword_line)
+        r.fail(t, "the three numbers of " + what + " must be on the line of their keyword");
       double x = 0;
       if (!parse_finite_double(t.text, x))
         r.fail(t, "'" + t.text + "' is not a finite number (" + what + ")");
@@ -254,15 +309,18 @@ void check_ascii_stl(const std::filesystem::path& path, std::ifstream& in) {
   Token t;
   std::size_t facets = 0;
   while (r.next(t)) {  // one solid per turn
-    if (!keyword_is(t, "solid")) r.fail(t, "expected 'solid', found '" + t.text + "'");
+    if (!keyword_exact(t, "solid")) r.fail(t, "expected 'solid', found '" + t.text + "'");
     r.skip_line();  // the solid's name
     for (;;) {
       t = r.require("'endsolid'");
-      if (keyword_is(t, "endsolid")) break;
-      if (!keyword_is(t, "facet"))
+      if (keyword_exact(t, "endsolid")) break;
+      if (!keyword_exact(t, "facet"))
         r.fail(t, "expected 'facet' or 'endsolid', found '" + t.text + "'");
       const std::string facet = "facet " + std::to_string(++facets);
+      const std::size_t facet_line = r.line();
       expect("normal", "after 'facet'");
+      if (r.line() != facet_line)
+        fail_at(path, r.line(), 1, "'normal' of " + facet + " must be on the line of 'facet'");
       numbers("the normal of " + facet);
       expect("outer", "in " + facet);
       expect("loop", "after 'outer'");
@@ -271,7 +329,7 @@ void check_ascii_stl(const std::filesystem::path& path, std::ifstream& in) {
         numbers("vertex " + std::to_string(v) + " of " + facet);
       }
       const Token end = r.require("'endloop' in " + facet);
-      if (keyword_is(end, "vertex"))
+      if (keyword_exact(end, "vertex"))
         r.fail(end, facet + " has more than three vertices", "triangulate the mesh before export");
       if (!keyword_is(end, "endloop"))
         r.fail(end, "expected 'endloop' in " + facet + ", found '" + end.text + "'");
@@ -300,6 +358,7 @@ void check_stl(const std::filesystem::path& path, std::ifstream& in) {
   if (got - first >= 5 && std::equal(head.begin() + first, head.begin() + first + 5, "solid")) {
     in.clear();
     in.seekg(0);
+    check_no_nul(path, in);
     check_ascii_stl(path, in);
     return;
   }
@@ -326,6 +385,7 @@ void locate_mesh_error(const std::filesystem::path& path) {
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) return;  // the reader itself reports an unreadable file
+  if (ext == ".off" || ext == ".obj") check_no_nul(path, in);
   if (ext == ".off") check_off(path, in);
   if (ext == ".obj") check_obj(path, in);
   if (ext == ".stl") check_stl(path, in);

@@ -89,8 +89,11 @@ bool is_comment_or_blank(std::string_view line) {
 }
 
 void check_finite_rows(const fs::path& path, const PointSet& s) {
+  // No row of a matrix without columns is taken: its data pointer is null, and Eigen's row()
+  // offsets it (undefined behaviour; UBSan, tests/fuzz/crashes/ply_points/).
+  const bool extras = s.extra.cols() > 0;
   for (Eigen::Index i = 0; i < s.positions.rows(); ++i) {
-    if (!s.positions.row(i).allFinite() || !s.extra.row(i).allFinite()) {
+    if (!s.positions.row(i).allFinite() || (extras && !s.extra.row(i).allFinite())) {
       throw InputError("'" + path.string() + "': point " + std::to_string(i + 1) +
                        " has a NaN or infinite value; remove or fix that point");
     }
@@ -699,7 +702,18 @@ void check_pcd(const fs::path& path, std::string_view text) {
   std::vector<std::size_t> type_lines;
   double width = -1, height = -1, points = -1;
   std::string data;
-  while (lines.next(line)) {
+  std::vector<std::string_view> names;
+  for (std::size_t start = lines.position(); lines.next(line); start = lines.position()) {
+    // PCL's header reader skips only empty lines: a line of blanks (a lone '\r' too) ends its
+    // header there, and a leading blank shifts the values of a line by one, so the header
+    // came out empty and PCL crashed (tests/fuzz/crashes/pcd/). Both are refused.
+    const std::size_t raw_end = std::min(text.find('\n', start), text.size());
+    const std::string_view raw = text.substr(start, raw_end - start);
+    if (!raw.empty() && (raw.front() == ' ' || raw.front() == '\t' || raw.front() == '\r')) {
+      fail(lines.number(),
+           "a PCD header line starts with a blank or is blank (PCL's reader then misreads the "
+           "header); remove the blanks or the line");
+    }
     const auto tok = split_blanks(line);
     if (tok.empty() || tok[0].front() == '#') continue;
     const std::size_t n = lines.number();
@@ -710,6 +724,15 @@ void check_pcd(const fs::path& path, std::string_view text) {
     } else if (key == "FIELDS" || key == "COLUMNS") {
       fields = values;
       if (fields == 0) fail(n, "FIELDS names no field; a point file needs FIELDS x y z");
+      names.assign(tok.begin() + 1, tok.end());
+      for (std::size_t a = 0; a < names.size(); ++a) {
+        for (std::size_t b = 0; b < a; ++b) {
+          if (names[a] == names[b] && names[a] != "_") {  // "_" marks padding, often repeated
+            fail(n, "field '" + std::string(names[a]) +
+                        "' is named twice; give each field its own name");
+          }
+        }
+      }
     } else if (key == "SIZE" || key == "TYPE" || key == "COUNT") {
       if (fields == 0) fail(n, std::string(key) + " comes before FIELDS");
       if (values != fields) {
@@ -782,6 +805,34 @@ void check_pcd(const fs::path& path, std::string_view text) {
                      format_double(per_point) + " bytes need " + format_double(points * per_point) +
                      " bytes after the header at byte " + std::to_string(body) + ", the file has " +
                      format_double(remaining) + "; the binary PCD file is truncated");
+  }
+  if (data != "ascii") {
+    // PCL's header reader goes on after the DATA line while the lines it finds are blank,
+    // comments or start with a header keyword: binary data whose first bytes read as such a line
+    // redefine the cloud, and one reading "FIELDS" alone crashed it (tests/fuzz/crashes/pcd/).
+    static constexpr std::string_view keywords[] = {"VERSION",   "FIELDS", "COLUMNS", "SIZE",
+                                                    "TYPE",      "COUNT",  "WIDTH",   "HEIGHT",
+                                                    "VIEWPOINT", "POINTS", "DATA"};
+    std::size_t at = body;
+    while (at < text.size()) {
+      const std::size_t end = std::min(text.find('\n', at), text.size());
+      std::string_view first(text.data() + at, end - at);
+      while (!first.empty() && (first.front() == ' ' || first.front() == '\t'))
+        first.remove_prefix(1);
+      if (first.empty() || first.front() == '\r' || first.front() == '#') {
+        at = end + 1;
+        continue;
+      }
+      for (const std::string_view k : keywords) {
+        if (first.substr(0, k.size()) == k) {
+          throw InputError("'" + where + "': the binary data at byte " + std::to_string(at) +
+                           " starts with '" + std::string(k) +
+                           "', which PCL's reader takes for a header line; the file is corrupt "
+                           "(re-export it)");
+        }
+      }
+      break;
+    }
   }
   if (data == "binary_compressed") {
     std::uint32_t sizes_of[2] = {0, 0};
@@ -1053,6 +1104,132 @@ double recording_rate(const PointSet& points) {
 
 void check_ply_header(const fs::path& path) {
   parse_ply_header(path, read_whole_file(path));
+}
+
+/// Every element of the body, as far as its list lengths go: each is a whole number >= 0 that
+/// the rest of its line (ascii) or of the file (binary) can hold, and no element has more
+/// instances than the file has bytes. CGAL's PLY reader resizes a list to its length before
+/// reading it, so a negative int16 length threw std::length_error and a length of 4e9 asked
+/// for 16 GB (tests/fuzz/crashes/ply_mesh/).
+void check_ply_lists(const fs::path& path, std::string_view text, const PlyHeader& h) {
+  const std::string where = path.string();
+  for (const PlyElement& el : h.elements) {
+    if (el.count > text.size()) {
+      throw InputError("'" + where + "': element '" + el.name + "' declares " +
+                       std::to_string(el.count) + " instances in a file of " +
+                       std::to_string(text.size()) + " bytes; the count is wrong");
+    }
+  }
+  if (h.format == PlyFormat::Ascii) {
+    LineReader lines(text, h.body_offset);
+    lines.set_number(h.body_line);
+    std::string_view line;
+    for (const PlyElement& el : h.elements) {
+      for (std::size_t i = 0; i < el.count; ++i) {
+        std::vector<std::string_view> tok;
+        while (tok.empty()) {
+          if (!lines.next(line)) {
+            throw InputError("'" + where + "': the file ends before " + el.name + " " +
+                             std::to_string(i + 1) + " of " + std::to_string(el.count) +
+                             "; the file is truncated or the element count is wrong");
+          }
+          tok = split_blanks(line);
+        }
+        std::size_t t = 0;
+        for (const PlyProperty& prop : el.properties) {
+          if (!prop.is_list) {
+            ++t;
+            continue;
+          }
+          double c = -1.0;
+          if (t >= tok.size() || !parse_finite_double(tok[t], c) || c < 0 || c != std::floor(c) ||
+              c > static_cast<double>(tok.size() - t - 1)) {
+            throw InputError(where + ":" + std::to_string(lines.number()) + ":" +
+                             std::to_string(t + 1) + ": list '" + prop.name + "' of " + el.name +
+                             " " + std::to_string(i + 1) +
+                             " needs a whole length >= 0 and that many values on its line");
+          }
+          t += 1 + static_cast<std::size_t>(c);
+        }
+      }
+    }
+    return;
+  }
+  BinaryCursor cursor(path, text, h.body_offset, h.format == PlyFormat::BinaryBig);
+  for (const PlyElement& el : h.elements) {
+    for (std::size_t i = 0; i < el.count; ++i) {
+      for (const PlyProperty& prop : el.properties) {
+        if (!prop.is_list) {
+          cursor.read(prop.value_type, el.name, i, prop.name);
+          continue;
+        }
+        const std::size_t at = cursor.position();
+        const double c = cursor.read(prop.count_type, el.name, i, prop.name);
+        const std::size_t size = ply_type_size(prop.value_type);
+        if (c < 0 || c > static_cast<double>(cursor.remaining() / size)) {
+          throw InputError("'" + where + "': byte " + std::to_string(at) + " (" + el.name + " " +
+                           std::to_string(i + 1) + ", list '" + prop.name + "'): length " +
+                           format_double(c) +
+                           " is negative or past the end of the file; the "
+                           "file is corrupt");
+        }
+        for (std::size_t v = 0; v < static_cast<std::size_t>(c); ++v)
+          cursor.read(prop.value_type, el.name, i, prop.name);
+      }
+    }
+  }
+}
+
+void check_ply_mesh_header(const fs::path& path) {
+  const std::string text = read_whole_file(path);
+  const PlyHeader h = parse_ply_header(path, text);
+  const auto find = [](const PlyElement& e, std::string_view name) -> const PlyProperty* {
+    for (const PlyProperty& p : e.properties)
+      if (p.name == name) return &p;
+    return nullptr;
+  };
+  const auto scalar_of = [](const PlyProperty* p, PlyType a, PlyType b) {
+    return p != nullptr && !p->is_list && (p->value_type == a || p->value_type == b);
+  };
+  const auto refuse = [&](const PlyElement& e, const PlyProperty& p, const std::string& need) {
+    static const char* const names[] = {"char", "uchar", "short", "ushort",
+                                        "int",  "uint",  "float", "double"};
+    const std::string type =
+        p.is_list ? std::string("a list") : std::string(names[static_cast<int>(p.value_type)]);
+    throw InputError("'" + path.string() + "': property '" + p.name + "' of element '" + e.name +
+                     "' is " + type + "; a PLY mesh needs it as " + need +
+                     " (re-export the mesh with float or double coordinates)");
+  };
+  const auto require = [&](const PlyElement& e, const char* name, PlyType a, PlyType b,
+                           const std::string& need) {
+    const PlyProperty* p = find(e, name);
+    if (p != nullptr && !scalar_of(p, a, b)) refuse(e, *p, need);
+  };
+  for (const PlyElement& e : h.elements) {
+    const bool vertex = e.name == "vertex" || e.name == "vertices";
+    if (vertex) {
+      for (const char* c : {"x", "y", "z"})
+        require(e, c, PlyType::Float32, PlyType::Float64, "float or double");
+    }
+    if (vertex || e.name == "face" || e.name == "faces") {
+      // Colours are read when red (or r), green (or g) and blue (or b) are all uchar; then red,
+      // green, blue when red is uchar, else r, g, b: each of those three must be uchar.
+      const auto u8 = [&](const char* n) {
+        return scalar_of(find(e, n), PlyType::UInt8, PlyType::UInt8);
+      };
+      if ((u8("red") || u8("r")) && (u8("green") || u8("g")) && (u8("blue") || u8("b"))) {
+        const bool full = u8("red");
+        for (const char* c : {full ? "red" : "r", full ? "green" : "g", full ? "blue" : "b"})
+          require(e, c, PlyType::UInt8, PlyType::UInt8, "uchar, as the other colour channels");
+      }
+    }
+    if (e.name == "halfedge") {
+      for (const char* c : {"source", "target"})
+        require(e, c, PlyType::UInt32, PlyType::UInt32, "uint");
+      for (const char* c : {"u", "v"}) require(e, c, PlyType::Float32, PlyType::Float32, "float");
+    }
+  }
+  check_ply_lists(path, text, h);
 }
 
 bool is_point_file(const fs::path& path) {
