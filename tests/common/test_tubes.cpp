@@ -7,22 +7,10 @@
 #include <numbers>
 #include <utility>
 
+#include "boundary/measures.h"
 #include "common/tubes.h"
 
 using namespace workspan;
-
-namespace {
-
-double signed_volume(const TriangleMesh& m) {
-  double v = 0.0;
-  for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
-    const Eigen::Vector3d a = m.V.row(m.F(f, 0)), b = m.V.row(m.F(f, 1)), c = m.V.row(m.F(f, 2));
-    v += a.dot(b.cross(c)) / 6.0;
-  }
-  return v;
-}
-
-}  // namespace
 
 TEST_CASE("tubes: closed outward prisms around the segments", "[common]") {
   Eigen::MatrixX3d V(4, 3);
@@ -44,7 +32,7 @@ TEST_CASE("tubes: closed outward prisms around the segments", "[common]") {
   }
   // Outward, and the volume of two hexagonal prisms of lengths 1 and 2.
   const double hexagon = 0.5 * sides * r * r * std::sin(2.0 * std::numbers::pi / sides);
-  CHECK(signed_volume(t) == Approx(3.0 * hexagon).epsilon(1e-12));
+  CHECK(volume(t) == Approx(3.0 * hexagon).epsilon(1e-12));  // signed: outward
   // Every vertex lies at the radius from its segment's axis.
   for (Eigen::Index i = 0; i < t.V.rows(); ++i) {
     const Eigen::Vector3d p = t.V.row(i);
