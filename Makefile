@@ -62,14 +62,12 @@ fuzz: fuzz-build
 	scripts/fuzz.sh $(FUZZ_BUILD) $(FUZZ_OUT) $(FUZZ_SECONDS) $(FUZZ_TARGETS)
 
 # GCC sanitizer builds, each in its own folder; not part of .ci/run (a full ASan build and test
-# run takes long on 2 cores). tsan builds only the test binaries of the stages with threaded code
-# (workspan_tests_<stage>: the batch evaluators of tps/ and mapping/ on common/parallel.h, the
-# sparse Wendland evaluator, the k-d tree queries of preprocess/) and runs their tests but the
-# command-line ones.
+# run takes long on 2 cores). tsan builds one test binary of the stages with threaded code
+# (tests/CMakeLists.txt, workspan_tests_threads: no CGAL geometry to compile) and runs its tests
+# but the command-line ones.
 SANITIZE_BUILD ?= build-sanitize
 TSAN_BUILD ?= build-tsan
 ASAN_OPTIONS_SANITIZE ?= detect_leaks=1
-TSAN_STAGES ?= tps mapping tps_sparse preprocess
 
 sanitize: deps
 	cmake -S . -B $(SANITIZE_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release \
@@ -82,13 +80,9 @@ sanitize: deps
 tsan: deps
 	cmake -S . -B $(TSAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release \
 	  -DWORKSPAN_SANITIZE=thread -DWORKSPAN_BUILD_BENCH=OFF -DWORKSPAN_PYTHON=OFF
-	cmake --build $(TSAN_BUILD) --parallel $(JOBS) \
-	  $(addprefix --target workspan_tests_,$(TSAN_STAGES))
-	set -e; for s in $(TSAN_STAGES); do \
-	  echo "== tsan: workspan_tests_$$s"; \
-	  TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
-	    $(TSAN_BUILD)/tests/workspan_tests_$$s "~[cli]"; \
-	done
+	cmake --build $(TSAN_BUILD) --parallel $(JOBS) --target workspan_tests_threads
+	TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
+	  $(TSAN_BUILD)/tests/workspan_tests_threads "~[cli]"
 
 clean:
 	rm -rf $(BUILD)

@@ -46,6 +46,25 @@ foreach(dir IN LISTS stage_dirs)
   target_link_libraries(workspan_tests_${dir} PRIVATE workspan_test_support)
 endforeach()
 
+# make tsan (WORKSPAN_SANITIZE=thread): the tests of the stages with threaded code -- the batch
+# evaluators of tps/ and mapping/ (common/parallel.h), the sparse Wendland evaluator, the k-d
+# tree queries of preprocess/ -- in one binary linked only with the modules they use, so the
+# ThreadSanitizer build compiles no CGAL geometry. Not built by default.
+if(WORKSPAN_SANITIZE MATCHES "thread" AND TARGET workspan_sparse AND TARGET workspan_io
+   AND TARGET workspan_preprocess)
+  file(GLOB tsan_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tps/*.cpp
+       ${CMAKE_CURRENT_SOURCE_DIR}/tps_sparse/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/mapping/*.cpp)
+  add_executable(workspan_tests_threads EXCLUDE_FROM_ALL main.cpp support/support.cpp
+                 ${tsan_sources} ${CMAKE_CURRENT_SOURCE_DIR}/preprocess/test_filters.cpp)
+  target_include_directories(workspan_tests_threads PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(workspan_tests_threads PRIVATE Catch2::Catch2 workspan_core workspan_sparse
+                        workspan_io workspan_preprocess workspan_warnings)
+  target_compile_definitions(workspan_tests_threads PRIVATE
+    WORKSPAN_EXE="$<TARGET_FILE:workspan>"
+    WORKSPAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    WORKSPAN_BINARY_DIR="${PROJECT_BINARY_DIR}")
+endif()
+
 # The fuzz targets' replays of their corpus and crash reproducers (tests/fuzz/README.md); a
 # WORKSPAN_FUZZ build adds the libFuzzer targets from the top level instead.
 if(NOT WORKSPAN_FUZZ)
