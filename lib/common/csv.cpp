@@ -63,7 +63,11 @@ Eigen::MatrixXd CsvTable::select(const std::vector<std::string>& names) const {
 bool parse_finite_double(std::string_view field, double& out) {
   field = trim(field);
   if (field.empty()) return false;
-  if (field.front() == '+') field.remove_prefix(1);  // from_chars rejects a leading '+'
+  // from_chars rejects a leading '+'; one is dropped, but a sign after it ('+-1') stays an error
+  if (field.front() == '+') {
+    field.remove_prefix(1);
+    if (field.empty() || field.front() == '-' || field.front() == '+') return false;
+  }
   const char* end = field.data() + field.size();
   const auto [ptr, ec] = std::from_chars(field.data(), end, out);
   return ec == std::errc() && ptr == end && std::isfinite(out);

@@ -112,6 +112,7 @@ class TokenReader {
 bool parse_index(const std::string& s, long long& out) {
   const char* begin = s.data() + (!s.empty() && s[0] == '+' ? 1 : 0);
   const char* end = s.data() + s.size();
+  if (begin != s.data() && begin != end && (*begin == '-' || *begin == '+')) return false;  // "+-1"
   const std::from_chars_result r = std::from_chars(begin, end, out);
   return begin != end && r.ec == std::errc() && r.ptr == end;
 }

@@ -85,4 +85,7 @@ TEST_CASE("csv: parse_finite_double accepts numbers only", "[common][csv]") {
   CHECK_FALSE(parse_finite_double("0x10", v));
   CHECK_FALSE(parse_finite_double("", v));
   CHECK_FALSE(parse_finite_double("-nan", v));
+  CHECK_FALSE(parse_finite_double("+-0.06", v));  // from a fuzzer: once read as -0.06
+  CHECK_FALSE(parse_finite_double("++1", v));
+  CHECK_FALSE(parse_finite_double("+", v));
 }
