@@ -709,7 +709,8 @@ void check_pcd(const fs::path& path, std::string_view text) {
     // came out empty and PCL crashed (tests/fuzz/crashes/pcd/). Both are refused.
     const std::size_t raw_end = std::min(text.find('\n', start), text.size());
     const std::string_view raw = text.substr(start, raw_end - start);
-    if (!raw.empty() && (raw.front() == ' ' || raw.front() == '\t' || raw.front() == '\r')) {
+    // Any blank counts, '\v' and '\f' too (PCL splits its header lines on all of them).
+    if (!raw.empty() && std::isspace(static_cast<unsigned char>(raw.front()))) {
       fail(lines.number(),
            "a PCD header line starts with a blank or is blank (PCL's reader then misreads the "
            "header); remove the blanks or the line");
