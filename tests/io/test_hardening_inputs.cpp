@@ -194,3 +194,25 @@ TEST_CASE("hardening: OBJ texture and normal indices out of range are refused", 
              Contains("normal index '0'"));
   CHECK(obj("ok.obj", "f 1/1/1 3/-1/-1 2//1\nf 1 2 4\nf 1 4 3\nf 2 3 4\n").empty());
 }
+
+TEST_CASE("hardening: a sign after '+' is not a number, in CSV fields and mesh indices",
+          "[io][hardening]") {
+  ScratchDir dir;
+  // From the fuzzer: '+-0.06' was read as -0.06, and an OFF index '+-1' as -1.
+  write_text(dir / "s.csv", "x,y,z\n1,+-0.06,3\n");
+  CHECK_THAT(point_error(dir / "s.csv"), Contains("s.csv:2:2") && Contains("'+-0.06'"));
+  write_text(dir / "s.off",
+             "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n"
+             "3 0 3 2\n3 1 2 +-1\n");
+  CHECK_THAT(error_of([&] { workspan::read_mesh(dir / "s.off"); }), Contains("s.off:10:"));
+}
+
+TEST_CASE("hardening: a PCD header line that starts with any blank is refused", "[io][hardening]") {
+  ScratchDir dir;
+  for (const char blank : {' ', '\t', '\r', '\v', '\f'}) {
+    write_text(dir / "h.pcd", std::string("VERSION 0.7\n") + blank +
+                                  "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\n"
+                                  "HEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n");
+    CHECK_THAT(point_error(dir / "h.pcd"), Contains("h.pcd:2:") && Contains("starts with a blank"));
+  }
+}
