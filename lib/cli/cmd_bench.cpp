@@ -54,6 +54,7 @@ int run_program(const fs::path& program, const std::vector<std::string>& args) {
 }
 
 void run_bench(const BenchOptions& o) {
+  check_output_folder("--out", o.out);  // a bad --out is named first, whatever else is missing
   const std::vector<fs::path> benchmarks = find_benchmarks();
   if (benchmarks.empty()) {
     throw InputError(

@@ -38,7 +38,7 @@ std::function<void(const std::string&)> finite_number(const std::string& flag, d
   };
 }
 
-void create_output_folder(const std::string& flag, const std::filesystem::path& dir) {
+void check_output_folder(const std::string& flag, const std::filesystem::path& dir) {
   namespace fs = std::filesystem;
   if (dir.empty()) throw InputError(flag + " is empty; name the folder to write into");
   std::error_code ec;
@@ -46,6 +46,12 @@ void create_output_folder(const std::string& flag, const std::filesystem::path& 
   if (fs::exists(st) && !fs::is_directory(st)) {
     throw InputError(flag + " '" + dir.string() + "' is a file, not a folder; name a folder");
   }
+}
+
+void create_output_folder(const std::string& flag, const std::filesystem::path& dir) {
+  namespace fs = std::filesystem;
+  check_output_folder(flag, dir);
+  std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) {
     throw InputError("cannot create " + flag + " folder '" + dir.string() + "': " + ec.message() +

@@ -35,6 +35,9 @@ std::function<void(const std::string&)> finite_number(const std::string& flag, d
 /// naming the flag and the folder: an empty path, a path that is a file, or one that cannot
 /// be created (instead of a raw filesystem exception).
 void create_output_folder(const std::string& flag, const std::filesystem::path& dir);
+/// The same checks without creating anything: for a command that has more to check before
+/// it may leave a folder behind.
+void check_output_folder(const std::string& flag, const std::filesystem::path& dir);
 
 /// Options shared by the commands' help texts.
 inline constexpr const char* kPointFileHelp =
