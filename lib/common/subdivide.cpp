@@ -3,12 +3,76 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <unordered_map>
-#include <unordered_set>
 #include <vector>
 
 namespace workspan {
 namespace {
+
+/// An edge (lo, hi) as one key.
+std::uint64_t edge_key(int a, int b) {
+  return (std::uint64_t(std::min(a, b)) << 32) | std::uint32_t(std::max(a, b));
+}
+
+/// Edge key -> int, open addressing with linear probing: the refinement looks up every edge of
+/// every face each round, and std::unordered_map's node per entry made those lookups most of
+/// the refinement's time. Keys are edge_key()s, never kEmpty.
+class EdgeTable {
+ public:
+  explicit EdgeTable(std::size_t expected = 16) { reset(expected); }
+  /// Empty the table, sized for `expected` entries.
+  void reset(std::size_t expected) {
+    std::size_t cap = 16;
+    while (cap < 2 * expected) cap *= 2;
+    keys_.assign(cap, kEmpty);
+    values_.resize(cap);
+    size_ = 0;
+  }
+  /// The value of `key`, or nullptr.
+  const int* find(std::uint64_t key) const {
+    for (std::size_t i = slot(key);; i = (i + 1) & (keys_.size() - 1)) {
+      if (keys_[i] == key) return &values_[i];
+      if (keys_[i] == kEmpty) return nullptr;
+    }
+  }
+  bool contains(std::uint64_t key) const { return find(key) != nullptr; }
+  /// Insert key -> value unless the key is there; true when inserted. The value in the table
+  /// (the new one or the one already there) in `*value_out` when not null.
+  bool try_emplace(std::uint64_t key, int value, int* value_out = nullptr) {
+    if (2 * (size_ + 1) > keys_.size()) grow();
+    std::size_t i = slot(key);
+    for (; keys_[i] != kEmpty; i = (i + 1) & (keys_.size() - 1)) {
+      if (keys_[i] == key) {
+        if (value_out) *value_out = values_[i];
+        return false;
+      }
+    }
+    keys_[i] = key;
+    values_[i] = value;
+    ++size_;
+    if (value_out) *value_out = value;
+    return true;
+  }
+
+ private:
+  static constexpr std::uint64_t kEmpty = ~std::uint64_t(0);
+  std::size_t slot(std::uint64_t key) const {
+    return std::size_t((key * 0x9E3779B97F4A7C15ull) >> 32) & (keys_.size() - 1);
+  }
+  void grow() {
+    std::vector<std::uint64_t> keys;
+    std::vector<int> values;
+    keys.swap(keys_);
+    values.swap(values_);
+    keys_.assign(2 * keys.size(), kEmpty);
+    values_.resize(keys_.size());
+    size_ = 0;
+    for (std::size_t i = 0; i < keys.size(); ++i)
+      if (keys[i] != kEmpty) try_emplace(keys[i], values[i]);
+  }
+  std::vector<std::uint64_t> keys_;
+  std::vector<int> values_;
+  std::size_t size_ = 0;
+};
 
 double longest_edge(const TriangleMesh& m) {
   double longest = 0.0;
@@ -19,21 +83,19 @@ double longest_edge(const TriangleMesh& m) {
 }
 
 TriangleMesh split_once(const TriangleMesh& m) {
-  std::unordered_map<std::uint64_t, int> midpoint;  // edge (lo, hi) -> new vertex
-  midpoint.reserve(std::size_t(m.F.rows()) * 2);
+  EdgeTable midpoint(std::size_t(m.F.rows()) * 3 / 2);  // edge (lo, hi) -> new vertex
   const Eigen::Index nv = m.V.rows();
   TriangleMesh out;
   out.V.resize(nv + m.F.rows() * 3 / 2 + 3, 3);  // #E = 3 #F / 2 on a closed mesh
   out.V.topRows(nv) = m.V;
   Eigen::Index next = nv;
   const auto mid = [&](int a, int b) {
-    const std::uint64_t key = (std::uint64_t(std::min(a, b)) << 32) | std::uint32_t(std::max(a, b));
-    const auto [it, inserted] = midpoint.try_emplace(key, int(next));
-    if (inserted) {
+    int vertex = 0;
+    if (midpoint.try_emplace(edge_key(a, b), int(next), &vertex)) {
       if (next >= out.V.rows()) out.V.conservativeResize(2 * out.V.rows(), 3);
       out.V.row(next++) = 0.5 * (m.V.row(a) + m.V.row(b));
     }
-    return it->second;
+    return vertex;
   };
   out.F.resize(4 * m.F.rows(), 3);
   for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
@@ -70,22 +132,26 @@ TriangleMesh refine_by_image(
   const double limit2 = max_image_edge * max_image_edge;
   const double deviation2 = max_deviation * max_deviation;
   const bool bend = max_deviation > 0.0;
-  const auto key = [](int a, int b) {
-    return (std::uint64_t(std::min(a, b)) << 32) | std::uint32_t(std::max(a, b));
-  };
-  std::unordered_set<std::uint64_t> settled;  // edges whose chord is close enough (bend)
+  const auto key = edge_key;
+  EdgeTable settled(std::size_t(m.F.rows()) * 3 / 2);  // edges whose chord is close enough (bend)
+  EdgeTable candidate, midpoint;
+  // A face none of whose edges was split in a round has every edge short enough and (bend)
+  // settled; edges do not change, so it never has a candidate again and is done: later rounds
+  // copy it without looking its edges up.
+  std::vector<char> done(std::size_t(m.F.rows()), 0);
   for (int round = 0; round < kMaxRefineRounds; ++round) {
     // The edges to look at: every edge whose image is too long, and (bend) every edge not yet
     // settled, whose midpoint's image is compared with its chord's midpoint.
-    std::unordered_map<std::uint64_t, int> candidate;  // edge (lo, hi) -> row in P
+    candidate.reset(std::size_t(m.F.rows()) * 3 / 2);  // edge (lo, hi) -> row in P
     std::vector<std::pair<int, int>> edges;
     std::vector<char> too_long;
     for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
+      if (done[std::size_t(f)]) continue;
       for (int e = 0; e < 3; ++e) {
         const int a = m.F(f, e), b = m.F(f, (e + 1) % 3);
         const bool longer = (image.row(a) - image.row(b)).squaredNorm() > limit2;
-        if (!longer && (!bend || settled.count(key(a, b)))) continue;
-        if (candidate.try_emplace(key(a, b), int(edges.size())).second) {
+        if (!longer && (!bend || settled.contains(key(a, b)))) continue;
+        if (candidate.try_emplace(key(a, b), int(edges.size()))) {
           edges.emplace_back(a, b);
           too_long.push_back(longer);
         }
@@ -97,24 +163,24 @@ TriangleMesh refine_by_image(
       P.row(Eigen::Index(i)) = 0.5 * (m.V.row(edges[i].first) + m.V.row(edges[i].second));
     const Eigen::MatrixX3d Q = image_of(P);
     // Split the long edges and the bent ones; the others are settled.
-    std::unordered_map<std::uint64_t, int> midpoint;  // split edge (lo, hi) -> new vertex
-    std::vector<Eigen::Index> added;                  // rows of P and Q
+    midpoint.reset(edges.size());     // split edge (lo, hi) -> new vertex
+    std::vector<Eigen::Index> added;  // rows of P and Q
     for (std::size_t i = 0; i < edges.size(); ++i) {
       const auto [a, b] = edges[i];
       const bool split =
           too_long[i] ||
           (Q.row(Eigen::Index(i)) - 0.5 * (image.row(a) + image.row(b))).squaredNorm() > deviation2;
       if (!split) {
-        settled.insert(key(a, b));
+        settled.try_emplace(key(a, b), 0);
         continue;
       }
-      midpoint.emplace(key(a, b), int(m.V.rows() + Eigen::Index(added.size())));
+      midpoint.try_emplace(key(a, b), int(m.V.rows() + Eigen::Index(added.size())));
       added.push_back(Eigen::Index(i));
     }
     Eigen::Index new_faces = 0;  // a triangle with k split edges becomes k + 1
     for (Eigen::Index f = 0; f < m.F.rows(); ++f)
-      for (int e = 0; e < 3; ++e)
-        new_faces += midpoint.count(key(m.F(f, e), m.F(f, (e + 1) % 3))) ? 1 : 0;
+      for (int e = 0; e < 3 && !done[std::size_t(f)]; ++e)
+        new_faces += midpoint.contains(key(m.F(f, e), m.F(f, (e + 1) % 3))) ? 1 : 0;
     if (added.empty() || m.F.rows() + new_faces > max_faces) break;
     const Eigen::Index nv = m.V.rows(), na = Eigen::Index(added.size());
     m.V.conservativeResize(nv + na, 3);
@@ -126,14 +192,21 @@ TriangleMesh refine_by_image(
     Eigen::MatrixX3i F(m.F.rows() + new_faces, 3);
     Eigen::Index next = 0;
     const auto mid = [&](int a, int b) {
-      const auto it = midpoint.find(key(a, b));
-      return it == midpoint.end() ? -1 : it->second;
+      const int* v = midpoint.find(key(a, b));
+      return v ? *v : -1;
     };
+    std::vector<char> now_done(std::size_t(F.rows()), 0);
     for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
       int v[3] = {m.F(f, 0), m.F(f, 1), m.F(f, 2)};
+      if (done[std::size_t(f)]) {
+        now_done[std::size_t(next)] = 1;
+        F.row(next++) << v[0], v[1], v[2];
+        continue;
+      }
       int s[3] = {mid(v[0], v[1]), mid(v[1], v[2]), mid(v[2], v[0])};  // s[e]: on edge e
       const int k = (s[0] >= 0) + (s[1] >= 0) + (s[2] >= 0);
       if (k == 0) {
+        now_done[std::size_t(next)] = 1;
         F.row(next++) << v[0], v[1], v[2];
       } else if (k == 3) {
         F.row(next++) << v[0], s[0], s[2];
@@ -157,6 +230,7 @@ TriangleMesh refine_by_image(
       }
     }
     m.F = std::move(F);
+    done.swap(now_done);
   }
   return m;
 }
