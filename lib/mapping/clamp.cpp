@@ -8,8 +8,8 @@
 #include <limits>
 #include <numeric>
 #include <string>
-#include <unordered_map>
 
+#include "common/edge_table.h"
 #include "common/error.h"
 
 namespace workspan {
@@ -77,9 +77,10 @@ BoundaryClamp::BoundaryClamp(const TriangleMesh& boundary) : mesh_(boundary) {
   centroid_.resize(nf);
   vertex_normal_.assign(nv, Eigen::Vector3d::Zero());
   edge_normal_.assign(3 * nf, Eigen::Vector3d::Zero());
-  std::unordered_map<std::uint64_t, std::array<int, 3>>
-      edges;  // key -> {count, face-edge, face-edge}
-  edges.reserve(static_cast<std::size_t>(3 * nf));
+  // Per edge: how many face-edges share it and the first two (3 f + k).
+  EdgeTable edge_of(static_cast<std::size_t>(3 * nf / 2));
+  std::vector<std::array<int, 3>> edges;
+  edges.reserve(static_cast<std::size_t>(3 * nf / 2));
   for (Eigen::Index f = 0; f < nf; ++f) {
     const Eigen::Vector3d a = mesh_.V.row(mesh_.F(f, 0)), b = mesh_.V.row(mesh_.F(f, 1)),
                           c = mesh_.V.row(mesh_.F(f, 2));
@@ -90,18 +91,23 @@ BoundaryClamp::BoundaryClamp(const TriangleMesh& boundary) : mesh_(boundary) {
     for (int k = 0; k < 3; ++k) {
       vertex_normal_[mesh_.F(f, k)] +=
           corner_angle(p[k], p[(k + 1) % 3], p[(k + 2) % 3]) * face_normal_[f];
-      const auto i = static_cast<std::uint64_t>(mesh_.F(f, k)),
-                 j = static_cast<std::uint64_t>(mesh_.F(f, (k + 1) % 3));
-      const std::uint64_t key = (std::min(i, j) << 32) | std::max(i, j);
-      auto& e = edges[key];
+      int id = 0;
+      if (edge_of.try_emplace(edge_key(mesh_.F(f, k), mesh_.F(f, (k + 1) % 3)),
+                              static_cast<int>(edges.size()), &id))
+        edges.push_back({0, -1, -1});
+      auto& e = edges[static_cast<std::size_t>(id)];
       if (e[0] < 2) e[1 + e[0]] = static_cast<int>(3 * f + k);
       ++e[0];
     }
   }
-  for (const auto& [key, e] : edges) {
+  // In the order the faces first name them, so that the edge an error names does not depend
+  // on a hash order.
+  for (const auto& e : edges) {
     if (e[0] != 2) {
+      const int fe = e[1], f = fe / 3, k = fe % 3;
+      const int i = mesh_.F(f, k), j = mesh_.F(f, (k + 1) % 3);
       throw InputError("the slave boundary mesh is not closed and manifold: edge (" +
-                       std::to_string(key >> 32) + ", " + std::to_string(key & 0xffffffffu) +
+                       std::to_string(std::min(i, j)) + ", " + std::to_string(std::max(i, j)) +
                        ") has " + std::to_string(e[0]) +
                        " face(s) instead of 2; use a closed boundary mesh");
     }
