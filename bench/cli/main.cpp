@@ -2,7 +2,9 @@
 // workspan_bench_cli: what the command line adds to the library (issue 11). `workspan tps
 // fit` on n landmark pairs, the whole process, against the library's fit_spline in this
 // process; `workspan apply` on m points, the whole process, against read_points + evaluate +
-// write_csv in this process. Median of the repeats; writes cli.csv and cli.md.
+// write_csv in this process; `workspan map` from two simulated 45 s demonstrations at 1 kHz,
+// the whole process, against build_map in this process, stage by stage. Median of the
+// repeats; writes cli.csv and cli.md.
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/resource.h>
@@ -22,6 +24,7 @@
 
 #include "bench_support/report.h"
 #include "common/csv.h"
+#include "demo/simulate.h"
 #include "io/points.h"
 #include "mapping/mapping_file.h"
 #include "pipeline/pipeline.h"
@@ -162,6 +165,44 @@ int main(int argc, char** argv) {
         run_workspan({"apply", (work / "map.json").string(), "--in", (work / "points.csv").string(),
                       "-o", (work / "apply-cli.csv").string()}));
   }
+  // map: wrist -> pot (simulate seeds 1 and 2), the recommended preset. In process, each
+  // stage's wall time from the report; the check split into g(master boundary) (its
+  // refinement through g) and the measures (folds, distances, reach, timing).
+  const double map_duration = quick ? 5.0 : 45.0;
+  demo::SimulationOptions so;
+  so.duration = map_duration;
+  so.scenario = "wrist";
+  so.seed = 1;
+  const Eigen::MatrixX3d master = demo::simulate(so).positions;
+  so.scenario = "pot";
+  so.seed = 2;
+  const Eigen::MatrixX3d slave = demo::simulate(so).positions;
+  write_csv_points(work / "master.csv", master);
+  write_csv_points(work / "slave.csv", slave);
+  const char* stage_names[] = {"master: filter",     "master: boundary", "slave: filter",
+                               "slave: boundary",    "landmarks",        "fit",
+                               "g(master boundary)", "check measures",   "whole build_map"};
+  constexpr int kStages = 9;
+  std::vector<std::vector<double>> stage(kStages);
+  std::vector<double> map_cli;
+  const MapOptions map_opts = map_options(MapPreset::Recommended);
+  for (int r = 0; r < repeats; ++r) {
+    const MapResult res = build_map(master, slave, map_opts);
+    const MapReport& mr = res.report;
+    const double parts[kStages] = {mr.master.filter_seconds,
+                                   res.master_boundary.seconds,
+                                   mr.slave.filter_seconds,
+                                   res.slave_boundary.seconds,
+                                   mr.landmark_seconds,
+                                   mr.fit_seconds,
+                                   mr.check_seconds - mr.quality.seconds,
+                                   mr.quality.seconds,
+                                   mr.total_seconds};
+    for (int k = 0; k < kStages; ++k) stage[std::size_t(k)].push_back(parts[k]);
+    map_cli.push_back(
+        run_workspan({"map", "--master", (work / "master.csv").string(), "--slave",
+                      (work / "slave.csv").string(), "-o", (work / "map-cli.json").string()}));
+  }
   const double f = median(fit), fio = median(fit_io), fc = median(fit_cli);
   const double r0 = median(rd), e0 = median(ev), w0 = median(wr), ac = median(ap_cli);
   const double base = r0 + e0 + w0;
@@ -175,6 +216,9 @@ int main(int argc, char** argv) {
   csv << "command,n,m,in_process_s,cli_s,ratio,target\n";
   csv << "tps fit," << n_fit << ",," << f << "," << fc << "," << fc / f << ",1.5\n";
   csv << "apply," << n_map << "," << m << "," << base << "," << ac << "," << ac / base << ",1.5\n";
+  const double map_total = median(stage[kStages - 1]), map_whole = median(map_cli);
+  csv << "map," << master.rows() << "," << slave.rows() << "," << map_total << "," << map_whole
+      << "," << map_whole / map_total << ",0.05 s whole process\n";
   std::ofstream md(out / "cli.md");
   using bench::fixed;
   md << "Command line: " << workspan_executable << ". Machine: " << bench::machine()
@@ -191,6 +235,20 @@ int main(int argc, char** argv) {
      << fixed(1e3 * r0, 1) << ", evaluate " << fixed(1e3 * e0, 1) << ", write "
      << fixed(1e3 * w0, 1) << " | " << fixed(1e3 * ac, 1) << " | " << fixed(ac / base, 2)
      << " | <= 1.5: " << (ac / base <= 1.5 ? "met" : "missed") << " |\n";
+  md << "\n`workspan map --master wrist.csv --slave pot.csv` (recommended preset; simulate seeds 1 "
+        "and 2, "
+     << fixed(map_duration, 0) << " s at 1 kHz: " << master.rows() << " and " << slave.rows()
+     << " samples): build_map in this process, stage by stage (median of each), and the whole "
+        "process: "
+     << fixed(1e3 * map_whole, 1)
+     << " ms, target <= 50 ms: " << (map_whole <= 0.05 ? "met" : "missed") << ".\n\n"
+     << "| stage | ms | share of build_map |\n|---|--:|--:|\n";
+  for (int k = 0; k < kStages; ++k) {
+    const double t = median(stage[std::size_t(k)]);
+    md << "| " << stage_names[k] << " | " << fixed(1e3 * t, 1) << " | "
+       << fixed(100.0 * t / map_total, 1) << " % |\n";
+  }
+  md << "| whole process (`workspan map`) | " << fixed(1e3 * map_whole, 1) << " | |\n";
   md.close();
   std::cout << std::ifstream(out / "cli.md").rdbuf();
   fs::remove_all(work);
