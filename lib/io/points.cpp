@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "io/points.h"
 
-#include <dlfcn.h>
 #include <unistd.h>
 #include <algorithm>
 #include <bit>
@@ -22,6 +21,7 @@
 #include "common/error.h"
 #include "common/input.h"
 #include "common/output.h"
+#include "common/plugin.h"
 #include "io/pcl_plugin/pcd_reader.h"
 
 namespace workspan {
@@ -959,22 +959,11 @@ double pcd_value(const pcl::PCLPointCloud2& cloud, std::size_t point, const pcl:
 /// beside the program or module holding this code, else where the build put it.
 WorkspanPcdRead pcd_reader() {
   static const WorkspanPcdRead read = []() -> WorkspanPcdRead {
-    std::vector<std::string> candidates;
-    Dl_info self{};
-    if (::dladdr(reinterpret_cast<void*>(&read_points), &self) != 0 && self.dli_fname) {
-      candidates.push_back(
-          (fs::path(self.dli_fname).parent_path() / WORKSPAN_PCD_PLUGIN_NAME).string());
-    }
-    candidates.emplace_back(WORKSPAN_PCD_PLUGIN_PATH);
     std::string errors;
-    for (const std::string& c : candidates) {
-      if (void* handle = ::dlopen(c.c_str(), RTLD_NOW | RTLD_LOCAL)) {
-        if (void* f = ::dlsym(handle, "workspan_pcd_read"))
-          return reinterpret_cast<WorkspanPcdRead>(f);
-      }
-      const char* e = ::dlerror();
-      errors += std::string(errors.empty() ? "" : "; ") + (e ? e : c);
-    }
+    if (void* f = find_plugin_symbol(WORKSPAN_PCD_PLUGIN_NAME, WORKSPAN_PCD_PLUGIN_PATH,
+                                     "workspan_pcd_read",
+                                     reinterpret_cast<const void*>(&read_points), errors))
+      return reinterpret_cast<WorkspanPcdRead>(f);
     throw InputError("cannot read PCD files: the PCD reader plugin " WORKSPAN_PCD_PLUGIN_NAME
                      " did not load (" +
                      errors + "); rebuild workspan or use a .csv, .xyz or .ply file");
