@@ -43,3 +43,10 @@ add_library(workspan_pcl INTERFACE)
 target_include_directories(workspan_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
 target_link_libraries(workspan_pcl INTERFACE ${workspan_pcl_libraries} Boost::system FLANN::FLANN)
 target_compile_definitions(workspan_pcl INTERFACE ${PCL_DEFINITIONS})
+# PCL's headers alone, for code that uses only its header-defined types (io/points.cpp reads
+# pcl::PCLPointCloud2 fields): linking no PCL library keeps them out of the program's start.
+# The libraries are linked into the plugins that call PCL (lib/io/pcl_plugin,
+# lib/preprocess/pcl_plugin).
+add_library(workspan_pcl_headers INTERFACE)
+target_include_directories(workspan_pcl_headers SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(workspan_pcl_headers INTERFACE ${PCL_DEFINITIONS})

@@ -3,7 +3,8 @@
 #   workspan_sparse      tps/sparse/             + CHOLMOD (SuiteSparse): the Wendland fit
 #   workspan_io          io/                     + assimp, CGAL PLY, PCL io: point and mesh files
 #   workspan_geometry    boundary/ landmarks/    + CGAL, Qhull, TBB: hulls, alpha shapes, rays
-#   workspan_preprocess  preprocess/             + PCL filters: down-sampling, outlier removal
+#   workspan_preprocess  preprocess/             down-sampling, outlier removal (PCL's filters
+#                                                in a plugin loaded on first use)
 #   workspan_demo        demo/                   simulated demonstrations and object workspaces
 #   workspan_pipeline    pipeline/               the stages chained: demonstrations -> mapping
 #                                                (`workspan map`), presets, reports, export
@@ -11,7 +12,7 @@
 # nlohmann_json is header-only and used inside .cpp files only.
 workspan_module(workspan_core DIRS common tps mapping
   PUBLIC_DEPS Eigen3::Eigen Threads::Threads
-  PRIVATE_DEPS nlohmann_json::nlohmann_json hwy::hwy ${WORKSPAN_OPENBLAS})
+  PRIVATE_DEPS nlohmann_json::nlohmann_json hwy::hwy ${WORKSPAN_OPENBLAS} ${CMAKE_DL_LIBS})
 target_compile_definitions(workspan_core PRIVATE WORKSPAN_VERSION="${PROJECT_VERSION}")
 
 workspan_module(workspan_sparse DIRS tps/sparse
@@ -20,7 +21,7 @@ workspan_module(workspan_sparse DIRS tps/sparse
 
 workspan_module(workspan_io DIRS io
   PUBLIC_DEPS workspan_core
-  PRIVATE_DEPS assimp::assimp CGAL::CGAL workspan_pcl ${CMAKE_DL_LIBS})
+  PRIVATE_DEPS assimp::assimp CGAL::CGAL workspan_pcl_headers ${CMAKE_DL_LIBS})
 # PCL's PCD reader as a plugin that io/points.cpp loads with dlopen on the first .pcd file, so
 # PCL's io library and the ~60 libraries it brings are not loaded by every run of the program.
 if(TARGET workspan_io)
@@ -44,8 +45,21 @@ workspan_module(workspan_geometry DIRS boundary landmarks
   PRIVATE_DEPS CGAL::CGAL Qhull::qhull_r TBB::tbb)
 
 workspan_module(workspan_preprocess DIRS preprocess
-  PUBLIC_DEPS workspan_core
-  PRIVATE_DEPS workspan_pcl)
+  PUBLIC_DEPS workspan_core)
+# PCL's filters (the `pcl` backend) as a plugin that preprocess/pcl_filter.cpp loads with dlopen
+# on first use: PCL's filter, search, k-d tree, octree and sample-consensus libraries are then
+# not bound by every run of the program (bench/README.md, "Command line").
+if(TARGET workspan_preprocess)
+  add_library(workspan_pcl_filters MODULE
+              ${PROJECT_SOURCE_DIR}/lib/preprocess/pcl_plugin/pcl_filters.cpp)
+  target_include_directories(workspan_pcl_filters PRIVATE ${PROJECT_SOURCE_DIR}/lib)
+  target_link_libraries(workspan_pcl_filters PRIVATE workspan_pcl workspan_warnings)
+  set_target_properties(workspan_pcl_filters PROPERTIES LIBRARY_OUTPUT_DIRECTORY
+                                                        ${PROJECT_BINARY_DIR}/bin)
+  target_compile_definitions(workspan_preprocess PRIVATE
+    WORKSPAN_PCL_FILTERS_PLUGIN_PATH="$<TARGET_FILE:workspan_pcl_filters>")
+  add_dependencies(workspan_preprocess workspan_pcl_filters)
+endif()
 
 set(demo_deps workspan_core)
 if(TARGET workspan_geometry)

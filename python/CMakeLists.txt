@@ -32,10 +32,13 @@ set(WORKSPAN_PYTHON_INSTALL_DIR
     "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
     CACHE STRING "Where `cmake --install` puts the Python module (relative to the prefix)")
 install(TARGETS workspan_python LIBRARY DESTINATION ${WORKSPAN_PYTHON_INSTALL_DIR})
-# The PCD reader plugin (lib/io/pcl_plugin), looked up beside the module that reads a .pcd.
-if(TARGET workspan_pcd_reader)
-  install(TARGETS workspan_pcd_reader LIBRARY DESTINATION ${WORKSPAN_PYTHON_INSTALL_DIR})
-endif()
+# The PCL plugins (lib/io/pcl_plugin, lib/preprocess/pcl_plugin), looked up beside the module
+# that reads a .pcd or runs a PCL filter.
+foreach(plugin workspan_pcd_reader workspan_pcl_filters)
+  if(TARGET ${plugin})
+    install(TARGETS ${plugin} LIBRARY DESTINATION ${WORKSPAN_PYTHON_INSTALL_DIR})
+  endif()
+endforeach()
 
 if(WORKSPAN_BUILD_TESTS)
   add_test(NAME python.pytest

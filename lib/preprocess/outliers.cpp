@@ -4,35 +4,14 @@
 #include <cmath>
 #include <cstdio>
 
-#include <pcl/filters/radius_outlier_removal.h>
-#include <pcl/filters/statistical_outlier_removal.h>
-#include <pcl/point_cloud.h>
-#include <pcl/point_types.h>
-
 #include "common/error.h"
 #include "common/format.h"
 #include "preprocess/kdtree.h"
+#include "preprocess/pcl_filter.h"
 
 namespace workspan {
 
 namespace {
-
-pcl::PointCloud<pcl::PointXYZ>::Ptr to_pcl(const Eigen::Ref<const Eigen::MatrixX3d>& P) {
-  auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-  cloud->resize(static_cast<std::size_t>(P.rows()));
-  for (Eigen::Index i = 0; i < P.rows(); ++i) {
-    (*cloud)[static_cast<std::size_t>(i)] = pcl::PointXYZ(
-        static_cast<float>(P(i, 0)), static_cast<float>(P(i, 1)), static_cast<float>(P(i, 2)));
-  }
-  cloud->width = static_cast<std::uint32_t>(P.rows());
-  cloud->height = 1;
-  cloud->is_dense = true;
-  return cloud;
-}
-
-std::vector<Eigen::Index> to_kept(const pcl::Indices& indices) {
-  return std::vector<Eigen::Index>(indices.begin(), indices.end());
-}
 
 void check_statistical(const Eigen::Ref<const Eigen::MatrixX3d>& P, const StatisticalOptions& o) {
   if (o.k < 1) {
@@ -78,13 +57,7 @@ FilterResult statistical_outlier_removal(const Eigen::Ref<const Eigen::MatrixX3d
   r.report.parameters = "k=" + std::to_string(o.k) + " std_ratio=" + format_g(o.std_ratio, 6);
   r.report.input_count = P.rows();
   if (o.backend == FilterBackend::Pcl) {
-    pcl::StatisticalOutlierRemoval<pcl::PointXYZ> sor;
-    sor.setInputCloud(to_pcl(P));
-    sor.setMeanK(o.k);
-    sor.setStddevMulThresh(o.std_ratio);
-    pcl::Indices kept;
-    sor.filter(kept);
-    r.kept = to_kept(kept);
+    r.kept = run_pcl_filter(kWorkspanPclStatistical, P, o.k, o.std_ratio);
     r.report.note = "PCL StatisticalOutlierRemoval";
   } else {
     const Eigen::VectorXd d = mean_neighbour_distances(P, o.k);
@@ -123,13 +96,7 @@ FilterResult radius_outlier_removal(const Eigen::Ref<const Eigen::MatrixX3d>& P,
       "radius=" + format_g(o.radius, 6) + " min_neighbours=" + std::to_string(o.min_neighbours);
   r.report.input_count = P.rows();
   if (o.backend == FilterBackend::Pcl) {
-    pcl::RadiusOutlierRemoval<pcl::PointXYZ> ror;
-    ror.setInputCloud(to_pcl(P));
-    ror.setRadiusSearch(o.radius);
-    ror.setMinNeighborsInRadius(o.min_neighbours);
-    pcl::Indices kept;
-    ror.filter(kept);
-    r.kept = to_kept(kept);
+    r.kept = run_pcl_filter(kWorkspanPclRadius, P, o.radius, o.min_neighbours);
     r.report.note = "PCL RadiusOutlierRemoval";
   } else {
     const KdTree3 tree(P);

@@ -7,12 +7,9 @@
 #include <cstdio>
 #include <limits>
 
-#include <pcl/filters/uniform_sampling.h>
-#include <pcl/point_cloud.h>
-#include <pcl/point_types.h>
-
 #include "common/error.h"
 #include "common/format.h"
+#include "preprocess/pcl_filter.h"
 
 namespace workspan {
 
@@ -226,25 +223,13 @@ std::vector<Eigen::Index> voxel_pcl(const Eigen::Ref<const Eigen::MatrixX3d>& P,
 
   std::vector<Eigen::Index> kept;
   for (const std::vector<Eigen::Index>& block : blocks) {
-    auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-    cloud->resize(block.size());
+    std::vector<float> xyz(3 * block.size());
     for (std::size_t j = 0; j < block.size(); ++j) {
       const Eigen::Vector3f& p = points[static_cast<std::size_t>(block[j])];
-      (*cloud)[j] = pcl::PointXYZ(p.x(), p.y(), p.z());
+      for (int a = 0; a < 3; ++a) xyz[3 * j + std::size_t(a)] = p[a];
     }
-    cloud->width = static_cast<std::uint32_t>(block.size());
-    cloud->height = 1;
-    cloud->is_dense = true;
-    pcl::UniformSampling<pcl::PointXYZ> sampling(true);  // true: record the removed indices
-    sampling.setInputCloud(cloud);
-    sampling.setRadiusSearch(leaf);
-    pcl::PointCloud<pcl::PointXYZ> out;
-    sampling.filter(out);
-    std::vector<char> removed(block.size(), 0);
-    for (const auto r : *sampling.getRemovedIndices()) removed[static_cast<std::size_t>(r)] = 1;
-    for (std::size_t j = 0; j < block.size(); ++j) {
-      if (!removed[j]) kept.push_back(block[j]);
-    }
+    for (const Eigen::Index j : run_pcl_filter(kWorkspanPclUniform, xyz, leaf, 0.0))
+      kept.push_back(block[static_cast<std::size_t>(j)]);
   }
   std::sort(kept.begin(), kept.end());
   return kept;

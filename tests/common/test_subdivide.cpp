@@ -3,6 +3,7 @@
 // refine_by_image leaves no image edge longer than asked.
 #include <catch2/catch.hpp>
 
+#include <Eigen/Geometry>
 #include <map>
 #include <utility>
 
