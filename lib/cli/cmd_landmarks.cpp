@@ -48,6 +48,7 @@ void run_landmarks(const LandmarksCliOptions& o) {
   OutputTransaction tx;  // stage first: a bad output path fails before any work
   const auto pairs_path = tx.stage(o.out);
   const auto rays_path = o.rays.empty() ? std::filesystem::path() : tx.stage(o.rays);
+  const auto tubes = o.rays.empty() ? std::filesystem::path() : tx.stage(tubes_path(o.rays));
   const auto report_path = o.report.empty() ? std::filesystem::path() : tx.stage(o.report);
 
   const TriangleMesh master = read_mesh(o.master);
@@ -68,7 +69,7 @@ void run_landmarks(const LandmarksCliOptions& o) {
     Eigen::MatrixX3d V;
     Eigen::MatrixX2i E;
     landmark_ray_lines(pairs, V, E);
-    write_ply_lines(rays_path, V, E);
+    write_line_set(rays_path, tubes, V, E);
   }
   if (!report_path.empty()) {
     write_text_file(report_path, nlohmann::json::parse(landmark_report_json(pairs)).dump(2) + "\n");
@@ -123,7 +124,9 @@ void add_landmarks(CLI::App& app) {
                   "the volume) | deepest (centre of the largest inscribed ball)")
       ->capture_default_str();
   cmd->add_option("-o,--out", opts->out, "landmark pairs CSV (mx,my,mz,sx,sy,sz)")->required();
-  cmd->add_option("--rays", opts->rays, "also write the rays as a PLY line set");
+  cmd->add_option("--rays", opts->rays,
+                  "also write the rays as a PLY line set, and beside it as tubes (NAME_tubes.ply, "
+                  "a triangle mesh that MeshLab, ParaView and Blender draw)");
   cmd->add_option("--report", opts->report, "also write the report as JSON");
   cmd->callback([opts] { run_landmarks(*opts); });
 }

@@ -48,6 +48,10 @@ TEST_CASE(
     const std::string rays = workspan::test::read_text(dir / "rays.ply");
     CHECK_THAT(
         rays, StartsWith("ply") && Contains("element edge " + std::to_string(2 * t.values.rows())));
+    // The same rays as tubes, a closed triangle mesh that every mesh viewer draws.
+    const workspan::TriangleMesh tubes = workspan::read_mesh(dir / "rays_tubes.ply");
+    CHECK(tubes.F.rows() > 0);
+    CHECK(tubes.V.colwise().maxCoeff().maxCoeff() < 2.1);  // within the outer sphere, and a bit
   }
   const auto d5 = run_workspan(
       "landmarks --master inner.ply --slave outer.ply --method paper-rays --d 5 -o p5.csv",
