@@ -243,8 +243,15 @@ int main(int argc, char** argv) {
      << fixed(1e3 * map_whole, 1)
      << " ms, target <= 50 ms: " << (map_whole <= 0.05 ? "met" : "missed") << ".\n\n"
      << "| stage | ms | share of build_map |\n|---|--:|--:|\n";
+  double listed = 0.0;
   for (int k = 0; k < kStages; ++k) {
     const double t = median(stage[std::size_t(k)]);
+    if (k == kStages - 1) {  // what no stage above times: the boundaries' measures, checks
+      md << "| the rest (boundary measures, option checks) | " << fixed(1e3 * (t - listed), 1)
+         << " | " << fixed(100.0 * (t - listed) / map_total, 1) << " % |\n";
+    } else {
+      listed += t;
+    }
     md << "| " << stage_names[k] << " | " << fixed(1e3 * t, 1) << " | "
        << fixed(100.0 * t / map_total, 1) << " % |\n";
   }
