@@ -120,7 +120,9 @@ class ThinPlateSpline {
 
 /// Fit g with g(source_i) = target_i (lambda = 0) or the smoothing spline (lambda > 0).
 /// Coordinates are centred on the sources' mean and scaled by their largest distance from it
-/// before solving. Identical landmark pairs are merged (lambda = 0).
+/// before solving. Identical landmark pairs are merged (lambda = 0). The same as
+/// TpsSystem(source, options).solve(target) (tps/system.h), which keeps the factorisation for
+/// further targets.
 /// @param[in] source  #n by 3 master landmarks r_i, metres (n >= 4, not coplanar)
 /// @param[in] target  #n by 3 slave landmarks t_i, metres
 /// Throws InputError on bad landmarks (too few, coplanar, count mismatch, NaN/Inf, one source

@@ -1,0 +1,619 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The dense system L [w; b] = Q of eq. 4-7, factored once per set of sources (tps/system.h),
+// and the checks and normalisation of the landmarks that fit_tps and the sparse fit share.
+#include "tps/system.h"
+
+#include <Eigen/QR>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <numeric>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "common/error.h"
+#include "common/format.h"
+#include "common/threads.h"
+#include "tps/simd.h"
+
+namespace workspan {
+namespace {
+
+// A system whose condition estimate exceeds this loses more than ~3 of the 16 digits of a
+// double in w and b beyond what the landmarks warrant: refuse it rather than return a map
+// that may be wrong by centimetres.
+constexpr double kMaxCondition = 1e13;
+
+// Landmarks closer than this (normalised units, i.e. relative to the landmark spread) count
+// as the same point.
+constexpr double kDuplicateTolerance = 1e-12;
+
+// The advice of every numerical failure of the dense fit.
+const char* const kFix =
+    "; remove nearly coincident landmarks or smooth with lambda > 0 (--lambda, e.g. 1e-6)";
+
+// K (eq. 4) for normalised centres C (#n by 3): K_ij = U(||c_i - c_j||), diagonal U(0), in
+// the lower triangle (from the run-time dispatched loops, tps/simd.h); the strictly upper
+// part is left unset (the null-space solve reads only the lower one).
+Eigen::MatrixXd kernel_matrix_lower(Kernel kernel, const Eigen::MatrixX3d& C, double support) {
+  const Eigen::Index n = C.rows();
+  Eigen::MatrixXd K(n, n);
+  simd::kernel_matrix_lower(kernel, C.col(0).data(), C.col(1).data(), C.col(2).data(),
+                            std::size_t(n), support, K.data());
+  return K;
+}
+
+// Copy the lower triangle of K into the upper one, in tiles.
+void mirror_lower(Eigen::MatrixXd& K) {
+  const Eigen::Index n = K.rows();
+  constexpr Eigen::Index kTile = 32;
+  for (Eigen::Index j0 = 0; j0 < n; j0 += kTile)
+    for (Eigen::Index i0 = j0; i0 < n; i0 += kTile)
+      for (Eigen::Index j = j0; j < std::min(n, j0 + kTile); ++j)
+        for (Eigen::Index i = std::max(i0, j + 1); i < std::min(n, i0 + kTile); ++i)
+          K(j, i) = K(i, j);
+}
+
+// LAPACK and BLAS through OpenBLAS (the Fortran interface, 32-bit integers; the trailing
+// size_t arguments are the hidden lengths of the character arguments).
+extern "C" {
+void dpotrf_(const char* uplo, const int* n, double* a, const int* lda, int* info, std::size_t);
+void dpotrs_(const char* uplo, const int* n, const int* nrhs, const double* a, const int* lda,
+             double* b, const int* ldb, int* info, std::size_t);
+void dpocon_(const char* uplo, const int* n, const double* a, const int* lda, const double* anorm,
+             double* rcond, double* work, int* iwork, int* info, std::size_t);
+double dlansy_(const char* norm, const char* uplo, const int* n, const double* a, const int* lda,
+               double* work, std::size_t, std::size_t);
+void dgetrf_(const int* m, const int* n, double* a, const int* lda, int* ipiv, int* info);
+void dgetrs_(const char* trans, const int* n, const int* nrhs, const double* a, const int* lda,
+             const int* ipiv, double* b, const int* ldb, int* info, std::size_t);
+void dgecon_(const char* norm, const int* n, const double* a, const int* lda, const double* anorm,
+             double* rcond, double* work, int* iwork, int* info, std::size_t);
+double dlange_(const char* norm, const int* m, const int* n, const double* a, const int* lda,
+               double* work, std::size_t);
+void dsymm_(const char* side, const char* uplo, const int* m, const int* n, const double* alpha,
+            const double* a, const int* lda, const double* b, const int* ldb, const double* beta,
+            double* c, const int* ldc, std::size_t, std::size_t);
+void dsyr2k_(const char* uplo, const char* trans, const int* n, const int* k, const double* alpha,
+             const double* a, const int* lda, const double* b, const int* ldb, const double* beta,
+             double* c, const int* ldc, std::size_t, std::size_t);
+void openblas_set_num_threads(int n);
+}
+
+int lapack_int(Eigen::Index v) {
+  if (v > Eigen::Index(std::numeric_limits<int>::max()))
+    throw InputError("too many landmarks (" + std::to_string(v) +
+                     ") for the dense fit; use the wendland kernel (sparse fit)");
+  return int(v);
+}
+
+// 1-based row list for messages.
+std::string rows_text(Eigen::Index a, Eigen::Index b) {
+  return std::to_string(a + 1) + " and " + std::to_string(b + 1);
+}
+
+// --- The checks of check_fit_input, one question each, so that TpsSystem can ask the ones
+// about the sources alone.
+
+void check_counts(Eigen::Index sources, Eigen::Index targets) {
+  if (sources != targets) {
+    throw InputError("source and target landmarks differ in number (" + std::to_string(sources) +
+                     " and " + std::to_string(targets) +
+                     "); row i of the source must pair with row i of the target");
+  }
+}
+
+// Why `rows` landmark pairs are too few, or "".
+std::string too_few_problem(Eigen::Index rows) {
+  if (rows >= 4) return {};
+  return "only " + std::to_string(rows) +
+         " landmark pairs; the affine part of the spline needs at least 4 that are not coplanar";
+}
+
+// The first row of M that is not finite, as a message ("" when all are).
+std::string not_finite_problem(const Eigen::MatrixX3d& M, const char* which) {
+  for (Eigen::Index i = 0; i < M.rows(); ++i) {
+    if (!M.row(i).allFinite()) {
+      return std::string(which) + " landmark " + std::to_string(i + 1) +
+             " is not finite (NaN or Inf); fix or remove it";
+    }
+  }
+  return {};
+}
+
+void check_options(const FitOptions& options) {
+  if (!std::isfinite(options.lambda) || options.lambda < 0.0) {
+    throw InputError("lambda = " + format_g(options.lambda) + " is not a finite number >= 0");
+  }
+  if (options.kernel == Kernel::Wendland &&
+      (!std::isfinite(options.support) || options.support <= 0.0)) {
+    throw InputError("the wendland kernel needs a support radius > 0 (--support, metres); got " +
+                     format_g(options.support));
+  }
+}
+
+// --- normalise_landmarks in two halves: what the sources alone decide, and the targets.
+
+struct NormalisedSources {
+  Eigen::MatrixX3d C;  // #c by 3 kept sources, (source - centre) / scale
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  double scale = 1.0;
+  bool merged = false;             // some sources were merged (lambda = 0): see `kept`
+  std::vector<Eigen::Index> kept;  // when merged: the source row of each row of C
+  // At lambda = 0: the coincident sources (a, b), in the order normalise_landmarks compares
+  // them; each pair must have one target.
+  std::vector<std::pair<Eigen::Index, Eigen::Index>> equal;
+  std::string problem;  // why the sources determine no spline ("" when they do)
+};
+
+// Centre and scale the sources and find coincident ones. A problem is reported in
+// `problem`; `equal` is filled unless the sources are one point or coplanar, so that a target
+// conflict can be reported before a shortage of distinct pairs, as normalise_landmarks does.
+NormalisedSources normalise_sources(const Eigen::MatrixX3d& source, double lambda) {
+  NormalisedSources ns;
+  ns.centre = source.colwise().mean().transpose();
+  const Eigen::MatrixX3d centred = source.rowwise() - ns.centre.transpose();
+  ns.scale = centred.rowwise().norm().maxCoeff();
+  if (!(ns.scale > 0.0)) {
+    ns.problem =
+        "all source landmarks are the same point; the spline needs at least 4 "
+        "landmarks that are not coplanar";
+    return ns;
+  }
+  Eigen::MatrixX3d C = centred / ns.scale;
+
+  // Coplanar (or collinear) sources leave the affine part b1..b3 undetermined.
+  {
+    const Eigen::JacobiSVD<Eigen::MatrixX3d> svd(C);
+    const Eigen::Vector3d sv = svd.singularValues();
+    if (sv(2) <= 1e-9 * sv(0)) {
+      ns.problem =
+          "the source landmarks are coplanar (or collinear), so the affine part of "
+          "the spline is undetermined; use landmarks that span 3D";
+      return ns;
+    }
+  }
+
+  // Duplicate sources: at lambda = 0 the same point cannot map to two targets, and two equal
+  // pairs make K singular, so equal pairs are merged. At lambda > 0 duplicates are legitimate
+  // (repeated noisy measurements) and K + lambda I stays regular.
+  {
+    std::vector<Eigen::Index> order(std::size_t(C.rows()));
+    std::iota(order.begin(), order.end(), Eigen::Index{0});
+    std::sort(order.begin(), order.end(), [&C](Eigen::Index a, Eigen::Index b) {
+      for (int d = 0; d < 3; ++d)
+        if (C(a, d) != C(b, d)) return C(a, d) < C(b, d);
+      return a < b;
+    });
+    std::vector<char> keep(order.size(), 1);
+    for (std::size_t k = 1; k < order.size(); ++k) {
+      const Eigen::Index a = order[k - 1], b = order[k];
+      if ((C.row(a) - C.row(b)).cwiseAbs().maxCoeff() > kDuplicateTolerance) continue;
+      if (lambda > 0.0) continue;
+      ns.equal.emplace_back(a, b);
+      keep[std::size_t(std::max(a, b))] = 0;  // keep the first of a run of equal pairs
+      ns.merged = true;
+    }
+    if (ns.merged) {
+      Eigen::Index m = 0;
+      for (Eigen::Index i = 0; i < C.rows(); ++i) {
+        if (!keep[std::size_t(i)]) continue;
+        C.row(m) = C.row(i);
+        ns.kept.push_back(i);
+        ++m;
+      }
+      C.conservativeResize(m, 3);
+    }
+  }
+  if (C.rows() < 4) {
+    ns.problem = "only " + std::to_string(C.rows()) +
+                 " distinct landmark pairs; the affine part needs at least 4";
+  }
+  ns.C = std::move(C);
+  return ns;
+}
+
+// The first pair of coincident sources with different targets, as a message ("" if none).
+std::string target_conflict(const NormalisedSources& ns, const Eigen::MatrixX3d& target) {
+  if (ns.equal.empty()) return {};
+  const double tscale = 1.0 + target.cwiseAbs().maxCoeff();
+  for (const auto& [a, b] : ns.equal) {
+    if ((target.row(a) - target.row(b)).cwiseAbs().maxCoeff() > kDuplicateTolerance * tscale) {
+      return "source landmarks " + rows_text(std::min(a, b), std::max(a, b)) +
+             " are the same point but have different targets; remove one of the pairs, or "
+             "smooth with lambda > 0 (--lambda)";
+    }
+  }
+  return {};
+}
+
+// The targets of the kept pairs.
+Eigen::MatrixX3d kept_targets(const NormalisedSources& ns, const Eigen::MatrixX3d& target) {
+  if (!ns.merged) return target;
+  Eigen::MatrixX3d T(static_cast<Eigen::Index>(ns.kept.size()), 3);
+  for (std::size_t r = 0; r < ns.kept.size(); ++r)
+    T.row(static_cast<Eigen::Index>(r)) = target.row(ns.kept[r]);
+  return T;
+}
+
+// --- The two dense solvers: each factors L for the sources once, then solves for targets.
+
+// What a factorisation found: the 1-norm condition estimate, or why it failed.
+struct Factorisation {
+  Eigen::ComputationInfo info = Eigen::Success;
+  double condition = std::numeric_limits<double>::quiet_NaN();
+  std::string message;  // when info != Success
+};
+
+// The normalised solution of one target: kernel weights, affine part, sum_k w_k^T K w_k.
+struct DenseSolution {
+  Eigen::MatrixX3d W;
+  Eigen::Matrix<double, 4, 3> B;
+  double bending_n = 0.0;
+};
+
+// Solver::NullSpace. P = Q [R1; 0]. With w = Q2 g the side conditions P^T w = 0 hold for
+// every g, and eq. 6 splits into (Q2^T (K + s lambda I) Q2) g = Q2^T t and
+// R1 b = Q1^T (t - K w).
+struct NullSpaceFactor {
+  Eigen::MatrixXd M;    // n by n, lower triangle: Q^T K Q, with M22 replaced by the Cholesky
+                        // factor of s M22 + lambda I (dpotrf, in place)
+  Eigen::MatrixXd V;    // n by 4 Householder vectors of Q = I - V Tf V^T
+  Eigen::Matrix4d Tf;   // the compact WY factor
+  Eigen::Matrix4d R1;   // upper triangular
+  Eigen::MatrixXd M21;  // (n - 4) by 4 block of Q^T K Q
+};
+
+Factorisation factor_null_space(Eigen::MatrixXd K, const Eigen::MatrixXd& P, double sign,
+                                double lambda_n, NullSpaceFactor& f) {
+  const Eigen::Index n = K.rows();
+  const int N = lapack_int(n);
+  Factorisation out;
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(P);
+  // Q = H0 H1 H2 H3 = I - V Tf V^T (H_k = I - tau_k v_k v_k^T; the compact WY form, Tf upper
+  // triangular as LAPACK's dlarft builds it).
+  Eigen::MatrixXd V = Eigen::MatrixXd::Zero(n, 4);
+  for (int k = 0; k < 4; ++k) {
+    V(k, k) = 1.0;
+    V.col(k).tail(n - k - 1) = qr.matrixQR().col(k).tail(n - k - 1);
+  }
+  Eigen::Matrix4d Tf = Eigen::Matrix4d::Zero();
+  for (int k = 0; k < 4; ++k) {
+    const double tau = qr.hCoeffs()(k);
+    Tf(k, k) = tau;
+    if (k > 0) {
+      const Eigen::VectorXd vtv = V.leftCols(k).transpose() * V.col(k);
+      const Eigen::MatrixXd Tk = Tf.topLeftCorner(k, k);  // upper triangular
+      Tf.col(k).head(k) = -tau * (Tk * vtv);
+    }
+  }
+  // M = Q^T K Q in place in K's lower triangle, as one symmetric rank-8 update:
+  // with Y = K V, Z = Y Tf and S = Tf^T (V^T Y) Tf, Q^T K Q = K - V X^T - X V^T for
+  // X = Z - V S / 2 (dsymm and dsyr2k read and write only the lower triangle).
+  Eigen::MatrixXd Y(n, 4);
+  {
+    const int four = 4;
+    const double one = 1.0, zero = 0.0;
+    dsymm_("L", "L", &N, &four, &one, K.data(), &N, V.data(), &N, &zero, Y.data(), &N, 1, 1);
+  }
+  const Eigen::MatrixXd Z = Y * Tf;
+  Eigen::Matrix4d S = Tf.transpose() * (V.transpose() * Y) * Tf;
+  S = 0.5 * (S + S.transpose()).eval();
+  const Eigen::MatrixXd X = Z - 0.5 * V * S;
+  {
+    const int four = 4;
+    const double minus_one = -1.0, one = 1.0;
+    dsyr2k_("L", "N", &N, &four, &minus_one, V.data(), &N, X.data(), &N, &one, K.data(), &N, 1, 1);
+  }
+  Eigen::MatrixXd& M = K;  // lower triangle: Q^T K Q
+  f.R1 = qr.matrixQR().topRows<4>().triangularView<Eigen::Upper>();
+  const Eigen::Index m = n - 4;
+  double condition = 0.0;
+  if (m > 0) {
+    // M21 (lower triangle) first: the factorisation below overwrites M22 in place.
+    f.M21 = M.bottomLeftCorner(m, 4);
+    // A = s M22 + lambda I, lower triangle, factorised in place by LAPACK's dpotrf.
+    double* A = M.data() + 4 * n + 4;  // M(4, 4), leading dimension n
+    for (Eigen::Index j = 0; j < m; ++j) {
+      double* col = A + j * n;
+      for (Eigen::Index i = j; i < m; ++i) col[i] *= sign;
+      col[j] += lambda_n;
+    }
+    const int mm = lapack_int(m);
+    int info = 0;
+    std::vector<double> work(std::size_t(3 * m));
+    std::vector<int> iwork(static_cast<std::size_t>(m));
+    const double anorm = dlansy_("1", "L", &mm, A, &N, work.data(), 1, 1);
+    dpotrf_("L", &mm, A, &N, &info, 1);
+    if (info != 0) {
+      out.info = Eigen::NumericalIssue;
+      out.message = std::string(
+                        "the spline system is singular (its projected kernel matrix is not "
+                        "positive definite)") +
+                    kFix;
+      return out;
+    }
+    double rcond = 0.0;
+    dpocon_("L", &mm, A, &N, &anorm, &rcond, work.data(), iwork.data(), &info, 1);
+    condition = 1.0 / rcond;
+  }
+  const Eigen::Vector4d d = f.R1.diagonal().cwiseAbs();
+  out.condition = std::max(condition, d.maxCoeff() / d.minCoeff());
+  f.M = std::move(K);
+  f.V = std::move(V);
+  f.Tf = Tf;
+  return out;
+}
+
+DenseSolution solve_null_space(const NullSpaceFactor& f, const Eigen::MatrixX3d& T, double sign,
+                               double lambda_n) {
+  const Eigen::Index n = f.V.rows();
+  const int N = lapack_int(n);
+  const Eigen::MatrixXd& V = f.V;
+  const Eigen::Matrix4d& Tf = f.Tf;
+  const Eigen::MatrixX3d Qt = T - V * (Tf.transpose() * (V.transpose() * T));  // Q^T t
+  const Eigen::Index m = n - 4;
+  DenseSolution out;
+  Eigen::MatrixXd g(m, 3);
+  double energy_n = 0.0;  // sum_k w_k^T K w_k = sum_k g_k^T M22 g_k, normalised units
+  if (m > 0) {
+    const double* A = f.M.data() + 4 * n + 4;  // the Cholesky factor, leading dimension n
+    const int mm = lapack_int(m), three = 3;
+    int info = 0;
+    g = Qt.bottomRows(m);
+    dpotrs_("L", &mm, &three, A, &N, g.data(), &mm, &info, 1);
+    g *= sign;
+    // (M22 + s lambda I) g = Q2^T t, so g^T M22 g = g^T Q2^T t - s lambda g^T g.
+    energy_n = (g.cwiseProduct(Qt.bottomRows(m))).sum() - sign * lambda_n * g.squaredNorm();
+    Eigen::Matrix<double, 4, 3> rhs = Qt.topRows<4>() - f.M21.transpose() * g;
+    out.B = f.R1.triangularView<Eigen::Upper>().solve(rhs);
+  } else {
+    out.B = f.R1.triangularView<Eigen::Upper>().solve(Qt.topRows<4>());
+  }
+  // w = Q [0; g] = [0; g] - V Tf V^T [0; g]
+  Eigen::MatrixX3d& W = out.W;
+  W.resize(n, 3);
+  W.setZero();
+  W.bottomRows(m) = g;
+  W -= V * (Tf * (V.transpose() * W));
+  out.bending_n = energy_n;
+  return out;
+}
+
+// Solver::LU: the paper's literal L^-1 Q (eq. 7), by LAPACK's partial-pivoting LU (dgetrf).
+struct LuFactor {
+  Eigen::MatrixXd K;  // n by n kernel matrix, both triangles (for the bending energy)
+  Eigen::MatrixXd L;  // (n + 4) by (n + 4), its LU factors in place
+  std::vector<int> ipiv;
+};
+
+Factorisation factor_lu(Eigen::MatrixXd K, const Eigen::MatrixXd& P, double sign, double lambda_n,
+                        LuFactor& f) {
+  const Eigen::Index n = K.rows();
+  (void)lapack_int(n);
+  Factorisation out;
+  mirror_lower(K);
+  const Eigen::Index nl = n + 4;
+  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(nl, nl);
+  L.topLeftCorner(n, n) = K;
+  L.topLeftCorner(n, n).diagonal().array() += sign * lambda_n;
+  L.topRightCorner(n, 4) = P;
+  L.bottomLeftCorner(4, n) = P.transpose();
+  const int NL = lapack_int(nl);
+  std::vector<double> work(std::size_t(4 * nl));
+  std::vector<int> ipiv(static_cast<std::size_t>(nl)), iwork(static_cast<std::size_t>(nl));
+  int info = 0;
+  const double anorm = dlange_("1", &NL, &NL, L.data(), &NL, work.data(), 1);
+  dgetrf_(&NL, &NL, L.data(), &NL, ipiv.data(), &info);
+  double rcond = 0.0;  // an exactly singular L (a zero pivot, info > 0) is refused
+  if (info == 0)
+    dgecon_("1", &NL, L.data(), &NL, &anorm, &rcond, work.data(), iwork.data(), &info, 1);
+  out.condition = 1.0 / rcond;
+  f.K = std::move(K);
+  f.L = std::move(L);
+  f.ipiv = std::move(ipiv);
+  return out;
+}
+
+DenseSolution solve_lu(const LuFactor& f, const Eigen::MatrixX3d& T) {
+  const Eigen::Index n = f.K.rows();
+  const Eigen::Index nl = n + 4;
+  Eigen::MatrixXd x = Eigen::MatrixXd::Zero(nl, 3);
+  x.topRows(n) = T;
+  const int NL = lapack_int(nl), three = 3;
+  int info = 0;
+  dgetrs_("N", &NL, &three, f.L.data(), &NL, f.ipiv.data(), x.data(), &NL, &info, 1);
+  DenseSolution out;
+  out.W = x.topRows(n);
+  out.B = x.bottomRows<4>();
+  out.bending_n = (out.W.transpose() * f.K * out.W).trace();
+  return out;
+}
+
+std::string badly_conditioned(double condition) {
+  return "the spline system is badly conditioned (condition estimate " + format_g(condition) + ")" +
+         kFix;
+}
+
+}  // namespace
+
+struct TpsSystem::State {
+  FitOptions options;
+  Eigen::MatrixX3d source;
+  NormalisedSources sources;
+  Eigen::MatrixX3d centres;  // the kept sources, metres
+  Eigen::ComputationInfo info = Eigen::Success;
+  std::string message;
+  double condition = std::numeric_limits<double>::quiet_NaN();
+  double sign = 1.0;
+  double lambda_n = 0.0;  // lambda in normalised units
+  double unit = 1.0;      // bending energy: normalised to original units
+  NullSpaceFactor null_space;
+  LuFactor lu;
+
+  void fail(Eigen::ComputationInfo why, std::string text) {
+    info = why;
+    message = std::move(text);
+  }
+
+  DenseSolution solve(const Eigen::MatrixX3d& target) const {
+    const Eigen::MatrixX3d T = kept_targets(sources, target);
+    openblas_set_num_threads(thread_count());
+    return options.solver == Solver::NullSpace ? solve_null_space(null_space, T, sign, lambda_n)
+                                               : solve_lu(lu, T);
+  }
+
+  SplineParts parts(const Eigen::MatrixX3d& target, DenseSolution&& x) const {
+    SplineParts p;
+    p.kernel = options.kernel;
+    p.support = options.support;
+    p.lambda = options.lambda;
+    p.source = source;
+    p.target = target;
+    p.centre = sources.centre;
+    p.scale = sources.scale;
+    p.centres = centres;
+    p.weights = std::move(x.W);
+    p.affine = x.B;
+    p.condition = condition;
+    // Bending energy, sign * sum_k w_k^T K w_k, converted to the original units.
+    p.bending_energy = sign * x.bending_n * unit;
+    return p;
+  }
+};
+
+TpsSystem::TpsSystem(const Eigen::MatrixX3d& source, const FitOptions& options)
+    : state_(std::make_unique<State>()) {
+  check_options(options);
+  simd::select_target_from_environment();
+  State& st = *state_;
+  st.options = options;
+  st.source = source;
+  const Kernel kernel = options.kernel;
+  st.sign = kernel_sign(kernel);
+  if (std::string p = too_few_problem(source.rows()); !p.empty()) {
+    st.fail(Eigen::InvalidInput, std::move(p));
+    return;
+  }
+  if (std::string p = not_finite_problem(source, "source"); !p.empty()) {
+    st.fail(Eigen::InvalidInput, std::move(p));
+    return;
+  }
+
+  // Centre on the sources' mean and scale by their largest distance from it, so that the
+  // normalised landmarks lie in the unit ball: the affine block R and the kernel values are
+  // then of order 1, which keeps L far better conditioned than in raw metres.
+  //
+  // This changes nothing in the interpolant. U(a r) = a U(r) for Biharmonic; Wendland scales
+  // its support with the coordinates; and for Paper U(a r) = a^2 (U(r) + r^2 ln a^2), where the
+  // extra term's matrix a^2 ln a^2 [||r_i - r_j||^2] applied to any w with R^T w = 0 (the side
+  // conditions of eq. 6) gives a constant vector (||r_i||^2 sum w - 2 r_i . sum w r_j + ...),
+  // which the constant b0 absorbs. So the r^2 ln r^2 interpolant is scale-invariant, and the
+  // weights found here are the original ones times a^2 (Paper), a (Biharmonic) or 1.
+  st.sources = normalise_sources(source, options.lambda);
+  if (!st.sources.problem.empty()) {
+    st.fail(Eigen::InvalidInput, st.sources.problem);
+    return;
+  }
+  const Eigen::MatrixX3d& C = st.sources.C;
+  const Eigen::Index n = C.rows();
+  st.centres = (C * st.sources.scale).rowwise() + st.sources.centre.transpose();
+
+  const double s = st.sources.scale;
+  const double support_n = options.support / s;
+  // lambda in normalised units (see the scaling argument above).
+  st.lambda_n = kernel == Kernel::Paper        ? options.lambda / (s * s)
+                : kernel == Kernel::Biharmonic ? options.lambda / s
+                                               : options.lambda;
+  st.unit = kernel == Kernel::Paper ? 1.0 / (s * s) : kernel == Kernel::Biharmonic ? 1.0 / s : 1.0;
+
+  Eigen::MatrixXd K = kernel_matrix_lower(kernel, C, support_n);  // eq. 4, lower triangle
+  Eigen::MatrixXd P(n, 4);                                        // R of eq. 5
+  P.col(0).setOnes();
+  P.rightCols<3>() = C;
+  openblas_set_num_threads(thread_count());
+  const Factorisation f =
+      options.solver == Solver::NullSpace
+          ? factor_null_space(std::move(K), P, st.sign, st.lambda_n, st.null_space)
+          : factor_lu(std::move(K), P, st.sign, st.lambda_n, st.lu);
+  st.condition = f.condition;
+  if (f.info != Eigen::Success) {
+    st.fail(f.info, f.message);
+  } else if (!std::isfinite(f.condition) || f.condition > kMaxCondition) {
+    st.fail(Eigen::NumericalIssue, badly_conditioned(f.condition));
+  }
+}
+
+TpsSystem::~TpsSystem() = default;
+TpsSystem::TpsSystem(TpsSystem&&) noexcept = default;
+TpsSystem& TpsSystem::operator=(TpsSystem&&) noexcept = default;
+
+Eigen::ComputationInfo TpsSystem::info() const {
+  return state_->info;
+}
+const std::string& TpsSystem::message() const {
+  return state_->message;
+}
+double TpsSystem::condition_estimate() const {
+  return state_->condition;
+}
+Eigen::Index TpsSystem::rows() const {
+  return state_->source.rows();
+}
+const FitOptions& TpsSystem::options() const {
+  return state_->options;
+}
+
+ThinPlateSpline TpsSystem::solve(const Eigen::MatrixX3d& target) const {
+  const State& st = *state_;
+  check_counts(st.source.rows(), target.rows());
+  if (std::string p = not_finite_problem(target, "target"); !p.empty()) throw InputError(p);
+  if (std::string p = target_conflict(st.sources, target); !p.empty()) throw InputError(p);
+  if (st.info == Eigen::InvalidInput) throw InputError(st.message);
+  if (st.info != Eigen::Success) throw ComputeError(st.message);
+  DenseSolution x = st.solve(target);
+  if (!x.W.allFinite() || !x.B.allFinite()) throw ComputeError(badly_conditioned(st.condition));
+  return ThinPlateSpline(st.parts(target, std::move(x)));
+}
+
+double TpsSystem::bending_energy(const Eigen::MatrixX3d& target) const {
+  const State& st = *state_;
+  constexpr double kNone = std::numeric_limits<double>::infinity();
+  check_counts(st.source.rows(), target.rows());
+  if (st.info != Eigen::Success || !target.allFinite()) return kNone;
+  if (!target_conflict(st.sources, target).empty()) return kNone;
+  DenseSolution x = st.solve(target);
+  if (!x.W.allFinite() || !x.B.allFinite()) return kNone;
+  const double e = st.sign * x.bending_n * st.unit;
+  if (std::isfinite(e)) return e;
+  // An energy that overflowed: ThinPlateSpline::bending_energy() sums w^T K w over the
+  // centres instead, and solve(target).bending_energy() is what this returns.
+  return ThinPlateSpline(st.parts(target, std::move(x))).bending_energy();
+}
+
+void check_fit_input(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& target,
+                     const FitOptions& options) {
+  check_counts(source.rows(), target.rows());
+  if (std::string p = too_few_problem(source.rows()); !p.empty()) throw InputError(p);
+  if (std::string p = not_finite_problem(source, "source"); !p.empty()) throw InputError(p);
+  if (std::string p = not_finite_problem(target, "target"); !p.empty()) throw InputError(p);
+  check_options(options);
+}
+
+NormalisedLandmarks normalise_landmarks(const Eigen::MatrixX3d& source,
+                                        const Eigen::MatrixX3d& target, double lambda) {
+  NormalisedSources ns = normalise_sources(source, lambda);
+  if (std::string p = target_conflict(ns, target); !p.empty()) throw InputError(p);
+  if (!ns.problem.empty()) throw InputError(ns.problem);
+  NormalisedLandmarks nl;
+  nl.T = kept_targets(ns, target);
+  nl.C = std::move(ns.C);
+  nl.centre = ns.centre;
+  nl.scale = ns.scale;
+  return nl;
+}
+
+}  // namespace workspan

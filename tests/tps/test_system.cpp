@@ -1,0 +1,254 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// TpsSystem: the dense system of one set of sources, factored once and solved for many
+// targets, bit for bit as fit_tps; its info() on sources that determine no spline.
+#include <catch2/catch.hpp>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "common/error.h"
+#include "tps/spline.h"
+#include "tps/system.h"
+
+using namespace workspan;
+using Catch::Matchers::Contains;
+
+namespace {
+
+Eigen::MatrixX3d random_points(int n, unsigned seed, double scale = 1.0,
+                               const Eigen::Vector3d& offset = Eigen::Vector3d::Zero()) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::MatrixX3d P(n, 3);
+  for (int i = 0; i < n; ++i)
+    for (int d = 0; d < 3; ++d) P(i, d) = offset(d) + scale * u(rng);
+  return P;
+}
+
+Eigen::MatrixX3d warp(const Eigen::MatrixX3d& P, double a) {
+  Eigen::MatrixX3d T(P.rows(), 3);
+  for (Eigen::Index i = 0; i < P.rows(); ++i) {
+    const Eigen::Vector3d p = P.row(i);
+    T.row(i) << 0.8 * p.x() - 0.3 * p.y() + a * std::sin(3 * p.z()),
+        0.3 * p.x() + 0.9 * p.y() + a * p.x() * p.z(), 1.2 * p.z() + a * p.squaredNorm();
+  }
+  return T;
+}
+
+// Every bit of two matrices (NaN equal to NaN).
+template <typename A, typename B>
+bool same_bits(const A& a, const B& b) {
+  if (a.rows() != b.rows() || a.cols() != b.cols()) return false;
+  for (Eigen::Index j = 0; j < a.cols(); ++j)
+    for (Eigen::Index i = 0; i < a.rows(); ++i)
+      if (!(a(i, j) == b(i, j) || (std::isnan(a(i, j)) && std::isnan(b(i, j))))) return false;
+  return true;
+}
+
+bool same_bits(double a, double b) {
+  return a == b || (std::isnan(a) && std::isnan(b));
+}
+
+void check_same_spline(const ThinPlateSpline& g, const ThinPlateSpline& f) {
+  const SplineParts& a = g.parts();
+  const SplineParts& b = f.parts();
+  CHECK(a.kernel == b.kernel);
+  CHECK(same_bits(a.support, b.support));
+  CHECK(same_bits(a.lambda, b.lambda));
+  CHECK(same_bits(a.centre, b.centre));
+  CHECK(same_bits(a.scale, b.scale));
+  CHECK(same_bits(a.centres, b.centres));
+  CHECK(same_bits(a.weights, b.weights));
+  CHECK(same_bits(a.affine, b.affine));
+  CHECK(same_bits(a.source, b.source));
+  CHECK(same_bits(a.target, b.target));
+  CHECK(same_bits(a.condition, b.condition));
+  CHECK(same_bits(a.bending_energy, b.bending_energy));
+}
+
+struct Case {
+  std::string name;
+  FitOptions options;
+};
+
+std::vector<Case> cases() {
+  std::vector<Case> out;
+  for (Solver solver : {Solver::NullSpace, Solver::LU}) {
+    const std::string sname = solver == Solver::LU ? " lu" : " nullspace";
+    for (double lambda : {0.0, 1e-4}) {
+      const std::string lname = lambda > 0.0 ? " lambda 1e-4" : "";
+      FitOptions paper{Kernel::Paper, lambda};
+      paper.solver = solver;
+      out.push_back({"paper" + sname + lname, paper});
+      FitOptions biharmonic{Kernel::Biharmonic, lambda};
+      biharmonic.solver = solver;
+      out.push_back({"biharmonic" + sname + lname, biharmonic});
+      FitOptions wendland{Kernel::Wendland, lambda, 0.2};
+      wendland.solver = solver;
+      out.push_back({"wendland" + sname + lname, wendland});
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("tps: a TpsSystem factored once solves several targets bit for bit as fit_tps", "[tps]") {
+  // A workspace in metres off the origin, with an identical pair (merged at lambda = 0).
+  Eigen::MatrixX3d S = random_points(60, 11, 0.12, Eigen::Vector3d(0.4, -0.2, 0.9));
+  S.row(41) = S.row(7);
+  std::vector<Eigen::MatrixX3d> targets;
+  for (double a : {0.0, 0.02, 0.05, 0.1}) targets.push_back(warp(S, a));
+  targets.push_back(S);  // the identity: an affine target, zero kernel weights
+  const Eigen::MatrixX3d queries = random_points(50, 12, 0.15, Eigen::Vector3d(0.4, -0.2, 0.9));
+  for (const Case& c : cases()) {
+    INFO(c.name);
+    const TpsSystem system(S, c.options);
+    REQUIRE(system.info() == Eigen::Success);
+    CHECK(system.message().empty());
+    CHECK(system.rows() == S.rows());
+    CHECK(std::isfinite(system.condition_estimate()));
+    for (std::size_t k = 0; k < targets.size(); ++k) {
+      INFO("target " << k);
+      const ThinPlateSpline g = system.solve(targets[k]);
+      const ThinPlateSpline f = fit_tps(S, targets[k], c.options);
+      check_same_spline(g, f);
+      CHECK(same_bits(g.evaluate(queries), f.evaluate(queries)));
+      CHECK(same_bits(system.bending_energy(targets[k]), f.bending_energy()));
+      CHECK(same_bits(system.condition_estimate(), f.condition_estimate()));
+    }
+  }
+}
+
+TEST_CASE("tps: TpsSystem::bending_energy is the energy of the fitted spline", "[tps]") {
+  const Eigen::MatrixX3d S = random_points(80, 21);
+  for (const Case& c : cases()) {
+    INFO(c.name);
+    const TpsSystem system(S, c.options);
+    REQUIRE(system.info() == Eigen::Success);
+    for (double a : {0.03, 0.1}) {
+      const Eigen::MatrixX3d T = warp(S, a);
+      const double e = system.bending_energy(T);
+      CHECK(same_bits(e, fit_tps(S, T, c.options).bending_energy()));
+      // The O(n^2) sum of ThinPlateSpline::bending_energy over the centres, computed from the
+      // weights alone: the same energy up to rounding.
+      SplineParts parts = system.solve(T).parts();
+      parts.bending_energy = std::numeric_limits<double>::quiet_NaN();
+      const double summed = ThinPlateSpline(parts).bending_energy();
+      CHECK(e > 0.0);
+      CHECK(std::abs(e - summed) <= 1e-8 * std::abs(summed));
+    }
+    // An affine target bends nothing.
+    CHECK(std::abs(system.bending_energy(S)) <= 1e-12);
+  }
+}
+
+TEST_CASE("tps: TpsSystem reports sources that determine no spline through info()", "[tps]") {
+  const Eigen::MatrixX3d S = random_points(20, 31);
+  const Eigen::MatrixX3d T = warp(S, 0.1);
+  const double inf = std::numeric_limits<double>::infinity();
+  // What fit_tps throws, as `what`.
+  const auto fit_error = [](const Eigen::MatrixX3d& s, const Eigen::MatrixX3d& t,
+                            const FitOptions& o) -> std::string {
+    try {
+      (void)fit_tps(s, t, o);
+    } catch (const std::exception& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+
+  SECTION("nearly coincident sources: a singular or badly conditioned system") {
+    Eigen::MatrixX3d near = S;
+    Eigen::MatrixX3d Tn = T;
+    near.row(9) = S.row(3) + Eigen::RowVector3d(1e-11, 0, 0);
+    Tn.row(9) = T.row(3) + Eigen::RowVector3d(0.5, 0, 0);
+    for (Solver solver : {Solver::NullSpace, Solver::LU}) {
+      FitOptions o;
+      o.solver = solver;
+      const TpsSystem system(near, o);
+      CHECK(system.info() == Eigen::NumericalIssue);
+      CHECK_THAT(system.message(), Contains("conditioned") || Contains("singular"));
+      CHECK_THAT(system.message(), Contains("--lambda"));
+      CHECK(system.message() == fit_error(near, Tn, o));
+      CHECK(system.bending_energy(Tn) == inf);
+      CHECK_THROWS_AS(system.solve(Tn), ComputeError);
+      // Smoothing makes the same sources solvable.
+      o.lambda = 1e-6;
+      CHECK(TpsSystem(near, o).info() == Eigen::Success);
+    }
+  }
+
+  SECTION("coplanar, collinear, one point, too few or non-finite sources: invalid input") {
+    Eigen::MatrixX3d flat = S;
+    flat.col(2).setConstant(0.3);
+    Eigen::MatrixX3d line(5, 3);
+    line << 0, 0, 0, 1, 1, 1, 2, 2, 2, 3, 3, 3, 4, 4, 4;
+    const Eigen::MatrixX3d point = Eigen::MatrixX3d::Constant(6, 3, 0.25);
+    Eigen::MatrixX3d nan = S;
+    nan(6, 1) = std::numeric_limits<double>::quiet_NaN();
+    const std::vector<std::pair<Eigen::MatrixX3d, std::string>> bad = {
+        {flat, "coplanar"},
+        {line, "coplanar"},
+        {point, "the same point"},
+        {S.topRows(3), "at least 4"},
+        {nan, "source landmark 7 is not finite"}};
+    for (const auto& [source, needle] : bad) {
+      INFO(needle);
+      const TpsSystem system(source, {});
+      CHECK(system.info() == Eigen::InvalidInput);
+      CHECK_THAT(system.message(), Contains(needle));
+      const Eigen::MatrixX3d target = random_points(int(source.rows()), 32);
+      CHECK(system.bending_energy(target) == inf);
+      CHECK_THROWS_AS(system.solve(target), InputError);
+      CHECK(system.message() == fit_error(source, target, {}));
+    }
+  }
+
+  SECTION("a merged source with two targets: solve throws, bending_energy is +inf") {
+    Eigen::MatrixX3d dup = S;
+    dup.row(12) = S.row(4);
+    const TpsSystem system(dup, {});
+    REQUIRE(system.info() == Eigen::Success);
+    try {
+      (void)system.solve(T);
+      FAIL("no error");
+    } catch (const InputError& e) {
+      CHECK_THAT(e.what(), Contains("source landmarks 5 and 13 are the same point"));
+      CHECK(std::string(e.what()) == fit_error(dup, T, {}));
+    }
+    CHECK(system.bending_energy(T) == inf);
+    Eigen::MatrixX3d same = T;
+    same.row(12) = T.row(4);
+    CHECK(std::isfinite(system.bending_energy(same)));
+  }
+
+  SECTION("targets of the wrong size or not finite, and bad options, throw InputError") {
+    const TpsSystem system(S, {});
+    CHECK_THROWS_AS(system.solve(T.topRows(19)), InputError);
+    CHECK_THROWS_AS(system.bending_energy(T.topRows(19)), InputError);
+    Eigen::MatrixX3d bad = T;
+    bad(2, 0) = inf;
+    CHECK_THROWS_WITH(system.solve(bad), Contains("target landmark 3 is not finite"));
+    CHECK(system.bending_energy(bad) == inf);
+    CHECK_THROWS_AS(TpsSystem(S, FitOptions{Kernel::Paper, -1.0}), InputError);
+    CHECK_THROWS_AS(TpsSystem(S, FitOptions{Kernel::Wendland}), InputError);
+  }
+}
+
+TEST_CASE("tps: a TpsSystem moved keeps its factorisation", "[tps]") {
+  const Eigen::MatrixX3d S = random_points(30, 41);
+  const Eigen::MatrixX3d T = warp(S, 0.1);
+  TpsSystem a(S, {});
+  TpsSystem b(std::move(a));
+  CHECK(b.info() == Eigen::Success);
+  CHECK(same_bits(b.solve(T).parts().weights, fit_tps(S, T).parts().weights));
+  TpsSystem c(S.topRows(10), {});
+  c = std::move(b);
+  CHECK(c.rows() == 30);
+  CHECK(same_bits(c.bending_energy(T), fit_tps(S, T).bending_energy()));
+}
