@@ -5,11 +5,13 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
 
 #include "boundary/measures.h"
 #include "common/error.h"
 #include "landmarks/ray_cast.h"
 #include "tps/spline.h"
+#include "tps/system.h"
 
 namespace workspan {
 
@@ -228,22 +230,27 @@ LandmarkPairs angle_matched_landmarks(const PreparedBoundary& m, const PreparedB
   }
   require_enough_pairs(static_cast<Eigen::Index>(pm.size()), o);
 
-  const auto energy_of = [&](const std::vector<Eigen::Index>& im,
-                             const std::vector<Eigen::Index>& is) {
-    Eigen::MatrixX3d M(static_cast<Eigen::Index>(im.size()), 3), S(M.rows(), 3);
-    for (std::size_t i = 0; i < im.size(); ++i) {
+  // The bending energy of landmark_bending_energy (the paper-kernel spline, as fit_tps fits
+  // it) without an exception: TpsSystem::bending_energy is +inf for a candidate that cannot
+  // be fitted, so it is never taken. The system L of eq. 6 depends on the master landmarks
+  // alone, so one factorisation of the current master set serves every candidate that pairs
+  // a master landmark with another slave vertex; a candidate that moves or drops a master
+  // landmark has a system of its own, kept if it is accepted.
+  const auto master_points = [&](const std::vector<Eigen::Index>& im) {
+    Eigen::MatrixX3d M(static_cast<Eigen::Index>(im.size()), 3);
+    for (std::size_t i = 0; i < im.size(); ++i)
       M.row(static_cast<Eigen::Index>(i)) = m.mesh.V.row(im[i]);
+    return from_normalised(m.normalisation, M);
+  };
+  const auto slave_points = [&](const std::vector<Eigen::Index>& is) {
+    Eigen::MatrixX3d S(static_cast<Eigen::Index>(is.size()), 3);
+    for (std::size_t i = 0; i < is.size(); ++i)
       S.row(static_cast<Eigen::Index>(i)) = s.mesh.V.row(is[i]);
-    }
-    try {
-      return landmark_bending_energy(from_normalised(m.normalisation, M),
-                                     from_normalised(s.normalisation, S));
-    } catch (const std::runtime_error&) {
-      return std::numeric_limits<double>::infinity();  // a singular candidate is never taken
-    }
+    return from_normalised(s.normalisation, S);
   };
 
-  double energy = energy_of(pm, ps);
+  TpsSystem system(master_points(pm));  // of the current master landmarks pm
+  double energy = system.bending_energy(slave_points(ps));
   if (!std::isfinite(energy)) {
     throw ComputeError(
         "the spline through the initial angle-matched pairs cannot be fitted; "
@@ -259,19 +266,25 @@ LandmarkPairs angle_matched_landmarks(const PreparedBoundary& m, const PreparedB
       // another master vertex near the slave vertex's direction; or dropping the pair.
       double best = energy;
       Eigen::Index best_m = pm[i], best_s = ps[i];
+      std::optional<TpsSystem> best_system;  // when the best candidate moves master i
       const auto try_pair = [&](Eigen::Index cm, Eigen::Index cs) {
         if (used_m[static_cast<std::size_t>(cm)] && cm != pm[i]) return;
         if (used_s[static_cast<std::size_t>(cs)] && cs != ps[i]) return;
         if (cm == pm[i] && cs == ps[i]) return;
-        auto tm = pm;
         auto ts = ps;
-        tm[i] = cm;
         ts[i] = cs;
-        const double e = energy_of(tm, ts);
+        std::optional<TpsSystem> moved;
+        if (cm != pm[i]) {
+          auto tm = pm;
+          tm[i] = cm;
+          moved.emplace(master_points(tm));
+        }
+        const double e = (moved ? *moved : system).bending_energy(slave_points(ts));
         if (e < best) {
           best = e;
           best_m = cm;
           best_s = cs;
+          best_system = std::move(moved);
         }
       };
       for (Eigen::Index cs :
@@ -283,12 +296,14 @@ LandmarkPairs angle_matched_landmarks(const PreparedBoundary& m, const PreparedB
         try_pair(cm, ps[i]);
       }
       double drop = std::numeric_limits<double>::infinity();
+      std::optional<TpsSystem> drop_system;
       if (rep.dropped<max_drops&& static_cast<int>(pm.size())> o.min_pairs) {
         auto tm = pm;
         auto ts = ps;
         tm.erase(tm.begin() + static_cast<std::ptrdiff_t>(i));
         ts.erase(ts.begin() + static_cast<std::ptrdiff_t>(i));
-        drop = energy_of(tm, ts);
+        drop_system.emplace(master_points(tm));
+        drop = drop_system->bending_energy(slave_points(ts));
       }
       if (drop < best && drop < (1.0 - a.drop_gain) * energy) {
         used_m[static_cast<std::size_t>(pm[i])] = false;
@@ -296,6 +311,7 @@ LandmarkPairs angle_matched_landmarks(const PreparedBoundary& m, const PreparedB
         pm.erase(pm.begin() + static_cast<std::ptrdiff_t>(i));
         ps.erase(ps.begin() + static_cast<std::ptrdiff_t>(i));
         out.source.erase(out.source.begin() + static_cast<std::ptrdiff_t>(i));
+        system = std::move(*drop_system);
         energy = drop;
         ++rep.dropped;
         changed = true;
@@ -307,6 +323,7 @@ LandmarkPairs angle_matched_landmarks(const PreparedBoundary& m, const PreparedB
         used_s[static_cast<std::size_t>(best_s)] = true;
         pm[i] = best_m;
         ps[i] = best_s;
+        if (best_system) system = std::move(*best_system);
         energy = best;
         ++rep.repaired;
         changed = true;
