@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "tps/sparse/wendland_system.h"
 
-#include <cholmod.h>
-
+#include <Eigen/CholmodSupport>
 #include <Eigen/Dense>
+#include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
+#include <new>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -18,45 +19,40 @@
 namespace workspan {
 namespace {
 
-/// CHOLMOD's workspace for one fit; errors are read from status, never printed.
-class Cholmod {
+// K + lambda I, lower triangle, in CHOLMOD's index type (SuiteSparse_long, so that CHOLMOD's
+// cholmod_l_* routines take it as it is).
+using SparseK = Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long>;
+
+// Eigen's wrapper of CHOLMOD's Cholesky factorisation (Eigen/CholmodSupport), quiet (errors
+// are read from the status, never printed), with the factor exposed for what Eigen does not
+// report: the column at which a factorisation failed and the reciprocal condition estimate.
+//
+// CholmodDecomposition in its default mode leaves the choice between a simplicial and a
+// supernodal factor to CHOLMOD (supernodal = CHOLMOD_AUTO, final_asis = 1), exactly as the
+// hand-made RAII wrapper this replaces did (cholmod_l_start's defaults), so every fit keeps
+// its bits. CholmodSupernodalLLT, tried first, always factors supernodally and so changes the
+// last bits of the small fits, where CHOLMOD picks the simplicial factor (12 of 20 reference
+// fits of 7 to 400 pairs by `workspan tps fit --kernel wendland` changed in the 16th digit);
+// and it is no faster.
+// Measured on the benchmark's sparse case (bench/spline: boundary_landmarks(n, 7), a support
+// of ~40 neighbours), n = 20000, the three builds alternating in one run, 10 times each, on 2
+// shared cores (load ~3), seconds of fit_wendland_sparse, min / median / max:
+//   hand-made wrapper (b803359)    0.570 / 0.605 / 0.756 s
+//   CholmodSupernodalLLT           0.549 / 0.593 / 0.845 s
+//   CholmodDecomposition (this)    0.557 / 0.602 / 0.709 s
+// peak RSS 94 MB and the relative residual 1.4006923079437341e-15 the same in all three:
+//   for i in $(seq 1 10); do for v in ref sn auto; do
+//     $v/bin/workspan_bench_spline --child-wendland 20000; done; done
+// (ref, sn, auto: builds of b803359, of this file with CholmodSupernodalLLT, of this file).
+// The factorisation is the same CHOLMOD call either way; the wrapper is the simpler one.
+class WendlandCholesky : public Eigen::CholmodDecomposition<SparseK, Eigen::Lower> {
  public:
-  Cholmod() {
-    cholmod_l_start(&cc);
-    cc.print = 0;
-    cc.error_handler = nullptr;
-    cc.quick_return_if_not_posdef = 1;
+  WendlandCholesky() {
+    cholmod().print = 0;
+    cholmod().error_handler = nullptr;
+    cholmod().quick_return_if_not_posdef = 1;
   }
-  ~Cholmod() {
-    if (L) cholmod_l_free_factor(&L, &cc);
-    if (A) cholmod_l_free_sparse(&A, &cc);
-    cholmod_l_finish(&cc);
-  }
-  Cholmod(const Cholmod&) = delete;
-  Cholmod& operator=(const Cholmod&) = delete;
-
-  cholmod_common cc{};
-  cholmod_sparse* A = nullptr;  // lower triangle of K + lambda I
-  cholmod_factor* L = nullptr;
-
-  /// X = A^-1 B for a dense #n by k block B (column-major).
-  Eigen::MatrixXd solve(const Eigen::MatrixXd& B) {
-    cholmod_dense b;
-    b.nrow = static_cast<std::size_t>(B.rows());
-    b.ncol = static_cast<std::size_t>(B.cols());
-    b.nzmax = b.nrow * b.ncol;
-    b.d = b.nrow;
-    b.x = const_cast<double*>(B.data());
-    b.z = nullptr;
-    b.xtype = CHOLMOD_REAL;
-    b.dtype = CHOLMOD_DOUBLE;
-    cholmod_dense* x = cholmod_l_solve(CHOLMOD_A, L, &b, &cc);
-    if (!x) throw ComputeError("CHOLMOD could not solve the Wendland system (out of memory?)");
-    Eigen::MatrixXd X =
-        Eigen::Map<const Eigen::MatrixXd>(static_cast<const double*>(x->x), B.rows(), B.cols());
-    cholmod_l_free_dense(&x, &cc);
-    return X;
-  }
+  cholmod_factor* factor() { return m_cholmodFactor; }
 };
 
 void check_inputs(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& target, double support,
@@ -134,7 +130,6 @@ WendlandSystemSolution solve_wendland_system(const Eigen::MatrixX3d& source,
 
   // Lower triangle of K + lambda I in compressed columns, two passes (count, fill), entries
   // of each column in increasing row order. Column j holds rows i >= j with ||s_i - s_j|| < R.
-  Cholmod chol;
   std::vector<SuiteSparse_long> col_count(static_cast<std::size_t>(n), 0);
   std::vector<Eigen::Index> first_duplicate;  // pairs (i, j), i > j, of coincident sources
   for (Eigen::Index j = 0; j < n; ++j) {
@@ -155,12 +150,15 @@ WendlandSystemSolution solve_wendland_system(const Eigen::MatrixX3d& source,
   }
   SuiteSparse_long nnz = 0;
   for (const auto c : col_count) nnz += c;
-  chol.A = cholmod_l_allocate_sparse(n, n, static_cast<std::size_t>(nnz), 1, 1, -1, CHOLMOD_REAL,
-                                     &chol.cc);
-  if (!chol.A) throw ComputeError("out of memory allocating the Wendland matrix K");
-  auto* Ap = static_cast<SuiteSparse_long*>(chol.A->p);
-  auto* Ai = static_cast<SuiteSparse_long*>(chol.A->i);
-  auto* Ax = static_cast<double*>(chol.A->x);
+  SparseK A(n, n);
+  try {
+    A.resizeNonZeros(static_cast<Eigen::Index>(nnz));
+  } catch (const std::bad_alloc&) {
+    throw ComputeError("out of memory allocating the Wendland matrix K");
+  }
+  SuiteSparse_long* Ap = A.outerIndexPtr();
+  SuiteSparse_long* Ai = A.innerIndexPtr();
+  double* Ax = A.valuePtr();
   Ap[0] = 0;
   for (Eigen::Index j = 0; j < n; ++j) Ap[j + 1] = Ap[j] + col_count[j];
   std::vector<std::pair<SuiteSparse_long, double>> column;
@@ -181,30 +179,41 @@ WendlandSystemSolution solve_wendland_system(const Eigen::MatrixX3d& source,
   }
 
   // Symbolic analysis gives nnz(L) before the numeric factor is allocated.
-  chol.L = cholmod_l_analyze(chol.A, &chol.cc);
-  if (!chol.L) throw ComputeError("CHOLMOD could not analyse the Wendland matrix (out of memory?)");
-  const double factor_bytes = 8.0 * 1.2 * chol.cc.lnz;  // values, plus supernodal padding
+  WendlandCholesky chol;
+  chol.analyzePattern(A);
+  if (!chol.factor()) {
+    throw ComputeError("CHOLMOD could not analyse the Wendland matrix (out of memory?)");
+  }
+  const double factor_bytes = 8.0 * 1.2 * chol.cholmod().lnz;  // values, plus supernodal padding
   if (16.0 * nnz + factor_bytes > limits.max_bytes) {
     throw ComputeError("the Cholesky factor of the Wendland matrix would need ~" +
                        format_g(factor_bytes / 1e9) + " GB (limit " +
                        format_g(limits.max_bytes / 1e9) + " GB): use a smaller --support than " +
                        format_g(R) + " m");
   }
-  cholmod_l_factorize(chol.A, chol.L, &chol.cc);
-  if (chol.cc.status == CHOLMOD_NOT_POSDEF) {
-    const auto minor = static_cast<std::size_t>(chol.L->minor);
-    const auto* perm = static_cast<const SuiteSparse_long*>(chol.L->Perm);
+  chol.factorize(A);
+  if (chol.cholmod().status == CHOLMOD_NOT_POSDEF) {
+    const auto minor = static_cast<std::size_t>(chol.factor()->minor);
+    const auto* perm = static_cast<const SuiteSparse_long*>(chol.factor()->Perm);
     const std::string row =
         (perm && minor < static_cast<std::size_t>(n)) ? std::to_string(perm[minor] + 1) : "?";
     throw ComputeError("the Wendland system is not positive definite at source row " + row +
                        " (near-duplicate landmarks?): drop duplicates or pass --lambda > 0, e.g. " +
                        format_g(1e-8));
   }
-  if (chol.cc.status < CHOLMOD_OK) {
+  if (chol.cholmod().status < CHOLMOD_OK) {
     throw ComputeError("CHOLMOD failed to factor the Wendland matrix (status " +
-                       std::to_string(chol.cc.status) + ", out of memory?)");
+                       std::to_string(chol.cholmod().status) + ", out of memory?)");
   }
-  const double rcond = cholmod_l_rcond(chol.L, &chol.cc);
+  const double rcond = cholmod_l_rcond(chol.factor(), &chol.cholmod());
+  // X = (K + lambda I)^-1 B for a dense #n by k block B.
+  const auto solve = [&chol](const auto& B) {
+    Eigen::MatrixXd X = chol.solve(B);
+    if (chol.info() != Eigen::Success) {
+      throw ComputeError("CHOLMOD could not solve the Wendland system (out of memory?)");
+    }
+    return X;
+  };
 
   // P in centred, scaled coordinates: its columns then have comparable size and the 4 by 4
   // Schur complement stays well conditioned wherever the workspace sits.
@@ -229,7 +238,7 @@ WendlandSystemSolution solve_wendland_system(const Eigen::MatrixX3d& source,
 
   // Schur complement (eq. 7 eliminated): S = P^T K^-1 P, S b = P^T K^-1 r1 - r2,
   // K w = r1 - P b. Used twice: the solve and one step of iterative refinement.
-  const Eigen::MatrixXd KiP = chol.solve(P);
+  const Eigen::MatrixXd KiP = solve(P);
   const Eigen::Matrix4d S = P.transpose() * KiP;
   const Eigen::LDLT<Eigen::Matrix4d> schur(S);
   if (schur.info() != Eigen::Success || !(schur.vectorD().minCoeff() > 0.0)) {
@@ -239,7 +248,7 @@ WendlandSystemSolution solve_wendland_system(const Eigen::MatrixX3d& source,
   }
   const auto solve_saddle = [&](const Eigen::MatrixX3d& r1, const Eigen::Matrix<double, 4, 3>& r2,
                                 Eigen::MatrixX3d& w, Eigen::Matrix<double, 4, 3>& b) {
-    const Eigen::MatrixXd Kir1 = chol.solve(r1);
+    const Eigen::MatrixXd Kir1 = solve(r1);
     b = schur.solve(P.transpose() * Kir1 - r2);
     w = Kir1 - KiP * b;
   };
@@ -266,7 +275,7 @@ WendlandSystemSolution solve_wendland_system(const Eigen::MatrixX3d& source,
   out.bending_energy = (w.transpose() * Kw).trace();
   out.rcond = rcond;
   out.nonzeros = static_cast<std::size_t>(nnz);
-  out.factor_nonzeros = chol.cc.lnz;
+  out.factor_nonzeros = chol.cholmod().lnz;
   return out;
 }
 
