@@ -26,15 +26,19 @@
 
 namespace workspan {
 
+/// L of eq. 6 for one set of sources, factored by the solver of FitOptions (see Solver).
 class TpsSystem {
  public:
   /// Check and normalise the sources as fit_tps does, assemble L (eq. 6) with the kernel,
   /// smoothing and solver of `options`, and factor it.
   /// @param[in] source  #n by 3 master landmarks r_i, metres
-  /// Throws InputError for bad options only; every problem of the sources is reported by
-  /// info() and message().
+  /// Throws InputError for bad options (lambda, support) only, and for more landmarks than
+  /// LAPACK's 32-bit indices hold; every problem of the sources is reported by info() and
+  /// message().
   explicit TpsSystem(const Eigen::MatrixX3d& source, const FitOptions& options = {});
   ~TpsSystem();
+  /// Movable, not copyable (it holds an n by n factor). A moved-from system may only be
+  /// assigned to or destroyed.
   TpsSystem(TpsSystem&&) noexcept;
   TpsSystem& operator=(TpsSystem&&) noexcept;
   TpsSystem(const TpsSystem&) = delete;
@@ -67,13 +71,12 @@ class TpsSystem {
   ThinPlateSpline solve(const Eigen::MatrixX3d& target) const;
 
   /// The bending energy of solve(target), i.e. solve(target).bending_energy() bit for bit,
-  /// without building the spline. Returns +infinity, never throws, when there is no spline
-  /// to trust: info() is not Success, the target is not finite, it maps a merged source to
-  /// two points, or the solution overflows. Throws InputError only for a target whose
-  /// number of rows differs from the source's.
+  /// without building the spline. Returns +infinity rather than throwing when there is no
+  /// spline to trust: info() is not Success, the target is not finite, it maps a merged
+  /// source to two points, or the solution overflows. Throws InputError only for a target
+  /// whose number of rows differs from the source's.
   double bending_energy(const Eigen::MatrixX3d& target) const;
 
-  /// A moved-from system may only be assigned to or destroyed.
  private:
   struct State;  // the normalised sources and the factorisation (tps/system.cpp)
   std::unique_ptr<State> state_;
