@@ -64,7 +64,8 @@ fuzz: fuzz-build
 # GCC sanitizer builds, each in its own folder; not part of .ci/run (a full ASan build and test
 # run takes long on 2 cores). tsan builds one test binary of the stages with threaded code
 # (tests/CMakeLists.txt, workspan_tests_threads: no CGAL geometry to compile) and runs its tests
-# but the command-line ones.
+# but those that start the workspan program ([cli], [experiments]: it is not built there), with
+# tests/tsan.supp for the libraries built without ThreadSanitizer (OpenBLAS, CHOLMOD, libgomp).
 SANITIZE_BUILD ?= build-sanitize
 TSAN_BUILD ?= build-tsan
 ASAN_OPTIONS_SANITIZE ?= detect_leaks=1
@@ -81,8 +82,8 @@ tsan: deps
 	cmake -S . -B $(TSAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release \
 	  -DWORKSPAN_SANITIZE=thread -DWORKSPAN_BUILD_BENCH=OFF -DWORKSPAN_PYTHON=OFF
 	cmake --build $(TSAN_BUILD) --parallel $(JOBS) --target workspan_tests_threads
-	TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
-	  $(TSAN_BUILD)/tests/workspan_tests_threads "~[cli]"
+	TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$(CURDIR)/tests/tsan.supp" \
+	  $(TSAN_BUILD)/tests/workspan_tests_threads "~[cli]~[experiments]"
 
 clean:
 	rm -rf $(BUILD)
