@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The README's control-loop example is examples/control_loop.cpp, verbatim, so the two cannot
-// drift apart; and the fig2_sphere experiment runs and writes its table.
+// The control-loop example of docs/spline.md is examples/control_loop.cpp, verbatim, so the two
+// cannot drift apart; and the fig2_sphere experiment runs and writes its table.
 #include <catch2/catch.hpp>
 
 #include "common/csv.h"
@@ -9,18 +9,18 @@
 using workspan::test::read_text;
 using workspan::test::source_path;
 
-TEST_CASE("tps: README spline section quotes examples/control_loop.cpp verbatim", "[tps]") {
-  const std::string readme = read_text(source_path("README.md"));
+TEST_CASE("tps: docs/spline.md quotes examples/control_loop.cpp verbatim", "[tps]") {
+  const std::string page = read_text(source_path("docs/spline.md"));
   const std::string example = read_text(source_path("examples/control_loop.cpp"));
-  const auto section = readme.find("<!-- section:spline -->");
+  const auto section = page.find("<!-- section:spline -->");
   REQUIRE(section != std::string::npos);
-  const auto open = readme.find("```cpp\n", section);
+  const auto open = page.find("```cpp\n", section);
   REQUIRE(open != std::string::npos);
   const auto begin = open + 7;
-  const auto end = readme.find("```\n", begin);
+  const auto end = page.find("```\n", begin);
   REQUIRE(end != std::string::npos);
-  REQUIRE(end < readme.find("<!-- /section:spline -->"));
-  CHECK(readme.substr(begin, end - begin) == example);
+  REQUIRE(end < page.find("<!-- /section:spline -->"));
+  CHECK(page.substr(begin, end - begin) == example);
 }
 
 TEST_CASE("tps: fig2_sphere experiment moves the top landmark exactly for both kernels",

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-# The README's "From Python" example runs as written; every public name has a docstring.
+# The example of docs/python.md ("From Python") runs as written; every public name has a docstring.
 import inspect
 import re
 
@@ -7,13 +7,13 @@ import workspan
 from conftest import SOURCE_DIR
 
 
-def test_readme_example_runs(tmp_path, monkeypatch):
-    text = (SOURCE_DIR / "README.md").read_text()
+def test_docs_python_example_runs(tmp_path, monkeypatch):
+    text = (SOURCE_DIR / "docs" / "python.md").read_text()
     section = text.split("<!-- section:python -->")[1].split("<!-- /section:python -->")[0]
     blocks = re.findall(r"```python\n(.*?)```", section, re.S)
     assert len(blocks) == 1
     monkeypatch.chdir(tmp_path)
-    exec(compile(blocks[0], "README.md", "exec"), {})
+    exec(compile(blocks[0], "docs/python.md", "exec"), {})
     assert (tmp_path / "map.json").is_file() and (tmp_path / "tps.json").is_file()
 
 
