@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The Python module `workspan` (pybind11): the library's stages on numpy arrays.
 //
-// Conventions (README "From Python"):
+// Conventions (docs/python.md):
 //  - Point sets are numpy arrays of shape (n, 3), dtype float64, C- or Fortran-ordered, in
 //    metres (or any strided view of float64, such as points[::2]). Evaluation (Map.__call__,
 //    jacobian) reads them in place, with no copy; the stages that take a whole point set (fits,
@@ -1060,9 +1060,9 @@ Attributes:
 
   py::class_<PyMap>(m, "Map", R"doc(A mapping g: master workspace -> slave workspace, any model.
 
-The models (README "Mapping models"): "tps", the paper's thin plate spline (see Spline);
-"radial", a fold-free star-shaped map about the boundaries' ray origins; "flow", a fold-free
-composition of small spline steps. Load one with Map.load(path) from a mapping file of
+The models (docs/mapping.md, "Mapping models"): "tps", the paper's thin plate spline (see
+Spline); "radial", a fold-free star-shaped map about the boundaries' ray origins; "flow", a
+fold-free composition of small spline steps. Load one with Map.load(path) from a mapping file of
 `workspan tps fit` or `workspan map`, or take it from map(...).mapping. Evaluation is
 thread-safe, releases the GIL and runs on all cores.)doc")
       .def_static(
@@ -1157,9 +1157,10 @@ Returns: an Inverse (x, converged, status, iterations, residual, determinant).)d
   py::class_<PySpline, PyMap>(m, "Spline", R"doc(The thin plate spline g of section II (eq. 2-7).
 
 g(x) = b0 + B^T x + sum_i w_i U(||x - r_i||), fitted so that g(r_i) = t_i for landmark pairs
-(r_i, t_i) in metres. Kernels U (README "Kernels"): "paper" r^2 ln(r^2) (eq. 3, the 2D thin plate
-spline; scipy's thin_plate_spline gives the same interpolant), "biharmonic" r (the 3D minimiser
-of eq. 1), "wendland" (1 - r/R)^4_+ (4 r/R + 1) with support R (sparse, solved by CHOLMOD).
+(r_i, t_i) in metres. Kernels U (docs/spline.md, "Kernels"): "paper" r^2 ln(r^2) (eq. 3, the
+2D thin plate spline; scipy's thin_plate_spline gives the same interpolant), "biharmonic" r (the
+3D minimiser of eq. 1), "wendland" (1 - r/R)^4_+ (4 r/R + 1) with support R (sparse, solved by
+CHOLMOD).
 A Spline is a Map: it evaluates, differentiates and inverts the same way.)doc")
       .def_static(
           "fit",

@@ -405,7 +405,7 @@ std::string model_summary(const std::vector<Row>& rows) {
 
 // ---- the fold-free issue's targets, on the scenarios above and on new seeds and shapes ----
 
-/// The targets a recommended map is held to (README, "Where the recommended preset stands").
+/// The targets a recommended map is held to (docs/mapping.md, "Measured: the tab_map table").
 struct Targets {
   double residual = 1e-9;    // m
   double inside = 0.97;      // fraction of mapped samples inside the slave boundary

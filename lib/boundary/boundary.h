@@ -8,7 +8,7 @@
 //   alpha-shape CGAL Alpha_shape_3, regularized; alpha is a SQUARED radius (m^2)
 //   alpha-wrap  CGAL alpha_wrap_3; alpha is a radius (m), offset a distance (m)
 // The convex methods fill every concavity of a C-shaped workspace; the alpha methods follow
-// it (README "Boundaries" has the measured comparison).
+// it (docs/boundaries.md has the measured comparison).
 #pragma once
 
 #include <Eigen/Core>

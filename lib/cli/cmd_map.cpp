@@ -213,8 +213,8 @@ void add_map(CLI::App& app) {
          "recommended (the default, and the better choice: filter " +
              std::string(kRecommendedFilter) +
              ", convex boundaries, fibonacci landmarks N=100 from the deepest interior points, "
-             "the fold-free radial model; README 'Mapping models' has the measurements) or "
-             "paper (the paper's choices: filter downsample=" +
+             "the fold-free radial model; docs/mapping.md, 'Mapping models', has the "
+             "measurements) or paper (the paper's choices: filter downsample=" +
              std::to_string(kPaperDownsample) +
              " (eq. 8), slices, paper-rays d=10 from the vertex medians, the thin plate spline "
              "with the paper kernel, lambda 0; it folds, so add --allow-folds). Every other "

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// workspan's command line. Exit status (README "Command line"): 0 done; 2 bad usage, with a
+// workspan's command line. Exit status (docs/command-line.md): 0 done; 2 bad usage, with a
 // usage line; 1 bad input or a failed computation, with one line `workspan: error: ...`.
 #include <exception>
 #include <functional>

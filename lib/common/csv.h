@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// CSV tables of numbers, the project's plain exchange format (README "Files").
+// CSV tables of numbers, the project's plain exchange format (docs/file-formats.md).
 //
 // Format: the first line that is not a comment names the columns; every further line holds
 // one number per column, separated by commas. Lines starting with '#' are comments and blank

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The two error channels of workspan (see README "Errors").
+// The two error channels of workspan (see docs/command-line.md, exit status).
 //
 // Programmer errors (a matrix of the wrong shape passed by our own code) are asserts.
 // Everything a user can cause -- a file, a value, data a computation cannot handle -- is an

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Reading input files within stated limits (README "Command line", limits).
+// Reading input files within stated limits (docs/command-line.md, limits).
 //
 // Every reader opens its file through these checks, so an input that never ends (a
 // character device such as /dev/zero, a FIFO) or one too large to finish in reasonable time

@@ -3,8 +3,8 @@
 // IV: a rectangular container, a mug, a round pot), the unit sphere of its Figure 2, or any
 // closed mesh (an object's CAD model).
 //
-// Frame: metres, the device base frame of workspan's simulator (README "demo"): origin at
-// the centre of the device's workspace, x to the user's right, y forward (away from the
+// Frame: metres, the device base frame of workspan's simulator (docs/demonstrations.md, "Frame"):
+// origin at the centre of the device's workspace, x to the user's right, y forward (away from the
 // user), z up. Analytic objects are centred on the origin, their axis along z.
 #pragma once
 

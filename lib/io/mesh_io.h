@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Triangle mesh files: reading the formats of README "Files" and writing PLY.
+// Triangle mesh files: reading the formats of docs/file-formats.md, "Meshes", and writing PLY.
 //
 // PLY is read with CGAL's PLY reader (it keeps double-precision coordinates; assimp converts
 // to float) and written by our own writer: ASCII numbers are printed in the shortest form

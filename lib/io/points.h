@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Point files: the demonstrations and clouds every stage reads (README "Command line").
+// Point files: the demonstrations and clouds every stage reads (docs/file-formats.md, "Point
+// files").
 //
 // The format follows the extension (case-insensitive):
 //   .csv  header naming the columns, x,y,z required in any order, '#' comment lines

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The flow model: a thin plate spline composed of K small steps (README "Mapping models").
+// The flow model: a thin plate spline composed of K small steps (docs/mapping.md, "Mapping
+// models").
 //
 // The landmarks walk along straight paths p_i(t) = r_i + t (t_i - r_i), t in [0, 1]. Step k
 // is the spline g_k through p_i((k-1)/K) -> p_i(k/K), and

@@ -10,7 +10,7 @@
 //
 // with the step capped in length, and a Levenberg-Marquardt step (J^T J + mu I) dx = -J^T r
 // where J is (nearly) singular or the Newton step finds no decrease. Where g folds
-// (det dg/dx <= 0 somewhere, README "The whole pipeline") a slave point can have several
+// (det dg/dx <= 0 somewhere, docs/mapping.md) a slave point can have several
 // master preimages or none: the solver then either finds the preimage on the branch it
 // started on or stops at a local minimum of |g(x) - y| and says so (Stalled), in a bounded
 // number of evaluations. One call allocates nothing on the heap (fixed-size Eigen types and

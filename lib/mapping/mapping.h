@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The mapping g: master workspace -> slave workspace, whatever model it was fitted with.
 //
-// Three models (README "Mapping models"):
+// Three models (docs/mapping.md, "Mapping models"):
 //  - Tps: the paper's thin plate spline through the landmark pairs (tps/spline.h). Exact at the
 //    landmarks, smooth, but nothing keeps it injective: it folds (det dg/dx <= 0) between them.
 //  - Radial: a star-shaped map about the two boundaries' ray origins (mapping/radial.h),

@@ -45,8 +45,8 @@
 //       Same writer conventions as the rest (exact doubles). read_mapping_boundary reads it.
 //   "pipeline": { "preset": ..., "filter": ..., "boundary": {...}, "landmarks": {...},
 //                 "kernel": ..., "lambda": ..., "counts": {...} }
-//       what `workspan map` did to make the spline (pipeline/pipeline.h, README "The whole
-//       pipeline"); a record for people and scripts, not read back by workspan.
+//       what `workspan map` did to make the spline (pipeline/pipeline.h, docs/mapping.md,
+//       "What it writes"); a record for people and scripts, not read back by workspan.
 #pragma once
 
 #include <filesystem>

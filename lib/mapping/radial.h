@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The radial model: a star-shaped map between two workspaces, fold-free by construction
-// (README "Mapping models").
+// (docs/mapping.md, "Mapping models").
 //
 // Each workspace has a frame: its ray origin o (an interior point, landmarks/) and its
 // per-axis extent a, q = (x - o) ./ a. The landmark rays are cast in these frames, so pair j
@@ -51,7 +51,7 @@
 //   dR/dr = s0 (1 - H) + s(u) H > 0,   R / r > 0,
 // so det dg/dx = prod(a_s) / prod(a_m) (R / r)^2 dR/dr > 0 everywhere: no fold anywhere in
 // R^3, whatever the landmarks. The image of the master boundary is the slave boundary up to
-// the spline's error between landmark directions (measured: README "Mapping models").
+// the spline's error between landmark directions (measured: docs/mapping.md, "Mapping models").
 #pragma once
 
 #include <Eigen/Core>

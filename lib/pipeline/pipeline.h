@@ -8,7 +8,7 @@
 // Each stage is the library function the single-stage commands call; this file only chains
 // them, records what each did, and names the stage and the demonstration in its errors.
 // Two presets: `paper`, the paper's choices, and `recommended`, what this project's own
-// measurements (README tables) say works better; explicit overrides win over either.
+// measurements (docs/mapping.md) say works better; explicit overrides win over either.
 #pragma once
 
 #include <Eigen/Core>
@@ -33,7 +33,7 @@ enum class MapPreset {
   /// slices (section III-A), paper rays d = 10 (eq. 10-11), the paper kernel r^2 ln r^2
   /// (eq. 3), lambda = 0.
   Paper,
-  /// The measured better choices (README "The whole pipeline", experiments/tab_map): radius outlier
+  /// The measured better choices (docs/mapping.md, "Presets", experiments/tab_map): radius outlier
   /// removal with a 5 mm radius (kRecommendedFilter), the 3D convex hull (on 45 s
   /// demonstrations, which reach only part of their workspace, it follows the truth better
   /// than the alpha wrap at its default alpha, which shrinks onto the trajectory), Fibonacci
@@ -47,7 +47,7 @@ std::string preset_name(MapPreset preset);
 MapPreset parse_map_preset(const std::string& name);
 
 /// m of eq. 8 in the paper preset. The paper leaves m open. Measured (experiments/tab_map,
-/// README "The whole pipeline"): on 45 s clean demonstrations the slices boundary of m = 2,000
+/// docs/mapping.md, "Presets"): on 45 s clean demonstrations the slices boundary of m = 2,000
 /// samples follows the true workspace better than that of 10,000 in every scenario (master volume
 /// IoU 0.32-0.76 against 0.25-0.69): the automatic band thickness gives 4 thick bands, and a
 /// thin band of a trajectory holds too few passes for its hull to reach the walls.
@@ -69,8 +69,8 @@ struct MapOptions {
   std::string filter;
   BoundaryOptions boundary;   ///< both demonstrations
   LandmarkOptions landmarks;  ///< pairs on the two boundaries
-  /// The mapping model through the pairs (README "Mapping models"): the paper's TPS, or a
-  /// fold-free model.
+  /// The mapping model through the pairs (docs/mapping.md, "Mapping models"): the paper's
+  /// TPS, or a fold-free model.
   MapModel model = MapModel::Radial;
   FitOptions fit;  ///< the spline through the pairs (Tps), or each step's (Flow)
   /// Refuse (ComputeError, nothing written) a mapping that folds anywhere it is checked

@@ -92,7 +92,7 @@ class ThinPlateSpline {
   /// kernel's native semi-norm for the others; 0 exactly when g is affine.
   double bending_energy() const;
 
-  /// The fit's 1-norm condition estimate (see FitOptions / README), NaN when unknown.
+  /// The fit's 1-norm condition estimate (see FitOptions / docs/spline.md), NaN when unknown.
   double condition_estimate() const { return parts_.condition; }
 
   /// g(source_i) - target_i for every landmark pair: #n by 3 (metres). Zero up to rounding

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The command-line contract (README "Command line"): exit codes, one-line errors, no
+// The command-line contract (docs/command-line.md): exit codes, one-line errors, no
 // partial output. Runs the real `workspan` binary.
 #include <catch2/catch.hpp>
 

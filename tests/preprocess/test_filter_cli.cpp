@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// `workspan filter` (README "preprocess"): exit codes, the flag named in errors, columns carried,
+// `workspan filter` (docs/preprocessing.md): exit codes, the flag named in errors, columns carried,
 // no partial output. Runs the real binary.
 #include <catch2/catch.hpp>
 
