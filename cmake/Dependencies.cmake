@@ -31,8 +31,8 @@ target_link_libraries(workspan_cholmod INTERFACE ${CHOLMOD_LIBRARY} ${SUITESPARS
 # (whose MPI target does not resolve in a C++-only project). Link the shared libraries of the
 # PCL modules we use by path instead: what they need comes with them. Headers are SYSTEM.
 # PCL's io library (and the VTK, OpenNI and Boost it brings) is linked only into the PCD reader
-# plugin (lib/io/pcl_plugin), loaded when a .pcd file is read: linked into the program, it cost
-# every run ~55 ms of start-up (bench/README.md, "Command line").
+# plugin (lib/io/pcl_plugin), loaded when a .pcd file is read: linked into the program, it made
+# every run start up slower (bench/README.md, "Command line", has the measurements).
 set(workspan_pcl_libraries "")
 foreach(module common filters kdtree search octree sample_consensus)
   find_library(WORKSPAN_PCL_${module} NAMES pcl_${module} REQUIRED)

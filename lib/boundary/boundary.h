@@ -56,12 +56,13 @@ struct BoundaryOptions {
   // alpha-wrap
   /// Wrap alpha (m) and offset (m); 0 = the fraction of the bounding-box diagonal below.
   /// Defaults measured on the hollow cylinder and C-shape of boundary/shapes.h (uniform
-  /// samples, `compute_boundary` timed on this project's 2-core machine under load):
-  ///   diag/20, diag/600:  8000 samples -6 % / -5 % volume, 1.4 s / 0.6 s;
-  ///                      45000 samples +1.0 % / +0.3 %, 1.6 s / 1.0 s
-  ///   diag/30, diag/1000: 8000 samples -14 % / -12 %, 2.6 s / 1.7 s
-  ///   diag/50, diag/1000: 8000 samples -55 % / -49 %, 17 s / 11 s (slips between samples)
-  /// (the bench, bench/boundary, times the default on idle cores).
+  /// samples, volume error of `compute_boundary`):
+  ///   diag/20, diag/600:  8000 samples -6 % / -5 % volume;
+  ///                      45000 samples +1.0 % / +0.3 %
+  ///   diag/30, diag/1000: 8000 samples -14 % / -12 %
+  ///   diag/50, diag/1000: 8000 samples -55 % / -49 % (slips between samples)
+  /// A smaller alpha is slower; the times are in bench/README.md ("Boundaries", bench/boundary,
+  /// which times the default).
   double wrap_alpha = 0.0;
   double wrap_offset = 0.0;
   double wrap_alpha_fraction = 1.0 / 20.0;

@@ -140,8 +140,7 @@ InteriorOrigin interior_origin(const BoundaryRayCaster& caster, const Eigen::Mat
 ///    deepest result is returned.
 /// When the deepest ball is not unique (a long slab), the point is one of its centres.
 /// Throws InputError for bad options, ComputeError when no cell centre is inside (a
-/// boundary thinner than the grid). About 1 ms for a 2,000-face hull (plus 1 ms to build
-/// the caster).
+/// boundary thinner than the grid). Timings are kept in bench/README.md only.
 DeepestPoint deepest_point(const BoundaryRayCaster& caster,
                            const DeepestPointOptions& options = {});
 

@@ -17,9 +17,9 @@
 // vertices and the distances; one for g(master boundary). Grid inside tests cast one ray per
 // grid column (grid_inside). No CGAL tree is built, except by inside() for a grid column whose
 // crossings do not balance (rounding at an edge). Measured on simulated shoulder -> pot
-// demonstrations (45 s at 1 kHz) on the 2-core build machine: CGAL's hausdorff_distance took
-// 0.23 s against 0.07 s for the same points here, inside() on a 40^3 grid about 0.1 s against
-// under 1 ms by columns.
+// demonstrations (45 s at 1 kHz), both are faster than CGAL's own: hausdorff_distance on the
+// same points, and inside() cell by cell on a 40^3 grid. Timings are kept in bench/README.md
+// only.
 #pragma once
 
 #include <Eigen/Core>
@@ -144,11 +144,11 @@ Eigen::MatrixX3d grid_inside(const TriangleMesh& boundary, int cells);
 /// Measure g against the two workspaces (see MapQuality). Throws InputError naming the value
 /// for options out of range, an empty boundary or one that encloses no positive volume, or
 /// master samples that are not finite; BoundaryClamp's InputError for a slave boundary that is
-/// not closed. Time (100-landmark spline or radial map, 45,000 samples, 2 cores): 0.08-0.19 s on
-/// convex and alpha-wrap boundaries; 0.22-0.45 s when the master boundary is first subdivided to
-/// edges of 2 % of its diagonal (44k-67k faces), where BoundaryClamp's build on g(master
-/// boundary) (one thread, ~0.1 s) and the distances from the slave boundary's samples to it
-/// (~0.12 s) take most: both grow with the face count.
+/// not closed. The time grows with the face count of the master boundary, and most when it is
+/// first subdivided to edges of 2 % of its diagonal (44k-67k faces): then
+/// BoundaryClamp's build on g(master boundary) (one thread) and the distances from the slave
+/// boundary's samples to it take most. MapQuality::seconds gives a run's wall time; timings are
+/// kept in bench/README.md only.
 /// @param[in] g                the mapping
 /// @param[in] master_boundary  closed outward mesh of the master workspace (metres)
 /// @param[in] slave_boundary   closed outward mesh of the slave workspace (metres)

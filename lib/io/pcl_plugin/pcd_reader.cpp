@@ -2,8 +2,8 @@
 // The one call into PCL's io library (pcl::PCDReader), built as a plugin that io/points.cpp
 // loads with dlopen the first time a .pcd file is read. PCL's io library brings about 60
 // shared libraries (VTK, OpenNI, Boost), all bound at load time (PCL is linked with -z now):
-// linked into the program, they cost every run of the command line about 55 ms of CPU before
-// main, PCD or not (bench/README.md, "Command line").
+// linked into the program, they cost every run of the command line CPU time before main, PCD
+// or not (bench/README.md, "Command line", has the measurements).
 #include <exception>
 #include <string>
 
