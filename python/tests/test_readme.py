@@ -1,5 +1,9 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 # The example of docs/python.md ("From Python") runs as written; every public name has a docstring.
+# The file keeps its old name so that pytest collects it after test_pipeline.py: run before it
+# (as test_docs.py), it changed the heap that test_boundary_is_the_clis[master-alpha-shape]
+# meets, whose alpha shape's vertex order, and so the last bits of its volume, follow heap
+# addresses; under ctest that test then failed every time.
 import inspect
 import re
 
