@@ -13,6 +13,8 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
 #include <sstream>
 #include <unordered_map>
 #include <vector>
@@ -60,11 +62,36 @@ TriangleMesh boundary_facets(const AlphaShape& as) {
     }
     tris.push_back(tri);
   }
+  // CGAL hands the facets over in the order of its cells in memory, which differs from run to
+  // run when the heap does (the Python module's, a second call in one process): number the
+  // vertices in lexicographic order of their coordinates (distinct: they are the input's
+  // distinct points) and sort the faces, each starting at its smallest vertex (orientation
+  // kept), so that the same samples give the same mesh file every time.
+  std::vector<int> order(points.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
+  const auto key = [&](int k) {
+    const Point& p = points[static_cast<std::size_t>(k)];
+    return std::array<double, 3>{p.x(), p.y(), p.z()};
+  };
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return key(a) < key(b); });
+  std::vector<int> rank(points.size());
   TriangleMesh m;
   m.V.resize(static_cast<Eigen::Index>(points.size()), 3);
-  for (std::size_t k = 0; k < points.size(); ++k) {
-    m.V.row(static_cast<Eigen::Index>(k)) << points[k].x(), points[k].y(), points[k].z();
+  for (std::size_t r = 0; r < order.size(); ++r) {
+    rank[static_cast<std::size_t>(order[r])] = static_cast<int>(r);
+    const Point& p = points[static_cast<std::size_t>(order[r])];
+    m.V.row(static_cast<Eigen::Index>(r)) << p.x(), p.y(), p.z();
   }
+  for (Eigen::RowVector3i& t : tris) {
+    for (int k = 0; k < 3; ++k) t(k) = rank[static_cast<std::size_t>(t(k))];
+    int first = 0;  // rotate (an even permutation: the orientation stays)
+    for (int k = 1; k < 3; ++k)
+      if (t(k) < t(first)) first = k;
+    t = Eigen::RowVector3i(t(first), t((first + 1) % 3), t((first + 2) % 3));
+  }
+  std::sort(tris.begin(), tris.end(), [](const Eigen::RowVector3i& a, const Eigen::RowVector3i& b) {
+    return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+  });
   m.F.resize(static_cast<Eigen::Index>(tris.size()), 3);
   for (std::size_t k = 0; k < tris.size(); ++k) m.F.row(static_cast<Eigen::Index>(k)) = tris[k];
   return m;

@@ -11,18 +11,6 @@ from conftest import read_csv_columns, write_points_csv
 SIM = ["--duration", "8", "--rate", "500"]
 
 
-def canonical(mesh):
-    """A mesh as a sorted list of faces by vertex coordinates, each face rotated to start at
-    its smallest vertex (the orientation kept): equal for the same surface in any vertex order."""
-    V, F = mesh
-    faces = []
-    for f in F:
-        tri = [tuple(V[i]) for i in f]
-        k = tri.index(min(tri))
-        faces.append(tuple(tri[k:] + tri[:k]))
-    return sorted(faces)
-
-
 @pytest.fixture(scope="module")
 def demos(tmp_path_factory, cli):
     """Two simulated demonstrations, written by the CLI: (folder, master csv, slave csv)."""
@@ -65,12 +53,9 @@ def test_boundary_is_the_clis(demos, cli, tmp_path, demo, method, args):
         "--report", tmp_path / "r.json", *flags)
     V, F, report = workspan.boundary(P, method, **args)
     CV, CF = workspan.read_mesh(str(tmp_path / "b.ply"))
-    if method == "alpha-shape":
-        # The alpha shape's vertex order follows heap addresses (the CLI's is the same from run
-        # to run, the module's is not): the same surface, numbered differently.
-        assert canonical((V, F)) == canonical((CV, CF))
-    else:
-        assert np.array_equal(V, CV) and np.array_equal(F, CF)
+    # Every method numbers its mesh the same in the module and the CLI (the alpha shape from
+    # its vertices' coordinates, not CGAL's order in memory).
+    assert np.array_equal(V, CV) and np.array_equal(F, CF)
     assert V.dtype == np.float64 and F.dtype == np.int32 and F.shape[1] == 3
     cli_report = json.loads((tmp_path / "r.json").read_text())
     for r in (report, cli_report):

@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The four boundary methods on shapes with known boundaries (boundary/shapes.h).
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "boundary/boundary.h"
 #include "boundary/measures.h"
@@ -264,4 +266,27 @@ TEST_CASE("boundary: the default alpha shape doubles alpha until it is one piece
   } catch (const workspan::ComputeError& e) {
     CHECK_THAT(e.what(), Catch::Matchers::Contains("pieces; use a larger --alpha"));
   }
+}
+
+TEST_CASE("boundary: the alpha shape's mesh does not depend on the heap", "[boundary]") {
+  // CGAL's facets come in the order of its cells in memory; the output is numbered from the
+  // coordinates instead, so the same samples give the same mesh whatever was allocated before
+  // (issue 14: two `map --boundary alpha-shape` runs once wrote differently ordered files).
+  const Eigen::MatrixX3d P = workspan::sample_shape(TestShape::CShape, 3000, 4);
+  const Boundary first = run(P, BoundaryMethod::AlphaShape);
+  std::vector<std::vector<char>> clutter;  // move the heap about between the two runs
+  for (int k = 1; k <= 200; ++k) clutter.emplace_back(std::size_t(k * 37 % 1000 + 1), 'x');
+  for (std::size_t k = 0; k < clutter.size(); k += 2)
+    clutter[k].clear(), clutter[k].shrink_to_fit();
+  const Boundary second = run(P, BoundaryMethod::AlphaShape);
+  CHECK(first.mesh.V == second.mesh.V);
+  CHECK(first.mesh.F == second.mesh.F);
+  // Vertices in lexicographic order, each face starting at its smallest index.
+  for (Eigen::Index i = 1; i < first.mesh.V.rows(); ++i) {
+    const Eigen::RowVector3d a = first.mesh.V.row(i - 1), b = first.mesh.V.row(i);
+    CHECK(std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3));
+  }
+  for (Eigen::Index f = 0; f < first.mesh.F.rows(); ++f)
+    CHECK(first.mesh.F(f, 0) == first.mesh.F.row(f).minCoeff());
+  CHECK(workspan::check_mesh(first.mesh).ok());
 }
