@@ -16,6 +16,7 @@
 
 #include "common/error.h"
 #include "common/format.h"
+#include "common/memory.h"
 #include "common/threads.h"
 #include "tps/simd.h"
 
@@ -41,6 +42,7 @@ const char* const kFix =
 Eigen::MatrixXd kernel_matrix_lower(Kernel kernel, const Eigen::MatrixX3d& C, double support) {
   const Eigen::Index n = C.rows();
   Eigen::MatrixXd K(n, n);
+  advise_huge_pages(K.data(), std::size_t(K.size()) * sizeof(double));
   simd::kernel_matrix_lower(kernel, C.col(0).data(), C.col(1).data(), C.col(2).data(),
                             std::size_t(n), support, K.data());
   return K;
@@ -397,7 +399,9 @@ Factorisation factor_lu(Eigen::MatrixXd K, const Eigen::MatrixXd& P, double sign
   Factorisation out;
   mirror_lower(K);
   const Eigen::Index nl = n + 4;
-  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(nl, nl);
+  Eigen::MatrixXd L(nl, nl);
+  advise_huge_pages(L.data(), std::size_t(L.size()) * sizeof(double));
+  L.setZero();
   L.topLeftCorner(n, n) = K;
   L.topLeftCorner(n, n).diagonal().array() += sign * lambda_n;
   L.topRightCorner(n, 4) = P;
