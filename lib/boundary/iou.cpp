@@ -16,7 +16,6 @@
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Surface_mesh.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <atomic>
@@ -25,6 +24,7 @@
 
 #include "boundary/measures.h"
 #include "common/error.h"
+#include "common/parallel.h"
 
 namespace workspan {
 namespace {
@@ -125,18 +125,21 @@ IouResult grid_iou(const TriangleMesh& A, const TriangleMesh& B, int grid) {
   tree_b.build();
   const double z_lo = lo(2) - 1.0 - extent(2), z_hi = hi(2) + 1.0 + extent(2);
   std::vector<double> inter(static_cast<std::size_t>(nx) * ny, 0.0), vol_a(inter), vol_b(inter);
-  tbb::parallel_for(0, nx, [&](int i) {
-    for (int j = 0; j < ny; ++j) {
-      // Offsets by irrational fractions of a cell keep the lines off mesh edges and vertices,
-      // where a crossing would be counted twice or not at all.
-      const double x = lo(0) + (i + 0.5 + 0.0131 * std::sqrt(2.0)) * h;
-      const double y = lo(1) + (j + 0.5 + 0.0173 * std::sqrt(3.0)) * h;
-      const auto ia = column_intervals(tree_a, x, y, z_lo, z_hi);
-      const auto ib = column_intervals(tree_b, x, y, z_lo, z_hi);
-      const std::size_t k = static_cast<std::size_t>(i) * ny + j;
-      inter[k] = overlap(ia, ib);
-      vol_a[k] = length(ia);
-      vol_b[k] = length(ib);
+  // Two column casts per (i, j), thousands of operations each.
+  parallel_for_rows(nx, 1e4 * double(nx) * ny, [&](Eigen::Index begin, Eigen::Index end) {
+    for (int i = int(begin); i < int(end); ++i) {
+      for (int j = 0; j < ny; ++j) {
+        // Offsets by irrational fractions of a cell keep the lines off mesh edges and vertices,
+        // where a crossing would be counted twice or not at all.
+        const double x = lo(0) + (i + 0.5 + 0.0131 * std::sqrt(2.0)) * h;
+        const double y = lo(1) + (j + 0.5 + 0.0173 * std::sqrt(3.0)) * h;
+        const auto ia = column_intervals(tree_a, x, y, z_lo, z_hi);
+        const auto ib = column_intervals(tree_b, x, y, z_lo, z_hi);
+        const std::size_t k = static_cast<std::size_t>(i) * ny + j;
+        inter[k] = overlap(ia, ib);
+        vol_a[k] = length(ia);
+        vol_b[k] = length(ib);
+      }
     }
   });
   double sa = 0.0, sb = 0.0, si = 0.0;

@@ -1,13 +1,13 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The measures that search a mesh: inside tests, closest points, Hausdorff distance
-// (CGAL AABB tree; queries run in parallel with TBB, the tree being read-only once built).
+// (CGAL AABB tree; queries run in parallel, common/parallel.h, the tree being read-only once
+// built).
 #include <CGAL/AABB_face_graph_triangle_primitive.h>
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Side_of_triangle_mesh.h>
 #include <CGAL/Surface_mesh.h>
-#include <tbb/parallel_for.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -15,6 +15,7 @@
 
 #include "boundary/measures.h"
 #include "common/error.h"
+#include "common/parallel.h"
 
 namespace workspan {
 namespace {
@@ -51,11 +52,12 @@ Point to_point(const Eigen::MatrixX3d& P, Eigen::Index i) {
   return Point(P(i, 0), P(i, 1), P(i, 2));
 }
 
+/// body(i) for every i in [0, n), on the threads of common/threads.h (a tree query is
+/// thousands of operations).
 void parallel_rows(Eigen::Index n, const std::function<void(Eigen::Index)>& body) {
-  tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, n, 256),
-                    [&](const tbb::blocked_range<Eigen::Index>& r) {
-                      for (Eigen::Index i = r.begin(); i != r.end(); ++i) body(i);
-                    });
+  parallel_for_rows(n, 2000.0 * double(n), [&](Eigen::Index begin, Eigen::Index end) {
+    for (Eigen::Index i = begin; i < end; ++i) body(i);
+  });
 }
 
 double one_sided(const TriangleMesh& A, const Tree& treeB, int samples) {

@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <limits>
 #include <numeric>
-#include <thread>
 
 #include "common/error.h"
 
@@ -131,24 +130,6 @@ Eigen::Index KdTree3::count_within(const Eigen::Vector3d& q, double radius,
     if (diff + radius >= 0) stack[top++] = node.right;  // ball reaches above it
   }
   return count;
-}
-
-void parallel_chunks(Eigen::Index n, const std::function<void(Eigen::Index, Eigen::Index)>& body) {
-  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-  const auto threads =
-      static_cast<Eigen::Index>(std::min<Eigen::Index>(hw, std::max<Eigen::Index>(1, n / 4096)));
-  if (threads <= 1) {
-    body(0, n);
-    return;
-  }
-  std::vector<std::thread> pool;
-  const Eigen::Index chunk = (n + threads - 1) / threads;
-  for (Eigen::Index t = 0; t < threads; ++t) {
-    const Eigen::Index b = t * chunk;
-    const Eigen::Index e = std::min(n, b + chunk);
-    if (b < e) pool.emplace_back([&body, b, e] { body(b, e); });
-  }
-  for (std::thread& th : pool) th.join();
 }
 
 }  // namespace workspan

@@ -8,7 +8,6 @@
 
 #include <Eigen/Core>
 #include <cstdint>
-#include <functional>
 #include <vector>
 
 namespace workspan {
@@ -45,8 +44,5 @@ class KdTree3 {
   std::vector<Eigen::Index> order_;      // tree order -> row of P
   std::vector<Eigen::Vector3d> points_;  // positions in tree order
 };
-
-/// Run body(begin, end) over [0, n) split into contiguous chunks on the hardware's threads.
-void parallel_chunks(Eigen::Index n, const std::function<void(Eigen::Index, Eigen::Index)>& body);
 
 }  // namespace workspan

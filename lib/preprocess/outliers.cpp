@@ -6,12 +6,17 @@
 
 #include "common/error.h"
 #include "common/format.h"
+#include "common/parallel.h"
 #include "preprocess/kdtree.h"
 #include "preprocess/pcl_filter.h"
 
 namespace workspan {
 
 namespace {
+
+// Elementary operations per k-d tree query, for parallel_for_rows's estimate: threads start
+// from a few thousand points.
+constexpr double kQueryWork = 50.0;
 
 void check_statistical(const Eigen::Ref<const Eigen::MatrixX3d>& P, const StatisticalOptions& o) {
   if (o.k < 1) {
@@ -35,17 +40,18 @@ void check_statistical(const Eigen::Ref<const Eigen::MatrixX3d>& P, const Statis
 Eigen::VectorXd mean_neighbour_distances(const Eigen::Ref<const Eigen::MatrixX3d>& P, int k) {
   const KdTree3 tree(P);
   Eigen::VectorXd d(P.rows());
-  parallel_chunks(P.rows(), [&](Eigen::Index begin, Eigen::Index end) {
-    std::vector<Eigen::Index> index(static_cast<std::size_t>(k + 1));
-    std::vector<double> d2(static_cast<std::size_t>(k + 1));
-    for (Eigen::Index i = begin; i < end; ++i) {
-      const int found = tree.nearest(P.row(i).transpose(), k + 1, index.data(), d2.data());
-      // Entry 0 is the point itself (or a duplicate of it, at the same distance 0).
-      double sum = 0.0;
-      for (int j = 1; j < found; ++j) sum += std::sqrt(d2[static_cast<std::size_t>(j)]);
-      d[i] = found > 1 ? sum / (found - 1) : 0.0;
-    }
-  });
+  parallel_for_rows(
+      P.rows(), kQueryWork * double(P.rows()), [&](Eigen::Index begin, Eigen::Index end) {
+        std::vector<Eigen::Index> index(static_cast<std::size_t>(k + 1));
+        std::vector<double> d2(static_cast<std::size_t>(k + 1));
+        for (Eigen::Index i = begin; i < end; ++i) {
+          const int found = tree.nearest(P.row(i).transpose(), k + 1, index.data(), d2.data());
+          // Entry 0 is the point itself (or a duplicate of it, at the same distance 0).
+          double sum = 0.0;
+          for (int j = 1; j < found; ++j) sum += std::sqrt(d2[static_cast<std::size_t>(j)]);
+          d[i] = found > 1 ? sum / (found - 1) : 0.0;
+        }
+      });
   return d;
 }
 
@@ -102,12 +108,13 @@ FilterResult radius_outlier_removal(const Eigen::Ref<const Eigen::MatrixX3d>& P,
     const KdTree3 tree(P);
     std::vector<char> keep(static_cast<std::size_t>(P.rows()), 0);
     const Eigen::Index need = o.min_neighbours + 1;  // the count includes the point itself
-    parallel_chunks(P.rows(), [&](Eigen::Index begin, Eigen::Index end) {
-      for (Eigen::Index i = begin; i < end; ++i) {
-        keep[static_cast<std::size_t>(i)] =
-            tree.count_within(P.row(i).transpose(), o.radius, need) >= need;
-      }
-    });
+    parallel_for_rows(P.rows(), kQueryWork * double(P.rows()),
+                      [&](Eigen::Index begin, Eigen::Index end) {
+                        for (Eigen::Index i = begin; i < end; ++i) {
+                          keep[static_cast<std::size_t>(i)] =
+                              tree.count_within(P.row(i).transpose(), o.radius, need) >= need;
+                        }
+                      });
     for (Eigen::Index i = 0; i < P.rows(); ++i) {
       if (keep[static_cast<std::size_t>(i)]) r.kept.push_back(i);
     }
