@@ -15,7 +15,6 @@ find_library(WORKSPAN_OPENBLAS NAMES openblas REQUIRED)
 # CGAL 5.5 is header-only; GMP/MPFR come through its own config.
 find_package(CGAL 5.5 REQUIRED)
 find_package(Qhull REQUIRED)
-find_package(TBB REQUIRED)
 find_package(assimp REQUIRED)
 find_package(PCL 1.13 REQUIRED COMPONENTS common io filters kdtree search)
 

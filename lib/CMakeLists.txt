@@ -2,7 +2,7 @@
 #   workspan_core        common/ tps/ mapping/   Eigen (+ Highway, OpenBLAS inside .cpp): what a controller links
 #   workspan_sparse      tps/sparse/             + CHOLMOD (SuiteSparse): the Wendland fit
 #   workspan_io          io/                     + assimp, CGAL PLY, PCL io: point and mesh files
-#   workspan_geometry    boundary/ landmarks/    + CGAL, Qhull, TBB: hulls, alpha shapes, rays
+#   workspan_geometry    boundary/ landmarks/    + CGAL, Qhull: hulls, alpha shapes, rays
 #   workspan_preprocess  preprocess/             down-sampling, outlier removal (PCL's filters
 #                                                in a plugin loaded on first use)
 #   workspan_demo        demo/                   simulated demonstrations and object workspaces
@@ -42,7 +42,7 @@ if(TARGET workspan_io)
 endif()
 workspan_module(workspan_geometry DIRS boundary landmarks
   PUBLIC_DEPS ${geometry_deps}
-  PRIVATE_DEPS CGAL::CGAL Qhull::qhull_r TBB::tbb)
+  PRIVATE_DEPS CGAL::CGAL Qhull::qhull_r)
 
 workspan_module(workspan_preprocess DIRS preprocess
   PUBLIC_DEPS workspan_core)

@@ -9,7 +9,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build ccache pkg-config
-  libeigen3-dev libhwy-dev libopenblas-dev libcgal-dev libgmp-dev libmpfr-dev libtbb-dev
+  libeigen3-dev libhwy-dev libopenblas-dev libcgal-dev libgmp-dev libmpfr-dev
   libsuitesparse-dev libpcl-dev libassimp-dev libqhull-dev
   catch2 libcli11-dev nlohmann-json3-dev libfmt-dev
   # the Python module (python/) and its tests: pytest, scipy as the reference of the fit
