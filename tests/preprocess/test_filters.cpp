@@ -10,6 +10,7 @@
 #include <set>
 
 #include "common/error.h"
+#include "common/threads.h"
 #include "preprocess/kdtree.h"
 #include "preprocess/pipeline.h"
 
@@ -293,4 +294,22 @@ TEST_CASE("score_outliers counts the labelled outliers removed and the other sam
   const workspan::OutlierScore none = workspan::score_outliers(r, std::vector<bool>(6, false));
   CHECK(none.removed == 1.0);
   CHECK(none.kept == 4.0 / 6.0);
+}
+
+TEST_CASE("filters keep the same points on one thread and on all of them",
+          "[preprocess][threads]") {
+  // The k-d tree queries run through parallel_for_rows, which honours the thread count
+  // (common/threads.h): the kept rows must not depend on it.
+  const Eigen::MatrixX3d P = walk(20000, 13, 0.01, nullptr);
+  workspan::set_thread_count(1);
+  const auto sor1 = workspan::statistical_outlier_removal(P, {.k = 8, .std_ratio = 1.0});
+  const auto ror1 = workspan::radius_outlier_removal(P, {.radius = 0.005, .min_neighbours = 5});
+  workspan::set_thread_count(2);
+  const auto sor2 = workspan::statistical_outlier_removal(P, {.k = 8, .std_ratio = 1.0});
+  const auto ror2 = workspan::radius_outlier_removal(P, {.radius = 0.005, .min_neighbours = 5});
+  workspan::set_thread_count(0);
+  CHECK(sor1.kept == sor2.kept);
+  CHECK(ror1.kept == ror2.kept);
+  CHECK(sor1.report.note == sor2.report.note);
+  CHECK(sor1.report.removed() > 0);
 }
