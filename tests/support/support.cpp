@@ -80,6 +80,15 @@ Eigen::MatrixX3d random_points(int n, unsigned seed, double half, double offset)
   return P;
 }
 
+Eigen::MatrixX3d random_rows(int n, unsigned seed, double scale, const Eigen::Vector3d& offset) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::MatrixX3d P(n, 3);
+  for (int i = 0; i < n; ++i)
+    for (int d = 0; d < 3; ++d) P(i, d) = offset(d) + scale * u(rng);
+  return P;
+}
+
 bool same_bits(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   return a.rows() == b.rows() && a.cols() == b.cols() &&
          std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) == 0;

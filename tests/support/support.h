@@ -42,6 +42,11 @@ std::string read_text(const std::filesystem::path& path);
 /// std::mt19937(seed) in storage order (the x column first).
 Eigen::MatrixX3d random_points(int n, unsigned seed, double half = 1.0, double offset = 0.0);
 
+/// #n by 3 points, coordinate d offset(d) + scale * uniform in [-1, 1], drawn from
+/// std::mt19937(seed) point by point (x, y, z of row 0 first).
+Eigen::MatrixX3d random_rows(int n, unsigned seed, double scale = 1.0,
+                             const Eigen::Vector3d& offset = Eigen::Vector3d::Zero());
+
 /// True when a and b have the same shape and the same bits (not only equal values).
 bool same_bits(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b);
 

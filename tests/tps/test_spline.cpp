@@ -3,15 +3,17 @@
 #include <catch2/catch.hpp>
 
 #include <Eigen/Dense>
-#include <random>
 #include <string>
 #include <vector>
 
 #include "common/error.h"
+#include "support/support.h"
 #include "tps/spline.h"
 
 using namespace workspan;
 using Catch::Matchers::Contains;
+
+using workspan::test::random_rows;
 
 namespace {
 
@@ -20,16 +22,6 @@ struct LandmarkSet {
   Eigen::MatrixX3d source;
   Eigen::MatrixX3d target;
 };
-
-Eigen::MatrixX3d random_points(int n, unsigned seed, double scale = 1.0,
-                               const Eigen::Vector3d& offset = Eigen::Vector3d::Zero()) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  Eigen::MatrixX3d P(n, 3);
-  for (int i = 0; i < n; ++i)
-    for (int d = 0; d < 3; ++d) P(i, d) = offset(d) + scale * u(rng);
-  return P;
-}
 
 // A smooth nonlinear target: a mild bulge plus a rotation and scaling.
 Eigen::MatrixX3d warp(const Eigen::MatrixX3d& P) {
@@ -61,11 +53,11 @@ Eigen::MatrixX3d sphere_landmarks() {
 std::vector<LandmarkSet> landmark_sets() {
   std::vector<LandmarkSet> sets;
   for (unsigned seed : {1u, 2u, 3u}) {
-    const auto S = random_points(40 + 30 * int(seed), seed);
+    const auto S = random_rows(40 + 30 * int(seed), seed);
     sets.push_back({"random cube seed " + std::to_string(seed), S, warp(S)});
   }
   // Master workspace in metres, far from the origin (a Phantom's frame): tests normalisation.
-  const auto M = random_points(60, 7, 0.12, Eigen::Vector3d(0.4, -0.2, 0.9));
+  const auto M = random_rows(60, 7, 0.12, Eigen::Vector3d(0.4, -0.2, 0.9));
   sets.push_back({"small workspace off the origin", M, warp(M) * 0.5});
   const auto G = grid_points(4, 0.05);
   sets.push_back({"regular 4x4x4 grid", G, warp(G)});
@@ -100,7 +92,7 @@ TEST_CASE("tps: lambda = 0 interpolates every landmark (both kernels, both solve
 }
 
 TEST_CASE("tps: wendland through fit_tps interpolates its landmarks", "[tps]") {
-  const auto S = random_points(200, 11);
+  const auto S = random_rows(200, 11);
   FitOptions o;
   o.kernel = Kernel::Wendland;
   o.support = 0.8;
@@ -110,9 +102,9 @@ TEST_CASE("tps: wendland through fit_tps interpolates its landmarks", "[tps]") {
 }
 
 TEST_CASE("tps: the two solvers give the same spline", "[tps]") {
-  const auto S = random_points(150, 5);
+  const auto S = random_rows(150, 5);
   const auto T = warp(S);
-  const auto X = random_points(50, 6, 1.3);
+  const auto X = random_rows(50, 6, 1.3);
   for (Kernel k : kKernels) {
     FitOptions a, b;
     a.kernel = b.kernel = k;
@@ -135,7 +127,7 @@ TEST_CASE("tps: affine targets are reproduced exactly with zero kernel weights",
       const ThinPlateSpline g = fit_tps(set.source, T, o);
       CHECK(g.is_affine(1e-9));
       CHECK(std::abs(g.bending_energy()) <= 1e-12);
-      const auto X = random_points(100, 99, 2.0);  // also far outside the landmarks
+      const auto X = random_rows(100, 99, 2.0);  // also far outside the landmarks
       const Eigen::MatrixX3d expected = (X * A.transpose()).rowwise() + t;
       CHECK((g.evaluate(X) - expected).cwiseAbs().maxCoeff() <= 1e-10);
       CHECK((g.jacobian(X.row(3).transpose()) - A).cwiseAbs().maxCoeff() <= 1e-10);
@@ -168,9 +160,9 @@ TEST_CASE("tps: figure 2 sphere keeps five landmarks fixed and moves the top one
 }
 
 TEST_CASE("tps: analytic Jacobian matches central finite differences", "[tps]") {
-  const auto S = random_points(80, 21);
+  const auto S = random_rows(80, 21);
   const auto T = warp(S);
-  const auto X = random_points(30, 22, 1.2);
+  const auto X = random_rows(30, 22, 1.2);
   FitOptions w;
   w.kernel = Kernel::Wendland;
   w.support = 1.0;
@@ -196,9 +188,9 @@ TEST_CASE("tps: analytic Jacobian matches central finite differences", "[tps]") 
 }
 
 TEST_CASE("tps: batch evaluation (threaded) equals one-point evaluation", "[tps]") {
-  const auto S = random_points(300, 31);
+  const auto S = random_rows(300, 31);
   const ThinPlateSpline g = fit_tps(S, warp(S));
-  const auto X = random_points(5000, 32, 1.5);  // large enough to use threads
+  const auto X = random_rows(5000, 32, 1.5);  // large enough to use threads
   const Eigen::MatrixX3d Y = g.evaluate(X);
   for (Eigen::Index i = 0; i < X.rows(); i += 97) {
     CHECK(Y.row(i) == g(X.row(i).transpose()).transpose());
@@ -206,9 +198,9 @@ TEST_CASE("tps: batch evaluation (threaded) equals one-point evaluation", "[tps]
 }
 
 TEST_CASE("tps: smoothing with lambda > 0 trades residual for lower bending energy", "[tps]") {
-  const auto S = random_points(100, 41);
+  const auto S = random_rows(100, 41);
   auto T = warp(S);
-  T += random_points(100, 42, 0.02);  // noisy targets
+  T += random_rows(100, 42, 0.02);  // noisy targets
   for (Kernel k : kKernels) {
     INFO("kernel " << kernel_name(k));
     double previous_energy = fit_tps(S, T, {k}).bending_energy();
@@ -227,9 +219,9 @@ TEST_CASE("tps: smoothing with lambda > 0 trades residual for lower bending ener
 
 TEST_CASE("tps: normalisation does not change the interpolant (scale invariance)", "[tps]") {
   // Fitting in millimetres and in metres gives the same map up to the unit change.
-  const auto S = random_points(60, 51, 0.1);
+  const auto S = random_rows(60, 51, 0.1);
   const auto T = warp(S);
-  const auto X = random_points(40, 52, 0.12);
+  const auto X = random_rows(40, 52, 0.12);
   for (Kernel k : kKernels) {
     const auto gm = fit_tps(S, T, {k});
     const auto gmm = fit_tps(S * 1000.0, T * 1000.0, {k});
@@ -240,7 +232,7 @@ TEST_CASE("tps: normalisation does not change the interpolant (scale invariance)
 }
 
 TEST_CASE("tps: identical landmark pairs are merged at lambda = 0", "[tps]") {
-  Eigen::MatrixX3d S = random_points(30, 61);
+  Eigen::MatrixX3d S = random_rows(30, 61);
   Eigen::MatrixX3d S2(32, 3);
   S2 << S, S.row(4), S.row(17);
   const Eigen::MatrixX3d T2 = warp(S2);
@@ -251,7 +243,7 @@ TEST_CASE("tps: identical landmark pairs are merged at lambda = 0", "[tps]") {
 }
 
 TEST_CASE("tps: bad landmarks are rejected with a message naming the problem", "[tps]") {
-  const auto S = random_points(20, 71);
+  const auto S = random_rows(20, 71);
   const auto T = warp(S);
   auto throws_input = [](const Eigen::MatrixX3d& s, const Eigen::MatrixX3d& t, FitOptions o,
                          const std::string& needle) {
@@ -288,7 +280,7 @@ TEST_CASE("tps: bad landmarks are rejected with a message naming the problem", "
 }
 
 TEST_CASE("tps: nearly coincident landmarks are refused as badly conditioned", "[tps]") {
-  auto S = random_points(20, 81);
+  auto S = random_rows(20, 81);
   auto T = warp(S);
   S.row(9) = S.row(3) + Eigen::RowVector3d(1e-11, 0, 0);
   T.row(9) = T.row(3) + Eigen::RowVector3d(0.5, 0, 0);  // a huge slope between them

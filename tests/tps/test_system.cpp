@@ -6,28 +6,20 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <limits>
-#include <random>
 #include <string>
 #include <vector>
 
 #include "common/error.h"
+#include "support/support.h"
 #include "tps/spline.h"
 #include "tps/system.h"
 
 using namespace workspan;
 using Catch::Matchers::Contains;
 
-namespace {
+using workspan::test::random_rows;
 
-Eigen::MatrixX3d random_points(int n, unsigned seed, double scale = 1.0,
-                               const Eigen::Vector3d& offset = Eigen::Vector3d::Zero()) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  Eigen::MatrixX3d P(n, 3);
-  for (int i = 0; i < n; ++i)
-    for (int d = 0; d < 3; ++d) P(i, d) = offset(d) + scale * u(rng);
-  return P;
-}
+namespace {
 
 Eigen::MatrixX3d warp(const Eigen::MatrixX3d& P, double a) {
   Eigen::MatrixX3d T(P.rows(), 3);
@@ -99,12 +91,12 @@ std::vector<Case> cases() {
 
 TEST_CASE("tps: a TpsSystem factored once solves several targets bit for bit as fit_tps", "[tps]") {
   // A workspace in metres off the origin, with an identical pair (merged at lambda = 0).
-  Eigen::MatrixX3d S = random_points(60, 11, 0.12, Eigen::Vector3d(0.4, -0.2, 0.9));
+  Eigen::MatrixX3d S = random_rows(60, 11, 0.12, Eigen::Vector3d(0.4, -0.2, 0.9));
   S.row(41) = S.row(7);
   std::vector<Eigen::MatrixX3d> targets;
   for (double a : {0.0, 0.02, 0.05, 0.1}) targets.push_back(warp(S, a));
   targets.push_back(S);  // the identity: an affine target, zero kernel weights
-  const Eigen::MatrixX3d queries = random_points(50, 12, 0.15, Eigen::Vector3d(0.4, -0.2, 0.9));
+  const Eigen::MatrixX3d queries = random_rows(50, 12, 0.15, Eigen::Vector3d(0.4, -0.2, 0.9));
   for (const Case& c : cases()) {
     INFO(c.name);
     const TpsSystem system(S, c.options);
@@ -125,7 +117,7 @@ TEST_CASE("tps: a TpsSystem factored once solves several targets bit for bit as 
 }
 
 TEST_CASE("tps: TpsSystem::bending_energy is the energy of the fitted spline", "[tps]") {
-  const Eigen::MatrixX3d S = random_points(80, 21);
+  const Eigen::MatrixX3d S = random_rows(80, 21);
   for (const Case& c : cases()) {
     INFO(c.name);
     const TpsSystem system(S, c.options);
@@ -148,7 +140,7 @@ TEST_CASE("tps: TpsSystem::bending_energy is the energy of the fitted spline", "
 }
 
 TEST_CASE("tps: TpsSystem reports sources that determine no spline through info()", "[tps]") {
-  const Eigen::MatrixX3d S = random_points(20, 31);
+  const Eigen::MatrixX3d S = random_rows(20, 31);
   const Eigen::MatrixX3d T = warp(S, 0.1);
   const double inf = std::numeric_limits<double>::infinity();
   // What fit_tps throws, as `what`.
@@ -202,7 +194,7 @@ TEST_CASE("tps: TpsSystem reports sources that determine no spline through info(
       const TpsSystem system(source, {});
       CHECK(system.info() == Eigen::InvalidInput);
       CHECK_THAT(system.message(), Contains(needle));
-      const Eigen::MatrixX3d target = random_points(int(source.rows()), 32);
+      const Eigen::MatrixX3d target = random_rows(int(source.rows()), 32);
       CHECK(system.bending_energy(target) == inf);
       CHECK_THROWS_AS(system.solve(target), InputError);
       CHECK(system.message() == fit_error(source, target, {}));
@@ -241,7 +233,7 @@ TEST_CASE("tps: TpsSystem reports sources that determine no spline through info(
 }
 
 TEST_CASE("tps: a TpsSystem moved keeps its factorisation", "[tps]") {
-  const Eigen::MatrixX3d S = random_points(30, 41);
+  const Eigen::MatrixX3d S = random_rows(30, 41);
   const Eigen::MatrixX3d T = warp(S, 0.1);
   TpsSystem a(S, {});
   TpsSystem b(std::move(a));
