@@ -117,6 +117,27 @@ Eigen::MatrixXd Mapping::evaluate_jacobians(const Eigen::MatrixX3d& X) const {
   return out;
 }
 
+void Mapping::evaluate(const Eigen::MatrixX3d& X, Eigen::MatrixX3d& Y, Eigen::MatrixXd& JX) const {
+  if (tps()) {  // the spline's own blocked loops, one for values and one for Jacobians
+    Y = evaluate(X);
+    JX = evaluate_jacobians(X);
+    return;
+  }
+  Y.resize(X.rows(), 3);
+  JX.resize(X.rows(), 9);
+  parallel_for_rows(X.rows(), double(X.rows()) * point_cost(*this),
+                    [&](Eigen::Index begin, Eigen::Index end) {
+                      Eigen::Vector3d y;
+                      Eigen::Matrix3d J;
+                      for (Eigen::Index i = begin; i < end; ++i) {
+                        evaluate(Eigen::Vector3d(X.row(i).transpose()), y, J);
+                        Y.row(i) = y.transpose();
+                        for (int a = 0; a < 3; ++a)
+                          for (int b = 0; b < 3; ++b) JX(i, 3 * a + b) = J(a, b);
+                      }
+                    });
+}
+
 namespace {
 
 // Each model's landmark pairs.

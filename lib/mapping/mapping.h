@@ -50,6 +50,9 @@ class Mapping {
   Eigen::MatrixX3d evaluate(const Eigen::MatrixX3d& X) const;
   /// dg/dx at every row: #X by 9, row-major j11, j12, j13, j21, ..., j33.
   Eigen::MatrixXd evaluate_jacobians(const Eigen::MatrixX3d& X) const;
+  /// Both at every row, the same values as the two calls above (one pass for the models that
+  /// compute g and dg/dx together): Y #X by 3, JX #X by 9.
+  void evaluate(const Eigen::MatrixX3d& X, Eigen::MatrixX3d& Y, Eigen::MatrixXd& JX) const;
 
   /// The landmark pairs the mapping was fitted to (#n by 3 each, metres; may be empty).
   const Eigen::MatrixX3d& source() const;

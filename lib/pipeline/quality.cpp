@@ -418,7 +418,9 @@ MapQuality measure_map(const Mapping& g, const TriangleMesh& master_boundary,
   const BoundaryClamp slave(slave_boundary);  // every query against the slave boundary
 
   // Folds, at the samples and on the grid inside the master boundary.
-  const Eigen::MatrixXd JX = g.evaluate_jacobians(master_samples);
+  Eigen::MatrixX3d mapped_samples;  // g at the samples, for the boundary match below
+  Eigen::MatrixXd JX;
+  g.evaluate(master_samples, mapped_samples, JX);
   q.samples = summarise_folds(master_samples, JX, q.volume_change);
   q.smoothness_p999 = smoothness(JX, master_samples, options.jump_factor, q.smoothness_skipped);
   q.smoothness_p999_per_s = q.smoothness_p999 * options.sample_rate;
@@ -430,7 +432,7 @@ MapQuality measure_map(const Mapping& g, const TriangleMesh& master_boundary,
   // The landmarks and the mapped samples.
   if (g.source().rows() > 0) q.max_residual = g.landmark_residuals().rowwise().norm().maxCoeff();
   if (master_samples.rows() > 0) {
-    const std::vector<double> d = signed_distances(slave, g.evaluate(master_samples));
+    const std::vector<double> d = signed_distances(slave, mapped_samples);
     q.samples_inside = fraction_at_most_zero(d);
     q.max_outside = std::max(0.0, *std::max_element(d.begin(), d.end()));
   }
