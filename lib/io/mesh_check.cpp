@@ -117,9 +117,12 @@ bool parse_index(const std::string& s, long long& out) {
   return begin != end && r.ec == std::errc() && r.ptr == end;
 }
 
-/// assimp's text readers stop a line (or the file) at a NUL byte, so a text mesh holding one is
-/// read misaligned after this check passed it (an OFF file aborted assimp's triangulation:
-/// tests/fuzz/crashes/off/). Refuse it, naming the line and column; rewinds `in`.
+/// assimp's text readers stop a line (or the file) at a NUL byte, and end a line at a carriage
+/// return, so a text mesh holding either is read misaligned after the checks here passed it: an
+/// OFF file aborted assimp's triangulation (NUL), another made its OFF reader read out of bounds
+/// and an ASCII STL leaked in its STL reader (a '\r' inside a line; tests/fuzz/crashes/). Refuse
+/// both, naming the line and column; a '\r' right before the line's '\n' (CRLF) is fine.
+/// Rewinds `in`.
 void check_no_nul(const std::filesystem::path& path, std::ifstream& in) {
   std::string line;
   std::size_t number = 0;
@@ -128,6 +131,11 @@ void check_no_nul(const std::filesystem::path& path, std::ifstream& in) {
     const std::size_t at = line.find('\0');
     if (at != std::string::npos)
       fail_at(path, number, at + 1, "a NUL byte in a text mesh file (corrupt or binary data)");
+    const std::size_t cr = line.find('\r');
+    if (cr != std::string::npos && cr + 1 < line.size())
+      fail_at(path, number, cr + 1,
+              "a carriage return inside a line (mesh readers take it for a line break)",
+              "end lines with \\n or \\r\\n, or re-export the mesh");
   }
   in.clear();
   in.seekg(0);

@@ -216,3 +216,28 @@ TEST_CASE("hardening: a PCD header line that starts with any blank is refused", 
     CHECK_THAT(point_error(dir / "h.pcd"), Contains("h.pcd:2:") && Contains("starts with a blank"));
   }
 }
+
+TEST_CASE("hardening: a carriage return inside a text mesh line is refused; CRLF lines read",
+          "[io][hardening]") {
+  // assimp ends a line at '\r' where the checks took it for a blank: the OFF reader then read
+  // out of bounds and the STL reader leaked (tests/fuzz/crashes/off, stl_ascii).
+  ScratchDir dir;
+  const std::string off =
+      "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+  write_text(dir / "ok.off", off);
+  CHECK(workspan::read_mesh(dir / "ok.off").F.rows() == 4);
+  std::string crlf;
+  for (const char c : off) crlf += c == '\n' ? std::string("\r\n") : std::string(1, c);
+  write_text(dir / "crlf.off", crlf);
+  CHECK(workspan::read_mesh(dir / "crlf.off").F.rows() == 4);
+  std::string inside = off;
+  inside.replace(inside.find("1 0 0\n"), 6, "1 0\r0\n");
+  write_text(dir / "cr.off", inside);
+  CHECK_THAT(error_of([&] { workspan::read_mesh(dir / "cr.off"); }),
+             Contains("cr.off:4:4:") && Contains("carriage return"));
+  write_text(dir / "cr.stl",
+             "solid t\nfacet normal 0 0 1\nouter loop\nvertex \r0 0 0\nvertex 1 0 0\nvertex 0 1 0\n"
+             "endloop\nendfacet\nendsolid t\n");
+  CHECK_THAT(error_of([&] { workspan::read_mesh(dir / "cr.stl"); }),
+             Contains("cr.stl:4:8:") && Contains("carriage return"));
+}
