@@ -109,6 +109,15 @@ class TokenReader {
 
 /// A whole number written as one: an optional sign and digits ("4." or "4e0" is not an index
 /// to assimp's readers).
+bool parse_index(const std::string& s, long long& out);
+
+/// OFF's counts and indices as assimp's OFF reader takes them (strtoul10): digits only, no sign.
+/// "+3" was a 3 here and a 0 there, which misaligned its faces and crashed it
+/// (tests/fuzz/crashes/off/).
+bool parse_off_count(const std::string& s, long long& out) {
+  return !s.empty() && s[0] != '+' && s[0] != '-' && parse_index(s, out);
+}
+
 bool parse_index(const std::string& s, long long& out) {
   const char* begin = s.data() + (!s.empty() && s[0] == '+' ? 1 : 0);
   const char* end = s.data() + s.size();
@@ -118,11 +127,11 @@ bool parse_index(const std::string& s, long long& out) {
 }
 
 /// assimp's text readers stop a line (or the file) at a NUL byte, and end a line at a carriage
-/// return, so a text mesh holding either is read misaligned after the checks here passed it: an
-/// OFF file aborted assimp's triangulation (NUL), another made its OFF reader read out of bounds
-/// and an ASCII STL leaked in its STL reader (a '\r' inside a line; tests/fuzz/crashes/). Refuse
-/// both, naming the line and column; a '\r' right before the line's '\n' (CRLF) is fine.
-/// Rewinds `in`.
+/// return or a form feed, so a text mesh holding one is read misaligned after the checks here
+/// passed it: an OFF file aborted assimp's triangulation (NUL), another made its OFF reader read
+/// out of bounds and an ASCII STL leaked in its STL reader (a '\r' inside a line;
+/// tests/fuzz/crashes/). Refuse them, naming the line and column; a '\r' right before the line's
+/// '\n' (CRLF) is fine. Rewinds `in`.
 void check_no_nul(const std::filesystem::path& path, std::ifstream& in) {
   std::string line;
   std::size_t number = 0;
@@ -136,6 +145,10 @@ void check_no_nul(const std::filesystem::path& path, std::ifstream& in) {
       fail_at(path, number, cr + 1,
               "a carriage return inside a line (mesh readers take it for a line break)",
               "end lines with \\n or \\r\\n, or re-export the mesh");
+    // A form feed is a line end to assimp too (IsLineEnd), and no mesh writer puts one there.
+    const std::size_t ff = line.find('\f');
+    if (ff != std::string::npos)
+      fail_at(path, number, ff + 1, "a form feed in a text mesh file (corrupt data?)");
   }
   in.clear();
   in.seekg(0);
@@ -164,7 +177,7 @@ void check_off(const std::filesystem::path& path, std::ifstream& in) {
   long long counts[3] = {0, 0, 0};  // vertices, faces, edges
   for (int k = 0; k < 3; ++k) {
     t = r.require("the vertex, face and edge counts");
-    if (!parse_index(t.text, counts[k]) || counts[k] < 0)
+    if (!parse_off_count(t.text, counts[k]) || counts[k] < 0)
       r.fail(t, "'" + t.text + "' is not a count", "write three whole numbers after OFF");
     if (k < 2 && counts[k] == 0)
       r.fail(t, std::string("the file declares no ") + (k == 0 ? "vertices" : "faces"));
@@ -190,8 +203,9 @@ void check_off(const std::filesystem::path& path, std::ifstream& in) {
     const std::vector<Token> line = r.next_line();
     if (line.empty()) fail_at(path, r.line(), 1, "the file ends before " + face);
     long long n = 0;
-    if (!parse_index(line[0].text, n) || n < 3)
-      r.fail(line[0], "'" + line[0].text + "' is not a face's vertex count (3 or more)");
+    if (!parse_off_count(line[0].text, n) || n < 3)
+      r.fail(line[0],
+             "'" + line[0].text + "' is not a face's vertex count (3 or more, digits only)");
     if (n > 9)  // assimp's OFF reader drops such a face and then miscounts the rest
       r.fail(line[0], face + " has " + line[0].text + " vertices; at most 9 are read",
              "triangulate the mesh before export");
@@ -201,7 +215,7 @@ void check_off(const std::filesystem::path& path, std::ifstream& in) {
     for (long long k = 1; k <= n; ++k) {
       const Token& i = line[static_cast<std::size_t>(k)];
       long long index = 0;
-      if (!parse_index(i.text, index) || index < 0 || index >= counts[0]) {
+      if (!parse_off_count(i.text, index) || index < 0 || index >= counts[0]) {
         r.fail(i, "face index '" + i.text + "' is not a vertex (0 to " +
                       std::to_string(counts[0] - 1) + ")");
       }

@@ -240,4 +240,16 @@ TEST_CASE("hardening: a carriage return inside a text mesh line is refused; CRLF
              "endloop\nendfacet\nendsolid t\n");
   CHECK_THAT(error_of([&] { workspan::read_mesh(dir / "cr.stl"); }),
              Contains("cr.stl:4:8:") && Contains("carriage return"));
+  // A form feed is a line end to assimp as well (an STL leak), and a '+' before an OFF count
+  // or index reads as 0 there (an OFF segfault).
+  write_text(dir / "ff.stl",
+             "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0\f0 0\nvertex 1 0 0\nvertex 0 1 0\n"
+             "endloop\nendfacet\nendsolid t\n");
+  CHECK_THAT(error_of([&] { workspan::read_mesh(dir / "ff.stl"); }),
+             Contains("ff.stl:4:9:") && Contains("form feed"));
+  std::string plus = off;
+  plus.replace(plus.find("3 0 2 1"), 7, "+3 0 2 1");
+  write_text(dir / "plus.off", plus);
+  CHECK_THAT(error_of([&] { workspan::read_mesh(dir / "plus.off"); }),
+             Contains("plus.off:7:1:") && Contains("'+3'"));
 }
