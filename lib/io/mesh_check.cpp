@@ -79,6 +79,9 @@ class TokenReader {
   /// Drop what is left of the current line (colours after OFF coordinates, an STL name).
   void skip_line() { pending_.clear(); }
 
+  /// Whether the line of the token last returned has more tokens.
+  bool more_on_line() const { return !pending_.empty(); }
+
   /// The tokens of the next line that has any (what is left of the current line is dropped);
   /// empty at the end of the file.
   std::vector<Token> next_line() {
@@ -174,8 +177,15 @@ void check_off(const std::filesystem::path& path, std::ifstream& in) {
     r.fail(t, "the nOFF variant (a dimension before the counts) is not supported",
            "write the mesh as plain OFF (three coordinates a vertex)");
   const bool homogeneous = t.text.find('4') != std::string::npos;
+  // assimp reads the three counts from one line and the vertices from the next: counts split
+  // over two lines were read misaligned there and crashed its OFF reader, and two counts alone
+  // fail in it (tests/fuzz/crashes/off/).
   long long counts[3] = {0, 0, 0};  // vertices, faces, edges
   for (int k = 0; k < 3; ++k) {
+    if (k > 0 && !r.more_on_line()) {
+      r.fail(t, "the vertex, face and edge counts must be on one line",
+             "write the counts as one line: vertices faces edges");
+    }
     t = r.require("the vertex, face and edge counts");
     if (!parse_off_count(t.text, counts[k]) || counts[k] < 0)
       r.fail(t, "'" + t.text + "' is not a count", "write three whole numbers after OFF");

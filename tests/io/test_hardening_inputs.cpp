@@ -252,4 +252,15 @@ TEST_CASE("hardening: a carriage return inside a text mesh line is refused; CRLF
   write_text(dir / "plus.off", plus);
   CHECK_THAT(error_of([&] { workspan::read_mesh(dir / "plus.off"); }),
              Contains("plus.off:7:1:") && Contains("'+3'"));
+  // The three counts on one line, as assimp reads them.
+  std::string two = off;
+  two.replace(two.find("4 4 0\n"), 6, "4 4\n");
+  write_text(dir / "two.off", two);
+  CHECK_THAT(error_of([&] { workspan::read_mesh(dir / "two.off"); }),
+             Contains("two.off:2:3:") && Contains("on one line"));
+  std::string split = off;
+  split.replace(split.find("4 4 0\n"), 6, "4\n4 0\n");
+  write_text(dir / "split.off", split);
+  CHECK_THAT(error_of([&] { workspan::read_mesh(dir / "split.off"); }),
+             Contains("split.off:2:1:") && Contains("on one line"));
 }
