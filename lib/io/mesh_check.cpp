@@ -87,13 +87,23 @@ class TokenReader {
   std::vector<Token> next_line() {
     pending_.clear();
     std::vector<Token> out;
+    comment_line_ = 0;
     while (out.empty() && std::getline(in_, text_)) {
       ++lines_read_;
       out = tokens(text_, comment_);
+      if (out.empty() && comment_line_ == 0) {
+        const std::size_t first = text_.find_first_not_of(" \t\r");
+        if (first != std::string::npos && text_[first] == comment_) comment_line_ = lines_read_;
+      }
     }
     line_ = lines_read_;
     return out;
   }
+
+  const std::filesystem::path& path() const { return path_; }
+
+  /// The first comment line next_line() passed over on its last call (0: none).
+  std::size_t comment_line() const { return comment_line_; }
 
   [[noreturn]] void fail(const Token& t, const std::string& what,
                          const std::string& fix = detail::kMeshFix) const {
@@ -107,7 +117,8 @@ class TokenReader {
   std::string text_;
   std::vector<Token> pending_;  // tokens of the current line still to read, last first
   std::size_t lines_read_ = 0;
-  std::size_t line_ = 0;  // the line of the token last returned
+  std::size_t line_ = 0;          // the line of the token last returned
+  std::size_t comment_line_ = 0;  // see comment_line()
 };
 
 /// A whole number written as one: an optional sign and digits ("4." or "4e0" is not an index
@@ -157,6 +168,15 @@ void check_no_nul(const std::filesystem::path& path, std::ifstream& in) {
   in.seekg(0);
 }
 
+/// assimp's OFF reader takes every line after the counts for a vertex or a face, comment lines
+/// too: comments between them misaligned its faces and crashed it (tests/fuzz/crashes/off/).
+void refuse_comment(const TokenReader& r) {
+  if (r.comment_line() != 0)
+    fail_at(r.path(), r.comment_line(), 1,
+            "a comment line among the vertices and faces (mesh readers take it for data)",
+            "remove it, or move comments before the counts");
+}
+
 /// OFF as assimp reads it: the header, then one vertex a line (colours may follow), then one
 /// face a line (its vertex count, the indices, maybe a colour).
 void check_off(const std::filesystem::path& path, std::ifstream& in) {
@@ -197,6 +217,7 @@ void check_off(const std::filesystem::path& path, std::ifstream& in) {
         "vertex " + std::to_string(v + 1) + " of " + std::to_string(counts[0]);
     const std::vector<Token> line = r.next_line();
     if (line.empty()) fail_at(path, r.line(), 1, "the file ends before " + vertex);
+    refuse_comment(r);
     const std::size_t coordinates = homogeneous ? 4 : 3;
     if (line.size() < coordinates)
       r.fail(line.back(), vertex + " has fewer than " + (homogeneous ? "four" : "three") +
@@ -212,6 +233,7 @@ void check_off(const std::filesystem::path& path, std::ifstream& in) {
     const std::string face = "face " + std::to_string(f + 1) + " of " + std::to_string(counts[1]);
     const std::vector<Token> line = r.next_line();
     if (line.empty()) fail_at(path, r.line(), 1, "the file ends before " + face);
+    refuse_comment(r);
     long long n = 0;
     if (!parse_off_count(line[0].text, n) || n < 3)
       r.fail(line[0],

@@ -263,4 +263,12 @@ TEST_CASE("hardening: a carriage return inside a text mesh line is refused; CRLF
   write_text(dir / "split.off", split);
   CHECK_THAT(error_of([&] { workspan::read_mesh(dir / "split.off"); }),
              Contains("split.off:2:1:") && Contains("on one line"));
+  // A comment before the counts is fine; one among the vertices and faces is data to assimp.
+  write_text(dir / "head.off", "OFF\n# a tetrahedron\n" + off.substr(4));
+  CHECK(workspan::read_mesh(dir / "head.off").F.rows() == 4);
+  std::string among = off;
+  among.replace(among.find("3 0 2 1"), 0, "# faces\n");
+  write_text(dir / "among.off", among);
+  CHECK_THAT(error_of([&] { workspan::read_mesh(dir / "among.off"); }),
+             Contains("among.off:7:1:") && Contains("comment line"));
 }
