@@ -103,17 +103,9 @@ Eigen::MatrixX3d Mapping::evaluate(const Eigen::MatrixX3d& X) const {
 
 Eigen::MatrixXd Mapping::evaluate_jacobians(const Eigen::MatrixX3d& X) const {
   if (const ThinPlateSpline* t = tps()) return t->evaluate_jacobians(X);
-  Eigen::MatrixXd out(X.rows(), 9);
-  parallel_for_rows(X.rows(), double(X.rows()) * point_cost(*this),
-                    [&](Eigen::Index begin, Eigen::Index end) {
-                      Eigen::Vector3d y;
-                      Eigen::Matrix3d J;
-                      for (Eigen::Index i = begin; i < end; ++i) {
-                        evaluate(Eigen::Vector3d(X.row(i).transpose()), y, J);
-                        for (int a = 0; a < 3; ++a)
-                          for (int b = 0; b < 3; ++b) out(i, 3 * a + b) = J(a, b);
-                      }
-                    });
+  Eigen::MatrixX3d Y;  // the values come with the Jacobians for the other models
+  Eigen::MatrixXd out;
+  evaluate(X, Y, out);
   return out;
 }
 
