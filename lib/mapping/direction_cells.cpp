@@ -69,6 +69,7 @@ CellLists::CellLists(const Eigen::MatrixX3d& items,
   const std::size_t cells = candidates.size();
   first.resize(cells);
   count.resize(cells);
+  live.resize(cells);
   std::size_t total = 0;
   for (const auto& c : candidates) total += (c.size() + kBlock - 1) / kBlock * kBlock;
   index.reserve(total);
@@ -80,6 +81,7 @@ CellLists::CellLists(const Eigen::MatrixX3d& items,
     const std::size_t padded = (c.size() + kBlock - 1) / kBlock * kBlock;
     first[cell] = int(index.size());
     count[cell] = int(padded);
+    live[cell] = int(c.size());
     for (std::size_t k = 0; k < padded; ++k) {
       const bool live = k < c.size();
       const int row = live ? c[k] : c[0];
@@ -89,6 +91,21 @@ CellLists::CellLists(const Eigen::MatrixX3d& items,
       z.push_back(items(row, 2));
     }
   }
+}
+
+void CellLists::prefetch(int c, const double* extra) const {
+  const std::size_t n = std::size_t(count[std::size_t(c)]);
+  if (n == 0) return;
+  const std::size_t begin = std::size_t(first[std::size_t(c)]);
+  const auto lines = [&](const double* a) {
+    constexpr std::size_t kLine = 64 / sizeof(double);
+    for (std::size_t k = 0; k < n; k += kLine) __builtin_prefetch(a + begin + k);
+    __builtin_prefetch(a + begin + n - 1);  // the last line, when begin is not on a line
+  };
+  lines(x.data());
+  lines(y.data());
+  lines(z.data());
+  if (extra) lines(extra);
 }
 
 }  // namespace workspan

@@ -30,11 +30,12 @@ struct DirectionCells {
 };
 
 /// Per-cell candidate lists in structure-of-arrays form: the entries of cell c are
-/// [first[c], first[c] + count[c]), count a multiple of kBlock (0 for a cell without any).
-/// Padding entries repeat the cell's first candidate and have index -1.
+/// [first[c], first[c] + count[c]), count a multiple of kBlock (0 for a cell without any), and
+/// the first live[c] of them the cell's candidates. Padding entries repeat the cell's first
+/// candidate and have index -1.
 struct CellLists {
   static constexpr int kBlock = 4;
-  std::vector<int> first, count;
+  std::vector<int> first, count, live;
   std::vector<int> index;       ///< the candidate's row in the source, -1 for padding
   std::vector<double> x, y, z;  ///< the candidate's direction or plane
 
@@ -43,6 +44,10 @@ struct CellLists {
   CellLists(const Eigen::MatrixX3d& items, const std::vector<std::vector<int>>& candidates);
   CellLists() = default;
   bool empty() const { return first.empty(); }
+  /// Start fetching cell c's coordinates (and its entries of `extra`, an array laid out as the
+  /// coordinates) into the cache: a hint that changes no result. A call in a cell not visited
+  /// lately otherwise waits on the lines of its lists one after the other.
+  void prefetch(int c, const double* extra = nullptr) const;
 };
 
 }  // namespace workspan

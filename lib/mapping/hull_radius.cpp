@@ -94,8 +94,6 @@ SmoothHullRadius::SmoothHullRadius(Eigen::MatrixX3d planes, double sharpness, Sm
     pools.swap(candidates);
   }
   cells_ = CellLists(planes_, candidates);
-  live_.resize(cells_.index.size());
-  for (std::size_t k = 0; k < live_.size(); ++k) live_[k] = cells_.index[k] >= 0 ? 1.0 : 0.0;
 }
 
 double SmoothHullRadius::inverse_radius(const Eigen::Vector3d& u, Eigen::Vector3d* grad) const {
@@ -106,9 +104,9 @@ double SmoothHullRadius::inverse_radius(const Eigen::Vector3d& u, Eigen::Vector3
   const double direction[3] = {u.x(), u.y(), u.z()};
   double sums[8];
   // M, and the sums of w = exp(beta (a.u - M)) (and of w (a.u - M)) over the cell's facets.
-  const double M =
-      simd::hull_sums(cells_.x.data() + first, cells_.y.data() + first, cells_.z.data() + first,
-                      live_.data() + first, count, direction, beta_, window_, outer, sums);
+  const double M = simd::hull_sums(cells_.x.data() + first, cells_.y.data() + first,
+                                   cells_.z.data() + first, count, std::size_t(cells_.live[cell]),
+                                   direction, beta_, window_, outer, sums);
   const double sum = sums[0];
   const Eigen::Vector3d mean_a = Eigen::Vector3d(sums[1], sums[2], sums[3]) / sum;
   if (!outer) {

@@ -64,6 +64,10 @@ class SmoothHullRadius {
   /// h(u) = 1 / rho~(u) for a unit direction u, and its gradient dh/du (ambient, in `grad`
   /// when not null). Allocates nothing.
   double inverse_radius(const Eigen::Vector3d& u, Eigen::Vector3d* grad = nullptr) const;
+  /// Start fetching what inverse_radius(u) reads (a hint, CellLists::prefetch).
+  void prefetch(const Eigen::Vector3d& u) const {
+    cells_.prefetch(DirectionCells::cell_of(u, cells_per_edge_));
+  }
 
   const Eigen::MatrixX3d& planes() const { return planes_; }
   double sharpness() const { return beta_; }
@@ -76,9 +80,8 @@ class SmoothHullRadius {
   int cells_per_edge_ = DirectionCells::kCells;
   SmoothSide side_ = SmoothSide::Inner;
   // Per cube-map cell, the facets that can come within the window anywhere in the cell,
-  // nearest first (at the cell's centre); live_ is 1 for a facet, 0 for padding.
+  // nearest first (at the cell's centre).
   CellLists cells_;
-  std::vector<double> live_;
 };
 
 /// The facet planes a_f = n_f / d_f of a closed convex boundary in a frame

@@ -18,27 +18,27 @@ HWY_BEFORE_NAMESPACE();
 namespace workspan::simd::HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
-double HullSums(const double* ax, const double* ay, const double* az, const double* live,
-                std::size_t n, const double* u, double beta, double window, bool outer,
+double HullSums(const double* ax, const double* ay, const double* az, std::size_t n,
+                std::size_t live, const double* u, double beta, double window, bool outer,
                 double* sums) {
   const hn::ScalableTag<double> d;
   using V = hn::Vec<decltype(d)>;
   const std::size_t N = hn::Lanes(d);
   const V ux = hn::Set(d, u[0]), uy = hn::Set(d, u[1]), uz = hn::Set(d, u[2]);
   const V neg_inf = hn::Set(d, -std::numeric_limits<double>::infinity());
+  const V one = hn::Set(d, 1.0);
   const auto dots = [&](std::size_t k, std::size_t count, V& x, V& y, V& z, V& l) {
+    l = hn::IfThenElseZero(hn::FirstN(d, live > k ? live - k : 0), one);  // 0 on the padding
     if (count >= N) {
       x = hn::LoadU(d, ax + k);
       y = hn::LoadU(d, ay + k);
       z = hn::LoadU(d, az + k);
-      l = hn::LoadU(d, live + k);
       return hn::MulAdd(uz, z, hn::MulAdd(uy, y, hn::Mul(ux, x)));
     }
     const auto m = hn::FirstN(d, count);  // the last, partial vector: the rest reads as 0
     x = hn::MaskedLoad(m, d, ax + k);
     y = hn::MaskedLoad(m, d, ay + k);
     z = hn::MaskedLoad(m, d, az + k);
-    l = hn::MaskedLoad(m, d, live + k);
     return hn::IfThenElse(m, hn::MulAdd(uz, z, hn::MulAdd(uy, y, hn::Mul(ux, x))), neg_inf);
   };
   // One pass with a running max M: a vector whose largest d exceeds M rescales what has been
@@ -108,10 +108,10 @@ namespace workspan::simd {
 
 HWY_EXPORT(HullSums);
 
-double hull_sums(const double* ax, const double* ay, const double* az, const double* live,
-                 std::size_t n, const double u[3], double beta, double window, bool outer,
+double hull_sums(const double* ax, const double* ay, const double* az, std::size_t n,
+                 std::size_t live, const double u[3], double beta, double window, bool outer,
                  double sums[8]) {
-  return HWY_DYNAMIC_DISPATCH(HullSums)(ax, ay, az, live, n, u, beta, window, outer, sums);
+  return HWY_DYNAMIC_DISPATCH(HullSums)(ax, ay, az, n, live, u, beta, window, outer, sums);
 }
 
 }  // namespace workspan::simd

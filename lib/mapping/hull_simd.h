@@ -10,14 +10,15 @@
 namespace workspan::simd {
 
 /// Over facets k in [0, n) with d_k = a_k . u: M = max_k d_k, and with
-/// w_k = live_k exp(beta (d_k - M)), over the vectors of facets (one per SIMD width, in order)
-/// that come within window / beta of the largest d before them or in them (a superset of the
-/// facets within window / beta of M: the rest add under e^-window each):
+/// w_k = exp(beta (d_k - M)) for k < live and 0 beyond (padding), over the vectors of facets
+/// (one per SIMD width, in order) that come within window / beta of the largest d before them
+/// or in them (a superset of the facets within window / beta of M: the rest add under
+/// e^-window each):
 ///   sums[0] = sum w,   sums[1..3] = sum w a,   and when `outer`:
 ///   sums[4] = sum w (d - M),   sums[5..7] = sum w (d - M) a.
-/// n >= 1; live_k is 1 for a facet, 0 for padding (padding repeats a facet).
-double hull_sums(const double* ax, const double* ay, const double* az, const double* live,
-                 std::size_t n, const double u[3], double beta, double window, bool outer,
+/// 1 <= live <= n; the padding repeats a facet.
+double hull_sums(const double* ax, const double* ay, const double* az, std::size_t n,
+                 std::size_t live, const double u[3], double beta, double window, bool outer,
                  double sums[8]);
 
 }  // namespace workspan::simd

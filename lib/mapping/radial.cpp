@@ -252,6 +252,11 @@ RadialMap::LogStretch RadialMap::hull_part(const Eigen::Vector3d& u) const {
 
 RadialMap::Shell RadialMap::shell(const Eigen::Vector3d& u) const {
   const RadialParts& p = parts_;
+  // The three lists this direction reads, fetched at once: on the first call in a part of the
+  // workspace they come from memory, and one after the other they cost several times more.
+  master_hull_.prefetch(u);
+  slave_hull_.prefetch(u);
+  bump_cells_.prefetch(DirectionCells::cell_of(u), bump_w_.data());
   Eigen::Vector3d gm, gs;
   const double hm = master_hull_.inverse_radius(u, &gm), hs = slave_hull_.inverse_radius(u, &gs);
   const SplineValue c = wendland_correction(bump_cells_, bump_w_, p.hulls.correction_support, u);
