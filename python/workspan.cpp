@@ -572,7 +572,7 @@ options. Written whole or not at all.)doc")
         MapOptions options;
         try {
           MapOverrides o;
-          if (!filter.is_none()) o.filter = filter.cast<std::string>();
+          if (!filter.is_none()) o.filter = parse_filter_spec(filter.cast<std::string>());
           if (!boundary.is_none()) o.boundary = parse_boundary_method(boundary.cast<std::string>());
           if (!landmarks.is_none())
             o.landmarks = parse_landmark_method(landmarks.cast<std::string>());

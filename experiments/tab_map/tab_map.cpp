@@ -104,8 +104,11 @@ std::vector<Variant> variants() {
   };
   const auto none = [](MapOverrides&) {};
   v.push_back(pipeline(MapPreset::Paper, "paper (tps, median)", none));
-  v.push_back(pipeline(MapPreset::Paper, "paper, downsample=10000",
-                       [](MapOverrides& o) { o.filter = "downsample=10000"; }));
+  v.push_back(pipeline(MapPreset::Paper, "paper, downsample=10000", [](MapOverrides& o) {
+    FilterPipeline f;
+    f.downsample = 10000;
+    o.filter = f;
+  }));
   v.push_back(pipeline(MapPreset::Recommended, "recommended (radial, deepest)", none));
   {
     // The radial hull map before the shell profile (mapping files of version 2): the stretch
@@ -146,7 +149,7 @@ std::vector<Variant> variants() {
                        }));
   {
     Variant f = pipeline(MapPreset::Recommended, "recommended, --filter none",
-                         [](MapOverrides& o) { o.filter = "none"; });
+                         [](MapOverrides& o) { o.filter = FilterPipeline{}; });
     f.spikes_only = true;  // on a clean recording the filter removes nothing: the same row
     v.push_back(f);
   }

@@ -48,7 +48,7 @@ struct MapCliOptions {
 /// The preset with every flag that was given on top, whatever the order of the flags.
 MapOptions options_from(const MapCliOptions& c) {
   MapOverrides o;
-  if (c.filter_flag->count() > 0) o.filter = c.filter;
+  if (c.filter_flag->count() > 0) o.filter = parse_filter_spec(c.filter);
   if (c.boundary_flag->count() > 0) o.boundary = parse_boundary_method(c.boundary);
   if (c.landmarks_flag->count() > 0) o.landmarks = parse_landmark_method(c.landmarks);
   if (c.kernel_flag->count() > 0) {
@@ -101,7 +101,7 @@ void print_summary(const MapCliOptions& c, const MapResult& m) {
   std::printf(
       "map: preset %s; filter %s, boundary %s, landmarks %s from the %s, model %s, kernel %s, "
       "lambda %g\n",
-      preset_name(o.preset).c_str(), o.filter.empty() ? "none" : o.filter.c_str(),
+      preset_name(o.preset).c_str(), filter_spec(o.filter).c_str(),
       method_name(o.boundary.method).c_str(), landmark_method_name(o.landmarks.method).c_str(),
       centre_method_name(o.landmarks.centre).c_str(), map_model_name(o.model),
       o.model == MapModel::Radial ? "-" : kernel_name(o.fit.kernel), o.fit.lambda);
@@ -211,7 +211,7 @@ void add_map(CLI::App& app) {
   cmd->add_option(
          "--preset", c->preset,
          "recommended (the default, and the better choice: filter " +
-             std::string(kRecommendedFilter) +
+             filter_spec(map_options(MapPreset::Recommended).filter) +
              ", convex boundaries, fibonacci landmarks N=100 from the deepest interior points, "
              "the fold-free radial model; docs/mapping.md, 'Mapping models', has the "
              "measurements) or paper (the paper's choices: filter downsample=" +

@@ -63,10 +63,6 @@ json finite_or_null(double v) {
   return std::isfinite(v) ? json(v) : json(nullptr);
 }
 
-std::string filter_label(const std::string& spec) {
-  return spec.empty() ? "none" : spec;
-}
-
 Eigen::MatrixX3d rows_of(const Eigen::MatrixX3d& P, const std::vector<Eigen::Index>& rows) {
   Eigen::MatrixX3d out(static_cast<Eigen::Index>(rows.size()), 3);
   for (std::size_t i = 0; i < rows.size(); ++i)
@@ -75,16 +71,16 @@ Eigen::MatrixX3d rows_of(const Eigen::MatrixX3d& P, const std::vector<Eigen::Ind
 }
 
 /// Filter and bound one demonstration.
-void run_side(const Eigen::MatrixX3d& samples, const MapOptions& o, const FilterPipeline& filter,
-              const std::string& name, std::vector<Eigen::Index>& kept, Eigen::MatrixX3d& filtered,
-              Boundary& boundary, MapSideReport& report) {
+void run_side(const Eigen::MatrixX3d& samples, const MapOptions& o, const std::string& name,
+              std::vector<Eigen::Index>& kept, Eigen::MatrixX3d& filtered, Boundary& boundary,
+              MapSideReport& report) {
   report.samples = samples.rows();
   if (!samples.allFinite()) {
     throw InputError(name + " has a NaN or infinite position; remove that sample");
   }
   const auto t0 = Clock::now();
-  const PipelineResult f = in_stage(name + ": filter '" + filter_label(o.filter) + "'",
-                                    [&] { return run_filters(samples, filter); });
+  const PipelineResult f = in_stage(name + ": filter '" + filter_spec(o.filter) + "'",
+                                    [&] { return run_filters(samples, o.filter); });
   report.filter_seconds = seconds_since(t0);
   report.filters = f.reports;
   kept = f.kept;
@@ -92,7 +88,7 @@ void run_side(const Eigen::MatrixX3d& samples, const MapOptions& o, const Filter
   if (report.kept < o.min_samples) {
     throw InputError(name + ": only " + std::to_string(report.kept) + " of " +
                      std::to_string(report.samples) + " samples are left after the filter '" +
-                     filter_label(o.filter) + "'; at least " + std::to_string(o.min_samples) +
+                     filter_spec(o.filter) + "'; at least " + std::to_string(o.min_samples) +
                      " are needed to outline a workspace: record a longer demonstration or "
                      "loosen the filter (--filter none)");
   }
@@ -175,7 +171,7 @@ json pipeline_object(const MapResult& m) {
   }
   if (o.model == MapModel::Flow) model["steps"] = m.report.flow_steps;
   return {{"preset", preset_name(o.preset)},
-          {"filter", filter_label(o.filter)},
+          {"filter", filter_spec(o.filter)},
           {"boundary", boundary},
           {"landmarks", landmarks},
           {"model", model},
@@ -213,7 +209,7 @@ MapOptions map_options(MapPreset preset, const MapOverrides& overrides) {
   o.preset = preset;
   switch (preset) {
     case MapPreset::Paper:
-      o.filter = "downsample=" + std::to_string(kPaperDownsample);
+      o.filter.downsample = kPaperDownsample;
       o.boundary.method = BoundaryMethod::Slices;
       o.landmarks.method = LandmarkMethod::PaperRays;
       o.landmarks.paper.d = 10;
@@ -222,7 +218,7 @@ MapOptions map_options(MapPreset preset, const MapOverrides& overrides) {
       o.landmarks.centre = CentreMethod::Median;
       break;
     case MapPreset::Recommended:
-      o.filter = kRecommendedFilter;
+      o.filter.radius = kRecommendedRadius;
       o.boundary.method = BoundaryMethod::Convex;
       o.landmarks.method = LandmarkMethod::Fibonacci;
       o.landmarks.count = 100;
@@ -251,7 +247,7 @@ MapOptions map_options(MapPreset preset, const MapOverrides& overrides) {
 }
 
 void check_map_options(const MapOptions& o) {
-  (void)parse_filter_spec(o.filter);
+  check_filters(o.filter);
   if (!std::isfinite(o.fit.lambda) || o.fit.lambda < 0.0) {
     throw InputError("lambda = " + format_double(o.fit.lambda) +
                      " must be a finite number >= 0 (0 interpolates the landmarks)");
@@ -474,8 +470,8 @@ MapResult start_map(const Eigen::MatrixX3d& master_samples, const MapOptions& op
   check_map_options(options);
   MapResult m;
   m.options = options;
-  run_side(master_samples, options, parse_filter_spec(options.filter), names.master, m.master_kept,
-           m.master_samples, m.master_boundary, m.report.master);
+  run_side(master_samples, options, names.master, m.master_kept, m.master_samples,
+           m.master_boundary, m.report.master);
   return m;
 }
 
@@ -501,8 +497,8 @@ MapResult build_map(const Eigen::MatrixX3d& master_samples, const Eigen::MatrixX
                     const MapOptions& options, const MapNames& names) {
   const auto start = Clock::now();
   MapResult m = start_map(master_samples, options, names);
-  run_side(slave_samples, options, parse_filter_spec(options.filter), names.slave, m.slave_kept,
-           m.slave_samples, m.slave_boundary, m.report.slave);
+  run_side(slave_samples, options, names.slave, m.slave_kept, m.slave_samples, m.slave_boundary,
+           m.report.slave);
   finish_map(m, names, start);
   return m;
 }

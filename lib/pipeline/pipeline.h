@@ -23,6 +23,7 @@
 #include "mapping/mapping.h"
 #include "pipeline/quality.h"
 #include "pipeline/reports.h"
+#include "preprocess/pipeline.h"
 #include "preprocess/report.h"
 #include "tps/spline.h"
 
@@ -34,7 +35,7 @@ enum class MapPreset {
   /// (eq. 3), lambda = 0.
   Paper,
   /// The measured better choices (docs/mapping.md, "Presets", experiments/tab_map): radius outlier
-  /// removal with a 5 mm radius (kRecommendedFilter), the 3D convex hull (on 45 s
+  /// removal with a 5 mm radius (kRecommendedRadius), the 3D convex hull (on 45 s
   /// demonstrations, which reach only part of their workspace, it follows the truth better
   /// than the alpha wrap at its default alpha, which shrinks onto the trajectory), Fibonacci
   /// rays (N = 100), the biharmonic kernel r (the 3D minimiser of eq. 1), lambda = 0.
@@ -58,15 +59,15 @@ inline constexpr Eigen::Index kPaperDownsample = 2000;
 /// At 5 mm it removes 0-2 % of those, no inlier of a 1 kHz recording, and 84-93 % of 1-5 cm
 /// spikes (91 % at 100 Hz); a spike it keeps lies within 5 mm of a real sample, so it moves
 /// a hull by at most that much.
-inline constexpr const char* kRecommendedFilter = "ror=0.005,2";
+inline constexpr RadiusOptions kRecommendedRadius{0.005, 2};
 
 /// Everything build_map does, as plain options of the stages. map_options() fills them from
 /// a preset and overrides; a caller may also edit any field directly.
 struct MapOptions {
   MapPreset preset = MapPreset::Recommended;  ///< the preset the fields started from
-  /// Filter steps for both demonstrations, in parse_filter_spec syntax ("ror",
-  /// "sor=2,1;downsample=5000", "none" or "" for no filtering).
-  std::string filter;
+  /// Filter steps for both demonstrations (none set: no filtering). The command line and the
+  /// Python module read them from a spec, parse_filter_spec; reports write filter_spec.
+  FilterPipeline filter;
   BoundaryOptions boundary;   ///< both demonstrations
   LandmarkOptions landmarks;  ///< pairs on the two boundaries
   /// The mapping model through the pairs (docs/mapping.md, "Mapping models"): the paper's
@@ -97,7 +98,7 @@ struct MapOptions {
 
 /// What an explicit flag sets, over the preset (unset: the preset's value).
 struct MapOverrides {
-  std::optional<std::string> filter;
+  std::optional<FilterPipeline> filter;
   std::optional<BoundaryMethod> boundary;
   std::optional<LandmarkMethod> landmarks;
   std::optional<Kernel> kernel;
@@ -111,9 +112,9 @@ struct MapOverrides {
 /// The options of `preset` with `overrides` applied on top, checked (check_map_options).
 MapOptions map_options(MapPreset preset, const MapOverrides& overrides = {});
 
-/// Throws InputError for options no stage can run with: a filter spec that does not parse
-/// (naming the step), lambda not a finite number >= 0, a Wendland kernel without a support
-/// radius > 0, min_samples < 5. Cheap: run it before reading any file.
+/// Throws InputError for options no stage can run with: a filter step that cannot run
+/// (check_filters, naming the step), lambda not a finite number >= 0, a Wendland kernel without a
+/// support radius > 0, min_samples < 5. Cheap: run it before reading any file.
 void check_map_options(const MapOptions& options);
 
 /// One demonstration through filter and boundary.

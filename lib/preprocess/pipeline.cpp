@@ -65,7 +65,60 @@ int whole(const std::string& step, const char* name, double v) {
   return static_cast<int>(v);
 }
 
+// One step's values, as check_filters (preprocess/pipeline.h) names them.
+void check_step(const StatisticalOptions& o) {
+  if (o.k < 1) throw InputError("filter step 'sor': K = " + std::to_string(o.k) + "; use K >= 1");
+  if (!std::isfinite(o.std_ratio)) {
+    throw InputError("filter step 'sor': STD = " + format_double(o.std_ratio) +
+                     "; use a finite number of standard deviations");
+  }
+}
+
+void check_step(const RadiusOptions& o) {
+  if (!(o.radius > 0)) {
+    throw InputError("filter step 'ror': RADIUS = " + format_double(o.radius) +
+                     "; use a radius > 0 (metres)");
+  }
+  if (o.min_neighbours < 1) {
+    throw InputError("filter step 'ror': MIN = " + std::to_string(o.min_neighbours) +
+                     "; use MIN >= 1");
+  }
+}
+
+void check_step(const VoxelOptions& o) {
+  if (!(o.leaf > 0)) {
+    throw InputError("filter step 'voxel': LEAF = " + format_double(o.leaf) +
+                     "; use a leaf > 0 (metres)");
+  }
+}
+
+void check_downsample(Eigen::Index m) {
+  if (m < 1)
+    throw InputError("filter step 'downsample': M = " + std::to_string(m) + "; use M >= 1");
+}
+
 }  // namespace
+
+void check_filters(const FilterPipeline& p) {
+  if (p.statistical) check_step(*p.statistical);
+  if (p.radius) check_step(*p.radius);
+  if (p.voxel) check_step(*p.voxel);
+  if (p.downsample) check_downsample(*p.downsample);
+}
+
+std::string filter_spec(const FilterPipeline& p) {
+  std::string out;
+  const auto add = [&](const std::string& step) { out += (out.empty() ? "" : ";") + step; };
+  if (p.statistical) {
+    add("sor=" + std::to_string(p.statistical->k) + "," + format_double(p.statistical->std_ratio));
+  }
+  if (p.radius) {
+    add("ror=" + format_double(p.radius->radius) + "," + std::to_string(p.radius->min_neighbours));
+  }
+  if (p.voxel) add("voxel=" + format_double(p.voxel->leaf));
+  if (p.downsample) add("downsample=" + std::to_string(*p.downsample));
+  return out.empty() ? "none" : out;
+}
 
 PipelineResult run_filters(const Eigen::Ref<const Eigen::MatrixX3d>& P,
                            const FilterPipeline& pipeline) {
@@ -115,8 +168,7 @@ FilterPipeline parse_filter_spec(const std::string& spec) {
         o.k = whole(name, "K", v[0]);
         o.std_ratio = v[1];
       }
-      if (o.k < 1)
-        throw InputError("filter step 'sor': K = " + std::to_string(o.k) + "; use K >= 1");
+      check_step(o);
       p.statistical = o;
     } else if (name == "ror") {
       const auto v = parse_values(name, args, 2, 2);
@@ -125,30 +177,19 @@ FilterPipeline parse_filter_spec(const std::string& spec) {
         o.radius = v[0];
         o.min_neighbours = whole(name, "MIN", v[1]);
       }
-      if (!(o.radius > 0)) {
-        throw InputError("filter step 'ror': RADIUS = " + format_double(o.radius) +
-                         "; use a radius > 0 (metres)");
-      }
-      if (o.min_neighbours < 1) {
-        throw InputError("filter step 'ror': MIN = " + std::to_string(o.min_neighbours) +
-                         "; use MIN >= 1");
-      }
+      check_step(o);
       p.radius = o;
     } else if (name == "voxel") {
       const auto v = parse_values(name, args, 1, 1);
       VoxelOptions o;
       if (!v.empty()) o.leaf = v[0];
-      if (!(o.leaf > 0)) {
-        throw InputError("filter step 'voxel': LEAF = " + format_double(o.leaf) +
-                         "; use a leaf > 0 (metres)");
-      }
+      check_step(o);
       p.voxel = o;
     } else if (name == "downsample") {
       const auto v = parse_values(name, args, 1, 1);
       if (v.empty()) throw InputError("filter step 'downsample' needs M: downsample=M");
       const int m = whole(name, "M", v[0]);
-      if (m < 1)
-        throw InputError("filter step 'downsample': M = " + std::to_string(m) + "; use M >= 1");
+      check_downsample(m);
       p.downsample = m;
     } else {
       throw InputError("unknown filter step '" + name +

@@ -115,7 +115,7 @@ TEST_CASE("pipeline: MAP.json reads back bit-identically and carries the slave b
     const auto j = nlohmann::json::parse(test::read_text(dir / "map.json"));
     const auto& pipe = j.at("pipeline");
     CHECK(pipe.at("preset") == preset_name(p));
-    CHECK(pipe.at("filter") == m.options.filter);
+    CHECK(pipe.at("filter") == filter_spec(m.options.filter));
     CHECK(pipe.at("boundary").at("method") == method_name(m.options.boundary.method));
     CHECK(pipe.at("landmarks").at("method") == landmark_method_name(m.options.landmarks.method));
     CHECK(pipe.at("kernel") == kernel_name(m.options.fit.kernel));
@@ -126,7 +126,7 @@ TEST_CASE("pipeline: MAP.json reads back bit-identically and carries the slave b
 
 TEST_CASE("pipeline: the presets are the documented choices and overrides win", "[pipeline]") {
   const MapOptions paper = map_options(MapPreset::Paper);
-  CHECK(paper.filter == "downsample=2000");
+  CHECK(filter_spec(paper.filter) == "downsample=2000");
   CHECK(paper.boundary.method == BoundaryMethod::Slices);
   CHECK(paper.landmarks.method == LandmarkMethod::PaperRays);
   CHECK(paper.landmarks.paper.d == 10);
@@ -134,7 +134,7 @@ TEST_CASE("pipeline: the presets are the documented choices and overrides win", 
   CHECK(paper.fit.lambda == 0.0);
 
   const MapOptions rec = map_options(MapPreset::Recommended);
-  CHECK(rec.filter == "ror=0.005,2");
+  CHECK(filter_spec(rec.filter) == "ror=0.005,2");
   CHECK(rec.boundary.method == BoundaryMethod::Convex);
   CHECK(rec.landmarks.method == LandmarkMethod::Fibonacci);
   CHECK(rec.landmarks.count == 100);
@@ -143,7 +143,7 @@ TEST_CASE("pipeline: the presets are the documented choices and overrides win", 
   CHECK(MapOptions{}.preset == MapPreset::Recommended);
 
   MapOverrides o;
-  o.filter = "none";
+  o.filter = parse_filter_spec("none");
   o.boundary = BoundaryMethod::AlphaWrap;
   o.landmarks = LandmarkMethod::AngleMatched;
   o.kernel = Kernel::Wendland;
@@ -151,7 +151,7 @@ TEST_CASE("pipeline: the presets are the documented choices and overrides win", 
   o.lambda = 1e-6;
   const MapOptions both = map_options(MapPreset::Paper, o);
   CHECK(both.preset == MapPreset::Paper);
-  CHECK(both.filter == "none");
+  CHECK(filter_spec(both.filter) == "none");
   CHECK(both.boundary.method == BoundaryMethod::AlphaWrap);
   CHECK(both.landmarks.method == LandmarkMethod::AngleMatched);
   CHECK(both.fit.kernel == Kernel::Wendland);
@@ -169,7 +169,8 @@ TEST_CASE("pipeline: the presets are the documented choices and overrides win", 
 TEST_CASE("pipeline: bad options and failing stages name the stage and the demonstration",
           "[pipeline]") {
   MapOverrides bad_filter;
-  bad_filter.filter = "ror=-1,2";
+  bad_filter.filter = FilterPipeline{};
+  bad_filter.filter->radius = RadiusOptions{-1.0, 2};
   CHECK_THROWS_WITH(map_options(MapPreset::Recommended, bad_filter), Contains("ror"));
   MapOverrides negative;
   negative.lambda = -1.0;
@@ -183,7 +184,8 @@ TEST_CASE("pipeline: bad options and failing stages name the stage and the demon
 
   const MapNames names{"master 'm.csv'", "slave 's.csv'"};
   MapOverrides few;
-  few.filter = "downsample=10";
+  few.filter = FilterPipeline{};
+  few.filter->downsample = 10;
   CHECK_THROWS_WITH(
       build_map(master_demo(), slave_demo(), map_options(MapPreset::Paper, few), names),
       Contains("master 'm.csv'") && Contains("only 10 of 3000"));

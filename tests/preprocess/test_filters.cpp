@@ -258,6 +258,42 @@ TEST_CASE("filters refuse out-of-range parameters", "[preprocess]") {
   CHECK_THROWS_AS(workspan::parse_filter_spec("blur=3"), InputError);
 }
 
+TEST_CASE("filter_spec writes the steps that parse_filter_spec reads back to the same values",
+          "[preprocess]") {
+  using workspan::filter_spec;
+  using workspan::parse_filter_spec;
+  CHECK(filter_spec({}) == "none");
+  CHECK(filter_spec(parse_filter_spec("none")) == "none");
+  CHECK(filter_spec(parse_filter_spec("ror=0.005,2")) == "ror=0.005,2");
+  CHECK(filter_spec(parse_filter_spec("downsample=2000")) == "downsample=2000");
+  // Defaults are written out, and the steps come in the order they run.
+  CHECK(filter_spec(parse_filter_spec("downsample=1000; voxel; ror; sor")) ==
+        "sor=2,1;ror=0.0015,2;voxel=0.002;downsample=1000");
+  for (const char* spec : {"sor=7,0.3", "ror=0.0123456789,4;voxel=1e-05", "sor;downsample=5"}) {
+    CAPTURE(spec);
+    const workspan::FilterPipeline a = parse_filter_spec(spec);
+    const workspan::FilterPipeline b = parse_filter_spec(filter_spec(a));
+    CHECK(filter_spec(b) == filter_spec(a));
+    REQUIRE(bool(a.statistical) == bool(b.statistical));
+    if (a.statistical) {
+      CHECK(a.statistical->k == b.statistical->k);
+      CHECK(a.statistical->std_ratio == b.statistical->std_ratio);
+    }
+    REQUIRE(bool(a.radius) == bool(b.radius));
+    if (a.radius) CHECK(a.radius->radius == b.radius->radius);
+    REQUIRE(bool(a.voxel) == bool(b.voxel));
+    if (a.voxel) CHECK(a.voxel->leaf == b.voxel->leaf);
+    CHECK(a.downsample == b.downsample);
+  }
+  // Typed steps are checked as the spec's are, in the spec's words.
+  workspan::FilterPipeline bad;
+  bad.statistical = workspan::StatisticalOptions{.k = 3, .std_ratio = INFINITY};
+  CHECK_THROWS_WITH(workspan::check_filters(bad), Catch::Matchers::Contains("STD"));
+  bad.statistical.reset();
+  bad.downsample = 0;
+  CHECK_THROWS_WITH(workspan::check_filters(bad), Catch::Matchers::Contains("M = 0"));
+}
+
 TEST_CASE("pipeline: steps run in the fixed order and the kept rows index the input",
           "[preprocess]") {
   std::vector<bool> flags;
