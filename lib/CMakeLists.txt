@@ -1,6 +1,7 @@
 # The library is split by what it depends on (see README "Architecture"):
 #   workspan_core        common/ tps/ mapping/   Eigen (+ Highway, OpenBLAS inside .cpp): what a controller links
-#   workspan_sparse      tps/sparse/             + CHOLMOD (SuiteSparse): the Wendland fit
+#   workspan_sparse      tps/sparse/             the Wendland fit (CHOLMOD in a plugin loaded
+#                                                on first use)
 #   workspan_io          io/                     + assimp, CGAL PLY, PCL io: point and mesh files
 #   workspan_geometry    boundary/ landmarks/    + CGAL, Qhull: hulls, alpha shapes, rays
 #   workspan_preprocess  preprocess/             down-sampling, outlier removal (PCL's filters
@@ -17,7 +18,22 @@ target_compile_definitions(workspan_core PRIVATE WORKSPAN_VERSION="${PROJECT_VER
 
 workspan_module(workspan_sparse DIRS tps/sparse
   PUBLIC_DEPS workspan_core
-  PRIVATE_DEPS workspan_cholmod)
+  PRIVATE_DEPS ${CMAKE_DL_LIBS})
+# CHOLMOD as a plugin that tps/sparse/wendland_system.cpp loads with dlopen on the first
+# Wendland solve, so that CHOLMOD, LAPACK, BLAS, METIS and the Fortran run-time are not bound
+# by every run of the program (bench/README.md, "Command line").
+if(TARGET workspan_sparse)
+  add_library(workspan_cholmod_solver MODULE
+              ${PROJECT_SOURCE_DIR}/lib/tps/sparse/cholmod_plugin/cholmod_solver.cpp)
+  target_include_directories(workspan_cholmod_solver PRIVATE ${PROJECT_SOURCE_DIR}/lib)
+  target_link_libraries(workspan_cholmod_solver PRIVATE workspan_cholmod Eigen3::Eigen
+                                                        workspan_warnings)
+  set_target_properties(workspan_cholmod_solver PROPERTIES LIBRARY_OUTPUT_DIRECTORY
+                                                           ${PROJECT_BINARY_DIR}/bin)
+  target_compile_definitions(workspan_sparse PRIVATE
+    WORKSPAN_CHOLMOD_PLUGIN_PATH="$<TARGET_FILE:workspan_cholmod_solver>")
+  add_dependencies(workspan_sparse workspan_cholmod_solver)
+endif()
 
 workspan_module(workspan_io DIRS io
   PUBLIC_DEPS workspan_core

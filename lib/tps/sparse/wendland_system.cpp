@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "tps/sparse/wendland_system.h"
 
-#include <Eigen/CholmodSupport>
 #include <Eigen/Dense>
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <new>
 #include <sstream>
 #include <string>
@@ -13,27 +13,25 @@
 
 #include "common/error.h"
 #include "common/format.h"
+#include "common/plugin.h"
 #include "tps/kernel.h"
+#include "tps/sparse/cholmod_plugin/cholmod_solver.h"
 #include "tps/sparse/neighbour_grid.h"
 
 namespace workspan {
 namespace {
 
-// K + lambda I, lower triangle, in CHOLMOD's index type (SuiteSparse_long, so that CHOLMOD's
-// cholmod_l_* routines take it as it is).
-using SparseK = Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long>;
-
-// Eigen's wrapper of CHOLMOD's Cholesky factorisation (Eigen/CholmodSupport), quiet (errors
-// are read from the status, never printed), with the factor exposed for what Eigen does not
-// report: the column at which a factorisation failed and the reciprocal condition estimate.
+// The sparse Cholesky factorisation of K + lambda I: CHOLMOD through Eigen's wrapper
+// (Eigen/CholmodSupport), in a plugin loaded on first use (tps/sparse/cholmod_plugin/), so that
+// the program binds CHOLMOD and what it brings only when a Wendland system is solved.
 //
-// CholmodDecomposition in its default mode leaves the choice between a simplicial and a
-// supernodal factor to CHOLMOD (supernodal = CHOLMOD_AUTO, final_asis = 1), exactly as the
-// hand-made RAII wrapper this replaces did (cholmod_l_start's defaults), so every fit keeps
-// its bits. CholmodSupernodalLLT, tried first, always factors supernodally and so changes the
-// last bits of the small fits, where CHOLMOD picks the simplicial factor (12 of 20 reference
-// fits of 7 to 400 pairs by `workspan tps fit --kernel wendland` changed in the 16th digit);
-// and it is no faster.
+// The wrapper is CholmodDecomposition in its default mode: it leaves the choice between a
+// simplicial and a supernodal factor to CHOLMOD (supernodal = CHOLMOD_AUTO, final_asis = 1),
+// exactly as the hand-made RAII wrapper it replaced did (cholmod_l_start's defaults), so every
+// fit keeps its bits. CholmodSupernodalLLT, tried first, always factors supernodally and so
+// changes the last bits of the small fits, where CHOLMOD picks the simplicial factor (12 of 20
+// reference fits of 7 to 400 pairs by `workspan tps fit --kernel wendland` changed in the 16th
+// digit); and it is no faster.
 // Measured on the benchmark's sparse case (bench/spline: boundary_landmarks(n, 7), a support
 // of ~40 neighbours), n = 20000, the three builds alternating in one run, 10 times each, on 2
 // shared cores (load ~3), seconds of fit_wendland_sparse, min / median / max:
@@ -45,14 +43,50 @@ using SparseK = Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long>;
 //     $v/bin/workspan_bench_spline --child-wendland 20000; done; done
 // (ref, sn, auto: builds of b803359, of this file with CholmodSupernodalLLT, of this file).
 // The factorisation is the same CHOLMOD call either way; the wrapper is the simpler one.
-class WendlandCholesky : public Eigen::CholmodDecomposition<SparseK, Eigen::Lower> {
+const WorkspanCholmodApi& cholmod_api() {
+  static const WorkspanCholmodApi* api = []() -> const WorkspanCholmodApi* {
+    std::string errors;
+    if (void* f = find_plugin_symbol(WORKSPAN_CHOLMOD_PLUGIN_NAME, WORKSPAN_CHOLMOD_PLUGIN_PATH,
+                                     "workspan_cholmod_api",
+                                     reinterpret_cast<const void*>(&cholmod_api), errors))
+      return reinterpret_cast<WorkspanCholmodApiFn>(f)();
+    throw ComputeError("cannot solve the Wendland system: the plugin " WORKSPAN_CHOLMOD_PLUGIN_NAME
+                       " did not load (" +
+                       errors + "); rebuild workspan or use a dense kernel");
+  }();
+  return *api;
+}
+
+/// One matrix and its factor in the plugin, freed with the object.
+class SparseCholesky {
  public:
-  WendlandCholesky() {
-    cholmod().print = 0;
-    cholmod().error_handler = nullptr;
-    cholmod().quick_return_if_not_posdef = 1;
+  SparseCholesky(std::int64_t n, std::int64_t nonzeros)
+      : api_(cholmod_api()), h_(api_.create(n, nonzeros)), n_(n) {
+    if (!h_) throw ComputeError("out of memory allocating the Wendland matrix K");
   }
-  cholmod_factor* factor() { return m_cholmodFactor; }
+  SparseCholesky(const SparseCholesky&) = delete;
+  SparseCholesky& operator=(const SparseCholesky&) = delete;
+  ~SparseCholesky() { api_.destroy(h_); }
+  std::int64_t* colptr() { return api_.colptr(h_); }
+  std::int64_t* rowind() { return api_.rowind(h_); }
+  double* values() { return api_.values(h_); }
+  int analyse(double* factor_nonzeros) { return api_.analyse(h_, factor_nonzeros); }
+  int factorize(std::int64_t* failed_row, int* status) {
+    return api_.factorize(h_, failed_row, status);
+  }
+  double rcond() { return api_.rcond(h_); }
+  /// X = (K + lambda I)^-1 B for a dense #n by k block B.
+  Eigen::MatrixXd solve(const Eigen::MatrixXd& B) {
+    Eigen::MatrixXd X(B.rows(), B.cols());
+    if (B.rows() != n_ || api_.solve(h_, B.cols(), B.data(), X.data()) != 0)
+      throw ComputeError("CHOLMOD could not solve the Wendland system (out of memory?)");
+    return X;
+  }
+
+ private:
+  const WorkspanCholmodApi& api_;
+  WorkspanCholmod* h_;
+  std::int64_t n_;
 };
 
 void check_inputs(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& target, double support,
@@ -130,7 +164,7 @@ WendlandSystemSolution solve_wendland_system(const Eigen::MatrixX3d& source,
 
   // Lower triangle of K + lambda I in compressed columns, two passes (count, fill), entries
   // of each column in increasing row order. Column j holds rows i >= j with ||s_i - s_j|| < R.
-  std::vector<SuiteSparse_long> col_count(static_cast<std::size_t>(n), 0);
+  std::vector<std::int64_t> col_count(static_cast<std::size_t>(n), 0);
   std::vector<Eigen::Index> first_duplicate;  // pairs (i, j), i > j, of coincident sources
   for (Eigen::Index j = 0; j < n; ++j) {
     grid.for_each_within(source.row(j).transpose(), R, [&](Eigen::Index k, double d2) {
@@ -148,20 +182,15 @@ WendlandSystemSolution solve_wendland_system(const Eigen::MatrixX3d& source,
                                     : " with different targets: drop one or pass --lambda > 0") +
                        "; with lambda = 0 the system is singular");
   }
-  SuiteSparse_long nnz = 0;
+  std::int64_t nnz = 0;
   for (const auto c : col_count) nnz += c;
-  SparseK A(n, n);
-  try {
-    A.resizeNonZeros(static_cast<Eigen::Index>(nnz));
-  } catch (const std::bad_alloc&) {
-    throw ComputeError("out of memory allocating the Wendland matrix K");
-  }
-  SuiteSparse_long* Ap = A.outerIndexPtr();
-  SuiteSparse_long* Ai = A.innerIndexPtr();
-  double* Ax = A.valuePtr();
+  SparseCholesky chol(n, nnz);
+  std::int64_t* Ap = chol.colptr();
+  std::int64_t* Ai = chol.rowind();
+  double* Ax = chol.values();
   Ap[0] = 0;
   for (Eigen::Index j = 0; j < n; ++j) Ap[j + 1] = Ap[j] + col_count[j];
-  std::vector<std::pair<SuiteSparse_long, double>> column;
+  std::vector<std::pair<std::int64_t, double>> column;
   for (Eigen::Index j = 0; j < n; ++j) {
     column.clear();
     grid.for_each_within(source.row(j).transpose(), R, [&](Eigen::Index k, double d2) {
@@ -171,7 +200,7 @@ WendlandSystemSolution solve_wendland_system(const Eigen::MatrixX3d& source,
           i, kernel_value(Kernel::Wendland, std::sqrt(d2), R) + (i == j ? lambda : 0.0));
     });
     std::sort(column.begin(), column.end());
-    SuiteSparse_long p = Ap[j];
+    std::int64_t p = Ap[j];
     for (const auto& [i, v] : column) {
       Ai[p] = i;
       Ax[p++] = v;
@@ -179,41 +208,32 @@ WendlandSystemSolution solve_wendland_system(const Eigen::MatrixX3d& source,
   }
 
   // Symbolic analysis gives nnz(L) before the numeric factor is allocated.
-  WendlandCholesky chol;
-  chol.analyzePattern(A);
-  if (!chol.factor()) {
+  double factor_nonzeros = 0.0;
+  if (chol.analyse(&factor_nonzeros) != 0) {
     throw ComputeError("CHOLMOD could not analyse the Wendland matrix (out of memory?)");
   }
-  const double factor_bytes = 8.0 * 1.2 * chol.cholmod().lnz;  // values, plus supernodal padding
+  const double factor_bytes = 8.0 * 1.2 * factor_nonzeros;  // values, plus supernodal padding
   if (16.0 * nnz + factor_bytes > limits.max_bytes) {
     throw ComputeError("the Cholesky factor of the Wendland matrix would need ~" +
                        format_g(factor_bytes / 1e9) + " GB (limit " +
                        format_g(limits.max_bytes / 1e9) + " GB): use a smaller --support than " +
                        format_g(R) + " m");
   }
-  chol.factorize(A);
-  if (chol.cholmod().status == CHOLMOD_NOT_POSDEF) {
-    const auto minor = static_cast<std::size_t>(chol.factor()->minor);
-    const auto* perm = static_cast<const SuiteSparse_long*>(chol.factor()->Perm);
-    const std::string row =
-        (perm && minor < static_cast<std::size_t>(n)) ? std::to_string(perm[minor] + 1) : "?";
+  std::int64_t failed_row = -1;
+  int status = 0;
+  const int factored = chol.factorize(&failed_row, &status);
+  if (factored == 1) {
+    const std::string row = failed_row >= 0 ? std::to_string(failed_row + 1) : "?";
     throw ComputeError("the Wendland system is not positive definite at source row " + row +
                        " (near-duplicate landmarks?): drop duplicates or pass --lambda > 0, e.g. " +
                        format_g(1e-8));
   }
-  if (chol.cholmod().status < CHOLMOD_OK) {
+  if (factored != 0) {
     throw ComputeError("CHOLMOD failed to factor the Wendland matrix (status " +
-                       std::to_string(chol.cholmod().status) + ", out of memory?)");
+                       std::to_string(status) + ", out of memory?)");
   }
-  const double rcond = cholmod_l_rcond(chol.factor(), &chol.cholmod());
-  // X = (K + lambda I)^-1 B for a dense #n by k block B.
-  const auto solve = [&chol](const auto& B) {
-    Eigen::MatrixXd X = chol.solve(B);
-    if (chol.info() != Eigen::Success) {
-      throw ComputeError("CHOLMOD could not solve the Wendland system (out of memory?)");
-    }
-    return X;
-  };
+  const double rcond = chol.rcond();
+  const auto solve = [&chol](const Eigen::MatrixXd& B) { return chol.solve(B); };
 
   // P in centred, scaled coordinates: its columns then have comparable size and the 4 by 4
   // Schur complement stays well conditioned wherever the workspace sits.
@@ -227,8 +247,8 @@ WendlandSystemSolution solve_wendland_system(const Eigen::MatrixX3d& source,
   const auto multiply = [&](const Eigen::MatrixX3d& x) {
     Eigen::MatrixX3d y = Eigen::MatrixX3d::Zero(n, 3);
     for (Eigen::Index j = 0; j < n; ++j) {
-      for (SuiteSparse_long p = Ap[j]; p < Ap[j + 1]; ++p) {
-        const SuiteSparse_long i = Ai[p];
+      for (std::int64_t p = Ap[j]; p < Ap[j + 1]; ++p) {
+        const std::int64_t i = Ai[p];
         y.row(i) += Ax[p] * x.row(j);
         if (i != j) y.row(j) += Ax[p] * x.row(i);
       }
@@ -275,7 +295,7 @@ WendlandSystemSolution solve_wendland_system(const Eigen::MatrixX3d& source,
   out.bending_energy = (w.transpose() * Kw).trace();
   out.rcond = rcond;
   out.nonzeros = static_cast<std::size_t>(nnz);
-  out.factor_nonzeros = chol.cholmod().lnz;
+  out.factor_nonzeros = factor_nonzeros;
   return out;
 }
 
