@@ -73,13 +73,6 @@ bool parse_finite_double(std::string_view field, double& out) {
   return ec == std::errc() && ptr == end && std::isfinite(out);
 }
 
-std::string format_double(double v) {
-  char buffer[32];
-  const auto [ptr, ec] = std::to_chars(buffer, buffer + sizeof buffer, v);
-  (void)ec;  // 32 characters always hold the shortest form of a double
-  return std::string(buffer, ptr);
-}
-
 CsvTable read_csv(const std::filesystem::path& path, const std::vector<std::string>& required) {
   const std::string text = read_input_file(path, "CSV file");
   const std::string where = path.string();
@@ -183,15 +176,12 @@ void write_csv(const std::filesystem::path& path, const std::vector<std::string>
   std::string& text = w.text;
   for (std::size_t j = 0; j < columns.size(); ++j) text += (j ? "," : "") + columns[j];
   text += '\n';
-  // Each number straight into the text with std::to_chars, the shortest form format_double
-  // writes, without a string per number (most of them are longer than the small-string buffer).
-  char number[32];
+  // Each number straight into the text, the shortest form format_double writes, without a
+  // string per number (most of them are longer than the small-string buffer).
   for (Eigen::Index i = 0; i < values.rows(); ++i) {
     for (Eigen::Index j = 0; j < values.cols(); ++j) {
       if (j) text += ',';
-      const auto [end, ec] = std::to_chars(number, number + sizeof number, values(i, j));
-      (void)ec;  // 32 characters always hold the shortest form of a double
-      text.append(number, end);
+      append_double(text, values(i, j));
     }
     text += '\n';
     w.row_done();

@@ -13,6 +13,8 @@
 #include <string_view>
 #include <vector>
 
+#include "common/format.h"  // format_double: the shortest exact form, as CSV files hold it
+
 namespace workspan {
 
 /// Most columns a CSV header may name (a limit against runaway input).
@@ -47,9 +49,6 @@ Eigen::MatrixX3d read_csv_points(const std::filesystem::path& path);
 /// Write #P by 3 positions as a CSV point file with the header x,y,z.
 void write_csv_points(const std::filesystem::path& path,
                       const Eigen::Ref<const Eigen::MatrixX3d>& P);
-
-/// Shortest decimal text that reads back to exactly `v` (std::to_chars).
-std::string format_double(double v);
 
 /// Parse a whole field as a finite double (surrounding blanks allowed). Returns false on
 /// anything else: empty, trailing characters, nan, inf, out of range.
