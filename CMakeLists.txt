@@ -47,6 +47,5 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/examples/CMakeLists.txt)
   add_subdirectory(examples)
 endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/experiments/CMakeLists.txt)
-  add_subdirectory(experiments)
-endif()
+# The experiments that `workspan reproduce` runs, linked into the workspan executable.
+add_subdirectory(experiments)

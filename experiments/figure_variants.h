@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "cli/experiment.h"
+#include "common/format.h"
 #include "common/output.h"
 #include "io/mesh_io.h"
 #include "pipeline/pipeline.h"
@@ -47,7 +47,7 @@ inline void stage_line_set(OutputTransaction& tx, const std::filesystem::path& p
 /// A fraction as a percentage, exactly 0 as "0" (so that a tiny fraction is not read as none).
 inline std::string percent(double f) {
   if (f == 0.0) return "0";
-  return cli::fixed(100 * f, 100 * f < 0.1 ? 3 : 1) + " %";
+  return format_fixed(100 * f, 100 * f < 0.1 ? 3 : 1) + " %";
 }
 
 }  // namespace workspan::experiments

@@ -8,7 +8,8 @@
 #   workspan_demo        demo/                   simulated demonstrations and object workspaces
 #   workspan_pipeline    pipeline/               the stages chained: demonstrations -> mapping
 #                                                (`workspan map`), presets, reports, export
-#   workspan             cli/                    the command line, links all of the above
+#   workspan             cli/                    the command line, links all of the above and
+#                                                the experiments (experiments/CMakeLists.txt)
 # nlohmann_json is header-only and used inside .cpp files only.
 workspan_module(workspan_core DIRS common tps mapping
   PUBLIC_DEPS Eigen3::Eigen Threads::Threads

@@ -10,10 +10,10 @@
 #include <map>
 #include <sstream>
 
-#include "cli/experiment.h"
 #include "common/csv.h"
 #include "common/mesh.h"
 #include "common/output.h"
+#include "experiments/experiment.h"
 #include "io/mesh_io.h"
 #include "io/points.h"
 #include "tps/spline.h"
@@ -144,7 +144,7 @@ void run(const std::filesystem::path& out_dir) {
   tx.commit();
 }
 
-const cli::ExperimentRegistration registration{
+const ExperimentRegistration registration{
     {"fig2_sphere", "Figure 2: unit sphere, top landmark to (0,0,0) and (0,0,3), both kernels",
      &run}};
 

@@ -19,12 +19,13 @@
 #include <string>
 #include <vector>
 
-#include "cli/experiment.h"
 #include "common/csv.h"
 #include "common/error.h"
+#include "common/format.h"
 #include "common/output.h"
 #include "demo/simulate.h"
-#include "figure_variants.h"
+#include "experiments/experiment.h"
+#include "experiments/figure_variants.h"
 #include "io/mesh_io.h"
 #include "io/points.h"
 #include "landmarks/landmarks.h"
@@ -36,9 +37,6 @@ namespace workspan::experiments {
 namespace {
 
 namespace fs = std::filesystem;
-using cli::fixed;
-using cli::sci;
-
 struct Scenario {
   std::string label;   ///< for the table
   std::string folder;  ///< under the output folder
@@ -56,7 +54,7 @@ const std::vector<Scenario>& scenarios() {
 
 /// "-" for a value a model does not have (a condition number without a linear system).
 std::string sci_or_dash(double v) {
-  return std::isfinite(v) ? sci(v) : "–";
+  return std::isfinite(v) ? format_sci(v) : "–";
 }
 
 constexpr std::uint64_t kMasterSeed = 1;
@@ -193,13 +191,14 @@ void run_fig5(const fs::path& out_dir) {
           << format_double(q.hausdorff) << "," << format_double(r.fit_seconds) << "\n";
       rows << "| " << sc.label << " | " << preset << " | " << model << " | " << r.master.kept
            << " / " << r.slave.kept << " | " << vm << " / " << vs << " | "
-           << fixed(1000 * r.master.measures.volume, 3) << " / "
-           << fixed(1000 * r.slave.measures.volume, 3) << " / " << fixed(1000 * r.mapped_volume, 3)
-           << " | " << r.pairs << " | " << sci(r.max_residual) << " | " << sci_or_dash(r.condition)
-           << " | " << sci_or_dash(r.bending_energy) << " | " << fixed(100 * r.boundary_inside, 1)
-           << " % / " << fixed(100 * r.samples_inside, 1) << " % | "
-           << fixed(1000 * r.max_outside, 1) << " | " << fixed(q.volume_ratio, 3) << " | "
-           << fixed(1000 * q.hausdorff, 1) << " | " << percent(r.folded) << " / "
+           << format_fixed(1000 * r.master.measures.volume, 3) << " / "
+           << format_fixed(1000 * r.slave.measures.volume, 3) << " / "
+           << format_fixed(1000 * r.mapped_volume, 3) << " | " << r.pairs << " | "
+           << format_sci(r.max_residual) << " | " << sci_or_dash(r.condition) << " | "
+           << sci_or_dash(r.bending_energy) << " | " << format_fixed(100 * r.boundary_inside, 1)
+           << " % / " << format_fixed(100 * r.samples_inside, 1) << " % | "
+           << format_fixed(1000 * r.max_outside, 1) << " | " << format_fixed(q.volume_ratio, 3)
+           << " | " << format_fixed(1000 * q.hausdorff, 1) << " | " << percent(r.folded) << " / "
            << percent(q.grid.fraction) << " |\n";
     }
   }
@@ -251,7 +250,7 @@ void run_fig5(const fs::path& out_dir) {
   for (auto& f : folders) f->keep();
 }
 
-const cli::ExperimentRegistration registration{
+const ExperimentRegistration registration{
     {"fig5_pipeline",
      "Figure 5: demonstrations, boundaries, normalised boundaries and landmark lines, pairs "
      "and g(master boundary) per scenario, preset and mapping model",

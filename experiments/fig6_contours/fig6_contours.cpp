@@ -32,12 +32,13 @@
 #include <vector>
 
 #include "boundary/boundary.h"
-#include "cli/experiment.h"
 #include "common/csv.h"
 #include "common/error.h"
+#include "common/format.h"
 #include "common/output.h"
 #include "demo/simulate.h"
-#include "figure_variants.h"
+#include "experiments/experiment.h"
+#include "experiments/figure_variants.h"
 #include "io/mesh_io.h"
 #include "landmarks/normalisation.h"
 #include "landmarks/ray_cast.h"
@@ -50,9 +51,6 @@ namespace workspan::experiments {
 namespace {
 
 namespace fs = std::filesystem;
-using cli::fixed;
-using cli::sci;
-
 struct Scenario {
   std::string label;
   std::string folder;
@@ -166,7 +164,7 @@ std::string fold_behaviour(const InversePath& p) {
   }
   if (stalled > 0) {
     parts.push_back(std::to_string(stalled) + " stalled at a local minimum of |g - y| (up to " +
-                    fixed(1000 * worst_failed, 1) + " mm)");
+                    format_fixed(1000 * worst_failed, 1) + " mm)");
   }
   if (out_of_iterations > 0) {
     parts.push_back(std::to_string(out_of_iterations) + " ran out of iterations");
@@ -266,13 +264,13 @@ void run_fig6(const fs::path& out_dir) {
      << " of the object's height), pulled back through g by the inverse (`invert_path`, "
         "mapping/inverse.h: damped Newton, each point started from the previous solution, "
         "converged when |g(x) - y| <= "
-     << sci(inverse_options.tolerance, 0)
+     << format_sci(inverse_options.tolerance, 0)
      << " m) to the master path the patient would have to move, for every mapping model: the "
         "paper preset (its thin plate spline) and the recommended preset with each model ("
      << variant_names
      << "; every map kept where it folds, `allow_folds`). Two loops per height: *object wall*, "
         "at "
-     << fixed(100 * kWallFraction, 0)
+     << format_fixed(100 * kWallFraction, 0)
      << " % of the way from the object's axis to the wall of the slave truth (the contour the "
         "paper's user traced), and *slave boundary*, at the same fraction of the way to the "
         "variant's computed slave boundary (inside what g was fitted to reach: a demonstration "
@@ -372,16 +370,18 @@ void run_fig6(const fs::path& out_dir) {
               << format_double(slave_length) << "," << format_double(master_length) << ","
               << format_double(in_slave / n) << "," << format_double(in_master / n) << ","
               << format_double(outside) << "\n";
-          const std::string inside_text =
-              in_master == Y.rows() ? "yes"
-                                    : "no: " + fixed(100 * in_master / n, 1) + " % in, up to " +
-                                          fixed(1000 * outside, 1) + " mm out";
-          md << "| " << sc.label << " | " << fixed(1000 * z, 1) << " | " << fam.label << " | "
-             << preset << " | " << model << " | " << path.converged << " / " << Y.rows() << " | "
-             << sci(path.max_residual) << " | " << path.max_iterations << " | "
+          const std::string inside_text = in_master == Y.rows()
+                                              ? "yes"
+                                              : "no: " + format_fixed(100 * in_master / n, 1) +
+                                                    " % in, up to " +
+                                                    format_fixed(1000 * outside, 1) + " mm out";
+          md << "| " << sc.label << " | " << format_fixed(1000 * z, 1) << " | " << fam.label
+             << " | " << preset << " | " << model << " | " << path.converged << " / " << Y.rows()
+             << " | " << format_sci(path.max_residual) << " | " << path.max_iterations << " | "
              << percent(q.samples.fraction) << " / " << percent(q.grid.fraction) << " | "
-             << fixed(1000 * slave_length, 0) << " / " << fixed(1000 * master_length, 0) << " | "
-             << fixed(100 * in_slave / n, 1) << " % | " << inside_text << " | "
+             << format_fixed(1000 * slave_length, 0) << " / "
+             << format_fixed(1000 * master_length, 0) << " | "
+             << format_fixed(100 * in_slave / n, 1) << " % | " << inside_text << " | "
              << fold_behaviour(path) << " |\n";
         }
       }
@@ -422,11 +422,12 @@ void run_fig6(const fs::path& out_dir) {
              << "): in the horizontal plane through the centroid of the convex hull of the master "
                 "demonstration, "
              << kLineOffsets << " lines along x and " << kLineOffsets
-             << " along y, offset from the centroid by -" << fixed(kLineReach, 1) << " .. "
-             << fixed(kLineReach, 1)
+             << " along y, offset from the centroid by -" << format_fixed(kLineReach, 1) << " .. "
+             << format_fixed(kLineReach, 1)
              << " of the hull's reach on that side (*offset*: signed, mm, and as that fraction of "
                 "the reach), each clipped to the hull less "
-             << fixed(100 * kLineEndInset, 0) << " % at each end and sampled at " << kLinePoints
+             << format_fixed(100 * kLineEndInset, 0) << " % at each end and sampled at "
+             << kLinePoints
              << " points; the same lines for every variant. *deviation*: largest distance of "
                 "g(line) from the chord joining its mapped ends, over the chord's length (0 for "
                 "a line that stays straight); *middle half*: the same for the middle half of the "
@@ -440,7 +441,7 @@ void run_fig6(const fs::path& out_dir) {
     const auto cells = [&](const std::vector<std::vector<double>>& v, std::size_t i, int digits) {
       std::string c;
       for (std::size_t p = 0; p < v.size(); ++p)
-        c += (p ? " / " : "") + fixed(100 * v[p][i], digits) + " %";
+        c += (p ? " / " : "") + format_fixed(100 * v[p][i], digits) + " %";
       return c;
     };
     for (Eigen::Index l = 0; l < lines; ++l) {
@@ -453,14 +454,14 @@ void run_fig6(const fs::path& out_dir) {
                   << "," << format_double(middle[p][i]) << ","
                   << format_double(inside_fraction[p][i]) << "\n";
       }
-      lines_md << "| along " << L.direction[i] << " | " << fixed(1000 * L.offset[i], 1) << " | "
-               << fixed(L.fraction[i], 1) << " | " << fixed(1000 * L.length[i], 1) << " | "
-               << cells(deviation, i, 2) << " | " << cells(middle, i, 2) << " | "
-               << cells(inside_fraction, i, 0) << " |\n";
+      lines_md << "| along " << L.direction[i] << " | " << format_fixed(1000 * L.offset[i], 1)
+               << " | " << format_fixed(L.fraction[i], 1) << " | "
+               << format_fixed(1000 * L.length[i], 1) << " | " << cells(deviation, i, 2) << " | "
+               << cells(middle, i, 2) << " | " << cells(inside_fraction, i, 0) << " |\n";
     }
     // The paper's claim as numbers: central lines against the outer ones.
-    lines_md << "\nMean over the lines with |offset / reach| <= " << fixed(kInnerLines, 1)
-             << " against those with >= " << fixed(kOuterLines, 1)
+    lines_md << "\nMean over the lines with |offset / reach| <= " << format_fixed(kInnerLines, 1)
+             << " against those with >= " << format_fixed(kOuterLines, 1)
              << ", of the deviation and of the middle half's:";
     for (std::size_t p = 0; p < variant_list.size(); ++p) {
       double inner = 0.0, outer = 0.0, inner_mid = 0.0, outer_mid = 0.0;
@@ -479,10 +480,10 @@ void run_fig6(const fs::path& out_dir) {
         }
       }
       lines_md << (p ? "; " : " ") << "`" << variant_list[p].name() << "` "
-               << fixed(100 * inner / n_inner, 2) << " % against "
-               << fixed(100 * outer / n_outer, 2) << " % (middle half "
-               << fixed(100 * inner_mid / n_inner, 2) << " % against "
-               << fixed(100 * outer_mid / n_outer, 2) << " %)";
+               << format_fixed(100 * inner / n_inner, 2) << " % against "
+               << format_fixed(100 * outer / n_outer, 2) << " % (middle half "
+               << format_fixed(100 * inner_mid / n_inner, 2) << " % against "
+               << format_fixed(100 * outer_mid / n_outer, 2) << " %)";
     }
     lines_md << ".\n";
   }
@@ -501,7 +502,7 @@ void run_fig6(const fs::path& out_dir) {
   for (auto& f : folders) f->keep();
 }
 
-const cli::ExperimentRegistration registration{
+const ExperimentRegistration registration{
     {"fig6_contours",
      "Figure 6: object contours pulled back through the inverse of g, and straight master lines "
      "mapped forward (scenario 3), per preset and mapping model",

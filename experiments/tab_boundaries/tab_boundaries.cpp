@@ -16,12 +16,13 @@
 #include "boundary/boundary.h"
 #include "boundary/measures.h"
 #include "boundary/shapes.h"
-#include "cli/experiment.h"
 #include "common/csv.h"
+#include "common/format.h"
 #include "common/output.h"
+#include "experiments/experiment.h"
 #include "io/mesh_io.h"
 
-namespace workspan::cli {
+namespace workspan::experiments {
 namespace {
 
 struct Row {
@@ -62,7 +63,7 @@ void run_tab_boundaries(const std::filesystem::path& out_dir) {
   std::ostringstream md;
   md << "Boundaries of a C-shaped workspace (analytic 270-degree ring sector, radii 0.06-0.12 m, "
         "height 0.15 m, true volume "
-     << fixed(true_volume * 1e6, 1) << " cm^3), " << samples
+     << format_fixed(true_volume * 1e6, 1) << " cm^3), " << samples
      << " samples (as many as 45 s at 1 kHz) uniform in the volume (seed 2026). Errors against the "
         "exact "
         "shape; Hausdorff distance is symmetric (vertices + 20000 area samples per mesh); IoU by "
@@ -81,25 +82,27 @@ void run_tab_boundaries(const std::filesystem::path& out_dir) {
     std::string params;
     switch (b.method) {
       case BoundaryMethod::Slices:
-        params = "H = " + fixed(b.slice_thickness * 1000.0, 2) + " mm, " + std::to_string(b.bands) +
-                 " bands, " + std::to_string(b.skipped.size()) + " skipped";
+        params = "H = " + format_fixed(b.slice_thickness * 1000.0, 2) + " mm, " +
+                 std::to_string(b.bands) + " bands, " + std::to_string(b.skipped.size()) +
+                 " skipped";
         break;
       case BoundaryMethod::Convex:
         params = hull_engine_name(b.hull);
         break;
       case BoundaryMethod::AlphaShape:
-        params = "alpha = " + fixed(b.alpha * 1e6, 1) + " mm^2 (" +
-                 fixed(b.alpha / b.optimal_alpha, 1) + " x optimal)";
+        params = "alpha = " + format_fixed(b.alpha * 1e6, 1) + " mm^2 (" +
+                 format_fixed(b.alpha / b.optimal_alpha, 1) + " x optimal)";
         break;
       case BoundaryMethod::AlphaWrap:
-        params = "alpha = " + fixed(b.alpha * 1000.0, 1) +
-                 " mm, offset = " + fixed(b.offset * 1000.0, 2) + " mm";
+        params = "alpha = " + format_fixed(b.alpha * 1000.0, 1) +
+                 " mm, offset = " + format_fixed(b.offset * 1000.0, 2) + " mm";
         break;
     }
-    md << "| " << r.label << " | " << params << " | " << fixed(v * 1e6, 1) << " | "
-       << (err >= 0 ? "+" : "") << fixed(err * 100.0, 1) << " % | " << fixed(h * 1000.0, 1) << " | "
-       << fixed(iou.iou, 3) << (iou.used == IouMethod::Grid ? " (grid)" : "") << " | "
-       << fixed(in * 100.0, 1) << " % | " << fixed(b.seconds * 1000.0, 1) << " |\n";
+    md << "| " << r.label << " | " << params << " | " << format_fixed(v * 1e6, 1) << " | "
+       << (err >= 0 ? "+" : "") << format_fixed(err * 100.0, 1) << " % | "
+       << format_fixed(h * 1000.0, 1) << " | " << format_fixed(iou.iou, 3)
+       << (iou.used == IouMethod::Grid ? " (grid)" : "") << " | " << format_fixed(in * 100.0, 1)
+       << " % | " << format_fixed(b.seconds * 1000.0, 1) << " |\n";
     table.push_back({static_cast<double>(k), v, err, h, iou.iou,
                      iou.used == IouMethod::Corefine ? 1.0 : 0.0, in, b.seconds,
                      static_cast<double>(b.mesh.V.rows()), static_cast<double>(b.mesh.F.rows())});
@@ -131,4 +134,4 @@ const ExperimentRegistration registration{
      &run_tab_boundaries}};
 
 }  // namespace
-}  // namespace workspan::cli
+}  // namespace workspan::experiments

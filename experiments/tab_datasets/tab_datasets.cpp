@@ -7,12 +7,13 @@
 
 #include "boundary/boundary.h"
 #include "boundary/measures.h"
-#include "cli/experiment.h"
 #include "common/csv.h"
+#include "common/format.h"
 #include "common/output.h"
 #include "demo/simulate.h"
+#include "experiments/experiment.h"
 
-namespace workspan::cli {
+namespace workspan::experiments {
 namespace {
 
 struct Dataset {
@@ -77,16 +78,17 @@ void run(const std::filesystem::path& out_dir) {
         hi.y(), lo.z(), hi.z(), truth.volume * 1e3, truth_hull / truth.volume,
         demo_hull / truth.volume;
     md << "| " << d.file << " | " << d.scenario << " | " << d.seed << " | " << demo.positions.rows()
-       << " | " << outliers << " | " << fixed(lo.x() * 1e3, 1) << " .. " << fixed(hi.x() * 1e3, 1)
-       << " | " << fixed(lo.y() * 1e3, 1) << " .. " << fixed(hi.y() * 1e3, 1) << " | "
-       << fixed(lo.z() * 1e3, 1) << " .. " << fixed(hi.z() * 1e3, 1) << " | "
-       << fixed(truth.volume * 1e3, 3) << " | " << truth.method;
+       << " | " << outliers << " | " << format_fixed(lo.x() * 1e3, 1) << " .. "
+       << format_fixed(hi.x() * 1e3, 1) << " | " << format_fixed(lo.y() * 1e3, 1) << " .. "
+       << format_fixed(hi.y() * 1e3, 1) << " | " << format_fixed(lo.z() * 1e3, 1) << " .. "
+       << format_fixed(hi.z() * 1e3, 1) << " | " << format_fixed(truth.volume * 1e3, 3) << " | "
+       << truth.method;
     if (truth.alpha > 0.0) {
-      md << " (" << truth.joint_samples << " postures, alpha " << fixed(truth.alpha * 1e3, 1)
-         << " mm, offset " << fixed(truth.offset * 1e3, 2) << " mm)";
+      md << " (" << truth.joint_samples << " postures, alpha " << format_fixed(truth.alpha * 1e3, 1)
+         << " mm, offset " << format_fixed(truth.offset * 1e3, 2) << " mm)";
     }
-    md << " | " << fixed(truth_hull / truth.volume, 3) << " | "
-       << fixed(demo_hull / truth.volume, 3) << " |\n";
+    md << " | " << format_fixed(truth_hull / truth.volume, 3) << " | "
+       << format_fixed(demo_hull / truth.volume, 3) << " |\n";
     ++row;
   }
   std::vector<std::string> named = {"dataset"};
@@ -104,4 +106,4 @@ const ExperimentRegistration registration{
     {"tab_datasets", "the shipped datasets: samples, bounds, truth volumes, non-convexity", &run}};
 
 }  // namespace
-}  // namespace workspan::cli
+}  // namespace workspan::experiments

@@ -15,14 +15,15 @@
 #include <sstream>
 
 #include "boundary/boundary.h"
-#include "cli/experiment.h"
 #include "common/csv.h"
+#include "common/format.h"
 #include "common/output.h"
 #include "demo/simulate.h"
+#include "experiments/experiment.h"
 #include "landmarks/landmarks.h"
 #include "tps/spline.h"
 
-namespace workspan::cli {
+namespace workspan::experiments {
 namespace {
 
 struct Scenario {
@@ -117,10 +118,10 @@ void run_tab_landmarks(const std::filesystem::path& out_dir) {
             << format_double(g.condition_estimate()) << "," << sweeps << ","
             << format_double(seconds) << "\n";
         md << "| " << sc.label << " | " << bname << " | " << me.label << " | " << p.master.rows()
-           << " | " << r.merged << " | " << r.ray_set.repeats << " | " << fixed(min_sep_deg, 2)
-           << " | " << misses << " | " << multi << " | " << (moved.empty() ? "-" : moved) << " | "
-           << sci(g.bending_energy(), 3) << " | " << sci(g.condition_estimate(), 3) << " | "
-           << sweeps << " |\n";
+           << " | " << r.merged << " | " << r.ray_set.repeats << " | "
+           << format_fixed(min_sep_deg, 2) << " | " << misses << " | " << multi << " | "
+           << (moved.empty() ? "-" : moved) << " | " << format_sci(g.bending_energy(), 3) << " | "
+           << format_sci(g.condition_estimate(), 3) << " | " << sweeps << " |\n";
       }
     }
   }
@@ -135,4 +136,4 @@ const ExperimentRegistration registration{
      &run_tab_landmarks}};
 
 }  // namespace
-}  // namespace workspan::cli
+}  // namespace workspan::experiments

@@ -28,15 +28,16 @@
 #include <vector>
 
 #include "boundary/measures.h"
-#include "cli/experiment.h"
 #include "common/csv.h"
 #include "common/error.h"
+#include "common/format.h"
 #include "common/output.h"
 #include "demo/simulate.h"
+#include "experiments/experiment.h"
 #include "pipeline/pipeline.h"
 #include "pipeline/quality.h"
 
-namespace workspan::cli {
+namespace workspan::experiments {
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -243,8 +244,8 @@ std::string percent(double f, int digits = 1) {
   if (!std::isfinite(f)) return dash();
   if (f == 0.0) return "0";
   const double p = 100.0 * f;
-  if (std::abs(p) < std::pow(10.0, -digits)) return sci(p, 0) + " %";
-  return fixed(p, digits) + " %";
+  if (std::abs(p) < std::pow(10.0, -digits)) return format_sci(p, 0) + " %";
+  return format_fixed(p, digits) + " %";
 }
 
 /// Three significant digits.
@@ -257,7 +258,7 @@ std::string sig(double v) {
 }
 
 std::string fixed_or_dash(double v, int digits) {
-  return std::isfinite(v) ? fixed(v, digits) : (std::isinf(v) ? "inf" : dash());
+  return std::isfinite(v) ? format_fixed(v, digits) : (std::isinf(v) ? "inf" : dash());
 }
 
 std::string csv_number(double v) {
@@ -339,7 +340,7 @@ void write_md_row(std::ostringstream& md, const Row& r) {
      << sig(q.samples.min_det_rel) << " / " << sig(q.grid.min_det_rel) << " | "
      << sig(q.samples.p1_det_rel) << " / " << sig(q.grid.p1_det_rel) << " | "
      << sig(q.samples.anisotropy_p99) << " / " << sig(q.grid.anisotropy_p99) << " | "
-     << (std::isfinite(q.max_residual) ? sci(q.max_residual, 1) : dash()) << " | "
+     << (std::isfinite(q.max_residual) ? format_sci(q.max_residual, 1) : dash()) << " | "
      << percent(q.samples_inside) << " | " << fixed_or_dash(1000 * q.max_outside, 1) << " | "
      << fixed_or_dash(q.volume_ratio, 3) << " | " << fixed_or_dash(1000 * q.hausdorff, 1) << " | "
      << percent(q.reach) << " | " << sig(q.smoothness_p999) << " | "
@@ -484,7 +485,7 @@ void write_targets_rows(std::ostream& csv, std::ostream& md, const std::string& 
     return;
   }
   md << percent(q.samples.fraction) << " / " << percent(q.grid.fraction) << " | "
-     << sci(q.max_residual, 1) << " | " << percent(q.samples_inside) << " | "
+     << format_sci(q.max_residual, 1) << " | " << percent(q.samples_inside) << " | "
      << fixed_or_dash(1000 * q.max_outside, 2) << " | " << fixed_or_dash(q.volume_ratio, 3) << " | "
      << fixed_or_dash(1000 * q.hausdorff, 1) << " | " << sig(q.smoothness_p999) << " | "
      << fixed_or_dash(q.eval_p99_us, 2) << " / " << fixed_or_dash(q.eval_p99_in_order_us, 2)
@@ -621,7 +622,7 @@ void run_tab_map(const std::filesystem::path& out_dir) {
   std::ostringstream md;
   md << "`workspan map` (pipeline/pipeline.h) on the paper's three scenarios, the C-shaped "
         "workspace of Figure 1 (hypertonic arm) and scenario 1 with "
-     << fixed(100 * scenarios.back().outliers, 0)
+     << format_fixed(100 * scenarios.back().outliers, 0)
      << " % spikes in both demonstrations, one table per scenario. Demonstrations simulated "
         "with `demo::simulate` (master seed "
      << kMasterSeed << ", slave seed " << kSlaveSeed
@@ -690,11 +691,11 @@ void run_tab_map(const std::filesystem::path& out_dir) {
      << "The *recommended (radial, deepest)* row of each table above, then the recommended "
         "preset on more recordings (the seeds column: master / slave; the sphere has radius "
         "1 m), against the targets: no fold, residual <= "
-     << sci(t.residual, 0) << " m, inside >= " << percent(t.inside, 0)
-     << ", outside <= " << fixed(1000 * t.outside, 0) << " mm, volume >= " << t.volume
-     << ", Hausdorff <= " << fixed(1000 * t.hausdorff, 0)
+     << format_sci(t.residual, 0) << " m, inside >= " << percent(t.inside, 0)
+     << ", outside <= " << format_fixed(1000 * t.outside, 0) << " mm, volume >= " << t.volume
+     << ", Hausdorff <= " << format_fixed(1000 * t.hausdorff, 0)
      << " mm, smoothness p99.9 <= " << t.smoothness << ", eval p99 <= " << t.eval_us
-     << " us, fit <= " << fixed(1000 * t.fit_seconds, 0)
+     << " us, fit <= " << format_fixed(1000 * t.fit_seconds, 0)
      << " ms. *missed* names the targets a row misses (tab_map_targets.csv has the same "
         "rows).\n\n"
      << "| recording | seeds | folds samples / grid | residual (m) | inside | outside (mm) | "
@@ -716,4 +717,4 @@ const ExperimentRegistration registration{
      &run_tab_map}};
 
 }  // namespace
-}  // namespace workspan::cli
+}  // namespace workspan::experiments

@@ -1,46 +1,18 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // workspan reproduce: run every experiment (experiments/*) and write its tables and meshes.
+#include <algorithm>
 #include <chrono>
-#include <cstdio>
 #include <iostream>
 
 #include "cli/command.h"
-#include "cli/experiment.h"
 #include "common/error.h"
+#include "experiments/experiment.h"
 
 namespace workspan::cli {
 
 namespace {
-std::vector<Experiment>& experiment_registry() {
-  static std::vector<Experiment> experiments;
-  return experiments;
-}
-}  // namespace
 
-ExperimentRegistration::ExperimentRegistration(Experiment e) {
-  experiment_registry().push_back(std::move(e));
-}
-
-std::vector<Experiment> registered_experiments() {
-  auto sorted = experiment_registry();
-  std::sort(sorted.begin(), sorted.end(),
-            [](const auto& a, const auto& b) { return a.name < b.name; });
-  return sorted;
-}
-
-std::string fixed(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-
-std::string sci(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*e", digits, v);
-  return buf;
-}
-
-namespace {
+using experiments::Experiment;
 
 struct ReproduceOptions {
   std::string out = "results";
@@ -49,7 +21,7 @@ struct ReproduceOptions {
 };
 
 void run_reproduce(const ReproduceOptions& o) {
-  const std::vector<Experiment> all = registered_experiments();
+  const std::vector<Experiment> all = experiments::registered_experiments();
   if (o.list) {
     for (const Experiment& e : all) std::cout << e.name << "\t" << e.description << "\n";
     return;

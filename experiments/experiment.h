@@ -1,15 +1,17 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The experiments that `workspan reproduce` runs: one per figure or table of the paper or of
 // this project's comparisons. Each lives in experiments/<name>/ and registers itself with a
-// static ExperimentRegistration; it writes its CSV/Markdown tables and PLY meshes into the
-// folder it is given (through OutputTransaction, so a failed run leaves nothing half-written).
+// static ExperimentRegistration; it writes its CSV/Markdown tables and PLY meshes
+// into the folder it is given (through OutputTransaction, so a failed run leaves nothing
+// half-written). The target workspan_experiments is an object library: every object file,
+// with its registration, is linked into the workspan executable.
 #pragma once
 
 #include <filesystem>
 #include <string>
 #include <vector>
 
-namespace workspan::cli {
+namespace workspan::experiments {
 
 struct Experiment {
   std::string name;         ///< folder name under experiments/ and under the output folder
@@ -24,8 +26,4 @@ struct ExperimentRegistration {
 /// The registered experiments, sorted by name.
 std::vector<Experiment> registered_experiments();
 
-/// Table cells: `v` with `digits` decimals ("%.*f"), or in scientific notation ("%.*e").
-std::string fixed(double v, int digits);
-std::string sci(double v, int digits = 2);
-
-}  // namespace workspan::cli
+}  // namespace workspan::experiments
