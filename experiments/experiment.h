@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The experiments that `workspan reproduce` runs: one per figure or table of the paper or of
 // this project's comparisons. Each lives in experiments/<name>/ and registers itself with a
-// static ExperimentRegistration; it writes its CSV/Markdown tables and PLY meshes
+// static ExperimentRegistration; it writes its tables (experiments/table.h) and PLY meshes
 // into the folder it is given (through OutputTransaction, so a failed run leaves nothing
 // half-written). The target workspan_experiments is an object library: every object file,
 // with its registration, is linked into the workspan executable.

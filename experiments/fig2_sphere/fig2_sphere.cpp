@@ -10,10 +10,11 @@
 #include <map>
 #include <sstream>
 
-#include "common/csv.h"
+#include "common/format.h"
 #include "common/mesh.h"
 #include "common/output.h"
 #include "experiments/experiment.h"
+#include "experiments/table.h"
 #include "io/mesh_io.h"
 #include "io/points.h"
 #include "tps/spline.h"
@@ -91,11 +92,15 @@ void run(const std::filesystem::path& out_dir) {
   const Eigen::MatrixX3d section = cross_section(0.05);
 
   OutputTransaction tx;
-  struct Row {
-    std::string kernel;
-    double top_z, residual, energy, volume, top_of_surface, centre_z;
-  };
-  std::vector<Row> rows;
+  // The CSV's kernel column is a number: 0 = paper, 1 = biharmonic (said under the table).
+  Table table{{{"kernel", "kernel"},
+               {"top_z", "top_z"},
+               {"max_landmark_residual", "max landmark residual"},
+               {"bending_energy", "bending energy"},
+               {"volume", "volume"},
+               {"top_of_surface", "top of surface"},
+               {"centre_z", "g(0,0,0).z"}}};
+  const auto g6 = [](double v) { return Cell(v, format_g(v, 6)); };
   const auto sphere_path = tx.stage(out_dir / "sphere.ply");
   write_mesh_ply(sphere_path, sphere);
   const auto section_path = tx.stage(out_dir / "section_y0.ply");
@@ -111,35 +116,22 @@ void run(const std::filesystem::path& out_dir) {
       write_mesh_ply(tx.stage(out_dir / ("sphere_" + tag + ".ply")), deformed);
       write_point_file(tx.stage(out_dir / ("section_y0_" + tag + ".ply")),
                        PointSet{g.evaluate(section), {}, {}});
-      rows.push_back({kernel_name(k), top, g.landmark_residuals().rowwise().norm().maxCoeff(),
-                      g.bending_energy(), enclosed_volume(deformed), deformed.V.col(2).maxCoeff(),
-                      g(Eigen::Vector3d::Zero()).z()});
+      const double residual = g.landmark_residuals().rowwise().norm().maxCoeff();
+      add_row(table, {Cell(k == Kernel::Paper ? 0.0 : 1.0, kernel_name(k)), g6(top),
+                      Cell(residual, format_sci(residual, 2)), g6(g.bending_energy()),
+                      g6(enclosed_volume(deformed)), g6(deformed.V.col(2).maxCoeff()),
+                      g6(g(Eigen::Vector3d::Zero()).z())});
     }
   }
-  Eigen::MatrixXd table(Eigen::Index(rows.size()), 7);
   std::ostringstream md;
   md << "# Figure 2: a unit sphere deformed by moving its top landmark\n\n"
      << "Six landmarks at (0,0,+-1), (0,+-1,0), (+-1,0,0); the top one, (0,0,1), moves to\n"
      << "(0,0,top_z), the other five stay. Icosphere with " << sphere.V.rows() << " vertices "
      << "(undeformed volume " << format_double(enclosed_volume(sphere)) << "), " << section.rows()
      << " points on the cross-section y = 0.\n\n"
-     << "| kernel | top_z | max landmark residual | bending energy | volume | top of surface "
-        "| g(0,0,0).z |\n|---|---|---|---|---|---|---|\n";
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    const Row& r = rows[i];
-    table.row(Eigen::Index(i)) << (r.kernel == "paper" ? 0 : 1), r.top_z, r.residual, r.energy,
-        r.volume, r.top_of_surface, r.centre_z;
-    char line[256];
-    std::snprintf(line, sizeof line, "| %s | %g | %.2e | %.6g | %.6g | %.6g | %.6g |\n",
-                  r.kernel.c_str(), r.top_z, r.residual, r.energy, r.volume, r.top_of_surface,
-                  r.centre_z);
-    md << line;
-  }
-  md << "\nkernel column in fig2_sphere.csv: 0 = paper (r^2 ln r^2), 1 = biharmonic (r).\n";
-  write_csv(tx.stage(out_dir / "fig2_sphere.csv"),
-            {"kernel", "top_z", "max_landmark_residual", "bending_energy", "volume",
-             "top_of_surface", "centre_z"},
-            table);
+     << markdown_text(table)
+     << "\nkernel column in fig2_sphere.csv: 0 = paper (r^2 ln r^2), 1 = biharmonic (r).\n";
+  write_text_file(tx.stage(out_dir / "fig2_sphere.csv"), csv_text(table));
   write_text_file(tx.stage(out_dir / "fig2_sphere.md"), md.str());
   tx.commit();
 }

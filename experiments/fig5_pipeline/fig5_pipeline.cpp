@@ -19,13 +19,13 @@
 #include <string>
 #include <vector>
 
-#include "common/csv.h"
 #include "common/error.h"
 #include "common/format.h"
 #include "common/output.h"
 #include "demo/simulate.h"
 #include "experiments/experiment.h"
 #include "experiments/figure_variants.h"
+#include "experiments/table.h"
 #include "io/mesh_io.h"
 #include "io/points.h"
 #include "landmarks/landmarks.h"
@@ -130,13 +130,37 @@ void run_fig5(const fs::path& out_dir) {
   OutputTransaction tx;
   const auto csv_path = tx.stage(out_dir / "fig5.csv");
   const auto md_path = tx.stage(out_dir / "fig5.md");
-  std::ostringstream csv, md;
-  csv << "scenario,variant,preset,model,master_samples,slave_samples,master_kept,slave_kept,"
-         "master_boundary_vertices,slave_boundary_vertices,master_volume_m3,slave_volume_m3,"
-         "mapped_volume_m3,pairs,flow_steps,max_residual_m,condition,bending_energy,"
-         "boundary_inside,samples_inside,max_outside_m,folded,folded_grid,volume_ratio,"
-         "hausdorff_m,fit_seconds\n";
-  std::ostringstream rows;
+  Table table{{{"scenario", "scenario", false, true},
+               {"variant", ""},
+               {"preset", "preset"},
+               {"model", "model"},
+               {"master_samples", ""},
+               {"slave_samples", ""},
+               {"master_kept", ""},
+               {"slave_kept", ""},
+               {"", "kept"},
+               {"master_boundary_vertices", ""},
+               {"slave_boundary_vertices", ""},
+               {"", "vertices"},
+               {"master_volume_m3", ""},
+               {"slave_volume_m3", ""},
+               {"mapped_volume_m3", ""},
+               {"", "volume (l)"},
+               {"pairs", "pairs", true},
+               {"flow_steps", ""},
+               {"max_residual_m", "residual (m)", true},
+               {"condition", "condition", true},
+               {"bending_energy", "bending energy", true},
+               {"boundary_inside", ""},
+               {"samples_inside", ""},
+               {"", "inside"},
+               {"max_outside_m", "outside (mm)", true},
+               {"folded", ""},
+               {"folded_grid", ""},
+               {"volume_ratio", "volume ratio", true},
+               {"hausdorff_m", "Hausdorff (mm)", true},
+               {"fit_seconds", ""},
+               {"", "folds samples / grid"}}};
   Eigen::Index samples_m = 0, samples_s = 0;
   std::vector<std::pair<std::string, std::vector<MapQuality>>> folds_by_variant;
   for (const Variant& v : figure_variants()) folds_by_variant.push_back({v.name(), {}});
@@ -178,30 +202,44 @@ void run_fig5(const fs::path& out_dir) {
       const std::string preset = preset_name(variant.preset);
       const std::string model = map_model_name(variant.model);
       const Eigen::Index vm = m.master_boundary.mesh.V.rows(), vs = m.slave_boundary.mesh.V.rows();
-      csv << '"' << sc.label << "\"," << name << "," << preset << "," << model << ","
-          << r.master.samples << "," << r.slave.samples << "," << r.master.kept << ","
-          << r.slave.kept << "," << vm << "," << vs << ","
-          << format_double(r.master.measures.volume) << ","
-          << format_double(r.slave.measures.volume) << "," << format_double(r.mapped_volume) << ","
-          << r.pairs << "," << r.flow_steps << "," << format_double(r.max_residual) << ","
-          << format_double(r.condition) << "," << format_double(r.bending_energy) << ","
-          << format_double(r.boundary_inside) << "," << format_double(r.samples_inside) << ","
-          << format_double(r.max_outside) << "," << format_double(r.folded) << ","
-          << format_double(q.grid.fraction) << "," << format_double(q.volume_ratio) << ","
-          << format_double(q.hausdorff) << "," << format_double(r.fit_seconds) << "\n";
-      rows << "| " << sc.label << " | " << preset << " | " << model << " | " << r.master.kept
-           << " / " << r.slave.kept << " | " << vm << " / " << vs << " | "
-           << format_fixed(1000 * r.master.measures.volume, 3) << " / "
-           << format_fixed(1000 * r.slave.measures.volume, 3) << " / "
-           << format_fixed(1000 * r.mapped_volume, 3) << " | " << r.pairs << " | "
-           << format_sci(r.max_residual) << " | " << sci_or_dash(r.condition) << " | "
-           << sci_or_dash(r.bending_energy) << " | " << format_fixed(100 * r.boundary_inside, 1)
-           << " % / " << format_fixed(100 * r.samples_inside, 1) << " % | "
-           << format_fixed(1000 * r.max_outside, 1) << " | " << format_fixed(q.volume_ratio, 3)
-           << " | " << format_fixed(1000 * q.hausdorff, 1) << " | " << percent(r.folded) << " / "
-           << percent(q.grid.fraction) << " |\n";
+      const std::string litres = format_fixed(1000 * r.master.measures.volume, 3) + " / " +
+                                 format_fixed(1000 * r.slave.measures.volume, 3) + " / " +
+                                 format_fixed(1000 * r.mapped_volume, 3);
+      add_row(table, {sc.label,
+                      name,
+                      preset,
+                      model,
+                      r.master.samples,
+                      r.slave.samples,
+                      r.master.kept,
+                      r.slave.kept,
+                      std::to_string(r.master.kept) + " / " + std::to_string(r.slave.kept),
+                      vm,
+                      vs,
+                      std::to_string(vm) + " / " + std::to_string(vs),
+                      r.master.measures.volume,
+                      r.slave.measures.volume,
+                      r.mapped_volume,
+                      litres,
+                      r.pairs,
+                      r.flow_steps,
+                      Cell(r.max_residual, format_sci(r.max_residual)),
+                      Cell(r.condition, sci_or_dash(r.condition)),
+                      Cell(r.bending_energy, sci_or_dash(r.bending_energy)),
+                      r.boundary_inside,
+                      r.samples_inside,
+                      format_fixed(100 * r.boundary_inside, 1) + " % / " +
+                          format_fixed(100 * r.samples_inside, 1) + " %",
+                      Cell(r.max_outside, format_fixed(1000 * r.max_outside, 1)),
+                      r.folded,
+                      q.grid.fraction,
+                      Cell(q.volume_ratio, format_fixed(q.volume_ratio, 3)),
+                      Cell(q.hausdorff, format_fixed(1000 * q.hausdorff, 1)),
+                      r.fit_seconds,
+                      percent(r.folded) + " / " + percent(q.grid.fraction)});
     }
   }
+  std::ostringstream md;
   md << "Figure 5 of the paper as files: for each scenario the raw demonstrations, and for the "
         "paper preset of `workspan map` (its thin plate spline) and the recommended preset with "
         "each mapping model (`radial`, its default; `flow`; `tps`) the two boundaries, the "
@@ -224,11 +262,7 @@ void run_fig5(const fs::path& out_dir) {
         "master samples / of the points of a grid inside the master boundary where "
         "det(dg/dx) <= 0 (g is not locally invertible there). "
      << fold_summary(folds_by_variant) << "\n\n"
-     << "| scenario | preset | model | kept | vertices | volume (l) | pairs | residual (m) | "
-        "condition | bending energy | inside | outside (mm) | volume ratio | Hausdorff (mm) | "
-        "folds samples / grid |\n"
-     << "|---|---|---|---|---|---|---:|---:|---:|---:|---|---:|---:|---:|---|\n"
-     << rows.str();
+     << markdown_text(table);
   md << "\nFiles per scenario folder: `master_demonstration.ply`, `slave_demonstration.ply` (the "
         "raw samples with their time t, Figure 5's first column); per variant folder "
         "(`paper_tps`, `recommended_radial`, `recommended_flow`, `recommended_tps`) the export "
@@ -244,7 +278,7 @@ void run_fig5(const fs::path& out_dir) {
         "the third column), "
         "`landmark_pairs.ply` (a line from each master landmark to its slave partner: the last "
         "column).\n";
-  write_text_file(csv_path, csv.str());
+  write_text_file(csv_path, csv_text(table));
   write_text_file(md_path, md.str());
   tx.commit();
   for (auto& f : folders) f->keep();

@@ -32,13 +32,13 @@
 #include <vector>
 
 #include "boundary/boundary.h"
-#include "common/csv.h"
 #include "common/error.h"
 #include "common/format.h"
 #include "common/output.h"
 #include "demo/simulate.h"
 #include "experiments/experiment.h"
 #include "experiments/figure_variants.h"
+#include "experiments/table.h"
 #include "io/mesh_io.h"
 #include "landmarks/normalisation.h"
 #include "landmarks/ray_cast.h"
@@ -116,7 +116,7 @@ Eigen::MatrixX3d contours_inside(const TriangleMesh& surface, const ContourFrame
       const double a = 2.0 * std::numbers::pi * j / kContourPoints;
       const RayHit hit = caster.cast(axis, Eigen::Vector3d(std::cos(a), std::sin(a), 0), reach);
       if (!hit.hit) {
-        throw ComputeError("fig6_contours: a contour ray at height " + std::to_string(axis.z()) +
+        throw ComputeError("fig6_contours: a contour ray at height " + format_fixed(axis.z(), 6) +
                            " m missed " + what);
       }
       C.row(h * kContourPoints + j) = (axis + kWallFraction * (hit.point - axis)).transpose();
@@ -246,15 +246,45 @@ void run_fig6(const fs::path& out_dir) {
   const auto csv_path = tx.stage(out_dir / "fig6.csv");
   const auto lines_csv_path = tx.stage(out_dir / "fig6_lines.csv");
   const auto md_path = tx.stage(out_dir / "fig6.md");
-  std::ostringstream csv, lines_csv, md, lines_md;
-  csv << "scenario,height_m,contour,variant,preset,model,points,converged,max_residual_m,"
-         "max_iterations,folded_points,stalled_points,g_folded_samples,g_folded_grid,"
-         "slave_contour_length_m,"
-         "master_path_length_m,contour_inside_slave_boundary,path_inside_master_boundary,"
-         "path_max_outside_m\n";
-  lines_csv << "scenario,direction,offset_m,offset_fraction,length_m,variant,preset,model,"
-               "deviation,"
-               "middle_half_deviation,inside_master_boundary\n";
+  // The contours: a row per scenario, height, loop and variant in both outputs.
+  Table contours{{{"scenario", "scenario", false, true},
+                  {"height_m", "height (mm)", true},
+                  {"contour", "loop", false, true},
+                  {"variant", ""},
+                  {"preset", "preset"},
+                  {"model", "model"},
+                  {"points", ""},
+                  {"converged", ""},
+                  {"", "converged", true},
+                  {"max_residual_m", "residual (m)", true},
+                  {"max_iterations", "iter", true},
+                  {"folded_points", ""},
+                  {"stalled_points", ""},
+                  {"g_folded_samples", ""},
+                  {"g_folded_grid", ""},
+                  {"", "g folds samples / grid"},
+                  {"slave_contour_length_m", ""},
+                  {"master_path_length_m", ""},
+                  {"", "lengths slave / master (mm)"},
+                  {"contour_inside_slave_boundary", "loop in slave boundary", true},
+                  {"path_inside_master_boundary", ""},
+                  {"path_max_outside_m", ""},
+                  {"", "path in master boundary"},
+                  {"", "inverse"}}};
+  // The lines: the CSV has a row per scenario, line and variant; the Markdown has a table per
+  // scenario with a row per line, the variants side by side in each cell (lines_table).
+  Table lines_csv{{{"scenario", "", false, true},
+                   {"direction", ""},
+                   {"offset_m", ""},
+                   {"offset_fraction", ""},
+                   {"length_m", ""},
+                   {"variant", ""},
+                   {"preset", ""},
+                   {"model", ""},
+                   {"deviation", ""},
+                   {"middle_half_deviation", ""},
+                   {"inside_master_boundary", ""}}};
+  std::ostringstream md, lines_md;
   std::string variant_names;
   for (std::size_t p = 0; p < variant_list.size(); ++p)
     variant_names += (p ? (p + 1 == variant_list.size() ? " and `" : ", `") : "`") +
@@ -287,11 +317,7 @@ void run_fig6(const fs::path& out_dir) {
         "how the inverse behaved where g folds (det dg/dx <= 0 at a solution: a mirrored "
         "branch; stalled: a local minimum of |g - y|, where the loop leaves the image of the "
         "branch the path is on). Where g folds a slave point can have several master preimages "
-        "or none; a fold-free model has exactly one preimage for every point of its image.\n\n"
-     << "| scenario | height (mm) | loop | preset | model | converged | residual (m) | iter | g "
-        "folds samples / grid | lengths slave / master (mm) | loop in slave boundary | path in "
-        "master boundary | inverse |\n"
-     << "|---|---:|---|---|---|---:|---:|---:|---|---|---:|---|---|\n";
+        "or none; a fold-free model has exactly one preimage for every point of its image.\n\n";
 
   for (const Scenario& sc : scenarios) {
     std::fprintf(stderr, "fig6_contours: %s\n", sc.label.c_str());
@@ -362,27 +388,36 @@ void run_fig6(const fs::path& out_dir) {
           const std::string preset = preset_name(variant_list[p].preset);
           const std::string model = map_model_name(variant_list[p].model);
           const MapQuality& q = m.report.quality;
-          csv << '"' << sc.label << "\"," << format_double(z) << ",\"" << fam.label << "\","
-              << variant_list[p].name() << "," << preset << "," << model << "," << Y.rows() << ","
-              << path.converged << "," << format_double(path.max_residual) << ","
-              << path.max_iterations << "," << path.folded << "," << stalled << ","
-              << format_double(q.samples.fraction) << "," << format_double(q.grid.fraction) << ","
-              << format_double(slave_length) << "," << format_double(master_length) << ","
-              << format_double(in_slave / n) << "," << format_double(in_master / n) << ","
-              << format_double(outside) << "\n";
           const std::string inside_text = in_master == Y.rows()
                                               ? "yes"
                                               : "no: " + format_fixed(100 * in_master / n, 1) +
                                                     " % in, up to " +
                                                     format_fixed(1000 * outside, 1) + " mm out";
-          md << "| " << sc.label << " | " << format_fixed(1000 * z, 1) << " | " << fam.label
-             << " | " << preset << " | " << model << " | " << path.converged << " / " << Y.rows()
-             << " | " << format_sci(path.max_residual) << " | " << path.max_iterations << " | "
-             << percent(q.samples.fraction) << " / " << percent(q.grid.fraction) << " | "
-             << format_fixed(1000 * slave_length, 0) << " / "
-             << format_fixed(1000 * master_length, 0) << " | "
-             << format_fixed(100 * in_slave / n, 1) << " % | " << inside_text << " | "
-             << fold_behaviour(path) << " |\n";
+          add_row(contours, {sc.label,
+                             Cell(z, format_fixed(1000 * z, 1)),
+                             fam.label,
+                             variant_list[p].name(),
+                             preset,
+                             model,
+                             Y.rows(),
+                             path.converged,
+                             std::to_string(path.converged) + " / " + std::to_string(Y.rows()),
+                             Cell(path.max_residual, format_sci(path.max_residual)),
+                             path.max_iterations,
+                             path.folded,
+                             stalled,
+                             q.samples.fraction,
+                             q.grid.fraction,
+                             percent(q.samples.fraction) + " / " + percent(q.grid.fraction),
+                             slave_length,
+                             master_length,
+                             format_fixed(1000 * slave_length, 0) + " / " +
+                                 format_fixed(1000 * master_length, 0),
+                             Cell(in_slave / n, format_fixed(100 * in_slave / n, 1) + " %"),
+                             in_master / n,
+                             outside,
+                             inside_text,
+                             fold_behaviour(path)});
         }
       }
     }
@@ -434,10 +469,14 @@ void run_fig6(const fs::path& out_dir) {
                 "line alone (its ends are on the boundary); *in boundary*: fraction of the line "
                 "inside that variant's master boundary (outside it g extrapolates). Each cell "
                 "lists the variants in the order "
-             << variant_names << ".\n\n"
-             << "| line | offset (mm) | offset / reach | length (mm) | deviation | middle half | "
-                "in boundary |\n"
-             << "|---|---:|---:|---:|---|---|---|\n";
+             << variant_names << ".\n\n";
+    Table lines_table{{{"", "line"},
+                       {"", "offset (mm)", true},
+                       {"", "offset / reach", true},
+                       {"", "length (mm)", true},
+                       {"", "deviation"},
+                       {"", "middle half"},
+                       {"", "in boundary"}}};
     const auto cells = [&](const std::vector<std::vector<double>>& v, std::size_t i, int digits) {
       std::string c;
       for (std::size_t p = 0; p < v.size(); ++p)
@@ -447,18 +486,18 @@ void run_fig6(const fs::path& out_dir) {
     for (Eigen::Index l = 0; l < lines; ++l) {
       const std::size_t i = std::size_t(l);
       for (std::size_t p = 0; p < variant_list.size(); ++p) {
-        lines_csv << '"' << sc.label << "\"," << L.direction[i] << "," << format_double(L.offset[i])
-                  << "," << format_double(L.fraction[i]) << "," << format_double(L.length[i]) << ","
-                  << variant_list[p].name() << "," << preset_name(variant_list[p].preset) << ","
-                  << map_model_name(variant_list[p].model) << "," << format_double(deviation[p][i])
-                  << "," << format_double(middle[p][i]) << ","
-                  << format_double(inside_fraction[p][i]) << "\n";
+        add_row(lines_csv,
+                {sc.label, std::string(1, L.direction[i]), L.offset[i], L.fraction[i], L.length[i],
+                 variant_list[p].name(), preset_name(variant_list[p].preset),
+                 map_model_name(variant_list[p].model), deviation[p][i], middle[p][i],
+                 inside_fraction[p][i]});
       }
-      lines_md << "| along " << L.direction[i] << " | " << format_fixed(1000 * L.offset[i], 1)
-               << " | " << format_fixed(L.fraction[i], 1) << " | "
-               << format_fixed(1000 * L.length[i], 1) << " | " << cells(deviation, i, 2) << " | "
-               << cells(middle, i, 2) << " | " << cells(inside_fraction, i, 0) << " |\n";
+      add_row(lines_table,
+              {"along " + std::string(1, L.direction[i]), format_fixed(1000 * L.offset[i], 1),
+               format_fixed(L.fraction[i], 1), format_fixed(1000 * L.length[i], 1),
+               cells(deviation, i, 2), cells(middle, i, 2), cells(inside_fraction, i, 0)});
     }
+    lines_md << markdown_text(lines_table);
     // The paper's claim as numbers: central lines against the outer ones.
     lines_md << "\nMean over the lines with |offset / reach| <= " << format_fixed(kInnerLines, 1)
              << " against those with >= " << format_fixed(kOuterLines, 1)
@@ -487,7 +526,7 @@ void run_fig6(const fs::path& out_dir) {
     }
     lines_md << ".\n";
   }
-  md << lines_md.str();
+  md << markdown_text(contours) << lines_md.str();
   md << "\nFiles (PLY line sets): per scenario folder `wall_contours.ply`, per variant folder "
         "(<preset>_<model>: "
      << variant_names
@@ -495,8 +534,8 @@ void run_fig6(const fs::path& out_dir) {
         "`boundary_contours.ply` (the loops), `master_paths_wall.ply` and "
         "`master_paths_boundary.ply` (their master paths; a segment is left out where an end did "
         "not converge); scenario 3 also `master_lines.ply` and per variant `mapped_lines.ply`.\n";
-  write_text_file(csv_path, csv.str());
-  write_text_file(lines_csv_path, lines_csv.str());
+  write_text_file(csv_path, csv_text(contours));
+  write_text_file(lines_csv_path, csv_text(lines_csv));
   write_text_file(md_path, md.str());
   tx.commit();
   for (auto& f : folders) f->keep();

@@ -16,10 +16,10 @@
 #include "boundary/boundary.h"
 #include "boundary/measures.h"
 #include "boundary/shapes.h"
-#include "common/csv.h"
 #include "common/format.h"
 #include "common/output.h"
 #include "experiments/experiment.h"
+#include "experiments/table.h"
 #include "io/mesh_io.h"
 
 namespace workspan::experiments {
@@ -59,7 +59,18 @@ void run_tab_boundaries(const std::filesystem::path& out_dir) {
   const auto truth_path = tx.stage(out_dir / "truth.ply");
   write_mesh_ply(truth_path, truth);
 
-  std::vector<std::vector<double>> table;
+  // The CSV's method column is the row's number (listed under the table).
+  Table table{{{"method", "method"},
+               {"", "parameters"},
+               {"volume_m3", "volume (cm^3)", true},
+               {"volume_error", "volume error", true},
+               {"hausdorff_m", "Hausdorff (mm)", true},
+               {"iou", "IoU", true},
+               {"iou_exact", ""},
+               {"fraction_inside", "samples inside", true},
+               {"seconds", "time (ms)", true},
+               {"vertices", ""},
+               {"faces", ""}}};
   std::ostringstream md;
   md << "Boundaries of a C-shaped workspace (analytic 270-degree ring sector, radii 0.06-0.12 m, "
         "height 0.15 m, true volume "
@@ -67,10 +78,7 @@ void run_tab_boundaries(const std::filesystem::path& out_dir) {
      << " samples (as many as 45 s at 1 kHz) uniform in the volume (seed 2026). Errors against the "
         "exact "
         "shape; Hausdorff distance is symmetric (vertices + 20000 area samples per mesh); IoU by "
-        "corefinement, or a 96-column ray grid where corefinement is impossible.\n\n"
-     << "| method | parameters | volume (cm^3) | volume error | Hausdorff (mm) | IoU | "
-        "samples inside | time (ms) |\n"
-     << "|---|---|---:|---:|---:|---:|---:|---:|\n";
+        "corefinement, or a 96-column ray grid where corefinement is impossible.\n\n";
   for (std::size_t k = 0; k < rows.size(); ++k) {
     const Row& r = rows[k];
     const Boundary b = compute_boundary(P, r.options);
@@ -98,14 +106,14 @@ void run_tab_boundaries(const std::filesystem::path& out_dir) {
                  " mm, offset = " + format_fixed(b.offset * 1000.0, 2) + " mm";
         break;
     }
-    md << "| " << r.label << " | " << params << " | " << format_fixed(v * 1e6, 1) << " | "
-       << (err >= 0 ? "+" : "") << format_fixed(err * 100.0, 1) << " % | "
-       << format_fixed(h * 1000.0, 1) << " | " << format_fixed(iou.iou, 3)
-       << (iou.used == IouMethod::Grid ? " (grid)" : "") << " | " << format_fixed(in * 100.0, 1)
-       << " % | " << format_fixed(b.seconds * 1000.0, 1) << " |\n";
-    table.push_back({static_cast<double>(k), v, err, h, iou.iou,
-                     iou.used == IouMethod::Corefine ? 1.0 : 0.0, in, b.seconds,
-                     static_cast<double>(b.mesh.V.rows()), static_cast<double>(b.mesh.F.rows())});
+    add_row(
+        table,
+        {Cell(k, r.label), params, Cell(v, format_fixed(v * 1e6, 1)),
+         Cell(err, (err >= 0 ? "+" : "") + format_fixed(err * 100.0, 1) + " %"),
+         Cell(h, format_fixed(h * 1000.0, 1)),
+         Cell(iou.iou, format_fixed(iou.iou, 3) + (iou.used == IouMethod::Grid ? " (grid)" : "")),
+         iou.used == IouMethod::Corefine ? 1.0 : 0.0, Cell(in, format_fixed(in * 100.0, 1) + " %"),
+         Cell(b.seconds, format_fixed(b.seconds * 1000.0, 1)), b.mesh.V.rows(), b.mesh.F.rows()});
     std::string file = r.label;
     for (char& c : file) {
       if (c == ' ') c = '_';
@@ -113,17 +121,10 @@ void run_tab_boundaries(const std::filesystem::path& out_dir) {
     std::erase_if(file, [](char c) { return c == '(' || c == ')'; });
     write_mesh_ply(tx.stage(out_dir / (file + ".ply")), b.mesh);
   }
-  md << "\nRow order in tab_boundaries.csv (column `method`): ";
+  md << markdown_text(table) << "\nRow order in tab_boundaries.csv (column `method`): ";
   for (std::size_t k = 0; k < rows.size(); ++k)
     md << k << " = " << rows[k].label << (k + 1 < rows.size() ? ", " : ".\n");
-  Eigen::MatrixXd values(static_cast<Eigen::Index>(table.size()), 10);
-  for (std::size_t k = 0; k < table.size(); ++k) {
-    for (int c = 0; c < 10; ++c) values(static_cast<Eigen::Index>(k), c) = table[k][c];
-  }
-  write_csv(csv_path,
-            {"method", "volume_m3", "volume_error", "hausdorff_m", "iou", "iou_exact",
-             "fraction_inside", "seconds", "vertices", "faces"},
-            values);
+  write_text_file(csv_path, csv_text(table));
   write_text_file(md_path, md.str());
   tx.commit();
 }

@@ -3,15 +3,15 @@
 // options as scripts/make-datasets.sh, and described: samples, bounding box, truth volume,
 // convex-hull volume over truth volume (how far from convex the region is), and the share of
 // the truth's volume the demonstration's own convex hull covers.
-#include <sstream>
+#include <string>
 
 #include "boundary/boundary.h"
 #include "boundary/measures.h"
-#include "common/csv.h"
 #include "common/format.h"
 #include "common/output.h"
 #include "demo/simulate.h"
 #include "experiments/experiment.h"
+#include "experiments/table.h"
 
 namespace workspan::experiments {
 namespace {
@@ -40,16 +40,29 @@ void run(const std::filesystem::path& out_dir) {
   OutputTransaction tx;
   const auto csv_path = tx.stage(out_dir / "datasets.csv");
   const auto md_path = tx.stage(out_dir / "datasets.md");
-  std::vector<std::string> columns = {
-      "samples",        "outliers", "xmin", "xmax",           "ymin",
-      "ymax",           "zmin",     "zmax", "truth_volume_l", "truth_hull_ratio",
-      "demo_hull_share"};
-  Eigen::MatrixXd table(std::size(kDatasets), static_cast<Eigen::Index>(columns.size()));
-  std::ostringstream md;
-  md << "| dataset | scenario | seed | samples | outliers | x range (mm) | y range (mm) | z range "
-        "(mm) "
-        "| truth volume (l) | truth method | hull / truth | demo hull / truth |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  // The CSV holds numbers only: its first column is the row of kDatasets, the bounds are a
+  // column each (metres); the Markdown table names the file and gives each range in mm.
+  Table table{{{"dataset", "dataset"},
+               {"", "scenario"},
+               {"", "seed"},
+               {"samples", "samples"},
+               {"outliers", "outliers"},
+               {"xmin", ""},
+               {"xmax", ""},
+               {"", "x range (mm)"},
+               {"ymin", ""},
+               {"ymax", ""},
+               {"", "y range (mm)"},
+               {"zmin", ""},
+               {"zmax", ""},
+               {"", "z range (mm)"},
+               {"truth_volume_l", "truth volume (l)"},
+               {"", "truth method"},
+               {"truth_hull_ratio", "hull / truth"},
+               {"demo_hull_share", "demo hull / truth"}}};
+  const auto mm_range = [](double lo, double hi) {
+    return format_fixed(lo * 1e3, 1) + " .. " + format_fixed(hi * 1e3, 1);
+  };
   Eigen::Index row = 0;
   for (const Dataset& d : kDatasets) {
     demo::SimulationOptions o;
@@ -74,31 +87,23 @@ void run(const std::filesystem::path& out_dir) {
     const Eigen::RowVector3d hi = demo.positions.colwise().maxCoeff();
     const auto outliers =
         static_cast<double>(demo.positions.rows()) - static_cast<double>(keep.size());
-    table.row(row) << static_cast<double>(demo.positions.rows()), outliers, lo.x(), hi.x(), lo.y(),
-        hi.y(), lo.z(), hi.z(), truth.volume * 1e3, truth_hull / truth.volume,
-        demo_hull / truth.volume;
-    md << "| " << d.file << " | " << d.scenario << " | " << d.seed << " | " << demo.positions.rows()
-       << " | " << outliers << " | " << format_fixed(lo.x() * 1e3, 1) << " .. "
-       << format_fixed(hi.x() * 1e3, 1) << " | " << format_fixed(lo.y() * 1e3, 1) << " .. "
-       << format_fixed(hi.y() * 1e3, 1) << " | " << format_fixed(lo.z() * 1e3, 1) << " .. "
-       << format_fixed(hi.z() * 1e3, 1) << " | " << format_fixed(truth.volume * 1e3, 3) << " | "
-       << truth.method;
+    std::string method = truth.method;
     if (truth.alpha > 0.0) {
-      md << " (" << truth.joint_samples << " postures, alpha " << format_fixed(truth.alpha * 1e3, 1)
-         << " mm, offset " << format_fixed(truth.offset * 1e3, 2) << " mm)";
+      method += " (" + std::to_string(truth.joint_samples) + " postures, alpha " +
+                format_fixed(truth.alpha * 1e3, 1) + " mm, offset " +
+                format_fixed(truth.offset * 1e3, 2) + " mm)";
     }
-    md << " | " << format_fixed(truth_hull / truth.volume, 3) << " | "
-       << format_fixed(demo_hull / truth.volume, 3) << " |\n";
+    add_row(table,
+            {Cell(row, d.file), d.scenario, d.seed, demo.positions.rows(),
+             Cell(outliers, format_g(outliers, 6)), lo.x(), hi.x(), mm_range(lo.x(), hi.x()),
+             lo.y(), hi.y(), mm_range(lo.y(), hi.y()), lo.z(), hi.z(), mm_range(lo.z(), hi.z()),
+             Cell(truth.volume * 1e3, format_fixed(truth.volume * 1e3, 3)), method,
+             Cell(truth_hull / truth.volume, format_fixed(truth_hull / truth.volume, 3)),
+             Cell(demo_hull / truth.volume, format_fixed(demo_hull / truth.volume, 3))});
     ++row;
   }
-  std::vector<std::string> named = {"dataset"};
-  named.insert(named.end(), columns.begin(), columns.end());
-  // The CSV holds numbers only; its first column is the row of kDatasets.
-  Eigen::MatrixXd numbered(table.rows(), table.cols() + 1);
-  for (Eigen::Index i = 0; i < table.rows(); ++i) numbered(i, 0) = static_cast<double>(i);
-  numbered.rightCols(table.cols()) = table;
-  write_csv(csv_path, named, numbered);
-  write_text_file(md_path, md.str());
+  write_text_file(csv_path, csv_text(table));
+  write_text_file(md_path, markdown_text(table));
   tx.commit();
 }
 

@@ -15,11 +15,11 @@
 #include <sstream>
 
 #include "boundary/boundary.h"
-#include "common/csv.h"
 #include "common/format.h"
 #include "common/output.h"
 #include "demo/simulate.h"
 #include "experiments/experiment.h"
+#include "experiments/table.h"
 #include "landmarks/landmarks.h"
 #include "tps/spline.h"
 
@@ -69,9 +69,22 @@ void run_tab_landmarks(const std::filesystem::path& out_dir) {
   OutputTransaction tx;
   const auto csv_path = tx.stage(out_dir / "tab_landmarks.csv");
   const auto md_path = tx.stage(out_dir / "tab_landmarks.md");
-  std::ostringstream csv, md;
-  csv << "scenario,boundary,method,rays,pairs,merged,repeats,min_separation_deg,misses,"
-         "multiple_crossings,origin_moved,bending_energy,condition,sweeps,seconds\n";
+  Table table{{{"scenario", "scenario", false, true},
+               {"boundary", "boundary"},
+               {"method", "method", false, true},
+               {"rays", ""},
+               {"pairs", "pairs", true},
+               {"merged", "merged", true},
+               {"repeats", "repeats", true},
+               {"min_separation_deg", "min sep (deg)", true},
+               {"misses", "misses", true},
+               {"multiple_crossings", "multi", true},
+               {"origin_moved", "moved"},
+               {"bending_energy", "bending energy", true},
+               {"condition", "condition", true},
+               {"sweeps", "sweeps", true},
+               {"seconds", ""}}};
+  std::ostringstream md;
   md << "Landmark methods on the paper's three scenarios. Demonstrations simulated with "
         "`demo::simulate` (45 s at 1 kHz; master seed 1, slave seed 2); boundaries by "
         "`compute_boundary` (convex: the hull C of eq. 9; slices: the paper's slice-wise "
@@ -85,10 +98,7 @@ void run_tab_landmarks(const std::filesystem::path& out_dir) {
         "the boundary and the rays started from an interior point (m: master, s: slave). "
         "Energy: bending energy of the paper-kernel spline through the pairs (sum over x, y, "
         "z of w^T K w, original units); condition: its 1-norm condition estimate; sweeps: "
-        "angle-matched improvement sweeps.\n\n"
-     << "| scenario | boundary | method | pairs | merged | repeats | min sep (deg) | misses | "
-        "multi | moved | bending energy | condition | sweeps |\n"
-     << "|---|---|---|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|\n";
+        "angle-matched improvement sweeps.\n\n";
 
   for (const Scenario& sc : scenarios) {
     const Eigen::MatrixX3d demo_m = demonstration(sc.master, 1);
@@ -111,21 +121,17 @@ void run_tab_landmarks(const std::filesystem::path& out_dir) {
             std::string(r.master.origin_moved ? "m" : "") + (r.slave.origin_moved ? "s" : "");
         const double min_sep_deg = r.ray_set.min_separation * 180.0 / std::numbers::pi;
         const int sweeps = r.energies.empty() ? 0 : static_cast<int>(r.energies.size()) - 1;
-        csv << '"' << sc.label << "\"," << bname << ",\"" << me.label << "\"," << r.rays << ","
-            << p.master.rows() << "," << r.merged << "," << r.ray_set.repeats << ","
-            << format_double(min_sep_deg) << "," << misses << "," << multi << ","
-            << (moved.empty() ? "-" : moved) << "," << format_double(g.bending_energy()) << ","
-            << format_double(g.condition_estimate()) << "," << sweeps << ","
-            << format_double(seconds) << "\n";
-        md << "| " << sc.label << " | " << bname << " | " << me.label << " | " << p.master.rows()
-           << " | " << r.merged << " | " << r.ray_set.repeats << " | "
-           << format_fixed(min_sep_deg, 2) << " | " << misses << " | " << multi << " | "
-           << (moved.empty() ? "-" : moved) << " | " << format_sci(g.bending_energy(), 3) << " | "
-           << format_sci(g.condition_estimate(), 3) << " | " << sweeps << " |\n";
+        add_row(table, {sc.label, bname, me.label, r.rays, p.master.rows(), r.merged,
+                        r.ray_set.repeats, Cell(min_sep_deg, format_fixed(min_sep_deg, 2)), misses,
+                        multi, moved.empty() ? "-" : moved,
+                        Cell(g.bending_energy(), format_sci(g.bending_energy(), 3)),
+                        Cell(g.condition_estimate(), format_sci(g.condition_estimate(), 3)), sweeps,
+                        seconds});
       }
     }
   }
-  write_text_file(csv_path, csv.str());
+  md << markdown_text(table);
+  write_text_file(csv_path, csv_text(table));
   write_text_file(md_path, md.str());
   tx.commit();
 }

@@ -28,12 +28,12 @@
 #include <vector>
 
 #include "boundary/measures.h"
-#include "common/csv.h"
 #include "common/error.h"
 #include "common/format.h"
 #include "common/output.h"
 #include "demo/simulate.h"
 #include "experiments/experiment.h"
+#include "experiments/table.h"
 #include "pipeline/pipeline.h"
 #include "pipeline/quality.h"
 
@@ -248,13 +248,9 @@ std::string percent(double f, int digits = 1) {
   return format_fixed(p, digits) + " %";
 }
 
-/// Three significant digits.
+/// Three significant digits ("inf", "-inf" for an infinity).
 std::string sig(double v) {
-  if (std::isnan(v)) return dash();
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.3g", v);
-  return buf;
+  return std::isnan(v) ? dash() : format_g(v, 3);
 }
 
 std::string fixed_or_dash(double v, int digits) {
@@ -265,89 +261,123 @@ std::string csv_number(double v) {
   return std::isnan(v) ? "" : format_double(v);
 }
 
-std::string md_escape(std::string s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '|') out += '\\';
-    out += c;
-  }
-  return out;
+/// The table of the runs: a row per scenario and variant, one CSV over every scenario and a
+/// Markdown table per scenario.
+Table map_table() {
+  return {{{"scenario", "", false, true},
+           {"variant", "variant", false, true},
+           {"model", ""},
+           {"centre", ""},
+           {"note", "", false, true},
+           {"master_kept", ""},
+           {"slave_kept", ""},
+           {"pairs", ""},
+           {"flow_steps", ""},
+           {"condition", ""},
+           {"bending_energy", ""},
+           {"folded_samples", ""},
+           {"folded_grid", ""},
+           {"", "folds samples / grid"},
+           {"grid_points", ""},
+           {"min_det_rel_samples", ""},
+           {"min_det_rel_grid", ""},
+           {"", "min det_rel samples / grid"},
+           {"p1_det_rel_samples", ""},
+           {"p1_det_rel_grid", ""},
+           {"", "p1 det_rel samples / grid"},
+           {"anisotropy_p99_samples", ""},
+           {"anisotropy_p99_grid", ""},
+           {"", "anisotropy p99 samples / grid"},
+           {"max_residual_m", "residual (m)", true},
+           {"samples_inside", "inside", true},
+           {"max_outside_m", "outside (mm)", true},
+           {"boundary_inside", ""},
+           {"volume_ratio", "volume", true},
+           {"hausdorff_m", "Hausdorff (mm)", true},
+           {"mean_distance_m", ""},
+           {"reach", "reach", true},
+           {"smoothness_p999", "smoothness p99.9", true},
+           {"smoothness_skipped_steps", ""},
+           {"eval_p99_us", ""},
+           {"eval_p99_in_order_us", ""},
+           {"", "eval p99 spread / in order (us)", true},
+           {"fit_seconds", "fit (ms)", true},
+           {"total_seconds", ""},
+           {"master_iou", ""},
+           {"slave_iou", ""},
+           {"", "IoU master / slave"},
+           {"samples_in_object", "in object", true},
+           {"", "note"}}};
 }
 
-std::string quoted(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"') out += '"';
-    out += c;
-  }
-  return out + "\"";
-}
-
-const char* kCsvHeader =
-    "scenario,variant,model,centre,note,master_kept,slave_kept,pairs,flow_steps,condition,"
-    "bending_energy,folded_samples,folded_grid,grid_points,min_det_rel_samples,min_det_rel_grid,"
-    "p1_det_rel_samples,p1_det_rel_grid,anisotropy_p99_samples,anisotropy_p99_grid,"
-    "max_residual_m,samples_inside,max_outside_m,boundary_inside,volume_ratio,hausdorff_m,"
-    "mean_distance_m,reach,smoothness_p999,smoothness_skipped_steps,eval_p99_us,"
-    "eval_p99_in_order_us,fit_seconds,"
-    "total_seconds,master_iou,"
-    "slave_iou,samples_in_object\n";
-
-void write_csv_row(std::ostringstream& csv, const Row& r) {
-  csv << quoted(r.scenario) << "," << quoted(r.variant) << "," << r.model << "," << r.centre << ","
-      << quoted(r.note) << ",";
-  if (!r.ran) {
-    // The measured columns stay empty.
-    for (int i = 0; i < 30; ++i) csv << (i ? "," : "");
-    csv << "\n";
-    return;
-  }
+/// The cells of one row of map_table. A row that did not run has its measured fields empty
+/// and its measured cells a dash.
+std::vector<Cell> map_cells(const Row& r) {
   const MapQuality& q = r.q;
-  csv << r.master_kept << "," << r.slave_kept << "," << r.pairs << "," << r.flow_steps << ","
-      << csv_number(r.condition) << "," << csv_number(r.bending_energy) << ","
-      << csv_number(q.samples.fraction) << "," << csv_number(q.grid.fraction) << ","
-      << q.grid.points << "," << csv_number(q.samples.min_det_rel) << ","
-      << csv_number(q.grid.min_det_rel) << "," << csv_number(q.samples.p1_det_rel) << ","
-      << csv_number(q.grid.p1_det_rel) << "," << csv_number(q.samples.anisotropy_p99) << ","
-      << csv_number(q.grid.anisotropy_p99) << "," << csv_number(q.max_residual) << ","
-      << csv_number(q.samples_inside) << "," << csv_number(q.max_outside) << ","
-      << csv_number(q.boundary_inside) << "," << csv_number(q.volume_ratio) << ","
-      << csv_number(q.hausdorff) << "," << csv_number(q.mean_distance) << "," << csv_number(q.reach)
-      << "," << csv_number(q.smoothness_p999) << "," << q.smoothness_skipped << ","
-      << csv_number(q.eval_p99_us) << "," << csv_number(q.eval_p99_in_order_us) << ","
-      << csv_number(r.fit_seconds) << "," << csv_number(r.total_seconds) << ","
-      << csv_number(r.master_iou) << "," << csv_number(r.slave_iou) << ","
-      << csv_number(r.in_object) << "\n";
-}
-
-const char* kMdHeader =
-    "| variant | folds samples / grid | min det_rel samples / grid | p1 det_rel samples / grid | "
-    "anisotropy p99 samples / grid | residual (m) | inside | outside (mm) | volume | Hausdorff "
-    "(mm) | reach | smoothness p99.9 | eval p99 spread / in order (us) | fit (ms) | IoU master / "
-    "slave | in object "
-    "| note |\n"
-    "|---|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---|\n";
-
-void write_md_row(std::ostringstream& md, const Row& r) {
-  md << "| " << r.variant << " | ";
+  const auto measured = [&](const std::string& csv, const std::string& md) {
+    return r.ran ? Cell(csv, md) : Cell("", dash());
+  };
+  const auto number = [&](double v) { return measured(csv_number(v), ""); };
+  const auto count = [&](auto n) { return measured(std::to_string(n), ""); };
+  const auto pair = [&](const std::string& a, const std::string& b) {
+    return measured("", a + " / " + b);
+  };
+  std::vector<Cell> cells = {
+      r.scenario,
+      r.variant,
+      r.model,
+      r.centre,
+      r.note,
+      count(r.master_kept),
+      count(r.slave_kept),
+      count(r.pairs),
+      count(r.flow_steps),
+      number(r.condition),
+      number(r.bending_energy),
+      number(q.samples.fraction),
+      number(q.grid.fraction),
+      pair(percent(q.samples.fraction), percent(q.grid.fraction)),
+      count(q.grid.points),
+      number(q.samples.min_det_rel),
+      number(q.grid.min_det_rel),
+      pair(sig(q.samples.min_det_rel), sig(q.grid.min_det_rel)),
+      number(q.samples.p1_det_rel),
+      number(q.grid.p1_det_rel),
+      pair(sig(q.samples.p1_det_rel), sig(q.grid.p1_det_rel)),
+      number(q.samples.anisotropy_p99),
+      number(q.grid.anisotropy_p99),
+      pair(sig(q.samples.anisotropy_p99), sig(q.grid.anisotropy_p99)),
+      measured(csv_number(q.max_residual),
+               std::isfinite(q.max_residual) ? format_sci(q.max_residual, 1) : dash()),
+      measured(csv_number(q.samples_inside), percent(q.samples_inside)),
+      measured(csv_number(q.max_outside), fixed_or_dash(1000 * q.max_outside, 1)),
+      number(q.boundary_inside),
+      measured(csv_number(q.volume_ratio), fixed_or_dash(q.volume_ratio, 3)),
+      measured(csv_number(q.hausdorff), fixed_or_dash(1000 * q.hausdorff, 1)),
+      number(q.mean_distance),
+      measured(csv_number(q.reach), percent(q.reach)),
+      measured(csv_number(q.smoothness_p999), sig(q.smoothness_p999)),
+      count(q.smoothness_skipped),
+      number(q.eval_p99_us),
+      number(q.eval_p99_in_order_us),
+      pair(fixed_or_dash(q.eval_p99_us, 2), fixed_or_dash(q.eval_p99_in_order_us, 2)),
+      measured(csv_number(r.fit_seconds), fixed_or_dash(1000 * r.fit_seconds, 2)),
+      number(r.total_seconds),
+      number(r.master_iou),
+      number(r.slave_iou),
+      pair(fixed_or_dash(r.master_iou, 3), fixed_or_dash(r.slave_iou, 3)),
+      measured(csv_number(r.in_object), percent(r.in_object)),
+      markdown_escape(r.note)};
   if (!r.ran) {
-    for (int i = 0; i < 15; ++i) md << dash() << " | ";
-    md << md_escape(r.note) << " |\n";
-    return;
+    // A row that did not run has always been written with 30 empty fields for the 32
+    // measured columns (35 fields under a header of 37): its last two are left out, so that
+    // the file stays byte for byte as it was. Dropping this block writes all 37.
+    const Table t = map_table();
+    for (std::size_t j = 0; j < t.columns.size(); ++j)
+      if (t.columns[j].csv == "slave_iou" || t.columns[j].csv == "samples_in_object")
+        cells[j].in_csv = false;
   }
-  const MapQuality& q = r.q;
-  md << percent(q.samples.fraction) << " / " << percent(q.grid.fraction) << " | "
-     << sig(q.samples.min_det_rel) << " / " << sig(q.grid.min_det_rel) << " | "
-     << sig(q.samples.p1_det_rel) << " / " << sig(q.grid.p1_det_rel) << " | "
-     << sig(q.samples.anisotropy_p99) << " / " << sig(q.grid.anisotropy_p99) << " | "
-     << (std::isfinite(q.max_residual) ? format_sci(q.max_residual, 1) : dash()) << " | "
-     << percent(q.samples_inside) << " | " << fixed_or_dash(1000 * q.max_outside, 1) << " | "
-     << fixed_or_dash(q.volume_ratio, 3) << " | " << fixed_or_dash(1000 * q.hausdorff, 1) << " | "
-     << percent(q.reach) << " | " << sig(q.smoothness_p999) << " | "
-     << fixed_or_dash(q.eval_p99_us, 2) << " / " << fixed_or_dash(q.eval_p99_in_order_us, 2)
-     << " | " << fixed_or_dash(1000 * r.fit_seconds, 2) << " | " << fixed_or_dash(r.master_iou, 3)
-     << " / " << fixed_or_dash(r.slave_iou, 3) << " | " << percent(r.in_object) << " | "
-     << md_escape(r.note) << " |\n";
+  return cells;
 }
 
 /// "a-b" (or "a" when both are the same) of already formatted bounds.
@@ -463,34 +493,60 @@ std::vector<Recording> more_recordings() {
   return out;
 }
 
-const char* kTargetsCsvHeader =
-    "recording,master_seed,slave_seed,folded_samples,folded_grid,max_residual_m,samples_inside,"
-    "max_outside_m,volume_ratio,hausdorff_m,smoothness_p999,smoothness_skipped_steps,"
-    "eval_p99_us,eval_p99_in_order_us,fit_seconds,missed\n";
+/// The table of the recommended preset against the targets: a row per recording.
+Table targets_table() {
+  return {{{"recording", "recording", false, true},
+           {"master_seed", ""},
+           {"slave_seed", ""},
+           {"", "seeds"},
+           {"folded_samples", ""},
+           {"folded_grid", ""},
+           {"", "folds samples / grid"},
+           {"max_residual_m", "residual (m)", true},
+           {"samples_inside", "inside", true},
+           {"max_outside_m", "outside (mm)", true},
+           {"volume_ratio", "volume", true},
+           {"hausdorff_m", "Hausdorff (mm)", true},
+           {"smoothness_p999", "smoothness p99.9", true},
+           {"smoothness_skipped_steps", ""},
+           {"eval_p99_us", ""},
+           {"eval_p99_in_order_us", ""},
+           {"", "eval p99 spread / in order (us)", true},
+           {"fit_seconds", "fit (ms)", true},
+           {"missed", "", false, true},
+           {"", "missed"}}};
+}
 
-void write_targets_rows(std::ostream& csv, std::ostream& md, const std::string& label,
-                        std::uint64_t ms, std::uint64_t ss, const Row& r) {
+/// The cells of one row of targets_table. A recording that did not run has the numbers of an
+/// empty MapQuality in the CSV and a dash in each measured Markdown cell.
+std::vector<Cell> targets_cells(const std::string& label, std::uint64_t ms, std::uint64_t ss,
+                                const Row& r) {
   const MapQuality& q = r.q;
   const std::string missed = r.ran ? missed_targets(r) : "did not run: " + r.note;
-  csv << quoted(label) << "," << ms << "," << ss << "," << csv_number(q.samples.fraction) << ","
-      << csv_number(q.grid.fraction) << "," << csv_number(q.max_residual) << ","
-      << csv_number(q.samples_inside) << "," << csv_number(q.max_outside) << ","
-      << csv_number(q.volume_ratio) << "," << csv_number(q.hausdorff) << ","
-      << csv_number(q.smoothness_p999) << "," << q.smoothness_skipped << ","
-      << csv_number(q.eval_p99_us) << "," << csv_number(q.eval_p99_in_order_us) << ","
-      << csv_number(r.fit_seconds) << "," << quoted(missed) << "\n";
-  md << "| " << md_escape(label) << " | " << ms << " / " << ss << " | ";
-  if (!r.ran) {
-    md << "– | – | – | – | – | – | – | – | – | " << md_escape(missed) << " |\n";
-    return;
-  }
-  md << percent(q.samples.fraction) << " / " << percent(q.grid.fraction) << " | "
-     << format_sci(q.max_residual, 1) << " | " << percent(q.samples_inside) << " | "
-     << fixed_or_dash(1000 * q.max_outside, 2) << " | " << fixed_or_dash(q.volume_ratio, 3) << " | "
-     << fixed_or_dash(1000 * q.hausdorff, 1) << " | " << sig(q.smoothness_p999) << " | "
-     << fixed_or_dash(q.eval_p99_us, 2) << " / " << fixed_or_dash(q.eval_p99_in_order_us, 2)
-     << " | " << fixed_or_dash(1000 * r.fit_seconds, 1) << " | "
-     << (missed.empty() ? "none" : md_escape(missed)) << " |\n";
+  const auto measured = [&](const std::string& csv, const std::string& md) {
+    return Cell(csv, r.ran ? md : dash());
+  };
+  return {Cell(label, markdown_escape(label)),
+          ms,
+          ss,
+          std::to_string(ms) + " / " + std::to_string(ss),
+          csv_number(q.samples.fraction),
+          csv_number(q.grid.fraction),
+          measured("", percent(q.samples.fraction) + " / " + percent(q.grid.fraction)),
+          measured(csv_number(q.max_residual), format_sci(q.max_residual, 1)),
+          measured(csv_number(q.samples_inside), percent(q.samples_inside)),
+          measured(csv_number(q.max_outside), fixed_or_dash(1000 * q.max_outside, 2)),
+          measured(csv_number(q.volume_ratio), fixed_or_dash(q.volume_ratio, 3)),
+          measured(csv_number(q.hausdorff), fixed_or_dash(1000 * q.hausdorff, 1)),
+          measured(csv_number(q.smoothness_p999), sig(q.smoothness_p999)),
+          q.smoothness_skipped,
+          csv_number(q.eval_p99_us),
+          csv_number(q.eval_p99_in_order_us),
+          measured("", fixed_or_dash(q.eval_p99_us, 2) + " / " +
+                           fixed_or_dash(q.eval_p99_in_order_us, 2)),
+          measured(csv_number(r.fit_seconds), fixed_or_dash(1000 * r.fit_seconds, 1)),
+          missed,
+          missed.empty() ? "none" : markdown_escape(missed)};
 }
 
 void run_tab_map(const std::filesystem::path& out_dir) {
@@ -505,9 +561,8 @@ void run_tab_map(const std::filesystem::path& out_dir) {
   const auto csv_path = tx.stage(out_dir / "tab_map.csv");
   const auto md_path = tx.stage(out_dir / "tab_map.md");
   const auto targets_csv_path = tx.stage(out_dir / "tab_map_targets.csv");
-  std::ostringstream csv, tables, targets_csv, targets_md;
-  targets_csv << kTargetsCsvHeader;
-  csv << kCsvHeader;
+  Table runs = map_table(), targets = targets_table();
+  std::ostringstream tables;  // the Markdown tables of runs, one per scenario
   std::vector<Row> all_rows;
 
   for (const Scenario& sc : scenarios) {
@@ -519,7 +574,7 @@ void run_tab_map(const std::filesystem::path& out_dir) {
     IouCache iou_m(truth_m), iou_s(truth_s);
     std::optional<MapResult> recommended;  // its boundaries and origins serve the baselines
 
-    tables << "\n**" << sc.label << "**\n\n" << kMdHeader;
+    Table scenario_runs = map_table();
     for (const Variant& v : variant_list) {
       if (v.spikes_only && sc.outliers == 0.0) continue;
       Row row;
@@ -590,12 +645,13 @@ void run_tab_map(const std::filesystem::path& out_dir) {
         row = failed;
       }
       std::fprintf(stderr, "tab_map:   %s%s\n", v.label.c_str(), row.ran ? "" : " (failed)");
-      write_csv_row(csv, row);
-      write_md_row(tables, row);
+      add_row(scenario_runs, map_cells(row));
       if (v.kind == Kind::Pipeline && v.label.starts_with("recommended ("))
-        write_targets_rows(targets_csv, targets_md, sc.label, kMasterSeed, kSlaveSeed, row);
+        add_row(targets, targets_cells(sc.label, kMasterSeed, kSlaveSeed, row));
       all_rows.push_back(row);
     }
+    tables << "\n**" << sc.label << "**\n\n" << markdown_text(scenario_runs);
+    runs.rows.insert(runs.rows.end(), scenario_runs.rows.begin(), scenario_runs.rows.end());
   }
 
   // The recommended preset alone on more recordings, against the targets.
@@ -616,7 +672,7 @@ void run_tab_map(const std::filesystem::path& out_dir) {
     } catch (const std::exception& e) {
       row.note = first_words(e.what());
     }
-    write_targets_rows(targets_csv, targets_md, label, rec.master_seed, rec.slave_seed, row);
+    add_row(targets, targets_cells(label, rec.master_seed, rec.slave_seed, row));
   }
 
   std::ostringstream md;
@@ -698,15 +754,11 @@ void run_tab_map(const std::filesystem::path& out_dir) {
      << " us, fit <= " << format_fixed(1000 * t.fit_seconds, 0)
      << " ms. *missed* names the targets a row misses (tab_map_targets.csv has the same "
         "rows).\n\n"
-     << "| recording | seeds | folds samples / grid | residual (m) | inside | outside (mm) | "
-        "volume | Hausdorff (mm) | smoothness p99.9 | eval p99 spread / in order (us) | fit (ms) | "
-        "missed |\n"
-     << "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n"
-     << targets_md.str();
+     << markdown_text(targets);
 
-  write_text_file(csv_path, csv.str());
+  write_text_file(csv_path, csv_text(runs));
   write_text_file(md_path, md.str());
-  write_text_file(targets_csv_path, targets_csv.str());
+  write_text_file(targets_csv_path, csv_text(targets));
   tx.commit();
 }
 
