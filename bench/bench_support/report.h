@@ -11,14 +11,13 @@
 #include <string>
 #include <thread>
 
+#include "common/format.h"
+
 namespace workspan::bench {
 
 /// `v` with `digits` decimals, or "-" for NaN (a row a peer did not run).
 inline std::string fixed(double v, int digits) {
-  if (std::isnan(v)) return "-";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
+  return std::isnan(v) ? "-" : format_fixed(v, digits);
 }
 
 /// "CPU model, N hardware threads, kernel" for the table header.

@@ -140,11 +140,9 @@ int main(int argc, char** argv) {
       const std::filesystem::path xyz = out_dir / ("boundary_cloud_" + std::to_string(n) + ".xyz");
       {
         std::ofstream f(xyz);
-        char line[128];
-        for (Eigen::Index i = 0; i < P.rows(); ++i) {
-          std::snprintf(line, sizeof line, "%.17g %.17g %.17g\n", P(i, 0), P(i, 1), P(i, 2));
-          f << line;
-        }
+        for (Eigen::Index i = 0; i < P.rows(); ++i)
+          f << format_g(P(i, 0), 17) << " " << format_g(P(i, 1), 17) << " " << format_g(P(i, 2), 17)
+            << "\n";
       }
       // Open3D's alpha is a radius; CGAL's a squared radius: give it the same sphere.
       const double o3d_alpha =

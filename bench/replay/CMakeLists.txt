@@ -6,7 +6,9 @@ if(NOT TARGET workspan)
 endif()
 add_executable(workspan_bench_replay main.cpp)
 target_link_libraries(workspan_bench_replay PRIVATE workspan_warnings)
-target_include_directories(workspan_bench_replay PRIVATE ${PROJECT_SOURCE_DIR}/bench)
+# lib/ for common/format.h (header-only): the benchmark runs the program, it links no library.
+target_include_directories(workspan_bench_replay PRIVATE ${PROJECT_SOURCE_DIR}/bench
+                                                        ${PROJECT_SOURCE_DIR}/lib)
 target_compile_definitions(workspan_bench_replay PRIVATE
   WORKSPAN_EXECUTABLE="$<TARGET_FILE:workspan>"
   WORKSPAN_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}"

@@ -22,6 +22,8 @@
 namespace {
 
 namespace fs = std::filesystem;
+using workspan::format_fixed;
+using workspan::format_g;
 
 std::string quote(const std::string& s) {
   return "'" + s + "'";
@@ -48,9 +50,7 @@ std::string run_workspan(const std::string& args) {
 std::string load_average() {
   double l[3] = {0, 0, 0};
   if (getloadavg(l, 3) != 3) return "unknown";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.2f %.2f %.2f", l[0], l[1], l[2]);
-  return buf;
+  return format_fixed(l[0], 2) + " " + format_fixed(l[1], 2) + " " + format_fixed(l[2], 2);
 }
 
 std::string now_utc() {
@@ -110,8 +110,7 @@ int main(int argc, char** argv) {
   run_workspan("simulate --scenario pot --seed 2 -o " + quote(slave));
   run_workspan("map --master " + quote(master) + " --slave " + quote(slave) + " -o " + quote(map));
   const std::string load_before = load_average();
-  char seconds_text[32];
-  std::snprintf(seconds_text, sizeof seconds_text, "%g", seconds);
+  const std::string seconds_text = format_g(seconds, 6);
   const std::string replay_args =
       "replay " + quote(map) + " --in " + quote(master) + " --seconds " + seconds_text + " --clamp";
   const std::string report = run_workspan(replay_args);

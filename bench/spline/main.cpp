@@ -39,6 +39,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "common/format.h"
 #include "common/output.h"
 #include "common/threads.h"
 #include "tps/simd.h"
@@ -49,6 +50,7 @@
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 using workspan::FitOptions;
+using workspan::format_g;
 using workspan::Kernel;
 using workspan::Solver;
 using workspan::ThinPlateSpline;
@@ -153,11 +155,7 @@ double percentile(std::vector<double> v, double p) {
 }
 
 std::string fmt(double v, int digits = 3) {
-  if (!std::isfinite(v)) return "";
-  std::ostringstream s;
-  s.precision(digits);
-  s << v;
-  return s.str();
+  return std::isfinite(v) ? format_g(v, digits) : "";
 }
 
 // ---------------------------------------------------------------------------------------

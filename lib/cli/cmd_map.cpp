@@ -8,6 +8,7 @@
 
 #include "cli/command.h"
 #include "common/error.h"
+#include "common/format.h"
 #include "common/output.h"
 #include "io/mesh_io.h"
 #include "io/points.h"
@@ -73,15 +74,11 @@ MapOptions options_from(const MapCliOptions& c) {
 }
 
 std::string litres(double m3) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g l", m3 * 1000.0);
-  return buf;
+  return format_g(m3 * 1000.0, 4) + " l";
 }
 
 std::string percent(double fraction) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.1f %%", fraction * 100.0);
-  return buf;
+  return format_fixed(fraction * 100.0, 1) + " %";
 }
 
 void print_side(const char* role, const std::string& file, const MapSideReport& r,

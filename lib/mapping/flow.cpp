@@ -7,7 +7,6 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
-#include <cstdio>
 #include <exception>
 #include <limits>
 #include <string>
@@ -32,9 +31,7 @@ constexpr double kSameLandmark = 1e-12;
 constexpr double kPathsClose = 0.02;
 
 std::string point_text(const Eigen::Vector3d& p) {
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "(%.4g, %.4g, %.4g) m", p.x(), p.y(), p.z());
-  return buf;
+  return "(" + format_g(p.x(), 4) + ", " + format_g(p.y(), 4) + ", " + format_g(p.z(), 4) + ") m";
 }
 
 void check_options(const FlowOptions& o) {

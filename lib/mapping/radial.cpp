@@ -12,6 +12,7 @@
 #include <string>
 
 #include "common/error.h"
+#include "common/format.h"
 
 namespace workspan {
 namespace {
@@ -96,9 +97,7 @@ double floor_inverse(double D, double s0) {
 }
 
 std::string point_text(const Eigen::Vector3d& p) {
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "(%.6g, %.6g, %.6g)", p.x(), p.y(), p.z());
-  return buf;
+  return "(" + format_g(p.x(), 6) + ", " + format_g(p.y(), 6) + ", " + format_g(p.z(), 6) + ")";
 }
 
 void check_frame(const RadialFrame& f, const char* side) {

@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -15,6 +14,7 @@
 #include "boundary/measures.h"
 #include "common/csv.h"
 #include "common/error.h"
+#include "common/format.h"
 #include "common/subdivide.h"
 #include "mapping/clamp.h"
 #include "mapping/mapping_file.h"
@@ -287,9 +287,8 @@ void require_star_shaped(const TriangleMesh& boundary, const MapOptions& o,
   std::string where;
   for (std::size_t k = 0; k < std::min<std::size_t>(3, check.rays.multiple.size()); ++k) {
     const Eigen::RowVector3d u = D.row(check.rays.multiple[k]);
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%s(%.3f, %.3f, %.3f)", k ? ", " : "", u.x(), u.y(), u.z());
-    where += buf;
+    where += std::string(k ? ", " : "") + "(" + format_fixed(u.x(), 3) + ", " +
+             format_fixed(u.y(), 3) + ", " + format_fixed(u.z(), 3) + ")";
   }
   throw InputError("the boundary of " + name + " is not star-shaped from its ray origin (" +
                    centre_method_name(o.landmarks.centre) + "): the rays in " +

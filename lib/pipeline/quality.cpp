@@ -8,7 +8,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <numeric>
@@ -359,9 +358,7 @@ json fold_json(const FoldSummary& s) {
 std::string share(const FoldSummary& s, const std::string& what) {
   const std::string of = " of the " + std::to_string(s.points) + " " + what;
   if (s.points == 0) return "none" + of;
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.1f %%", 100.0 * s.fraction);
-  return buf + of;
+  return format_fixed(100.0 * s.fraction, 1) + " %" + of;
 }
 
 }  // namespace
@@ -519,9 +516,9 @@ std::string fold_message(const MapQuality& q) {
       q.samples.points == 0 ||
       (q.grid.points > 0 && ranked(q.grid.worst_det) < ranked(q.samples.worst_det));
   const FoldSummary& w = on_grid ? q.grid : q.samples;
-  char where[160];
-  std::snprintf(where, sizeof where, "(%.4f, %.4f, %.4f) m", w.worst_point.x(), w.worst_point.y(),
-                w.worst_point.z());
+  const std::string where = "(" + format_fixed(w.worst_point.x(), 4) + ", " +
+                            format_fixed(w.worst_point.y(), 4) + ", " +
+                            format_fixed(w.worst_point.z(), 4) + ") m";
   const std::string at = std::string(on_grid ? "grid point " : "master sample ") + where;
   const std::string det = "det dg/dx = " + format_g(w.worst_det, 4) + " (" +
                           format_g(w.min_det_rel, 4) + " x the average volume change " +

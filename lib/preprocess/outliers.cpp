@@ -2,7 +2,6 @@
 #include "preprocess/outliers.h"
 
 #include <cmath>
-#include <cstdio>
 
 #include "common/error.h"
 #include "common/format.h"
@@ -77,9 +76,8 @@ FilterResult statistical_outlier_removal(const Eigen::Ref<const Eigen::MatrixX3d
     for (Eigen::Index i = 0; i < d.size(); ++i) {
       if (d[i] <= threshold) r.kept.push_back(i);
     }
-    char note[96];
-    std::snprintf(note, sizeof note, "mean distance %.3g m, threshold %.3g m", mean, threshold);
-    r.report.note = note;
+    r.report.note =
+        "mean distance " + format_g(mean, 3) + " m, threshold " + format_g(threshold, 3) + " m";
   }
   r.report.kept_count = static_cast<Eigen::Index>(r.kept.size());
   return r;
