@@ -32,12 +32,13 @@
 #include <vector>
 
 #include "boundary/boundary.h"
-#include "cli/experiment.h"
-#include "common/csv.h"
 #include "common/error.h"
+#include "common/format.h"
 #include "common/output.h"
 #include "demo/simulate.h"
-#include "figure_variants.h"
+#include "experiments/experiment.h"
+#include "experiments/figure_variants.h"
+#include "experiments/table.h"
 #include "io/mesh_io.h"
 #include "landmarks/normalisation.h"
 #include "landmarks/ray_cast.h"
@@ -50,9 +51,6 @@ namespace workspan::experiments {
 namespace {
 
 namespace fs = std::filesystem;
-using cli::fixed;
-using cli::sci;
-
 struct Scenario {
   std::string label;
   std::string folder;
@@ -118,7 +116,7 @@ Eigen::MatrixX3d contours_inside(const TriangleMesh& surface, const ContourFrame
       const double a = 2.0 * std::numbers::pi * j / kContourPoints;
       const RayHit hit = caster.cast(axis, Eigen::Vector3d(std::cos(a), std::sin(a), 0), reach);
       if (!hit.hit) {
-        throw ComputeError("fig6_contours: a contour ray at height " + std::to_string(axis.z()) +
+        throw ComputeError("fig6_contours: a contour ray at height " + format_fixed(axis.z(), 6) +
                            " m missed " + what);
       }
       C.row(h * kContourPoints + j) = (axis + kWallFraction * (hit.point - axis)).transpose();
@@ -166,7 +164,7 @@ std::string fold_behaviour(const InversePath& p) {
   }
   if (stalled > 0) {
     parts.push_back(std::to_string(stalled) + " stalled at a local minimum of |g - y| (up to " +
-                    fixed(1000 * worst_failed, 1) + " mm)");
+                    format_fixed(1000 * worst_failed, 1) + " mm)");
   }
   if (out_of_iterations > 0) {
     parts.push_back(std::to_string(out_of_iterations) + " ran out of iterations");
@@ -248,15 +246,45 @@ void run_fig6(const fs::path& out_dir) {
   const auto csv_path = tx.stage(out_dir / "fig6.csv");
   const auto lines_csv_path = tx.stage(out_dir / "fig6_lines.csv");
   const auto md_path = tx.stage(out_dir / "fig6.md");
-  std::ostringstream csv, lines_csv, md, lines_md;
-  csv << "scenario,height_m,contour,variant,preset,model,points,converged,max_residual_m,"
-         "max_iterations,folded_points,stalled_points,g_folded_samples,g_folded_grid,"
-         "slave_contour_length_m,"
-         "master_path_length_m,contour_inside_slave_boundary,path_inside_master_boundary,"
-         "path_max_outside_m\n";
-  lines_csv << "scenario,direction,offset_m,offset_fraction,length_m,variant,preset,model,"
-               "deviation,"
-               "middle_half_deviation,inside_master_boundary\n";
+  // The contours: a row per scenario, height, loop and variant in both outputs.
+  Table contours{{{"scenario", "scenario", false, true},
+                  {"height_m", "height (mm)", true},
+                  {"contour", "loop", false, true},
+                  {"variant", ""},
+                  {"preset", "preset"},
+                  {"model", "model"},
+                  {"points", ""},
+                  {"converged", ""},
+                  {"", "converged", true},
+                  {"max_residual_m", "residual (m)", true},
+                  {"max_iterations", "iter", true},
+                  {"folded_points", ""},
+                  {"stalled_points", ""},
+                  {"g_folded_samples", ""},
+                  {"g_folded_grid", ""},
+                  {"", "g folds samples / grid"},
+                  {"slave_contour_length_m", ""},
+                  {"master_path_length_m", ""},
+                  {"", "lengths slave / master (mm)"},
+                  {"contour_inside_slave_boundary", "loop in slave boundary", true},
+                  {"path_inside_master_boundary", ""},
+                  {"path_max_outside_m", ""},
+                  {"", "path in master boundary"},
+                  {"", "inverse"}}};
+  // The lines: the CSV has a row per scenario, line and variant; the Markdown has a table per
+  // scenario with a row per line, the variants side by side in each cell (lines_table).
+  Table lines_csv{{{"scenario", "", false, true},
+                   {"direction", ""},
+                   {"offset_m", ""},
+                   {"offset_fraction", ""},
+                   {"length_m", ""},
+                   {"variant", ""},
+                   {"preset", ""},
+                   {"model", ""},
+                   {"deviation", ""},
+                   {"middle_half_deviation", ""},
+                   {"inside_master_boundary", ""}}};
+  std::ostringstream md, lines_md;
   std::string variant_names;
   for (std::size_t p = 0; p < variant_list.size(); ++p)
     variant_names += (p ? (p + 1 == variant_list.size() ? " and `" : ", `") : "`") +
@@ -266,13 +294,13 @@ void run_fig6(const fs::path& out_dir) {
      << " of the object's height), pulled back through g by the inverse (`invert_path`, "
         "mapping/inverse.h: damped Newton, each point started from the previous solution, "
         "converged when |g(x) - y| <= "
-     << sci(inverse_options.tolerance, 0)
+     << format_sci(inverse_options.tolerance, 0)
      << " m) to the master path the patient would have to move, for every mapping model: the "
         "paper preset (its thin plate spline) and the recommended preset with each model ("
      << variant_names
      << "; every map kept where it folds, `allow_folds`). Two loops per height: *object wall*, "
         "at "
-     << fixed(100 * kWallFraction, 0)
+     << format_fixed(100 * kWallFraction, 0)
      << " % of the way from the object's axis to the wall of the slave truth (the contour the "
         "paper's user traced), and *slave boundary*, at the same fraction of the way to the "
         "variant's computed slave boundary (inside what g was fitted to reach: a demonstration "
@@ -289,11 +317,7 @@ void run_fig6(const fs::path& out_dir) {
         "how the inverse behaved where g folds (det dg/dx <= 0 at a solution: a mirrored "
         "branch; stalled: a local minimum of |g - y|, where the loop leaves the image of the "
         "branch the path is on). Where g folds a slave point can have several master preimages "
-        "or none; a fold-free model has exactly one preimage for every point of its image.\n\n"
-     << "| scenario | height (mm) | loop | preset | model | converged | residual (m) | iter | g "
-        "folds samples / grid | lengths slave / master (mm) | loop in slave boundary | path in "
-        "master boundary | inverse |\n"
-     << "|---|---:|---|---|---|---:|---:|---:|---|---|---:|---|---|\n";
+        "or none; a fold-free model has exactly one preimage for every point of its image.\n\n";
 
   for (const Scenario& sc : scenarios) {
     std::fprintf(stderr, "fig6_contours: %s\n", sc.label.c_str());
@@ -364,25 +388,36 @@ void run_fig6(const fs::path& out_dir) {
           const std::string preset = preset_name(variant_list[p].preset);
           const std::string model = map_model_name(variant_list[p].model);
           const MapQuality& q = m.report.quality;
-          csv << '"' << sc.label << "\"," << format_double(z) << ",\"" << fam.label << "\","
-              << variant_list[p].name() << "," << preset << "," << model << "," << Y.rows() << ","
-              << path.converged << "," << format_double(path.max_residual) << ","
-              << path.max_iterations << "," << path.folded << "," << stalled << ","
-              << format_double(q.samples.fraction) << "," << format_double(q.grid.fraction) << ","
-              << format_double(slave_length) << "," << format_double(master_length) << ","
-              << format_double(in_slave / n) << "," << format_double(in_master / n) << ","
-              << format_double(outside) << "\n";
-          const std::string inside_text =
-              in_master == Y.rows() ? "yes"
-                                    : "no: " + fixed(100 * in_master / n, 1) + " % in, up to " +
-                                          fixed(1000 * outside, 1) + " mm out";
-          md << "| " << sc.label << " | " << fixed(1000 * z, 1) << " | " << fam.label << " | "
-             << preset << " | " << model << " | " << path.converged << " / " << Y.rows() << " | "
-             << sci(path.max_residual) << " | " << path.max_iterations << " | "
-             << percent(q.samples.fraction) << " / " << percent(q.grid.fraction) << " | "
-             << fixed(1000 * slave_length, 0) << " / " << fixed(1000 * master_length, 0) << " | "
-             << fixed(100 * in_slave / n, 1) << " % | " << inside_text << " | "
-             << fold_behaviour(path) << " |\n";
+          const std::string inside_text = in_master == Y.rows()
+                                              ? "yes"
+                                              : "no: " + format_fixed(100 * in_master / n, 1) +
+                                                    " % in, up to " +
+                                                    format_fixed(1000 * outside, 1) + " mm out";
+          add_row(contours, {sc.label,
+                             Cell(z, format_fixed(1000 * z, 1)),
+                             fam.label,
+                             variant_list[p].name(),
+                             preset,
+                             model,
+                             Y.rows(),
+                             path.converged,
+                             std::to_string(path.converged) + " / " + std::to_string(Y.rows()),
+                             Cell(path.max_residual, format_sci(path.max_residual)),
+                             path.max_iterations,
+                             path.folded,
+                             stalled,
+                             q.samples.fraction,
+                             q.grid.fraction,
+                             percent(q.samples.fraction) + " / " + percent(q.grid.fraction),
+                             slave_length,
+                             master_length,
+                             format_fixed(1000 * slave_length, 0) + " / " +
+                                 format_fixed(1000 * master_length, 0),
+                             Cell(in_slave / n, format_fixed(100 * in_slave / n, 1) + " %"),
+                             in_master / n,
+                             outside,
+                             inside_text,
+                             fold_behaviour(path)});
         }
       }
     }
@@ -422,45 +457,50 @@ void run_fig6(const fs::path& out_dir) {
              << "): in the horizontal plane through the centroid of the convex hull of the master "
                 "demonstration, "
              << kLineOffsets << " lines along x and " << kLineOffsets
-             << " along y, offset from the centroid by -" << fixed(kLineReach, 1) << " .. "
-             << fixed(kLineReach, 1)
+             << " along y, offset from the centroid by -" << format_fixed(kLineReach, 1) << " .. "
+             << format_fixed(kLineReach, 1)
              << " of the hull's reach on that side (*offset*: signed, mm, and as that fraction of "
                 "the reach), each clipped to the hull less "
-             << fixed(100 * kLineEndInset, 0) << " % at each end and sampled at " << kLinePoints
+             << format_fixed(100 * kLineEndInset, 0) << " % at each end and sampled at "
+             << kLinePoints
              << " points; the same lines for every variant. *deviation*: largest distance of "
                 "g(line) from the chord joining its mapped ends, over the chord's length (0 for "
                 "a line that stays straight); *middle half*: the same for the middle half of the "
                 "line alone (its ends are on the boundary); *in boundary*: fraction of the line "
                 "inside that variant's master boundary (outside it g extrapolates). Each cell "
                 "lists the variants in the order "
-             << variant_names << ".\n\n"
-             << "| line | offset (mm) | offset / reach | length (mm) | deviation | middle half | "
-                "in boundary |\n"
-             << "|---|---:|---:|---:|---|---|---|\n";
+             << variant_names << ".\n\n";
+    Table lines_table{{{"", "line"},
+                       {"", "offset (mm)", true},
+                       {"", "offset / reach", true},
+                       {"", "length (mm)", true},
+                       {"", "deviation"},
+                       {"", "middle half"},
+                       {"", "in boundary"}}};
     const auto cells = [&](const std::vector<std::vector<double>>& v, std::size_t i, int digits) {
       std::string c;
       for (std::size_t p = 0; p < v.size(); ++p)
-        c += (p ? " / " : "") + fixed(100 * v[p][i], digits) + " %";
+        c += (p ? " / " : "") + format_fixed(100 * v[p][i], digits) + " %";
       return c;
     };
     for (Eigen::Index l = 0; l < lines; ++l) {
       const std::size_t i = std::size_t(l);
       for (std::size_t p = 0; p < variant_list.size(); ++p) {
-        lines_csv << '"' << sc.label << "\"," << L.direction[i] << "," << format_double(L.offset[i])
-                  << "," << format_double(L.fraction[i]) << "," << format_double(L.length[i]) << ","
-                  << variant_list[p].name() << "," << preset_name(variant_list[p].preset) << ","
-                  << map_model_name(variant_list[p].model) << "," << format_double(deviation[p][i])
-                  << "," << format_double(middle[p][i]) << ","
-                  << format_double(inside_fraction[p][i]) << "\n";
+        add_row(lines_csv,
+                {sc.label, std::string(1, L.direction[i]), L.offset[i], L.fraction[i], L.length[i],
+                 variant_list[p].name(), preset_name(variant_list[p].preset),
+                 map_model_name(variant_list[p].model), deviation[p][i], middle[p][i],
+                 inside_fraction[p][i]});
       }
-      lines_md << "| along " << L.direction[i] << " | " << fixed(1000 * L.offset[i], 1) << " | "
-               << fixed(L.fraction[i], 1) << " | " << fixed(1000 * L.length[i], 1) << " | "
-               << cells(deviation, i, 2) << " | " << cells(middle, i, 2) << " | "
-               << cells(inside_fraction, i, 0) << " |\n";
+      add_row(lines_table,
+              {"along " + std::string(1, L.direction[i]), format_fixed(1000 * L.offset[i], 1),
+               format_fixed(L.fraction[i], 1), format_fixed(1000 * L.length[i], 1),
+               cells(deviation, i, 2), cells(middle, i, 2), cells(inside_fraction, i, 0)});
     }
+    lines_md << markdown_text(lines_table);
     // The paper's claim as numbers: central lines against the outer ones.
-    lines_md << "\nMean over the lines with |offset / reach| <= " << fixed(kInnerLines, 1)
-             << " against those with >= " << fixed(kOuterLines, 1)
+    lines_md << "\nMean over the lines with |offset / reach| <= " << format_fixed(kInnerLines, 1)
+             << " against those with >= " << format_fixed(kOuterLines, 1)
              << ", of the deviation and of the middle half's:";
     for (std::size_t p = 0; p < variant_list.size(); ++p) {
       double inner = 0.0, outer = 0.0, inner_mid = 0.0, outer_mid = 0.0;
@@ -479,14 +519,14 @@ void run_fig6(const fs::path& out_dir) {
         }
       }
       lines_md << (p ? "; " : " ") << "`" << variant_list[p].name() << "` "
-               << fixed(100 * inner / n_inner, 2) << " % against "
-               << fixed(100 * outer / n_outer, 2) << " % (middle half "
-               << fixed(100 * inner_mid / n_inner, 2) << " % against "
-               << fixed(100 * outer_mid / n_outer, 2) << " %)";
+               << format_fixed(100 * inner / n_inner, 2) << " % against "
+               << format_fixed(100 * outer / n_outer, 2) << " % (middle half "
+               << format_fixed(100 * inner_mid / n_inner, 2) << " % against "
+               << format_fixed(100 * outer_mid / n_outer, 2) << " %)";
     }
     lines_md << ".\n";
   }
-  md << lines_md.str();
+  md << markdown_text(contours) << lines_md.str();
   md << "\nFiles (PLY line sets): per scenario folder `wall_contours.ply`, per variant folder "
         "(<preset>_<model>: "
      << variant_names
@@ -494,14 +534,14 @@ void run_fig6(const fs::path& out_dir) {
         "`boundary_contours.ply` (the loops), `master_paths_wall.ply` and "
         "`master_paths_boundary.ply` (their master paths; a segment is left out where an end did "
         "not converge); scenario 3 also `master_lines.ply` and per variant `mapped_lines.ply`.\n";
-  write_text_file(csv_path, csv.str());
-  write_text_file(lines_csv_path, lines_csv.str());
+  write_text_file(csv_path, csv_text(contours));
+  write_text_file(lines_csv_path, csv_text(lines_csv));
   write_text_file(md_path, md.str());
   tx.commit();
   for (auto& f : folders) f->keep();
 }
 
-const cli::ExperimentRegistration registration{
+const ExperimentRegistration registration{
     {"fig6_contours",
      "Figure 6: object contours pulled back through the inverse of g, and straight master lines "
      "mapped forward (scenario 3), per preset and mapping model",
