@@ -1,5 +1,6 @@
 # The library is split by what it depends on (see README "Architecture"):
-#   workspan_core        common/ tps/ mapping/   Eigen (+ Highway, OpenBLAS inside .cpp): what a controller links
+#   workspan_core        common/ mesh/ tps/      Eigen (+ Highway, OpenBLAS inside .cpp): what a controller links
+#                        mapping/                (mesh/: the mesh type)
 #   workspan_sparse      tps/sparse/             + CHOLMOD (SuiteSparse): the Wendland fit
 #   workspan_io          io/                     + assimp, CGAL PLY, PCL io: point and mesh files
 #   workspan_geometry    boundary/ landmarks/    + CGAL, Qhull: hulls, alpha shapes, rays
@@ -10,7 +11,7 @@
 #                                                (`workspan map`), presets, reports, export
 #   workspan             cli/                    the command line, links all of the above
 # nlohmann_json is header-only and used inside .cpp files only.
-workspan_module(workspan_core DIRS common tps mapping
+workspan_module(workspan_core DIRS common mesh tps mapping
   PUBLIC_DEPS Eigen3::Eigen Threads::Threads
   PRIVATE_DEPS nlohmann_json::nlohmann_json hwy::hwy ${WORKSPAN_OPENBLAS} ${CMAKE_DL_LIBS})
 target_compile_definitions(workspan_core PRIVATE WORKSPAN_VERSION="${PROJECT_VERSION}")

@@ -12,10 +12,10 @@
 
 #include "cli/experiment.h"
 #include "common/csv.h"
-#include "common/mesh.h"
 #include "common/output.h"
 #include "io/mesh_io.h"
 #include "io/points.h"
+#include "mesh/mesh.h"
 #include "tps/spline.h"
 
 namespace workspan::experiments {

@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "common/mesh.h"
+#include "mesh/mesh.h"
 
 namespace workspan {
 

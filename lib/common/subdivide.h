@@ -10,7 +10,7 @@
 #include <Eigen/Core>
 #include <functional>
 
-#include "common/mesh.h"
+#include "mesh/mesh.h"
 
 namespace workspan {
 

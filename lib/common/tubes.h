@@ -6,7 +6,7 @@
 
 #include <Eigen/Core>
 
-#include "common/mesh.h"
+#include "mesh/mesh.h"
 
 namespace workspan {
 

@@ -20,8 +20,8 @@
 #include <string>
 #include <vector>
 
-#include "common/mesh.h"
 #include "demo/objects.h"
+#include "mesh/mesh.h"
 
 namespace workspan::demo {
 

@@ -12,7 +12,7 @@
 #include <cstdint>
 #include <filesystem>
 
-#include "common/mesh.h"
+#include "mesh/mesh.h"
 
 namespace workspan {
 

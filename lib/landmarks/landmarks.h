@@ -17,10 +17,10 @@
 #include <string>
 #include <vector>
 
-#include "common/mesh.h"
 #include "landmarks/normalisation.h"
 #include "landmarks/ray_cast.h"
 #include "landmarks/ray_sets.h"
+#include "mesh/mesh.h"
 
 namespace workspan {
 

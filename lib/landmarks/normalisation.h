@@ -22,7 +22,7 @@
 #include <Eigen/Core>
 #include <string>
 
-#include "common/mesh.h"
+#include "mesh/mesh.h"
 
 namespace workspan {
 

@@ -20,7 +20,7 @@
 #include <memory>
 #include <vector>
 
-#include "common/mesh.h"
+#include "mesh/mesh.h"
 
 namespace workspan {
 

@@ -15,7 +15,7 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "common/mesh.h"
+#include "mesh/mesh.h"
 
 namespace workspan {
 

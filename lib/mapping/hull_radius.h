@@ -36,8 +36,8 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "common/mesh.h"
 #include "mapping/direction_cells.h"
+#include "mesh/mesh.h"
 
 namespace workspan {
 

@@ -53,8 +53,8 @@
 #include <optional>
 #include <string>
 
-#include "common/mesh.h"
 #include "mapping/mapping.h"
+#include "mesh/mesh.h"
 #include "tps/spline.h"
 
 namespace workspan {

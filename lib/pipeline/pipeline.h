@@ -18,9 +18,9 @@
 #include <vector>
 
 #include "boundary/boundary.h"
-#include "common/mesh.h"
 #include "landmarks/landmarks.h"
 #include "mapping/mapping.h"
+#include "mesh/mesh.h"
 #include "pipeline/quality.h"
 #include "pipeline/reports.h"
 #include "preprocess/report.h"

@@ -26,8 +26,8 @@
 #include <limits>
 #include <string>
 
-#include "common/mesh.h"
 #include "mapping/mapping.h"
+#include "mesh/mesh.h"
 
 namespace workspan {
 

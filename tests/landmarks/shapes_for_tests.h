@@ -10,7 +10,7 @@
 #include <map>
 #include <vector>
 
-#include "common/mesh.h"
+#include "mesh/mesh.h"
 
 namespace workspan::test {
 

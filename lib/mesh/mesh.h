@@ -1,5 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The triangle mesh every stage exchanges: plain Eigen matrices.
+//
+// lib/mesh/ holds the mesh type, in the core library: its headers use Eigen and std only, and
+// nothing in it uses CGAL (that stays inside the .cpp files of boundary/ and landmarks/).
 #pragma once
 
 #include <Eigen/Core>
