@@ -1,46 +1,23 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Measures on workspace boundaries (closed triangle meshes): volume, area, inside tests,
-// closest points, Hausdorff distance, volume IoU and a closed/manifold/orientation check.
+// Measures on workspace boundaries (closed triangle meshes): area, inside tests, closest
+// points, Hausdorff distance and volume IoU. The volume and the closed/manifold/orientation
+// check (volume, check_mesh, require_closed) are in mesh/check.h, included here.
 //
-// volume, area and check_mesh are plain loops over the faces; inside, closest_points,
-// hausdorff_distance and volume_iou use CGAL's AABB tree (inside the .cpp files).
+// area is a plain loop over the faces; inside, closest_points, hausdorff_distance and
+// volume_iou use CGAL's AABB tree (inside the .cpp files).
 #pragma once
 
 #include <Eigen/Core>
 #include <string>
 #include <vector>
 
+#include "mesh/check.h"
 #include "mesh/mesh.h"
 
 namespace workspan {
 
-/// Signed volume enclosed by `mesh` (divergence theorem: sum over faces of det(a,b,c)/6).
-/// Positive for a closed outward-oriented mesh, in cubic metres.
-double volume(const TriangleMesh& mesh);
-
 /// Total surface area (square metres).
 double area(const TriangleMesh& mesh);
-
-/// What check_mesh found.
-struct MeshCheck {
-  bool closed = false;       ///< every edge has exactly two faces
-  bool manifold = false;     ///< closed edges, and the faces around each vertex form one fan
-  bool oriented = false;     ///< neighbouring faces traverse their shared edge in opposite order
-  bool outward = false;      ///< oriented and the signed volume is positive
-  int components = 0;        ///< connected components (by shared edges)
-  int degenerate_faces = 0;  ///< faces with a repeated vertex index
-  int zero_area_faces = 0;   ///< faces of exactly zero area (allowed: flat slivers of hulls)
-  std::string message;       ///< "ok", or the first problem found, in words
-  bool ok() const { return closed && manifold && oriented && outward && degenerate_faces == 0; }
-};
-
-/// Check that `mesh` is a valid boundary: closed, manifold, consistently and outward
-/// oriented, with no degenerate face.
-MeshCheck check_mesh(const TriangleMesh& mesh);
-
-/// Throw InputError naming `what` (e.g. "master boundary 'm.ply'") unless check_mesh(mesh)
-/// is ok; the message says what is wrong and suggests `workspan boundary --method alpha-wrap`.
-void require_closed(const TriangleMesh& mesh, const std::string& what);
 
 /// Inside test for each point (CGAL Side_of_triangle_mesh: ray shooting on an AABB tree).
 /// Points on the boundary count as inside. `mesh` must be closed (asserted by require_closed

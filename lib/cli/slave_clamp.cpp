@@ -3,6 +3,7 @@
 
 #include "common/error.h"
 #include "io/mesh_io.h"
+#include "mesh/check.h"
 
 namespace workspan::cli {
 

@@ -9,8 +9,8 @@
 #include <numeric>
 #include <string>
 
-#include "common/edge_table.h"
 #include "common/error.h"
+#include "mesh/check.h"
 
 namespace workspan {
 
@@ -32,38 +32,6 @@ double corner_angle(const Eigen::Vector3d& at, const Eigen::Vector3d& u, const E
 
 }  // namespace
 
-void require_enclosing_boundary(const TriangleMesh& boundary) {
-  // Closed and manifold is not enough: clamping relies on outward faces around a volume (a
-  // flat, collapsed or inside-out mesh clamped 1,994 of 2,000 points, or none, without a
-  // word).
-  const Eigen::Index nf = boundary.F.rows(), nv = boundary.V.rows();
-  if (nf == 0 || nv == 0 || !boundary.V.allFinite() || boundary.F.minCoeff() < 0 ||
-      boundary.F.maxCoeff() >= nv) {
-    return;  // BoundaryClamp names these
-  }
-  const Eigen::RowVector3d lo = boundary.V.colwise().minCoeff();
-  const double size = (boundary.V.colwise().maxCoeff() - lo).norm();
-  double volume6 = 0.0;
-  for (Eigen::Index f = 0; f < nf; ++f) {
-    const Eigen::Vector3d a = boundary.V.row(boundary.F(f, 0)) - lo,
-                          b = boundary.V.row(boundary.F(f, 1)) - lo,
-                          c = boundary.V.row(boundary.F(f, 2)) - lo;
-    volume6 += a.dot(b.cross(c));
-  }
-  if (!(std::abs(volume6) > 1e-9 * size * size * size)) {
-    throw InputError(
-        "the slave boundary mesh encloses no volume (it is flat or collapsed); give a closed "
-        "boundary around the slave workspace");
-  }
-  if (volume6 < 0.0) {
-    throw InputError(
-        "the slave boundary mesh is inside out (its faces point inward, volume " +
-        std::to_string(volume6 / 6.0) +
-        " m^3); reverse the order of every face's vertices or write it again with 'workspan "
-        "boundary'");
-  }
-}
-
 BoundaryClamp::BoundaryClamp(const TriangleMesh& boundary) : mesh_(boundary) {
   const Eigen::Index nf = mesh_.F.rows(), nv = mesh_.V.rows();
   if (nf == 0 || nv == 0) {
@@ -77,10 +45,6 @@ BoundaryClamp::BoundaryClamp(const TriangleMesh& boundary) : mesh_(boundary) {
   centroid_.resize(nf);
   vertex_normal_.assign(nv, Eigen::Vector3d::Zero());
   edge_normal_.assign(3 * nf, Eigen::Vector3d::Zero());
-  // Per edge: how many face-edges share it and the first two (3 f + k).
-  EdgeTable edge_of(static_cast<std::size_t>(3 * nf / 2));
-  std::vector<std::array<int, 3>> edges;
-  edges.reserve(static_cast<std::size_t>(3 * nf / 2));
   for (Eigen::Index f = 0; f < nf; ++f) {
     const Eigen::Vector3d a = mesh_.V.row(mesh_.F(f, 0)), b = mesh_.V.row(mesh_.F(f, 1)),
                           c = mesh_.V.row(mesh_.F(f, 2));
@@ -91,29 +55,22 @@ BoundaryClamp::BoundaryClamp(const TriangleMesh& boundary) : mesh_(boundary) {
     for (int k = 0; k < 3; ++k) {
       vertex_normal_[mesh_.F(f, k)] +=
           corner_angle(p[k], p[(k + 1) % 3], p[(k + 2) % 3]) * face_normal_[f];
-      int id = 0;
-      if (edge_of.try_emplace(edge_key(mesh_.F(f, k), mesh_.F(f, (k + 1) % 3)),
-                              static_cast<int>(edges.size()), &id))
-        edges.push_back({0, -1, -1});
-      auto& e = edges[static_cast<std::size_t>(id)];
-      if (e[0] < 2) e[1 + e[0]] = static_cast<int>(3 * f + k);
-      ++e[0];
     }
   }
-  // In the order the faces first name them, so that the edge an error names does not depend
-  // on a hash order.
-  for (const auto& e : edges) {
-    if (e[0] != 2) {
-      const int fe = e[1], f = fe / 3, k = fe % 3;
+  // Edges in the order the faces first name them (mesh/check.h), so that the edge an error
+  // names does not depend on a hash order.
+  for (const EdgeFaces& e : edge_faces(mesh_.F)) {
+    if (e.count != 2) {
+      const int fe = e.first, f = fe / 3, k = fe % 3;
       const int i = mesh_.F(f, k), j = mesh_.F(f, (k + 1) % 3);
       throw InputError("the slave boundary mesh is not closed and manifold: edge (" +
                        std::to_string(std::min(i, j)) + ", " + std::to_string(std::max(i, j)) +
-                       ") has " + std::to_string(e[0]) +
+                       ") has " + std::to_string(e.count) +
                        " face(s) instead of 2; use a closed boundary mesh");
     }
-    const Eigen::Vector3d n = face_normal_[e[1] / 3] + face_normal_[e[2] / 3];
-    edge_normal_[e[1]] = n;
-    edge_normal_[e[2]] = n;
+    const Eigen::Vector3d n = face_normal_[e.first / 3] + face_normal_[e.second / 3];
+    edge_normal_[e.first] = n;
+    edge_normal_[e.second] = n;
   }
   order_.resize(nf);
   std::iota(order_.begin(), order_.end(), 0);

@@ -19,17 +19,12 @@
 
 namespace workspan {
 
-/// Throw InputError unless `boundary` encloses a volume with outward faces: a flat or
-/// collapsed mesh (zero volume) and an inside-out one (negative volume) are refused. Call it
-/// before clamping onto a mesh from outside (a file); BoundaryClamp itself also serves as a
-/// distance structure for meshes that may be inverted (a folded mapping's image).
-void require_enclosing_boundary(const TriangleMesh& boundary);
-
 class BoundaryClamp {
  public:
   /// @param[in] boundary  closed, manifold, outward-oriented triangle mesh (the slave
   ///                      workspace). Throws InputError when it has no faces or an edge is
-  ///                      not shared by exactly two faces.
+  ///                      not shared by exactly two faces. A mesh from outside should pass
+  ///                      require_enclosing_boundary (mesh/check.h) first.
   explicit BoundaryClamp(const TriangleMesh& boundary);
 
   /// Signed distance from `p` to the boundary surface (negative inside), and the closest

@@ -5,6 +5,7 @@
 
 #include "common/error.h"
 #include "mapping/clamp.h"
+#include "mesh/check.h"
 
 using namespace workspan;
 

@@ -1,0 +1,205 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "mesh/check.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "common/edge_table.h"
+#include "common/error.h"
+
+namespace workspan {
+namespace {
+
+Eigen::Vector3d corner(const TriangleMesh& m, Eigen::Index f, int k) {
+  return m.V.row(m.F(f, k)).transpose();
+}
+
+/// Six times the signed volume, with every vertex taken relative to `origin` (a corner of the
+/// bounding box keeps the products small for meshes far from the origin).
+double six_volume(const TriangleMesh& m, const Eigen::RowVector3d& origin) {
+  double six = 0.0;
+  for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
+    const Eigen::Vector3d a = m.V.row(m.F(f, 0)) - origin, b = m.V.row(m.F(f, 1)) - origin,
+                          c = m.V.row(m.F(f, 2)) - origin;
+    six += a.dot(b.cross(c));
+  }
+  return six;
+}
+
+struct UnionFind {
+  std::vector<int> parent;
+  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  int find(int i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  }
+  void unite(int a, int b) { parent[find(a)] = find(b); }
+};
+
+}  // namespace
+
+double volume(const TriangleMesh& mesh) {
+  return six_volume(mesh, Eigen::RowVector3d::Zero()) / 6.0;
+}
+
+std::vector<EdgeFaces> edge_faces(const Eigen::MatrixX3i& F) {
+  const Eigen::Index nf = F.rows();
+  EdgeTable index(static_cast<std::size_t>(3 * nf / 2));
+  std::vector<EdgeFaces> edges;
+  edges.reserve(static_cast<std::size_t>(3 * nf / 2));
+  for (Eigen::Index f = 0; f < nf; ++f) {
+    for (int k = 0; k < 3; ++k) {
+      int id = 0;
+      if (index.try_emplace(edge_key(F(f, k), F(f, (k + 1) % 3)), static_cast<int>(edges.size()),
+                            &id)) {
+        edges.emplace_back();
+      }
+      EdgeFaces& e = edges[static_cast<std::size_t>(id)];
+      const int side = static_cast<int>(3 * f + k);
+      if (e.count == 0) {
+        e.first = side;
+      } else if (e.count == 1) {
+        e.second = side;
+      }
+      ++e.count;
+    }
+  }
+  return edges;
+}
+
+MeshCheck check_mesh(const TriangleMesh& mesh) {
+  MeshCheck c;
+  const Eigen::Index nf = mesh.F.rows();
+  const Eigen::Index nv = mesh.V.rows();
+  if (nf == 0) {
+    c.message = "the mesh has no faces";
+    return c;
+  }
+  if (mesh.F.minCoeff() < 0 || mesh.F.maxCoeff() >= nv) {
+    c.message = "a face index is out of range";
+    return c;
+  }
+  for (Eigen::Index f = 0; f < nf; ++f) {
+    const int a = mesh.F(f, 0), b = mesh.F(f, 1), d = mesh.F(f, 2);
+    const Eigen::Vector3d p = corner(mesh, f, 0);
+    if (a == b || b == d || a == d) {
+      ++c.degenerate_faces;
+    } else if ((corner(mesh, f, 1) - p).cross(corner(mesh, f, 2) - p).squaredNorm() == 0.0) {
+      ++c.zero_area_faces;
+    }
+  }
+
+  int open_edges = 0, crowded_edges = 0, misoriented_edges = 0;
+  UnionFind faces(static_cast<std::size_t>(nf));
+  // Face corners (3 f + k) around each vertex, joined across shared edges: a manifold vertex
+  // ends with one group (one fan of faces).
+  UnionFind corners(static_cast<std::size_t>(3 * nf));
+  const auto corner_of = [&](int f, int vertex) {
+    for (int k = 0; k < 3; ++k) {
+      if (mesh.F(f, k) == vertex) return 3 * f + k;
+    }
+    return -1;
+  };
+  // Whether face side 3 f + k runs from the lower vertex index to the higher.
+  const auto forward = [&](int side) {
+    const int f = side / 3, k = side % 3;
+    return mesh.F(f, k) < mesh.F(f, (k + 1) % 3);
+  };
+  for (const EdgeFaces& e : edge_faces(mesh.F)) {
+    if (e.count == 1) ++open_edges;
+    if (e.count > 2) ++crowded_edges;
+    if (e.count == 2) {
+      const int s = e.first / 3, t = e.second / 3;
+      if (forward(e.first) == forward(e.second)) ++misoriented_edges;
+      faces.unite(s, t);
+      const int u = mesh.F(s, e.first % 3), v = mesh.F(s, (e.first % 3 + 1) % 3);
+      for (const int vertex : {std::min(u, v), std::max(u, v)}) {
+        const int cs = corner_of(s, vertex), ct = corner_of(t, vertex);
+        if (cs >= 0 && ct >= 0) corners.unite(cs, ct);
+      }
+    }
+  }
+  std::vector<int> roots;
+  for (Eigen::Index f = 0; f < nf; ++f) roots.push_back(faces.find(static_cast<int>(f)));
+  std::sort(roots.begin(), roots.end());
+  c.components = static_cast<int>(std::unique(roots.begin(), roots.end()) - roots.begin());
+
+  std::vector<int> fan_root(static_cast<std::size_t>(nv), -1);
+  int pinched_vertices = 0;
+  for (Eigen::Index f = 0; f < nf; ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const int v = mesh.F(f, k);
+      const int root = corners.find(static_cast<int>(3 * f + k));
+      if (fan_root[v] == -1) {
+        fan_root[v] = root;
+      } else if (fan_root[v] != root && fan_root[v] >= 0) {
+        fan_root[v] = -2;  // counted once
+        ++pinched_vertices;
+      }
+    }
+  }
+
+  c.closed = open_edges == 0 && crowded_edges == 0;
+  c.manifold = c.closed && pinched_vertices == 0;
+  c.oriented = c.closed && misoriented_edges == 0;
+  const double v = volume(mesh);
+  c.outward = c.oriented && v > 0.0;
+  if (open_edges > 0) {
+    c.message = "not closed: " + std::to_string(open_edges) + " edges have only one face";
+  } else if (crowded_edges > 0) {
+    c.message =
+        "not manifold: " + std::to_string(crowded_edges) + " edges have more than two faces";
+  } else if (pinched_vertices > 0) {
+    c.message = "not manifold: " + std::to_string(pinched_vertices) +
+                " vertices join separate fans of faces";
+  } else if (misoriented_edges > 0) {
+    c.message = "inconsistent orientation: " + std::to_string(misoriented_edges) +
+                " edges are traversed the same way by both faces";
+  } else if (!c.outward) {
+    c.message = "oriented inward (negative volume); flip the faces";
+  } else if (c.degenerate_faces > 0) {
+    c.message = std::to_string(c.degenerate_faces) + " degenerate faces (a vertex repeated)";
+  } else {
+    c.message = "ok";
+  }
+  return c;
+}
+
+void require_closed(const TriangleMesh& mesh, const std::string& what) {
+  const MeshCheck c = check_mesh(mesh);
+  if (!c.ok()) {
+    throw InputError(what + " is not a valid boundary (" + c.message +
+                     "); recompute it with 'workspan boundary --method alpha-wrap' or "
+                     "'--method convex'");
+  }
+}
+
+void require_enclosing_boundary(const TriangleMesh& boundary) {
+  // Closed and manifold is not enough: clamping relies on outward faces around a volume (a
+  // flat, collapsed or inside-out mesh clamped 1,994 of 2,000 points, or none, without a
+  // word).
+  const Eigen::Index nf = boundary.F.rows(), nv = boundary.V.rows();
+  if (nf == 0 || nv == 0 || !boundary.V.allFinite() || boundary.F.minCoeff() < 0 ||
+      boundary.F.maxCoeff() >= nv) {
+    return;  // BoundaryClamp names these
+  }
+  const Eigen::RowVector3d lo = boundary.V.colwise().minCoeff();
+  const double size = (boundary.V.colwise().maxCoeff() - lo).norm();
+  const double volume6 = six_volume(boundary, lo);
+  if (!(std::abs(volume6) > 1e-9 * size * size * size)) {
+    throw InputError(
+        "the slave boundary mesh encloses no volume (it is flat or collapsed); give a closed "
+        "boundary around the slave workspace");
+  }
+  if (volume6 < 0.0) {
+    throw InputError(
+        "the slave boundary mesh is inside out (its faces point inward, volume " +
+        std::to_string(volume6 / 6.0) +
+        " m^3); reverse the order of every face's vertices or write it again with 'workspan "
+        "boundary'");
+  }
+}
+
+}  // namespace workspan

@@ -1,0 +1,62 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Whether a triangle mesh is a valid boundary: closed, manifold, consistently and outward
+// oriented. One pass over the edges (edge_faces) serves the check here and the clamp's own
+// pseudo-normals (mapping/clamp.h).
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "mesh/mesh.h"
+
+namespace workspan {
+
+/// Signed volume enclosed by `mesh` (divergence theorem: sum over faces of det(a,b,c)/6).
+/// Positive for a closed outward-oriented mesh, in cubic metres.
+double volume(const TriangleMesh& mesh);
+
+/// The face sides of one undirected edge. A face side is 3 f + k: edge k of face f, from
+/// F(f, k) to F(f, (k + 1) % 3).
+struct EdgeFaces {
+  int count = 0;    ///< how many face sides the edge has (2 in a closed manifold mesh)
+  int first = -1;   ///< the first face side that names the edge
+  int second = -1;  ///< the second one, or -1 when count < 2
+};
+
+/// Every undirected edge of the faces once, in the order the faces first name them (face by
+/// face, edge k = 0, 1, 2), so that the edge an error names does not depend on a hash order.
+/// @param[in] F  #F by 3 vertex indices, all >= 0
+/// @return one entry an edge (about 3 #F / 2 for a closed mesh)
+std::vector<EdgeFaces> edge_faces(const Eigen::MatrixX3i& F);
+
+/// What check_mesh found.
+struct MeshCheck {
+  bool closed = false;       ///< every edge has exactly two faces
+  bool manifold = false;     ///< closed edges, and the faces around each vertex form one fan
+  bool oriented = false;     ///< neighbouring faces traverse their shared edge in opposite order
+  bool outward = false;      ///< oriented and the signed volume is positive
+  int components = 0;        ///< connected components (by shared edges)
+  int degenerate_faces = 0;  ///< faces with a repeated vertex index
+  int zero_area_faces = 0;   ///< faces of exactly zero area (allowed: flat slivers of hulls)
+  std::string message;       ///< "ok", or the first problem found, in words
+  bool ok() const { return closed && manifold && oriented && outward && degenerate_faces == 0; }
+};
+
+/// Check that `mesh` is a valid boundary: closed, manifold, consistently and outward
+/// oriented, with no degenerate face.
+MeshCheck check_mesh(const TriangleMesh& mesh);
+
+/// Throw InputError naming `what` (e.g. "master boundary 'm.ply'") unless check_mesh(mesh)
+/// is ok; the message says what is wrong and suggests `workspan boundary --method alpha-wrap`.
+void require_closed(const TriangleMesh& mesh, const std::string& what);
+
+/// Throw InputError unless `boundary` encloses a volume with outward faces: a flat or
+/// collapsed mesh (zero volume) and an inside-out one (negative volume) are refused. Call it
+/// before clamping onto a mesh from outside (a file); BoundaryClamp (mapping/clamp.h) itself
+/// also serves as a distance structure for meshes that may be inverted (a folded mapping's
+/// image). An empty mesh, non-finite vertices or face indices out of range pass here: the
+/// BoundaryClamp constructor names those.
+void require_enclosing_boundary(const TriangleMesh& boundary);
+
+}  // namespace workspan
