@@ -1,6 +1,6 @@
 # The library is split by what it depends on (see README "Architecture"):
 #   workspan_core        common/ mesh/ tps/      Eigen (+ Highway, OpenBLAS inside .cpp): what a controller links
-#                        mapping/                (mesh/: the mesh type and its check)
+#                        mapping/                (mesh/: the mesh type, its check and primitives)
 #   workspan_sparse      tps/sparse/             + CHOLMOD (SuiteSparse): the Wendland fit
 #   workspan_io          io/                     + assimp, CGAL PLY, PCL io: point and mesh files
 #   workspan_geometry    boundary/ landmarks/    + CGAL, Qhull: hulls, alpha shapes, rays

@@ -5,9 +5,7 @@
 // y = 0, and a table of landmark residuals and bending energies, for the paper's kernel and
 // the biharmonic one.
 #include <Eigen/Geometry>
-#include <array>
 #include <cmath>
-#include <map>
 #include <sstream>
 
 #include "cli/experiment.h"
@@ -16,49 +14,11 @@
 #include "io/mesh_io.h"
 #include "io/points.h"
 #include "mesh/mesh.h"
+#include "mesh/primitives.h"
 #include "tps/spline.h"
 
 namespace workspan::experiments {
 namespace {
-
-// An icosphere: the icosahedron subdivided `levels` times, vertices pushed onto the unit
-// sphere; outward-oriented.
-TriangleMesh icosphere(int levels) {
-  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-  std::vector<Eigen::Vector3d> V = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0},
-                                    {0, -1, t}, {0, 1, t}, {0, -1, -t}, {0, 1, -t},
-                                    {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-  std::vector<std::array<int, 3>> F = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
-                                       {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
-                                       {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
-                                       {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
-  for (auto& v : V) v.normalize();
-  for (int l = 0; l < levels; ++l) {
-    std::map<std::pair<int, int>, int> midpoint;
-    auto mid = [&](int a, int b) {
-      const auto key = std::minmax(a, b);
-      const auto it = midpoint.find(key);
-      if (it != midpoint.end()) return it->second;
-      V.push_back((V[std::size_t(a)] + V[std::size_t(b)]).normalized());
-      return midpoint[key] = int(V.size()) - 1;
-    };
-    std::vector<std::array<int, 3>> next;
-    for (const auto& f : F) {
-      const int a = mid(f[0], f[1]), b = mid(f[1], f[2]), c = mid(f[2], f[0]);
-      next.push_back({f[0], a, c});
-      next.push_back({f[1], b, a});
-      next.push_back({f[2], c, b});
-      next.push_back({a, b, c});
-    }
-    F = std::move(next);
-  }
-  TriangleMesh m;
-  m.V.resize(Eigen::Index(V.size()), 3);
-  for (std::size_t i = 0; i < V.size(); ++i) m.V.row(Eigen::Index(i)) = V[i].transpose();
-  m.F.resize(Eigen::Index(F.size()), 3);
-  for (std::size_t i = 0; i < F.size(); ++i) m.F.row(Eigen::Index(i)) << F[i][0], F[i][1], F[i][2];
-  return m;
-}
 
 // Enclosed volume of a closed, outward-oriented mesh (divergence theorem).
 double enclosed_volume(const TriangleMesh& m) {
@@ -87,7 +47,7 @@ Eigen::MatrixX3d cross_section(double spacing) {
 void run(const std::filesystem::path& out_dir) {
   Eigen::MatrixX3d S(6, 3);
   S << 0, 0, 1, 0, 0, -1, 0, 1, 0, 0, -1, 0, 1, 0, 0, -1, 0, 0;
-  const TriangleMesh sphere = icosphere(4);
+  const TriangleMesh sphere = icosphere_mesh(1.0, 4);
   const Eigen::MatrixX3d section = cross_section(0.05);
 
   OutputTransaction tx;

@@ -1,12 +1,11 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "boundary/shapes.h"
 
-#include <Eigen/Geometry>
 #include <cmath>
 #include <numbers>
 #include <random>
 
-#include "boundary/measures.h"
+#include "mesh/primitives.h"
 
 namespace workspan {
 namespace {
@@ -69,103 +68,6 @@ bool contains(TestShape s, const Eigen::Vector3d& p) {
   }
 }
 
-class MeshBuilder {
- public:
-  int vertex(double x, double y, double z) {
-    V_.emplace_back(x, y, z);
-    return static_cast<int>(V_.size()) - 1;
-  }
-  void tri(int a, int b, int c) { F_.emplace_back(a, b, c); }
-  /// a, b, c, d counter-clockwise seen from outside.
-  void quad(int a, int b, int c, int d) { tri(a, b, c), tri(a, c, d); }
-  TriangleMesh mesh() const {
-    TriangleMesh m;
-    m.V.resize(static_cast<Eigen::Index>(V_.size()), 3);
-    for (std::size_t i = 0; i < V_.size(); ++i) m.V.row(static_cast<Eigen::Index>(i)) = V_[i];
-    m.F.resize(static_cast<Eigen::Index>(F_.size()), 3);
-    for (std::size_t i = 0; i < F_.size(); ++i) m.F.row(static_cast<Eigen::Index>(i)) = F_[i];
-    return m;
-  }
-
- private:
-  std::vector<Eigen::RowVector3d> V_;
-  std::vector<Eigen::RowVector3i> F_;
-};
-
-/// Prism over a convex polygon (counter-clockwise from above), z from -h/2 to h/2.
-TriangleMesh prism(const std::vector<Eigen::Vector2d>& polygon, double h) {
-  MeshBuilder b;
-  const int n = static_cast<int>(polygon.size());
-  std::vector<int> lo(n), hi(n);
-  for (int k = 0; k < n; ++k) {
-    lo[k] = b.vertex(polygon[k].x(), polygon[k].y(), -h / 2.0);
-    hi[k] = b.vertex(polygon[k].x(), polygon[k].y(), h / 2.0);
-  }
-  for (int k = 0; k < n; ++k) {
-    const int k1 = (k + 1) % n;
-    b.quad(lo[k], lo[k1], hi[k1], hi[k]);
-  }
-  for (int k = 1; k + 1 < n; ++k) {
-    b.tri(hi[0], hi[k], hi[k + 1]);
-    b.tri(lo[0], lo[k + 1], lo[k]);
-  }
-  return b.mesh();
-}
-
-/// Ring (or ring sector) between radii d.inner > 0 and d.outer.
-TriangleMesh ring(const Dims& d, int segments) {
-  MeshBuilder b;
-  const bool full = d.span >= 2.0 * kPi;
-  const int n =
-      full ? segments : std::max(2, static_cast<int>(std::ceil(segments * d.span / (2.0 * kPi))));
-  const int count = full ? n : n + 1;
-  std::vector<int> ob(count), ot(count), ib(count), it(count);
-  const double z0 = -d.height / 2.0, z1 = d.height / 2.0;
-  for (int k = 0; k < count; ++k) {
-    const double a = d.theta0 + d.span * k / n;
-    const double c = std::cos(a), s = std::sin(a);
-    ob[k] = b.vertex(d.outer * c, d.outer * s, z0);
-    ot[k] = b.vertex(d.outer * c, d.outer * s, z1);
-    ib[k] = b.vertex(d.inner * c, d.inner * s, z0);
-    it[k] = b.vertex(d.inner * c, d.inner * s, z1);
-  }
-  for (int k = 0; k < n; ++k) {
-    const int k1 = (k + 1) % count;
-    b.quad(ob[k], ob[k1], ot[k1], ot[k]);  // outer wall
-    b.quad(ib[k], it[k], it[k1], ib[k1]);  // inner wall, facing the axis
-    b.quad(ot[k], ot[k1], it[k1], it[k]);  // top
-    b.quad(ob[k], ib[k], ib[k1], ob[k1]);  // bottom
-  }
-  if (!full) {
-    b.quad(ib[0], ob[0], ot[0], it[0]);
-    b.quad(ib[n], it[n], ot[n], ob[n]);
-  }
-  return b.mesh();
-}
-
-TriangleMesh uv_sphere(double r, int segments) {
-  MeshBuilder b;
-  const int stacks = std::max(2, segments / 2), slices = std::max(3, segments);
-  const int north = b.vertex(0, 0, r);
-  std::vector<std::vector<int>> v(stacks + 1, std::vector<int>(slices));
-  for (int i = 1; i < stacks; ++i) {
-    const double polar = kPi * i / stacks;
-    for (int j = 0; j < slices; ++j) {
-      const double az = 2.0 * kPi * j / slices;
-      v[i][j] = b.vertex(r * std::sin(polar) * std::cos(az), r * std::sin(polar) * std::sin(az),
-                         r * std::cos(polar));
-    }
-  }
-  const int south = b.vertex(0, 0, -r);
-  for (int j = 0; j < slices; ++j) {
-    const int j1 = (j + 1) % slices;
-    b.tri(v[1][j], v[1][j1], north);
-    b.tri(v[stacks - 1][j], south, v[stacks - 1][j1]);
-    for (int i = 1; i + 1 < stacks; ++i) b.quad(v[i + 1][j], v[i + 1][j1], v[i][j1], v[i][j]);
-  }
-  return b.mesh();
-}
-
 }  // namespace
 
 std::vector<TestShape> test_shapes() {
@@ -212,20 +114,22 @@ TriangleMesh shape_mesh(TestShape s, int segments) {
   switch (s) {
     case TestShape::Box: {
       const double x = kBox.x() / 2.0, y = kBox.y() / 2.0;
-      return prism({{-x, -y}, {x, -y}, {x, y}, {-x, y}}, kBox.z());
+      Eigen::MatrixX2d polygon(4, 2);
+      polygon << -x, -y, x, -y, x, y, -x, y;
+      return prism_mesh(polygon, kBox.z());
     }
     case TestShape::Cylinder: {
-      std::vector<Eigen::Vector2d> polygon;
+      Eigen::MatrixX2d polygon(segments, 2);
       for (int k = 0; k < segments; ++k) {
         const double a = 2.0 * kPi * k / segments;
-        polygon.emplace_back(d.outer * std::cos(a), d.outer * std::sin(a));
+        polygon.row(k) << d.outer * std::cos(a), d.outer * std::sin(a);
       }
-      return prism(polygon, d.height);
+      return prism_mesh(polygon, d.height);
     }
     case TestShape::Sphere:
-      return uv_sphere(d.outer, segments);
+      return uv_sphere_mesh(d.outer, segments);
     default:
-      return ring(d, segments);
+      return ring_sector_mesh(d.inner, d.outer, d.height, d.theta0, d.span, segments);
   }
 }
 

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Analytic workspaces with known boundaries, for tests, experiments and benchmarks: exact
-// volume, an inside predicate, a fine truth mesh and samplers. Sizes are those of a haptic
-// master's workspace (a few decimetres), centred on the origin.
+// volume, an inside predicate, a fine truth mesh (from mesh/primitives.h) and samplers. Sizes
+// are those of a haptic master's workspace (a few decimetres), centred on the origin.
 #pragma once
 
 #include <Eigen/Core>

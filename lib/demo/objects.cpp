@@ -2,12 +2,11 @@
 #include "demo/objects.h"
 
 #include <cmath>
-#include <map>
 #include <numbers>
-#include <utility>
 
 #include "boundary/measures.h"
 #include "common/error.h"
+#include "mesh/primitives.h"
 
 namespace workspan::demo {
 
@@ -18,86 +17,6 @@ void require_positive(double v, const char* what) {
     throw InputError(std::string(what) + " must be a positive number of metres (got " +
                      std::to_string(v) + ")");
   }
-}
-
-TriangleMesh box_mesh(const Eigen::Vector3d& size) {
-  TriangleMesh m;
-  m.V.resize(8, 3);
-  for (int i = 0; i < 8; ++i) {
-    m.V.row(i) << ((i & 1) ? 0.5 : -0.5) * size.x(), ((i & 2) ? 0.5 : -0.5) * size.y(),
-        ((i & 4) ? 0.5 : -0.5) * size.z();
-  }
-  // Two triangles per face, counter-clockwise seen from outside.
-  m.F.resize(12, 3);
-  m.F << 0, 2, 3, 0, 3, 1,  // z = min
-      4, 5, 7, 4, 7, 6,     // z = max
-      0, 1, 5, 0, 5, 4,     // y = min
-      2, 6, 7, 2, 7, 3,     // y = max
-      0, 4, 6, 0, 6, 2,     // x = min
-      1, 3, 7, 1, 7, 5;     // x = max
-  return m;
-}
-
-TriangleMesh cylinder_mesh(double radius, double height, int segments) {
-  TriangleMesh m;
-  const int n = segments;
-  m.V.resize(2 * n + 2, 3);
-  for (int i = 0; i < n; ++i) {
-    const double a = 2.0 * std::numbers::pi * i / n;
-    m.V.row(i) << radius * std::cos(a), radius * std::sin(a), -0.5 * height;
-    m.V.row(n + i) << radius * std::cos(a), radius * std::sin(a), 0.5 * height;
-  }
-  m.V.row(2 * n) << 0.0, 0.0, -0.5 * height;
-  m.V.row(2 * n + 1) << 0.0, 0.0, 0.5 * height;
-  m.F.resize(4 * n, 3);
-  for (int i = 0; i < n; ++i) {
-    const int j = (i + 1) % n;
-    m.F.row(4 * i) << i, j, n + j;
-    m.F.row(4 * i + 1) << i, n + j, n + i;
-    m.F.row(4 * i + 2) << 2 * n, j, i;              // bottom, normal -z
-    m.F.row(4 * i + 3) << 2 * n + 1, n + i, n + j;  // top, normal +z
-  }
-  return m;
-}
-
-TriangleMesh icosphere_mesh(double radius, int subdivisions) {
-  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-  std::vector<Eigen::Vector3d> V = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0},
-                                    {0, -1, t}, {0, 1, t}, {0, -1, -t}, {0, 1, -t},
-                                    {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-  for (auto& v : V) v.normalize();
-  std::vector<Eigen::Vector3i> F = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
-                                    {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
-                                    {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
-                                    {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
-  for (int s = 0; s < subdivisions; ++s) {
-    std::map<std::pair<int, int>, int> midpoint;
-    const auto mid = [&](int a, int b) {
-      const auto key = std::minmax(a, b);
-      const auto found = midpoint.find(key);
-      if (found != midpoint.end()) return found->second;
-      V.push_back((V[a] + V[b]).normalized());
-      const int index = static_cast<int>(V.size()) - 1;
-      midpoint.emplace(key, index);
-      return index;
-    };
-    std::vector<Eigen::Vector3i> next;
-    next.reserve(4 * F.size());
-    for (const auto& f : F) {
-      const int ab = mid(f[0], f[1]), bc = mid(f[1], f[2]), ca = mid(f[2], f[0]);
-      next.push_back({f[0], ab, ca});
-      next.push_back({f[1], bc, ab});
-      next.push_back({f[2], ca, bc});
-      next.push_back({ab, bc, ca});
-    }
-    F = std::move(next);
-  }
-  TriangleMesh m;
-  m.V.resize(static_cast<Eigen::Index>(V.size()), 3);
-  for (std::size_t i = 0; i < V.size(); ++i) m.V.row(static_cast<Eigen::Index>(i)) = radius * V[i];
-  m.F.resize(static_cast<Eigen::Index>(F.size()), 3);
-  for (std::size_t i = 0; i < F.size(); ++i) m.F.row(static_cast<Eigen::Index>(i)) = F[i];
-  return m;
 }
 
 }  // namespace
@@ -225,9 +144,11 @@ Eigen::Matrix<double, 2, 3> region_bounds(const ObjectRegion& region) {
 TriangleMesh region_mesh(const ObjectRegion& region, int segments, int subdivisions) {
   switch (region.shape) {
     case ObjectShape::Box:
-      return box_mesh(region.box_size);
+      return box_mesh(-0.5 * region.box_size, 0.5 * region.box_size,
+                      BoxDiagonal::ThroughLowestCorner);
     case ObjectShape::Cylinder:
-      return cylinder_mesh(region.radius, region.height, segments);
+      return cylinder_mesh(region.radius, -0.5 * region.height, 0.5 * region.height, segments, 1,
+                           CylinderFaces::BySegment);
     case ObjectShape::Sphere:
       return icosphere_mesh(region.radius, subdivisions);
     case ObjectShape::Mesh:

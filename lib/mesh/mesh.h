@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The triangle mesh every stage exchanges: plain Eigen matrices.
 //
-// lib/mesh/ holds the mesh type and its validity check (mesh/check.h), in the core library: its
-// headers use Eigen and std only, and nothing in it uses CGAL (that stays inside the .cpp files
-// of boundary/ and landmarks/).
+// lib/mesh/ holds the mesh type, its validity check (mesh/check.h) and the primitive shapes
+// (mesh/primitives.h), in the core library: its headers use Eigen and std only, and nothing in
+// it uses CGAL (that stays inside the .cpp files of boundary/ and landmarks/).
 #pragma once
 
 #include <Eigen/Core>

@@ -8,19 +8,15 @@
 #include <utility>
 
 #include "common/subdivide.h"
+#include "mesh/primitives.h"
 
 using namespace workspan;
 
 namespace {
 
+// The unit cube [0, 1]^3, 12 outward triangles.
 TriangleMesh unit_box() {
-  TriangleMesh box;
-  box.V.resize(8, 3);
-  for (int i = 0; i < 8; ++i) box.V.row(i) << (i & 1), (i >> 1 & 1), (i >> 2 & 1);
-  box.F.resize(12, 3);
-  box.F << 0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6,
-      1, 3, 5, 3, 7, 5;
-  return box;
+  return box_mesh(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones(), BoxDiagonal::OtherDiagonal);
 }
 
 // Every directed edge appears once and its reverse once: closed, manifold, consistently oriented.

@@ -11,7 +11,7 @@
 #include "io/mesh_io.h"
 #include "landmarks/normalisation.h"
 #include "landmarks/ray_sets.h"
-#include "landmarks/shapes_for_tests.h"
+#include "mesh/primitives.h"
 #include "support/support.h"
 
 using Catch::Matchers::Contains;
@@ -22,8 +22,8 @@ using workspan::test::ScratchDir;
 namespace {
 
 void write_spheres(const ScratchDir& dir) {
-  workspan::write_mesh_ply(dir / "inner.ply", workspan::test::icosphere(1.0, 3));
-  workspan::write_mesh_ply(dir / "outer.ply", workspan::test::icosphere(2.0, 3));
+  workspan::write_mesh_ply(dir / "inner.ply", workspan::icosphere_mesh(1.0, 3));
+  workspan::write_mesh_ply(dir / "outer.ply", workspan::icosphere_mesh(2.0, 3));
 }
 
 }  // namespace
@@ -64,7 +64,7 @@ TEST_CASE("cli landmarks: bad input exits 1 with one error line and writes nothi
           "[landmarks][cli]") {
   ScratchDir dir;
   write_spheres(dir);
-  workspan::TriangleMesh open = workspan::test::icosphere(1.0, 2);
+  workspan::TriangleMesh open = workspan::icosphere_mesh(1.0, 2);
   open.F.conservativeResize(open.F.rows() - 3, 3);
   workspan::write_mesh_ply(dir / "open.ply", open);
   const std::size_t files = dir.file_count();
@@ -107,7 +107,7 @@ TEST_CASE(
       Eigen::RowVector3d(0.1, -0.2, 0.3);
   const workspan::TriangleMesh master = workspan::convex_hull(P);
   workspan::write_mesh_ply(dir / "master.ply", master);
-  workspan::write_mesh_ply(dir / "slave.ply", workspan::test::icosphere(0.1, 3));
+  workspan::write_mesh_ply(dir / "slave.ply", workspan::icosphere_mesh(0.1, 3));
   const auto r = run_workspan(
       "landmarks --master master.ply --slave slave.ply --method fibonacci --count 200 "
       "--centre deepest -o pairs.csv --report report.json",

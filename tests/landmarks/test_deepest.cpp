@@ -15,12 +15,11 @@
 #include "landmarks/ray_cast.h"
 #include "landmarks/ray_sets.h"
 #include "landmarks/shapes_for_tests.h"
+#include "mesh/primitives.h"
 
 using namespace workspan;
 using workspan::test::box;
 using workspan::test::c_shape;
-using workspan::test::cylinder;
-using workspan::test::icosphere;
 
 namespace {
 
@@ -66,7 +65,7 @@ std::vector<std::pair<std::string, TriangleMesh>> shapes() {
   out.emplace_back("voxel C", c_shape());
   out.emplace_back("cut cube", cut_cube({0.1, -0.2, 0.3}, {0.3, 0.2, 0.15}));
   out.emplace_back("thin wedge", thin_wedge());
-  out.emplace_back("icosphere", icosphere(0.1, 3, {0.2, 0.1, -0.3}));
+  out.emplace_back("icosphere", icosphere_mesh(0.1, 3, {0.2, 0.1, -0.3}));
   return out;
 }
 
@@ -104,7 +103,7 @@ TEST_CASE("deepest: the deepest point of an axis-aligned box is its centre", "[l
 
 TEST_CASE("deepest: the deepest point of a sphere mesh is its centre", "[landmarks]") {
   const Eigen::Vector3d c(0.2, 0.1, -0.3);
-  const TriangleMesh s = icosphere(0.1, 3, c);
+  const TriangleMesh s = icosphere_mesh(0.1, 3, c);
   CHECK((normalisation(s, CentreMethod::Deepest).centre - c).cwiseAbs().maxCoeff() < 1e-10);
   const TriangleMesh uv = shape_mesh(TestShape::Sphere, 64);
   CHECK(normalisation(uv, CentreMethod::Deepest).centre.cwiseAbs().maxCoeff() < 1e-10);
@@ -168,7 +167,7 @@ TEST_CASE(
     "deepest: the landmark report records the deepest origin and its inscribed radius; "
     "on a thin wedge and a C the origin is inside and never moved",
     "[landmarks]") {
-  const TriangleMesh slave = cylinder(0.05, 0.1);
+  const TriangleMesh slave = cylinder_mesh(0.05, 0.0, 0.1, 48, 8);
   for (const auto& [name, master] : shapes()) {
     INFO(name);
     LandmarkOptions o;
@@ -200,7 +199,7 @@ TEST_CASE("deepest: centre names round-trip and a bad name is an error naming it
   CHECK(centre_method_name(CentreMethod::Deepest) == "deepest");
   CHECK_THROWS_WITH(parse_centre_method("deep"),
                     Catch::Matchers::Contains("'deep'") && Catch::Matchers::Contains("deepest"));
-  const BoundaryRayCaster caster(icosphere(1.0, 1));
+  const BoundaryRayCaster caster(icosphere_mesh(1.0, 1));
   DeepestPointOptions bad;
   bad.grid = 1;
   CHECK_THROWS_AS(deepest_point(caster, bad), InputError);
@@ -224,7 +223,7 @@ TEST_CASE(
   const Eigen::MatrixX3d F = fibonacci_directions(1000);
   for (const auto& [name, mesh] : std::vector<std::pair<std::string, TriangleMesh>>{
            {"cut cube", cut_cube({0.1, -0.2, 0.3}, {0.3, 0.2, 0.15})},
-           {"icosphere", icosphere(0.1, 3)},
+           {"icosphere", icosphere_mesh(0.1, 3)},
            {"cylinder", shape_mesh(TestShape::Cylinder, 64)},
            {"hull of the C", convex_hull(shape_mesh(TestShape::CShape, 64).V)}}) {
     INFO(name);

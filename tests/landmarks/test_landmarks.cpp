@@ -12,12 +12,11 @@
 #include "landmarks/ray_cast.h"
 #include "landmarks/ray_sets.h"
 #include "landmarks/shapes_for_tests.h"
+#include "mesh/primitives.h"
 
 using namespace workspan;
 using workspan::test::box;
 using workspan::test::c_shape;
-using workspan::test::cylinder;
-using workspan::test::icosphere;
 
 namespace {
 
@@ -167,8 +166,8 @@ TEST_CASE(
     "landmarks: on concentric spheres of radii 1 and 2 every pair is radial and the "
     "slave point is twice the master point",
     "[landmarks]") {
-  const TriangleMesh inner = icosphere(1.0, 3);
-  const TriangleMesh outer = icosphere(2.0, 3);
+  const TriangleMesh inner = icosphere_mesh(1.0, 3);
+  const TriangleMesh outer = icosphere_mesh(2.0, 3);
   for (LandmarkMethod m :
        {LandmarkMethod::PaperRays, LandmarkMethod::Fibonacci, LandmarkMethod::AngleMatched}) {
     INFO(landmark_method_name(m));
@@ -199,7 +198,7 @@ TEST_CASE(
   LandmarkOptions o;
   o.paper.c_theta = 0.0;
   o.paper.c_phi = 0.0;
-  const LandmarkPairs p = compute_landmarks(icosphere(1.0, 3), icosphere(2.0, 3), o);
+  const LandmarkPairs p = compute_landmarks(icosphere_mesh(1.0, 3), icosphere_mesh(2.0, 3), o);
   CHECK(p.report.ray_set.repeats == 58);
   CHECK(p.report.merged == 58);
   CHECK(p.master.rows() == 42);
@@ -210,7 +209,7 @@ TEST_CASE(
 TEST_CASE("landmarks: every landmark lies on its boundary (box -> cylinder, every method)",
           "[landmarks]") {
   const TriangleMesh master = box({0.1, -0.2, 0.0}, {0.5, 0.1, 0.2});
-  const TriangleMesh slave = cylinder(0.05, 0.09);
+  const TriangleMesh slave = cylinder_mesh(0.05, 0.0, 0.09, 48, 8);
   for (LandmarkMethod m :
        {LandmarkMethod::PaperRays, LandmarkMethod::Fibonacci, LandmarkMethod::AngleMatched}) {
     INFO(landmark_method_name(m));
@@ -228,10 +227,10 @@ TEST_CASE(
     "[landmarks]") {
   // Non-trivial boundaries: an ellipsoid (a stretched, shifted icosphere) as the master,
   // a cylinder as the slave, so the map between them must bend.
-  TriangleMesh master = icosphere(1.0, 3);
+  TriangleMesh master = icosphere_mesh(1.0, 3);
   master.V = (master.V * Eigen::Vector3d(0.2, 0.12, 0.08).asDiagonal()).rowwise() +
              Eigen::RowVector3d(0.3, 0.0, 0.1);
-  const TriangleMesh slave = cylinder(0.06, 0.1, 40, 6);
+  const TriangleMesh slave = cylinder_mesh(0.06, 0.0, 0.1, 40, 6);
   const LandmarkPairs paper = compute_landmarks(master, slave, {});
   const LandmarkPairs angle =
       compute_landmarks(master, slave, with_method(LandmarkMethod::AngleMatched));
@@ -256,7 +255,7 @@ TEST_CASE(
   const Normalisation n = normalisation(c, CentreMethod::Median);
   // The precondition of the test: the median is in the hollow.
   REQUIRE_FALSE(inside(c, n.centre.transpose())[0]);
-  const TriangleMesh slave = cylinder(0.05, 0.1);
+  const TriangleMesh slave = cylinder_mesh(0.05, 0.0, 0.1, 48, 8);
   for (LandmarkMethod m :
        {LandmarkMethod::PaperRays, LandmarkMethod::Fibonacci, LandmarkMethod::AngleMatched}) {
     INFO(landmark_method_name(m));
@@ -279,7 +278,7 @@ TEST_CASE(
 }
 
 TEST_CASE("landmarks: bad boundaries and options are clear errors", "[landmarks]") {
-  const TriangleMesh sphere = icosphere(1.0, 2);
+  const TriangleMesh sphere = icosphere_mesh(1.0, 2);
   TriangleMesh open = sphere;
   open.F.conservativeResize(open.F.rows() - 1, 3);
   CHECK_THROWS_AS(compute_landmarks(open, sphere), InputError);

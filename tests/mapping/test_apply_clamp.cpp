@@ -6,6 +6,7 @@
 #include "io/mesh_io.h"
 #include "mapping/clamp.h"
 #include "mapping/mapping_file.h"
+#include "mesh/primitives.h"
 #include "support/support.h"
 #include "tps/spline.h"
 
@@ -16,14 +17,9 @@ using workspan::test::ScratchDir;
 
 namespace {
 
+// The unit cube [0, 1]^3, 12 outward triangles.
 TriangleMesh unit_box() {
-  TriangleMesh m;
-  m.V.resize(8, 3);
-  for (int i = 0; i < 8; ++i) m.V.row(i) << (i & 1), (i >> 1 & 1), (i >> 2 & 1);
-  m.F.resize(12, 3);
-  m.F << 0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6,
-      1, 3, 5, 3, 7, 5;
-  return m;
+  return box_mesh(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones(), BoxDiagonal::OtherDiagonal);
 }
 
 }  // namespace

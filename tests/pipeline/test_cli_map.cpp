@@ -10,6 +10,7 @@
 #include "io/mesh_io.h"
 #include "mapping/clamp.h"
 #include "mapping/mapping_file.h"
+#include "mesh/primitives.h"
 #include "support/support.h"
 
 using Catch::Matchers::Contains;
@@ -65,13 +66,9 @@ TEST_CASE("cli map: MAP.json goes to apply, and apply --clamp uses its slave bou
   CHECK_THAT(clamped.out, Contains("clamped " + std::to_string(outside_before) + " of 3000"));
 
   // A mesh named with --boundary wins over the embedded one.
-  workspan::TriangleMesh box;
-  box.V.resize(8, 3);
-  for (int i = 0; i < 8; ++i)
-    box.V.row(i) << (i & 1) * 0.01, (i >> 1 & 1) * 0.01, (i >> 2 & 1) * 0.01;
-  box.F.resize(12, 3);
-  box.F << 0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6,
-      1, 3, 5, 3, 7, 5;
+  const workspan::TriangleMesh box =
+      workspan::box_mesh(Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(0.01),
+                         workspan::BoxDiagonal::OtherDiagonal);
   workspan::write_mesh_ply(dir / "box.ply", box);
   const auto named =
       run_workspan("apply map.json --in m.csv -o b.csv --clamp --boundary box.ply", dir.path());

@@ -12,6 +12,7 @@
 #include "common/error.h"
 #include "landmarks/shapes_for_tests.h"
 #include "mapping/mapping.h"
+#include "mesh/primitives.h"
 #include "pipeline/quality.h"
 
 using namespace workspan;
@@ -78,7 +79,7 @@ TEST_CASE("quality: the identity of a boundary onto itself folds nowhere and cov
     Eigen::MatrixX3d samples;
   };
   for (const Case& c : {Case{"box", test_box(), trajectory(kHalf)},
-                        Case{"icosphere", test::icosphere(0.1, 3), sphere_trajectory(0.1)}}) {
+                        Case{"icosphere", icosphere_mesh(0.1, 3), sphere_trajectory(0.1)}}) {
     INFO(c.name);
     const MapQuality q = measure_map(id, c.mesh, c.mesh, c.samples);
     CHECK(q.samples.points == c.samples.rows());
@@ -143,7 +144,7 @@ TEST_CASE("quality: a uniform scaling by 0.5 of an icosphere onto itself: reach 
           "[pipeline][quality]") {
   const double r = 0.1;
   const Eigen::Vector3d c(0.3, -0.2, 0.1);
-  const TriangleMesh sphere = test::icosphere(r, 3, c);
+  const TriangleMesh sphere = icosphere_mesh(r, 3, c);
   const Eigen::MatrixX3d X = sphere_trajectory(r).rowwise() + c.transpose();
   const MapQuality q =
       measure_map(affine_map(0.5 * Eigen::Matrix3d::Identity(), c), sphere, sphere, X);
@@ -202,7 +203,7 @@ TEST_CASE("quality: a spline with a landmark pushed through a corner folds where
   CHECK_THAT(m, Contains("--lambda"));
 
   // The Hausdorff distance is hausdorff_distance's, on a folded (self-intersecting) image too.
-  const TriangleMesh ball = test::icosphere(a, 2);
+  const TriangleMesh ball = icosphere_mesh(a, 2);
   const TriangleMesh image{g.evaluate(ball.V), ball.F};
   const MapQuality b = measure_map(g, ball, cube, sphere_trajectory(a));
   CHECK(b.hausdorff > 0.01);
@@ -224,7 +225,7 @@ TEST_CASE("quality: the grid has at least 40^3 cells and counts only points insi
   const Mapping id = affine_map(Eigen::Matrix3d::Identity());
   SECTION("icosphere") {
     const double r = 0.1;
-    const TriangleMesh sphere = test::icosphere(r, 3);
+    const TriangleMesh sphere = icosphere_mesh(r, 3);
     const Eigen::MatrixX3d G = grid_inside(sphere, 40);
     const std::vector<bool> in = inside(sphere, G);
     CHECK(std::count(in.begin(), in.end(), true) == G.rows());
