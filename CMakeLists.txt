@@ -30,6 +30,8 @@ include(Module)
 include(Sanitize)
 
 add_subdirectory(lib)
+# The tests' analytic shapes, which an experiment and a benchmark use too (tests/support/).
+add_subdirectory(tests/support)
 if(WORKSPAN_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()

@@ -5,4 +5,6 @@ file(GLOB experiment_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/*.c
 if(experiment_sources)
   target_sources(workspan PRIVATE ${experiment_sources})
   target_include_directories(workspan PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # tab_boundaries measures the boundary methods on an analytic shape of tests/support/.
+  target_link_libraries(workspan PRIVATE workspan_test_shapes)
 endif()

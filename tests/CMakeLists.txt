@@ -20,7 +20,8 @@ foreach(dir IN LISTS test_dirs)
 endforeach()
 
 add_library(workspan_test_support OBJECT main.cpp support/support.cpp)
-target_link_libraries(workspan_test_support PUBLIC Catch2::Catch2 ${WORKSPAN_LIBRARIES} workspan_warnings)
+target_link_libraries(workspan_test_support PUBLIC Catch2::Catch2 ${WORKSPAN_LIBRARIES} workspan_test_shapes
+                      workspan_warnings)
 target_include_directories(workspan_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # assimp's exporters write the glTF, GLB and STL files tests/io/test_mesh_check.cpp reads back.
 target_link_libraries(workspan_test_support PUBLIC assimp::assimp)

@@ -1,7 +1,7 @@
 # workspan_bench_boundary: the four boundary methods (and both hull engines) beside Open3D's
 # convex hull and alpha shape, on a convex and a C-shaped cloud of 10^4 .. 10^6 samples.
 add_executable(workspan_bench_boundary bench_boundary.cpp)
-target_link_libraries(workspan_bench_boundary PRIVATE ${WORKSPAN_LIBRARIES}
+target_link_libraries(workspan_bench_boundary PRIVATE ${WORKSPAN_LIBRARIES} workspan_test_shapes
                       nlohmann_json::nlohmann_json workspan_warnings)
 target_compile_definitions(workspan_bench_boundary PRIVATE
   WORKSPAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -26,7 +26,7 @@
 #include "bench_support/report.h"
 #include "boundary/boundary.h"
 #include "boundary/measures.h"
-#include "boundary/shapes.h"
+#include "support/shapes.h"
 
 namespace {
 

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // tab_boundaries: the four boundary methods on one C-shaped workspace with a known truth.
 //
-// The workspace is the analytic C-shape of boundary/shapes.h (a 270 degree ring sector, radii
+// The workspace is the analytic C-shape of tests/support/shapes.h (a 270 degree ring sector, radii
 // 0.06 .. 0.12 m, height 0.15 m, exact volume 3/4 pi (R^2 - r^2) h): the shape a flexed,
 // spastic elbow leaves (paper section I), with an exact volume and a truth mesh. It gets as
 // many samples as a 45 s demonstration at 1 kHz, drawn uniformly in the volume: a
@@ -15,11 +15,11 @@
 
 #include "boundary/boundary.h"
 #include "boundary/measures.h"
-#include "boundary/shapes.h"
 #include "cli/experiment.h"
 #include "common/csv.h"
 #include "common/output.h"
 #include "io/mesh_io.h"
+#include "support/shapes.h"
 
 namespace workspan::cli {
 namespace {

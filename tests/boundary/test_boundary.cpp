@@ -1,16 +1,16 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The four boundary methods on shapes with known boundaries (boundary/shapes.h).
-#include <catch2/catch.hpp>
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
 #include <vector>
 
 #include "boundary/boundary.h"
 #include "boundary/measures.h"
-#include "boundary/shapes.h"
 #include "common/error.h"
 #include "demo/simulate.h"
+#include "support/shapes.h"
 
 using workspan::Boundary;
 using workspan::BoundaryMethod;

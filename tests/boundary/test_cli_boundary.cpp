@@ -4,9 +4,9 @@
 #include <nlohmann/json.hpp>
 
 #include "boundary/measures.h"
-#include "boundary/shapes.h"
 #include "common/csv.h"
 #include "io/mesh_io.h"
+#include "support/shapes.h"
 #include "support/support.h"
 
 using Catch::Matchers::Contains;

@@ -6,8 +6,8 @@
 #include <numbers>
 
 #include "boundary/measures.h"
-#include "boundary/shapes.h"
 #include "common/error.h"
+#include "support/shapes.h"
 
 using workspan::TestShape;
 using workspan::TriangleMesh;

@@ -14,9 +14,9 @@
 #include <vector>
 
 #include "boundary/measures.h"
-#include "boundary/shapes.h"
 #include "common/error.h"
 #include "io/mesh_io.h"
+#include "support/shapes.h"
 #include "support/support.h"
 
 using Catch::Matchers::Contains;

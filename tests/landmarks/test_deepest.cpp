@@ -8,7 +8,6 @@
 
 #include "boundary/boundary.h"
 #include "boundary/measures.h"
-#include "boundary/shapes.h"
 #include "common/error.h"
 #include "landmarks/landmarks.h"
 #include "landmarks/normalisation.h"
@@ -16,6 +15,7 @@
 #include "landmarks/ray_sets.h"
 #include "landmarks/shapes_for_tests.h"
 #include "mesh/primitives.h"
+#include "support/shapes.h"
 
 using namespace workspan;
 using workspan::test::box;

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-#include "boundary/shapes.h"
+#include "support/shapes.h"
 
 #include <cmath>
 #include <numbers>

@@ -2,6 +2,10 @@
 // Analytic workspaces with known boundaries, for tests, experiments and benchmarks: exact
 // volume, an inside predicate, a fine truth mesh (from mesh/primitives.h) and samplers. Sizes
 // are those of a haptic master's workspace (a few decimetres), centred on the origin.
+//
+// A test fixture, not part of the library: built as workspan_test_shapes
+// (tests/support/CMakeLists.txt), which the tests, the tab_boundaries experiment and the
+// boundary benchmark link.
 #pragma once
 
 #include <Eigen/Core>
