@@ -10,4 +10,6 @@ add_library(workspan_experiments OBJECT ${experiment_sources})
 # Included as "experiments/experiment.h", "experiments/table.h", beside the library's headers.
 target_include_directories(workspan_experiments PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(workspan_experiments PUBLIC ${WORKSPAN_LIBRARIES} PRIVATE workspan_warnings)
+# tab_boundaries measures the boundary methods on an analytic shape of tests/support/.
+target_link_libraries(workspan_experiments PRIVATE workspan_test_shapes)
 target_link_libraries(workspan PRIVATE workspan_experiments)

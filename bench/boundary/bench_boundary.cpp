@@ -26,7 +26,7 @@
 #include "bench_support/report.h"
 #include "boundary/boundary.h"
 #include "boundary/measures.h"
-#include "boundary/shapes.h"
+#include "support/shapes.h"
 
 namespace {
 
@@ -226,7 +226,7 @@ int main(int argc, char** argv) {
   md << "# Boundary benchmark\n\n"
      << "Machine: " << machine() << ". Compiler: " << WORKSPAN_COMPILER << ", build type "
      << WORKSPAN_BUILD_TYPE << ". Run: " << date << (quick ? " (--quick)" : "") << ".\n"
-     << "Uniform samples of a sphere (radius 0.1 m) and of the C-shape (boundary/shapes.h); "
+     << "Uniform samples of a sphere (radius 0.1 m) and of the C-shape (tests/support/shapes.h); "
         "slices and convex: median of "
      << (quick ? "1 run" : "5 runs (1 at 10^6)")
      << "; alpha shape and alpha wrap: one run; Open3D: median of 3 (1 at 10^6). "

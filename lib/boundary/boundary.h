@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "common/mesh.h"
+#include "mesh/mesh.h"
 
 namespace workspan {
 
@@ -55,7 +55,7 @@ struct BoundaryOptions {
 
   // alpha-wrap
   /// Wrap alpha (m) and offset (m); 0 = the fraction of the bounding-box diagonal below.
-  /// Defaults measured on the hollow cylinder and C-shape of boundary/shapes.h (uniform
+  /// Defaults measured on the hollow cylinder and C-shape of tests/support/shapes.h (uniform
   /// samples, volume error of `compute_boundary`):
   ///   diag/20, diag/600:  8000 samples -6 % / -5 % volume;
   ///                      45000 samples +1.0 % / +0.3 %

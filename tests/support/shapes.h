@@ -1,7 +1,11 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Analytic workspaces with known boundaries, for tests, experiments and benchmarks: exact
-// volume, an inside predicate, a fine truth mesh and samplers. Sizes are those of a haptic
-// master's workspace (a few decimetres), centred on the origin.
+// volume, an inside predicate, a fine truth mesh (from mesh/primitives.h) and samplers. Sizes
+// are those of a haptic master's workspace (a few decimetres), centred on the origin.
+//
+// A test fixture, not part of the library: built as workspan_test_shapes
+// (tests/support/CMakeLists.txt), which the tests, the tab_boundaries experiment and the
+// boundary benchmark link.
 #pragma once
 
 #include <Eigen/Core>
@@ -9,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "common/mesh.h"
+#include "mesh/mesh.h"
 
 namespace workspan {
 
