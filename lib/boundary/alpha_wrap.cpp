@@ -9,7 +9,9 @@
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/alpha_wrap_3.h>
 
+#include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <vector>
 
 #include "boundary/boundary.h"
@@ -62,8 +64,28 @@ void alpha_wrap_boundary(const Eigen::MatrixX3d& P, const BoundaryOptions& optio
                      " m (10 diagonals) and offset <= " + format_double(diagonal) +
                      " m (1 diagonal)");
   }
-  std::vector<Point> points(static_cast<std::size_t>(P.rows()));
-  for (Eigen::Index i = 0; i < P.rows(); ++i) points[i] = Point(P(i, 0), P(i, 1), P(i, 2));
+  // Each position once, in the order of its first sample: the wrap's oracle sorts the points
+  // into a k-d tree of buckets of 10, and more than 10 samples at one position can never be
+  // split apart, so its build recurses until the stack overflows (a 45 s healthy-arm recording
+  // holds such runs: `workspan simulate --scenario healthy --seed 7 --truth T.ply` crashed).
+  // Repeated positions do not change the wrap: it depends on the set of points only.
+  std::vector<Point> points;
+  points.reserve(static_cast<std::size_t>(P.rows()));
+  {
+    std::vector<Eigen::Index> order(static_cast<std::size_t>(P.rows()));
+    std::iota(order.begin(), order.end(), Eigen::Index(0));
+    const auto less = [&](Eigen::Index a, Eigen::Index b) {
+      for (int c = 0; c < 3; ++c)
+        if (P(a, c) != P(b, c)) return P(a, c) < P(b, c);
+      return a < b;
+    };
+    std::sort(order.begin(), order.end(), less);
+    std::vector<char> keep(static_cast<std::size_t>(P.rows()), 0);
+    for (std::size_t k = 0; k < order.size(); ++k)
+      keep[std::size_t(order[k])] = k == 0 || P.row(order[k]) != P.row(order[k - 1]);
+    for (Eigen::Index i = 0; i < P.rows(); ++i)
+      if (keep[std::size_t(i)]) points.emplace_back(P(i, 0), P(i, 1), P(i, 2));
+  }
   Mesh wrap;
   CGAL::alpha_wrap_3(points, alpha, offset, wrap);
   if (wrap.number_of_faces() == 0) {

@@ -108,6 +108,20 @@ TEST_CASE("boundary: the alpha wrap encloses every sample and is a closed manifo
   }
 }
 
+TEST_CASE("boundary: a recording that rests at one position wraps as if it were there once",
+          "[boundary][hardening]") {
+  // 60,000 samples at one position (a minute's rest at 1 kHz) once overflowed the stack in the
+  // k-d tree of CGAL's wrap oracle, which cannot split more than 10 equal points apart.
+  const Eigen::MatrixX3d S = workspan::sample_shape(TestShape::Sphere, 2000, 5);
+  Eigen::MatrixX3d P(S.rows() + 60000, 3);
+  P << S, S.row(0).replicate(60000, 1);
+  const Boundary once = run(S, BoundaryMethod::AlphaWrap);
+  const Boundary rested = run(P, BoundaryMethod::AlphaWrap);
+  CHECK(workspan::check_mesh(rested.mesh).ok());
+  CHECK(rested.mesh.V == once.mesh.V);
+  CHECK(rested.mesh.F == once.mesh.F);
+}
+
 TEST_CASE("boundary: the alpha-shape volume grows with alpha", "[boundary]") {
   const Eigen::MatrixX3d P = workspan::sample_shape(TestShape::CShape, 3000, 4);
   const Boundary first = run(P, BoundaryMethod::AlphaShape);
