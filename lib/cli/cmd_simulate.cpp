@@ -1,11 +1,15 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // workspan simulate: a simulated demonstration (demo/simulate.h) and its ground truth.
+#include <algorithm>
 #include <iostream>
 
+#include "boundary/measures.h"
 #include "cli/command.h"
 #include "common/csv.h"
 #include "common/error.h"
+#include "common/format.h"
 #include "common/output.h"
+#include "demo/arm.h"
 #include "demo/simulate.h"
 #include "io/mesh_io.h"
 
@@ -20,6 +24,30 @@ struct SimulateCliOptions {
   double tremor_mm = 0.1;
   double resolution_mm = 0.03;
 };
+
+/// An arm's truth is an alpha wrap of sampled postures (demo/truth.cpp): refuse it when it does
+/// not hold the arm's own demonstration, rather than write a truth that is wrong. It holds all
+/// of it for wrist, shoulder and hypertonic; the healthy arm reaches far beyond the device, whose
+/// box its postures are clipped to, and the wrap of those clipped postures holds about half
+/// (a known limitation: the truth would need the wrap of the unclipped reach cut by the box).
+void require_truth_holds(const TriangleMesh& truth, const demo::Demonstration& d,
+                         const std::string& scenario) {
+  const auto arms = demo::arm_preset_names();
+  if (std::find(arms.begin(), arms.end(), scenario) == arms.end()) return;
+  Eigen::MatrixX3d inliers(d.positions.rows(), 3);
+  Eigen::Index n = 0;
+  for (Eigen::Index i = 0; i < d.positions.rows(); ++i)
+    if (!d.outlier[std::size_t(i)]) inliers.row(n++) = d.positions.row(i);
+  if (n == 0) return;
+  const double inside = fraction_inside(truth, inliers.topRows(n));
+  if (inside < 0.99) {
+    throw ComputeError("the truth of --scenario " + scenario +
+                       " (an alpha wrap of the arm's reach, clipped to the device) holds only " +
+                       format_fixed(100.0 * inside, 1) +
+                       " % of the arm's own demonstration, so it is not a trustworthy truth; "
+                       "simulate without --truth (this arm reaches beyond the device)");
+  }
+}
 
 void run_simulate(SimulateCliOptions o) {
   OutputTransaction tx;  // stage first: a bad output path fails before any work
@@ -49,7 +77,9 @@ void run_simulate(SimulateCliOptions o) {
   write_csv(out, columns, table);
   demo::TruthReport report;
   if (!o.truth.empty()) {
-    write_mesh_ply(truth, demo::scenario_truth(o.sim.scenario, o.sim, &report));
+    const TriangleMesh mesh = demo::scenario_truth(o.sim.scenario, o.sim, &report);
+    require_truth_holds(mesh, d, o.sim.scenario);
+    write_mesh_ply(truth, mesh);
   }
   tx.commit();
   std::size_t spikes = 0;

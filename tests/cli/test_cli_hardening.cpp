@@ -80,6 +80,23 @@ TEST_CASE("cli hardening: a filter that removes every sample keeps the previous 
   CHECK(dir.file_count() == 2);
 }
 
+TEST_CASE("cli hardening: an arm truth that does not hold its own demonstration is refused",
+          "[cli][hardening]") {
+  // The healthy arm's postures are clipped to the device box, and their wrap held about half of
+  // the demonstration (before the wrap took each position once, it crashed instead).
+  ScratchDir dir;
+  const auto r =
+      run_workspan("simulate --scenario healthy --seed 7 -o s.csv --truth t.ply", dir.path());
+  one_error_line(r);
+  CHECK_THAT(r.err, Contains("not a trustworthy truth"));
+  CHECK_FALSE(std::filesystem::exists(dir / "s.csv"));
+  CHECK_FALSE(std::filesystem::exists(dir / "t.ply"));
+  // An arm whose reach the device holds keeps its truth.
+  REQUIRE(run_workspan("simulate --scenario wrist --seed 7 -o s.csv --truth t.ply", dir.path())
+              .exit_code == 0);
+  CHECK(std::filesystem::exists(dir / "t.ply"));
+}
+
 TEST_CASE("cli hardening: work limits end runaway requests at once", "[cli][hardening]") {
   ScratchDir dir;
   const auto sim =
