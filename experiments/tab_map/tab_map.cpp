@@ -371,15 +371,6 @@ std::vector<Cell> map_cells(const Row& r) {
       pair(fixed_or_dash(r.master_iou, 3), fixed_or_dash(r.slave_iou, 3)),
       measured(csv_number(r.in_object), percent(r.in_object)),
       markdown_escape(r.note)};
-  if (!r.ran) {
-    // A row that did not run has always been written with 30 empty fields for the 32
-    // measured columns (35 fields under a header of 37): its last two are left out, so that
-    // the file stays byte for byte as it was. Dropping this block writes all 37.
-    const Table t = map_table();
-    for (std::size_t j = 0; j < t.columns.size(); ++j)
-      if (t.columns[j].csv == "slave_iou" || t.columns[j].csv == "samples_in_object")
-        cells[j].in_csv = false;
-  }
   return cells;
 }
 
