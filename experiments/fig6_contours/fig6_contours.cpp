@@ -417,7 +417,7 @@ void run_fig6(const fs::path& out_dir) {
                              in_master / n,
                              outside,
                              inside_text,
-                             fold_behaviour(path)});
+                             Cell(fold_behaviour(path), markdown_escape(fold_behaviour(path)))});
         }
       }
     }
