@@ -51,9 +51,15 @@ WorkspanCholmod* create(std::int64_t n, std::int64_t nonzeros) {
   }
 }
 
-std::int64_t* colptr(WorkspanCholmod* h) { return h->A.outerIndexPtr(); }
-std::int64_t* rowind(WorkspanCholmod* h) { return h->A.innerIndexPtr(); }
-double* values(WorkspanCholmod* h) { return h->A.valuePtr(); }
+std::int64_t* colptr(WorkspanCholmod* h) {
+  return h->A.outerIndexPtr();
+}
+std::int64_t* rowind(WorkspanCholmod* h) {
+  return h->A.innerIndexPtr();
+}
+double* values(WorkspanCholmod* h) {
+  return h->A.valuePtr();
+}
 
 int analyse(WorkspanCholmod* h, double* factor_nonzeros) {
   h->chol.analyzePattern(h->A);
@@ -74,7 +80,9 @@ int factorize(WorkspanCholmod* h, std::int64_t* failed_row, int* status) {
   return *status < CHOLMOD_OK ? -1 : 0;
 }
 
-double rcond(WorkspanCholmod* h) { return cholmod_l_rcond(h->chol.factor(), &h->chol.cholmod()); }
+double rcond(WorkspanCholmod* h) {
+  return cholmod_l_rcond(h->chol.factor(), &h->chol.cholmod());
+}
 
 int solve(WorkspanCholmod* h, std::int64_t columns, const double* B, double* X) {
   const Eigen::Index n = h->A.rows();
@@ -87,11 +95,15 @@ int solve(WorkspanCholmod* h, std::int64_t columns, const double* B, double* X) 
   return h->chol.info() == Eigen::Success ? 0 : -1;
 }
 
-void destroy(WorkspanCholmod* h) { delete h; }
+void destroy(WorkspanCholmod* h) {
+  delete h;
+}
 
 const WorkspanCholmodApi kApi{create,    colptr, rowind, values, analyse,
                               factorize, rcond,  solve,  destroy};
 
 }  // namespace
 
-extern "C" const WorkspanCholmodApi* workspan_cholmod_api() { return &kApi; }
+extern "C" const WorkspanCholmodApi* workspan_cholmod_api() {
+  return &kApi;
+}
