@@ -15,8 +15,10 @@
 # nlohmann_json is header-only and used inside .cpp files only.
 workspan_module(workspan_core DIRS common mesh tps mapping
   PUBLIC_DEPS Eigen3::Eigen Threads::Threads
-  PRIVATE_DEPS nlohmann_json::nlohmann_json hwy::hwy ${WORKSPAN_OPENBLAS} ${CMAKE_DL_LIBS})
-target_compile_definitions(workspan_core PRIVATE WORKSPAN_VERSION="${PROJECT_VERSION}")
+  PRIVATE_DEPS nlohmann_json::nlohmann_json hwy::hwy ${CMAKE_DL_LIBS})
+# OpenBLAS is opened with dlopen by the first dense fit (tps/lapack.h), not linked.
+target_compile_definitions(workspan_core PRIVATE WORKSPAN_VERSION="${PROJECT_VERSION}"
+                                                 WORKSPAN_OPENBLAS_PATH="${WORKSPAN_OPENBLAS}")
 
 workspan_module(workspan_sparse DIRS tps/sparse
   PUBLIC_DEPS workspan_core

@@ -4,23 +4,15 @@
 #include <string>
 
 #include "common/threads.h"
+#include "tps/lapack.h"
 #include "tps/spline.h"
 #include "tps/system.h"
 
 namespace workspan {
-namespace {
-
-// OpenBLAS's own description of itself.
-extern "C" {
-char* openblas_get_config();
-char* openblas_get_corename();
-}
-
-}  // namespace
 
 std::string lapack_description() {
   const int threads = thread_count();
-  return std::string(openblas_get_config()) + ", core " + openblas_get_corename() + ", " +
+  return std::string(lapack().get_config()) + ", core " + lapack().get_corename() + ", " +
          std::to_string(threads) + (threads == 1 ? " thread" : " threads");
 }
 

@@ -18,6 +18,7 @@
 #include "common/format.h"
 #include "common/memory.h"
 #include "common/threads.h"
+#include "tps/lapack.h"
 #include "tps/simd.h"
 
 namespace workspan {
@@ -57,32 +58,6 @@ void mirror_lower(Eigen::MatrixXd& K) {
       for (Eigen::Index j = j0; j < std::min(n, j0 + kTile); ++j)
         for (Eigen::Index i = std::max(i0, j + 1); i < std::min(n, i0 + kTile); ++i)
           K(j, i) = K(i, j);
-}
-
-// LAPACK and BLAS through OpenBLAS (the Fortran interface, 32-bit integers; the trailing
-// size_t arguments are the hidden lengths of the character arguments).
-extern "C" {
-void dpotrf_(const char* uplo, const int* n, double* a, const int* lda, int* info, std::size_t);
-void dpotrs_(const char* uplo, const int* n, const int* nrhs, const double* a, const int* lda,
-             double* b, const int* ldb, int* info, std::size_t);
-void dpocon_(const char* uplo, const int* n, const double* a, const int* lda, const double* anorm,
-             double* rcond, double* work, int* iwork, int* info, std::size_t);
-double dlansy_(const char* norm, const char* uplo, const int* n, const double* a, const int* lda,
-               double* work, std::size_t, std::size_t);
-void dgetrf_(const int* m, const int* n, double* a, const int* lda, int* ipiv, int* info);
-void dgetrs_(const char* trans, const int* n, const int* nrhs, const double* a, const int* lda,
-             const int* ipiv, double* b, const int* ldb, int* info, std::size_t);
-void dgecon_(const char* norm, const int* n, const double* a, const int* lda, const double* anorm,
-             double* rcond, double* work, int* iwork, int* info, std::size_t);
-double dlange_(const char* norm, const int* m, const int* n, const double* a, const int* lda,
-               double* work, std::size_t);
-void dsymm_(const char* side, const char* uplo, const int* m, const int* n, const double* alpha,
-            const double* a, const int* lda, const double* b, const int* ldb, const double* beta,
-            double* c, const int* ldc, std::size_t, std::size_t);
-void dsyr2k_(const char* uplo, const char* trans, const int* n, const int* k, const double* alpha,
-             const double* a, const int* lda, const double* b, const int* ldb, const double* beta,
-             double* c, const int* ldc, std::size_t, std::size_t);
-void openblas_set_num_threads(int n);
 }
 
 int lapack_int(Eigen::Index v) {
@@ -299,7 +274,8 @@ Factorisation factor_null_space(Eigen::MatrixXd K, const Eigen::MatrixXd& P, dou
   {
     const int four = 4;
     const double one = 1.0, zero = 0.0;
-    dsymm_("L", "L", &N, &four, &one, K.data(), &N, V.data(), &N, &zero, Y.data(), &N, 1, 1);
+    lapack().dsymm("L", "L", &N, &four, &one, K.data(), &N, V.data(), &N, &zero, Y.data(), &N, 1,
+                   1);
   }
   const Eigen::MatrixXd Z = Y * Tf;
   Eigen::Matrix4d S = Tf.transpose() * (V.transpose() * Y) * Tf;
@@ -308,7 +284,8 @@ Factorisation factor_null_space(Eigen::MatrixXd K, const Eigen::MatrixXd& P, dou
   {
     const int four = 4;
     const double minus_one = -1.0, one = 1.0;
-    dsyr2k_("L", "N", &N, &four, &minus_one, V.data(), &N, X.data(), &N, &one, K.data(), &N, 1, 1);
+    lapack().dsyr2k("L", "N", &N, &four, &minus_one, V.data(), &N, X.data(), &N, &one, K.data(), &N,
+                    1, 1);
   }
   Eigen::MatrixXd& M = K;  // lower triangle: Q^T K Q
   f.R1 = qr.matrixQR().topRows<4>().triangularView<Eigen::Upper>();
@@ -328,8 +305,8 @@ Factorisation factor_null_space(Eigen::MatrixXd K, const Eigen::MatrixXd& P, dou
     int info = 0;
     std::vector<double> work(std::size_t(3 * m));
     std::vector<int> iwork(static_cast<std::size_t>(m));
-    const double anorm = dlansy_("1", "L", &mm, A, &N, work.data(), 1, 1);
-    dpotrf_("L", &mm, A, &N, &info, 1);
+    const double anorm = lapack().dlansy("1", "L", &mm, A, &N, work.data(), 1, 1);
+    lapack().dpotrf("L", &mm, A, &N, &info, 1);
     if (info != 0) {
       out.info = Eigen::NumericalIssue;
       out.message = std::string(
@@ -339,7 +316,7 @@ Factorisation factor_null_space(Eigen::MatrixXd K, const Eigen::MatrixXd& P, dou
       return out;
     }
     double rcond = 0.0;
-    dpocon_("L", &mm, A, &N, &anorm, &rcond, work.data(), iwork.data(), &info, 1);
+    lapack().dpocon("L", &mm, A, &N, &anorm, &rcond, work.data(), iwork.data(), &info, 1);
     condition = 1.0 / rcond;
   }
   const Eigen::Vector4d d = f.R1.diagonal().cwiseAbs();
@@ -366,7 +343,7 @@ DenseSolution solve_null_space(const NullSpaceFactor& f, const Eigen::MatrixX3d&
     const int mm = lapack_int(m), three = 3;
     int info = 0;
     g = Qt.bottomRows(m);
-    dpotrs_("L", &mm, &three, A, &N, g.data(), &mm, &info, 1);
+    lapack().dpotrs("L", &mm, &three, A, &N, g.data(), &mm, &info, 1);
     g *= sign;
     // (M22 + s lambda I) g = Q2^T t, so g^T M22 g = g^T Q2^T t - s lambda g^T g.
     energy_n = (g.cwiseProduct(Qt.bottomRows(m))).sum() - sign * lambda_n * g.squaredNorm();
@@ -410,11 +387,11 @@ Factorisation factor_lu(Eigen::MatrixXd K, const Eigen::MatrixXd& P, double sign
   std::vector<double> work(std::size_t(4 * nl));
   std::vector<int> ipiv(static_cast<std::size_t>(nl)), iwork(static_cast<std::size_t>(nl));
   int info = 0;
-  const double anorm = dlange_("1", &NL, &NL, L.data(), &NL, work.data(), 1);
-  dgetrf_(&NL, &NL, L.data(), &NL, ipiv.data(), &info);
+  const double anorm = lapack().dlange("1", &NL, &NL, L.data(), &NL, work.data(), 1);
+  lapack().dgetrf(&NL, &NL, L.data(), &NL, ipiv.data(), &info);
   double rcond = 0.0;  // an exactly singular L (a zero pivot, info > 0) is refused
   if (info == 0)
-    dgecon_("1", &NL, L.data(), &NL, &anorm, &rcond, work.data(), iwork.data(), &info, 1);
+    lapack().dgecon("1", &NL, L.data(), &NL, &anorm, &rcond, work.data(), iwork.data(), &info, 1);
   out.condition = 1.0 / rcond;
   f.K = std::move(K);
   f.L = std::move(L);
@@ -429,7 +406,7 @@ DenseSolution solve_lu(const LuFactor& f, const Eigen::MatrixX3d& T) {
   x.topRows(n) = T;
   const int NL = lapack_int(nl), three = 3;
   int info = 0;
-  dgetrs_("N", &NL, &three, f.L.data(), &NL, f.ipiv.data(), x.data(), &NL, &info, 1);
+  lapack().dgetrs("N", &NL, &three, f.L.data(), &NL, f.ipiv.data(), x.data(), &NL, &info, 1);
   DenseSolution out;
   out.W = x.topRows(n);
   out.B = x.bottomRows<4>();
@@ -465,7 +442,7 @@ struct TpsSystem::State {
 
   DenseSolution solve(const Eigen::MatrixX3d& target) const {
     const Eigen::MatrixX3d T = kept_targets(sources, target);
-    openblas_set_num_threads(thread_count());
+    lapack().set_num_threads(thread_count());
     return options.solver == Solver::NullSpace ? solve_null_space(null_space, T, sign, lambda_n)
                                                : solve_lu(lu, T);
   }
@@ -538,7 +515,7 @@ TpsSystem::TpsSystem(const Eigen::MatrixX3d& source, const FitOptions& options)
   Eigen::MatrixXd P(n, 4);                                        // R of eq. 5
   P.col(0).setOnes();
   P.rightCols<3>() = C;
-  openblas_set_num_threads(thread_count());
+  lapack().set_num_threads(thread_count());
   const Factorisation f =
       options.solver == Solver::NullSpace
           ? factor_null_space(std::move(K), P, st.sign, st.lambda_n, st.null_space)

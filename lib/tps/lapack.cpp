@@ -1,0 +1,60 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "tps/lapack.h"
+
+#include <dlfcn.h>
+
+#include <string>
+#include <type_traits>
+
+#include "common/error.h"
+
+namespace workspan {
+namespace {
+
+Lapack open_lapack() {
+  // The OpenBLAS the build found (WORKSPAN_OPENBLAS_PATH, the pthread build on Debian, named so
+  // that the libblas.so.3 / liblapack.so.3 alternatives do not matter), else its SONAME.
+  std::string errors;
+  void* lib = nullptr;
+  for (const char* name : {WORKSPAN_OPENBLAS_PATH, "libopenblas.so.0"}) {
+    if ((lib = ::dlopen(name, RTLD_NOW | RTLD_LOCAL))) break;
+    if (const char* e = ::dlerror()) errors += (errors.empty() ? "" : "; ") + std::string(e);
+  }
+  if (!lib) {
+    throw ComputeError("cannot run the dense fit: OpenBLAS did not load (" + errors +
+                       "); install libopenblas0 (scripts/install-deps.sh) or use the wendland "
+                       "kernel");
+  }
+  Lapack l{};
+  const auto get = [&](auto& fn, const char* symbol) {
+    void* f = ::dlsym(lib, symbol);
+    if (!f) {
+      throw ComputeError(std::string("cannot run the dense fit: OpenBLAS has no ") + symbol +
+                         "; install libopenblas0 (scripts/install-deps.sh)");
+    }
+    fn = reinterpret_cast<std::remove_reference_t<decltype(fn)>>(f);
+  };
+  get(l.dpotrf, "dpotrf_");
+  get(l.dpotrs, "dpotrs_");
+  get(l.dpocon, "dpocon_");
+  get(l.dlansy, "dlansy_");
+  get(l.dgetrf, "dgetrf_");
+  get(l.dgetrs, "dgetrs_");
+  get(l.dgecon, "dgecon_");
+  get(l.dlange, "dlange_");
+  get(l.dsymm, "dsymm_");
+  get(l.dsyr2k, "dsyr2k_");
+  get(l.set_num_threads, "openblas_set_num_threads");
+  get(l.get_config, "openblas_get_config");
+  get(l.get_corename, "openblas_get_corename");
+  return l;
+}
+
+}  // namespace
+
+const Lapack& lapack() {
+  static const Lapack l = open_lapack();
+  return l;
+}
+
+}  // namespace workspan

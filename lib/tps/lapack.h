@@ -1,0 +1,46 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// LAPACK and BLAS for the dense fit (tps/system.cpp), from OpenBLAS opened with dlopen on the
+// first dense fit: OpenBLAS starts a thread pool when it is loaded, about 7 ms of every run of
+// a program that links it (bench/README.md, "Command line"), and only the dense fit uses it.
+// The Fortran interface: 32-bit integers, and the trailing size_t arguments are the hidden
+// lengths of the character arguments.
+#pragma once
+
+#include <cstddef>
+
+namespace workspan {
+
+struct Lapack {
+  void (*dpotrf)(const char* uplo, const int* n, double* a, const int* lda, int* info, std::size_t);
+  void (*dpotrs)(const char* uplo, const int* n, const int* nrhs, const double* a, const int* lda,
+                 double* b, const int* ldb, int* info, std::size_t);
+  void (*dpocon)(const char* uplo, const int* n, const double* a, const int* lda,
+                 const double* anorm, double* rcond, double* work, int* iwork, int* info,
+                 std::size_t);
+  double (*dlansy)(const char* norm, const char* uplo, const int* n, const double* a,
+                   const int* lda, double* work, std::size_t, std::size_t);
+  void (*dgetrf)(const int* m, const int* n, double* a, const int* lda, int* ipiv, int* info);
+  void (*dgetrs)(const char* trans, const int* n, const int* nrhs, const double* a, const int* lda,
+                 const int* ipiv, double* b, const int* ldb, int* info, std::size_t);
+  void (*dgecon)(const char* norm, const int* n, const double* a, const int* lda,
+                 const double* anorm, double* rcond, double* work, int* iwork, int* info,
+                 std::size_t);
+  double (*dlange)(const char* norm, const int* m, const int* n, const double* a, const int* lda,
+                   double* work, std::size_t);
+  void (*dsymm)(const char* side, const char* uplo, const int* m, const int* n, const double* alpha,
+                const double* a, const int* lda, const double* b, const int* ldb,
+                const double* beta, double* c, const int* ldc, std::size_t, std::size_t);
+  void (*dsyr2k)(const char* uplo, const char* trans, const int* n, const int* k,
+                 const double* alpha, const double* a, const int* lda, const double* b,
+                 const int* ldb, const double* beta, double* c, const int* ldc, std::size_t,
+                 std::size_t);
+  void (*set_num_threads)(int);  ///< openblas_set_num_threads
+  char* (*get_config)();         ///< openblas_get_config
+  char* (*get_corename)();       ///< openblas_get_corename
+};
+
+/// OpenBLAS's functions, the library opened on the first call (thread-safe). Throws
+/// ComputeError naming the library when it cannot be opened or lacks a function.
+const Lapack& lapack();
+
+}  // namespace workspan
