@@ -42,6 +42,14 @@ add_library(workspan_pcl INTERFACE)
 target_include_directories(workspan_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
 target_link_libraries(workspan_pcl INTERFACE ${workspan_pcl_libraries} Boost::system FLANN::FLANN)
 target_compile_definitions(workspan_pcl INTERFACE ${PCL_DEFINITIONS})
+# Under AddressSanitizer Eigen stops trusting malloc's 16-byte alignment and frees through its
+# own header (handmade_aligned_free), while Debian's PCL, built without it, allocated its point
+# clouds with plain malloc: the plugins' destructors of PCL's clouds then read before the block
+# (a heap-buffer-overflow in `make sanitize`). The plugins' code takes PCL's choice. ASan's
+# malloc is 16-byte aligned, the alignment of this build (the x86-64 baseline).
+if(WORKSPAN_SANITIZE MATCHES "address" OR WORKSPAN_FUZZ)
+  target_compile_definitions(workspan_pcl INTERFACE EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()
 # PCL's headers alone, for code that uses only its header-defined types (io/points.cpp reads
 # pcl::PCLPointCloud2 fields): linking no PCL library keeps them out of the program's start.
 # The libraries are linked into the plugins that call PCL (lib/io/pcl_plugin,
