@@ -83,9 +83,9 @@ CellLists::CellLists(const Eigen::MatrixX3d& items,
     count[cell] = int(padded);
     live[cell] = int(c.size());
     for (std::size_t k = 0; k < padded; ++k) {
-      const bool live = k < c.size();
-      const int row = live ? c[k] : c[0];
-      index.push_back(live ? row : -1);
+      const bool candidate = k < c.size();
+      const int row = candidate ? c[k] : c[0];
+      index.push_back(candidate ? row : -1);
       x.push_back(items(row, 0));
       y.push_back(items(row, 1));
       z.push_back(items(row, 2));
