@@ -284,6 +284,9 @@ PlyHeader parse_ply_header(const fs::path& path, std::string_view text) {
       break;
     }
     if (tok[0] == "format") {
+      // Readers differ on which of two format lines counts (CGAL's took the other one, and read
+      // binary list counts as text: a std::length_error found by fuzzing), so only one may be.
+      if (have_format) fail(n, "a second format line; a PLY header has exactly one");
       if (tok.size() != 3) fail(n, "the format line needs a format and a version");
       if (tok[1] == "ascii") {
         h.format = PlyFormat::Ascii;

@@ -68,6 +68,19 @@ TEST_CASE("hardening: a PLY property or element declared twice is refused", "[io
              Contains("mesh.ply:6") && Contains("declared twice"));
 }
 
+TEST_CASE("hardening: a PLY header with two format lines is refused", "[io][hardening]") {
+  // Found by fuzzing (tests/fuzz/crashes/ply_mesh/length-error-two-format-lines.ply): the check
+  // took one format line, CGAL's reader the other, and threw std::length_error.
+  ScratchDir dir;
+  write_text(dir / "two.ply",
+             "ply\nformat binary_big_endian 1.0\nformat ascii 1.0\nelement vertex 3\n"
+             "property double x\nproperty double y\nproperty double z\nend_header\n"
+             "0 0 0\n1 0 0\n0 1 0\n");
+  CHECK_THAT(point_error(dir / "two.ply"), Contains("two.ply:3") && Contains("second format line"));
+  CHECK_THAT(error_of([&] { workspan::read_mesh(dir / "two.ply"); }),
+             Contains("two.ply") && Contains("second format line"));
+}
+
 TEST_CASE("hardening: a PLY list count of a float type is refused", "[io][hardening]") {
   ScratchDir dir;
   write_text(dir / "f.ply",
