@@ -285,8 +285,13 @@ void check_obj(const std::filesystem::path& path, std::ifstream& in) {
           fail_at(path, number, t[k].column, "'" + t[k].text + "' is not a finite number");
       }
       ++vertices;
-    } else if (t[0].text == "f") {
-      if (t.size() < 4) fail_at(path, number, t[0].column, "a face needs at least three vertices");
+    } else if (const char kind = t[0].text[0]; kind == 'f' || kind == 'p' || kind == 'l') {
+      // assimp reads a line by its first character: 'f' a face, 'p' points, 'l' a polyline,
+      // whatever follows in the first word ("fX 2 8 62" is a face to it, and an index out of
+      // range there leaked inside assimp: found by fuzzing). So every such line's indices must
+      // exist, and only faces make the mesh.
+      if (kind == 'f' && t.size() < 4)
+        fail_at(path, number, t[0].column, "a face needs at least three vertices");
       for (std::size_t k = 1; k < t.size(); ++k) {
         // v, v/vt, v//vn or v/vt/vn; OBJ counts from 1, negative indices count back.
         const std::string& corner = t[k].text;
@@ -296,8 +301,11 @@ void check_obj(const std::filesystem::path& path, std::ifstream& in) {
         if (!parse_index(index_text, index) || index == 0 || index > vertices ||
             -index > vertices) {
           fail_at(path, number, t[k].column,
-                  "face index '" + index_text + "' is not one of the " + std::to_string(vertices) +
-                      " vertices defined so far");
+                  (kind == 'f'   ? "face"
+                   : kind == 'p' ? "point"
+                                 : "line") +
+                      std::string(" index '") + index_text + "' is not one of the " +
+                      std::to_string(vertices) + " vertices defined so far");
         }
         if (slash == std::string::npos) continue;
         const std::size_t slash2 = corner.find('/', slash + 1);
@@ -310,7 +318,7 @@ void check_obj(const std::filesystem::path& path, std::ifstream& in) {
           check_index(vn, normals, "normal", t[k].column + slash2 + 1);
         }
       }
-      ++faces;
+      if (kind == 'f') ++faces;
     }
   }
   if (vertices == 0 || faces == 0) {

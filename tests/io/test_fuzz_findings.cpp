@@ -61,6 +61,22 @@ TEST_CASE("fuzz findings: a PLY mesh with coordinates CGAL cannot read is refuse
   CHECK_THAT(mesh_error(dir / "c.ply"), Contains("'green'") && Contains("uchar"));
 }
 
+TEST_CASE("fuzz findings: OBJ lines assimp reads by their first character have valid indices",
+          "[io][hardening]") {
+  // assimp reads 'fX ...' as a face and 'p' / 'l' lines as points and polylines; an index out
+  // of range there leaked inside assimp (tests/fuzz/crashes/obj/).
+  ScratchDir dir;
+  const std::string box =
+      "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\ng x\n";
+  for (const char* line : {"fX 2 3 62", "p 1 2 62", "l 1 62"}) {
+    CAPTURE(line);
+    write_text(dir / "bad.obj", box + line + "\n");
+    CHECK_THAT(mesh_error(dir / "bad.obj"), Contains("bad.obj:10") && Contains("'62'"));
+  }
+  write_text(dir / "ok.obj", box + "l 1 2\np 3\n");
+  CHECK(mesh_error(dir / "ok.obj").empty());
+}
+
 TEST_CASE("fuzz findings: OFF headers and faces assimp misreads are refused", "[io][hardening]") {
   ScratchDir dir;
   const auto off = [&](const std::string& name, const std::string& text) {
