@@ -112,7 +112,8 @@ void alpha_shape_boundary(const Eigen::MatrixX3d& P, const BoundaryOptions& opti
   if (optimal == as.alpha_end()) {
     throw ComputeError(
         "the alpha shape has no alpha value giving one solid component "
-        "(degenerate samples?); use --method alpha-wrap");
+        "(degenerate samples?); use " +
+        param("boundary.method") + " alpha-wrap");
   }
   out.optimal_alpha = *optimal;
   const bool automatic = options.alpha == 0.0;
@@ -124,8 +125,8 @@ void alpha_shape_boundary(const Eigen::MatrixX3d& P, const BoundaryOptions& opti
     TriangleMesh mesh = boundary_facets(as);
     if (mesh.F.rows() == 0) {
       throw ComputeError("alpha " + format_double(alpha) +
-                         " m^2 is so small that the alpha shape is empty; use --alpha >= " +
-                         format_double(out.optimal_alpha) +
+                         " m^2 is so small that the alpha shape is empty; use " +
+                         param("boundary.alpha") + " >= " + format_double(out.optimal_alpha) +
                          " (one solid component), or leave it "
                          "out for the default");
     }
@@ -134,11 +135,11 @@ void alpha_shape_boundary(const Eigen::MatrixX3d& P, const BoundaryOptions& opti
       // alpha on sparse samples (a 20 s recording of the container at 200 Hz: 2 pieces at 8x
       // the optimum), so the default doubles alpha here too.
       if (!automatic || attempt == 8) {
-        throw ComputeError("alpha " + format_double(alpha) + " m^2 splits the alpha shape into " +
-                           std::to_string(components) +
-                           " pieces; use a larger --alpha (CGAL's smallest for one solid "
-                           "component: " +
-                           format_double(out.optimal_alpha) + " m^2) or --method alpha-wrap");
+        throw ComputeError(
+            "alpha " + format_double(alpha) + " m^2 splits the alpha shape into " +
+            std::to_string(components) + " pieces; use a larger " + param("boundary.alpha") +
+            " (CGAL's smallest for one solid component: " + format_double(out.optimal_alpha) +
+            " m^2) or " + param("boundary.method") + " alpha-wrap");
       }
       notes << "alpha " << format_double(alpha) << " split the shape into " << components
             << " pieces, doubled; ";
@@ -152,9 +153,10 @@ void alpha_shape_boundary(const Eigen::MatrixX3d& P, const BoundaryOptions& opti
     }
     if (!automatic || attempt == 8) {
       throw ComputeError("the alpha shape at alpha " + format_double(alpha) +
-                         " m^2 is not a closed manifold (" + check.message +
-                         "); use a larger --alpha (optimal for one piece: " +
-                         format_double(out.optimal_alpha) + " m^2) or --method alpha-wrap");
+                         " m^2 is not a closed manifold (" + check.message + "); use a larger " +
+                         param("boundary.alpha") +
+                         " (optimal for one piece: " + format_double(out.optimal_alpha) +
+                         " m^2) or " + param("boundary.method") + " alpha-wrap");
     }
     notes << "alpha " << format_double(alpha) << " gave a non-manifold shape (" << check.message
           << "), doubled; ";

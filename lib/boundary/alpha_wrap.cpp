@@ -89,7 +89,8 @@ void alpha_wrap_boundary(const Eigen::MatrixX3d& P, const BoundaryOptions& optio
   Mesh wrap;
   CGAL::alpha_wrap_3(points, alpha, offset, wrap);
   if (wrap.number_of_faces() == 0) {
-    throw ComputeError("alpha wrap produced an empty surface; use a larger --alpha");
+    throw ComputeError(std::string("alpha wrap produced an empty surface; use a larger ") +
+                       param("boundary.wrap_alpha"));
   }
   wrap.collect_garbage();
   TriangleMesh& m = out.mesh;

@@ -105,8 +105,8 @@ Boundary compute_boundary(const Eigen::MatrixX3d& samples, const BoundaryOptions
   const MeshCheck check = check_mesh(b.mesh);
   if (!check.ok()) {
     throw ComputeError("the " + method_name(options.method) + " boundary is not a closed " +
-                       "outward manifold (" + check.message +
-                       "); try another --method (alpha-wrap always gives one)");
+                       "outward manifold (" + check.message + "); try another " +
+                       param("boundary.method") + " (alpha-wrap always gives one)");
   }
   return b;
 }

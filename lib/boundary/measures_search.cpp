@@ -42,7 +42,8 @@ Mesh to_surface_mesh(const TriangleMesh& mesh) {
     if (sm.add_face(v(0), v(1), v(2)) == Mesh::null_face()) {
       throw ComputeError("mesh face " + std::to_string(f) +
                          " makes the surface non-manifold or inconsistently oriented; use a "
-                         "closed manifold boundary (e.g. 'workspan boundary --method alpha-wrap')");
+                         "closed manifold boundary (e.g. " +
+                         param("boundary.method") + " alpha-wrap)");
     }
   }
   return sm;

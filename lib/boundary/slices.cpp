@@ -75,7 +75,8 @@ void slices_boundary(const Eigen::MatrixX3d& P, const BoundaryOptions& options, 
   if (!(extent > 0.0)) {
     throw InputError(
         "all samples have the same height along the slicing axis; slice along "
-        "the other axis (--axis)");
+        "the other axis (" +
+        param("boundary.axis") + ")");
   }
   int bands = 0;
   double H = options.slice_thickness;
@@ -85,7 +86,8 @@ void slices_boundary(const Eigen::MatrixX3d& P, const BoundaryOptions& options, 
       throw InputError("slice thickness " + std::to_string(H) + " m cuts the " +
                        std::to_string(extent) +
                        " m extent into more than 100000 bands; use a "
-                       "larger --slice-thickness");
+                       "larger " +
+                       param("boundary.slice_thickness"));
     }
     bands = std::max(1, static_cast<int>(count));
   } else if (H < 0.0 || std::isnan(H)) {
@@ -132,7 +134,8 @@ void slices_boundary(const Eigen::MatrixX3d& P, const BoundaryOptions& options, 
   }
   if (rings.empty()) {
     throw ComputeError("no band of thickness " + std::to_string(H) +
-                       " m holds 3 non-collinear samples; use a larger --slice-thickness");
+                       " m holds 3 non-collinear samples; use a larger " +
+                       param("boundary.slice_thickness"));
   }
   // The stack spans its samples: the end polygons move to the extreme heights of their
   // bands' samples.

@@ -57,9 +57,9 @@ void run_boundary(const BoundaryCommand& c) {
   try {
     b = compute_boundary(samples, o);
   } catch (const InputError& e) {
-    throw InputError("'" + c.in + "': " + e.what());
+    throw InputError("'" + c.in + "': " + e.raw());
   } catch (const ComputeError& e) {
-    throw ComputeError("'" + c.in + "': " + e.what());
+    throw ComputeError("'" + c.in + "': " + e.raw());
   }
 
   PlyWriteOptions ply;

@@ -58,8 +58,7 @@ void run_landmarks(const LandmarksCliOptions& o) {
     pairs = compute_landmarks(master, slave, options);
   } catch (const InputError& e) {
     // Name the files: the library speaks of "the master boundary".
-    throw InputError(std::string(e.what()) + " (master '" + o.master + "', slave '" + o.slave +
-                     "')");
+    throw InputError(e.raw() + " (master '" + o.master + "', slave '" + o.slave + "')");
   }
 
   Eigen::MatrixXd table(pairs.master.rows(), 6);

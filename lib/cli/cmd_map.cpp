@@ -69,7 +69,7 @@ MapOptions options_from(const MapCliOptions& c) {
     options.allow_folds = c.allow_folds;
     return options;
   } catch (const InputError& e) {
-    throw InputError(std::string("map: ") + e.what());
+    throw InputError(std::string("map: ") + e.raw());
   }
 }
 

@@ -6,6 +6,8 @@
 #include <iostream>
 #include <new>
 #include <regex>
+#include <string_view>
+#include <vector>
 
 #include "cli/command.h"
 #include "common/error.h"
@@ -39,6 +41,67 @@ std::string printable(const std::string& what) {
 std::string without_temporaries(const std::string& what) {
   static const std::regex temporary(R"((^|[/'" ])(\./)?\.([^/'"]+?)\.partial-[0-9]+-[0-9]+)");
   return std::regex_replace(what, temporary, "$1$3");
+}
+
+/// The name of the flag that sets parameter `name` ("scope.field", common/error.h) in the
+/// command `leaf` (a subcommand of `top`, or `top` itself), or "" when it has none. A command
+/// owns the scopes of the options it sets; a few flags are named otherwise than their field.
+std::string own_flag(const CLI::App& top, const CLI::App& leaf, std::string_view name) {
+  struct Rename {
+    const char *command, *param, *flag;
+  };
+  static constexpr Rename kRenames[] = {
+      {"boundary", "boundary.wrap_alpha", "--alpha"},
+      {"boundary", "boundary.wrap_offset", "--offset"},
+      {"map", "boundary.method", "--boundary"},
+  };
+  for (const Rename& r : kRenames)
+    if (top.get_name() == r.command && name == r.param) return r.flag;
+  struct Scopes {
+    const char* command;
+    std::vector<std::string_view> scopes;
+  };
+  static const Scopes kScopes[] = {
+      {"boundary", {"boundary"}}, {"landmarks", {"landmarks"}},
+      {"tps", {"spline"}},        {"simulate", {"simulate"}},
+      {"filter", {"filter"}},     {"map", {"map", "landmarks", "spline", "filter"}},
+  };
+  const std::size_t dot = name.find('.');
+  if (dot == std::string_view::npos) return "";
+  const std::string_view scope = name.substr(0, dot);
+  std::string flag = "--" + std::string(name.substr(dot + 1));
+  for (char& c : flag)
+    if (c == '_') c = '-';
+  for (const Scopes& s : kScopes) {
+    if (top.get_name() != s.command) continue;
+    for (const std::string_view owned : s.scopes)
+      if (owned == scope && leaf.get_option_no_throw(flag) != nullptr) return flag;
+  }
+  return "";
+}
+
+/// A library error as the command line says it: each parameter mark (common/error.h) as the
+/// flag of the command that ran, else as the flag of the command that sets it ("workspan
+/// boundary --method"), else as the parameter's name.
+std::string cli_message(const CLI::App& app, const std::string& raw) {
+  const std::vector<CLI::App*> ran = app.get_subcommands();
+  if (ran.empty()) return workspan::plain_message(raw);
+  const CLI::App& top = *ran.front();
+  const CLI::App* leaf = &top;
+  while (!leaf->get_subcommands().empty()) leaf = leaf->get_subcommands().front();
+  return workspan::render_message(raw, [&](std::string_view name) {
+    if (std::string flag = own_flag(top, *leaf, name); !flag.empty()) return flag;
+    const std::string_view scope = name.substr(0, name.find('.'));
+    const std::vector<const CLI::App*> named =
+        app.get_subcommands(std::function<bool(const CLI::App*)>(
+            [&](const CLI::App* a) { return a->get_name() == scope; }));
+    const CLI::App* other = named.empty() ? nullptr : named.front();
+    if (other != nullptr && other != &top) {
+      if (std::string flag = own_flag(*other, *other, name); !flag.empty())
+        return "workspan " + std::string(scope) + " " + flag;
+    }
+    return std::string(name);
+  });
 }
 
 int usage_error(const std::string& what) {
@@ -93,9 +156,9 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return usage_error(e.what());
   } catch (const workspan::InputError& e) {
-    return input_error(e.what());
+    return input_error(cli_message(app, e.raw()));
   } catch (const workspan::ComputeError& e) {
-    return input_error(e.what());
+    return input_error(cli_message(app, e.raw()));
   } catch (const std::bad_alloc&) {
     return input_error(
         "out of memory; use a smaller input (down-sample it with 'workspan filter')");

@@ -21,7 +21,7 @@ SlaveClamp slave_clamp(bool clamp, const std::string& boundary, const MappingFil
     try {
       require_enclosing_boundary(mesh);
     } catch (const InputError& e) {
-      throw InputError("--boundary '" + boundary + "': " + e.what());
+      throw InputError("--boundary '" + boundary + "': " + e.raw());
     }
     out.clamp.emplace(mesh);
     out.source = "'" + boundary + "'";
@@ -30,7 +30,7 @@ SlaveClamp slave_clamp(bool clamp, const std::string& boundary, const MappingFil
       require_enclosing_boundary(*file.slave_boundary);
       out.clamp.emplace(*file.slave_boundary);
     } catch (const InputError& e) {
-      throw InputError(mapping + ": its \"slave_boundary\": " + e.what() +
+      throw InputError(mapping + ": its \"slave_boundary\": " + e.raw() +
                        "; write the mapping again with 'workspan map' or name a mesh with "
                        "--boundary SB.ply");
     }

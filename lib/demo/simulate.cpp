@@ -262,24 +262,27 @@ void validate(const SimulationOptions& o) {
   const auto finite_positive = [](double v) { return std::isfinite(v) && v > 0.0; };
   if (!finite_positive(o.duration)) {
     throw InputError("duration " + std::to_string(o.duration) +
-                     " s is not a positive number of seconds; give e.g. --duration 45");
+                     " s is not a positive number of seconds; give e.g. " +
+                     param("simulate.duration") + " 45");
   }
   if (!finite_positive(o.rate)) {
-    throw InputError("rate " + std::to_string(o.rate) +
-                     " Hz is not a positive number; give e.g. --rate 1000");
+    throw InputError("rate " + std::to_string(o.rate) + " Hz is not a positive number; give e.g. " +
+                     param("simulate.rate") + " 1000");
   }
   const double samples = std::round(o.duration * o.rate);
   if (samples < 2.0) {
     throw InputError("duration x rate gives " + std::to_string(samples) +
-                     " samples; a demonstration needs at least 2, raise --duration or --rate");
+                     " samples; a demonstration needs at least 2, raise " +
+                     param("simulate.duration") + " or " + param("simulate.rate"));
   }
   if (samples > static_cast<double>(kMaxSamples)) {
     throw InputError("duration x rate gives " + std::to_string(samples) + " samples, more than " +
-                     std::to_string(kMaxSamples) + "; lower --duration or --rate");
+                     std::to_string(kMaxSamples) + "; lower " + param("simulate.duration") +
+                     " or " + param("simulate.rate"));
   }
   if (!(std::isfinite(o.outliers) && o.outliers >= 0.0 && o.outliers <= 0.5)) {
     throw InputError("outlier fraction " + std::to_string(o.outliers) +
-                     " is outside [0, 0.5]; give e.g. --outliers 0.01");
+                     " is outside [0, 0.5]; give e.g. " + param("simulate.outliers") + " 0.01");
   }
   if (!(finite_positive(o.outlier_min) && std::isfinite(o.outlier_max) &&
         o.outlier_max >= o.outlier_min)) {
@@ -352,7 +355,8 @@ ObjectRegion object_region(const SimulationOptions& o) {
   if (o.scenario == "sphere") return need(1, "radius") ? sphere_region(d[0]) : sphere_region();
   if (o.scenario == "mesh") {
     if (o.region.V.rows() == 0) {
-      throw InputError("scenario 'mesh' needs a closed region mesh (--region FILE)");
+      throw InputError("scenario 'mesh' needs a closed region mesh (" + param("simulate.region") +
+                       " FILE)");
     }
     return mesh_region(o.region, o.region_name);
   }
@@ -372,8 +376,8 @@ Demonstration simulate(const SimulationOptions& o) {
 
   if (is_arm(o.scenario)) {
     if (!o.dimensions.empty()) {
-      throw InputError("--dimensions sets an object's size; the arm scenario '" + o.scenario +
-                       "' takes --body-height instead");
+      throw InputError(param("simulate.dimensions") + " sets an object's size; the arm scenario '" +
+                       o.scenario + "' takes " + param("simulate.body_height") + " instead");
     }
     const ArmModel m = arm_preset(o.scenario, o.body_height);
     // Mean joint speeds from the model's range (23..69 degrees/s by default; the grip reach

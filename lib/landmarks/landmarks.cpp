@@ -121,7 +121,8 @@ void require_enough_pairs(Eigen::Index pairs, const LandmarkOptions& o) {
   if (pairs < o.min_pairs) {
     throw ComputeError("only " + std::to_string(pairs) +
                        " landmark pairs remain, the spline needs " + std::to_string(o.min_pairs) +
-                       "; cast more rays (--d, --count) or check that the boundaries are solids");
+                       "; cast more rays (" + param("landmarks.d") + ", " +
+                       param("landmarks.count") + ") or check that the boundaries are solids");
   }
 }
 

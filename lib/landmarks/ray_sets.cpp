@@ -24,11 +24,12 @@ double angle_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 
 Eigen::MatrixX3d paper_ray_directions(const PaperRayOptions& o) {
   if (o.d < 2) {
-    throw InputError("--d " + std::to_string(o.d) + " is too small; eq. 11 needs d >= 2");
+    throw InputError(param("landmarks.d") + " " + std::to_string(o.d) +
+                     " is too small; eq. 11 needs d >= 2");
   }
   if (o.d > kMaxRayGridD) {
-    throw InputError("--d " + std::to_string(o.d) + " casts more than " + std::to_string(kMaxRays) +
-                     " rays; use d <= " + std::to_string(kMaxRayGridD));
+    throw InputError(param("landmarks.d") + " " + std::to_string(o.d) + " casts more than " +
+                     std::to_string(kMaxRays) + " rays; use d <= " + std::to_string(kMaxRayGridD));
   }
   if (!std::isfinite(o.c_theta) || !std::isfinite(o.c_phi)) {
     throw InputError("the constants of eq. 11 must be finite numbers");
@@ -48,12 +49,12 @@ Eigen::MatrixX3d paper_ray_directions(const PaperRayOptions& o) {
 
 Eigen::MatrixX3d fibonacci_directions(int count) {
   if (count < 5) {
-    throw InputError("--count " + std::to_string(count) +
+    throw InputError(param("landmarks.count") + " " + std::to_string(count) +
                      " is too small; a spline in 3D needs at least 5 rays");
   }
   if (count > kMaxRays) {
-    throw InputError("--count " + std::to_string(count) + " is too large; use at most " +
-                     std::to_string(kMaxRays) + " rays");
+    throw InputError(param("landmarks.count") + " " + std::to_string(count) +
+                     " is too large; use at most " + std::to_string(kMaxRays) + " rays");
   }
   const double golden_angle = kPi * (3.0 - std::sqrt(5.0));
   Eigen::MatrixX3d D(count, 3);

@@ -240,8 +240,8 @@ FlowMap fit_flow(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& target,
       } catch (const std::exception& e) {
         throw ComputeError("flow: step " + std::to_string(k) + " of " + std::to_string(K) +
                            " (t = " + format_g(double(k - 1) / K) + " to " +
-                           format_g(double(k) / K) + ") cannot be fitted: " + e.what() + "; " +
-                           paths_text(closest) + ": re-pair or remove one of those pairs");
+                           format_g(double(k) / K) + ") cannot be fitted: " + raw_message(e) +
+                           "; " + paths_text(closest) + ": re-pair or remove one of those pairs");
       }
       advance(steps.back(), X, deviation);
       Eigen::Index row = 0;

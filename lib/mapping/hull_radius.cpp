@@ -142,7 +142,8 @@ Eigen::MatrixX3d hull_planes(const TriangleMesh& boundary, const Eigen::Vector3d
       throw InputError("the boundary is not convex about its ray origin: face " +
                        std::to_string(f) +
                        " faces the origin or passes through it; the hull variant of the "
-                       "radial model needs a convex boundary (--boundary convex)");
+                       "radial model needs a convex boundary (" +
+                       param("boundary.method") + " convex)");
     }
     all.row(f) = (unit / d).transpose();
     faces.push_back(f);
@@ -195,7 +196,8 @@ Eigen::MatrixX3d hull_planes(const TriangleMesh& boundary, const Eigen::Vector3d
   if (worst > 1.0 + 1e3 * tolerance) {
     throw InputError("the boundary is not convex: vertex " + std::to_string(v) +
                      " lies outside the plane of one of its facets; the hull variant of the "
-                     "radial model needs a convex boundary (--boundary convex)");
+                     "radial model needs a convex boundary (" +
+                     param("boundary.method") + " convex)");
   }
   return planes;
 }

@@ -453,7 +453,8 @@ RadialMap fit_radial(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& tar
     throw InputError("radial map: " + std::to_string(n) +
                      " landmark pairs; the radial model "
                      "takes at most " +
-                     std::to_string(kMaxPairs) + " (cast fewer rays: --count)");
+                     std::to_string(kMaxPairs) + " (cast fewer rays: " + param("landmarks.count") +
+                     ")");
   }
   const Eigen::Vector3d inv_m = master.scale.cwiseInverse(), inv_s = slave.scale.cwiseInverse();
   // Directions and radii in the normalised frames; pairs sharing a direction are merged.

@@ -170,9 +170,8 @@ MeshCheck check_mesh(const TriangleMesh& mesh) {
 void require_closed(const TriangleMesh& mesh, const std::string& what) {
   const MeshCheck c = check_mesh(mesh);
   if (!c.ok()) {
-    throw InputError(what + " is not a valid boundary (" + c.message +
-                     "); recompute it with 'workspan boundary --method alpha-wrap' or "
-                     "'--method convex'");
+    throw InputError(what + " is not a valid boundary (" + c.message + "); recompute it with " +
+                     param("boundary.method") + " alpha-wrap or convex");
   }
 }
 

@@ -39,9 +39,9 @@ auto in_stage(const std::string& prefix, F&& stage) {
   try {
     return stage();
   } catch (const InputError& e) {
-    throw InputError(prefix + ": " + e.what());
+    throw InputError(prefix + ": " + e.raw());
   } catch (const ComputeError& e) {
-    throw ComputeError(prefix + ": " + e.what());
+    throw ComputeError(prefix + ": " + e.raw());
   }
 }
 
@@ -90,7 +90,8 @@ void run_side(const Eigen::MatrixX3d& samples, const MapOptions& o, const std::s
                      std::to_string(report.samples) + " samples are left after the filter '" +
                      filter_spec(o.filter) + "'; at least " + std::to_string(o.min_samples) +
                      " are needed to outline a workspace: record a longer demonstration or "
-                     "loosen the filter (--filter none)");
+                     "loosen the filter (" +
+                     param("map.filter") + " none)");
   }
   filtered = rows_of(samples, kept);
   boundary = in_stage(name + ": boundary (" + method_name(o.boundary.method) + ")",
@@ -254,9 +255,8 @@ void check_map_options(const MapOptions& o) {
   }
   if (o.model != MapModel::Radial && o.fit.kernel == Kernel::Wendland &&
       !(o.fit.support > 0.0 && std::isfinite(o.fit.support))) {
-    throw InputError(
-        "the wendland kernel needs a support radius > 0 in metres (--support R); got " +
-        format_double(o.fit.support));
+    throw InputError("the wendland kernel needs " + param("spline.support") +
+                     " > 0 (a radius in metres); got " + format_double(o.fit.support));
   }
   if (o.min_samples < 5) {
     throw InputError("min_samples = " + std::to_string(o.min_samples) + " must be at least 5");
@@ -290,9 +290,9 @@ void require_star_shaped(const TriangleMesh& boundary, const MapOptions& o,
                    centre_method_name(o.landmarks.centre) + "): the rays in " +
                    std::to_string(check.rays.multiple.size()) + " of " +
                    std::to_string(kDirections) + " directions cross it more than once (e.g. " +
-                   where +
-                   " in its normalised frame), so the radial model cannot map it; use --model "
-                   "flow, or a convex boundary (--boundary convex)");
+                   where + " in its normalised frame), so the radial model cannot map it; use " +
+                   param("map.model") + " flow, or a convex boundary (" + param("boundary.method") +
+                   " convex)");
 }
 
 /// Grid cell (normalised master units) of the shell profile's thinned master hull.
@@ -442,7 +442,8 @@ void finish_map(MapResult& m, const MapNames& names, Clock::time_point start) {
       map_master_boundary(m.mapping, m.master_boundary.mesh, m.slave_boundary.mesh, refined);
   if (!m.mapped_master_boundary.V.allFinite()) {
     throw ComputeError("the fitted mapping (" + fit_label(options) +
-                       ") gives non-finite values on the master boundary; try --lambda 1e-6");
+                       ") gives non-finite values on the master boundary; try " +
+                       param("spline.lambda") + " 1e-6");
   }
   r.quality = in_stage("check", [&] {
     return measure_map(m.mapping, refined, m.slave_boundary.mesh, m.master_samples, options.quality,
@@ -458,8 +459,8 @@ void finish_map(MapResult& m, const MapNames& names, Clock::time_point start) {
   r.total_seconds = seconds_since(start);
   if (folds(q) && !options.allow_folds) {
     throw ComputeError("the " + std::string(map_model_name(options.model)) + " mapping (" +
-                       fit_label(options) + ") is refused: " + fold_message(q) +
-                       " (--allow-folds writes it anyway)");
+                       fit_label(options) + ") is refused: " + fold_message(q) + " (" +
+                       param("map.allow_folds") + " writes it anyway)");
   }
 }
 

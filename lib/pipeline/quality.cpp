@@ -448,7 +448,8 @@ MapQuality measure_map(const Mapping& g, const TriangleMesh& master_boundary,
     } catch (const InputError&) {
       throw InputError(
           "the master boundary is not a closed manifold mesh; give a closed outward boundary "
-          "(e.g. 'workspan boundary --method alpha-wrap')");
+          "(e.g. " +
+          param("boundary.method") + " alpha-wrap)");
     }
     const auto [to_slave, to_slave_mean] =
         one_sided(mapped, slave, options.surface_samples, vertex_distances);
@@ -531,7 +532,8 @@ std::string fold_message(const MapQuality& q) {
   return "g folds (det dg/dx <= 0) on " + samples + " and " + grid + ", worst at " + at + " with " +
          det +
          ": a hand movement there drives the robot the mirrored way; use a fold-free model "
-         "(radial or flow) or smooth the spline (--lambda)";
+         "(radial or flow) or smooth the spline (" +
+         param("spline.lambda") + ")";
 }
 
 }  // namespace workspan

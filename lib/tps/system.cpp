@@ -34,8 +34,10 @@ constexpr double kMaxCondition = 1e13;
 constexpr double kDuplicateTolerance = 1e-12;
 
 // The advice of every numerical failure of the dense fit.
-const char* const kFix =
-    "; remove nearly coincident landmarks or smooth with lambda > 0 (--lambda, e.g. 1e-6)";
+std::string fix_advice() {
+  return "; remove nearly coincident landmarks or smooth with " + param("spline.lambda") +
+         " > 0 (e.g. 1e-6)";
+}
 
 // K (eq. 4) for normalised centres C (#n by 3): K_ij = U(||c_i - c_j||), diagonal U(0), in
 // the lower triangle (from the run-time dispatched loops, tps/simd.h); the strictly upper
@@ -107,8 +109,8 @@ void check_options(const FitOptions& options) {
   }
   if (options.kernel == Kernel::Wendland &&
       (!std::isfinite(options.support) || options.support <= 0.0)) {
-    throw InputError("the wendland kernel needs a support radius > 0 (--support, metres); got " +
-                     format_g(options.support));
+    throw InputError("the wendland kernel needs " + param("spline.support") +
+                     " > 0 (a radius in metres); got " + format_g(options.support));
   }
 }
 
@@ -201,7 +203,8 @@ std::string target_conflict(const NormalisedSources& ns, const Eigen::MatrixX3d&
     if ((target.row(a) - target.row(b)).cwiseAbs().maxCoeff() > kDuplicateTolerance * tscale) {
       return "source landmarks " + rows_text(std::min(a, b), std::max(a, b)) +
              " are the same point but have different targets; remove one of the pairs, or "
-             "smooth with lambda > 0 (--lambda)";
+             "smooth with " +
+             param("spline.lambda") + " > 0";
     }
   }
   return {};
@@ -312,7 +315,7 @@ Factorisation factor_null_space(Eigen::MatrixXd K, const Eigen::MatrixXd& P, dou
       out.message = std::string(
                         "the spline system is singular (its projected kernel matrix is not "
                         "positive definite)") +
-                    kFix;
+                    fix_advice();
       return out;
     }
     double rcond = 0.0;
@@ -416,7 +419,7 @@ DenseSolution solve_lu(const LuFactor& f, const Eigen::MatrixX3d& T) {
 
 std::string badly_conditioned(double condition) {
   return "the spline system is badly conditioned (condition estimate " + format_g(condition) + ")" +
-         kFix;
+         fix_advice();
 }
 
 }  // namespace
@@ -535,8 +538,8 @@ TpsSystem& TpsSystem::operator=(TpsSystem&&) noexcept = default;
 Eigen::ComputationInfo TpsSystem::info() const {
   return state_->info;
 }
-const std::string& TpsSystem::message() const {
-  return state_->message;
+std::string TpsSystem::message() const {
+  return plain_message(state_->message);
 }
 double TpsSystem::condition_estimate() const {
   return state_->condition;

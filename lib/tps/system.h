@@ -49,8 +49,8 @@ class TpsSystem {
   /// badly conditioned system (condition estimate above 1e13).
   Eigen::ComputationInfo info() const;
 
-  /// Why info() is not Success, worded as fit_tps's error (empty on Success).
-  const std::string& message() const;
+  /// Why info() is not Success, worded as fit_tps's error's what() (empty on Success).
+  std::string message() const;
 
   /// The 1-norm condition estimate of the factored system (NaN when the sources were
   /// refused before the factorisation).

@@ -278,7 +278,7 @@ TEST_CASE("boundary: the default alpha shape doubles alpha until it is one piece
     (void)run(P, BoundaryMethod::AlphaShape, o);
     FAIL("no error");
   } catch (const workspan::ComputeError& e) {
-    CHECK_THAT(e.what(), Catch::Matchers::Contains("pieces; use a larger --alpha"));
+    CHECK_THAT(e.what(), Catch::Matchers::Contains("pieces; use a larger boundary.alpha"));
   }
 }
 

@@ -80,3 +80,39 @@ TEST_CASE("cli: a successful command writes its output whole", "[cli]") {
   CHECK(workspan::test::read_text(dir / "q.csv") == "t,x,y,z\n0,1,2,3\n");
   CHECK(dir.file_count() == 2);
 }
+
+TEST_CASE("cli: a library error names the flags of the command that ran", "[cli]") {
+  ScratchDir dir;
+  const auto sim = [&](const std::string& args) {
+    REQUIRE(run_workspan("simulate " + args, dir.path()).exit_code == 0);
+  };
+  sim("--scenario mug --seed 1 --duration 5 -o mug.csv --truth mug.ply");
+  sim("--scenario pot --seed 2 --duration 5 -o pot.csv");
+  write_text(dir / "open.ply",
+             "ply\nformat ascii 1.0\nelement vertex 4\nproperty double x\nproperty double "
+             "y\nproperty double z\nelement face 2\nproperty list uchar int vertex_indices\n"
+             "end_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n");
+  struct Case {
+    const char *args, *says;
+  };
+  for (const Case& c : {
+           Case{"landmarks --master mug.ply --slave mug.ply --method fibonacci --count 3 -o l.csv",
+                "--count 3 is too small"},
+           Case{"map --master mug.csv --slave pot.csv --count 3 -o m.json",
+                "--count 3 is too small"},
+           Case{"boundary --in mug.csv --method alpha-shape --alpha 1e-12 -o b.ply",
+                "use --alpha >= "},
+           Case{"simulate --scenario wrist --seed 1 --dimensions 0.1 0.2 -o w.csv",
+                "--dimensions sets an object's size; the arm scenario 'wrist' takes "
+                "--body-height instead"},
+           // A parameter another command sets: named with that command.
+           Case{"landmarks --master open.ply --slave mug.ply --method fibonacci -o l.csv",
+                "recompute it with workspan boundary --method alpha-wrap or convex"},
+       }) {
+    INFO(c.args);
+    const auto r = run_workspan(c.args, dir.path());
+    CHECK(r.exit_code == 1);
+    CHECK_THAT(r.err, StartsWith("workspan: error: ") && Contains(c.says));
+    CHECK_THAT(r.err, !Contains("\\x01") && !Contains("landmarks.") && !Contains("boundary."));
+  }
+}

@@ -204,7 +204,7 @@ TEST_CASE("radial: more pairs than a dense solve can take are refused, naming th
           "[mapping][radial]") {
   const Case c = random_case(4, 2.0, {0.3, 0.2, 0.25}, {0.2, 0.2, 0.3}, 3001);
   CHECK_THROWS_WITH(fit_radial(c.source, c.target, c.master, c.slave),
-                    Catch::Contains("3001") && Catch::Contains("--count"));
+                    Catch::Contains("3001") && Catch::Contains("landmarks.count"));
 }
 
 TEST_CASE("radial: pairs not on common rays are refused, naming the pair", "[mapping][radial]") {

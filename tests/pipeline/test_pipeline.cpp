@@ -177,7 +177,7 @@ TEST_CASE("pipeline: bad options and failing stages name the stage and the demon
   CHECK_THROWS_AS(map_options(MapPreset::Recommended, negative), InputError);
   MapOverrides wendland;
   wendland.kernel = Kernel::Wendland;
-  CHECK_THROWS_WITH(map_options(MapPreset::Paper, wendland), Contains("--support"));
+  CHECK_THROWS_WITH(map_options(MapPreset::Paper, wendland), Contains("spline.support"));
   // The recommended preset's radial model has no kernel: a kernel flag is refused, not ignored.
   CHECK_THROWS_WITH(map_options(MapPreset::Recommended, wendland),
                     Contains("radial model has no kernel"));
@@ -230,7 +230,8 @@ TEST_CASE("pipeline: a mapping that folds is refused unless folds are allowed", 
     (void)build_map(master_demo(), slave_demo(), map_options(MapPreset::Paper));
     FAIL("a folding spline was accepted");
   } catch (const ComputeError& e) {
-    CHECK_THAT(e.what(), Contains("refused") && Contains("det dg/dx") && Contains("--allow-folds"));
+    CHECK_THAT(e.what(),
+               Contains("refused") && Contains("det dg/dx") && Contains("map.allow_folds"));
   }
   // The fold-free models do not fold on the samples or the grid.
   for (MapModel model : {MapModel::Radial, MapModel::Flow}) {

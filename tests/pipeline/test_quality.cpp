@@ -200,7 +200,7 @@ TEST_CASE("quality: a spline with a landmark pushed through a corner folds where
   const Eigen::Vector3d named(std::stod(match[1]), std::stod(match[2]), std::stod(match[3]));
   CHECK(det_at(g, named) <= 0.0);
   CHECK(std::stod(match[4]) <= 0.0);
-  CHECK_THAT(m, Contains("--lambda"));
+  CHECK_THAT(m, Contains("spline.lambda"));
 
   // The Hausdorff distance is hausdorff_distance's, on a folded (self-intersecting) image too.
   const TriangleMesh ball = icosphere_mesh(a, 2);

@@ -292,7 +292,7 @@ TEST_CASE("tps: nearly coincident landmarks are refused as badly conditioned", "
       FAIL("no error");
     } catch (const ComputeError& e) {
       CHECK_THAT(e.what(), Contains("conditioned") || Contains("singular"));
-      CHECK_THAT(e.what(), Contains("--lambda"));
+      CHECK_THAT(e.what(), Contains("spline.lambda"));
     }
   }
 }

@@ -165,7 +165,7 @@ TEST_CASE("tps: TpsSystem reports sources that determine no spline through info(
       const TpsSystem system(near, o);
       CHECK(system.info() == Eigen::NumericalIssue);
       CHECK_THAT(system.message(), Contains("conditioned") || Contains("singular"));
-      CHECK_THAT(system.message(), Contains("--lambda"));
+      CHECK_THAT(system.message(), Contains("spline.lambda"));
       CHECK(system.message() == fit_error(near, Tn, o));
       CHECK(system.bending_energy(Tn) == inf);
       CHECK_THROWS_AS(system.solve(Tn), ComputeError);

@@ -48,10 +48,10 @@ ThinPlateSpline fit_wendland_sparse(const Eigen::MatrixX3d& source, const Eigen:
       solve_wendland_system(C, T, options.support / parts.scale, options.lambda, limits);
   const double condition = sol.rcond > 0.0 ? 1.0 / sol.rcond : HUGE_VAL;
   if (!(condition <= kMaxCondition) || !sol.weights.allFinite() || !sol.affine.allFinite()) {
-    throw ComputeError("the Wendland system is badly conditioned (condition estimate " +
-                       format_g(condition) +
-                       "); remove nearly coincident landmarks, use a smaller --support or smooth "
-                       "with lambda > 0 (--lambda, e.g. 1e-6)");
+    throw ComputeError(
+        "the Wendland system is badly conditioned (condition estimate " + format_g(condition) +
+        "); remove nearly coincident landmarks, use a smaller " + param("spline.support") +
+        " or smooth with " + param("spline.lambda") + " > 0 (e.g. 1e-6)");
   }
   parts.weights = sol.weights;
   parts.affine = sol.affine;

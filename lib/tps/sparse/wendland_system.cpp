@@ -109,7 +109,7 @@ void check_inputs(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& target
   }
   if (!(support > 0.0) || !std::isfinite(support)) {
     throw InputError("Wendland support must be a finite radius > 0 metres, got " +
-                     format_g(support) + ": pass e.g. --support 0.05");
+                     format_g(support) + ": pass e.g. " + param("spline.support") + " 0.05");
   }
   if (!(lambda >= 0.0) || !std::isfinite(lambda)) {
     throw InputError("lambda must be finite and >= 0, got " + format_g(lambda));
@@ -179,7 +179,8 @@ WendlandSystemSolution solve_wendland_system(const Eigen::MatrixX3d& source,
     throw ComputeError("source landmarks at rows " + std::to_string(first_duplicate[1] + 1) +
                        " and " + std::to_string(first_duplicate[0] + 1) + " coincide" +
                        (same_target ? " (same target): drop one of them"
-                                    : " with different targets: drop one or pass --lambda > 0") +
+                                    : " with different targets: drop one or pass " +
+                                          param("spline.lambda") + " > 0") +
                        "; with lambda = 0 the system is singular");
   }
   std::int64_t nnz = 0;
@@ -216,8 +217,8 @@ WendlandSystemSolution solve_wendland_system(const Eigen::MatrixX3d& source,
   if (16.0 * nnz + factor_bytes > limits.max_bytes) {
     throw ComputeError("the Cholesky factor of the Wendland matrix would need ~" +
                        format_g(factor_bytes / 1e9) + " GB (limit " +
-                       format_g(limits.max_bytes / 1e9) + " GB): use a smaller --support than " +
-                       format_g(R) + " m");
+                       format_g(limits.max_bytes / 1e9) + " GB): use a smaller " +
+                       param("spline.support") + " than " + format_g(R) + " m");
   }
   std::int64_t failed_row = -1;
   int status = 0;
@@ -225,8 +226,8 @@ WendlandSystemSolution solve_wendland_system(const Eigen::MatrixX3d& source,
   if (factored == 1) {
     const std::string row = failed_row >= 0 ? std::to_string(failed_row + 1) : "?";
     throw ComputeError("the Wendland system is not positive definite at source row " + row +
-                       " (near-duplicate landmarks?): drop duplicates or pass --lambda > 0, e.g. " +
-                       format_g(1e-8));
+                       " (near-duplicate landmarks?): drop duplicates or pass " +
+                       param("spline.lambda") + " > 0, e.g. " + format_g(1e-8));
   }
   if (factored != 0) {
     throw ComputeError("CHOLMOD failed to factor the Wendland matrix (status " +
