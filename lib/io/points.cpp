@@ -349,8 +349,35 @@ PlyHeader parse_ply_header(const fs::path& path, std::string_view text) {
                      "truncated or not a PLY file");
   }
   if (!have_format) fail(lines.number(), "the PLY header has no format line");
-  h.body_offset = lines.position();
+  h.body_offset = std::min(lines.position(), text.size());
   h.body_line = lines.number();
+  // An instance takes the sizes of its values in a binary file (a list at least its count) and a
+  // byte or more in an ascii one, so a count the rest of the file cannot hold is refused before
+  // any reader loops over it. An element without properties takes no bytes, but a count of it
+  // larger than the file is no less wrong (fuzzing: 'element f 177777777777' without properties
+  // kept the binary point reader looping on nothing, tests/fuzz/crashes/ply_points/).
+  const std::size_t body = text.size() - h.body_offset;
+  std::size_t taken = 0;
+  for (const PlyElement& el : h.elements) {
+    std::size_t each = el.properties.empty() ? 0 : 1;
+    if (h.format != PlyFormat::Ascii && !el.properties.empty()) {
+      each = 0;
+      for (const PlyProperty& p : el.properties)
+        each += ply_type_size(p.is_list ? p.count_type : p.value_type);
+    }
+    const std::size_t left = body - taken;
+    if (each == 0 ? el.count > body : el.count > left / each) {
+      throw InputError(
+          "'" + where + "': element '" + el.name + "' declares " + std::to_string(el.count) +
+          (each == 0 ? " instances (it has no properties) but the file has " +
+                           std::to_string(body) + " bytes after the header"
+                     : " instances of at least " + std::to_string(each) +
+                           (each == 1 ? " byte" : " bytes") + " but " + std::to_string(left) +
+                           " bytes are left for it after the header") +
+          "; the count is wrong or the file is truncated");
+    }
+    taken += el.count * each;
+  }
   return h;
 }
 
@@ -1100,19 +1127,12 @@ void check_ply_header(const fs::path& path) {
 }
 
 /// Every element of the body, as far as its list lengths go: each is a whole number >= 0 that
-/// the rest of its line (ascii) or of the file (binary) can hold, and no element has more
-/// instances than the file has bytes. CGAL's PLY reader resizes a list to its length before
-/// reading it, so a negative int16 length threw std::length_error and a length of 4e9 asked
-/// for 16 GB (tests/fuzz/crashes/ply_mesh/).
+/// the rest of its line (ascii) or of the file (binary) can hold (parse_ply_header has checked
+/// the element counts). CGAL's PLY reader resizes a list to its length before reading it, so a
+/// negative int16 length threw std::length_error and a length of 4e9 asked for 16 GB
+/// (tests/fuzz/crashes/ply_mesh/).
 void check_ply_lists(const fs::path& path, std::string_view text, const PlyHeader& h) {
   const std::string where = path.string();
-  for (const PlyElement& el : h.elements) {
-    if (el.count > text.size()) {
-      throw InputError("'" + where + "': element '" + el.name + "' declares " +
-                       std::to_string(el.count) + " instances in a file of " +
-                       std::to_string(text.size()) + " bytes; the count is wrong");
-    }
-  }
   if (h.format == PlyFormat::Ascii) {
     LineReader lines(text, h.body_offset);
     lines.set_number(h.body_line);

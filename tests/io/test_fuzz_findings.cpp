@@ -28,6 +28,16 @@ std::string mesh_error(const std::filesystem::path& p) {
   return "";
 }
 
+template <typename F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
 const std::string kTetrahedronBody =
     "0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
 
@@ -112,4 +122,34 @@ TEST_CASE("fuzz findings: ASCII STL numbers split over lines are refused, naming
              "vertex 0 1 0\nendloop\nendfacet\nendsolid t\n");
   CHECK_THAT(mesh_error(dir / "normal.stl"),
              Contains("normal.stl:3") && Contains("on the line of 'facet'"));
+}
+
+TEST_CASE("fuzz findings: a PLY element count the rest of the file cannot hold is refused at once",
+          "[io][hardening]") {
+  // tests/fuzz/crashes/ply_points/timeout-*: 'element f 177777777777' without properties before
+  // the vertices; the binary point reader looped over its instances (23 s in the fuzz build).
+  ScratchDir dir;
+  const std::string vertex =
+      "element vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n" +
+      std::string(12, '\0');
+  const auto error = [&](const std::string& name, const std::string& head) {
+    write_text(dir / name, "ply\nformat binary_little_endian 1.0\n" + head + vertex);
+    return error_of([&] { workspan::read_point_file(dir / name); });
+  };
+  CHECK_THAT(error("f.ply", "element f 177777777777\n"),
+             Contains("f.ply") && Contains("element 'f'") && Contains("177777777777") &&
+                 Contains("12 bytes"));
+  CHECK_THAT(error_of([&] { workspan::check_ply_header(dir / "f.ply"); }), Contains("element 'f'"));
+  CHECK_THAT(error_of([&] { workspan::read_mesh(dir / "f.ply"); }), Contains("element 'f'"));
+  // Counted with the sizes of the properties: two vertices of 12 bytes need 24.
+  write_text(dir / "v.ply",
+             "ply\nformat binary_little_endian 1.0\nelement vertex 2\nproperty float x\n"
+             "property float y\nproperty float z\nend_header\n" +
+                 std::string(23, '\0'));
+  CHECK_THAT(error_of([&] { workspan::read_point_file(dir / "v.ply"); }),
+             Contains("element 'vertex'") && Contains("at least 12 bytes") &&
+                 Contains("23 bytes") && Contains("truncated"));
+  // Counts that fit are read as before.
+  CHECK(error("ok.ply", "element f 12\n").empty());
+  CHECK(workspan::read_point_file(dir / "ok.ply").positions.rows() == 1);
 }
