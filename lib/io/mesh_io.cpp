@@ -15,6 +15,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstring>
+#include <exception>
 #include <fstream>
 #include <map>
 #include <string>
@@ -101,7 +102,18 @@ TriangleMesh read_ply_cgal(const std::filesystem::path& path) {
   if (!in) throw InputError("cannot open mesh file " + quoted(path) + "; check its permissions");
   std::vector<Point> points;
   std::vector<std::vector<std::size_t>> polygons;
-  if (!CGAL::IO::read_PLY(in, points, polygons, CGAL::parameters::verbose(false))) {
+  bool read = false;
+  try {
+    read = CGAL::IO::read_PLY(in, points, polygons, CGAL::parameters::verbose(false));
+  } catch (const std::exception& e) {
+    // The check above is meant to leave CGAL nothing to throw on (it threw std::length_error on
+    // list lengths it misread); should anything get through, it is still bad input.
+    std::string why = e.what();
+    std::replace(why.begin(), why.end(), '\n', ' ');
+    throw InputError("mesh file " + quoted(path) + " cannot be read by CGAL's PLY reader (" + why +
+                     "); the file is corrupt: re-export it as PLY");
+  }
+  if (!read) {
     // CGAL does not say where the file goes wrong; the point reader's PLY parser does (line
     // and column, or byte offset): let it name the place when the vertex data is at fault.
     read_point_file(path);

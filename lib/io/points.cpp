@@ -11,8 +11,10 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <istream>
 #include <limits>
 #include <sstream>
+#include <streambuf>
 #include <string_view>
 
 #include <pcl/PCLPointCloud2.h>
@@ -237,6 +239,27 @@ std::size_t ply_type_size(PlyType t) {
   return 8;
 }
 
+const char* ply_type_name(PlyType t) {
+  static const char* const names[] = {"char", "uchar", "short", "ushort",
+                                      "int",  "uint",  "float", "double"};
+  return names[static_cast<int>(t)];
+}
+
+/// An element count as CGAL's reader can take it: CGAL reads it with `>> std::size_t`, which
+/// stops at a point or an exponent ("1e2" is 1 to it, 100 to a number parser) and wraps a minus
+/// sign around, so only digits are a count both readers agree on.
+bool parse_ply_count(std::string_view token, std::size_t& count) {
+  if (token.empty()) return false;
+  std::size_t value = 0;
+  for (const char c : token) {
+    if (c < '0' || c > '9') return false;
+    value = value * 10 + static_cast<std::size_t>(c - '0');
+    if (value > 1000000000000000) return false;  // 1e15: no file holds that many
+  }
+  count = value;
+  return true;
+}
+
 struct PlyProperty {
   std::string name;
   bool is_list = false;
@@ -276,8 +299,17 @@ PlyHeader parse_ply_header(const fs::path& path, std::string_view text) {
   bool ended = false;
   while (lines.next(line)) {
     const auto tok = split_blanks(line);
+    if (tok.empty() && lines.number() == 2) {
+      fail(2, "the second line must be the format line ('format ascii 1.0')");
+    }
     if (tok.empty()) continue;
     const std::size_t n = lines.number();
+    // CGAL's reader takes line 2 as the format line whatever its first word, and skips a format
+    // line further down: a format line elsewhere would have the two readers read different
+    // formats.
+    if (n == 2 && tok[0] != "format") {
+      fail(n, "the second line must be the format line ('format ascii 1.0')");
+    }
     if (tok[0] == "comment" || tok[0] == "obj_info") continue;
     if (tok[0] == "end_header") {
       ended = true;
@@ -300,10 +332,9 @@ PlyHeader parse_ply_header(const fs::path& path, std::string_view text) {
       }
       have_format = true;
     } else if (tok[0] == "element") {
-      double count = -1.0;
-      if (tok.size() != 3 || !parse_finite_double(tok[2], count) || count < 0 ||
-          count != std::floor(count) || count > 1e15) {
-        fail(n, "an element line needs a name and a non-negative whole count");
+      std::size_t count = 0;
+      if (tok.size() != 3 || !parse_ply_count(tok[2], count)) {
+        fail(n, "an element line needs a name and a count in digits (no sign, point or exponent)");
       }
       for (const PlyElement& seen : h.elements) {
         if (seen.name == tok[1]) {
@@ -311,7 +342,7 @@ PlyHeader parse_ply_header(const fs::path& path, std::string_view text) {
                "element '" + seen.name + "' is declared twice; a PLY file holds each element once");
         }
       }
-      h.elements.push_back({std::string(tok[1]), static_cast<std::size_t>(count), {}});
+      h.elements.push_back({std::string(tok[1]), count, {}});
     } else if (tok[0] == "property") {
       if (h.elements.empty()) fail(n, "a property comes before any element");
       PlyProperty p;
@@ -1126,10 +1157,72 @@ void check_ply_header(const fs::path& path) {
   parse_ply_header(path, read_whole_file(path));
 }
 
-/// Every element of the body, as far as its list lengths go: each is a whole number >= 0 that
-/// the rest of its line (ascii) or of the file (binary) can hold (parse_ply_header has checked
-/// the element counts). CGAL's PLY reader resizes a list to its length before reading it, so a
-/// negative int16 length threw std::length_error and a length of 4e9 asked for 16 GB
+/// A stream buffer over a string_view, so that one istream reads tokens in place.
+class ViewBuf : public std::streambuf {
+ public:
+  void reset(std::string_view s) {
+    char* p = const_cast<char*>(s.data());  // read only: nothing is ever put back or written
+    setg(p, p, p + s.size());
+  }
+};
+
+/// Whether CGAL's PLY reader reads `token` whole as one value of type `t`. It reads each ascii
+/// value with `std::istream >>` (char and uchar through short and unsigned short), straight
+/// from the stream: `>>` stops where a number ends, so "0.1-0.1" is two doubles and "1.0" an int
+/// and a double. A token `>>` reads whole and without failing is one value to both readers.
+/// Values must also fit their type (CGAL casts a char's short down) and unsigned ones may not be
+/// negative (`>>` wraps "-1" around). The value comes back in `value`.
+bool read_ply_ascii_value(std::istream& in, ViewBuf& buf, std::string_view token, PlyType t,
+                          double& value) {
+  buf.reset(token);
+  in.clear();
+  const bool is_unsigned = t == PlyType::UInt8 || t == PlyType::UInt16 || t == PlyType::UInt32;
+  if (is_unsigned && token.front() == '-') return false;
+  bool fits = true;
+  const auto get = [&](auto v, double lo, double hi) {
+    in >> v;
+    value = static_cast<double>(v);
+    fits = value >= lo && value <= hi;
+  };
+  switch (t) {
+    case PlyType::Int8:
+      get(short{}, -128, 127);
+      break;
+    case PlyType::UInt8:
+      get(static_cast<unsigned short>(0), 0, 255);
+      break;
+    case PlyType::Int16:
+      get(std::int16_t{}, -32768, 32767);
+      break;
+    case PlyType::UInt16:
+      get(std::uint16_t{}, 0, 65535);
+      break;
+    case PlyType::Int32:
+      get(std::int32_t{}, -2147483648.0, 2147483647.0);
+      break;
+    case PlyType::UInt32:
+      get(std::uint32_t{}, 0, 4294967295.0);
+      break;
+    case PlyType::Float32:
+      get(float{}, -std::numeric_limits<double>::infinity(),
+          std::numeric_limits<double>::infinity());
+      break;
+    case PlyType::Float64:
+      get(double{}, -std::numeric_limits<double>::infinity(),
+          std::numeric_limits<double>::infinity());
+      break;
+  }
+  return !in.fail() && in.peek() == std::char_traits<char>::eof() && fits;
+}
+
+/// Every element of the body as CGAL's reader reads it. Ascii: one instance a line (blank lines
+/// skipped), holding exactly the values its properties need, each a token CGAL reads whole as a
+/// value of its type (read_ply_ascii_value), so that the two readers cannot fall out of step;
+/// binary: every list length. A list length is a whole number >= 0 that the rest of its line
+/// (ascii) or of the file (binary) can hold. CGAL's PLY reader resizes a list to its length
+/// before reading it, so a negative int16 length threw std::length_error and a length of 4e9
+/// asked for 16 GB; an ascii "0.1-0.1", two numbers to CGAL and one token to a split at blanks,
+/// put the two readers out of step until CGAL read a negative length
 /// (tests/fuzz/crashes/ply_mesh/).
 void check_ply_lists(const fs::path& path, std::string_view text, const PlyHeader& h) {
   const std::string where = path.string();
@@ -1137,7 +1230,10 @@ void check_ply_lists(const fs::path& path, std::string_view text, const PlyHeade
     LineReader lines(text, h.body_offset);
     lines.set_number(h.body_line);
     std::string_view line;
+    ViewBuf buf;
+    std::istream in(&buf);
     for (const PlyElement& el : h.elements) {
+      if (el.properties.empty()) continue;  // CGAL reads nothing for these
       for (std::size_t i = 0; i < el.count; ++i) {
         std::vector<std::string_view> tok;
         while (tok.empty()) {
@@ -1148,21 +1244,44 @@ void check_ply_lists(const fs::path& path, std::string_view text, const PlyHeade
           }
           tok = split_blanks(line);
         }
+        const std::string at = where + ":" + std::to_string(lines.number()) + ":";
+        const std::string instance = el.name + " " + std::to_string(i + 1);
         std::size_t t = 0;
+        const auto value = [&](PlyType type, const PlyProperty& prop) {
+          if (t >= tok.size()) {
+            throw InputError(at + std::to_string(t + 1) + ": the line of " + instance +
+                             " ends before property '" + prop.name +
+                             "'; each instance needs all its values on its line");
+          }
+          double v = 0.0;
+          if (!read_ply_ascii_value(in, buf, tok[t], type, v)) {
+            throw InputError(at + std::to_string(t + 1) + ": '" + std::string(tok[t]) +
+                             "' (property '" + prop.name + "' of " + instance +
+                             ") is not one number of type " + ply_type_name(type) +
+                             "; write one number of that type, blanks between numbers");
+          }
+          ++t;
+          return v;
+        };
         for (const PlyProperty& prop : el.properties) {
           if (!prop.is_list) {
-            ++t;
+            value(prop.value_type, prop);
             continue;
           }
-          double c = -1.0;
-          if (t >= tok.size() || !parse_finite_double(tok[t], c) || c < 0 || c != std::floor(c) ||
-              c > static_cast<double>(tok.size() - t - 1)) {
-            throw InputError(where + ":" + std::to_string(lines.number()) + ":" +
-                             std::to_string(t + 1) + ": list '" + prop.name + "' of " + el.name +
-                             " " + std::to_string(i + 1) +
+          const std::size_t count_at = t;
+          const double c = value(prop.count_type, prop);
+          if (c < 0 || c > static_cast<double>(tok.size() - t)) {
+            throw InputError(at + std::to_string(count_at + 1) + ": list '" + prop.name + "' of " +
+                             instance +
                              " needs a whole length >= 0 and that many values on its line");
           }
-          t += 1 + static_cast<std::size_t>(c);
+          for (std::size_t v = 0; v < static_cast<std::size_t>(c); ++v)
+            value(prop.value_type, prop);
+        }
+        if (t != tok.size()) {
+          throw InputError(at + std::to_string(t + 1) + ": " + std::to_string(tok.size()) +
+                           " values on the line of " + instance + " where its properties need " +
+                           std::to_string(t) + "; one instance a line");
         }
       }
     }
@@ -1205,10 +1324,7 @@ void check_ply_mesh_header(const fs::path& path) {
     return p != nullptr && !p->is_list && (p->value_type == a || p->value_type == b);
   };
   const auto refuse = [&](const PlyElement& e, const PlyProperty& p, const std::string& need) {
-    static const char* const names[] = {"char", "uchar", "short", "ushort",
-                                        "int",  "uint",  "float", "double"};
-    const std::string type =
-        p.is_list ? std::string("a list") : std::string(names[static_cast<int>(p.value_type)]);
+    const std::string type = p.is_list ? std::string("a list") : ply_type_name(p.value_type);
     throw InputError("'" + path.string() + "': property '" + p.name + "' of element '" + e.name +
                      "' is " + type + "; a PLY mesh needs it as " + need +
                      " (re-export the mesh with float or double coordinates)");

@@ -153,3 +153,42 @@ TEST_CASE("fuzz findings: a PLY element count the rest of the file cannot hold i
   CHECK(error("ok.ply", "element f 12\n").empty());
   CHECK(workspan::read_point_file(dir / "ok.ply").positions.rows() == 1);
 }
+
+TEST_CASE("fuzz findings: ASCII PLY values CGAL's reader would split or misread are refused",
+          "[io][hardening]") {
+  // tests/fuzz/crashes/ply_mesh/length-error-number-split-at-sign.ply: CGAL reads ascii values
+  // with `>>`, "0.1-0.1" as two doubles; the check took one token, the two fell out of step and
+  // CGAL threw std::length_error on a negative int16 list length.
+  ScratchDir dir;
+  const auto ply = [&](const std::string& name, const std::string& head, const std::string& body,
+                       const std::string& list = "uchar int") {
+    write_text(dir / name, "ply\n" + head +
+                               "element vertex 4\nproperty double x\nproperty double y\n"
+                               "property double z\nelement face 4\nproperty list " +
+                               list + " vertex_indices\nend_header\n" + body);
+    return mesh_error(dir / name);
+  };
+  const std::string fmt = "format ascii 1.0\n";
+  const std::string faces = "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+  CHECK_THAT(ply("sign.ply", fmt, "0 0 0\n1 0 0\n0.1-0.1 1 0\n0 0 1\n" + faces),
+             Contains("sign.ply:12:1") && Contains("'0.1-0.1'") && Contains("double"));
+  CHECK_THAT(
+      ply("dot.ply", fmt, "0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1.0\n3 0 1 3\n3 0 3 2\n3 1 2 3\n"),
+      Contains("dot.ply:14:4") && Contains("'1.0'") && Contains("int"));
+  CHECK_THAT(ply("more.ply", fmt, "0 0 0\n1 0 0 7\n0 1 0\n0 0 1\n" + faces),
+             Contains("more.ply:11:4") && Contains("4 values"));
+  CHECK_THAT(ply("range.ply", fmt, "0 0 0\n1 0 0\n0 1 0\n0 0 1\n300 0 2 1\n" + faces),
+             Contains("range.ply:14:1") && Contains("'300'") && Contains("uchar"));
+  CHECK_THAT(ply("neg.ply", fmt, "0 0 0\n1 0 0\n0 1 0\n0 0 1\n-3 0 2 1\n" + faces, "short int"),
+             Contains("neg.ply:14:1") && Contains("whole length"));
+  // The header too: CGAL reads a count with `>> size_t` ("4e0" is 4 here, 4 then junk there)
+  // and takes line 2 as the format line whatever it says.
+  write_text(dir / "e.ply", "ply\nformat ascii 1.0\nelement vertex 4e0\nend_header\n");
+  CHECK_THAT(mesh_error(dir / "e.ply"), Contains("e.ply:3") && Contains("in digits"));
+  CHECK_THAT(ply("fmt.ply", "comment ascii 1.0\nformat binary_little_endian 1.0\n", faces),
+             Contains("fmt.ply:2") && Contains("second line must be the format line"));
+  // What `>>` reads whole is read: signs, a bare point, exponents, CRLF line ends.
+  CHECK(ply("ok.ply", fmt,
+            "+0 -0 0.\r\n1e0 .0 -0\n0 1.0E+0 0\n\n0 0 +1\n3 0 2 1\n3 +0 1 3\n3 0 3 2\n3 1 2 3\n")
+            .empty());
+}
