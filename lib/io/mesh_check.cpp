@@ -373,9 +373,29 @@ void check_ascii_stl(const std::filesystem::path& path, std::ifstream& in) {
   std::size_t facets = 0;
   while (r.next(t)) {  // one solid per turn
     if (!keyword_exact(t, "solid")) r.fail(t, "expected 'solid', found '" + t.text + "'");
-    r.skip_line();  // the solid's name
+    // assimp takes the one word after 'solid' on its line as the name (refusing 1024 bytes or
+    // more, after allocating: a leak) and reads on from there as everywhere: it skips words it
+    // does not know but acts on 'facet', 'vertex' and a word starting with 'endsolid'. So the
+    // words after the name are the name's to us too unless they are one of those, where the
+    // check goes on as assimp does (a 'facet' in a "name" was parsed by assimp, failed and
+    // leaked: tests/fuzz/crashes/stl_ascii/).
+    bool keyword_on_solid_line = false;
+    if (r.more_on_line()) {
+      Token word;
+      r.next(word);
+      if (word.text.size() >= 1024)
+        r.fail(word, "the solid's name is " + std::to_string(word.text.size()) +
+                         " bytes long; assimp takes at most 1023");
+      while (!keyword_on_solid_line && r.more_on_line()) {
+        r.next(word);
+        keyword_on_solid_line = word.text == "facet" || word.text == "vertex" ||
+                                word.text.compare(0, 8, "endsolid") == 0;
+        if (keyword_on_solid_line) t = word;
+      }
+    }
     for (;;) {
-      t = r.require("'endsolid'");
+      if (!keyword_on_solid_line) t = r.require("'endsolid'");
+      keyword_on_solid_line = false;
       if (keyword_exact(t, "endsolid")) break;
       if (!keyword_exact(t, "facet"))
         r.fail(t, "expected 'facet' or 'endsolid', found '" + t.text + "'");

@@ -192,3 +192,30 @@ TEST_CASE("fuzz findings: ASCII PLY values CGAL's reader would split or misread 
             "+0 -0 0.\r\n1e0 .0 -0\n0 1.0E+0 0\n\n0 0 +1\n3 0 2 1\n3 +0 1 3\n3 0 3 2\n3 1 2 3\n")
             .empty());
 }
+
+TEST_CASE("fuzz findings: the words after an ASCII STL solid's name are read as assimp reads them",
+          "[io][hardening]") {
+  // tests/fuzz/crashes/stl_ascii/leak-facet-after-solid-name.stl: assimp takes one word after
+  // 'solid' as the name and acts on a 'facet' after it; the check skipped the whole line as the
+  // name, so assimp parsed a broken facet there, failed and leaked.
+  ScratchDir dir;
+  const std::string facet =
+      "facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\n"
+      "endfacet\n";
+  write_text(dir / "leak.stl", "solid b facet normal 0. -5.15dfacet\nendsolid box\n");
+  CHECK_THAT(mesh_error(dir / "leak.stl"), Contains("leak.stl:1:") && Contains("'-5.15dfacet'"));
+  write_text(dir / "vertex.stl", "solid b part vertex 1 2 3\n" + facet + "endsolid b\n");
+  CHECK_THAT(mesh_error(dir / "vertex.stl"), Contains("vertex.stl:1:") && Contains("'vertex'"));
+  write_text(dir / "long.stl", "solid " + std::string(1024, 'n') + "\n" + facet + "endsolid\n");
+  CHECK_THAT(mesh_error(dir / "long.stl"), Contains("long.stl:1:7") && Contains("1024 bytes"));
+  // Names of several words assimp reads past, and a whole facet on the solid's line, are read.
+  write_text(dir / "words.stl", "solid my part, v2 (normal outer loop)\n" + facet + "endsolid\n");
+  CHECK(mesh_error(dir / "words.stl").empty());
+  CHECK(workspan::read_mesh(dir / "words.stl").F.rows() == 1);
+  write_text(dir / "inline.stl",
+             "solid b facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\n"
+             "endloop\nendfacet\n" +
+                 facet + "endsolid b\n");
+  CHECK(mesh_error(dir / "inline.stl").empty());
+  CHECK(workspan::read_mesh(dir / "inline.stl").F.rows() >= 1);
+}
