@@ -189,3 +189,35 @@ TEST_CASE("cli hardening: a writer's error names the output, not its hidden temp
     CHECK_THAT(r.err, Contains(std::string("'") + out + "'"));
   }
 }
+
+TEST_CASE("cli hardening: the fuzz reproducers of the PLY and STL readers exit 1 naming the file",
+          "[cli][hardening]") {
+  // tests/fuzz/crashes/: CGAL's std::length_error escaped (ply_mesh), the binary point reader
+  // looped on a huge element count (ply_points), assimp leaked on a facet after the solid's name
+  // (stl_ascii); copied into a scratch folder under plain names.
+  ScratchDir dir;
+  const auto copy = [&](const std::string& crash, const std::string& name) {
+    std::filesystem::copy_file(workspan::test::source_path("tests/fuzz/crashes/" + crash),
+                               dir / name);
+  };
+  copy("ply_mesh/length-error-number-split-at-sign.ply", "sign.ply");
+  copy("ply_points/timeout-huge-element-without-properties-min.ply", "huge.ply");
+  copy("stl_ascii/leak-facet-after-solid-name.stl", "name.stl");
+  struct Case {
+    const char* args;
+    const char* needle;
+  };
+  for (const Case& c :
+       {Case{"landmarks --master sign.ply --slave sign.ply --method fibonacci -o l.csv",
+             "sign.ply:18:1: '0.1-0.1'"},
+        Case{"convert --in huge.ply -o o.csv", "huge.ply': element 'f' declares 177777777777"},
+        Case{"landmarks --master name.stl --slave name.stl --method fibonacci -o l.csv",
+             "name.stl:1:"}}) {
+    INFO(c.args);
+    const auto r = run_workspan(c.args, dir.path());
+    one_error_line(r);
+    CHECK_THAT(r.err, Contains(c.needle));
+  }
+  CHECK_FALSE(std::filesystem::exists(dir / "l.csv"));
+  CHECK_FALSE(std::filesystem::exists(dir / "o.csv"));
+}
