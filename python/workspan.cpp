@@ -568,7 +568,8 @@ options. Written whole or not at all.)doc")
          const std::string& preset, const py::object& filter, const py::object& boundary,
          const py::object& landmarks, const py::object& kernel, const py::object& lam,
          const py::object& support, const py::object& model, const py::object& count,
-         const py::object& centre, bool allow_folds) {
+         const py::object& centre, bool allow_folds, const py::object& master_sharpness,
+         const py::object& slave_sharpness, const py::object& margin) {
         MapOptions options;
         try {
           MapOverrides o;
@@ -582,6 +583,9 @@ options. Written whole or not at all.)doc")
           if (!model.is_none()) o.model = parse_map_model(model.cast<std::string>());
           if (!centre.is_none()) o.centre = parse_centre_method(centre.cast<std::string>());
           if (!count.is_none()) o.landmark_count = count.cast<int>();
+          if (!master_sharpness.is_none()) o.master_sharpness = master_sharpness.cast<double>();
+          if (!slave_sharpness.is_none()) o.slave_sharpness = slave_sharpness.cast<double>();
+          if (!margin.is_none()) o.margin = margin.cast<double>();
           options = map_options(parse_map_preset(preset), o);
           options.allow_folds = allow_folds;
         } catch (const InputError& e) {
@@ -614,6 +618,8 @@ options. Written whole or not at all.)doc")
       py::arg("landmarks") = py::none(), py::arg("kernel") = py::none(),
       py::arg("lam") = py::none(), py::arg("support") = py::none(), py::arg("model") = py::none(),
       py::arg("count") = py::none(), py::arg("centre") = py::none(), py::arg("allow_folds") = false,
+      py::arg("master_sharpness") = py::none(), py::arg("slave_sharpness") = py::none(),
+      py::arg("margin") = py::none(),
       R"doc(The whole pipeline, as `workspan map`: filter -> boundaries -> landmark pairs -> mapping
 model -> check.
 
@@ -631,6 +637,9 @@ centre: ray origin, "deepest", "median" or "centroid".
 model: "radial", "flow" or "tps"; kernel: "paper", "biharmonic" or "wendland" (with support,
   metres); lam: smoothing >= 0.
 allow_folds: keep a mapping that folds (det dg/dx <= 0) instead of raising ComputeError.
+master_sharpness, slave_sharpness, margin: the radial model's roundings of the two hulls
+  (1 to 1e4; 60 and 200) and margin (0 to 0.05; 0.003), as `workspan map --master-sharpness`,
+  `--slave-sharpness`, `--margin`.
 Returns: a MapResult (mapping, boundaries, landmarks, report).)doc");
 
   // ------------------------------------------------------------------------------- simulate

@@ -543,6 +543,43 @@ std::vector<Cell> targets_cells(const std::string& label, std::uint64_t ms, std:
           missed.empty() ? "none" : markdown_escape(missed)};
 }
 
+/// The radial model's roundings (map --master-sharpness, --slave-sharpness, --margin): the
+/// preset's, then sharper ones, on the recordings whose Hausdorff distance misses its target
+/// and on scenario 2. What a sharper rounding buys in boundary match it costs in smoothness.
+struct Rounding {
+  double master, slave, margin;
+};
+
+std::vector<Rounding> roundings() {
+  const MapOptions preset = map_options(MapPreset::Recommended);
+  return {{preset.radial_master_sharpness, preset.radial_sharpness, preset.radial_margin},
+          {preset.radial_master_sharpness, preset.radial_sharpness, 0.0},
+          {120.0, 400.0, 0.0},
+          {200.0, 600.0, 0.0},
+          {300.0, 800.0, 0.0}};
+}
+
+/// targets_table with the roundings after the seeds.
+Table rounding_table() {
+  Table t = targets_table();
+  const std::vector<Column> more = {{"master_sharpness", ""},
+                                    {"slave_sharpness", ""},
+                                    {"margin", ""},
+                                    {"", "sharpness master / slave, margin"}};
+  t.columns.insert(t.columns.begin() + 4, more.begin(), more.end());
+  return t;
+}
+
+std::vector<Cell> rounding_cells(const std::string& label, std::uint64_t ms, std::uint64_t ss,
+                                 const Rounding& k, const Row& r) {
+  std::vector<Cell> cells = targets_cells(label, ms, ss, r);
+  const std::vector<Cell> more = {
+      k.master, k.slave, k.margin,
+      format_g(k.master) + " / " + format_g(k.slave) + ", " + format_g(k.margin)};
+  cells.insert(cells.begin() + 4, more.begin(), more.end());
+  return cells;
+}
+
 void run_tab_map(const std::filesystem::path& out_dir) {
   const std::vector<Scenario> scenarios = {{"1: container -> mug", "container", "mug"},
                                            {"2: wrist -> pot", "wrist", "pot"},
@@ -555,7 +592,8 @@ void run_tab_map(const std::filesystem::path& out_dir) {
   const auto csv_path = tx.stage(out_dir / "tab_map.csv");
   const auto md_path = tx.stage(out_dir / "tab_map.md");
   const auto targets_csv_path = tx.stage(out_dir / "tab_map_targets.csv");
-  Table runs = map_table(), targets = targets_table();
+  const auto rounding_csv_path = tx.stage(out_dir / "tab_map_rounding.csv");
+  Table runs = map_table(), targets = targets_table(), rounding = rounding_table();
   std::ostringstream tables;  // the Markdown tables of runs, one per scenario
   std::vector<Row> all_rows;
 
@@ -669,6 +707,34 @@ void run_tab_map(const std::filesystem::path& out_dir) {
     add_row(targets, targets_cells(label, rec.master_seed, rec.slave_seed, row));
   }
 
+  // The roundings, on three recordings.
+  for (const Recording& rec : std::vector<Recording>{{"shoulder", "sphere", 3, 4},
+                                                     {"healthy", "container", 3, 4},
+                                                     {"wrist", "pot", kMasterSeed, kSlaveSeed}}) {
+    const std::string label = rec.master + " -> " + rec.slave;
+    const Eigen::MatrixX3d master = demonstration(rec.master, rec.master_seed, 0.0);
+    const Eigen::MatrixX3d slave = demonstration(rec.slave, rec.slave_seed, 0.0);
+    for (const Rounding& k : roundings()) {
+      std::fprintf(stderr, "tab_map: %s, sharpness %g / %g, margin %g\n", label.c_str(), k.master,
+                   k.slave, k.margin);
+      MapOverrides o;
+      o.master_sharpness = k.master;
+      o.slave_sharpness = k.slave;
+      o.margin = k.margin;
+      Row row;
+      try {
+        const MapResult m =
+            build_map(master, slave, with_folds_allowed(map_options(MapPreset::Recommended, o)));
+        row.ran = true;
+        row.q = m.report.quality;
+        row.fit_seconds = m.report.fit_seconds;
+      } catch (const std::exception& e) {
+        row.note = first_words(e.what());
+      }
+      add_row(rounding, rounding_cells(label, rec.master_seed, rec.slave_seed, k, row));
+    }
+  }
+
   std::ostringstream md;
   md << "`workspan map` (pipeline/pipeline.h) on the paper's three scenarios, the C-shaped "
         "workspace of Figure 1 (hypertonic arm) and scenario 1 with "
@@ -749,10 +815,21 @@ void run_tab_map(const std::filesystem::path& out_dir) {
      << " ms. *missed* names the targets a row misses (tab_map_targets.csv has the same "
         "rows).\n\n"
      << markdown_text(targets);
+  md << "\n**The radial model's roundings**\n\n"
+     << "The hull variant rounds the master hull outward and the slave hull inward (sharpness "
+        "in units of 1 / radius in the normalised frames; `map --master-sharpness`, "
+        "`--slave-sharpness`), and keeps the image of the master boundary a margin (a fraction "
+        "of the slave radius, `--margin`) inside the slave boundary. Both roundings and the "
+        "margin are fractions of the radius, so on a large object (the sphere of radius 1 m) "
+        "they are millimetres. The preset's first, then sharper ones, on the recordings that "
+        "miss the Hausdorff target above and on scenario 2, against the same targets "
+        "(tab_map_rounding.csv has the same rows).\n\n"
+     << markdown_text(rounding);
 
   write_text_file(csv_path, csv_text(runs));
   write_text_file(md_path, md.str());
   write_text_file(targets_csv_path, csv_text(targets));
+  write_text_file(rounding_csv_path, csv_text(rounding));
   tx.commit();
 }
 

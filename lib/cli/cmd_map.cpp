@@ -35,6 +35,10 @@ struct MapCliOptions {
   std::string centre;
   bool allow_folds = false;
   int count = 0;
+  double master_sharpness = 0.0, slave_sharpness = 0.0, margin = 0.0;
+  CLI::Option* margin_flag = nullptr;
+  CLI::Option* master_sharpness_flag = nullptr;
+  CLI::Option* slave_sharpness_flag = nullptr;
   CLI::Option* count_flag = nullptr;
   CLI::Option* model_flag = nullptr;
   CLI::Option* centre_flag = nullptr;
@@ -65,6 +69,9 @@ MapOptions options_from(const MapCliOptions& c) {
     if (c.model_flag->count() > 0) o.model = parse_map_model(c.model);
     if (c.centre_flag->count() > 0) o.centre = parse_centre_method(c.centre);
     if (c.count_flag->count() > 0) o.landmark_count = c.count;
+    if (c.master_sharpness_flag->count() > 0) o.master_sharpness = c.master_sharpness;
+    if (c.slave_sharpness_flag->count() > 0) o.slave_sharpness = c.slave_sharpness;
+    if (c.margin_flag->count() > 0) o.margin = c.margin;
     MapOptions options = map_options(parse_map_preset(c.preset), o);
     options.allow_folds = c.allow_folds;
     return options;
@@ -254,6 +261,16 @@ void add_map(CLI::App& app) {
                       "origin of the landmark rays on both boundaries: deepest (the centre of the "
                       "largest inscribed ball; recommended), median (the paper's), centroid")
           ->check(CLI::IsMember({"median", "centroid", "deepest"}));
+  c->master_sharpness_flag = cmd->add_option(
+      "--master-sharpness", c->master_sharpness,
+      "radial model: sharpness of the master hull's outward rounding, 1 to 1e4 (default 60); "
+      "sharper sends the master boundary closer onto the slave boundary and is less smooth");
+  c->slave_sharpness_flag = cmd->add_option(
+      "--slave-sharpness", c->slave_sharpness,
+      "radial model: sharpness of the slave hull's inward rounding, 1 to 1e4 (default 200)");
+  c->margin_flag = cmd->add_option("--margin", c->margin,
+                                   "radial model: the master boundary goes this fraction of the "
+                                   "slave radius inside the slave boundary, 0 to 0.05 (0.003)");
   cmd->add_flag("--allow-folds", c->allow_folds,
                 "write the mapping even where it folds (det dg/dx <= 0 on the master workspace); "
                 "without it such a mapping is refused");

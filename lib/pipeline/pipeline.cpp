@@ -9,6 +9,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <unordered_map>
+#include <utility>
 
 #include "boundary/boundary.h"
 #include "boundary/measures.h"
@@ -243,6 +244,16 @@ MapOptions map_options(MapPreset preset, const MapOverrides& overrides) {
   }
   if (overrides.centre) o.landmarks.centre = *overrides.centre;
   if (overrides.landmark_count) o.landmarks.count = *overrides.landmark_count;
+  if (overrides.master_sharpness || overrides.slave_sharpness || overrides.margin) {
+    if (o.model != MapModel::Radial) {
+      throw InputError("only the radial model rounds the hulls; " + param("map.master_sharpness") +
+                       ", " + param("map.slave_sharpness") + " and " + param("map.margin") +
+                       " need " + param("map.model") + " radial");
+    }
+    if (overrides.master_sharpness) o.radial_master_sharpness = *overrides.master_sharpness;
+    if (overrides.slave_sharpness) o.radial_sharpness = *overrides.slave_sharpness;
+    if (overrides.margin) o.radial_margin = *overrides.margin;
+  }
   check_map_options(o);
   return o;
 }
@@ -257,6 +268,19 @@ void check_map_options(const MapOptions& o) {
       !(o.fit.support > 0.0 && std::isfinite(o.fit.support))) {
     throw InputError("the wendland kernel needs " + param("spline.support") +
                      " > 0 (a radius in metres); got " + format_double(o.fit.support));
+  }
+  for (const auto& [value, name] : {std::pair{o.radial_master_sharpness, "map.master_sharpness"},
+                                    std::pair{o.radial_sharpness, "map.slave_sharpness"}}) {
+    if (!(value >= 1.0 && value <= 1e4)) {
+      throw InputError(param(name) + " " + format_double(value) +
+                       " is outside [1, 1e4] (the presets use 60 for the master hull and 200 for "
+                       "the slave hull)");
+    }
+  }
+  if (!(o.radial_margin >= 0.0 && o.radial_margin <= 0.05)) {
+    throw InputError(
+        param("map.margin") + " " + format_double(o.radial_margin) +
+        " is outside [0, 0.05] (a fraction of the slave radius; the presets use 0.003)");
   }
   if (o.min_samples < 5) {
     throw InputError("min_samples = " + std::to_string(o.min_samples) + " must be at least 5");
@@ -376,6 +400,7 @@ Mapping fit_model(MapResult& m, const MapOptions& o, const MapNames& names) {
       hulls.master_sharpness = o.radial_master_sharpness;
       hulls.shell_start = o.radial_shell_start;
       hulls.shell_peak = o.radial_shell_peak;
+      hulls.margin = o.radial_margin;
       if (o.radial_profile == RadialProfile::Core) {  // the version-2 map, as it was
         hulls.sharpness = hulls.master_sharpness = RadialHulls::kCoreSharpness;
         hulls.margin = RadialHulls::kCoreMargin;

@@ -91,6 +91,9 @@ struct MapOptions {
   double radial_master_sharpness = 60.0;
   double radial_shell_start = 0.6;
   double radial_shell_peak = 0.9;
+  /// RadialHulls::margin of the hull variant: the master boundary is sent this fraction of the
+  /// slave radius inside the slave boundary between the landmarks.
+  double radial_margin = 0.003;
   /// A demonstration with fewer samples than this after filtering is refused: a filter that
   /// left so few has removed the workspace, not its outliers.
   Eigen::Index min_samples = 20;
@@ -107,6 +110,10 @@ struct MapOverrides {
   std::optional<MapModel> model;
   std::optional<int> landmark_count;   ///< Fibonacci directions (or angle-matched seeds)
   std::optional<CentreMethod> centre;  ///< origin of the landmark rays on both boundaries
+  /// The radial hull variant's roundings (radial_master_sharpness, radial_sharpness): sharper
+  /// follows the boundaries more closely, at the price of smoothness (docs/mapping.md).
+  std::optional<double> master_sharpness, slave_sharpness;
+  std::optional<double> margin;  ///< radial_margin
 };
 
 /// The options of `preset` with `overrides` applied on top, checked (check_map_options).
@@ -114,7 +121,9 @@ MapOptions map_options(MapPreset preset, const MapOverrides& overrides = {});
 
 /// Throws InputError for options no stage can run with: a filter step that cannot run
 /// (check_filters, naming the step), lambda not a finite number >= 0, a Wendland kernel without a
-/// support radius > 0, min_samples < 5. Cheap: run it before reading any file.
+/// support radius > 0, a radial sharpness outside [1, 1e4] or margin outside [0, 0.05],
+/// min_samples < 5. Cheap: run it
+/// before reading any file.
 void check_map_options(const MapOptions& options);
 
 /// One demonstration through filter and boundary.

@@ -201,6 +201,20 @@ def test_map_onto_a_known_slave_boundary(demos, cli, tmp_path):
     r.save(str(tmp_path / "py.json"))
     assert (tmp_path / "py.json").read_bytes() == (tmp_path / "cli.json").read_bytes()
     assert np.array_equal(r.slave_boundary[0], pot[0])
+    # The radial model's roundings, as the flags set them.
+    cli("map", "--master", demos / "master.csv", "--slave-boundary", demos / "pot.ply",
+        "--master-sharpness", "120", "--slave-sharpness", "400", "--margin", "0",
+        "-o", tmp_path / "cli_sharp.json")
+    sharp = workspan.map(master, slave_boundary=pot, master_sharpness=120.0,
+                         slave_sharpness=400.0, margin=0.0)
+    sharp.save(str(tmp_path / "py_sharp.json"))
+    assert (tmp_path / "py_sharp.json").read_bytes() == (tmp_path / "cli_sharp.json").read_bytes()
+    assert (tmp_path / "py_sharp.json").read_bytes() != (tmp_path / "py.json").read_bytes()
+    hulls = json.loads((tmp_path / "py_sharp.json").read_text())["hulls"]
+    assert hulls["master_sharpness"] == 120.0 and hulls["sharpness"] == 400.0
+    assert hulls["margin"] == 0.0
+    with pytest.raises(workspan.InputError, match="master_sharpness"):
+        workspan.map(master, slave_boundary=pot, master_sharpness=0.0)
 
 
 def test_clamp_is_apply_clamp(demos, cli, tmp_path):

@@ -8,6 +8,7 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "boundary/measures.h"
@@ -181,6 +182,30 @@ TEST_CASE("pipeline: bad options and failing stages name the stage and the demon
   // The recommended preset's radial model has no kernel: a kernel flag is refused, not ignored.
   CHECK_THROWS_WITH(map_options(MapPreset::Recommended, wendland),
                     Contains("radial model has no kernel"));
+  // The radial roundings: set on the radial model only, within their ranges.
+  MapOverrides sharp;
+  sharp.master_sharpness = 300.0;
+  sharp.slave_sharpness = 800.0;
+  sharp.margin = 0.0;
+  const MapOptions sharper = map_options(MapPreset::Recommended, sharp);
+  CHECK(sharper.radial_master_sharpness == 300.0);
+  CHECK(sharper.radial_sharpness == 800.0);
+  CHECK(sharper.radial_margin == 0.0);
+  CHECK_THROWS_WITH(map_options(MapPreset::Paper, sharp), Contains("map.model radial"));
+  for (const double bad : {0.0, 0.5, 2e4, std::numeric_limits<double>::quiet_NaN()}) {
+    INFO(bad);
+    MapOverrides o;
+    o.master_sharpness = bad;
+    CHECK_THROWS_WITH(map_options(MapPreset::Recommended, o), Contains("map.master_sharpness"));
+    o = MapOverrides{};
+    o.slave_sharpness = bad;
+    CHECK_THROWS_WITH(map_options(MapPreset::Recommended, o), Contains("map.slave_sharpness"));
+  }
+  for (const double bad : {-0.001, 0.06, std::numeric_limits<double>::infinity()}) {
+    MapOverrides o;
+    o.margin = bad;
+    CHECK_THROWS_WITH(map_options(MapPreset::Recommended, o), Contains("map.margin"));
+  }
 
   const MapNames names{"master 'm.csv'", "slave 's.csv'"};
   MapOverrides few;
