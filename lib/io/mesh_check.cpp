@@ -5,6 +5,7 @@
 #include <array>
 #include <cctype>
 #include <charconv>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
@@ -179,7 +180,7 @@ void refuse_comment(const TokenReader& r) {
 
 /// OFF as assimp reads it: the header, then one vertex a line (colours may follow), then one
 /// face a line (its vertex count, the indices, maybe a colour).
-void check_off(const std::filesystem::path& path, std::ifstream& in) {
+void check_off(const std::filesystem::path& path, std::ifstream& in, MeshSoup& out) {
   TokenReader r(path, in, '#');
   Token t;
   if (!r.next(t)) fail_at(path, 1, 1, "the file is empty");
@@ -212,6 +213,8 @@ void check_off(const std::filesystem::path& path, std::ifstream& in) {
     if (k < 2 && counts[k] == 0)
       r.fail(t, std::string("the file declares no ") + (k == 0 ? "vertices" : "faces"));
   }
+  std::vector<std::array<double, 3>> vertices;
+  vertices.reserve(static_cast<std::size_t>(std::min<long long>(counts[0], 1 << 20)));
   for (long long v = 0; v < counts[0]; ++v) {
     const std::string vertex =
         "vertex " + std::to_string(v + 1) + " of " + std::to_string(counts[0]);
@@ -222,12 +225,19 @@ void check_off(const std::filesystem::path& path, std::ifstream& in) {
     if (line.size() < coordinates)
       r.fail(line.back(), vertex + " has fewer than " + (homogeneous ? "four" : "three") +
                               " coordinates on its line");
+    double x[4] = {0, 0, 0, 1};
     for (std::size_t k = 0; k < coordinates; ++k) {
-      double x = 0;
-      if (!parse_finite_double(line[k].text, x))
+      if (!parse_finite_double(line[k].text, x[k]))
         r.fail(line[k], "'" + line[k].text + "' is not a finite number (" + vertex + ")");
-      if (k == 3 && x == 0) r.fail(line[k], "the homogeneous coordinate of " + vertex + " is 0");
+      if (k == 3 && x[k] == 0) r.fail(line[k], "the homogeneous coordinate of " + vertex + " is 0");
     }
+    if (homogeneous) {
+      for (int k = 0; k < 3; ++k) x[k] /= x[3];
+      for (int k = 0; k < 3; ++k)
+        if (!std::isfinite(x[k]))
+          r.fail(line[3], vertex + " divided by its homogeneous coordinate is not finite");
+    }
+    vertices.push_back({x[0], x[1], x[2]});
   }
   for (long long f = 0; f < counts[1]; ++f) {
     const std::string face = "face " + std::to_string(f + 1) + " of " + std::to_string(counts[1]);
@@ -244,6 +254,7 @@ void check_off(const std::filesystem::path& path, std::ifstream& in) {
     if (static_cast<long long>(line.size()) < 1 + n)
       r.fail(line.back(),
              face + " lists fewer than its " + std::to_string(n) + " vertices on its line");
+    std::vector<std::size_t> polygon;
     for (long long k = 1; k <= n; ++k) {
       const Token& i = line[static_cast<std::size_t>(k)];
       long long index = 0;
@@ -251,7 +262,12 @@ void check_off(const std::filesystem::path& path, std::ifstream& in) {
         r.fail(i, "face index '" + i.text + "' is not a vertex (0 to " +
                       std::to_string(counts[0] - 1) + ")");
       }
+      // One point per corner, in the order the faces use them: a vertex no face uses is left
+      // out (from_soup merges the corners that share a position).
+      polygon.push_back(out.points.size());
+      out.points.push_back(vertices[static_cast<std::size_t>(index)]);
     }
+    out.polygons.push_back(std::move(polygon));
   }
 }
 
@@ -347,7 +363,7 @@ bool keyword_exact(const Token& t, const char* word) {
 
 /// ASCII STL: one or more `solid [name]` ... `endsolid [name]` blocks of facets, each
 /// `facet normal nx ny nz` `outer loop` three `vertex x y z` `endloop` `endfacet`.
-void check_ascii_stl(const std::filesystem::path& path, std::ifstream& in) {
+void check_ascii_stl(const std::filesystem::path& path, std::ifstream& in, MeshSoup& out) {
   TokenReader r(path, in, 0);
   const auto expect = [&](const char* word, const std::string& where) {
     const Token t = r.require("'" + std::string(word) + "' " + where);
@@ -360,14 +376,15 @@ void check_ascii_stl(const std::filesystem::path& path, std::ifstream& in) {
   // stl_ascii/: numbers split over lines made it fail, and leak, after this check passed).
   const auto numbers = [&](const std::string& what) {
     const std::size_t keyword_line = r.line();
+    std::array<double, 3> x{};
     for (int k = 0; k < 3; ++k) {
       const Token t = r.require("the three numbers of " + what);
       if (r.line() != keyword_line)
         r.fail(t, "the three numbers of " + what + " must be on the line of their keyword");
-      double x = 0;
-      if (!parse_finite_double(t.text, x))
+      if (!parse_finite_double(t.text, x[static_cast<std::size_t>(k)]))
         r.fail(t, "'" + t.text + "' is not a finite number (" + what + ")");
     }
+    return x;
   };
   Token t;
   std::size_t facets = 0;
@@ -407,10 +424,13 @@ void check_ascii_stl(const std::filesystem::path& path, std::ifstream& in) {
       numbers("the normal of " + facet);
       expect("outer", "in " + facet);
       expect("loop", "after 'outer'");
+      std::vector<std::size_t> triangle;
       for (int v = 1; v <= 3; ++v) {
         expect("vertex", "(vertex " + std::to_string(v) + " of " + facet + ")");
-        numbers("vertex " + std::to_string(v) + " of " + facet);
+        triangle.push_back(out.points.size());
+        out.points.push_back(numbers("vertex " + std::to_string(v) + " of " + facet));
       }
+      out.polygons.push_back(std::move(triangle));
       const Token end = r.require("'endloop' in " + facet);
       if (keyword_exact(end, "vertex"))
         r.fail(end, facet + " has more than three vertices", "triangulate the mesh before export");
@@ -422,9 +442,49 @@ void check_ascii_stl(const std::filesystem::path& path, std::ifstream& in) {
   }
 }
 
+/// The little-endian float32 at `p`.
+double float_le(const unsigned char* p) {
+  const std::uint32_t bits = std::uint32_t(p[0]) | std::uint32_t(p[1]) << 8 |
+                             std::uint32_t(p[2]) << 16 | std::uint32_t(p[3]) << 24;
+  float f = 0;
+  std::memcpy(&f, &bits, sizeof f);
+  return f;
+}
+
+/// Binary STL after its 84-byte header: `triangles` records of 50 bytes (a normal, three
+/// vertices, a 2-byte attribute), the normals ignored.
+void read_binary_stl(const std::filesystem::path& path, std::ifstream& in, std::uint32_t triangles,
+                     MeshSoup& out) {
+  out.points.reserve(3 * std::size_t(triangles));
+  out.polygons.reserve(triangles);
+  std::array<unsigned char, 50> record{};
+  for (std::uint32_t t = 0; t < triangles; ++t) {
+    in.read(reinterpret_cast<char*>(record.data()), record.size());
+    const std::uint64_t at = 84 + 50ull * t;
+    if (in.gcount() != static_cast<std::streamsize>(record.size()))
+      throw InputError(path.string() + ": byte " + std::to_string(at) +
+                       ": the file ends inside triangle " + std::to_string(t + 1) +
+                       " (truncated?): re-export it");
+    std::vector<std::size_t> triangle;
+    for (int v = 0; v < 3; ++v) {
+      const unsigned char* p = record.data() + 12 + 12 * v;
+      const std::array<double, 3> x = {float_le(p), float_le(p + 4), float_le(p + 8)};
+      for (int k = 0; k < 3; ++k)
+        if (!std::isfinite(x[std::size_t(k)]))
+          throw InputError(path.string() + ": byte " + std::to_string(at + 12 + 12 * v + 4 * k) +
+                           ": vertex " + std::to_string(v + 1) + " of triangle " +
+                           std::to_string(t + 1) + " has a non-finite coordinate; " +
+                           detail::kMeshFix);
+      triangle.push_back(out.points.size());
+      out.points.push_back(x);
+    }
+    out.polygons.push_back(std::move(triangle));
+  }
+}
+
 /// STL: binary when the size matches the triangle count at byte 80 (a binary header may
 /// itself start with "solid"), else ASCII when it starts with "solid", else a broken binary.
-void check_stl(const std::filesystem::path& path, std::ifstream& in) {
+void check_stl(const std::filesystem::path& path, std::ifstream& in, MeshSoup& out) {
   std::array<char, 84> head{};
   in.read(head.data(), head.size());
   const auto got = static_cast<std::size_t>(in.gcount());
@@ -434,7 +494,10 @@ void check_stl(const std::filesystem::path& path, std::ifstream& in) {
   if (got == head.size()) {
     for (int b = 3; b >= 0; --b)
       triangles = (triangles << 8) | static_cast<unsigned char>(head[80 + b]);
-    if (size == 84 + 50ull * triangles) return;
+    if (size == 84 + 50ull * triangles) {
+      read_binary_stl(path, in, triangles, out);
+      return;
+    }
   }
   std::size_t first = 0;
   while (first < got && std::isspace(static_cast<unsigned char>(head[first]))) ++first;
@@ -442,7 +505,7 @@ void check_stl(const std::filesystem::path& path, std::ifstream& in) {
     in.clear();
     in.seekg(0);
     check_no_nul(path, in);
-    check_ascii_stl(path, in);
+    check_ascii_stl(path, in, out);
     return;
   }
   if (got < head.size()) {
@@ -468,10 +531,35 @@ void locate_mesh_error(const std::filesystem::path& path) {
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) return;  // the reader itself reports an unreadable file
-  if (ext == ".off" || ext == ".obj") check_no_nul(path, in);
-  if (ext == ".off") check_off(path, in);
-  if (ext == ".obj") check_obj(path, in);
-  if (ext == ".stl") check_stl(path, in);
+  if (ext == ".obj") {
+    check_no_nul(path, in);
+    check_obj(path, in);
+  }
+}
+
+namespace {
+
+std::ifstream open_mesh(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("cannot open mesh file '" + path.string() + "'; check its permissions");
+  return in;
+}
+
+}  // namespace
+
+MeshSoup read_off_soup(const std::filesystem::path& path) {
+  std::ifstream in = open_mesh(path);
+  check_no_nul(path, in);
+  MeshSoup out;
+  check_off(path, in, out);
+  return out;
+}
+
+MeshSoup read_stl_soup(const std::filesystem::path& path) {
+  std::ifstream in = open_mesh(path);
+  MeshSoup out;
+  check_stl(path, in, out);
+  return out;
 }
 
 }  // namespace workspan

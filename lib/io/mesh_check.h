@@ -1,25 +1,44 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Where a mesh file goes wrong, before assimp reads it. assimp reads OFF, OBJ, STL and glTF,
-// but its errors name no position, and some malformed files get through its importers (an OFF
-// face index past the vertex list aborts the process in its triangulation; a glTF index past
-// the vertex count comes out as a silently different mesh). This pass runs first and names
-// the first fault by line and column (text) or byte offset (binary).
+// The text and binary mesh formats workspan reads itself (OFF, ASCII and binary STL), and
+// where a mesh file goes wrong before assimp reads the others (OBJ, glTF). Every fault is
+// named by line and column (text) or byte offset (binary). The OFF and STL readers keep the
+// rules assimp's readers needed (counts on one line, no comments among the data, at most 9
+// corners a face), so that a file read before reads the same; they read coordinates as
+// doubles (assimp read single precision).
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "common/error.h"
 
 namespace workspan {
 
-/// Throws InputError at the first fault of an .off, .obj, .stl, .gltf or .glb file:
-///   "<file>:<line>:<column>: <what>" for text (OFF, OBJ, ASCII STL, glTF JSON);
-///   "<file>: byte <offset>: <what>" for binary (binary STL, the GLB container), and
+/// Positions and polygons as a file lists them, before triangulation and merging: one point
+/// per face corner, in the order of the faces.
+struct MeshSoup {
+  std::vector<std::array<double, 3>> points;
+  std::vector<std::vector<std::size_t>> polygons;
+};
+
+/// An OFF file ([ST][C][N][4]OFF; colours, normals and texture coordinates after a vertex are
+/// skipped, a homogeneous vertex divided by its w). Throws InputError "<file>:<line>:<column>:
+/// <what>; <fix>" at the first fault.
+MeshSoup read_off_soup(const std::filesystem::path& path);
+
+/// An STL file, binary when its size matches the triangle count at byte 80, else ASCII. Throws
+/// InputError naming the byte (binary) or the line and column (ASCII) at fault.
+MeshSoup read_stl_soup(const std::filesystem::path& path);
+
+/// Throws InputError at the first fault of an .obj, .gltf or .glb file:
+///   "<file>:<line>:<column>: <what>" for text (OBJ, glTF JSON);
+///   "<file>: byte <offset>: <what>" for binary (the GLB container), and
 ///   "<file>: JSON chunk <line>:<column>: <what>" inside a GLB's JSON.
-/// Returns when it finds nothing wrong; a variant it does not check (COFF, glTF 1.0) is left
-/// to assimp.
+/// Returns when it finds nothing wrong (or for any other extension); a variant it does not
+/// check (glTF 1.0) is left to assimp.
 void locate_mesh_error(const std::filesystem::path& path);
 
 /// The glTF 2.0 part of locate_mesh_error: JSON syntax, then what a triangle mesh needs

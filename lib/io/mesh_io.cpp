@@ -191,9 +191,11 @@ TriangleMesh read_mesh(const std::filesystem::path& path) {
   check_input_file(path, "mesh file");
   const std::string ext = lower_extension(path);
   if (ext == ".ply") return read_ply_cgal(path);
-  if (ext == ".off" || ext == ".obj" || ext == ".stl" || ext == ".gltf" || ext == ".glb") {
-    return read_with_assimp(path);
+  if (ext == ".off" || ext == ".stl") {
+    const MeshSoup soup = ext == ".off" ? read_off_soup(path) : read_stl_soup(path);
+    return from_soup(path, soup.points, soup.polygons);
   }
+  if (ext == ".obj" || ext == ".gltf" || ext == ".glb") return read_with_assimp(path);
   throw InputError("mesh file " + quoted(path) + " has an unknown extension '" + ext +
                    "'; use .ply, .off, .obj, .stl, .gltf or .glb");
 }
