@@ -7,19 +7,26 @@
 // point?" in the core library (Eigen only), so a controller can clamp in its 1 kHz loop:
 // queries walk a bounding-volume hierarchy and allocate nothing.
 //
-// Inside/outside comes from the sign of the distance along the angle-weighted pseudo-normal
-// of the closest feature (Baerentzen and Aanaes, 2005), exact for closed, manifold,
-// outward-oriented meshes.
+// It is the prepared mesh query of the slave boundary (mesh/query.h: signed distance along
+// the angle-weighted pseudo-normals, closest points, segment crossings) with the clamp on
+// top; a MeshQuery built elsewhere is used the same way through clamp_onto().
 #pragma once
 
 #include <Eigen/Core>
-#include <vector>
 
 #include "mesh/mesh.h"
+#include "mesh/query.h"
 
 namespace workspan {
 
-class BoundaryClamp {
+/// `p` itself when `boundary` contains it, else the closest point of its surface.
+Eigen::Vector3d clamp_onto(const MeshQuery& boundary, const Eigen::Vector3d& p);
+
+/// Clamp every row: #P by 3 in, #P by 3 out; `moved` (if not null) gets how many rows moved.
+Eigen::MatrixX3d clamp_onto(const MeshQuery& boundary, const Eigen::MatrixX3d& P,
+                            Eigen::Index* moved = nullptr);
+
+class BoundaryClamp : public MeshQuery {
  public:
   /// @param[in] boundary  closed, manifold, outward-oriented triangle mesh (the slave
   ///                      workspace). Throws InputError when it has no faces or an edge is
@@ -27,38 +34,16 @@ class BoundaryClamp {
   ///                      require_enclosing_boundary (mesh/check.h) first.
   explicit BoundaryClamp(const TriangleMesh& boundary);
 
-  /// Signed distance from `p` to the boundary surface (negative inside), and the closest
-  /// surface point in `closest` when it is not null. No heap allocation.
-  double signed_distance(const Eigen::Vector3d& p, Eigen::Vector3d* closest = nullptr) const;
-
   /// True when `p` lies inside or on the boundary.
-  bool contains(const Eigen::Vector3d& p) const { return signed_distance(p) <= 0.0; }
+  bool contains(const Eigen::Vector3d& p) const { return inside(p); }
 
   /// `p` itself when inside, else the closest point of the boundary surface.
-  Eigen::Vector3d clamp(const Eigen::Vector3d& p) const;
+  Eigen::Vector3d clamp(const Eigen::Vector3d& p) const { return clamp_onto(*this, p); }
 
   /// Clamp every row: #P by 3 in, #P by 3 out; `moved` (if not null) gets how many rows moved.
-  Eigen::MatrixX3d clamp(const Eigen::MatrixX3d& P, Eigen::Index* moved = nullptr) const;
-
-  const TriangleMesh& mesh() const { return mesh_; }
-
- private:
-  struct Node {
-    Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Zero();  // bounding box
-    int first = 0, count = 0;   // leaf: faces order_[first, first+count); inner: count = 0
-    int left = -1, right = -1;  // children (inner nodes)
-  };
-  int build(int first, int count, int depth);
-  void closest_in_face(int f, const Eigen::Vector3d& p, double& best_d2,
-                       Eigen::Vector3d& best_point, Eigen::Vector3d& best_normal) const;
-
-  TriangleMesh mesh_;
-  std::vector<Node> nodes_;
-  std::vector<int> order_;                      // face indices, grouped by leaf
-  std::vector<Eigen::Vector3d> face_normal_;    // unit
-  std::vector<Eigen::Vector3d> vertex_normal_;  // angle-weighted pseudo-normals
-  std::vector<Eigen::Vector3d> edge_normal_;    // per face edge (3 per face): sum of the two faces
-  std::vector<Eigen::Vector3d> centroid_;
+  Eigen::MatrixX3d clamp(const Eigen::MatrixX3d& P, Eigen::Index* moved = nullptr) const {
+    return clamp_onto(*this, P, moved);
+  }
 };
 
 }  // namespace workspan

@@ -1,0 +1,125 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The prepared queries on one triangle mesh: inside, signed distance, closest point and the
+// crossings of a segment, on one bounding-volume hierarchy built once (Eigen only, in the
+// core library).
+//
+// Built once per mesh and passed down: the clamp onto the slave boundary (mapping/clamp.h
+// wraps it), the map's check (pipeline/quality.h) and the landmark rays
+// (landmarks/ray_cast.h) query it. Point queries walk the hierarchy and allocate nothing,
+// so a controller can call them in its 1 kHz loop.
+//
+// Inside/outside comes from the sign of the distance along the angle-weighted pseudo-normal
+// of the closest feature (Baerentzen and Aanaes, 2005), exact for closed, manifold,
+// outward-oriented meshes up to rounding at the surface.
+//
+// Segment crossings are decided with orientation predicates evaluated in double precision
+// with a forward error bound (Shewchuk's orient3d bound): a sign the bound cannot certify (a
+// segment through an edge or a vertex, in a face's plane, or a degenerate face) is not
+// guessed, the query reports itself undecided and the caller decides it exactly (the
+// landmark rays then ask CGAL's exact predicates). A decided query finds exactly the faces
+// that exact predicates find, and its crossing points are computed with the formula of
+// CGAL's Segment_3 / Triangle_3 intersection (supporting plane through the three corners,
+// line through the segment's ends), so they agree with CGAL's to the bit.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "mesh/mesh.h"
+
+namespace workspan {
+
+/// How MeshQuery prepares a mesh.
+struct MeshQueryOptions {
+  /// True: the mesh must be closed and manifold (every edge shared by exactly two faces), and
+  /// signed_distance / inside are available. False: any mesh (an open one, or one with
+  /// non-finite vertices), for closest points, unsigned distances and segment crossings only;
+  /// nothing is checked.
+  bool closed = true;
+  /// How the constructor's errors name the mesh, e.g. "the slave boundary mesh".
+  std::string name = "the mesh";
+};
+
+/// One crossing of a segment with a face.
+struct MeshHit {
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< where the segment crosses the face
+  double t = 0.0;  ///< position along the segment, 0 at its start, 1 at its end
+  int face = -1;   ///< row of the face in the mesh
+};
+
+class MeshQuery {
+ public:
+  /// @param[in] mesh  triangle mesh (the query keeps its own copy). With options.closed (the
+  ///                  default), throws InputError when it has no faces, non-finite vertices, a
+  ///                  face index outside its vertex list, or an edge not shared by exactly two
+  ///                  faces. A mesh from outside should pass require_enclosing_boundary
+  ///                  (mesh/check.h) first.
+  explicit MeshQuery(const TriangleMesh& mesh, const MeshQueryOptions& options = {});
+
+  /// Signed distance from `p` to the surface (negative inside), and the closest surface point
+  /// in `closest` when it is not null. Closed meshes only. No heap allocation.
+  double signed_distance(const Eigen::Vector3d& p, Eigen::Vector3d* closest = nullptr) const;
+
+  /// True when `p` lies inside or on the surface (signed_distance(p) <= 0). Closed meshes only.
+  bool inside(const Eigen::Vector3d& p) const { return signed_distance(p) <= 0.0; }
+
+  /// Squared distance from `p` to the surface. No heap allocation.
+  double squared_distance(const Eigen::Vector3d& p) const;
+
+  /// The point of the surface closest to `p`. No heap allocation.
+  Eigen::Vector3d closest_point(const Eigen::Vector3d& p) const;
+
+  /// Every crossing of the segment from `a` to `b` with a face, sorted by t (a crossing through
+  /// an edge or a vertex is reported by each face there). Returns false when the query is
+  /// undecided (see the top of this file): `hits` then holds no meaningful answer and the
+  /// caller decides with exact predicates. Degenerate (zero-area) faces never count as crossed;
+  /// one near the segment makes the query undecided.
+  bool segment_hits(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                    std::vector<MeshHit>& hits) const;
+
+  /// The crossing nearest to `a` along the segment from `a` to `b`, in `hit`; `found` says
+  /// whether there is one. Returns false when undecided, as segment_hits.
+  bool first_hit(const Eigen::Vector3d& a, const Eigen::Vector3d& b, MeshHit& hit,
+                 bool& found) const;
+
+  /// All crossings of the ray origin + s u, s in [0, length] (u need not be unit): segment_hits
+  /// of the segment from `origin` to origin + length u.
+  bool ray_hits(const Eigen::Vector3d& origin, const Eigen::Vector3d& u, double length,
+                std::vector<MeshHit>& hits) const {
+    return segment_hits(origin, Eigen::Vector3d(origin + length * u), hits);
+  }
+
+  const TriangleMesh& mesh() const { return mesh_; }
+  bool closed() const { return closed_; }
+
+ private:
+  struct Node {
+    Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Zero();  // bounding box
+    int first = 0, count = 0;   // leaf: faces order_[first, first+count); inner: count = 0
+    int left = -1, right = -1;  // children (inner nodes)
+  };
+  int build(int first, int count, int depth);
+  void closest_in_face(int f, const Eigen::Vector3d& p, double& best_d2,
+                       Eigen::Vector3d& best_point, const Eigen::Vector3d*& best_normal) const;
+  // The closest point and its feature's pseudo-normal (null for an open mesh).
+  double closest(const Eigen::Vector3d& p, Eigen::Vector3d& point,
+                 const Eigen::Vector3d*& normal) const;
+  // One face against the segment: 1 crossed (point filled), 0 not, -1 undecided.
+  int cross_face(int f, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                 Eigen::Vector3d& point) const;
+  template <typename Visit>
+  bool walk_segment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, Visit&& visit) const;
+
+  TriangleMesh mesh_;
+  bool closed_ = true;
+  double margin_ = 0.0;  // box inflation of the segment walk, above any rounding of its test
+  std::vector<Node> nodes_;
+  std::vector<int> order_;                      // face indices, grouped by leaf
+  std::vector<Eigen::Vector3d> face_normal_;    // unit
+  std::vector<Eigen::Vector3d> vertex_normal_;  // angle-weighted pseudo-normals (closed)
+  std::vector<Eigen::Vector3d> edge_normal_;    // per face edge (3 per face): sum of the two faces
+  std::vector<Eigen::Vector3d> centroid_;
+};
+
+}  // namespace workspan
