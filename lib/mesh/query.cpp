@@ -294,8 +294,8 @@ bool MeshQuery::walk_segment(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
   const Eigen::Vector3d d = b - a;
   // Boxes are widened by far more than the rounding of the slab test, so no face the segment
   // meets is skipped; a NaN anywhere skips nothing.
-  const double margin = std::max(margin_, 1e-9 * std::max(a.cwiseAbs().maxCoeff(),
-                                                          b.cwiseAbs().maxCoeff()));
+  const double margin =
+      std::max(margin_, 1e-9 * std::max(a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff()));
   const auto meets = [&](const Node& node) {
     double t0 = 0.0, t1 = 1.0;
     for (int k = 0; k < 3; ++k) {
