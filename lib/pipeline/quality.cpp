@@ -122,7 +122,7 @@ double smoothness(const Eigen::MatrixXd& J, const Eigen::MatrixX3d& X, double ju
 
 /// Signed distance of every row of P to the boundary (negative inside), on all cores; inf for
 /// a row that is not finite (it is nowhere, so outside).
-std::vector<double> signed_distances(const BoundaryClamp& boundary, const Eigen::MatrixX3d& P) {
+std::vector<double> signed_distances(const MeshQuery& boundary, const Eigen::MatrixX3d& P) {
   std::vector<double> d(static_cast<std::size_t>(P.rows()));
   parallel_for_rows(P.rows(), 2000.0 * double(P.rows()), [&](Eigen::Index begin, Eigen::Index end) {
     for (Eigen::Index i = begin; i < end; ++i) {
@@ -264,7 +264,7 @@ std::vector<char> inside_cells(const TriangleMesh& mesh, const Grid& grid) {
 /// Largest and mean distance from the surface of A to the surface `b`, over surface_samples(A)
 /// (the mean over the area samples only, which are uniform). `vertex_distances`, when not
 /// empty, holds the (signed) distances of A's vertices to b, already known.
-std::pair<double, double> one_sided(const TriangleMesh& A, const BoundaryClamp& b, int samples,
+std::pair<double, double> one_sided(const TriangleMesh& A, const MeshQuery& b, int samples,
                                     const std::vector<double>& vertex_distances = {}) {
   const Eigen::MatrixX3d S = surface_samples(A, samples);
   const Eigen::Index nv = A.V.rows();
@@ -375,9 +375,14 @@ Eigen::MatrixX3d grid_inside(const TriangleMesh& boundary, int cells) {
   return G;
 }
 
-MapQuality measure_map(const Mapping& g, const TriangleMesh& master_boundary,
-                       const TriangleMesh& slave_boundary, const Eigen::MatrixX3d& master_samples,
-                       const QualityOptions& options, const Eigen::MatrixX3d* master_image) {
+namespace {
+
+/// measure_map on `slave_boundary`, through `prepared` when it is not null (its mesh is
+/// slave_boundary), else through a query built where the checks before it have passed.
+MapQuality measure(const Mapping& g, const TriangleMesh& master_boundary,
+                   const TriangleMesh& slave_boundary, const MeshQuery* prepared,
+                   const Eigen::MatrixX3d& master_samples, const QualityOptions& options,
+                   const Eigen::MatrixX3d* master_image) {
   const auto start = Clock::now();
   if (options.grid < kMinGrid || options.grid > kMaxGrid) {
     throw InputError("quality grid = " + std::to_string(options.grid) +
@@ -412,7 +417,9 @@ MapQuality measure_map(const Mapping& g, const TriangleMesh& master_boundary,
   time_evaluations(g, master_samples, options.timing_points, q);
 
   q.volume_change = volume(slave_boundary) / volume(master_boundary);
-  const BoundaryClamp slave(slave_boundary);  // every query against the slave boundary
+  std::optional<BoundaryClamp> built;
+  if (prepared == nullptr) built.emplace(slave_boundary);
+  const MeshQuery& slave = prepared ? *prepared : *built;  // every query against the slave
 
   // Folds, at the samples and on the grid inside the master boundary.
   Eigen::MatrixX3d mapped_samples;  // g at the samples, for the boundary match below
@@ -473,6 +480,24 @@ MapQuality measure_map(const Mapping& g, const TriangleMesh& master_boundary,
   }
   q.seconds = seconds_since(start);
   return q;
+}
+
+}  // namespace
+
+MapQuality measure_map(const Mapping& g, const TriangleMesh& master_boundary,
+                       const TriangleMesh& slave_boundary, const Eigen::MatrixX3d& master_samples,
+                       const QualityOptions& options, const Eigen::MatrixX3d* master_image) {
+  return measure(g, master_boundary, slave_boundary, nullptr, master_samples, options,
+                 master_image);
+}
+
+MapQuality measure_map(const Mapping& g, const TriangleMesh& master_boundary,
+                       const MeshQuery& slave, const Eigen::MatrixX3d& master_samples,
+                       const QualityOptions& options, const Eigen::MatrixX3d* master_image) {
+  if (!slave.closed()) {
+    throw InputError("the slave boundary's query was prepared for an open mesh; prepare it closed");
+  }
+  return measure(g, master_boundary, slave.mesh(), &slave, master_samples, options, master_image);
 }
 
 bool folds(const MapQuality& quality) {

@@ -12,14 +12,14 @@
 //  - feel: the anisotropy of dg/dx, how fast dg/dx changes along the recorded trajectory, and
 //    the time one evaluation takes (the 1 kHz loop's budget).
 //
-// Point queries go through BoundaryClamp (mapping/clamp.h, the BVH `apply --clamp` uses): one
-// for the slave boundary, built once and used for the mapped samples, the mapped boundary's
-// vertices and the distances; one for g(master boundary). Grid inside tests cast one ray per
-// grid column (grid_inside). No CGAL tree is built, except by inside() for a grid column whose
-// crossings do not balance (rounding at an edge). Measured on simulated shoulder -> pot
-// demonstrations (45 s at 1 kHz), both are faster than CGAL's own: hausdorff_distance on the
-// same points, and inside() cell by cell on a 40^3 grid. Timings are kept in bench/README.md
-// only.
+// Point queries go through the prepared mesh query (mesh/query.h, the BVH `apply --clamp` uses
+// through BoundaryClamp): one for the slave boundary, built once (or passed in) and used for the
+// mapped samples, the mapped boundary's vertices and the distances; one for g(master boundary).
+// Grid inside tests cast one ray per grid column (grid_inside). No CGAL tree is built, except by
+// inside() for a grid column whose crossings do not balance (rounding at an edge). Measured on
+// simulated shoulder -> pot demonstrations (45 s at 1 kHz), both are faster than CGAL's own:
+// hausdorff_distance on the same points, and inside() cell by cell on a 40^3 grid. Timings are kept
+// in bench/README.md only.
 #pragma once
 
 #include <Eigen/Core>
@@ -28,6 +28,7 @@
 
 #include "mapping/mapping.h"
 #include "mesh/mesh.h"
+#include "mesh/query.h"
 
 namespace workspan {
 
@@ -157,6 +158,14 @@ Eigen::MatrixX3d grid_inside(const TriangleMesh& boundary, int cells);
 ///                             nullptr: measure_map evaluates it)
 MapQuality measure_map(const Mapping& g, const TriangleMesh& master_boundary,
                        const TriangleMesh& slave_boundary, const Eigen::MatrixX3d& master_samples,
+                       const QualityOptions& options = {},
+                       const Eigen::MatrixX3d* master_image = nullptr);
+
+/// measure_map through a query of the slave boundary prepared once (mesh/query.h, closed),
+/// for callers that measure several mappings against one slave boundary or query it
+/// elsewhere too: the same results as the overload above on slave.mesh().
+MapQuality measure_map(const Mapping& g, const TriangleMesh& master_boundary,
+                       const MeshQuery& slave, const Eigen::MatrixX3d& master_samples,
                        const QualityOptions& options = {},
                        const Eigen::MatrixX3d* master_image = nullptr);
 
