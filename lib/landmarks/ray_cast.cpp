@@ -12,8 +12,10 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <mutex>
 
 #include "common/error.h"
+#include "mesh/query.h"
 
 namespace workspan {
 
@@ -130,8 +132,21 @@ struct TriangleArrays {
 }  // namespace
 
 struct BoundaryRayCaster::Impl {
+  explicit Impl(const TriangleMesh& boundary)
+      : query(boundary, MeshQueryOptions{false, "the boundary mesh"}) {}
+  // Segment crossings: decided in double precision where that is certain (mesh/query.h);
+  // CGAL's tree answers the rest and every distance, built on the first such question.
+  MeshQuery query;
   std::vector<Triangle> triangles;
-  Tree tree;
+  mutable Tree tree_;
+  mutable std::once_flag tree_built_;
+  const Tree& tree() const {
+    std::call_once(tree_built_, [this] {
+      tree_.insert(triangles.begin(), triangles.end());
+      tree_.accelerate_distance_queries();
+    });
+    return tree_;
+  }
   double size = 1.0;  // bounding-box diagonal, for tolerances and the inside rays
   Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Zero();  // bounding box
   TriangleArrays arrays;
@@ -141,7 +156,7 @@ struct BoundaryRayCaster::Impl {
                                 double length) const;
 };
 
-BoundaryRayCaster::BoundaryRayCaster(const TriangleMesh& boundary) : impl_(new Impl) {
+BoundaryRayCaster::BoundaryRayCaster(const TriangleMesh& boundary) : impl_(new Impl(boundary)) {
   impl_->triangles.reserve(static_cast<std::size_t>(boundary.F.rows()));
   for (Eigen::Index f = 0; f < boundary.F.rows(); ++f) {
     const Triangle t(to_point(boundary.V.row(boundary.F(f, 0))),
@@ -152,8 +167,6 @@ BoundaryRayCaster::BoundaryRayCaster(const TriangleMesh& boundary) : impl_(new I
   if (impl_->triangles.empty()) {
     throw InputError("the boundary mesh has no triangle of non-zero area");
   }
-  impl_->tree.insert(impl_->triangles.begin(), impl_->triangles.end());
-  impl_->tree.accelerate_distance_queries();
   impl_->lo = boundary.V.colwise().minCoeff();
   impl_->hi = boundary.V.colwise().maxCoeff();
   impl_->size = (impl_->hi - impl_->lo).norm();
@@ -190,19 +203,27 @@ BoundaryRayCaster& BoundaryRayCaster::operator=(BoundaryRayCaster&&) noexcept = 
 std::vector<double> BoundaryRayCaster::Impl::crossings(const Eigen::Vector3d& origin,
                                                        const Eigen::Vector3d& u,
                                                        double length) const {
-  const Segment query(to_point(origin), to_point(origin + length * u));
-  std::vector<SegmentHit> hits;
-  tree.all_intersections(query, std::back_inserter(hits));
-  // Distances along the ray of every crossing; a segment hit (the ray runs inside a
-  // triangle's plane) contributes its far end.
+  const Eigen::Vector3d end = origin + length * u;
   std::vector<double> t;
-  t.reserve(hits.size());
-  for (const SegmentHit& h : hits) {
-    if (const Point* p = boost::get<Point>(&h.first)) {
-      t.push_back((to_eigen(*p) - origin).dot(u));
-    } else if (const Segment* s = boost::get<Segment>(&h.first)) {
-      t.push_back(std::max((to_eigen(s->source()) - origin).dot(u),
-                           (to_eigen(s->target()) - origin).dot(u)));
+  std::vector<MeshHit> decided;
+  if (query.segment_hits(origin, end, decided)) {
+    // The same crossings and points as CGAL's (mesh/query.h); a degenerate face is never one.
+    t.reserve(decided.size());
+    for (const MeshHit& h : decided) t.push_back((h.point - origin).dot(u));
+  } else {
+    const Segment segment(to_point(origin), to_point(end));
+    std::vector<SegmentHit> hits;
+    tree().all_intersections(segment, std::back_inserter(hits));
+    // Distances along the ray of every crossing; a segment hit (the ray runs inside a
+    // triangle's plane) contributes its far end.
+    t.reserve(hits.size());
+    for (const SegmentHit& h : hits) {
+      if (const Point* p = boost::get<Point>(&h.first)) {
+        t.push_back((to_eigen(*p) - origin).dot(u));
+      } else if (const Segment* s = boost::get<Segment>(&h.first)) {
+        t.push_back(std::max((to_eigen(s->source()) - origin).dot(u),
+                             (to_eigen(s->target()) - origin).dot(u)));
+      }
     }
   }
   std::sort(t.begin(), t.end());
@@ -248,11 +269,11 @@ bool BoundaryRayCaster::contains(const Eigen::Vector3d& p) const {
 }
 
 double BoundaryRayCaster::squared_distance(const Eigen::Vector3d& p) const {
-  return CGAL::to_double(impl_->tree.squared_distance(to_point(p)));
+  return CGAL::to_double(impl_->tree().squared_distance(to_point(p)));
 }
 
 Eigen::Vector3d BoundaryRayCaster::closest_point(const Eigen::Vector3d& p) const {
-  return to_eigen(impl_->tree.closest_point(to_point(p)));
+  return to_eigen(impl_->tree().closest_point(to_point(p)));
 }
 
 RayCast cast_rays(const BoundaryRayCaster& caster, const Eigen::Vector3d& origin,

@@ -13,7 +13,11 @@
 // count as one: a ray through an edge or a vertex is reported by every triangle there, and
 // a ray that only touches the boundary (enters and leaves at one point) counts once, not
 // twice. A ray lying in a triangle's plane contributes the far end of the overlap.
-// The AABB tree (CGAL, exact predicates) lives in the .cpp file.
+// Crossings are found on the boundary's prepared mesh query (mesh/query.h), which decides in
+// double precision whatever it can certify and agrees with CGAL's exact predicates and
+// constructions there to the bit; a ray it leaves undecided (through an edge, a vertex, in a
+// face's plane) and every distance query go to a CGAL AABB tree (exact predicates), built in
+// the .cpp file on the first such question.
 #pragma once
 
 #include <Eigen/Core>
@@ -52,7 +56,8 @@ struct DeepestPoint {
   int iterations = 0;   ///< refinement steps, all seeds together
 };
 
-/// An AABB tree over a boundary's triangles, for many ray, inside and distance queries.
+/// A boundary prepared for many ray, inside and distance queries: its MeshQuery for the rays,
+/// and a CGAL AABB tree over its triangles, built on the first distance query or undecided ray.
 /// Degenerate (zero-area) triangles are skipped.
 class BoundaryRayCaster {
  public:
