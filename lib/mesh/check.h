@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Whether a triangle mesh is a valid boundary: closed, manifold, consistently and outward
-// oriented. One pass over the edges (edge_faces) serves the check here and the clamp's own
-// pseudo-normals (mapping/clamp.h).
+// oriented. One pass over the edges (edge_faces) serves the check here and the pseudo-normals
+// of the prepared mesh query (mesh/query.h).
 #pragma once
 
 #include <Eigen/Core>
