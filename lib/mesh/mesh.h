@@ -2,8 +2,9 @@
 // The triangle mesh every stage exchanges: plain Eigen matrices.
 //
 // lib/mesh/ holds the mesh type, its validity check (mesh/check.h), the prepared queries on a
-// mesh (mesh/query.h) and the primitive shapes (mesh/primitives.h), in the core library: its headers use Eigen and std only, and nothing in
-// it uses CGAL (that stays inside the .cpp files of boundary/ and landmarks/).
+// mesh (mesh/query.h) and the primitive shapes (mesh/primitives.h), in the core library: its
+// headers use Eigen and std only, and nothing in it uses CGAL (that stays inside the .cpp
+// files of boundary/ and landmarks/).
 #pragma once
 
 #include <Eigen/Core>
