@@ -3,7 +3,6 @@
 # results/bench) and writes <name>.csv and <name>.md there. `workspan bench` runs them all.
 # bench_support/: the library the benchmarks share (workspan_bench_support), included as
 # "bench_support/...".
-include_directories(${CMAKE_CURRENT_SOURCE_DIR})
 add_subdirectory(bench_support)
 file(GLOB bench_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir IN LISTS bench_dirs)

@@ -2,11 +2,9 @@
 # convex hull and alpha shape, on a convex and a C-shaped cloud of 10^4 .. 10^6 samples.
 add_executable(workspan_bench_boundary bench_boundary.cpp)
 target_link_libraries(workspan_bench_boundary PRIVATE ${WORKSPAN_LIBRARIES} workspan_test_shapes
-                      nlohmann_json::nlohmann_json workspan_warnings)
+                      workspan_bench_support nlohmann_json::nlohmann_json workspan_warnings)
 target_compile_definitions(workspan_bench_boundary PRIVATE
-  WORKSPAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  WORKSPAN_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}"
-  WORKSPAN_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
+  WORKSPAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(workspan_bench_boundary PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 

@@ -6,24 +6,21 @@
 // samples, 10^4 .. 10^6 of them, and Open3D's convex hull and alpha shape on the same clouds
 // in the same run (bench/peers/open3d_boundary.py through /usr/bin/python3). Writes
 // boundary.csv and boundary.md (machine, compiler, build type) into DIR.
-#include <sys/utsname.h>
-
-#include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <sstream>
+#include <stdexcept>
 #include <string>
-#include <thread>
 #include <vector>
 
+#include "bench_support/args.h"
+#include "bench_support/machine.h"
+#include "bench_support/peer.h"
 #include "bench_support/report.h"
+#include "bench_support/timing.h"
 #include "boundary/boundary.h"
 #include "boundary/measures.h"
 #include "support/shapes.h"
@@ -42,33 +39,19 @@ struct Result {
   std::string note;
 };
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-
 using bench::fixed;
-using bench::machine;
-using bench::run_command;
 
 }  // namespace
 
 int main(int argc, char** argv) {
   bool quick = false, peers = true;
   std::filesystem::path out_dir = "results/bench";
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--quick") {
-      quick = true;
-    } else if (a == "--no-peers") {
-      peers = false;
-    } else if (a == "--out" && i + 1 < argc) {
-      out_dir = argv[++i];
-    } else {
-      std::cerr << "usage: workspan_bench_boundary [--quick] [--out DIR] [--no-peers]\n";
-      return 2;
-    }
-  }
+  if (!bench::Args("workspan_bench_boundary")
+           .flag("--quick", quick)
+           .option("--out", "DIR", out_dir)
+           .flag("--no-peers", [&] { peers = false; })
+           .parse(argc, argv))
+    return 2;
   std::filesystem::create_directories(out_dir);
   const std::vector<int> sizes =
       quick ? std::vector<int>{2000} : std::vector<int>{10000, 45000, 100000, 1000000};
@@ -77,9 +60,7 @@ int main(int argc, char** argv) {
   const int open3d_alpha_cap = quick ? 2000 : 45000;
   const std::string peer_script =
       std::string(WORKSPAN_SOURCE_DIR) + "/bench/peers/open3d_boundary.py";
-  const bool have_peer =
-      peers && std::filesystem::exists("/usr/bin/python3") &&
-      run_command("/usr/bin/python3 -c 'import open3d' 2>/dev/null && echo ok").rfind("ok", 0) == 0;
+  const bool have_peer = peers && bench::python_can_import("open3d");
 
   std::vector<Result> results;
   for (const TestShape shape : {TestShape::Sphere, TestShape::CShape}) {
@@ -99,15 +80,8 @@ int main(int argc, char** argv) {
           results.push_back(r);
           return;
         }
-        std::vector<double> t;
         Boundary b;
-        for (int k = 0; k < repeat; ++k) {
-          const auto start = std::chrono::steady_clock::now();
-          b = compute_boundary(P, o);
-          t.push_back(
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-        }
-        r.seconds = median(t);
+        r.seconds = bench::time_median([&] { b = compute_boundary(P, o); }, repeat);
         r.volume = volume(b.mesh);
         r.faces = static_cast<long>(b.mesh.F.rows());
         if (o.method == BoundaryMethod::Slices) r.note = std::to_string(b.bands) + " bands";
@@ -147,15 +121,19 @@ int main(int argc, char** argv) {
       // Open3D's alpha is a radius; CGAL's a squared radius: give it the same sphere.
       const double o3d_alpha =
           n <= open3d_alpha_cap && shape_alpha > 0.0 ? std::sqrt(shape_alpha) : 0.0;
-      const std::string json_text = run_command(
-          "/usr/bin/python3 '" + peer_script + "' --in '" + xyz.string() + "' --hull --alpha " +
-          fixed(o3d_alpha, 9) + " --repeat " + std::to_string(n <= 100000 && !quick ? 3 : 1));
       // (Open3D's alpha shape takes seconds: its median of 3 is still short of a minute.)
+      bench::PeerOptions po;
+      po.timeout = 1800.0;
+      const bench::PeerResult peer = bench::run_peer(
+          {bench::kPython, peer_script, "--in", xyz.string(), "--hull", "--alpha",
+           fixed(o3d_alpha, 9), "--repeat", std::to_string(n <= 100000 && !quick ? 3 : 1)},
+          po);
       std::filesystem::remove(xyz);
       Result hull{cloud, n, "Open3D compute_convex_hull", std::nan(""), std::nan(""), 0, ""};
       Result alpha{cloud, n, "Open3D alpha shape", std::nan(""), std::nan(""), 0, ""};
       try {
-        const auto j = nlohmann::json::parse(json_text);
+        if (!peer.ok()) throw std::runtime_error(peer.error);
+        const auto j = nlohmann::json::parse(peer.out);
         hull.seconds = j["hull"]["seconds"];
         hull.faces = j["hull"]["faces"];
         if (!j["hull"]["volume_m3"].is_null()) hull.volume = j["hull"]["volume_m3"];
@@ -220,12 +198,9 @@ int main(int argc, char** argv) {
         << r.note << "\"\n";
   }
   std::ofstream md(out_dir / "boundary.md");
-  const std::time_t now = std::time(nullptr);
-  char date[64];
-  std::strftime(date, sizeof date, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
   md << "# Boundary benchmark\n\n"
-     << "Machine: " << machine() << ". Compiler: " << WORKSPAN_COMPILER << ", build type "
-     << WORKSPAN_BUILD_TYPE << ". Run: " << date << (quick ? " (--quick)" : "") << ".\n"
+     << "Machine: " << bench::machine() << ". Compiler: " << bench::compiler() << ", build type "
+     << bench::build_type() << ". Run: " << bench::utc_now() << (quick ? " (--quick)" : "") << ".\n"
      << "Uniform samples of a sphere (radius 0.1 m) and of the C-shape (tests/support/shapes.h); "
         "slices and convex: median of "
      << (quick ? "1 run" : "5 runs (1 at 10^6)")

@@ -5,7 +5,8 @@ if(NOT TARGET workspan_pipeline)
   return()
 endif()
 add_executable(workspan_bench_cli main.cpp)
-target_link_libraries(workspan_bench_cli PRIVATE ${WORKSPAN_LIBRARIES} workspan_warnings)
+target_link_libraries(workspan_bench_cli PRIVATE ${WORKSPAN_LIBRARIES} workspan_bench_support
+                      workspan_warnings)
 target_compile_definitions(workspan_bench_cli PRIVATE
   WORKSPAN_EXECUTABLE="$<TARGET_FILE:workspan>")
 add_dependencies(workspan_bench_cli workspan)

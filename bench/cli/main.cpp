@@ -5,72 +5,46 @@
 // write_csv in this process; `workspan map` from two simulated 45 s demonstrations at 1 kHz,
 // the whole process, against build_map in this process, stage by stage. Median of the
 // repeats; writes cli.csv and cli.md.
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
-
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <functional>
 #include <iostream>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "bench_support/args.h"
+#include "bench_support/machine.h"
+#include "bench_support/peer.h"
 #include "bench_support/report.h"
+#include "bench_support/timing.h"
 #include "common/csv.h"
 #include "demo/simulate.h"
 #include "io/points.h"
 #include "mapping/mapping_file.h"
 #include "pipeline/pipeline.h"
 
-extern char** environ;
-
 namespace {
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
-
-double seconds_of(const std::function<void()>& f) {
-  const auto t0 = Clock::now();
-  f();
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using workspan::bench::median;
+using workspan::bench::seconds_of;
 
 // The workspan executable with `args`, stdout to /dev/null; wall seconds. Exits on failure.
 std::string workspan_executable = WORKSPAN_EXECUTABLE;
 
 double run_workspan(const std::vector<std::string>& args) {
-  std::vector<std::string> all{workspan_executable};
-  all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-  const auto t0 = Clock::now();
-  pid_t pid = 0;
-  if (posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ) != 0) {
-    std::cerr << "workspan_bench_cli: cannot run " << argv[0] << "\n";
-    std::exit(1);
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  const double s = std::chrono::duration<double>(Clock::now() - t0).count();
-  posix_spawn_file_actions_destroy(&actions);
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    std::cerr << "workspan_bench_cli: " << argv[0] << " " << args.front() << " failed\n";
+  std::vector<std::string> argv{workspan_executable};
+  argv.insert(argv.end(), args.begin(), args.end());
+  workspan::bench::PeerOptions o;
+  o.discard_stdout = true;
+  o.timeout = 600.0;
+  workspan::bench::PeerResult r;
+  const double s = seconds_of([&] { r = workspan::bench::run_peer(argv, o); });
+  if (!r.ok()) {
+    std::cerr << "workspan_bench_cli: " << r.error << "\n";
     std::exit(1);
   }
   return s;
@@ -97,22 +71,15 @@ int main(int argc, char** argv) {
   bool quick = false;
   int repeats = 0;
   fs::path out = "results/bench";
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--quick") {
-      quick = true;
-    } else if (a == "--out" && i + 1 < argc) {
-      out = argv[++i];
-    } else if (a == "--workspan" && i + 1 < argc) {
-      workspan_executable = argv[++i];  // another build of the command line, e.g. an older one
-    } else if (a == "--repeats" && i + 1 < argc) {
-      repeats = std::max(1, std::atoi(argv[++i]));
-    } else {
-      std::cerr
-          << "usage: workspan_bench_cli [--quick] [--out DIR] [--repeats N] [--workspan PATH]\n";
-      return 2;
-    }
-  }
+  if (!workspan::bench::Args("workspan_bench_cli")
+           .flag("--quick", quick)
+           .option("--out", "DIR", out)
+           .option("--repeats", "N",
+                   [&](const std::string& v) { repeats = std::max(1, std::atoi(v.c_str())); })
+           // another build of the command line, e.g. an older one
+           .option("--workspan", "PATH", workspan_executable)
+           .parse(argc, argv))
+    return 2;
   const Eigen::Index n_fit = quick ? 200 : 2000;
   const Eigen::Index n_map = quick ? 100 : 1000;
   const Eigen::Index m = quick ? 10000 : 1000000;

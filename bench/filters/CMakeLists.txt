@@ -5,12 +5,10 @@ if(NOT TARGET workspan_preprocess OR NOT TARGET workspan_demo OR NOT TARGET work
   return()
 endif()
 add_executable(workspan_bench_filters bench_filters.cpp)
-target_link_libraries(workspan_bench_filters PRIVATE ${WORKSPAN_LIBRARIES}
+target_link_libraries(workspan_bench_filters PRIVATE ${WORKSPAN_LIBRARIES} workspan_bench_support
                       nlohmann_json::nlohmann_json workspan_warnings)
 target_compile_definitions(workspan_bench_filters PRIVATE
-  WORKSPAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  WORKSPAN_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}"
-  WORKSPAN_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
+  WORKSPAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(workspan_bench_filters PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 

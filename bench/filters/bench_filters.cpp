@@ -8,22 +8,24 @@
 // /usr/bin/python3) on the same cloud in the same run. Writes filters.csv and filters.md
 // (machine, compiler, build type) into DIR. --quick: one 5,000-sample cloud, one repeat.
 // --defaults: instead, the sweep that chose the filters' defaults (filter_defaults.csv/.md).
-#include <sys/utsname.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <sstream>
-#include <thread>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
+#include "bench_support/args.h"
+#include "bench_support/machine.h"
+#include "bench_support/peer.h"
 #include "bench_support/report.h"
+#include "bench_support/timing.h"
 #include "common/output.h"
 #include "demo/simulate.h"
 #include "io/points.h"
@@ -35,21 +37,11 @@ using namespace workspan;
 namespace {
 
 using bench::fixed;
-using bench::machine;
-using bench::run_command;
 
 /// Median wall time of `repeat` runs of f, seconds; `kept` gets the last run's kept count.
 template <typename F>
 double timed(int repeat, F&& f, Eigen::Index& kept) {
-  std::vector<double> s;
-  for (int r = 0; r < repeat; ++r) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const FilterResult result = f();
-    s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    kept = result.report.kept_count;
-  }
-  std::sort(s.begin(), s.end());
-  return s[s.size() / 2];
+  return bench::time_median([&] { kept = f().report.kept_count; }, repeat);
 }
 
 struct Row {
@@ -144,28 +136,19 @@ int sweep_defaults(const fs::path& out_dir, bool quick) {
 int main(int argc, char** argv) {
   bool quick = false, peers = true, defaults = false;
   fs::path out_dir = "results/bench";
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--quick") {
-      quick = true;
-    } else if (a == "--defaults") {
-      defaults = true;
-    } else if (a == "--no-peers") {
-      peers = false;
-    } else if (a == "--out" && i + 1 < argc) {
-      out_dir = argv[++i];
-    } else {
-      std::cerr
-          << "usage: workspan_bench_filters [--quick] [--out DIR] [--no-peers] [--defaults]\n";
-      return 2;
-    }
-  }
+  if (!bench::Args("workspan_bench_filters")
+           .flag("--quick", quick)
+           .option("--out", "DIR", out_dir)
+           .flag("--no-peers", [&] { peers = false; })
+           .flag("--defaults", defaults)
+           .parse(argc, argv))
+    return 2;
   try {
     fs::create_directories(out_dir);
     if (defaults) return sweep_defaults(out_dir, quick);
     const std::string peer_script =
         std::string(WORKSPAN_SOURCE_DIR) + "/bench/peers/open3d_filters.py";
-    const bool have_peer = peers && fs::exists("/usr/bin/python3") && fs::exists(peer_script);
+    const bool have_peer = peers && fs::exists(bench::kPython) && fs::exists(peer_script);
     const fs::path scratch =
         fs::temp_directory_path() / ("workspan-bench-filters-" + std::to_string(::getpid()));
     fs::create_directories(scratch);
@@ -239,14 +222,22 @@ int main(int argc, char** argv) {
         PointSet ps;
         ps.positions = P;
         write_point_file(xyz, ps);
-        std::string command = "/usr/bin/python3 '" + peer_script + "' --in '" + xyz.string() + "'";
+        std::vector<std::string> command = {bench::kPython, peer_script, "--in", xyz.string()};
         for (const StatisticalOptions& so_ : sors)
-          command += " --sor " + std::to_string(so_.k) + "," + fixed(so_.std_ratio, 6);
-        command += " --ror-radius " + fixed(ror.radius, 9) + " --ror-min " +
-                   std::to_string(ror.min_neighbours) + " --voxel " + fixed(voxel.leaf, 9) +
-                   " --repeat " + std::to_string(c.repeat) + " 2>&1";
-        const std::string text = run_command(command);
+          command.insert(command.end(),
+                         {"--sor", std::to_string(so_.k) + "," + fixed(so_.std_ratio, 6)});
+        command.insert(command.end(), {"--ror-radius", fixed(ror.radius, 9), "--ror-min",
+                                       std::to_string(ror.min_neighbours), "--voxel",
+                                       fixed(voxel.leaf, 9), "--repeat", std::to_string(c.repeat)});
+        bench::PeerOptions po;
+        po.stderr_to = bench::PeerOptions::Stderr::Merge;
+        po.timeout = 1800.0;
+        const bench::PeerResult peer = bench::run_peer(command, po);
+        // What the note quotes: the peer's own words, or the runner's when it said nothing.
+        const std::string text = peer.out.empty() ? peer.error : peer.out;
+        if (!peer.ok()) std::cerr << "  Open3D peer: " << peer.error << "\n";
         try {
+          if (!peer.ok()) throw std::runtime_error(peer.error);
           const auto j = nlohmann::json::parse(text.substr(text.find('{')));
           for (std::size_t q = 0; q < block.size(); ++q) {
             block[q].open3d = j["statistical"][q]["seconds"];
@@ -274,8 +265,8 @@ int main(int argc, char** argv) {
     csv << "cloud,samples,filter,parameters,workspan_s,pcl_s,open3d_s,open3d_over_workspan,"
            "pcl_over_workspan,kept_workspan,kept_pcl,kept_open3d,target,note\n";
     md << "# Filters: workspan (fast) beside PCL and Open3D\n\n"
-       << "Machine: " << machine() << ". Compiler: " << WORKSPAN_COMPILER << ", build type "
-       << WORKSPAN_BUILD_TYPE << ". Clouds: `workspan simulate --scenario container --seed 1 "
+       << "Machine: " << bench::machine() << ". Compiler: " << bench::compiler() << ", build type "
+       << bench::build_type() << ". Clouds: `workspan simulate --scenario container --seed 1 "
        << "--outliers 0.01` at 1 kHz; median of the repeats; times in seconds; each filter run "
        << "alone on the whole cloud with workspan's defaults"
        << (have_peer ? "" : " (Open3D not available in this run)") << ". Target: workspan no "

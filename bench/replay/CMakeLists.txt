@@ -5,14 +5,11 @@ if(NOT TARGET workspan)
   return()
 endif()
 add_executable(workspan_bench_replay main.cpp)
-target_link_libraries(workspan_bench_replay PRIVATE workspan_warnings)
-# lib/ for common/format.h (header-only): the benchmark runs the program, it links no library.
-target_include_directories(workspan_bench_replay PRIVATE ${PROJECT_SOURCE_DIR}/bench
-                                                        ${PROJECT_SOURCE_DIR}/lib)
+# The benchmark runs the program, it links no workspan library (workspan_bench_support links
+# none either).
+target_link_libraries(workspan_bench_replay PRIVATE workspan_bench_support workspan_warnings)
 target_compile_definitions(workspan_bench_replay PRIVATE
-  WORKSPAN_EXECUTABLE="$<TARGET_FILE:workspan>"
-  WORKSPAN_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}"
-  WORKSPAN_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
+  WORKSPAN_EXECUTABLE="$<TARGET_FILE:workspan>")
 add_dependencies(workspan_bench_replay workspan)
 set_target_properties(workspan_bench_replay PROPERTIES RUNTIME_OUTPUT_DIRECTORY
                                                        ${PROJECT_BINARY_DIR}/bin)

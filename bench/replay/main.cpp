@@ -5,59 +5,40 @@
 // whole process of the workspan beside this program. Parses the replay's report and writes
 // replay.csv and replay.md: per-tick compute and wake-up percentiles, deadline misses and heap
 // allocations in the loop, against the row's targets.
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
-#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <string>
 #include <vector>
 
+#include "bench_support/args.h"
+#include "bench_support/machine.h"
+#include "bench_support/peer.h"
 #include "bench_support/report.h"
 
 namespace {
 
 namespace fs = std::filesystem;
-using workspan::format_fixed;
 using workspan::format_g;
 
-std::string quote(const std::string& s) {
-  return "'" + s + "'";
-}
-
-// Runs `args` with the workspan beside this program; its standard output, or exits.
-std::string run_workspan(const std::string& args) {
-  const std::string command = quote(WORKSPAN_EXECUTABLE) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) {
-    std::cerr << "workspan_bench_replay: cannot run " << command << "\n";
+// Runs the workspan beside this program with `args` (at most `timeout` seconds); its standard
+// output and error, or exits.
+std::string run_workspan(const std::vector<std::string>& args, double timeout = 600.0) {
+  std::vector<std::string> argv = {WORKSPAN_EXECUTABLE};
+  argv.insert(argv.end(), args.begin(), args.end());
+  workspan::bench::PeerOptions o;
+  o.stderr_to = workspan::bench::PeerOptions::Stderr::Merge;
+  o.timeout = timeout;
+  const workspan::bench::PeerResult r = workspan::bench::run_peer(argv, o);
+  if (!r.ok()) {
+    std::cerr << "workspan_bench_replay: " << r.error << "\n" << r.out;
     std::exit(1);
   }
-  std::string out;
-  char buf[4096];
-  while (std::fgets(buf, sizeof buf, pipe) != nullptr) out += buf;
-  if (pclose(pipe) != 0) {
-    std::cerr << "workspan_bench_replay: failed: " << command << "\n" << out;
-    std::exit(1);
-  }
-  return out;
-}
-
-std::string load_average() {
-  double l[3] = {0, 0, 0};
-  if (getloadavg(l, 3) != 3) return "unknown";
-  return format_fixed(l[0], 2) + " " + format_fixed(l[1], 2) + " " + format_fixed(l[2], 2);
-}
-
-std::string now_utc() {
-  const std::time_t t = std::time(nullptr);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M UTC", std::gmtime(&t));
-  return buf;
+  return r.out;
 }
 
 // The line of `text` that starts (after blanks) with `prefix`, or "".
@@ -77,21 +58,14 @@ std::string line_of(const std::string& text, const std::string& prefix) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string out = "results/bench";
+  fs::path out = "results/bench";
   double seconds = 600.0;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--quick") {
-      seconds = 2.0;
-    } else if (a == "--out" && i + 1 < argc) {
-      out = argv[++i];
-    } else if (a == "--seconds" && i + 1 < argc) {
-      seconds = std::atof(argv[++i]);
-    } else {
-      std::cerr << "usage: workspan_bench_replay [--quick] [--seconds S] [--out DIR]\n";
-      return 2;
-    }
-  }
+  if (!workspan::bench::Args("workspan_bench_replay")
+           .flag("--quick", [&] { seconds = 2.0; })
+           .option("--seconds", "S", [&](const std::string& v) { seconds = std::atof(v.c_str()); })
+           .option("--out", "DIR", out)
+           .parse(argc, argv))
+    return 2;
   if (!(seconds > 0.0 && seconds <= 1e5)) {
     std::cerr << "workspan_bench_replay: --seconds must lie in (0, 1e5]\n";
     return 1;
@@ -106,15 +80,14 @@ int main(int argc, char** argv) {
   const fs::path dir = scratch;
   const std::string master = (dir / "wrist.csv").string(), slave = (dir / "pot.csv").string(),
                     map = (dir / "map.json").string();
-  run_workspan("simulate --scenario wrist --seed 1 -o " + quote(master));
-  run_workspan("simulate --scenario pot --seed 2 -o " + quote(slave));
-  run_workspan("map --master " + quote(master) + " --slave " + quote(slave) + " -o " + quote(map));
-  const std::string load_before = load_average();
+  run_workspan({"simulate", "--scenario", "wrist", "--seed", "1", "-o", master});
+  run_workspan({"simulate", "--scenario", "pot", "--seed", "2", "-o", slave});
+  run_workspan({"map", "--master", master, "--slave", slave, "-o", map});
+  const std::string load_before = workspan::bench::load_average();
   const std::string seconds_text = format_g(seconds, 6);
-  const std::string replay_args =
-      "replay " + quote(map) + " --in " + quote(master) + " --seconds " + seconds_text + " --clamp";
-  const std::string report = run_workspan(replay_args);
-  const std::string load_after = load_average();
+  const std::string report = run_workspan(
+      {"replay", map, "--in", master, "--seconds", seconds_text, "--clamp"}, 2 * seconds + 600.0);
+  const std::string load_after = workspan::bench::load_average();
   fs::remove_all(dir);
 
   double c50 = 0, c99 = 0, c999 = 0, cmax = 0, l50 = 0, l99 = 0, l999 = 0, lmax = 0;
@@ -168,16 +141,16 @@ int main(int argc, char** argv) {
      << " --clamp`: the 1 kHz loop of examples/control_loop.cpp (g, dg/dx and the clamp onto the "
         "slave boundary each tick) over the wrist recording (simulate seed 1, 45 s at 1 kHz, "
         "back and forth), mapped onto the pot (seed 2) with the recommended preset. A deadline "
-        "miss is a set point that came after the next tick was due.\n\n"
-     << "- command: workspan_bench_replay" << (seconds == 2.0 ? " --quick" : "") << "\n"
-     << "- date: " << now_utc() << "\n"
-     << "- machine: " << workspan::bench::machine() << "\n"
-     << "- load average (1, 5, 15 min) before the replay: " << load_before << "; after "
-     << load_after << "\n"
-     << "- compiler: " << WORKSPAN_COMPILER << "\n"
-     << "- build type: " << WORKSPAN_BUILD_TYPE << "\n"
-     << "- scheduling: " << scheduling << "\n\n"
-     << "| measure | unit | value | target | met |\n|---|---|--:|---|---|\n";
+        "miss is a set point that came after the next tick was due.\n\n";
+  workspan::bench::write_header(
+      md, {{"command", std::string("workspan_bench_replay") + (seconds == 2.0 ? " --quick" : "")},
+           {"date", workspan::bench::utc_now()},
+           {"machine", workspan::bench::machine()},
+           {"load average (1, 5, 15 min) before the replay", load_before + "; after " + load_after},
+           {"compiler", workspan::bench::compiler()},
+           {"build type", workspan::bench::build_type()},
+           {"scheduling", scheduling}});
+  md << "\n| measure | unit | value | target | met |\n|---|---|--:|---|---|\n";
   for (const Row& r : rows)
     md << "| " << r.measure << " | " << r.unit << " | " << r.value << " | " << r.target << " | "
        << (r.judged ? (r.met ? "yes" : "missed") : "") << " |\n";
