@@ -19,14 +19,11 @@
 
 #include <Eigen/Core>
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <ctime>
 #include <filesystem>
 #include <fstream>
-#include <functional>
 #include <iostream>
 #include <limits>
 #include <map>
@@ -35,9 +32,13 @@
 #include <random>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <vector>
 
+#include "bench_support/args.h"
+#include "bench_support/machine.h"
+#include "bench_support/peer.h"
+#include "bench_support/runtime.h"
+#include "bench_support/timing.h"
 #include "common/error.h"
 #include "common/format.h"
 #include "common/output.h"
@@ -48,7 +49,11 @@
 #include "tps/spline.h"
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
+namespace bench = workspan::bench;
+using bench::Clock;
+using bench::percentile;
+using bench::seconds_between;
+using bench::time_median;
 using workspan::FitOptions;
 using workspan::format_g;
 using workspan::Kernel;
@@ -131,29 +136,6 @@ double agreement(const Eigen::MatrixXd& ours, const Eigen::MatrixXd& peer) {
   return (ours - peer).cwiseAbs().maxCoeff() / peer.cwiseAbs().maxCoeff();
 }
 
-// Median wall time of f over at least `min_repeats` runs and until ~`budget` seconds passed.
-double time_median(const std::function<void()>& f, int min_repeats, double budget,
-                   int max_repeats = 25) {
-  std::vector<double> t;
-  double total = 0.0;
-  while (static_cast<int>(t.size()) < max_repeats &&
-         (static_cast<int>(t.size()) < min_repeats || total < budget)) {
-    const auto t0 = Clock::now();
-    f();
-    t.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
-    total += t.back();
-  }
-  std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
-}
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return kNaN;
-  std::sort(v.begin(), v.end());
-  const auto k = static_cast<std::size_t>(std::ceil(p / 100.0 * static_cast<double>(v.size()))) - 1;
-  return v[std::min(k, v.size() - 1)];
-}
-
 std::string fmt(double v, int digits = 3) {
   return std::isfinite(v) ? format_g(v, digits) : "";
 }
@@ -231,12 +213,11 @@ void write_csv(const fs::path& path, const std::vector<Row>& rows) {
   if (!f) throw workspan::InputError("cannot write " + path.string());
 }
 
-void write_md(const fs::path& path, const std::vector<Row>& rows,
-              const std::vector<std::pair<std::string, std::string>>& header,
+void write_md(const fs::path& path, const std::vector<Row>& rows, const bench::Header& header,
               const std::vector<std::string>& notes) {
   std::ofstream f(path);
   f << "# Spline benchmark\n\n";
-  for (const auto& [k, v] : header) f << "- " << k << ": " << v << "\n";
+  bench::write_header(f, header);
   f << "\n| group | case | n | m | unit | workspan | scipy | scipy/ws | scipy diff | vtk | vtk/ws "
        "| vtk diff | target | met | note |\n";
   f << "|---|---|--:|--:|---|--:|--:|--:|--:|--:|--:|--:|---|---|---|\n";
@@ -252,35 +233,6 @@ void write_md(const fs::path& path, const std::vector<Row>& rows,
   if (!f) throw workspan::InputError("cannot write " + path.string());
 }
 
-// ---------------------------------------------------------------------------------------
-// Machine description.
-
-std::string cpu_model() {
-  std::ifstream f("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(f, line)) {
-    if (line.rfind("model name", 0) == 0) {
-      const auto c = line.find(':');
-      return c == std::string::npos ? line : line.substr(c + 2);
-    }
-  }
-  return "unknown";
-}
-
-std::string load_average() {
-  std::ifstream f("/proc/loadavg");
-  std::string a, b, c;
-  f >> a >> b >> c;
-  return a + " " + b + " " + c;
-}
-
-std::string utc_now() {
-  const std::time_t t = std::time(nullptr);
-  char buf[64];
-  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M UTC", std::gmtime(&t));
-  return buf;
-}
-
 double peak_rss_bytes() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
@@ -288,7 +240,8 @@ double peak_rss_bytes() {
 }
 
 // ---------------------------------------------------------------------------------------
-// The sparse Wendland fit in a child process, so its peak RSS is its own.
+// The sparse Wendland fit in a child process (this program with --child-wendland N), so its
+// peak RSS is its own.
 
 struct SparseRun {
   double seconds = kNaN;
@@ -307,7 +260,7 @@ int child_wendland(long n) {
   try {
     const auto t0 = Clock::now();
     const ThinPlateSpline g = workspan::fit_wendland_sparse(S, T, o);
-    const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    const double seconds = seconds_between(t0, Clock::now());
     const workspan::SparseSplineEvaluator fast(g);
     const double res = (fast.evaluate(S) - T).cwiseAbs().maxCoeff() / T.cwiseAbs().maxCoeff();
     std::printf("%.17g %.17g %.17g\n", seconds, peak_rss_bytes(), res);
@@ -318,21 +271,19 @@ int child_wendland(long n) {
   }
 }
 
-SparseRun run_child_wendland(long n, const fs::path& tmp) {
+SparseRun run_child_wendland(long n) {
   SparseRun r;
-  const fs::path self = fs::read_symlink("/proc/self/exe");
-  const fs::path out = tmp / ("child-" + std::to_string(n) + ".txt");
-  const std::string cmd = "'" + self.string() + "' --child-wendland " + std::to_string(n) + " > '" +
-                          out.string() + "' 2>&1";
-  const int rc = std::system(cmd.c_str());
-  std::ifstream f(out);
-  std::string first;
-  std::getline(f, first);
+  bench::PeerOptions o;
+  o.stderr_to = bench::PeerOptions::Stderr::Merge;
+  o.timeout = 1800.0;
+  const bench::PeerResult child = bench::run_peer(
+      {fs::read_symlink("/proc/self/exe").string(), "--child-wendland", std::to_string(n)}, o);
+  const std::string first = child.out.substr(0, child.out.find('\n'));
   std::istringstream s(first);
-  if (rc == 0 && (s >> r.seconds >> r.rss_bytes >> r.max_rel_residual)) {
+  if (child.ok() && (s >> r.seconds >> r.rss_bytes >> r.max_rel_residual)) {
     r.ok = true;
   } else {
-    r.error = first.empty() ? "child exited with " + std::to_string(rc) : first;
+    r.error = first.empty() ? child.error : first;
   }
   return r;
 }
@@ -362,16 +313,19 @@ struct ScipyPeer {
     job["tasks"] = tasks;
     const fs::path job_path = dir / "scipy-job.json", result_path = dir / "scipy-result.json";
     std::ofstream(job_path) << job.dump();
-    const std::string cmd = std::string("/usr/bin/python3 '") + WORKSPAN_SCIPY_PEER + "' '" +
-                            job_path.string() + "' '" + result_path.string() + "'";
-    if (std::system(cmd.c_str()) != 0) {
+    bench::PeerOptions o;
+    o.timeout = 7200.0;
+    const bench::PeerResult r = bench::run_peer(
+        {bench::kPython, WORKSPAN_SCIPY_PEER, job_path.string(), result_path.string()}, o);
+    std::cerr << r.out;  // it writes its results to result_path; anything else it says, here
+    if (!r.ok()) {
       available = false;
-      note = "scipy peer failed (" + cmd + "); its columns are empty";
+      note = "scipy peer failed (" + r.error + "); its columns are empty";
       return;
     }
     std::ifstream f(result_path);
     info = nlohmann::json::parse(f);
-    for (const auto& r : info["results"]) results[r["id"].get<std::string>()] = r;
+    for (const auto& res : info["results"]) results[res["id"].get<std::string>()] = res;
   }
   std::optional<nlohmann::json> result(const std::string& id) const {
     const auto it = results.find(id);
@@ -384,75 +338,105 @@ const char* scipy_kernel(Kernel k) {
   return k == Kernel::Biharmonic ? "linear" : "thin_plate_spline";
 }
 
+std::string solver_name(Solver s) {
+  return s == Solver::NullSpace ? "null-space" : "LU";
+}
+
+// ---------------------------------------------------------------------------------------
+// The run: its sizes, what every group shares, one function per group.
+
 struct Config {
   bool quick = false;
   fs::path out = "results/bench";
 };
 
-std::string solver_name(Solver s) {
-  return s == Solver::NullSpace ? "null-space" : "LU";
+// Sizes. VTK solves its landmark system with a slow general routine (~26 s at n = 1000 on
+// this machine), so its fit is capped; scipy's rows are capped by total work so the run
+// stays within minutes. Caps limit sizes only: every peer runs with its defaults.
+struct Sizes {
+  bool quick;
+  std::vector<long> fit;
+  long lu_max, vtk_fit_max;
+  std::vector<long> sparse;
+  std::vector<long> eval_n;
+  long eval_m_max_pairs;  // ours: up to m = 10^7 at n = 100
+  double scipy_max_pairs, vtk_max_pairs;
+  std::vector<long> latency_n;
+  long latency_calls, scipy_latency_calls;
+  Eigen::Index agree_m;
+
+  explicit Sizes(bool q)
+      : quick(q),
+        fit(q ? std::vector<long>{10, 50} : std::vector<long>{10, 100, 1000, 2000, 4000, 8000}),
+        lu_max(q ? 50 : 4000),
+        vtk_fit_max(q ? 50 : 500),
+        sparse(q ? std::vector<long>{500} : std::vector<long>{1000, 10000, 30000, 100000}),
+        eval_n(q ? std::vector<long>{20} : std::vector<long>{100, 1000}),
+        eval_m_max_pairs(q ? 20000 : 1000000000),
+        scipy_max_pairs(q ? 2e4 : 1e8),
+        vtk_max_pairs(q ? 2e4 : 2e7),
+        latency_n(q ? std::vector<long>{20} : std::vector<long>{100, 1000}),
+        latency_calls(q ? 2000 : 200000),
+        scipy_latency_calls(q ? 50 : 3000),
+        agree_m(q ? 50 : 1000) {}
+
+  bool scipy_measures(long n, long m) const {
+    return static_cast<double>(n) * static_cast<double>(m) <= scipy_max_pairs;
+  }
+};
+
+struct EvalCase {
+  Kernel kernel;
+  long n, m;
+};
+
+std::string eval_key(Kernel k, long n, long m) {
+  return std::string(workspan::kernel_name(k)) + "-" + std::to_string(n) + "-" + std::to_string(m);
 }
 
-int run(const Config& cfg) {
-  workspan::simd::select_target_from_environment();
-  const bool quick = cfg.quick;
-  const unsigned threads = static_cast<unsigned>(workspan::thread_count());
-  if (!fs::is_directory(cfg.out)) fs::create_directories(cfg.out);
-  workspan::OutputTransaction tx;
-  const fs::path csv_path = tx.stage(cfg.out / "spline.csv");
-  const fs::path md_path = tx.stage(cfg.out / "spline.md");
-  const fs::path tmp =
-      fs::temp_directory_path() / ("workspan-bench-spline-" + std::to_string(::getpid()));
-  fs::create_directories(tmp);
-  struct Cleanup {
-    fs::path p;
-    ~Cleanup() {
-      std::error_code ec;
-      fs::remove_all(p, ec);
-    }
-  } cleanup{tmp};
+// A scratch folder removed with everything in it when the run ends.
+struct ScratchDir {
+  fs::path path;
+  ScratchDir()
+      : path(fs::temp_directory_path() / ("workspan-bench-spline-" + std::to_string(::getpid()))) {
+    fs::create_directories(path);
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+};
 
-  std::vector<std::string> notes;
-  const std::string load_before = load_average();
+using LandmarkSet = std::pair<Eigen::MatrixX3d, Eigen::MatrixX3d>;
 
-  // Sizes. VTK solves its landmark system with a slow general routine (~26 s at n = 1000 on
-  // this machine), so its fit is capped; scipy's rows are capped by total work so the run
-  // stays within minutes. Caps limit sizes only: every peer runs with its defaults.
-  const std::vector<long> fit_sizes =
-      quick ? std::vector<long>{10, 50} : std::vector<long>{10, 100, 1000, 2000, 4000, 8000};
-  const long lu_max = quick ? 50 : 4000;
-  const long vtk_fit_max = quick ? 50 : 500;
-  const std::vector<long> sparse_sizes =
-      quick ? std::vector<long>{500} : std::vector<long>{1000, 10000, 30000, 100000};
-  const std::vector<long> eval_n = quick ? std::vector<long>{20} : std::vector<long>{100, 1000};
-  const long eval_m_max_pairs = quick ? 20000 : 1000000000;  // ours: up to m = 10^7 at n = 100
-  const double scipy_max_pairs = quick ? 2e4 : 1e8;
-  const double vtk_max_pairs = quick ? 2e4 : 2e7;
-  const std::vector<long> latency_n = quick ? std::vector<long>{20} : std::vector<long>{100, 1000};
-  const long latency_calls = quick ? 2000 : 200000;
-  const long scipy_latency_calls = quick ? 50 : 3000;
-  const Eigen::Index agree_m = quick ? 50 : 1000;
-  notes.push_back("VTK fits capped at n <= " + std::to_string(vtk_fit_max) +
-                  " (vtkThinPlateSplineTransform takes ~26 s at n = 1000 here); VTK evaluation "
-                  "rows capped at " +
-                  fmt(vtk_max_pairs) + " point-landmark pairs, scipy rows at " +
-                  fmt(scipy_max_pairs) + "; LU fits up to n = " + std::to_string(lu_max) + ".");
-
-  // scipy present? (The quick run must not fail on a machine without it.)
+// What the groups share: sizes, landmarks and queries (also written for scipy), the scipy
+// peer's results, and the table being written.
+struct Bench {
+  Sizes size;
+  unsigned threads;
+  ScratchDir scratch;
+  const fs::path& tmp = scratch.path;
   ScipyPeer scipy;
-  scipy.dir = tmp;
-  scipy.available = std::system("/usr/bin/python3 -c 'import scipy' > /dev/null 2>&1") == 0;
-  if (!scipy.available) {
-    scipy.note =
-        "scipy peer skipped: /usr/bin/python3 cannot import scipy (apt install python3-scipy)";
-    notes.push_back(scipy.note);
+  std::map<long, LandmarkSet> sets;
+  Eigen::MatrixX3d Qa;  // agreement queries (fits)
+  Eigen::MatrixX3d Ql;  // latency and Jacobian queries
+  std::vector<EvalCase> eval_cases;
+  std::map<long, Eigen::MatrixX3d> eval_queries;     // m -> m query points
+  std::map<std::string, std::string> scipy_fit_id;   // "kernel/n" -> task id
+  std::map<std::string, std::string> scipy_eval_id;  // eval_key -> task id
+  std::map<long, std::string> scipy_latency_id;      // n -> task id
+  std::vector<Row> rows;
+  std::vector<std::string> notes;
+
+  explicit Bench(bool quick)
+      : size(quick), threads(static_cast<unsigned>(workspan::thread_count())) {
+    scipy.dir = tmp;
   }
 
-  // ---- Data and scipy tasks.
-  const Eigen::MatrixX3d Qa = query_points(agree_m, 99);  // agreement queries
-  write_f64(tmp / "qa.f64", Qa);
-  std::map<long, std::pair<Eigen::MatrixX3d, Eigen::MatrixX3d>> sets;
-  const auto landmarks = [&](long n) -> const std::pair<Eigen::MatrixX3d, Eigen::MatrixX3d>& {
+  // The n landmark pairs, written as s<n>.f64 and t<n>.f64 for scipy on first use.
+  const LandmarkSet& landmarks(long n) {
     auto it = sets.find(n);
     if (it == sets.end()) {
       Eigen::MatrixX3d S = boundary_landmarks(n, 7);
@@ -462,445 +446,559 @@ int run(const Config& cfg) {
       it = sets.emplace(n, std::make_pair(std::move(S), std::move(T))).first;
     }
     return it->second;
-  };
-  const auto base_task = [&](long n, Kernel k) {
+  }
+
+  // A scipy task on the n landmark pairs with kernel k.
+  nlohmann::json scipy_task(long n, Kernel k) {
     landmarks(n);
     nlohmann::json t;
     t["source"] = (tmp / ("s" + std::to_string(n) + ".f64")).string();
     t["target"] = (tmp / ("t" + std::to_string(n) + ".f64")).string();
     t["kernel"] = scipy_kernel(k);
     return t;
-  };
-  std::map<std::string, std::string> scipy_fit_id;  // "kernel/n" -> task id
+  }
+
+  void add(const Row& r) {
+    std::cerr << "  " << r.group << " " << r.name << " n=" << r.n << " m=" << r.m << ": "
+              << fmt(r.ours) << " " << r.unit << "\n";
+    rows.push_back(r);
+  }
+};
+
+// ---- The scipy peer's tasks, planned before any timing and run in one process.
+
+void check_scipy(Bench& b) {
+  // The quick run must not fail on a machine without scipy.
+  b.scipy.available = bench::python_can_import("scipy");
+  if (!b.scipy.available) {
+    b.scipy.note =
+        "scipy peer skipped: /usr/bin/python3 cannot import scipy (apt install python3-scipy)";
+    b.notes.push_back(b.scipy.note);
+  }
+}
+
+void plan_scipy_fits(Bench& b) {
+  b.Qa = query_points(b.size.agree_m, 99);
+  write_f64(b.tmp / "qa.f64", b.Qa);
   for (Kernel k : {Kernel::Paper, Kernel::Biharmonic}) {
-    for (long n : fit_sizes) {
-      auto t = base_task(n, k);
+    for (long n : b.size.fit) {
+      auto t = b.scipy_task(n, k);
       t["kind"] = "fit";
       t["repeats"] = n <= 1000 ? 5 : (n <= 2000 ? 3 : 1);
-      t["query"] = (tmp / "qa.f64").string();
-      const std::string key = std::string(workspan::kernel_name(k)) + "/" + std::to_string(n);
-      t["out"] = (tmp / ("scipy-fit-" + key.substr(0, key.find('/')) + std::to_string(n) + ".f64"))
-                     .string();
-      scipy_fit_id[key] = scipy.add(t);
+      t["query"] = (b.tmp / "qa.f64").string();
+      const std::string kernel = workspan::kernel_name(k);
+      t["out"] = (b.tmp / ("scipy-fit-" + kernel + std::to_string(n) + ".f64")).string();
+      b.scipy_fit_id[kernel + "/" + std::to_string(n)] = b.scipy.add(t);
     }
   }
-  // Evaluation sizes m = 10^3 .. 10^7 (capped by eval_m_max_pairs for our own rows).
-  // The biharmonic kernel (a square root, no logarithm) at the sizes scipy is measured at.
-  struct EvalCase {
-    Kernel kernel;
-    long n, m;
-  };
-  std::vector<EvalCase> eval_cases;
-  for (long n : eval_n)
-    for (long m = quick ? 100 : 1000; m <= 10000000 && n * m <= eval_m_max_pairs; m *= 10)
-      eval_cases.push_back({Kernel::Paper, n, m});
-  for (long n : eval_n)
-    for (long m = quick ? 100 : 100000; m <= 1000000 && n * m <= eval_m_max_pairs; m *= 10)
-      if (static_cast<double>(n) * static_cast<double>(m) <= scipy_max_pairs)
-        eval_cases.push_back({Kernel::Biharmonic, n, m});
-  const auto eval_key = [](Kernel k, long n, long m) {
-    return std::string(workspan::kernel_name(k)) + "-" + std::to_string(n) + "-" +
-           std::to_string(m);
-  };
-  std::map<std::string, std::string> scipy_eval_id;
-  std::map<long, Eigen::MatrixX3d> eval_queries;  // m -> m query points
-  for (const auto& [kernel, n, m] : eval_cases) {
-    if (!eval_queries.count(m)) eval_queries[m] = query_points(m, 5);
-    if (static_cast<double>(n) * static_cast<double>(m) > scipy_max_pairs) continue;
-    const fs::path qp = tmp / ("q" + std::to_string(m) + ".f64");
-    if (!fs::exists(qp)) write_f64(qp, eval_queries[m]);
-    auto t = base_task(n, kernel);
+}
+
+// Evaluation sizes m = 10^3 .. 10^7 (capped by eval_m_max_pairs for our own rows); the
+// biharmonic kernel (a square root, no logarithm) at the sizes scipy is measured at.
+void plan_eval_cases(Bench& b) {
+  const Sizes& z = b.size;
+  for (long n : z.eval_n)
+    for (long m = z.quick ? 100 : 1000; m <= 10000000 && n * m <= z.eval_m_max_pairs; m *= 10)
+      b.eval_cases.push_back({Kernel::Paper, n, m});
+  for (long n : z.eval_n)
+    for (long m = z.quick ? 100 : 100000; m <= 1000000 && n * m <= z.eval_m_max_pairs; m *= 10)
+      if (z.scipy_measures(n, m)) b.eval_cases.push_back({Kernel::Biharmonic, n, m});
+  for (const auto& [kernel, n, m] : b.eval_cases) {
+    if (!b.eval_queries.count(m)) b.eval_queries[m] = query_points(m, 5);
+    if (!z.scipy_measures(n, m)) continue;
+    const fs::path qp = b.tmp / ("q" + std::to_string(m) + ".f64");
+    if (!fs::exists(qp)) write_f64(qp, b.eval_queries[m]);
+    auto t = b.scipy_task(n, kernel);
     t["kind"] = "eval";
     t["repeats"] = static_cast<double>(n) * static_cast<double>(m) <= 1e7 ? 3 : 1;
     t["query"] = qp.string();
-    t["out"] = (tmp / ("scipy-eval-" + eval_key(kernel, n, m) + ".f64")).string();
-    scipy_eval_id[eval_key(kernel, n, m)] = scipy.add(t);
+    t["out"] = (b.tmp / ("scipy-eval-" + eval_key(kernel, n, m) + ".f64")).string();
+    b.scipy_eval_id[eval_key(kernel, n, m)] = b.scipy.add(t);
   }
-  const Eigen::MatrixX3d Ql = query_points(1000, 17);  // latency and Jacobian queries
-  write_f64(tmp / "ql.f64", Ql);
-  std::map<long, std::string> scipy_latency_id;
-  for (long n : latency_n) {
-    auto t = base_task(n, Kernel::Paper);
+}
+
+void plan_scipy_latency(Bench& b) {
+  b.Ql = query_points(1000, 17);
+  write_f64(b.tmp / "ql.f64", b.Ql);
+  for (long n : b.size.latency_n) {
+    auto t = b.scipy_task(n, Kernel::Paper);
     t["kind"] = "latency";
-    t["calls"] = scipy_latency_calls;
-    t["query"] = (tmp / "ql.f64").string();
-    scipy_latency_id[n] = scipy.add(t);
+    t["calls"] = b.size.scipy_latency_calls;
+    t["query"] = (b.tmp / "ql.f64").string();
+    b.scipy_latency_id[n] = b.scipy.add(t);
   }
-  std::cerr << "workspan_bench_spline: running the scipy peer (" << scipy.tasks.size()
+}
+
+void run_scipy(Bench& b) {
+  std::cerr << "workspan_bench_spline: running the scipy peer (" << b.scipy.tasks.size()
             << " tasks)...\n";
-  scipy.run();
-  if (!scipy.available && !scipy.note.empty() &&
-      std::find(notes.begin(), notes.end(), scipy.note) == notes.end())
-    notes.push_back(scipy.note);
+  b.scipy.run();
+  if (!b.scipy.available && !b.scipy.note.empty() &&
+      std::find(b.notes.begin(), b.notes.end(), b.scipy.note) == b.notes.end())
+    b.notes.push_back(b.scipy.note);
+}
 
-  std::vector<Row> rows;
-  const auto flush_progress = [&](const Row& r) {
-    std::cerr << "  " << r.group << " " << r.name << " n=" << r.n << " m=" << r.m << ": "
-              << fmt(r.ours) << " " << r.unit << "\n";
-  };
+// ---- Fit time against n, each dense kernel and solver.
 
-  // ---- Fit time against n, each dense kernel and solver.
+// One dense fit: workspan's median time, scipy's and VTK's beside it; `ours` stays NaN and
+// the note says why when the fit fails.
+Row dense_fit_row(Bench& b, Kernel k, Solver solver, long n) {
+  const auto& [S, T] = b.landmarks(n);
+  FitOptions o;
+  o.kernel = k;
+  o.solver = solver;
+  o.support = wendland_support(n);
+  Row r;
+  r.group = "fit";
+  r.name = std::string(workspan::kernel_name(k)) + " / dense " + solver_name(solver);
+  r.n = n;
+  r.unit = "ms";
+  std::optional<ThinPlateSpline> g;
+  try {
+    r.ours = 1e3 * time_median([&] { g = workspan::fit_tps(S, T, o); }, n >= 4000 ? 1 : 3,
+                               n >= 2000 ? 0.0 : 0.3);
+  } catch (const std::exception& e) {
+    r.note = std::string("fit failed: ") + e.what();
+    return r;
+  }
+  if (k == Kernel::Wendland) {
+    r.note = "no scipy/VTK Wendland kernel";
+    return r;
+  }
+  const Eigen::MatrixX3d ours = g->evaluate(b.Qa);
+  const std::string kernel = workspan::kernel_name(k);
+  if (const auto res = b.scipy.result(b.scipy_fit_id[kernel + "/" + std::to_string(n)])) {
+    r.scipy = 1e3 * (*res)["fit_s"].get<double>();
+    r.scipy_agree =
+        agreement(ours, read_f64(b.tmp / ("scipy-fit-" + kernel + std::to_string(n) + ".f64")));
+  }
+  if (n <= b.size.vtk_fit_max) {
+    std::optional<VtkSpline> v;
+    r.vtk = 1e3 * time_median([&] { v.emplace(S, T, k); }, 1, n <= 100 ? 0.2 : 0.0, 5);
+    r.vtk_agree = agreement(ours, v->evaluate(b.Qa));
+  }
+  if (k == Kernel::Paper && solver == Solver::NullSpace && n >= 1000 && n <= 4000) {
+    r.target = ">= 3x scipy";  // issue 11
+    r.met = std::isfinite(r.scipy) ? (r.scipy / r.ours >= 3.0 ? "met" : "missed") : "";
+  }
+  return r;
+}
+
+void bench_dense_fits(Bench& b) {
   std::cerr << "workspan_bench_spline: fits...\n";
   for (Kernel k : {Kernel::Paper, Kernel::Biharmonic, Kernel::Wendland}) {
     for (Solver solver : {Solver::NullSpace, Solver::LU}) {
       double previous_ms = 0.0;
-      for (long n : fit_sizes) {
-        if (solver == Solver::LU && n > lu_max) continue;
+      for (long n : b.size.fit) {
+        if (solver == Solver::LU && n > b.size.lu_max) continue;
         // O(n^3): a fit that took over 25 s predicts minutes for the next size.
         if (previous_ms > 25e3) {
-          notes.push_back(std::string(workspan::kernel_name(k)) + " / " + solver_name(solver) +
-                          ": n = " + std::to_string(n) + " skipped, the previous size took " +
-                          fmt(previous_ms / 1e3) + " s");
+          b.notes.push_back(std::string(workspan::kernel_name(k)) + " / " + solver_name(solver) +
+                            ": n = " + std::to_string(n) + " skipped, the previous size took " +
+                            fmt(previous_ms / 1e3) + " s");
           continue;
         }
-        const auto& [S, T] = landmarks(n);
-        FitOptions o;
-        o.kernel = k;
-        o.solver = solver;
-        o.support = wendland_support(n);
-        Row r;
-        r.group = "fit";
-        r.name = std::string(workspan::kernel_name(k)) + " / dense " + solver_name(solver);
-        r.n = n;
-        r.unit = "ms";
-        std::optional<ThinPlateSpline> g;
-        try {
-          r.ours = 1e3 * time_median([&] { g = workspan::fit_tps(S, T, o); }, n >= 4000 ? 1 : 3,
-                                     n >= 2000 ? 0.0 : 0.3);
-        } catch (const std::exception& e) {
-          r.note = std::string("fit failed: ") + e.what();
-          rows.push_back(r);
+        const Row r = dense_fit_row(b, k, solver, n);
+        if (std::isnan(r.ours)) {  // the fit failed: the row says why
+          b.rows.push_back(r);
           continue;
         }
         previous_ms = r.ours;
-        const Eigen::MatrixX3d ours = g->evaluate(Qa);
-        if (k != Kernel::Wendland) {
-          const std::string key = std::string(workspan::kernel_name(k)) + "/" + std::to_string(n);
-          if (const auto res = scipy.result(scipy_fit_id[key])) {
-            r.scipy = 1e3 * (*res)["fit_s"].get<double>();
-            r.scipy_agree = agreement(
-                ours, read_f64(tmp / ("scipy-fit-" + std::string(workspan::kernel_name(k)) +
-                                      std::to_string(n) + ".f64")));
-          }
-          if (n <= vtk_fit_max) {
-            std::optional<VtkSpline> v;
-            r.vtk = 1e3 * time_median([&] { v.emplace(S, T, k); }, 1, n <= 100 ? 0.2 : 0.0, 5);
-            r.vtk_agree = agreement(ours, v->evaluate(Qa));
-          }
-        } else {
-          r.note = "no scipy/VTK Wendland kernel";
-        }
-        if (k == Kernel::Paper && solver == Solver::NullSpace && n >= 1000 && n <= 4000) {
-          r.target = ">= 3x scipy";  // issue 11
-          r.met = std::isfinite(r.scipy) ? (r.scipy / r.ours >= 3.0 ? "met" : "missed") : "";
-        }
-        flush_progress(r);
-        rows.push_back(r);
+        b.add(r);
       }
     }
   }
+}
 
-  // ---- Sparse Wendland fit (CHOLMOD) against n, each in a child process for its peak RSS;
-  // agreement with the dense Wendland fit where that fits in memory.
-  for (long n : sparse_sizes) {
-    Row r;
-    r.group = "fit";
-    r.name = "wendland / sparse CHOLMOD";
-    r.n = n;
-    r.unit = "ms";
-    const SparseRun run = run_child_wendland(n, tmp);
-    if (!run.ok) {
-      r.note = "failed: " + run.error;
-    } else {
-      r.ours = 1e3 * run.seconds;
-      r.note = "support " + fmt(wendland_support(n)) + " m (~40 neighbours); peak RSS " +
-               fmt(run.rss_bytes / 1e9) + " GB; max residual " + fmt(run.max_rel_residual, 2);
-      if (n <= 4000) {
-        const auto& [S, T] = landmarks(n);
-        FitOptions o;
-        o.kernel = Kernel::Wendland;
-        o.support = wendland_support(n);
-        const auto sparse = workspan::fit_wendland_sparse(S, T, o);
-        const auto dense = workspan::fit_tps(S, T, o);
-        r.note += "; vs dense fit " + fmt(agreement(sparse.evaluate(Qa), dense.evaluate(Qa)), 2);
-      }
-      if (n == 100000) {
-        r.target = "< 30 s and < 4 GB";
-        r.met = run.seconds < 30.0 && run.rss_bytes < 4e9 ? "met" : "missed";
-      }
+// ---- Sparse Wendland fit (CHOLMOD) against n, each in a child process for its peak RSS;
+// agreement with the dense Wendland fit where that fits in memory.
+
+Row sparse_fit_row(Bench& b, long n) {
+  Row r;
+  r.group = "fit";
+  r.name = "wendland / sparse CHOLMOD";
+  r.n = n;
+  r.unit = "ms";
+  const SparseRun run = run_child_wendland(n);
+  if (!run.ok) {
+    r.note = "failed: " + run.error;
+  } else {
+    r.ours = 1e3 * run.seconds;
+    r.note = "support " + fmt(wendland_support(n)) + " m (~40 neighbours); peak RSS " +
+             fmt(run.rss_bytes / 1e9) + " GB; max residual " + fmt(run.max_rel_residual, 2);
+    if (n <= 4000) {
+      const auto& [S, T] = b.landmarks(n);
+      FitOptions o;
+      o.kernel = Kernel::Wendland;
+      o.support = wendland_support(n);
+      const auto sparse = workspan::fit_wendland_sparse(S, T, o);
+      const auto dense = workspan::fit_tps(S, T, o);
+      r.note += "; vs dense fit " + fmt(agreement(sparse.evaluate(b.Qa), dense.evaluate(b.Qa)), 2);
     }
-    r.note += r.note.empty() ? "no scipy/VTK Wendland kernel" : "; no scipy/VTK Wendland kernel";
-    flush_progress(r);
-    rows.push_back(r);
+    if (n == 100000) {
+      r.target = "< 30 s and < 4 GB";
+      r.met = run.seconds < 30.0 && run.rss_bytes < 4e9 ? "met" : "missed";
+    }
   }
+  r.note += r.note.empty() ? "no scipy/VTK Wendland kernel" : "; no scipy/VTK Wendland kernel";
+  return r;
+}
 
-  // ---- Evaluation throughput against m and n (paper and biharmonic kernels, all threads).
+void bench_sparse_fits(Bench& b) {
+  for (long n : b.size.sparse) b.add(sparse_fit_row(b, n));
+}
+
+// ---- Evaluation throughput against m and n (paper and biharmonic kernels, all threads).
+
+// Issue 11's targets, on the largest m scipy is measured at for each n.
+void set_eval_target(const Bench& b, const EvalCase& c, double per_core, Row& r) {
+  if (!b.size.scipy_measures(c.n, c.m) || b.size.scipy_measures(c.n, c.m * 10)) return;
+  if (c.kernel == Kernel::Paper) {
+    r.target = "<= 1 ns per pair per core, >= 10x scipy";
+    r.met =
+        per_core <= 1.0 && std::isfinite(r.scipy) && r.scipy / r.ours >= 10.0 ? "met" : "missed";
+  }
+  if (c.kernel == Kernel::Biharmonic) {
+    r.target = "<= 0.6 ns per pair per core";
+    r.met = per_core <= 0.6 ? "met" : "missed";
+  }
+}
+
+// One batch evaluation row; `seconds` gets workspan's median time of the whole batch.
+Row eval_row(Bench& b, const EvalCase& c, double& seconds) {
+  const auto& [kernel, n, m] = c;
+  const auto& [S, T] = b.landmarks(n);
+  FitOptions eo;
+  eo.kernel = kernel;
+  const ThinPlateSpline g = workspan::fit_tps(S, T, eo);
+  const Eigen::MatrixX3d& Q = b.eval_queries[m];
+  Eigen::MatrixX3d out;
+  const double pairs = static_cast<double>(n) * static_cast<double>(m);
+  const double t = time_median([&] { out = g.evaluate(Q); }, pairs >= 1e9 ? 1 : 3, 0.3);
+  seconds = t;
+  Row r;
+  r.group = "eval";
+  r.name = std::string(workspan::kernel_name(kernel)) + " / batch";
+  r.n = n;
+  r.m = m;
+  r.unit = "ns per pair";
+  r.ours = 1e9 * t / pairs;
+  const double per_core = r.ours * b.threads;
+  r.note = "workspan on " + std::to_string(b.threads) + " threads: " + fmt(per_core) +
+           " ns per pair per core, " + fmt(t) + " s";
+  if (const auto id = b.scipy_eval_id.find(eval_key(kernel, n, m)); id != b.scipy_eval_id.end()) {
+    if (const auto res = b.scipy.result(id->second)) {
+      r.scipy = 1e9 * (*res)["eval_s"].get<double>() / pairs;
+      r.scipy_agree =
+          agreement(out, read_f64(b.tmp / ("scipy-eval-" + eval_key(kernel, n, m) + ".f64")));
+    }
+  }
+  set_eval_target(b, c, per_core, r);
+  if (kernel == Kernel::Paper && n <= b.size.vtk_fit_max && pairs <= b.size.vtk_max_pairs) {
+    VtkSpline v(S, T, Kernel::Paper);
+    Eigen::MatrixX3d vo;
+    const double tv = time_median([&] { vo = v.evaluate(Q); }, 1, 0.2, 3);
+    r.vtk = 1e9 * tv / pairs;
+    r.vtk_agree = agreement(out, vo);
+  }
+  return r;
+}
+
+// The paper kernel's n = 100, m = 10^6 row again as the whole batch's time in seconds.
+Row eval_total_row(const Bench& b, const Row& r, double seconds) {
+  const double pairs = static_cast<double>(r.n) * static_cast<double>(r.m);
+  Row total = r;
+  total.unit = "s";
+  total.ours = seconds;
+  total.scipy = std::isfinite(r.scipy) ? r.scipy * pairs * 1e-9 : kNaN;
+  total.vtk = std::isfinite(r.vtk) ? r.vtk * pairs * 1e-9 : kNaN;
+  total.target = "well under 0.2 s on 2 cores";
+  total.met = seconds < 0.2 ? "met" : "missed";
+  total.note = "workspan on " + std::to_string(b.threads) + " threads";
+  return total;
+}
+
+void bench_batch_eval(Bench& b) {
   std::cerr << "workspan_bench_spline: evaluation...\n";
-  for (const auto& [kernel, n, m] : eval_cases) {
-    const auto& [S, T] = landmarks(n);
-    FitOptions eo;
-    eo.kernel = kernel;
-    const ThinPlateSpline g = workspan::fit_tps(S, T, eo);
-    const Eigen::MatrixX3d& Q = eval_queries[m];
-    Eigen::MatrixX3d out;
-    const double pairs = static_cast<double>(n) * static_cast<double>(m);
-    const double t = time_median([&] { out = g.evaluate(Q); }, pairs >= 1e9 ? 1 : 3, 0.3);
-    Row r;
-    r.group = "eval";
-    r.name = std::string(workspan::kernel_name(kernel)) + " / batch";
-    r.n = n;
-    r.m = m;
-    r.unit = "ns per pair";
-    r.ours = 1e9 * t / pairs;
-    const double per_core = r.ours * threads;
-    r.note = "workspan on " + std::to_string(threads) + " threads: " + fmt(per_core) +
-             " ns per pair per core, " + fmt(t) + " s";
-    if (const auto id = scipy_eval_id.find(eval_key(kernel, n, m)); id != scipy_eval_id.end()) {
-      if (const auto res = scipy.result(id->second)) {
-        r.scipy = 1e9 * (*res)["eval_s"].get<double>() / pairs;
-        r.scipy_agree =
-            agreement(out, read_f64(tmp / ("scipy-eval-" + eval_key(kernel, n, m) + ".f64")));
-      }
-    }
-    // Issue 11's targets, on the largest m scipy is measured at for each n.
-    const bool largest_scipy_m =
-        static_cast<double>(n) * static_cast<double>(m) <= scipy_max_pairs &&
-        static_cast<double>(n) * static_cast<double>(m * 10) > scipy_max_pairs;
-    if (largest_scipy_m && kernel == Kernel::Paper) {
-      r.target = "<= 1 ns per pair per core, >= 10x scipy";
-      r.met =
-          per_core <= 1.0 && std::isfinite(r.scipy) && r.scipy / r.ours >= 10.0 ? "met" : "missed";
-    }
-    if (largest_scipy_m && kernel == Kernel::Biharmonic) {
-      r.target = "<= 0.6 ns per pair per core";
-      r.met = per_core <= 0.6 ? "met" : "missed";
-    }
-    if (kernel == Kernel::Paper && n <= vtk_fit_max && pairs <= vtk_max_pairs) {
-      VtkSpline v(S, T, Kernel::Paper);
-      Eigen::MatrixX3d vo;
-      const double tv = time_median([&] { vo = v.evaluate(Q); }, 1, 0.2, 3);
-      r.vtk = 1e9 * tv / pairs;
-      r.vtk_agree = agreement(out, vo);
-    }
-    if (kernel == Kernel::Paper && n == 100 && m == 1000000) {
-      flush_progress(r);
-      rows.push_back(r);
-      Row total = r;
-      total.unit = "s";
-      total.ours = t;
-      total.scipy = std::isfinite(r.scipy) ? r.scipy * pairs * 1e-9 : kNaN;
-      total.vtk = std::isfinite(r.vtk) ? r.vtk * pairs * 1e-9 : kNaN;
-      total.target = "well under 0.2 s on 2 cores";
-      total.met = t < 0.2 ? "met" : "missed";
-      total.note = "workspan on " + std::to_string(threads) + " threads";
-      rows.push_back(total);
-      continue;
-    }
-    flush_progress(r);
-    rows.push_back(r);
+  for (const EvalCase& c : b.eval_cases) {
+    double seconds = 0.0;
+    const Row r = eval_row(b, c, seconds);
+    b.add(r);
+    if (c.kernel == Kernel::Paper && c.n == 100 && c.m == 1000000)
+      b.rows.push_back(eval_total_row(b, r, seconds));
   }
-  // The sparse evaluator of a large Wendland spline (its dense evaluate visits every centre).
-  {
-    const long n = quick ? 500 : 100000;
-    const long m = quick ? 10000 : 1000000;
-    const Eigen::MatrixX3d S = boundary_landmarks(n, 7);
-    const Eigen::MatrixX3d T = warp(S);
-    FitOptions o;
-    o.kernel = Kernel::Wendland;
-    o.support = wendland_support(n);
-    const auto g = workspan::fit_wendland_sparse(S, T, o);
-    const workspan::SparseSplineEvaluator fast(g);
-    const Eigen::MatrixX3d Q = query_points(m, 5);
-    Eigen::MatrixX3d out;
-    const double t = time_median([&] { out = fast.evaluate(Q); }, 3, 0.3);
-    Row r;
-    r.group = "eval";
-    r.name = "wendland / SparseSplineEvaluator";
-    r.n = n;
-    r.m = m;
-    r.unit = "ns per point";
-    r.ours = 1e9 * t / m;
-    const Eigen::Index k = std::min<Eigen::Index>(m, 2000);
-    r.note = "workspan on " + std::to_string(threads) + " threads; vs ThinPlateSpline::evaluate " +
-             fmt(agreement(out.topRows(k), g.evaluate(Q.topRows(k))), 2) +
-             " on 2000 points; no peer";
-    flush_progress(r);
-    rows.push_back(r);
-  }
+}
 
-  // ---- One-point latency (the 1 kHz loop): every call timed on its own.
-  std::cerr << "workspan_bench_spline: latency...\n";
-  double clock_overhead = 0.0;
-  {
-    std::vector<double> t(10000);
-    for (auto& v : t) {
-      const auto t0 = Clock::now();
-      const auto t1 = Clock::now();
-      v = std::chrono::duration<double>(t1 - t0).count();
-    }
-    clock_overhead = percentile(t, 50);
-  }
-  notes.push_back(
-      "latency rows time each call on its own with std::chrono::steady_clock "
-      "(its own overhead, p50 " +
-      fmt(1e9 * clock_overhead) +
-      " ns, is included); scipy times each call with time.perf_counter.");
-  for (long n : latency_n) {
-    const auto& [S, T] = landmarks(n);
-    const ThinPlateSpline g = workspan::fit_tps(S, T, {});
-    std::vector<double> t(static_cast<std::size_t>(latency_calls));
-    Eigen::Vector3d sink = Eigen::Vector3d::Zero();
-    for (long c = 0; c < latency_calls; ++c) {
-      const Eigen::Vector3d x = Ql.row(c % Ql.rows()).transpose();
-      const auto t0 = Clock::now();
-      sink += g(x);
-      t[static_cast<std::size_t>(c)] = std::chrono::duration<double>(Clock::now() - t0).count();
-    }
-    if (!sink.allFinite()) std::cerr << "non-finite spline value\n";
-    std::vector<double> ts, tv;
-    if (const auto id = scipy_latency_id.find(n); id != scipy_latency_id.end())
-      if (const auto res = scipy.result(id->second))
-        ts = (*res)["latency_s"].get<std::vector<double>>();
-    if (n <= vtk_fit_max) {
-      VtkSpline v(S, T, Kernel::Paper);
-      tv.resize(static_cast<std::size_t>(latency_calls));
-      for (long c = 0; c < latency_calls; ++c) {
-        const double in[3] = {Ql(c % Ql.rows(), 0), Ql(c % Ql.rows(), 1), Ql(c % Ql.rows(), 2)};
-        double o[3];
-        const auto t0 = Clock::now();
-        v.t->TransformPoint(in, o);
-        tv[static_cast<std::size_t>(c)] = std::chrono::duration<double>(Clock::now() - t0).count();
-        sink[0] += o[0];
-      }
-    }
-    for (const double p : {50.0, 99.0, 99.9}) {
-      Row r;
-      r.group = "latency";
-      r.name = "paper / one point, p" + fmt(p);
-      r.n = n;
-      r.m = 1;
-      r.unit = "us";
-      r.ours = 1e6 * percentile(t, p);
-      r.scipy = ts.empty() ? kNaN : 1e6 * percentile(ts, p);
-      r.vtk = tv.empty() ? kNaN : 1e6 * percentile(tv, p);
-      r.note = std::to_string(latency_calls) + " calls (scipy " +
-               (ts.empty() ? std::string("-") : std::to_string(ts.size())) + ")";
-      if (n == 100 && p == 99.0) {
-        r.target = "<= 0.3 us";  // issue 11
-        r.met = r.ours <= 0.3 ? "met" : "missed";
-      }
-      flush_progress(r);
-      rows.push_back(r);
-    }
-  }
+// The sparse evaluator of a large Wendland spline (its dense evaluate visits every centre).
+void bench_sparse_eval(Bench& b) {
+  const long n = b.size.quick ? 500 : 100000;
+  const long m = b.size.quick ? 10000 : 1000000;
+  const Eigen::MatrixX3d S = boundary_landmarks(n, 7);
+  const Eigen::MatrixX3d T = warp(S);
+  FitOptions o;
+  o.kernel = Kernel::Wendland;
+  o.support = wendland_support(n);
+  const auto g = workspan::fit_wendland_sparse(S, T, o);
+  const workspan::SparseSplineEvaluator fast(g);
+  const Eigen::MatrixX3d Q = query_points(m, 5);
+  Eigen::MatrixX3d out;
+  const double t = time_median([&] { out = fast.evaluate(Q); }, 3, 0.3);
+  Row r;
+  r.group = "eval";
+  r.name = "wendland / SparseSplineEvaluator";
+  r.n = n;
+  r.m = m;
+  r.unit = "ns per point";
+  r.ours = 1e9 * t / m;
+  const Eigen::Index k = std::min<Eigen::Index>(m, 2000);
+  r.note = "workspan on " + std::to_string(b.threads) + " threads; vs ThinPlateSpline::evaluate " +
+           fmt(agreement(out.topRows(k), g.evaluate(Q.topRows(k))), 2) + " on 2000 points; no peer";
+  b.add(r);
+}
 
-  // ---- Jacobian cost: one call, and a batch.
-  std::cerr << "workspan_bench_spline: Jacobians...\n";
-  for (long n : latency_n) {
-    const auto& [S, T] = landmarks(n);
-    const ThinPlateSpline g = workspan::fit_tps(S, T, {});
-    const long calls = quick ? 2000 : 100000;
-    Eigen::Matrix3d sink = Eigen::Matrix3d::Zero();
-    const double t = time_median(
-        [&] {
-          for (long c = 0; c < calls; ++c) sink += g.jacobian(Ql.row(c % Ql.rows()).transpose());
-        },
-        3, 0.2);
+// ---- One-point latency (the 1 kHz loop): every call timed on its own.
+
+// Seconds of each of `calls` one-point calls of g, and of VTK's transform, at the points of Ql
+// in turn.
+std::vector<double> time_calls(const ThinPlateSpline& g, const Eigen::MatrixX3d& Ql, long calls) {
+  std::vector<double> t(static_cast<std::size_t>(calls));
+  Eigen::Vector3d sink = Eigen::Vector3d::Zero();
+  for (long c = 0; c < calls; ++c) {
+    const Eigen::Vector3d x = Ql.row(c % Ql.rows()).transpose();
+    const auto t0 = Clock::now();
+    sink += g(x);
+    t[static_cast<std::size_t>(c)] = seconds_between(t0, Clock::now());
+  }
+  if (!sink.allFinite()) std::cerr << "non-finite spline value\n";
+  return t;
+}
+
+std::vector<double> time_calls(VtkSpline& v, const Eigen::MatrixX3d& Ql, long calls) {
+  std::vector<double> t(static_cast<std::size_t>(calls));
+  double sink = 0.0;
+  for (long c = 0; c < calls; ++c) {
+    const double in[3] = {Ql(c % Ql.rows(), 0), Ql(c % Ql.rows(), 1), Ql(c % Ql.rows(), 2)};
+    double o[3];
+    const auto t0 = Clock::now();
+    v.t->TransformPoint(in, o);
+    t[static_cast<std::size_t>(c)] = seconds_between(t0, Clock::now());
+    sink += o[0];
+  }
+  if (!std::isfinite(sink)) std::cerr << "non-finite VTK value\n";
+  return t;
+}
+
+void latency_rows(Bench& b, long n) {
+  const auto& [S, T] = b.landmarks(n);
+  const ThinPlateSpline g = workspan::fit_tps(S, T, {});
+  std::vector<double> t = time_calls(g, b.Ql, b.size.latency_calls);
+  std::vector<double> ts, tv;
+  if (const auto id = b.scipy_latency_id.find(n); id != b.scipy_latency_id.end())
+    if (const auto res = b.scipy.result(id->second))
+      ts = (*res)["latency_s"].get<std::vector<double>>();
+  if (n <= b.size.vtk_fit_max) {
+    VtkSpline v(S, T, Kernel::Paper);
+    tv = time_calls(v, b.Ql, b.size.latency_calls);
+  }
+  for (const double p : {50.0, 99.0, 99.9}) {
     Row r;
-    r.group = "jacobian";
-    r.name = "paper / one point";
+    r.group = "latency";
+    r.name = "paper / one point, p" + fmt(p);
     r.n = n;
     r.m = 1;
-    r.unit = "us per call";
-    r.ours = 1e6 * t / calls;
-    r.note = "scipy has no Jacobian";
-    if (n <= vtk_fit_max) {
-      VtkSpline v(S, T, Kernel::Paper);
-      Eigen::MatrixXd ours(Ql.rows(), 9), theirs(Ql.rows(), 9);
-      for (Eigen::Index i = 0; i < Ql.rows(); ++i) {
-        const Eigen::Matrix3d J = g.jacobian(Ql.row(i).transpose());
-        const double in[3] = {Ql(i, 0), Ql(i, 1), Ql(i, 2)};
-        double o[3], d[3][3];
-        v.t->InternalTransformDerivative(in, o, d);
-        for (int a = 0; a < 3; ++a)
-          for (int b = 0; b < 3; ++b) {
-            ours(i, 3 * a + b) = J(a, b);
-            theirs(i, 3 * a + b) = d[a][b];
-          }
-      }
-      r.vtk_agree = agreement(ours, theirs);
-      const double tv = time_median(
-          [&] {
-            for (long c = 0; c < calls; ++c) {
-              const double in[3] = {Ql(c % Ql.rows(), 0), Ql(c % Ql.rows(), 1),
-                                    Ql(c % Ql.rows(), 2)};
-              double o[3], d[3][3];
-              v.t->InternalTransformDerivative(in, o, d);
-              sink(0, 0) += d[0][0];
-            }
-          },
-          1, 0.2, 5);
-      r.vtk = 1e6 * tv / calls;
+    r.unit = "us";
+    r.ours = 1e6 * percentile(t, p);
+    r.scipy = ts.empty() ? kNaN : 1e6 * percentile(ts, p);
+    r.vtk = tv.empty() ? kNaN : 1e6 * percentile(tv, p);
+    r.note = std::to_string(b.size.latency_calls) + " calls (scipy " +
+             (ts.empty() ? std::string("-") : std::to_string(ts.size())) + ")";
+    if (n == 100 && p == 99.0) {
+      r.target = "<= 0.3 us";  // issue 11
+      r.met = r.ours <= 0.3 ? "met" : "missed";
     }
-    if (!sink.allFinite()) std::cerr << "non-finite Jacobian\n";
-    flush_progress(r);
-    rows.push_back(r);
-
-    Row b = r;
-    b.name = "paper / batch of points";
-    b.m = quick ? 1000 : 100000;
-    const Eigen::MatrixX3d Q = query_points(b.m, 3);
-    Eigen::MatrixXd J;
-    b.ours = 1e6 * time_median([&] { J = g.evaluate_jacobians(Q); }, 3, 0.2) / b.m;
-    b.unit = "us per point";
-    b.vtk = kNaN;
-    b.vtk_agree = kNaN;
-    b.note = "workspan on " + std::to_string(threads) + " threads; no peer batch";
-    flush_progress(b);
-    rows.push_back(b);
+    b.add(r);
   }
+}
 
-  // ---- Header and output.
-  std::vector<std::pair<std::string, std::string>> header = {
-      {"command", std::string("workspan_bench_spline") + (quick ? " --quick" : "") + " --out " +
+void bench_latency(Bench& b) {
+  std::cerr << "workspan_bench_spline: latency...\n";
+  b.notes.push_back(
+      "latency rows time each call on its own with std::chrono::steady_clock "
+      "(its own overhead, p50 " +
+      fmt(1e9 * bench::clock_overhead()) +
+      " ns, is included); scipy times each call with time.perf_counter.");
+  for (long n : b.size.latency_n) latency_rows(b, n);
+}
+
+// ---- Jacobian cost: one call, and a batch.
+
+// Largest relative difference between workspan's and VTK's Jacobians at the points of Q.
+double jacobian_agreement(const ThinPlateSpline& g, VtkSpline& v, const Eigen::MatrixX3d& Q) {
+  Eigen::MatrixXd ours(Q.rows(), 9), theirs(Q.rows(), 9);
+  for (Eigen::Index i = 0; i < Q.rows(); ++i) {
+    const Eigen::Matrix3d J = g.jacobian(Q.row(i).transpose());
+    const double in[3] = {Q(i, 0), Q(i, 1), Q(i, 2)};
+    double o[3], d[3][3];
+    v.t->InternalTransformDerivative(in, o, d);
+    for (int a = 0; a < 3; ++a)
+      for (int c = 0; c < 3; ++c) {
+        ours(i, 3 * a + c) = J(a, c);
+        theirs(i, 3 * a + c) = d[a][c];
+      }
+  }
+  return agreement(ours, theirs);
+}
+
+// One call of g.jacobian at a time, against VTK's InternalTransformDerivative.
+Row jacobian_call_row(Bench& b, const ThinPlateSpline& g, long n) {
+  const auto& [S, T] = b.landmarks(n);
+  const Eigen::MatrixX3d& Ql = b.Ql;
+  const long calls = b.size.quick ? 2000 : 100000;
+  Eigen::Matrix3d sink = Eigen::Matrix3d::Zero();
+  const double t = time_median(
+      [&] {
+        for (long c = 0; c < calls; ++c) sink += g.jacobian(Ql.row(c % Ql.rows()).transpose());
+      },
+      3, 0.2);
+  Row r;
+  r.group = "jacobian";
+  r.name = "paper / one point";
+  r.n = n;
+  r.m = 1;
+  r.unit = "us per call";
+  r.ours = 1e6 * t / calls;
+  r.note = "scipy has no Jacobian";
+  if (n <= b.size.vtk_fit_max) {
+    VtkSpline v(S, T, Kernel::Paper);
+    r.vtk_agree = jacobian_agreement(g, v, Ql);
+    const double tv = time_median(
+        [&] {
+          for (long c = 0; c < calls; ++c) {
+            const double in[3] = {Ql(c % Ql.rows(), 0), Ql(c % Ql.rows(), 1), Ql(c % Ql.rows(), 2)};
+            double o[3], d[3][3];
+            v.t->InternalTransformDerivative(in, o, d);
+            sink(0, 0) += d[0][0];
+          }
+        },
+        1, 0.2, 5);
+    r.vtk = 1e6 * tv / calls;
+  }
+  if (!sink.allFinite()) std::cerr << "non-finite Jacobian\n";
+  return r;
+}
+
+// g.evaluate_jacobians on a batch of points (no peer has one).
+Row jacobian_batch_row(const Bench& b, const ThinPlateSpline& g, const Row& one_point) {
+  Row r = one_point;
+  r.name = "paper / batch of points";
+  r.m = b.size.quick ? 1000 : 100000;
+  const Eigen::MatrixX3d Q = query_points(r.m, 3);
+  Eigen::MatrixXd J;
+  r.ours = 1e6 * time_median([&] { J = g.evaluate_jacobians(Q); }, 3, 0.2) / r.m;
+  r.unit = "us per point";
+  r.vtk = kNaN;
+  r.vtk_agree = kNaN;
+  r.note = "workspan on " + std::to_string(b.threads) + " threads; no peer batch";
+  return r;
+}
+
+void jacobian_rows(Bench& b, long n) {
+  const auto& [S, T] = b.landmarks(n);
+  const ThinPlateSpline g = workspan::fit_tps(S, T, {});
+  const Row r = jacobian_call_row(b, g, n);
+  b.add(r);
+  b.add(jacobian_batch_row(b, g, r));
+}
+
+void bench_jacobians(Bench& b) {
+  std::cerr << "workspan_bench_spline: Jacobians...\n";
+  for (long n : b.size.latency_n) jacobian_rows(b, n);
+}
+
+// ---- Header, notes and output.
+
+// scipy's version and BLAS, as the peer reported them.
+bench::Header scipy_header(const ScipyPeer& scipy) {
+  if (!scipy.available || scipy.info.is_null()) return {};
+  const auto& blas = scipy.info["blas"];
+  std::string b =
+      blas.contains("openblas_config") ? blas["openblas_config"].get<std::string>() : "";
+  if (blas.contains("openblas_core")) b += ", core " + blas["openblas_core"].get<std::string>();
+  if (blas.contains("threads")) b += ", " + std::to_string(blas["threads"].get<int>()) + " threads";
+  if (b.empty()) b = blas["libraries"].dump();
+  return {{"scipy", scipy.info["scipy"].get<std::string>() + " (numpy " +
+                        scipy.info["numpy"].get<std::string>() + ")"},
+          {"scipy's BLAS", b}};
+}
+
+bench::Header header(const Bench& b, const Config& cfg, const std::string& load_before) {
+  bench::Header h = {
+      {"command", std::string("workspan_bench_spline") + (cfg.quick ? " --quick" : "") + " --out " +
                       cfg.out.string()},
-      {"date", utc_now()},
-      {"machine", cpu_model() + ", " + std::to_string(threads) + " hardware threads"},
-      {"load average (1, 5, 15 min) at start", load_before + "; at end " + load_average()},
-      {"compiler", WORKSPAN_CXX_COMPILER},
-      {"build type", WORKSPAN_BUILD_TYPE},
+      {"date", bench::utc_now()},
+      {"machine", bench::cpu_model() + ", " + std::to_string(b.threads) + " hardware threads"},
+      {"load average (1, 5, 15 min) at start", load_before + "; at end " + bench::load_average()},
+      {"compiler", bench::compiler()},
+      {"build type", bench::build_type()},
       {"VTK", std::string(VTK_VERSION)},
-      {"workspan's instruction set (chosen at run time; WORKSPAN_SIMD forces a lower one)",
-       workspan::simd::describe()},
-      {"workspan's LAPACK", workspan::lapack_description()},
   };
-  if (scipy.available && !scipy.info.is_null()) {
-    header.emplace_back("scipy", scipy.info["scipy"].get<std::string>() + " (numpy " +
-                                     scipy.info["numpy"].get<std::string>() + ")");
-    const auto& blas = scipy.info["blas"];
-    std::string b =
-        blas.contains("openblas_config") ? blas["openblas_config"].get<std::string>() : "";
-    if (blas.contains("openblas_core")) b += ", core " + blas["openblas_core"].get<std::string>();
-    if (blas.contains("threads"))
-      b += ", " + std::to_string(blas["threads"].get<int>()) + " threads";
-    if (b.empty()) b = blas["libraries"].dump();
-    header.emplace_back("scipy's BLAS", b);
-  }
+  for (auto& lines : {bench::runtime_header(), scipy_header(b.scipy)})
+    h.insert(h.end(), lines.begin(), lines.end());
   const char* coretype = std::getenv("OPENBLAS_CORETYPE");
-  header.emplace_back("OPENBLAS_CORETYPE", coretype ? coretype : "(unset)");
-  notes.push_back(
+  h.emplace_back("OPENBLAS_CORETYPE", coretype ? coretype : "(unset)");
+  return h;
+}
+
+void add_caps_note(Bench& b) {
+  const Sizes& z = b.size;
+  b.notes.push_back("VTK fits capped at n <= " + std::to_string(z.vtk_fit_max) +
+                    " (vtkThinPlateSplineTransform takes ~26 s at n = 1000 here); VTK evaluation "
+                    "rows capped at " +
+                    fmt(z.vtk_max_pairs) + " point-landmark pairs, scipy rows at " +
+                    fmt(z.scipy_max_pairs) + "; LU fits up to n = " + std::to_string(z.lu_max) +
+                    ".");
+}
+
+void add_reading_notes(Bench& b) {
+  b.notes.push_back(
       "ratio columns are peer / workspan (above 1: workspan is faster); diff columns "
       "are max |workspan - peer| / max |peer| over common query points (1000 points "
       "in the landmarks' box for fits, all m points for evaluation).");
-  notes.push_back(
+  b.notes.push_back(
       "landmarks: n points on an ellipsoid (semi-axes 0.19, 0.13, 0.095 m), mapped by "
       "a smooth nonlinear warp; Wendland support set for ~40 neighbours per landmark.");
-  notes.push_back(
+  b.notes.push_back(
       "scipy's thin_plate_spline (r^2 ln r) and VTK's R2LogR give the same interpolant "
       "as the paper kernel r^2 ln r^2; the biharmonic rows use scipy's linear (-r) and "
       "VTK's R.");
-  write_csv(csv_path, rows);
-  write_md(md_path, rows, header, notes);
+}
+
+int run(const Config& cfg) {
+  workspan::simd::select_target_from_environment();
+  if (!fs::is_directory(cfg.out)) fs::create_directories(cfg.out);
+  workspan::OutputTransaction tx;
+  const fs::path csv_path = tx.stage(cfg.out / "spline.csv");
+  const fs::path md_path = tx.stage(cfg.out / "spline.md");
+  Bench b(cfg.quick);
+  const std::string load_before = bench::load_average();
+  add_caps_note(b);
+
+  check_scipy(b);
+  plan_scipy_fits(b);
+  plan_eval_cases(b);
+  plan_scipy_latency(b);
+  run_scipy(b);
+
+  bench_dense_fits(b);
+  bench_sparse_fits(b);
+  bench_batch_eval(b);
+  bench_sparse_eval(b);
+  bench_latency(b);
+  bench_jacobians(b);
+
+  add_reading_notes(b);
+  write_csv(csv_path, b.rows);
+  write_md(md_path, b.rows, header(b, cfg, load_before), b.notes);
   tx.commit();
   std::cerr << "workspan_bench_spline: wrote " << (cfg.out / "spline.csv").string() << " and "
             << (cfg.out / "spline.md").string() << "\n";
@@ -911,19 +1009,14 @@ int run(const Config& cfg) {
 
 int main(int argc, char** argv) {
   Config cfg;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--quick") {
-      cfg.quick = true;
-    } else if (a == "--out" && i + 1 < argc) {
-      cfg.out = argv[++i];
-    } else if (a == "--child-wendland" && i + 1 < argc) {
-      return child_wendland(std::stol(argv[++i]));
-    } else {
-      std::cerr << "usage: workspan_bench_spline [--quick] [--out DIR]\n";
-      return 2;
-    }
-  }
+  std::optional<long> child;
+  if (!bench::Args("workspan_bench_spline")
+           .flag("--quick", cfg.quick)
+           .option("--out", "DIR", cfg.out)
+           .hidden_option("--child-wendland", [&](const std::string& n) { child = std::stol(n); })
+           .parse(argc, argv))
+    return 2;
+  if (child) return child_wendland(*child);
   try {
     return run(cfg);
   } catch (const std::exception& e) {
