@@ -14,6 +14,7 @@
 
 using Catch::Matchers::Contains;
 using workspan::InputError;
+using workspan::test::error_of;
 using workspan::test::ScratchDir;
 using workspan::test::write_text;
 
@@ -22,16 +23,6 @@ namespace {
 std::string mesh_error(const std::filesystem::path& p) {
   try {
     workspan::read_mesh(p);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
-
-template <typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
   } catch (const InputError& e) {
     return e.what();
   }

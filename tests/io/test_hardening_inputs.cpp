@@ -18,20 +18,11 @@
 
 using Catch::Matchers::Contains;
 using workspan::InputError;
+using workspan::test::error_of;
 using workspan::test::ScratchDir;
 using workspan::test::write_text;
 
 namespace {
-
-template <typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
 
 std::string point_error(const std::filesystem::path& p) {
   return error_of([&] { workspan::read_point_file(p); });

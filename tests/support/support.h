@@ -3,8 +3,11 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <exception>
 #include <filesystem>
 #include <string>
+
+#include "common/error.h"
 
 namespace workspan::test {
 
@@ -52,5 +55,19 @@ bool same_bits(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b);
 
 /// Path of a file in the source tree (for shipped datasets).
 std::filesystem::path source_path(const std::string& relative);
+
+/// The message of the E that f throws, "" when it throws nothing, and a marked message when
+/// it throws another exception (Catch2 2.13 has no CHECK_THROWS_WITH_AS).
+template <class E = workspan::InputError, class F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const E& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    return std::string("<other exception> ") + e.what();
+  }
+  return "";
+}
 
 }  // namespace workspan::test

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "support/support.h"
 #include "tps/sparse/neighbour_grid.h"
 #include "tps/sparse/sparse_evaluator.h"
 #include "tps/sparse/wendland_fit.h"
@@ -21,6 +22,7 @@ using workspan::ComputeError;
 using workspan::FitOptions;
 using workspan::InputError;
 using workspan::Kernel;
+using workspan::test::error_of;
 
 namespace {
 
@@ -91,20 +93,6 @@ std::vector<NamedSet> landmark_sets() {
           {"sphere surface", sphere_points(300), 0.06},
           {"random, tiny support (K diagonal)", random_points(200, 2), 1e-4},
           {"random, support covering all", random_points(150, 3), 1.0}};
-}
-
-// The message of the E that f throws, or a marker when it throws nothing or something else
-// (Catch2 2.13 has no CHECK_THROWS_WITH_AS).
-template <class E, class F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const E& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    return std::string("<other exception> ") + e.what();
-  }
-  return "<no exception>";
 }
 
 }  // namespace
