@@ -525,10 +525,6 @@ void locate_mesh_error(const std::filesystem::path& path) {
   std::string ext = path.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  if (ext == ".gltf" || ext == ".glb") {
-    check_gltf(path);
-    return;
-  }
   std::ifstream in(path, std::ios::binary);
   if (!in) return;  // the reader itself reports an unreadable file
   if (ext == ".obj") {

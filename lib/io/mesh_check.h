@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The text and binary mesh formats workspan reads itself (OFF, ASCII and binary STL), and
-// where a mesh file goes wrong before assimp reads the others (OBJ, glTF). Every fault is
-// named by line and column (text) or byte offset (binary). The OFF and STL readers keep the
+// The text and binary mesh formats workspan reads itself (OFF, ASCII and binary STL; glTF is in
+// io/gltf.h), and where an OBJ file goes wrong before assimp reads it. Every fault is named by
+// line and column (text) or byte offset (binary). The OFF and STL readers keep the
 // rules assimp's readers needed (counts on one line, no comments among the data, at most 9
 // corners a face), so that a file read before reads the same; they read coordinates as
 // doubles (assimp read single precision).
@@ -33,18 +33,9 @@ MeshSoup read_off_soup(const std::filesystem::path& path);
 /// InputError naming the byte (binary) or the line and column (ASCII) at fault.
 MeshSoup read_stl_soup(const std::filesystem::path& path);
 
-/// Throws InputError at the first fault of an .obj, .gltf or .glb file:
-///   "<file>:<line>:<column>: <what>" for text (OBJ, glTF JSON);
-///   "<file>: byte <offset>: <what>" for binary (the GLB container), and
-///   "<file>: JSON chunk <line>:<column>: <what>" inside a GLB's JSON.
-/// Returns when it finds nothing wrong (or for any other extension); a variant it does not
-/// check (glTF 1.0) is left to assimp.
+/// Throws InputError "<file>:<line>:<column>: <what>" at the first fault of an .obj file.
+/// Returns when it finds nothing wrong (or for any other extension).
 void locate_mesh_error(const std::filesystem::path& path);
-
-/// The glTF 2.0 part of locate_mesh_error: JSON syntax, then what a triangle mesh needs
-/// (asset version, meshes, accessors, buffer views, buffers and their data, index ranges,
-/// nodes and scenes).
-void check_gltf(const std::filesystem::path& path);
 
 namespace detail {
 inline constexpr const char* kMeshFix = "fix the file or re-export the mesh";

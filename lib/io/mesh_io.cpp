@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "io/mesh_io.h"
+#include "io/gltf.h"
 #include "io/mesh_check.h"
 #include "io/points.h"
 
@@ -129,8 +130,7 @@ TriangleMesh read_ply_cgal(const std::filesystem::path& path) {
 
 TriangleMesh read_with_assimp(const std::filesystem::path& path) {
   // Check the file first (io/mesh_check.h): assimp's errors name no position, and some
-  // malformed files get through its importers (an OFF face index past the vertex list aborts
-  // the process; a glTF index past the vertex count silently changes the mesh).
+  // malformed files get through its importers (an OBJ index out of range leaked inside it).
   locate_mesh_error(path);
   Assimp::Importer importer;
   const aiScene* scene =
@@ -195,7 +195,11 @@ TriangleMesh read_mesh(const std::filesystem::path& path) {
     const MeshSoup soup = ext == ".off" ? read_off_soup(path) : read_stl_soup(path);
     return from_soup(path, soup.points, soup.polygons);
   }
-  if (ext == ".obj" || ext == ".gltf" || ext == ".glb") return read_with_assimp(path);
+  if (ext == ".gltf" || ext == ".glb") {
+    const MeshSoup soup = read_gltf_soup(path);
+    return from_soup(path, soup.points, soup.polygons);
+  }
+  if (ext == ".obj") return read_with_assimp(path);
   throw InputError("mesh file " + quoted(path) + " has an unknown extension '" + ext +
                    "'; use .ply, .off, .obj, .stl, .gltf or .glb");
 }

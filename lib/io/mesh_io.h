@@ -5,9 +5,10 @@
 // to float) and written by our own writer: ASCII numbers are printed in the shortest form
 // that reads back to the same double (CGAL's writer prints with the stream's precision, 6
 // digits by default), binary files hold little-endian doubles. OFF and STL (ASCII and binary)
-// are read by io/mesh_check.h's readers, in double precision; OBJ and glTF go through assimp
-// (single precision) after mesh_check.h has checked them. Every reader's polygons are
-// fan-triangulated and exactly equal positions merged.
+// are read by io/mesh_check.h's readers, in double precision, and glTF by io/gltf.h's (float
+// positions, node transforms applied in double precision); OBJ goes through assimp (single
+// precision) after mesh_check.h has checked it. Every reader's polygons are fan-triangulated
+// and exactly equal positions merged.
 #pragma once
 
 #include <Eigen/Core>
