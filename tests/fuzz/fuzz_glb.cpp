@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Fuzz target: the GLB mesh reader (our container and structural checks, then assimp) (read_mesh on
+// Fuzz target: the GLB mesh reader (the container, then the glTF reader of io/gltf.h) (read_mesh on
 // a .glb file, io/mesh_io.h).
 #include "fuzz_common.h"
 #include "io/mesh_io.h"

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Fuzz target: the glTF 2.0 mesh reader (our structural checks, then assimp) (read_mesh on a .gltf
-// file, io/mesh_io.h).
+// Fuzz target: the glTF 2.0 mesh reader (nlohmann-json, our checks and decoder, io/gltf.h)
+// (read_mesh on a .gltf file, io/mesh_io.h).
 #include "fuzz_common.h"
 #include "io/mesh_io.h"
 

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The check that runs before assimp (io/mesh_check.h): files real exporters write pass it,
+// The mesh readers' checks (io/mesh_check.h, io/gltf.h): files real exporters write pass them,
 // and each malformed STL, glTF or GLB file is rejected with the position of its fault.
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
