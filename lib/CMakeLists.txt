@@ -3,7 +3,7 @@
 #                        mapping/                (mesh/: the mesh type, its check and primitives)
 #   workspan_sparse      tps/sparse/             the Wendland fit (CHOLMOD in a plugin loaded
 #                                                on first use)
-#   workspan_io          io/                     + assimp, CGAL PLY, PCL io: point and mesh files
+#   workspan_io          io/                     + assimp, PCL io: point and mesh files
 #   workspan_geometry    boundary/ landmarks/    + CGAL, Qhull: hulls, alpha shapes, rays
 #   workspan_preprocess  preprocess/             down-sampling, outlier removal (PCL's filters
 #                                                in a plugin loaded on first use)
@@ -41,7 +41,7 @@ endif()
 
 workspan_module(workspan_io DIRS io
   PUBLIC_DEPS workspan_core
-  PRIVATE_DEPS assimp::assimp CGAL::CGAL workspan_pcl_headers ${CMAKE_DL_LIBS})
+  PRIVATE_DEPS assimp::assimp workspan_pcl_headers ${CMAKE_DL_LIBS})
 # PCL's PCD reader as a plugin that io/points.cpp loads with dlopen on the first .pcd file, so
 # PCL's io library and the ~60 libraries it brings are not loaded by every run of the program.
 if(TARGET workspan_io)

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The text and binary mesh formats workspan reads itself (OFF, ASCII and binary STL), and
+// The text and binary mesh formats workspan reads itself (PLY, OFF, ASCII and binary STL), and
 // where a mesh file goes wrong before assimp reads the others (OBJ, glTF). Every fault is
 // named by line and column (text) or byte offset (binary). The OFF and STL readers keep the
 // rules assimp's readers needed (counts on one line, no comments among the data, at most 9
@@ -32,6 +32,17 @@ MeshSoup read_off_soup(const std::filesystem::path& path);
 /// An STL file, binary when its size matches the triangle count at byte 80, else ASCII. Throws
 /// InputError naming the byte (binary) or the line and column (ASCII) at fault.
 MeshSoup read_stl_soup(const std::filesystem::path& path);
+
+/// A PLY mesh: the vertices of every `vertex` (or `vertices`) element and the `vertex_indices`
+/// (or `vertex_index`) lists of every `face` (or `faces`) element, in file order; ascii, binary
+/// little or big endian. The rules of CGAL's PLY reader, which read PLY meshes before, are kept
+/// so that every file reads as it did: x, y, z float (read as float, then widened) or double,
+/// a coordinate the vertices lack 0; an ascii value is a token `>>` reads whole as its
+/// property's type; colour channels all uchar. Indices of any integer type are read, int and
+/// uint first, each checked against the file's vertices. Defined in io/points.cpp,
+/// whose PLY parser the point reader shares. Throws InputError "<file>:<line>:<column>: ..."
+/// (ascii body), "<file>: byte <offset> (...)" (binary body) or "<file>:<line>: ..." (header).
+MeshSoup read_ply_soup(const std::filesystem::path& path);
 
 /// Throws InputError at the first fault of an .obj, .gltf or .glb file:
 ///   "<file>:<line>:<column>: <what>" for text (OBJ, glTF JSON);

@@ -1,10 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "io/mesh_io.h"
 #include "io/mesh_check.h"
-#include "io/points.h"
-
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/IO/PLY.h>
 
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
@@ -15,7 +11,6 @@
 #include <cctype>
 #include <cmath>
 #include <cstring>
-#include <exception>
 #include <fstream>
 #include <map>
 #include <string>
@@ -28,9 +23,6 @@
 
 namespace workspan {
 namespace {
-
-using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-using Point = Kernel::Point_3;
 
 std::string lower_extension(const std::filesystem::path& path) {
   std::string ext = path.extension().string();
@@ -91,40 +83,6 @@ TriangleMesh from_soup(const std::filesystem::path& path,
     for (int c = 0; c < 3; ++c) mesh.F(static_cast<Eigen::Index>(f), c) = triangles[f][c];
   }
   return mesh;
-}
-
-TriangleMesh read_ply_cgal(const std::filesystem::path& path) {
-  // CGAL's reader trusts the header (duplicated or float counts), and with assertions off it
-  // dereferences a null pointer on a coordinate that is not float or double
-  // (tests/fuzz/crashes/ply_mesh/).
-  check_ply_mesh_header(path);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("cannot open mesh file " + quoted(path) + "; check its permissions");
-  std::vector<Point> points;
-  std::vector<std::vector<std::size_t>> polygons;
-  bool read = false;
-  try {
-    read = CGAL::IO::read_PLY(in, points, polygons, CGAL::parameters::verbose(false));
-  } catch (const std::exception& e) {
-    // The check above is meant to leave CGAL nothing to throw on (it threw std::length_error on
-    // list lengths it misread); should anything get through, it is still bad input.
-    std::string why = e.what();
-    std::replace(why.begin(), why.end(), '\n', ' ');
-    throw InputError("mesh file " + quoted(path) + " cannot be read by CGAL's PLY reader (" + why +
-                     "); the file is corrupt: re-export it as PLY");
-  }
-  if (!read) {
-    // CGAL does not say where the file goes wrong; the point reader's PLY parser does (line
-    // and column, or byte offset): let it name the place when the vertex data is at fault.
-    read_point_file(path);
-    throw InputError("mesh file " + quoted(path) +
-                     " is not a readable PLY triangle mesh (header or body malformed); "
-                     "re-export it as PLY with a vertex and a face element");
-  }
-  std::vector<std::array<double, 3>> P(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i)
-    P[i] = {points[i].x(), points[i].y(), points[i].z()};
-  return from_soup(path, P, polygons);
 }
 
 TriangleMesh read_with_assimp(const std::filesystem::path& path) {
@@ -190,9 +148,10 @@ void finish(std::ofstream& out, const std::filesystem::path& path) {
 TriangleMesh read_mesh(const std::filesystem::path& path) {
   check_input_file(path, "mesh file");
   const std::string ext = lower_extension(path);
-  if (ext == ".ply") return read_ply_cgal(path);
-  if (ext == ".off" || ext == ".stl") {
-    const MeshSoup soup = ext == ".off" ? read_off_soup(path) : read_stl_soup(path);
+  if (ext == ".ply" || ext == ".off" || ext == ".stl") {
+    const MeshSoup soup = ext == ".ply"   ? read_ply_soup(path)
+                          : ext == ".off" ? read_off_soup(path)
+                                          : read_stl_soup(path);
     return from_soup(path, soup.points, soup.polygons);
   }
   if (ext == ".obj" || ext == ".gltf" || ext == ".glb") return read_with_assimp(path);

@@ -1,13 +1,13 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Triangle mesh files: reading the formats of docs/file-formats.md, "Meshes", and writing PLY.
 //
-// PLY is read with CGAL's PLY reader (it keeps double-precision coordinates; assimp converts
-// to float) and written by our own writer: ASCII numbers are printed in the shortest form
-// that reads back to the same double (CGAL's writer prints with the stream's precision, 6
-// digits by default), binary files hold little-endian doubles. OFF and STL (ASCII and binary)
-// are read by io/mesh_check.h's readers, in double precision; OBJ and glTF go through assimp
-// (single precision) after mesh_check.h has checked them. Every reader's polygons are
-// fan-triangulated and exactly equal positions merged.
+// PLY, OFF and STL (ASCII and binary) are read by workspan's own readers (io/mesh_check.h; the
+// PLY parser is the point reader's, io/points.cpp), each file parsed once: PLY coordinates as
+// the file stores them (float widened to double, double kept, as CGAL's reader read them
+// before), OFF and STL in double precision. OBJ and glTF go through assimp (single precision)
+// after mesh_check.h has checked them. Every reader's polygons are fan-triangulated and exactly
+// equal positions merged. PLY is written by our own writer: ASCII numbers are printed in the
+// shortest form that reads back to the same double, binary files hold little-endian doubles.
 #pragma once
 
 #include <Eigen/Core>

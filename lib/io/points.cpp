@@ -24,6 +24,7 @@
 #include "common/input.h"
 #include "common/output.h"
 #include "common/plugin.h"
+#include "io/mesh_check.h"
 #include "io/pcl_plugin/pcd_reader.h"
 
 namespace workspan {
@@ -262,6 +263,7 @@ bool parse_ply_count(std::string_view token, std::size_t& count) {
 
 struct PlyProperty {
   std::string name;
+  std::size_t line = 0;  ///< of the header, for errors
   bool is_list = false;
   PlyType count_type = PlyType::UInt8;  ///< lists only
   PlyType value_type = PlyType::Float32;
@@ -271,6 +273,7 @@ struct PlyElement {
   std::string name;
   std::size_t count = 0;
   std::vector<PlyProperty> properties;
+  std::size_t line = 0;  ///< of the header, for errors
 };
 
 enum class PlyFormat { Ascii, BinaryLittle, BinaryBig };
@@ -342,10 +345,11 @@ PlyHeader parse_ply_header(const fs::path& path, std::string_view text) {
                "element '" + seen.name + "' is declared twice; a PLY file holds each element once");
         }
       }
-      h.elements.push_back({std::string(tok[1]), count, {}});
+      h.elements.push_back({std::string(tok[1]), count, {}, n});
     } else if (tok[0] == "property") {
       if (h.elements.empty()) fail(n, "a property comes before any element");
       PlyProperty p;
+      p.line = n;
       if (tok.size() == 5 && tok[1] == "list") {
         p.is_list = true;
         if (!ply_type_from_name(tok[2], p.count_type) || !ply_type_from_name(tok[3], p.value_type))
@@ -470,6 +474,224 @@ class BinaryCursor {
   bool swap_;
 };
 
+/// A stream buffer over a string_view, so that one istream reads tokens in place.
+class ViewBuf : public std::streambuf {
+ public:
+  void reset(std::string_view s) {
+    char* p = const_cast<char*>(s.data());  // read only: nothing is ever put back or written
+    setg(p, p, p + s.size());
+  }
+};
+
+/// Whether `token` is one value of type `t` as CGAL's PLY reader, which read meshes before,
+/// took it: each ascii value with `std::istream >>` (char and uchar through short and unsigned
+/// short), straight from the stream. `>>` stops where a number ends, so "0.1-0.1" is two doubles
+/// and "1.0" an int and a double to it: a token `>>` reads whole and without failing is one
+/// value. Values must also fit their type (CGAL cast a char's short down) and unsigned ones may
+/// not be negative (`>>` wraps "-1" around). The value comes back in `value`, a float rounded
+/// to float as CGAL rounded it.
+bool read_ply_ascii_value(std::istream& in, ViewBuf& buf, std::string_view token, PlyType t,
+                          double& value) {
+  buf.reset(token);
+  in.clear();
+  const bool is_unsigned = t == PlyType::UInt8 || t == PlyType::UInt16 || t == PlyType::UInt32;
+  if (is_unsigned && token.front() == '-') return false;
+  bool fits = true;
+  const auto get = [&](auto v, double lo, double hi) {
+    in >> v;
+    value = static_cast<double>(v);
+    fits = value >= lo && value <= hi;
+  };
+  switch (t) {
+    case PlyType::Int8:
+      get(short{}, -128, 127);
+      break;
+    case PlyType::UInt8:
+      get(static_cast<unsigned short>(0), 0, 255);
+      break;
+    case PlyType::Int16:
+      get(std::int16_t{}, -32768, 32767);
+      break;
+    case PlyType::UInt16:
+      get(std::uint16_t{}, 0, 65535);
+      break;
+    case PlyType::Int32:
+      get(std::int32_t{}, -2147483648.0, 2147483647.0);
+      break;
+    case PlyType::UInt32:
+      get(std::uint32_t{}, 0, 4294967295.0);
+      break;
+    case PlyType::Float32:
+      get(float{}, -std::numeric_limits<double>::infinity(),
+          std::numeric_limits<double>::infinity());
+      break;
+    case PlyType::Float64:
+      get(double{}, -std::numeric_limits<double>::infinity(),
+          std::numeric_limits<double>::infinity());
+      break;
+  }
+  return !in.fail() && in.peek() == std::char_traits<char>::eof() && fits;
+}
+
+/// How an ascii body's values are read.
+///   Points: any finite number, whatever the property's type (read_point_file's rule: a float
+///     property keeps every digit written).
+///   Mesh: the rule of CGAL's PLY reader, which read meshes before (read_ply_ascii_value): each
+///     value one token of the property's type, a float property rounded to float, so that every
+///     mesh reads as it did.
+enum class PlyRule { Points, Mesh };
+
+/// Where a value of the body is: the line and the column (the value's field on its line, from
+/// 1, as every PLY error here counts) of an ascii body, or the byte offset of a binary one.
+struct PlyPlace {
+  std::size_t line = 0;
+  std::size_t column = 0;
+  std::size_t byte = 0;
+};
+
+/// "<file>:<line>:<column>: " (ascii) or "'<file>': byte <b> (<element> <i>, property '<p>'): "
+/// (binary), for an error about the value at `at` of instance `i` (from 0) of `el`.
+std::string ply_place(const fs::path& path, const PlyHeader& h, const PlyPlace& at,
+                      const PlyElement& el, std::size_t i, const PlyProperty& prop) {
+  if (h.format == PlyFormat::Ascii)
+    return path.string() + ":" + std::to_string(at.line) + ":" + std::to_string(at.column) + ": ";
+  return "'" + path.string() + "': byte " + std::to_string(at.byte) + " (" + el.name + " " +
+         std::to_string(i + 1) + ", " + (prop.is_list ? "list '" : "property '") + prop.name +
+         "'): ";
+}
+
+/// The one walk over a PLY body, for points and meshes: the instances of elements [0, elements)
+/// in file order, and in each its properties, every value read and handed to `visit`:
+///   visit.instance(e, i)          before the values of instance i of element e,
+///   visit.list(e, i, p, length)   before the values of list property p,
+///   visit.value(e, i, p, v, at)   for each scalar value and each value of a list (not the
+///                                 lengths), with its place for an error message.
+/// An ascii body holds one instance a line (blank lines skipped), exactly the values its
+/// properties need; a list length is a whole number >= 0 that the rest of its line (ascii) or of
+/// the file (binary) can hold, so that no reader resizes a list past the file (CGAL's threw
+/// std::length_error on a negative int16 length and asked for 16 GB on one of 4e9;
+/// tests/fuzz/crashes/ply_mesh/). An element without properties takes no line and no byte.
+/// Throws InputError naming the line and field (ascii) or the byte (binary).
+template <class Visitor>
+void walk_ply_body(const fs::path& path, std::string_view text, const PlyHeader& h,
+                   std::size_t elements, PlyRule rule, Visitor& visit) {
+  const std::string where = path.string();
+  if (h.format == PlyFormat::Ascii) {
+    LineReader lines(text, h.body_offset);
+    lines.set_number(h.body_line);
+    std::string_view line;
+    ViewBuf buf;
+    std::istream in(&buf);
+    for (std::size_t e = 0; e < elements; ++e) {
+      const PlyElement& el = h.elements[e];
+      if (el.properties.empty()) continue;
+      for (std::size_t i = 0; i < el.count; ++i) {
+        std::vector<std::string_view> tok;
+        while (tok.empty()) {
+          if (!lines.next(line)) {
+            throw InputError("'" + where + "': the file ends before " + el.name + " " +
+                             std::to_string(i + 1) + " of " + std::to_string(el.count) +
+                             "; the file is truncated or the element count is wrong");
+          }
+          tok = split_blanks(line);
+        }
+        const std::size_t number = lines.number();
+        const auto fail = [&](std::size_t t, const std::string& what) {
+          throw InputError(where + ":" + std::to_string(number) + ":" + std::to_string(t + 1) +
+                           ": " + what);
+        };
+        const auto instance = [&] { return el.name + " " + std::to_string(i + 1); };
+        std::size_t t = 0;
+        const auto value = [&](PlyType type, const PlyProperty& prop) {
+          if (t >= tok.size()) {
+            fail(t, "the line of " + instance() + " ends before property '" + prop.name +
+                        "'; each instance needs all its values on its line");
+          }
+          double v = 0.0;
+          if (rule == PlyRule::Mesh) {
+            if (!read_ply_ascii_value(in, buf, tok[t], type, v)) {
+              fail(t, "'" + std::string(tok[t]) + "' (property '" + prop.name + "' of " +
+                          instance() + ") is not one number of type " + ply_type_name(type) +
+                          "; write one number of that type, blanks between numbers");
+            }
+          } else if (!parse_finite_double(tok[t], v)) {
+            fail(t, "'" + std::string(tok[t]) + "' (property '" + prop.name + "' of " + instance() +
+                        ") is not a finite number; fix or remove the " + el.name);
+          }
+          ++t;
+          return v;
+        };
+        visit.instance(e, i);
+        for (std::size_t p = 0; p < el.properties.size(); ++p) {
+          const PlyProperty& prop = el.properties[p];
+          if (!prop.is_list) {
+            const PlyPlace at{number, t + 1, 0};
+            visit.value(e, i, p, value(prop.value_type, prop), at);
+            continue;
+          }
+          const std::size_t count_at = t;
+          const double c = value(prop.count_type, prop);
+          if (c < 0 || c != std::floor(c) || c > static_cast<double>(tok.size() - t)) {
+            fail(count_at, "list '" + prop.name + "' of " + instance() +
+                               " needs a whole length >= 0 and that many values on its line");
+          }
+          const auto length = static_cast<std::size_t>(c);
+          visit.list(e, i, p, length);
+          for (std::size_t k = 0; k < length; ++k) {
+            const PlyPlace at{number, t + 1, 0};
+            visit.value(e, i, p, value(prop.value_type, prop), at);
+          }
+        }
+        if (t != tok.size()) {
+          fail(t, std::to_string(tok.size()) + " values on the line of " + instance() +
+                      " where its properties need " + std::to_string(t) + "; one instance a line");
+        }
+      }
+    }
+    return;
+  }
+  BinaryCursor cursor(path, text, h.body_offset, h.format == PlyFormat::BinaryBig);
+  for (std::size_t e = 0; e < elements; ++e) {
+    const PlyElement& el = h.elements[e];
+    if (el.properties.empty()) continue;  // (a huge count of nothing once looped for 23 s)
+    std::size_t least = 0;                // bytes of an instance whose lists are empty
+    for (const PlyProperty& prop : el.properties)
+      least += ply_type_size(prop.is_list ? prop.count_type : prop.value_type);
+    if (el.count > cursor.remaining() / least) {
+      throw InputError("'" + where + "': the header promises " + std::to_string(el.count) +
+                       " instances of element '" + el.name + "' of at least " +
+                       std::to_string(least) + " bytes but " + std::to_string(cursor.remaining()) +
+                       " bytes follow byte " + std::to_string(cursor.position()) +
+                       "; the binary PLY file is truncated");
+    }
+    for (std::size_t i = 0; i < el.count; ++i) {
+      visit.instance(e, i);
+      for (std::size_t p = 0; p < el.properties.size(); ++p) {
+        const PlyProperty& prop = el.properties[p];
+        if (!prop.is_list) {
+          const PlyPlace at{0, 0, cursor.position()};
+          visit.value(e, i, p, cursor.read(prop.value_type, el.name, i, prop.name), at);
+          continue;
+        }
+        const std::size_t count_at = cursor.position();
+        const double c = cursor.read(prop.count_type, el.name, i, prop.name);
+        if (c < 0 || c > static_cast<double>(cursor.remaining() / ply_type_size(prop.value_type))) {
+          throw InputError("'" + where + "': byte " + std::to_string(count_at) + " (" + el.name +
+                           " " + std::to_string(i + 1) + ", list '" + prop.name + "'): length " +
+                           format_double(c) +
+                           " is negative or past the end of the file; the file is corrupt");
+        }
+        const auto length = static_cast<std::size_t>(c);
+        visit.list(e, i, p, length);
+        for (std::size_t k = 0; k < length; ++k) {
+          const PlyPlace at{0, 0, cursor.position()};
+          visit.value(e, i, p, cursor.read(prop.value_type, el.name, i, prop.name), at);
+        }
+      }
+    }
+  }
+}
+
 PointSet read_ply_point_set(const fs::path& path) {
   const std::string text = read_whole_file(path);
   const std::string where = path.string();
@@ -512,119 +734,29 @@ PointSet read_ply_point_set(const fs::path& path) {
   std::vector<int> axis_of(vertex.properties.size(), -1);
   for (int k = 0; k < 3; ++k) axis_of[static_cast<std::size_t>(column_of[k])] = k;
 
+  // The header check bounds the count by the bytes of the body, so this allocation is too.
   const auto n = static_cast<Eigen::Index>(vertex.count);
-  if (h.format == PlyFormat::Ascii) {
-    // An ascii body holds one element instance a line; we read up to the last vertex.
-    LineReader lines(text, h.body_offset);
-    lines.set_number(h.body_line);
-    std::string_view line;
-    const auto next_line = [&](const std::string& what, std::size_t index) {
-      while (lines.next(line)) {
-        if (!split_blanks(line).empty()) return;
-      }
-      throw InputError("'" + where + "': the file ends before " + what + " " +
-                       std::to_string(index + 1) +
-                       " of the header's count; the file is "
-                       "truncated or the element count is wrong");
-    };
-    for (std::size_t e = 0; e < vertex_element; ++e) {
-      for (std::size_t i = 0; i < h.elements[e].count; ++i) next_line(h.elements[e].name, i);
-    }
-    if (vertex.count > text.size()) {  // every vertex needs at least one byte: truncated
-      throw InputError("'" + where + "': " + std::to_string(vertex.count) +
-                       " vertices cannot fit in a file of " + std::to_string(text.size()) +
-                       " bytes; the element count is wrong or the file is truncated");
-    }
-    s.positions.resize(n, 3);
-    s.extra.resize(n, static_cast<Eigen::Index>(s.extra_names.size()));
-    for (Eigen::Index i = 0; i < n; ++i) {
-      next_line("vertex", static_cast<std::size_t>(i));
-      const auto tok = split_blanks(line);
-      std::size_t t = 0;
-      const std::string at = where + ":" + std::to_string(lines.number()) + ":";
-      for (std::size_t p = 0; p < vertex.properties.size(); ++p) {
-        const PlyProperty& prop = vertex.properties[p];
-        std::size_t values = 1;
-        if (prop.is_list) {
-          double c = -1.0;
-          if (t >= tok.size() || !parse_finite_double(tok[t], c) || c < 0 || c != std::floor(c)) {
-            throw InputError(at + std::to_string(t + 1) + ": list property '" + prop.name +
-                             "' needs a non-negative whole count; fix the vertex line");
-          }
-          ++t;
-          values = static_cast<std::size_t>(c);
-        }
-        for (std::size_t v = 0; v < values; ++v, ++t) {
-          if (t >= tok.size()) {
-            throw InputError(at + std::to_string(t + 1) + ": the vertex line ends before " +
-                             "property '" + prop.name + "'; every vertex needs all properties");
-          }
-          double value = 0.0;
-          if (!parse_finite_double(tok[t], value)) {
-            throw InputError(at + std::to_string(t + 1) + ": '" + std::string(tok[t]) +
-                             "' (property '" + prop.name +
-                             "') is not a finite number; fix or remove the vertex");
-          }
-          if (prop.is_list) continue;
-          if (axis_of[p] >= 0) {
-            s.positions(i, axis_of[p]) = value;
-          } else {
-            s.extra(i, extra_of[p]) = value;
-          }
-        }
-      }
-      if (t != tok.size()) {
-        throw InputError(at + std::to_string(t + 1) + ": " + std::to_string(tok.size()) +
-                         " values where the header's vertex properties need " + std::to_string(t) +
-                         "; fix the header or the line");
-      }
-    }
-    return s;
-  }
-
-  BinaryCursor cursor(path, text, h.body_offset, h.format == PlyFormat::BinaryBig);
-  const auto read_element = [&](const PlyElement& el, std::size_t i, auto&& store) {
-    for (std::size_t p = 0; p < el.properties.size(); ++p) {
-      const PlyProperty& prop = el.properties[p];
-      if (!prop.is_list) {
-        store(p, cursor.read(prop.value_type, el.name, i, prop.name));
-        continue;
-      }
-      const std::size_t at = cursor.position();
-      const double c = cursor.read(prop.count_type, el.name, i, prop.name);
-      if (c < 0) {
-        throw InputError("'" + where + "': byte " + std::to_string(at) + " (" + el.name + " " +
-                         std::to_string(i + 1) + ", list '" + prop.name +
-                         "'): negative list length; the file is corrupt");
-      }
-      for (std::size_t v = 0; v < static_cast<std::size_t>(c); ++v)
-        cursor.read(prop.value_type, el.name, i, prop.name);
-    }
-  };
-  for (std::size_t e = 0; e < vertex_element; ++e) {
-    for (std::size_t i = 0; i < h.elements[e].count; ++i)
-      read_element(h.elements[e], i, [](std::size_t, double) {});
-  }
-  std::size_t min_vertex_bytes = 0;
-  for (const PlyProperty& prop : vertex.properties)
-    min_vertex_bytes += ply_type_size(prop.is_list ? prop.count_type : prop.value_type);
-  if (vertex.count > cursor.remaining() / std::max<std::size_t>(min_vertex_bytes, 1)) {
-    throw InputError("'" + where + "': the header promises " + std::to_string(vertex.count) +
-                     " vertices of at least " + std::to_string(min_vertex_bytes) + " bytes but " +
-                     std::to_string(cursor.remaining()) + " bytes follow byte " +
-                     std::to_string(cursor.position()) + "; the binary PLY file is truncated");
-  }
   s.positions.resize(n, 3);
   s.extra.resize(n, static_cast<Eigen::Index>(s.extra_names.size()));
-  for (Eigen::Index i = 0; i < n; ++i) {
-    read_element(vertex, static_cast<std::size_t>(i), [&](std::size_t p, double value) {
+  // The elements up to the vertices are read (and checked), the vertices kept, the rest left.
+  struct Keep {
+    std::size_t vertex_element;
+    const std::vector<int>& axis_of;
+    const std::vector<int>& extra_of;
+    PointSet& s;
+    void instance(std::size_t, std::size_t) {}
+    void list(std::size_t, std::size_t, std::size_t, std::size_t) {}
+    void value(std::size_t e, std::size_t i, std::size_t p, double v, const PlyPlace&) {
+      if (e != vertex_element) return;
+      const auto row = static_cast<Eigen::Index>(i);
       if (axis_of[p] >= 0) {
-        s.positions(i, axis_of[p]) = value;
+        s.positions(row, axis_of[p]) = v;
       } else if (extra_of[p] >= 0) {
-        s.extra(i, extra_of[p]) = value;
+        s.extra(row, extra_of[p]) = v;
       }
-    });
-  }
+    }
+  } keep{vertex_element, axis_of, extra_of, s};
+  walk_ply_body(path, text, h, vertex_element + 1, PlyRule::Points, keep);
   check_finite_rows(path, s);
   return s;
 }
@@ -1157,163 +1289,9 @@ void check_ply_header(const fs::path& path) {
   parse_ply_header(path, read_whole_file(path));
 }
 
-/// A stream buffer over a string_view, so that one istream reads tokens in place.
-class ViewBuf : public std::streambuf {
- public:
-  void reset(std::string_view s) {
-    char* p = const_cast<char*>(s.data());  // read only: nothing is ever put back or written
-    setg(p, p, p + s.size());
-  }
-};
-
-/// Whether CGAL's PLY reader reads `token` whole as one value of type `t`. It reads each ascii
-/// value with `std::istream >>` (char and uchar through short and unsigned short), straight
-/// from the stream: `>>` stops where a number ends, so "0.1-0.1" is two doubles and "1.0" an int
-/// and a double. A token `>>` reads whole and without failing is one value to both readers.
-/// Values must also fit their type (CGAL casts a char's short down) and unsigned ones may not be
-/// negative (`>>` wraps "-1" around). The value comes back in `value`.
-bool read_ply_ascii_value(std::istream& in, ViewBuf& buf, std::string_view token, PlyType t,
-                          double& value) {
-  buf.reset(token);
-  in.clear();
-  const bool is_unsigned = t == PlyType::UInt8 || t == PlyType::UInt16 || t == PlyType::UInt32;
-  if (is_unsigned && token.front() == '-') return false;
-  bool fits = true;
-  const auto get = [&](auto v, double lo, double hi) {
-    in >> v;
-    value = static_cast<double>(v);
-    fits = value >= lo && value <= hi;
-  };
-  switch (t) {
-    case PlyType::Int8:
-      get(short{}, -128, 127);
-      break;
-    case PlyType::UInt8:
-      get(static_cast<unsigned short>(0), 0, 255);
-      break;
-    case PlyType::Int16:
-      get(std::int16_t{}, -32768, 32767);
-      break;
-    case PlyType::UInt16:
-      get(std::uint16_t{}, 0, 65535);
-      break;
-    case PlyType::Int32:
-      get(std::int32_t{}, -2147483648.0, 2147483647.0);
-      break;
-    case PlyType::UInt32:
-      get(std::uint32_t{}, 0, 4294967295.0);
-      break;
-    case PlyType::Float32:
-      get(float{}, -std::numeric_limits<double>::infinity(),
-          std::numeric_limits<double>::infinity());
-      break;
-    case PlyType::Float64:
-      get(double{}, -std::numeric_limits<double>::infinity(),
-          std::numeric_limits<double>::infinity());
-      break;
-  }
-  return !in.fail() && in.peek() == std::char_traits<char>::eof() && fits;
-}
-
-/// Every element of the body as CGAL's reader reads it. Ascii: one instance a line (blank lines
-/// skipped), holding exactly the values its properties need, each a token CGAL reads whole as a
-/// value of its type (read_ply_ascii_value), so that the two readers cannot fall out of step;
-/// binary: every list length. A list length is a whole number >= 0 that the rest of its line
-/// (ascii) or of the file (binary) can hold. CGAL's PLY reader resizes a list to its length
-/// before reading it, so a negative int16 length threw std::length_error and a length of 4e9
-/// asked for 16 GB; an ascii "0.1-0.1", two numbers to CGAL and one token to a split at blanks,
-/// put the two readers out of step until CGAL read a negative length
-/// (tests/fuzz/crashes/ply_mesh/).
-void check_ply_lists(const fs::path& path, std::string_view text, const PlyHeader& h) {
+MeshSoup read_ply_soup(const fs::path& path) {
+  const std::string text = read_input_file(path, "mesh file");
   const std::string where = path.string();
-  if (h.format == PlyFormat::Ascii) {
-    LineReader lines(text, h.body_offset);
-    lines.set_number(h.body_line);
-    std::string_view line;
-    ViewBuf buf;
-    std::istream in(&buf);
-    for (const PlyElement& el : h.elements) {
-      if (el.properties.empty()) continue;  // CGAL reads nothing for these
-      for (std::size_t i = 0; i < el.count; ++i) {
-        std::vector<std::string_view> tok;
-        while (tok.empty()) {
-          if (!lines.next(line)) {
-            throw InputError("'" + where + "': the file ends before " + el.name + " " +
-                             std::to_string(i + 1) + " of " + std::to_string(el.count) +
-                             "; the file is truncated or the element count is wrong");
-          }
-          tok = split_blanks(line);
-        }
-        const std::string at = where + ":" + std::to_string(lines.number()) + ":";
-        const std::string instance = el.name + " " + std::to_string(i + 1);
-        std::size_t t = 0;
-        const auto value = [&](PlyType type, const PlyProperty& prop) {
-          if (t >= tok.size()) {
-            throw InputError(at + std::to_string(t + 1) + ": the line of " + instance +
-                             " ends before property '" + prop.name +
-                             "'; each instance needs all its values on its line");
-          }
-          double v = 0.0;
-          if (!read_ply_ascii_value(in, buf, tok[t], type, v)) {
-            throw InputError(at + std::to_string(t + 1) + ": '" + std::string(tok[t]) +
-                             "' (property '" + prop.name + "' of " + instance +
-                             ") is not one number of type " + ply_type_name(type) +
-                             "; write one number of that type, blanks between numbers");
-          }
-          ++t;
-          return v;
-        };
-        for (const PlyProperty& prop : el.properties) {
-          if (!prop.is_list) {
-            value(prop.value_type, prop);
-            continue;
-          }
-          const std::size_t count_at = t;
-          const double c = value(prop.count_type, prop);
-          if (c < 0 || c > static_cast<double>(tok.size() - t)) {
-            throw InputError(at + std::to_string(count_at + 1) + ": list '" + prop.name + "' of " +
-                             instance +
-                             " needs a whole length >= 0 and that many values on its line");
-          }
-          for (std::size_t v = 0; v < static_cast<std::size_t>(c); ++v)
-            value(prop.value_type, prop);
-        }
-        if (t != tok.size()) {
-          throw InputError(at + std::to_string(t + 1) + ": " + std::to_string(tok.size()) +
-                           " values on the line of " + instance + " where its properties need " +
-                           std::to_string(t) + "; one instance a line");
-        }
-      }
-    }
-    return;
-  }
-  BinaryCursor cursor(path, text, h.body_offset, h.format == PlyFormat::BinaryBig);
-  for (const PlyElement& el : h.elements) {
-    for (std::size_t i = 0; i < el.count; ++i) {
-      for (const PlyProperty& prop : el.properties) {
-        if (!prop.is_list) {
-          cursor.read(prop.value_type, el.name, i, prop.name);
-          continue;
-        }
-        const std::size_t at = cursor.position();
-        const double c = cursor.read(prop.count_type, el.name, i, prop.name);
-        const std::size_t size = ply_type_size(prop.value_type);
-        if (c < 0 || c > static_cast<double>(cursor.remaining() / size)) {
-          throw InputError("'" + where + "': byte " + std::to_string(at) + " (" + el.name + " " +
-                           std::to_string(i + 1) + ", list '" + prop.name + "'): length " +
-                           format_double(c) +
-                           " is negative or past the end of the file; the "
-                           "file is corrupt");
-        }
-        for (std::size_t v = 0; v < static_cast<std::size_t>(c); ++v)
-          cursor.read(prop.value_type, el.name, i, prop.name);
-      }
-    }
-  }
-}
-
-void check_ply_mesh_header(const fs::path& path) {
-  const std::string text = read_whole_file(path);
   const PlyHeader h = parse_ply_header(path, text);
   const auto find = [](const PlyElement& e, std::string_view name) -> const PlyProperty* {
     for (const PlyProperty& p : e.properties)
@@ -1323,25 +1301,55 @@ void check_ply_mesh_header(const fs::path& path) {
   const auto scalar_of = [](const PlyProperty* p, PlyType a, PlyType b) {
     return p != nullptr && !p->is_list && (p->value_type == a || p->value_type == b);
   };
-  const auto refuse = [&](const PlyElement& e, const PlyProperty& p, const std::string& need) {
+  const auto refuse = [&](const PlyElement& e, const PlyProperty& p, const std::string& need,
+                          const std::string& fix) {
     const std::string type = p.is_list ? std::string("a list") : ply_type_name(p.value_type);
-    throw InputError("'" + path.string() + "': property '" + p.name + "' of element '" + e.name +
-                     "' is " + type + "; a PLY mesh needs it as " + need +
-                     " (re-export the mesh with float or double coordinates)");
+    throw InputError(where + ":" + std::to_string(p.line) + ": property '" + p.name +
+                     "' of element '" + e.name + "' is " + type + "; a PLY mesh needs it as " +
+                     need + " (" + fix + ")");
   };
   const auto require = [&](const PlyElement& e, const char* name, PlyType a, PlyType b,
                            const std::string& need) {
     const PlyProperty* p = find(e, name);
-    if (p != nullptr && !scalar_of(p, a, b)) refuse(e, *p, need);
+    if (p != nullptr && !scalar_of(p, a, b)) refuse(e, *p, need, "re-export the mesh");
   };
-  for (const PlyElement& e : h.elements) {
+  const auto is_index_list = [](const PlyProperty* p, bool only_32_bits) {
+    if (p == nullptr || !p->is_list) return false;
+    const PlyType t = p->value_type;
+    if (only_32_bits) return t == PlyType::Int32 || t == PlyType::UInt32;
+    return t != PlyType::Float32 && t != PlyType::Float64;
+  };
+  // Per element: the index of its first vertex (kNotVertices: not a vertex element), the axis
+  // of each property (-1: none), and the property listing a face's vertices (-1: not a face
+  // element).
+  constexpr std::size_t kNotVertices = std::numeric_limits<std::size_t>::max();
+  std::vector<std::size_t> first_vertex(h.elements.size(), kNotVertices);
+  std::vector<std::vector<int>> axis_of(h.elements.size());
+  std::vector<int> corners_of(h.elements.size(), -1);
+  std::size_t vertices = 0;
+  for (std::size_t k = 0; k < h.elements.size(); ++k) {
+    const PlyElement& e = h.elements[k];
     const bool vertex = e.name == "vertex" || e.name == "vertices";
+    const bool face = e.name == "face" || e.name == "faces";
+    // The names and types CGAL's reader took (and the ones it crashed on, refused since:
+    // tests/fuzz/crashes/ply_mesh/), kept so that every file refused before is refused.
     if (vertex) {
-      for (const char* c : {"x", "y", "z"})
-        require(e, c, PlyType::Float32, PlyType::Float64, "float or double");
+      // (A coordinate the element does not have is 0, as it was to CGAL.)
+      for (const char* c : {"x", "y", "z"}) {
+        const PlyProperty* p = find(e, c);
+        if (p != nullptr && !scalar_of(p, PlyType::Float32, PlyType::Float64))
+          refuse(e, *p, "float or double", "re-export the mesh with float or double coordinates");
+      }
+      first_vertex[k] = vertices;
+      axis_of[k].assign(e.properties.size(), -1);
+      for (std::size_t p = 0; p < e.properties.size(); ++p) {
+        const std::string& n = e.properties[p].name;
+        axis_of[k][p] = n == "x" ? 0 : n == "y" ? 1 : n == "z" ? 2 : -1;
+      }
+      vertices += e.count;
     }
-    if (vertex || e.name == "face" || e.name == "faces") {
-      // Colours are read when red (or r), green (or g) and blue (or b) are all uchar; then red,
+    if (vertex || face) {
+      // Colours were read when red (or r), green (or g) and blue (or b) are all uchar; then red,
       // green, blue when red is uchar, else r, g, b: each of those three must be uchar.
       const auto u8 = [&](const char* n) {
         return scalar_of(find(e, n), PlyType::UInt8, PlyType::UInt8);
@@ -1352,13 +1360,79 @@ void check_ply_mesh_header(const fs::path& path) {
           require(e, c, PlyType::UInt8, PlyType::UInt8, "uchar, as the other colour channels");
       }
     }
+    if (face) {
+      // CGAL took vertex_indices, else vertex_index, as a list of int or uint; other integer
+      // types of index are read too, after those (so a file read before reads the same).
+      const PlyProperty* indices = find(e, "vertex_indices");
+      const PlyProperty* index = find(e, "vertex_index");
+      const PlyProperty* corners = is_index_list(indices, true)    ? indices
+                                   : is_index_list(index, true)    ? index
+                                   : is_index_list(indices, false) ? indices
+                                   : is_index_list(index, false)   ? index
+                                                                   : nullptr;
+      if (corners == nullptr) {
+        const PlyProperty* named = indices != nullptr ? indices : index;
+        if (named != nullptr) {
+          refuse(e, *named, "a list of integer vertex indices",
+                 "re-export the mesh with int indices");
+        }
+        throw InputError(where + ":" + std::to_string(e.line) + ": element '" + e.name +
+                         "' has no list property 'vertex_indices' (or 'vertex_index'); a PLY "
+                         "mesh lists each face's vertices there (re-export the mesh)");
+      }
+      corners_of[k] = static_cast<int>(corners - e.properties.data());
+    }
     if (e.name == "halfedge") {
       for (const char* c : {"source", "target"})
         require(e, c, PlyType::UInt32, PlyType::UInt32, "uint");
       for (const char* c : {"u", "v"}) require(e, c, PlyType::Float32, PlyType::Float32, "float");
     }
   }
-  check_ply_lists(path, text, h);
+
+  // Vertices and faces in file order, each face's corners checked against the vertices of the
+  // whole file (which may come after the faces), as the one point per vertex that from_soup
+  // (io/mesh_io.cpp) takes. The header check bounds every count by the bytes of the body, so
+  // the allocation of the points is bounded too.
+  struct Keep {
+    const fs::path& path;
+    const PlyHeader& h;
+    const std::vector<std::size_t>& first_vertex;
+    const std::vector<std::vector<int>>& axis_of;
+    const std::vector<int>& corners_of;
+    std::size_t vertices;
+    MeshSoup soup;
+    void instance(std::size_t e, std::size_t) {
+      if (corners_of[e] >= 0) soup.polygons.emplace_back();
+    }
+    void list(std::size_t e, std::size_t, std::size_t p, std::size_t length) {
+      if (static_cast<int>(p) == corners_of[e]) soup.polygons.back().reserve(length);
+    }
+    void value(std::size_t e, std::size_t i, std::size_t p, double v, const PlyPlace& at) {
+      if (first_vertex[e] != kNotVertices) {
+        const int axis = axis_of[e][p];
+        if (axis < 0) return;
+        if (!std::isfinite(v)) {  // binary only: an ascii value is a finite number
+          const PlyElement& el = h.elements[e];
+          throw InputError(ply_place(path, h, at, el, i, el.properties[p]) + "the coordinate is " +
+                           format_double(v) + ", not a finite number; fix or re-export the mesh");
+        }
+        soup.points[first_vertex[e] + i][static_cast<std::size_t>(axis)] = v;
+      } else if (static_cast<int>(p) == corners_of[e]) {
+        if (v < 0 || v >= static_cast<double>(vertices)) {
+          const PlyElement& el = h.elements[e];
+          throw InputError(
+              ply_place(path, h, at, el, i, el.properties[p]) + "vertex index " + format_double(v) +
+              " is not one of the file's " + std::to_string(vertices) + " vertices" +
+              (vertices == 0 ? std::string() : " (0 to " + std::to_string(vertices - 1) + ")") +
+              "; fix or re-export the mesh");
+        }
+        soup.polygons.back().push_back(static_cast<std::size_t>(v));
+      }
+    }
+  } keep{path, h, first_vertex, axis_of, corners_of, vertices, {}};
+  keep.soup.points.assign(vertices, {0.0, 0.0, 0.0});
+  walk_ply_body(path, text, h, h.elements.size(), PlyRule::Mesh, keep);
+  return std::move(keep.soup);
 }
 
 bool is_point_file(const fs::path& path) {

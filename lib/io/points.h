@@ -8,7 +8,8 @@
 //   .xyz  three numbers a line (x y z), separated by blanks; '#' comment lines.
 //   .ply  the vertex element's x,y,z (any scalar type, usually float or double), in ascii,
 //         binary_little_endian or binary_big_endian; other scalar vertex properties are
-//         carried as extra columns, other elements (faces, edges) are skipped.
+//         carried as extra columns, other elements (faces, edges) are skipped. The same parser
+//         reads PLY meshes (read_ply_soup, io/mesh_check.h).
 //   .pcd  PCL's format (ascii, binary or binary_compressed) through PCL's reader; the fields
 //         x,y,z are required, other single-valued fields are carried as extra columns.
 // Every value must be finite (NaN or Inf is an error naming the point). Parse errors name the
@@ -67,12 +68,6 @@ PointSet select_points(const PointSet& points, const std::vector<Eigen::Index>& 
 /// integer list counts, no element or property declared twice. Throws InputError naming the
 /// line.
 void check_ply_header(const std::filesystem::path& path);
-
-/// check_ply_header, then the property types CGAL's PLY mesh reader (io/mesh_io.h) can take
-/// without crashing: vertex x, y, z float or double; the colour channels it picks uchar; a
-/// halfedge element's source and target uint, u and v float; and every list length of the body
-/// whole, >= 0 and within the file. Throws InputError naming the property or the place.
-void check_ply_mesh_header(const std::filesystem::path& path);
 
 /// True when the extension names a point format read_point_file knows.
 bool is_point_file(const std::filesystem::path& path);

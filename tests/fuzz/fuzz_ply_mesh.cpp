@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Fuzz target: the PLY mesh reader (CGAL's PLY reader after our header check) (read_mesh on a .ply
+// Fuzz target: the PLY mesh reader (workspan's PLY parser, read_ply_soup) (read_mesh on a .ply
 // file, io/mesh_io.h).
 #include "fuzz_common.h"
 #include "io/mesh_io.h"
