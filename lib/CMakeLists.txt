@@ -3,7 +3,7 @@
 #                        mapping/                (mesh/: the mesh type, its check and primitives)
 #   workspan_sparse      tps/sparse/             the Wendland fit (CHOLMOD in a plugin loaded
 #                                                on first use)
-#   workspan_io          io/                     + assimp, PCL io: point and mesh files
+#   workspan_io          io/                     + assimp (glTF), PCL io: point and mesh files
 #   workspan_geometry    boundary/ landmarks/    + CGAL, Qhull: hulls, alpha shapes, rays
 #   workspan_preprocess  preprocess/             down-sampling, outlier removal (PCL's filters
 #                                                in a plugin loaded on first use)

@@ -271,10 +271,19 @@ void check_off(const std::filesystem::path& path, std::ifstream& in, MeshSoup& o
   }
 }
 
-void check_obj(const std::filesystem::path& path, std::ifstream& in) {
+/// OBJ: `v x y z` lines (optionally a weight w, which divides, or a colour r g b, skipped), then
+/// `f` lines of corners v, v/vt, v//vn or v/vt/vn, 1-based, a negative index counting back from
+/// the latest defined; `vt` and `vn` are counted for the corners' checks; other lines are
+/// skipped. The rules of the check that ran before assimp read OBJ files are kept, so that every
+/// file read before reads the same: a line whose first word starts with f, p or l is a face,
+/// points or a polyline to assimp ("fX 2 8 62" was a face to it, and an index out of range there
+/// leaked inside assimp: found by fuzzing), so every such line's indices must exist; only faces
+/// make the mesh.
+void read_obj(const std::filesystem::path& path, std::ifstream& in, MeshSoup& out) {
   std::string line;
   std::size_t number = 0;
-  long long vertices = 0, faces = 0, textures = 0, normals = 0;
+  std::vector<std::array<double, 3>> vertices;
+  long long faces = 0, textures = 0, normals = 0;
   // An index of a face corner: 1-based, negative counts back from the latest one defined.
   const auto check_index = [&](const std::string& text, long long defined, const char* what,
                                std::size_t column) {
@@ -295,52 +304,76 @@ void check_obj(const std::filesystem::path& path, std::ifstream& in) {
       ++normals;
     } else if (t[0].text == "v") {
       if (t.size() < 4) fail_at(path, number, t[0].column, "a vertex needs three coordinates");
+      // x y z, x y z w or x y z r g b: assimp read those and dropped a vertex of any other
+      // count of numbers (every index after it then named the next vertex).
+      if (t.size() != 4 && t.size() != 5 && t.size() != 7)
+        fail_at(path, number, t[4].column,
+                "a vertex holds x y z, x y z w or x y z r g b; this one has " +
+                    std::to_string(t.size() - 1) + " values");
+      std::array<double, 3> x{};
       for (std::size_t k = 1; k < 4; ++k) {
-        double x = 0;
-        if (!parse_finite_double(t[k].text, x))
+        if (!parse_finite_double(t[k].text, x[k - 1]))
           fail_at(path, number, t[k].column, "'" + t[k].text + "' is not a finite number");
       }
-      ++vertices;
+      if (t.size() == 5) {  // homogeneous: divided by w, as assimp did
+        double w = 0;
+        if (!parse_finite_double(t[4].text, w) || w == 0)
+          fail_at(path, number, t[4].column,
+                  "'" + t[4].text + "' is not a weight w (a finite number, not 0)");
+        for (double& c : x) {
+          c /= w;
+          if (!std::isfinite(c))
+            fail_at(path, number, t[4].column, "the vertex divided by its weight w is not finite");
+        }
+      }
+      vertices.push_back(x);
     } else if (const char kind = t[0].text[0]; kind == 'f' || kind == 'p' || kind == 'l') {
-      // assimp reads a line by its first character: 'f' a face, 'p' points, 'l' a polyline,
-      // whatever follows in the first word ("fX 2 8 62" is a face to it, and an index out of
-      // range there leaked inside assimp: found by fuzzing). So every such line's indices must
-      // exist, and only faces make the mesh.
+      const auto defined = static_cast<long long>(vertices.size());
       if (kind == 'f' && t.size() < 4)
         fail_at(path, number, t[0].column, "a face needs at least three vertices");
+      std::vector<std::size_t> polygon;
       for (std::size_t k = 1; k < t.size(); ++k) {
         // v, v/vt, v//vn or v/vt/vn; OBJ counts from 1, negative indices count back.
         const std::string& corner = t[k].text;
         const std::size_t slash = corner.find('/');
         const std::string index_text = corner.substr(0, slash);
         long long index = 0;
-        if (!parse_index(index_text, index) || index == 0 || index > vertices ||
-            -index > vertices) {
+        if (!parse_index(index_text, index) || index == 0 || index > defined || -index > defined) {
           fail_at(path, number, t[k].column,
                   (kind == 'f'   ? "face"
                    : kind == 'p' ? "point"
                                  : "line") +
                       std::string(" index '") + index_text + "' is not one of the " +
-                      std::to_string(vertices) + " vertices defined so far");
+                      std::to_string(defined) + " vertices defined so far");
         }
-        if (slash == std::string::npos) continue;
-        const std::size_t slash2 = corner.find('/', slash + 1);
-        const std::string vt = corner.substr(
-            slash + 1, slash2 == std::string::npos ? std::string::npos : slash2 - slash - 1);
-        if (!vt.empty() || slash2 == std::string::npos)
-          check_index(vt, textures, "texture coordinate", t[k].column + slash + 1);
-        if (slash2 != std::string::npos) {
-          const std::string vn = corner.substr(slash2 + 1);
-          check_index(vn, normals, "normal", t[k].column + slash2 + 1);
+        if (slash != std::string::npos) {
+          const std::size_t slash2 = corner.find('/', slash + 1);
+          const std::string vt = corner.substr(
+              slash + 1, slash2 == std::string::npos ? std::string::npos : slash2 - slash - 1);
+          if (!vt.empty() || slash2 == std::string::npos)
+            check_index(vt, textures, "texture coordinate", t[k].column + slash + 1);
+          if (slash2 != std::string::npos) {
+            const std::string vn = corner.substr(slash2 + 1);
+            check_index(vn, normals, "normal", t[k].column + slash2 + 1);
+          }
         }
+        if (kind != 'f') continue;
+        // One point per corner, in the order the faces use them (from_soup merges the corners
+        // that share a position), as for OFF.
+        const long long v = index > 0 ? index - 1 : defined + index;
+        polygon.push_back(out.points.size());
+        out.points.push_back(vertices[static_cast<std::size_t>(v)]);
       }
-      if (kind == 'f') ++faces;
+      if (kind == 'f') {
+        out.polygons.push_back(std::move(polygon));
+        ++faces;
+      }
     }
   }
-  if (vertices == 0 || faces == 0) {
+  if (vertices.empty() || faces == 0) {
     fail_at(path, std::max<std::size_t>(number, 1), 1,
             std::string("the file defines no ") +
-                (vertices == 0 ? "vertex ('v x y z' lines)" : "face ('f i j k' lines)"));
+                (vertices.empty() ? "vertex ('v x y z' lines)" : "face ('f i j k' lines)"));
   }
 }
 
@@ -525,16 +558,7 @@ void locate_mesh_error(const std::filesystem::path& path) {
   std::string ext = path.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  if (ext == ".gltf" || ext == ".glb") {
-    check_gltf(path);
-    return;
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return;  // the reader itself reports an unreadable file
-  if (ext == ".obj") {
-    check_no_nul(path, in);
-    check_obj(path, in);
-  }
+  if (ext == ".gltf" || ext == ".glb") check_gltf(path);
 }
 
 namespace {
@@ -552,6 +576,14 @@ MeshSoup read_off_soup(const std::filesystem::path& path) {
   check_no_nul(path, in);
   MeshSoup out;
   check_off(path, in, out);
+  return out;
+}
+
+MeshSoup read_obj_soup(const std::filesystem::path& path) {
+  std::ifstream in = open_mesh(path);
+  check_no_nul(path, in);
+  MeshSoup out;
+  read_obj(path, in, out);
   return out;
 }
 

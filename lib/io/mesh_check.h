@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The text and binary mesh formats workspan reads itself (PLY, OFF, ASCII and binary STL), and
-// where a mesh file goes wrong before assimp reads the others (OBJ, glTF). Every fault is
-// named by line and column (text) or byte offset (binary). The OFF and STL readers keep the
-// rules assimp's readers needed (counts on one line, no comments among the data, at most 9
-// corners a face), so that a file read before reads the same; they read coordinates as
-// doubles (assimp read single precision).
+// The text and binary mesh formats workspan reads itself (PLY, OFF, OBJ, ASCII and binary
+// STL), and where a glTF file goes wrong before assimp reads it. Every fault is named by line
+// and column (text) or byte offset (binary). The OFF, OBJ and STL readers keep the rules
+// assimp's readers needed (OFF counts on one line, no comments among the data, at most 9
+// corners a face; OBJ indices of every f, p and l line defined), so that a file read before
+// reads the same; they read coordinates as doubles (assimp read single precision).
 #pragma once
 
 #include <array>
@@ -29,6 +29,13 @@ struct MeshSoup {
 /// <what>; <fix>" at the first fault.
 MeshSoup read_off_soup(const std::filesystem::path& path);
 
+/// An OBJ file: the `v` lines (x y z; x y z w, divided by w; or x y z r g b, the colour
+/// skipped) and the `f` lines (corners v, v/vt, v//vn or v/vt/vn, negative indices counting back
+/// from the latest defined); `p` and `l` lines (and any line whose first word starts with f, p
+/// or l) must name defined vertices, texture coordinates and normals but add no triangle.
+/// Throws InputError "<file>:<line>:<column>: <what>; <fix>" at the first fault.
+MeshSoup read_obj_soup(const std::filesystem::path& path);
+
 /// An STL file, binary when its size matches the triangle count at byte 80, else ASCII. Throws
 /// InputError naming the byte (binary) or the line and column (ASCII) at fault.
 MeshSoup read_stl_soup(const std::filesystem::path& path);
@@ -44,8 +51,8 @@ MeshSoup read_stl_soup(const std::filesystem::path& path);
 /// (ascii body), "<file>: byte <offset> (...)" (binary body) or "<file>:<line>: ..." (header).
 MeshSoup read_ply_soup(const std::filesystem::path& path);
 
-/// Throws InputError at the first fault of an .obj, .gltf or .glb file:
-///   "<file>:<line>:<column>: <what>" for text (OBJ, glTF JSON);
+/// Throws InputError at the first fault of a .gltf or .glb file:
+///   "<file>:<line>:<column>: <what>" for text (glTF JSON);
 ///   "<file>: byte <offset>: <what>" for binary (the GLB container), and
 ///   "<file>: JSON chunk <line>:<column>: <what>" inside a GLB's JSON.
 /// Returns when it finds nothing wrong (or for any other extension); a variant it does not

@@ -148,13 +148,14 @@ void finish(std::ofstream& out, const std::filesystem::path& path) {
 TriangleMesh read_mesh(const std::filesystem::path& path) {
   check_input_file(path, "mesh file");
   const std::string ext = lower_extension(path);
-  if (ext == ".ply" || ext == ".off" || ext == ".stl") {
+  if (ext == ".ply" || ext == ".off" || ext == ".obj" || ext == ".stl") {
     const MeshSoup soup = ext == ".ply"   ? read_ply_soup(path)
                           : ext == ".off" ? read_off_soup(path)
+                          : ext == ".obj" ? read_obj_soup(path)
                                           : read_stl_soup(path);
     return from_soup(path, soup.points, soup.polygons);
   }
-  if (ext == ".obj" || ext == ".gltf" || ext == ".glb") return read_with_assimp(path);
+  if (ext == ".gltf" || ext == ".glb") return read_with_assimp(path);
   throw InputError("mesh file " + quoted(path) + " has an unknown extension '" + ext +
                    "'; use .ply, .off, .obj, .stl, .gltf or .glb");
 }

@@ -1,13 +1,14 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Triangle mesh files: reading the formats of docs/file-formats.md, "Meshes", and writing PLY.
 //
-// PLY, OFF and STL (ASCII and binary) are read by workspan's own readers (io/mesh_check.h; the
-// PLY parser is the point reader's, io/points.cpp), each file parsed once: PLY coordinates as
-// the file stores them (float widened to double, double kept, as CGAL's reader read them
-// before), OFF and STL in double precision. OBJ and glTF go through assimp (single precision)
-// after mesh_check.h has checked them. Every reader's polygons are fan-triangulated and exactly
-// equal positions merged. PLY is written by our own writer: ASCII numbers are printed in the
-// shortest form that reads back to the same double, binary files hold little-endian doubles.
+// PLY, OFF, OBJ and STL (ASCII and binary) are read by workspan's own readers
+// (io/mesh_check.h; the PLY parser is the point reader's, io/points.cpp), each file parsed
+// once: PLY coordinates as the file stores them (float widened to double, double kept, as
+// CGAL's reader read them before), OFF, OBJ and STL in double precision. glTF goes through
+// assimp (single precision) after mesh_check.h has checked it. Every reader's polygons are
+// fan-triangulated and exactly equal positions merged. PLY is written by our own writer: ASCII
+// numbers are printed in the shortest form that reads back to the same double, binary files hold
+// little-endian doubles.
 #pragma once
 
 #include <Eigen/Core>
@@ -19,8 +20,8 @@
 namespace workspan {
 
 /// Read a triangle mesh from .ply, .off, .obj, .stl, .gltf or .glb (chosen by extension,
-/// case-insensitive). Polygons are triangulated (fans for PLY), points and lines dropped;
-/// glTF/OBJ node transforms are applied. Throws InputError naming the file when it is
+/// case-insensitive). Polygons are triangulated (fans; glTF by assimp), points and lines dropped;
+/// glTF node transforms are applied. Throws InputError naming the file when it is
 /// missing, cannot be parsed, holds no triangle, a non-finite coordinate or an index out of
 /// range. The mesh need not be closed: check_mesh (boundary/measures.h) says.
 TriangleMesh read_mesh(const std::filesystem::path& path);

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Fuzz target: the OBJ mesh reader (assimp, after our index checks) (read_mesh on a .obj file,
+// Fuzz target: the OBJ mesh reader (workspan's own, read_obj_soup) (read_mesh on a .obj file,
 // io/mesh_io.h).
 #include "fuzz_common.h"
 #include "io/mesh_io.h"

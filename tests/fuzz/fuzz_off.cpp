@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Fuzz target: the OFF mesh reader (assimp) (read_mesh on a .off file, io/mesh_io.h).
+// Fuzz target: the OFF mesh reader (workspan's own, read_off_soup) (read_mesh on a .off file,
+// io/mesh_io.h).
 #include "fuzz_common.h"
 #include "io/mesh_io.h"
 

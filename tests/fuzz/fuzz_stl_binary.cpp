@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Fuzz target: the STL mesh reader, seeded with binary STL (our checks, then assimp) (read_mesh on
-// a .stl file, io/mesh_io.h).
+// Fuzz target: the STL mesh reader, seeded with binary STL (workspan's own, read_stl_soup)
+// (read_mesh on a .stl file, io/mesh_io.h).
 #include "fuzz_common.h"
 #include "io/mesh_io.h"
 
