@@ -16,7 +16,7 @@ find_library(WORKSPAN_OPENBLAS NAMES openblas REQUIRED)
 find_package(CGAL 5.5 REQUIRED)
 find_package(Qhull REQUIRED)
 find_package(assimp REQUIRED)
-find_package(PCL 1.13 REQUIRED COMPONENTS common io filters kdtree search)
+find_package(PCL 1.13 REQUIRED COMPONENTS common filters kdtree search)
 
 # SuiteSparse 5.x on Debian 12 ships no CMake config: find CHOLMOD by hand.
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
@@ -29,15 +29,14 @@ target_link_libraries(workspan_cholmod INTERFACE ${CHOLMOD_LIBRARY} ${SUITESPARS
 # PCL exports plain variables, and its pcl_* targets carry all of VTK in their link interface
 # (whose MPI target does not resolve in a C++-only project). Link the shared libraries of the
 # PCL modules we use by path instead: what they need comes with them. Headers are SYSTEM.
-# PCL's io library (and the VTK, OpenNI and Boost it brings) is linked only into the PCD reader
-# plugin (lib/io/pcl_plugin), loaded when a .pcd file is read: linked into the program, it made
-# every run start up slower (bench/README.md, "Command line", has the measurements).
+# PCL's io library (and the VTK, OpenNI and Boost it brings) is not used: PCD files are read
+# and written by io/points.cpp (linked into the program, it made every run start up slower:
+# bench/README.md, "Command line").
 set(workspan_pcl_libraries "")
 foreach(module common filters kdtree search octree sample_consensus)
   find_library(WORKSPAN_PCL_${module} NAMES pcl_${module} REQUIRED)
   list(APPEND workspan_pcl_libraries ${WORKSPAN_PCL_${module}})
 endforeach()
-find_library(WORKSPAN_PCL_io NAMES pcl_io REQUIRED)
 add_library(workspan_pcl INTERFACE)
 target_include_directories(workspan_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
 target_link_libraries(workspan_pcl INTERFACE ${workspan_pcl_libraries} Boost::system FLANN::FLANN)
@@ -50,10 +49,3 @@ target_compile_definitions(workspan_pcl INTERFACE ${PCL_DEFINITIONS})
 if(WORKSPAN_SANITIZE MATCHES "address" OR WORKSPAN_FUZZ)
   target_compile_definitions(workspan_pcl INTERFACE EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
-# PCL's headers alone, for code that uses only its header-defined types (io/points.cpp reads
-# pcl::PCLPointCloud2 fields): linking no PCL library keeps them out of the program's start.
-# The libraries are linked into the plugins that call PCL (lib/io/pcl_plugin,
-# lib/preprocess/pcl_plugin).
-add_library(workspan_pcl_headers INTERFACE)
-target_include_directories(workspan_pcl_headers SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
-target_compile_definitions(workspan_pcl_headers INTERFACE ${PCL_DEFINITIONS})

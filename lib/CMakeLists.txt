@@ -3,7 +3,7 @@
 #                        mapping/                (mesh/: the mesh type, its check and primitives)
 #   workspan_sparse      tps/sparse/             the Wendland fit (CHOLMOD in a plugin loaded
 #                                                on first use)
-#   workspan_io          io/                     + assimp (glTF), PCL io: point and mesh files
+#   workspan_io          io/                     + assimp (glTF): point and mesh files
 #   workspan_geometry    boundary/ landmarks/    + CGAL, Qhull: hulls, alpha shapes, rays
 #   workspan_preprocess  preprocess/             down-sampling, outlier removal (PCL's filters
 #                                                in a plugin loaded on first use)
@@ -39,22 +39,10 @@ if(TARGET workspan_sparse)
   add_dependencies(workspan_sparse workspan_cholmod_solver)
 endif()
 
+# Every point and mesh format but glTF is read by workspan's own parsers (PCD too: no PCL).
 workspan_module(workspan_io DIRS io
   PUBLIC_DEPS workspan_core
-  PRIVATE_DEPS assimp::assimp workspan_pcl_headers ${CMAKE_DL_LIBS})
-# PCL's PCD reader as a plugin that io/points.cpp loads with dlopen on the first .pcd file, so
-# PCL's io library and the ~60 libraries it brings are not loaded by every run of the program.
-if(TARGET workspan_io)
-  add_library(workspan_pcd_reader MODULE ${PROJECT_SOURCE_DIR}/lib/io/pcl_plugin/pcd_reader.cpp)
-  target_include_directories(workspan_pcd_reader PRIVATE ${PROJECT_SOURCE_DIR}/lib)
-  target_link_libraries(workspan_pcd_reader PRIVATE workspan_pcl ${WORKSPAN_PCL_io}
-                                                    Eigen3::Eigen workspan_warnings)
-  set_target_properties(workspan_pcd_reader PROPERTIES LIBRARY_OUTPUT_DIRECTORY
-                                                       ${PROJECT_BINARY_DIR}/bin)
-  target_compile_definitions(workspan_io PRIVATE
-    WORKSPAN_PCD_PLUGIN_PATH="$<TARGET_FILE:workspan_pcd_reader>")
-  add_dependencies(workspan_io workspan_pcd_reader)
-endif()
+  PRIVATE_DEPS assimp::assimp)
 
 set(geometry_deps workspan_core)
 if(TARGET workspan_io)

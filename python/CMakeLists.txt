@@ -32,9 +32,9 @@ set(WORKSPAN_PYTHON_INSTALL_DIR
     "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
     CACHE STRING "Where `cmake --install` puts the Python module (relative to the prefix)")
 install(TARGETS workspan_python LIBRARY DESTINATION ${WORKSPAN_PYTHON_INSTALL_DIR})
-# The plugins (lib/io/pcl_plugin, lib/preprocess/pcl_plugin, lib/tps/sparse/cholmod_plugin),
-# looked up beside the module that reads a .pcd, runs a PCL filter or solves a Wendland system.
-foreach(plugin workspan_pcd_reader workspan_pcl_filters workspan_cholmod_solver)
+# The plugins (lib/preprocess/pcl_plugin, lib/tps/sparse/cholmod_plugin), looked up beside the
+# module that runs a PCL filter or solves a Wendland system.
+foreach(plugin workspan_pcl_filters workspan_cholmod_solver)
   if(TARGET ${plugin})
     install(TARGETS ${plugin} LIBRARY DESTINATION ${WORKSPAN_PYTHON_INSTALL_DIR})
   endif()

@@ -15,9 +15,9 @@ if [ ${#targets[@]} -eq 0 ]; then
   targets=(csv xyz ply_points pcd ply_mesh off obj stl_ascii stl_binary gltf glb mapping_file
            mapping_eval filter_spec)
 fi
-# Leaks are findings too, except inside the libraries PCL's reader plugin loads. The PCD reader
-# sends stderr to a file while PCL runs, so sanitizer reports go to
-# OUT/logs/<target>.sanitizer.<pid> (printed below) instead of stderr.
+# Leaks are findings too, except inside the system libraries PCL's filter plugin loads (the
+# filter_spec target's pcl backend). Sanitizer reports go to OUT/logs/<target>.sanitizer.<pid>
+# (printed below) instead of stderr.
 export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/tests/fuzz/lsan.supp}
 summary=()
 failed=0
@@ -37,8 +37,8 @@ for t in "${targets[@]}"; do
   rc=$?
   elapsed=$(( $(date +%s) - start ))
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
-  # A crash inside PCL's reader happens while stderr goes to a file (io/points.cpp), so the
-  # final statistics are lost: the last status line's count is then the figure (a lower bound).
+  # A crash can lose the final statistics: the last status line's count is then the figure (a
+  # lower bound).
   [ -n "$execs" ] || execs=$(grep -oE '^#[0-9]+' "$log" | tail -1 | tr -d '#')
   cov=$(grep -oE 'cov: [0-9]+ ft: [0-9]+' "$log" | tail -1)
   crashes=$(find "$out/crashes/$t" -type f | wc -l)

@@ -1,31 +1,26 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "io/points.h"
 
-#include <unistd.h>
 #include <algorithm>
 #include <bit>
 #include <cassert>
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <istream>
 #include <limits>
-#include <sstream>
 #include <streambuf>
+#include <string>
 #include <string_view>
-
-#include <pcl/PCLPointCloud2.h>
+#include <vector>
 
 #include "common/csv.h"
 #include "common/error.h"
 #include "common/input.h"
 #include "common/output.h"
-#include "common/plugin.h"
 #include "io/mesh_check.h"
-#include "io/pcl_plugin/pcd_reader.h"
 
 namespace workspan {
 
@@ -804,82 +799,34 @@ void write_ply_point_set(const fs::path& path, const PointSet& s, bool binary) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// PCD (PCL's reader and writer)
+// PCD (workspan's own reader and writer)
+//
+// The reader replaces PCL's (pcl::PCDReader, which it ran in a plugin, with file descriptor 2
+// redirected for the whole process to catch its messages). It keeps every rule the checks in
+// front of PCL's reader made, so that a file refused before is refused, and for every file it
+// reads it reads the values PCL's reader read: binary bytes as they are, ascii values as PCL
+// parsed them (see read_pcd_ascii_value).
 
-/// Captures what PCL prints on stderr while it works, so its message can go into our one-line
-/// error instead of the console. PCL reports failures by printing and returning -1.
-class StderrCapture {
- public:
-  StderrCapture() {
-    std::fflush(stderr);
-    file_ = std::tmpfile();
-    if (file_ == nullptr) return;
-    saved_ = ::dup(2);
-    if (saved_ < 0 || ::dup2(::fileno(file_), 2) < 0) {
-      release();
-    }
-  }
-  ~StderrCapture() { release(); }
-  StderrCapture(const StderrCapture&) = delete;
-  StderrCapture& operator=(const StderrCapture&) = delete;
-
-  /// Restore stderr and return the last non-empty line that was printed.
-  std::string finish() {
-    std::fflush(stderr);
-    std::string text;
-    if (file_ != nullptr && saved_ >= 0) {
-      ::dup2(saved_, 2);
-      ::close(saved_);
-      saved_ = -1;
-      std::rewind(file_);
-      char buffer[4096];
-      std::size_t got = 0;
-      while ((got = std::fread(buffer, 1, sizeof buffer, file_)) > 0) text.append(buffer, got);
-    }
-    release();
-    // Keep the last message, without PCL's "[pcl::PCDReader::read] " prefix or colour codes.
-    std::string last;
-    std::istringstream lines(text);
-    for (std::string l; std::getline(lines, l);) {
-      std::string clean;
-      for (std::size_t i = 0; i < l.size(); ++i) {
-        if (l[i] == '\x1b') {
-          while (i < l.size() && l[i] != 'm') ++i;
-          continue;
-        }
-        clean += l[i];
-      }
-      while (!clean.empty() && std::isspace(static_cast<unsigned char>(clean.back())))
-        clean.pop_back();
-      if (!clean.empty()) last = clean;
-    }
-    if (last.size() > 1 && last.front() == '[') {
-      const std::size_t close = last.find("] ");
-      if (close != std::string::npos) last = last.substr(close + 2);
-    }
-    return last;
-  }
-
- private:
-  void release() {
-    if (saved_ >= 0) {
-      ::dup2(saved_, 2);
-      ::close(saved_);
-      saved_ = -1;
-    }
-    if (file_ != nullptr) {
-      std::fclose(file_);
-      file_ = nullptr;
-    }
-  }
-  std::FILE* file_ = nullptr;
-  int saved_ = -1;
+struct PcdField {
+  std::string name;
+  char type = 'F';         ///< F, I or U
+  std::size_t size = 4;    ///< bytes of one value: 1, 2, 4 or 8
+  std::size_t count = 1;   ///< values per point
+  std::size_t offset = 0;  ///< of the first value in a point of the binary layout
 };
 
-/// PCL's reader trusts its header (a garbage file can crash it) and parses bad ascii numbers
-/// as 0 without a word (atof), so the header and an ascii body are checked here first, with
-/// the line and column named; PCL then reads what passed.
-void check_pcd(const fs::path& path, std::string_view text) {
+struct PcdHeader {
+  std::vector<PcdField> fields;
+  std::size_t points = 0;
+  std::size_t point_bytes = 0;  ///< sum of size x count
+  std::string data;             ///< ascii, binary or binary_compressed
+  std::size_t body = 0;         ///< byte offset after the DATA line
+  std::size_t body_line = 0;    ///< number of the DATA line
+};
+
+/// The header as PCL's reader took it, with the checks that kept it from crashing or misreading
+/// (its header reader trusts what it is given), each naming the line.
+PcdHeader parse_pcd_header(const fs::path& path, std::string_view text) {
   const std::string where = path.string();
   const auto fail = [&](std::size_t line, const std::string& what) {
     throw InputError(where + ":" + std::to_string(line) + ": " + what);
@@ -889,7 +836,7 @@ void check_pcd(const fs::path& path, std::string_view text) {
   };
   LineReader lines(text);
   std::string_view line;
-  std::size_t fields = 0;
+  std::size_t fields = 0, fields_line = 0;
   std::vector<double> sizes, counts;
   std::vector<char> types;
   std::vector<std::size_t> type_lines;
@@ -897,16 +844,26 @@ void check_pcd(const fs::path& path, std::string_view text) {
   std::string data;
   std::vector<std::string_view> names;
   for (std::size_t start = lines.position(); lines.next(line); start = lines.position()) {
-    // PCL's header reader skips only empty lines: a line of blanks (a lone '\r' too) ends its
-    // header there, and a leading blank shifts the values of a line by one, so the header
+    // PCL's header reader skipped only empty lines: a line of blanks (a lone '\r' too) ended its
+    // header there, and a leading blank shifted the values of a line by one, so the header
     // came out empty and PCL crashed (tests/fuzz/crashes/pcd/). Both are refused.
     const std::size_t raw_end = std::min(text.find('\n', start), text.size());
     const std::string_view raw = text.substr(start, raw_end - start);
-    // Any blank counts, '\v' and '\f' too (PCL splits its header lines on all of them).
+    // Any blank counts, '\v' and '\f' too (PCL's `>>` skipped them).
     if (!raw.empty() && std::isspace(static_cast<unsigned char>(raw.front()))) {
       fail(lines.number(),
            "a PCD header line starts with a blank or is blank (PCL's reader then misreads the "
            "header); remove the blanks or the line");
+    }
+    // PCL split a header line at spaces, tabs and '\r' but read its numbers with `>>`, which
+    // skips '\v' and '\f' too: "DATA \vbinary_compressed" was ascii data to it. (It skipped a
+    // comment line whole.)
+    if (const std::size_t odd = raw.find_first_of("\v\f");
+        odd != std::string_view::npos && raw.front() != '#') {
+      throw InputError(where + ":" + std::to_string(lines.number()) + ":" +
+                       std::to_string(odd + 1) +
+                       ": a vertical tab or form feed in a PCD header line (PCL's reader took "
+                       "it for part of a word); separate words with spaces");
     }
     const auto tok = split_blanks(line);
     if (tok.empty() || tok[0].front() == '#') continue;
@@ -917,6 +874,7 @@ void check_pcd(const fs::path& path, std::string_view text) {
       continue;
     } else if (key == "FIELDS" || key == "COLUMNS") {
       fields = values;
+      fields_line = n;
       if (fields == 0) fail(n, "FIELDS names no field; a point file needs FIELDS x y z");
       names.assign(tok.begin() + 1, tok.end());
       for (std::size_t a = 0; a < names.size(); ++a) {
@@ -987,181 +945,177 @@ void check_pcd(const fs::path& path, std::string_view text) {
   if (points != width * height) {
     throw InputError("'" + where + "': POINTS " + format_double(points) + " is not WIDTH x HEIGHT");
   }
-  double per_point = 0, values_per_point = 0;
+  PcdHeader h;
+  double per_point = 0;
   for (std::size_t f = 0; f < fields; ++f) {
+    PcdField field;
+    field.name = std::string(names[f]);
+    field.type = types[f];
+    field.size = static_cast<std::size_t>(sizes[f]);
+    field.count = static_cast<std::size_t>(counts[f]);
+    field.offset = static_cast<std::size_t>(per_point);
     per_point += sizes[f] * counts[f];
-    values_per_point += counts[f];
+    if (data == "binary_compressed" && field.name == "_") {
+      // PCL's reader unpacks such a file with the stride of the fields without the padding and
+      // their offsets with it, which misplaces every value after the first point.
+      fail(fields_line,
+           "a padding field '_' in binary_compressed data (PCL's reader misplaced "
+           "the values after it); write the file as binary, or without padding");
+    }
+    h.fields.push_back(std::move(field));
   }
-  const std::size_t body = lines.position();
-  const double remaining = static_cast<double>(text.size() > body ? text.size() - body : 0);
+  h.body = lines.position();
+  h.body_line = lines.number();
+  h.data = data;
+  const double remaining = static_cast<double>(text.size() > h.body ? text.size() - h.body : 0);
   if (data == "binary" && remaining < points * per_point) {
     throw InputError("'" + where + "': " + format_double(points) + " points of " +
                      format_double(per_point) + " bytes need " + format_double(points * per_point) +
-                     " bytes after the header at byte " + std::to_string(body) + ", the file has " +
-                     format_double(remaining) + "; the binary PCD file is truncated");
-  }
-  if (data != "ascii") {
-    // PCL's header reader goes on after the DATA line while the lines it finds are blank,
-    // comments or start with a header keyword: binary data whose first bytes read as such a line
-    // redefine the cloud, and one reading "FIELDS" alone crashed it (tests/fuzz/crashes/pcd/).
-    static constexpr std::string_view keywords[] = {"VERSION",   "FIELDS", "COLUMNS", "SIZE",
-                                                    "TYPE",      "COUNT",  "WIDTH",   "HEIGHT",
-                                                    "VIEWPOINT", "POINTS", "DATA"};
-    std::size_t at = body;
-    while (at < text.size()) {
-      const std::size_t end = std::min(text.find('\n', at), text.size());
-      std::string_view first(text.data() + at, end - at);
-      while (!first.empty() && (first.front() == ' ' || first.front() == '\t'))
-        first.remove_prefix(1);
-      if (first.empty() || first.front() == '\r' || first.front() == '#') {
-        at = end + 1;
-        continue;
-      }
-      for (const std::string_view k : keywords) {
-        if (first.substr(0, k.size()) == k) {
-          throw InputError("'" + where + "': the binary data at byte " + std::to_string(at) +
-                           " starts with '" + std::string(k) +
-                           "', which PCL's reader takes for a header line; the file is corrupt "
-                           "(re-export it)");
-        }
-      }
-      break;
-    }
+                     " bytes after the header at byte " + std::to_string(h.body) +
+                     ", the file has " + format_double(remaining) +
+                     "; the binary PCD file is truncated");
   }
   if (data == "binary_compressed") {
-    std::uint32_t sizes_of[2] = {0, 0};
+    std::uint32_t sizes_of[2] = {0, 0};  // compressed, uncompressed
     if (remaining < 8) {
       throw InputError("'" + where + "': the compressed PCD data is truncated at byte " +
                        std::to_string(text.size()));
     }
-    std::memcpy(sizes_of, text.data() + body, 8);
-    if (sizes_of[0] > remaining - 8 || sizes_of[1] != points * per_point) {
-      throw InputError("'" + where + "': the compressed PCD data at byte " + std::to_string(body) +
+    std::memcpy(sizes_of, text.data() + h.body, 8);
+    if (sizes_of[0] > remaining - 8 || sizes_of[1] != points * per_point ||
+        sizes_of[1] > 88.0 * sizes_of[0]) {
+      throw InputError("'" + where + "': the compressed PCD data at byte " +
+                       std::to_string(h.body) +
                        " is truncated or its sizes do not match the header");
     }
   }
-  if (data != "ascii") return;
-  // The TYPE and SIZE of each value of a line, to check that the value fits them (PCL's
-  // reader would silently wrap 300 into a U 1 field, or round 2.5 into an I field).
-  std::vector<std::pair<char, double>> kind_of_value;
-  for (std::size_t f = 0; f < fields; ++f) {
-    for (double c = 0; c < counts[f] && kind_of_value.size() <= kMaxLineBytes; ++c)
-      kind_of_value.emplace_back(types[f], sizes[f]);
+  // An ascii value takes a byte or more, a binary point its bytes, compressed data at most 88
+  // times its size (LZF's longest copy, 264 bytes, takes 3): the points, and the reader's
+  // allocations for them, are bounded by the size of the file.
+  double values_per_point = 0;
+  for (std::size_t f = 0; f < fields; ++f) values_per_point += counts[f];
+  if (data == "ascii" && points * values_per_point > remaining) {
+    throw InputError("'" + where + "': " + format_double(points) + " points of " +
+                     format_double(values_per_point) + " values cannot fit in the " +
+                     format_double(remaining) +
+                     " bytes after the header; the file is truncated or POINTS is wrong");
   }
-  double rows = 0;
-  while (lines.next(line)) {
-    const auto tok = split_blanks(line);
-    if (tok.empty()) continue;
-    ++rows;
-    if (static_cast<double>(tok.size()) != values_per_point) {
-      fail(lines.number(), std::to_string(tok.size()) + " values where the header's fields need " +
-                               format_double(values_per_point));
-    }
-    for (std::size_t k = 0; k < tok.size(); ++k) {
-      double v = 0.0;
-      if (!parse_finite_double(tok[k], v)) {
-        throw InputError(where + ":" + std::to_string(lines.number()) + ":" +
-                         std::to_string(k + 1) + ": '" + std::string(tok[k]) +
-                         "' is not a finite number; fix or remove the point");
-      }
-      if (k >= kind_of_value.size()) continue;  // beyond the cap of checked values
-      const auto [type, size] = kind_of_value[k];
-      const double bits = 8.0 * size;
-      bool fits = true;
-      if (type == 'F') {
-        fits = size == 8 || std::abs(v) <= static_cast<double>(std::numeric_limits<float>::max());
-      } else if (v != std::floor(v)) {
-        fits = false;
-      } else if (type == 'U') {
-        fits = v >= 0 && v < std::exp2(bits);
-      } else {
-        fits = v >= -std::exp2(bits - 1) && v < std::exp2(bits - 1);
-      }
-      if (!fits) {
-        throw InputError(where + ":" + std::to_string(lines.number()) + ":" +
-                         std::to_string(k + 1) + ": '" + std::string(tok[k]) +
-                         "' does not fit the field's TYPE " + std::string(1, type) + " SIZE " +
-                         format_double(size) + "; fix the value or the header");
-      }
-    }
-  }
-  if (rows != points) {
-    throw InputError("'" + where + "': " + format_double(rows) + " data lines where POINTS says " +
-                     format_double(points) + "; the file is truncated or POINTS is wrong");
-  }
+  h.points = static_cast<std::size_t>(points);
+  h.point_bytes = static_cast<std::size_t>(per_point);
+  return h;
 }
 
-double pcd_value(const pcl::PCLPointCloud2& cloud, std::size_t point, const pcl::PCLPointField& f,
-                 std::size_t element) {
-  std::size_t size = 4;
-  switch (f.datatype) {
-    case pcl::PCLPointField::INT8:
-    case pcl::PCLPointField::UINT8:
-    case pcl::PCLPointField::BOOL:
-      size = 1;
-      break;
-    case pcl::PCLPointField::INT16:
-    case pcl::PCLPointField::UINT16:
-      size = 2;
-      break;
-    case pcl::PCLPointField::INT64:
-    case pcl::PCLPointField::UINT64:
-    case pcl::PCLPointField::FLOAT64:
-      size = 8;
-      break;
-    default:
-      size = 4;
+/// The value of `token` in a field of TYPE `type` and SIZE `size`, as PCL's ascii reader
+/// read it, or false and the error text in `why`. PCL 1.13 parsed the first value of a body with
+/// `std::istream >>` into the field's type and, its stream left at end-of-file (it never cleared
+/// it), every later one with atof, cast to the type: a float field's first value rounded once
+/// (decimal to float), the others twice (decimal to double to float), and an integer field's
+/// first value "1e2" 1, the others 100. A value is read only where both ways agree, so that
+/// every file reads as PCL read it: a float rounded directly (std::from_chars<float>) where
+/// the double rounding does not move it (it moved none of 6e7 random floats printed with 9 or
+/// 17 digits, only numbers lying within 2^-54 of halfway between two floats); an integer written
+/// as one (the digits before any '.' or exponent hold its value). The value must also be finite
+/// and fit the field (PCL wrapped 300 into U 1 without a word). A padding field's values ("_"),
+/// which PCL skipped, need only be finite numbers that fit.
+bool read_pcd_ascii_value(std::string_view token, char type, std::size_t size, bool padding,
+                          double& value, std::string& why) {
+  if (!parse_finite_double(token, value)) {
+    why = "is not a finite number; fix or remove the point";
+    return false;
   }
-  const std::size_t at = point * cloud.point_step + f.offset + element * size;
-  if (f.offset + (element + 1) * size > cloud.point_step || at + size > cloud.data.size()) {
-    throw InputError("PCD field '" + f.name + "' (" + std::to_string(size) +
-                     "-byte values) does not fit its " + std::to_string(cloud.point_step) +
-                     "-byte points; check the header's SIZE, TYPE and COUNT");
+  const double bits = 8.0 * static_cast<double>(size);
+  bool fits = true;
+  if (type == 'F') {
+    fits = size == 8 || std::abs(value) <= static_cast<double>(std::numeric_limits<float>::max());
+  } else if (value != std::floor(value)) {
+    fits = false;
+  } else if (type == 'U') {
+    fits = value >= 0 && value < std::exp2(bits);
+  } else {
+    fits = value >= -std::exp2(bits - 1) && value < std::exp2(bits - 1);
   }
-  const unsigned char* p = cloud.data.data() + at;
+  if (!fits) {
+    why = "does not fit the field's TYPE " + std::string(1, type) + " SIZE " +
+          std::to_string(size) + "; fix the value or the header";
+    return false;
+  }
+  if (padding) return true;  // PCL's reader skipped the values of a padding field "_"
+  if (type == 'F' && size == 4) {
+    const float twice = static_cast<float>(value);
+    float once = twice;  // from_chars leaves it on an underflow, where both give 0
+    std::string_view digits = token.front() == '+' ? token.substr(1) : token;
+    std::from_chars(digits.data(), digits.data() + digits.size(), once);
+    if (std::memcmp(&once, &twice, sizeof once) != 0) {
+      why = "lies so close to halfway between two floats that PCL's reader rounded it two ways (" +
+            format_double(once) + " as the file's first value, " + format_double(twice) +
+            " elsewhere); write it with at most 9 significant digits";
+      return false;
+    }
+    value = twice;
+  } else if (type != 'F') {
+    // What `>>` reads: an optional sign and the digits after it.
+    std::size_t end = token.front() == '+' || token.front() == '-' ? 1 : 0;
+    while (end < token.size() && token[end] >= '0' && token[end] <= '9') ++end;
+    double prefix = 0;
+    if (!parse_finite_double(token.substr(0, end), prefix) || prefix != value) {
+      why = "is not written as an integer (PCL's reader read it as " + format_double(value) +
+            ", or as the file's first value as its leading digits); write the integer's digits";
+      return false;
+    }
+  }
+  return true;
+}
+
+/// The value of TYPE `type` and SIZE `size` at `p`, in the byte order of the machine (as PCL
+/// wrote and read binary PCD files: little-endian on the machines it runs on).
+double pcd_binary_value(const char* p, char type, std::size_t size) {
   const auto as = [p](auto v) {
     std::memcpy(&v, p, sizeof v);
     return static_cast<double>(v);
   };
-  switch (f.datatype) {
-    case pcl::PCLPointField::INT8:
-      return as(std::int8_t{});
-    case pcl::PCLPointField::UINT8:
-    case pcl::PCLPointField::BOOL:
-      return as(std::uint8_t{});
-    case pcl::PCLPointField::INT16:
-      return as(std::int16_t{});
-    case pcl::PCLPointField::UINT16:
-      return as(std::uint16_t{});
-    case pcl::PCLPointField::INT32:
-      return as(std::int32_t{});
-    case pcl::PCLPointField::UINT32:
-      return as(std::uint32_t{});
-    case pcl::PCLPointField::INT64:
-      return as(std::int64_t{});
-    case pcl::PCLPointField::UINT64:
-      return as(std::uint64_t{});
-    case pcl::PCLPointField::FLOAT64:
-      return as(double{});
+  if (type == 'F') return size == 4 ? as(float{}) : as(double{});
+  switch (size) {
+    case 1:
+      return type == 'U' ? as(std::uint8_t{}) : as(std::int8_t{});
+    case 2:
+      return type == 'U' ? as(std::uint16_t{}) : as(std::int16_t{});
+    case 4:
+      return type == 'U' ? as(std::uint32_t{}) : as(std::int32_t{});
     default:
-      return as(float{});
+      return type == 'U' ? as(std::uint64_t{}) : as(std::int64_t{});
   }
 }
 
-/// PCL's PCD reader, from the plugin (io/pcl_plugin/pcd_reader.cpp) loaded on first use:
-/// beside the program or module holding this code, else where the build put it.
-WorkspanPcdRead pcd_reader() {
-  static const WorkspanPcdRead read = []() -> WorkspanPcdRead {
-    std::string errors;
-    if (void* f = find_plugin_symbol(WORKSPAN_PCD_PLUGIN_NAME, WORKSPAN_PCD_PLUGIN_PATH,
-                                     "workspan_pcd_read",
-                                     reinterpret_cast<const void*>(&read_points), errors))
-      return reinterpret_cast<WorkspanPcdRead>(f);
-    throw InputError("cannot read PCD files: the PCD reader plugin " WORKSPAN_PCD_PLUGIN_NAME
-                     " did not load (" +
-                     errors + "); rebuild workspan or use a .csv, .xyz or .ply file");
-  }();
-  return read;
+/// LZF, the compression of binary_compressed PCD data: a control byte c; c < 32 copies the
+/// next c + 1 bytes, otherwise c >> 5 (7: plus the next byte) + 2 bytes are copied from the
+/// output, ((c & 31) << 8) + the next byte + 1 bytes back. Returns false when the data does not
+/// decode to exactly `out.size()` bytes; `at` is then the offset in `in` of the fault.
+bool lzf_decode(std::string_view in, std::vector<char>& out, std::size_t& at) {
+  std::size_t ip = 0, op = 0;
+  while (ip < in.size()) {
+    at = ip;
+    const auto c = static_cast<unsigned char>(in[ip++]);
+    if (c < 32) {
+      const std::size_t run = c + 1u;
+      if (run > in.size() - ip || run > out.size() - op) return false;
+      std::memcpy(out.data() + op, in.data() + ip, run);
+      ip += run;
+      op += run;
+      continue;
+    }
+    std::size_t length = c >> 5;
+    if (length == 7) {
+      if (ip >= in.size()) return false;
+      length += static_cast<unsigned char>(in[ip++]);
+    }
+    if (ip >= in.size()) return false;
+    const std::size_t back = ((c & 31u) << 8) + static_cast<unsigned char>(in[ip++]) + 1;
+    length += 2;
+    if (back > op || length > out.size() - op) return false;
+    for (std::size_t k = 0; k < length; ++k, ++op) out[op] = out[op - back];  // may overlap
+  }
+  at = in.size();
+  return op == out.size();
 }
 
 PointSet read_pcd_point_set(const fs::path& path) {
@@ -1172,56 +1126,145 @@ PointSet read_pcd_point_set(const fs::path& path) {
                      "' is empty; a .pcd file starts with a header (VERSION, "
                      "FIELDS, ...)");
   }
-  check_pcd(path, text);
-  pcl::PCLPointCloud2 cloud;
-  int status = -1;
-  std::string message;
-  {
-    StderrCapture capture;
-    status = pcd_reader()(where, cloud, message);
-    const std::string printed = capture.finish();
-    if (message.empty()) message = printed;
-  }
-  if (status < 0) {
-    throw InputError("cannot read '" + where + "' as PCD: " +
-                     (message.empty() ? std::string("PCL's reader failed") : message) +
-                     "; check the header (FIELDS, SIZE, TYPE, COUNT, POINTS, DATA) and the data");
-  }
-  const std::size_t n = static_cast<std::size_t>(cloud.width) * cloud.height;
-  if (n == 0) throw InputError("'" + where + "' has no points; nothing to read");
-  if (cloud.data.size() < n * cloud.point_step) {
-    throw InputError("'" + where + "': the data holds fewer bytes than its " + std::to_string(n) +
-                     " points need; the file is truncated");
-  }
+  const PcdHeader h = parse_pcd_header(path, text);
+  if (h.points == 0) throw InputError("'" + where + "' has no points; nothing to read");
+  // The columns: x, y, z (the first value of each) and every value of the other fields but the
+  // padding "_", each field of COUNT n as name_0 .. name_{n-1}.
   PointSet s;
-  const pcl::PCLPointField* axis[3] = {nullptr, nullptr, nullptr};
-  std::vector<std::pair<const pcl::PCLPointField*, std::size_t>> extras;
-  for (const pcl::PCLPointField& f : cloud.fields) {
-    const int k = f.name == "x" ? 0 : f.name == "y" ? 1 : f.name == "z" ? 2 : -1;
+  int axis_field[3] = {-1, -1, -1};
+  std::vector<std::pair<std::size_t, std::size_t>> extras;  // field, value
+  for (std::size_t f = 0; f < h.fields.size(); ++f) {
+    const PcdField& field = h.fields[f];
+    const int k = field.name == "x" ? 0 : field.name == "y" ? 1 : field.name == "z" ? 2 : -1;
     if (k >= 0) {
-      axis[k] = &f;
-    } else if (f.name != "_") {  // "_" marks padding in PCL's files
-      for (std::size_t c = 0; c < f.count; ++c) {
-        extras.emplace_back(&f, c);
-        s.extra_names.push_back(f.count == 1 ? f.name : f.name + "_" + std::to_string(c));
+      axis_field[k] = static_cast<int>(f);
+    } else if (field.name != "_") {
+      for (std::size_t c = 0; c < field.count; ++c) {
+        extras.emplace_back(f, c);
+        s.extra_names.push_back(field.count == 1 ? field.name
+                                                 : field.name + "_" + std::to_string(c));
       }
     }
   }
   for (int k = 0; k < 3; ++k) {
-    if (axis[k] == nullptr) {
+    if (axis_field[k] < 0) {
       throw InputError("'" + where + "' has no field '" + std::string(1, "xyz"[k]) +
                        "'; a point file needs FIELDS x y z");
     }
   }
-  const auto rows = static_cast<Eigen::Index>(n);
+  // Where each value of a point goes: (field, value) -> column (0..2 positions, 3.. extras).
+  std::vector<std::vector<int>> column(h.fields.size());
+  for (std::size_t f = 0; f < h.fields.size(); ++f) column[f].assign(h.fields[f].count, -1);
+  for (int k = 0; k < 3; ++k) column[static_cast<std::size_t>(axis_field[k])][0] = k;
+  for (std::size_t e = 0; e < extras.size(); ++e)
+    column[extras[e].first][extras[e].second] = 3 + static_cast<int>(e);
+  const auto rows = static_cast<Eigen::Index>(h.points);
   s.positions.resize(rows, 3);
   s.extra.resize(rows, static_cast<Eigen::Index>(extras.size()));
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto r = static_cast<Eigen::Index>(i);
-    for (int k = 0; k < 3; ++k) s.positions(r, k) = pcd_value(cloud, i, *axis[k], 0);
-    for (std::size_t e = 0; e < extras.size(); ++e)
-      s.extra(r, static_cast<Eigen::Index>(e)) =
-          pcd_value(cloud, i, *extras[e].first, extras[e].second);
+  const auto store = [&](std::size_t point, int col, double v) {
+    const auto r = static_cast<Eigen::Index>(point);
+    if (col >= 3) {
+      s.extra(r, col - 3) = v;
+    } else if (col >= 0) {
+      s.positions(r, col) = v;
+    }
+  };
+
+  if (h.data == "ascii") {
+    std::vector<std::pair<std::size_t, std::size_t>> value_of;  // token -> (field, value)
+    for (std::size_t f = 0; f < h.fields.size(); ++f)
+      for (std::size_t c = 0; c < h.fields[f].count; ++c) value_of.emplace_back(f, c);
+    LineReader lines(text, h.body);
+    lines.set_number(h.body_line);
+    std::string_view line;
+    std::size_t point = 0;
+    for (std::size_t start = lines.position(); lines.next(line); start = lines.position()) {
+      const auto at = [&] { return where + ":" + std::to_string(lines.number()); };
+      const auto tok = split_blanks(line);
+      if (tok.empty()) {
+        // PCL's reader skipped an empty line but took a line of blanks (a lone '\r' too) for a
+        // point of the wrong length, a point of zeros; after the last point it read no more.
+        if (start < text.size() && text[start] != '\n' && point < h.points) {
+          throw InputError(at() +
+                           ": a line of blanks among the points (PCL's reader took it for "
+                           "a point); remove it");
+        }
+        continue;
+      }
+      // PCL split a point's values at spaces, tabs and '\r' only (and its `>>` and atof
+      // skipped a '\v' or '\f' before a number and stopped at one after it): a '\v' or '\f'
+      // alone between two values made them one to it.
+      if (const std::size_t odd = line.find_first_of("\v\f"); odd != std::string_view::npos) {
+        const auto pcl_blank = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
+        std::size_t words = 0;
+        for (std::size_t k = 0; k < line.size(); ++k)
+          if (!pcl_blank(line[k]) && (k == 0 || pcl_blank(line[k - 1]))) ++words;
+        if (words != tok.size()) {
+          throw InputError(at() + ":" + std::to_string(odd + 1) +
+                           ": a vertical tab or form feed between two values (PCL's reader took "
+                           "them for one); separate values with spaces or tabs");
+        }
+      }
+      if (tok.size() != value_of.size()) {
+        throw InputError(at() + ": " + std::to_string(tok.size()) +
+                         " values where the header's fields need " +
+                         std::to_string(value_of.size()));
+      }
+      for (std::size_t k = 0; k < tok.size(); ++k) {
+        const PcdField& field = h.fields[value_of[k].first];
+        double v = 0;
+        std::string why;
+        if (!read_pcd_ascii_value(tok[k], field.type, field.size, field.name == "_", v, why)) {
+          throw InputError(at() + ":" + std::to_string(k + 1) + ": '" + std::string(tok[k]) + "' " +
+                           why);
+        }
+        if (point < h.points) store(point, column[value_of[k].first][value_of[k].second], v);
+      }
+      ++point;
+    }
+    if (point != h.points) {
+      throw InputError("'" + where + "': " + std::to_string(point) +
+                       " data lines where POINTS says " + std::to_string(h.points) +
+                       "; the file is truncated or POINTS is wrong");
+    }
+  } else if (h.data == "binary") {
+    // Point after point, each its fields in order, each field its COUNT values.
+    const char* data = text.data() + h.body;
+    for (std::size_t i = 0; i < h.points; ++i) {
+      for (std::size_t f = 0; f < h.fields.size(); ++f) {
+        const PcdField& field = h.fields[f];
+        for (std::size_t c = 0; c < field.count; ++c) {
+          if (column[f][c] < 0) continue;
+          const char* p = data + i * h.point_bytes + field.offset + c * field.size;
+          store(i, column[f][c], pcd_binary_value(p, field.type, field.size));
+        }
+      }
+    }
+  } else {
+    // binary_compressed: the compressed and the uncompressed size (uint32), then LZF data that
+    // decodes to field after field, each its values for every point in turn.
+    std::uint32_t sizes[2] = {0, 0};
+    std::memcpy(sizes, text.data() + h.body, sizeof sizes);
+    std::vector<char> plain(sizes[1]);
+    std::size_t fault = 0;
+    if (!lzf_decode(std::string_view(text).substr(h.body + 8, sizes[0]), plain, fault)) {
+      throw InputError("'" + where + "': byte " + std::to_string(h.body + 8 + fault) +
+                       ": the compressed PCD data does not decode to the " +
+                       std::to_string(sizes[1]) +
+                       " bytes its header gives (corrupt or truncated); re-export the file");
+    }
+    std::size_t block = 0;
+    for (std::size_t f = 0; f < h.fields.size(); ++f) {
+      const PcdField& field = h.fields[f];
+      for (std::size_t i = 0; i < h.points; ++i) {
+        for (std::size_t c = 0; c < field.count; ++c) {
+          if (column[f][c] < 0) continue;
+          const char* p = plain.data() + block + (i * field.count + c) * field.size;
+          store(i, column[f][c], pcd_binary_value(p, field.type, field.size));
+        }
+      }
+      block += h.points * field.count * field.size;
+    }
   }
   check_finite_rows(path, s);
   return s;

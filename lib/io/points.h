@@ -10,8 +10,10 @@
 //         binary_little_endian or binary_big_endian; other scalar vertex properties are
 //         carried as extra columns, other elements (faces, edges) are skipped. The same parser
 //         reads PLY meshes (read_ply_soup, io/mesh_check.h).
-//   .pcd  PCL's format (ascii, binary or binary_compressed) through PCL's reader; the fields
-//         x,y,z are required, other single-valued fields are carried as extra columns.
+//   .pcd  PCL's format (ascii, binary or binary_compressed, its LZF decoded here), read by
+//         workspan's own parser to the values PCL's reader read (no PCL); the fields x,y,z are
+//         required, every value of the other fields is carried as an extra column (name_0,
+//         name_1, ... for a field of COUNT > 1; padding "_" dropped).
 // Every value must be finite (NaN or Inf is an error naming the point). Parse errors name the
 // file and the line and column (text formats) or the byte offset and vertex (binary ones).
 #pragma once

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Fuzz target: the PCD point reader (PCL's reader in the dlopen'ed plugin, then our checks)
-// (read_point_file on a .pcd file, io/points.h).
+// Fuzz target: the PCD point reader (workspan's own: ascii, binary and binary_compressed with its
+// LZF decoder) (read_point_file on a .pcd file, io/points.h).
 #include "fuzz_common.h"
 #include "io/points.h"
 
