@@ -10,7 +10,9 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build ccache pkg-config
   libeigen3-dev libhwy-dev libopenblas-dev libcgal-dev libgmp-dev libmpfr-dev
-  libsuitesparse-dev libpcl-dev libassimp-dev libqhull-dev
+  libsuitesparse-dev libpcl-dev libqhull-dev
+  # assimp: only the tests' exporters (tests/io/test_mesh_check.cpp); no reader uses it
+  libassimp-dev
   catch2 libcli11-dev nlohmann-json3-dev libfmt-dev
   # the Python module (python/) and its tests: pytest, scipy as the reference of the fit
   python3-dev pybind11-dev python3-numpy python3-pytest python3-scipy

@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The text and binary mesh formats workspan reads itself (OFF, ASCII and binary STL; glTF is in
-// io/gltf.h), and where an OBJ file goes wrong before assimp reads it. Every fault is named by
-// line and column (text) or byte offset (binary). The OFF and STL readers keep the
-// rules assimp's readers needed (counts on one line, no comments among the data, at most 9
-// corners a face), so that a file read before reads the same; they read coordinates as
-// doubles (assimp read single precision).
+// The text and binary mesh formats workspan reads itself (PLY, OFF, OBJ, ASCII and binary
+// STL; glTF is in io/gltf.h). Every fault is named by line and column (text) or byte offset
+// (binary). The OFF, OBJ and STL readers keep the rules assimp's readers needed when assimp
+// read these formats (OFF counts on one line, no comments among the data, at most 9 corners a
+// face; OBJ indices of every f, p and l line defined), so that a file read before reads the
+// same; they read coordinates as doubles (assimp read single precision).
 #pragma once
 
 #include <array>
@@ -29,13 +29,27 @@ struct MeshSoup {
 /// <what>; <fix>" at the first fault.
 MeshSoup read_off_soup(const std::filesystem::path& path);
 
+/// An OBJ file: the `v` lines (x y z; x y z w, divided by w; or x y z r g b, the colour
+/// skipped) and the `f` lines (corners v, v/vt, v//vn or v/vt/vn, negative indices counting back
+/// from the latest defined); `p` and `l` lines (and any line whose first word starts with f, p
+/// or l) must name defined vertices, texture coordinates and normals but add no triangle.
+/// Throws InputError "<file>:<line>:<column>: <what>; <fix>" at the first fault.
+MeshSoup read_obj_soup(const std::filesystem::path& path);
+
 /// An STL file, binary when its size matches the triangle count at byte 80, else ASCII. Throws
 /// InputError naming the byte (binary) or the line and column (ASCII) at fault.
 MeshSoup read_stl_soup(const std::filesystem::path& path);
 
-/// Throws InputError "<file>:<line>:<column>: <what>" at the first fault of an .obj file.
-/// Returns when it finds nothing wrong (or for any other extension).
-void locate_mesh_error(const std::filesystem::path& path);
+/// A PLY mesh: the vertices of every `vertex` (or `vertices`) element and the `vertex_indices`
+/// (or `vertex_index`) lists of every `face` (or `faces`) element, in file order; ascii, binary
+/// little or big endian. The rules of CGAL's PLY reader, which read PLY meshes before, are kept
+/// so that every file reads as it did: x, y, z float (read as float, then widened) or double,
+/// a coordinate the vertices lack 0; an ascii value is a token `>>` reads whole as its
+/// property's type; colour channels all uchar. Indices of any integer type are read, int and
+/// uint first, each checked against the file's vertices. Defined in io/points.cpp,
+/// whose PLY parser the point reader shares. Throws InputError "<file>:<line>:<column>: ..."
+/// (ascii body), "<file>: byte <offset> (...)" (binary body) or "<file>:<line>: ..." (header).
+MeshSoup read_ply_soup(const std::filesystem::path& path);
 
 namespace detail {
 inline constexpr const char* kMeshFix = "fix the file or re-export the mesh";

@@ -2,21 +2,13 @@
 #include "io/mesh_io.h"
 #include "io/gltf.h"
 #include "io/mesh_check.h"
-#include "io/points.h"
 
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/IO/PLY.h>
-
-#include <assimp/postprocess.h>
-#include <assimp/scene.h>
 #include <algorithm>
 #include <array>
-#include <assimp/Importer.hpp>
 #include <bit>
 #include <cctype>
 #include <cmath>
 #include <cstring>
-#include <exception>
 #include <fstream>
 #include <map>
 #include <string>
@@ -29,9 +21,6 @@
 
 namespace workspan {
 namespace {
-
-using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-using Point = Kernel::Point_3;
 
 std::string lower_extension(const std::filesystem::path& path) {
   std::string ext = path.extension().string();
@@ -94,74 +83,6 @@ TriangleMesh from_soup(const std::filesystem::path& path,
   return mesh;
 }
 
-TriangleMesh read_ply_cgal(const std::filesystem::path& path) {
-  // CGAL's reader trusts the header (duplicated or float counts), and with assertions off it
-  // dereferences a null pointer on a coordinate that is not float or double
-  // (tests/fuzz/crashes/ply_mesh/).
-  check_ply_mesh_header(path);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("cannot open mesh file " + quoted(path) + "; check its permissions");
-  std::vector<Point> points;
-  std::vector<std::vector<std::size_t>> polygons;
-  bool read = false;
-  try {
-    read = CGAL::IO::read_PLY(in, points, polygons, CGAL::parameters::verbose(false));
-  } catch (const std::exception& e) {
-    // The check above is meant to leave CGAL nothing to throw on (it threw std::length_error on
-    // list lengths it misread); should anything get through, it is still bad input.
-    std::string why = e.what();
-    std::replace(why.begin(), why.end(), '\n', ' ');
-    throw InputError("mesh file " + quoted(path) + " cannot be read by CGAL's PLY reader (" + why +
-                     "); the file is corrupt: re-export it as PLY");
-  }
-  if (!read) {
-    // CGAL does not say where the file goes wrong; the point reader's PLY parser does (line
-    // and column, or byte offset): let it name the place when the vertex data is at fault.
-    read_point_file(path);
-    throw InputError("mesh file " + quoted(path) +
-                     " is not a readable PLY triangle mesh (header or body malformed); "
-                     "re-export it as PLY with a vertex and a face element");
-  }
-  std::vector<std::array<double, 3>> P(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i)
-    P[i] = {points[i].x(), points[i].y(), points[i].z()};
-  return from_soup(path, P, polygons);
-}
-
-TriangleMesh read_with_assimp(const std::filesystem::path& path) {
-  // Check the file first (io/mesh_check.h): assimp's errors name no position, and some
-  // malformed files get through its importers (an OBJ index out of range leaked inside it).
-  locate_mesh_error(path);
-  Assimp::Importer importer;
-  const aiScene* scene =
-      importer.ReadFile(path.string(), aiProcess_JoinIdenticalVertices | aiProcess_Triangulate |
-                                           aiProcess_PreTransformVertices);
-  if (scene == nullptr || scene->mRootNode == nullptr) {
-    std::string why = importer.GetErrorString();
-    std::replace(why.begin(), why.end(), '\n', ' ');
-    throw InputError("mesh file " + quoted(path) + " cannot be read (" + why +
-                     "); re-export it as .ply, .off, .obj, .stl or .gltf");
-  }
-  std::vector<std::array<double, 3>> P;
-  std::vector<std::vector<std::size_t>> polygons;
-  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
-    const aiMesh* mesh = scene->mMeshes[m];
-    const std::size_t base = P.size();
-    for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
-      const aiVector3D& p = mesh->mVertices[v];
-      P.push_back({static_cast<double>(p.x), static_cast<double>(p.y), static_cast<double>(p.z)});
-    }
-    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
-      const aiFace& face = mesh->mFaces[f];
-      if (face.mNumIndices < 3) continue;  // points and lines are not part of a surface
-      std::vector<std::size_t> poly(face.mNumIndices);
-      for (unsigned k = 0; k < face.mNumIndices; ++k) poly[k] = base + face.mIndices[k];
-      polygons.push_back(std::move(poly));
-    }
-  }
-  return from_soup(path, P, polygons);
-}
-
 /// Write the raw bytes of `value` in little-endian order.
 template <typename T>
 void put_le(std::ostream& out, T value) {
@@ -190,16 +111,17 @@ void finish(std::ofstream& out, const std::filesystem::path& path) {
 TriangleMesh read_mesh(const std::filesystem::path& path) {
   check_input_file(path, "mesh file");
   const std::string ext = lower_extension(path);
-  if (ext == ".ply") return read_ply_cgal(path);
-  if (ext == ".off" || ext == ".stl") {
-    const MeshSoup soup = ext == ".off" ? read_off_soup(path) : read_stl_soup(path);
+  if (ext == ".ply" || ext == ".off" || ext == ".obj" || ext == ".stl") {
+    const MeshSoup soup = ext == ".ply"   ? read_ply_soup(path)
+                          : ext == ".off" ? read_off_soup(path)
+                          : ext == ".obj" ? read_obj_soup(path)
+                                          : read_stl_soup(path);
     return from_soup(path, soup.points, soup.polygons);
   }
   if (ext == ".gltf" || ext == ".glb") {
     const MeshSoup soup = read_gltf_soup(path);
     return from_soup(path, soup.points, soup.polygons);
   }
-  if (ext == ".obj") return read_with_assimp(path);
   throw InputError("mesh file " + quoted(path) + " has an unknown extension '" + ext +
                    "'; use .ply, .off, .obj, .stl, .gltf or .glb");
 }

@@ -1,14 +1,14 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Triangle mesh files: reading the formats of docs/file-formats.md, "Meshes", and writing PLY.
 //
-// PLY is read with CGAL's PLY reader (it keeps double-precision coordinates; assimp converts
-// to float) and written by our own writer: ASCII numbers are printed in the shortest form
-// that reads back to the same double (CGAL's writer prints with the stream's precision, 6
-// digits by default), binary files hold little-endian doubles. OFF and STL (ASCII and binary)
-// are read by io/mesh_check.h's readers, in double precision, and glTF by io/gltf.h's (float
-// positions, node transforms applied in double precision); OBJ goes through assimp (single
-// precision) after mesh_check.h has checked it. Every reader's polygons are fan-triangulated
-// and exactly equal positions merged.
+// Every format is read by workspan's own reader, each file parsed once: PLY, OFF, OBJ and STL
+// (ASCII and binary) by io/mesh_check.h's (the PLY parser is the point reader's, io/points.cpp),
+// glTF by io/gltf.h's. PLY coordinates come as the file stores them (float widened to double,
+// double kept, as CGAL's reader read them before), OFF, OBJ and STL in double precision, glTF's
+// float positions through node transforms applied in double precision. Every reader's polygons
+// are fan-triangulated and exactly equal positions merged. PLY is written by our own writer:
+// ASCII numbers are printed in the shortest form that reads back to the same double, binary
+// files hold little-endian doubles.
 #pragma once
 
 #include <Eigen/Core>
@@ -20,8 +20,8 @@
 namespace workspan {
 
 /// Read a triangle mesh from .ply, .off, .obj, .stl, .gltf or .glb (chosen by extension,
-/// case-insensitive). Polygons are triangulated (fans for PLY), points and lines dropped;
-/// glTF/OBJ node transforms are applied. Throws InputError naming the file when it is
+/// case-insensitive). Polygons are triangulated (fans; glTF by assimp), points and lines dropped;
+/// glTF node transforms are applied. Throws InputError naming the file when it is
 /// missing, cannot be parsed, holds no triangle, a non-finite coordinate or an index out of
 /// range. The mesh need not be closed: check_mesh (boundary/measures.h) says.
 TriangleMesh read_mesh(const std::filesystem::path& path);

@@ -1,30 +1,26 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "io/points.h"
 
-#include <unistd.h>
 #include <algorithm>
 #include <bit>
 #include <cassert>
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <istream>
 #include <limits>
-#include <sstream>
 #include <streambuf>
+#include <string>
 #include <string_view>
-
-#include <pcl/PCLPointCloud2.h>
+#include <vector>
 
 #include "common/csv.h"
 #include "common/error.h"
 #include "common/input.h"
 #include "common/output.h"
-#include "common/plugin.h"
-#include "io/pcl_plugin/pcd_reader.h"
+#include "io/mesh_check.h"
 
 namespace workspan {
 
@@ -262,6 +258,7 @@ bool parse_ply_count(std::string_view token, std::size_t& count) {
 
 struct PlyProperty {
   std::string name;
+  std::size_t line = 0;  ///< of the header, for errors
   bool is_list = false;
   PlyType count_type = PlyType::UInt8;  ///< lists only
   PlyType value_type = PlyType::Float32;
@@ -271,6 +268,7 @@ struct PlyElement {
   std::string name;
   std::size_t count = 0;
   std::vector<PlyProperty> properties;
+  std::size_t line = 0;  ///< of the header, for errors
 };
 
 enum class PlyFormat { Ascii, BinaryLittle, BinaryBig };
@@ -342,10 +340,11 @@ PlyHeader parse_ply_header(const fs::path& path, std::string_view text) {
                "element '" + seen.name + "' is declared twice; a PLY file holds each element once");
         }
       }
-      h.elements.push_back({std::string(tok[1]), count, {}});
+      h.elements.push_back({std::string(tok[1]), count, {}, n});
     } else if (tok[0] == "property") {
       if (h.elements.empty()) fail(n, "a property comes before any element");
       PlyProperty p;
+      p.line = n;
       if (tok.size() == 5 && tok[1] == "list") {
         p.is_list = true;
         if (!ply_type_from_name(tok[2], p.count_type) || !ply_type_from_name(tok[3], p.value_type))
@@ -470,6 +469,224 @@ class BinaryCursor {
   bool swap_;
 };
 
+/// A stream buffer over a string_view, so that one istream reads tokens in place.
+class ViewBuf : public std::streambuf {
+ public:
+  void reset(std::string_view s) {
+    char* p = const_cast<char*>(s.data());  // read only: nothing is ever put back or written
+    setg(p, p, p + s.size());
+  }
+};
+
+/// Whether `token` is one value of type `t` as CGAL's PLY reader, which read meshes before,
+/// took it: each ascii value with `std::istream >>` (char and uchar through short and unsigned
+/// short), straight from the stream. `>>` stops where a number ends, so "0.1-0.1" is two doubles
+/// and "1.0" an int and a double to it: a token `>>` reads whole and without failing is one
+/// value. Values must also fit their type (CGAL cast a char's short down) and unsigned ones may
+/// not be negative (`>>` wraps "-1" around). The value comes back in `value`, a float rounded
+/// to float as CGAL rounded it.
+bool read_ply_ascii_value(std::istream& in, ViewBuf& buf, std::string_view token, PlyType t,
+                          double& value) {
+  buf.reset(token);
+  in.clear();
+  const bool is_unsigned = t == PlyType::UInt8 || t == PlyType::UInt16 || t == PlyType::UInt32;
+  if (is_unsigned && token.front() == '-') return false;
+  bool fits = true;
+  const auto get = [&](auto v, double lo, double hi) {
+    in >> v;
+    value = static_cast<double>(v);
+    fits = value >= lo && value <= hi;
+  };
+  switch (t) {
+    case PlyType::Int8:
+      get(short{}, -128, 127);
+      break;
+    case PlyType::UInt8:
+      get(static_cast<unsigned short>(0), 0, 255);
+      break;
+    case PlyType::Int16:
+      get(std::int16_t{}, -32768, 32767);
+      break;
+    case PlyType::UInt16:
+      get(std::uint16_t{}, 0, 65535);
+      break;
+    case PlyType::Int32:
+      get(std::int32_t{}, -2147483648.0, 2147483647.0);
+      break;
+    case PlyType::UInt32:
+      get(std::uint32_t{}, 0, 4294967295.0);
+      break;
+    case PlyType::Float32:
+      get(float{}, -std::numeric_limits<double>::infinity(),
+          std::numeric_limits<double>::infinity());
+      break;
+    case PlyType::Float64:
+      get(double{}, -std::numeric_limits<double>::infinity(),
+          std::numeric_limits<double>::infinity());
+      break;
+  }
+  return !in.fail() && in.peek() == std::char_traits<char>::eof() && fits;
+}
+
+/// How an ascii body's values are read.
+///   Points: any finite number, whatever the property's type (read_point_file's rule: a float
+///     property keeps every digit written).
+///   Mesh: the rule of CGAL's PLY reader, which read meshes before (read_ply_ascii_value): each
+///     value one token of the property's type, a float property rounded to float, so that every
+///     mesh reads as it did.
+enum class PlyRule { Points, Mesh };
+
+/// Where a value of the body is: the line and the column (the value's field on its line, from
+/// 1, as every PLY error here counts) of an ascii body, or the byte offset of a binary one.
+struct PlyPlace {
+  std::size_t line = 0;
+  std::size_t column = 0;
+  std::size_t byte = 0;
+};
+
+/// "<file>:<line>:<column>: " (ascii) or "'<file>': byte <b> (<element> <i>, property '<p>'): "
+/// (binary), for an error about the value at `at` of instance `i` (from 0) of `el`.
+std::string ply_place(const fs::path& path, const PlyHeader& h, const PlyPlace& at,
+                      const PlyElement& el, std::size_t i, const PlyProperty& prop) {
+  if (h.format == PlyFormat::Ascii)
+    return path.string() + ":" + std::to_string(at.line) + ":" + std::to_string(at.column) + ": ";
+  return "'" + path.string() + "': byte " + std::to_string(at.byte) + " (" + el.name + " " +
+         std::to_string(i + 1) + ", " + (prop.is_list ? "list '" : "property '") + prop.name +
+         "'): ";
+}
+
+/// The one walk over a PLY body, for points and meshes: the instances of elements [0, elements)
+/// in file order, and in each its properties, every value read and handed to `visit`:
+///   visit.instance(e, i)          before the values of instance i of element e,
+///   visit.list(e, i, p, length)   before the values of list property p,
+///   visit.value(e, i, p, v, at)   for each scalar value and each value of a list (not the
+///                                 lengths), with its place for an error message.
+/// An ascii body holds one instance a line (blank lines skipped), exactly the values its
+/// properties need; a list length is a whole number >= 0 that the rest of its line (ascii) or of
+/// the file (binary) can hold, so that no reader resizes a list past the file (CGAL's threw
+/// std::length_error on a negative int16 length and asked for 16 GB on one of 4e9;
+/// tests/fuzz/crashes/ply_mesh/). An element without properties takes no line and no byte.
+/// Throws InputError naming the line and field (ascii) or the byte (binary).
+template <class Visitor>
+void walk_ply_body(const fs::path& path, std::string_view text, const PlyHeader& h,
+                   std::size_t elements, PlyRule rule, Visitor& visit) {
+  const std::string where = path.string();
+  if (h.format == PlyFormat::Ascii) {
+    LineReader lines(text, h.body_offset);
+    lines.set_number(h.body_line);
+    std::string_view line;
+    ViewBuf buf;
+    std::istream in(&buf);
+    for (std::size_t e = 0; e < elements; ++e) {
+      const PlyElement& el = h.elements[e];
+      if (el.properties.empty()) continue;
+      for (std::size_t i = 0; i < el.count; ++i) {
+        std::vector<std::string_view> tok;
+        while (tok.empty()) {
+          if (!lines.next(line)) {
+            throw InputError("'" + where + "': the file ends before " + el.name + " " +
+                             std::to_string(i + 1) + " of " + std::to_string(el.count) +
+                             "; the file is truncated or the element count is wrong");
+          }
+          tok = split_blanks(line);
+        }
+        const std::size_t number = lines.number();
+        const auto fail = [&](std::size_t t, const std::string& what) {
+          throw InputError(where + ":" + std::to_string(number) + ":" + std::to_string(t + 1) +
+                           ": " + what);
+        };
+        const auto instance = [&] { return el.name + " " + std::to_string(i + 1); };
+        std::size_t t = 0;
+        const auto value = [&](PlyType type, const PlyProperty& prop) {
+          if (t >= tok.size()) {
+            fail(t, "the line of " + instance() + " ends before property '" + prop.name +
+                        "'; each instance needs all its values on its line");
+          }
+          double v = 0.0;
+          if (rule == PlyRule::Mesh) {
+            if (!read_ply_ascii_value(in, buf, tok[t], type, v)) {
+              fail(t, "'" + std::string(tok[t]) + "' (property '" + prop.name + "' of " +
+                          instance() + ") is not one number of type " + ply_type_name(type) +
+                          "; write one number of that type, blanks between numbers");
+            }
+          } else if (!parse_finite_double(tok[t], v)) {
+            fail(t, "'" + std::string(tok[t]) + "' (property '" + prop.name + "' of " + instance() +
+                        ") is not a finite number; fix or remove the " + el.name);
+          }
+          ++t;
+          return v;
+        };
+        visit.instance(e, i);
+        for (std::size_t p = 0; p < el.properties.size(); ++p) {
+          const PlyProperty& prop = el.properties[p];
+          if (!prop.is_list) {
+            const PlyPlace at{number, t + 1, 0};
+            visit.value(e, i, p, value(prop.value_type, prop), at);
+            continue;
+          }
+          const std::size_t count_at = t;
+          const double c = value(prop.count_type, prop);
+          if (c < 0 || c != std::floor(c) || c > static_cast<double>(tok.size() - t)) {
+            fail(count_at, "list '" + prop.name + "' of " + instance() +
+                               " needs a whole length >= 0 and that many values on its line");
+          }
+          const auto length = static_cast<std::size_t>(c);
+          visit.list(e, i, p, length);
+          for (std::size_t k = 0; k < length; ++k) {
+            const PlyPlace at{number, t + 1, 0};
+            visit.value(e, i, p, value(prop.value_type, prop), at);
+          }
+        }
+        if (t != tok.size()) {
+          fail(t, std::to_string(tok.size()) + " values on the line of " + instance() +
+                      " where its properties need " + std::to_string(t) + "; one instance a line");
+        }
+      }
+    }
+    return;
+  }
+  BinaryCursor cursor(path, text, h.body_offset, h.format == PlyFormat::BinaryBig);
+  for (std::size_t e = 0; e < elements; ++e) {
+    const PlyElement& el = h.elements[e];
+    if (el.properties.empty()) continue;  // (a huge count of nothing once looped for 23 s)
+    std::size_t least = 0;                // bytes of an instance whose lists are empty
+    for (const PlyProperty& prop : el.properties)
+      least += ply_type_size(prop.is_list ? prop.count_type : prop.value_type);
+    if (el.count > cursor.remaining() / least) {
+      throw InputError("'" + where + "': the header promises " + std::to_string(el.count) +
+                       " instances of element '" + el.name + "' of at least " +
+                       std::to_string(least) + " bytes but " + std::to_string(cursor.remaining()) +
+                       " bytes follow byte " + std::to_string(cursor.position()) +
+                       "; the binary PLY file is truncated");
+    }
+    for (std::size_t i = 0; i < el.count; ++i) {
+      visit.instance(e, i);
+      for (std::size_t p = 0; p < el.properties.size(); ++p) {
+        const PlyProperty& prop = el.properties[p];
+        if (!prop.is_list) {
+          const PlyPlace at{0, 0, cursor.position()};
+          visit.value(e, i, p, cursor.read(prop.value_type, el.name, i, prop.name), at);
+          continue;
+        }
+        const std::size_t count_at = cursor.position();
+        const double c = cursor.read(prop.count_type, el.name, i, prop.name);
+        if (c < 0 || c > static_cast<double>(cursor.remaining() / ply_type_size(prop.value_type))) {
+          throw InputError("'" + where + "': byte " + std::to_string(count_at) + " (" + el.name +
+                           " " + std::to_string(i + 1) + ", list '" + prop.name + "'): length " +
+                           format_double(c) +
+                           " is negative or past the end of the file; the file is corrupt");
+        }
+        const auto length = static_cast<std::size_t>(c);
+        visit.list(e, i, p, length);
+        for (std::size_t k = 0; k < length; ++k) {
+          const PlyPlace at{0, 0, cursor.position()};
+          visit.value(e, i, p, cursor.read(prop.value_type, el.name, i, prop.name), at);
+        }
+      }
+    }
+  }
+}
+
 PointSet read_ply_point_set(const fs::path& path) {
   const std::string text = read_whole_file(path);
   const std::string where = path.string();
@@ -512,119 +729,29 @@ PointSet read_ply_point_set(const fs::path& path) {
   std::vector<int> axis_of(vertex.properties.size(), -1);
   for (int k = 0; k < 3; ++k) axis_of[static_cast<std::size_t>(column_of[k])] = k;
 
+  // The header check bounds the count by the bytes of the body, so this allocation is too.
   const auto n = static_cast<Eigen::Index>(vertex.count);
-  if (h.format == PlyFormat::Ascii) {
-    // An ascii body holds one element instance a line; we read up to the last vertex.
-    LineReader lines(text, h.body_offset);
-    lines.set_number(h.body_line);
-    std::string_view line;
-    const auto next_line = [&](const std::string& what, std::size_t index) {
-      while (lines.next(line)) {
-        if (!split_blanks(line).empty()) return;
-      }
-      throw InputError("'" + where + "': the file ends before " + what + " " +
-                       std::to_string(index + 1) +
-                       " of the header's count; the file is "
-                       "truncated or the element count is wrong");
-    };
-    for (std::size_t e = 0; e < vertex_element; ++e) {
-      for (std::size_t i = 0; i < h.elements[e].count; ++i) next_line(h.elements[e].name, i);
-    }
-    if (vertex.count > text.size()) {  // every vertex needs at least one byte: truncated
-      throw InputError("'" + where + "': " + std::to_string(vertex.count) +
-                       " vertices cannot fit in a file of " + std::to_string(text.size()) +
-                       " bytes; the element count is wrong or the file is truncated");
-    }
-    s.positions.resize(n, 3);
-    s.extra.resize(n, static_cast<Eigen::Index>(s.extra_names.size()));
-    for (Eigen::Index i = 0; i < n; ++i) {
-      next_line("vertex", static_cast<std::size_t>(i));
-      const auto tok = split_blanks(line);
-      std::size_t t = 0;
-      const std::string at = where + ":" + std::to_string(lines.number()) + ":";
-      for (std::size_t p = 0; p < vertex.properties.size(); ++p) {
-        const PlyProperty& prop = vertex.properties[p];
-        std::size_t values = 1;
-        if (prop.is_list) {
-          double c = -1.0;
-          if (t >= tok.size() || !parse_finite_double(tok[t], c) || c < 0 || c != std::floor(c)) {
-            throw InputError(at + std::to_string(t + 1) + ": list property '" + prop.name +
-                             "' needs a non-negative whole count; fix the vertex line");
-          }
-          ++t;
-          values = static_cast<std::size_t>(c);
-        }
-        for (std::size_t v = 0; v < values; ++v, ++t) {
-          if (t >= tok.size()) {
-            throw InputError(at + std::to_string(t + 1) + ": the vertex line ends before " +
-                             "property '" + prop.name + "'; every vertex needs all properties");
-          }
-          double value = 0.0;
-          if (!parse_finite_double(tok[t], value)) {
-            throw InputError(at + std::to_string(t + 1) + ": '" + std::string(tok[t]) +
-                             "' (property '" + prop.name +
-                             "') is not a finite number; fix or remove the vertex");
-          }
-          if (prop.is_list) continue;
-          if (axis_of[p] >= 0) {
-            s.positions(i, axis_of[p]) = value;
-          } else {
-            s.extra(i, extra_of[p]) = value;
-          }
-        }
-      }
-      if (t != tok.size()) {
-        throw InputError(at + std::to_string(t + 1) + ": " + std::to_string(tok.size()) +
-                         " values where the header's vertex properties need " + std::to_string(t) +
-                         "; fix the header or the line");
-      }
-    }
-    return s;
-  }
-
-  BinaryCursor cursor(path, text, h.body_offset, h.format == PlyFormat::BinaryBig);
-  const auto read_element = [&](const PlyElement& el, std::size_t i, auto&& store) {
-    for (std::size_t p = 0; p < el.properties.size(); ++p) {
-      const PlyProperty& prop = el.properties[p];
-      if (!prop.is_list) {
-        store(p, cursor.read(prop.value_type, el.name, i, prop.name));
-        continue;
-      }
-      const std::size_t at = cursor.position();
-      const double c = cursor.read(prop.count_type, el.name, i, prop.name);
-      if (c < 0) {
-        throw InputError("'" + where + "': byte " + std::to_string(at) + " (" + el.name + " " +
-                         std::to_string(i + 1) + ", list '" + prop.name +
-                         "'): negative list length; the file is corrupt");
-      }
-      for (std::size_t v = 0; v < static_cast<std::size_t>(c); ++v)
-        cursor.read(prop.value_type, el.name, i, prop.name);
-    }
-  };
-  for (std::size_t e = 0; e < vertex_element; ++e) {
-    for (std::size_t i = 0; i < h.elements[e].count; ++i)
-      read_element(h.elements[e], i, [](std::size_t, double) {});
-  }
-  std::size_t min_vertex_bytes = 0;
-  for (const PlyProperty& prop : vertex.properties)
-    min_vertex_bytes += ply_type_size(prop.is_list ? prop.count_type : prop.value_type);
-  if (vertex.count > cursor.remaining() / std::max<std::size_t>(min_vertex_bytes, 1)) {
-    throw InputError("'" + where + "': the header promises " + std::to_string(vertex.count) +
-                     " vertices of at least " + std::to_string(min_vertex_bytes) + " bytes but " +
-                     std::to_string(cursor.remaining()) + " bytes follow byte " +
-                     std::to_string(cursor.position()) + "; the binary PLY file is truncated");
-  }
   s.positions.resize(n, 3);
   s.extra.resize(n, static_cast<Eigen::Index>(s.extra_names.size()));
-  for (Eigen::Index i = 0; i < n; ++i) {
-    read_element(vertex, static_cast<std::size_t>(i), [&](std::size_t p, double value) {
+  // The elements up to the vertices are read (and checked), the vertices kept, the rest left.
+  struct Keep {
+    std::size_t vertex_element;
+    const std::vector<int>& axis_of;
+    const std::vector<int>& extra_of;
+    PointSet& s;
+    void instance(std::size_t, std::size_t) {}
+    void list(std::size_t, std::size_t, std::size_t, std::size_t) {}
+    void value(std::size_t e, std::size_t i, std::size_t p, double v, const PlyPlace&) {
+      if (e != vertex_element) return;
+      const auto row = static_cast<Eigen::Index>(i);
       if (axis_of[p] >= 0) {
-        s.positions(i, axis_of[p]) = value;
+        s.positions(row, axis_of[p]) = v;
       } else if (extra_of[p] >= 0) {
-        s.extra(i, extra_of[p]) = value;
+        s.extra(row, extra_of[p]) = v;
       }
-    });
-  }
+    }
+  } keep{vertex_element, axis_of, extra_of, s};
+  walk_ply_body(path, text, h, vertex_element + 1, PlyRule::Points, keep);
   check_finite_rows(path, s);
   return s;
 }
@@ -672,82 +799,34 @@ void write_ply_point_set(const fs::path& path, const PointSet& s, bool binary) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// PCD (PCL's reader and writer)
+// PCD (workspan's own reader and writer)
+//
+// The reader replaces PCL's (pcl::PCDReader, which it ran in a plugin, with file descriptor 2
+// redirected for the whole process to catch its messages). It keeps every rule the checks in
+// front of PCL's reader made, so that a file refused before is refused, and for every file it
+// reads it reads the values PCL's reader read: binary bytes as they are, ascii values as PCL
+// parsed them (see read_pcd_ascii_value).
 
-/// Captures what PCL prints on stderr while it works, so its message can go into our one-line
-/// error instead of the console. PCL reports failures by printing and returning -1.
-class StderrCapture {
- public:
-  StderrCapture() {
-    std::fflush(stderr);
-    file_ = std::tmpfile();
-    if (file_ == nullptr) return;
-    saved_ = ::dup(2);
-    if (saved_ < 0 || ::dup2(::fileno(file_), 2) < 0) {
-      release();
-    }
-  }
-  ~StderrCapture() { release(); }
-  StderrCapture(const StderrCapture&) = delete;
-  StderrCapture& operator=(const StderrCapture&) = delete;
-
-  /// Restore stderr and return the last non-empty line that was printed.
-  std::string finish() {
-    std::fflush(stderr);
-    std::string text;
-    if (file_ != nullptr && saved_ >= 0) {
-      ::dup2(saved_, 2);
-      ::close(saved_);
-      saved_ = -1;
-      std::rewind(file_);
-      char buffer[4096];
-      std::size_t got = 0;
-      while ((got = std::fread(buffer, 1, sizeof buffer, file_)) > 0) text.append(buffer, got);
-    }
-    release();
-    // Keep the last message, without PCL's "[pcl::PCDReader::read] " prefix or colour codes.
-    std::string last;
-    std::istringstream lines(text);
-    for (std::string l; std::getline(lines, l);) {
-      std::string clean;
-      for (std::size_t i = 0; i < l.size(); ++i) {
-        if (l[i] == '\x1b') {
-          while (i < l.size() && l[i] != 'm') ++i;
-          continue;
-        }
-        clean += l[i];
-      }
-      while (!clean.empty() && std::isspace(static_cast<unsigned char>(clean.back())))
-        clean.pop_back();
-      if (!clean.empty()) last = clean;
-    }
-    if (last.size() > 1 && last.front() == '[') {
-      const std::size_t close = last.find("] ");
-      if (close != std::string::npos) last = last.substr(close + 2);
-    }
-    return last;
-  }
-
- private:
-  void release() {
-    if (saved_ >= 0) {
-      ::dup2(saved_, 2);
-      ::close(saved_);
-      saved_ = -1;
-    }
-    if (file_ != nullptr) {
-      std::fclose(file_);
-      file_ = nullptr;
-    }
-  }
-  std::FILE* file_ = nullptr;
-  int saved_ = -1;
+struct PcdField {
+  std::string name;
+  char type = 'F';         ///< F, I or U
+  std::size_t size = 4;    ///< bytes of one value: 1, 2, 4 or 8
+  std::size_t count = 1;   ///< values per point
+  std::size_t offset = 0;  ///< of the first value in a point of the binary layout
 };
 
-/// PCL's reader trusts its header (a garbage file can crash it) and parses bad ascii numbers
-/// as 0 without a word (atof), so the header and an ascii body are checked here first, with
-/// the line and column named; PCL then reads what passed.
-void check_pcd(const fs::path& path, std::string_view text) {
+struct PcdHeader {
+  std::vector<PcdField> fields;
+  std::size_t points = 0;
+  std::size_t point_bytes = 0;  ///< sum of size x count
+  std::string data;             ///< ascii, binary or binary_compressed
+  std::size_t body = 0;         ///< byte offset after the DATA line
+  std::size_t body_line = 0;    ///< number of the DATA line
+};
+
+/// The header as PCL's reader took it, with the checks that kept it from crashing or misreading
+/// (its header reader trusts what it is given), each naming the line.
+PcdHeader parse_pcd_header(const fs::path& path, std::string_view text) {
   const std::string where = path.string();
   const auto fail = [&](std::size_t line, const std::string& what) {
     throw InputError(where + ":" + std::to_string(line) + ": " + what);
@@ -757,7 +836,7 @@ void check_pcd(const fs::path& path, std::string_view text) {
   };
   LineReader lines(text);
   std::string_view line;
-  std::size_t fields = 0;
+  std::size_t fields = 0, fields_line = 0;
   std::vector<double> sizes, counts;
   std::vector<char> types;
   std::vector<std::size_t> type_lines;
@@ -765,16 +844,26 @@ void check_pcd(const fs::path& path, std::string_view text) {
   std::string data;
   std::vector<std::string_view> names;
   for (std::size_t start = lines.position(); lines.next(line); start = lines.position()) {
-    // PCL's header reader skips only empty lines: a line of blanks (a lone '\r' too) ends its
-    // header there, and a leading blank shifts the values of a line by one, so the header
+    // PCL's header reader skipped only empty lines: a line of blanks (a lone '\r' too) ended its
+    // header there, and a leading blank shifted the values of a line by one, so the header
     // came out empty and PCL crashed (tests/fuzz/crashes/pcd/). Both are refused.
     const std::size_t raw_end = std::min(text.find('\n', start), text.size());
     const std::string_view raw = text.substr(start, raw_end - start);
-    // Any blank counts, '\v' and '\f' too (PCL splits its header lines on all of them).
+    // Any blank counts, '\v' and '\f' too (PCL's `>>` skipped them).
     if (!raw.empty() && std::isspace(static_cast<unsigned char>(raw.front()))) {
       fail(lines.number(),
            "a PCD header line starts with a blank or is blank (PCL's reader then misreads the "
            "header); remove the blanks or the line");
+    }
+    // PCL split a header line at spaces, tabs and '\r' but read its numbers with `>>`, which
+    // skips '\v' and '\f' too: "DATA \vbinary_compressed" was ascii data to it. (It skipped a
+    // comment line whole.)
+    if (const std::size_t odd = raw.find_first_of("\v\f");
+        odd != std::string_view::npos && raw.front() != '#') {
+      throw InputError(where + ":" + std::to_string(lines.number()) + ":" +
+                       std::to_string(odd + 1) +
+                       ": a vertical tab or form feed in a PCD header line (PCL's reader took "
+                       "it for part of a word); separate words with spaces");
     }
     const auto tok = split_blanks(line);
     if (tok.empty() || tok[0].front() == '#') continue;
@@ -785,6 +874,7 @@ void check_pcd(const fs::path& path, std::string_view text) {
       continue;
     } else if (key == "FIELDS" || key == "COLUMNS") {
       fields = values;
+      fields_line = n;
       if (fields == 0) fail(n, "FIELDS names no field; a point file needs FIELDS x y z");
       names.assign(tok.begin() + 1, tok.end());
       for (std::size_t a = 0; a < names.size(); ++a) {
@@ -855,181 +945,177 @@ void check_pcd(const fs::path& path, std::string_view text) {
   if (points != width * height) {
     throw InputError("'" + where + "': POINTS " + format_double(points) + " is not WIDTH x HEIGHT");
   }
-  double per_point = 0, values_per_point = 0;
+  PcdHeader h;
+  double per_point = 0;
   for (std::size_t f = 0; f < fields; ++f) {
+    PcdField field;
+    field.name = std::string(names[f]);
+    field.type = types[f];
+    field.size = static_cast<std::size_t>(sizes[f]);
+    field.count = static_cast<std::size_t>(counts[f]);
+    field.offset = static_cast<std::size_t>(per_point);
     per_point += sizes[f] * counts[f];
-    values_per_point += counts[f];
+    if (data == "binary_compressed" && field.name == "_") {
+      // PCL's reader unpacks such a file with the stride of the fields without the padding and
+      // their offsets with it, which misplaces every value after the first point.
+      fail(fields_line,
+           "a padding field '_' in binary_compressed data (PCL's reader misplaced "
+           "the values after it); write the file as binary, or without padding");
+    }
+    h.fields.push_back(std::move(field));
   }
-  const std::size_t body = lines.position();
-  const double remaining = static_cast<double>(text.size() > body ? text.size() - body : 0);
+  h.body = lines.position();
+  h.body_line = lines.number();
+  h.data = data;
+  const double remaining = static_cast<double>(text.size() > h.body ? text.size() - h.body : 0);
   if (data == "binary" && remaining < points * per_point) {
     throw InputError("'" + where + "': " + format_double(points) + " points of " +
                      format_double(per_point) + " bytes need " + format_double(points * per_point) +
-                     " bytes after the header at byte " + std::to_string(body) + ", the file has " +
-                     format_double(remaining) + "; the binary PCD file is truncated");
-  }
-  if (data != "ascii") {
-    // PCL's header reader goes on after the DATA line while the lines it finds are blank,
-    // comments or start with a header keyword: binary data whose first bytes read as such a line
-    // redefine the cloud, and one reading "FIELDS" alone crashed it (tests/fuzz/crashes/pcd/).
-    static constexpr std::string_view keywords[] = {"VERSION",   "FIELDS", "COLUMNS", "SIZE",
-                                                    "TYPE",      "COUNT",  "WIDTH",   "HEIGHT",
-                                                    "VIEWPOINT", "POINTS", "DATA"};
-    std::size_t at = body;
-    while (at < text.size()) {
-      const std::size_t end = std::min(text.find('\n', at), text.size());
-      std::string_view first(text.data() + at, end - at);
-      while (!first.empty() && (first.front() == ' ' || first.front() == '\t'))
-        first.remove_prefix(1);
-      if (first.empty() || first.front() == '\r' || first.front() == '#') {
-        at = end + 1;
-        continue;
-      }
-      for (const std::string_view k : keywords) {
-        if (first.substr(0, k.size()) == k) {
-          throw InputError("'" + where + "': the binary data at byte " + std::to_string(at) +
-                           " starts with '" + std::string(k) +
-                           "', which PCL's reader takes for a header line; the file is corrupt "
-                           "(re-export it)");
-        }
-      }
-      break;
-    }
+                     " bytes after the header at byte " + std::to_string(h.body) +
+                     ", the file has " + format_double(remaining) +
+                     "; the binary PCD file is truncated");
   }
   if (data == "binary_compressed") {
-    std::uint32_t sizes_of[2] = {0, 0};
+    std::uint32_t sizes_of[2] = {0, 0};  // compressed, uncompressed
     if (remaining < 8) {
       throw InputError("'" + where + "': the compressed PCD data is truncated at byte " +
                        std::to_string(text.size()));
     }
-    std::memcpy(sizes_of, text.data() + body, 8);
-    if (sizes_of[0] > remaining - 8 || sizes_of[1] != points * per_point) {
-      throw InputError("'" + where + "': the compressed PCD data at byte " + std::to_string(body) +
+    std::memcpy(sizes_of, text.data() + h.body, 8);
+    if (sizes_of[0] > remaining - 8 || sizes_of[1] != points * per_point ||
+        sizes_of[1] > 88.0 * sizes_of[0]) {
+      throw InputError("'" + where + "': the compressed PCD data at byte " +
+                       std::to_string(h.body) +
                        " is truncated or its sizes do not match the header");
     }
   }
-  if (data != "ascii") return;
-  // The TYPE and SIZE of each value of a line, to check that the value fits them (PCL's
-  // reader would silently wrap 300 into a U 1 field, or round 2.5 into an I field).
-  std::vector<std::pair<char, double>> kind_of_value;
-  for (std::size_t f = 0; f < fields; ++f) {
-    for (double c = 0; c < counts[f] && kind_of_value.size() <= kMaxLineBytes; ++c)
-      kind_of_value.emplace_back(types[f], sizes[f]);
+  // An ascii value takes a byte or more, a binary point its bytes, compressed data at most 88
+  // times its size (LZF's longest copy, 264 bytes, takes 3): the points, and the reader's
+  // allocations for them, are bounded by the size of the file.
+  double values_per_point = 0;
+  for (std::size_t f = 0; f < fields; ++f) values_per_point += counts[f];
+  if (data == "ascii" && points * values_per_point > remaining) {
+    throw InputError("'" + where + "': " + format_double(points) + " points of " +
+                     format_double(values_per_point) + " values cannot fit in the " +
+                     format_double(remaining) +
+                     " bytes after the header; the file is truncated or POINTS is wrong");
   }
-  double rows = 0;
-  while (lines.next(line)) {
-    const auto tok = split_blanks(line);
-    if (tok.empty()) continue;
-    ++rows;
-    if (static_cast<double>(tok.size()) != values_per_point) {
-      fail(lines.number(), std::to_string(tok.size()) + " values where the header's fields need " +
-                               format_double(values_per_point));
-    }
-    for (std::size_t k = 0; k < tok.size(); ++k) {
-      double v = 0.0;
-      if (!parse_finite_double(tok[k], v)) {
-        throw InputError(where + ":" + std::to_string(lines.number()) + ":" +
-                         std::to_string(k + 1) + ": '" + std::string(tok[k]) +
-                         "' is not a finite number; fix or remove the point");
-      }
-      if (k >= kind_of_value.size()) continue;  // beyond the cap of checked values
-      const auto [type, size] = kind_of_value[k];
-      const double bits = 8.0 * size;
-      bool fits = true;
-      if (type == 'F') {
-        fits = size == 8 || std::abs(v) <= static_cast<double>(std::numeric_limits<float>::max());
-      } else if (v != std::floor(v)) {
-        fits = false;
-      } else if (type == 'U') {
-        fits = v >= 0 && v < std::exp2(bits);
-      } else {
-        fits = v >= -std::exp2(bits - 1) && v < std::exp2(bits - 1);
-      }
-      if (!fits) {
-        throw InputError(where + ":" + std::to_string(lines.number()) + ":" +
-                         std::to_string(k + 1) + ": '" + std::string(tok[k]) +
-                         "' does not fit the field's TYPE " + std::string(1, type) + " SIZE " +
-                         format_double(size) + "; fix the value or the header");
-      }
-    }
-  }
-  if (rows != points) {
-    throw InputError("'" + where + "': " + format_double(rows) + " data lines where POINTS says " +
-                     format_double(points) + "; the file is truncated or POINTS is wrong");
-  }
+  h.points = static_cast<std::size_t>(points);
+  h.point_bytes = static_cast<std::size_t>(per_point);
+  return h;
 }
 
-double pcd_value(const pcl::PCLPointCloud2& cloud, std::size_t point, const pcl::PCLPointField& f,
-                 std::size_t element) {
-  std::size_t size = 4;
-  switch (f.datatype) {
-    case pcl::PCLPointField::INT8:
-    case pcl::PCLPointField::UINT8:
-    case pcl::PCLPointField::BOOL:
-      size = 1;
-      break;
-    case pcl::PCLPointField::INT16:
-    case pcl::PCLPointField::UINT16:
-      size = 2;
-      break;
-    case pcl::PCLPointField::INT64:
-    case pcl::PCLPointField::UINT64:
-    case pcl::PCLPointField::FLOAT64:
-      size = 8;
-      break;
-    default:
-      size = 4;
+/// The value of `token` in a field of TYPE `type` and SIZE `size`, as PCL's ascii reader
+/// read it, or false and the error text in `why`. PCL 1.13 parsed the first value of a body with
+/// `std::istream >>` into the field's type and, its stream left at end-of-file (it never cleared
+/// it), every later one with atof, cast to the type: a float field's first value rounded once
+/// (decimal to float), the others twice (decimal to double to float), and an integer field's
+/// first value "1e2" 1, the others 100. A value is read only where both ways agree, so that
+/// every file reads as PCL read it: a float rounded directly (std::from_chars<float>) where
+/// the double rounding does not move it (it moved none of 6e7 random floats printed with 9 or
+/// 17 digits, only numbers lying within 2^-54 of halfway between two floats); an integer written
+/// as one (the digits before any '.' or exponent hold its value). The value must also be finite
+/// and fit the field (PCL wrapped 300 into U 1 without a word). A padding field's values ("_"),
+/// which PCL skipped, need only be finite numbers that fit.
+bool read_pcd_ascii_value(std::string_view token, char type, std::size_t size, bool padding,
+                          double& value, std::string& why) {
+  if (!parse_finite_double(token, value)) {
+    why = "is not a finite number; fix or remove the point";
+    return false;
   }
-  const std::size_t at = point * cloud.point_step + f.offset + element * size;
-  if (f.offset + (element + 1) * size > cloud.point_step || at + size > cloud.data.size()) {
-    throw InputError("PCD field '" + f.name + "' (" + std::to_string(size) +
-                     "-byte values) does not fit its " + std::to_string(cloud.point_step) +
-                     "-byte points; check the header's SIZE, TYPE and COUNT");
+  const double bits = 8.0 * static_cast<double>(size);
+  bool fits = true;
+  if (type == 'F') {
+    fits = size == 8 || std::abs(value) <= static_cast<double>(std::numeric_limits<float>::max());
+  } else if (value != std::floor(value)) {
+    fits = false;
+  } else if (type == 'U') {
+    fits = value >= 0 && value < std::exp2(bits);
+  } else {
+    fits = value >= -std::exp2(bits - 1) && value < std::exp2(bits - 1);
   }
-  const unsigned char* p = cloud.data.data() + at;
+  if (!fits) {
+    why = "does not fit the field's TYPE " + std::string(1, type) + " SIZE " +
+          std::to_string(size) + "; fix the value or the header";
+    return false;
+  }
+  if (padding) return true;  // PCL's reader skipped the values of a padding field "_"
+  if (type == 'F' && size == 4) {
+    const float twice = static_cast<float>(value);
+    float once = twice;  // from_chars leaves it on an underflow, where both give 0
+    std::string_view digits = token.front() == '+' ? token.substr(1) : token;
+    std::from_chars(digits.data(), digits.data() + digits.size(), once);
+    if (std::memcmp(&once, &twice, sizeof once) != 0) {
+      why = "lies so close to halfway between two floats that PCL's reader rounded it two ways (" +
+            format_double(once) + " as the file's first value, " + format_double(twice) +
+            " elsewhere); write it with at most 9 significant digits";
+      return false;
+    }
+    value = twice;
+  } else if (type != 'F') {
+    // What `>>` reads: an optional sign and the digits after it.
+    std::size_t end = token.front() == '+' || token.front() == '-' ? 1 : 0;
+    while (end < token.size() && token[end] >= '0' && token[end] <= '9') ++end;
+    double prefix = 0;
+    if (!parse_finite_double(token.substr(0, end), prefix) || prefix != value) {
+      why = "is not written as an integer (PCL's reader read it as " + format_double(value) +
+            ", or as the file's first value as its leading digits); write the integer's digits";
+      return false;
+    }
+  }
+  return true;
+}
+
+/// The value of TYPE `type` and SIZE `size` at `p`, in the byte order of the machine (as PCL
+/// wrote and read binary PCD files: little-endian on the machines it runs on).
+double pcd_binary_value(const char* p, char type, std::size_t size) {
   const auto as = [p](auto v) {
     std::memcpy(&v, p, sizeof v);
     return static_cast<double>(v);
   };
-  switch (f.datatype) {
-    case pcl::PCLPointField::INT8:
-      return as(std::int8_t{});
-    case pcl::PCLPointField::UINT8:
-    case pcl::PCLPointField::BOOL:
-      return as(std::uint8_t{});
-    case pcl::PCLPointField::INT16:
-      return as(std::int16_t{});
-    case pcl::PCLPointField::UINT16:
-      return as(std::uint16_t{});
-    case pcl::PCLPointField::INT32:
-      return as(std::int32_t{});
-    case pcl::PCLPointField::UINT32:
-      return as(std::uint32_t{});
-    case pcl::PCLPointField::INT64:
-      return as(std::int64_t{});
-    case pcl::PCLPointField::UINT64:
-      return as(std::uint64_t{});
-    case pcl::PCLPointField::FLOAT64:
-      return as(double{});
+  if (type == 'F') return size == 4 ? as(float{}) : as(double{});
+  switch (size) {
+    case 1:
+      return type == 'U' ? as(std::uint8_t{}) : as(std::int8_t{});
+    case 2:
+      return type == 'U' ? as(std::uint16_t{}) : as(std::int16_t{});
+    case 4:
+      return type == 'U' ? as(std::uint32_t{}) : as(std::int32_t{});
     default:
-      return as(float{});
+      return type == 'U' ? as(std::uint64_t{}) : as(std::int64_t{});
   }
 }
 
-/// PCL's PCD reader, from the plugin (io/pcl_plugin/pcd_reader.cpp) loaded on first use:
-/// beside the program or module holding this code, else where the build put it.
-WorkspanPcdRead pcd_reader() {
-  static const WorkspanPcdRead read = []() -> WorkspanPcdRead {
-    std::string errors;
-    if (void* f = find_plugin_symbol(WORKSPAN_PCD_PLUGIN_NAME, WORKSPAN_PCD_PLUGIN_PATH,
-                                     "workspan_pcd_read",
-                                     reinterpret_cast<const void*>(&read_points), errors))
-      return reinterpret_cast<WorkspanPcdRead>(f);
-    throw InputError("cannot read PCD files: the PCD reader plugin " WORKSPAN_PCD_PLUGIN_NAME
-                     " did not load (" +
-                     errors + "); rebuild workspan or use a .csv, .xyz or .ply file");
-  }();
-  return read;
+/// LZF, the compression of binary_compressed PCD data: a control byte c; c < 32 copies the
+/// next c + 1 bytes, otherwise c >> 5 (7: plus the next byte) + 2 bytes are copied from the
+/// output, ((c & 31) << 8) + the next byte + 1 bytes back. Returns false when the data does not
+/// decode to exactly `out.size()` bytes; `at` is then the offset in `in` of the fault.
+bool lzf_decode(std::string_view in, std::vector<char>& out, std::size_t& at) {
+  std::size_t ip = 0, op = 0;
+  while (ip < in.size()) {
+    at = ip;
+    const auto c = static_cast<unsigned char>(in[ip++]);
+    if (c < 32) {
+      const std::size_t run = c + 1u;
+      if (run > in.size() - ip || run > out.size() - op) return false;
+      std::memcpy(out.data() + op, in.data() + ip, run);
+      ip += run;
+      op += run;
+      continue;
+    }
+    std::size_t length = c >> 5;
+    if (length == 7) {
+      if (ip >= in.size()) return false;
+      length += static_cast<unsigned char>(in[ip++]);
+    }
+    if (ip >= in.size()) return false;
+    const std::size_t back = ((c & 31u) << 8) + static_cast<unsigned char>(in[ip++]) + 1;
+    length += 2;
+    if (back > op || length > out.size() - op) return false;
+    for (std::size_t k = 0; k < length; ++k, ++op) out[op] = out[op - back];  // may overlap
+  }
+  at = in.size();
+  return op == out.size();
 }
 
 PointSet read_pcd_point_set(const fs::path& path) {
@@ -1040,56 +1126,145 @@ PointSet read_pcd_point_set(const fs::path& path) {
                      "' is empty; a .pcd file starts with a header (VERSION, "
                      "FIELDS, ...)");
   }
-  check_pcd(path, text);
-  pcl::PCLPointCloud2 cloud;
-  int status = -1;
-  std::string message;
-  {
-    StderrCapture capture;
-    status = pcd_reader()(where, cloud, message);
-    const std::string printed = capture.finish();
-    if (message.empty()) message = printed;
-  }
-  if (status < 0) {
-    throw InputError("cannot read '" + where + "' as PCD: " +
-                     (message.empty() ? std::string("PCL's reader failed") : message) +
-                     "; check the header (FIELDS, SIZE, TYPE, COUNT, POINTS, DATA) and the data");
-  }
-  const std::size_t n = static_cast<std::size_t>(cloud.width) * cloud.height;
-  if (n == 0) throw InputError("'" + where + "' has no points; nothing to read");
-  if (cloud.data.size() < n * cloud.point_step) {
-    throw InputError("'" + where + "': the data holds fewer bytes than its " + std::to_string(n) +
-                     " points need; the file is truncated");
-  }
+  const PcdHeader h = parse_pcd_header(path, text);
+  if (h.points == 0) throw InputError("'" + where + "' has no points; nothing to read");
+  // The columns: x, y, z (the first value of each) and every value of the other fields but the
+  // padding "_", each field of COUNT n as name_0 .. name_{n-1}.
   PointSet s;
-  const pcl::PCLPointField* axis[3] = {nullptr, nullptr, nullptr};
-  std::vector<std::pair<const pcl::PCLPointField*, std::size_t>> extras;
-  for (const pcl::PCLPointField& f : cloud.fields) {
-    const int k = f.name == "x" ? 0 : f.name == "y" ? 1 : f.name == "z" ? 2 : -1;
+  int axis_field[3] = {-1, -1, -1};
+  std::vector<std::pair<std::size_t, std::size_t>> extras;  // field, value
+  for (std::size_t f = 0; f < h.fields.size(); ++f) {
+    const PcdField& field = h.fields[f];
+    const int k = field.name == "x" ? 0 : field.name == "y" ? 1 : field.name == "z" ? 2 : -1;
     if (k >= 0) {
-      axis[k] = &f;
-    } else if (f.name != "_") {  // "_" marks padding in PCL's files
-      for (std::size_t c = 0; c < f.count; ++c) {
-        extras.emplace_back(&f, c);
-        s.extra_names.push_back(f.count == 1 ? f.name : f.name + "_" + std::to_string(c));
+      axis_field[k] = static_cast<int>(f);
+    } else if (field.name != "_") {
+      for (std::size_t c = 0; c < field.count; ++c) {
+        extras.emplace_back(f, c);
+        s.extra_names.push_back(field.count == 1 ? field.name
+                                                 : field.name + "_" + std::to_string(c));
       }
     }
   }
   for (int k = 0; k < 3; ++k) {
-    if (axis[k] == nullptr) {
+    if (axis_field[k] < 0) {
       throw InputError("'" + where + "' has no field '" + std::string(1, "xyz"[k]) +
                        "'; a point file needs FIELDS x y z");
     }
   }
-  const auto rows = static_cast<Eigen::Index>(n);
+  // Where each value of a point goes: (field, value) -> column (0..2 positions, 3.. extras).
+  std::vector<std::vector<int>> column(h.fields.size());
+  for (std::size_t f = 0; f < h.fields.size(); ++f) column[f].assign(h.fields[f].count, -1);
+  for (int k = 0; k < 3; ++k) column[static_cast<std::size_t>(axis_field[k])][0] = k;
+  for (std::size_t e = 0; e < extras.size(); ++e)
+    column[extras[e].first][extras[e].second] = 3 + static_cast<int>(e);
+  const auto rows = static_cast<Eigen::Index>(h.points);
   s.positions.resize(rows, 3);
   s.extra.resize(rows, static_cast<Eigen::Index>(extras.size()));
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto r = static_cast<Eigen::Index>(i);
-    for (int k = 0; k < 3; ++k) s.positions(r, k) = pcd_value(cloud, i, *axis[k], 0);
-    for (std::size_t e = 0; e < extras.size(); ++e)
-      s.extra(r, static_cast<Eigen::Index>(e)) =
-          pcd_value(cloud, i, *extras[e].first, extras[e].second);
+  const auto store = [&](std::size_t point, int col, double v) {
+    const auto r = static_cast<Eigen::Index>(point);
+    if (col >= 3) {
+      s.extra(r, col - 3) = v;
+    } else if (col >= 0) {
+      s.positions(r, col) = v;
+    }
+  };
+
+  if (h.data == "ascii") {
+    std::vector<std::pair<std::size_t, std::size_t>> value_of;  // token -> (field, value)
+    for (std::size_t f = 0; f < h.fields.size(); ++f)
+      for (std::size_t c = 0; c < h.fields[f].count; ++c) value_of.emplace_back(f, c);
+    LineReader lines(text, h.body);
+    lines.set_number(h.body_line);
+    std::string_view line;
+    std::size_t point = 0;
+    for (std::size_t start = lines.position(); lines.next(line); start = lines.position()) {
+      const auto at = [&] { return where + ":" + std::to_string(lines.number()); };
+      const auto tok = split_blanks(line);
+      if (tok.empty()) {
+        // PCL's reader skipped an empty line but took a line of blanks (a lone '\r' too) for a
+        // point of the wrong length, a point of zeros; after the last point it read no more.
+        if (start < text.size() && text[start] != '\n' && point < h.points) {
+          throw InputError(at() +
+                           ": a line of blanks among the points (PCL's reader took it for "
+                           "a point); remove it");
+        }
+        continue;
+      }
+      // PCL split a point's values at spaces, tabs and '\r' only (and its `>>` and atof
+      // skipped a '\v' or '\f' before a number and stopped at one after it): a '\v' or '\f'
+      // alone between two values made them one to it.
+      if (const std::size_t odd = line.find_first_of("\v\f"); odd != std::string_view::npos) {
+        const auto pcl_blank = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
+        std::size_t words = 0;
+        for (std::size_t k = 0; k < line.size(); ++k)
+          if (!pcl_blank(line[k]) && (k == 0 || pcl_blank(line[k - 1]))) ++words;
+        if (words != tok.size()) {
+          throw InputError(at() + ":" + std::to_string(odd + 1) +
+                           ": a vertical tab or form feed between two values (PCL's reader took "
+                           "them for one); separate values with spaces or tabs");
+        }
+      }
+      if (tok.size() != value_of.size()) {
+        throw InputError(at() + ": " + std::to_string(tok.size()) +
+                         " values where the header's fields need " +
+                         std::to_string(value_of.size()));
+      }
+      for (std::size_t k = 0; k < tok.size(); ++k) {
+        const PcdField& field = h.fields[value_of[k].first];
+        double v = 0;
+        std::string why;
+        if (!read_pcd_ascii_value(tok[k], field.type, field.size, field.name == "_", v, why)) {
+          throw InputError(at() + ":" + std::to_string(k + 1) + ": '" + std::string(tok[k]) + "' " +
+                           why);
+        }
+        if (point < h.points) store(point, column[value_of[k].first][value_of[k].second], v);
+      }
+      ++point;
+    }
+    if (point != h.points) {
+      throw InputError("'" + where + "': " + std::to_string(point) +
+                       " data lines where POINTS says " + std::to_string(h.points) +
+                       "; the file is truncated or POINTS is wrong");
+    }
+  } else if (h.data == "binary") {
+    // Point after point, each its fields in order, each field its COUNT values.
+    const char* data = text.data() + h.body;
+    for (std::size_t i = 0; i < h.points; ++i) {
+      for (std::size_t f = 0; f < h.fields.size(); ++f) {
+        const PcdField& field = h.fields[f];
+        for (std::size_t c = 0; c < field.count; ++c) {
+          if (column[f][c] < 0) continue;
+          const char* p = data + i * h.point_bytes + field.offset + c * field.size;
+          store(i, column[f][c], pcd_binary_value(p, field.type, field.size));
+        }
+      }
+    }
+  } else {
+    // binary_compressed: the compressed and the uncompressed size (uint32), then LZF data that
+    // decodes to field after field, each its values for every point in turn.
+    std::uint32_t sizes[2] = {0, 0};
+    std::memcpy(sizes, text.data() + h.body, sizeof sizes);
+    std::vector<char> plain(sizes[1]);
+    std::size_t fault = 0;
+    if (!lzf_decode(std::string_view(text).substr(h.body + 8, sizes[0]), plain, fault)) {
+      throw InputError("'" + where + "': byte " + std::to_string(h.body + 8 + fault) +
+                       ": the compressed PCD data does not decode to the " +
+                       std::to_string(sizes[1]) +
+                       " bytes its header gives (corrupt or truncated); re-export the file");
+    }
+    std::size_t block = 0;
+    for (std::size_t f = 0; f < h.fields.size(); ++f) {
+      const PcdField& field = h.fields[f];
+      for (std::size_t i = 0; i < h.points; ++i) {
+        for (std::size_t c = 0; c < field.count; ++c) {
+          if (column[f][c] < 0) continue;
+          const char* p = plain.data() + block + (i * field.count + c) * field.size;
+          store(i, column[f][c], pcd_binary_value(p, field.type, field.size));
+        }
+      }
+      block += h.points * field.count * field.size;
+    }
   }
   check_finite_rows(path, s);
   return s;
@@ -1157,163 +1332,9 @@ void check_ply_header(const fs::path& path) {
   parse_ply_header(path, read_whole_file(path));
 }
 
-/// A stream buffer over a string_view, so that one istream reads tokens in place.
-class ViewBuf : public std::streambuf {
- public:
-  void reset(std::string_view s) {
-    char* p = const_cast<char*>(s.data());  // read only: nothing is ever put back or written
-    setg(p, p, p + s.size());
-  }
-};
-
-/// Whether CGAL's PLY reader reads `token` whole as one value of type `t`. It reads each ascii
-/// value with `std::istream >>` (char and uchar through short and unsigned short), straight
-/// from the stream: `>>` stops where a number ends, so "0.1-0.1" is two doubles and "1.0" an int
-/// and a double. A token `>>` reads whole and without failing is one value to both readers.
-/// Values must also fit their type (CGAL casts a char's short down) and unsigned ones may not be
-/// negative (`>>` wraps "-1" around). The value comes back in `value`.
-bool read_ply_ascii_value(std::istream& in, ViewBuf& buf, std::string_view token, PlyType t,
-                          double& value) {
-  buf.reset(token);
-  in.clear();
-  const bool is_unsigned = t == PlyType::UInt8 || t == PlyType::UInt16 || t == PlyType::UInt32;
-  if (is_unsigned && token.front() == '-') return false;
-  bool fits = true;
-  const auto get = [&](auto v, double lo, double hi) {
-    in >> v;
-    value = static_cast<double>(v);
-    fits = value >= lo && value <= hi;
-  };
-  switch (t) {
-    case PlyType::Int8:
-      get(short{}, -128, 127);
-      break;
-    case PlyType::UInt8:
-      get(static_cast<unsigned short>(0), 0, 255);
-      break;
-    case PlyType::Int16:
-      get(std::int16_t{}, -32768, 32767);
-      break;
-    case PlyType::UInt16:
-      get(std::uint16_t{}, 0, 65535);
-      break;
-    case PlyType::Int32:
-      get(std::int32_t{}, -2147483648.0, 2147483647.0);
-      break;
-    case PlyType::UInt32:
-      get(std::uint32_t{}, 0, 4294967295.0);
-      break;
-    case PlyType::Float32:
-      get(float{}, -std::numeric_limits<double>::infinity(),
-          std::numeric_limits<double>::infinity());
-      break;
-    case PlyType::Float64:
-      get(double{}, -std::numeric_limits<double>::infinity(),
-          std::numeric_limits<double>::infinity());
-      break;
-  }
-  return !in.fail() && in.peek() == std::char_traits<char>::eof() && fits;
-}
-
-/// Every element of the body as CGAL's reader reads it. Ascii: one instance a line (blank lines
-/// skipped), holding exactly the values its properties need, each a token CGAL reads whole as a
-/// value of its type (read_ply_ascii_value), so that the two readers cannot fall out of step;
-/// binary: every list length. A list length is a whole number >= 0 that the rest of its line
-/// (ascii) or of the file (binary) can hold. CGAL's PLY reader resizes a list to its length
-/// before reading it, so a negative int16 length threw std::length_error and a length of 4e9
-/// asked for 16 GB; an ascii "0.1-0.1", two numbers to CGAL and one token to a split at blanks,
-/// put the two readers out of step until CGAL read a negative length
-/// (tests/fuzz/crashes/ply_mesh/).
-void check_ply_lists(const fs::path& path, std::string_view text, const PlyHeader& h) {
+MeshSoup read_ply_soup(const fs::path& path) {
+  const std::string text = read_input_file(path, "mesh file");
   const std::string where = path.string();
-  if (h.format == PlyFormat::Ascii) {
-    LineReader lines(text, h.body_offset);
-    lines.set_number(h.body_line);
-    std::string_view line;
-    ViewBuf buf;
-    std::istream in(&buf);
-    for (const PlyElement& el : h.elements) {
-      if (el.properties.empty()) continue;  // CGAL reads nothing for these
-      for (std::size_t i = 0; i < el.count; ++i) {
-        std::vector<std::string_view> tok;
-        while (tok.empty()) {
-          if (!lines.next(line)) {
-            throw InputError("'" + where + "': the file ends before " + el.name + " " +
-                             std::to_string(i + 1) + " of " + std::to_string(el.count) +
-                             "; the file is truncated or the element count is wrong");
-          }
-          tok = split_blanks(line);
-        }
-        const std::string at = where + ":" + std::to_string(lines.number()) + ":";
-        const std::string instance = el.name + " " + std::to_string(i + 1);
-        std::size_t t = 0;
-        const auto value = [&](PlyType type, const PlyProperty& prop) {
-          if (t >= tok.size()) {
-            throw InputError(at + std::to_string(t + 1) + ": the line of " + instance +
-                             " ends before property '" + prop.name +
-                             "'; each instance needs all its values on its line");
-          }
-          double v = 0.0;
-          if (!read_ply_ascii_value(in, buf, tok[t], type, v)) {
-            throw InputError(at + std::to_string(t + 1) + ": '" + std::string(tok[t]) +
-                             "' (property '" + prop.name + "' of " + instance +
-                             ") is not one number of type " + ply_type_name(type) +
-                             "; write one number of that type, blanks between numbers");
-          }
-          ++t;
-          return v;
-        };
-        for (const PlyProperty& prop : el.properties) {
-          if (!prop.is_list) {
-            value(prop.value_type, prop);
-            continue;
-          }
-          const std::size_t count_at = t;
-          const double c = value(prop.count_type, prop);
-          if (c < 0 || c > static_cast<double>(tok.size() - t)) {
-            throw InputError(at + std::to_string(count_at + 1) + ": list '" + prop.name + "' of " +
-                             instance +
-                             " needs a whole length >= 0 and that many values on its line");
-          }
-          for (std::size_t v = 0; v < static_cast<std::size_t>(c); ++v)
-            value(prop.value_type, prop);
-        }
-        if (t != tok.size()) {
-          throw InputError(at + std::to_string(t + 1) + ": " + std::to_string(tok.size()) +
-                           " values on the line of " + instance + " where its properties need " +
-                           std::to_string(t) + "; one instance a line");
-        }
-      }
-    }
-    return;
-  }
-  BinaryCursor cursor(path, text, h.body_offset, h.format == PlyFormat::BinaryBig);
-  for (const PlyElement& el : h.elements) {
-    for (std::size_t i = 0; i < el.count; ++i) {
-      for (const PlyProperty& prop : el.properties) {
-        if (!prop.is_list) {
-          cursor.read(prop.value_type, el.name, i, prop.name);
-          continue;
-        }
-        const std::size_t at = cursor.position();
-        const double c = cursor.read(prop.count_type, el.name, i, prop.name);
-        const std::size_t size = ply_type_size(prop.value_type);
-        if (c < 0 || c > static_cast<double>(cursor.remaining() / size)) {
-          throw InputError("'" + where + "': byte " + std::to_string(at) + " (" + el.name + " " +
-                           std::to_string(i + 1) + ", list '" + prop.name + "'): length " +
-                           format_double(c) +
-                           " is negative or past the end of the file; the "
-                           "file is corrupt");
-        }
-        for (std::size_t v = 0; v < static_cast<std::size_t>(c); ++v)
-          cursor.read(prop.value_type, el.name, i, prop.name);
-      }
-    }
-  }
-}
-
-void check_ply_mesh_header(const fs::path& path) {
-  const std::string text = read_whole_file(path);
   const PlyHeader h = parse_ply_header(path, text);
   const auto find = [](const PlyElement& e, std::string_view name) -> const PlyProperty* {
     for (const PlyProperty& p : e.properties)
@@ -1323,25 +1344,55 @@ void check_ply_mesh_header(const fs::path& path) {
   const auto scalar_of = [](const PlyProperty* p, PlyType a, PlyType b) {
     return p != nullptr && !p->is_list && (p->value_type == a || p->value_type == b);
   };
-  const auto refuse = [&](const PlyElement& e, const PlyProperty& p, const std::string& need) {
+  const auto refuse = [&](const PlyElement& e, const PlyProperty& p, const std::string& need,
+                          const std::string& fix) {
     const std::string type = p.is_list ? std::string("a list") : ply_type_name(p.value_type);
-    throw InputError("'" + path.string() + "': property '" + p.name + "' of element '" + e.name +
-                     "' is " + type + "; a PLY mesh needs it as " + need +
-                     " (re-export the mesh with float or double coordinates)");
+    throw InputError(where + ":" + std::to_string(p.line) + ": property '" + p.name +
+                     "' of element '" + e.name + "' is " + type + "; a PLY mesh needs it as " +
+                     need + " (" + fix + ")");
   };
   const auto require = [&](const PlyElement& e, const char* name, PlyType a, PlyType b,
                            const std::string& need) {
     const PlyProperty* p = find(e, name);
-    if (p != nullptr && !scalar_of(p, a, b)) refuse(e, *p, need);
+    if (p != nullptr && !scalar_of(p, a, b)) refuse(e, *p, need, "re-export the mesh");
   };
-  for (const PlyElement& e : h.elements) {
+  const auto is_index_list = [](const PlyProperty* p, bool only_32_bits) {
+    if (p == nullptr || !p->is_list) return false;
+    const PlyType t = p->value_type;
+    if (only_32_bits) return t == PlyType::Int32 || t == PlyType::UInt32;
+    return t != PlyType::Float32 && t != PlyType::Float64;
+  };
+  // Per element: the index of its first vertex (kNotVertices: not a vertex element), the axis
+  // of each property (-1: none), and the property listing a face's vertices (-1: not a face
+  // element).
+  constexpr std::size_t kNotVertices = std::numeric_limits<std::size_t>::max();
+  std::vector<std::size_t> first_vertex(h.elements.size(), kNotVertices);
+  std::vector<std::vector<int>> axis_of(h.elements.size());
+  std::vector<int> corners_of(h.elements.size(), -1);
+  std::size_t vertices = 0;
+  for (std::size_t k = 0; k < h.elements.size(); ++k) {
+    const PlyElement& e = h.elements[k];
     const bool vertex = e.name == "vertex" || e.name == "vertices";
+    const bool face = e.name == "face" || e.name == "faces";
+    // The names and types CGAL's reader took (and the ones it crashed on, refused since:
+    // tests/fuzz/crashes/ply_mesh/), kept so that every file refused before is refused.
     if (vertex) {
-      for (const char* c : {"x", "y", "z"})
-        require(e, c, PlyType::Float32, PlyType::Float64, "float or double");
+      // (A coordinate the element does not have is 0, as it was to CGAL.)
+      for (const char* c : {"x", "y", "z"}) {
+        const PlyProperty* p = find(e, c);
+        if (p != nullptr && !scalar_of(p, PlyType::Float32, PlyType::Float64))
+          refuse(e, *p, "float or double", "re-export the mesh with float or double coordinates");
+      }
+      first_vertex[k] = vertices;
+      axis_of[k].assign(e.properties.size(), -1);
+      for (std::size_t p = 0; p < e.properties.size(); ++p) {
+        const std::string& n = e.properties[p].name;
+        axis_of[k][p] = n == "x" ? 0 : n == "y" ? 1 : n == "z" ? 2 : -1;
+      }
+      vertices += e.count;
     }
-    if (vertex || e.name == "face" || e.name == "faces") {
-      // Colours are read when red (or r), green (or g) and blue (or b) are all uchar; then red,
+    if (vertex || face) {
+      // Colours were read when red (or r), green (or g) and blue (or b) are all uchar; then red,
       // green, blue when red is uchar, else r, g, b: each of those three must be uchar.
       const auto u8 = [&](const char* n) {
         return scalar_of(find(e, n), PlyType::UInt8, PlyType::UInt8);
@@ -1352,13 +1403,79 @@ void check_ply_mesh_header(const fs::path& path) {
           require(e, c, PlyType::UInt8, PlyType::UInt8, "uchar, as the other colour channels");
       }
     }
+    if (face) {
+      // CGAL took vertex_indices, else vertex_index, as a list of int or uint; other integer
+      // types of index are read too, after those (so a file read before reads the same).
+      const PlyProperty* indices = find(e, "vertex_indices");
+      const PlyProperty* index = find(e, "vertex_index");
+      const PlyProperty* corners = is_index_list(indices, true)    ? indices
+                                   : is_index_list(index, true)    ? index
+                                   : is_index_list(indices, false) ? indices
+                                   : is_index_list(index, false)   ? index
+                                                                   : nullptr;
+      if (corners == nullptr) {
+        const PlyProperty* named = indices != nullptr ? indices : index;
+        if (named != nullptr) {
+          refuse(e, *named, "a list of integer vertex indices",
+                 "re-export the mesh with int indices");
+        }
+        throw InputError(where + ":" + std::to_string(e.line) + ": element '" + e.name +
+                         "' has no list property 'vertex_indices' (or 'vertex_index'); a PLY "
+                         "mesh lists each face's vertices there (re-export the mesh)");
+      }
+      corners_of[k] = static_cast<int>(corners - e.properties.data());
+    }
     if (e.name == "halfedge") {
       for (const char* c : {"source", "target"})
         require(e, c, PlyType::UInt32, PlyType::UInt32, "uint");
       for (const char* c : {"u", "v"}) require(e, c, PlyType::Float32, PlyType::Float32, "float");
     }
   }
-  check_ply_lists(path, text, h);
+
+  // Vertices and faces in file order, each face's corners checked against the vertices of the
+  // whole file (which may come after the faces), as the one point per vertex that from_soup
+  // (io/mesh_io.cpp) takes. The header check bounds every count by the bytes of the body, so
+  // the allocation of the points is bounded too.
+  struct Keep {
+    const fs::path& path;
+    const PlyHeader& h;
+    const std::vector<std::size_t>& first_vertex;
+    const std::vector<std::vector<int>>& axis_of;
+    const std::vector<int>& corners_of;
+    std::size_t vertices;
+    MeshSoup soup;
+    void instance(std::size_t e, std::size_t) {
+      if (corners_of[e] >= 0) soup.polygons.emplace_back();
+    }
+    void list(std::size_t e, std::size_t, std::size_t p, std::size_t length) {
+      if (static_cast<int>(p) == corners_of[e]) soup.polygons.back().reserve(length);
+    }
+    void value(std::size_t e, std::size_t i, std::size_t p, double v, const PlyPlace& at) {
+      if (first_vertex[e] != kNotVertices) {
+        const int axis = axis_of[e][p];
+        if (axis < 0) return;
+        if (!std::isfinite(v)) {  // binary only: an ascii value is a finite number
+          const PlyElement& el = h.elements[e];
+          throw InputError(ply_place(path, h, at, el, i, el.properties[p]) + "the coordinate is " +
+                           format_double(v) + ", not a finite number; fix or re-export the mesh");
+        }
+        soup.points[first_vertex[e] + i][static_cast<std::size_t>(axis)] = v;
+      } else if (static_cast<int>(p) == corners_of[e]) {
+        if (v < 0 || v >= static_cast<double>(vertices)) {
+          const PlyElement& el = h.elements[e];
+          throw InputError(
+              ply_place(path, h, at, el, i, el.properties[p]) + "vertex index " + format_double(v) +
+              " is not one of the file's " + std::to_string(vertices) + " vertices" +
+              (vertices == 0 ? std::string() : " (0 to " + std::to_string(vertices - 1) + ")") +
+              "; fix or re-export the mesh");
+        }
+        soup.polygons.back().push_back(static_cast<std::size_t>(v));
+      }
+    }
+  } keep{path, h, first_vertex, axis_of, corners_of, vertices, {}};
+  keep.soup.points.assign(vertices, {0.0, 0.0, 0.0});
+  walk_ply_body(path, text, h, h.elements.size(), PlyRule::Mesh, keep);
+  return std::move(keep.soup);
 }
 
 bool is_point_file(const fs::path& path) {

@@ -8,9 +8,12 @@
 //   .xyz  three numbers a line (x y z), separated by blanks; '#' comment lines.
 //   .ply  the vertex element's x,y,z (any scalar type, usually float or double), in ascii,
 //         binary_little_endian or binary_big_endian; other scalar vertex properties are
-//         carried as extra columns, other elements (faces, edges) are skipped.
-//   .pcd  PCL's format (ascii, binary or binary_compressed) through PCL's reader; the fields
-//         x,y,z are required, other single-valued fields are carried as extra columns.
+//         carried as extra columns, other elements (faces, edges) are skipped. The same parser
+//         reads PLY meshes (read_ply_soup, io/mesh_check.h).
+//   .pcd  PCL's format (ascii, binary or binary_compressed, its LZF decoded here), read by
+//         workspan's own parser to the values PCL's reader read (no PCL); the fields x,y,z are
+//         required, every value of the other fields is carried as an extra column (name_0,
+//         name_1, ... for a field of COUNT > 1; padding "_" dropped).
 // Every value must be finite (NaN or Inf is an error naming the point). Parse errors name the
 // file and the line and column (text formats) or the byte offset and vertex (binary ones).
 #pragma once
@@ -67,12 +70,6 @@ PointSet select_points(const PointSet& points, const std::vector<Eigen::Index>& 
 /// integer list counts, no element or property declared twice. Throws InputError naming the
 /// line.
 void check_ply_header(const std::filesystem::path& path);
-
-/// check_ply_header, then the property types CGAL's PLY mesh reader (io/mesh_io.h) can take
-/// without crashing: vertex x, y, z float or double; the colour channels it picks uchar; a
-/// halfedge element's source and target uint, u and v float; and every list length of the body
-/// whole, >= 0 and within the file. Throws InputError naming the property or the place.
-void check_ply_mesh_header(const std::filesystem::path& path);
 
 /// True when the extension names a point format read_point_file knows.
 bool is_point_file(const std::filesystem::path& path);
