@@ -17,34 +17,13 @@
 
 using Catch::Matchers::Contains;
 using workspan::TriangleMesh;
+using workspan::test::append_le;
+using workspan::test::base64;
 using workspan::test::error_of;
 using workspan::test::ScratchDir;
 using workspan::test::write_text;
 
 namespace {
-
-template <typename T>
-void append_le(std::string& out, T value) {
-  char bytes[sizeof(T)];
-  std::memcpy(bytes, &value, sizeof(T));  // the test machines are little-endian
-  out.append(bytes, sizeof(T));
-}
-
-std::string base64(const std::string& bytes) {
-  static const char* digits = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  for (std::size_t i = 0; i < bytes.size(); i += 3) {
-    const std::size_t n = std::min<std::size_t>(3, bytes.size() - i);
-    std::uint32_t v = 0;
-    for (std::size_t k = 0; k < 3; ++k)
-      v = (v << 8) | (k < n ? static_cast<unsigned char>(bytes[i + k]) : 0u);
-    out += digits[(v >> 18) & 63];
-    out += digits[(v >> 12) & 63];
-    out += n > 1 ? digits[(v >> 6) & 63] : '=';
-    out += n > 2 ? digits[v & 63] : '=';
-  }
-  return out;
-}
 
 std::string joined(const std::vector<std::string>& items) {
   std::string out;

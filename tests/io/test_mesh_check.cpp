@@ -22,6 +22,8 @@
 using Catch::Matchers::Contains;
 using workspan::InputError;
 using workspan::TriangleMesh;
+using workspan::test::append_le;
+using workspan::test::base64;
 using workspan::test::ScratchDir;
 using workspan::test::write_text;
 
@@ -56,29 +58,6 @@ std::string replaced(std::string text, const std::string& from, const std::strin
   const std::size_t at = text.find(from);
   REQUIRE(at != std::string::npos);
   return text.replace(at, from.size(), to);
-}
-
-std::string base64(const std::string& bytes) {
-  static const char* digits = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  for (std::size_t i = 0; i < bytes.size(); i += 3) {
-    const std::size_t n = std::min<std::size_t>(3, bytes.size() - i);
-    std::uint32_t v = 0;
-    for (std::size_t k = 0; k < 3; ++k)
-      v = (v << 8) | (k < n ? static_cast<unsigned char>(bytes[i + k]) : 0u);
-    out += digits[(v >> 18) & 63];
-    out += digits[(v >> 12) & 63];
-    out += n > 1 ? digits[(v >> 6) & 63] : '=';
-    out += n > 2 ? digits[v & 63] : '=';
-  }
-  return out;
-}
-
-template <typename T>
-void append_le(std::string& out, T value) {
-  char bytes[sizeof(T)];
-  std::memcpy(bytes, &value, sizeof(T));  // the test machines are little-endian
-  out.append(bytes, sizeof(T));
 }
 
 /// The unit tetrahedron's buffer: 4 float positions (48 bytes), 12 uint16 indices (24 bytes).

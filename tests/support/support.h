@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <string>
@@ -40,6 +41,18 @@ RunResult run_workspan(const std::string& args, const std::filesystem::path& cwd
 void write_text(const std::filesystem::path& path, const std::string& text);
 /// The whole file as text.
 std::string read_text(const std::filesystem::path& path);
+
+/// `bytes` in base64 with padding (RFC 4648), as a data URI holds them.
+std::string base64(const std::string& bytes);
+
+/// Append the bytes of `value` to `out` in the machine's order (the test machines are
+/// little-endian, as binary PLY, STL and GLB files are here).
+template <typename T>
+void append_le(std::string& out, T value) {
+  char bytes[sizeof(T)];
+  std::memcpy(bytes, &value, sizeof(T));
+  out.append(bytes, sizeof(T));
+}
 
 /// #n by 3 points, each coordinate offset + uniform in [-half, half], drawn from
 /// std::mt19937(seed) in storage order (the x column first).
