@@ -1,16 +1,24 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The measures that search a mesh: inside tests, closest points, Hausdorff distance
-// (CGAL AABB tree; queries run in parallel, common/parallel.h, the tree being read-only once
-// built).
-#include <CGAL/AABB_face_graph_triangle_primitive.h>
-#include <CGAL/AABB_traits.h>
-#include <CGAL/AABB_tree.h>
+// The measures that search a mesh: inside tests, closest points, Hausdorff distance, on the
+// prepared mesh query (mesh/query.h; queries run in parallel, common/parallel.h, the query
+// being read-only once built).
+//
+// inside() is the parity of the crossings of a segment from the point out of the mesh's box,
+// found by MeshQuery::segment_hits, which finds exactly the faces exact predicates find
+// wherever it decides: the answer is then CGAL's Side_of_triangle_mesh's, for any closed mesh
+// (inward or self-intersecting ones too, which a pseudo-normal sign would get wrong). A point
+// no segment decides lies on the surface or within rounding of it: a vertex of the mesh is on
+// it (inside); anything else goes to CGAL's Side_of_triangle_mesh (exact predicates), built
+// only for such points.
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Side_of_triangle_mesh.h>
 #include <CGAL/Surface_mesh.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
+#include <atomic>
+#include <cmath>
 #include <random>
 
 #include "boundary/measures.h"
@@ -23,11 +31,9 @@ namespace {
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Point = Kernel::Point_3;
 using Mesh = CGAL::Surface_mesh<Point>;
-using Primitive = CGAL::AABB_face_graph_triangle_primitive<Mesh>;
-using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
 
 /// `mesh` as a CGAL Surface_mesh. Throws ComputeError when a face cannot be added (an edge
-/// or vertex that is not manifold), since the searches below need a proper surface.
+/// or vertex that is not manifold), since Side_of_triangle_mesh needs a proper surface.
 Mesh to_surface_mesh(const TriangleMesh& mesh) {
   Mesh sm;
   sm.reserve(static_cast<Mesh::size_type>(mesh.V.rows()), 0,
@@ -49,25 +55,53 @@ Mesh to_surface_mesh(const TriangleMesh& mesh) {
   return sm;
 }
 
-Point to_point(const Eigen::MatrixX3d& P, Eigen::Index i) {
-  return Point(P(i, 0), P(i, 1), P(i, 2));
-}
-
 /// body(i) for every i in [0, n), on the threads of common/threads.h (a tree query is
 /// thousands of operations).
-void parallel_rows(Eigen::Index n, const std::function<void(Eigen::Index)>& body) {
+template <typename Body>
+void parallel_rows(Eigen::Index n, const Body& body) {
   parallel_for_rows(n, 2000.0 * double(n), [&](Eigen::Index begin, Eigen::Index end) {
     for (Eigen::Index i = begin; i < end; ++i) body(i);
   });
 }
 
-double one_sided(const TriangleMesh& A, const Tree& treeB, int samples) {
+/// Three directions with irrational-looking components (no axis, no diagonal): a segment
+/// that one leaves undecided (through an edge or a vertex) the next rarely is.
+const std::array<Eigen::Vector3d, 3>& parity_directions() {
+  static const std::array<Eigen::Vector3d, 3> d = {
+      Eigen::Vector3d(0.5773502691896258, 0.6172133998483676, 0.5345224838248488).normalized(),
+      Eigen::Vector3d(-0.7071067811865476, 0.2672612419124244, 0.6546536707079771).normalized(),
+      Eigen::Vector3d(0.1961161351381840, -0.9128709291752768, -0.3577708763999664).normalized()};
+  return d;
+}
+
+enum Side : char { kOutside = 0, kInside = 1, kUndecided = 2 };
+
+/// The vertices the faces use, sorted, for an exact "is p a vertex of the surface" test.
+std::vector<std::array<double, 3>> face_vertices(const TriangleMesh& mesh) {
+  std::vector<std::array<double, 3>> v;
+  v.reserve(static_cast<std::size_t>(3 * mesh.F.rows()));
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Index i = mesh.F(f, k);
+      v.push_back({mesh.V(i, 0), mesh.V(i, 1), mesh.V(i, 2)});
+    }
+  }
+  std::sort(v.begin(), v.end());
+  v.erase(std::unique(v.begin(), v.end()), v.end());
+  return v;
+}
+
+double one_sided(const TriangleMesh& A, const MeshQuery& b, int samples) {
   const Eigen::MatrixX3d S = surface_samples(A, samples);
   std::vector<double> d2(static_cast<std::size_t>(S.rows()));
   parallel_rows(S.rows(), [&](Eigen::Index i) {
-    d2[static_cast<std::size_t>(i)] = treeB.squared_distance(to_point(S, i));
+    d2[static_cast<std::size_t>(i)] = b.squared_distance(S.row(i).transpose());
   });
   return d2.empty() ? 0.0 : std::sqrt(*std::max_element(d2.begin(), d2.end()));
+}
+
+MeshQuery open_query(const TriangleMesh& mesh) {
+  return MeshQuery(mesh, MeshQueryOptions{false, "the mesh"});
 }
 
 }  // namespace
@@ -102,43 +136,101 @@ Eigen::MatrixX3d surface_samples(const TriangleMesh& mesh, int count) {
   return S;
 }
 
-std::vector<bool> inside(const TriangleMesh& mesh, const Eigen::MatrixX3d& P) {
-  const Mesh sm = to_surface_mesh(mesh);
-  const CGAL::Side_of_triangle_mesh<Mesh, Kernel> side(sm);
-  std::vector<char> flags(static_cast<std::size_t>(P.rows()), 0);
-  parallel_rows(P.rows(), [&](Eigen::Index i) {
-    flags[static_cast<std::size_t>(i)] = side(to_point(P, i)) != CGAL::ON_UNBOUNDED_SIDE;
+std::vector<bool> inside(const MeshQuery& query, const Eigen::MatrixX3d& P) {
+  if (!query.closed()) {
+    throw InputError("inside: the mesh's query was prepared for an open mesh; prepare it closed");
+  }
+  const TriangleMesh& mesh = query.mesh();
+  const Eigen::Vector3d lo = mesh.V.colwise().minCoeff(), hi = mesh.V.colwise().maxCoeff();
+  const Eigen::Vector3d centre = 0.5 * (lo + hi);
+  const double diagonal = (hi - lo).norm();
+  std::vector<char> side(static_cast<std::size_t>(P.rows()), kOutside);
+  std::atomic<bool> any_undecided{false};
+  parallel_for_rows(P.rows(), 2000.0 * double(P.rows()), [&](Eigen::Index begin, Eigen::Index end) {
+    std::vector<MeshHit> hits;
+    bool undecided = false;
+    for (Eigen::Index i = begin; i < end; ++i) {
+      const Eigen::Vector3d p = P.row(i).transpose();
+      if (!p.allFinite()) continue;  // nowhere, so outside
+      // Far enough to end outside the box: its ball around the centre has radius diagonal / 2.
+      const double length = 2.0 * ((p - centre).norm() + diagonal) + 1.0;
+      char s = kUndecided;
+      for (const Eigen::Vector3d& u : parity_directions()) {
+        if (query.segment_hits(p, Eigen::Vector3d(p + length * u), hits)) {
+          s = hits.size() % 2 == 1 ? kInside : kOutside;
+          break;
+        }
+      }
+      side[static_cast<std::size_t>(i)] = s;
+      undecided = undecided || s == kUndecided;
+    }
+    if (undecided) any_undecided = true;
   });
-  return std::vector<bool>(flags.begin(), flags.end());
+  if (any_undecided) {
+    // On the surface or within rounding of it. A vertex of a face is on the surface, which
+    // counts as inside; whatever else is left, exact predicates decide.
+    const std::vector<std::array<double, 3>> vertices = face_vertices(mesh);
+    std::vector<Eigen::Index> exact;
+    for (Eigen::Index i = 0; i < P.rows(); ++i) {
+      char& s = side[static_cast<std::size_t>(i)];
+      if (s != kUndecided) continue;
+      const std::array<double, 3> p = {P(i, 0), P(i, 1), P(i, 2)};
+      if (std::binary_search(vertices.begin(), vertices.end(), p)) {
+        s = kInside;
+      } else {
+        exact.push_back(i);
+      }
+    }
+    if (!exact.empty()) {
+      const Mesh sm = to_surface_mesh(mesh);
+      const CGAL::Side_of_triangle_mesh<Mesh, Kernel> cgal_side(sm);
+      for (const Eigen::Index i : exact) {
+        side[static_cast<std::size_t>(i)] =
+            cgal_side(Point(P(i, 0), P(i, 1), P(i, 2))) != CGAL::ON_UNBOUNDED_SIDE ? kInside
+                                                                                   : kOutside;
+      }
+    }
+  }
+  std::vector<bool> in(side.size());
+  for (std::size_t i = 0; i < side.size(); ++i) in[i] = side[i] == kInside;
+  return in;
 }
 
-double fraction_inside(const TriangleMesh& mesh, const Eigen::MatrixX3d& P) {
+std::vector<bool> inside(const TriangleMesh& mesh, const Eigen::MatrixX3d& P) {
+  return inside(MeshQuery(mesh), P);
+}
+
+double fraction_inside(const MeshQuery& query, const Eigen::MatrixX3d& P) {
   if (P.rows() == 0) return 0.0;
-  const std::vector<bool> in = inside(mesh, P);
+  const std::vector<bool> in = inside(query, P);
   return static_cast<double>(std::count(in.begin(), in.end(), true)) /
          static_cast<double>(P.rows());
 }
 
-Eigen::MatrixX3d closest_points(const TriangleMesh& mesh, const Eigen::MatrixX3d& P) {
-  const Mesh sm = to_surface_mesh(mesh);
-  Tree tree(faces(sm).first, faces(sm).second, sm);
-  tree.accelerate_distance_queries();
+double fraction_inside(const TriangleMesh& mesh, const Eigen::MatrixX3d& P) {
+  if (P.rows() == 0) return 0.0;
+  return fraction_inside(MeshQuery(mesh), P);
+}
+
+Eigen::MatrixX3d closest_points(const MeshQuery& query, const Eigen::MatrixX3d& P) {
   Eigen::MatrixX3d C(P.rows(), 3);
   parallel_rows(P.rows(), [&](Eigen::Index i) {
-    const Point c = tree.closest_point(to_point(P, i));
-    C.row(i) << c.x(), c.y(), c.z();
+    C.row(i) = query.closest_point(P.row(i).transpose()).transpose();
   });
   return C;
 }
 
+Eigen::MatrixX3d closest_points(const TriangleMesh& mesh, const Eigen::MatrixX3d& P) {
+  return closest_points(open_query(mesh), P);
+}
+
+double hausdorff_distance(const MeshQuery& A, const MeshQuery& B, int samples_per_mesh) {
+  return std::max(one_sided(A.mesh(), B, samples_per_mesh),
+                  one_sided(B.mesh(), A, samples_per_mesh));
+}
+
 double hausdorff_distance(const TriangleMesh& A, const TriangleMesh& B, int samples_per_mesh) {
-  const Mesh a = to_surface_mesh(A);
-  const Mesh b = to_surface_mesh(B);
-  Tree tree_a(faces(a).first, faces(a).second, a);
-  Tree tree_b(faces(b).first, faces(b).second, b);
-  tree_a.accelerate_distance_queries();
-  tree_b.accelerate_distance_queries();
-  return std::max(one_sided(A, tree_b, samples_per_mesh), one_sided(B, tree_a, samples_per_mesh));
+  return hausdorff_distance(open_query(A), open_query(B), samples_per_mesh);
 }
 
 }  // namespace workspan
