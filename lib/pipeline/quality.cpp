@@ -174,8 +174,10 @@ int edge_side(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double px, dou
 /// the crossings of the faces over the column's (x, y) with their orientation, and a cell
 /// inside where the winding number below it is not zero (or it lies on a crossing). Each edge's
 /// side is computed once per column from its vertices in index order, so the two faces of an
-/// edge agree; a column whose crossings do not balance (rounding) is decided by inside().
-std::vector<char> inside_cells(const TriangleMesh& mesh, const Grid& grid) {
+/// edge agree; a column whose crossings do not balance (rounding) is decided by inside(), on
+/// `query` when it is not null (prepared on `mesh`), else on a query built for those cells.
+std::vector<char> inside_cells(const TriangleMesh& mesh, const Grid& grid,
+                               const MeshQuery* query = nullptr) {
   struct Crossing {
     double z;
     int sign;  // +1: the face looks up (the ray leaves), -1: it looks down (the ray enters)
@@ -254,7 +256,7 @@ std::vector<char> inside_cells(const TriangleMesh& mesh, const Grid& grid) {
       P.row(Eigen::Index(r)) =
           grid.centre(int(c % n), int(c / n % n), int(c / (Eigen::Index(n) * n))).transpose();
     }
-    const std::vector<bool> exact = inside(mesh, P);
+    const std::vector<bool> exact = query ? inside(*query, P) : inside(mesh, P);
     for (std::size_t r = 0; r < unsure.size(); ++r)
       in[static_cast<std::size_t>(unsure[r])] = exact[r];
   }
@@ -363,9 +365,12 @@ std::string share(const FoldSummary& s, const std::string& what) {
 
 }  // namespace
 
-Eigen::MatrixX3d grid_inside(const TriangleMesh& boundary, int cells) {
+namespace {
+
+/// grid_inside, with `query` (prepared on `boundary`, or null) for inside_cells.
+Eigen::MatrixX3d inside_centres(const TriangleMesh& boundary, const MeshQuery* query, int cells) {
   const Grid grid = box_grid(boundary.V, cells);
-  const std::vector<char> in = inside_cells(boundary, grid);
+  const std::vector<char> in = inside_cells(boundary, grid, query);
   Eigen::MatrixX3d G(std::count(in.begin(), in.end(), 1), 3);
   Eigen::Index r = 0;
   for (int k = 0; k < cells; ++k)
@@ -373,6 +378,21 @@ Eigen::MatrixX3d grid_inside(const TriangleMesh& boundary, int cells) {
       for (int i = 0; i < cells; ++i)
         if (in[static_cast<std::size_t>(grid.index(i, j, k))]) G.row(r++) = grid.centre(i, j, k);
   return G;
+}
+
+}  // namespace
+
+Eigen::MatrixX3d grid_inside(const TriangleMesh& boundary, int cells) {
+  return inside_centres(boundary, nullptr, cells);
+}
+
+Eigen::MatrixX3d grid_inside(const MeshQuery& boundary, int cells) {
+  if (!boundary.closed()) {
+    throw InputError(
+        "grid_inside: the boundary's query was prepared for an open mesh; prepare "
+        "it closed");
+  }
+  return inside_centres(boundary.mesh(), &boundary, cells);
 }
 
 namespace {
@@ -466,8 +486,8 @@ MapQuality measure(const Mapping& g, const TriangleMesh& master_boundary,
     q.mean_distance = 0.5 * (to_slave_mean + to_image_mean);
     // Reach: cells of one grid over the slave boundary's box, inside both.
     const Grid grid = box_grid(slave_boundary.V, options.grid);
-    const std::vector<char> in_slave = inside_cells(slave_boundary, grid);
-    const std::vector<char> in_image = inside_cells(mapped, grid);
+    const std::vector<char> in_slave = inside_cells(slave_boundary, grid, &slave);
+    const std::vector<char> in_image = inside_cells(mapped, grid, &*image);
     Eigen::Index object = 0, reached = 0;
     for (std::size_t c = 0; c < in_slave.size(); ++c) {
       object += in_slave[c];

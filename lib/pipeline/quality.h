@@ -15,11 +15,12 @@
 // Point queries go through the prepared mesh query (mesh/query.h, the BVH `apply --clamp` uses
 // through BoundaryClamp): one for the slave boundary, built once (or passed in) and used for the
 // mapped samples, the mapped boundary's vertices and the distances; one for g(master boundary).
-// Grid inside tests cast one ray per grid column (grid_inside). No CGAL tree is built, except by
-// inside() for a grid column whose crossings do not balance (rounding at an edge). Measured on
-// simulated shoulder -> pot demonstrations (45 s at 1 kHz), both are faster than CGAL's own:
-// hausdorff_distance on the same points, and inside() cell by cell on a 40^3 grid. Timings are kept
-// in bench/README.md only.
+// Grid inside tests cast one ray per grid column (grid_inside); a column whose crossings do not
+// balance (rounding at an edge) is decided by inside() (boundary/measures.h) on the same query,
+// exact, with CGAL's exact predicates only for a cell centre on the surface. Measured on
+// simulated shoulder -> pot demonstrations (45 s at 1 kHz), both are faster than CGAL's own: its
+// AABB tree's distances on the same points, and Side_of_triangle_mesh cell by cell on a 40^3
+// grid. Timings are kept in bench/README.md only.
 #pragma once
 
 #include <Eigen/Core>
@@ -141,6 +142,10 @@ struct MapQuality {
 /// @param[in] boundary  closed outward mesh (finite vertices)
 /// @return #g by 3 cell centres (metres), in storage order x fastest, then y, then z
 Eigen::MatrixX3d grid_inside(const TriangleMesh& boundary, int cells);
+
+/// The same on the mesh of a query prepared once (closed), which decides the columns whose
+/// crossings do not balance.
+Eigen::MatrixX3d grid_inside(const MeshQuery& boundary, int cells);
 
 /// Measure g against the two workspaces (see MapQuality). Throws InputError naming the value
 /// for options out of range, an empty boundary or one that encloses no positive volume, or

@@ -29,12 +29,22 @@ json boundary_landmarks_json(const BoundaryLandmarkReport& b) {
 
 }  // namespace
 
-BoundaryMeasures measure_boundary(const Boundary& b, const Eigen::MatrixX3d& samples) {
+BoundaryMeasures measure_boundary(const Boundary& b, const MeshQuery& query,
+                                  const Eigen::MatrixX3d& samples) {
   BoundaryMeasures m;
   m.samples = samples.rows();
   m.volume = volume(b.mesh);
   m.area = area(b.mesh);
-  m.fraction_inside = fraction_inside(b.mesh, samples);
+  m.fraction_inside = fraction_inside(query, samples);
+  m.seconds = b.seconds;
+  return m;
+}
+
+BoundaryMeasures measure_boundary(const Boundary& b, const Eigen::MatrixX3d& samples) {
+  if (samples.rows() > 0) return measure_boundary(b, MeshQuery(b.mesh), samples);
+  BoundaryMeasures m;  // no sample to test: no query to build
+  m.volume = volume(b.mesh);
+  m.area = area(b.mesh);
   m.seconds = b.seconds;
   return m;
 }

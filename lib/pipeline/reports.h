@@ -10,6 +10,7 @@
 
 #include "boundary/boundary.h"
 #include "landmarks/landmarks.h"
+#include "mesh/query.h"
 
 namespace workspan {
 
@@ -25,6 +26,11 @@ struct BoundaryMeasures {
 /// Volume, area and the fraction of `samples` inside `b.mesh`.
 /// @param[in] samples  #P by 3 samples the boundary was computed from
 BoundaryMeasures measure_boundary(const Boundary& b, const Eigen::MatrixX3d& samples);
+
+/// The same through the boundary's query prepared once (closed, on b.mesh), which the caller
+/// goes on using (build_map: the map's check).
+BoundaryMeasures measure_boundary(const Boundary& b, const MeshQuery& query,
+                                  const Eigen::MatrixX3d& samples);
 
 /// JSON object text: method, samples, volume_m3, area_m2, vertices, faces, fraction_inside,
 /// seconds.boundary, the method's parameters (H and bands; hull engine; alpha and optimal
