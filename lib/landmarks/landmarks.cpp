@@ -54,16 +54,18 @@ double landmark_bending_energy(const Eigen::MatrixX3d& M, const Eigen::MatrixX3d
   return fit_tps(M, S).bending_energy();
 }
 
-namespace {
-
 // One boundary, normalised, with its caster and ray origin (normalised coordinates).
-struct PreparedBoundary {
+struct LandmarkBoundary::Impl {
   Normalisation normalisation;
   TriangleMesh mesh;  // normalised
   BoundaryRayCaster caster;
   InteriorOrigin origin;
   double inscribed_radius = 0.0;  // distance from the origin to the boundary, metres
 };
+
+namespace {
+
+using PreparedBoundary = LandmarkBoundary::Impl;
 
 PreparedBoundary prepare(const TriangleMesh& boundary, CentreMethod centre) {
   const Normalisation n = normalisation(boundary, centre);
@@ -350,6 +352,64 @@ LandmarkPairs angle_matched_landmarks(const PreparedBoundary& m, const PreparedB
 
 }  // namespace
 
+LandmarkBoundary::LandmarkBoundary(const TriangleMesh& boundary, CentreMethod centre,
+                                   const std::string& what) {
+  if (boundary.V.rows() == 0 || boundary.F.rows() == 0) {
+    throw InputError("the " + what + " is empty; pass a closed triangle mesh");
+  }
+  require_closed(boundary, what);
+  impl_ = std::make_unique<Impl>(prepare(boundary, centre));
+}
+
+LandmarkBoundary::~LandmarkBoundary() = default;
+LandmarkBoundary::LandmarkBoundary(LandmarkBoundary&&) noexcept = default;
+LandmarkBoundary& LandmarkBoundary::operator=(LandmarkBoundary&&) noexcept = default;
+
+const LandmarkBoundary::Impl& LandmarkBoundary::impl() const {
+  return *impl_;
+}
+
+CentreMethod LandmarkBoundary::centre() const {
+  return impl_->normalisation.method;
+}
+
+BoundaryLandmarkReport LandmarkBoundary::report() const {
+  BoundaryLandmarkReport r;
+  fill_boundary_report(*impl_, r);
+  return r;
+}
+
+namespace {
+
+/// Options first, so that bad values fail before any geometry work: the directions of the
+/// ray methods (none for AngleMatched).
+Eigen::MatrixX3d checked_directions(const LandmarkOptions& o) {
+  if (!(o.merge_tolerance >= 0.0) || !(o.repeat_tolerance >= 0.0)) {
+    throw InputError("landmark tolerances must be >= 0");
+  }
+  if (o.method == LandmarkMethod::PaperRays) return paper_ray_directions(o.paper);
+  const Eigen::MatrixX3d D = fibonacci_directions(o.count);
+  return o.method == LandmarkMethod::Fibonacci ? D : Eigen::MatrixX3d();
+}
+
+LandmarkPairs prepared_landmarks(const PreparedBoundary& m, const PreparedBoundary& s,
+                                 const Eigen::MatrixX3d& D, const LandmarkOptions& o) {
+  switch (o.method) {
+    case LandmarkMethod::PaperRays:
+    case LandmarkMethod::Fibonacci:
+      return ray_landmarks(m, s, D, o);
+    case LandmarkMethod::AngleMatched:
+      return angle_matched_landmarks(m, s, o);
+  }
+  throw InputError("unknown landmark method");
+}
+
+}  // namespace
+
+void check_landmark_options(const LandmarkOptions& options) {
+  (void)checked_directions(options);
+}
+
 LandmarkPairs compute_landmarks(const TriangleMesh& master, const TriangleMesh& slave,
                                 const LandmarkOptions& o) {
   if (master.V.rows() == 0 || master.F.rows() == 0) {
@@ -358,27 +418,38 @@ LandmarkPairs compute_landmarks(const TriangleMesh& master, const TriangleMesh& 
   if (slave.V.rows() == 0 || slave.F.rows() == 0) {
     throw InputError("the slave boundary is empty; pass a closed triangle mesh");
   }
-  if (!(o.merge_tolerance >= 0.0) || !(o.repeat_tolerance >= 0.0)) {
-    throw InputError("landmark tolerances must be >= 0");
-  }
-  // Options first, so that bad values fail before any geometry work.
-  Eigen::MatrixX3d D;
-  if (o.method == LandmarkMethod::PaperRays) D = paper_ray_directions(o.paper);
-  if (o.method != LandmarkMethod::PaperRays) (void)fibonacci_directions(o.count);
+  const Eigen::MatrixX3d D = checked_directions(o);
   require_closed(master, "master boundary");
   require_closed(slave, "slave boundary");
   const PreparedBoundary m = prepare(master, o.centre);
   const PreparedBoundary s = prepare(slave, o.centre);
-  switch (o.method) {
-    case LandmarkMethod::PaperRays:
-      return ray_landmarks(m, s, D, o);
-    case LandmarkMethod::Fibonacci:
-      return ray_landmarks(m, s, fibonacci_directions(o.count), o);
-    case LandmarkMethod::AngleMatched:
-      return angle_matched_landmarks(m, s, o);
-  }
-  throw InputError("unknown landmark method");
+  return prepared_landmarks(m, s, D, o);
 }
+
+LandmarkPairs compute_landmarks(const LandmarkBoundary& master, const LandmarkBoundary& slave,
+                                const LandmarkOptions& o) {
+  const Eigen::MatrixX3d D = checked_directions(o);
+  for (const LandmarkBoundary* b : {&master, &slave}) {
+    if (b->centre() != o.centre) {
+      throw InputError("the " + std::string(b == &master ? "master" : "slave") +
+                       " boundary was prepared about its " + centre_method_name(b->centre()) +
+                       ", the landmarks ask for the " + centre_method_name(o.centre) +
+                       "; prepare it with the landmarks' centre");
+    }
+  }
+  return prepared_landmarks(master.impl(), slave.impl(), D, o);
+}
+
+namespace {
+
+BoundaryStarCheck star_check(const PreparedBoundary& b, const Eigen::MatrixX3d& D) {
+  BoundaryStarCheck out;
+  fill_boundary_report(b, out.origin);
+  out.rays = check_star_shaped(b.caster, b.origin.point, D, kPaperRayLength);
+  return out;
+}
+
+}  // namespace
 
 BoundaryStarCheck check_star_shaped(const TriangleMesh& boundary, CentreMethod centre,
                                     int directions) {
@@ -387,11 +458,11 @@ BoundaryStarCheck check_star_shaped(const TriangleMesh& boundary, CentreMethod c
   }
   const Eigen::MatrixX3d D = fibonacci_directions(directions);  // options before geometry
   require_closed(boundary, "boundary");
-  const PreparedBoundary b = prepare(boundary, centre);
-  BoundaryStarCheck out;
-  fill_boundary_report(b, out.origin);
-  out.rays = check_star_shaped(b.caster, b.origin.point, D, kPaperRayLength);
-  return out;
+  return star_check(prepare(boundary, centre), D);
+}
+
+BoundaryStarCheck check_star_shaped(const LandmarkBoundary& boundary, int directions) {
+  return star_check(boundary.impl(), fibonacci_directions(directions));
 }
 
 void landmark_ray_lines(const LandmarkPairs& pairs, Eigen::MatrixX3d& V, Eigen::MatrixX2i& E) {

@@ -14,6 +14,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -107,12 +108,50 @@ struct LandmarkPairs {
   LandmarkReport report;
 };
 
+/// A closed boundary prepared for landmark rays: normalised as compute_landmarks normalises it
+/// (eq. 10, about the centre `centre`), its ray caster in that frame (ray_cast.h) and the origin
+/// of its rays. Built once per boundary and passed to compute_landmarks and check_star_shaped,
+/// which then neither normalise the boundary nor build its caster again (the pipeline: the
+/// landmarks, then the radial model's star-shapedness check on the same boundaries).
+class LandmarkBoundary {
+ public:
+  /// Throws InputError for an empty or open boundary ("the <what> is empty ...", and
+  /// require_closed naming `what`), ComputeError when no ray origin is found inside.
+  /// @param[in] boundary  closed boundary mesh (metres; the caster keeps a normalised copy)
+  /// @param[in] what      how errors name it, e.g. "master boundary"
+  LandmarkBoundary(const TriangleMesh& boundary, CentreMethod centre,
+                   const std::string& what = "boundary");
+  ~LandmarkBoundary();
+  LandmarkBoundary(LandmarkBoundary&&) noexcept;
+  LandmarkBoundary& operator=(LandmarkBoundary&&) noexcept;
+
+  CentreMethod centre() const;
+  /// The normalisation and the origin, as compute_landmarks reports them (misses and
+  /// multiple_crossings empty).
+  BoundaryLandmarkReport report() const;
+
+  struct Impl;               ///< the prepared boundary (landmarks.cpp)
+  const Impl& impl() const;  ///< for the functions of landmarks.cpp
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Throws InputError for options no landmark method can run with (tolerances < 0, d < 2,
+/// N < 5), as compute_landmarks does before any geometry work. Cheap.
+void check_landmark_options(const LandmarkOptions& options);
+
 /// Landmark pairs on two closed boundaries. Throws InputError for an empty or open
 /// boundary or bad options (d < 2, N < 5), ComputeError when fewer than
 /// options.min_pairs pairs remain.
 /// @param[in] master  closed boundary of the master (patient) workspace
 /// @param[in] slave   closed boundary of the slave (object) workspace
 LandmarkPairs compute_landmarks(const TriangleMesh& master, const TriangleMesh& slave,
+                                const LandmarkOptions& options = {});
+
+/// The same on boundaries prepared once; both must have been prepared with options.centre
+/// (InputError otherwise).
+LandmarkPairs compute_landmarks(const LandmarkBoundary& master, const LandmarkBoundary& slave,
                                 const LandmarkOptions& options = {});
 
 /// Whether a boundary is star-shaped from the origin its landmark rays start at.
@@ -131,6 +170,9 @@ struct BoundaryStarCheck {
 BoundaryStarCheck check_star_shaped(const TriangleMesh& boundary,
                                     CentreMethod centre = CentreMethod::Median,
                                     int directions = 1000);
+
+/// The same on a boundary prepared once (its own centre).
+BoundaryStarCheck check_star_shaped(const LandmarkBoundary& boundary, int directions = 1000);
 
 /// The rays as a line set for viewing: one segment from the master origin to each master
 /// landmark, then one from the slave origin to each slave landmark (original coordinates).
