@@ -8,6 +8,7 @@
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <unordered_map>
 #include <utility>
 
@@ -19,6 +20,7 @@
 #include "common/subdivide.h"
 #include "mapping/clamp.h"
 #include "mapping/mapping_file.h"
+#include "mesh/query.h"
 #include "pipeline/quality.h"
 #include "preprocess/pipeline.h"
 #include "tps/sparse/wendland_fit.h"
@@ -71,10 +73,19 @@ Eigen::MatrixX3d rows_of(const Eigen::MatrixX3d& P, const std::vector<Eigen::Ind
   return out;
 }
 
-/// Filter and bound one demonstration.
+/// The prepared queries of one pipeline run: one per boundary mesh, built once and used by
+/// every stage that searches it (the boundary's measures, the flow model's grid, the check),
+/// and the two boundaries prepared for the landmark rays (their normalised frames), used by
+/// the landmarks and the radial model's star-shapedness check.
+struct Prepared {
+  std::optional<MeshQuery> master, slave;
+  std::optional<LandmarkBoundary> master_rays, slave_rays;
+};
+
+/// Filter and bound one demonstration; `query` gets the boundary's prepared query.
 void run_side(const Eigen::MatrixX3d& samples, const MapOptions& o, const std::string& name,
               std::vector<Eigen::Index>& kept, Eigen::MatrixX3d& filtered, Boundary& boundary,
-              MapSideReport& report) {
+              std::optional<MeshQuery>& query, MapSideReport& report) {
   report.samples = samples.rows();
   if (!samples.allFinite()) {
     throw InputError(name + " has a NaN or infinite position; remove that sample");
@@ -97,7 +108,8 @@ void run_side(const Eigen::MatrixX3d& samples, const MapOptions& o, const std::s
   filtered = rows_of(samples, kept);
   boundary = in_stage(name + ": boundary (" + method_name(o.boundary.method) + ")",
                       [&] { return compute_boundary(filtered, o.boundary); });
-  report.measures = measure_boundary(boundary, filtered);
+  query.emplace(boundary.mesh);  // closed and outward: compute_boundary checked it
+  report.measures = measure_boundary(boundary, *query, filtered);
 }
 
 std::string fit_label(const MapOptions& o) {
@@ -298,10 +310,10 @@ namespace {
 
 /// The radial model sends each ray from the origin to one point of the slave boundary: refuse a
 /// boundary that a ray from its origin crosses more than once, naming the directions.
-void require_star_shaped(const TriangleMesh& boundary, const MapOptions& o,
+void require_star_shaped(const LandmarkBoundary& boundary, const MapOptions& o,
                          const std::string& name) {
   constexpr int kDirections = 1000;
-  const BoundaryStarCheck check = check_star_shaped(boundary, o.landmarks.centre, kDirections);
+  const BoundaryStarCheck check = check_star_shaped(boundary, kDirections);
   if (check.rays.star_shaped) return;
   const Eigen::MatrixX3d D = fibonacci_directions(kDirections);
   std::string where;
@@ -374,7 +386,7 @@ Eigen::MatrixX3d coarse_outer_planes(const TriangleMesh& hull, const Eigen::Matr
 }
 
 /// The mapping model through the landmark pairs of `m`.
-Mapping fit_model(MapResult& m, const MapOptions& o, const MapNames& names) {
+Mapping fit_model(MapResult& m, const MapOptions& o, const MapNames& names, const Prepared& p) {
   const Eigen::MatrixX3d& M = m.landmarks.master;
   const Eigen::MatrixX3d& S = m.landmarks.slave;
   switch (o.model) {
@@ -408,10 +420,8 @@ Mapping fit_model(MapResult& m, const MapOptions& o, const MapNames& names) {
       }
       hulls.master_planes = planes(m.master_boundary.mesh, fm);
       hulls.slave_planes = planes(m.slave_boundary.mesh, fs);
-      if (hulls.master_planes.rows() == 0)
-        require_star_shaped(m.master_boundary.mesh, o, names.master);
-      if (hulls.slave_planes.rows() == 0)
-        require_star_shaped(m.slave_boundary.mesh, o, names.slave);
+      if (hulls.master_planes.rows() == 0) require_star_shaped(*p.master_rays, o, names.master);
+      if (hulls.slave_planes.rows() == 0) require_star_shaped(*p.slave_rays, o, names.slave);
       if (o.radial_profile == RadialProfile::Shell && hulls.master_planes.rows() > 0)
         hulls.master_planes =
             coarse_outer_planes(m.master_boundary.mesh, hulls.master_planes, fm, kShellMasterCell);
@@ -424,7 +434,7 @@ Mapping fit_model(MapResult& m, const MapOptions& o, const MapNames& names) {
       f.fit = o.fit;
       FlowReport fr;
       // Every step must be near the identity wherever the map is checked afterwards.
-      const Eigen::MatrixX3d grid = grid_inside(m.master_boundary.mesh, o.quality.grid);
+      const Eigen::MatrixX3d grid = grid_inside(*p.master, o.quality.grid);
       Eigen::MatrixX3d check(m.master_samples.rows() + grid.rows(), 3);
       check << m.master_samples, grid;
       FlowMap flow = fit_flow(M, S, check, f, &fr);
@@ -435,17 +445,21 @@ Mapping fit_model(MapResult& m, const MapOptions& o, const MapNames& names) {
   throw ComputeError("unknown mapping model");
 }
 
-/// Landmarks, model fit and check, once both boundaries are known.
-void finish_map(MapResult& m, const MapNames& names, Clock::time_point start) {
+/// Landmarks, model fit and check, once both boundaries are known (and their queries in `p`).
+void finish_map(MapResult& m, const MapNames& names, Clock::time_point start, Prepared& p) {
   const MapOptions& options = m.options;
   MapReport& r = m.report;
   auto t = Clock::now();
-  m.landmarks = in_stage("landmarks (" + landmark_method_name(options.landmarks.method) +
-                             ") between the boundaries of " + names.master + " and " + names.slave,
-                         [&] {
-                           return compute_landmarks(m.master_boundary.mesh, m.slave_boundary.mesh,
-                                                    options.landmarks);
-                         });
+  m.landmarks =
+      in_stage("landmarks (" + landmark_method_name(options.landmarks.method) +
+                   ") between the boundaries of " + names.master + " and " + names.slave,
+               [&] {
+                 check_landmark_options(options.landmarks);  // before any geometry
+                 const CentreMethod centre = options.landmarks.centre;
+                 p.master_rays.emplace(m.master_boundary.mesh, centre, "master boundary");
+                 p.slave_rays.emplace(m.slave_boundary.mesh, centre, "slave boundary");
+                 return compute_landmarks(*p.master_rays, *p.slave_rays, options.landmarks);
+               });
   r.landmark_seconds = seconds_since(t);
   r.pairs = m.landmarks.master.rows();
 
@@ -454,7 +468,7 @@ void finish_map(MapResult& m, const MapNames& names, Clock::time_point start) {
       options.model == MapModel::Tps ? "spline" : map_model_name(options.model);
   m.mapping = in_stage(what + " fit (" + fit_label(options) + ") through " +
                            std::to_string(r.pairs) + " landmark pairs",
-                       [&] { return fit_model(m, options, names); });
+                       [&] { return fit_model(m, options, names, p); });
   r.fit_seconds = seconds_since(t);
   r.max_residual = m.mapping.landmark_residuals().rowwise().norm().maxCoeff();
   const ThinPlateSpline* tps = m.mapping.tps();
@@ -471,7 +485,7 @@ void finish_map(MapResult& m, const MapNames& names, Clock::time_point start) {
                        param("spline.lambda") + " 1e-6");
   }
   r.quality = in_stage("check", [&] {
-    return measure_map(m.mapping, refined, m.slave_boundary.mesh, m.master_samples, options.quality,
+    return measure_map(m.mapping, refined, *p.slave, m.master_samples, options.quality,
                        &m.mapped_master_boundary.V);
   });
   const MapQuality& q = r.quality;
@@ -491,12 +505,12 @@ void finish_map(MapResult& m, const MapNames& names, Clock::time_point start) {
 
 /// Check the options, then filter and bound the master demonstration.
 MapResult start_map(const Eigen::MatrixX3d& master_samples, const MapOptions& options,
-                    const MapNames& names) {
+                    const MapNames& names, Prepared& p) {
   check_map_options(options);
   MapResult m;
   m.options = options;
   run_side(master_samples, options, names.master, m.master_kept, m.master_samples,
-           m.master_boundary, m.report.master);
+           m.master_boundary, p.master, m.report.master);
   return m;
 }
 
@@ -521,10 +535,11 @@ TriangleMesh map_master_boundary(const Mapping& g, const TriangleMesh& master_bo
 MapResult build_map(const Eigen::MatrixX3d& master_samples, const Eigen::MatrixX3d& slave_samples,
                     const MapOptions& options, const MapNames& names) {
   const auto start = Clock::now();
-  MapResult m = start_map(master_samples, options, names);
+  Prepared p;
+  MapResult m = start_map(master_samples, options, names, p);
   run_side(slave_samples, options, names.slave, m.slave_kept, m.slave_samples, m.slave_boundary,
-           m.report.slave);
-  finish_map(m, names, start);
+           p.slave, m.report.slave);
+  finish_map(m, names, start, p);
   return m;
 }
 
@@ -532,7 +547,8 @@ MapResult build_map(const Eigen::MatrixX3d& master_samples, const TriangleMesh& 
                     const MapOptions& options, const MapNames& names) {
   const auto start = Clock::now();
   require_closed(slave_boundary, names.slave);
-  MapResult m = start_map(master_samples, options, names);
+  Prepared p;
+  MapResult m = start_map(master_samples, options, names, p);
   MapReport& r = m.report;
   m.slave_boundary.mesh = slave_boundary;
   m.slave_boundary.method = options.boundary.method;
@@ -540,7 +556,9 @@ MapResult build_map(const Eigen::MatrixX3d& master_samples, const TriangleMesh& 
   r.slave_boundary_given = true;
   r.slave.measures.volume = volume(slave_boundary);
   r.slave.measures.area = area(slave_boundary);
-  finish_map(m, names, start);
+  // As BoundaryClamp names it (the check used to build one here).
+  p.slave.emplace(slave_boundary, MeshQueryOptions{true, "the slave boundary mesh"});
+  finish_map(m, names, start, p);
   return m;
 }
 
