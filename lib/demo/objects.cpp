@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 #include "boundary/measures.h"
 #include "common/error.h"
@@ -65,6 +66,7 @@ ObjectRegion mesh_region(const TriangleMesh& mesh, const std::string& what) {
   ObjectRegion r;
   r.shape = ObjectShape::Mesh;
   r.mesh = mesh;
+  r.query = std::make_shared<const MeshQuery>(mesh);
   r.name = what;
   return r;
 }
@@ -72,9 +74,12 @@ ObjectRegion mesh_region(const TriangleMesh& mesh, const std::string& what) {
 std::vector<bool> contains(const ObjectRegion& region, const Eigen::MatrixX3d& P, double margin) {
   std::vector<bool> in(static_cast<std::size_t>(P.rows()), false);
   if (region.shape == ObjectShape::Mesh) {
-    in = inside(region.mesh, P);
+    std::optional<MeshQuery> built;
+    if (!region.query) built.emplace(region.mesh);
+    const MeshQuery& query = region.query ? *region.query : *built;
+    in = inside(query, P);
     if (margin > 0.0) {
-      const Eigen::MatrixX3d C = closest_points(region.mesh, P);
+      const Eigen::MatrixX3d C = closest_points(query, P);
       for (Eigen::Index i = 0; i < P.rows(); ++i) {
         in[static_cast<std::size_t>(i)] =
             in[static_cast<std::size_t>(i)] && (P.row(i) - C.row(i)).norm() >= margin;

@@ -9,10 +9,12 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "mesh/mesh.h"
+#include "mesh/query.h"
 
 namespace workspan::demo {
 
@@ -25,7 +27,10 @@ struct ObjectRegion {
   double radius = 0.0;                         ///< Cylinder, Sphere: radius, metres
   double height = 0.0;                         ///< Cylinder: height (z), metres
   TriangleMesh mesh;                           ///< Mesh: closed, outward-oriented
-  std::string name;                            ///< for messages and tables
+  /// Mesh: its prepared query (mesh_region builds it; shared by the copies of the region).
+  /// Null: contains() builds one per call.
+  std::shared_ptr<const MeshQuery> query;
+  std::string name;  ///< for messages and tables
 };
 
 /// A rectangular food container, inside dimensions. Default 0.30 x 0.18 x 0.12 m: a common
@@ -43,7 +48,7 @@ ObjectRegion mesh_region(const TriangleMesh& mesh, const std::string& what);
 
 /// For each row of P (#P by 3), true when it lies inside the region at least `margin`
 /// metres from its surface. Mesh regions use inside() and closest_points() of
-/// boundary/measures.h (one AABB tree per call: test many points at once).
+/// boundary/measures.h on the region's query.
 std::vector<bool> contains(const ObjectRegion& region, const Eigen::MatrixX3d& P,
                            double margin = 0.0);
 

@@ -220,7 +220,8 @@ class MeshTargets {
                        " mm stylus tip: almost no point fits inside it; check its units (metres)");
     }
     // Distance to the surface orders the pool: the first fifth lies nearest the walls.
-    const Eigen::MatrixX3d S = closest_points(r.mesh, pool_);
+    const Eigen::MatrixX3d S =
+        r.query ? closest_points(*r.query, pool_) : closest_points(r.mesh, pool_);
     std::vector<Eigen::Index> order(static_cast<std::size_t>(pool_.rows()));
     std::iota(order.begin(), order.end(), 0);
     const Eigen::VectorXd dist = (pool_ - S).rowwise().norm();
