@@ -14,6 +14,7 @@
 #include "mapping/mapping.h"
 #include "mesh/primitives.h"
 #include "pipeline/quality.h"
+#include "support/support.h"
 
 using namespace workspan;
 using Catch::Matchers::Contains;
@@ -385,4 +386,17 @@ TEST_CASE("quality: the smoothness leaves out jumps (kept spikes), counts them, 
   QualityOptions bad;
   bad.jump_factor = 1.0;
   CHECK_THROWS_AS(measure_map(g, cube, cube, spiky, bad), InputError);
+}
+
+TEST_CASE("quality: grid_inside through a prepared query is the mesh version's",
+          "[pipeline][quality]") {
+  for (const TriangleMesh& m : {test::c_shape(0.02), icosphere_mesh(0.1, 2), test_box()}) {
+    const MeshQuery query(m);
+    for (const int n : {40, 41}) {
+      const Eigen::MatrixX3d G = grid_inside(m, n);
+      CHECK(test::same_bits(grid_inside(query, n), G));
+    }
+  }
+  const MeshQuery open(test_box(), MeshQueryOptions{false, "the box"});
+  CHECK_THROWS_AS(grid_inside(open, 40), InputError);
 }

@@ -1,0 +1,84 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// LandmarkBoundary (landmarks.h): a boundary prepared once gives the landmarks and the
+// star-shapedness check of the mesh versions, bit for bit, and refuses a centre it was not
+// prepared with.
+#include <catch2/catch.hpp>
+
+#include "common/error.h"
+#include "landmarks/landmarks.h"
+#include "landmarks/shapes_for_tests.h"
+#include "mesh/primitives.h"
+#include "support/support.h"
+
+using namespace workspan;
+
+namespace {
+
+void check_same_report(const BoundaryLandmarkReport& a, const BoundaryLandmarkReport& b) {
+  CHECK(test::same_bits(a.origin, b.origin));
+  CHECK(test::same_bits(a.normalisation.centre, b.normalisation.centre));
+  CHECK(test::same_bits(a.normalisation.scale, b.normalisation.scale));
+  CHECK(a.origin_method == b.origin_method);
+  CHECK(a.inscribed_radius == b.inscribed_radius);
+  CHECK(a.misses == b.misses);
+  CHECK(a.multiple_crossings == b.multiple_crossings);
+}
+
+}  // namespace
+
+TEST_CASE("landmark boundary: prepared once, the same landmarks as the mesh version",
+          "[landmarks]") {
+  const TriangleMesh master = test::c_shape();
+  const TriangleMesh slave = cylinder_mesh(0.05, -0.04, 0.06, 40, 3);
+  for (const CentreMethod centre : {CentreMethod::Median, CentreMethod::Deepest}) {
+    const LandmarkBoundary m(master, centre, "master boundary");
+    const LandmarkBoundary s(slave, centre, "slave boundary");
+    CHECK(m.centre() == centre);
+    for (const LandmarkMethod method :
+         {LandmarkMethod::PaperRays, LandmarkMethod::Fibonacci, LandmarkMethod::AngleMatched}) {
+      INFO(centre_method_name(centre) << ", " << landmark_method_name(method));
+      LandmarkOptions o;
+      o.method = method;
+      o.centre = centre;
+      o.count = 60;
+      const LandmarkPairs a = compute_landmarks(master, slave, o);
+      const LandmarkPairs b = compute_landmarks(m, s, o);
+      CHECK(test::same_bits(a.master, b.master));
+      CHECK(test::same_bits(a.slave, b.slave));
+      CHECK(a.source == b.source);
+      CHECK(a.report.merged == b.report.merged);
+      check_same_report(a.report.master, b.report.master);
+      check_same_report(a.report.slave, b.report.slave);
+    }
+    // The star-shapedness check on the same preparation: the C-shape is not star-shaped.
+    const BoundaryStarCheck a = check_star_shaped(master, centre, 300);
+    const BoundaryStarCheck b = check_star_shaped(m, 300);
+    CHECK_FALSE(b.rays.star_shaped);
+    CHECK(a.rays.crossings == b.rays.crossings);
+    CHECK(a.rays.multiple == b.rays.multiple);
+    check_same_report(a.origin, b.origin);
+    check_same_report(m.report(), b.origin);
+    CHECK(check_star_shaped(s, 300).rays.star_shaped);
+  }
+}
+
+TEST_CASE("landmark boundary: errors name the boundary and the centre", "[landmarks]") {
+  const TriangleMesh box = test::box(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones());
+  TriangleMesh open = box;
+  open.F.conservativeResize(box.F.rows() - 1, 3);
+  CHECK_THROWS_WITH(LandmarkBoundary(TriangleMesh{}, CentreMethod::Median, "master boundary"),
+                    Catch::Matchers::Contains("the master boundary is empty"));
+  CHECK_THROWS_AS(LandmarkBoundary(open, CentreMethod::Median, "slave boundary"), InputError);
+  const LandmarkBoundary m(box, CentreMethod::Median, "master boundary");
+  const LandmarkBoundary s(box, CentreMethod::Median, "slave boundary");
+  LandmarkOptions o;
+  o.centre = CentreMethod::Deepest;
+  CHECK_THROWS_WITH(compute_landmarks(m, s, o),
+                    Catch::Matchers::Contains("prepared about its median"));
+  o.centre = CentreMethod::Median;
+  o.method = LandmarkMethod::Fibonacci;
+  o.count = 3;  // fewer than 5 directions: the options fail as in the mesh version
+  CHECK_THROWS_AS(check_landmark_options(o), InputError);
+  CHECK(test::error_of([&] { compute_landmarks(m, s, o); }) ==
+        test::error_of([&] { compute_landmarks(box, box, o); }));
+}
