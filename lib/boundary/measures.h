@@ -27,8 +27,9 @@ double area(const TriangleMesh& mesh);
 /// the mesh's bounding box (MeshQuery::segment_hits, decided with certified predicates), so
 /// exact, and the same answer as CGAL's Side_of_triangle_mesh for any closed mesh, whatever its
 /// orientation. Points on the boundary count as inside; a point no segment decides (on the
-/// surface or within rounding of it) is a vertex of the mesh (inside) or is decided by CGAL's
-/// exact predicates. Non-finite points are outside.
+/// surface or within rounding of it) is decided by the same parity with CGAL's exact
+/// predicates, face by face (a loop over the faces per such point). Non-finite points are
+/// outside.
 /// @param[in] query  prepared on a closed mesh (MeshQueryOptions::closed, the default); an
 ///                   open one is refused (InputError)
 /// @param[in] P      #P by 3 query points

@@ -7,9 +7,11 @@
 // found by MeshQuery::segment_hits, which finds exactly the faces exact predicates find
 // wherever it decides: the answer is then CGAL's Side_of_triangle_mesh's, for any closed mesh
 // (inward or self-intersecting ones too, which a pseudo-normal sign would get wrong). A point
-// no segment decides lies on the surface or within rounding of it: a vertex of the mesh is on
-// it (inside); anything else goes to CGAL's Side_of_triangle_mesh (exact predicates), built
-// only for such points.
+// no segment decides lies on the surface or within rounding of it (a sample on the flat side of
+// a hull, on or a rounding off it): a vertex of the mesh is on it (inside); any other is decided
+// by the same parity with CGAL's exact predicates, face by face (no tree: a few points). Only a
+// point whose three segments all run through an edge, a vertex or a face's plane would go to
+// CGAL's Side_of_triangle_mesh.
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Side_of_triangle_mesh.h>
 #include <CGAL/Surface_mesh.h>
@@ -75,6 +77,47 @@ const std::array<Eigen::Vector3d, 3>& parity_directions() {
 }
 
 enum Side : char { kOutside = 0, kInside = 1, kUndecided = 2 };
+
+/// The side of p by the parity of the crossings of the segment p -> t with the faces of a
+/// closed mesh, every predicate exact (CGAL's filtered kernel), face by face: kInside when p
+/// lies in a face (on the surface) or the crossings are odd, kOutside when they are even,
+/// kUndecided when the segment runs through an edge, a vertex or a face's plane, or t lies in
+/// one. Degenerate (collinear) faces are left out: in a closed mesh their points lie on the
+/// edges of the faces around them.
+Side exact_parity(const TriangleMesh& mesh, const Eigen::Vector3d& from,
+                  const Eigen::Vector3d& to) {
+  const Point p(from.x(), from.y(), from.z()), t(to.x(), to.y(), to.z());
+  const auto corner = [&](Eigen::Index f, int k) {
+    const Eigen::Index v = mesh.F(f, k);
+    return Point(mesh.V(v, 0), mesh.V(v, 1), mesh.V(v, 2));
+  };
+  int crossings = 0;
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+    const Point a = corner(f, 0), b = corner(f, 1), c = corner(f, 2);
+    if (CGAL::collinear(a, b, c)) continue;
+    const CGAL::Orientation op = CGAL::orientation(a, b, c, p), ot = CGAL::orientation(a, b, c, t);
+    if (ot == CGAL::COPLANAR) return kUndecided;
+    if (op == CGAL::COPLANAR) {
+      if (Kernel::Triangle_3(a, b, c).has_on(p)) return kInside;  // on the surface
+      continue;  // in the face's plane, outside it: the segment leaves the plane at once
+    }
+    if (op == ot) continue;  // both ends on one side of the plane
+    // The segment crosses the plane: inside the face when the line sees the three edges
+    // turn the same way, on an edge or a vertex when one of them is coplanar.
+    const CGAL::Orientation e[3] = {CGAL::orientation(p, t, a, b), CGAL::orientation(p, t, b, c),
+                                    CGAL::orientation(p, t, c, a)};
+    const bool positive =
+        e[0] != CGAL::NEGATIVE && e[1] != CGAL::NEGATIVE && e[2] != CGAL::NEGATIVE;
+    const bool negative =
+        e[0] != CGAL::POSITIVE && e[1] != CGAL::POSITIVE && e[2] != CGAL::POSITIVE;
+    if (!positive && !negative) continue;  // the line passes beside the face
+    if (e[0] == CGAL::COPLANAR || e[1] == CGAL::COPLANAR || e[2] == CGAL::COPLANAR) {
+      return kUndecided;  // through an edge or a vertex
+    }
+    ++crossings;
+  }
+  return crossings % 2 == 1 ? kInside : kOutside;
+}
 
 /// The vertices the faces use, sorted, for an exact "is p a vertex of the surface" test.
 std::vector<std::array<double, 3>> face_vertices(const TriangleMesh& mesh) {
@@ -168,18 +211,24 @@ std::vector<bool> inside(const MeshQuery& query, const Eigen::MatrixX3d& P) {
   });
   if (any_undecided) {
     // On the surface or within rounding of it. A vertex of a face is on the surface, which
-    // counts as inside; whatever else is left, exact predicates decide.
+    // counts as inside; the others are decided by exact predicates, face by face.
     const std::vector<std::array<double, 3>> vertices = face_vertices(mesh);
     std::vector<Eigen::Index> exact;
     for (Eigen::Index i = 0; i < P.rows(); ++i) {
       char& s = side[static_cast<std::size_t>(i)];
       if (s != kUndecided) continue;
-      const std::array<double, 3> p = {P(i, 0), P(i, 1), P(i, 2)};
-      if (std::binary_search(vertices.begin(), vertices.end(), p)) {
+      const std::array<double, 3> a = {P(i, 0), P(i, 1), P(i, 2)};
+      if (std::binary_search(vertices.begin(), vertices.end(), a)) {
         s = kInside;
-      } else {
-        exact.push_back(i);
+        continue;
       }
+      const Eigen::Vector3d p = P.row(i).transpose();
+      const double length = 2.0 * ((p - centre).norm() + diagonal) + 1.0;
+      for (const Eigen::Vector3d& u : parity_directions()) {
+        s = exact_parity(mesh, p, Eigen::Vector3d(p + length * u));
+        if (s != kUndecided) break;
+      }
+      if (s == kUndecided) exact.push_back(i);
     }
     if (!exact.empty()) {
       const Mesh sm = to_surface_mesh(mesh);

@@ -165,16 +165,30 @@ TEST_CASE("measures on a MeshQuery: inside is CGAL's, on and off the surface", "
   }
 }
 
-TEST_CASE("measures on a MeshQuery: the samples of a hull are all inside it", "[boundary]") {
-  // Every hull vertex is a sample, exactly on the surface; the rest lie inside or within
-  // rounding of a face: fraction_inside is CGAL's count.
-  const Eigen::MatrixX3d S = sample_shape(TestShape::Box, 3000, 9);
+TEST_CASE("measures on a MeshQuery: the samples of a hull are counted as CGAL counts them",
+          "[boundary]") {
+  // Samples at a recording's resolution (0.03 mm, as `workspan simulate` writes them): many lie
+  // exactly in the flat sides of their hull, others a rounding off them, so the segments of
+  // the double-precision test leave them undecided and exact predicates decide.
+  Eigen::MatrixX3d S = sample_shape(TestShape::Box, 3000, 9);
+  const Eigen::Array3d half =
+      0.5 * (S.colwise().maxCoeff() - S.colwise().minCoeff()).transpose().array();
+  for (Eigen::Index i = 0; i < S.rows(); i += 3) {  // a third pressed against the nearest wall
+    Eigen::Index axis = 0;
+    (S.row(i).transpose().array().abs() / half).maxCoeff(&axis);
+    S(i, axis) = S(i, axis) < 0 ? -half(axis) : half(axis);
+  }
+  S = (S / 3e-5).array().round().matrix() * 3e-5;
   BoundaryOptions hull;
   hull.method = BoundaryMethod::Convex;
   const TriangleMesh m = compute_boundary(S, hull).mesh;
   const Reference ref(m);
-  int cgal = 0;
-  for (Eigen::Index i = 0; i < S.rows(); ++i) cgal += ref.inside(S.row(i).transpose());
+  int cgal = 0, on_sides = 0;
+  for (Eigen::Index i = 0; i < S.rows(); ++i) {
+    cgal += ref.inside(S.row(i).transpose());
+    on_sides += ref.distance(S.row(i).transpose()) == 0.0;
+  }
+  CHECK(on_sides > m.V.rows());  // more than the vertices lie on the surface
   CHECK(fraction_inside(MeshQuery(m), S) == double(cgal) / double(S.rows()));
   CHECK(fraction_inside(m, S) == double(cgal) / double(S.rows()));
 }
