@@ -296,6 +296,7 @@ bool MeshQuery::walk_segment(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
   // meets is skipped; a NaN anywhere skips nothing.
   const double margin =
       std::max(margin_, 1e-9 * std::max(a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff()));
+  const Eigen::Vector3d inverse = d.cwiseInverse();  // multiplications in the slab test below
   const auto meets = [&](const Node& node) {
     double t0 = 0.0, t1 = 1.0;
     for (int k = 0; k < 3; ++k) {
@@ -304,7 +305,7 @@ bool MeshQuery::walk_segment(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
         if (a[k] < lo || a[k] > hi) return false;
         continue;
       }
-      double ta = (lo - a[k]) / d[k], tb = (hi - a[k]) / d[k];
+      double ta = (lo - a[k]) * inverse[k], tb = (hi - a[k]) * inverse[k];
       if (ta > tb) std::swap(ta, tb);
       if (ta > t0) t0 = ta;
       if (tb < t1) t1 = tb;
