@@ -21,7 +21,9 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <limits>
 #include <random>
+#include <utility>
 
 #include "boundary/measures.h"
 #include "common/error.h"
@@ -187,6 +189,7 @@ std::vector<bool> inside(const MeshQuery& query, const Eigen::MatrixX3d& P) {
   const Eigen::Vector3d lo = mesh.V.colwise().minCoeff(), hi = mesh.V.colwise().maxCoeff();
   const Eigen::Vector3d centre = 0.5 * (lo + hi);
   const double diagonal = (hi - lo).norm();
+  const double pad = 0.01 * diagonal + 1e-300;  // beyond the box by that much
   std::vector<char> side(static_cast<std::size_t>(P.rows()), kOutside);
   std::atomic<bool> any_undecided{false};
   parallel_for_rows(P.rows(), 2000.0 * double(P.rows()), [&](Eigen::Index begin, Eigen::Index end) {
@@ -194,12 +197,25 @@ std::vector<bool> inside(const MeshQuery& query, const Eigen::MatrixX3d& P) {
     bool undecided = false;
     for (Eigen::Index i = begin; i < end; ++i) {
       const Eigen::Vector3d p = P.row(i).transpose();
-      if (!p.allFinite()) continue;  // nowhere, so outside
-      // Far enough to end outside the box: its ball around the centre has radius diagonal / 2.
-      const double length = 2.0 * ((p - centre).norm() + diagonal) + 1.0;
+      // Not finite: nowhere, so outside; outside the box that holds the surface: outside.
+      if (!p.allFinite() || (p.array() < lo.array()).any() || (p.array() > hi.array()).any()) {
+        continue;
+      }
+      // The six directions +-u, shortest way out of the box first (a shorter segment meets
+      // fewer boxes of the hierarchy), each segment ending past the box.
+      std::array<std::pair<double, Eigen::Vector3d>, 6> ways;
+      for (std::size_t j = 0; j < ways.size(); ++j) {
+        const Eigen::Vector3d u = (j % 2 == 0 ? 1.0 : -1.0) * parity_directions()[j / 2];
+        double exit = std::numeric_limits<double>::infinity();
+        for (int k = 0; k < 3; ++k)
+          exit = std::min(exit, ((u[k] > 0 ? hi[k] : lo[k]) - p[k]) / u[k]);
+        ways[j] = {exit, u};
+      }
+      std::sort(ways.begin(), ways.end(),
+                [](const auto& x, const auto& y) { return x.first < y.first; });
       char s = kUndecided;
-      for (const Eigen::Vector3d& u : parity_directions()) {
-        if (query.segment_hits(p, Eigen::Vector3d(p + length * u), hits)) {
+      for (const auto& [exit, u] : ways) {
+        if (query.segment_hits(p, Eigen::Vector3d(p + (exit + pad) * u), hits)) {
           s = hits.size() % 2 == 1 ? kInside : kOutside;
           break;
         }
