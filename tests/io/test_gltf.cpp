@@ -90,20 +90,9 @@ struct Gltf {
     return json("{\"byteLength\": " + std::to_string(bin.size()) +
                 ", \"uri\": \"data:application/octet-stream;base64," + base64(bin) + "\"}");
   }
-  /// The GLB container: header, JSON chunk (space-padded), BIN chunk (zero-padded).
+  /// The GLB container of the document, with `bin` as its BIN chunk.
   std::string glb() const {
-    std::string text = json("{\"byteLength\": " + std::to_string(bin.size()) + "}");
-    std::string data = bin;
-    while (text.size() % 4 != 0) text += ' ';
-    while (data.size() % 4 != 0) data += '\0';
-    std::string out = "glTF";
-    append_le(out, std::uint32_t{2});
-    append_le(out, static_cast<std::uint32_t>(12 + 8 + text.size() + 8 + data.size()));
-    append_le(out, static_cast<std::uint32_t>(text.size()));
-    out += "JSON" + text;
-    append_le(out, static_cast<std::uint32_t>(data.size()));
-    out += std::string("BIN\0", 4) + data;
-    return out;
+    return workspan::test::glb(json("{\"byteLength\": " + std::to_string(bin.size()) + "}"), bin);
   }
 };
 

@@ -24,6 +24,7 @@ using workspan::InputError;
 using workspan::TriangleMesh;
 using workspan::test::append_le;
 using workspan::test::base64;
+using workspan::test::glb;
 using workspan::test::ScratchDir;
 using workspan::test::write_text;
 
@@ -93,20 +94,6 @@ std::string tetrahedron_gltf(const std::string& buffer) {
 std::string embedded_gltf(const std::string& bytes = tetrahedron_bytes()) {
   return tetrahedron_gltf("{\"byteLength\": 72, \"uri\": \"data:application/octet-stream;base64," +
                           base64(bytes) + "\"}");
-}
-
-/// A GLB container: header, JSON chunk (space-padded), BIN chunk (zero-padded).
-std::string glb(std::string json, std::string bin) {
-  while (json.size() % 4 != 0) json += ' ';
-  while (bin.size() % 4 != 0) bin += '\0';
-  std::string out = "glTF";
-  append_le(out, std::uint32_t{2});
-  append_le(out, static_cast<std::uint32_t>(12 + 8 + json.size() + 8 + bin.size()));
-  append_le(out, static_cast<std::uint32_t>(json.size()));
-  out += "JSON" + json;
-  append_le(out, static_cast<std::uint32_t>(bin.size()));
-  out += std::string("BIN\0", 4) + bin;
-  return out;
 }
 
 }  // namespace

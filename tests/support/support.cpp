@@ -61,6 +61,19 @@ std::string base64(const std::string& bytes) {
   return out;
 }
 
+std::string glb(std::string json, std::string bin) {
+  while (json.size() % 4 != 0) json += ' ';
+  while (bin.size() % 4 != 0) bin += '\0';
+  std::string out = "glTF";
+  append_le(out, std::uint32_t{2});
+  append_le(out, static_cast<std::uint32_t>(12 + 8 + json.size() + 8 + bin.size()));
+  append_le(out, static_cast<std::uint32_t>(json.size()));
+  out += "JSON" + json;
+  append_le(out, static_cast<std::uint32_t>(bin.size()));
+  out += std::string("BIN\0", 4) + bin;
+  return out;
+}
+
 std::string read_text(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   std::ostringstream s;

@@ -45,6 +45,10 @@ std::string read_text(const std::filesystem::path& path);
 /// `bytes` in base64 with padding (RFC 4648), as a data URI holds them.
 std::string base64(const std::string& bytes);
 
+/// A GLB container (glTF 2.0 binary): the 12-byte header, `json` as the JSON chunk (padded
+/// with spaces) and `bin` as the BIN chunk (padded with zeros).
+std::string glb(std::string json, std::string bin);
+
 /// Append the bytes of `value` to `out` in the machine's order (the test machines are
 /// little-endian, as binary PLY, STL and GLB files are here).
 template <typename T>
