@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // workspan replay: the teleoperation loop of examples/control_loop.cpp, run in real time over a
 // recorded master trajectory. Each tick evaluates g and dg/dx at the next recorded sample (and
-// clamps the set point onto the slave boundary with --clamp), then sleeps until the next tick.
+// clamps the set point onto the slave boundary with --clamp), then sleeps until the next tick
+// (with --spin, sleeps through the first part of the wait and reads the clock through the rest).
 // It reports the per-tick compute time, how late the ticks woke, the deadline misses and the
 // heap allocations made inside the loop, under SCHED_FIFO with locked memory where permitted.
 #include <sched.h>
@@ -26,6 +27,7 @@
 #include "cli/command.h"
 #include "cli/slave_clamp.h"
 #include "common/error.h"
+#include "common/format.h"
 #include "common/quantile.h"
 #include "io/points.h"
 #include "mapping/clamp.h"
@@ -39,6 +41,7 @@ struct ReplayOptions {
   std::string in;
   double rate = 1000.0;
   double seconds = 0.0;  // 0: the recording once
+  double spin = 0.0;     // the fraction of each period spent spinning before the tick
   bool clamp = false;
   std::string boundary;
 };
@@ -98,8 +101,14 @@ void run_replay(const ReplayOptions& o) {
 
   std::vector<double> compute_us(ticks), late_us(ticks);  // allocated and touched before
   const std::string rt = make_real_time();
-  std::size_t misses = 0;
+  // A miss whose tick woke only after its set point was due (late by more than a period) is
+  // the scheduler's, or the host's on a virtual machine: no computation could have saved it.
+  std::size_t misses = 0, woke_too_late = 0;
   const auto period = std::chrono::nanoseconds(std::llround(1e9 / o.rate));
+  // A sleeping thread's processor may go idle; a virtual CPU that goes idle is handed back to
+  // the host, which can take milliseconds to run it again. Spinning through the end of the wait
+  // keeps it busy (measured: bench/README.md, "Real-time replay").
+  const auto spin = std::chrono::nanoseconds(std::llround(o.spin * 1e9 / o.rate));
   Eigen::Vector3d y, sink = Eigen::Vector3d::Zero();
   Eigen::Matrix3d J;
   for (int w = 0; w < 100; ++w) g.evaluate(X.row(row_of(std::size_t(w))).transpose(), y, J);
@@ -108,8 +117,9 @@ void run_replay(const ReplayOptions& o) {
   const Clock::time_point start = Clock::now() + period;
   for (std::size_t k = 0; k < ticks; ++k) {
     const Clock::time_point due = start + k * period;
-    std::this_thread::sleep_until(due);
-    const Clock::time_point woke = Clock::now();
+    std::this_thread::sleep_until(due - spin);
+    Clock::time_point woke = Clock::now();
+    while (woke < due) woke = Clock::now();
     const Eigen::Vector3d x = X.row(row_of(k)).transpose();
     g.evaluate(x, y, J);
     if (clamp) y = clamp->clamp(y);
@@ -117,15 +127,21 @@ void run_replay(const ReplayOptions& o) {
     sink += y + J.col(0);
     compute_us[k] = std::chrono::duration<double, std::micro>(done - woke).count();
     late_us[k] = std::chrono::duration<double, std::micro>(woke - due).count();
-    if (done > due + period) ++misses;  // the set point came after the next tick was due
+    if (done > due + period) {  // the set point came after the next tick was due
+      ++misses;
+      if (woke > due + period) ++woke_too_late;
+    }
   }
   const long long allocated = stop_counting_allocations();
   volatile double keep = sink.sum();
   (void)keep;
 
-  std::printf("replay: %zu ticks at %g Hz (%.1f s) of '%s' through '%s'%s; %s\n", ticks, o.rate,
+  const std::string waiting = o.spin > 0.0 ? ", spinning through the last " +
+                                                 format_g(100.0 * o.spin, 3) + " % of each period"
+                                           : "";
+  std::printf("replay: %zu ticks at %g Hz (%.1f s) of '%s' through '%s'%s%s; %s\n", ticks, o.rate,
               double(ticks) / o.rate, o.in.c_str(), o.mapping.c_str(), clamp ? ", clamped" : "",
-              rt.c_str());
+              waiting.c_str(), rt.c_str());
   std::printf("  compute per tick: p50 %.3f us, p99 %.3f us, p99.9 %.3f us, max %.3f us\n",
               percentile(compute_us, 0.5), percentile(compute_us, 0.99),
               percentile(compute_us, 0.999),
@@ -134,9 +150,9 @@ void run_replay(const ReplayOptions& o) {
               percentile(late_us, 0.5), percentile(late_us, 0.99), percentile(late_us, 0.999),
               *std::max_element(late_us.begin(), late_us.end()));
   std::printf(
-      "  deadline misses (set point after the next tick): %zu; heap allocations in the "
-      "loop: %lld\n",
-      misses, allocated);
+      "  deadline misses (set point after the next tick): %zu (%zu woke only after the next "
+      "tick was due); heap allocations in the loop: %lld\n",
+      misses, woke_too_late, allocated);
 }
 
 void add_replay(CLI::App& app) {
@@ -154,6 +170,11 @@ void add_replay(CLI::App& app) {
   cmd->add_option("--seconds", opts->seconds,
                   "replay this long, back and forth along the recording (default: once through)")
       ->each(finite_number("--seconds", 1e5));
+  cmd->add_option("--spin", opts->spin,
+                  "wait through the last FRACTION of each period by reading the clock instead of "
+                  "sleeping, 0 to 0.9 (default 0): the processor never goes idle between ticks, "
+                  "so a virtual machine's host cannot park it, at the cost of keeping it busy")
+      ->each(finite_number("--spin", 0.9, true));
   cmd->add_flag("--clamp", opts->clamp,
                 "also clamp each set point onto the slave boundary (the one the mapping file "
                 "carries, or --boundary)");

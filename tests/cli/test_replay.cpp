@@ -38,6 +38,13 @@ TEST_CASE("replay: the loop over a recording allocates nothing and reports its l
     CHECK_THAT(r.out, Contains("compute per tick: p50 ") && Contains("wake-up lateness: p50 "));
     CHECK_THAT(r.out, Contains("heap allocations in the loop: 0\n"));
   }
+  // Spinning through the end of each wait: the same loop, said on the first line.
+  const auto spun = run_workspan("replay " + quoted(dir / "map.json") + " --in " + master +
+                                 " --seconds 0.2 --spin 0.5");
+  CHECK(spun.exit_code == 0);
+  CHECK_THAT(spun.out, StartsWith("replay: 200 ticks at 1000 Hz") &&
+                           Contains("spinning through the last 50 % of each period") &&
+                           Contains("heap allocations in the loop: 0\n"));
   // Once through the recording by default, at the rate given.
   const auto once =
       run_workspan("replay " + quoted(dir / "map.json") + " --in " + master + " --rate 20000");
@@ -60,6 +67,8 @@ TEST_CASE("replay: bad input exits 1 with one line naming it", "[cli]") {
                         Case{"--in " + quoted(dir / "missing.csv"), "missing.csv"},
                         Case{"--in " + master + " --rate 0", "--rate"},
                         Case{"--in " + master + " --seconds 1e9", "--seconds"},
+                        Case{"--in " + master + " --spin 0.95", "--spin"},
+                        Case{"--in " + master + " --spin -0.1", "--spin"},
                         Case{"--in " + master + " --boundary " + quoted(dir / "b.ply"),
                              "only used with --clamp"}}) {
     INFO(c.args);
