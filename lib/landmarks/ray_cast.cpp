@@ -134,17 +134,15 @@ struct TriangleArrays {
 struct BoundaryRayCaster::Impl {
   explicit Impl(const TriangleMesh& boundary)
       : query(boundary, MeshQueryOptions{false, "the boundary mesh"}) {}
-  // Segment crossings: decided in double precision where that is certain (mesh/query.h);
-  // CGAL's tree answers the rest and every distance, built on the first such question.
+  // Segment crossings: decided in double precision where that is certain (mesh/query.h),
+  // and every distance; CGAL's tree (exact predicates) answers only the undecided crossings,
+  // built on the first one.
   MeshQuery query;
   std::vector<Triangle> triangles;
   mutable Tree tree_;
   mutable std::once_flag tree_built_;
   const Tree& tree() const {
-    std::call_once(tree_built_, [this] {
-      tree_.insert(triangles.begin(), triangles.end());
-      tree_.accelerate_distance_queries();
-    });
+    std::call_once(tree_built_, [this] { tree_.insert(triangles.begin(), triangles.end()); });
     return tree_;
   }
   double size = 1.0;  // bounding-box diagonal, for tolerances and the inside rays
@@ -269,11 +267,11 @@ bool BoundaryRayCaster::contains(const Eigen::Vector3d& p) const {
 }
 
 double BoundaryRayCaster::squared_distance(const Eigen::Vector3d& p) const {
-  return CGAL::to_double(impl_->tree().squared_distance(to_point(p)));
+  return impl_->query.squared_distance(p);
 }
 
 Eigen::Vector3d BoundaryRayCaster::closest_point(const Eigen::Vector3d& p) const {
-  return to_eigen(impl_->tree().closest_point(to_point(p)));
+  return impl_->query.closest_point(p);
 }
 
 RayCast cast_rays(const BoundaryRayCaster& caster, const Eigen::Vector3d& origin,
