@@ -41,7 +41,7 @@ struct BoundaryOptions {
   int max_bands = 40;
 
   // convex
-  /// Qhull measured faster than CGAL's convex_hull_3 at every size (bench/boundary).
+  /// Qhull by default: faster than CGAL's convex_hull_3 (bench/README.md, bench/boundary).
   HullEngine hull = HullEngine::Qhull;
 
   // alpha-shape

@@ -12,8 +12,8 @@
 namespace workspan {
 
 /// Call f(begin, end) on contiguous chunks of [0, rows) in parallel. `work` estimates the
-/// whole batch's cost in elementary operations: below about 2e5 (a few hundred microseconds)
-/// threads do not pay for their start-up, and f runs once on this thread. At most
+/// whole batch's cost in elementary operations: below about 2e5 threads do not pay for their
+/// start-up, and f runs once on this thread. At most
 /// thread_count() threads (common/threads.h).
 template <typename F>
 void parallel_for_rows(Eigen::Index rows, double work, const F& f) {

@@ -20,10 +20,12 @@
 namespace workspan {
 
 /// Read a triangle mesh from .ply, .off, .obj, .stl, .gltf or .glb (chosen by extension,
-/// case-insensitive). Polygons are triangulated (fans; glTF by assimp), points and lines dropped;
-/// glTF node transforms are applied. Throws InputError naming the file when it is
-/// missing, cannot be parsed, holds no triangle, a non-finite coordinate or an index out of
-/// range. The mesh need not be closed: check_mesh (boundary/measures.h) says.
+/// case-insensitive), each by workspan's own parser (io/mesh_check.h, io/gltf.h; PLY by the
+/// point reader's, io/points.h). Polygons are triangulated (fans; glTF strips and fans as the
+/// glTF specification orders them), points and lines dropped; glTF node transforms are applied.
+/// Throws InputError naming the file (and the line and column or byte) when it is missing,
+/// cannot be parsed, holds no triangle, a non-finite coordinate or an index out of range. The
+/// mesh need not be closed: check_mesh (mesh/check.h) says.
 TriangleMesh read_mesh(const std::filesystem::path& path);
 
 struct PlyWriteOptions {

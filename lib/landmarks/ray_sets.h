@@ -29,8 +29,8 @@ inline constexpr double kPaperRayLength = 1.7320508075688772;  // sqrt(3)
 /// @return d*d by 3 unit directions, row (k - 1) * d + (l - 1)
 Eigen::MatrixX3d paper_ray_directions(const PaperRayOptions& options = {});
 
-/// Most rays a landmark set casts (--count, d*d for --d): the pairing and its checks grow
-/// faster than linearly, and 20000 rays take a few seconds.
+/// Most rays a landmark set casts (the direction count, d*d for the paper's grid): the pairing
+/// and its checks grow faster than linearly in the count (timings: bench/README.md).
 inline constexpr int kMaxRays = 20000;
 /// Largest d of the paper's ray grid (d*d <= kMaxRays).
 inline constexpr int kMaxRayGridD = 141;

@@ -48,7 +48,7 @@ struct MeshCheck {
 MeshCheck check_mesh(const TriangleMesh& mesh);
 
 /// Throw InputError naming `what` (e.g. "master boundary 'm.ply'") unless check_mesh(mesh)
-/// is ok; the message says what is wrong and suggests `workspan boundary --method alpha-wrap`.
+/// is ok; the message says what is wrong and suggests an alpha wrap (boundary.method).
 void require_closed(const TriangleMesh& mesh, const std::string& what);
 
 /// Throw InputError unless `boundary` encloses a volume with outward faces: a flat or

@@ -17,10 +17,9 @@
 // mapped samples, the mapped boundary's vertices and the distances; one for g(master boundary).
 // Grid inside tests cast one ray per grid column (grid_inside); a column whose crossings do not
 // balance (rounding at an edge) is decided by inside() (boundary/measures.h) on the same query,
-// exact, with CGAL's exact predicates only for a cell centre on the surface. Measured on
-// simulated shoulder -> pot demonstrations (45 s at 1 kHz), both are faster than CGAL's own: its
-// AABB tree's distances on the same points, and Side_of_triangle_mesh cell by cell on a 40^3
-// grid. Timings are kept in bench/README.md only.
+// exact, with CGAL's exact predicates only for a cell centre on the surface. Both replace CGAL's
+// own (its AABB tree's distances, Side_of_triangle_mesh cell by cell), which were slower;
+// timings are kept in bench/README.md only.
 #pragma once
 
 #include <Eigen/Core>

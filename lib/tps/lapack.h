@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // LAPACK and BLAS for the dense fit (tps/system.cpp), from OpenBLAS opened with dlopen on the
-// first dense fit: OpenBLAS starts a thread pool when it is loaded, about 7 ms of every run of
-// a program that links it (bench/README.md, "Command line"), and only the dense fit uses it.
+// first dense fit: OpenBLAS starts a thread pool when it is loaded, which every run of a
+// program that links it pays (measured: bench/README.md, "Command line"), and only the dense
+// fit uses it.
 // The Fortran interface: 32-bit integers, and the trailing size_t arguments are the hidden
 // lengths of the character arguments.
 #pragma once
