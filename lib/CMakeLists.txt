@@ -48,7 +48,7 @@ set(geometry_deps workspan_core)
 if(TARGET workspan_io)
   list(APPEND geometry_deps workspan_io)
 endif()
-workspan_module(workspan_geometry DIRS boundary landmarks
+workspan_module(workspan_geometry DIRS boundary landmarks mesh/exact
   PUBLIC_DEPS ${geometry_deps}
   PRIVATE_DEPS CGAL::CGAL Qhull::qhull_r)
 

@@ -26,7 +26,7 @@
 #include <vector>
 
 #include "boundary/boundary.h"
-#include "boundary/measures.h"
+#include "boundary/iou.h"
 #include "common/csv.h"
 #include "common/error.h"
 #include "common/output.h"
@@ -40,6 +40,7 @@
 #include "mapping/inverse.h"
 #include "mapping/mapping.h"
 #include "mapping/mapping_file.h"
+#include "mesh/exact/measures.h"
 #include "pipeline/pipeline.h"
 #include "pipeline/reports.h"
 #include "preprocess/pipeline.h"

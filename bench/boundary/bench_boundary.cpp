@@ -22,7 +22,7 @@
 #include "bench_support/report.h"
 #include "bench_support/timing.h"
 #include "boundary/boundary.h"
-#include "boundary/measures.h"
+#include "mesh/exact/measures.h"
 #include "support/shapes.h"
 
 namespace {

@@ -14,12 +14,13 @@
 #include <sstream>
 
 #include "boundary/boundary.h"
-#include "boundary/measures.h"
+#include "boundary/iou.h"
 #include "common/format.h"
 #include "common/output.h"
 #include "experiments/experiment.h"
 #include "experiments/table.h"
 #include "io/mesh_io.h"
+#include "mesh/exact/measures.h"
 #include "support/shapes.h"
 
 namespace workspan::experiments {

@@ -6,12 +6,12 @@
 #include <string>
 
 #include "boundary/boundary.h"
-#include "boundary/measures.h"
 #include "common/format.h"
 #include "common/output.h"
 #include "demo/simulate.h"
 #include "experiments/experiment.h"
 #include "experiments/table.h"
+#include "mesh/exact/measures.h"
 
 namespace workspan::experiments {
 namespace {

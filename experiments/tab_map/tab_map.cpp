@@ -27,13 +27,14 @@
 #include <string>
 #include <vector>
 
-#include "boundary/measures.h"
+#include "boundary/iou.h"
 #include "common/error.h"
 #include "common/format.h"
 #include "common/output.h"
 #include "demo/simulate.h"
 #include "experiments/experiment.h"
 #include "experiments/table.h"
+#include "mesh/exact/measures.h"
 #include "pipeline/pipeline.h"
 #include "pipeline/quality.h"
 

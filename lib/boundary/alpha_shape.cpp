@@ -20,9 +20,9 @@
 #include <vector>
 
 #include "boundary/boundary.h"
-#include "boundary/measures.h"
 #include "common/csv.h"
 #include "common/error.h"
+#include "mesh/exact/measures.h"
 
 namespace workspan {
 namespace {

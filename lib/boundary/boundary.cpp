@@ -7,9 +7,9 @@
 #include <cmath>
 #include <sstream>
 
-#include "boundary/measures.h"
 #include "common/csv.h"
 #include "common/error.h"
+#include "mesh/exact/measures.h"
 
 namespace workspan {
 namespace {

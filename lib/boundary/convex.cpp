@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "boundary/boundary.h"
-#include "boundary/measures.h"
 #include "common/error.h"
+#include "mesh/exact/measures.h"
 
 extern "C" {
 #include <libqhull_r/qhull_ra.h>

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Volume intersection over union of two closed meshes (measures.h).
+// Volume intersection over union of two closed meshes (boundary/iou.h).
 //
 // Corefinement (CGAL PMP) gives the intersection solid exactly, up to rounding of the new
 // vertices, but refuses meshes that self-intersect -- which lofted slices or alpha shapes
@@ -7,6 +7,8 @@
 // turns the crossings into inside intervals by parity and intersects the intervals, so z is
 // exact and only x, y are discretised: its error is about the volume of the columns that
 // the side walls cross.
+#include "boundary/iou.h"
+
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
 #include <CGAL/AABB_triangle_primitive.h>
@@ -22,9 +24,9 @@
 #include <cmath>
 #include <optional>
 
-#include "boundary/measures.h"
 #include "common/error.h"
 #include "common/parallel.h"
+#include "mesh/exact/measures.h"
 
 namespace workspan {
 namespace {

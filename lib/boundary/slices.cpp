@@ -20,8 +20,8 @@
 #include <vector>
 
 #include "boundary/boundary.h"
-#include "boundary/measures.h"
 #include "common/error.h"
+#include "mesh/exact/measures.h"
 
 namespace workspan {
 namespace {

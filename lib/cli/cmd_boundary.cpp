@@ -4,12 +4,12 @@
 #include <nlohmann/json.hpp>
 
 #include "boundary/boundary.h"
-#include "boundary/measures.h"
 #include "cli/command.h"
 #include "common/error.h"
 #include "common/output.h"
 #include "io/mesh_io.h"
 #include "io/points.h"
+#include "mesh/exact/measures.h"
 #include "pipeline/reports.h"
 
 namespace workspan::cli {

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <iostream>
 
-#include "boundary/measures.h"
 #include "cli/command.h"
 #include "common/csv.h"
 #include "common/error.h"
@@ -12,6 +11,7 @@
 #include "demo/arm.h"
 #include "demo/simulate.h"
 #include "io/mesh_io.h"
+#include "mesh/exact/measures.h"
 
 namespace workspan::cli {
 namespace {

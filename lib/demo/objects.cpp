@@ -5,8 +5,8 @@
 #include <numbers>
 #include <optional>
 
-#include "boundary/measures.h"
 #include "common/error.h"
+#include "mesh/exact/measures.h"
 #include "mesh/primitives.h"
 
 namespace workspan::demo {

@@ -7,11 +7,11 @@
 #include <numbers>
 #include <numeric>
 
-#include "boundary/measures.h"
 #include "common/error.h"
 #include "demo/arm.h"
 #include "demo/objects.h"
 #include "demo/random.h"
+#include "mesh/exact/measures.h"
 
 namespace workspan::demo {
 

@@ -4,12 +4,12 @@
 #include <algorithm>
 
 #include "boundary/boundary.h"
-#include "boundary/measures.h"
 #include "common/error.h"
 #include "demo/arm.h"
 #include "demo/objects.h"
 #include "demo/random.h"
 #include "demo/simulate.h"
+#include "mesh/exact/measures.h"
 
 namespace workspan::demo {
 

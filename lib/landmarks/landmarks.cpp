@@ -7,9 +7,9 @@
 #include <numeric>
 #include <optional>
 
-#include "boundary/measures.h"
 #include "common/error.h"
 #include "landmarks/ray_cast.h"
+#include "mesh/exact/measures.h"
 #include "tps/spline.h"
 #include "tps/system.h"
 

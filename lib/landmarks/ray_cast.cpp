@@ -1,43 +1,20 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "landmarks/ray_cast.h"
 
-#include <CGAL/AABB_traits.h>
-#include <CGAL/AABB_tree.h>
-#include <CGAL/AABB_triangle_primitive.h>
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-
 #include <Eigen/Geometry>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
-#include <mutex>
 
 #include "common/error.h"
+#include "mesh/exact/exact_crossings.h"
 #include "mesh/query.h"
 
 namespace workspan {
 
 namespace {
-
-// Exact predicates: a ray through a shared edge is found by at least one of its triangles,
-// so no ray slips through a closed boundary between two triangles.
-using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-using Point = Kernel::Point_3;
-using Triangle = Kernel::Triangle_3;
-using Segment = Kernel::Segment_3;
-using TriangleIterator = std::vector<Triangle>::const_iterator;
-using Primitive = CGAL::AABB_triangle_primitive<Kernel, TriangleIterator>;
-using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
-using SegmentHit = Tree::Intersection_and_primitive_id<Segment>::Type;
-
-Point to_point(const Eigen::Vector3d& p) {
-  return Point(p.x(), p.y(), p.z());
-}
-Eigen::Vector3d to_eigen(const Point& p) {
-  return {p.x(), p.y(), p.z()};
-}
 
 // The point of triangle (a, b, c) closest to p (Ericson, Real-Time Collision Detection,
 // 5.1.5: Voronoi regions of the corners, then the edges, then the face).
@@ -133,18 +110,12 @@ struct TriangleArrays {
 
 struct BoundaryRayCaster::Impl {
   explicit Impl(const TriangleMesh& boundary)
-      : query(boundary, MeshQueryOptions{false, "the boundary mesh"}) {}
+      : query(boundary, MeshQueryOptions{false, "the boundary mesh"}), exact(boundary) {}
   // Segment crossings: decided in double precision where that is certain (mesh/query.h),
-  // and every distance; CGAL's tree (exact predicates) answers only the undecided crossings,
-  // built on the first one.
+  // and every distance; exact predicates (mesh/exact/exact_crossings.h) answer only the
+  // undecided crossings.
   MeshQuery query;
-  std::vector<Triangle> triangles;
-  mutable Tree tree_;
-  mutable std::once_flag tree_built_;
-  const Tree& tree() const {
-    std::call_once(tree_built_, [this] { tree_.insert(triangles.begin(), triangles.end()); });
-    return tree_;
-  }
+  ExactCrossings exact;
   double size = 1.0;  // bounding-box diagonal, for tolerances and the inside rays
   Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Zero();  // bounding box
   TriangleArrays arrays;
@@ -155,20 +126,11 @@ struct BoundaryRayCaster::Impl {
 };
 
 BoundaryRayCaster::BoundaryRayCaster(const TriangleMesh& boundary) : impl_(new Impl(boundary)) {
-  impl_->triangles.reserve(static_cast<std::size_t>(boundary.F.rows()));
-  for (Eigen::Index f = 0; f < boundary.F.rows(); ++f) {
-    const Triangle t(to_point(boundary.V.row(boundary.F(f, 0))),
-                     to_point(boundary.V.row(boundary.F(f, 1))),
-                     to_point(boundary.V.row(boundary.F(f, 2))));
-    if (!t.is_degenerate()) impl_->triangles.push_back(t);
-  }
-  if (impl_->triangles.empty()) {
-    throw InputError("the boundary mesh has no triangle of non-zero area");
-  }
+  const std::vector<Eigen::Index>& faces = impl_->exact.faces();  // of non-zero area
   impl_->lo = boundary.V.colwise().minCoeff();
   impl_->hi = boundary.V.colwise().maxCoeff();
   impl_->size = (impl_->hi - impl_->lo).norm();
-  const auto n = static_cast<Eigen::Index>(impl_->triangles.size());
+  const auto n = static_cast<Eigen::Index>(faces.size());
   TriangleArrays& t = impl_->arrays;
   t.a.resize(n, 3);
   t.b.resize(n, 3);
@@ -176,9 +138,10 @@ BoundaryRayCaster::BoundaryRayCaster(const TriangleMesh& boundary) : impl_(new I
   t.normal.resize(n, 3);
   double volume6 = 0.0;
   for (Eigen::Index i = 0; i < n; ++i) {
-    const Triangle& tri = impl_->triangles[static_cast<std::size_t>(i)];
-    const Eigen::Vector3d a = to_eigen(tri.vertex(0)), b = to_eigen(tri.vertex(1)),
-                          c = to_eigen(tri.vertex(2));
+    const Eigen::Index f = faces[static_cast<std::size_t>(i)];
+    const Eigen::Vector3d a = boundary.V.row(boundary.F(f, 0)).transpose(),
+                          b = boundary.V.row(boundary.F(f, 1)).transpose(),
+                          c = boundary.V.row(boundary.F(f, 2)).transpose();
     t.a.row(i) = a.transpose();
     t.b.row(i) = b.transpose();
     t.c.row(i) = c.transpose();
@@ -209,20 +172,7 @@ std::vector<double> BoundaryRayCaster::Impl::crossings(const Eigen::Vector3d& or
     t.reserve(decided.size());
     for (const MeshHit& h : decided) t.push_back((h.point - origin).dot(u));
   } else {
-    const Segment segment(to_point(origin), to_point(end));
-    std::vector<SegmentHit> hits;
-    tree().all_intersections(segment, std::back_inserter(hits));
-    // Distances along the ray of every crossing; a segment hit (the ray runs inside a
-    // triangle's plane) contributes its far end.
-    t.reserve(hits.size());
-    for (const SegmentHit& h : hits) {
-      if (const Point* p = boost::get<Point>(&h.first)) {
-        t.push_back((to_eigen(*p) - origin).dot(u));
-      } else if (const Segment* s = boost::get<Segment>(&h.first)) {
-        t.push_back(std::max((to_eigen(s->source()) - origin).dot(u),
-                             (to_eigen(s->target()) - origin).dot(u)));
-      }
-    }
+    exact.crossing_distances(origin, u, length, t);  // a stretch in a face's plane: its far end
   }
   std::sort(t.begin(), t.end());
   // A crossing through an edge or a vertex is reported by every triangle there: count

@@ -16,8 +16,8 @@
 // Crossings are found on the boundary's prepared mesh query (mesh/query.h), which decides in
 // double precision whatever it can certify and agrees with CGAL's exact predicates and
 // constructions there to the bit; a ray it leaves undecided (through an edge, a vertex, in a
-// face's plane) goes to a CGAL AABB tree (exact predicates), built in the .cpp file on the
-// first such ray. Distances and closest points are the mesh query's.
+// face's plane) goes to CGAL's exact predicates (mesh/exact/exact_crossings.h). Distances and
+// closest points are the mesh query's.
 #pragma once
 
 #include <Eigen/Core>
@@ -57,8 +57,7 @@ struct DeepestPoint {
 };
 
 /// A boundary prepared for many ray, inside and distance queries: its MeshQuery for the rays
-/// and the distances, and a CGAL AABB tree over its triangles for the rays the query leaves
-/// undecided, built on the first one.
+/// and the distances, and ExactCrossings for the rays the query leaves undecided.
 /// Degenerate (zero-area) triangles are skipped.
 class BoundaryRayCaster {
  public:

@@ -13,13 +13,13 @@
 #include <utility>
 
 #include "boundary/boundary.h"
-#include "boundary/measures.h"
 #include "common/csv.h"
 #include "common/error.h"
 #include "common/format.h"
 #include "common/subdivide.h"
 #include "mapping/clamp.h"
 #include "mapping/mapping_file.h"
+#include "mesh/exact/measures.h"
 #include "mesh/query.h"
 #include "pipeline/quality.h"
 #include "preprocess/pipeline.h"

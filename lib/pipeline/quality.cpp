@@ -16,12 +16,12 @@
 #include <utility>
 #include <vector>
 
-#include "boundary/measures.h"
 #include "common/error.h"
 #include "common/format.h"
 #include "common/parallel.h"
 #include "common/quantile.h"
 #include "mapping/clamp.h"
+#include "mesh/exact/measures.h"
 
 namespace workspan {
 

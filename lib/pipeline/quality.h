@@ -16,7 +16,7 @@
 // through BoundaryClamp): one for the slave boundary, built once (or passed in) and used for the
 // mapped samples, the mapped boundary's vertices and the distances; one for g(master boundary).
 // Grid inside tests cast one ray per grid column (grid_inside); a column whose crossings do not
-// balance (rounding at an edge) is decided by inside() (boundary/measures.h) on the same query,
+// balance (rounding at an edge) is decided by inside() (mesh/exact/measures.h) on the same query,
 // exact, with CGAL's exact predicates only for a cell centre on the surface. Both replace CGAL's
 // own (its AABB tree's distances, Side_of_triangle_mesh cell by cell), which were slower;
 // timings are kept in bench/README.md only.
@@ -99,7 +99,7 @@ struct MapQuality {
   /// turns the boundary inside out).
   double volume_ratio = nan;
   /// Symmetric Hausdorff distance between the surfaces g(master boundary) and the slave
-  /// boundary, metres, as hausdorff_distance (boundary/measures.h) measures it, on the same
+  /// boundary, metres, as hausdorff_distance (mesh/exact/measures.h) measures it, on the same
   /// points: each side the exact distance to the other surface from all vertices plus
   /// QualityOptions::surface_samples area-uniform samples (fixed seed), a lower bound within
   /// about the sample spacing. inf when g(master boundary) is not finite.

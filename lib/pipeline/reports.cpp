@@ -3,7 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "boundary/measures.h"
+#include "mesh/exact/measures.h"
 
 namespace workspan {
 

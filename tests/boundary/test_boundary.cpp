@@ -7,9 +7,9 @@
 #include <vector>
 
 #include "boundary/boundary.h"
-#include "boundary/measures.h"
 #include "common/error.h"
 #include "demo/simulate.h"
+#include "mesh/exact/measures.h"
 #include "support/shapes.h"
 
 using workspan::Boundary;

@@ -3,9 +3,9 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "boundary/measures.h"
 #include "common/csv.h"
 #include "io/mesh_io.h"
+#include "mesh/exact/measures.h"
 #include "support/shapes.h"
 #include "support/support.h"
 

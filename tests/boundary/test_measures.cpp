@@ -5,8 +5,9 @@
 #include <cmath>
 #include <numbers>
 
-#include "boundary/measures.h"
+#include "boundary/iou.h"
 #include "common/error.h"
+#include "mesh/exact/measures.h"
 #include "support/shapes.h"
 
 using workspan::TestShape;

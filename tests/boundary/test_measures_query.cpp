@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The measures on the prepared mesh query (boundary/measures.h) against CGAL's own answers:
+// The measures on the prepared mesh query (mesh/exact/measures.h) against CGAL's own answers:
 // inside against Side_of_triangle_mesh (exact predicates), closest points and Hausdorff
 // distances against an AABB tree, on random points around an icosphere, a box, a C-shaped
 // ring sector, an alpha wrap and a convex hull of samples, an inward copy and a
@@ -19,8 +19,8 @@
 #include <string>
 
 #include "boundary/boundary.h"
-#include "boundary/measures.h"
 #include "common/error.h"
+#include "mesh/exact/measures.h"
 #include "mesh/primitives.h"
 #include "mesh/query.h"
 #include "support/shapes.h"

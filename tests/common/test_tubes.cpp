@@ -7,8 +7,8 @@
 #include <numbers>
 #include <utility>
 
-#include "boundary/measures.h"
 #include "common/tubes.h"
+#include "mesh/exact/measures.h"
 
 using namespace workspan;
 

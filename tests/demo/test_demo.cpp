@@ -7,12 +7,12 @@
 #include <numbers>
 
 #include "boundary/boundary.h"
-#include "boundary/measures.h"
 #include "common/csv.h"
 #include "demo/arm.h"
 #include "demo/objects.h"
 #include "demo/simulate.h"
 #include "io/mesh_io.h"
+#include "mesh/exact/measures.h"
 #include "support/support.h"
 
 using Catch::Matchers::Contains;

@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "boundary/measures.h"
 #include "common/error.h"
 #include "io/mesh_io.h"
+#include "mesh/exact/measures.h"
 #include "support/support.h"
 
 using Catch::Matchers::Contains;

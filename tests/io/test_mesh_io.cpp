@@ -5,9 +5,9 @@
 #include <cstring>
 #include <random>
 
-#include "boundary/measures.h"
 #include "common/error.h"
 #include "io/mesh_io.h"
+#include "mesh/exact/measures.h"
 #include "support/shapes.h"
 #include "support/support.h"
 

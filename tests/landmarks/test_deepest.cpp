@@ -7,13 +7,13 @@
 #include <cmath>
 
 #include "boundary/boundary.h"
-#include "boundary/measures.h"
 #include "common/error.h"
 #include "landmarks/landmarks.h"
 #include "landmarks/normalisation.h"
 #include "landmarks/ray_cast.h"
 #include "landmarks/ray_sets.h"
 #include "landmarks/shapes_for_tests.h"
+#include "mesh/exact/measures.h"
 #include "mesh/primitives.h"
 #include "support/shapes.h"
 

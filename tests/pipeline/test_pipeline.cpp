@@ -11,10 +11,10 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
-#include "boundary/measures.h"
 #include "common/error.h"
 #include "demo/simulate.h"
 #include "mapping/mapping_file.h"
+#include "mesh/exact/measures.h"
 #include "pipeline/export.h"
 #include "pipeline/pipeline.h"
 #include "support/support.h"

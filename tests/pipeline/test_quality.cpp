@@ -8,10 +8,10 @@
 #include <nlohmann/json.hpp>
 #include <regex>
 
-#include "boundary/measures.h"
 #include "common/error.h"
 #include "landmarks/shapes_for_tests.h"
 #include "mapping/mapping.h"
+#include "mesh/exact/measures.h"
 #include "mesh/primitives.h"
 #include "pipeline/quality.h"
 #include "support/support.h"

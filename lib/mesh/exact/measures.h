@@ -1,13 +1,18 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Measures on workspace boundaries (closed triangle meshes): area, inside tests, closest
-// points, Hausdorff distance and volume IoU. The volume and the closed/manifold/orientation
-// check (volume, check_mesh, require_closed) are in mesh/check.h, included here.
+// points, Hausdorff distance. The volume and the closed/manifold/orientation check (volume,
+// check_mesh, require_closed) are in mesh/check.h, included here; the volume IoU of two
+// boundaries in boundary/iou.h.
+//
+// mesh/exact/ is the part of the mesh module that falls back to CGAL's exact predicates where
+// the prepared query (mesh/query.h, Eigen only) cannot certify an answer: these measures, and
+// the exact segment crossings of the landmark rays (exact_crossings.h). Its headers are Eigen
+// and the standard library only; it is built into workspan_geometry, with the hulls.
 //
 // area is a plain loop over the faces. inside, closest_points and hausdorff_distance search
 // the prepared mesh query (mesh/query.h): each takes a MeshQuery built once, so that a caller
 // that measures one mesh several times (the pipeline: the boundary's measures, the map's check)
 // builds one hierarchy for all of it; the versions that take a mesh build a query for the call.
-// volume_iou uses CGAL's corefinement or its AABB tree (inside the .cpp files).
 #pragma once
 
 #include <Eigen/Core>
@@ -67,30 +72,5 @@ Eigen::MatrixX3d surface_samples(const TriangleMesh& mesh, int count);
 double hausdorff_distance(const MeshQuery& A, const MeshQuery& B, int samples_per_mesh = 20000);
 double hausdorff_distance(const TriangleMesh& A, const TriangleMesh& B,
                           int samples_per_mesh = 20000);
-
-/// How volume_iou computes the intersection.
-enum class IouMethod {
-  Auto,      ///< corefinement when both meshes allow it, else the grid
-  Corefine,  ///< exact: CGAL PMP::corefine_and_compute_intersection (throws if impossible)
-  Grid,      ///< inside tests at the centres of a regular grid over the union's box
-};
-
-struct IouOptions {
-  IouMethod method = IouMethod::Auto;
-  int grid = 96;  ///< cells along the longest side of the box (Grid)
-};
-
-struct IouResult {
-  double iou = 0.0;
-  double intersection_volume = 0.0;  ///< cubic metres
-  IouMethod used = IouMethod::Grid;  ///< Corefine or Grid
-};
-
-/// Volume intersection over union vol(A n B) / vol(A u B) of two closed meshes.
-/// Corefinement is exact up to rounding but needs both meshes closed, outward and free of
-/// self-intersections; the grid works on any closed meshes, its error is about the volume of
-/// the cells the surfaces cross (a relative error of order 3 / grid for compact shapes).
-IouResult volume_iou(const TriangleMesh& A, const TriangleMesh& B, const IouOptions& options);
-double volume_iou(const TriangleMesh& A, const TriangleMesh& B);
 
 }  // namespace workspan

@@ -3,7 +3,7 @@
 // mesh/check.cpp).
 #include <Eigen/Geometry>
 
-#include "boundary/measures.h"
+#include "mesh/exact/measures.h"
 
 namespace workspan {
 namespace {

@@ -25,9 +25,9 @@
 #include <random>
 #include <utility>
 
-#include "boundary/measures.h"
 #include "common/error.h"
 #include "common/parallel.h"
+#include "mesh/exact/measures.h"
 
 namespace workspan {
 namespace {
