@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // workspan simulate: a simulated demonstration (demo/simulate.h) and its ground truth.
 #include <algorithm>
+#include <cstdlib>
 #include <iostream>
 
 #include "cli/command.h"
@@ -108,7 +109,7 @@ void add_simulate(CLI::App& app) {
   cmd->add_option("--seed", opts->sim.seed, "random seed: the same seed gives the same file")
       ->required();
   cmd->add_option("--duration", opts->sim.duration,
-                  "seconds (default 45; duration x rate at most 2e7 samples)");
+                  "seconds (default 45; duration x rate at most 4e6 samples)");
   cmd->add_option("--rate", opts->sim.rate, "samples per second (default 1000)");
   cmd->add_option("--outliers", opts->sim.outliers,
                   "fraction of samples replaced by labelled spikes, 0..0.5 (adds column outlier)");
@@ -117,8 +118,17 @@ void add_simulate(CLI::App& app) {
       ->delimiter(',');
   cmd->add_option("--region", opts->region, "closed mesh file: the region of --scenario mesh");
   cmd->add_option("--body-height", opts->sim.body_height, "arm scenarios: height in metres (1.75)");
-  cmd->add_option("--tremor", opts->tremor_mm, "tremor amplitude per axis, mm (0.1)");
-  cmd->add_option("--resolution", opts->resolution_mm, "device position resolution, mm (0.03)");
+  cmd->add_option("--tremor", opts->tremor_mm, "tremor amplitude per axis, mm, 0 to 10 (0.1)")
+      ->each(finite_number("--tremor", 10.0, true));
+  cmd->add_option("--resolution", opts->resolution_mm,
+                  "device position resolution, mm: 0 (none) or 1e-6 to 10 (0.03)")
+      ->each([](const std::string& text) {
+        finite_number("--resolution", 10.0, true)(text);
+        const double mm = std::strtod(text.c_str(), nullptr);
+        if (mm != 0.0 && mm < 1e-6)
+          throw InputError("--resolution " + text +
+                           " mm is below a nanometre; give 0 for no rounding, or at least 1e-6");
+      });
   cmd->add_option("-o,--out", opts->out, "demonstration CSV: t,x,y,z[,outlier]")->required();
   cmd->add_option("--truth", opts->truth, "ground-truth region mesh (.ply)");
   cmd->callback([opts] { run_simulate(*opts); });

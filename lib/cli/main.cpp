@@ -1,6 +1,11 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // workspan's command line. Exit status (docs/command-line.md): 0 done; 2 bad usage, with a
 // usage line; 1 bad input or a failed computation, with one line `workspan: error: ...`.
+#include <cerrno>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <exception>
 #include <functional>
 #include <iostream>
@@ -18,19 +23,59 @@
 
 namespace {
 
-/// The message with control characters from the input (a NUL, an escape sequence, a line
-/// break) shown as \xNN, so that the error stays one plain line.
+/// The length of the well-formed UTF-8 sequence at s[i] (2 to 4 bytes, no overlong form, no
+/// surrogate, at most U+10FFFF), or 0.
+std::size_t utf8_sequence(const std::string& s, std::size_t i) {
+  const auto at = [&](std::size_t k) { return static_cast<unsigned char>(s[k]); };
+  const unsigned char c = at(i);
+  const std::size_t n = c >= 0xc2 && c <= 0xdf   ? 2
+                        : c >= 0xe0 && c <= 0xef ? 3
+                        : c >= 0xf0 && c <= 0xf4 ? 4
+                                                 : 0;
+  if (n == 0 || i + n > s.size()) return 0;
+  for (std::size_t k = 1; k < n; ++k)
+    if ((at(i + k) & 0xc0) != 0x80) return 0;
+  const unsigned char d = at(i + 1);
+  if ((c == 0xe0 && d < 0xa0) || (c == 0xed && d > 0x9f) || (c == 0xf0 && d < 0x90) ||
+      (c == 0xf4 && d > 0x8f))
+    return 0;
+  return n;
+}
+
+/// The message with control characters from the input shown as \xNN, so that the error stays
+/// one plain line that no terminal interprets: C0 (a NUL, an escape, a line break), DEL, the
+/// C1 controls U+0080-U+009F (in UTF-8; U+009B starts a terminal sequence like ESC [), and
+/// every byte that is not part of well-formed UTF-8 (a raw 0x9b among them).
 std::string printable(const std::string& what) {
+  static const char hex[] = "0123456789abcdef";
   std::string out;
-  for (const char ch : what) {
-    const auto c = static_cast<unsigned char>(ch);
-    if (c < 0x20 || c == 0x7f) {
-      static const char hex[] = "0123456789abcdef";
-      out += "\\x";
-      out += hex[c >> 4];
-      out += hex[c & 15];
+  const auto escape = [&](unsigned char c) {
+    out += "\\x";
+    out += hex[c >> 4];
+    out += hex[c & 15];
+  };
+  for (std::size_t i = 0; i < what.size();) {
+    const auto c = static_cast<unsigned char>(what[i]);
+    if (c < 0x80) {
+      if (c < 0x20 || c == 0x7f) {
+        escape(c);
+      } else {
+        out += what[i];
+      }
+      ++i;
+      continue;
+    }
+    const std::size_t n = utf8_sequence(what, i);
+    if (n == 0) {
+      escape(c);
+      ++i;
+    } else if (n == 2 && c == 0xc2 && static_cast<unsigned char>(what[i + 1]) <= 0x9f) {
+      escape(c);  // a C1 control: both bytes shown
+      escape(static_cast<unsigned char>(what[i + 1]));
+      i += 2;
     } else {
-      out += ch;
+      out.append(what, i, n);
+      i += n;
     }
   }
   return out;
@@ -105,8 +150,8 @@ std::string cli_message(const CLI::App& app, const std::string& raw) {
 }
 
 int usage_error(const std::string& what) {
-  std::cerr << "workspan: usage: " << printable(what) << "\n"
-            << "Run 'workspan --help' for the commands, 'workspan COMMAND --help' for one.\n";
+  std::cerr << "workspan: usage: " << printable(what)
+            << " (workspan --help lists the commands, workspan COMMAND --help the flags of one)\n";
   return 2;
 }
 
@@ -115,9 +160,68 @@ int input_error(const std::string& what) {
   return 1;
 }
 
+/// An empty argument, as a bad value (exit 1): CLI11 reads `--alpha ''` as the flag without
+/// its value, so the default would run. "" when there is none.
+std::string empty_argument(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    if (argv[i][0] != '\0') continue;
+    return i > 1 ? "an empty argument after '" + std::string(argv[i - 1]) +
+                       "'; give a value, or leave the flag out for its default"
+                 : std::string("an empty argument; give a command");
+  }
+  return "";
+}
+
+/// A usage error for a command name that is not one (CLI11 says only that a command is
+/// required), before CLI11 parses; "" when the command words are fine.
+std::string early_usage_error(const CLI::App& app, int argc, char** argv) {
+  // The command words: skip the options given before the command (--threads N).
+  const CLI::App* level = &app;
+  for (int i = 1; i < argc; ++i) {
+    const std::string word = argv[i];
+    if (word == "--threads") {
+      ++i;
+      continue;
+    }
+    if (word.rfind('-', 0) == 0) break;  // an option: CLI11 judges the rest
+    const std::vector<const CLI::App*> commands = level->get_subcommands({});
+    if (commands.empty()) break;  // a command without subcommands: its positionals follow
+    const CLI::App* next = nullptr;
+    std::string names;
+    for (const CLI::App* c : commands) {
+      if (c->get_name() == word) next = c;
+      names += (names.empty() ? "" : ", ") + c->get_name();
+    }
+    if (next == nullptr) {
+      if (level == &app) return "unknown command '" + word + "'; the commands are " + names;
+      return "unknown command '" + level->get_name() + " " + word + "'; the commands of '" +
+             level->get_name() + "' are " + names;
+    }
+    level = next;
+  }
+  return "";
+}
+
+/// After a command: what it printed must have reached the standard output (a closed pipe or a
+/// full disk there is an error, not a success).
+int checked_exit(int status) {
+  std::cout.flush();
+  if (std::fflush(stdout) != 0 || std::ferror(stdout) || !std::cout) {
+    const int error = errno;
+    std::cerr << "workspan: error: cannot write to the standard output ("
+              << std::strerror(error != 0 ? error : EIO)
+              << "): what the command printed is lost (the files it wrote are complete)\n";
+    return status == 0 ? 1 : status;
+  }
+  return status;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A reader that goes away (`workspan ... | head`) makes writes fail with EPIPE, which the
+  // command reports, instead of killing it with SIGPIPE in the middle of an output.
+  std::signal(SIGPIPE, SIG_IGN);
   try {
     workspan::simd::select_target_from_environment();  // WORKSPAN_SIMD
     workspan::thread_count();                          // checks WORKSPAN_THREADS
@@ -138,21 +242,25 @@ int main(int argc, char** argv) {
          "--threads", [](int n) { workspan::set_thread_count(n); },
          "threads of OpenBLAS and of the batch loops, given before the command (default: "
          "WORKSPAN_THREADS, else every hardware thread; 1 for a real-time caller)")
-      ->check(CLI::Range(1, 1024))
+      ->check(CLI::Range(1, workspan::kMaxThreads))
       ->trigger_on_parse();
   app.require_subcommand(1);
   app.fallthrough(false);
   for (const workspan::cli::CommandSetup setup : workspan::cli::registered_commands()) setup(app);
 
+  if (const std::string empty = empty_argument(argc, argv); !empty.empty())
+    return input_error(empty);
+  if (const std::string early = early_usage_error(app, argc, argv); !early.empty())
+    return usage_error(early);
   try {
     app.parse(argc, argv);
-    return 0;
+    return checked_exit(0);
   } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
+    return checked_exit(app.exit(e));
   } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
+    return checked_exit(app.exit(e));
   } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
+    return checked_exit(app.exit(e));
   } catch (const CLI::ParseError& e) {
     return usage_error(e.what());
   } catch (const workspan::InputError& e) {

@@ -27,6 +27,11 @@ int from_environment() {
                      " is not a positive integer; unset it (all hardware threads) or set e.g. "
                      "WORKSPAN_THREADS=1");
   }
+  if (n > kMaxThreads) {
+    throw InputError("WORKSPAN_THREADS=" + std::string(env) + " is more than " +
+                     std::to_string(kMaxThreads) +
+                     " threads; unset it (all hardware threads) or set e.g. WORKSPAN_THREADS=2");
+  }
   return n;
 }
 

@@ -6,9 +6,12 @@
 
 namespace workspan {
 
-/// The thread count in force: set_thread_count's if one was set, else WORKSPAN_THREADS (a
-/// positive integer) if set, else std::thread::hardware_concurrency() (at least 1). Throws
-/// InputError naming the variable when WORKSPAN_THREADS is not a positive integer.
+/// The most threads WORKSPAN_THREADS (and the command line's --threads) may ask for.
+inline constexpr int kMaxThreads = 1024;
+
+/// The thread count in force: set_thread_count's if one was set, else WORKSPAN_THREADS (an
+/// integer in [1, kMaxThreads]) if set, else std::thread::hardware_concurrency() (at least 1).
+/// Throws InputError naming the variable when WORKSPAN_THREADS is anything else.
 int thread_count();
 
 /// Use `n` threads from now on (n >= 1); 0 returns to the default above.

@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "common/error.h"
+#include "common/format.h"
 #include "demo/random.h"
 
 namespace workspan::demo {
@@ -106,7 +107,7 @@ bool within_limits(const ArmModel& m, const JointAngles& q, double tolerance) {
 
 ArmModel arm_preset(const std::string& name, double body_height) {
   if (!(std::isfinite(body_height) && body_height >= 1.0 && body_height <= 2.3)) {
-    throw InputError("body height " + std::to_string(body_height) +
+    throw InputError(param("simulate.body_height") + " " + format_g(body_height) +
                      " m is outside 1.0..2.3 m; give the patient's height in metres");
   }
   ArmModel m;

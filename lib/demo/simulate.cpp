@@ -8,6 +8,7 @@
 #include <numeric>
 
 #include "common/error.h"
+#include "common/format.h"
 #include "demo/arm.h"
 #include "demo/objects.h"
 #include "demo/random.h"
@@ -18,7 +19,7 @@ namespace workspan::demo {
 namespace {
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
-constexpr Eigen::Index kMaxSamples = 20'000'000;  // 5.5 h at 1 kHz, 0.5 GB of positions
+constexpr Eigen::Index kMaxSamples = 4'000'000;  // 67 min at 1 kHz, a few seconds to simulate
 
 bool is_arm(const std::string& scenario) {
   const auto names = arm_preset_names();
@@ -262,27 +263,27 @@ class MeshTargets {
 void validate(const SimulationOptions& o) {
   const auto finite_positive = [](double v) { return std::isfinite(v) && v > 0.0; };
   if (!finite_positive(o.duration)) {
-    throw InputError("duration " + std::to_string(o.duration) +
+    throw InputError(param("simulate.duration") + " " + format_g(o.duration) +
                      " s is not a positive number of seconds; give e.g. " +
                      param("simulate.duration") + " 45");
   }
   if (!finite_positive(o.rate)) {
-    throw InputError("rate " + std::to_string(o.rate) + " Hz is not a positive number; give e.g. " +
-                     param("simulate.rate") + " 1000");
+    throw InputError(param("simulate.rate") + " " + format_g(o.rate) +
+                     " Hz is not a positive number; give e.g. " + param("simulate.rate") + " 1000");
   }
   const double samples = std::round(o.duration * o.rate);
   if (samples < 2.0) {
-    throw InputError("duration x rate gives " + std::to_string(samples) +
+    throw InputError("duration x rate gives " + format_g(samples) +
                      " samples; a demonstration needs at least 2, raise " +
                      param("simulate.duration") + " or " + param("simulate.rate"));
   }
   if (samples > static_cast<double>(kMaxSamples)) {
-    throw InputError("duration x rate gives " + std::to_string(samples) + " samples, more than " +
+    throw InputError("duration x rate gives " + format_g(samples) + " samples, more than " +
                      std::to_string(kMaxSamples) + "; lower " + param("simulate.duration") +
                      " or " + param("simulate.rate"));
   }
   if (!(std::isfinite(o.outliers) && o.outliers >= 0.0 && o.outliers <= 0.5)) {
-    throw InputError("outlier fraction " + std::to_string(o.outliers) +
+    throw InputError(param("simulate.outliers") + " " + format_g(o.outliers) +
                      " is outside [0, 0.5]; give e.g. " + param("simulate.outliers") + " 0.01");
   }
   if (!(finite_positive(o.outlier_min) && std::isfinite(o.outlier_max) &&
@@ -290,12 +291,14 @@ void validate(const SimulationOptions& o) {
     throw InputError("outlier spike lengths must satisfy 0 < min <= max (metres)");
   }
   if (!(std::isfinite(o.tremor) && o.tremor >= 0.0 && o.tremor < 0.01)) {
-    throw InputError("tremor amplitude " + std::to_string(o.tremor) +
+    throw InputError(param("simulate.tremor") + " " + format_g(o.tremor) +
                      " m is outside [0, 0.01); physiological tremor is below 1 mm");
   }
-  if (!(std::isfinite(o.resolution) && o.resolution >= 0.0 && o.resolution < 0.01)) {
-    throw InputError("device resolution " + std::to_string(o.resolution) +
-                     " m is outside [0, 0.01); the Phantom's is about 0.03 mm");
+  // 0: no rounding; otherwise at least a nanometre, so that positions / resolution stays finite.
+  if (!(std::isfinite(o.resolution) && (o.resolution == 0.0 || o.resolution >= 1e-9) &&
+        o.resolution < 0.01)) {
+    throw InputError(param("simulate.resolution") + " " + format_g(o.resolution) +
+                     " m is outside {0} and [1e-9, 0.01); the Phantom's is about 0.03 mm");
   }
   if (!(std::isfinite(o.tip_radius) && o.tip_radius >= 0.0)) {
     throw InputError("stylus tip radius must be a non-negative number of metres");
@@ -341,8 +344,9 @@ ObjectRegion object_region(const SimulationOptions& o) {
   const auto& d = o.dimensions;
   const auto need = [&](std::size_t n, const char* what) {
     if (!d.empty() && d.size() != n) {
-      throw InputError("scenario '" + o.scenario + "' takes " + std::to_string(n) +
-                       " dimensions (" + what + ", metres); got " + std::to_string(d.size()));
+      throw InputError("scenario '" + o.scenario + "' takes " + std::to_string(n) + " " +
+                       param("simulate.dimensions") + " (" + what + ", metres); got " +
+                       std::to_string(d.size()));
     }
     return !d.empty();
   };

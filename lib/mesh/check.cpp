@@ -199,6 +199,13 @@ void require_enclosing_boundary(const TriangleMesh& boundary) {
         " m^3); reverse the order of every face's vertices or write it again with 'workspan "
         "boundary'");
   }
+  // One face turned the other way leaves the volume positive but sends the clamp the wrong way
+  // near it: the whole check too (closed, manifold, consistently oriented).
+  if (const MeshCheck c = check_mesh(boundary); !c.ok()) {
+    throw InputError("the slave boundary mesh is not a valid boundary (" + c.message +
+                     "); give a closed, consistently outward-oriented boundary (e.g. " +
+                     param("boundary.method") + " alpha-wrap or convex)");
+  }
 }
 
 }  // namespace workspan

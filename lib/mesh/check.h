@@ -52,7 +52,9 @@ MeshCheck check_mesh(const TriangleMesh& mesh);
 void require_closed(const TriangleMesh& mesh, const std::string& what);
 
 /// Throw InputError unless `boundary` encloses a volume with outward faces: a flat or
-/// collapsed mesh (zero volume) and an inside-out one (negative volume) are refused. Call it
+/// collapsed mesh (zero volume, to 1e-9 of its bounding box's diagonal cubed), an inside-out
+/// one (negative volume) and one that check_mesh refuses (one face turned, an open edge) are
+/// refused. Call it
 /// before clamping onto a mesh from outside (a file); BoundaryClamp (mapping/clamp.h) itself
 /// also serves as a distance structure for meshes that may be inverted (a folded mapping's
 /// image). An empty mesh, non-finite vertices or face indices out of range pass here: the

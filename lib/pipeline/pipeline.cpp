@@ -547,6 +547,11 @@ MapResult build_map(const Eigen::MatrixX3d& master_samples, const TriangleMesh& 
                     const MapOptions& options, const MapNames& names) {
   const auto start = Clock::now();
   require_closed(slave_boundary, names.slave);
+  try {
+    require_enclosing_boundary(slave_boundary);  // and not flat: the clamp needs a volume
+  } catch (const InputError& e) {
+    throw InputError(names.slave + ": " + e.raw());
+  }
   Prepared p;
   MapResult m = start_map(master_samples, options, names, p);
   MapReport& r = m.report;

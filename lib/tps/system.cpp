@@ -105,7 +105,9 @@ std::string not_finite_problem(const Eigen::MatrixX3d& M, const char* which) {
 
 void check_options(const FitOptions& options) {
   if (!std::isfinite(options.lambda) || options.lambda < 0.0) {
-    throw InputError("lambda = " + format_g(options.lambda) + " is not a finite number >= 0");
+    throw InputError(param("spline.lambda") + " " + format_g(options.lambda) +
+                     " is not a finite number >= 0; give e.g. " + param("spline.lambda") +
+                     " 1e-6, or 0 to interpolate");
   }
   if (options.kernel == Kernel::Wendland &&
       (!std::isfinite(options.support) || options.support <= 0.0)) {
@@ -472,6 +474,14 @@ struct TpsSystem::State {
 TpsSystem::TpsSystem(const Eigen::MatrixX3d& source, const FitOptions& options)
     : state_(std::make_unique<State>()) {
   check_options(options);
+  if (source.rows() > kMaxDenseLandmarks) {
+    const double gb = 8.0 * double(source.rows() + 4) * double(source.rows() + 4) / 1e9;
+    throw InputError("too many landmarks (" + std::to_string(source.rows()) +
+                     ") for the dense fit: its system would take " + format_g(gb) +
+                     " GB and its factorisation minutes (limit " +
+                     std::to_string(kMaxDenseLandmarks) + "); use fewer landmark pairs, or " +
+                     param("spline.kernel") + " wendland (the sparse fit)");
+  }
   simd::select_target_from_environment();
   State& st = *state_;
   st.options = options;

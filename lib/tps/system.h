@@ -26,14 +26,18 @@
 
 namespace workspan {
 
+/// Most landmarks a dense system takes: its (n + 4)^2 doubles are 0.8 GB at 10000, and the
+/// factorisation grows as n^3 (the sparse Wendland fit, tps/sparse/, takes more).
+inline constexpr Eigen::Index kMaxDenseLandmarks = 10000;
+
 /// L of eq. 6 for one set of sources, factored by the solver of FitOptions (see Solver).
 class TpsSystem {
  public:
   /// Check and normalise the sources as fit_tps does, assemble L (eq. 6) with the kernel,
   /// smoothing and solver of `options`, and factor it.
   /// @param[in] source  #n by 3 master landmarks r_i, metres
-  /// Throws InputError for bad options (lambda, support) only, and for more landmarks than
-  /// LAPACK's 32-bit indices hold; every problem of the sources is reported by info() and
+  /// Throws InputError for bad options (lambda, support) only, and for more than
+  /// kMaxDenseLandmarks landmarks; every problem of the sources is reported by info() and
   /// message().
   explicit TpsSystem(const Eigen::MatrixX3d& source, const FitOptions& options = {});
   ~TpsSystem();

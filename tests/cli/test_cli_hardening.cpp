@@ -112,7 +112,7 @@ TEST_CASE("cli hardening: work limits end runaway requests at once", "[cli][hard
   }
   CHECK(std::chrono::steady_clock::now() - start < std::chrono::seconds(10));
   CHECK_THAT(run_workspan("landmarks --help").out, Contains("20000"));
-  CHECK_THAT(run_workspan("simulate --help").out, Contains("2e7"));
+  CHECK_THAT(run_workspan("simulate --help").out, Contains("4e6"));
   // /dev/zero behind each kind of input path: refused, not read forever.
   std::filesystem::create_symlink("/dev/zero", dir / "z.csv");
   std::filesystem::create_symlink("/dev/zero", dir / "z.obj");

@@ -1,0 +1,154 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The command line against the second hostile-input campaign (issue 14, "tried again"): each
+// class it found, reproduced small, exits 1 (or 2 for usage) with one line and leaves nothing.
+#include <catch2/catch.hpp>
+
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <string>
+
+#include "support/support.h"
+
+using Catch::Matchers::Contains;
+using Catch::Matchers::StartsWith;
+using workspan::test::read_text;
+using workspan::test::run_workspan;
+using workspan::test::ScratchDir;
+using workspan::test::write_text;
+
+namespace {
+
+void one_line(const workspan::test::RunResult& r, int exit_code, const std::string& needle) {
+  CHECK(r.exit_code == exit_code);
+  CHECK_THAT(r.err, StartsWith(exit_code == 2 ? "workspan: usage: " : "workspan: error: ") &&
+                        Contains(needle));
+  CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+}
+
+// A closed, outward unit cube (PLY), with the faces' last line given: "3 1 7 3" keeps it
+// consistent, "3 1 3 7" turns one face over.
+std::string cube(const std::string& last_face) {
+  return "ply\nformat ascii 1.0\nelement vertex 8\nproperty double x\nproperty double y\n"
+         "property double z\nelement face 12\nproperty list uchar int vertex_indices\n"
+         "end_header\n-.05 -.05 -.05\n-.05 -.05 .05\n-.05 .05 -.05\n-.05 .05 .05\n"
+         ".05 -.05 -.05\n.05 -.05 .05\n.05 .05 -.05\n.05 .05 .05\n3 0 1 3\n3 0 3 2\n3 4 6 7\n"
+         "3 4 7 5\n3 0 4 5\n3 0 5 1\n3 2 3 7\n3 2 7 6\n3 0 2 6\n3 0 6 4\n3 1 5 7\n" +
+         last_face + "\n";
+}
+
+}  // namespace
+
+TEST_CASE("cli hostile: a reader that goes away or a full standard output is an error",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  // The reader of the pipe closes it at once: the command's printing fails with EPIPE (no
+  // SIGPIPE kills it), and it says so. bash gives the first command's status.
+  const std::string command = "cd '" + dir.path().string() +
+                              "' && bash -c \"'" WORKSPAN_EXE
+                              "' simulate --scenario mug --seed 1 --duration 1 -o x.csv 2>err | "
+                              "(exec 0<&-; sleep 1); exit \\${PIPESTATUS[0]}\"";
+  const int status = std::system(command.c_str());
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 1);
+  const std::string err = read_text(dir / "err");
+  CHECK_THAT(err, StartsWith("workspan: error: cannot write to the standard output"));
+  CHECK(std::count(err.begin(), err.end(), '\n') == 1);
+  // Standard output on a full disk, or closed: the same.
+  for (const char* redirect : {">/dev/full", ">&-"}) {
+    for (const char* args : {"--version", "--help",
+                             "simulate --scenario mug --seed 1 "
+                             "--duration 1 -o y.csv"}) {
+      INFO(args << " " << redirect);
+      const std::string c = "cd '" + dir.path().string() + "' && '" WORKSPAN_EXE "' " + args + " " +
+                            redirect + " 2>err";
+      const int s = std::system(c.c_str());
+      REQUIRE(WIFEXITED(s));
+      CHECK(WEXITSTATUS(s) == 1);
+      const std::string e = read_text(dir / "err");
+      CHECK_THAT(e, StartsWith("workspan: error: cannot write to the standard output"));
+      CHECK(std::count(e.begin(), e.end(), '\n') == 1);
+    }
+  }
+}
+
+TEST_CASE("cli hostile: usage errors are one line and name the unknown command",
+          "[cli][hardening]") {
+  one_line(run_workspan("bogus"), 2, "unknown command 'bogus'");
+  one_line(run_workspan("--threads 2 bogus"), 2, "unknown command 'bogus'");
+  one_line(run_workspan("tps bogus"), 2, "unknown command 'tps bogus'");
+  one_line(run_workspan("convert --in a.csv -o b.csv --bogus"), 2, "--bogus");
+}
+
+TEST_CASE("cli hostile: an empty value is refused, not read as the flag's default",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  REQUIRE(run_workspan("simulate --scenario mug --seed 1 --duration 1 -o s.csv", dir.path())
+              .exit_code == 0);
+  for (const char* args :
+       {"boundary --method slices --in s.csv -o e.ply --slice-thickness ''",
+        "boundary --method alpha-wrap --in s.csv -o e.ply --alpha ''",
+        "filter --in s.csv -o e.csv --sor ''", "simulate --scenario mug --seed '' -o e.csv"}) {
+    INFO(args);
+    const auto r = run_workspan(args, dir.path());
+    one_line(r, 1, "an empty argument after '");
+    CHECK(dir.file_count() == 1);  // s.csv only
+  }
+}
+
+TEST_CASE("cli hostile: numbers past what a flag can mean are refused", "[cli][hardening]") {
+  ScratchDir dir;
+  one_line(
+      run_workspan("simulate --scenario mug --seed 1 --resolution 1e-320 -o s.csv", dir.path()), 1,
+      "--resolution");
+  one_line(run_workspan("simulate --scenario mug --seed 1 --tremor 500 -o s.csv", dir.path()), 1,
+           "--tremor");
+  one_line(run_workspan("simulate --scenario wrist --seed 1 --body-height 9 -o s.csv", dir.path()),
+           1, "--body-height");
+  one_line(run_workspan("simulate --scenario mug --seed 1 --dimensions 1,2,3 -o s.csv", dir.path()),
+           1, "--dimensions");
+  REQUIRE(run_workspan("simulate --scenario mug --seed 1 --duration 1 -o s.csv", dir.path())
+              .exit_code == 0);
+  REQUIRE(run_workspan("map --master s.csv --slave s.csv -o m.json", dir.path()).exit_code == 0);
+  one_line(run_workspan("replay m.json --in s.csv --rate 1e-320", dir.path()), 1, "--rate");
+  // WORKSPAN_THREADS as --threads: at most 1024.
+  ::setenv("WORKSPAN_THREADS", "4096", 1);
+  const auto threads = run_workspan("--version");
+  ::unsetenv("WORKSPAN_THREADS");
+  one_line(threads, 1, "WORKSPAN_THREADS=4096 is more than 1024");
+  // A dense fit past its limit is refused before it assembles anything.
+  std::string pairs = "x,y,z\n";
+  for (int i = 0; i < 10001; ++i)
+    pairs += std::to_string(i % 97) + "," + std::to_string(i / 97) + "," + std::to_string(i) + "\n";
+  write_text(dir / "many.csv", pairs);
+  one_line(run_workspan("tps fit --source many.csv --target many.csv -o t.json", dir.path()), 1,
+           "too many landmarks (10001) for the dense fit");
+  CHECK(!std::filesystem::exists(dir / "t.json"));
+}
+
+TEST_CASE("cli hostile: a clamp or slave boundary with a face turned, or flat, is refused",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  write_text(dir / "good.ply", cube("3 1 7 3"));
+  write_text(dir / "flip.ply", cube("3 1 3 7"));
+  write_text(dir / "needle.ply",
+             "ply\nformat ascii 1.0\nelement vertex 4\nproperty double x\nproperty double y\n"
+             "property double z\nelement face 4\nproperty list uchar int vertex_indices\n"
+             "end_header\n0 0 0\n0.05 0 0\n0 1e-12 0\n0 0 1e-12\n3 0 2 1\n3 0 1 3\n3 0 3 2\n"
+             "3 1 2 3\n");
+  REQUIRE(run_workspan("simulate --scenario mug --seed 1 --duration 2 -o s.csv", dir.path())
+              .exit_code == 0);
+  REQUIRE(run_workspan("map --master s.csv --slave s.csv -o m.json", dir.path()).exit_code == 0);
+  CHECK(run_workspan("apply m.json --in s.csv -o g.csv --clamp --boundary good.ply", dir.path())
+            .exit_code == 0);
+  for (const char* args : {"apply m.json --in s.csv -o o.csv --clamp --boundary flip.ply",
+                           "replay m.json --in s.csv --seconds 0.1 --clamp --boundary flip.ply"}) {
+    INFO(args);
+    one_line(run_workspan(args, dir.path()), 1, "inconsistent orientation");
+  }
+  one_line(run_workspan("map --master s.csv --slave-boundary needle.ply -o n.json", dir.path()), 1,
+           "encloses no volume");
+  CHECK(!std::filesystem::exists(dir / "o.csv"));
+  CHECK(!std::filesystem::exists(dir / "n.json"));
+}
