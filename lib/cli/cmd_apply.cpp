@@ -70,7 +70,8 @@ void add_apply(CLI::App& app) {
       ->required();
   cmd->add_option("--in", opts->in, std::string("points to map, ") + kPointFileHelp)->required();
   cmd->add_option("-o,--out", opts->out, "output CSV: x,y,z (and j11..j33 with --jacobian)")
-      ->required();
+      ->required()
+      ->each(output_extension("-o", ".csv", "CSV"));
   cmd->add_flag("--jacobian", opts->jacobian, "also write dg/dx, row-major, as j11,j12,...,j33");
   cmd->add_flag("--clamp", opts->clamp,
                 "move every output outside the slave boundary onto its closest boundary point; "

@@ -86,7 +86,9 @@ void add_boundary(CLI::App& app) {
       ->required()
       ->check(CLI::IsMember({"slices", "convex", "alpha-shape", "alpha-wrap"}));
   cmd->add_option("--in", c->in, kPointFileHelp)->required();
-  cmd->add_option("-o,--out", c->out, "output boundary mesh (.ply, double precision)")->required();
+  cmd->add_option("-o,--out", c->out, "output boundary mesh (.ply, double precision)")
+      ->required()
+      ->each(output_extension("-o", ".ply", "a PLY mesh"));
   cmd->add_option("--axis", c->axis, "slices: z (horizontal bands) or x (vertical)")
       ->check(CLI::IsMember({"z", "x"}));
   cmd->add_option("--slice-thickness", c->slice_thickness,
@@ -112,7 +114,8 @@ void add_boundary(CLI::App& app) {
       ->check(CLI::IsMember({"qhull", "cgal"}));
   cmd->add_option("--report", c->report,
                   "JSON report: volume, area, counts, parameters, timing, fraction of samples "
-                  "inside, skipped bands");
+                  "inside, skipped bands")
+      ->each(output_extension("--report", ".json", "JSON"));
   cmd->add_flag("--binary", c->binary, "write binary PLY (default ASCII, exact doubles)");
   cmd->callback([c] { run_boundary(*c); });
 }

@@ -122,11 +122,15 @@ void add_landmarks(CLI::App& app) {
                   "ray origin: median (per-axis, of the vertices; the paper's) | centroid (of "
                   "the volume) | deepest (centre of the largest inscribed ball)")
       ->capture_default_str();
-  cmd->add_option("-o,--out", opts->out, "landmark pairs CSV (mx,my,mz,sx,sy,sz)")->required();
+  cmd->add_option("-o,--out", opts->out, "landmark pairs CSV (mx,my,mz,sx,sy,sz)")
+      ->required()
+      ->each(output_extension("-o", ".csv", "CSV"));
   cmd->add_option("--rays", opts->rays,
                   "also write the rays as a PLY line set, and beside it as tubes (NAME_tubes.ply, "
-                  "a triangle mesh that MeshLab, ParaView and Blender draw)");
-  cmd->add_option("--report", opts->report, "also write the report as JSON");
+                  "a triangle mesh that MeshLab, ParaView and Blender draw)")
+      ->each(output_extension("--rays", ".ply", "PLY"));
+  cmd->add_option("--report", opts->report, "also write the report as JSON")
+      ->each(output_extension("--report", ".json", "JSON"));
   cmd->callback([opts] { run_landmarks(*opts); });
 }
 

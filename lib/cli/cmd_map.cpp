@@ -211,7 +211,9 @@ void add_map(CLI::App& app) {
   CLI::Option_group* slave_group = cmd->add_option_group("slave");
   slave_group->add_options(slave, slave_boundary);
   slave_group->require_option(1);
-  cmd->add_option("-o,--out", c->out, "mapping file to write (JSON)")->required();
+  cmd->add_option("-o,--out", c->out, "mapping file to write (JSON)")
+      ->required()
+      ->each(output_extension("-o", ".json", "a JSON mapping file"));
   cmd->add_option(
          "--preset", c->preset,
          "recommended (the default, and the better choice: filter " +

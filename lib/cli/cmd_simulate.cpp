@@ -129,8 +129,11 @@ void add_simulate(CLI::App& app) {
           throw InputError("--resolution " + text +
                            " mm is below a nanometre; give 0 for no rounding, or at least 1e-6");
       });
-  cmd->add_option("-o,--out", opts->out, "demonstration CSV: t,x,y,z[,outlier]")->required();
-  cmd->add_option("--truth", opts->truth, "ground-truth region mesh (.ply)");
+  cmd->add_option("-o,--out", opts->out, "demonstration CSV: t,x,y,z[,outlier]")
+      ->required()
+      ->each(output_extension("-o", ".csv", "CSV"));
+  cmd->add_option("--truth", opts->truth, "ground-truth region mesh (.ply)")
+      ->each(output_extension("--truth", ".ply", "a PLY mesh"));
   cmd->callback([opts] { run_simulate(*opts); });
 }
 

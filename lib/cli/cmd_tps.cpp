@@ -74,7 +74,9 @@ void add_tps(CLI::App& app) {
   fit->add_option("--solver", opts->solver,
                   "nullspace (QR projection + Cholesky, default) or lu (the paper's L^-1 Q)")
       ->check(CLI::IsMember({"nullspace", "lu"}));
-  fit->add_option("-o,--out", opts->out, "mapping file to write (JSON)")->required();
+  fit->add_option("-o,--out", opts->out, "mapping file to write (JSON)")
+      ->required()
+      ->each(output_extension("-o", ".json", "a JSON mapping file"));
   fit->callback([opts] { run_tps_fit(*opts); });
 }
 

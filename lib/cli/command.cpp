@@ -2,8 +2,10 @@
 #include "cli/command.h"
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <utility>
 
 #include "common/csv.h"
@@ -35,6 +37,19 @@ std::function<void(const std::string&)> finite_number(const std::string& flag, d
       return;
     throw InputError(flag + " " + value + " is outside " + (zero_ok ? "[0, " : "(0, ") +
                      format_double(max) + "]; give a finite number in that range");
+  };
+}
+
+std::function<void(const std::string&)> output_extension(const std::string& flag,
+                                                         const std::string& extension,
+                                                         const std::string& format) {
+  return [flag, extension, format](const std::string& value) {
+    std::string ext = std::filesystem::path(value).extension().string();
+    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+    if (ext == extension) return;
+    throw InputError(flag + " '" + value + "': this command writes " + format +
+                     " there; give the file the extension " + extension + " (e.g. '" +
+                     std::filesystem::path(value).replace_extension(extension).string() + "')");
   };
 }
 

@@ -31,6 +31,14 @@ std::vector<CommandSetup> registered_commands();
 std::function<void(const std::string&)> finite_number(const std::string& flag, double max,
                                                       bool zero_ok = false);
 
+/// A check for an output flag, for CLI::Option::each: the file name must end in `extension`
+/// (".ply", case-insensitive), the only format the command writes there, else InputError (exit 1)
+/// names the flag, the file and the format (`boundary -o b.off` would be PLY text in a file that
+/// every reader of .off refuses).
+std::function<void(const std::string&)> output_extension(const std::string& flag,
+                                                         const std::string& extension,
+                                                         const std::string& format);
+
 /// Create the output folder `dir` named by `flag` (and its parents), or throw InputError
 /// naming the flag and the folder: an empty path, a path that is a file, or one that cannot
 /// be created (instead of a raw filesystem exception).

@@ -16,6 +16,7 @@
 
 #include "cli/command.h"
 #include "common/error.h"
+#include "common/input.h"
 #include "common/threads.h"
 #include "common/version.h"
 #include "tps/simd.h"
@@ -222,6 +223,7 @@ int main(int argc, char** argv) {
   // A reader that goes away (`workspan ... | head`) makes writes fail with EPIPE, which the
   // command reports, instead of killing it with SIGPIPE in the middle of an output.
   std::signal(SIGPIPE, SIG_IGN);
+  workspan::track_inputs(true);  // no output may be written over an input (common/input.h)
   try {
     workspan::simd::select_target_from_environment();  // WORKSPAN_SIMD
     workspan::thread_count();                          // checks WORKSPAN_THREADS

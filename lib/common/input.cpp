@@ -1,15 +1,52 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "common/input.h"
 
+#include <sys/stat.h>
+
+#include <atomic>
 #include <fstream>
+#include <map>
+#include <mutex>
 #include <sstream>
 #include <system_error>
+#include <utility>
 
 #include "common/error.h"
 
 namespace workspan {
 
 namespace fs = std::filesystem;
+
+namespace {
+
+std::atomic<bool> tracking{false};
+std::mutex tracked_mutex;
+std::map<std::pair<dev_t, ino_t>, std::string>& tracked() {
+  static std::map<std::pair<dev_t, ino_t>, std::string> inputs;  // identity -> name read under
+  return inputs;
+}
+
+std::optional<std::pair<dev_t, ino_t>> file_identity(const fs::path& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return std::nullopt;
+  return std::make_pair(st.st_dev, st.st_ino);
+}
+
+}  // namespace
+
+void track_inputs(bool on) {
+  tracking.store(on);
+}
+
+std::optional<std::string> tracked_input(const fs::path& path) {
+  if (!tracking.load()) return std::nullopt;
+  const auto id = file_identity(path);
+  if (!id) return std::nullopt;
+  const std::lock_guard<std::mutex> lock(tracked_mutex);
+  const auto it = tracked().find(*id);
+  if (it == tracked().end()) return std::nullopt;
+  return it->second;
+}
 
 void check_input_file(const fs::path& path, const std::string& what) {
   std::error_code ec;
@@ -35,6 +72,12 @@ void check_input_file(const fs::path& path, const std::string& what) {
     throw InputError(what + " '" + path.string() + "' has " + std::to_string(size) +
                      " bytes, more than the limit of " + std::to_string(kMaxInputBytes) +
                      " (1 GiB); down-sample or split it");
+  }
+  if (tracking.load()) {
+    if (const auto id = file_identity(path)) {
+      const std::lock_guard<std::mutex> lock(tracked_mutex);
+      tracked().emplace(*id, path.string());
+    }
   }
 }
 

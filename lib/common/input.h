@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 namespace workspan {
@@ -25,5 +26,15 @@ void check_input_file(const std::filesystem::path& path, const std::string& what
 
 /// check_input_file, then the whole file as bytes. Throws InputError on a read error.
 std::string read_input_file(const std::filesystem::path& path, const std::string& what);
+
+/// The command line's guard against writing over an input (`map --master m.csv -o m.csv`):
+/// once on, check_input_file notes the identity (device and inode) of every file it accepts,
+/// and the outputs (common/output.h) refuse a destination that is one of them. Off by default:
+/// a program that links the library may rewrite a file it has read.
+void track_inputs(bool on);
+
+/// When inputs are tracked and `path` is a file read as one (by identity: another spelling or
+/// a link to it too), the path it was read under.
+std::optional<std::string> tracked_input(const std::filesystem::path& path);
 
 }  // namespace workspan

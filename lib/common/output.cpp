@@ -11,9 +11,11 @@
 #include <cstring>
 #include <fstream>
 #include <mutex>
+#include <optional>
 #include <system_error>
 
 #include "common/error.h"
+#include "common/input.h"
 
 namespace workspan {
 
@@ -108,6 +110,14 @@ fs::path identity(const fs::path& path) {
   return ec ? p.lexically_normal() : canonical;
 }
 
+/// Throw InputError when `final_path` is a file the command read as an input (common/input.h).
+void refuse_input(const fs::path& final_path, const fs::path& requested) {
+  if (const std::optional<std::string> input = tracked_input(final_path)) {
+    throw InputError("output '" + requested.string() + "' is the input '" + *input +
+                     "' of this command; write the output to another file");
+  }
+}
+
 /// Flush a written file to the disk, so that a full disk or a failing device shows here
 /// rather than after the rename (or never).
 bool sync_file(const fs::path& path) {
@@ -150,6 +160,12 @@ fs::path OutputTransaction::stage(const fs::path& requested) {
     throw InputError("cannot write '" + requested.string() +
                      "': it is a device, FIFO or socket, not a file; name a regular file");
   }
+  refuse_input(final_path, requested);
+  if (const std::size_t name = final_path.filename().string().size(); name > 255) {
+    throw InputError("cannot write '" + requested.string() + "': its name has " +
+                     std::to_string(name) +
+                     " bytes, more than the 255 a file name may have; shorten it");
+  }
   const fs::path id = identity(final_path);
   for (const Entry& e : entries_) {
     if (identity(e.final_path) == id) {
@@ -172,6 +188,7 @@ fs::path OutputTransaction::stage(const fs::path& requested) {
 void OutputTransaction::commit() {
   for (const Entry& e : entries_) {
     std::error_code ec;
+    refuse_input(e.final_path, e.requested);  // an input read after the output was staged
     if (!fs::exists(e.temporary, ec)) {
       throw InputError("output '" + e.requested.string() + "' was not written");
     }

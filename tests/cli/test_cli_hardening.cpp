@@ -11,6 +11,7 @@
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
+#include <iterator>
 
 #include "support/support.h"
 
@@ -52,15 +53,21 @@ TEST_CASE("cli hardening: -o and --report naming one file two ways", "[cli][hard
   write_text(dir / "tet.csv", kTetra);
   std::filesystem::create_directory(dir / "real");
   std::filesystem::create_directory_symlink("real", dir / "alias");
-  for (const char* outs : {"-o b.ply --report ./b.ply", "-o real/b.ply --report alias/b.ply",
-                           "-o b.ply --report real/../b.ply"}) {
+  // -o takes a .ply and --report a .json (each command checks the extension of what it
+  // writes), so one file named two ways goes through links: a link to the mesh named as the
+  // report, directly or through a linked folder.
+  std::filesystem::create_symlink("b.ply", dir / "r.json");
+  std::filesystem::create_symlink("../b.ply", dir / "real" / "r.json");
+  for (const char* outs : {"-o b.ply --report r.json", "-o b.ply --report alias/r.json",
+                           "-o ./b.ply --report real/../real/r.json"}) {
     INFO(outs);
     const auto r =
         run_workspan(std::string("boundary --method convex --in tet.csv ") + outs, dir.path());
     one_error_line(r);
     CHECK_THAT(r.err, Contains("same file"));
     CHECK_FALSE(std::filesystem::exists(dir / "b.ply"));
-    CHECK(std::filesystem::is_empty(dir / "real"));
+    CHECK(std::distance(std::filesystem::directory_iterator(dir / "real"),
+                        std::filesystem::directory_iterator()) == 1);  // its link r.json only
   }
   // A device at -o is refused, not replaced by a regular file.
   const auto dev = run_workspan("convert --in tet.csv -o /dev/null", dir.path());

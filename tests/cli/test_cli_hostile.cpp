@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <filesystem>
+#include <iterator>
 #include <string>
 
 #include "support/support.h"
@@ -151,4 +153,47 @@ TEST_CASE("cli hostile: a clamp or slave boundary with a face turned, or flat, i
            "encloses no volume");
   CHECK(!std::filesystem::exists(dir / "o.csv"));
   CHECK(!std::filesystem::exists(dir / "n.json"));
+}
+
+TEST_CASE("cli hostile: an output over an input, in the wrong format or with too long a name",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  REQUIRE(run_workspan("simulate --scenario mug --seed 1 --duration 2 -o s.csv", dir.path())
+              .exit_code == 0);
+  const std::string demo = read_text(dir / "s.csv");
+  std::filesystem::create_symlink("s.csv", dir / "link.csv");
+  // Written over an input, under any spelling: refused, and the input is left as it was.
+  for (const char* args : {"convert --in s.csv -o ./s.csv", "convert --in link.csv -o s.csv",
+                           "filter --in s.csv -o s.csv --voxel 0.01"}) {
+    INFO(args);
+    const auto r = run_workspan(args, dir.path());
+    CHECK(r.exit_code == 1);
+    CHECK_THAT(r.err, StartsWith("workspan: error: "));
+    CHECK(read_text(dir / "s.csv") == demo);
+  }
+  one_line(run_workspan("convert --in s.csv -o ./s.csv", dir.path()), 1, "is the input");
+  REQUIRE(run_workspan("boundary --method convex --in s.csv -o t.ply", dir.path()).exit_code == 0);
+  const std::string mesh = read_text(dir / "t.ply");
+  one_line(run_workspan(
+               "landmarks --master t.ply --slave t.ply --method fibonacci -o l.csv --rays t.ply",
+               dir.path()),
+           1, "is the input 't.ply'");
+  CHECK(read_text(dir / "t.ply") == mesh);
+  CHECK(!std::filesystem::exists(dir / "l.csv"));
+  // One format per output: the extension must say it.
+  for (const char* args :
+       {"boundary --method convex --in s.csv -o b.off",
+        "boundary --method convex --in s.csv -o b.ply --report b.txt",
+        "simulate --scenario mug --seed 1 -o s.ply", "map --master s.csv --slave s.csv -o m.csv"}) {
+    INFO(args);
+    one_line(run_workspan(args, dir.path()), 1, "give the file the extension");
+  }
+  // A name past 255 bytes is refused before anything is written (not after the first output).
+  const std::string report(252, 'j');
+  one_line(run_workspan("boundary --method convex --in s.csv -o b.ply --report " + report + ".json",
+                        dir.path()),
+           1, "more than the 255 a file name may have");
+  CHECK(!std::filesystem::exists(dir / "b.ply"));
+  CHECK(std::distance(std::filesystem::directory_iterator(dir.path()),
+                      std::filesystem::directory_iterator()) == 3);  // s.csv, link.csv, t.ply
 }
