@@ -53,7 +53,13 @@ struct MapCliOptions {
 /// The preset with every flag that was given on top, whatever the order of the flags.
 MapOptions options_from(const MapCliOptions& c) {
   MapOverrides o;
-  if (c.filter_flag->count() > 0) o.filter = parse_filter_spec(c.filter);
+  if (c.filter_flag->count() > 0) {
+    try {
+      o.filter = parse_filter_spec(c.filter);
+    } catch (const InputError& e) {
+      throw InputError("--filter: " + e.raw());
+    }
+  }
   if (c.boundary_flag->count() > 0) o.boundary = parse_boundary_method(c.boundary);
   if (c.landmarks_flag->count() > 0) o.landmarks = parse_landmark_method(c.landmarks);
   if (c.kernel_flag->count() > 0) {

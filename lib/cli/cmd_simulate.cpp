@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // workspan simulate: a simulated demonstration (demo/simulate.h) and its ground truth.
 #include <algorithm>
+#include <charconv>
+#include <cstdint>
 #include <cstdlib>
 #include <iostream>
 
@@ -106,8 +108,18 @@ void add_simulate(CLI::App& app) {
   for (const auto& n : demo::scenario_names()) names += (names.empty() ? "" : ", ") + n;
   cmd->add_option("--scenario", opts->sim.scenario, "one of " + names + ", mesh (with --region)")
       ->required();
-  cmd->add_option("--seed", opts->sim.seed, "random seed: the same seed gives the same file")
-      ->required();
+  cmd->add_option("--seed", opts->sim.seed,
+                  "random seed, 0 to 18446744073709551615: the same seed gives the same file")
+      ->required()
+      ->each([](const std::string& text) {
+        // CLI11 reads "-1" and every overflow as the largest seed; say so instead.
+        std::uint64_t seed = 0;
+        const char* end = text.data() + text.size();
+        const auto [p, ec] = std::from_chars(text.data(), end, seed);
+        if (text.empty() || ec != std::errc() || p != end)
+          throw InputError("--seed " + text +
+                           " is not a whole number from 0 to 18446744073709551615");
+      });
   cmd->add_option("--duration", opts->sim.duration,
                   "seconds (default 45; duration x rate at most 4e6 samples)");
   cmd->add_option("--rate", opts->sim.rate, "samples per second (default 1000)");

@@ -153,11 +153,14 @@ PipelineResult run_filters(const Eigen::Ref<const Eigen::MatrixX3d>& P,
 FilterPipeline parse_filter_spec(const std::string& spec) {
   FilterPipeline p;
   std::size_t start = 0;
+  bool none = false, steps = false;  // "none" means no step: it cannot come with one
   while (start <= spec.size()) {
     const std::size_t semi = spec.find(';', start);
     const std::string item = trim(spec.substr(start, semi - start));
     start = semi == std::string::npos ? spec.size() + 1 : semi + 1;
+    if (item == "none") none = true;
     if (item.empty() || item == "none") continue;
+    steps = true;
     const std::size_t eq = item.find('=');
     const std::string name = trim(item.substr(0, eq));
     const std::string args = eq == std::string::npos ? "" : trim(item.substr(eq + 1));
@@ -196,6 +199,10 @@ FilterPipeline parse_filter_spec(const std::string& spec) {
                        "'; use sor[=K,STD], ror[=RADIUS,MIN], voxel[=LEAF] or downsample=M, "
                        "separated by ';'");
     }
+  }
+  if (none && steps) {
+    throw InputError("filter steps '" + spec +
+                     "' name 'none' and a step; give either none or the steps");
   }
   return p;
 }

@@ -197,3 +197,21 @@ TEST_CASE("cli hostile: an output over an input, in the wrong format or with too
   CHECK(std::distance(std::filesystem::directory_iterator(dir.path()),
                       std::filesystem::directory_iterator()) == 3);  // s.csv, link.csv, t.ply
 }
+
+TEST_CASE("cli hostile: a seed that is no whole number, and 'none' with a filter step",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  for (const char* seed : {"-1", "18446744073709551616", "1.5", "0x10"}) {
+    INFO(seed);
+    one_line(run_workspan(std::string("simulate --scenario mug --seed ") + seed + " -o s.csv",
+                          dir.path()),
+             1, "--seed");
+  }
+  CHECK(run_workspan("simulate --scenario mug --seed 18446744073709551615 --duration 1 -o s.csv",
+                     dir.path())
+            .exit_code == 0);
+  one_line(
+      run_workspan("map --master s.csv --slave s.csv --filter 'none;ror' -o m.json", dir.path()), 1,
+      "--filter: filter steps 'none;ror' name 'none' and a step");
+  CHECK(!std::filesystem::exists(dir / "m.json"));
+}
