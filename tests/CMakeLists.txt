@@ -19,7 +19,7 @@ foreach(dir IN LISTS test_dirs)
   endif()
 endforeach()
 
-add_library(workspan_test_support OBJECT main.cpp support/support.cpp)
+add_library(workspan_test_support OBJECT main.cpp support/support.cpp support/voxel_shapes.cpp)
 target_link_libraries(workspan_test_support PUBLIC Catch2::Catch2 ${WORKSPAN_LIBRARIES} workspan_test_shapes
                       workspan_warnings)
 target_include_directories(workspan_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

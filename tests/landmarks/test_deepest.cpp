@@ -12,13 +12,12 @@
 #include "landmarks/normalisation.h"
 #include "landmarks/ray_cast.h"
 #include "landmarks/ray_sets.h"
-#include "landmarks/shapes_for_tests.h"
 #include "mesh/exact/measures.h"
 #include "mesh/primitives.h"
 #include "support/shapes.h"
+#include "support/voxel_shapes.h"
 
 using namespace workspan;
-using workspan::test::box;
 using workspan::test::c_shape;
 
 namespace {
@@ -90,7 +89,7 @@ int sampled_exits(const TriangleMesh& mesh, const Eigen::Vector3d& origin, const
 
 TEST_CASE("deepest: the deepest point of an axis-aligned box is its centre", "[landmarks]") {
   const Eigen::Vector3d lo(0.1, -0.2, 0.0), hi(0.5, 0.1, 0.2);
-  const TriangleMesh b = box(lo, hi);
+  const TriangleMesh b = box_mesh(lo, hi);
   const Normalisation n = normalisation(b, CentreMethod::Deepest);
   CHECK(n.method == CentreMethod::Deepest);
   CHECK(n.scale.isApprox(hi - lo));
@@ -211,7 +210,7 @@ TEST_CASE(
     "[landmarks]") {
   // From the cube's centre some rays leave through an edge or a corner, where several
   // triangles report the same crossing: they must count once.
-  const TriangleMesh cube = box({-1, -1, -1}, {1, 1, 1});
+  const TriangleMesh cube = box_mesh({-1, -1, -1}, {1, 1, 1});
   Eigen::MatrixX3d D(5, 3);
   D << 1, 0, 0, 1, 1, 0, 1, 1, 1, -1, 1, -1, 0, -1, 1;
   D.rowwise().normalize();

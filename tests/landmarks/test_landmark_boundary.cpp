@@ -6,9 +6,9 @@
 
 #include "common/error.h"
 #include "landmarks/landmarks.h"
-#include "landmarks/shapes_for_tests.h"
 #include "mesh/primitives.h"
 #include "support/support.h"
+#include "support/voxel_shapes.h"
 
 using namespace workspan;
 
@@ -63,7 +63,7 @@ TEST_CASE("landmark boundary: prepared once, the same landmarks as the mesh vers
 }
 
 TEST_CASE("landmark boundary: errors name the boundary and the centre", "[landmarks]") {
-  const TriangleMesh box = test::box(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones());
+  const TriangleMesh box = box_mesh(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones());
   TriangleMesh open = box;
   open.F.conservativeResize(box.F.rows() - 1, 3);
   CHECK_THROWS_WITH(LandmarkBoundary(TriangleMesh{}, CentreMethod::Median, "master boundary"),

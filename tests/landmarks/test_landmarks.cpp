@@ -3,6 +3,7 @@
 // sphere, the AABB ray caster and its policies, and the three landmark methods.
 #include <catch2/catch.hpp>
 
+#include <Eigen/Geometry>
 #include <cmath>
 
 #include "common/error.h"
@@ -10,12 +11,11 @@
 #include "landmarks/normalisation.h"
 #include "landmarks/ray_cast.h"
 #include "landmarks/ray_sets.h"
-#include "landmarks/shapes_for_tests.h"
 #include "mesh/exact/measures.h"
 #include "mesh/primitives.h"
+#include "support/voxel_shapes.h"
 
 using namespace workspan;
-using workspan::test::box;
 using workspan::test::c_shape;
 
 namespace {
@@ -65,7 +65,7 @@ TEST_CASE(
     "landmarks: normalisation maps the extent to 1 and the median to the origin, and "
     "inverts exactly",
     "[landmarks]") {
-  const TriangleMesh b = box({1, 2, 3}, {3, 6, 4});
+  const TriangleMesh b = box_mesh({1, 2, 3}, {3, 6, 4});
   const Normalisation n = normalisation(b, CentreMethod::Median);
   CHECK(n.scale.isApprox(Eigen::Vector3d(2, 4, 1)));
   CHECK(n.centre.isApprox(Eigen::Vector3d(2, 4, 3.5)));
@@ -208,7 +208,7 @@ TEST_CASE(
 
 TEST_CASE("landmarks: every landmark lies on its boundary (box -> cylinder, every method)",
           "[landmarks]") {
-  const TriangleMesh master = box({0.1, -0.2, 0.0}, {0.5, 0.1, 0.2});
+  const TriangleMesh master = box_mesh({0.1, -0.2, 0.0}, {0.5, 0.1, 0.2});
   const TriangleMesh slave = cylinder_mesh(0.05, 0.0, 0.09, 48, 8);
   for (LandmarkMethod m :
        {LandmarkMethod::PaperRays, LandmarkMethod::Fibonacci, LandmarkMethod::AngleMatched}) {

@@ -9,12 +9,12 @@
 #include <regex>
 
 #include "common/error.h"
-#include "landmarks/shapes_for_tests.h"
 #include "mapping/mapping.h"
 #include "mesh/exact/measures.h"
 #include "mesh/primitives.h"
 #include "pipeline/quality.h"
 #include "support/support.h"
+#include "support/voxel_shapes.h"
 
 using namespace workspan;
 using Catch::Matchers::Contains;
@@ -24,7 +24,7 @@ namespace {
 const Eigen::Vector3d kHalf(0.15, 0.10, 0.075);  // half extents of the test box (metres)
 
 TriangleMesh test_box(double s = 1.0) {
-  return test::box(-s * kHalf, s * kHalf);
+  return box_mesh(-s * kHalf, s * kHalf);
 }
 
 /// An affine map x -> c + B (x - c) as a spline with no kernel centres (normalisation centre c,
@@ -181,7 +181,7 @@ TEST_CASE("quality: a spline with a landmark pushed through a corner folds where
   // The 8 corners of a 0.2 m cube stay put; its centre is sent past the corner (1, 1, 1).
   const double a = 0.1;
   const Mapping g = corner_spline(a, Eigen::Vector3d::Constant(1.5 * a));
-  const TriangleMesh cube = test::box(Eigen::Vector3d::Constant(-a), Eigen::Vector3d::Constant(a));
+  const TriangleMesh cube = box_mesh(Eigen::Vector3d::Constant(-a), Eigen::Vector3d::Constant(a));
   const MapQuality q = measure_map(g, cube, cube, sphere_trajectory(a));
 
   CHECK(q.max_residual < 1e-12);
@@ -365,7 +365,7 @@ TEST_CASE("quality: the smoothness leaves out jumps (kept spikes), counts them, 
   // The spline of the folding test above: its Jacobian changes along the trajectory.
   const double a = 0.1;
   const Mapping g = corner_spline(a, Eigen::Vector3d(0.3 * a, 0.2 * a, 0.1 * a));
-  const TriangleMesh cube = test::box(Eigen::Vector3d::Constant(-a), Eigen::Vector3d::Constant(a));
+  const TriangleMesh cube = box_mesh(Eigen::Vector3d::Constant(-a), Eigen::Vector3d::Constant(a));
   const Eigen::MatrixX3d clean = sphere_trajectory(a);
   const MapQuality q = measure_map(g, cube, cube, clean);
   CHECK(q.smoothness_skipped == 0);  // no step of a smooth recording is a jump

@@ -1,27 +1,15 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Closed, outward-oriented meshes generated in code for the landmark tests: solids made of
-// voxels (a box, a C-shape whose median lies in its hollow). Icospheres and cylinders come
-// from mesh/primitives.h.
-#pragma once
+#include "support/voxel_shapes.h"
 
-#include <Eigen/Geometry>
 #include <array>
-#include <functional>
 #include <map>
 #include <utility>
 #include <vector>
 
-#include "mesh/mesh.h"
-
 namespace workspan::test {
 
-/// The boundary of a union of unit voxels (i, j, k) in [0, n)^3 for which filled(i, j, k),
-/// scaled by `voxel` (metres) and shifted by `offset`: each face between a filled and an
-/// empty voxel becomes two outward triangles. Closed and manifold as long as no two filled
-/// voxels touch only along an edge or at a corner.
-inline TriangleMesh voxel_solid(int n, const std::function<bool(int, int, int)>& filled,
-                                double voxel = 1.0,
-                                const Eigen::Vector3d& offset = Eigen::Vector3d::Zero()) {
+TriangleMesh voxel_solid(int n, const std::function<bool(int, int, int)>& filled, double voxel,
+                         const Eigen::Vector3d& offset) {
   const auto is = [&](int i, int j, int k) {
     return i >= 0 && j >= 0 && k >= 0 && i < n && j < n && k < n && filled(i, j, k);
   };
@@ -70,16 +58,7 @@ inline TriangleMesh voxel_solid(int n, const std::function<bool(int, int, int)>&
   return m;
 }
 
-/// Axis-aligned box [lo, hi] as voxels 1 x 1 x 1 (12 triangles).
-inline TriangleMesh box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
-  TriangleMesh m = voxel_solid(1, [](int, int, int) { return true; });
-  m.V = (m.V.array().rowwise() * (hi - lo).transpose().array()).matrix().rowwise() + lo.transpose();
-  return m;
-}
-
-/// A thick C in the x-z plane, extruded along y: a 6 x 6 ring of voxels, 1 voxel thick,
-/// open on the +x side, 2 voxels deep. Its hollow holds the per-axis median of its vertices.
-inline TriangleMesh c_shape(double voxel = 0.1) {
+TriangleMesh c_shape(double voxel) {
   return voxel_solid(
       6,
       [](int i, int j, int k) {
