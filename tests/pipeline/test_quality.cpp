@@ -251,18 +251,7 @@ TEST_CASE("quality: the grid has at least 40^3 cells and counts only points insi
     // With 41 cells per axis the middle column runs along the z axis, through the two apexes,
     // and the middle rows lie in the planes of edges: the tie rule decides those crossings.
     const double r = 0.1;
-    TriangleMesh oct;
-    oct.V.resize(6, 3);
-    oct.V << r, 0, 0, -r, 0, 0, 0, r, 0, 0, -r, 0, 0, 0, r, 0, 0, -r;
-    oct.F.resize(8, 3);
-    for (int f = 0; f < 8; ++f) {
-      const int x = f & 1 ? 1 : 0, y = f & 2 ? 3 : 2, z = f & 4 ? 5 : 4;
-      const int negatives = (f & 1) + (f >> 1 & 1) + (f >> 2 & 1);
-      if (negatives % 2 == 0)
-        oct.F.row(f) << x, y, z;
-      else
-        oct.F.row(f) << x, z, y;
-    }
+    const TriangleMesh oct = octahedron_sphere_mesh(r, 0);  // |x| + |y| + |z| <= r
     REQUIRE(check_mesh(oct).ok());
     const int n = 41;
     const Eigen::MatrixX3d G = grid_inside(oct, n);
