@@ -112,20 +112,10 @@ std::vector<bool> shape_contains(TestShape s, const Eigen::MatrixX3d& P) {
 TriangleMesh shape_mesh(TestShape s, int segments) {
   const Dims d = dims(s);
   switch (s) {
-    case TestShape::Box: {
-      const double x = kBox.x() / 2.0, y = kBox.y() / 2.0;
-      Eigen::MatrixX2d polygon(4, 2);
-      polygon << -x, -y, x, -y, x, y, -x, y;
-      return prism_mesh(polygon, kBox.z());
-    }
-    case TestShape::Cylinder: {
-      Eigen::MatrixX2d polygon(segments, 2);
-      for (int k = 0; k < segments; ++k) {
-        const double a = 2.0 * kPi * k / segments;
-        polygon.row(k) << d.outer * std::cos(a), d.outer * std::sin(a);
-      }
-      return prism_mesh(polygon, d.height);
-    }
+    case TestShape::Box:
+      return box_mesh(-kBox / 2.0, kBox / 2.0);
+    case TestShape::Cylinder:
+      return cylinder_mesh(d.outer, -d.height / 2.0, d.height / 2.0, segments);
     case TestShape::Sphere:
       return uv_sphere_mesh(d.outer, segments);
     default:
