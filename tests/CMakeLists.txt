@@ -50,13 +50,16 @@ endforeach()
 # make tsan (WORKSPAN_SANITIZE=thread): the tests of the stages with threaded code -- the batch
 # evaluators of tps/ and mapping/ (common/parallel.h), the sparse Wendland evaluator, the k-d
 # tree queries of preprocess/ -- in one binary linked only with the modules they use, so the
-# ThreadSanitizer build compiles no CGAL geometry. Not built by default.
+# ThreadSanitizer build compiles no CGAL geometry. Not built by default. The landmark
+# directions these tests take (landmarks/ray_sets.cpp: Eigen only) are in workspan_geometry,
+# with the CGAL code: that one source is compiled in instead of linking the module.
 if(WORKSPAN_SANITIZE MATCHES "thread" AND TARGET workspan_sparse AND TARGET workspan_io
    AND TARGET workspan_preprocess)
   file(GLOB tsan_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tps/*.cpp
        ${CMAKE_CURRENT_SOURCE_DIR}/tps_sparse/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/mapping/*.cpp)
   add_executable(workspan_tests_threads EXCLUDE_FROM_ALL main.cpp support/support.cpp
-                 ${tsan_sources} ${CMAKE_CURRENT_SOURCE_DIR}/preprocess/test_filters.cpp)
+                 ${tsan_sources} ${CMAKE_CURRENT_SOURCE_DIR}/preprocess/test_filters.cpp
+                 ${PROJECT_SOURCE_DIR}/lib/landmarks/ray_sets.cpp)
   target_include_directories(workspan_tests_threads PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(workspan_tests_threads PRIVATE Catch2::Catch2 workspan_core workspan_sparse
                         workspan_io workspan_preprocess workspan_warnings)

@@ -7,11 +7,11 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <random>
 #include <string>
 
 #include "common/error.h"
+#include "landmarks/ray_sets.h"
 #include "mapping/hull_radius.h"
 #include "mapping/inverse.h"
 #include "mapping/mapping.h"
@@ -23,18 +23,6 @@
 using namespace workspan;
 
 namespace {
-
-// n quasi-uniform unit directions (Fibonacci sphere).
-Eigen::MatrixX3d fibonacci(int n) {
-  Eigen::MatrixX3d D(n, 3);
-  const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
-  for (int i = 0; i < n; ++i) {
-    const double z = 1.0 - (2.0 * i + 1.0) / n;
-    const double r = std::sqrt(1.0 - z * z);
-    D.row(i) << r * std::cos(golden * i), r * std::sin(golden * i), z;
-  }
-  return D;
-}
 
 // A random smooth star-shaped radial function rho(u) > 0: exp of a few random lobes, scaled
 // so that max / min over the directions is about `spread`.
@@ -61,7 +49,7 @@ RadialShape random_shape(std::mt19937& rng, double spread) {
     s.amp(k) = n(rng);
   }
   // Rescale the amplitudes so that the log-range is log(spread).
-  const Eigen::MatrixX3d D = fibonacci(2000);
+  const Eigen::MatrixX3d D = fibonacci_directions(2000);
   double lo = 1e300, hi = -1e300;
   for (Eigen::Index i = 0; i < D.rows(); ++i) {
     const double f = s.log_rho(D.row(i).transpose());
@@ -88,7 +76,7 @@ Case random_case(unsigned seed, double spread, const Eigen::Vector3d& master_sca
   c.master.scale = master_scale;
   c.slave.origin = Eigen::Vector3d(1.0, 2.0, -0.5);
   c.slave.scale = slave_scale;
-  const Eigen::MatrixX3d U = fibonacci(n);
+  const Eigen::MatrixX3d U = fibonacci_directions(n);
   c.source.resize(n, 3);
   c.target.resize(n, 3);
   for (int i = 0; i < n; ++i) {
@@ -281,7 +269,7 @@ TEST_CASE("hull radius: the smoothed radii bracket the polytope's and meet it on
   const Eigen::Vector3d origin(0.2, -0.1, 0.1);
   const Eigen::MatrixX3d A = cut_box_planes(origin);
   const SmoothHullRadius inner(A, 100.0, SmoothSide::Inner), outer(A, 100.0, SmoothSide::Outer);
-  const Eigen::MatrixX3d D = fibonacci(4000);
+  const Eigen::MatrixX3d D = fibonacci_directions(4000);
   int on_face = 0;
   for (Eigen::Index i = 0; i < D.rows(); ++i) {
     const Eigen::Vector3d u = D.row(i).transpose();
@@ -323,7 +311,7 @@ TEST_CASE("radial hull variant: fold-free, landmarks exact, the master boundary 
   Eigen::MatrixX3d As = cut_box_planes(Eigen::Vector3d(-0.3, 0.2, 0.0));
   As.col(2) *= 0.5;  // a different shape: stretched twice along z in its frame
   RadialFrame master{om, Eigen::Vector3d::Ones()}, slave{Eigen::Vector3d(5, 6, 7), {2, 1, 1}};
-  const Eigen::MatrixX3d U = fibonacci(100);
+  const Eigen::MatrixX3d U = fibonacci_directions(100);
   Eigen::MatrixX3d S(100, 3), T(100, 3);
   for (int i = 0; i < 100; ++i) {
     const Eigen::Vector3d u = U.row(i).transpose();
@@ -337,7 +325,7 @@ TEST_CASE("radial hull variant: fold-free, landmarks exact, the master boundary 
   CHECK(g.landmark_residuals().rowwise().norm().maxCoeff() <= 1e-9);
   const RadialMap& r = *g.radial();
   double worst = 0.0, min_det = 1e300;
-  const Eigen::MatrixX3d D = fibonacci(3000);
+  const Eigen::MatrixX3d D = fibonacci_directions(3000);
   for (Eigen::Index i = 0; i < D.rows(); ++i) {
     const Eigen::Vector3d u = D.row(i).transpose();
     // A master boundary point goes onto the slave boundary, up to the edges' rounding.
@@ -373,7 +361,7 @@ TEST_CASE("hull radius: the cell tables skip nothing that counts (many facets, e
     const Eigen::Vector3d n = v.cwiseQuotient(axes);
     A.row(f) = (n / n.dot(axes.cwiseProduct(v))).transpose();
   }
-  const Eigen::MatrixX3d D = fibonacci(20000);
+  const Eigen::MatrixX3d D = fibonacci_directions(20000);
   // Every instruction set this CPU runs (mapping/hull_simd.h), against the same reference.
   for (const std::string& target : simd::available_targets()) {
     simd::select_target(target);
@@ -459,7 +447,7 @@ HullCase hull_case(const Eigen::MatrixX3d& Am, const Eigen::MatrixX3d& As, Radia
     c.hulls.margin = RadialHulls::kCoreMargin;
     c.hulls.correction_support = RadialHulls::kCoreSupport;
   }
-  const Eigen::MatrixX3d U = fibonacci(100);
+  const Eigen::MatrixX3d U = fibonacci_directions(100);
   c.source.resize(100, 3);
   c.target.resize(100, 3);
   for (int i = 0; i < 100; ++i) {
@@ -491,7 +479,7 @@ TEST_CASE(
     const RadialMap& r = *g.radial();
     CHECK(g.landmark_residuals().rowwise().norm().maxCoeff() <= 1e-9);
     // det > 0 from the origin to beyond the boundary, along 3000 directions.
-    const Eigen::MatrixX3d D = fibonacci(3000);
+    const Eigen::MatrixX3d D = fibonacci_directions(3000);
     double min_det = 1e300;
     for (Eigen::Index i = 0; i < D.rows(); ++i) {
       const Eigen::Vector3d u = D.row(i).transpose();

@@ -13,6 +13,7 @@
 
 #include "common/error.h"
 #include "demo/simulate.h"
+#include "landmarks/ray_sets.h"
 #include "mapping/mapping_file.h"
 #include "mesh/exact/measures.h"
 #include "pipeline/export.h"
@@ -348,10 +349,9 @@ TEST_CASE("pipeline: the shell's master planes are a coarser polytope holding th
   CHECK(side.maxCoeff() <= 1.0 + 1e-12);
   CHECK((side.colwise().maxCoeff().array() - 1.0).abs().maxCoeff() <= 1e-12);
   // The coarse polytope exceeds the hull by little along the rays: at most 2 % of the radius.
-  for (Eigen::Index i = 0; i < 2000; ++i) {
-    const double z = 1.0 - (2.0 * double(i) + 1.0) / 2000.0, phi = 2.399963229728653 * double(i);
-    const Eigen::Vector3d u(std::sqrt(1 - z * z) * std::cos(phi),
-                            std::sqrt(1 - z * z) * std::sin(phi), z);
+  const Eigen::MatrixX3d U = fibonacci_directions(2000);
+  for (Eigen::Index i = 0; i < U.rows(); ++i) {
+    const Eigen::Vector3d u = U.row(i).transpose();
     const double rho_fine = 1.0 / (fine * u).maxCoeff(), rho_coarse = 1.0 / (coarse * u).maxCoeff();
     CHECK(rho_coarse >= rho_fine * (1.0 - 1e-12));
     CHECK(rho_coarse <= rho_fine * 1.02);

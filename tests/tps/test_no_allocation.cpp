@@ -12,6 +12,7 @@
 #include <cstddef>
 #include <random>
 
+#include "landmarks/ray_sets.h"
 #include "mapping/flow.h"
 #include "mapping/inverse.h"
 #include "mapping/mapping.h"
@@ -147,10 +148,9 @@ TEST_CASE("mapping: every model's one-point value, Jacobian and inverse make no 
   // same directions (the radial model's input).
   const int n = 61;  // not a multiple of the evaluation block
   Eigen::MatrixX3d S(n, 3), T(n, 3);
-  const double golden = 3.141592653589793 * (3.0 - std::sqrt(5.0));
+  const Eigen::MatrixX3d U = fibonacci_directions(n);
   for (int i = 0; i < n; ++i) {
-    const double z = 1.0 - (2.0 * i + 1.0) / n, r = std::sqrt(1.0 - z * z);
-    const Eigen::Vector3d u(r * std::cos(golden * i), r * std::sin(golden * i), z);
+    const Eigen::Vector3d u = U.row(i).transpose();
     S.row(i) = (0.3 * (1.0 + 0.2 * u.x() * u.x()) * u).transpose();
     T.row(i) = (Eigen::Vector3d(1, 2, 3) + 0.5 * (1.0 + 0.4 * u.z() * u.z()) * u).transpose();
   }

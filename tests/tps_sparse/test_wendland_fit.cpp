@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "landmarks/ray_sets.h"
 #include "support/support.h"
 #include "tps/sparse/neighbour_grid.h"
 #include "tps/sparse/sparse_evaluator.h"
@@ -44,18 +45,10 @@ Eigen::MatrixX3d lattice(int k, double h) {
   return P;
 }
 
-// n points on a sphere (Fibonacci spiral), radius 0.08 m around (0.4, 0, 0.2): boundary
-// landmarks as the paper's rays produce them.
+// n points on a sphere (the Fibonacci directions), radius 0.08 m around (0.4, 0, 0.2):
+// boundary landmarks as the paper's rays produce them.
 Eigen::MatrixX3d sphere_points(int n) {
-  Eigen::MatrixX3d P(n, 3);
-  const double golden = M_PI * (3.0 - std::sqrt(5.0));
-  for (int i = 0; i < n; ++i) {
-    const double z = 1.0 - 2.0 * (i + 0.5) / n;
-    const double r = std::sqrt(1.0 - z * z);
-    P.row(i) << 0.4 + 0.08 * r * std::cos(golden * i), 0.08 * r * std::sin(golden * i),
-        0.2 + 0.08 * z;
-  }
-  return P;
+  return (0.08 * workspan::fibonacci_directions(n)).rowwise() + Eigen::RowVector3d(0.4, 0.0, 0.2);
 }
 
 // A smooth nonlinear target map.
