@@ -58,8 +58,23 @@ std::string build_type() {
   return WORKSPAN_BUILD_TYPE;
 }
 
+std::string command_line(const std::string& program, int argc, const char* const* argv) {
+  std::string line = program;
+  for (int i = 1; i < argc; ++i) line += std::string(" ") + argv[i];
+  return line;
+}
+
 void write_header(std::ostream& out, const Header& header) {
   for (const auto& [key, value] : header) out << "- " << key << ": " << value << "\n";
+}
+
+Header run_header(const std::string& command, const std::string& load_before) {
+  return {{"command", command},
+          {"date", utc_now()},
+          {"machine", machine()},
+          {"load average (1, 5, 15 min) at start", load_before + "; at end " + load_average()},
+          {"compiler", compiler()},
+          {"build type", build_type()}};
 }
 
 }  // namespace workspan::bench

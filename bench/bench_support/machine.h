@@ -33,8 +33,16 @@ std::string utc_now();
 std::string compiler();
 std::string build_type();
 
-/// A header of "- key: value" lines (spline.md, replay.md).
+/// The run's command, "PROGRAM ARG ...": `program`, then argv[1..] as given, one space apart.
+std::string command_line(const std::string& program, int argc, const char* const* argv);
+
+/// A header of "- key: value" lines, the first lines of every benchmark's Markdown table
+/// (spline.md, replay.md, cli.md, boundary.md, filters.md).
 using Header = std::vector<std::pair<std::string, std::string>>;
 void write_header(std::ostream& out, const Header& header);
+
+/// The lines a benchmark's header starts with: command, date, machine, the load average when
+/// the run started (`load_before`, from load_average()) and now, compiler, build type.
+Header run_header(const std::string& command, const std::string& load_before);
 
 }  // namespace workspan::bench

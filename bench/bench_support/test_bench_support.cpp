@@ -1,14 +1,16 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // ctest bench_support: the peer runner (argument vectors reach the peer as they are, output
 // through the pipe, a missing or failing peer and a timeout each said in one line), the
-// timing helpers and the command line.
+// timing helpers, the command line and the header lines of the tables.
 #define CATCH_CONFIG_MAIN
 #include <catch2/catch.hpp>
 #include <chrono>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "bench_support/args.h"
+#include "bench_support/machine.h"
 #include "bench_support/peer.h"
 #include "bench_support/timing.h"
 
@@ -88,4 +90,19 @@ TEST_CASE("Args: flags, options, usage") {
   CHECK(out == "/tmp/o");
   CHECK(hidden == "7");
   CHECK_FALSE(args.parse(2, argv.data()));  // --out without its value
+}
+
+TEST_CASE("command_line, run_header and write_header") {
+  const char* argv[] = {"/build/bin/workspan_bench_cli", "--quick", "--out", "/tmp/q"};
+  CHECK(command_line("workspan_bench_cli", 4, argv) == "workspan_bench_cli --quick --out /tmp/q");
+  CHECK(command_line("workspan_bench_cli", 1, argv) == "workspan_bench_cli");
+  std::ostringstream out;
+  write_header(out, {{"command", "x --quick"}, {"build type", "Release"}});
+  CHECK(out.str() == "- command: x --quick\n- build type: Release\n");
+  const Header h = run_header("x --quick", "0.10 0.20 0.30");
+  REQUIRE(h.size() == 6);
+  CHECK(h[0] == std::make_pair(std::string("command"), std::string("x --quick")));
+  CHECK(h[2].second == machine());
+  CHECK(h[3].second.rfind("0.10 0.20 0.30; at end ", 0) == 0);
+  CHECK(h[5].first == "build type");
 }

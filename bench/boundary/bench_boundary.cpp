@@ -5,7 +5,8 @@
 // shape, alpha wrap with its defaults) on a convex (sphere) and a C-shaped cloud of uniform
 // samples, 10^4 .. 10^6 of them, and Open3D's convex hull and alpha shape on the same clouds
 // in the same run (bench/peers/open3d_boundary.py through /usr/bin/python3). Writes
-// boundary.csv and boundary.md (machine, compiler, build type) into DIR.
+// boundary.csv and boundary.md (its header: command, date, machine, load, compiler, build
+// type) into DIR.
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -53,6 +54,7 @@ int main(int argc, char** argv) {
            .parse(argc, argv))
     return 2;
   std::filesystem::create_directories(out_dir);
+  const std::string load_before = bench::load_average();
   const std::vector<int> sizes =
       quick ? std::vector<int>{2000} : std::vector<int>{10000, 45000, 100000, 1000000};
   // Sizes above these caps take minutes (and gigabytes): the table says "not run".
@@ -198,10 +200,11 @@ int main(int argc, char** argv) {
         << r.note << "\"\n";
   }
   std::ofstream md(out_dir / "boundary.md");
-  md << "# Boundary benchmark\n\n"
-     << "Machine: " << bench::machine() << ". Compiler: " << bench::compiler() << ", build type "
-     << bench::build_type() << ". Run: " << bench::utc_now() << (quick ? " (--quick)" : "") << ".\n"
-     << "Uniform samples of a sphere (radius 0.1 m) and of the C-shape (tests/support/shapes.h); "
+  md << "# Boundary benchmark\n\n";
+  bench::write_header(
+      md,
+      bench::run_header(bench::command_line("workspan_bench_boundary", argc, argv), load_before));
+  md << "\nUniform samples of a sphere (radius 0.1 m) and of the C-shape (tests/support/shapes.h); "
         "slices and convex: median of "
      << (quick ? "1 run" : "5 runs (1 at 10^6)")
      << "; alpha shape and alpha wrap: one run; Open3D: median of 3 (1 at 10^6). "

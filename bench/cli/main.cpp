@@ -84,6 +84,7 @@ int main(int argc, char** argv) {
   const Eigen::Index n_map = quick ? 100 : 1000;
   const Eigen::Index m = quick ? 10000 : 1000000;
   if (repeats == 0) repeats = quick ? 1 : 5;
+  const std::string load_before = workspan::bench::load_average();
   fs::create_directories(out);
   const fs::path work = out / "cli-inputs";
   fs::create_directories(work);
@@ -188,8 +189,12 @@ int main(int argc, char** argv) {
       << "," << map_whole / map_total << ",0.05 s whole process\n";
   std::ofstream md(out / "cli.md");
   using bench::fixed;
-  md << "Command line: " << workspan_executable << ". Machine: " << bench::machine()
-     << ". Median of " << repeats
+  md << "# Command line benchmark\n\n";
+  bench::Header header =
+      bench::run_header(bench::command_line("workspan_bench_cli", argc, argv), load_before);
+  header.emplace_back("command line timed", workspan_executable);
+  bench::write_header(md, header);
+  md << "\nMedian of " << repeats
      << " runs; times in ms; `workspan --version` (start-up alone): " << fixed(1e3 * start, 1)
      << " ms.\n\n"
      << "| command | landmarks | points | in process | parts | whole process | ratio | target "

@@ -6,7 +6,8 @@
 // 1 kHz) and 10^6 samples: this project's fast implementation (threaded k-d tree, voxel
 // hash), PCL's filters (the reference), and Open3D's (bench/peers/open3d_filters.py through
 // /usr/bin/python3) on the same cloud in the same run. Writes filters.csv and filters.md
-// (machine, compiler, build type) into DIR. --quick: one 5,000-sample cloud, one repeat.
+// (its header: command, date, machine, load, compiler, build type) into DIR. --quick: one
+// 5,000-sample cloud, one repeat.
 // --defaults: instead, the sweep that chose the filters' defaults (filter_defaults.csv/.md).
 #include <unistd.h>
 
@@ -146,6 +147,7 @@ int main(int argc, char** argv) {
   try {
     fs::create_directories(out_dir);
     if (defaults) return sweep_defaults(out_dir, quick);
+    const std::string load_before = bench::load_average();
     const std::string peer_script =
         std::string(WORKSPAN_SOURCE_DIR) + "/bench/peers/open3d_filters.py";
     const bool have_peer = peers && fs::exists(bench::kPython) && fs::exists(peer_script);
@@ -264,9 +266,11 @@ int main(int argc, char** argv) {
     std::ofstream csv(csv_path), md(md_path);
     csv << "cloud,samples,filter,parameters,workspan_s,pcl_s,open3d_s,open3d_over_workspan,"
            "pcl_over_workspan,kept_workspan,kept_pcl,kept_open3d,target,note\n";
-    md << "# Filters: workspan (fast) beside PCL and Open3D\n\n"
-       << "Machine: " << bench::machine() << ". Compiler: " << bench::compiler() << ", build type "
-       << bench::build_type() << ". Clouds: `workspan simulate --scenario container --seed 1 "
+    md << "# Filters: workspan (fast) beside PCL and Open3D\n\n";
+    bench::write_header(
+        md,
+        bench::run_header(bench::command_line("workspan_bench_filters", argc, argv), load_before));
+    md << "\nClouds: `workspan simulate --scenario container --seed 1 "
        << "--outliers 0.01` at 1 kHz; median of the repeats; times in seconds; each filter run "
        << "alone on the whole cloud with workspan's defaults"
        << (have_peer ? "" : " (Open3D not available in this run)") << ". Target: workspan no "
