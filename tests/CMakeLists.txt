@@ -23,8 +23,6 @@ add_library(workspan_test_support OBJECT main.cpp support/support.cpp support/vo
 target_link_libraries(workspan_test_support PUBLIC Catch2::Catch2 ${WORKSPAN_LIBRARIES} workspan_test_shapes
                       workspan_warnings)
 target_include_directories(workspan_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-# assimp's exporters write the glTF, GLB and STL files tests/io/test_mesh_check.cpp reads back.
-target_link_libraries(workspan_test_support PUBLIC assimp::assimp)
 # VTK's vtkThinPlateSplineTransform is the reference the spline is checked against
 # (tests/tps/test_vtk_agreement.cpp). Tests only: VTK must never enter lib/.
 find_package(VTK COMPONENTS CommonCore CommonTransforms QUIET)
@@ -38,13 +36,18 @@ target_compile_definitions(workspan_test_support PUBLIC
   WORKSPAN_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
 add_executable(workspan_tests ${all_test_sources})
-target_link_libraries(workspan_tests PRIVATE workspan_test_support)
+# assimp's exporters write the glTF, GLB and STL files tests/io/test_mesh_check.cpp reads back:
+# only the binaries that compile that file link it (this one and workspan_tests_io).
+target_link_libraries(workspan_tests PRIVATE workspan_test_support assimp::assimp)
 add_dependencies(workspan_tests workspan)
 catch_discover_tests(workspan_tests DISCOVERY_MODE PRE_TEST WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
 foreach(dir IN LISTS stage_dirs)
   add_executable(workspan_tests_${dir} EXCLUDE_FROM_ALL ${sources_${dir}})
   target_link_libraries(workspan_tests_${dir} PRIVATE workspan_test_support)
+  if(dir STREQUAL "io")
+    target_link_libraries(workspan_tests_${dir} PRIVATE assimp::assimp)
+  endif()
 endforeach()
 
 # make tsan (WORKSPAN_SANITIZE=thread): the tests of the stages with threaded code -- the batch
