@@ -19,9 +19,9 @@ using Catch::Matchers::Contains;
 using workspan::TriangleMesh;
 using workspan::test::append_le;
 using workspan::test::base64;
-using workspan::test::error_of;
 using workspan::test::ScratchDir;
 using workspan::test::write_text;
+using workspan::test::written_mesh_error;
 
 namespace {
 
@@ -288,8 +288,7 @@ TEST_CASE("gltf: faults of nodes, scenes, sparse data and versions are named by 
           "[io][gltf]") {
   ScratchDir dir;
   const auto error = [&](const std::string& name, const std::string& text) {
-    write_text(dir / name, text);
-    return error_of([&] { workspan::read_mesh(dir / name); });
+    return written_mesh_error(dir / name, text);
   };
   /// "line:column" of the first `needle` in `text`, moved `skip` bytes on.
   const auto position = [](const std::string& text, const std::string& needle,
@@ -355,8 +354,7 @@ TEST_CASE("gltf: JSON syntax errors found by nlohmann-json name the offending by
   ScratchDir dir;
   const std::string good = tetrahedron().gltf();
   const auto error = [&](const std::string& name, const std::string& text) {
-    write_text(dir / name, text);
-    return error_of([&] { workspan::read_mesh(dir / name); });
+    return written_mesh_error(dir / name, text);
   };
   std::string control = good;
   control.insert(control.find("2.0"), "\t");

@@ -19,14 +19,12 @@
 using Catch::Matchers::Contains;
 using workspan::InputError;
 using workspan::test::error_of;
+using workspan::test::point_error;
 using workspan::test::ScratchDir;
 using workspan::test::write_text;
+using workspan::test::written_mesh_error;
 
 namespace {
-
-std::string point_error(const std::filesystem::path& p) {
-  return error_of([&] { workspan::read_point_file(p); });
-}
 
 const std::string kPlyHead = "ply\nformat ascii 1.0\nelement vertex 2\n";
 
@@ -187,8 +185,7 @@ TEST_CASE("hardening: OBJ texture and normal indices out of range are refused", 
   ScratchDir dir;
   const std::string head = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvt 0 0\nvn 0 0 1\n";
   const auto obj = [&](const std::string& name, const std::string& faces) {
-    write_text(dir / name, head + faces);
-    return error_of([&] { workspan::read_mesh(dir / name); });
+    return written_mesh_error(dir / name, head + faces);
   };
   CHECK_THAT(obj("n.obj", "f 1//1 2//1 3//7\nf 1 2 4\nf 1 3 4\nf 2 3 4\n"),
              Contains("n.obj:7:") && Contains("normal index '7'"));

@@ -20,24 +20,15 @@
 #include "support/support.h"
 
 using Catch::Matchers::Contains;
-using workspan::InputError;
 using workspan::TriangleMesh;
 using workspan::test::append_le;
 using workspan::test::base64;
 using workspan::test::glb;
 using workspan::test::ScratchDir;
 using workspan::test::write_text;
+using workspan::test::written_mesh_error;
 
 namespace {
-
-std::string read_error(const std::filesystem::path& path) {
-  try {
-    workspan::read_mesh(path);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
-}
 
 /// "line:column" (1-based) of the first `needle` in `text`, moved `skip` bytes on: the
 /// position an error about that token must name.
@@ -143,8 +134,7 @@ TEST_CASE("mesh_check: malformed ASCII and binary STL files name the line and co
       " endloop\nendfacet\n"
       "endsolid t\n";
   const auto error = [&](const std::string& name, const std::string& text) {
-    write_text(dir / name, text);
-    return read_error(dir / name);
+    return written_mesh_error(dir / name, text);
   };
   CHECK_THAT(error("number.stl", replaced(good, "vertex 0 1 0", "vertex 0 y 0")),
              Contains("number.stl:5:12") && Contains("'y'") && Contains("vertex 2 of facet 1"));
@@ -232,8 +222,7 @@ TEST_CASE("mesh_check: malformed glTF files name the line and column of the faul
   add("deep.gltf", std::string(300, '['), "[", 257, "nested more than 256 levels");
   for (const Case& c : cases) {
     INFO(c.name);
-    write_text(dir / c.name, c.text);
-    CHECK_THAT(read_error(dir / c.name),
+    CHECK_THAT(written_mesh_error(dir / c.name, c.text),
                Contains(c.name + ":" + c.position + ": ") && Contains(c.words));
   }
 }
@@ -244,8 +233,7 @@ TEST_CASE("mesh_check: malformed GLB files name the byte, or the line and column
   const std::string json = tetrahedron_gltf("{\"byteLength\": 72}");
   const std::string good = glb(json, tetrahedron_bytes());
   const auto error = [&](const std::string& name, const std::string& bytes) {
-    write_text(dir / name, bytes);
-    return read_error(dir / name);
+    return written_mesh_error(dir / name, bytes);
   };
   CHECK_THAT(error("cut.glb", good.substr(0, 40)),
              Contains("cut.glb: byte 8") && Contains("truncated"));

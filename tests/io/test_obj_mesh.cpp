@@ -13,9 +13,9 @@
 
 using Catch::Matchers::Contains;
 using workspan::MeshSoup;
-using workspan::test::error_of;
 using workspan::test::ScratchDir;
 using workspan::test::write_text;
+using workspan::test::written_mesh_error;
 
 namespace {
 
@@ -63,8 +63,7 @@ TEST_CASE("obj mesh: a malformed vertex or face is refused at its line and colum
           "[io][mesh][obj]") {
   ScratchDir dir;
   const auto error = [&](const std::string& name, const std::string& text) {
-    write_text(dir / name, text);
-    return error_of([&] { workspan::read_mesh(dir / name); });
+    return written_mesh_error(dir / name, text);
   };
   CHECK_THAT(
       error("five.obj", "v 0 0 0 1 1\n" + kVertices + kFaces),

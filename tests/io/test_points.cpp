@@ -17,6 +17,7 @@ using workspan::InputError;
 using workspan::PointSet;
 using workspan::read_point_file;
 using workspan::write_point_file;
+using workspan::test::point_error;
 using workspan::test::ScratchDir;
 using workspan::test::write_text;
 
@@ -36,16 +37,6 @@ PointSet random_point_set(int n, unsigned seed) {
     s.extra(i, 1) = i % 7 == 0 ? 1.0 : 0.0;
   }
   return s;
-}
-
-/// The message of the InputError that reading `path` throws ("" when it does not throw).
-std::string read_error(const std::filesystem::path& path) {
-  try {
-    read_point_file(path);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
 }
 
 std::string binary_ply(const std::string& format, int vertices, int bytes_to_drop = 0,
@@ -238,12 +229,12 @@ TEST_CASE("points: every reader rejects malformed input with the file and place 
   for (const Case& c : cases) {
     INFO(c.name);
     write_text(dir / c.name, c.text);
-    const std::string message = read_error(dir / c.name);
+    const std::string message = point_error(dir / c.name);
     REQUIRE_FALSE(message.empty());
     for (const std::string& part : c.expected) CHECK_THAT(message, Contains(part));
     CHECK(message.find('\n') == std::string::npos);  // one line
   }
-  CHECK_THAT(read_error(dir / "missing.csv"), Contains("missing.csv") && Contains("cannot open"));
+  CHECK_THAT(point_error(dir / "missing.csv"), Contains("missing.csv") && Contains("cannot open"));
 }
 
 TEST_CASE("points: writing an empty set or an unknown extension is refused", "[io][points]") {

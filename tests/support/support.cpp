@@ -11,6 +11,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "io/mesh_io.h"
+#include "io/points.h"
+
 namespace workspan::test {
 
 namespace fs = std::filesystem;
@@ -118,6 +121,15 @@ Eigen::MatrixX3d random_rows(int n, unsigned seed, double scale, const Eigen::Ve
   for (int i = 0; i < n; ++i)
     for (int d = 0; d < 3; ++d) P(i, d) = offset(d) + scale * u(rng);
   return P;
+}
+
+std::string point_error(const fs::path& path) {
+  return error_of([&] { read_point_file(path); });
+}
+
+std::string written_mesh_error(const fs::path& path, const std::string& bytes) {
+  write_text(path, bytes);
+  return error_of([&] { read_mesh(path); });
 }
 
 bool same_bits(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {

@@ -87,4 +87,12 @@ std::string error_of(F&& f) {
   return "";
 }
 
+/// error_of(workspan::read_point_file(path)): the message of the InputError that reading the
+/// point file throws, "" when it reads.
+std::string point_error(const std::filesystem::path& path);
+
+/// Write `bytes` to `path`, then error_of(workspan::read_mesh(path)): what the mesh reader
+/// says of that file, "" when it reads.
+std::string written_mesh_error(const std::filesystem::path& path, const std::string& bytes);
+
 }  // namespace workspan::test
