@@ -19,12 +19,10 @@ foreach(dir IN LISTS test_dirs)
   endif()
 endforeach()
 
-add_library(workspan_test_support OBJECT main.cpp support/support.cpp)
+add_library(workspan_test_support OBJECT main.cpp support/support.cpp support/voxel_shapes.cpp)
 target_link_libraries(workspan_test_support PUBLIC Catch2::Catch2 ${WORKSPAN_LIBRARIES} workspan_test_shapes
                       workspan_warnings)
 target_include_directories(workspan_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-# assimp's exporters write the glTF, GLB and STL files tests/io/test_mesh_check.cpp reads back.
-target_link_libraries(workspan_test_support PUBLIC assimp::assimp)
 # VTK's vtkThinPlateSplineTransform is the reference the spline is checked against
 # (tests/tps/test_vtk_agreement.cpp). Tests only: VTK must never enter lib/.
 find_package(VTK COMPONENTS CommonCore CommonTransforms QUIET)
@@ -38,25 +36,33 @@ target_compile_definitions(workspan_test_support PUBLIC
   WORKSPAN_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
 add_executable(workspan_tests ${all_test_sources})
-target_link_libraries(workspan_tests PRIVATE workspan_test_support)
+# assimp's exporters write the glTF, GLB and STL files tests/io/test_mesh_check.cpp reads back:
+# only the binaries that compile that file link it (this one and workspan_tests_io).
+target_link_libraries(workspan_tests PRIVATE workspan_test_support assimp::assimp)
 add_dependencies(workspan_tests workspan)
 catch_discover_tests(workspan_tests DISCOVERY_MODE PRE_TEST WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
 foreach(dir IN LISTS stage_dirs)
   add_executable(workspan_tests_${dir} EXCLUDE_FROM_ALL ${sources_${dir}})
   target_link_libraries(workspan_tests_${dir} PRIVATE workspan_test_support)
+  if(dir STREQUAL "io")
+    target_link_libraries(workspan_tests_${dir} PRIVATE assimp::assimp)
+  endif()
 endforeach()
 
 # make tsan (WORKSPAN_SANITIZE=thread): the tests of the stages with threaded code -- the batch
 # evaluators of tps/ and mapping/ (common/parallel.h), the sparse Wendland evaluator, the k-d
 # tree queries of preprocess/ -- in one binary linked only with the modules they use, so the
-# ThreadSanitizer build compiles no CGAL geometry. Not built by default.
+# ThreadSanitizer build compiles no CGAL geometry. Not built by default. The landmark
+# directions these tests take (landmarks/ray_sets.cpp: Eigen only) are in workspan_geometry,
+# with the CGAL code: that one source is compiled in instead of linking the module.
 if(WORKSPAN_SANITIZE MATCHES "thread" AND TARGET workspan_sparse AND TARGET workspan_io
    AND TARGET workspan_preprocess)
   file(GLOB tsan_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tps/*.cpp
        ${CMAKE_CURRENT_SOURCE_DIR}/tps_sparse/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/mapping/*.cpp)
   add_executable(workspan_tests_threads EXCLUDE_FROM_ALL main.cpp support/support.cpp
-                 ${tsan_sources} ${CMAKE_CURRENT_SOURCE_DIR}/preprocess/test_filters.cpp)
+                 ${tsan_sources} ${CMAKE_CURRENT_SOURCE_DIR}/preprocess/test_filters.cpp
+                 ${PROJECT_SOURCE_DIR}/lib/landmarks/ray_sets.cpp)
   target_include_directories(workspan_tests_threads PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(workspan_tests_threads PRIVATE Catch2::Catch2 workspan_core workspan_sparse
                         workspan_io workspan_preprocess workspan_warnings)

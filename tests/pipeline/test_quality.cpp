@@ -9,12 +9,12 @@
 #include <regex>
 
 #include "common/error.h"
-#include "landmarks/shapes_for_tests.h"
 #include "mapping/mapping.h"
 #include "mesh/exact/measures.h"
 #include "mesh/primitives.h"
 #include "pipeline/quality.h"
 #include "support/support.h"
+#include "support/voxel_shapes.h"
 
 using namespace workspan;
 using Catch::Matchers::Contains;
@@ -24,7 +24,7 @@ namespace {
 const Eigen::Vector3d kHalf(0.15, 0.10, 0.075);  // half extents of the test box (metres)
 
 TriangleMesh test_box(double s = 1.0) {
-  return test::box(-s * kHalf, s * kHalf);
+  return box_mesh(-s * kHalf, s * kHalf);
 }
 
 /// An affine map x -> c + B (x - c) as a spline with no kernel centres (normalisation centre c,
@@ -181,7 +181,7 @@ TEST_CASE("quality: a spline with a landmark pushed through a corner folds where
   // The 8 corners of a 0.2 m cube stay put; its centre is sent past the corner (1, 1, 1).
   const double a = 0.1;
   const Mapping g = corner_spline(a, Eigen::Vector3d::Constant(1.5 * a));
-  const TriangleMesh cube = test::box(Eigen::Vector3d::Constant(-a), Eigen::Vector3d::Constant(a));
+  const TriangleMesh cube = box_mesh(Eigen::Vector3d::Constant(-a), Eigen::Vector3d::Constant(a));
   const MapQuality q = measure_map(g, cube, cube, sphere_trajectory(a));
 
   CHECK(q.max_residual < 1e-12);
@@ -251,18 +251,7 @@ TEST_CASE("quality: the grid has at least 40^3 cells and counts only points insi
     // With 41 cells per axis the middle column runs along the z axis, through the two apexes,
     // and the middle rows lie in the planes of edges: the tie rule decides those crossings.
     const double r = 0.1;
-    TriangleMesh oct;
-    oct.V.resize(6, 3);
-    oct.V << r, 0, 0, -r, 0, 0, 0, r, 0, 0, -r, 0, 0, 0, r, 0, 0, -r;
-    oct.F.resize(8, 3);
-    for (int f = 0; f < 8; ++f) {
-      const int x = f & 1 ? 1 : 0, y = f & 2 ? 3 : 2, z = f & 4 ? 5 : 4;
-      const int negatives = (f & 1) + (f >> 1 & 1) + (f >> 2 & 1);
-      if (negatives % 2 == 0)
-        oct.F.row(f) << x, y, z;
-      else
-        oct.F.row(f) << x, z, y;
-    }
+    const TriangleMesh oct = octahedron_sphere_mesh(r, 0);  // |x| + |y| + |z| <= r
     REQUIRE(check_mesh(oct).ok());
     const int n = 41;
     const Eigen::MatrixX3d G = grid_inside(oct, n);
@@ -365,7 +354,7 @@ TEST_CASE("quality: the smoothness leaves out jumps (kept spikes), counts them, 
   // The spline of the folding test above: its Jacobian changes along the trajectory.
   const double a = 0.1;
   const Mapping g = corner_spline(a, Eigen::Vector3d(0.3 * a, 0.2 * a, 0.1 * a));
-  const TriangleMesh cube = test::box(Eigen::Vector3d::Constant(-a), Eigen::Vector3d::Constant(a));
+  const TriangleMesh cube = box_mesh(Eigen::Vector3d::Constant(-a), Eigen::Vector3d::Constant(a));
   const Eigen::MatrixX3d clean = sphere_trajectory(a);
   const MapQuality q = measure_map(g, cube, cube, clean);
   CHECK(q.smoothness_skipped == 0);  // no step of a smooth recording is a jump
