@@ -61,6 +61,16 @@ void run_bench(const BenchOptions& o) {
         "no benchmark programs (workspan_bench_*) beside this workspan; build with "
         "-DWORKSPAN_BUILD_BENCH=ON (the default)");
   }
+  std::string names;
+  for (const fs::path& b : benchmarks)
+    names += (names.empty() ? "" : ", ") +
+             b.filename().string().substr(std::string("workspan_bench_").size());
+  for (const std::string& wanted : o.only) {
+    if (std::none_of(benchmarks.begin(), benchmarks.end(), [&](const fs::path& b) {
+          return b.filename().string() == "workspan_bench_" + wanted;
+        }))
+      throw InputError("--only '" + wanted + "': no such benchmark; the benchmarks are " + names);
+  }
   create_output_folder("--out", o.out);
   int ran = 0;
   for (const fs::path& b : benchmarks) {
@@ -74,6 +84,16 @@ void run_bench(const BenchOptions& o) {
       throw ComputeError("benchmark '" + name + "' failed with exit status " +
                          std::to_string(code) + "; run " + b.string() + " --out " + o.out +
                          " to see why");
+    }
+    // Each writes <name>.csv and <name>.md: a benchmark whose table did not reach the disk (a
+    // full one) has not run, whatever its exit status said.
+    for (const char* ext : {".csv", ".md"}) {
+      const fs::path table = fs::path(o.out) / (name + ext);
+      std::error_code ec;
+      if (!fs::is_regular_file(table, ec) || fs::file_size(table, ec) == 0 || ec) {
+        throw ComputeError("benchmark '" + name + "' left " + table.string() +
+                           " missing or empty; check the free space of " + o.out);
+      }
     }
     ++ran;
   }

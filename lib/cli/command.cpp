@@ -7,9 +7,11 @@
 #include <cmath>
 #include <filesystem>
 #include <utility>
+#include <vector>
 
 #include "common/csv.h"
 #include "common/error.h"
+#include "common/output.h"
 
 namespace workspan::cli {
 
@@ -67,7 +69,16 @@ void create_output_folder(const std::string& flag, const std::filesystem::path& 
   namespace fs = std::filesystem;
   check_output_folder(flag, dir);
   std::error_code ec;
+  // The levels that do not exist yet, outermost first: removed again if the command fails.
+  std::vector<fs::path> missing;
+  for (fs::path p = fs::absolute(dir, ec).lexically_normal(); !p.empty() && !fs::exists(p, ec);
+       p = p.parent_path()) {
+    missing.insert(missing.begin(), p);
+    if (p == p.parent_path()) break;
+  }
   fs::create_directories(dir, ec);
+  if (!ec)
+    for (const fs::path& level : missing) note_created_folder(level);
   if (ec) {
     throw InputError("cannot create " + flag + " folder '" + dir.string() + "': " + ec.message() +
                      "; name a folder you can write to");

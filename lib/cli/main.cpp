@@ -17,6 +17,7 @@
 #include "cli/command.h"
 #include "common/error.h"
 #include "common/input.h"
+#include "common/output.h"
 #include "common/threads.h"
 #include "common/version.h"
 #include "tps/simd.h"
@@ -157,6 +158,7 @@ int usage_error(const std::string& what) {
 }
 
 int input_error(const std::string& what) {
+  workspan::remove_created_folders();  // the empty folders a failed command made (--export)
   std::cerr << "workspan: error: " << printable(without_temporaries(what)) << "\n";
   return 1;
 }

@@ -32,10 +32,21 @@ constexpr std::size_t kPathBytes = 4096;
 char g_staged[kSlots][kPathBytes];
 std::atomic<int> g_slot_used[kSlots];
 
+// The folders the command created (note_created_folder), in the order created: removed when
+// empty, last first.
+constexpr int kFolderSlots = 64;
+char g_folders[kFolderSlots][kPathBytes];
+std::atomic<int> g_folder_count{0};
+
+void remove_empty_folders() {  // async-signal-safe: rmdir fails on a folder that is not empty
+  for (int i = std::min(g_folder_count.load(), kFolderSlots); i-- > 0;) ::rmdir(g_folders[i]);
+}
+
 extern "C" void remove_staged_and_die(int sig) {
   for (int i = 0; i < kSlots; ++i) {
     if (g_slot_used[i].load() == 1) ::unlink(g_staged[i]);
   }
+  remove_empty_folders();
   ::signal(sig, SIG_DFL);
   ::raise(sig);
 }
@@ -183,6 +194,21 @@ fs::path OutputTransaction::stage(const fs::path& requested) {
   const fs::path temporary = parent / ("." + stem + tail);
   entries_.push_back({temporary, final_path, requested, register_staged(temporary)});
   return entries_.back().temporary;
+}
+
+void note_created_folder(const fs::path& folder) {
+  install_handlers();
+  const std::string text = fs::absolute(folder).lexically_normal().string();
+  if (text.size() >= kPathBytes) return;
+  const int i = g_folder_count.load();
+  if (i >= kFolderSlots) return;
+  std::memcpy(g_folders[i], text.c_str(), text.size() + 1);
+  g_folder_count.store(i + 1);
+}
+
+void remove_created_folders() {
+  remove_empty_folders();
+  g_folder_count.store(0);
 }
 
 void OutputTransaction::commit() {

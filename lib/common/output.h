@@ -48,6 +48,14 @@ class OutputTransaction {
   bool committed_ = false;
 };
 
+/// A folder the command created for its outputs (the missing levels of `--export DIR`): when
+/// the command fails, or SIGINT, SIGTERM or SIGHUP stop it, it is removed again if it is
+/// empty (after the staged files), deepest first. Up to 64 folders.
+void note_created_folder(const std::filesystem::path& folder);
+
+/// Remove the noted folders that are empty, deepest first (a failed command's last step).
+void remove_created_folders();
+
 /// Write one file atomically: `writer` writes to a temporary path, which is renamed onto
 /// `path` when `writer` returns; when it throws, the temporary file is removed.
 void write_atomically(const std::filesystem::path& path,

@@ -38,7 +38,10 @@ ExportFolder::ExportFolder(const fs::path& dir) : dir_(dir) {
       throw InputError("cannot create export folder '" + it->string() + "': " + why +
                        "; name a folder you can write to");
     }
-    if (made) created_.push_back(*it);
+    if (made) {
+      created_.push_back(*it);
+      note_created_folder(*it);  // a signal removes it too, when empty (common/output.h)
+    }
   }
 }
 

@@ -3,9 +3,12 @@
 // class it found, reproduced small, exits 1 (or 2 for usage) with one line and leaves nothing.
 #include <catch2/catch.hpp>
 
+#include <fcntl.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <iterator>
@@ -214,4 +217,55 @@ TEST_CASE("cli hostile: a seed that is no whole number, and 'none' with a filter
       run_workspan("map --master s.csv --slave s.csv --filter 'none;ror' -o m.json", dir.path()), 1,
       "--filter: filter steps 'none;ror' name 'none' and a step");
   CHECK(!std::filesystem::exists(dir / "m.json"));
+}
+
+TEST_CASE("cli hostile: a signal in the middle of map --export leaves no folder it created",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  REQUIRE(run_workspan("simulate --scenario wrist --seed 1 -o m.csv", dir.path()).exit_code == 0);
+  REQUIRE(run_workspan("simulate --scenario pot --seed 2 -o s.csv", dir.path()).exit_code == 0);
+  for (const int sig : {SIGINT, SIGTERM}) {
+    INFO(sig);
+    const pid_t pid = ::fork();
+    REQUIRE(pid >= 0);
+    if (pid == 0) {
+      ::signal(SIGINT, SIG_DFL);
+      ::signal(SIGTERM, SIG_DFL);
+      if (::chdir(dir.path().c_str()) != 0) ::_exit(99);
+      const int null = ::open("/dev/null", O_WRONLY);
+      ::dup2(null, 1);
+      ::dup2(null, 2);
+      ::execl(WORKSPAN_EXE, WORKSPAN_EXE, "map", "--master", "m.csv", "--slave", "s.csv", "-o",
+              "o.json", "--export", "exp/deep", static_cast<char*>(nullptr));
+      ::_exit(98);
+    }
+    // Interrupt once the export folder exists (within 30 s), while the map is computed.
+    bool seen = false;
+    for (int i = 0; i < 30000 && !seen; ++i) {
+      seen = std::filesystem::exists(dir / "exp" / "deep");
+      if (!seen) ::usleep(1000);
+    }
+    ::kill(pid, sig);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    CHECK(seen);
+    if (WIFSIGNALED(status)) {  // interrupted: nothing of it stays
+      CHECK(WTERMSIG(status) == sig);
+      CHECK(!std::filesystem::exists(dir / "exp"));
+      CHECK(!std::filesystem::exists(dir / "o.json"));
+    } else {  // the map was done before the signal came: all of it stays
+      CHECK(std::filesystem::exists(dir / "o.json"));
+    }
+    std::error_code ignored;
+    std::filesystem::remove_all(dir / "exp", ignored);
+    std::filesystem::remove(dir / "o.json", ignored);
+  }
+}
+
+TEST_CASE("cli hostile: bench --only with no such benchmark runs nothing and makes no folder",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  one_line(run_workspan("bench --quick --only bogus --out b", dir.path()), 1,
+           "--only 'bogus': no such benchmark");
+  CHECK(dir.file_count() == 0);
 }
