@@ -31,10 +31,11 @@ struct FilterCommandOptions {
   CLI::Option* downsample_flag = nullptr;
 };
 
-int whole_number(const char* flag, const char* name, double v, double low) {
-  if (v != std::floor(v) || v < low || v > 1e9) {
+int whole_number(const char* flag, const char* name, double v, double low, double high = 1e9) {
+  if (v != std::floor(v) || v < low || v > high) {
     throw InputError(std::string(flag) + ": " + name + " = " + format_double(v) +
-                     " must be a whole number >= " + format_double(low));
+                     " must be a whole number from " + format_double(low) + " to " +
+                     format_double(high));
   }
   return static_cast<int>(v);
 }
@@ -58,7 +59,7 @@ FilterPipeline pipeline_from(const FilterCommandOptions& o) {
     s.backend = backend;
     if (sor.size() == 1) throw InputError("--sor takes K,STD (for example --sor 2,1) or nothing");
     if (sor.size() == 2) {
-      s.k = whole_number("--sor", "K", sor[0], 1);
+      s.k = whole_number("--sor", "K", sor[0], 1, kMaxFilterNeighbours);
       if (!std::isfinite(sor[1])) throw InputError("--sor: STD must be a finite number");
       s.std_ratio = sor[1];
     }
@@ -76,7 +77,7 @@ FilterPipeline pipeline_from(const FilterCommandOptions& o) {
                          " must be a distance > 0 in metres");
       }
       r.radius = ror[0];
-      r.min_neighbours = whole_number("--ror", "MIN", ror[1], 1);
+      r.min_neighbours = whole_number("--ror", "MIN", ror[1], 1, kMaxFilterNeighbours);
     }
     p.radius = r;
   }
@@ -161,13 +162,14 @@ void add_filter(CLI::App& app) {
   opts->sor_flag =
       cmd->add_option("--sor", opts->sor,
                       "statistical outlier removal K,STD: remove points whose mean distance to "
-                      "their K nearest neighbours exceeds the mean by STD standard deviations "
-                      "(alone: 2,1)")
+                      "their K nearest neighbours (1 to 1000) exceeds the mean by STD standard "
+                      "deviations (alone: 2,1)")
           ->delimiter(',')
           ->expected(0, 2);
   opts->ror_flag = cmd->add_option("--ror", opts->ror,
                                    "radius outlier removal RADIUS,MIN: remove points with fewer "
-                                   "than MIN others within RADIUS metres (alone: 0.0015,2)")
+                                   "than MIN others (1 to 1000) within RADIUS metres (alone: "
+                                   "0.0015,2)")
                        ->delimiter(',')
                        ->expected(0, 2);
   opts->voxel_flag = cmd->add_option("--voxel", opts->voxel,

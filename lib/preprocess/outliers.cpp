@@ -18,9 +18,9 @@ namespace {
 constexpr double kQueryWork = 50.0;
 
 void check_statistical(const Eigen::Ref<const Eigen::MatrixX3d>& P, const StatisticalOptions& o) {
-  if (o.k < 1) {
-    throw InputError("statistical outlier removal: k = " + std::to_string(o.k) +
-                     "; use k >= 1 neighbours (2 is the default)");
+  if (o.k < 1 || o.k > kMaxFilterNeighbours) {
+    throw InputError("statistical outlier removal: k = " + std::to_string(o.k) + "; use 1 to " +
+                     std::to_string(kMaxFilterNeighbours) + " neighbours (2 is the default)");
   }
   if (!std::isfinite(o.std_ratio)) {
     throw InputError("statistical outlier removal: std_ratio must be a finite number");
@@ -89,9 +89,10 @@ FilterResult radius_outlier_removal(const Eigen::Ref<const Eigen::MatrixX3d>& P,
     throw InputError("radius outlier removal: radius = " + format_g(o.radius, 6) +
                      "; use a radius > 0 in metres (0.0015 is the default)");
   }
-  if (o.min_neighbours < 1) {
-    throw InputError("radius outlier removal: min_neighbours = " +
-                     std::to_string(o.min_neighbours) + "; use at least 1");
+  if (o.min_neighbours < 1 || o.min_neighbours > kMaxFilterNeighbours) {
+    throw InputError(
+        "radius outlier removal: min_neighbours = " + std::to_string(o.min_neighbours) +
+        "; use 1 to " + std::to_string(kMaxFilterNeighbours));
   }
   if (!P.allFinite()) throw InputError("radius outlier removal: a position is NaN or infinite");
   FilterResult r;

@@ -22,8 +22,12 @@ namespace workspan {
 /// 19 % of the samples (those with the largest gaps, the fast movements); prefer the radius
 /// filter when a recording may be clean. PCL's own defaults (k = 1, std_ratio = 0) remove
 /// every point above the mean distance.
+/// The most neighbours a filter step asks for per point (sor's K, ror's MIN): the work grows
+/// with it for every point, and outliers are told apart by a handful.
+inline constexpr int kMaxFilterNeighbours = 1000;
+
 struct StatisticalOptions {
-  int k = 2;               ///< neighbours per point (>= 1, < #P)
+  int k = 2;               ///< neighbours per point (1 to kMaxFilterNeighbours, < #P)
   double std_ratio = 1.0;  ///< threshold in standard deviations above the mean (finite)
   FilterBackend backend = FilterBackend::Fast;
 };
@@ -36,7 +40,7 @@ struct StatisticalOptions {
 /// 0.1-1 mm a millisecond); scale it with the sampling interval for other rates.
 struct RadiusOptions {
   double radius = 0.0015;  ///< metres (> 0)
-  int min_neighbours = 2;  ///< other points required within radius (>= 1)
+  int min_neighbours = 2;  ///< other points required within radius (1 to kMaxFilterNeighbours)
   FilterBackend backend = FilterBackend::Fast;
 };
 

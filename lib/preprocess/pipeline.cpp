@@ -67,7 +67,10 @@ int whole(const std::string& step, const char* name, double v) {
 
 // One step's values, as check_filters (preprocess/pipeline.h) names them.
 void check_step(const StatisticalOptions& o) {
-  if (o.k < 1) throw InputError("filter step 'sor': K = " + std::to_string(o.k) + "; use K >= 1");
+  if (o.k < 1 || o.k > kMaxFilterNeighbours) {
+    throw InputError("filter step 'sor': K = " + std::to_string(o.k) + "; use K from 1 to " +
+                     std::to_string(kMaxFilterNeighbours));
+  }
   if (!std::isfinite(o.std_ratio)) {
     throw InputError("filter step 'sor': STD = " + format_double(o.std_ratio) +
                      "; use a finite number of standard deviations");
@@ -79,9 +82,9 @@ void check_step(const RadiusOptions& o) {
     throw InputError("filter step 'ror': RADIUS = " + format_double(o.radius) +
                      "; use a radius > 0 (metres)");
   }
-  if (o.min_neighbours < 1) {
+  if (o.min_neighbours < 1 || o.min_neighbours > kMaxFilterNeighbours) {
     throw InputError("filter step 'ror': MIN = " + std::to_string(o.min_neighbours) +
-                     "; use MIN >= 1");
+                     "; use MIN from 1 to " + std::to_string(kMaxFilterNeighbours));
   }
 }
 

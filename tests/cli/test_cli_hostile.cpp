@@ -269,3 +269,16 @@ TEST_CASE("cli hostile: bench --only with no such benchmark runs nothing and mak
            "--only 'bogus': no such benchmark");
   CHECK(dir.file_count() == 0);
 }
+
+TEST_CASE("cli hostile: filter neighbour counts past 1000 are refused, not run for minutes",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  REQUIRE(run_workspan("simulate --scenario mug --seed 1 --duration 2 -o s.csv", dir.path())
+              .exit_code == 0);
+  one_line(run_workspan("filter --in s.csv -o f.csv --sor 1999,1", dir.path()), 1, "--sor");
+  one_line(run_workspan("filter --in s.csv -o f.csv --ror 1,1999", dir.path()), 1, "--ror");
+  one_line(
+      run_workspan("map --master s.csv --slave s.csv --filter 'sor=1999,1' -o m.json", dir.path()),
+      1, "--filter");
+  CHECK(run_workspan("filter --in s.csv -o f.csv --sor 1000,1", dir.path()).exit_code == 0);
+}
