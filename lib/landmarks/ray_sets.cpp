@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "common/format.h"
 
 namespace workspan {
 
@@ -32,7 +33,9 @@ Eigen::MatrixX3d paper_ray_directions(const PaperRayOptions& o) {
                      std::to_string(kMaxRays) + " rays; use d <= " + std::to_string(kMaxRayGridD));
   }
   if (!std::isfinite(o.c_theta) || !std::isfinite(o.c_phi)) {
-    throw InputError("the constants of eq. 11 must be finite numbers");
+    throw InputError("the constants of eq. 11 must be finite numbers; got " +
+                     param("landmarks.c_theta") + " " + format_g(o.c_theta) + " and " +
+                     param("landmarks.c_phi") + " " + format_g(o.c_phi));
   }
   Eigen::MatrixX3d D(static_cast<Eigen::Index>(o.d) * o.d, 3);
   for (int k = 1; k <= o.d; ++k) {

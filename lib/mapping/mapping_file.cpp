@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "mapping/mapping_file.h"
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -184,7 +186,12 @@ void write_mapping(const std::filesystem::path& path, const Mapping& mapping,
   std::ofstream out(path, std::ios::binary);
   out << text;
   out.flush();
-  if (!out) throw InputError("cannot write mapping file '" + path.string() + "'");
+  if (!out) {
+    const int error = errno;
+    throw InputError("cannot write mapping file '" + path.string() + "' (" +
+                     std::strerror(error != 0 ? error : EIO) +
+                     "); check the free space of the disk and that its folder is writable");
+  }
 }
 
 namespace {
