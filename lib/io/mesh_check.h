@@ -46,7 +46,9 @@ MeshSoup read_stl_soup(const std::filesystem::path& path);
 /// so that every file reads as it did: x, y, z float (read as float, then widened) or double,
 /// a coordinate the vertices lack 0; an ascii value is a token `>>` reads whole as its
 /// property's type; colour channels all uchar. Indices of any integer type are read, int and
-/// uint first, each checked against the file's vertices. Defined in io/points.cpp,
+/// uint first, each checked against the file's vertices; a face lists 3 corners or more
+/// (CGAL's reader dropped one of 0 to 2 unsaid, as OFF and OBJ refuse it), and nothing but
+/// blanks follows the last element (ascii), no byte (binary). Defined in io/points.cpp,
 /// whose PLY parser the point reader shares. Throws InputError "<file>:<line>:<column>: ..."
 /// (ascii body), "<file>: byte <offset> (...)" (binary body) or "<file>:<line>: ..." (header).
 MeshSoup read_ply_soup(const std::filesystem::path& path);

@@ -328,6 +328,13 @@ PlyHeader parse_ply_header(const fs::path& path, std::string_view text) {
         fail(n, "unknown PLY format '" + std::string(tok[1]) +
                     "'; use ascii, binary_little_endian or binary_big_endian");
       }
+      // 1.0 is the only version of PLY there is; a file claiming another is not one this
+      // parser knows the rules of.
+      if (tok[2] != "1.0") {
+        fail(n, "PLY version '" + std::string(tok[2]) +
+                    "' is not supported; the format line reads 'format " + std::string(tok[1]) +
+                    " 1.0'");
+      }
       have_format = true;
     } else if (tok[0] == "element") {
       std::size_t count = 0;
@@ -528,9 +535,85 @@ bool read_ply_ascii_value(std::istream& in, ViewBuf& buf, std::string_view token
   return !in.fail() && in.peek() == std::char_traits<char>::eof() && fits;
 }
 
+/// The range of values of an integer type `t` (a float type: every finite double).
+void ply_integer_range(PlyType t, double& lo, double& hi) {
+  lo = 0;
+  hi = std::numeric_limits<double>::max();
+  switch (t) {
+    case PlyType::Int8:
+      lo = -128, hi = 127;
+      break;
+    case PlyType::UInt8:
+      hi = 255;
+      break;
+    case PlyType::Int16:
+      lo = -32768, hi = 32767;
+      break;
+    case PlyType::UInt16:
+      hi = 65535;
+      break;
+    case PlyType::Int32:
+      lo = -2147483648.0, hi = 2147483647.0;
+      break;
+    case PlyType::UInt32:
+      hi = 4294967295.0;
+      break;
+    case PlyType::Float32:
+    case PlyType::Float64:
+      lo = -hi;
+      break;
+  }
+}
+
+/// Reads `token` as a value of type `t` the way read_point_file reads an ascii body, into
+/// `value`: an integer type takes a whole number in digits (a sign allowed; no point, no
+/// exponent) within its range; float any finite number that rounds to a finite float (below
+/// 2^128 - 2^103 in magnitude), double any finite double. The value is the number as written (a
+/// float property keeps every digit, as before), not rounded to the type. Returns "" when the token
+/// is such a value, else what it is instead, for a message.
+std::string read_ply_points_value(std::string_view token, PlyType t, double& value) {
+  if (t == PlyType::Float32 || t == PlyType::Float64) {
+    if (!parse_finite_double(token, value)) return "is not a finite number";
+    // The largest magnitude that rounds to FLT_MAX and not to infinity (round to nearest even:
+    // FLT_MAX + half its last place, itself, rounds up).
+    constexpr double kFloatLimit = 0x1.ffffffp127;
+    if (t == PlyType::Float32 && !(std::fabs(value) < kFloatLimit))
+      return "is beyond the range of its type float (about +-3.4e38)";
+    return "";
+  }
+  double lo = 0, hi = 0;
+  ply_integer_range(t, lo, hi);
+  const auto type = [&] {
+    return std::string(ply_type_name(t)) + " (" + format_double(lo) + " to " + format_double(hi) +
+           ")";
+  };
+  std::string_view digits = token;
+  bool negative = false;
+  if (!digits.empty() && (digits.front() == '+' || digits.front() == '-')) {
+    negative = digits.front() == '-';
+    digits.remove_prefix(1);
+  }
+  bool whole = !digits.empty();
+  double magnitude = 0;
+  for (const char c : digits) {
+    if (c < '0' || c > '9') {
+      whole = false;
+      break;
+    }
+    if (magnitude < 1e15) magnitude = magnitude * 10 + (c - '0');  // exact below 2^53
+  }
+  if (!whole) {
+    return "is not a whole number in digits (no point or exponent), as its type " + type() +
+           " needs";
+  }
+  value = negative ? 0.0 - magnitude : magnitude;  // "-0" is 0
+  if (value < lo || value > hi) return "is beyond the range of its type " + type();
+  return "";
+}
+
 /// How an ascii body's values are read.
-///   Points: any finite number, whatever the property's type (read_point_file's rule: a float
-///     property keeps every digit written).
+///   Points: a number its property's type holds (read_ply_points_value), kept as written (a
+///     float property keeps every digit written).
 ///   Mesh: the rule of CGAL's PLY reader, which read meshes before (read_ply_ascii_value): each
 ///     value one token of the property's type, a float property rounded to float, so that every
 ///     mesh reads as it did.
@@ -555,22 +638,38 @@ std::string ply_place(const fs::path& path, const PlyHeader& h, const PlyPlace& 
          "'): ";
 }
 
-/// The one walk over a PLY body, for points and meshes: the instances of elements [0, elements)
-/// in file order, and in each its properties, every value read and handed to `visit`:
-///   visit.instance(e, i)          before the values of instance i of element e,
-///   visit.list(e, i, p, length)   before the values of list property p,
-///   visit.value(e, i, p, v, at)   for each scalar value and each value of a list (not the
-///                                 lengths), with its place for an error message.
+/// The one walk over a PLY body, for points and meshes: the instances of every element in file
+/// order, and in each its properties, every value read and handed to `visit`:
+///   visit.instance(e, i)              before the values of instance i of element e,
+///   visit.list(e, i, p, length, at)   before the values of list property p (`at`: its length),
+///   visit.value(e, i, p, v, at)       for each scalar value and each value of a list (not the
+///                                     lengths), with its place for an error message.
 /// An ascii body holds one instance a line (blank lines skipped), exactly the values its
 /// properties need; a list length is a whole number >= 0 that the rest of its line (ascii) or of
 /// the file (binary) can hold, so that no reader resizes a list past the file (CGAL's threw
 /// std::length_error on a negative int16 length and asked for 16 GB on one of 4e9;
 /// tests/fuzz/crashes/ply_mesh/). An element without properties takes no line and no byte.
+/// Nothing may follow the last element but blanks and line ends (ascii) or nothing at all
+/// (binary): data past the header's counts means a wrong count, and was once dropped unread.
 /// Throws InputError naming the line and field (ascii) or the byte (binary).
 template <class Visitor>
-void walk_ply_body(const fs::path& path, std::string_view text, const PlyHeader& h,
-                   std::size_t elements, PlyRule rule, Visitor& visit) {
+void walk_ply_body(const fs::path& path, std::string_view text, const PlyHeader& h, PlyRule rule,
+                   Visitor& visit) {
   const std::string where = path.string();
+  const std::size_t elements = h.elements.size();
+  // "the last element the header declares (face, 12 instances)", for data past it.
+  const auto after_last = [&]() {
+    for (std::size_t e = elements; e > 0; --e) {
+      const PlyElement& el = h.elements[e - 1];
+      if (!el.properties.empty() && el.count > 0) {
+        return "the last element the header declares (" + el.name + ", " +
+               std::to_string(el.count) + (el.count == 1 ? " instance)" : " instances)");
+      }
+    }
+    return std::string("the header, which declares no data");
+  };
+  const std::string counts_fix =
+      "; correct the element counts in the header or remove the extra data";
   if (h.format == PlyFormat::Ascii) {
     LineReader lines(text, h.body_offset);
     lines.set_number(h.body_line);
@@ -609,9 +708,10 @@ void walk_ply_body(const fs::path& path, std::string_view text, const PlyHeader&
                           instance() + ") is not one number of type " + ply_type_name(type) +
                           "; write one number of that type, blanks between numbers");
             }
-          } else if (!parse_finite_double(tok[t], v)) {
+          } else if (const std::string bad = read_ply_points_value(tok[t], type, v); !bad.empty()) {
             fail(t, "'" + std::string(tok[t]) + "' (property '" + prop.name + "' of " + instance() +
-                        ") is not a finite number; fix or remove the " + el.name);
+                        ") " + bad + "; fix or remove the " + el.name +
+                        ", or declare the property with a type that holds the value");
           }
           ++t;
           return v;
@@ -631,7 +731,7 @@ void walk_ply_body(const fs::path& path, std::string_view text, const PlyHeader&
                                " needs a whole length >= 0 and that many values on its line");
           }
           const auto length = static_cast<std::size_t>(c);
-          visit.list(e, i, p, length);
+          visit.list(e, i, p, length, PlyPlace{number, count_at + 1, 0});
           for (std::size_t k = 0; k < length; ++k) {
             const PlyPlace at{number, t + 1, 0};
             visit.value(e, i, p, value(prop.value_type, prop), at);
@@ -641,6 +741,12 @@ void walk_ply_body(const fs::path& path, std::string_view text, const PlyHeader&
           fail(t, std::to_string(tok.size()) + " values on the line of " + instance() +
                       " where its properties need " + std::to_string(t) + "; one instance a line");
         }
+      }
+    }
+    while (lines.next(line)) {
+      if (!split_blanks(line).empty()) {
+        throw InputError(where + ":" + std::to_string(lines.number()) + ":1: data after " +
+                         after_last() + counts_fix);
       }
     }
     return;
@@ -677,13 +783,19 @@ void walk_ply_body(const fs::path& path, std::string_view text, const PlyHeader&
                            " is negative or past the end of the file; the file is corrupt");
         }
         const auto length = static_cast<std::size_t>(c);
-        visit.list(e, i, p, length);
+        visit.list(e, i, p, length, PlyPlace{0, 0, count_at});
         for (std::size_t k = 0; k < length; ++k) {
           const PlyPlace at{0, 0, cursor.position()};
           visit.value(e, i, p, cursor.read(prop.value_type, el.name, i, prop.name), at);
         }
       }
     }
+  }
+  if (cursor.remaining() > 0) {
+    throw InputError("'" + where + "': byte " + std::to_string(cursor.position()) + ": " +
+                     std::to_string(cursor.remaining()) +
+                     (cursor.remaining() == 1 ? " byte" : " bytes") + " after " + after_last() +
+                     ", which ends there" + counts_fix);
   }
 }
 
@@ -733,14 +845,14 @@ PointSet read_ply_point_set(const fs::path& path) {
   const auto n = static_cast<Eigen::Index>(vertex.count);
   s.positions.resize(n, 3);
   s.extra.resize(n, static_cast<Eigen::Index>(s.extra_names.size()));
-  // The elements up to the vertices are read (and checked), the vertices kept, the rest left.
+  // Every element is read (and checked, to the end of the file), the vertices kept.
   struct Keep {
     std::size_t vertex_element;
     const std::vector<int>& axis_of;
     const std::vector<int>& extra_of;
     PointSet& s;
     void instance(std::size_t, std::size_t) {}
-    void list(std::size_t, std::size_t, std::size_t, std::size_t) {}
+    void list(std::size_t, std::size_t, std::size_t, std::size_t, const PlyPlace&) {}
     void value(std::size_t e, std::size_t i, std::size_t p, double v, const PlyPlace&) {
       if (e != vertex_element) return;
       const auto row = static_cast<Eigen::Index>(i);
@@ -751,7 +863,7 @@ PointSet read_ply_point_set(const fs::path& path) {
       }
     }
   } keep{vertex_element, axis_of, extra_of, s};
-  walk_ply_body(path, text, h, vertex_element + 1, PlyRule::Points, keep);
+  walk_ply_body(path, text, h, PlyRule::Points, keep);
   check_finite_rows(path, s);
   return s;
 }
@@ -1447,8 +1559,17 @@ MeshSoup read_ply_soup(const fs::path& path) {
     void instance(std::size_t e, std::size_t) {
       if (corners_of[e] >= 0) soup.polygons.emplace_back();
     }
-    void list(std::size_t e, std::size_t, std::size_t p, std::size_t length) {
-      if (static_cast<int>(p) == corners_of[e]) soup.polygons.back().reserve(length);
+    void list(std::size_t e, std::size_t i, std::size_t p, std::size_t length, const PlyPlace& at) {
+      if (static_cast<int>(p) != corners_of[e]) return;
+      // OFF and OBJ refuse such a face; CGAL's reader, and from_soup after it, dropped it.
+      if (length < 3) {
+        const PlyElement& el = h.elements[e];
+        throw InputError(ply_place(path, h, at, el, i, el.properties[p]) + el.name + " " +
+                         std::to_string(i + 1) + " lists " + std::to_string(length) +
+                         (length == 1 ? " corner" : " corners") +
+                         "; a face needs at least 3 (remove it, or fix or re-export the mesh)");
+      }
+      soup.polygons.back().reserve(length);
     }
     void value(std::size_t e, std::size_t i, std::size_t p, double v, const PlyPlace& at) {
       if (first_vertex[e] != kNotVertices) {
@@ -1474,7 +1595,7 @@ MeshSoup read_ply_soup(const fs::path& path) {
     }
   } keep{path, h, first_vertex, axis_of, corners_of, vertices, {}};
   keep.soup.points.assign(vertices, {0.0, 0.0, 0.0});
-  walk_ply_body(path, text, h, h.elements.size(), PlyRule::Mesh, keep);
+  walk_ply_body(path, text, h, PlyRule::Mesh, keep);
   return std::move(keep.soup);
 }
 

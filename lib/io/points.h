@@ -7,9 +7,13 @@
 //         (common/csv.h); every other column is carried as an extra column.
 //   .xyz  three numbers a line (x y z), separated by blanks; '#' comment lines.
 //   .ply  the vertex element's x,y,z (any scalar type, usually float or double), in ascii,
-//         binary_little_endian or binary_big_endian; other scalar vertex properties are
-//         carried as extra columns, other elements (faces, edges) are skipped. The same parser
-//         reads PLY meshes (read_ply_soup, io/mesh_check.h).
+//         binary_little_endian or binary_big_endian, version 1.0; other scalar vertex
+//         properties are carried as extra columns, other elements (faces, edges) are read and
+//         checked but not kept. An ascii value must be one its property's type holds (an
+//         integer type a whole number in range, in digits; float finite within a float's
+//         range; double finite) and is kept as written; nothing but blanks may follow the last
+//         element (ascii), no byte (binary). The same parser reads PLY meshes (read_ply_soup,
+//         io/mesh_check.h).
 //   .pcd  PCL's format (ascii, binary or binary_compressed, its LZF decoded here), read by
 //         workspan's own parser to the values PCL's reader read (no PCL); the fields x,y,z are
 //         required, every value of the other fields is carried as an extra column (name_0,

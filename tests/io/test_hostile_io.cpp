@@ -1,0 +1,235 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Readers under hostile input (the hostile-input campaign's reader findings): data past a PLY
+// file's element counts, ascii PLY values their declared type cannot hold, PLY faces of fewer
+// than 3 corners and PLY versions other than 1.0. Each was read as something else.
+#include <catch2/catch.hpp>
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "common/error.h"
+#include "io/mesh_io.h"
+#include "io/points.h"
+#include "support/support.h"
+
+using Catch::Matchers::Contains;
+using workspan::test::append_le;
+using workspan::test::error_of;
+using workspan::test::ScratchDir;
+using workspan::test::write_text;
+
+namespace {
+
+std::string point_error(const std::filesystem::path& p) {
+  return error_of([&] { workspan::read_point_file(p); });
+}
+
+std::string mesh_error(const std::filesystem::path& p) {
+  return error_of([&] { workspan::read_mesh(p); });
+}
+
+/// An ascii PLY point file of `vertices` vertices with float x, y, z (header lines 1 to 7).
+std::string ascii_points_header(int vertices) {
+  return "ply\nformat ascii 1.0\nelement vertex " + std::to_string(vertices) +
+         "\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
+}
+
+/// A binary little-endian PLY header of `vertices` float x, y, z vertices.
+std::string binary_points_header(int vertices) {
+  return "ply\nformat binary_little_endian 1.0\nelement vertex " + std::to_string(vertices) +
+         "\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
+}
+
+/// The unit tetrahedron as an ascii PLY mesh (vertices on lines 10-13, faces on 14-17),
+/// followed by `tail`.
+std::string tetrahedron_ply(int faces, const std::string& face_lines,
+                            const std::string& tail = "") {
+  return "ply\nformat ascii 1.0\nelement vertex 4\nproperty double x\nproperty double y\n"
+         "property double z\nelement face " +
+         std::to_string(faces) +
+         "\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n" +
+         face_lines + tail;
+}
+
+const std::string kTetrahedronFaces = "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+
+/// The tetrahedron as a binary little-endian PLY mesh whose face lists are `faces`.
+std::string tetrahedron_binary_ply(const std::vector<std::vector<std::int32_t>>& faces) {
+  std::string out =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty double x\n"
+      "property double y\nproperty double z\nelement face " +
+      std::to_string(faces.size()) + "\nproperty list uchar int vertex_indices\nend_header\n";
+  const double v[12] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
+  for (const double c : v) append_le(out, c);
+  for (const auto& f : faces) {
+    append_le(out, static_cast<std::uint8_t>(f.size()));
+    for (const std::int32_t i : f) append_le(out, i);
+  }
+  return out;
+}
+
+const std::vector<std::vector<std::int32_t>> kTetrahedronLists = {
+    {0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+
+}  // namespace
+
+TEST_CASE("hostile io: ascii PLY data past the element counts is refused with its line",
+          "[io][hostile]") {
+  ScratchDir dir;
+  // element vertex 2 and three vertex lines: the third was dropped unsaid.
+  write_text(dir / "three.ply", ascii_points_header(2) + "1 0 0\n1 1 1\n2 2 2\n");
+  CHECK_THAT(point_error(dir / "three.ply"),
+             Contains("three.ply:10:1: data after the last element") &&
+                 Contains("(vertex, 2 instances)") && Contains("element counts"));
+  // After other elements too: the point reader reads the file to its end.
+  write_text(dir / "after_faces.ply", tetrahedron_ply(4, kTetrahedronFaces, "\n  3 1 2 0\n"));
+  CHECK_THAT(point_error(dir / "after_faces.ply"),
+             Contains("after_faces.ply:19:1: data after") && Contains("(face, 4 instances)"));
+  // The mesh reader refuses the same file, at the same place.
+  CHECK_THAT(mesh_error(dir / "after_faces.ply"), Contains("after_faces.ply:19:1: data after"));
+  // Any token, not only numbers.
+  write_text(dir / "word.ply", ascii_points_header(1) + "1 2 3\nend\n");
+  CHECK_THAT(point_error(dir / "word.ply"), Contains("word.ply:9:1: data after"));
+
+  // Blank lines and blanks at the end stay fine, and read the declared vertices.
+  write_text(dir / "blank.ply", ascii_points_header(2) + "1 0 0\n1 1 1\n\n \t \r\n\n");
+  const workspan::PointSet s = workspan::read_point_file(dir / "blank.ply");
+  CHECK(s.positions.rows() == 2);
+  CHECK(s.positions(1, 2) == 1.0);
+  write_text(dir / "blank_mesh.ply", tetrahedron_ply(4, kTetrahedronFaces, "\n\n"));
+  CHECK(workspan::read_mesh(dir / "blank_mesh.ply").F.rows() == 4);
+}
+
+TEST_CASE("hostile io: binary PLY bytes past the element counts are refused with their byte",
+          "[io][hostile]") {
+  ScratchDir dir;
+  const std::string header = binary_points_header(2);
+  std::string body;
+  for (int k = 0; k < 9; ++k) append_le(body, static_cast<float>(k));  // 3 vertices, 2 declared
+  write_text(dir / "three.ply", header + body);
+  const std::string end = std::to_string(header.size() + 24);
+  CHECK_THAT(point_error(dir / "three.ply"),
+             Contains("three.ply': byte " + end + ": 12 bytes after the last element") &&
+                 Contains("(vertex, 2 instances)"));
+  // A single byte (a line end after the data) is refused as well.
+  write_text(dir / "newline.ply", header + body.substr(0, 24) + "\n");
+  CHECK_THAT(point_error(dir / "newline.ply"), Contains("byte " + end + ": 1 byte after"));
+  // Exactly the declared bytes read.
+  write_text(dir / "exact.ply", header + body.substr(0, 24));
+  CHECK(workspan::read_point_file(dir / "exact.ply").positions(1, 0) == 3.0);
+
+  // The mesh reader: a face more than the header declares.
+  std::vector<std::vector<std::int32_t>> five = kTetrahedronLists;
+  five.push_back({1, 2, 3});
+  std::string mesh = tetrahedron_binary_ply(five);
+  // Declare 4 faces: the fifth is past the counts.
+  const std::size_t count_at = mesh.find("element face 5");
+  REQUIRE(count_at != std::string::npos);
+  mesh[count_at + std::string("element face ").size()] = '4';
+  write_text(dir / "five.ply", mesh);
+  CHECK_THAT(mesh_error(dir / "five.ply"),
+             Contains("five.ply': byte " + std::to_string(mesh.size() - 13) + ": 13 bytes after") &&
+                 Contains("(face, 4 instances)"));
+  CHECK_THAT(point_error(dir / "five.ply"), Contains("13 bytes after"));
+  write_text(dir / "four.ply", tetrahedron_binary_ply(kTetrahedronLists));
+  CHECK(workspan::read_mesh(dir / "four.ply").F.rows() == 4);
+}
+
+TEST_CASE("hostile io: an ascii PLY point value must be one its declared type holds",
+          "[io][hostile]") {
+  ScratchDir dir;
+  // float 1e39 (the mesh reader refuses it too), past float's largest value.
+  write_text(dir / "big.ply", ascii_points_header(2) + "0 1e39 0\n1 1 1\n");
+  CHECK_THAT(point_error(dir / "big.ply"),
+             Contains("big.ply:8:2: '1e39' (property 'y' of vertex 1) is beyond the range of its "
+                      "type float"));
+  CHECK_THAT(mesh_error(dir / "big.ply"), Contains("big.ply:8:2:"));
+  write_text(dir / "big2.ply", ascii_points_header(1) + "0 0 -3.4028236e38\n");
+  CHECK_THAT(point_error(dir / "big2.ply"), Contains("big2.ply:8:3:") && Contains("float"));
+
+  const std::string typed =
+      "ply\nformat ascii 1.0\nelement vertex 1\nproperty double x\nproperty double y\n"
+      "property double z\nproperty uchar u\nproperty char c\nproperty int i\nproperty ushort s\n"
+      "end_header\n0 0 0 ";
+  const auto typed_error = [&](const std::string& name, const std::string& values) {
+    write_text(dir / name, typed + values + "\n");
+    return point_error(dir / name);
+  };
+  CHECK_THAT(typed_error("u300.ply", "300 0 0 0"),
+             Contains("u300.ply:12:4: '300' (property 'u' of vertex 1) is beyond the range of its "
+                      "type uchar (0 to 255)"));
+  CHECK_THAT(typed_error("u-1.ply", "-1 0 0 0"), Contains("u-1.ply:12:4:") && Contains("uchar"));
+  CHECK_THAT(typed_error("c-129.ply", "0 -129 0 0"),
+             Contains("c-129.ply:12:5:") && Contains("type char (-128 to 127)"));
+  CHECK_THAT(typed_error("i1.5.ply", "0 0 1.5 0"),
+             Contains("i1.5.ply:12:6: '1.5' (property 'i' of vertex 1) is not a whole number"));
+  CHECK_THAT(typed_error("i1e2.ply", "0 0 1e2 0"),
+             Contains("i1e2.ply:12:6:") && Contains("no point or exponent"));
+  CHECK_THAT(typed_error("i2e31.ply", "0 0 2147483648 0"),
+             Contains("i2e31.ply:12:6:") && Contains("beyond the range"));
+  CHECK_THAT(typed_error("s.ply", "0 0 0 65536"), Contains("s.ply:12:7:"));
+  CHECK_THAT(typed_error("x.ply", "0 0 0 0x10"), Contains("x.ply:12:7:"));
+
+  // The ends of each range are read, and a float keeps every digit written.
+  write_text(dir / "edges.ply", typed + "255 -128 -2147483648 +65535\n");
+  const workspan::PointSet e = workspan::read_point_file(dir / "edges.ply");
+  REQUIRE(e.extra.cols() == 4);
+  CHECK(e.extra(0, 0) == 255);
+  CHECK(e.extra(0, 1) == -128);
+  CHECK(e.extra(0, 2) == -2147483648.0);
+  CHECK(e.extra(0, 3) == 65535);
+  write_text(dir / "floats.ply", ascii_points_header(2) +
+                                     "0.1 3.4028235e38 -3.4028235e38\n"
+                                     "1e-50 0 -0\n");
+  const workspan::PointSet f = workspan::read_point_file(dir / "floats.ply");
+  CHECK(f.positions(0, 0) == 0.1);  // not 0.1f
+  CHECK(f.positions(0, 1) == 3.4028235e38);
+  CHECK(f.positions(1, 0) == 1e-50);
+  // A double holds what a float does not.
+  write_text(dir / "double.ply",
+             "ply\nformat ascii 1.0\nelement vertex 1\nproperty double x\nproperty double y\n"
+             "property double z\nend_header\n1e300 0 0\n");
+  CHECK(workspan::read_point_file(dir / "double.ply").positions(0, 0) == 1e300);
+}
+
+TEST_CASE("hostile io: a PLY face of fewer than 3 corners is refused, as OFF and OBJ do",
+          "[io][hostile]") {
+  ScratchDir dir;
+  for (const std::string& face : {std::string("0"), std::string("1 2"), std::string("2 1 2")}) {
+    const std::string corners = face.substr(0, 1);
+    const std::string name = "c" + corners + ".ply";
+    write_text(dir / name, tetrahedron_ply(5, kTetrahedronFaces + face + "\n"));
+    CHECK_THAT(mesh_error(dir / name), Contains(name + ":18:1: face 5 lists " + corners +
+                                                (corners == "1" ? " corner" : " corners")) &&
+                                           Contains("at least 3"));
+  }
+  std::vector<std::vector<std::int32_t>> lists = kTetrahedronLists;
+  lists.insert(lists.begin() + 1, {0, 1});
+  const std::string two = tetrahedron_binary_ply(lists);
+  write_text(dir / "two.ply", two);
+  // The second face's count: after the header, 4 doubles x 3 and the first face (1 + 12 bytes).
+  const std::size_t at = two.find("end_header\n") + 11 + 96 + 13;
+  CHECK_THAT(mesh_error(dir / "two.ply"), Contains("two.ply': byte " + std::to_string(at) +
+                                                   " (face 2, list 'vertex_indices'): "
+                                                   "face 2 lists 2 corners"));
+  // A point file does not read faces, and keeps reading one.
+  CHECK(workspan::read_point_file(dir / "two.ply").positions.rows() == 4);
+}
+
+TEST_CASE("hostile io: a PLY version other than 1.0 is refused", "[io][hostile]") {
+  ScratchDir dir;
+  write_text(dir / "v2.ply",
+             "ply\nformat ascii 2.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+             "property float z\nend_header\n1 2 3\n");
+  CHECK_THAT(point_error(dir / "v2.ply"), Contains("v2.ply:2: PLY version '2.0'"));
+  CHECK_THAT(mesh_error(dir / "v2.ply"), Contains("v2.ply:2: PLY version '2.0'"));
+  std::string body;
+  for (int k = 0; k < 3; ++k) append_le(body, 1.0F);
+  write_text(dir / "v11.ply",
+             "ply\nformat binary_little_endian 1.1\nelement vertex 1\nproperty float x\n"
+             "property float y\nproperty float z\nend_header\n" +
+                 body);
+  CHECK_THAT(point_error(dir / "v11.ply"), Contains("v11.ply:2: PLY version '1.1'"));
+}
