@@ -21,6 +21,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <system_error>
 #include <utility>
 #include <vector>
 
@@ -192,9 +193,7 @@ class JsonBuilder {
 
   /// The end of the number token at `i`: -? (0 | [1-9][0-9]*) (.[0-9]+)? ([eE][+-]?[0-9]+)?
   std::size_t number_end(std::size_t i) const {
-    const auto digit = [&](std::size_t k) {
-      return k < s_.size() && s_[k] >= '0' && s_[k] <= '9';
-    };
+    const auto digit = [&](std::size_t k) { return k < s_.size() && s_[k] >= '0' && s_[k] <= '9'; };
     if (i < s_.size() && s_[i] == '-') ++i;
     if (i < s_.size() && s_[i] == '0') {
       ++i;
@@ -387,6 +386,7 @@ class GltfReader {
       src_.fail(version.offset, "glTF version \"" + version.text + "\" is not supported",
                 "re-export the file as glTF 2.0");
     }
+    check_required_extensions();
     for (const char* name : {"buffers", "bufferViews", "accessors", "meshes", "nodes", "scenes"})
       arrays_.emplace_back(name, &checked_array(name));
     check_buffers();
@@ -460,6 +460,50 @@ class GltfReader {
     return std::string(array) + "[" + std::to_string(i) + "]";
   }
 
+  // ---- extensions ---------------------------------------------------------------------
+
+  /// Whether ignoring extension `name` leaves the triangles of the scene as they are: the
+  /// Khronos extensions of materials, textures, lights and metadata, which carry appearance
+  /// only. Every other one (EXT_mesh_gpu_instancing, KHR_draco_mesh_compression,
+  /// EXT_meshopt_compression, KHR_mesh_quantization, ...) changes or encodes the geometry, and
+  /// this reader implements none of them.
+  static bool is_appearance_only(std::string_view name) {
+    static constexpr std::string_view kPrefixes[] = {"KHR_materials_"};
+    static constexpr std::string_view kNames[] = {"KHR_texture_transform", "KHR_texture_basisu",
+                                                  "EXT_texture_webp",      "EXT_texture_avif",
+                                                  "KHR_lights_punctual",   "KHR_xmp_json_ld"};
+    for (const std::string_view p : kPrefixes)
+      if (name.substr(0, p.size()) == p) return true;
+    for (const std::string_view n : kNames)
+      if (name == n) return true;
+    return false;
+  }
+
+  /// "extensionsRequired": a file that cannot be read without an extension this reader does
+  /// not implement is refused, naming the extension, instead of read as something else (2
+  /// instances of EXT_mesh_gpu_instancing read as one mesh, a Draco mesh as its fallback).
+  void check_required_extensions() const {
+    const Json* required = root_.find("extensionsRequired");
+    if (required == nullptr) return;
+    if (required->kind != Json::Kind::Array)
+      src_.fail(required->offset, "\"extensionsRequired\" is not an array of names");
+    for (std::size_t i = 0; i < required->items.size(); ++i) {
+      const Json& name = required->items[i];
+      if (name.kind != Json::Kind::String)
+        src_.fail(name.offset, "extensionsRequired[" + std::to_string(i) + "] is not a name");
+      if (is_appearance_only(name.text)) continue;
+      const bool compression = name.text == "KHR_draco_mesh_compression" ||
+                               name.text == "EXT_meshopt_compression" ||
+                               name.text == "KHR_meshopt_compression";
+      src_.fail(name.offset,
+                "the file requires the extension '" + name.text +
+                    "', which this reader does not implement (it reads core glTF 2.0 geometry)",
+                compression ? "re-export the mesh without mesh compression"
+                            : "re-export the mesh without that extension (apply it, or leave "
+                              "it out)");
+    }
+  }
+
   // ---- buffers and buffer views --------------------------------------------------------
 
   struct Buffer {
@@ -511,6 +555,31 @@ class GltfReader {
     return out;
   }
 
+  /// What a path that is not a regular file is, from its status: "which does not exist",
+  /// "which is a folder", "which is a FIFO, not a regular file", ...
+  static std::string not_a_file(const std::filesystem::file_status& st, const std::error_code& ec) {
+    namespace fs = std::filesystem;
+    if (ec && ec != std::errc::no_such_file_or_directory)
+      return "which cannot be reached (" + ec.message() + ")";
+    switch (st.type()) {
+      case fs::file_type::not_found:
+      case fs::file_type::none:
+        return "which does not exist";
+      case fs::file_type::directory:
+        return "which is a folder, not a file";
+      case fs::file_type::fifo:
+        return "which is a FIFO, not a regular file";
+      case fs::file_type::character:
+        return "which is a character device, not a regular file";
+      case fs::file_type::block:
+        return "which is a block device, not a regular file";
+      case fs::file_type::socket:
+        return "which is a socket, not a regular file";
+      default:
+        return "which is not a regular file";
+    }
+  }
+
   void check_buffers() {
     const Json& buffers = top_level("buffers");
     for (std::size_t i = 0; i < buffers.items.size(); ++i) {
@@ -549,10 +618,13 @@ class GltfReader {
       } else {
         buffer.file = path_.parent_path() / percent_decoded(uri->text);
         std::error_code ec;
-        if (!std::filesystem::is_regular_file(buffer.file, ec)) {
+        const std::filesystem::file_status st = std::filesystem::status(buffer.file, ec);
+        if (!std::filesystem::is_regular_file(st)) {
           src_.fail(uri->offset,
-                    name + ".uri names '" + buffer.file.string() + "', which does not exist",
-                    "keep the .bin file beside the .gltf");
+                    name + ".uri names '" + buffer.file.string() + "', " + not_a_file(st, ec),
+                    std::filesystem::exists(st)
+                        ? "copy the data into a regular .bin file beside the .gltf"
+                        : "keep the .bin file beside the .gltf");
         }
         check_input_file(buffer.file, "glTF buffer");  // a size limit: no sparse 3 GB buffer
         available = static_cast<long long>(std::filesystem::file_size(buffer.file, ec));

@@ -1,9 +1,13 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Readers under hostile input (the hostile-input campaign's reader findings): data past a PLY
 // file's element counts, ascii PLY values their declared type cannot hold, PLY faces of fewer
-// than 3 corners and PLY versions other than 1.0. Each was read as something else.
+// than 3 corners and PLY versions other than 1.0; glTF files that require an extension the
+// reader does not implement, and buffer URIs that name something other than a regular file.
+// Each was read as something else, or named wrongly.
 #include <catch2/catch.hpp>
 
+#include <sys/stat.h>
+#include <unistd.h>
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -72,6 +76,36 @@ std::string tetrahedron_binary_ply(const std::vector<std::vector<std::int32_t>>&
 
 const std::vector<std::vector<std::int32_t>> kTetrahedronLists = {
     {0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+
+/// A glTF 2.0 file of the unit tetrahedron: its buffer `buffer` (the members of buffers[0]),
+/// `extra` top-level members (each followed by ',').
+std::string tetrahedron_gltf(const std::string& buffer, const std::string& extra = "") {
+  return "{\"asset\": {\"version\": \"2.0\"},\n" + extra +
+         "\"scene\": 0, \"scenes\": [{\"nodes\": [0]}], \"nodes\": [{\"mesh\": 0}],\n"
+         "\"meshes\": [{\"primitives\": [{\"attributes\": {\"POSITION\": 0}, \"indices\": 1}]}],\n"
+         "\"buffers\": [" +
+         buffer +
+         "],\n"
+         "\"bufferViews\": [{\"buffer\": 0, \"byteLength\": 48}, "
+         "{\"buffer\": 0, \"byteOffset\": 48, \"byteLength\": 24}],\n"
+         "\"accessors\": [{\"bufferView\": 0, \"componentType\": 5126, \"count\": 4, "
+         "\"type\": \"VEC3\"}, {\"bufferView\": 1, \"componentType\": 5123, \"count\": 12, "
+         "\"type\": \"SCALAR\"}]\n}\n";
+}
+
+/// The tetrahedron's buffer: 4 float positions, then 12 unsigned short indices.
+std::string tetrahedron_bin() {
+  std::string bin;
+  for (const float c : {0.F, 0.F, 0.F, 1.F, 0.F, 0.F, 0.F, 1.F, 0.F, 0.F, 0.F, 1.F})
+    append_le(bin, c);
+  for (const std::uint16_t i : {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3}) append_le(bin, i);
+  return bin;
+}
+
+std::string embedded_buffer() {
+  return "{\"byteLength\": 72, \"uri\": \"data:application/octet-stream;base64," +
+         workspan::test::base64(tetrahedron_bin()) + "\"}";
+}
 
 }  // namespace
 
@@ -232,4 +266,59 @@ TEST_CASE("hostile io: a PLY version other than 1.0 is refused", "[io][hostile]"
              "property float y\nproperty float z\nend_header\n" +
                  body);
   CHECK_THAT(point_error(dir / "v11.ply"), Contains("v11.ply:2: PLY version '1.1'"));
+}
+
+TEST_CASE("hostile io: a glTF file requiring an extension the reader lacks is refused",
+          "[io][hostile]") {
+  ScratchDir dir;
+  // Two instances of EXT_mesh_gpu_instancing were read as one tetrahedron.
+  const std::string instancing =
+      "\"extensionsUsed\": [\"EXT_mesh_gpu_instancing\"],\n"
+      "\"extensionsRequired\": [\"EXT_mesh_gpu_instancing\"],\n";
+  write_text(dir / "i.gltf", tetrahedron_gltf(embedded_buffer(), instancing));
+  CHECK_THAT(mesh_error(dir / "i.gltf"),
+             Contains("i.gltf:3:24: the file requires the extension 'EXT_mesh_gpu_instancing'") &&
+                 Contains("does not implement"));
+  // In a GLB, at its place in the JSON chunk; the first unknown name is the one named.
+  const std::string draco =
+      "\"extensionsRequired\": [\"KHR_materials_unlit\", \"KHR_draco_mesh_compression\"],\n";
+  write_text(dir / "d.glb", workspan::test::glb(tetrahedron_gltf("{\"byteLength\": 72}", draco),
+                                                tetrahedron_bin()));
+  CHECK_THAT(mesh_error(dir / "d.glb"),
+             Contains("d.glb: JSON chunk 2:47: the file requires the extension "
+                      "'KHR_draco_mesh_compression'") &&
+                 Contains("without mesh compression"));
+  write_text(dir / "bad.gltf",
+             tetrahedron_gltf(embedded_buffer(), "\"extensionsRequired\": \"EXT_x\",\n"));
+  CHECK_THAT(mesh_error(dir / "bad.gltf"), Contains("bad.gltf:2:23:") && Contains("not an array"));
+  // An extension of appearance only leaves the triangles as they are: read.
+  write_text(dir / "unlit.gltf",
+             tetrahedron_gltf(embedded_buffer(),
+                              "\"extensionsRequired\": [\"KHR_materials_unlit\", "
+                              "\"KHR_texture_transform\"],\n"));
+  CHECK(workspan::read_mesh(dir / "unlit.gltf").F.rows() == 4);
+}
+
+TEST_CASE("hostile io: a glTF buffer uri naming a FIFO, a folder or a device says what it is",
+          "[io][hostile]") {
+  ScratchDir dir;
+  const std::string external = "{\"byteLength\": 72, \"uri\": \"t.bin\"}";
+  write_text(dir / "t.gltf", tetrahedron_gltf(external));
+  const std::string named = "t.gltf:4:39: buffers[0].uri names '" + (dir / "t.bin").string() + "'";
+  CHECK_THAT(mesh_error(dir / "t.gltf"), Contains(named + ", which does not exist"));
+  REQUIRE(::mkfifo((dir / "t.bin").c_str(), 0600) == 0);
+  CHECK_THAT(mesh_error(dir / "t.gltf"),
+             Contains(named + ", which is a FIFO, not a regular file") && Contains("regular .bin"));
+  std::filesystem::remove(dir / "t.bin");
+  std::filesystem::create_directory(dir / "t.bin");
+  CHECK_THAT(mesh_error(dir / "t.gltf"), Contains(named + ", which is a folder"));
+  std::filesystem::remove(dir / "t.bin");
+  std::filesystem::create_symlink("/dev/zero", dir / "t.bin");
+  CHECK_THAT(mesh_error(dir / "t.gltf"), Contains(named + ", which is a character device"));
+  std::filesystem::remove(dir / "t.bin");
+  std::filesystem::create_symlink("t.bin", dir / "t.bin");  // a loop
+  CHECK_THAT(mesh_error(dir / "t.gltf"), Contains(named + ", which cannot be reached"));
+  std::filesystem::remove(dir / "t.bin");
+  write_text(dir / "t.bin", tetrahedron_bin());
+  CHECK(workspan::read_mesh(dir / "t.gltf").F.rows() == 4);
 }
