@@ -191,22 +191,41 @@ namespace {
 
 // The file's JSON, checked to be a workspan mapping of a version this reader knows.
 /// A SAX pass that only finds where the parser stops: the byte of a number beyond a double,
-/// which nlohmann reports as out_of_range without a position.
+/// which nlohmann reports as out_of_range without a position, and whether a whole JSON value
+/// came before the fault (then the fault is text after it, not a file cut short).
 struct ErrorLocator : nlohmann::json_sax<json> {
   std::size_t byte = 0;
   std::string token;
-  bool null() override { return true; }
-  bool boolean(bool) override { return true; }
-  bool number_integer(number_integer_t) override { return true; }
-  bool number_unsigned(number_unsigned_t) override { return true; }
-  bool number_float(number_float_t, const string_t&) override { return true; }
-  bool string(string_t&) override { return true; }
-  bool binary(binary_t&) override { return true; }
-  bool start_object(std::size_t) override { return true; }
+  std::size_t depth = 0;  // arrays and objects open
+  bool complete = false;  // the root value has ended
+  bool value() {
+    if (depth == 0) complete = true;
+    return true;
+  }
+  bool null() override { return value(); }
+  bool boolean(bool) override { return value(); }
+  bool number_integer(number_integer_t) override { return value(); }
+  bool number_unsigned(number_unsigned_t) override { return value(); }
+  bool number_float(number_float_t, const string_t&) override { return value(); }
+  bool string(string_t&) override { return value(); }
+  bool binary(binary_t&) override { return value(); }
+  bool start_object(std::size_t) override {
+    ++depth;
+    return true;
+  }
   bool key(string_t&) override { return true; }
-  bool end_object() override { return true; }
-  bool start_array(std::size_t) override { return true; }
-  bool end_array() override { return true; }
+  bool end_object() override {
+    --depth;
+    return value();
+  }
+  bool start_array(std::size_t) override {
+    ++depth;
+    return true;
+  }
+  bool end_array() override {
+    --depth;
+    return value();
+  }
   bool parse_error(std::size_t position, const std::string& last_token,
                    const nlohmann::detail::exception&) override {
     byte = position;
@@ -214,6 +233,63 @@ struct ErrorLocator : nlohmann::json_sax<json> {
     return false;
   }
 };
+
+bool is_json_blank(char c) {
+  return c == ' ' || c == '\t' || c == '\n' || c == '\r';
+}
+
+/// The byte where the first JSON value of `text` ends, `text` holding a whole one there: after
+/// the bracket that closes an array or object (strings inside skipped), the quote that closes a
+/// string, or the last byte of a number or literal.
+std::size_t end_of_first_value(std::string_view text) {
+  std::size_t at = 0;
+  while (at < text.size() && is_json_blank(text[at])) ++at;
+  if (at == text.size()) return at;
+  const auto of_literal = [](char c) { return c >= 'a' && c <= 'z'; };
+  const auto of_number = [](char c) {
+    return (c >= '0' && c <= '9') || c == '-' || c == '+' || c == '.' || c == 'e' || c == 'E';
+  };
+  if (of_literal(text[at])) {
+    while (at < text.size() && of_literal(text[at])) ++at;
+    return at;
+  }
+  if (text[at] != '{' && text[at] != '[' && text[at] != '"') {
+    while (at < text.size() && of_number(text[at])) ++at;
+    return at;
+  }
+  std::size_t depth = 0;
+  bool in_string = false;
+  for (; at < text.size(); ++at) {
+    const char c = text[at];
+    if (in_string) {
+      if (c == '\\') {
+        ++at;
+      } else if (c == '"') {
+        in_string = false;
+        if (depth == 0) return at + 1;
+      }
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '{' || c == '[') {
+      ++depth;
+    } else if ((c == '}' || c == ']') && --depth == 0) {
+      return at + 1;
+    }
+  }
+  return text.size();
+}
+
+/// "L:C", the line and column of byte `at` of `text` (both from 1, the column in bytes).
+std::string line_column(std::string_view text, std::size_t at) {
+  std::size_t line = 1, line_start = 0;
+  for (std::size_t i = 0; i < at && i < text.size(); ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      line_start = i + 1;
+    }
+  }
+  return std::to_string(line) + ":" + std::to_string(at - line_start + 1);
+}
 
 json parse_mapping_json(const std::string& text, const Reader& r) {
   json j;
@@ -225,6 +301,20 @@ json parse_mapping_json(const std::string& text, const Reader& r) {
     r.fail("the number '" + where.token.substr(0, 40) + "' at byte " + std::to_string(where.byte) +
            " is beyond the range of a double");
   } catch (const json::parse_error& e) {
+    // Text after a whole JSON value: nlohmann says "expected end of input", which reads much
+    // like a file cut short.
+    ErrorLocator where;
+    json::sax_parse(text, &where);
+    if (where.complete) {
+      std::size_t at = end_of_first_value(text);
+      while (at < text.size() && is_json_blank(text[at])) ++at;
+      throw InputError(r.name + ":" + line_column(text, at) +
+                       ": text after the end of the JSON value, which ends at byte " +
+                       std::to_string(end_of_first_value(text)) + " of " +
+                       std::to_string(text.size()) +
+                       "; remove it, or write the file again with 'workspan tps fit' or "
+                       "'workspan map'");
+    }
     // Running out of text: nlohmann says "unexpected end of input", or fails on the last
     // byte inside an unfinished token (a string cut off before its closing quote).
     const std::string what = e.what();

@@ -2,8 +2,8 @@
 // Readers under hostile input (the hostile-input campaign's reader findings): data past a PLY
 // file's element counts, ascii PLY values their declared type cannot hold, PLY faces of fewer
 // than 3 corners and PLY versions other than 1.0; glTF files that require an extension the
-// reader does not implement, and buffer URIs that name something other than a regular file.
-// Each was read as something else, or named wrongly.
+// reader does not implement, and buffer URIs that name something other than a regular file;
+// a mapping file with text after its JSON. Each was read as something else, or named wrongly.
 #include <catch2/catch.hpp>
 
 #include <sys/stat.h>
@@ -16,7 +16,9 @@
 #include "common/error.h"
 #include "io/mesh_io.h"
 #include "io/points.h"
+#include "mapping/mapping_file.h"
 #include "support/support.h"
+#include "tps/spline.h"
 
 using Catch::Matchers::Contains;
 using workspan::test::append_le;
@@ -321,4 +323,29 @@ TEST_CASE("hostile io: a glTF buffer uri naming a FIFO, a folder or a device say
   std::filesystem::remove(dir / "t.bin");
   write_text(dir / "t.bin", tetrahedron_bin());
   CHECK(workspan::read_mesh(dir / "t.gltf").F.rows() == 4);
+}
+
+TEST_CASE("hostile io: a mapping file with text after its JSON names where the text starts",
+          "[io][hostile]") {
+  Eigen::MatrixX3d S(5, 3);
+  S << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 1, 1;
+  const std::string json = workspan::mapping_json(workspan::fit_tps(S, S));
+  std::size_t lines = 0;
+  for (const char c : json) lines += c == '\n' ? 1 : 0;
+  REQUIRE(json.back() == '\n');
+  // printf '}' >> map.json: the brace is on the line after the JSON's last one.
+  const std::string closing = json + "}";
+  CHECK_THAT(error_of([&] { workspan::parse_map(closing, "map.json"); }),
+             Contains("map.json:" + std::to_string(lines + 1) +
+                      ":1: text after the end of the JSON value") &&
+                 !Contains("truncated"));
+  const std::string words = json + "\n  and more";
+  CHECK_THAT(error_of([&] { workspan::parse_mapping(words, "m.json"); }),
+             Contains("m.json:" + std::to_string(lines + 2) + ":3: text after"));
+  CHECK_THAT(error_of([&] { workspan::parse_map("{\"a\": [1, \"}\"]} x", "s.json"); }),
+             Contains("s.json:1:17: text after"));
+  // Cut short, it is still truncated; blanks after the JSON are fine.
+  CHECK_THAT(error_of([&] { workspan::parse_map(json.substr(0, json.size() / 2), "t.json"); }),
+             Contains("truncated"));
+  CHECK(error_of([&] { workspan::parse_map(json + " \n\t\n", "b.json"); }).empty());
 }
