@@ -349,3 +349,43 @@ TEST_CASE("hostile io: a mapping file with text after its JSON names where the t
              Contains("truncated"));
   CHECK(error_of([&] { workspan::parse_map(json + " \n\t\n", "b.json"); }).empty());
 }
+
+TEST_CASE("hostile io: C1 controls and bytes that are not UTF-8 from a file are escaped in errors",
+          "[io][hostile]") {
+  // The escaping is cli/main.cpp's printable (main 9708179); these are the readers' messages
+  // that quote file text and file names, through the command line.
+  ScratchDir dir;
+  const auto error_line = [&](const std::string& name, const std::string& text) {
+    write_text(dir / name, text);
+    const workspan::test::RunResult r = workspan::test::run_workspan(
+        "convert --in '" + (dir / name).string() + "' -o '" + (dir / "out.csv").string() + "'");
+    CHECK(r.exit_code == 1);
+    return r.err;
+  };
+  // U+009B (CSI) in UTF-8, and as a raw byte, in a CSV value and an XYZ value.
+  std::string err = error_line("utf8.csv",
+                               "x,y,z\n\xc2\x9b"
+                               "31m,0,0\n");
+  CHECK_THAT(err, Contains("'\\xc2\\x9b31m' in column 'x'"));
+  CHECK(err.find("\xc2\x9b") == std::string::npos);
+  err = error_line("raw.csv",
+                   "x,y,z\n\x9b"
+                   "31m,0,0\n");
+  CHECK_THAT(err, Contains("'\\x9b31m' in column 'x'"));
+  CHECK(err.find('\x9b') == std::string::npos);
+  err = error_line("raw.xyz",
+                   "0 0 \x9b"
+                   "1\n");
+  CHECK_THAT(err, Contains("\\x9b1"));
+  // In column names: a C1 control, a cut sequence, an overlong form and a surrogate byte by
+  // byte; valid UTF-8 past U+009F kept.
+  err = error_line("name.csv", "x,y,w\xc2\x85\xe2\x82,\xc0\xaf\xed\xa0\x80\xc3\xa9\n0,0,0,0\n");
+  CHECK_THAT(err, Contains("w\\xc2\\x85\\xe2\\x82,\\xc0\\xaf\\xed\\xa0\\x80\xc3\xa9"));
+  // In a file name.
+  err = error_line(
+      "\x9b"
+      "1m\xc2\x9b.csv",
+      "x,y\n");
+  CHECK_THAT(err, Contains("\\x9b1m\\xc2\\x9b.csv"));
+  CHECK(err.find('\x9b') == std::string::npos);
+}
