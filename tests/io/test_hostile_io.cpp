@@ -23,14 +23,11 @@
 using Catch::Matchers::Contains;
 using workspan::test::append_le;
 using workspan::test::error_of;
+using workspan::test::point_error;
 using workspan::test::ScratchDir;
 using workspan::test::write_text;
 
 namespace {
-
-std::string point_error(const std::filesystem::path& p) {
-  return error_of([&] { workspan::read_point_file(p); });
-}
 
 std::string mesh_error(const std::filesystem::path& p) {
   return error_of([&] { workspan::read_mesh(p); });
