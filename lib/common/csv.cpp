@@ -5,6 +5,7 @@
 #include <cassert>
 #include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <unordered_set>
@@ -71,6 +72,26 @@ bool parse_finite_double(std::string_view field, double& out) {
   const char* end = field.data() + field.size();
   const auto [ptr, ec] = std::from_chars(field.data(), end, out);
   return ec == std::errc() && ptr == end && std::isfinite(out);
+}
+
+std::string number_fault(std::string_view field) {
+  field = trim(field);
+  if (!field.empty() && field.front() == '+') field.remove_prefix(1);
+  double v = 0.0;
+  const char* end = field.data() + field.size();
+  const auto [ptr, ec] = std::from_chars(field.data(), end, v);
+  if (ec == std::errc::result_out_of_range && ptr == end) {
+    // A decimal number past a double's range: strtod says which way (0 or a subnormal when it
+    // underflows, infinity when it overflows).
+    const std::string text(field);
+    const double rounded = std::strtod(text.c_str(), nullptr);
+    if (std::fabs(rounded) < 1.0) {
+      return "underflows (it is nearer 0 than the smallest double, 4.9e-324: write 0 if 0 is "
+             "meant)";
+    }
+    return "is beyond the range of a double (about +-1.8e308)";
+  }
+  return "is not a finite number";
 }
 
 CsvTable read_csv(const std::filesystem::path& path, const std::vector<std::string>& required) {
@@ -149,7 +170,7 @@ CsvTable read_csv(const std::filesystem::path& path, const std::vector<std::stri
       if (!parse_finite_double(fields[i], v)) {
         throw InputError(where + ":" + std::to_string(line_number) + ":" + std::to_string(i + 1) +
                          ": '" + std::string(fields[i]) + "' in column '" + table.columns[i] +
-                         "' is not a finite number; fix or remove the row");
+                         "' " + number_fault(fields[i]) + "; fix or remove the row");
       }
       data.push_back(v);
     }

@@ -54,4 +54,9 @@ void write_csv_points(const std::filesystem::path& path,
 /// anything else: empty, trailing characters, nan, inf, out of range.
 bool parse_finite_double(std::string_view field, double& out);
 
+/// Why parse_finite_double refuses `field`, for a message: "underflows ..." (a decimal number
+/// nearer 0 than a double holds, such as 1e-99999), "is beyond the range of a double ..." (such
+/// as 1e99999), else "is not a finite number".
+std::string number_fault(std::string_view field);
+
 }  // namespace workspan

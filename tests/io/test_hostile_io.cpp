@@ -322,6 +322,28 @@ TEST_CASE("hostile io: a glTF buffer uri naming a FIFO, a folder or a device say
   CHECK(workspan::read_mesh(dir / "t.gltf").F.rows() == 4);
 }
 
+TEST_CASE("hostile io: a CSV value past a double's range says which way it is past",
+          "[io][hostile]") {
+  ScratchDir dir;
+  const auto csv_error = [&](const std::string& name, const std::string& value) {
+    write_text(dir / name, "x,y,z\n0,0,0\n0," + value + ",0\n");
+    return point_error(dir / name);
+  };
+  CHECK_THAT(
+      csv_error("u.csv", "1e-99999"),
+      Contains("u.csv:3:2: '1e-99999' in column 'y' underflows") && Contains("smallest double"));
+  CHECK_THAT(csv_error("n.csv", "-2e-324"), Contains("n.csv:3:2:") && Contains("underflows"));
+  CHECK_THAT(csv_error("o.csv", "1e99999"),
+             Contains("o.csv:3:2: '1e99999' in column 'y' is beyond the range of a double"));
+  CHECK_THAT(csv_error("nan.csv", "nan"), Contains("'nan' in column 'y' is not a finite number"));
+  CHECK_THAT(csv_error("hex.csv", "0x10"), Contains("'0x10' in column 'y' is not a finite number"));
+  // The smallest subnormal double, and 0 written with any exponent, read.
+  write_text(dir / "small.csv", "x,y,z\n4.9e-324,0e-99999,-0\n");
+  const workspan::PointSet s = workspan::read_point_file(dir / "small.csv");
+  CHECK(s.positions(0, 0) == 4.9e-324);
+  CHECK(s.positions(0, 1) == 0.0);
+}
+
 TEST_CASE("hostile io: a mapping file with text after its JSON names where the text starts",
           "[io][hostile]") {
   Eigen::MatrixX3d S(5, 3);
