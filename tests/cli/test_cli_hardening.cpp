@@ -144,20 +144,11 @@ TEST_CASE("cli hardening: SIGINT and SIGTERM in the middle of a command leave no
   for (const int sig : {SIGINT, SIGTERM}) {
     INFO(sig);
     ScratchDir dir;
-    const pid_t pid = ::fork();
-    REQUIRE(pid >= 0);
-    if (pid == 0) {
-      // A 3e6-sample simulation writes its CSV for a second or more.
-      ::signal(SIGINT, SIG_DFL);
-      ::signal(SIGTERM, SIG_DFL);
-      if (::chdir(dir.path().c_str()) != 0) ::_exit(99);
-      const int null = ::open("/dev/null", O_WRONLY);
-      ::dup2(null, 1);
-      ::dup2(null, 2);
-      ::execl(WORKSPAN_EXE, WORKSPAN_EXE, "simulate", "--scenario", "mug", "--seed", "1",
-              "--duration", "3000", "-o", "s.csv", static_cast<char*>(nullptr));
-      ::_exit(98);
-    }
+    // A 3e6-sample simulation writes its CSV for a second or more.
+    const pid_t pid = workspan::test::start_workspan(
+        dir.path(),
+        {"simulate", "--scenario", "mug", "--seed", "1", "--duration", "3000", "-o", "s.csv"});
+    REQUIRE(pid > 0);
     // Interrupt once the hidden temporary exists (within 30 s).
     bool seen = false;
     for (int i = 0; i < 3000 && !seen; ++i) {

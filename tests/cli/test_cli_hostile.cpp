@@ -226,19 +226,10 @@ TEST_CASE("cli hostile: a signal in the middle of map --export leaves no folder 
   REQUIRE(run_workspan("simulate --scenario pot --seed 2 -o s.csv", dir.path()).exit_code == 0);
   for (const int sig : {SIGINT, SIGTERM}) {
     INFO(sig);
-    const pid_t pid = ::fork();
-    REQUIRE(pid >= 0);
-    if (pid == 0) {
-      ::signal(SIGINT, SIG_DFL);
-      ::signal(SIGTERM, SIG_DFL);
-      if (::chdir(dir.path().c_str()) != 0) ::_exit(99);
-      const int null = ::open("/dev/null", O_WRONLY);
-      ::dup2(null, 1);
-      ::dup2(null, 2);
-      ::execl(WORKSPAN_EXE, WORKSPAN_EXE, "map", "--master", "m.csv", "--slave", "s.csv", "-o",
-              "o.json", "--export", "exp/deep", static_cast<char*>(nullptr));
-      ::_exit(98);
-    }
+    const pid_t pid = workspan::test::start_workspan(
+        dir.path(),
+        {"map", "--master", "m.csv", "--slave", "s.csv", "-o", "o.json", "--export", "exp/deep"});
+    REQUIRE(pid > 0);
     // Interrupt once the export folder exists (within 30 s), while the map is computed.
     bool seen = false;
     for (int i = 0; i < 30000 && !seen; ++i) {

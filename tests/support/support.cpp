@@ -1,8 +1,12 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "support/support.h"
 
+#include <fcntl.h>
 #include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <csignal>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -100,6 +104,25 @@ RunResult run_workspan(const std::string& args, const fs::path& cwd) {
   r.out = read_text(out);
   r.err = read_text(err);
   return r;
+}
+
+pid_t start_workspan(const fs::path& cwd, const std::vector<std::string>& args) {
+  std::vector<std::string> copies = args;
+  std::vector<char*> argv;
+  std::string exe = WORKSPAN_EXE;
+  argv.push_back(exe.data());
+  for (std::string& a : copies) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid != 0) return pid;  // the parent (or -1)
+  ::signal(SIGINT, SIG_DFL);
+  ::signal(SIGTERM, SIG_DFL);
+  if (::chdir(cwd.c_str()) != 0) ::_exit(99);
+  const int null = ::open("/dev/null", O_WRONLY);
+  ::dup2(null, 1);
+  ::dup2(null, 2);
+  ::execv(exe.c_str(), argv.data());
+  ::_exit(98);
 }
 
 fs::path source_path(const std::string& relative) {

@@ -2,11 +2,14 @@
 // Helpers shared by the tests: a scratch folder per test and running the workspan binary.
 #pragma once
 
+#include <sys/types.h>
+
 #include <Eigen/Core>
 #include <cstring>
 #include <exception>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "common/error.h"
 
@@ -36,6 +39,11 @@ struct RunResult {
 
 /// Run `workspan <args>` (args are passed through /bin/sh, quote as needed) in `cwd`.
 RunResult run_workspan(const std::string& args, const std::filesystem::path& cwd = ".");
+
+/// Start `workspan <args>` in `cwd` as a child process, its standard output and error on
+/// /dev/null and SIGINT and SIGTERM at their defaults (a test's signals reach it); the pid, to
+/// signal and wait for. No shell: each argument as it is.
+pid_t start_workspan(const std::filesystem::path& cwd, const std::vector<std::string>& args);
 
 /// Write `text` to `path`.
 void write_text(const std::filesystem::path& path, const std::string& text);
