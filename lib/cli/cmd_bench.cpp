@@ -91,6 +91,12 @@ void run_bench(const BenchOptions& o) {
       const fs::path table = fs::path(o.out) / (name + ext);
       std::error_code ec;
       if (!fs::is_regular_file(table, ec) || fs::file_size(table, ec) == 0 || ec) {
+        for (const char* other : {".csv", ".md"}) {  // no empty table left behind
+          const fs::path t = fs::path(o.out) / (name + other);
+          std::error_code ignored;
+          if (fs::is_regular_file(t, ignored) && fs::file_size(t, ignored) == 0)
+            fs::remove(t, ignored);
+        }
         throw ComputeError("benchmark '" + name + "' left " + table.string() +
                            " missing or empty; check the free space of " + o.out);
       }
