@@ -273,3 +273,14 @@ TEST_CASE("cli hostile: filter neighbour counts past 1000 are refused, not run f
       1, "--filter");
   CHECK(run_workspan("filter --in s.csv -o f.csv --sor 1000,1", dir.path()).exit_code == 0);
 }
+
+TEST_CASE("cli hostile: a Wendland support far below the landmarks' spread is named, not CHOLMOD",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  write_text(dir / "five.csv", "x,y,z\n0,0,0\n1,0,0\n0,1,0\n0,0,1\n1,1,1\n");
+  one_line(run_workspan("tps fit --kernel wendland --support 1e-300 --source five.csv --target "
+                        "five.csv -o t.json",
+                        dir.path()),
+           1, "--support about a tenth of their extent");
+  CHECK(!std::filesystem::exists(dir / "t.json"));
+}

@@ -114,6 +114,15 @@ void check_inputs(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& target
   if (!(lambda >= 0.0) || !std::isfinite(lambda)) {
     throw InputError("lambda must be finite and >= 0, got " + format_g(lambda));
   }
+  // The neighbour grid has cells of the support's size: one far below the landmarks' spread
+  // would need more cells than any index holds (and couples no two landmarks anyway).
+  const double extent = (source.colwise().maxCoeff() - source.colwise().minCoeff()).maxCoeff();
+  if (support < 1e-6 * extent) {
+    throw InputError(
+        "the Wendland support is below a millionth of the landmarks' extent, so no "
+        "two landmarks would interact; give " +
+        param("spline.support") + " about a tenth of their extent");
+  }
 }
 
 /// Throw when the sources span no volume: P (eq. 5) then has dependent columns and the
