@@ -253,10 +253,17 @@ def test_long_calls_release_the_gil():
     rng = np.random.default_rng(4)
     S = rng.uniform(-1, 1, (400, 3))
     g = workspan.Spline.fit(S, np.sin(S))
-    X = rng.uniform(-1, 1, (400_000, 3))
-    t0 = time.perf_counter()
-    g(X)
-    alone = time.perf_counter() - t0
+    # A call long enough to see the loop below run beside it: at least 0.2 s alone, on a quiet
+    # machine as on a loaded one (a fixed size took under 0.05 s on a quiet one).
+    rows = 400_000
+    while True:
+        X = rng.uniform(-1, 1, (rows, 3))
+        t0 = time.perf_counter()
+        g(X)
+        alone = time.perf_counter() - t0
+        if alone >= 0.2 or rows >= 6_400_000:
+            break
+        rows *= 2
 
     done = threading.Event()
     worker = threading.Thread(target=lambda: (g(X), done.set()))
