@@ -166,11 +166,7 @@ void add_replay(CLI::App& app) {
                   std::string("the master recording, rows in time order, ") + kPointFileHelp)
       ->required();
   cmd->add_option("--rate", opts->rate, "ticks per second, 1 to 100000 (default 1000)")
-      ->each([](const std::string& text) {
-        finite_number("--rate", 1e5)(text);
-        if (std::strtod(text.c_str(), nullptr) < 1.0)
-          throw InputError("--rate " + text + " is below one tick a second; give 1 to 100000");
-      });
+      ->each(finite_number("--rate", 1e5, false, 1.0));
   cmd->add_option("--seconds", opts->seconds,
                   "replay this long, back and forth along the recording (default: once through)")
       ->each(finite_number("--seconds", 1e5));

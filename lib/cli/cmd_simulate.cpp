@@ -134,13 +134,7 @@ void add_simulate(CLI::App& app) {
       ->each(finite_number("--tremor", 10.0, true));
   cmd->add_option("--resolution", opts->resolution_mm,
                   "device position resolution, mm: 0 (none) or 1e-6 to 10 (0.03)")
-      ->each([](const std::string& text) {
-        finite_number("--resolution", 10.0, true)(text);
-        const double mm = std::strtod(text.c_str(), nullptr);
-        if (mm != 0.0 && mm < 1e-6)
-          throw InputError("--resolution " + text +
-                           " mm is below a nanometre; give 0 for no rounding, or at least 1e-6");
-      });
+      ->each(finite_number("--resolution", 10.0, true, 1e-6));
   cmd->add_option("-o,--out", opts->out, "demonstration CSV: t,x,y,z[,outlier]")
       ->required()
       ->each(output_extension("-o", ".csv", "CSV"));

@@ -27,18 +27,22 @@ CommandRegistration::CommandRegistration(int order, CommandSetup setup) {
 }
 
 std::function<void(const std::string&)> finite_number(const std::string& flag, double max,
-                                                      bool zero_ok) {
-  return [flag, max, zero_ok](const std::string& value) {
+                                                      bool zero_ok, double min) {
+  return [flag, max, zero_ok, min](const std::string& value) {
     double v = 0.0;
     const char* begin = value.data();
     const char* end = begin + value.size();
     if (begin != end && *begin == '+') ++begin;
     const auto [ptr, ec] = std::from_chars(begin, end, v);
     if (ptr != end || (ec != std::errc() && ec != std::errc::result_out_of_range)) return;
-    if (ec == std::errc() && std::isfinite(v) && v <= max && (v > 0.0 || (zero_ok && v == 0.0)))
+    if (ec == std::errc() && std::isfinite(v) && v <= max &&
+        ((v > 0.0 && v >= min) || (zero_ok && v == 0.0)))
       return;
-    throw InputError(flag + " " + value + " is outside " + (zero_ok ? "[0, " : "(0, ") +
-                     format_double(max) + "]; give a finite number in that range");
+    const std::string range = min > 0.0 ? "[" + format_double(min) + ", "
+                              : zero_ok ? "[0, "
+                                        : "(0, ";
+    throw InputError(flag + " " + value + " is outside " + (min > 0.0 && zero_ok ? "0 and " : "") +
+                     range + format_double(max) + "]; give a finite number in that range");
   };
 }
 
@@ -68,19 +72,10 @@ void check_output_folder(const std::string& flag, const std::filesystem::path& d
 void create_output_folder(const std::string& flag, const std::filesystem::path& dir) {
   namespace fs = std::filesystem;
   check_output_folder(flag, dir);
-  std::error_code ec;
-  // The levels that do not exist yet, outermost first: removed again if the command fails.
-  std::vector<fs::path> missing;
-  for (fs::path p = fs::absolute(dir, ec).lexically_normal(); !p.empty() && !fs::exists(p, ec);
-       p = p.parent_path()) {
-    missing.insert(missing.begin(), p);
-    if (p == p.parent_path()) break;
-  }
-  fs::create_directories(dir, ec);
-  if (!ec)
-    for (const fs::path& level : missing) note_created_folder(level);
-  if (ec) {
-    throw InputError("cannot create " + flag + " folder '" + dir.string() + "': " + ec.message() +
+  // The levels it makes are removed again, when empty, if the command fails (common/output.h).
+  std::vector<fs::path> created;
+  if (const std::string why = create_folders(dir, created); !why.empty()) {
+    throw InputError("cannot create " + flag + " folder " + why +
                      "; name a folder you can write to");
   }
 }

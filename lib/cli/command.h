@@ -25,11 +25,13 @@ struct CommandRegistration {
 std::vector<CommandSetup> registered_commands();
 
 /// A check for a number flag, for CLI::Option::each: the value must be a finite number in
-/// (0, max] (or [0, max] with `zero_ok`), else InputError (exit 1) names the flag, the value
-/// and the range. Catches inf, nan and an explicit 0 where 0 would silently mean "the
-/// default". Text that is no number at all is left to CLI11 (a usage error, exit 2).
+/// (0, max] (or [0, max] with `zero_ok`), and no positive value below `min` (> 0: [min, max],
+/// or 0 and [min, max] with `zero_ok`), else InputError (exit 1) names the flag, the value
+/// and the range. Catches inf, nan, an explicit 0 where 0 would silently mean "the default",
+/// and values so small they mean nothing (a rate of 1e-320 Hz). Text that is no number at all
+/// is left to CLI11 (a usage error, exit 2).
 std::function<void(const std::string&)> finite_number(const std::string& flag, double max,
-                                                      bool zero_ok = false);
+                                                      bool zero_ok = false, double min = 0.0);
 
 /// A check for an output flag, for CLI::Option::each: the file name must end in `extension`
 /// (".ply", case-insensitive), the only format the command writes there, else InputError (exit 1)

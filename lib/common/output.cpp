@@ -211,6 +211,29 @@ void remove_created_folders() {
   g_folder_count.store(0);
 }
 
+std::string create_folders(const fs::path& dir, std::vector<fs::path>& created) {
+  std::error_code ec;
+  // The missing levels, innermost first ("out/" names the folder "out").
+  fs::path p = dir.lexically_normal();
+  if (!p.has_filename()) p = p.parent_path();
+  std::vector<fs::path> missing;
+  for (; !p.empty() && !fs::exists(p, ec); p = p.parent_path()) {
+    missing.push_back(p);
+    if (p == p.parent_path()) break;
+  }
+  for (auto it = missing.rbegin(); it != missing.rend(); ++it) {
+    const bool made = fs::create_directory(*it, ec);
+    if (ec || !fs::is_directory(*it)) {
+      return "'" + it->string() + "': " + (ec ? ec.message() : "a file of that name is in the way");
+    }
+    if (made) {
+      created.push_back(*it);
+      note_created_folder(*it);
+    }
+  }
+  return "";
+}
+
 void OutputTransaction::commit() {
   for (const Entry& e : entries_) {
     std::error_code ec;

@@ -56,6 +56,12 @@ void note_created_folder(const std::filesystem::path& folder);
 /// Remove the noted folders that are empty, deepest first (a failed command's last step).
 void remove_created_folders();
 
+/// Create `dir` and its missing parents, outermost first, each one made noted as above and
+/// appended to `created`. Returns "" when `dir` is a folder afterwards, else why not (the
+/// folder that could not be made and the reason); the levels made before stay in `created`.
+std::string create_folders(const std::filesystem::path& dir,
+                           std::vector<std::filesystem::path>& created);
+
 /// Write one file atomically: `writer` writes to a temporary path, which is renamed onto
 /// `path` when `writer` returns; when it throws, the temporary file is removed.
 void write_atomically(const std::filesystem::path& path,

@@ -22,26 +22,10 @@ ExportFolder::ExportFolder(const fs::path& dir) : dir_(dir) {
     }
     return;
   }
-  // The missing folders, innermost first ("out/" names the folder "out").
-  fs::path p = dir.lexically_normal();
-  if (!p.has_filename()) p = p.parent_path();
-  std::vector<fs::path> missing;
-  for (; !p.empty() && !fs::exists(p, ec); p = p.parent_path()) {
-    missing.push_back(p);
-    if (p == p.parent_path()) break;
-  }
-  for (auto it = missing.rbegin(); it != missing.rend(); ++it) {
-    const bool made = fs::create_directory(*it, ec);
-    if (ec || !fs::is_directory(*it)) {
-      const std::string why = ec ? ec.message() : "a file of that name is in the way";
-      remove_created();
-      throw InputError("cannot create export folder '" + it->string() + "': " + why +
-                       "; name a folder you can write to");
-    }
-    if (made) {
-      created_.push_back(*it);
-      note_created_folder(*it);  // a signal removes it too, when empty (common/output.h)
-    }
+  // Each level made is noted, so that a signal removes it too when empty (common/output.h).
+  if (const std::string why = create_folders(dir, created_); !why.empty()) {
+    remove_created();
+    throw InputError("cannot create export folder " + why + "; name a folder you can write to");
   }
 }
 
