@@ -139,19 +139,21 @@ int main(int argc, char** argv) {
     bool judged, met_sleeping, met_spinning;
   };
   using workspan::bench::fixed;
-  const auto us = [](double v, int digits) { return fixed(v, digits); };
   const auto count = [](unsigned long long v) { return std::to_string(v); };
   const std::vector<Row> rows = {
-      {"compute p50", "us", us(sleep.c50, 3), us(spin.c50, 3), "", false, false, false},
-      {"compute p99", "us", us(sleep.c99, 3), us(spin.c99, 3), "", false, false, false},
-      {"compute p99.9", "us", us(sleep.c999, 3), us(spin.c999, 3), "< 20", true, sleep.c999 < 20.0,
-       spin.c999 < 20.0},
-      {"compute max", "us", us(sleep.cmax, 3), us(spin.cmax, 3), "", false, false, false},
-      {"wake-up lateness p50", "us", us(sleep.l50, 1), us(spin.l50, 1), "", false, false, false},
-      {"wake-up lateness p99", "us", us(sleep.l99, 1), us(spin.l99, 1), "", false, false, false},
-      {"wake-up lateness p99.9", "us", us(sleep.l999, 1), us(spin.l999, 1), "", false, false,
+      {"compute p50", "us", fixed(sleep.c50, 3), fixed(spin.c50, 3), "", false, false, false},
+      {"compute p99", "us", fixed(sleep.c99, 3), fixed(spin.c99, 3), "", false, false, false},
+      {"compute p99.9", "us", fixed(sleep.c999, 3), fixed(spin.c999, 3), "< 20", true,
+       sleep.c999 < 20.0, spin.c999 < 20.0},
+      {"compute max", "us", fixed(sleep.cmax, 3), fixed(spin.cmax, 3), "", false, false, false},
+      {"wake-up lateness p50", "us", fixed(sleep.l50, 1), fixed(spin.l50, 1), "", false, false,
        false},
-      {"wake-up lateness max", "us", us(sleep.lmax, 1), us(spin.lmax, 1), "", false, false, false},
+      {"wake-up lateness p99", "us", fixed(sleep.l99, 1), fixed(spin.l99, 1), "", false, false,
+       false},
+      {"wake-up lateness p99.9", "us", fixed(sleep.l999, 1), fixed(spin.l999, 1), "", false, false,
+       false},
+      {"wake-up lateness max", "us", fixed(sleep.lmax, 1), fixed(spin.lmax, 1), "", false, false,
+       false},
       {"deadline misses", "ticks", count(sleep.misses), count(spin.misses), "0", true,
        sleep.misses == 0, spin.misses == 0},
       {"deadline misses of ticks that woke after the next was due", "ticks", count(sleep.woke_late),

@@ -13,23 +13,18 @@
 #include <filesystem>
 #include <iterator>
 
+#include "support/cli_checks.h"
 #include "support/support.h"
 
 using Catch::Matchers::Contains;
 using Catch::Matchers::StartsWith;
+using workspan::test::check_one_line;
 using workspan::test::read_text;
 using workspan::test::run_workspan;
 using workspan::test::ScratchDir;
 using workspan::test::write_text;
 
 namespace {
-
-void one_error_line(const workspan::test::RunResult& r) {
-  CHECK(r.exit_code == 1);
-  CHECK_THAT(r.err, StartsWith("workspan: error: "));
-  CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
-  CHECK_THAT(r.err, !Contains("internal error") && !Contains(".partial-"));
-}
 
 const char* kTetra = "x,y,z\n0,0,0\n1,0,0\n0,1,0\n0,0,1\n0.2,0.2,0.2\n";
 
@@ -42,7 +37,7 @@ TEST_CASE("cli hardening: reproduce and bench --out naming a file or nothing", "
                            "bench --out afile --quick --only spline", "bench --out '' --quick"}) {
     INFO(args);
     const auto r = run_workspan(args, dir.path());
-    one_error_line(r);
+    check_one_line(r);
     CHECK_THAT(r.err, Contains("--out"));
   }
   CHECK(read_text(dir / "afile") == "x");
@@ -63,7 +58,7 @@ TEST_CASE("cli hardening: -o and --report naming one file two ways", "[cli][hard
     INFO(outs);
     const auto r =
         run_workspan(std::string("boundary --method convex --in tet.csv ") + outs, dir.path());
-    one_error_line(r);
+    check_one_line(r);
     CHECK_THAT(r.err, Contains("same file"));
     CHECK_FALSE(std::filesystem::exists(dir / "b.ply"));
     CHECK(std::distance(std::filesystem::directory_iterator(dir / "real"),
@@ -71,7 +66,7 @@ TEST_CASE("cli hardening: -o and --report naming one file two ways", "[cli][hard
   }
   // A device at -o is refused, not replaced by a regular file.
   const auto dev = run_workspan("convert --in tet.csv -o /dev/null", dir.path());
-  one_error_line(dev);
+  check_one_line(dev);
   CHECK(std::filesystem::is_character_file("/dev/null"));
 }
 
@@ -81,7 +76,7 @@ TEST_CASE("cli hardening: a filter that removes every sample keeps the previous 
   write_text(dir / "two.csv", "x,y,z\n0,0,0\n5,5,5\n");
   write_text(dir / "prev.csv", "old\n");
   const auto r = run_workspan("filter --in two.csv -o prev.csv --ror 0.001,3", dir.path());
-  one_error_line(r);
+  check_one_line(r);
   CHECK_THAT(r.err, Contains("two.csv") && Contains("removed every"));
   CHECK(read_text(dir / "prev.csv") == "old\n");
   CHECK(dir.file_count() == 2);
@@ -94,7 +89,7 @@ TEST_CASE("cli hardening: an arm truth that does not hold its own demonstration 
   ScratchDir dir;
   const auto r =
       run_workspan("simulate --scenario healthy --seed 7 -o s.csv --truth t.ply", dir.path());
-  one_error_line(r);
+  check_one_line(r);
   CHECK_THAT(r.err, Contains("not a trustworthy truth"));
   CHECK_FALSE(std::filesystem::exists(dir / "s.csv"));
   CHECK_FALSE(std::filesystem::exists(dir / "t.ply"));
@@ -115,7 +110,7 @@ TEST_CASE("cli hardening: work limits end runaway requests at once", "[cli][hard
         "landmarks --master t.ply --slave t.ply --method paper-rays --d 1000 -o l.csv",
         "simulate --scenario mug --seed 1 --duration 1e9 -o s2.csv"}) {
     INFO(args);
-    one_error_line(run_workspan(args, dir.path()));
+    check_one_line(run_workspan(args, dir.path()));
   }
   CHECK(std::chrono::steady_clock::now() - start < std::chrono::seconds(10));
   CHECK_THAT(run_workspan("landmarks --help").out, Contains("20000"));
@@ -128,7 +123,7 @@ TEST_CASE("cli hardening: work limits end runaway requests at once", "[cli][hard
                            "landmarks --master z.obj --slave t.ply --method fibonacci -o l.csv"}) {
     INFO(args);
     const auto r = run_workspan(args, dir.path());
-    one_error_line(r);
+    check_one_line(r);
     CHECK_THAT(r.err, Contains("not a regular file"));
   }
 }
@@ -170,7 +165,7 @@ TEST_CASE("cli hardening: control characters from the input are shown escaped",
   ScratchDir dir;
   write_text(dir / "esc.csv", std::string("x,y,z\n1,\x1b[31m\r2,3\n"));
   const auto r = run_workspan("convert --in esc.csv -o o.csv", dir.path());
-  one_error_line(r);
+  check_one_line(r);
   CHECK_THAT(r.err, Contains("\\x1b[31m"));
   CHECK(r.err.find('\x1b') == std::string::npos);
 }
@@ -183,7 +178,7 @@ TEST_CASE("cli hardening: a writer's error names the output, not its hidden temp
   for (const char* out : {"out.ply", "sub/out.pcd"}) {
     INFO(out);
     const auto r = run_workspan(std::string("convert --in sp.csv -o ") + out, dir.path());
-    one_error_line(r);  // checks that no ".partial-" is named
+    check_one_line(r);  // checks that no ".partial-" is named
     CHECK_THAT(r.err, Contains(std::string("'") + out + "'"));
   }
 }
@@ -213,7 +208,7 @@ TEST_CASE("cli hardening: the fuzz reproducers of the PLY and STL readers exit 1
              "name.stl:1:"}}) {
     INFO(c.args);
     const auto r = run_workspan(c.args, dir.path());
-    one_error_line(r);
+    check_one_line(r);
     CHECK_THAT(r.err, Contains(c.needle));
   }
   CHECK_FALSE(std::filesystem::exists(dir / "l.csv"));

@@ -14,23 +14,18 @@
 #include <iterator>
 #include <string>
 
+#include "support/cli_checks.h"
 #include "support/support.h"
 
 using Catch::Matchers::Contains;
 using Catch::Matchers::StartsWith;
+using workspan::test::check_one_line;
 using workspan::test::read_text;
 using workspan::test::run_workspan;
 using workspan::test::ScratchDir;
 using workspan::test::write_text;
 
 namespace {
-
-void one_line(const workspan::test::RunResult& r, int exit_code, const std::string& needle) {
-  CHECK(r.exit_code == exit_code);
-  CHECK_THAT(r.err, StartsWith(exit_code == 2 ? "workspan: usage: " : "workspan: error: ") &&
-                        Contains(needle));
-  CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
-}
 
 // A closed, outward unit cube (PLY), with the faces' last line given: "3 1 7 3" keeps it
 // consistent, "3 1 3 7" turns one face over.
@@ -48,15 +43,29 @@ std::string cube(const std::string& last_face) {
 TEST_CASE("cli hostile: a reader that goes away or a full standard output is an error",
           "[cli][hardening]") {
   ScratchDir dir;
-  // The reader of the pipe closes it at once: the command's printing fails with EPIPE (no
-  // SIGPIPE kills it), and it says so. bash gives the first command's status.
-  const std::string command = "cd '" + dir.path().string() +
-                              "' && bash -c \"'" WORKSPAN_EXE
-                              "' simulate --scenario mug --seed 1 --duration 1 -o x.csv 2>err | "
-                              "(exec 0<&-; sleep 1); exit \\${PIPESTATUS[0]}\"";
-  const int status = std::system(command.c_str());
+  // The reader of the pipe is gone before the command starts (its end closed here), so the
+  // command's printing fails with EPIPE, not killed by SIGPIPE, and it says so.
+  int fds[2];
+  REQUIRE(::pipe(fds) == 0);
+  ::close(fds[0]);
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    ::signal(SIGPIPE, SIG_DFL);  // as a shell starts it: workspan must ignore it itself
+    if (::chdir(dir.path().c_str()) != 0) ::_exit(99);
+    const int err = ::open("err", O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(fds[1], 1);
+    ::dup2(err, 2);
+    ::execl(WORKSPAN_EXE, WORKSPAN_EXE, "simulate", "--scenario", "mug", "--seed", "1",
+            "--duration", "1", "-o", "x.csv", static_cast<char*>(nullptr));
+    ::_exit(98);
+  }
+  ::close(fds[1]);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
   REQUIRE(WIFEXITED(status));
   CHECK(WEXITSTATUS(status) == 1);
+  CHECK(std::filesystem::exists(dir / "x.csv"));  // the command's file is written
   const std::string err = read_text(dir / "err");
   CHECK_THAT(err, StartsWith("workspan: error: cannot write to the standard output"));
   CHECK(std::count(err.begin(), err.end(), '\n') == 1);
@@ -80,10 +89,10 @@ TEST_CASE("cli hostile: a reader that goes away or a full standard output is an 
 
 TEST_CASE("cli hostile: usage errors are one line and name the unknown command",
           "[cli][hardening]") {
-  one_line(run_workspan("bogus"), 2, "unknown command 'bogus'");
-  one_line(run_workspan("--threads 2 bogus"), 2, "unknown command 'bogus'");
-  one_line(run_workspan("tps bogus"), 2, "unknown command 'tps bogus'");
-  one_line(run_workspan("convert --in a.csv -o b.csv --bogus"), 2, "--bogus");
+  check_one_line(run_workspan("bogus"), 2, "unknown command 'bogus'");
+  check_one_line(run_workspan("--threads 2 bogus"), 2, "unknown command 'bogus'");
+  check_one_line(run_workspan("tps bogus"), 2, "unknown command 'tps bogus'");
+  check_one_line(run_workspan("convert --in a.csv -o b.csv --bogus"), 2, "--bogus");
 }
 
 TEST_CASE("cli hostile: an empty value is refused, not read as the flag's default",
@@ -97,38 +106,40 @@ TEST_CASE("cli hostile: an empty value is refused, not read as the flag's defaul
         "filter --in s.csv -o e.csv --sor ''", "simulate --scenario mug --seed '' -o e.csv"}) {
     INFO(args);
     const auto r = run_workspan(args, dir.path());
-    one_line(r, 1, "an empty argument after '");
+    check_one_line(r, 1, "an empty argument after '");
     CHECK(dir.file_count() == 1);  // s.csv only
   }
 }
 
 TEST_CASE("cli hostile: numbers past what a flag can mean are refused", "[cli][hardening]") {
   ScratchDir dir;
-  one_line(
+  check_one_line(
       run_workspan("simulate --scenario mug --seed 1 --resolution 1e-320 -o s.csv", dir.path()), 1,
       "--resolution");
-  one_line(run_workspan("simulate --scenario mug --seed 1 --tremor 500 -o s.csv", dir.path()), 1,
-           "--tremor");
-  one_line(run_workspan("simulate --scenario wrist --seed 1 --body-height 9 -o s.csv", dir.path()),
-           1, "--body-height");
-  one_line(run_workspan("simulate --scenario mug --seed 1 --dimensions 1,2,3 -o s.csv", dir.path()),
-           1, "--dimensions");
+  check_one_line(run_workspan("simulate --scenario mug --seed 1 --tremor 500 -o s.csv", dir.path()),
+                 1, "--tremor");
+  check_one_line(
+      run_workspan("simulate --scenario wrist --seed 1 --body-height 9 -o s.csv", dir.path()), 1,
+      "--body-height");
+  check_one_line(
+      run_workspan("simulate --scenario mug --seed 1 --dimensions 1,2,3 -o s.csv", dir.path()), 1,
+      "--dimensions");
   REQUIRE(run_workspan("simulate --scenario mug --seed 1 --duration 1 -o s.csv", dir.path())
               .exit_code == 0);
   REQUIRE(run_workspan("map --master s.csv --slave s.csv -o m.json", dir.path()).exit_code == 0);
-  one_line(run_workspan("replay m.json --in s.csv --rate 1e-320", dir.path()), 1, "--rate");
+  check_one_line(run_workspan("replay m.json --in s.csv --rate 1e-320", dir.path()), 1, "--rate");
   // WORKSPAN_THREADS as --threads: at most 1024.
   ::setenv("WORKSPAN_THREADS", "4096", 1);
   const auto threads = run_workspan("--version");
   ::unsetenv("WORKSPAN_THREADS");
-  one_line(threads, 1, "WORKSPAN_THREADS=4096 is more than 1024");
+  check_one_line(threads, 1, "WORKSPAN_THREADS=4096 is more than 1024");
   // A dense fit past its limit is refused before it assembles anything.
   std::string pairs = "x,y,z\n";
   for (int i = 0; i < 10001; ++i)
     pairs += std::to_string(i % 97) + "," + std::to_string(i / 97) + "," + std::to_string(i) + "\n";
   write_text(dir / "many.csv", pairs);
-  one_line(run_workspan("tps fit --source many.csv --target many.csv -o t.json", dir.path()), 1,
-           "too many landmarks (10001) for the dense fit");
+  check_one_line(run_workspan("tps fit --source many.csv --target many.csv -o t.json", dir.path()),
+                 1, "too many landmarks (10001) for the dense fit");
   CHECK(!std::filesystem::exists(dir / "t.json"));
 }
 
@@ -150,10 +161,11 @@ TEST_CASE("cli hostile: a clamp or slave boundary with a face turned, or flat, i
   for (const char* args : {"apply m.json --in s.csv -o o.csv --clamp --boundary flip.ply",
                            "replay m.json --in s.csv --seconds 0.1 --clamp --boundary flip.ply"}) {
     INFO(args);
-    one_line(run_workspan(args, dir.path()), 1, "inconsistent orientation");
+    check_one_line(run_workspan(args, dir.path()), 1, "inconsistent orientation");
   }
-  one_line(run_workspan("map --master s.csv --slave-boundary needle.ply -o n.json", dir.path()), 1,
-           "encloses no volume");
+  check_one_line(
+      run_workspan("map --master s.csv --slave-boundary needle.ply -o n.json", dir.path()), 1,
+      "encloses no volume");
   CHECK(!std::filesystem::exists(dir / "o.csv"));
   CHECK(!std::filesystem::exists(dir / "n.json"));
 }
@@ -174,13 +186,14 @@ TEST_CASE("cli hostile: an output over an input, in the wrong format or with too
     CHECK_THAT(r.err, StartsWith("workspan: error: "));
     CHECK(read_text(dir / "s.csv") == demo);
   }
-  one_line(run_workspan("convert --in s.csv -o ./s.csv", dir.path()), 1, "is the input");
+  check_one_line(run_workspan("convert --in s.csv -o ./s.csv", dir.path()), 1, "is the input");
   REQUIRE(run_workspan("boundary --method convex --in s.csv -o t.ply", dir.path()).exit_code == 0);
   const std::string mesh = read_text(dir / "t.ply");
-  one_line(run_workspan(
-               "landmarks --master t.ply --slave t.ply --method fibonacci -o l.csv --rays t.ply",
-               dir.path()),
-           1, "is the input 't.ply'");
+  check_one_line(
+      run_workspan(
+          "landmarks --master t.ply --slave t.ply --method fibonacci -o l.csv --rays t.ply",
+          dir.path()),
+      1, "is the input 't.ply'");
   CHECK(read_text(dir / "t.ply") == mesh);
   CHECK(!std::filesystem::exists(dir / "l.csv"));
   // One format per output: the extension must say it.
@@ -189,13 +202,14 @@ TEST_CASE("cli hostile: an output over an input, in the wrong format or with too
         "boundary --method convex --in s.csv -o b.ply --report b.txt",
         "simulate --scenario mug --seed 1 -o s.ply", "map --master s.csv --slave s.csv -o m.csv"}) {
     INFO(args);
-    one_line(run_workspan(args, dir.path()), 1, "give the file the extension");
+    check_one_line(run_workspan(args, dir.path()), 1, "give the file the extension");
   }
   // A name past 255 bytes is refused before anything is written (not after the first output).
   const std::string report(252, 'j');
-  one_line(run_workspan("boundary --method convex --in s.csv -o b.ply --report " + report + ".json",
-                        dir.path()),
-           1, "more than the 255 a file name may have");
+  check_one_line(
+      run_workspan("boundary --method convex --in s.csv -o b.ply --report " + report + ".json",
+                   dir.path()),
+      1, "more than the 255 a file name may have");
   CHECK(!std::filesystem::exists(dir / "b.ply"));
   CHECK(std::distance(std::filesystem::directory_iterator(dir.path()),
                       std::filesystem::directory_iterator()) == 3);  // s.csv, link.csv, t.ply
@@ -206,14 +220,14 @@ TEST_CASE("cli hostile: a seed that is no whole number, and 'none' with a filter
   ScratchDir dir;
   for (const char* seed : {"-1", "18446744073709551616", "1.5", "0x10"}) {
     INFO(seed);
-    one_line(run_workspan(std::string("simulate --scenario mug --seed ") + seed + " -o s.csv",
-                          dir.path()),
-             1, "--seed");
+    check_one_line(run_workspan(std::string("simulate --scenario mug --seed ") + seed + " -o s.csv",
+                                dir.path()),
+                   1, "--seed");
   }
   CHECK(run_workspan("simulate --scenario mug --seed 18446744073709551615 --duration 1 -o s.csv",
                      dir.path())
             .exit_code == 0);
-  one_line(
+  check_one_line(
       run_workspan("map --master s.csv --slave s.csv --filter 'none;ror' -o m.json", dir.path()), 1,
       "--filter: filter steps 'none;ror' name 'none' and a step");
   CHECK(!std::filesystem::exists(dir / "m.json"));
@@ -256,8 +270,8 @@ TEST_CASE("cli hostile: a signal in the middle of map --export leaves no folder 
 TEST_CASE("cli hostile: bench --only with no such benchmark runs nothing and makes no folder",
           "[cli][hardening]") {
   ScratchDir dir;
-  one_line(run_workspan("bench --quick --only bogus --out b", dir.path()), 1,
-           "--only 'bogus': no such benchmark");
+  check_one_line(run_workspan("bench --quick --only bogus --out b", dir.path()), 1,
+                 "--only 'bogus': no such benchmark");
   CHECK(dir.file_count() == 0);
 }
 
@@ -266,9 +280,9 @@ TEST_CASE("cli hostile: filter neighbour counts past 1000 are refused, not run f
   ScratchDir dir;
   REQUIRE(run_workspan("simulate --scenario mug --seed 1 --duration 2 -o s.csv", dir.path())
               .exit_code == 0);
-  one_line(run_workspan("filter --in s.csv -o f.csv --sor 1999,1", dir.path()), 1, "--sor");
-  one_line(run_workspan("filter --in s.csv -o f.csv --ror 1,1999", dir.path()), 1, "--ror");
-  one_line(
+  check_one_line(run_workspan("filter --in s.csv -o f.csv --sor 1999,1", dir.path()), 1, "--sor");
+  check_one_line(run_workspan("filter --in s.csv -o f.csv --ror 1,1999", dir.path()), 1, "--ror");
+  check_one_line(
       run_workspan("map --master s.csv --slave s.csv --filter 'sor=1999,1' -o m.json", dir.path()),
       1, "--filter");
   CHECK(run_workspan("filter --in s.csv -o f.csv --sor 1000,1", dir.path()).exit_code == 0);
@@ -278,9 +292,10 @@ TEST_CASE("cli hostile: a Wendland support far below the landmarks' spread is na
           "[cli][hardening]") {
   ScratchDir dir;
   write_text(dir / "five.csv", "x,y,z\n0,0,0\n1,0,0\n0,1,0\n0,0,1\n1,1,1\n");
-  one_line(run_workspan("tps fit --kernel wendland --support 1e-300 --source five.csv --target "
-                        "five.csv -o t.json",
-                        dir.path()),
-           1, "--support about a tenth of their extent");
+  check_one_line(
+      run_workspan("tps fit --kernel wendland --support 1e-300 --source five.csv --target "
+                   "five.csv -o t.json",
+                   dir.path()),
+      1, "--support about a tenth of their extent");
   CHECK(!std::filesystem::exists(dir / "t.json"));
 }
