@@ -48,18 +48,11 @@ TEST_CASE("cli hostile: a reader that goes away or a full standard output is an 
   int fds[2];
   REQUIRE(::pipe(fds) == 0);
   ::close(fds[0]);
-  const pid_t pid = ::fork();
-  REQUIRE(pid >= 0);
-  if (pid == 0) {
-    ::signal(SIGPIPE, SIG_DFL);  // as a shell starts it: workspan must ignore it itself
-    if (::chdir(dir.path().c_str()) != 0) ::_exit(99);
-    const int err = ::open("err", O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(fds[1], 1);
-    ::dup2(err, 2);
-    ::execl(WORKSPAN_EXE, WORKSPAN_EXE, "simulate", "--scenario", "mug", "--seed", "1",
-            "--duration", "1", "-o", "x.csv", static_cast<char*>(nullptr));
-    ::_exit(98);
-  }
+  const pid_t pid = workspan::test::start_workspan(
+      dir.path(),
+      {"simulate", "--scenario", "mug", "--seed", "1", "--duration", "1", "-o", "x.csv"}, fds[1],
+      "err");
+  REQUIRE(pid > 0);
   ::close(fds[1]);
   int status = 0;
   ::waitpid(pid, &status, 0);

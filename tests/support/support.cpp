@@ -106,7 +106,8 @@ RunResult run_workspan(const std::string& args, const fs::path& cwd) {
   return r;
 }
 
-pid_t start_workspan(const fs::path& cwd, const std::vector<std::string>& args) {
+pid_t start_workspan(const fs::path& cwd, const std::vector<std::string>& args, int out_fd,
+                     const std::string& err_file) {
   std::vector<std::string> copies = args;
   std::vector<char*> argv;
   std::string exe = WORKSPAN_EXE;
@@ -115,12 +116,11 @@ pid_t start_workspan(const fs::path& cwd, const std::vector<std::string>& args) 
   argv.push_back(nullptr);
   const pid_t pid = ::fork();
   if (pid != 0) return pid;  // the parent (or -1)
-  ::signal(SIGINT, SIG_DFL);
-  ::signal(SIGTERM, SIG_DFL);
+  for (const int sig : {SIGINT, SIGTERM, SIGPIPE}) ::signal(sig, SIG_DFL);
   if (::chdir(cwd.c_str()) != 0) ::_exit(99);
   const int null = ::open("/dev/null", O_WRONLY);
-  ::dup2(null, 1);
-  ::dup2(null, 2);
+  ::dup2(out_fd >= 0 ? out_fd : null, 1);
+  ::dup2(err_file.empty() ? null : ::open(err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644), 2);
   ::execv(exe.c_str(), argv.data());
   ::_exit(98);
 }

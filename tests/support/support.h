@@ -40,10 +40,12 @@ struct RunResult {
 /// Run `workspan <args>` (args are passed through /bin/sh, quote as needed) in `cwd`.
 RunResult run_workspan(const std::string& args, const std::filesystem::path& cwd = ".");
 
-/// Start `workspan <args>` in `cwd` as a child process, its standard output and error on
-/// /dev/null and SIGINT and SIGTERM at their defaults (a test's signals reach it); the pid, to
-/// signal and wait for. No shell: each argument as it is.
-pid_t start_workspan(const std::filesystem::path& cwd, const std::vector<std::string>& args);
+/// Start `workspan <args>` in `cwd` as a child process, SIGINT, SIGTERM and SIGPIPE at their
+/// defaults as a shell starts it (a test's signals reach it); the pid, to signal and wait for.
+/// No shell: each argument as it is. Standard output goes to `out_fd` (-1: /dev/null), standard
+/// error to the file `err_file` in `cwd` (empty: /dev/null).
+pid_t start_workspan(const std::filesystem::path& cwd, const std::vector<std::string>& args,
+                     int out_fd = -1, const std::string& err_file = "");
 
 /// Write `text` to `path`.
 void write_text(const std::filesystem::path& path, const std::string& text);
