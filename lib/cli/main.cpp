@@ -205,6 +205,31 @@ std::string early_usage_error(const CLI::App& app, int argc, char** argv) {
   return "";
 }
 
+/// Numbers on the command line are decimal. CLI11 reads integers with strtoll's base 0, so
+/// `--count 010` would be 8 and `0x10` 16, and floats with strtod, which takes hex floats
+/// (`0x1p1`); each number option refuses those spellings (a usage error, as `--count abc` is).
+/// inf and nan pass, for the flags' own range messages.
+void decimal_numbers_only(CLI::App& app) {
+  static const std::regex integer("[+-]?(0|[1-9][0-9]*)");
+  static const std::regex real(
+      "[+-]?([0-9]+\\.?[0-9]*|\\.[0-9]+)([eE][+-]?[0-9]+)?|[+-]?(inf|infinity|nan)",
+      std::regex::icase);
+  for (CLI::Option* option : app.get_options()) {
+    const std::string type = option->get_type_name();
+    const bool is_integer = type.rfind("INT", 0) == 0 || type.rfind("UINT", 0) == 0;
+    if (!is_integer && type.rfind("FLOAT", 0) != 0) continue;
+    option->check(CLI::Validator(
+        [is_integer](std::string& value) -> std::string {
+          if (std::regex_match(value, is_integer ? integer : real)) return "";
+          return value + " is not a " + (is_integer ? "whole" : "decimal") +
+                 " number; write it in decimal digits" +
+                 (is_integer ? " without leading zeros" : "") + " (no 0x, 0b or 0o prefix)";
+        },
+        ""));
+  }
+  for (CLI::App* command : app.get_subcommands({})) decimal_numbers_only(*command);
+}
+
 /// After a command: what it printed must have reached the standard output (a closed pipe or a
 /// full disk there is an error, not a success).
 int checked_exit(int status) {
@@ -251,6 +276,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.fallthrough(false);
   for (const workspan::cli::CommandSetup setup : workspan::cli::registered_commands()) setup(app);
+  decimal_numbers_only(app);
 
   if (const std::string empty = empty_argument(argc, argv); !empty.empty())
     return input_error(empty);

@@ -226,6 +226,36 @@ TEST_CASE("cli hostile: a seed that is no whole number, and 'none' with a filter
   CHECK(!std::filesystem::exists(dir / "m.json"));
 }
 
+TEST_CASE("cli hostile: number flags are decimal (CLI11 read 010 as 8, 0x10 as 16, 0x1p1 as 2)",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  // (0b11 and 0o7 are out of --threads' range as CLI11 reads them, and said so already.)
+  for (const char* threads : {"0x10", "010", "0b11", "0o7"}) {
+    INFO(threads);
+    const std::string t = threads;
+    check_one_line(
+        run_workspan("--threads " + t + " simulate --scenario mug --seed 1 --duration 1 -o s.csv",
+                     dir.path()),
+        2, t[1] == 'x' || t[1] == '1' ? t + " is not a whole number" : t);
+  }
+  for (const char* flag : {"--duration 0x1p1", "--rate 0x10", "--dimensions 0x1 0.1"}) {
+    INFO(flag);
+    check_one_line(
+        run_workspan(std::string("simulate --scenario mug --seed 1 ") + flag + " -o s.csv",
+                     dir.path()),
+        2, "is not a decimal number");
+  }
+  CHECK(!std::filesystem::exists(dir / "s.csv"));
+  // Decimal spellings still read, and inf still gets the flag's own message.
+  CHECK(run_workspan("--threads 1 simulate --scenario mug --seed 1 --duration .5 --rate 1e1 -o "
+                     "s.csv",
+                     dir.path())
+            .exit_code == 0);
+  check_one_line(
+      run_workspan("simulate --scenario mug --seed 1 --duration inf -o t.csv", dir.path()), 1,
+      "--duration inf s is not a positive number of seconds");
+}
+
 TEST_CASE("cli hostile: a signal in the middle of map --export leaves no folder it created",
           "[cli][hardening]") {
   ScratchDir dir;
