@@ -206,6 +206,14 @@ TEST_CASE("boundary: bad samples are rejected with one clear message", "[boundar
   Eigen::MatrixX3d line(20, 3);
   for (int i = 0; i < 20; ++i) line.row(i) << i, 2.0 * i, -0.5 * i;
   rejects(line, "collinear");
+  // A cloud 1e-150 or 1e150 m across: its volumes under- or overflow (the alpha shape said
+  // "alpha -nan m^2", the hulls "oriented inward").
+  for (const double scale : {1e-150, 1e150}) {
+    for (const BoundaryMethod m :
+         {BoundaryMethod::Convex, BoundaryMethod::AlphaShape, BoundaryMethod::AlphaWrap}) {
+      rejects(Eigen::MatrixX3d::Random(50, 3) * scale, "give the coordinates in metres", m);
+    }
+  }
 }
 
 TEST_CASE("boundary: an alpha too small to hold the shape together is an error", "[boundary]") {
