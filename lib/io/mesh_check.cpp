@@ -228,7 +228,8 @@ void check_off(const std::filesystem::path& path, std::ifstream& in, MeshSoup& o
     double x[4] = {0, 0, 0, 1};
     for (std::size_t k = 0; k < coordinates; ++k) {
       if (!parse_finite_double(line[k].text, x[k]))
-        r.fail(line[k], "'" + line[k].text + "' is not a finite number (" + vertex + ")");
+        r.fail(line[k],
+               "'" + line[k].text + "' " + number_fault(line[k].text) + " (" + vertex + ")");
       if (k == 3 && x[k] == 0) r.fail(line[k], "the homogeneous coordinate of " + vertex + " is 0");
     }
     if (homogeneous) {
@@ -313,7 +314,7 @@ void read_obj(const std::filesystem::path& path, std::ifstream& in, MeshSoup& ou
       std::array<double, 3> x{};
       for (std::size_t k = 1; k < 4; ++k) {
         if (!parse_finite_double(t[k].text, x[k - 1]))
-          fail_at(path, number, t[k].column, "'" + t[k].text + "' is not a finite number");
+          fail_at(path, number, t[k].column, "'" + t[k].text + "' " + number_fault(t[k].text));
       }
       if (t.size() == 5) {  // homogeneous: divided by w, as assimp did
         double w = 0;
@@ -415,7 +416,7 @@ void check_ascii_stl(const std::filesystem::path& path, std::ifstream& in, MeshS
       if (r.line() != keyword_line)
         r.fail(t, "the three numbers of " + what + " must be on the line of their keyword");
       if (!parse_finite_double(t.text, x[static_cast<std::size_t>(k)]))
-        r.fail(t, "'" + t.text + "' is not a finite number (" + what + ")");
+        r.fail(t, "'" + t.text + "' " + number_fault(t.text) + " (" + what + ")");
     }
     return x;
   };

@@ -169,7 +169,7 @@ PointSet read_xyz_point_set(const fs::path& path) {
       if (!parse_finite_double(tokens[k], v)) {
         throw InputError(where + ":" + std::to_string(lines.number()) + ":" +
                          std::to_string(k + 1) + ": '" + std::string(tokens[k]) + "' (" + "xyz"[k] +
-                         ") is not a finite number; fix or remove the line");
+                         ") " + number_fault(tokens[k]) + "; fix or remove the line");
       }
       data.push_back(v);
     }
@@ -573,7 +573,7 @@ void ply_integer_range(PlyType t, double& lo, double& hi) {
 /// is such a value, else what it is instead, for a message.
 std::string read_ply_points_value(std::string_view token, PlyType t, double& value) {
   if (t == PlyType::Float32 || t == PlyType::Float64) {
-    if (!parse_finite_double(token, value)) return "is not a finite number";
+    if (!parse_finite_double(token, value)) return number_fault(token);
     // The largest magnitude that rounds to FLT_MAX and not to infinity (round to nearest even:
     // FLT_MAX + half its last place, itself, rounds up).
     constexpr double kFloatLimit = 0x1.ffffffp127;
@@ -703,6 +703,13 @@ void walk_ply_body(const fs::path& path, std::string_view text, const PlyHeader&
           }
           double v = 0.0;
           if (rule == PlyRule::Mesh) {
+            // `>>` reads a number nearer 0 than a double holds as 0; the other readers refuse it.
+            if ((type == PlyType::Float32 || type == PlyType::Float64) &&
+                !parse_finite_double(tok[t], v) &&
+                number_fault(tok[t]).rfind("underflows", 0) == 0) {
+              fail(t, "'" + std::string(tok[t]) + "' (property '" + prop.name + "' of " +
+                          instance() + ") " + number_fault(tok[t]) + "; fix or re-export the mesh");
+            }
             if (!read_ply_ascii_value(in, buf, tok[t], type, v)) {
               fail(t, "'" + std::string(tok[t]) + "' (property '" + prop.name + "' of " +
                           instance() + ") is not one number of type " + ply_type_name(type) +
@@ -1132,7 +1139,7 @@ PcdHeader parse_pcd_header(const fs::path& path, std::string_view text) {
 bool read_pcd_ascii_value(std::string_view token, char type, std::size_t size, bool padding,
                           double& value, std::string& why) {
   if (!parse_finite_double(token, value)) {
-    why = "is not a finite number; fix or remove the point";
+    why = number_fault(token) + "; fix or remove the point";
     return false;
   }
   const double bits = 8.0 * static_cast<double>(size);

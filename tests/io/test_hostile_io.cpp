@@ -344,6 +344,36 @@ TEST_CASE("hostile io: a CSV value past a double's range says which way it is pa
   CHECK(s.positions(0, 1) == 0.0);
 }
 
+TEST_CASE("hostile io: every reader says a value underflows, as the CSV reader does",
+          "[io][hostile]") {
+  ScratchDir dir;
+  const std::string tiny = "1e-99999";
+  const auto underflows = [&](const std::string& error, const std::string& where) {
+    INFO(error);
+    CHECK_THAT(error, Contains(where) && Contains("'" + tiny + "'") && Contains("underflows"));
+  };
+  write_text(dir / "u.xyz", "0 0 0\n1 0 0\n0 " + tiny + " 1\n");
+  underflows(point_error(dir / "u.xyz"), "u.xyz:3:2:");
+  write_text(dir / "u.ply", ascii_points_header(2) + "0 0 0\n0 " + tiny + " 1\n");
+  underflows(point_error(dir / "u.ply"), "u.ply:9:2:");
+  write_text(dir / "u.pcd",
+             "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\n"
+             "HEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n0 0 0\n0 " +
+                 tiny + " 1\n");
+  underflows(point_error(dir / "u.pcd"), "u.pcd:12:2:");
+  // Meshes: the tetrahedron's last vertex at z = 1e-99999 (the PLY mesh reader read it as 0).
+  std::string ply = tetrahedron_ply(4, kTetrahedronFaces);
+  ply.replace(ply.rfind("0 0 1\n"), 6, "0 0 " + tiny + "\n");
+  write_text(dir / "t.ply", ply);
+  underflows(mesh_error(dir / "t.ply"), "t.ply:13:3:");
+  write_text(dir / "t.off", "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 " + tiny +
+                                "\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
+  underflows(mesh_error(dir / "t.off"), "t.off:6:");
+  write_text(dir / "t.obj",
+             "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 " + tiny + "\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n");
+  underflows(mesh_error(dir / "t.obj"), "t.obj:4:");
+}
+
 TEST_CASE("hostile io: a mapping file with text after its JSON names where the text starts",
           "[io][hostile]") {
   Eigen::MatrixX3d S(5, 3);
