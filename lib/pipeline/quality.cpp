@@ -286,7 +286,13 @@ std::pair<double, double> one_sided(const TriangleMesh& A, const MeshQuery& b, i
 
 /// Median and p99 of `count` one-point evaluations at master samples (microseconds): spread
 /// over the recording (each call in another part of the workspace), and at `count`
-/// consecutive samples from the middle of it, as a 1 kHz loop calls it.
+/// consecutive samples from the middle of it, as a 1 kHz loop calls it. Each pass runs
+/// kTimingRounds times and each quantile is the smallest of its rounds: one pass lasts about a
+/// millisecond, and a stall of a shared machine as long (bench/replay counts them) slowed a
+/// whole pass several times over in one run of tab_map; what the loop loses to such stalls is
+/// the replay's to measure, not the evaluation's cost.
+constexpr int kTimingRounds = 3;
+
 void time_evaluations(const Mapping& g, const Eigen::MatrixX3d& X, int count, MapQuality& q) {
   if (count <= 0 || X.rows() == 0) return;
   Eigen::Vector3d y, sink = Eigen::Vector3d::Zero();
@@ -304,16 +310,22 @@ void time_evaluations(const Mapping& g, const Eigen::MatrixX3d& X, int count, Ma
     }
     return us;
   };
-  std::vector<double> spread = time_rows([&](int t) { return Eigen::Index(t) * X.rows() / count; });
   const Eigen::Index first = std::max<Eigen::Index>(0, (X.rows() - count) / 2);
-  std::vector<double> in_order =
-      time_rows([&](int t) { return std::min<Eigen::Index>(first + t, X.rows() - 1); });
+  const auto keep_smallest = [](double& kept, double v) { kept = std::min(kept, v); };
+  q.eval_p50_us = q.eval_p99_us = q.eval_p50_in_order_us = q.eval_p99_in_order_us =
+      std::numeric_limits<double>::infinity();
+  for (int round = 0; round < kTimingRounds; ++round) {
+    std::vector<double> spread =
+        time_rows([&](int t) { return Eigen::Index(t) * X.rows() / count; });
+    std::vector<double> in_order =
+        time_rows([&](int t) { return std::min<Eigen::Index>(first + t, X.rows() - 1); });
+    keep_smallest(q.eval_p50_us, quantile(spread, 0.50));
+    keep_smallest(q.eval_p99_us, quantile(spread, 0.99));
+    keep_smallest(q.eval_p50_in_order_us, quantile(in_order, 0.50));
+    keep_smallest(q.eval_p99_in_order_us, quantile(in_order, 0.99));
+  }
   volatile double keep = sink.sum();
   (void)keep;
-  q.eval_p50_us = quantile(spread, 0.50);
-  q.eval_p99_us = quantile(spread, 0.99);
-  q.eval_p50_in_order_us = quantile(in_order, 0.50);
-  q.eval_p99_in_order_us = quantile(in_order, 0.99);
 }
 
 void check_boundary(const TriangleMesh& mesh, const char* which) {

@@ -122,7 +122,8 @@ struct MapQuality {
   double sample_rate = nan;             ///< QualityOptions::sample_rate, as used (Hz)
   /// One-point value and Jacobian (Mapping::evaluate(x, y, J)) at master samples spread over
   /// the recording (about every rows / timing_points-th), one at a time on one thread:
-  /// median and 99th percentile, microseconds.
+  /// median and 99th percentile, microseconds, each the smallest of three rounds (a stall of
+  /// the machine during one round is left out).
   double eval_p50_us = nan;
   double eval_p99_us = nan;
   /// The same at consecutive master samples from the middle of the recording, as a 1 kHz
