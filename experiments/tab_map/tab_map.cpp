@@ -482,8 +482,8 @@ std::vector<Recording> more_recordings() {
                                                         {"healthy", "container"},
                                                         {"healthy", "pot"},
                                                         {"shoulder", "sphere"}}) {
-    out.push_back({m, s, 3, 4});
-    out.push_back({m, s, 5, 6});
+    for (std::uint64_t seed : std::initializer_list<std::uint64_t>{3, 5, 7, 9})
+      out.push_back({m, s, seed, seed + 1});
   }
   return out;
 }
@@ -545,18 +545,21 @@ std::vector<Cell> targets_cells(const std::string& label, std::uint64_t ms, std:
 }
 
 /// The radial model's roundings (map --master-sharpness, --slave-sharpness, --margin): the
-/// preset's, then sharper ones, on the recordings whose Hausdorff distance misses its target
-/// and on scenario 2. What a sharper rounding buys in boundary match it costs in smoothness.
+/// preset's, softer ones, then sharper ones, on recordings that miss the Hausdorff or the
+/// smoothness target and on scenario 2. What a sharper rounding buys in boundary match it costs
+/// in smoothness.
 struct Rounding {
   double master, slave, margin;
 };
 
 std::vector<Rounding> roundings() {
   const MapOptions preset = map_options(MapPreset::Recommended);
-  return {{preset.radial_master_sharpness, preset.radial_sharpness, preset.radial_margin},
-          {preset.radial_master_sharpness, preset.radial_sharpness, 0.0},
-          {120.0, 400.0, 0.0},
-          {200.0, 600.0, 0.0},
+  const auto scaled = [&](double f) -> Rounding {
+    return {f * preset.radial_master_sharpness, f * preset.radial_sharpness, preset.radial_margin};
+  };
+  return {scaled(1.0),         scaled(0.8),
+          scaled(0.65),        {preset.radial_master_sharpness, preset.radial_sharpness, 0.0},
+          {120.0, 400.0, 0.0}, {200.0, 600.0, 0.0},
           {300.0, 800.0, 0.0}};
 }
 
@@ -708,9 +711,10 @@ void run_tab_map(const std::filesystem::path& out_dir) {
     add_row(targets, targets_cells(label, rec.master_seed, rec.slave_seed, row));
   }
 
-  // The roundings, on three recordings.
+  // The roundings, on four recordings.
   for (const Recording& rec : std::vector<Recording>{{"shoulder", "sphere", 3, 4},
                                                      {"healthy", "container", 3, 4},
+                                                     {"healthy", "container", 7, 8},
                                                      {"wrist", "pot", kMasterSeed, kSlaveSeed}}) {
     const std::string label = rec.master + " -> " + rec.slave;
     const Eigen::MatrixX3d master = demonstration(rec.master, rec.master_seed, 0.0);
@@ -783,7 +787,9 @@ void run_tab_map(const std::filesystem::path& out_dir) {
      << quality.timing_points
      << " samples spread over the recording, each call in another part of the workspace; *in "
         "order* at as many consecutive samples from its middle, as the loop calls it (the "
-        "targets table judges the spread one). *fit*: the model fit through the pairs "
+        "targets table judges the spread one); each the smallest of three rounds, so that a "
+        "stall of the shared machine during one round does not count as the evaluation's "
+        "cost. *fit*: the model fit through the pairs "
         "(for a baseline: building it). *IoU*: volume IoU of the master and the slave boundary "
         "with their truths. *in object*: mapped master samples inside the slave TRUTH (the "
         "object, what the robot needs). *note*: why a row did not run (the error's first "
@@ -822,9 +828,10 @@ void run_tab_map(const std::filesystem::path& out_dir) {
         "`--slave-sharpness`), and keeps the image of the master boundary a margin (a fraction "
         "of the slave radius, `--margin`) inside the slave boundary. Both roundings and the "
         "margin are fractions of the radius, so on a large object (the sphere of radius 1 m) "
-        "they are millimetres. The preset's first, then sharper ones, on the recordings that "
-        "miss the Hausdorff target above and on scenario 2, against the same targets "
-        "(tab_map_rounding.csv has the same rows).\n\n"
+        "they are millimetres. The preset's first, then softer (the preset's sharpness times "
+        "0.8 and 0.65) and sharper ones, on recordings that miss the Hausdorff or the smoothness "
+        "target above and on scenario 2, against the same targets (tab_map_rounding.csv has "
+        "the same rows).\n\n"
      << markdown_text(rounding);
 
   write_text_file(csv_path, csv_text(runs));

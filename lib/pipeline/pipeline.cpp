@@ -331,8 +331,10 @@ void require_star_shaped(const LandmarkBoundary& boundary, const MapOptions& o,
                    " convex)");
 }
 
-/// Grid cell (normalised master units) of the shell profile's thinned master hull.
-constexpr double kShellMasterCell = 0.01;
+/// Grid cell (normalised master units) of the shell profile's thinned master hull: 3 % of the
+/// extent, still below the master rounding's width; 1 % kept twice the facets, and the
+/// evaluation's cost with them, for no better match (docs/mapping.md, "Measured").
+constexpr double kShellMasterCell = 0.03;
 
 /// The shell profile's master planes (mapping/radial.h): a coarser polytope that contains the
 /// master hull. At the master hull's rounding (sharpness 60: about 1 / 60 of the normalised
@@ -341,7 +343,7 @@ constexpr double kShellMasterCell = 0.01;
 /// are thinned to the farthest from the origin in each cell of a grid of `cell`, their convex hull
 /// taken, and each of its planes pushed out until it supports every vertex of the master hull: an
 /// outer polytope (the master boundary stays inside it, as the outer rounding needs) that
-/// exceeds the hull by less than about `cell`.
+/// exceeds the hull by about `cell` at most.
 /// `fine` is hull_planes() of `hull`, returned as it is where the thinning cannot be used.
 Eigen::MatrixX3d coarse_outer_planes(const TriangleMesh& hull, const Eigen::MatrixX3d& fine,
                                      const RadialFrame& f, double cell) {

@@ -348,12 +348,13 @@ TEST_CASE("pipeline: the shell's master planes are a coarser polytope holding th
   const Eigen::MatrixXd side = Q * coarse.transpose();
   CHECK(side.maxCoeff() <= 1.0 + 1e-12);
   CHECK((side.colwise().maxCoeff().array() - 1.0).abs().maxCoeff() <= 1e-12);
-  // The coarse polytope exceeds the hull by little along the rays: at most 2 % of the radius.
+  // The coarse polytope exceeds the hull by about the thinning cell (3 % of the extent) along the
+  // rays: at most 5 % of the radius (3.8 % here).
   const Eigen::MatrixX3d U = fibonacci_directions(2000);
   for (Eigen::Index i = 0; i < U.rows(); ++i) {
     const Eigen::Vector3d u = U.row(i).transpose();
     const double rho_fine = 1.0 / (fine * u).maxCoeff(), rho_coarse = 1.0 / (coarse * u).maxCoeff();
     CHECK(rho_coarse >= rho_fine * (1.0 - 1e-12));
-    CHECK(rho_coarse <= rho_fine * 1.02);
+    CHECK(rho_coarse <= rho_fine * 1.05);
   }
 }
