@@ -74,13 +74,19 @@ bool parse_finite_double(std::string_view field, double& out) {
   return ec == std::errc() && ptr == end && std::isfinite(out);
 }
 
-std::string number_fault(std::string_view field) {
+bool past_double_range(std::string_view field) {
   field = trim(field);
   if (!field.empty() && field.front() == '+') field.remove_prefix(1);
   double v = 0.0;
   const char* end = field.data() + field.size();
   const auto [ptr, ec] = std::from_chars(field.data(), end, v);
-  if (ec == std::errc::result_out_of_range && ptr == end) {
+  return ec == std::errc::result_out_of_range && ptr == end;
+}
+
+std::string number_fault(std::string_view field) {
+  field = trim(field);
+  if (!field.empty() && field.front() == '+') field.remove_prefix(1);
+  if (past_double_range(field)) {
     // A decimal number past a double's range: strtod says which way (0 or a subnormal when it
     // underflows, infinity when it overflows).
     const std::string text(field);

@@ -59,4 +59,8 @@ bool parse_finite_double(std::string_view field, double& out);
 /// as 1e99999), else "is not a finite number".
 std::string number_fault(std::string_view field);
 
+/// Whether `field` is a decimal number past a double's range (one of number_fault's first two
+/// cases).
+bool past_double_range(std::string_view field);
+
 }  // namespace workspan

@@ -703,10 +703,10 @@ void walk_ply_body(const fs::path& path, std::string_view text, const PlyHeader&
           }
           double v = 0.0;
           if (rule == PlyRule::Mesh) {
-            // `>>` reads a number nearer 0 than a double holds as 0; the other readers refuse it.
+            // `>>` reads a number nearer 0 than a double holds as 0 (and fails on one beyond
+            // the largest); the other readers say which way it is past a double's range.
             if ((type == PlyType::Float32 || type == PlyType::Float64) &&
-                !parse_finite_double(tok[t], v) &&
-                number_fault(tok[t]).rfind("underflows", 0) == 0) {
+                past_double_range(tok[t])) {
               fail(t, "'" + std::string(tok[t]) + "' (property '" + prop.name + "' of " +
                           instance() + ") " + number_fault(tok[t]) + "; fix or re-export the mesh");
             }

@@ -366,6 +366,10 @@ TEST_CASE("hostile io: every reader says a value underflows, as the CSV reader d
   ply.replace(ply.rfind("0 0 1\n"), 6, "0 0 " + tiny + "\n");
   write_text(dir / "t.ply", ply);
   underflows(mesh_error(dir / "t.ply"), "t.ply:13:3:");
+  ply.replace(ply.find(tiny), tiny.size(), "1e99999");
+  write_text(dir / "big.ply", ply);
+  CHECK_THAT(mesh_error(dir / "big.ply"),
+             Contains("big.ply:13:3: '1e99999'") && Contains("beyond the range of a double"));
   write_text(dir / "t.off", "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 " + tiny +
                                 "\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
   underflows(mesh_error(dir / "t.off"), "t.off:6:");
