@@ -109,10 +109,13 @@ void add_landmarks(CLI::App& app) {
       ->required();
   cmd->add_option("--slave", opts->slave, "slave boundary mesh (closed)")->required();
   cmd->add_option("--method", opts->method, "paper-rays | fibonacci | angle-matched")->required();
-  cmd->add_option("--d", opts->d, "paper-rays: d*d rays of eq. 10-11 (2 <= d <= 141)")
+  cmd->add_option("--d", opts->d,
+                  "paper-rays: d*d rays of eq. 10-11 (2 <= d <= 141; the rays repeat directions, "
+                  "and the spline needs 5 distinct pairs: d = 2 never gives them)")
       ->capture_default_str();
   cmd->add_option("--count", opts->count,
-                  "fibonacci: rays; angle-matched: seed directions (5 <= N <= 20000)")
+                  "fibonacci: rays; angle-matched: seed directions (5 <= N <= 20000; seeds that "
+                  "pick the same vertex give one pair, so angle-matched needs more than 5)")
       ->capture_default_str();
   cmd->add_option("--c-theta", opts->c_theta, "paper-rays: constant c of eq. 11 for theta (rad)")
       ->capture_default_str();
