@@ -42,7 +42,18 @@ void run_tps_fit(const TpsFitOptions& o) {
                      o.target + "' has " + std::to_string(T.rows()) +
                      "; row i of the source must pair with row i of the target");
   }
-  const ThinPlateSpline g = fit_spline(S, T, fit);  // dense, or CHOLMOD for Wendland
+  // dense, or CHOLMOD for Wendland; a refusal of the pairs names the two files they came from
+  check_fit_options(fit);
+  const ThinPlateSpline g = [&] {
+    const std::string pairs = "the landmark pairs of '" + o.source + "' and '" + o.target + "': ";
+    try {
+      return fit_spline(S, T, fit);
+    } catch (const InputError& e) {
+      throw InputError(pairs + e.raw());
+    } catch (const ComputeError& e) {
+      throw ComputeError(pairs + e.raw());
+    }
+  }();
   write_mapping(out, g);
   tx.commit();
   const double residual = g.landmark_residuals().rowwise().norm().maxCoeff();

@@ -135,6 +135,9 @@ ThinPlateSpline fit_tps(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& 
 /// "OpenBLAS 0.3.21 ..., core Haswell, 2 threads" (OpenBLAS's own configuration string).
 std::string lapack_description();
 
+/// Check the options alone (lambda, the Wendland support) as fit_tps does. Throws InputError.
+void check_fit_options(const FitOptions& options);
+
 /// Check the landmark pairs and options as fit_tps does, without fitting (shared with the
 /// sparse fit). Throws InputError.
 void check_fit_input(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& target,

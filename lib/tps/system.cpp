@@ -103,19 +103,6 @@ std::string not_finite_problem(const Eigen::MatrixX3d& M, const char* which) {
   return {};
 }
 
-void check_options(const FitOptions& options) {
-  if (!std::isfinite(options.lambda) || options.lambda < 0.0) {
-    throw InputError(param("spline.lambda") + " " + format_g(options.lambda) +
-                     " is not a finite number >= 0; give e.g. " + param("spline.lambda") +
-                     " 1e-6, or 0 to interpolate");
-  }
-  if (options.kernel == Kernel::Wendland &&
-      (!std::isfinite(options.support) || options.support <= 0.0)) {
-    throw InputError("the wendland kernel needs " + param("spline.support") +
-                     " > 0 (a radius in metres); got " + format_g(options.support));
-  }
-}
-
 // --- normalise_landmarks in two halves: what the sources alone decide, and the targets.
 
 struct NormalisedSources {
@@ -426,6 +413,19 @@ std::string badly_conditioned(double condition) {
 
 }  // namespace
 
+void check_fit_options(const FitOptions& options) {
+  if (!std::isfinite(options.lambda) || options.lambda < 0.0) {
+    throw InputError(param("spline.lambda") + " " + format_g(options.lambda) +
+                     " is not a finite number >= 0; give e.g. " + param("spline.lambda") +
+                     " 1e-6, or 0 to interpolate");
+  }
+  if (options.kernel == Kernel::Wendland &&
+      (!std::isfinite(options.support) || options.support <= 0.0)) {
+    throw InputError("the wendland kernel needs " + param("spline.support") +
+                     " > 0 (a radius in metres); got " + format_g(options.support));
+  }
+}
+
 struct TpsSystem::State {
   FitOptions options;
   Eigen::MatrixX3d source;
@@ -473,7 +473,7 @@ struct TpsSystem::State {
 
 TpsSystem::TpsSystem(const Eigen::MatrixX3d& source, const FitOptions& options)
     : state_(std::make_unique<State>()) {
-  check_options(options);
+  check_fit_options(options);
   if (source.rows() > kMaxDenseLandmarks) {
     const double gb = 8.0 * double(source.rows() + 4) * double(source.rows() + 4) / 1e9;
     throw InputError("too many landmarks (" + std::to_string(source.rows()) +
@@ -594,7 +594,7 @@ void check_fit_input(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& tar
   if (std::string p = too_few_problem(source.rows()); !p.empty()) throw InputError(p);
   if (std::string p = not_finite_problem(source, "source"); !p.empty()) throw InputError(p);
   if (std::string p = not_finite_problem(target, "target"); !p.empty()) throw InputError(p);
-  check_options(options);
+  check_fit_options(options);
 }
 
 NormalisedLandmarks normalise_landmarks(const Eigen::MatrixX3d& source,

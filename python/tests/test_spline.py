@@ -185,7 +185,9 @@ def test_library_errors_have_the_clis_message(tmp_path, cli):
             "-o", tmp_path / "m.json", check=False)
     with pytest.raises(workspan.InputError) as e:
         workspan.Spline.fit(S, T, kernel="paper")
-    assert str(e.value) == cli_error(r)
+    # the command line names the two files the pairs came from, then the library's message
+    files = f"the landmark pairs of '{tmp_path / 's.csv'}' and '{tmp_path / 't.csv'}': "
+    assert files + str(e.value) == cli_error(r)
     assert not (tmp_path / "m.json").exists()
     with pytest.raises(workspan.InputError, match="unknown kernel 'cubic'"):
         workspan.Spline.fit(*landmarks(), kernel="cubic")

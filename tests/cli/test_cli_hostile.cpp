@@ -134,6 +134,19 @@ TEST_CASE("cli hostile: numbers past what a flag can mean are refused", "[cli][h
   check_one_line(run_workspan("tps fit --source many.csv --target many.csv -o t.json", dir.path()),
                  1, "too many landmarks (10001) for the dense fit");
   CHECK(!std::filesystem::exists(dir / "t.json"));
+  // Pairs the spline cannot take name the two files they came from; a bad option names its flag.
+  write_text(dir / "two.csv", "x,y,z\n0,0,0\n1,0,0\n");
+  write_text(dir / "flat.csv", "x,y,z\n0,0,0\n1,0,0\n0,1,0\n1,1,0\n2,3,0\n");
+  check_one_line(run_workspan("tps fit --source two.csv --target two.csv -o t.json", dir.path()), 1,
+                 "the landmark pairs of 'two.csv' and 'two.csv': only 2 landmark pairs");
+  check_one_line(run_workspan("tps fit --source flat.csv --target flat.csv -o t.json", dir.path()),
+                 1,
+                 "the landmark pairs of 'flat.csv' and 'flat.csv': the source landmarks are "
+                 "coplanar");
+  check_one_line(
+      run_workspan("tps fit --source flat.csv --target flat.csv --lambda -1 -o t.json", dir.path()),
+      1, "error: --lambda -1 is not a finite number");
+  CHECK(!std::filesystem::exists(dir / "t.json"));
 }
 
 TEST_CASE("cli hostile: a clamp or slave boundary with a face turned, or flat, is refused",
