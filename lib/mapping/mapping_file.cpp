@@ -43,7 +43,7 @@ struct Reader {
 
   [[noreturn]] void fail(const std::string& what) const {
     throw InputError(name + ": " + what +
-                     "; write it again with 'workspan tps fit' or 'workspan map'");
+                     "; write the mapping file again (a spline fit or a map writes one)");
   }
 
   const json& field(const json& obj, const char* key, const std::string& where) const {
@@ -319,8 +319,7 @@ json parse_mapping_json(const std::string& text, const Reader& r) {
                        ": text after the end of the JSON value, which ends at byte " +
                        std::to_string(end_of_first_value(text)) + " of " +
                        std::to_string(text.size()) +
-                       "; remove it, or write the file again with 'workspan tps fit' or "
-                       "'workspan map'");
+                       "; remove it, or write the mapping file again");
     }
     // Running out of text: nlohmann says "unexpected end of input", or fails on the last
     // byte inside an unfinished token (a string cut off before its closing quote).
@@ -551,7 +550,7 @@ std::string read_text(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) {
     throw InputError("cannot open mapping file '" + path.string() +
-                     "'; check the path (write one with 'workspan tps fit' or 'workspan map')");
+                     "'; check the path (a spline fit or a map writes one)");
   }
   return read_input_file(path, "mapping file");
 }

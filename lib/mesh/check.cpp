@@ -196,8 +196,7 @@ void require_enclosing_boundary(const TriangleMesh& boundary) {
     throw InputError(
         "the slave boundary mesh is inside out (its faces point inward, volume " +
         std::to_string(volume6 / 6.0) +
-        " m^3); reverse the order of every face's vertices or write it again with 'workspan "
-        "boundary'");
+        " m^3); reverse the order of every face's vertices, or compute the boundary again");
   }
   // One face turned the other way leaves the volume positive but sends the clamp the wrong way
   // near it: the whole check too (closed, manifold, consistently oriented).
