@@ -11,6 +11,7 @@
 #include "common/output.h"
 #include "io/mesh_io.h"
 #include "pipeline/pipeline.h"
+#include "table.h"
 
 namespace workspan::experiments {
 
@@ -42,12 +43,6 @@ inline const std::vector<Variant>& figure_variants() {
 inline void stage_line_set(OutputTransaction& tx, const std::filesystem::path& path,
                            const Eigen::MatrixX3d& V, const Eigen::MatrixX2i& E) {
   write_line_set(tx.stage(path), tx.stage(tubes_path(path)), V, E);
-}
-
-/// A fraction as a percentage, exactly 0 as "0" (so that a tiny fraction is not read as none).
-inline std::string percent(double f) {
-  if (f == 0.0) return "0";
-  return format_fixed(100 * f, 100 * f < 0.1 ? 3 : 1) + " %";
 }
 
 }  // namespace workspan::experiments

@@ -10,6 +10,7 @@
 // the text goes in as it is (markdown_escape for a '|' in it).
 #pragma once
 
+#include <cmath>
 #include <concepts>
 #include <string>
 #include <utility>
@@ -18,6 +19,20 @@
 #include "common/format.h"
 
 namespace workspan::experiments {
+
+/// The Markdown cell of a value that is not there (a row that did not run, a NaN).
+inline std::string dash() {
+  return "–";
+}
+
+/// A fraction as a Markdown percentage: exactly 0 as "0" (so that a tiny fraction is not read as
+/// none), one too small for `digits` decimals in scientific notation, a non-finite one as dash().
+inline std::string percent(double f, int digits = 1) {
+  if (!std::isfinite(f)) return dash();
+  if (f == 0.0) return "0";
+  if (std::abs(100.0 * f) < std::pow(10.0, -digits)) return format_sci(100.0 * f, 0) + " %";
+  return format_percent(f, digits);
+}
 
 /// One column: its header in each output, "" where it is not in that output.
 struct Column {

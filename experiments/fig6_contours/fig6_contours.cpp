@@ -390,8 +390,8 @@ void run_fig6(const fs::path& out_dir) {
           const MapQuality& q = m.report.quality;
           const std::string inside_text = in_master == Y.rows()
                                               ? "yes"
-                                              : "no: " + format_fixed(100 * in_master / n, 1) +
-                                                    " % in, up to " +
+                                              : "no: " + format_percent(double(in_master) / n) +
+                                                    " in, up to " +
                                                     format_fixed(1000 * outside, 1) + " mm out";
           add_row(contours, {sc.label,
                              Cell(z, format_fixed(1000 * z, 1)),

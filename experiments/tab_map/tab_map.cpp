@@ -239,19 +239,6 @@ std::string fold_note(const Row& row) {
 
 // ---- cells ----
 
-std::string dash() {
-  return "–";
-}
-
-/// A fraction as a percentage: exactly 0 as "0", tiny ones in scientific notation.
-std::string percent(double f, int digits = 1) {
-  if (!std::isfinite(f)) return dash();
-  if (f == 0.0) return "0";
-  const double p = 100.0 * f;
-  if (std::abs(p) < std::pow(10.0, -digits)) return format_sci(p, 0) + " %";
-  return format_fixed(p, digits) + " %";
-}
-
 /// Three significant digits ("inf", "-inf" for an infinity).
 std::string sig(double v) {
   return std::isnan(v) ? dash() : format_g(v, 3);

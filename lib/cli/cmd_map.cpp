@@ -90,10 +90,6 @@ std::string litres(double m3) {
   return format_g(m3 * 1000.0, 4) + " l";
 }
 
-std::string percent(double fraction) {
-  return format_fixed(fraction * 100.0, 1) + " %";
-}
-
 void print_side(const char* role, const std::string& file, const MapSideReport& r,
                 const Boundary& b) {
   std::printf(
@@ -101,7 +97,7 @@ void print_side(const char* role, const std::string& file, const MapSideReport& 
       "samples inside (%.2f s)\n",
       role, file.c_str(), static_cast<long long>(r.samples), static_cast<long long>(r.kept),
       method_name(b.method).c_str(), static_cast<long long>(b.mesh.V.rows()),
-      litres(r.measures.volume).c_str(), percent(r.measures.fraction_inside).c_str(),
+      litres(r.measures.volume).c_str(), format_percent(r.measures.fraction_inside).c_str(),
       r.filter_seconds + b.seconds);
 }
 
@@ -142,8 +138,8 @@ void print_summary(const MapCliOptions& c, const MapResult& m) {
       "  check: g maps %s of the master boundary's vertices and %s of the master samples "
       "inside the slave boundary (the farthest outside by %.3g mm); g folds (det dg/dx <= 0) at "
       "%s of the master samples; g(master boundary) encloses %s (slave boundary %s)\n",
-      percent(r.boundary_inside).c_str(), percent(r.samples_inside).c_str(), 1000 * r.max_outside,
-      percent(r.folded).c_str(), litres(r.mapped_volume).c_str(),
+      format_percent(r.boundary_inside).c_str(), format_percent(r.samples_inside).c_str(),
+      1000 * r.max_outside, format_percent(r.folded).c_str(), litres(r.mapped_volume).c_str(),
       litres(r.slave.measures.volume).c_str());
   const MapQuality& q = r.quality;
   std::printf(
@@ -154,7 +150,7 @@ void print_summary(const MapCliOptions& c, const MapResult& m) {
       static_cast<long long>(q.samples.folded), static_cast<long long>(q.samples.points),
       static_cast<long long>(q.grid.folded), static_cast<long long>(q.grid.points),
       std::min(q.samples.min_det_rel, q.grid.min_det_rel), 1000 * q.hausdorff,
-      percent(q.reach).c_str(), q.smoothness_p999, q.smoothness_p999_per_s, q.sample_rate,
+      format_percent(q.reach).c_str(), q.smoothness_p999, q.smoothness_p999_per_s, q.sample_rate,
       q.eval_p99_us, q.eval_p99_in_order_us);
   std::printf("  wrote %s (with the slave boundary, for apply --clamp)%s%s%s in %.2f s\n",
               c.out.c_str(), c.export_dir.empty() ? "" : " and the export in '",

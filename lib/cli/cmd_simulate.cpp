@@ -46,8 +46,8 @@ void require_truth_holds(const TriangleMesh& truth, const demo::Demonstration& d
   if (inside < 0.99) {
     throw ComputeError("the truth of --scenario " + scenario +
                        " (an alpha wrap of the arm's reach, clipped to the device) holds only " +
-                       format_fixed(100.0 * inside, 1) +
-                       " % of the arm's own demonstration, so it is not a trustworthy truth; "
+                       format_percent(inside) +
+                       " of the arm's own demonstration, so it is not a trustworthy truth; "
                        "simulate without --truth (this arm reaches beyond the device)");
   }
 }

@@ -46,6 +46,11 @@ inline std::string format_fixed(double v, int digits) {
   return detail::printf_number('f', digits, v);
 }
 
+/// A fraction as a percentage with `digits` decimals: 0.1234 -> "12.3 %".
+inline std::string format_percent(double fraction, int digits = 1) {
+  return format_fixed(100.0 * fraction, digits) + " %";
+}
+
 /// `v` as "%.*e" with `digits` decimals in scientific notation: 1.23e-04, inf, nan.
 inline std::string format_sci(double v, int digits = 2) {
   return detail::printf_number('e', digits, v);

@@ -372,7 +372,7 @@ json fold_json(const FoldSummary& s) {
 std::string share(const FoldSummary& s, const std::string& what) {
   const std::string of = " of the " + std::to_string(s.points) + " " + what;
   if (s.points == 0) return "none" + of;
-  return format_fixed(100.0 * s.fraction, 1) + " %" + of;
+  return format_percent(s.fraction) + of;
 }
 
 }  // namespace
