@@ -19,9 +19,13 @@ foreach(dir IN LISTS test_dirs)
   endif()
 endforeach()
 
-add_library(workspan_test_support OBJECT main.cpp support/support.cpp support/voxel_shapes.cpp)
-target_link_libraries(workspan_test_support PUBLIC Catch2::Catch2 ${WORKSPAN_LIBRARIES} workspan_test_shapes
-                      workspan_warnings)
+# Catch2's main, compiled once for every test binary (tests/, bench/bench_support/): the
+# linker takes main() from the archive.
+add_library(workspan_catch_main STATIC main.cpp)
+target_link_libraries(workspan_catch_main PUBLIC Catch2::Catch2)
+add_library(workspan_test_support OBJECT support/support.cpp support/voxel_shapes.cpp)
+target_link_libraries(workspan_test_support PUBLIC workspan_catch_main ${WORKSPAN_LIBRARIES}
+                      workspan_test_shapes workspan_warnings)
 target_include_directories(workspan_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # VTK's vtkThinPlateSplineTransform is the reference the spline is checked against
 # (tests/tps/test_vtk_agreement.cpp). Tests only: VTK must never enter lib/.

@@ -15,7 +15,7 @@ target_link_libraries(workspan_bench_support PRIVATE workspan_warnings Threads::
 if(WORKSPAN_BUILD_TESTS)
   find_package(Catch2 2.13 REQUIRED)
   add_executable(workspan_test_bench_support test_bench_support.cpp)
-  target_link_libraries(workspan_test_bench_support PRIVATE workspan_bench_support Catch2::Catch2
-                                                             workspan_warnings)
+  target_link_libraries(workspan_test_bench_support PRIVATE workspan_bench_support
+                                                             workspan_catch_main workspan_warnings)
   add_test(NAME bench_support COMMAND workspan_test_bench_support)
 endif()

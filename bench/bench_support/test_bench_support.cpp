@@ -2,7 +2,6 @@
 // ctest bench_support: the peer runner (argument vectors reach the peer as they are, output
 // through the pipe, a missing or failing peer and a timeout each said in one line), the
 // timing helpers, the command line and the header lines of the tables.
-#define CATCH_CONFIG_MAIN
 #include <catch2/catch.hpp>
 #include <chrono>
 #include <sstream>
