@@ -88,6 +88,12 @@ void run_replay(const ReplayOptions& o) {
   }
   // Ticks: the recording once at the rate, or `seconds` of it, going back and forth.
   const double count_d = o.seconds > 0.0 ? std::ceil(o.seconds * o.rate) : double(X.rows());
+  if (o.seconds > 0.0 && o.seconds * o.rate < 1.0) {
+    throw InputError("--seconds " + format_g(o.seconds) + " is shorter than one tick at " +
+                     format_g(o.rate, 6) + " Hz (" + format_g(1.0 / o.rate) +
+                     " s); replay for at least that long, or leave --seconds out for the "
+                     "recording once");
+  }
   if (!(count_d <= 1e8)) {
     throw InputError("--seconds " + std::to_string(o.seconds) + " at " + std::to_string(o.rate) +
                      " Hz is more than 1e8 ticks; replay for less");

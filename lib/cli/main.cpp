@@ -163,14 +163,18 @@ int input_error(const std::string& what) {
   return 1;
 }
 
-/// An empty argument, as a bad value (exit 1): CLI11 reads `--alpha ''` as the flag without
-/// its value, so the default would run. "" when there is none.
+/// An empty argument (or one of commas only), as a bad value (exit 1): CLI11 reads `--alpha ''`
+/// as the flag without its value, so the default would run. "" when there is none.
 std::string empty_argument(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
-    if (argv[i][0] != '\0') continue;
-    return i > 1 ? "an empty argument after '" + std::string(argv[i - 1]) +
+    // Commas alone are empty too: CLI11 splits `--ror ,` into nothing, the flag's defaults.
+    if (std::string_view(argv[i]).find_first_not_of(',') != std::string_view::npos) continue;
+    const std::string what = argv[i][0] == '\0'
+                                 ? "an empty argument"
+                                 : "an argument of commas only ('" + std::string(argv[i]) + "')";
+    return i > 1 ? what + " after '" + std::string(argv[i - 1]) +
                        "'; give a value, or leave the flag out for its default"
-                 : std::string("an empty argument; give a command");
+                 : what + "; give a command";
   }
   return "";
 }

@@ -102,6 +102,13 @@ TEST_CASE("cli hostile: an empty value is refused, not read as the flag's defaul
     check_one_line(r, 1, "an empty argument after '");
     CHECK(dir.file_count() == 1);  // s.csv only
   }
+  // Commas alone: CLI11 split `--ror ,` into no values, so the defaults ran.
+  for (const char* args :
+       {"filter --in s.csv -o e.csv --ror ,", "filter --in s.csv -o e.csv --sor ,,"}) {
+    INFO(args);
+    check_one_line(run_workspan(args, dir.path()), 1, "an argument of commas only");
+    CHECK(dir.file_count() == 1);
+  }
 }
 
 TEST_CASE("cli hostile: numbers past what a flag can mean are refused", "[cli][hardening]") {
@@ -121,6 +128,8 @@ TEST_CASE("cli hostile: numbers past what a flag can mean are refused", "[cli][h
               .exit_code == 0);
   REQUIRE(run_workspan("map --master s.csv --slave s.csv -o m.json", dir.path()).exit_code == 0);
   check_one_line(run_workspan("replay m.json --in s.csv --rate 1e-320", dir.path()), 1, "--rate");
+  check_one_line(run_workspan("replay m.json --in s.csv --seconds 1e-320", dir.path()), 1,
+                 "--seconds 1e-320 is shorter than one tick at 1000 Hz");
   // WORKSPAN_THREADS as --threads: at most 1024.
   ::setenv("WORKSPAN_THREADS", "4096", 1);
   const auto threads = run_workspan("--version");
