@@ -36,7 +36,9 @@ SlaveClamp slave_clamp(bool clamp, const std::string& boundary, const MappingFil
     }
     out.source = "in '" + mapping + "'";
   } else {
-    throw InputError("--clamp needs the slave boundary: name its mesh with --boundary SB.ply");
+    throw InputError("--clamp needs the slave boundary, and '" + mapping +
+                     "' carries none (a mapping from 'tps fit' has none; one from 'map' does): "
+                     "name its mesh with --boundary SB.ply");
   }
   return out;
 }

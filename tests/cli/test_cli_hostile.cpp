@@ -156,6 +156,14 @@ TEST_CASE("cli hostile: numbers past what a flag can mean are refused", "[cli][h
       run_workspan("tps fit --source flat.csv --target flat.csv --lambda -1 -o t.json", dir.path()),
       1, "error: --lambda -1 is not a finite number");
   CHECK(!std::filesystem::exists(dir / "t.json"));
+  // A spline's mapping file carries no slave boundary: --clamp names the file.
+  write_text(dir / "five.csv", "x,y,z\n0,0,0\n1,0,0\n0,1,0\n0,0,1\n1,1,1\n");
+  REQUIRE(
+      run_workspan("tps fit --source five.csv --target five.csv -o f.json", dir.path()).exit_code ==
+      0);
+  check_one_line(run_workspan("apply f.json --in five.csv -o o.csv --clamp", dir.path()), 1,
+                 "'f.json' carries none");
+  CHECK(!std::filesystem::exists(dir / "o.csv"));
 }
 
 TEST_CASE("cli hostile: a clamp or slave boundary with a face turned, or flat, is refused",
