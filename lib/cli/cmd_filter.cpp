@@ -117,7 +117,16 @@ void run_filter(const FilterCommandOptions& o) {
   }
   const auto out = tx.stage(o.out);
   const PointSet points = read_point_file(o.in);
-  const PipelineResult result = run_filters(points.positions, pipeline);
+  // A step that cannot run on these samples (too few for K, ...) names the file they came from.
+  const PipelineResult result = [&] {
+    try {
+      return run_filters(points.positions, pipeline);
+    } catch (const InputError& e) {
+      throw InputError("'" + o.in + "': " + e.raw());
+    } catch (const ComputeError& e) {
+      throw ComputeError("'" + o.in + "': " + e.raw());
+    }
+  }();
   for (const FilterReport& r : result.reports) std::cout << r.summary() << "\n";
 
   // With simulated data (a column `outlier`, 1 for an injected spike) say how well it did.

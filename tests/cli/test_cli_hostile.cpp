@@ -156,6 +156,9 @@ TEST_CASE("cli hostile: numbers past what a flag can mean are refused", "[cli][h
       run_workspan("tps fit --source flat.csv --target flat.csv --lambda -1 -o t.json", dir.path()),
       1, "error: --lambda -1 is not a finite number");
   CHECK(!std::filesystem::exists(dir / "t.json"));
+  // A filter step that cannot run on the samples names their file.
+  check_one_line(run_workspan("filter --in two.csv --sor -o f.csv", dir.path()), 1,
+                 "'two.csv': statistical outlier removal: k = 2 needs more than 2 points");
   // A spline's mapping file carries no slave boundary: --clamp names the file.
   write_text(dir / "five.csv", "x,y,z\n0,0,0\n1,0,0\n0,1,0\n0,0,1\n1,1,1\n");
   REQUIRE(
