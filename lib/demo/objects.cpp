@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "common/error.h"
+#include "common/format.h"
 #include "mesh/exact/measures.h"
 #include "mesh/primitives.h"
 
@@ -15,8 +16,8 @@ namespace {
 
 void require_positive(double v, const char* what) {
   if (!(std::isfinite(v) && v > 0.0)) {
-    throw InputError(std::string(what) + " must be a positive number of metres (got " +
-                     std::to_string(v) + ")");
+    throw InputError(std::string(what) + " (" + param("simulate.dimensions") +
+                     ") must be a positive number of metres (got " + format_g(v) + ")");
   }
 }
 

@@ -410,8 +410,9 @@ Demonstration simulate(const SimulationOptions& o) {
     const Eigen::Matrix<double, 2, 3> b = region_bounds(region);
     const double size = (b.row(1) - b.row(0)).maxCoeff();
     if ((b.row(1) - b.row(0)).minCoeff() <= 2.0 * margin) {
-      throw InputError("region '" + region.name + "' is thinner than the stylus tip (" +
-                       std::to_string(2e3 * margin) + " mm); check its dimensions (metres)");
+      throw InputError("region '" + region.name + "' is thinner than the stylus tip and its " +
+                       "tremor (" + format_g(2e3 * margin) + " mm across); check its size in " +
+                       "metres (" + param("simulate.dimensions") + ", or the region mesh)");
     }
     // Mean speeds of 0.25..1 region sizes per second (0.08..0.3 m/s in the container).
     const auto duration_of = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b2) {

@@ -124,6 +124,13 @@ TEST_CASE("cli hostile: numbers past what a flag can mean are refused", "[cli][h
   check_one_line(
       run_workspan("simulate --scenario mug --seed 1 --dimensions 1,2,3 -o s.csv", dir.path()), 1,
       "--dimensions");
+  check_one_line(run_workspan("simulate --scenario container --seed 1 --dimensions 0 0.1 0.1 -o "
+                              "s.csv",
+                              dir.path()),
+                 1, "container width (--dimensions) must be a positive number of metres (got 0)");
+  check_one_line(
+      run_workspan("simulate --scenario sphere --seed 1 --dimensions 1e-4 -o s.csv", dir.path()), 1,
+      "(4.41 mm across); check its size in metres (--dimensions");
   REQUIRE(run_workspan("simulate --scenario mug --seed 1 --duration 1 -o s.csv", dir.path())
               .exit_code == 0);
   REQUIRE(run_workspan("map --master s.csv --slave s.csv -o m.json", dir.path()).exit_code == 0);
