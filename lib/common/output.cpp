@@ -86,6 +86,16 @@ void unregister_staged(int slot) {
   if (slot >= 0) g_slot_used[slot].store(0);
 }
 
+/// Whether process `pid` has exited and waits only to be reaped (state Z in /proc/PID/stat):
+/// a run killed a moment ago is such a zombie until its parent reaps it.
+bool is_zombie(long long pid) {
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string line;
+  if (!std::getline(stat, line)) return false;
+  const std::size_t paren = line.rfind(')');  // the name in parentheses may hold blanks
+  return paren != std::string::npos && paren + 2 < line.size() && line[paren + 2] == 'Z';
+}
+
 /// Remove the temporaries that an earlier run killed by SIGKILL left for `final_path`
 /// (.NAME.partial-PID-N.EXT whose process no longer exists).
 void remove_stale_temporaries(const fs::path& parent, const std::string& stem) {
@@ -98,7 +108,7 @@ void remove_stale_temporaries(const fs::path& parent, const std::string& stem) {
     const char* first = name.data() + prefix.size();
     const auto [ptr, err] = std::from_chars(first, name.data() + name.size(), pid);
     if (err != std::errc() || ptr == first || *ptr != '-' || pid <= 0 || pid > INT32_MAX) continue;
-    if (::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) {
+    if ((::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) || is_zombie(pid)) {
       std::error_code ignored;
       fs::remove(it->path(), ignored);
     }

@@ -3,6 +3,7 @@
 // with an error instead of a signal or an empty file; outputs are compared by file identity.
 #include <catch2/catch.hpp>
 
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -123,4 +124,32 @@ TEST_CASE("output: temporaries left by a killed run are removed by the next one"
   CHECK(std::filesystem::exists(dir / live));
   CHECK(std::filesystem::exists(dir / ".other.partial-2147483000-0.csv"));
   CHECK(workspan::test::read_text(dir / "out.csv") == "whole");
+}
+
+TEST_CASE("output: the temporary of a run killed a moment ago, not yet reaped, is removed",
+          "[common][output][hardening]") {
+  ScratchDir dir;
+  const pid_t child = ::fork();
+  REQUIRE(child >= 0);
+  if (child == 0) ::_exit(0);
+  // The child has exited and is not reaped: a zombie, which kill(pid, 0) still finds.
+  const std::string stat = "/proc/" + std::to_string(child) + "/stat";
+  bool zombie = false;
+  for (int i = 0; i < 500 && !zombie; ++i) {
+    std::string line;
+    std::getline(std::ifstream(stat) >> std::ws, line);
+    zombie = line.find(") Z ") != std::string::npos;
+    if (!zombie) ::usleep(2000);
+  }
+  REQUIRE(zombie);
+  const std::string stale = ".out.partial-" + std::to_string(child) + "-0.csv";
+  workspan::test::write_text(dir / stale, "half");
+  {
+    OutputTransaction tx;
+    std::ofstream(tx.stage(dir / "out.csv")) << "whole";
+    tx.commit();
+  }
+  CHECK_FALSE(std::filesystem::exists(dir / stale));
+  int status = 0;
+  ::waitpid(child, &status, 0);
 }
