@@ -333,8 +333,12 @@ TEST_CASE("cli hostile: a signal in the middle of map --export leaves no folder 
 TEST_CASE("cli hostile: bench --only with no such benchmark runs nothing and makes no folder",
           "[cli][hardening]") {
   ScratchDir dir;
+  // A build without the benchmarks (-DWORKSPAN_BUILD_BENCH=OFF, as `make sanitize`) says so
+  // first.
+  const bool built = std::filesystem::exists(std::filesystem::path(WORKSPAN_EXE).parent_path() /
+                                             "workspan_bench_spline");
   check_one_line(run_workspan("bench --quick --only bogus --out b", dir.path()), 1,
-                 "--only 'bogus': no such benchmark");
+                 built ? "--only 'bogus': no such benchmark" : "no benchmark programs");
   CHECK(dir.file_count() == 0);
 }
 
