@@ -84,12 +84,10 @@ bool past_double_range(std::string_view field) {
 }
 
 std::string number_fault(std::string_view field) {
-  field = trim(field);
-  if (!field.empty() && field.front() == '+') field.remove_prefix(1);
   if (past_double_range(field)) {
     // A decimal number past a double's range: strtod says which way (0 or a subnormal when it
     // underflows, infinity when it overflows).
-    const std::string text(field);
+    const std::string text(trim(field));
     const double rounded = std::strtod(text.c_str(), nullptr);
     if (std::fabs(rounded) < 1.0) {
       return "underflows (it is nearer 0 than the smallest double, 4.9e-324: write 0 if 0 is "
