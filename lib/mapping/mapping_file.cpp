@@ -1,12 +1,17 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "mapping/mapping_file.h"
 
+#include <algorithm>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <type_traits>
+#include <vector>
 
 #include "common/csv.h"
 #include "common/error.h"
@@ -36,6 +41,151 @@ json rows(const M& m) {
     a.push_back(std::move(r));
   }
   return a;
+}
+
+// Writing a mapping file. The members are a JSON tree but for the matrices (centres, weights,
+// landmarks, hull planes), which are written straight from Eigen: a tree of 2,000 centres and
+// their landmarks holds about 32,000 values, and building it was most of the time `workspan tps
+// fit` spent writing (bench/README.md, "Command line"). The text is nlohmann's dump with an
+// indent of 1 (keys in order), but with each row of a matrix, and any other short array of
+// numbers, on one line, and numbers through std::to_chars: the shortest text that reads back
+// as the same double, with a decimal point or an exponent as nlohmann writes them.
+
+void append_number(std::string& out, double d) {
+  if (!std::isfinite(d)) {
+    out += "null";
+    return;
+  }
+  char buffer[32];
+  char* end = std::to_chars(buffer, buffer + sizeof buffer, d).ptr;
+  if (std::find_if(buffer, end, [](char c) { return c == '.' || c == 'e'; }) == end) {
+    *end++ = '.';
+    *end++ = '0';
+  }
+  out.append(buffer, end);
+}
+
+void append_number(std::string& out, const json& v) {
+  if (v.is_number_float()) return append_number(out, v.get<double>());
+  char buffer[32];
+  char* end = v.is_number_unsigned()
+                  ? std::to_chars(buffer, buffer + sizeof buffer, v.get<std::uint64_t>()).ptr
+                  : std::to_chars(buffer, buffer + sizeof buffer, v.get<std::int64_t>()).ptr;
+  out.append(buffer, end);
+}
+
+// write_mapping hands the file each 64 KiB of text as it is made: a 2,000-pair spline's file is
+// half a megabyte, and the fresh pages of a string that size are dear on a virtual machine.
+constexpr std::size_t kSpill = 1 << 16;
+
+/// The matrices of a mapping being written: model_json puts a placeholder (a JSON binary
+/// value, which no parsed text holds, its subtype the slot) where each one goes.
+class MatrixSlots {
+ public:
+  explicit MatrixSlots(std::ostream* spill) : spill_(spill) {}
+  /// A stored column-major matrix (the slot keeps its address: it must outlive the writing).
+  template <typename Derived>
+  json add(const Eigen::PlainObjectBase<Derived>& m) {
+    static_assert(!Derived::IsRowMajor && std::is_same_v<typename Derived::Scalar, double>);
+    slots_.emplace_back(m.data(), m.rows(), m.cols(), Eigen::OuterStride<>(m.rows()));
+    return json::binary({}, std::uint64_t(slots_.size() - 1));
+  }
+  void append(std::string& out, const json& placeholder, int depth) const {
+    const Matrix& m = slots_.at(std::size_t(placeholder.get_binary().subtype()));
+    if (m.rows() == 0) {
+      out += "[]";
+      return;
+    }
+    out += "[\n";
+    for (Eigen::Index i = 0; i < m.rows(); ++i) {
+      if (i) out += ",\n";
+      out.append(std::size_t(depth + 1), ' ');
+      out += "[";
+      for (Eigen::Index j = 0; j < m.cols(); ++j) {
+        if (j) out += ", ";
+        append_number(out, m(i, j));
+      }
+      out += "]";
+      if (spill_ && out.size() >= kSpill) {
+        spill_->write(out.data(), std::streamsize(out.size()));
+        out.clear();
+      }
+    }
+    out += "\n";
+    out.append(std::size_t(depth), ' ');
+    out += "]";
+  }
+
+ private:
+  using Matrix = Eigen::Map<const Eigen::MatrixXd, 0, Eigen::OuterStride<>>;
+  std::vector<Matrix> slots_;
+  std::ostream* spill_ = nullptr;
+};
+
+// A short array of numbers (a 3-vector, the polynomial) goes on one line.
+constexpr std::size_t kOneLine = 16;
+
+bool one_line(const json& a) {
+  if (a.empty() || a.size() > kOneLine) return false;
+  for (const json& x : a)
+    if (!x.is_number()) return false;
+  return true;
+}
+
+void append_json(std::string& out, const json& v, const MatrixSlots& slots, int depth) {
+  const auto indent = [&](int d) { out.append(std::size_t(d), ' '); };
+  switch (v.type()) {
+    case json::value_t::object: {
+      if (v.empty()) {
+        out += "{}";
+        return;
+      }
+      out += "{\n";
+      bool first = true;
+      for (const auto& [key, value] : v.items()) {
+        if (!first) out += ",\n";
+        first = false;
+        indent(depth + 1);
+        out += json(key).dump();
+        out += ": ";
+        append_json(out, value, slots, depth + 1);
+      }
+      out += "\n";
+      indent(depth);
+      out += "}";
+      return;
+    }
+    case json::value_t::array: {
+      if (v.empty()) {
+        out += "[]";
+        return;
+      }
+      const bool line = one_line(v);
+      out += line ? "[" : "[\n";
+      for (std::size_t k = 0; k < v.size(); ++k) {
+        if (k) out += line ? ", " : ",\n";
+        if (!line) indent(depth + 1);
+        append_json(out, v[k], slots, depth + 1);
+      }
+      if (!line) {
+        out += "\n";
+        indent(depth);
+      }
+      out += "]";
+      return;
+    }
+    case json::value_t::binary:
+      slots.append(out, v, depth);
+      return;
+    case json::value_t::number_float:
+    case json::value_t::number_integer:
+    case json::value_t::number_unsigned:
+      append_number(out, v);
+      return;
+    default:  // strings (escaped by nlohmann), booleans, null
+      out += v.dump();
+      return;
+  }
 }
 
 struct Reader {
@@ -100,29 +250,29 @@ json vec3(const Eigen::Vector3d& v) {
 }
 
 // The spline's own members (version 1's, and each step of a flow).
-json spline_members(const ThinPlateSpline& spline, bool with_landmarks) {
+json spline_members(const ThinPlateSpline& spline, bool with_landmarks, MatrixSlots& m) {
   const SplineParts& p = spline.parts();
   json j;
   j["kernel"] = kernel_name(p.kernel);
   j["support"] = p.support;
   j["lambda"] = p.lambda;
   j["normalisation"] = {{"centre", vec3(p.centre)}, {"scale", p.scale}};
-  if (with_landmarks) j["landmarks"] = {{"source", rows(p.source)}, {"target", rows(p.target)}};
-  j["centres"] = rows(p.centres);
-  j["weights"] = rows(p.weights);
-  j["affine"] = rows(p.affine);
+  if (with_landmarks) j["landmarks"] = {{"source", m.add(p.source)}, {"target", m.add(p.target)}};
+  j["centres"] = m.add(p.centres);
+  j["weights"] = m.add(p.weights);
+  j["affine"] = m.add(p.affine);
   j["condition"] = number(p.condition);
   if (with_landmarks) j["bending_energy"] = number(spline.bending_energy());
   return j;
 }
 
-json model_json(const Mapping& mapping) {
+json model_json(const Mapping& mapping, MatrixSlots& m) {
   json j;
   j["format"] = kFormat;
   if (const ThinPlateSpline* t = mapping.tps()) {
     j["version"] = kTpsVersion;
     j["units"] = "m";
-    j.update(spline_members(*t, true));
+    j.update(spline_members(*t, true, m));
     return j;
   }
   const RadialMap* radial = mapping.radial();
@@ -138,12 +288,12 @@ json model_json(const Mapping& mapping) {
     j["master_frame"] = {{"origin", vec3(p.master.origin)}, {"scale", vec3(p.master.scale)}};
     j["slave_frame"] = {{"origin", vec3(p.slave.origin)}, {"scale", vec3(p.slave.scale)}};
     j["core"] = {{"radius", p.core_radius}, {"scale", p.core_scale}};
-    j["directions"] = rows(p.directions);
+    j["directions"] = m.add(p.directions);
     j["weights"] = std::vector<double>(p.weights.data(), p.weights.data() + p.weights.size());
     j["polynomial"] = {p.polynomial(0), p.polynomial(1), p.polynomial(2), p.polynomial(3)};
     if (!p.hulls.empty()) {
-      j["hulls"] = {{"master_planes", rows(p.hulls.master_planes)},
-                    {"slave_planes", rows(p.hulls.slave_planes)},
+      j["hulls"] = {{"master_planes", m.add(p.hulls.master_planes)},
+                    {"slave_planes", m.add(p.hulls.slave_planes)},
                     {"sharpness", p.hulls.sharpness},
                     {"margin", p.hulls.margin},
                     {"correction_support", p.hulls.correction_support}};
@@ -157,17 +307,17 @@ json model_json(const Mapping& mapping) {
   } else {
     json steps = json::array();
     for (const ThinPlateSpline& step : mapping.flow()->steps())
-      steps.push_back(spline_members(step, false));
+      steps.push_back(spline_members(step, false, m));
     j["steps"] = std::move(steps);
   }
-  j["landmarks"] = {{"source", rows(mapping.source())}, {"target", rows(mapping.target())}};
+  j["landmarks"] = {{"source", m.add(mapping.source())}, {"target", m.add(mapping.target())}};
   return j;
 }
 
-}  // namespace
-
-std::string mapping_json(const Mapping& mapping, const std::string& extra_json) {
-  json j = model_json(mapping);
+/// The file's members, with the matrices in `matrices`; throws InputError for extra fields that
+/// are not an object or take a reserved name (before anything is written).
+json mapping_tree(const Mapping& mapping, const std::string& extra_json, MatrixSlots& matrices) {
+  json j = model_json(mapping, matrices);
   if (!extra_json.empty()) {
     const json extra = json::parse(extra_json);
     if (!extra.is_object()) throw InputError("extra mapping fields must be a JSON object");
@@ -176,14 +326,30 @@ std::string mapping_json(const Mapping& mapping, const std::string& extra_json) 
       j[key] = value;
     }
   }
-  // nlohmann writes doubles in a shortest form that reads back exactly (round trip).
-  return j.dump(1) + "\n";
+  return j;
+}
+
+}  // namespace
+
+std::string mapping_json(const Mapping& mapping, const std::string& extra_json) {
+  MatrixSlots matrices(nullptr);
+  const json j = mapping_tree(mapping, extra_json, matrices);
+  std::string text;
+  append_json(text, j, matrices, 0);
+  text += "\n";
+  return text;
 }
 
 void write_mapping(const std::filesystem::path& path, const Mapping& mapping,
                    const std::string& extra_json) {
-  const std::string text = mapping_json(mapping, extra_json);
-  std::ofstream out(path, std::ios::binary);
+  std::ofstream out;
+  MatrixSlots matrices(&out);
+  const json j = mapping_tree(mapping, extra_json, matrices);
+  out.open(path, std::ios::binary);
+  std::string text;
+  text.reserve(kSpill + (1 << 12));
+  append_json(text, j, matrices, 0);
+  text += "\n";
   out << text;
   out.flush();
   if (!out) {

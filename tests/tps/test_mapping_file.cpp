@@ -3,7 +3,9 @@
 #include <catch2/catch.hpp>
 
 #include <Eigen/Dense>
+#include <cmath>
 #include <cstring>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "common/error.h"
@@ -58,6 +60,42 @@ TEST_CASE("mapping file: write/read round trip is bit-exact and evaluates to the
   }
 }
 
+TEST_CASE(
+    "mapping file: a large file written in pieces is the text of mapping_json, its rows "
+    "on one line each and every number read back exactly",
+    "[tps][mapping_file]") {
+  // 3,000 centres: the file passes the writer's 64 KiB pieces many times over.
+  SplineParts p;
+  p.kernel = Kernel::Paper;
+  p.centres = random_points(3000, 21, 0.3);
+  p.weights = random_points(3000, 22, 1e-9);
+  p.weights.row(0) << 1.0, -2.0, 0.0;       // integral doubles keep a decimal point
+  p.weights.row(1) << 1e300, 5e-324, -0.0;  // the extremes: largest, subnormal, negative zero
+  p.source = p.centres;
+  p.target = p.centres * 1.5;
+  p.affine.setZero();
+  p.affine.row(1) << 1.5, 0.0, 0.0;
+  p.affine.row(2) << 0.0, 1.5, 0.0;
+  p.affine.row(3) << 0.0, 0.0, 1.5;
+  p.condition = std::numeric_limits<double>::quiet_NaN();  // written as null
+  const ThinPlateSpline g(p);
+  ScratchDir dir;
+  write_mapping(dir / "big.json", g);
+  const std::string text = read_text(dir / "big.json");
+  CHECK(text == mapping_json(g));
+  CHECK(text.size() > 100000);
+  CHECK_THAT(text, Contains("  [1.0, -2.0, 0.0],\n"));
+  CHECK_THAT(text, Contains("[1e+300, 5e-324, -0.0]"));
+  CHECK_THAT(text, Contains("\"condition\": null"));
+  const nlohmann::json j = nlohmann::json::parse(text);  // valid JSON
+  CHECK(j["centres"].size() == 3000);
+  const ThinPlateSpline h = parse_mapping(text, "big.json");
+  CHECK(same_bits(h.parts().centres, p.centres));
+  CHECK(same_bits(h.parts().weights, p.weights));
+  CHECK(same_bits(h.parts().target, p.target));
+  CHECK(std::signbit(h.parts().weights(1, 2)));
+}
+
 TEST_CASE("mapping file: unknown fields are ignored and extra fields can be added",
           "[tps][mapping_file]") {
   const ThinPlateSpline g = example_spline(Kernel::Paper);
@@ -66,6 +104,9 @@ TEST_CASE("mapping file: unknown fields are ignored and extra fields can be adde
   const ThinPlateSpline h = parse_mapping(text, "map.json");
   CHECK(same_bits(h.parts().weights, g.parts().weights));
   CHECK_THROWS_AS(mapping_json(g, R"({"kernel": "x"})"), InputError);
+  ScratchDir dir;  // refused before the file is opened: nothing written
+  CHECK_THROWS_AS(write_mapping(dir / "x.json", g, R"({"kernel": "x"})"), InputError);
+  CHECK_FALSE(std::filesystem::exists(dir / "x.json"));
 }
 
 TEST_CASE("mapping file: bad files are rejected with a message naming the file",
