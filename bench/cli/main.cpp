@@ -5,7 +5,9 @@
 // write_csv in this process; `workspan map` from two simulated 45 s demonstrations at 1 kHz,
 // the whole process, against build_map in this process, stage by stage. Median of the
 // repeats; writes cli.csv and cli.md.
+#include <unistd.h>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -13,6 +15,7 @@
 #include <iostream>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "bench_support/args.h"
@@ -35,8 +38,13 @@ using workspan::bench::seconds_of;
 // The workspan executable with `args`, stdout to /dev/null; wall seconds. Exits on failure.
 std::string workspan_executable = WORKSPAN_EXECUTABLE;
 
-double run_workspan(const std::vector<std::string>& args) {
-  std::vector<std::string> argv{workspan_executable};
+// A pause before each spawned run: the OpenBLAS threads of this process spin for about 0.1 s
+// after its last fit (their THREAD_TIMEOUT) and would take a core from the child.
+constexpr auto kSettle = std::chrono::milliseconds(250);
+
+double run_program(const std::string& program, const std::vector<std::string>& args) {
+  std::this_thread::sleep_for(kSettle);
+  std::vector<std::string> argv{program};
   argv.insert(argv.end(), args.begin(), args.end());
   workspan::bench::PeerOptions o;
   o.discard_stdout = true;
@@ -48,6 +56,10 @@ double run_workspan(const std::vector<std::string>& args) {
     std::exit(1);
   }
   return s;
+}
+
+double run_workspan(const std::vector<std::string>& args) {
+  return run_program(workspan_executable, args);
 }
 
 // n landmark pairs: points on an ellipsoid and a smooth nonlinear warp of them.
@@ -68,6 +80,14 @@ void landmarks(Eigen::Index n, Eigen::MatrixX3d& S, Eigen::MatrixX3d& T) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A fresh process of the library (this executable) reading, fitting and writing what `workspan
+  // tps fit` does: what the command line adds is the difference.
+  if (argc == 5 && std::string(argv[1]) == "--fit-once") {
+    using namespace workspan;
+    const Eigen::MatrixX3d S = read_points(argv[2]), T = read_points(argv[3]);
+    write_mapping(argv[4], fit_spline(S, T, FitOptions{}));
+    return 0;
+  }
   bool quick = false;
   int repeats = 0;
   fs::path out = "results/bench";
@@ -106,8 +126,13 @@ int main(int argc, char** argv) {
     write_csv_points(work / "points.csv", P);
   }
 
+  // The inputs on disk before anything is timed: `workspan tps fit` syncs its output, and on
+  // ext4 (ordered data) that sync would otherwise also write the 10^6-point file out.
+  ::sync();
+
   // tps fit: the library's fit alone, the in-process read + fit + write, the whole process.
-  std::vector<double> fit, fit_io, fit_cli;
+  const std::string self = fs::read_symlink("/proc/self/exe").string();
+  std::vector<double> fit, fit_io, fit_cli, fit_fresh;
   for (int r = 0; r < repeats; ++r) {
     Eigen::MatrixX3d A, B;
     fit_io.push_back(seconds_of([&] {
@@ -120,6 +145,9 @@ int main(int argc, char** argv) {
     fit_cli.push_back(
         run_workspan({"tps", "fit", "--source", (work / "source.csv").string(), "--target",
                       (work / "target.csv").string(), "-o", (work / "fit-cli.json").string()}));
+    fit_fresh.push_back(
+        run_program(self, {"--fit-once", (work / "source.csv").string(),
+                           (work / "target.csv").string(), (work / "fit-fresh.json").string()}));
   }
   // apply: read, evaluate, write in this process, and the whole process.
   std::vector<double> rd, ev, wr, ap_cli;
@@ -171,7 +199,7 @@ int main(int argc, char** argv) {
         run_workspan({"map", "--master", (work / "master.csv").string(), "--slave",
                       (work / "slave.csv").string(), "-o", (work / "map-cli.json").string()}));
   }
-  const double f = median(fit), fio = median(fit_io), fc = median(fit_cli);
+  const double f = median(fit), fio = median(fit_io), fc = median(fit_cli), ff = median(fit_fresh);
   const double r0 = median(rd), e0 = median(ev), w0 = median(wr), ac = median(ap_cli);
   const double base = r0 + e0 + w0;
   const double start = median([&] {
@@ -183,6 +211,8 @@ int main(int argc, char** argv) {
   std::ofstream csv(out / "cli.csv");
   csv << "command,n,m,in_process_s,cli_s,ratio,target\n";
   csv << "tps fit," << n_fit << ",," << f << "," << fc << "," << fc / f << ",1.5\n";
+  csv << "tps fit against a fresh process," << n_fit << ",," << ff << "," << fc << "," << fc / ff
+      << ",\n";
   csv << "apply," << n_map << "," << m << "," << base << "," << ac << "," << ac / base << ",1.5\n";
   const double map_total = median(stage[kStages - 1]), map_whole = median(map_cli);
   csv << "map," << master.rows() << "," << slave.rows() << "," << map_total << "," << map_whole
@@ -200,8 +230,9 @@ int main(int argc, char** argv) {
      << "| command | landmarks | points | in process | parts | whole process | ratio | target "
         "|\n|---|--:|--:|--:|---|--:|--:|---|\n"
      << "| tps fit | " << n_fit << " |  | " << fixed(1e3 * f, 1) << " | fit_spline "
-     << fixed(1e3 * f, 1) << "; read + fit + write " << fixed(1e3 * fio, 1) << " | "
-     << fixed(1e3 * fc, 1) << " | " << fixed(fc / f, 2)
+     << fixed(1e3 * f, 1) << "; read + fit + write " << fixed(1e3 * fio, 1)
+     << "; the same in a fresh process " << fixed(1e3 * ff, 1) << " (" << fixed(fc / ff, 2)
+     << "x of it) | " << fixed(1e3 * fc, 1) << " | " << fixed(fc / f, 2)
      << " | <= 1.5: " << (fc / f <= 1.5 ? "met" : "missed") << " |\n"
      << "| apply | " << n_map << " | " << m << " | " << fixed(1e3 * base, 1) << " | read "
      << fixed(1e3 * r0, 1) << ", evaluate " << fixed(1e3 * e0, 1) << ", write "
