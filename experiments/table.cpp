@@ -1,12 +1,17 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "experiments/table.h"
 
-#include <cassert>
+#include <stdexcept>
+#include <string>
 
 namespace workspan::experiments {
 
 void add_row(Table& t, std::vector<Cell> row) {
-  assert(row.size() == t.columns.size());
+  // A row of another length would be read past its end when the table is written.
+  if (row.size() != t.columns.size()) {
+    throw std::logic_error("table row of " + std::to_string(row.size()) + " cells for " +
+                           std::to_string(t.columns.size()) + " columns");
+  }
   t.rows.push_back(std::move(row));
 }
 

@@ -75,7 +75,7 @@ struct Table {
   std::vector<std::vector<Cell>> rows{};
 };
 
-/// Append one row of columns.size() cells (asserted).
+/// Append one row of columns.size() cells (std::logic_error otherwise).
 void add_row(Table& t, std::vector<Cell> row);
 
 /// The CSV text: the header line of the CSV columns, then one line per row.

@@ -79,6 +79,9 @@ struct Row {
   double condition = kNaN, bending_energy = kNaN;
   double fit_seconds = kNaN, total_seconds = kNaN;
   double master_iou = kNaN, slave_iou = kNaN, in_object = kNaN;
+  /// Targets rows: the radial rounding's factor (MapReport::rounding_factor), and the
+  /// smoothness p99.9 along another recording of the same arm, one the map was not made from.
+  double rounding_factor = kNaN, held_out_smoothness = kNaN;
   MapQuality q;
 };
 
@@ -229,6 +232,15 @@ void fill_from_result(Row& row, const MapResult& m, const TriangleMesh& truth_s)
   row.total_seconds = r.total_seconds;
   row.q = r.quality;
   row.in_object = fraction_inside(truth_s, m.mapping.evaluate(m.master_samples));
+}
+
+/// The held-out recording of a targets row: the same arm, seed + kHeldOutSeed, no spikes.
+constexpr std::uint64_t kHeldOutSeed = 100;
+
+void held_out(Row& row, const MapResult& m, const std::string& master, std::uint64_t seed) {
+  row.rounding_factor = m.report.rounding_factor;
+  row.held_out_smoothness = trajectory_smoothness(
+      m.mapping, demonstration(master, seed + kHeldOutSeed, 0.0), m.options.quality);
 }
 
 /// The note of a row that ran: what `workspan map` would do with this map.
@@ -491,6 +503,8 @@ Table targets_table() {
            {"hausdorff_m", "Hausdorff (mm)", true},
            {"smoothness_p999", "smoothness p99.9", true},
            {"smoothness_skipped_steps", ""},
+           {"rounding_factor", "rounding", true},
+           {"held_out_smoothness", "held-out smoothness", true},
            {"eval_p99_us", ""},
            {"eval_p99_in_order_us", ""},
            {"", "eval p99 spread / in order (us)", true},
@@ -522,6 +536,9 @@ std::vector<Cell> targets_cells(const std::string& label, std::uint64_t ms, std:
           measured(csv_number(q.hausdorff), fixed_or_dash(1000 * q.hausdorff, 1)),
           measured(csv_number(q.smoothness_p999), sig(q.smoothness_p999)),
           q.smoothness_skipped,
+          measured(csv_number(r.rounding_factor),
+                   std::isfinite(r.rounding_factor) ? "x " + format_g(r.rounding_factor) : dash()),
+          measured(csv_number(r.held_out_smoothness), sig(r.held_out_smoothness)),
           csv_number(q.eval_p99_us),
           csv_number(q.eval_p99_in_order_us),
           measured("", fixed_or_dash(q.eval_p99_us, 2) + " / " +
@@ -616,7 +633,10 @@ void run_tab_map(const std::filesystem::path& out_dir) {
           row.master_iou = iou_m(m.master_boundary.mesh);
           // onto the truth itself the slave boundary is the truth
           row.slave_iou = v.kind == Kind::Truth ? 1.0 : iou_s(m.slave_boundary.mesh);
-          if (v.kind == Kind::Pipeline && v.label.starts_with("recommended (")) recommended = m;
+          if (v.kind == Kind::Pipeline && v.label.starts_with("recommended (")) {
+            recommended = m;
+            held_out(row, m, sc.master, kMasterSeed);
+          }
         } else {
           if (!recommended) throw ComputeError("the recommended row did not run");
           const MapResult& m = *recommended;
@@ -692,6 +712,7 @@ void run_tab_map(const std::filesystem::path& out_dir) {
       row.ran = true;
       row.q = m.report.quality;
       row.fit_seconds = m.report.fit_seconds;
+      held_out(row, m, rec.master, rec.master_seed);
     } catch (const std::exception& e) {
       row.note = first_words(e.what());
     }
@@ -806,8 +827,14 @@ void run_tab_map(const std::filesystem::path& out_dir) {
      << ", Hausdorff <= " << format_fixed(1000 * t.hausdorff, 0)
      << " mm, smoothness p99.9 <= " << t.smoothness << ", eval p99 <= " << t.eval_us
      << " us, fit <= " << format_fixed(1000 * t.fit_seconds, 0)
-     << " ms. *missed* names the targets a row misses (tab_map_targets.csv has the same "
-        "rows).\n\n"
+     << " ms. *rounding* is the factor the preset multiplied both roundings' sharpness by "
+        "(`map --smoothness-goal`, 100 per second, 0.1 per sample at 1 kHz: x 1, then x 0.8 "
+        "and x 0.65 while the map is rougher than that along the master recording); *held-out "
+        "smoothness* is the same measure along "
+        "another recording of the same arm (seed + "
+     << kHeldOutSeed
+     << "), one the map was neither made nor tuned on. *missed* names the targets a row misses "
+        "(tab_map_targets.csv has the same rows).\n\n"
      << markdown_text(targets);
   md << "\n**The radial model's roundings**\n\n"
      << "The hull variant rounds the master hull outward and the slave hull inward (sharpness "

@@ -35,8 +35,9 @@ struct MapCliOptions {
   std::string centre;
   bool allow_folds = false;
   int count = 0;
-  double master_sharpness = 0.0, slave_sharpness = 0.0, margin = 0.0;
+  double master_sharpness = 0.0, slave_sharpness = 0.0, margin = 0.0, smoothness_goal = 0.0;
   CLI::Option* margin_flag = nullptr;
+  CLI::Option* smoothness_goal_flag = nullptr;
   CLI::Option* master_sharpness_flag = nullptr;
   CLI::Option* slave_sharpness_flag = nullptr;
   CLI::Option* count_flag = nullptr;
@@ -78,6 +79,7 @@ MapOptions options_from(const MapCliOptions& c) {
     if (c.master_sharpness_flag->count() > 0) o.master_sharpness = c.master_sharpness;
     if (c.slave_sharpness_flag->count() > 0) o.slave_sharpness = c.slave_sharpness;
     if (c.margin_flag->count() > 0) o.margin = c.margin;
+    if (c.smoothness_goal_flag->count() > 0) o.smoothness_goal = c.smoothness_goal;
     MapOptions options = map_options(parse_map_preset(c.preset), o);
     options.allow_folds = c.allow_folds;
     return options;
@@ -133,6 +135,16 @@ void print_summary(const MapCliOptions& c, const MapResult& m) {
                 r.max_residual, r.fit_seconds);
   } else {
     std::printf("  radial: max landmark residual %.3g m (%.3f s)\n", r.max_residual, r.fit_seconds);
+    if (r.rounding_smoothness_per_s.size() > 1) {
+      std::string tried;
+      for (const double v : r.rounding_smoothness_per_s)
+        tried += (tried.empty() ? "" : " -> ") + format_g(v, 3);
+      std::printf(
+          "  radial: roundings softened to sharpness x %s (smoothness p99.9 %s per second, goal "
+          "%s; %.3f s)\n",
+          format_g(r.rounding_factor).c_str(), tried.c_str(),
+          format_g(o.radial_smoothness_goal).c_str(), r.rounding_seconds);
+    }
   }
   std::printf(
       "  check: g maps %s of the master boundary's vertices and %s of the master samples "
@@ -272,6 +284,12 @@ void add_map(CLI::App& app) {
   c->slave_sharpness_flag = cmd->add_option(
       "--slave-sharpness", c->slave_sharpness,
       "radial model: sharpness of the slave hull's inward rounding, 1 to 1e4 (default 200)");
+  c->smoothness_goal_flag = cmd->add_option(
+      "--smoothness-goal", c->smoothness_goal,
+      "radial model: soften both roundings (sharpness x 0.8, then x 0.65) while the Jacobian's "
+      "p99.9 relative change along the master recording, per second, exceeds this (default 100: "
+      "0.1 per sample at 1 kHz; 0 keeps the roundings; an explicit sharpness sets 0 unless this "
+      "is given too)");
   c->margin_flag = cmd->add_option("--margin", c->margin,
                                    "radial model: the master boundary goes this fraction of the "
                                    "slave radius inside the slave boundary, 0 to 0.05 (0.003)");

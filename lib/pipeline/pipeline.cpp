@@ -256,15 +256,19 @@ MapOptions map_options(MapPreset preset, const MapOverrides& overrides) {
   }
   if (overrides.centre) o.landmarks.centre = *overrides.centre;
   if (overrides.landmark_count) o.landmarks.count = *overrides.landmark_count;
-  if (overrides.master_sharpness || overrides.slave_sharpness || overrides.margin) {
+  if (overrides.master_sharpness || overrides.slave_sharpness || overrides.margin ||
+      overrides.smoothness_goal) {
     if (o.model != MapModel::Radial) {
       throw InputError("only the radial model rounds the hulls; " + param("map.master_sharpness") +
-                       ", " + param("map.slave_sharpness") + " and " + param("map.margin") +
-                       " need " + param("map.model") + " radial");
+                       ", " + param("map.slave_sharpness") + ", " + param("map.margin") + " and " +
+                       param("map.smoothness_goal") + " need " + param("map.model") + " radial");
     }
     if (overrides.master_sharpness) o.radial_master_sharpness = *overrides.master_sharpness;
     if (overrides.slave_sharpness) o.radial_sharpness = *overrides.slave_sharpness;
     if (overrides.margin) o.radial_margin = *overrides.margin;
+    // A rounding asked for is the rounding used, unless a goal is asked for as well.
+    if (overrides.master_sharpness || overrides.slave_sharpness) o.radial_smoothness_goal = 0.0;
+    if (overrides.smoothness_goal) o.radial_smoothness_goal = *overrides.smoothness_goal;
   }
   check_map_options(o);
   return o;
@@ -288,6 +292,11 @@ void check_map_options(const MapOptions& o) {
                        " is outside [1, 1e4] (the presets use 60 for the master hull and 200 for "
                        "the slave hull)");
     }
+  }
+  if (!(o.radial_smoothness_goal >= 0.0 && std::isfinite(o.radial_smoothness_goal))) {
+    throw InputError(param("map.smoothness_goal") + " " + format_double(o.radial_smoothness_goal) +
+                     " must be a finite number >= 0 (per second; 0 keeps the roundings as given; "
+                     "the presets use 100)");
   }
   if (!(o.radial_margin >= 0.0 && o.radial_margin <= 0.05)) {
     throw InputError(
@@ -388,7 +397,9 @@ Eigen::MatrixX3d coarse_outer_planes(const TriangleMesh& hull, const Eigen::Matr
 }
 
 /// The mapping model through the landmark pairs of `m`.
-Mapping fit_model(MapResult& m, const MapOptions& o, const MapNames& names, const Prepared& p) {
+/// `soften` multiplies the radial hull variant's sharpness on both hulls (shell profile).
+Mapping fit_model(MapResult& m, const MapOptions& o, const MapNames& names, const Prepared& p,
+                  double soften = 1.0) {
   const Eigen::MatrixX3d& M = m.landmarks.master;
   const Eigen::MatrixX3d& S = m.landmarks.slave;
   switch (o.model) {
@@ -409,9 +420,9 @@ Mapping fit_model(MapResult& m, const MapOptions& o, const MapNames& names, cons
         }
       };
       RadialHulls hulls;
-      hulls.sharpness = o.radial_sharpness;
+      hulls.sharpness = soften * o.radial_sharpness;
       hulls.profile = o.radial_profile;
-      hulls.master_sharpness = o.radial_master_sharpness;
+      hulls.master_sharpness = soften * o.radial_master_sharpness;
       hulls.shell_start = o.radial_shell_start;
       hulls.shell_peak = o.radial_shell_peak;
       hulls.margin = o.radial_margin;
@@ -447,6 +458,29 @@ Mapping fit_model(MapResult& m, const MapOptions& o, const MapNames& names, cons
   throw ComputeError("unknown mapping model");
 }
 
+/// MapOptions::radial_smoothness_goal: while the radial hull variant's map is rougher than the
+/// goal along the master recording, refit it with both roundings softened by the next factor.
+void soften_roundings(MapResult& m, const MapNames& names, const Prepared& p) {
+  const MapOptions& o = m.options;
+  const RadialMap* radial = m.mapping.radial();
+  if (!(o.radial_smoothness_goal > 0.0) || radial == nullptr || radial->parts().hulls.empty() ||
+      radial->parts().hulls.profile != RadialProfile::Shell)
+    return;
+  MapReport& r = m.report;
+  const auto per_second = [&] {
+    return trajectory_smoothness(m.mapping, m.master_samples, o.quality) * o.quality.sample_rate;
+  };
+  r.rounding_smoothness_per_s.push_back(per_second());
+  for (const double factor : kRadialSoftening) {
+    if (r.rounding_smoothness_per_s.back() <= o.radial_smoothness_goal) break;
+    m.mapping =
+        in_stage("radial fit with its roundings softened (sharpness x " + format_g(factor) + ")",
+                 [&] { return fit_model(m, o, names, p, factor); });
+    r.rounding_factor = factor;
+    r.rounding_smoothness_per_s.push_back(per_second());
+  }
+}
+
 /// Landmarks, model fit and check, once both boundaries are known (and their queries in `p`).
 void finish_map(MapResult& m, const MapNames& names, Clock::time_point start, Prepared& p) {
   const MapOptions& options = m.options;
@@ -472,6 +506,9 @@ void finish_map(MapResult& m, const MapNames& names, Clock::time_point start, Pr
                            std::to_string(r.pairs) + " landmark pairs",
                        [&] { return fit_model(m, options, names, p); });
   r.fit_seconds = seconds_since(t);
+  t = Clock::now();
+  soften_roundings(m, names, p);
+  r.rounding_seconds = seconds_since(t);
   r.max_residual = m.mapping.landmark_residuals().rowwise().norm().maxCoeff();
   const ThinPlateSpline* tps = m.mapping.tps();
   r.bending_energy = tps ? tps->bending_energy() : std::numeric_limits<double>::quiet_NaN();
@@ -584,6 +621,11 @@ std::string map_report_json(const MapResult& m) {
                    {{"pairs", r.pairs},
                     {"model", map_model_name(m.mapping.model())},
                     {"flow_steps", r.flow_steps},
+                    {"rounding",
+                     {{"factor", r.rounding_factor},
+                      {"smoothness_goal_per_s", m.options.radial_smoothness_goal},
+                      {"smoothness_tried_per_s", r.rounding_smoothness_per_s},
+                      {"seconds", r.rounding_seconds}}},
                     {"centres", m.mapping.tps() ? m.mapping.tps()->centre_count() : 0},
                     {"kernel", kernel_name(m.options.fit.kernel)},
                     {"max_residual_m", r.max_residual},

@@ -94,10 +94,21 @@ struct MapOptions {
   /// RadialHulls::margin of the hull variant: the master boundary is sent this fraction of the
   /// slave radius inside the slave boundary between the landmarks.
   double radial_margin = 0.003;
+  /// The radial hull variant's shell profile softens both roundings (the sharpness of both hulls
+  /// times each factor of kRadialSoftening in turn) while the Jacobian's p99.9 relative change
+  /// along the master recording, per second (MapQuality::smoothness_p999_per_s: per sample
+  /// times quality.sample_rate, so the same goal holds at any rate), exceeds this; 100 is 0.1
+  /// per sample at 1 kHz. 0 keeps the roundings as given. An explicit sharpness (MapOverrides)
+  /// sets it to 0 unless it is given too.
+  double radial_smoothness_goal = 100.0;
   /// A demonstration with fewer samples than this after filtering is refused: a filter that
   /// left so few has removed the workspace, not its outliers.
   Eigen::Index min_samples = 20;
 };
+
+/// The factors MapOptions::radial_smoothness_goal tries after the roundings as given, softest
+/// last (docs/mapping.md, "The radial model's roundings").
+inline constexpr double kRadialSoftening[] = {0.8, 0.65};
 
 /// What an explicit flag sets, over the preset (unset: the preset's value).
 struct MapOverrides {
@@ -113,7 +124,8 @@ struct MapOverrides {
   /// The radial hull variant's roundings (radial_master_sharpness, radial_sharpness): sharper
   /// follows the boundaries more closely, at the price of smoothness (docs/mapping.md).
   std::optional<double> master_sharpness, slave_sharpness;
-  std::optional<double> margin;  ///< radial_margin
+  std::optional<double> margin;           ///< radial_margin
+  std::optional<double> smoothness_goal;  ///< radial_smoothness_goal (0: off)
 };
 
 /// The options of `preset` with `overrides` applied on top, checked (check_map_options).
@@ -143,8 +155,14 @@ struct MapReport {
   bool slave_boundary_given = false;
   Eigen::Index pairs = 0;  ///< landmark pairs the mapping was fitted to
   int flow_steps = 0;      ///< Flow: K, the number of composed steps
+  /// Radial hull variant: the factor its roundings' sharpness was multiplied by (1, or one of
+  /// kRadialSoftening), and the smoothness p99.9 per second of each rounding tried, in order
+  /// (empty when MapOptions::radial_smoothness_goal did not apply).
+  double rounding_factor = 1.0;
+  std::vector<double> rounding_smoothness_per_s;
+  double rounding_seconds = 0.0;  ///< the search: its refits and smoothness passes
   double landmark_seconds = 0.0;
-  double fit_seconds = 0.0;
+  double fit_seconds = 0.0;     ///< the first fit (a softened rounding's refit is as long)
   double max_residual = 0.0;    ///< largest |g(r_i) - t_i| (metres)
   double bending_energy = 0.0;  ///< ThinPlateSpline::bending_energy() (Tps; NaN otherwise)
   double condition = 0.0;       ///< 1-norm condition estimate of the solved system (Tps)

@@ -532,6 +532,15 @@ MapQuality measure_map(const Mapping& g, const TriangleMesh& master_boundary,
   return measure(g, master_boundary, slave.mesh(), &slave, master_samples, options, master_image);
 }
 
+double trajectory_smoothness(const Mapping& g, const Eigen::MatrixX3d& master_samples,
+                             const QualityOptions& options) {
+  Eigen::MatrixX3d mapped;
+  Eigen::MatrixXd J;
+  g.evaluate(master_samples, mapped, J);
+  Eigen::Index skipped = 0;
+  return smoothness(J, master_samples, options.jump_factor, skipped);
+}
+
 bool folds(const MapQuality& quality) {
   return quality.samples.folded > 0 || quality.grid.folded > 0;
 }

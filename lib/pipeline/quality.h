@@ -174,6 +174,11 @@ MapQuality measure_map(const Mapping& g, const TriangleMesh& master_boundary,
                        const QualityOptions& options = {},
                        const Eigen::MatrixX3d* master_image = nullptr);
 
+/// MapQuality::smoothness_p999 alone: the p99.9 of |J_k+1 - J_k|_F / |J_k|_F along the master
+/// samples (in time order), as measure_map computes it, without the rest of the check.
+double trajectory_smoothness(const Mapping& g, const Eigen::MatrixX3d& master_samples,
+                             const QualityOptions& options = {});
+
 /// True when g folds somewhere it was measured: at a master sample or a grid point.
 bool folds(const MapQuality& quality);
 

@@ -207,6 +207,21 @@ TEST_CASE("pipeline: bad options and failing stages name the stage and the demon
     o.margin = bad;
     CHECK_THROWS_WITH(map_options(MapPreset::Recommended, o), Contains("map.margin"));
   }
+  // The smoothness goal: the preset's 0.1; an explicit sharpness keeps its rounding (goal 0)
+  // unless a goal is given too; negative or not finite is refused; radial model only.
+  CHECK(map_options(MapPreset::Recommended).radial_smoothness_goal == 100.0);
+  CHECK(sharper.radial_smoothness_goal == 0.0);
+  MapOverrides both = sharp;
+  both.smoothness_goal = 200.0;
+  CHECK(map_options(MapPreset::Recommended, both).radial_smoothness_goal == 200.0);
+  for (const double bad : {-0.1, std::numeric_limits<double>::infinity()}) {
+    MapOverrides o;
+    o.smoothness_goal = bad;
+    CHECK_THROWS_WITH(map_options(MapPreset::Recommended, o), Contains("map.smoothness_goal"));
+  }
+  MapOverrides goal_only;
+  goal_only.smoothness_goal = 100.0;
+  CHECK_THROWS_WITH(map_options(MapPreset::Paper, goal_only), Contains("map.model radial"));
 
   const MapNames names{"master 'm.csv'", "slave 's.csv'"};
   MapOverrides few;
@@ -327,6 +342,50 @@ TEST_CASE("map: the master boundary's refinement ends where the map is strongly 
   const MapResult m = build_map(master, slave, map_options(MapPreset::Recommended));
   CHECK(m.mapped_master_boundary.F.rows() < 180000);
   CHECK(m.report.quality.samples.folded == 0);
+}
+
+TEST_CASE("pipeline: the radial roundings are softened while the map is rougher than the goal",
+          "[pipeline]") {
+  const MapResult& preset = mapped(MapPreset::Recommended);
+  const MapOptions o = map_options(MapPreset::Recommended);
+  const auto sharpness = [](const MapResult& m) {
+    const RadialHulls& h = m.mapping.radial()->parts().hulls;
+    return std::pair{h.master_sharpness, h.sharpness};
+  };
+  // The smoothness the search measured is the check's, on the map it kept.
+  const MapReport& r = preset.report;
+  REQUIRE(!r.rounding_smoothness_per_s.empty());
+  CHECK(r.rounding_smoothness_per_s.back() == r.quality.smoothness_p999_per_s);
+  CHECK(sharpness(preset) == std::pair{r.rounding_factor * o.radial_master_sharpness,
+                                       r.rounding_factor * o.radial_sharpness});
+  // A goal no map meets: every factor is tried, the last one kept.
+  MapOverrides strict;
+  strict.smoothness_goal = 1e-9;
+  const MapResult soft =
+      build_map(master_demo(), slave_demo(), map_options(MapPreset::Recommended, strict));
+  const std::size_t tried = std::size(kRadialSoftening) + 1;
+  REQUIRE(soft.report.rounding_smoothness_per_s.size() == tried);
+  const double last = kRadialSoftening[tried - 2];
+  CHECK(soft.report.rounding_factor == last);
+  CHECK(sharpness(soft) == std::pair{last * o.radial_master_sharpness, last * o.radial_sharpness});
+  CHECK(soft.report.rounding_smoothness_per_s.back() == soft.report.quality.smoothness_p999_per_s);
+  CHECK(soft.report.quality.samples.folded == 0);
+  CHECK(soft.report.max_residual < 1e-12);
+  // A goal every map meets, or none: the rounding as given.
+  MapOverrides loose;
+  loose.smoothness_goal = 1e9;
+  const MapResult kept =
+      build_map(master_demo(), slave_demo(), map_options(MapPreset::Recommended, loose));
+  CHECK(kept.report.rounding_smoothness_per_s.size() == 1);
+  CHECK(kept.report.rounding_factor == 1.0);
+  CHECK(sharpness(kept) == std::pair{o.radial_master_sharpness, o.radial_sharpness});
+  MapOverrides off;
+  off.master_sharpness = o.radial_master_sharpness;
+  const MapResult fixed =
+      build_map(master_demo(), slave_demo(), map_options(MapPreset::Recommended, off));
+  CHECK(fixed.report.rounding_smoothness_per_s.empty());
+  CHECK(fixed.report.rounding_factor == 1.0);
+  CHECK(same_bits(fixed.mapping.radial()->parts().weights, kept.mapping.radial()->parts().weights));
 }
 
 TEST_CASE("pipeline: the shell's master planes are a coarser polytope holding the master hull",

@@ -1,0 +1,72 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Where a radial hull map is rough: its smoothness along recordings of the master arm, and
+where the roughest steps lie. For tab_map's *held-out smoothness* column (docs/mapping.md,
+"Measured: the tab_map table"): the same map along the recording it was made from and along
+another recording of the same arm.
+
+  workspan simulate --scenario shoulder --seed 1 -o m.csv
+  workspan simulate --scenario shoulder --seed 101 -o held.csv
+  workspan simulate --scenario pot --seed 2 -o s.csv
+  workspan map --master m.csv --slave s.csv -o map.json
+  PYTHONPATH=build/python /usr/bin/python3 experiments/tab_map/held_out_steps.py map.json m.csv held.csv
+
+Per recording: the smoothness p99.9 of |J(x_k+1) - J(x_k)|_F / |J(x_k)|_F (steps longer than
+10 times the 90th percentile of the step lengths skipped, as `workspan map`'s check does: the
+same number as tab_map's columns), then for the steps at or above it (the largest 0.1 %):
+where they lie, as t = |q| / rho(u), the radius over the master polytope's radius in that
+direction (q in the master frame of the mapping file, rho from its master planes, unrounded),
+and whether moving along the direction alone (r from x_k to x_k+1 at x_k's direction) or
+turning the direction alone changes J more. The map must be the radial model's hull variant.
+"""
+import json
+import sys
+
+import numpy as np
+import workspan
+
+
+def rough_steps(g, X):
+    J = g.jacobian(X).reshape(len(X), 9)
+    step = np.linalg.norm(np.diff(X, axis=0), axis=1)
+    # nearest rank, as workspan's quantiles (common/quantile.h)
+    keep = step <= 10.0 * np.quantile(step, 0.90, method="inverted_cdf")
+    change = np.linalg.norm(np.diff(J, axis=0), axis=1) / np.linalg.norm(J[:-1], axis=1)
+    p999 = np.quantile(change[keep], 0.999, method="inverted_cdf")
+    worst = np.flatnonzero(keep & (change >= p999))
+    return p999, worst, J
+
+
+def main():
+    if len(sys.argv) < 3:
+        sys.exit(__doc__)
+    path = sys.argv[1]
+    file = json.load(open(path))
+    if "hulls" not in file:
+        sys.exit(path + ": not a radial map of the hull variant (no \"hulls\")")
+    origin = np.array(file["master_frame"]["origin"])
+    scale = np.array(file["master_frame"]["scale"])
+    planes = np.array(file["hulls"]["master_planes"])  # rows a_f: a_f . q = 1 on facet f
+    g = workspan.Map.load(path)
+    print("%-24s %8s %6s  %-34s %s" % ("recording", "p99.9", "steps", "t of those steps: 0.1-wide bins",
+                                        "turning / moving"))
+    for recording in sys.argv[2:]:
+        X = workspan.read_points(recording)
+        p999, worst, J = rough_steps(g, X)
+        q0 = (X[worst] - origin) / scale
+        q1 = (X[worst + 1] - origin) / scale
+        r0, r1 = np.linalg.norm(q0, axis=1), np.linalg.norm(q1, axis=1)
+        u0, u1 = q0 / r0[:, None], q1 / r1[:, None]
+        t = r0 * (u0 @ planes.T).max(axis=1)
+        bins = np.bincount(np.minimum((t * 10).astype(int), 11), minlength=12)
+        J0 = J[worst]
+        moving = g.jacobian(origin + (r1[:, None] * u0) * scale).reshape(-1, 9)
+        turning = g.jacobian(origin + (r0[:, None] * u1) * scale).reshape(-1, 9)
+        by_turn = (np.linalg.norm(turning - J0, axis=1) > np.linalg.norm(moving - J0, axis=1)).sum()
+        print("%-24s %8.4f %6d  %-34s %d / %d" % (recording, p999, len(worst),
+                                                 " ".join(str(b) for b in bins),
+                                                 by_turn, len(worst) - by_turn))
+
+
+if __name__ == "__main__":
+    main()
