@@ -29,6 +29,7 @@
 #include "boundary/iou.h"
 #include "common/csv.h"
 #include "common/error.h"
+#include "common/format.h"
 #include "common/output.h"
 #include "common/parallel.h"
 #include "common/version.h"
@@ -571,7 +572,7 @@ options. Written whole or not at all.)doc")
          const py::object& support, const py::object& model, const py::object& count,
          const py::object& centre, bool allow_folds, const py::object& master_sharpness,
          const py::object& slave_sharpness, const py::object& margin,
-         const py::object& smoothness_goal) {
+         const py::object& smoothness_goal, const py::object& rate) {
         MapOptions options;
         try {
           MapOverrides o;
@@ -591,6 +592,12 @@ options. Written whole or not at all.)doc")
           if (!smoothness_goal.is_none()) o.smoothness_goal = smoothness_goal.cast<double>();
           options = map_options(parse_map_preset(preset), o);
           options.allow_folds = allow_folds;
+          if (!rate.is_none()) {
+            const double hz = rate.cast<double>();
+            if (!(hz > 0.0 && std::isfinite(hz)))
+              throw InputError("rate " + format_g(hz) + " must be a sample rate > 0 (Hz)");
+            options.quality.sample_rate = hz;
+          }
         } catch (const InputError& e) {
           throw InputError(std::string("map: ") + e.what());  // as `workspan map` says it
         }
@@ -623,6 +630,7 @@ options. Written whole or not at all.)doc")
       py::arg("count") = py::none(), py::arg("centre") = py::none(), py::arg("allow_folds") = false,
       py::arg("master_sharpness") = py::none(), py::arg("slave_sharpness") = py::none(),
       py::arg("margin") = py::none(), py::arg("smoothness_goal") = py::none(),
+      py::arg("rate") = py::none(),
       R"doc(The whole pipeline, as `workspan map`: filter -> boundaries -> landmark pairs -> mapping
 model -> check.
 
@@ -646,6 +654,8 @@ master_sharpness, slave_sharpness, margin: the radial model's roundings of the t
 smoothness_goal: soften both roundings (x 0.8, then x 0.65) while the map is rougher than this
   along the master recording (the Jacobian's p99.9 relative change per second; 100, i.e. 0.1
   per sample at 1 kHz; 0 keeps them), as `workspan map --smoothness-goal`.
+rate: the master recording's sample rate, Hz (default 1000; `workspan map` reads it from the
+  CSV's t column): the smoothness per second, and so the goal, are per sample times this.
 Returns: a MapResult (mapping, boundaries, landmarks, report).)doc");
 
   // ------------------------------------------------------------------------------- simulate

@@ -151,7 +151,8 @@ def test_map_is_the_clis(demos, cli, tmp_path, preset, kwargs, flags):
     slave = workspan.read_points(str(demos / "slave.csv"))
     cli("map", "--master", demos / "master.csv", "--slave", demos / "slave.csv", "--preset",
         preset, *flags, "-o", tmp_path / "cli.json", "--export", tmp_path / "export")
-    r = workspan.map(master, slave, preset=preset, **kwargs)
+    # the CLI reads the rate from the CSV's t column; the arrays have none
+    r = workspan.map(master, slave, preset=preset, rate=500, **kwargs)
     r.save(str(tmp_path / "py.json"))
     assert (tmp_path / "py.json").read_bytes() == (tmp_path / "cli.json").read_bytes()
     # The pieces are the export's.
@@ -197,7 +198,7 @@ def test_map_onto_a_known_slave_boundary(demos, cli, tmp_path):
     pot = workspan.read_mesh(str(demos / "pot.ply"))
     cli("map", "--master", demos / "master.csv", "--slave-boundary", demos / "pot.ply",
         "-o", tmp_path / "cli.json")
-    r = workspan.map(master, slave_boundary=pot)
+    r = workspan.map(master, slave_boundary=pot, rate=500)
     r.save(str(tmp_path / "py.json"))
     assert (tmp_path / "py.json").read_bytes() == (tmp_path / "cli.json").read_bytes()
     assert np.array_equal(r.slave_boundary[0], pot[0])
@@ -206,7 +207,7 @@ def test_map_onto_a_known_slave_boundary(demos, cli, tmp_path):
         "--master-sharpness", "120", "--slave-sharpness", "400", "--margin", "0",
         "-o", tmp_path / "cli_sharp.json")
     sharp = workspan.map(master, slave_boundary=pot, master_sharpness=120.0,
-                         slave_sharpness=400.0, margin=0.0)
+                         slave_sharpness=400.0, margin=0.0, rate=500)
     sharp.save(str(tmp_path / "py_sharp.json"))
     assert (tmp_path / "py_sharp.json").read_bytes() == (tmp_path / "cli_sharp.json").read_bytes()
     assert (tmp_path / "py_sharp.json").read_bytes() != (tmp_path / "py.json").read_bytes()
