@@ -472,7 +472,10 @@ void soften_roundings(MapResult& m, const MapNames& names, const Prepared& p) {
   };
   r.rounding_smoothness_per_s.push_back(per_second());
   for (const double factor : kRadialSoftening) {
-    if (r.rounding_smoothness_per_s.back() <= o.radial_smoothness_goal) break;
+    // Met, or not a number a softer rounding could lower (no steps measured, a Jacobian that
+    // is not finite): the rounding stays.
+    const double now = r.rounding_smoothness_per_s.back();
+    if (!std::isfinite(now) || now <= o.radial_smoothness_goal) break;
     m.mapping =
         in_stage("radial fit with its roundings softened (sharpness x " + format_g(factor) + ")",
                  [&] { return fit_model(m, o, names, p, factor); });
