@@ -350,6 +350,27 @@ TEST_CASE("gltf: faults of nodes, scenes, sparse data and versions are named by 
   CHECK_THAT(error("old.glb", glb1), Contains("old.glb: byte 4: GLB version 1"));
 }
 
+TEST_CASE("gltf: nodes that place more than 2^25 vertices are refused before any is placed",
+          "[io][gltf]") {
+  // One mesh of 2^16 vertices in 513 nodes: a 1 MB file that would expand to 33,619,968
+  // vertices (800 MB), past the 33,554,432 the reader places.
+  Gltf g;
+  std::vector<float> xyz(3 * 65536);
+  for (std::size_t i = 0; i < xyz.size(); ++i) xyz[i] = static_cast<float>(i % 1000) * 1e-3f;
+  g.mesh({Gltf::primitive(g.positions(xyz), g.indices({0, 1, 2}))});
+  std::string children;
+  for (int n = 1; n <= 513; ++n) {
+    g.node("\"mesh\": 0");
+    children += (n > 1 ? ", " : "") + std::to_string(n);
+  }
+  // node 0, the scene's, is their parent: the mesh nodes become 1..513
+  g.nodes.insert(g.nodes.begin(), "{\"children\": [" + children + "]}");
+  ScratchDir dir;
+  CHECK_THAT(written_mesh_error(dir / "many.gltf", g.gltf()),
+             Contains("the scene's nodes place 33619968 vertices, more than the 33554432") &&
+                 Contains("use each mesh from fewer nodes"));
+}
+
 TEST_CASE("gltf: JSON syntax errors found by nlohmann-json name the offending byte", "[io][gltf]") {
   ScratchDir dir;
   const std::string good = tetrahedron().gltf();
