@@ -342,6 +342,14 @@ TEST_CASE("gltf: faults of nodes, scenes, sparse data and versions are named by 
           ", \"componentType\": 5121}, \"values\": {\"bufferView\": 0}}");
   check("sparse.gltf", sparse.gltf(), "{\"bufferView\": " + std::to_string(view), 0,
         "index 0 is 4, past the 4 elements of accessors[0]");
+  // An accessor without a bufferView is zeros: a count past 2^24 would be gigabytes of them.
+  Gltf zeros = tetrahedron();
+  zeros.accessors[0] =
+      "{\"componentType\": 5126, \"count\": 16777217, \"type\": \"VEC3\", \"sparse\": "
+      "{\"count\": 1, \"indices\": {\"bufferView\": 1, \"componentType\": 5123}, "
+      "\"values\": {\"bufferView\": 0}}}";
+  check("zeros.gltf", zeros.gltf(), "16777217", 0,
+        "has no \"bufferView\" and a count of 16777217, more than the 16777216");
   std::string old = tetrahedron().gltf();
   old.replace(old.find("\"2.0\""), 5, "\"1.0\"");
   check("old.gltf", old, "\"1.0\"", 0, "glTF 1.0 is not read");
