@@ -741,6 +741,8 @@ void run_tab_map(const std::filesystem::path& out_dir) {
         row.ran = true;
         row.q = m.report.quality;
         row.fit_seconds = m.report.fit_seconds;
+        held_out(row, m, rec.master, rec.master_seed);
+        row.rounding_factor = kNaN;  // the sharpness column says it: no softening applies
       } catch (const std::exception& e) {
         row.note = first_words(e.what());
       }
@@ -843,9 +845,10 @@ void run_tab_map(const std::filesystem::path& out_dir) {
         "of the slave radius, `--margin`) inside the slave boundary. Both roundings and the "
         "margin are fractions of the radius, so on a large object (the sphere of radius 1 m) "
         "they are millimetres. The preset's first, then softer (the preset's sharpness times "
-        "0.8 and 0.65) and sharper ones, on recordings that miss the Hausdorff or the smoothness "
-        "target above and on scenario 2, against the same targets (tab_map_rounding.csv has "
-        "the same rows).\n\n"
+        "0.8 and 0.65) and sharper ones, each as given (a sharpness given is not softened "
+        "further), on recordings that miss the Hausdorff or the smoothness target above and on "
+        "scenario 2, against the same targets and with the same held-out recordings "
+        "(tab_map_rounding.csv has the same rows).\n\n"
      << markdown_text(rounding);
 
   write_text_file(csv_path, csv_text(runs));
