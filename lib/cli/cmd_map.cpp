@@ -2,6 +2,7 @@
 // workspan map: the whole pipeline, from a master and a slave demonstration to a mapping file
 // (pipeline/pipeline.h): filter, boundaries, landmark pairs, spline, check.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <optional>
@@ -36,6 +37,8 @@ struct MapCliOptions {
   bool allow_folds = false;
   int count = 0;
   double master_sharpness = 0.0, slave_sharpness = 0.0, margin = 0.0, smoothness_goal = 0.0;
+  double rate = 0.0;  // --rate; 0: the master recording's t column, else QualityOptions'
+  CLI::Option* rate_flag = nullptr;
   CLI::Option* margin_flag = nullptr;
   CLI::Option* smoothness_goal_flag = nullptr;
   CLI::Option* master_sharpness_flag = nullptr;
@@ -183,8 +186,17 @@ void run_map(const MapCliOptions& c) {
   }
 
   const PointSet master = read_point_file(c.master);
-  // The smoothness is a change per recorded step: its rate is the recording's own.
-  if (const double rate = recording_rate(master); rate > 0.0) options.quality.sample_rate = rate;
+  // The smoothness is a change per recorded step: its rate is the recording's own (--rate for
+  // a file without a t column, or to override it).
+  if (c.rate_flag->count() > 0) {
+    if (!(c.rate > 0.0) || !std::isfinite(c.rate)) {
+      throw InputError("map: --rate " + format_g(c.rate) +
+                       " must be the master recording's sample rate in Hz, > 0");
+    }
+    options.quality.sample_rate = c.rate;
+  } else if (const double rate = recording_rate(master); rate > 0.0) {
+    options.quality.sample_rate = rate;
+  }
   const std::string master_name = "master demonstration '" + c.master + "'";
   PointSet slave;
   MapResult m;
@@ -284,6 +296,10 @@ void add_map(CLI::App& app) {
   c->slave_sharpness_flag = cmd->add_option(
       "--slave-sharpness", c->slave_sharpness,
       "radial model: sharpness of the slave hull's inward rounding, 1 to 1e4 (default 200)");
+  c->rate_flag = cmd->add_option(
+      "--rate", c->rate,
+      "the master recording's sample rate, Hz, for the smoothness per second and its goal "
+      "(default: from its t column; without one, 1000)");
   c->smoothness_goal_flag = cmd->add_option(
       "--smoothness-goal", c->smoothness_goal,
       "radial model: soften both roundings (sharpness x 0.8, then x 0.65) while the Jacobian's "

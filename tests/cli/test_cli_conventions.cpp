@@ -108,6 +108,8 @@ TEST_CASE("cli: a library error names the flags of the command that ran", "[cli]
                 "--smoothness-goal -1 must be a finite number >= 0"},
            Case{"map --master mug.csv --slave pot.csv --model flow --smoothness-goal 50 -o m.json",
                 "--smoothness-goal need --model radial"},
+           Case{"map --master mug.csv --slave pot.csv --rate 0 -o m.json",
+                "--rate 0 must be the master recording's sample rate in Hz"},
            Case{"boundary --in mug.csv --method alpha-shape --alpha 1e-12 -o b.ply",
                 "use --alpha >= "},
            Case{"simulate --scenario wrist --seed 1 --dimensions 0.1 0.2 -o w.csv",
