@@ -246,3 +246,24 @@ def test_clamp_is_apply_clamp(demos, cli, tmp_path):
     fitted = workspan.Spline.fit(g.source, g.target, kernel="paper")
     with pytest.raises(workspan.InputError, match="needs the slave boundary"):
         fitted(P, clamp=True)
+
+
+def test_map_softens_its_roundings_as_the_cli_does(demos, cli, tmp_path):
+    # A goal no rounding meets: both softenings are tried, the softest kept, as `workspan map
+    # --smoothness-goal` does; the rate makes the goal per second.
+    master = workspan.read_points(str(demos / "master.csv"))
+    pot = workspan.read_mesh(str(demos / "pot.ply"))
+    cli("map", "--master", demos / "master.csv", "--slave-boundary", demos / "pot.ply",
+        "--smoothness-goal", "1e-9", "-o", tmp_path / "cli.json")
+    r = workspan.map(master, slave_boundary=pot, smoothness_goal=1e-9, rate=500)
+    r.save(str(tmp_path / "py.json"))
+    assert (tmp_path / "py.json").read_bytes() == (tmp_path / "cli.json").read_bytes()
+    rounding = r.report["fit"]["rounding"]
+    assert rounding["factor"] == 0.65 and len(rounding["smoothness_tried_per_s"]) == 3
+    q = r.report["check"]["quality"]
+    assert q["sample_rate_hz"] == 500
+    assert rounding["smoothness_tried_per_s"][-1] == q["smoothness_p999_per_s"]
+    hulls = json.loads((tmp_path / "py.json").read_text())["hulls"]
+    assert hulls["master_sharpness"] == 0.65 * 60 and hulls["sharpness"] == 0.65 * 200
+    with pytest.raises(workspan.InputError, match="rate 0 must be a sample rate"):
+        workspan.map(master, slave_boundary=pot, rate=0)
