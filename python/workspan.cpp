@@ -29,7 +29,6 @@
 #include "boundary/iou.h"
 #include "common/csv.h"
 #include "common/error.h"
-#include "common/format.h"
 #include "common/output.h"
 #include "common/parallel.h"
 #include "common/version.h"
@@ -593,10 +592,8 @@ options. Written whole or not at all.)doc")
           options = map_options(parse_map_preset(preset), o);
           options.allow_folds = allow_folds;
           if (!rate.is_none()) {
-            const double hz = rate.cast<double>();
-            if (!(hz > 0.0 && std::isfinite(hz)))
-              throw InputError("rate " + format_g(hz) + " must be a sample rate > 0 (Hz)");
-            options.quality.sample_rate = hz;
+            options.quality.sample_rate = rate.cast<double>();
+            check_map_options(options);
           }
         } catch (const InputError& e) {
           throw InputError(std::string("map: ") + e.what());  // as `workspan map` says it

@@ -38,8 +38,8 @@ using workspan::bench::seconds_of;
 // The workspan executable with `args`, stdout to /dev/null; wall seconds. Exits on failure.
 std::string workspan_executable = WORKSPAN_EXECUTABLE;
 
-// A pause before each spawned run: the OpenBLAS threads of this process spin for about 0.1 s
-// after its last fit (their THREAD_TIMEOUT) and would take a core from the child.
+// A pause before each spawned run, a precaution: OpenBLAS's idle threads keep polling for a
+// while after a call, and this process's would share the two cores with the child.
 constexpr auto kSettle = std::chrono::milliseconds(250);
 
 double run_program(const std::string& program, const std::vector<std::string>& args) {

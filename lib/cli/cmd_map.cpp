@@ -2,7 +2,6 @@
 // workspan map: the whole pipeline, from a master and a slave demonstration to a mapping file
 // (pipeline/pipeline.h): filter, boundaries, landmark pairs, spline, check.
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <optional>
@@ -85,6 +84,10 @@ MapOptions options_from(const MapCliOptions& c) {
     if (c.smoothness_goal_flag->count() > 0) o.smoothness_goal = c.smoothness_goal;
     MapOptions options = map_options(parse_map_preset(c.preset), o);
     options.allow_folds = c.allow_folds;
+    if (c.rate_flag->count() > 0) {  // else the master recording's t column, read later
+      options.quality.sample_rate = c.rate;
+      check_map_options(options);
+    }
     return options;
   } catch (const InputError& e) {
     throw InputError(std::string("map: ") + e.raw());
@@ -186,16 +189,10 @@ void run_map(const MapCliOptions& c) {
   }
 
   const PointSet master = read_point_file(c.master);
-  // The smoothness is a change per recorded step: its rate is the recording's own (--rate for
-  // a file without a t column, or to override it).
-  if (c.rate_flag->count() > 0) {
-    if (!(c.rate > 0.0) || !std::isfinite(c.rate)) {
-      throw InputError("map: --rate " + format_g(c.rate) +
-                       " must be the master recording's sample rate in Hz, > 0");
-    }
-    options.quality.sample_rate = c.rate;
-  } else if (const double rate = recording_rate(master); rate > 0.0) {
-    options.quality.sample_rate = rate;
+  // The smoothness is a change per recorded step: its rate is the recording's own, unless
+  // --rate gave it (options_from: a file without a t column, or to override it).
+  if (c.rate_flag->count() == 0) {
+    if (const double rate = recording_rate(master); rate > 0.0) options.quality.sample_rate = rate;
   }
   const std::string master_name = "master demonstration '" + c.master + "'";
   PointSet slave;

@@ -133,7 +133,8 @@ MapOptions map_options(MapPreset preset, const MapOverrides& overrides = {});
 
 /// Throws InputError for options no stage can run with: a filter step that cannot run
 /// (check_filters, naming the step), lambda not a finite number >= 0, a Wendland kernel without a
-/// support radius > 0, a radial sharpness outside [1, 1e4] or margin outside [0, 0.05],
+/// support radius > 0, a radial sharpness outside [1, 1e4] or margin outside [0, 0.05], a
+/// smoothness goal that is negative or not finite, a quality sample rate that is not > 0,
 /// min_samples < 5. Cheap: run it
 /// before reading any file.
 void check_map_options(const MapOptions& options);

@@ -265,5 +265,6 @@ def test_map_softens_its_roundings_as_the_cli_does(demos, cli, tmp_path):
     assert rounding["smoothness_tried_per_s"][-1] == q["smoothness_p999_per_s"]
     hulls = json.loads((tmp_path / "py.json").read_text())["hulls"]
     assert hulls["master_sharpness"] == 0.65 * 60 and hulls["sharpness"] == 0.65 * 200
-    with pytest.raises(workspan.InputError, match="rate 0 must be a sample rate"):
+    with pytest.raises(workspan.InputError,
+                       match="rate 0 must be the master recording.s sample rate"):
         workspan.map(master, slave_boundary=pot, rate=0)

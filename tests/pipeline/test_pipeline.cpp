@@ -219,6 +219,11 @@ TEST_CASE("pipeline: bad options and failing stages name the stage and the demon
     o.smoothness_goal = bad;
     CHECK_THROWS_WITH(map_options(MapPreset::Recommended, o), Contains("map.smoothness_goal"));
   }
+  MapOptions no_rate = map_options(MapPreset::Recommended);
+  for (const double bad : {0.0, -1.0, std::numeric_limits<double>::infinity()}) {
+    no_rate.quality.sample_rate = bad;
+    CHECK_THROWS_WITH(check_map_options(no_rate), Contains("map.rate"));
+  }
   MapOverrides goal_only;
   goal_only.smoothness_goal = 100.0;
   CHECK_THROWS_WITH(map_options(MapPreset::Paper, goal_only), Contains("map.model radial"));
