@@ -232,14 +232,17 @@ std::string create_folders(const fs::path& dir, std::vector<fs::path>& created) 
     if (p == p.parent_path()) break;
   }
   for (auto it = missing.rbegin(); it != missing.rend(); ++it) {
+    // Noted before it is made, so that a signal between the two cannot leave it behind (the
+    // handler's rmdir of a folder that is not there does nothing); forgotten again if it
+    // was there already.
+    const int noted = g_folder_count.load();
+    note_created_folder(*it);
     const bool made = fs::create_directory(*it, ec);
+    if (!made && g_folder_count.load() > noted) g_folder_count.store(noted);
     if (ec || !fs::is_directory(*it)) {
       return "'" + it->string() + "': " + (ec ? ec.message() : "a file of that name is in the way");
     }
-    if (made) {
-      created.push_back(*it);
-      note_created_folder(*it);
-    }
+    if (made) created.push_back(*it);
   }
   return "";
 }
