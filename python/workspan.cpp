@@ -434,6 +434,7 @@ py::dict spline_report(const ThinPlateSpline& g) {
   d["max_residual"] = res.rows() ? res.rowwise().norm().maxCoeff() : 0.0;
   d["bending_energy"] = g.bending_energy();
   d["condition"] = g.condition_estimate();
+  d["refinement_steps"] = g.refinement_steps();
   d["affine"] = g.is_affine();
   return d;
 }
@@ -1187,7 +1188,8 @@ A Spline is a Map: it evaluates, differentiates and inverts the same way.)doc")
       .def_static(
           "fit",
           [](const py::handle& source, const py::handle& target, const std::string& kernel,
-             double lam, const py::object& support, const std::string& solver) {
+             double lam, const py::object& support, const std::string& solver,
+             const std::string& precision) {
             FitOptions fit;
             fit.kernel = kernel_arg(kernel);
             fit.lambda = lam;
@@ -1196,6 +1198,10 @@ A Spline is a Map: it evaluates, differentiates and inverts the same way.)doc")
               throw InputError("unknown solver '" + solver + "'; use nullspace or lu");
             }
             fit.solver = solver == "lu" ? Solver::LU : Solver::NullSpace;
+            if (precision != "auto" && precision != "double") {
+              throw InputError("unknown precision '" + precision + "'; use auto or double");
+            }
+            fit.precision = precision == "double" ? Precision::Double : Precision::Auto;
             const Eigen::MatrixX3d S = points_arg(source, "source", 0).matrix();
             const Eigen::MatrixX3d T = points_arg(target, "target", 0).matrix();
             std::optional<PySpline> g;
@@ -1207,6 +1213,7 @@ A Spline is a Map: it evaluates, differentiates and inverts the same way.)doc")
           },
           py::arg("source"), py::arg("target"), py::arg("kernel") = "biharmonic",
           py::arg("lam") = 0.0, py::arg("support") = py::none(), py::arg("solver") = "nullspace",
+          py::arg("precision") = "auto",
           R"doc(Fit g with g(source_i) = target_i (lam = 0) or the smoothing spline (lam > 0), as
 `workspan tps fit` does.
 
@@ -1217,6 +1224,9 @@ kernel: "biharmonic" (U = r, the default here), "paper" (U = r^2 ln r^2, the CLI
 lam: smoothing >= 0, in the units of U (m^2 for paper, m for biharmonic, 1 for wendland).
 support: Wendland support radius R, metres.
 solver: "nullspace" (QR projection + Cholesky) or "lu" (the paper's L^-1 Q).
+precision: "auto" (from 1,000 landmarks the nullspace Cholesky is factored in float and refined
+  in double where the system is well enough conditioned; `refinement_steps` says so) or
+  "double".
 Raises InputError for bad landmarks (too few, coplanar, count mismatch, one source with two
 targets) and ComputeError for a singular or badly conditioned system (try lam > 0).)doc")
       .def_static(
@@ -1291,6 +1301,10 @@ landmarks and options. Written whole or not at all.)doc")
       .def_property_readonly(
           "condition", [](const PySpline& g) { return g.spline().condition_estimate(); },
           "1-norm condition estimate of the solved system (NaN when unknown).")
+      .def_property_readonly(
+          "refinement_steps", [](const PySpline& g) { return g.spline().refinement_steps(); },
+          "0 when the fit factored its system in double; k > 0 when it factored it in float and "
+          "refined the solution in double in k steps (precision=\"auto\").")
       .def(
           "is_affine", [](const PySpline& g, double tol) { return g.spline().is_affine(tol); },
           py::arg("tol") = 1e-9,

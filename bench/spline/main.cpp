@@ -57,6 +57,7 @@ using bench::time_median;
 using workspan::FitOptions;
 using workspan::format_g;
 using workspan::Kernel;
+using workspan::Precision;
 using workspan::Solver;
 using workspan::ThinPlateSpline;
 
@@ -542,15 +543,20 @@ void run_scipy(Bench& b) {
 
 // One dense fit: workspan's median time, scipy's and VTK's beside it; `ours` stays NaN and
 // the note says why when the fit fails.
-Row dense_fit_row(Bench& b, Kernel k, Solver solver, long n) {
+// Precision::Double: the row of the same fit with the double factorisation alone, beside the
+// default (Auto), which factors in float and refines from kMixedPrecisionLandmarks on.
+Row dense_fit_row(Bench& b, Kernel k, Solver solver, long n,
+                  Precision precision = Precision::Auto) {
   const auto& [S, T] = b.landmarks(n);
   FitOptions o;
   o.kernel = k;
   o.solver = solver;
   o.support = wendland_support(n);
+  o.precision = precision;
   Row r;
   r.group = "fit";
-  r.name = std::string(workspan::kernel_name(k)) + " / dense " + solver_name(solver);
+  r.name = std::string(workspan::kernel_name(k)) + " / dense " + solver_name(solver) +
+           (precision == Precision::Double ? ", double" : "");
   r.n = n;
   r.unit = "ms";
   std::optional<ThinPlateSpline> g;
@@ -561,8 +567,14 @@ Row dense_fit_row(Bench& b, Kernel k, Solver solver, long n) {
     r.note = std::string("fit failed: ") + e.what();
     return r;
   }
+  if (g->refinement_steps() > 0) {
+    r.note = "float factor, " + std::to_string(g->refinement_steps()) + " refinement steps";
+  } else if (solver == Solver::NullSpace && precision == Precision::Auto &&
+             n >= workspan::kMixedPrecisionLandmarks) {
+    r.note = "double factor (the float one was not kept)";
+  }
   if (k == Kernel::Wendland) {
-    r.note = "no scipy/VTK Wendland kernel";
+    r.note += std::string(r.note.empty() ? "" : "; ") + "no scipy/VTK Wendland kernel";
     return r;
   }
   const Eigen::MatrixX3d ours = g->evaluate(b.Qa);
@@ -577,7 +589,8 @@ Row dense_fit_row(Bench& b, Kernel k, Solver solver, long n) {
     r.vtk = 1e3 * time_median([&] { v.emplace(S, T, k); }, 1, n <= 100 ? 0.2 : 0.0, 5);
     r.vtk_agree = agreement(ours, v->evaluate(b.Qa));
   }
-  if (k == Kernel::Paper && solver == Solver::NullSpace && n >= 1000 && n <= 4000) {
+  if (k == Kernel::Paper && solver == Solver::NullSpace && precision == Precision::Auto &&
+      n >= 1000 && n <= 4000) {
     r.target = ">= 3x scipy";  // issue 11
     r.met = std::isfinite(r.scipy) ? (r.scipy / r.ours >= 3.0 ? "met" : "missed") : "";
   }
@@ -605,6 +618,10 @@ void bench_dense_fits(Bench& b) {
         }
         previous_ms = r.ours;
         b.add(r);
+        if (solver == Solver::NullSpace && k != Kernel::Wendland &&
+            n >= workspan::kMixedPrecisionLandmarks) {
+          b.add(dense_fit_row(b, k, solver, n, Precision::Double));
+        }
       }
     }
   }

@@ -22,6 +22,7 @@ struct TpsFitOptions {
   double support = 0.0;
   double lambda = 0.0;
   std::string solver = "nullspace";
+  std::string precision = "auto";
   std::string out;
 };
 
@@ -35,6 +36,7 @@ void run_tps_fit(const TpsFitOptions& o) {
   fit.support = o.support;
   fit.lambda = o.lambda;
   fit.solver = o.solver == "lu" ? Solver::LU : Solver::NullSpace;
+  fit.precision = o.precision == "double" ? Precision::Double : Precision::Auto;
   const Eigen::MatrixX3d S = read_points(o.source);
   const Eigen::MatrixX3d T = read_points(o.target);
   if (S.rows() != T.rows()) {
@@ -57,13 +59,17 @@ void run_tps_fit(const TpsFitOptions& o) {
   write_mapping(out, g);
   tx.commit();
   const double residual = g.landmark_residuals().rowwise().norm().maxCoeff();
+  const std::string factor =
+      g.refinement_steps() > 0
+          ? " (float factor, " + std::to_string(g.refinement_steps()) + " refinement steps)"
+          : "";
   std::printf(
       "tps fit: %lld landmark pairs (%lld centres), kernel %s, lambda %.6g\n"
-      "  max landmark residual %.3g m, bending energy %.6g, condition estimate %.3g\n"
+      "  max landmark residual %.3g m, bending energy %.6g, condition estimate %.3g%s\n"
       "  wrote %s\n",
       static_cast<long long>(S.rows()), static_cast<long long>(g.centre_count()),
       kernel_name(fit.kernel), fit.lambda, residual, g.bending_energy(), g.condition_estimate(),
-      o.out.c_str());
+      factor.c_str(), o.out.c_str());
 }
 
 void add_tps(CLI::App& app) {
@@ -85,6 +91,11 @@ void add_tps(CLI::App& app) {
   fit->add_option("--solver", opts->solver,
                   "nullspace (QR projection + Cholesky, default) or lu (the paper's L^-1 Q)")
       ->check(CLI::IsMember({"nullspace", "lu"}));
+  fit->add_option("--precision", opts->precision,
+                  "auto (default: from 1,000 landmarks the nullspace Cholesky is factored in "
+                  "float and refined in double, where the system is well enough conditioned) "
+                  "or double")
+      ->check(CLI::IsMember({"auto", "double"}));
   fit->add_option("-o,--out", opts->out, "mapping file to write (JSON)")
       ->required()
       ->each(output_extension("-o", ".json", "a JSON mapping file"));

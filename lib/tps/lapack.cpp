@@ -37,6 +37,9 @@ Lapack open_lapack() {
   get(l.dpotrf, "dpotrf_");
   get(l.dpotrs, "dpotrs_");
   get(l.dpocon, "dpocon_");
+  get(l.spotrf, "spotrf_");
+  get(l.spotrs, "spotrs_");
+  get(l.spocon, "spocon_");
   get(l.dlansy, "dlansy_");
   get(l.dgetrf, "dgetrf_");
   get(l.dgetrs, "dgetrs_");

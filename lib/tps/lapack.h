@@ -18,6 +18,11 @@ struct Lapack {
   void (*dpocon)(const char* uplo, const int* n, const double* a, const int* lda,
                  const double* anorm, double* rcond, double* work, int* iwork, int* info,
                  std::size_t);
+  void (*spotrf)(const char* uplo, const int* n, float* a, const int* lda, int* info, std::size_t);
+  void (*spotrs)(const char* uplo, const int* n, const int* nrhs, const float* a, const int* lda,
+                 float* b, const int* ldb, int* info, std::size_t);
+  void (*spocon)(const char* uplo, const int* n, const float* a, const int* lda, const float* anorm,
+                 float* rcond, float* work, int* iwork, int* info, std::size_t);
   double (*dlansy)(const char* norm, const char* uplo, const int* n, const double* a,
                    const int* lda, double* work, std::size_t, std::size_t);
   void (*dgetrf)(const int* m, const int* n, double* a, const int* lda, int* ipiv, int* info);

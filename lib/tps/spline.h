@@ -28,6 +28,31 @@ enum class Solver {
   LU,
 };
 
+/// The arithmetic of the null-space solver's Cholesky factorisation.
+enum class Precision {
+  /// Mixed where it pays: a system of at least kMixedPrecisionLandmarks (kept) landmarks is
+  /// factored in float, in about half the time of double, and each solve refined in double
+  /// until its residual passes LAPACK dsposv's test (max |r| <= sqrt(m) eps ||A||_1 max |x|
+  /// per column, what a double factorisation gives). Double instead when the float
+  /// factorisation fails or its condition estimate kappa has kappa * 2^-24 >=
+  /// kMixedPrecisionLimit; a solve whose refinement stops halving the residual or takes more
+  /// than 10 steps is redone by a double factorisation (made once, then kept).
+  /// SplineParts::refinement_steps says which was used; the condition estimate is then the
+  /// float factor's (it can be several times the double one's).
+  Auto,
+  Double,  ///< always the double factorisation
+};
+
+/// Kept landmarks from which Precision::Auto tries the float factorisation (below it the
+/// refinement costs about what the float factorisation saves: bench/README.md).
+inline constexpr long kMixedPrecisionLandmarks = 1000;
+/// Largest kappa * 2^-24 (the float factor's 1-norm condition estimate times float's unit
+/// roundoff) for which Precision::Auto keeps the float factor. A float factor's estimate runs
+/// high, and refinements converge well past kappa * 2^-24 = 1 (tests/tps/test_system.cpp has
+/// cases of each kind), so the refinement's own test decides; this limit only spares the
+/// refinement where it would rarely pay.
+inline constexpr double kMixedPrecisionLimit = 100;
+
 /// Options of fit_tps.
 struct FitOptions {
   Kernel kernel = Kernel::Paper;
@@ -37,6 +62,7 @@ struct FitOptions {
   double lambda = 0.0;
   double support = 0.0;  ///< Wendland support radius R, metres (> 0 for Wendland)
   Solver solver = Solver::NullSpace;
+  Precision precision = Precision::Auto;  ///< NullSpace only (LU is always double)
 };
 
 /// Everything a fitted spline consists of. The kernel part is kept in normalised coordinates
@@ -60,6 +86,9 @@ struct SplineParts {
   Eigen::MatrixX3d target;  ///< #n by 3 slave landmarks, row i pairs with source row i
   /// 1-norm condition estimate of the solved system (NaN when unknown).
   double condition = std::numeric_limits<double>::quiet_NaN();
+  /// How the fit solved its system: 0 by a double factorisation (or not known), k > 0 by a
+  /// float factorisation and k steps of refinement in double (Precision::Auto).
+  int refinement_steps = 0;
   /// Bending energy if the fit computed it (NaN: computed on demand, O(#c^2)).
   double bending_energy = std::numeric_limits<double>::quiet_NaN();
 };
@@ -94,6 +123,8 @@ class ThinPlateSpline {
 
   /// The fit's 1-norm condition estimate (see FitOptions / docs/spline.md), NaN when unknown.
   double condition_estimate() const { return parts_.condition; }
+  /// SplineParts::refinement_steps of the fit (0: a double factorisation).
+  int refinement_steps() const { return parts_.refinement_steps; }
 
   /// g(source_i) - target_i for every landmark pair: #n by 3 (metres). Zero up to rounding
   /// when lambda = 0.

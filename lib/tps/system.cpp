@@ -8,7 +8,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstring>
 #include <limits>
+#include <memory>
+#include <mutex>
 #include <numeric>
 #include <string>
 #include <utility>
@@ -222,22 +225,128 @@ struct DenseSolution {
   Eigen::MatrixX3d W;
   Eigen::Matrix<double, 4, 3> B;
   double bending_n = 0.0;
+  int refinement_steps = 0;  // SplineParts::refinement_steps
 };
 
 // Solver::NullSpace. P = Q [R1; 0]. With w = Q2 g the side conditions P^T w = 0 hold for
 // every g, and eq. 6 splits into (Q2^T (K + s lambda I) Q2) g = Q2^T t and
 // R1 b = Q1^T (t - K w).
+//
+// A = s M22 + lambda I is factored in double (dpotrf, in place of A), or, under
+// Precision::Auto for a large and well enough conditioned A, in float: A is then kept in
+// double for the residuals of the refinement, and its float Cholesky factor U (A = U^T U)
+// lies in the strictly upper part of M, which nothing else uses, so the mixed path needs no
+// memory beyond the double one (fresh memory is slow to provision: a copy of a 4,000 by 4,000
+// float matrix took longer here than its factorisation).
 struct NullSpaceFactor {
-  Eigen::MatrixXd M;    // n by n, lower triangle: Q^T K Q, with M22 replaced by the Cholesky
-                        // factor of s M22 + lambda I (dpotrf, in place)
+  Eigen::MatrixXd M;    // n by n, lower triangle: Q^T K Q, with M22 replaced by A, or by
+                        // A's Cholesky factor (double); strictly upper: U (float)
   Eigen::MatrixXd V;    // n by 4 Householder vectors of Q = I - V Tf V^T
   Eigen::Matrix4d Tf;   // the compact WY factor
   Eigen::Matrix4d R1;   // upper triangular
   Eigen::MatrixXd M21;  // (n - 4) by 4 block of Q^T K Q
+  bool mixed = false;   // U is the factor, A is kept
+  double anorm = 0.0;   // ||A||_1 (mixed)
+  // Mixed: A's double Cholesky factor, made by the first solve whose refinement did not
+  // converge and kept for the solves after it.
+  mutable std::mutex fallback_mutex;
+  mutable std::shared_ptr<const Eigen::MatrixXd> fallback;
 };
 
+// Where the float factor U (m by m, upper triangle) lies in M (n by n): its column j in the
+// strictly upper part of M's column j + 1 (float rows 0..j, i.e. double rows 0..j/2 < j + 1),
+// leading dimension 2n floats.
+float* float_factor(Eigen::MatrixXd& M) {
+  return reinterpret_cast<float*>(M.data() + M.rows());
+}
+const float* float_factor(const Eigen::MatrixXd& M) {
+  return reinterpret_cast<const float*>(M.data() + M.rows());
+}
+
+// U(j, i) = float(A(i, j)) for i >= j: the lower triangle of A (m by m, leading dimension lda)
+// into the upper triangle of U (leading dimension ldu floats), in tiles. The floats are
+// written byte-wise (memcpy): the storage is M's doubles, which are never read there.
+void float_upper_from_lower(const double* A, Eigen::Index lda, Eigen::Index m, float* U,
+                            Eigen::Index ldu) {
+  constexpr Eigen::Index kTile = 32;
+  for (Eigen::Index j0 = 0; j0 < m; j0 += kTile)
+    for (Eigen::Index i0 = j0; i0 < m; i0 += kTile)
+      for (Eigen::Index i = i0; i < std::min(m, i0 + kTile); ++i)
+        for (Eigen::Index j = j0; j <= std::min(i, j0 + kTile - 1); ++j) {
+          const float v = static_cast<float>(A[i + j * lda]);
+          std::memcpy(U + j + i * ldu, &v, sizeof v);
+        }
+}
+
+// The float factorisation of A (lower triangle of M from (4, 4), leading dimension n) into
+// float_factor(M). Returns the float factor's condition estimate when it is usable (factored,
+// kappa * 2^-24 < kMixedPrecisionLimit), else NaN; A is left as it was either way.
+double factor_float(Eigen::MatrixXd& M, double anorm) {
+  const Eigen::Index n = M.rows(), m = n - 4;
+  const int mm = lapack_int(m), ldu = lapack_int(2 * n);
+  float* U = float_factor(M);
+  float_upper_from_lower(M.data() + 4 * n + 4, n, m, U, 2 * n);
+  int info = 0;
+  lapack().spotrf("U", &mm, U, &ldu, &info, 1);
+  if (info != 0) return std::numeric_limits<double>::quiet_NaN();
+  const float anorm_f = static_cast<float>(anorm);
+  float rcond = 0.0f;
+  std::vector<float> work(std::size_t(3 * m));
+  std::vector<int> iwork(static_cast<std::size_t>(m));
+  lapack().spocon("U", &mm, U, &ldu, &anorm_f, &rcond, work.data(), iwork.data(), &info, 1);
+  const double condition = 1.0 / double(rcond);
+  if (info != 0 || !(rcond > 0.0f) ||
+      !(std::ldexp(condition, -std::numeric_limits<float>::digits) < kMixedPrecisionLimit)) {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  return condition;
+}
+
+// Most refinement steps of one solve before it falls back to a double factorisation (dsposv
+// allows 30). Each step reads A and U once; past about 10 steps they cost more than the float
+// factorisation saved, even at 4,000 landmarks (bench/README.md, "dense null-space, double").
+constexpr int kMaxRefinementSteps = 10;
+
+// A g = b by the float factor and refinement in double: g += U^-1 U^-T r, r = b - A g, until
+// every column has max |r| <= sqrt(m) eps ||A||_1 max |g| (dsposv's test). Returns the steps
+// taken, 0 when that did not happen within kMaxRefinementSteps (g is then not the solution).
+int refine(const NullSpaceFactor& f, const Eigen::MatrixXd& b, Eigen::MatrixXd& g) {
+  const Eigen::Index n = f.M.rows(), m = n - 4;
+  const int N = lapack_int(n), mm = lapack_int(m), ldu = lapack_int(2 * n), three = 3;
+  const double* A = f.M.data() + 4 * n + 4;
+  const float* U = float_factor(f.M);
+  const double tol = std::sqrt(double(m)) * std::numeric_limits<double>::epsilon() * f.anorm;
+  Eigen::MatrixXd r = b;
+  Eigen::MatrixXf step(m, 3);
+  g.setZero(m, 3);
+  double last = std::numeric_limits<double>::infinity();
+  for (int k = 1; k <= kMaxRefinementSteps; ++k) {
+    step = r.cast<float>();
+    int info = 0;
+    lapack().spotrs("U", &mm, &three, U, &ldu, step.data(), &mm, &info, 1);
+    g += step.cast<double>();
+    r = b;
+    const double minus_one = -1.0, one = 1.0;
+    lapack().dsymm("L", "L", &mm, &three, &minus_one, A, &N, g.data(), &mm, &one, r.data(), &mm, 1,
+                   1);
+    bool done = true;
+    double worst = 0.0;  // the largest of the columns' max |r| / (tol max |g|)
+    for (int c = 0; c < 3; ++c) {
+      const double rn = r.col(c).cwiseAbs().maxCoeff(), gn = g.col(c).cwiseAbs().maxCoeff();
+      done = done && rn <= tol * gn;
+      worst = std::max(worst, rn / (tol * gn));
+    }
+    if (done) return k;
+    // Stop when a step no longer halves the residual (or it is not finite): the float
+    // factor is too far from A for the refinement to pay.
+    if (!(worst < 0.5 * last)) break;
+    last = worst;
+  }
+  return 0;
+}
+
 Factorisation factor_null_space(Eigen::MatrixXd K, const Eigen::MatrixXd& P, double sign,
-                                double lambda_n, NullSpaceFactor& f) {
+                                double lambda_n, Precision precision, NullSpaceFactor& f) {
   const Eigen::Index n = K.rows();
   const int N = lapack_int(n);
   Factorisation out;
@@ -298,18 +407,25 @@ Factorisation factor_null_space(Eigen::MatrixXd K, const Eigen::MatrixXd& P, dou
     std::vector<double> work(std::size_t(3 * m));
     std::vector<int> iwork(static_cast<std::size_t>(m));
     const double anorm = lapack().dlansy("1", "L", &mm, A, &N, work.data(), 1, 1);
-    lapack().dpotrf("L", &mm, A, &N, &info, 1);
-    if (info != 0) {
-      out.info = Eigen::NumericalIssue;
-      out.message = std::string(
-                        "the spline system is singular (its projected kernel matrix is not "
-                        "positive definite)") +
-                    fix_advice();
-      return out;
+    if (precision == Precision::Auto && n >= kMixedPrecisionLandmarks) {
+      condition = factor_float(M, anorm);
+      f.mixed = std::isfinite(condition);
+      f.anorm = anorm;
     }
-    double rcond = 0.0;
-    lapack().dpocon("L", &mm, A, &N, &anorm, &rcond, work.data(), iwork.data(), &info, 1);
-    condition = 1.0 / rcond;
+    if (!f.mixed) {
+      lapack().dpotrf("L", &mm, A, &N, &info, 1);
+      if (info != 0) {
+        out.info = Eigen::NumericalIssue;
+        out.message = std::string(
+                          "the spline system is singular (its projected kernel matrix is not "
+                          "positive definite)") +
+                      fix_advice();
+        return out;
+      }
+      double rcond = 0.0;
+      lapack().dpocon("L", &mm, A, &N, &anorm, &rcond, work.data(), iwork.data(), &info, 1);
+      condition = 1.0 / rcond;
+    }
   }
   const Eigen::Vector4d d = f.R1.diagonal().cwiseAbs();
   out.condition = std::max(condition, d.maxCoeff() / d.minCoeff());
@@ -317,6 +433,28 @@ Factorisation factor_null_space(Eigen::MatrixXd K, const Eigen::MatrixXd& P, dou
   f.V = std::move(V);
   f.Tf = Tf;
   return out;
+}
+
+// The mixed factor's fallback: A's double Cholesky factor (m by m, lower), made once; null
+// when A is not positive definite in double or its condition estimate is above kMaxCondition.
+std::shared_ptr<const Eigen::MatrixXd> double_factor(const NullSpaceFactor& f) {
+  const std::lock_guard<std::mutex> lock(f.fallback_mutex);
+  if (f.fallback) return f.fallback;
+  const Eigen::Index m = f.M.rows() - 4;
+  const int mm = lapack_int(m);
+  auto L = std::make_shared<Eigen::MatrixXd>(f.M.bottomRightCorner(m, m));  // A, lower
+  int info = 0;
+  lapack().dpotrf("L", &mm, L->data(), &mm, &info, 1);
+  double rcond = 0.0;
+  if (info == 0) {
+    std::vector<double> work(std::size_t(3 * m));
+    std::vector<int> iwork(static_cast<std::size_t>(m));
+    lapack().dpocon("L", &mm, L->data(), &mm, &f.anorm, &rcond, work.data(), iwork.data(), &info,
+                    1);
+  }
+  if (info != 0 || !(1.0 / rcond <= kMaxCondition)) return nullptr;
+  f.fallback = std::move(L);
+  return f.fallback;
 }
 
 DenseSolution solve_null_space(const NullSpaceFactor& f, const Eigen::MatrixX3d& T, double sign,
@@ -331,11 +469,20 @@ DenseSolution solve_null_space(const NullSpaceFactor& f, const Eigen::MatrixX3d&
   Eigen::MatrixXd g(m, 3);
   double energy_n = 0.0;  // sum_k w_k^T K w_k = sum_k g_k^T M22 g_k, normalised units
   if (m > 0) {
-    const double* A = f.M.data() + 4 * n + 4;  // the Cholesky factor, leading dimension n
     const int mm = lapack_int(m), three = 3;
     int info = 0;
-    g = Qt.bottomRows(m);
-    lapack().dpotrs("L", &mm, &three, A, &N, g.data(), &mm, &info, 1);
+    if (f.mixed) out.refinement_steps = refine(f, Qt.bottomRows(m), g);
+    if (f.mixed && out.refinement_steps == 0) {
+      // The refinement did not converge for this target: solve by A's double factor.
+      const std::shared_ptr<const Eigen::MatrixXd> L = double_factor(f);
+      g = Qt.bottomRows(m);
+      if (L) lapack().dpotrs("L", &mm, &three, L->data(), &mm, g.data(), &mm, &info, 1);
+      if (!L || info != 0) g.setConstant(std::numeric_limits<double>::quiet_NaN());
+    } else if (!f.mixed) {
+      const double* L = f.M.data() + 4 * n + 4;  // the Cholesky factor, leading dimension n
+      g = Qt.bottomRows(m);
+      lapack().dpotrs("L", &mm, &three, L, &N, g.data(), &mm, &info, 1);
+    }
     g *= sign;
     // (M22 + s lambda I) g = Q2^T t, so g^T M22 g = g^T Q2^T t - s lambda g^T g.
     energy_n = (g.cwiseProduct(Qt.bottomRows(m))).sum() - sign * lambda_n * g.squaredNorm();
@@ -465,6 +612,7 @@ struct TpsSystem::State {
     p.weights = std::move(x.W);
     p.affine = x.B;
     p.condition = condition;
+    p.refinement_steps = x.refinement_steps;
     // Bending energy, sign * sum_k w_k^T K w_k, converted to the original units.
     p.bending_energy = sign * x.bending_n * unit;
     return p;
@@ -529,10 +677,10 @@ TpsSystem::TpsSystem(const Eigen::MatrixX3d& source, const FitOptions& options)
   P.col(0).setOnes();
   P.rightCols<3>() = C;
   lapack().set_num_threads(thread_count());
-  const Factorisation f =
-      options.solver == Solver::NullSpace
-          ? factor_null_space(std::move(K), P, st.sign, st.lambda_n, st.null_space)
-          : factor_lu(std::move(K), P, st.sign, st.lambda_n, st.lu);
+  const Factorisation f = options.solver == Solver::NullSpace
+                              ? factor_null_space(std::move(K), P, st.sign, st.lambda_n,
+                                                  options.precision, st.null_space)
+                              : factor_lu(std::move(K), P, st.sign, st.lambda_n, st.lu);
   st.condition = f.condition;
   if (f.info != Eigen::Success) {
     st.fail(f.info, f.message);

@@ -12,6 +12,11 @@
 //   ThinPlateSpline g = system.solve(target);        // == fit_tps(source, target), bit for bit
 //   double e = system.bending_energy(other_target);  // without building a spline
 //
+// Under Precision::Auto (FitOptions) a system of 1,000 landmarks or more is factored in float
+// and every solve refines its answer in double, a few O(n^2) passes over the matrix each
+// instead of the double factor's one: to solve one such system for many targets,
+// Precision::Double can be the faster choice.
+//
 // Like Eigen's decompositions, the constructor reports a system that cannot be solved through
 // info() rather than by an exception: NumericalIssue for a singular or too badly conditioned
 // L, InvalidInput for sources that cannot determine a spline (fewer than 4, not finite, all

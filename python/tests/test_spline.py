@@ -74,6 +74,21 @@ def test_fit_report_is_what_tps_fit_prints(tmp_path, cli):
     assert h.bending_energy == pytest.approx(0, abs=1e-12)
 
 
+def test_fit_precision_auto_refines_a_float_factor_where_tps_fit_does():
+    S, T = landmarks(n=1200, seed=8)
+    g = workspan.Spline.fit(S, T, kernel="paper")
+    h = workspan.Spline.fit(S, T, kernel="paper", precision="double")
+    assert g.refinement_steps > 0 and g.report["refinement_steps"] == g.refinement_steps
+    assert h.refinement_steps == 0
+    P = np.random.default_rng(4).uniform(0.2, 0.4, (200, 3))
+    assert np.abs(g(P) - h(P)).max() <= 1e-9 * np.abs(h(P)).max()
+    assert np.abs(g.residuals).max() <= 1e-12
+    small = workspan.Spline.fit(*landmarks(), kernel="paper")
+    assert small.refinement_steps == 0
+    with pytest.raises(workspan.InputError, match="precision 'half'"):
+        workspan.Spline.fit(S, T, precision="half")
+
+
 @pytest.mark.parametrize("kernel,scipy_kernel", [("paper", "thin_plate_spline"),
                                                  ("biharmonic", "linear")])
 def test_fit_matches_scipy_rbf_interpolator(kernel, scipy_kernel):

@@ -7,8 +7,8 @@
 #include <random>
 
 #include "common/csv.h"
-#include "support/support.h"
 #include "mapping/mapping_file.h"
+#include "support/support.h"
 #include "tps/sparse/sparse_evaluator.h"
 
 using namespace workspan;
@@ -72,6 +72,33 @@ TEST_CASE("cli tps: fit then apply reproduces the targets and the spline", "[tps
       CHECK(qj.values.rightCols<9>() == g.evaluate_jacobians(P));
     }
   }
+}
+
+TEST_CASE("cli tps: fit says when it factored in float; --precision double keeps double",
+          "[tps][cli]") {
+  ScratchDir dir;
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(-0.1, 0.1);
+  Eigen::MatrixX3d S(kMixedPrecisionLandmarks, 3);
+  for (Eigen::Index i = 0; i < S.size(); ++i) S.data()[i] = u(rng);
+  const Eigen::MatrixX3d T = 1.5 * S + 0.1 * S.cwiseProduct(S);
+  write_csv_points(dir / "s.csv", S);
+  write_csv_points(dir / "t.csv", T);
+  const auto mixed = run_workspan("tps fit --source s.csv --target t.csv -o a.json", dir.path());
+  REQUIRE(mixed.exit_code == 0);
+  CHECK_THAT(mixed.out, Contains("(float factor, ") && Contains(" refinement steps)"));
+  const auto dbl = run_workspan(
+      "tps fit --source s.csv --target t.csv --precision double -o b.json", dir.path());
+  REQUIRE(dbl.exit_code == 0);
+  CHECK_THAT(dbl.out, !Contains("float factor"));
+  const Eigen::MatrixX3d a = read_mapping(dir / "a.json").evaluate(S);
+  const Eigen::MatrixX3d b = read_mapping(dir / "b.json").evaluate(S);
+  CHECK((a - T).cwiseAbs().maxCoeff() <= 1e-12);
+  CHECK((a - b).cwiseAbs().maxCoeff() <= 1e-12);
+  const auto bad =
+      run_workspan("tps fit --source s.csv --target t.csv --precision half -o c.json", dir.path());
+  CHECK(bad.exit_code == 2);
+  CHECK_THAT(bad.err, Contains("--precision"));
 }
 
 TEST_CASE("cli tps: bad input exits 1 with one error line and leaves no output", "[tps][cli]") {

@@ -244,3 +244,134 @@ TEST_CASE("tps: a TpsSystem moved keeps its factorisation", "[tps]") {
   CHECK(c.rows() == 30);
   CHECK(same_bits(c.bending_energy(T), fit_tps(S, T).bending_energy()));
 }
+
+// --- Precision::Auto: a float factorisation refined in double, for large systems.
+//
+// At a thousand landmarks and more, two solves of the same system are equal only up to
+// rounding: OpenBLAS's kernels sum in an order that depends on the alignment of the matrix's
+// memory, which depends on what the process allocated before. So these tests compare to
+// tolerances where the tests above compare bits.
+
+namespace {
+
+// max |a - b| <= tol max |b|
+template <typename A, typename B>
+bool close(const A& a, const B& b, double tol) {
+  return (a - b).cwiseAbs().maxCoeff() <= tol * b.cwiseAbs().maxCoeff();
+}
+bool close(double a, double b, double tol) {
+  return std::abs(a - b) <= tol * std::abs(b);
+}
+
+// n random sources in a cube of side 2 with 19 of them within `cluster` of the first (the
+// nearer, the worse the system's condition), and a smooth target.
+struct ClusteredCase {
+  Eigen::MatrixX3d source, target;
+};
+ClusteredCase clustered(Eigen::Index n, double cluster, unsigned seed) {
+  ClusteredCase c{random_rows(n, seed, 1.0), {}};
+  const Eigen::MatrixX3d offsets = random_rows(19, seed + 1, 1.0);
+  for (Eigen::Index k = 1; k < 20 && cluster > 0.0; ++k)
+    c.source.row(k) = c.source.row(0) + cluster * offsets.row(k - 1);
+  c.target = warp(c.source, 0.1);
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE(
+    "tps: Precision::Auto factors a large system in float and refines it to double's "
+    "accuracy",
+    "[tps]") {
+  const ClusteredCase c = clustered(1200, 0.0, 31);
+  const Eigen::MatrixX3d queries = random_rows(300, 32, 1.1);
+  for (Kernel kernel : {Kernel::Paper, Kernel::Biharmonic}) {
+    INFO(kernel_name(kernel));
+    FitOptions mixed{kernel};
+    FitOptions dbl{kernel};
+    dbl.precision = Precision::Double;
+    const ThinPlateSpline g = fit_tps(c.source, c.target, mixed);
+    const ThinPlateSpline h = fit_tps(c.source, c.target, dbl);
+    CHECK(g.refinement_steps() > 0);
+    CHECK(g.refinement_steps() <= 10);
+    CHECK(h.refinement_steps() == 0);
+    // Both solve the same system to a backward error of a few eps: their values agree to far
+    // below the condition number times eps, and both interpolate the landmarks.
+    const Eigen::MatrixX3d a = g.evaluate(queries), b = h.evaluate(queries);
+    CHECK((a - b).cwiseAbs().maxCoeff() <= 1e-9 * b.cwiseAbs().maxCoeff());
+    CHECK(g.landmark_residuals().cwiseAbs().maxCoeff() <= 1e-12);
+    CHECK(std::abs(g.bending_energy() - h.bending_energy()) <= 1e-9 * h.bending_energy());
+    // The condition estimate is the float factor's, of the same order as the double one.
+    CHECK(g.condition_estimate() >= 0.1 * h.condition_estimate());
+    CHECK(g.condition_estimate() <= 100.0 * h.condition_estimate());
+    // A TpsSystem refines each target as fit_tps does.
+    const TpsSystem system(c.source, mixed);
+    REQUIRE(system.info() == Eigen::Success);
+    for (double w : {0.0, 0.05}) {
+      const Eigen::MatrixX3d T = warp(c.source, w);
+      const ThinPlateSpline s = system.solve(T);
+      const ThinPlateSpline f = fit_tps(c.source, T, mixed);
+      CHECK(s.refinement_steps() > 0);
+      CHECK(close(s.parts().weights, f.parts().weights, 1e-9));
+      CHECK(close(s.parts().affine, f.parts().affine, 1e-9));
+      CHECK(close(s.condition_estimate(), f.condition_estimate(), 1e-6));
+      CHECK(close(system.bending_energy(T), f.bending_energy(), 1e-9));
+    }
+  }
+}
+
+TEST_CASE("tps: Precision::Auto keeps double below kMixedPrecisionLandmarks and for the LU",
+          "[tps]") {
+  const ClusteredCase small = clustered(kMixedPrecisionLandmarks - 1, 0.0, 33);
+  FitOptions dbl;
+  dbl.precision = Precision::Double;
+  const ThinPlateSpline g = fit_tps(small.source, small.target);
+  const ThinPlateSpline h = fit_tps(small.source, small.target, dbl);
+  CHECK(g.refinement_steps() == 0);
+  CHECK(close(g.parts().weights, h.parts().weights, 1e-12));
+  CHECK(close(g.condition_estimate(), h.condition_estimate(), 1e-12));
+  FitOptions lu;
+  lu.solver = Solver::LU;
+  const ClusteredCase large = clustered(kMixedPrecisionLandmarks, 0.0, 34);
+  CHECK(fit_tps(large.source, large.target, lu).refinement_steps() == 0);
+}
+
+TEST_CASE(
+    "tps: Precision::Auto on an ill-conditioned system: double where float does not pay, "
+    "Precision::Double's answer",
+    "[tps]") {
+  // A cluster of 20 sources within a few millimetres in a 2 m cube: the paper kernel's system
+  // has a condition estimate of 1e8 to 1e10. Auto then refines the float factor (up to 10
+  // steps), or, where the float factor's estimate is too large (kMixedPrecisionLimit) or a
+  // refinement stops halving its residual, solves by a double factorisation: what
+  // Precision::Double gives (the fallback's condition estimate stays the float one's).
+  int fallbacks = 0, doubles = 0, refined = 0;
+  for (unsigned seed : {5u, 8u}) {
+    for (double cluster : {0.008, 0.005, 0.0035, 0.003, 0.002}) {
+      INFO("seed " << seed << ", cluster " << cluster);
+      const ClusteredCase c = clustered(1000, cluster, seed);
+      FitOptions dbl;
+      dbl.precision = Precision::Double;
+      const ThinPlateSpline g = fit_tps(c.source, c.target);
+      const ThinPlateSpline h = fit_tps(c.source, c.target, dbl);
+      CHECK(g.landmark_residuals().cwiseAbs().maxCoeff() <= 1e-9);
+      // The two answers differ by about the condition number times eps, as two double
+      // solves in another order of summation would.
+      const double tol = 1e-16 * h.condition_estimate() * 100.0;
+      CHECK(close(g.parts().weights, h.parts().weights, tol));
+      CHECK(close(g.parts().affine, h.parts().affine, tol));
+      if (g.refinement_steps() > 0) {
+        ++refined;
+      } else {
+        // Double from the start (the double condition estimate), or after a refinement that
+        // stopped (the float factor's, which differs by far more than rounding).
+        (close(g.condition_estimate(), h.condition_estimate(), 1e-6) ? doubles : fallbacks) += 1;
+      }
+    }
+  }
+  INFO("refined " << refined << ", double " << doubles << ", fallback " << fallbacks);
+  // Every path is taken on this machine's OpenBLAS kernels (the counts may shift on others).
+  CHECK(refined > 0);
+  CHECK(doubles > 0);
+  CHECK(fallbacks > 0);
+}
