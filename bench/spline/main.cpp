@@ -561,7 +561,7 @@ Row dense_fit_row(Bench& b, Kernel k, Solver solver, long n,
   r.unit = "ms";
   std::optional<ThinPlateSpline> g;
   try {
-    r.ours = 1e3 * time_median([&] { g = workspan::fit_tps(S, T, o); }, n >= 4000 ? 1 : 3,
+    r.ours = 1e3 * time_median([&] { g = workspan::fit_tps(S, T, o); }, n >= 8000 ? 1 : 3,
                                n >= 2000 ? 0.0 : 0.3);
   } catch (const std::exception& e) {
     r.note = std::string("fit failed: ") + e.what();

@@ -30,15 +30,18 @@ enum class Solver {
 
 /// The arithmetic of the null-space solver's Cholesky factorisation.
 enum class Precision {
-  /// Mixed where it pays: a system of at least kMixedPrecisionLandmarks (kept) landmarks is
-  /// factored in float, in about half the time of double, and each solve refined in double
+  /// Mixed where it pays: a system of at least kMixedPrecisionLandmarks (kept) landmarks, and
+  /// for the paper kernel at most kMixedPrecisionPaperLandmarks, is factored in float, in about
+  /// half the time of double, and each solve refined in double
   /// until its residual passes LAPACK dsposv's test (max |r| <= sqrt(m) eps ||A||_1 max |x|
   /// per column, what a double factorisation gives). Double instead when the float
   /// factorisation fails or its condition estimate kappa has kappa * 2^-24 >=
   /// kMixedPrecisionLimit; a solve whose refinement stops halving the residual or takes more
   /// than 10 steps is redone by a double factorisation (made once, then kept).
   /// SplineParts::refinement_steps says which was used; the condition estimate is then the
-  /// float factor's (it can be several times the double one's).
+  /// float factor's (it can be several times the double one's). Near these limits the choice
+  /// can differ from one run to the next (the float factor's rounding depends on where the
+  /// matrix lies in memory); either answer passes the same residual test.
   Auto,
   Double,  ///< always the double factorisation
 };
@@ -46,6 +49,12 @@ enum class Precision {
 /// Kept landmarks from which Precision::Auto tries the float factorisation (below it the
 /// refinement costs about what the float factorisation saves: bench/README.md).
 inline constexpr long kMixedPrecisionLandmarks = 1000;
+/// The most kept landmarks for which Precision::Auto tries float with the paper kernel, whose
+/// system's condition grows fastest with n: at 8,000 landmarks of the benchmark the float
+/// factor's estimate is near kMixedPrecisionLimit and its refinement, when kept, took 10 steps,
+/// as long as the float factorisation saved, and a float factor not kept cost 80 % more than
+/// the double one alone (bench/README.md).
+inline constexpr long kMixedPrecisionPaperLandmarks = 5000;
 /// Largest kappa * 2^-24 (the float factor's 1-norm condition estimate times float's unit
 /// roundoff) for which Precision::Auto keeps the float factor. A float factor's estimate runs
 /// high, and refinements converge well past kappa * 2^-24 = 1 (tests/tps/test_system.cpp has

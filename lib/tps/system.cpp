@@ -345,8 +345,9 @@ int refine(const NullSpaceFactor& f, const Eigen::MatrixXd& b, Eigen::MatrixXd& 
   return 0;
 }
 
-Factorisation factor_null_space(Eigen::MatrixXd K, const Eigen::MatrixXd& P, double sign,
-                                double lambda_n, Precision precision, NullSpaceFactor& f) {
+Factorisation factor_null_space(Eigen::MatrixXd K, const Eigen::MatrixXd& P, Kernel kernel,
+                                double sign, double lambda_n, Precision precision,
+                                NullSpaceFactor& f) {
   const Eigen::Index n = K.rows();
   const int N = lapack_int(n);
   Factorisation out;
@@ -407,7 +408,8 @@ Factorisation factor_null_space(Eigen::MatrixXd K, const Eigen::MatrixXd& P, dou
     std::vector<double> work(std::size_t(3 * m));
     std::vector<int> iwork(static_cast<std::size_t>(m));
     const double anorm = lapack().dlansy("1", "L", &mm, A, &N, work.data(), 1, 1);
-    if (precision == Precision::Auto && n >= kMixedPrecisionLandmarks) {
+    if (precision == Precision::Auto && n >= kMixedPrecisionLandmarks &&
+        (kernel != Kernel::Paper || n <= kMixedPrecisionPaperLandmarks)) {
       condition = factor_float(M, anorm);
       f.mixed = std::isfinite(condition);
       f.anorm = anorm;
@@ -678,7 +680,7 @@ TpsSystem::TpsSystem(const Eigen::MatrixX3d& source, const FitOptions& options)
   P.rightCols<3>() = C;
   lapack().set_num_threads(thread_count());
   const Factorisation f = options.solver == Solver::NullSpace
-                              ? factor_null_space(std::move(K), P, st.sign, st.lambda_n,
+                              ? factor_null_space(std::move(K), P, kernel, st.sign, st.lambda_n,
                                                   options.precision, st.null_space)
                               : factor_lu(std::move(K), P, st.sign, st.lambda_n, st.lu);
   st.condition = f.condition;
