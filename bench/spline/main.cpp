@@ -561,8 +561,7 @@ Row dense_fit_row(Bench& b, Kernel k, Solver solver, long n,
   r.unit = "ms";
   std::optional<ThinPlateSpline> g;
   try {
-    r.ours = 1e3 * time_median([&] { g = workspan::fit_tps(S, T, o); }, n >= 8000 ? 1 : 3,
-                               n >= 2000 ? 0.0 : 0.3);
+    r.ours = 1e3 * time_median([&] { g = workspan::fit_tps(S, T, o); }, 3, n >= 2000 ? 0.0 : 0.3);
   } catch (const std::exception& e) {
     r.note = std::string("fit failed: ") + e.what();
     return r;
@@ -571,7 +570,9 @@ Row dense_fit_row(Bench& b, Kernel k, Solver solver, long n,
     r.note = "float factor, " + std::to_string(g->refinement_steps()) + " refinement steps";
   } else if (solver == Solver::NullSpace && precision == Precision::Auto &&
              n >= workspan::kMixedPrecisionLandmarks) {
-    r.note = "double factor (the float one was not kept)";
+    r.note = k == Kernel::Paper && n > workspan::kMixedPrecisionPaperLandmarks
+                 ? "double factor (the paper kernel above kMixedPrecisionPaperLandmarks)"
+                 : "double factor (the float one was not kept)";
   }
   if (k == Kernel::Wendland) {
     r.note += std::string(r.note.empty() ? "" : "; ") + "no scipy/VTK Wendland kernel";
