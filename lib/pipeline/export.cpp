@@ -58,7 +58,13 @@ MapExportPaths stage_map_export(OutputTransaction& tx, const fs::path& dir) {
 void write_map_export(const MapExportPaths& paths, const MapResult& m,
                       const PointSet& master_points, const PointSet& slave_points) {
   write_point_file(paths.master_samples, select_points(master_points, m.master_kept));
-  write_point_file(paths.slave_samples, select_points(slave_points, m.slave_kept));
+  if (m.report.slave_boundary_given) {
+    // No slave demonstration: the header alone (docs/mapping.md), which write_point_file
+    // refuses (an empty point file is an error everywhere else).
+    write_csv_points(paths.slave_samples, Eigen::MatrixX3d(0, 3));
+  } else {
+    write_point_file(paths.slave_samples, select_points(slave_points, m.slave_kept));
+  }
   write_mesh_ply(paths.master_boundary, m.master_boundary.mesh);
   write_mesh_ply(paths.slave_boundary, m.slave_boundary.mesh);
   Eigen::MatrixXd table(m.landmarks.master.rows(), 6);

@@ -153,6 +153,25 @@ TEST_CASE("cli map: --export writes every intermediate result", "[pipeline][cli]
         Approx(500.0 * q.at("smoothness_p999").get<double>()));
 }
 
+TEST_CASE("cli map: --slave-boundary with --export writes the export, slave_samples.csv a header",
+          "[pipeline][cli]") {
+  ScratchDir dir;
+  write_demos(dir);
+  workspan::write_mesh_ply(dir / "object.ply",
+                           workspan::icosphere_mesh(0.08, 3, Eigen::Vector3d(0.3, 0.0, 0.1)));
+  const auto r = run_workspan(
+      "map --master m.csv --slave-boundary object.ply -o map.json --export ex", dir.path());
+  REQUIRE(r.exit_code == 0);
+  CHECK(read_text(dir / "ex/slave_samples.csv") == "x,y,z\n");
+  for (const char* f : {"master_samples.csv", "master_boundary.ply", "slave_boundary.ply",
+                        "landmarks.csv", "mapped_master_boundary.ply", "report.json"}) {
+    INFO(f);
+    CHECK(std::filesystem::is_regular_file(dir / "ex" / f));
+  }
+  const auto report = nlohmann::json::parse(read_text(dir / "ex/report.json"));
+  CHECK(report.at("check").at("quality").at("samples").at("fraction").get<double>() == 0.0);
+}
+
 TEST_CASE("cli map: flags override the preset wherever they stand", "[pipeline][cli]") {
   ScratchDir dir;
   write_demos(dir);
