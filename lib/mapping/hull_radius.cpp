@@ -5,10 +5,15 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "common/error.h"
+#include "common/format.h"
 #include "mapping/hull_simd.h"
+#include "mesh/check.h"
 
 namespace workspan {
 SmoothHullRadius::SmoothHullRadius(Eigen::MatrixX3d planes, double sharpness, SmoothSide side,
@@ -123,6 +128,14 @@ double SmoothHullRadius::inverse_radius(const Eigen::Vector3d& u, Eigen::Vector3
   return M + mean_d;
 }
 
+namespace {
+
+// Plane-vertex pairs up to which hull_planes also tests every vertex against every plane
+// (about 0.1 s); above it, the edges and the solid angle alone.
+constexpr double kGlobalConvexityPairs = 2e8;
+
+}  // namespace
+
 Eigen::MatrixX3d hull_planes(const TriangleMesh& boundary, const Eigen::Vector3d& origin,
                              const Eigen::Vector3d& scale, double tolerance) {
   const Eigen::MatrixX3d Q =
@@ -131,6 +144,7 @@ Eigen::MatrixX3d hull_planes(const TriangleMesh& boundary, const Eigen::Vector3d
   Eigen::MatrixX3d all(F, 3);
   std::vector<Eigen::Index> faces;  // the faces with a plane
   faces.reserve(std::size_t(F));
+  std::vector<bool> has_plane(std::size_t(F), false);
   for (Eigen::Index f = 0; f < F; ++f) {
     const Eigen::Vector3d a = Q.row(boundary.F(f, 0)), b = Q.row(boundary.F(f, 1)),
                           c = Q.row(boundary.F(f, 2));
@@ -147,6 +161,7 @@ Eigen::MatrixX3d hull_planes(const TriangleMesh& boundary, const Eigen::Vector3d
     }
     all.row(f) = (unit / d).transpose();
     faces.push_back(f);
+    has_plane[std::size_t(f)] = true;
   }
   // Coplanar triangles give the same plane (to rounding): keep each plane once, at its first
   // face. Sorted by the first coordinate, equal planes lie within the tolerance of each other.
@@ -182,22 +197,63 @@ Eigen::MatrixX3d hull_planes(const TriangleMesh& boundary, const Eigen::Vector3d
   planes.conservativeResize(kept, 3);
   if (kept < 4)
     throw InputError("the boundary has fewer than 4 facet planes; it encloses no volume");
-  // Convex: every vertex on the inner side of every plane (a_f . q <= 1). Plane by plane, not
-  // as one #V by #F product: that matrix is megabytes of fresh pages for a dense hull.
-  Eigen::Index v = 0;
-  double worst = -std::numeric_limits<double>::infinity();
-  for (Eigen::Index f = 0; f < kept; ++f) {
-    const double ax = planes(f, 0), ay = planes(f, 1), az = planes(f, 2);
-    for (Eigen::Index i = 0; i < Q.rows(); ++i) {
-      const double side = ax * Q(i, 0) + ay * Q(i, 1) + az * Q(i, 2);
-      if (side > worst) worst = side, v = i;
+  const double outside = 1.0 + 1e3 * tolerance;  // a_f . q above this: outside plane f
+  const auto not_convex = [&](const std::string& where) {
+    return InputError("the boundary is not convex: " + where +
+                      "; the hull variant of the radial model needs a convex boundary (" +
+                      param("boundary.method") + " convex)");
+  };
+  // Convex, edge by edge: at every edge the far vertex of each face lies on the inner side of
+  // the other face's plane. With every face facing away from the origin (above) and the faces
+  // seen from it covering the sphere of directions once (below), that makes the gauge
+  // |q| / rho(q / |q|), linear on each face's cone, convex across every wall between two cones,
+  // so convex: the boundary is convex (up to the tolerance at each edge).
+  for (const EdgeFaces& e : edge_faces(boundary.F)) {
+    if (e.count != 2) {
+      throw not_convex("an edge has " + std::to_string(e.count) +
+                       " faces (the boundary must be closed and manifold)");
+    }
+    for (const auto& [a, b] : {std::pair{e.first, e.second}, std::pair{e.second, e.first}}) {
+      const Eigen::Index f = a / 3, g = b / 3;
+      const Eigen::Index far = boundary.F(g, (b % 3 + 2) % 3);  // g's vertex off the edge
+      if (has_plane[std::size_t(f)] && all.row(f).dot(Q.row(far)) > outside) {
+        throw not_convex("vertex " + std::to_string(far) + " of face " + std::to_string(g) +
+                         " lies outside the plane of its neighbour, face " + std::to_string(f));
+      }
     }
   }
-  if (worst > 1.0 + 1e3 * tolerance) {
-    throw InputError("the boundary is not convex: vertex " + std::to_string(v) +
-                     " lies outside the plane of one of its facets; the hull variant of the "
-                     "radial model needs a convex boundary (" +
-                     param("boundary.method") + " convex)");
+  // The faces seen from the origin cover the sphere of directions once: their solid angles
+  // (Van Oosterom and Strackee) add up to 4 pi, not a multiple (a second shell about the
+  // origin, a surface wound twice).
+  double solid = 0.0;
+  for (Eigen::Index f = 0; f < F; ++f) {
+    const Eigen::Vector3d a = Q.row(boundary.F(f, 0)), b = Q.row(boundary.F(f, 1)),
+                          c = Q.row(boundary.F(f, 2));
+    const double la = a.norm(), lb = b.norm(), lc = c.norm();
+    solid += 2.0 * std::atan2(a.dot(b.cross(c)),
+                              la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la);
+  }
+  if (!(std::abs(solid / (4.0 * std::numbers::pi) - 1.0) < 1e-6)) {
+    throw not_convex("seen from its ray origin it covers the directions " +
+                     format_g(solid / (4.0 * std::numbers::pi)) + " times, not once");
+  }
+  // Every vertex on the inner side of every plane, where that is cheap: what the edges above
+  // imply, without their tolerance adding up over many small faces. Plane by plane, not as one
+  // #V by #F product (megabytes of fresh pages for a dense hull).
+  if (double(kept) * double(Q.rows()) <= kGlobalConvexityPairs) {
+    Eigen::Index v = 0;
+    double worst = -std::numeric_limits<double>::infinity();
+    for (Eigen::Index f = 0; f < kept; ++f) {
+      const double ax = planes(f, 0), ay = planes(f, 1), az = planes(f, 2);
+      for (Eigen::Index i = 0; i < Q.rows(); ++i) {
+        const double side = ax * Q(i, 0) + ay * Q(i, 1) + az * Q(i, 2);
+        if (side > worst) worst = side, v = i;
+      }
+    }
+    if (worst > outside) {
+      throw not_convex("vertex " + std::to_string(v) +
+                       " lies outside the plane of one of its facets");
+    }
   }
   return planes;
 }

@@ -349,17 +349,11 @@ void require_star_shaped(const LandmarkBoundary& boundary, const MapOptions& o,
 /// evaluation's cost with them, for no better match (docs/mapping.md, "Measured").
 constexpr double kShellMasterCell = 0.03;
 
-/// The shell profile's master planes (mapping/radial.h): a coarser polytope that contains the
-/// master hull. At the master hull's rounding (sharpness 60: about 1 / 60 of the normalised
-/// radius) the small facets of a dense recording's hull are not seen, but each one costs an
-/// exponential in every evaluation near its direction. So the hull's vertices (normalised frame)
-/// are thinned to the farthest from the origin in each cell of a grid of `cell`, their convex hull
-/// taken, and each of its planes pushed out until it supports every vertex of the master hull: an
-/// outer polytope (the master boundary stays inside it, as the outer rounding needs) that
-/// exceeds the hull by about `cell` at most.
-/// `fine` is hull_planes() of `hull`, returned as it is where the thinning cannot be used.
-Eigen::MatrixX3d coarse_outer_planes(const TriangleMesh& hull, const Eigen::MatrixX3d& fine,
-                                     const RadialFrame& f, double cell) {
+/// The convex hull of the vertices of `hull` thinned to the farthest from the frame's origin in
+/// each cell of a grid of `cell` (normalised units), or nothing where the thinning leaves too
+/// few points or a degenerate hull.
+std::optional<TriangleMesh> thinned_hull(const TriangleMesh& hull, const RadialFrame& f,
+                                         double cell) {
   const Eigen::MatrixX3d Q =
       (hull.V.rowwise() - f.origin.transpose()).array().rowwise() / f.scale.transpose().array();
   std::unordered_map<std::uint64_t, Eigen::Index> farthest;
@@ -373,31 +367,73 @@ Eigen::MatrixX3d coarse_outer_planes(const TriangleMesh& hull, const Eigen::Matr
     const auto [it, added] = farthest.try_emplace(key(Q.row(v).transpose()), v);
     if (!added && Q.row(v).squaredNorm() > Q.row(it->second).squaredNorm()) it->second = v;
   }
-  if (farthest.size() < 8) return fine;
+  if (farthest.size() < 8) return std::nullopt;
   std::vector<Eigen::Index> kept;
   kept.reserve(farthest.size());
   for (const auto& [k, v] : farthest) kept.push_back(v);
   std::sort(kept.begin(), kept.end());  // the hull's input in a fixed order
   Eigen::MatrixX3d P(Eigen::Index(kept.size()), 3);
   for (std::size_t i = 0; i < kept.size(); ++i) P.row(Eigen::Index(i)) = hull.V.row(kept[i]);
-  TriangleMesh coarse;
   try {
-    coarse = convex_hull(P);
+    return convex_hull(P);
   } catch (const std::exception&) {
-    return fine;  // degenerate thinning: keep the hull
+    return std::nullopt;  // degenerate thinning
   }
+}
+
+/// The shell profile's master planes (mapping/radial.h): a coarser polytope that contains the
+/// master hull. At the master hull's rounding (sharpness 60: about 1 / 60 of the normalised
+/// radius) the small facets of a dense recording's hull are not seen, but each one costs an
+/// exponential in every evaluation near its direction. So the hull is thinned (thinned_hull)
+/// and each of its planes pushed out until it supports every vertex of the master hull: an
+/// outer polytope (the master boundary stays inside it, as the outer rounding needs) that
+/// exceeds the hull by about `cell` at most.
+/// `fine` is hull_planes() of `hull`, returned as it is where the thinning cannot be used.
+Eigen::MatrixX3d coarse_outer_planes(const TriangleMesh& hull, const Eigen::MatrixX3d& fine,
+                                     const RadialFrame& f, double cell) {
+  const std::optional<TriangleMesh> coarse = thinned_hull(hull, f, cell);
+  if (!coarse) return fine;
   Eigen::MatrixX3d A;
   try {
-    A = hull_planes(coarse, f.origin, f.scale);
+    A = hull_planes(*coarse, f.origin, f.scale);
   } catch (const InputError&) {
     return fine;  // the origin outside the thinned hull
   }
+  const Eigen::MatrixX3d Q =
+      (hull.V.rowwise() - f.origin.transpose()).array().rowwise() / f.scale.transpose().array();
   for (Eigen::Index p = 0; p < A.rows(); ++p) {
     const Eigen::Vector3d n = A.row(p).transpose().normalized();
     const double d = (Q * n).maxCoeff();  // > 0: the origin is inside the master hull
     A.row(p) = (n / d).transpose();
   }
   return A;
+}
+
+/// Slave planes above this many (a fine CAD or scanned mesh given as --slave-boundary, not the
+/// hull of a demonstration) are thinned to an inner polytope (coarse_inner_planes): a cube-map
+/// cell of the slave hull's rounding would list tens of thousands of them, and the evaluation
+/// go through every one.
+constexpr Eigen::Index kMaxSlavePlanes = 20000;
+
+/// Grid cell (normalised slave units) of that thinning. On a UV sphere of 4 million triangles
+/// (2 million planes, radius 0.12 m) as the object of shoulder -> sphere: at 3 % the value and
+/// Jacobian took 1.94 us (p99) and the Hausdorff distance was 3.49 mm, at 6 % 0.89 us and
+/// 3.36 mm, at 10 % 0.64 us and 5.09 mm (the same sphere of 3,480 triangles, not thinned:
+/// 0.76 us, 3.03 mm).
+constexpr double kSlaveThinCell = 0.06;
+
+/// The planes of a coarser polytope inside the convex slave boundary: the hull of a subset of
+/// its vertices (thinned_hull at `cell`), which lies inside it, short of it by about the
+/// sagitta of its facets. `fine` is returned where the thinning cannot be used.
+Eigen::MatrixX3d coarse_inner_planes(const TriangleMesh& hull, const Eigen::MatrixX3d& fine,
+                                     const RadialFrame& f, double cell) {
+  const std::optional<TriangleMesh> coarse = thinned_hull(hull, f, cell);
+  if (!coarse) return fine;
+  try {
+    return hull_planes(*coarse, f.origin, f.scale);
+  } catch (const InputError&) {
+    return fine;  // the origin outside the thinned hull
+  }
 }
 
 /// The mapping model through the landmark pairs of `m`.
@@ -437,6 +473,9 @@ Mapping fit_model(MapResult& m, const MapOptions& o, const MapNames& names, cons
       }
       hulls.master_planes = planes(m.master_boundary.mesh, fm);
       hulls.slave_planes = planes(m.slave_boundary.mesh, fs);
+      if (hulls.slave_planes.rows() > kMaxSlavePlanes)
+        hulls.slave_planes =
+            coarse_inner_planes(m.slave_boundary.mesh, hulls.slave_planes, fs, kSlaveThinCell);
       if (hulls.master_planes.rows() == 0) require_star_shaped(*p.master_rays, o, names.master);
       if (hulls.slave_planes.rows() == 0) require_star_shaped(*p.slave_rays, o, names.slave);
       if (o.radial_profile == RadialProfile::Shell && hulls.master_planes.rows() > 0)

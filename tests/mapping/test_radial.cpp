@@ -17,6 +17,7 @@
 #include "mapping/mapping.h"
 #include "mapping/mapping_file.h"
 #include "mapping/radial.h"
+#include "mesh/primitives.h"
 #include "support/support.h"
 #include "tps/simd.h"
 
@@ -571,4 +572,40 @@ TEST_CASE("radial shell: Psi is C1 with Psi' = H in [0, 1], and Psi(1) = H(1) = 
       CHECK(std::abs(ramp(end + 1e-12).H - ramp(end - 1e-12).H) <= 1e-10);
     }
   }
+}
+
+TEST_CASE(
+    "hull planes: a fine convex mesh is checked edge by edge; a dent or a second shell "
+    "is refused",
+    "[mapping][radial]") {
+  // 81,920 faces and 40,962 vertices: more plane-vertex pairs than the all-against-all test
+  // takes, so convexity is decided by the edges and the solid angle alone.
+  const Eigen::Vector3d origin(0.01, -0.02, 0.03), scale(0.1, 0.1, 0.1);
+  const TriangleMesh sphere = icosphere_mesh(0.1, 6, origin);
+  REQUIRE(double(sphere.F.rows()) * double(sphere.V.rows()) > 2e8);
+  const Eigen::MatrixX3d planes = hull_planes(sphere, origin, scale);
+  CHECK(planes.rows() == sphere.F.rows());
+  // One vertex pushed in by 1 % of the radius: its edges turn the wrong way.
+  TriangleMesh dented = sphere;
+  dented.V.row(123) = origin.transpose() + 0.99 * (dented.V.row(123) - origin.transpose());
+  CHECK_THROWS_WITH(hull_planes(dented, origin, scale),
+                    Catch::Matchers::Contains("not convex") &&
+                        Catch::Matchers::Contains("outside the plane of its neighbour"));
+  // A second, smaller sphere inside the first: each shell is convex at every edge, but the
+  // directions from the origin are covered twice.
+  const TriangleMesh inner = icosphere_mesh(0.05, 6, origin);
+  TriangleMesh two = sphere;
+  two.V.resize(sphere.V.rows() + inner.V.rows(), 3);
+  two.V << sphere.V, inner.V;
+  two.F.resize(sphere.F.rows() + inner.F.rows(), 3);
+  two.F << sphere.F, (inner.F.array() + int(sphere.V.rows())).matrix();
+  CHECK_THROWS_WITH(hull_planes(two, origin, scale),
+                    Catch::Matchers::Contains("covers the directions 2 times"));
+  // The same checks on a coarse mesh, where every vertex is also tested against every plane.
+  const TriangleMesh coarse = icosphere_mesh(0.1, 2, origin);
+  CHECK(hull_planes(coarse, origin, scale).rows() == coarse.F.rows());
+  TriangleMesh coarse_dent = coarse;
+  coarse_dent.V.row(5) = origin.transpose() + 0.9 * (coarse_dent.V.row(5) - origin.transpose());
+  CHECK_THROWS_WITH(hull_planes(coarse_dent, origin, scale),
+                    Catch::Matchers::Contains("not convex"));
 }

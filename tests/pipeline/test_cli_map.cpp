@@ -10,6 +10,7 @@
 #include "io/mesh_io.h"
 #include "mapping/clamp.h"
 #include "mapping/mapping_file.h"
+#include "mapping/radial.h"
 #include "mesh/primitives.h"
 #include "support/support.h"
 
@@ -170,6 +171,41 @@ TEST_CASE("cli map: --slave-boundary with --export writes the export, slave_samp
   }
   const auto report = nlohmann::json::parse(read_text(dir / "ex/report.json"));
   CHECK(report.at("check").at("quality").at("samples").at("fraction").get<double>() == 0.0);
+}
+
+TEST_CASE("cli map: a fine slave object is thinned to an inner polytope for the radial hull",
+          "[pipeline][cli]") {
+  ScratchDir dir;
+  write_demos(dir);
+  // 20,480 triangles, each its own plane: more than the radial model's slave hull takes as it
+  // is (kMaxSlavePlanes in pipeline.cpp).
+  const workspan::TriangleMesh object =
+      workspan::icosphere_mesh(0.08, 5, Eigen::Vector3d(0.3, 0.0, 0.1));
+  workspan::write_mesh_ply(dir / "object.ply", object);
+  const auto r =
+      run_workspan("map --master m.csv --slave-boundary object.ply -o map.json", dir.path());
+  REQUIRE(r.exit_code == 0);
+  const workspan::Mapping g = workspan::read_map(dir / "map.json");
+  REQUIRE(g.radial() != nullptr);
+  const Eigen::MatrixX3d& planes = g.radial()->parts().hulls.slave_planes;
+  CHECK(planes.rows() > 100);
+  CHECK(planes.rows() < object.F.rows() / 4);
+  // A polytope inside the object and close to it: in the slave frame each plane a . q = 1,
+  // at distance 1 / |a| from the ray origin along n = a / |a|, lies no farther out than the
+  // object's support h(n) = max over its vertices of n . q, and within 1 % of its extent.
+  const workspan::RadialFrame& f = g.radial()->parts().slave;
+  const Eigen::MatrixX3d Q =
+      (object.V.rowwise() - f.origin.transpose()).array().rowwise() / f.scale.transpose().array();
+  double deepest = 0.0, beyond = -1.0;
+  for (Eigen::Index p = 0; p < planes.rows(); ++p) {
+    const Eigen::Vector3d a = planes.row(p).transpose();
+    const double h = (Q * a.normalized()).maxCoeff(), d = 1.0 / a.norm();
+    deepest = std::max(deepest, h - d);
+    beyond = std::max(beyond, d - h);
+  }
+  INFO("deepest " << deepest << ", beyond " << beyond);
+  CHECK(beyond <= 1e-12);
+  CHECK(deepest <= 0.01);
 }
 
 TEST_CASE("cli map: flags override the preset wherever they stand", "[pipeline][cli]") {
