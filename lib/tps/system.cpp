@@ -248,9 +248,10 @@ struct NullSpaceFactor {
   bool mixed = false;   // U is the factor, A is kept
   double anorm = 0.0;   // ||A||_1 (mixed)
   // Mixed: A's double Cholesky factor, made by the first solve whose refinement did not
-  // converge and kept for the solves after it.
+  // converge and kept for the solves after it (or that it could not be made).
   mutable std::mutex fallback_mutex;
   mutable std::shared_ptr<const Eigen::MatrixXd> fallback;
+  mutable bool fallback_failed = false;
 };
 
 // Where the float factor U (m by m, upper triangle) lies in M (n by n): its column j in the
@@ -441,7 +442,7 @@ Factorisation factor_null_space(Eigen::MatrixXd K, const Eigen::MatrixXd& P, Ker
 // when A is not positive definite in double or its condition estimate is above kMaxCondition.
 std::shared_ptr<const Eigen::MatrixXd> double_factor(const NullSpaceFactor& f) {
   const std::lock_guard<std::mutex> lock(f.fallback_mutex);
-  if (f.fallback) return f.fallback;
+  if (f.fallback || f.fallback_failed) return f.fallback;
   const Eigen::Index m = f.M.rows() - 4;
   const int mm = lapack_int(m);
   auto L = std::make_shared<Eigen::MatrixXd>(f.M.bottomRightCorner(m, m));  // A, lower
@@ -454,7 +455,10 @@ std::shared_ptr<const Eigen::MatrixXd> double_factor(const NullSpaceFactor& f) {
     lapack().dpocon("L", &mm, L->data(), &mm, &f.anorm, &rcond, work.data(), iwork.data(), &info,
                     1);
   }
-  if (info != 0 || !(1.0 / rcond <= kMaxCondition)) return nullptr;
+  if (info != 0 || !(1.0 / rcond <= kMaxCondition)) {
+    f.fallback_failed = true;
+    return nullptr;
+  }
   f.fallback = std::move(L);
   return f.fallback;
 }
