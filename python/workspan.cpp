@@ -1105,12 +1105,10 @@ thread-safe, releases the GIL and runs on all cores.)doc")
           "save",
           [](const PyMap& g, const std::string& path) {
             py::gil_scoped_release release;
-            const std::string extra =
-                g.slave_boundary
-                    ? "{\"slave_boundary\": " + slave_boundary_json(*g.slave_boundary) + "}"
-                    : std::string();
-            write_output(
-                path, [&](const std::filesystem::path& p) { write_mapping(p, g.mapping, extra); });
+            const TriangleMesh* boundary = g.slave_boundary ? &*g.slave_boundary : nullptr;
+            write_output(path, [&](const std::filesystem::path& p) {
+              write_mapping(p, g.mapping, {}, boundary);
+            });
           },
           py::arg("path"),
           R"doc(Write the mapping file (JSON; doubles exact, so a re-read map evaluates to the same
@@ -1251,12 +1249,10 @@ a file of another model is refused with the CLI's message (use Map.load for any 
           "save",
           [](const PySpline& g, const std::string& path) {
             py::gil_scoped_release release;
-            const std::string extra =
-                g.slave_boundary
-                    ? "{\"slave_boundary\": " + slave_boundary_json(*g.slave_boundary) + "}"
-                    : std::string();
-            write_output(
-                path, [&](const std::filesystem::path& p) { write_mapping(p, g.spline(), extra); });
+            const TriangleMesh* boundary = g.slave_boundary ? &*g.slave_boundary : nullptr;
+            write_output(path, [&](const std::filesystem::path& p) {
+              write_mapping(p, g.spline(), {}, boundary);
+            });
           },
           py::arg("path"),
           R"doc(Write the mapping file, byte for byte what `workspan tps fit` writes for the same

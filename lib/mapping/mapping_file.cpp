@@ -84,14 +84,32 @@ class MatrixSlots {
  public:
   explicit MatrixSlots(std::ostream* spill) : spill_(spill) {}
   /// A stored column-major matrix (the slot keeps its address: it must outlive the writing).
+  /// The placeholder of a double matrix has no bytes, that of an integer one one byte.
   template <typename Derived>
   json add(const Eigen::PlainObjectBase<Derived>& m) {
-    static_assert(!Derived::IsRowMajor && std::is_same_v<typename Derived::Scalar, double>);
-    slots_.emplace_back(m.data(), m.rows(), m.cols(), Eigen::OuterStride<>(m.rows()));
-    return json::binary({}, std::uint64_t(slots_.size() - 1));
+    using Scalar = typename Derived::Scalar;
+    static_assert(!Derived::IsRowMajor &&
+                  (std::is_same_v<Scalar, double> || std::is_same_v<Scalar, int>));
+    if constexpr (std::is_same_v<Scalar, double>) {
+      slots_.emplace_back(m.data(), m.rows(), m.cols(), Eigen::OuterStride<>(m.rows()));
+      return json::binary({}, std::uint64_t(slots_.size() - 1));
+    } else {
+      int_slots_.emplace_back(m.data(), m.rows(), m.cols(), Eigen::OuterStride<>(m.rows()));
+      return json::binary({1}, std::uint64_t(int_slots_.size() - 1));
+    }
   }
   void append(std::string& out, const json& placeholder, int depth) const {
-    const Matrix& m = slots_.at(std::size_t(placeholder.get_binary().subtype()));
+    const std::size_t slot = std::size_t(placeholder.get_binary().subtype());
+    if (placeholder.get_binary().empty()) {
+      append_rows(out, slots_.at(slot), depth);
+    } else {
+      append_rows(out, int_slots_.at(slot), depth);
+    }
+  }
+
+ private:
+  template <typename Matrix>
+  void append_rows(std::string& out, const Matrix& m, int depth) const {
     if (m.rows() == 0) {
       out += "[]";
       return;
@@ -103,7 +121,12 @@ class MatrixSlots {
       out += "[";
       for (Eigen::Index j = 0; j < m.cols(); ++j) {
         if (j) out += ", ";
-        append_number(out, m(i, j));
+        if constexpr (std::is_same_v<typename Matrix::Scalar, double>) {
+          append_number(out, m(i, j));
+        } else {
+          char buffer[16];
+          out.append(buffer, std::to_chars(buffer, buffer + sizeof buffer, m(i, j)).ptr);
+        }
       }
       out += "]";
       if (spill_ && out.size() >= kSpill) {
@@ -116,9 +139,10 @@ class MatrixSlots {
     out += "]";
   }
 
- private:
   using Matrix = Eigen::Map<const Eigen::MatrixXd, 0, Eigen::OuterStride<>>;
+  using IntMatrix = Eigen::Map<const Eigen::MatrixXi, 0, Eigen::OuterStride<>>;
   std::vector<Matrix> slots_;
+  std::vector<IntMatrix> int_slots_;
   std::ostream* spill_ = nullptr;
 };
 
@@ -316,8 +340,13 @@ json model_json(const Mapping& mapping, MatrixSlots& m) {
 
 /// The file's members, with the matrices in `matrices`; throws InputError for extra fields that
 /// are not an object or take a reserved name (before anything is written).
-json mapping_tree(const Mapping& mapping, const std::string& extra_json, MatrixSlots& matrices) {
+json mapping_tree(const Mapping& mapping, const std::string& extra_json,
+                  const TriangleMesh* slave_boundary, MatrixSlots& matrices) {
   json j = model_json(mapping, matrices);
+  if (slave_boundary) {
+    j["slave_boundary"] = {{"vertices", matrices.add(slave_boundary->V)},
+                           {"faces", matrices.add(slave_boundary->F)}};
+  }
   if (!extra_json.empty()) {
     const json extra = json::parse(extra_json);
     if (!extra.is_object()) throw InputError("extra mapping fields must be a JSON object");
@@ -331,9 +360,10 @@ json mapping_tree(const Mapping& mapping, const std::string& extra_json, MatrixS
 
 }  // namespace
 
-std::string mapping_json(const Mapping& mapping, const std::string& extra_json) {
+std::string mapping_json(const Mapping& mapping, const std::string& extra_json,
+                         const TriangleMesh* slave_boundary) {
   MatrixSlots matrices(nullptr);
-  const json j = mapping_tree(mapping, extra_json, matrices);
+  const json j = mapping_tree(mapping, extra_json, slave_boundary, matrices);
   std::string text;
   append_json(text, j, matrices, 0);
   text += "\n";
@@ -341,10 +371,10 @@ std::string mapping_json(const Mapping& mapping, const std::string& extra_json) 
 }
 
 void write_mapping(const std::filesystem::path& path, const Mapping& mapping,
-                   const std::string& extra_json) {
+                   const std::string& extra_json, const TriangleMesh* slave_boundary) {
   std::ofstream out;
   MatrixSlots matrices(&out);
-  const json j = mapping_tree(mapping, extra_json, matrices);
+  const json j = mapping_tree(mapping, extra_json, slave_boundary, matrices);
   out.open(path, std::ios::binary);
   std::string text;
   text.reserve(kSpill + (1 << 12));

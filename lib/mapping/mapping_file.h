@@ -60,14 +60,18 @@
 namespace workspan {
 
 /// The mapping file's JSON text for `mapping` (a ThinPlateSpline converts: version 1).
-/// `extra_json`, when not empty, is a JSON object whose members are added at the top level
-/// (e.g. a slave boundary for clamping); it may not redefine the schema's own fields.
-std::string mapping_json(const Mapping& mapping, const std::string& extra_json = {});
+/// `extra_json`, when not empty, is a JSON object whose members are added at the top level;
+/// it may not redefine the schema's own fields. `slave_boundary`, when given, is written as
+/// the member "slave_boundary" (for apply --clamp), the text slave_boundary_json gives, but
+/// straight from the mesh (a JSON tree of a mesh of millions of faces is gigabytes).
+std::string mapping_json(const Mapping& mapping, const std::string& extra_json = {},
+                         const TriangleMesh* slave_boundary = nullptr);
 
 /// Write `mapping` to `path` (directly: wrap in an OutputTransaction for all-or-nothing
-/// output).
+/// output); `extra_json` and `slave_boundary` as for mapping_json.
 void write_mapping(const std::filesystem::path& path, const Mapping& mapping,
-                   const std::string& extra_json = {});
+                   const std::string& extra_json = {},
+                   const TriangleMesh* slave_boundary = nullptr);
 
 /// Parse a mapping file's text, any model; `name` (the file) is used in error messages.
 Mapping parse_map(const std::string& text, const std::string& name);

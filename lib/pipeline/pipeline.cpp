@@ -693,10 +693,8 @@ std::string map_report_json(const MapResult& m) {
 }
 
 void write_map(const std::filesystem::path& path, const MapResult& result) {
-  const json extra = {
-      {"slave_boundary", json::parse(slave_boundary_json(result.slave_boundary.mesh))},
-      {"pipeline", pipeline_object(result)}};
-  write_mapping(path, result.mapping, extra.dump());
+  const json extra = {{"pipeline", pipeline_object(result)}};
+  write_mapping(path, result.mapping, extra.dump(), &result.slave_boundary.mesh);
 }
 
 }  // namespace workspan

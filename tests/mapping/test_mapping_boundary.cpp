@@ -7,10 +7,12 @@
 
 #include "common/error.h"
 #include "mapping/mapping_file.h"
+#include "mesh/primitives.h"
 #include "support/support.h"
 
 using namespace workspan;
 using Catch::Matchers::Contains;
+using workspan::test::read_text;
 using workspan::test::ScratchDir;
 
 namespace {
@@ -48,6 +50,27 @@ TEST_CASE("mapping file: the slave boundary round-trips exactly and is optional"
   write_mapping(dir / "without.json", identity_spline());
   CHECK_FALSE(read_mapping_boundary(dir / "without.json"));
   CHECK_FALSE(read_mapping_file(dir / "without.json").slave_boundary);
+}
+
+TEST_CASE("mapping file: the slave boundary written from the mesh is slave_boundary_json's text",
+          "[mapping][mapping_file]") {
+  // Vertices with long and awkward doubles, indices past one digit, and the pipeline's extra
+  // member beside it: the same bytes either way, and a slave boundary given twice is refused.
+  TriangleMesh m = icosphere_mesh(0.1, 2, Eigen::Vector3d(0.3, -1.0 / 3.0, 1e-7));
+  m.V(0, 0) = 5e-324;
+  m.V(1, 1) = -0.0;
+  m.V(2, 2) = 1e300;
+  const std::string pipeline = "{\"pipeline\": {\"preset\": \"x\"}}";
+  const std::string as_text = mapping_json(
+      identity_spline(),
+      "{\"pipeline\": {\"preset\": \"x\"}, \"slave_boundary\": " + slave_boundary_json(m) + "}");
+  CHECK(mapping_json(identity_spline(), pipeline, &m) == as_text);
+  ScratchDir dir;
+  write_mapping(dir / "direct.json", identity_spline(), pipeline, &m);
+  CHECK(read_text(dir / "direct.json") == as_text);
+  CHECK_THROWS_WITH(
+      mapping_json(identity_spline(), "{\"slave_boundary\": " + slave_boundary_json(m) + "}", &m),
+      Catch::Matchers::Contains("\"slave_boundary\" is reserved"));
 }
 
 TEST_CASE("mapping file: a bad slave boundary is an error naming the file and the field",
