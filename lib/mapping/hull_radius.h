@@ -86,9 +86,14 @@ class SmoothHullRadius {
 
 /// The facet planes a_f = n_f / d_f of a closed convex boundary in a frame
 /// q = (x - origin) ./ scale, one per distinct plane (coplanar triangles merged).
-/// @param[in] boundary  closed, outward-oriented convex triangle mesh (metres)
-/// Throws InputError when the boundary is not convex (a vertex lies outside a facet's plane
-/// by more than `tolerance` of the frame's unit) or the origin is not inside every plane.
+/// @param[in] boundary  closed, manifold, outward-oriented convex triangle mesh (metres)
+/// Throws InputError when the origin is not inside every plane, an edge does not have two
+/// faces, or the boundary is not convex: the far vertex of a face lies outside its neighbour's
+/// plane by more than 1e3 `tolerance` of the frame's unit, the faces seen from the origin do not
+/// cover the directions exactly once (solid angle 4 pi), or, where #planes x #vertices is at most
+/// 2e8, any vertex lies outside any plane by that much. Above 2e8 pairs (a fine mesh of
+/// millions of faces) the edge test's tolerance can add up over many faces to a slight
+/// concavity that is accepted.
 Eigen::MatrixX3d hull_planes(const TriangleMesh& boundary, const Eigen::Vector3d& origin,
                              const Eigen::Vector3d& scale, double tolerance = 1e-9);
 

@@ -415,11 +415,12 @@ Eigen::MatrixX3d coarse_outer_planes(const TriangleMesh& hull, const Eigen::Matr
 /// go through every one.
 constexpr Eigen::Index kMaxSlavePlanes = 20000;
 
-/// Grid cell (normalised slave units) of that thinning. On a UV sphere of 4 million triangles
-/// (2 million planes, radius 0.12 m) as the object of shoulder -> sphere: at 3 % the value and
-/// Jacobian took 1.94 us (p99) and the Hausdorff distance was 3.49 mm, at 6 % 0.89 us and
-/// 3.36 mm, at 10 % 0.64 us and 5.09 mm (the same sphere of 3,480 triangles, not thinned:
-/// 0.76 us, 3.03 mm).
+/// Grid cell (normalised slave units) of that thinning. With a UV sphere of 4 million triangles
+/// (2 million planes, radius 0.12 m) as the object of the simulated shoulder (docs/mapping.md
+/// has the commands): at 6 % the value and Jacobian took 0.91 us (p99) and the Hausdorff
+/// distance was 3.37 mm (3,480 triangles, not thinned: 0.74 us, 3.03 mm); at 3 % 1.94 us and
+/// 3.49 mm, at 10 % 0.64 us and 5.09 mm, at 15 % 0.59 us and 5.24 mm (an equal sphere from a
+/// scratch generator).
 constexpr double kSlaveThinCell = 0.06;
 
 /// The planes of a coarser polytope inside the convex slave boundary: the hull of a subset of
