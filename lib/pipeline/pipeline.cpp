@@ -80,6 +80,10 @@ Eigen::MatrixX3d rows_of(const Eigen::MatrixX3d& P, const std::vector<Eigen::Ind
 struct Prepared {
   std::optional<MeshQuery> master, slave;
   std::optional<LandmarkBoundary> master_rays, slave_rays;
+  /// The radial hull variant's facet planes of both boundaries (radial_planes), made by the
+  /// first radial fit and kept for the refits of soften_roundings, which change only the
+  /// roundings (on a fine object the planes and their thinning take seconds).
+  std::optional<std::pair<Eigen::MatrixX3d, Eigen::MatrixX3d>> radial_planes;
 };
 
 /// Filter and bound one demonstration; `query` gets the boundary's prepared query.
@@ -439,7 +443,7 @@ Eigen::MatrixX3d coarse_inner_planes(const TriangleMesh& hull, const Eigen::Matr
 
 /// The mapping model through the landmark pairs of `m`.
 /// `soften` multiplies the radial hull variant's sharpness on both hulls (shell profile).
-Mapping fit_model(MapResult& m, const MapOptions& o, const MapNames& names, const Prepared& p,
+Mapping fit_model(MapResult& m, const MapOptions& o, const MapNames& names, Prepared& p,
                   double soften = 1.0) {
   const Eigen::MatrixX3d& M = m.landmarks.master;
   const Eigen::MatrixX3d& S = m.landmarks.slave;
@@ -453,13 +457,22 @@ Mapping fit_model(MapResult& m, const MapOptions& o, const MapNames& names, cons
       // directions too; otherwise (a star-shaped alpha wrap) the spline variant. A convex
       // boundary with its origin inside every facet plane (what hull_planes checks) is crossed
       // once by every ray from that origin, so only a boundary that is not convex is cast.
-      const auto planes = [](const TriangleMesh& mesh, const RadialFrame& f) {
-        try {
-          return hull_planes(mesh, f.origin, f.scale);
-        } catch (const InputError&) {
-          return Eigen::MatrixX3d();
-        }
-      };
+      if (!p.radial_planes) {
+        const auto planes = [](const TriangleMesh& mesh, const RadialFrame& f) {
+          try {
+            return hull_planes(mesh, f.origin, f.scale);
+          } catch (const InputError&) {
+            return Eigen::MatrixX3d();
+          }
+        };
+        Eigen::MatrixX3d master = planes(m.master_boundary.mesh, fm);
+        Eigen::MatrixX3d slave = planes(m.slave_boundary.mesh, fs);
+        if (slave.rows() > kMaxSlavePlanes)
+          slave = coarse_inner_planes(m.slave_boundary.mesh, slave, fs, kSlaveThinCell);
+        if (o.radial_profile == RadialProfile::Shell && master.rows() > 0)
+          master = coarse_outer_planes(m.master_boundary.mesh, master, fm, kShellMasterCell);
+        p.radial_planes.emplace(std::move(master), std::move(slave));
+      }
       RadialHulls hulls;
       hulls.sharpness = soften * o.radial_sharpness;
       hulls.profile = o.radial_profile;
@@ -472,16 +485,10 @@ Mapping fit_model(MapResult& m, const MapOptions& o, const MapNames& names, cons
         hulls.margin = RadialHulls::kCoreMargin;
         hulls.correction_support = RadialHulls::kCoreSupport;
       }
-      hulls.master_planes = planes(m.master_boundary.mesh, fm);
-      hulls.slave_planes = planes(m.slave_boundary.mesh, fs);
-      if (hulls.slave_planes.rows() > kMaxSlavePlanes)
-        hulls.slave_planes =
-            coarse_inner_planes(m.slave_boundary.mesh, hulls.slave_planes, fs, kSlaveThinCell);
+      hulls.master_planes = p.radial_planes->first;
+      hulls.slave_planes = p.radial_planes->second;
       if (hulls.master_planes.rows() == 0) require_star_shaped(*p.master_rays, o, names.master);
       if (hulls.slave_planes.rows() == 0) require_star_shaped(*p.slave_rays, o, names.slave);
-      if (o.radial_profile == RadialProfile::Shell && hulls.master_planes.rows() > 0)
-        hulls.master_planes =
-            coarse_outer_planes(m.master_boundary.mesh, hulls.master_planes, fm, kShellMasterCell);
       if (!o.radial_hull || hulls.master_planes.rows() == 0 || hulls.slave_planes.rows() == 0)
         hulls = RadialHulls{};
       return fit_radial(M, S, fm, fs, RadialOptions{}, hulls);
@@ -504,7 +511,7 @@ Mapping fit_model(MapResult& m, const MapOptions& o, const MapNames& names, cons
 
 /// MapOptions::radial_smoothness_goal: while the radial hull variant's map is rougher than the
 /// goal along the master recording, refit it with both roundings softened by the next factor.
-void soften_roundings(MapResult& m, const MapNames& names, const Prepared& p) {
+void soften_roundings(MapResult& m, const MapNames& names, Prepared& p) {
   const MapOptions& o = m.options;
   const RadialMap* radial = m.mapping.radial();
   if (!(o.radial_smoothness_goal > 0.0) || radial == nullptr || radial->parts().hulls.empty() ||
