@@ -4,6 +4,9 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <exception>
+#include <mutex>
+#include <system_error>
 #include <thread>
 #include <vector>
 
@@ -15,6 +18,10 @@ namespace workspan {
 /// whole batch's cost in elementary operations: below about 2e5 threads do not pay for their
 /// start-up, and f runs once on this thread. At most
 /// thread_count() threads (common/threads.h).
+/// Where the system refuses another thread (a process or memory limit), this thread runs the
+/// chunks that have none, one after the other: the chunks, and so the results, stay the same.
+/// An exception thrown by f in any chunk is rethrown here, once every thread has been joined
+/// (the first one thrown; the other chunks still run to their end).
 template <typename F>
 void parallel_for_rows(Eigen::Index rows, double work, const F& f) {
   if (work < 2e5) {
@@ -27,13 +34,35 @@ void parallel_for_rows(Eigen::Index rows, double work, const F& f) {
     f(Eigen::Index{0}, rows);
     return;
   }
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  const auto run = [&f, &error, &error_mutex](Eigen::Index begin, Eigen::Index end) {
+    try {
+      f(begin, end);
+    } catch (...) {
+      const std::lock_guard<std::mutex> lock(error_mutex);
+      if (!error) error = std::current_exception();
+    }
+  };
   std::vector<std::thread> pool;
+  pool.reserve(threads);
   const Eigen::Index chunk = (rows + threads - 1) / threads;
-  for (unsigned t = 0; t < threads; ++t) {
+  unsigned started = 0;
+  for (; started < threads; ++started) {
+    const Eigen::Index begin = started * chunk, end = std::min(rows, begin + chunk);
+    if (begin >= end) continue;
+    try {
+      pool.emplace_back(run, begin, end);
+    } catch (const std::system_error&) {
+      break;  // no thread for this chunk (the vector is unchanged): the rest run here
+    }
+  }
+  for (unsigned t = started; t < threads; ++t) {
     const Eigen::Index begin = t * chunk, end = std::min(rows, begin + chunk);
-    if (begin < end) pool.emplace_back([&f, begin, end] { f(begin, end); });
+    if (begin < end) run(begin, end);
   }
   for (std::thread& th : pool) th.join();
+  if (error) std::rethrow_exception(error);
 }
 
 }  // namespace workspan

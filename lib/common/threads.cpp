@@ -43,6 +43,10 @@ int thread_count() {
   return int(std::max(1u, std::thread::hardware_concurrency()));
 }
 
+int blas_thread_count() {
+  return std::min(thread_count(), int(std::max(1u, std::thread::hardware_concurrency())));
+}
+
 void set_thread_count(int n) {
   forced.store(std::max(n, 0), std::memory_order_relaxed);
 }

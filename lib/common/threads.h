@@ -14,6 +14,12 @@ inline constexpr int kMaxThreads = 1024;
 /// Throws InputError naming the variable when WORKSPAN_THREADS is anything else.
 int thread_count();
 
+/// The threads given to OpenBLAS: thread_count(), at most the hardware's threads. OpenBLAS keeps
+/// a work buffer of tens of megabytes per thread; more threads than the machine has gain it
+/// nothing, and under a memory limit (ulimit -v) it waits without end for buffers it cannot
+/// get (64 threads on a 2-thread machine hung `tps fit`).
+int blas_thread_count();
+
 /// Use `n` threads from now on (n >= 1); 0 returns to the default above.
 void set_thread_count(int n);
 

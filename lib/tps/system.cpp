@@ -600,7 +600,7 @@ struct TpsSystem::State {
 
   DenseSolution solve(const Eigen::MatrixX3d& target) const {
     const Eigen::MatrixX3d T = kept_targets(sources, target);
-    lapack().set_num_threads(thread_count());
+    lapack().set_num_threads(blas_thread_count());
     return options.solver == Solver::NullSpace ? solve_null_space(null_space, T, sign, lambda_n)
                                                : solve_lu(lu, T);
   }
@@ -682,7 +682,7 @@ TpsSystem::TpsSystem(const Eigen::MatrixX3d& source, const FitOptions& options)
   Eigen::MatrixXd P(n, 4);                                        // R of eq. 5
   P.col(0).setOnes();
   P.rightCols<3>() = C;
-  lapack().set_num_threads(thread_count());
+  lapack().set_num_threads(blas_thread_count());
   const Factorisation f = options.solver == Solver::NullSpace
                               ? factor_null_space(std::move(K), P, kernel, st.sign, st.lambda_n,
                                                   options.precision, st.null_space)

@@ -4,10 +4,14 @@
 #include <catch2/catch.hpp>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cstdlib>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "common/error.h"
+#include "common/parallel.h"
 #include "common/threads.h"
 #include "support/support.h"
 #include "tps/spline.h"
@@ -75,4 +79,25 @@ TEST_CASE("threads: WORKSPAN_THREADS sets the count, a bad value is refused",
   CHECK_THAT(bad.err, Contains("workspan: error: WORKSPAN_THREADS=0 is not a positive integer"));
   CHECK(one.exit_code == 0);
   CHECK_THAT(one.out, Contains("1 thread"));
+}
+
+TEST_CASE("threads: an exception in a batch loop's thread reaches the caller, OpenBLAS is capped",
+          "[tps][threads]") {
+  RestoreThreads restore;
+  set_thread_count(4);
+  // Thrown in the chunk of the third thread: before, std::terminate; now rethrown once every
+  // thread has been joined, and the other chunks ran.
+  std::vector<int> done(400, 0);
+  const auto f = [&](Eigen::Index begin, Eigen::Index end) {
+    for (Eigen::Index i = begin; i < end; ++i) done[std::size_t(i)] = 1;
+    if (begin <= 250 && 250 < end) throw InputError("row 250");
+  };
+  CHECK_THROWS_WITH(parallel_for_rows(400, 1e9, f), Contains("row 250"));
+  CHECK(std::count(done.begin(), done.end(), 1) == 400);
+  // More threads than the hardware has: the batch loops take them, OpenBLAS does not.
+  set_thread_count(kMaxThreads);
+  CHECK(thread_count() == kMaxThreads);
+  CHECK(blas_thread_count() == int(std::max(1u, std::thread::hardware_concurrency())));
+  set_thread_count(1);
+  CHECK(blas_thread_count() == 1);
 }
