@@ -15,6 +15,7 @@
 
 #include "common/csv.h"
 #include "common/error.h"
+#include "common/format.h"
 #include "common/input.h"
 
 namespace workspan {
@@ -708,16 +709,55 @@ FlowMap flow_from_json(const json& j, const Reader& r) {
   return FlowMap(std::move(splines), std::move(source), std::move(target));
 }
 
-Mapping mapping_from_json(const json& j, const Reader& r) {
-  switch (model_of(j, r)) {
-    case MapModel::Tps:
-      return spline_from_json(j, r);
-    case MapModel::Radial:
-      return radial_from_json(j, r);
-    case MapModel::Flow:
-      return flow_from_json(j, r);
+/// Metres by which a radial or flow map read back may miss one of its landmarks: the writer's
+/// maps hit them to rounding (about 1e-15 m; the issue-10 target is 1e-9 m).
+constexpr double kLandmarkTolerance = 1e-9;
+
+/// Refuse a radial or interpolating flow map that does not send its landmarks onto their
+/// targets: every number of the file was finite and in range, but together they are not the
+/// map that was written (an edited or damaged file: zeroed hull planes sent a 10 cm pot's
+/// points 4 m away). A spline (version 1) and a smoothing flow (lambda > 0) need not
+/// interpolate, and are not checked.
+void require_landmarks_hit(const Mapping& g, const Reader& r) {
+  if (g.model() == MapModel::Tps || g.source().rows() == 0) return;
+  if (const FlowMap* flow = g.flow()) {
+    for (const ThinPlateSpline& step : flow->steps())
+      if (step.parts().lambda != 0.0) return;
   }
-  r.fail("unknown model");
+  const Eigen::VectorXd miss = g.landmark_residuals().rowwise().norm();
+  Eigen::Index worst = 0;
+  for (Eigen::Index i = 0; i < miss.size(); ++i) {
+    if (!std::isfinite(miss(i))) {
+      worst = i;
+      break;
+    }
+    if (miss(i) > miss(worst)) worst = i;
+  }
+  if (!(miss(worst) <= kLandmarkTolerance)) {
+    r.fail("the " + std::string(map_model_name(g.model())) +
+           " map does not send its landmarks onto their targets (landmark " +
+           std::to_string(worst) + " lands " +
+           (std::isfinite(miss(worst)) ? format_g(miss(worst)) + " m from its target"
+                                       : std::string("at no finite point")) +
+           "; a written map hits them within " + format_g(kLandmarkTolerance) +
+           " m): the file was edited or damaged");
+  }
+}
+
+Mapping mapping_from_json(const json& j, const Reader& r) {
+  Mapping g = [&]() -> Mapping {
+    switch (model_of(j, r)) {
+      case MapModel::Tps:
+        return spline_from_json(j, r);
+      case MapModel::Radial:
+        return radial_from_json(j, r);
+      case MapModel::Flow:
+        return flow_from_json(j, r);
+    }
+    r.fail("unknown model");
+  }();
+  require_landmarks_hit(g, r);
+  return g;
 }
 
 std::optional<TriangleMesh> boundary_from_json(const json& j, const Reader& r) {
