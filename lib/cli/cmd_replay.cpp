@@ -115,6 +115,10 @@ void run_replay(const ReplayOptions& o) {
   // the host, which can take milliseconds to run it again. Spinning through the end of the wait
   // keeps it busy (measured: bench/README.md, "Real-time replay").
   const auto spin = std::chrono::nanoseconds(std::llround(o.spin * 1e9 / o.rate));
+  // A set point or Jacobian that is not finite would be sent to the robot: counted here, an
+  // error after the loop (as `apply` refuses the same input).
+  std::size_t nonfinite = 0;
+  Eigen::Index first_nonfinite = 0;
   Eigen::Vector3d y, sink = Eigen::Vector3d::Zero();
   Eigen::Matrix3d J;
   for (int w = 0; w < 100; ++w) g.evaluate(X.row(row_of(std::size_t(w))).transpose(), y, J);
@@ -130,6 +134,7 @@ void run_replay(const ReplayOptions& o) {
     g.evaluate(x, y, J);
     if (clamp) y = clamp->clamp(y);
     const Clock::time_point done = Clock::now();
+    if (!(y.allFinite() && J.allFinite()) && nonfinite++ == 0) first_nonfinite = row_of(k);
     sink += y + J.col(0);
     compute_us[k] = std::chrono::duration<double, std::micro>(done - woke).count();
     late_us[k] = std::chrono::duration<double, std::micro>(woke - due).count();
@@ -141,6 +146,12 @@ void run_replay(const ReplayOptions& o) {
   const long long allocated = stop_counting_allocations();
   volatile double keep = sink.sum();
   (void)keep;
+  if (nonfinite > 0) {
+    throw ComputeError("the mapping '" + o.mapping + "' gives a set point or Jacobian that is " +
+                       "not finite at sample " + std::to_string(first_nonfinite + 1) + " of '" +
+                       o.in + "' (" + std::to_string(nonfinite) + " of " + std::to_string(ticks) +
+                       " ticks); check the points and the mapping file");
+  }
 
   const std::string waiting = o.spin > 0.0 ? ", spinning through the last " +
                                                  format_g(100.0 * o.spin, 3) + " % of each period"
