@@ -2,6 +2,7 @@
 #include "preprocess/outliers.h"
 
 #include <cmath>
+#include <limits>
 
 #include "common/error.h"
 #include "common/format.h"
@@ -67,11 +68,28 @@ FilterResult statistical_outlier_removal(const Eigen::Ref<const Eigen::MatrixX3d
   } else {
     const Eigen::VectorXd d = mean_neighbour_distances(P, o.k);
     // The same statistics as PCL: mean and sample standard deviation of the mean distances.
-    const double n = static_cast<double>(d.size());
-    const double sum = d.sum();
+    double n = static_cast<double>(d.size());
+    double sum = d.sum();
     const double sq_sum = d.squaredNorm();
-    const double mean = sum / n;
-    const double variance = n > 1 ? (sq_sum - sum * sum / n) / (n - 1) : 0.0;
+    double mean = sum / n;
+    double variance = n > 1 ? (sq_sum - sum * sum / n) / (n - 1) : 0.0;
+    if (!std::isfinite(sum) || !std::isfinite(sq_sum)) {
+      // Positions so far apart (a spike at 1e200 m) that a squared distance overflows: such a
+      // point's mean distance is infinite, beyond any threshold, so it goes; the statistics are
+      // those of the others, taken in two passes scaled by the largest (no square overflows).
+      n = 0.0, sum = 0.0;
+      double largest = 0.0;
+      for (const double di : d)
+        if (std::isfinite(di)) n += 1.0, sum += di, largest = std::max(largest, di);
+      mean = n > 0.0 ? sum / n : 0.0;
+      double scaled = 0.0;
+      if (largest > 0.0) {
+        for (const double di : d)
+          if (std::isfinite(di)) scaled += ((di - mean) / largest) * ((di - mean) / largest);
+      }
+      variance = n > 1.0 ? scaled / (n - 1.0) * largest * largest : 0.0;
+      if (!std::isfinite(variance)) variance = std::numeric_limits<double>::max();
+    }
     const double threshold = mean + o.std_ratio * std::sqrt(std::max(variance, 0.0));
     for (Eigen::Index i = 0; i < d.size(); ++i) {
       if (d[i] <= threshold) r.kept.push_back(i);
