@@ -107,7 +107,9 @@ CsvTable read_csv(const std::filesystem::path& path, const std::vector<std::stri
   std::vector<std::string_view> fields;
   std::size_t line_number = 0;
   bool have_header = false;
-  for (std::size_t pos = 0; pos < text.size();) {
+  // A UTF-8 byte order mark (spreadsheet programs write one) is not part of the first name.
+  const std::size_t first = std::string_view(text).substr(0, 3) == "\xEF\xBB\xBF" ? 3 : 0;
+  for (std::size_t pos = first; pos < text.size();) {
     const std::size_t newline = text.find('\n', pos);
     const std::size_t stop = newline == std::string::npos ? text.size() : newline;
     const std::string_view line(text.data() + pos, stop - pos);

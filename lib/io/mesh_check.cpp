@@ -270,6 +270,15 @@ void check_off(const std::filesystem::path& path, std::ifstream& in, MeshSoup& o
     }
     out.polygons.push_back(std::move(polygon));
   }
+  // What follows the last face (a second mesh, garbage, a face count too small) is not guessed
+  // at; comment lines may follow.
+  const std::vector<Token> rest = r.next_line();
+  if (!rest.empty()) {
+    r.fail(rest[0],
+           "'" + rest[0].text + "' follows the last of the " + std::to_string(counts[1]) +
+               " faces the header announces",
+           "remove what follows the faces, or give the right face count after OFF");
+  }
 }
 
 /// OBJ: `v x y z` lines (optionally a weight w, which divides, or a colour r g b, skipped), then

@@ -854,12 +854,26 @@ PointSet read_ply_point_set(const fs::path& path) {
   s.extra.resize(n, static_cast<Eigen::Index>(s.extra_names.size()));
   // Every element is read (and checked, to the end of the file), the vertices kept.
   struct Keep {
+    const fs::path& path;
+    const PlyHeader& h;
     std::size_t vertex_element;
     const std::vector<int>& axis_of;
     const std::vector<int>& extra_of;
     PointSet& s;
     void instance(std::size_t, std::size_t) {}
-    void list(std::size_t, std::size_t, std::size_t, std::size_t, const PlyPlace&) {}
+    // A face of fewer than 3 corners is refused here as the mesh path refuses it: a file that
+    // is not a mesh is not read as points either.
+    void list(std::size_t e, std::size_t i, std::size_t p, std::size_t length, const PlyPlace& at) {
+      const PlyElement& el = h.elements[e];
+      const std::string& name = el.properties[p].name;
+      if (length >= 3 || (el.name != "face" && el.name != "faces") ||
+          (name != "vertex_indices" && name != "vertex_index"))
+        return;
+      throw InputError(ply_place(path, h, at, el, i, el.properties[p]) + el.name + " " +
+                       std::to_string(i + 1) + " lists " + std::to_string(length) +
+                       (length == 1 ? " corner" : " corners") +
+                       "; a face needs at least 3 (remove it, or fix or re-export the file)");
+    }
     void value(std::size_t e, std::size_t i, std::size_t p, double v, const PlyPlace&) {
       if (e != vertex_element) return;
       const auto row = static_cast<Eigen::Index>(i);
@@ -869,7 +883,7 @@ PointSet read_ply_point_set(const fs::path& path) {
         s.extra(row, extra_of[p]) = v;
       }
     }
-  } keep{vertex_element, axis_of, extra_of, s};
+  } keep{path, h, vertex_element, axis_of, extra_of, s};
   walk_ply_body(path, text, h, PlyRule::Points, keep);
   check_finite_rows(path, s);
   return s;

@@ -247,8 +247,11 @@ TEST_CASE("hostile io: a PLY face of fewer than 3 corners is refused, as OFF and
   CHECK_THAT(mesh_error(dir / "two.ply"), Contains("two.ply': byte " + std::to_string(at) +
                                                    " (face 2, list 'vertex_indices'): "
                                                    "face 2 lists 2 corners"));
-  // A point file does not read faces, and keeps reading one.
-  CHECK(workspan::read_point_file(dir / "two.ply").positions.rows() == 4);
+  // The point path refuses it too (docs/file-formats.md: both paths refuse what a PLY file
+  // cannot mean; it read the vertices of this file until the third hostile campaign).
+  CHECK_THAT(workspan::test::point_error(dir / "two.ply"),
+             Contains("two.ply': byte " + std::to_string(at) +
+                      " (face 2, list 'vertex_indices'): face 2 lists 2 corners"));
 }
 
 TEST_CASE("hostile io: a PLY version other than 1.0 is refused", "[io][hostile]") {
