@@ -2,6 +2,7 @@
 // workspan's command line. Exit status (docs/command-line.md): 0 done; 2 bad usage, with a
 // usage line; 1 bad input or a failed computation, with one line `workspan: error: ...`.
 #include <cerrno>
+#include <charconv>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -209,6 +210,18 @@ std::string early_usage_error(const CLI::App& app, int argc, char** argv) {
   return "";
 }
 
+/// Whether the decimal digits of `value` (optional sign) fit a 64-bit whole number.
+bool fits_whole_number(const std::string& value, bool is_unsigned) {
+  const char* begin = value.data() + (value.front() == '+' ? 1 : 0);
+  const char* end = value.data() + value.size();
+  if (is_unsigned && value.front() != '-') {
+    unsigned long long u = 0;
+    return std::from_chars(begin, end, u).ec == std::errc();
+  }
+  long long v = 0;
+  return std::from_chars(begin, end, v).ec == std::errc();
+}
+
 /// Numbers on the command line are decimal. CLI11 reads integers with strtoll's base 0, so
 /// `--count 010` would be 8 and `0x10` 16, and floats with strtod, which takes hex floats
 /// (`0x1p1`); each number option refuses those spellings (a usage error, as `--count abc` is).
@@ -220,14 +233,25 @@ void decimal_numbers_only(CLI::App& app) {
       std::regex::icase);
   for (CLI::Option* option : app.get_options()) {
     const std::string type = option->get_type_name();
-    const bool is_integer = type.rfind("INT", 0) == 0 || type.rfind("UINT", 0) == 0;
+    const bool is_unsigned = type.rfind("UINT", 0) == 0;
+    const bool is_integer = type.rfind("INT", 0) == 0 || is_unsigned;
     if (!is_integer && type.rfind("FLOAT", 0) != 0) continue;
     option->check(CLI::Validator(
-        [is_integer](std::string& value) -> std::string {
-          if (std::regex_match(value, is_integer ? integer : real)) return "";
-          return value + " is not a " + (is_integer ? "whole" : "decimal") +
-                 " number; write it in decimal digits" +
-                 (is_integer ? " without leading zeros" : "") + " (no 0x, 0b or 0o prefix)";
+        [is_integer, is_unsigned](std::string& value) -> std::string {
+          if (!std::regex_match(value, is_integer ? integer : real)) {
+            return value + " is not a " + (is_integer ? "whole" : "decimal") +
+                   " number; write it in decimal digits" +
+                   (is_integer ? " without leading zeros" : "") + " (no 0x, 0b or 0o prefix)";
+          }
+          // strtoll, under CLI11, gives its largest value for a number past it, and that would
+          // be read as given (--downsample 99999999999999999999 kept 2^63 - 1).
+          if (is_integer && !fits_whole_number(value, is_unsigned)) {
+            return value + " is beyond the range of a whole number (" +
+                   (is_unsigned ? std::string("0 to 18446744073709551615")
+                                : std::string("-9223372036854775808 to 9223372036854775807")) +
+                   "); give a value the flag's help allows";
+          }
+          return "";
         },
         ""));
   }
@@ -273,8 +297,9 @@ int main(int argc, char** argv) {
   // Before the command, so that it holds for the whole run (the version line shows it too).
   app.add_option_function<int>(
          "--threads", [](int n) { workspan::set_thread_count(n); },
-         "threads of OpenBLAS and of the batch loops, given before the command (default: "
-         "WORKSPAN_THREADS, else every hardware thread; 1 for a real-time caller)")
+         "threads of the batch loops and of OpenBLAS (at most the hardware's), given before the "
+         "command (default: WORKSPAN_THREADS, else every hardware thread; 1 for a real-time "
+         "caller)")
       ->check(CLI::Range(1, workspan::kMaxThreads))
       ->trigger_on_parse();
   app.require_subcommand(1);
