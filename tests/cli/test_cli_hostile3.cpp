@@ -1,0 +1,223 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The command line against the third hostile-input campaign (issue 14, "tried again"): each
+// class it found, reproduced small. Threads the system refuses, OpenBLAS past the hardware's
+// threads under a memory limit, a mapping file whose numbers are each fine but together not
+// the map that was written, non-finite set points in replay, a spike whose squared distances
+// overflow, a CSV with a byte order mark, text after an OFF mesh's faces, a two-corner face in a
+// PLY point file, and a whole number past 64 bits.
+#include <catch2/catch.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+
+#include "support/cli_checks.h"
+#include "support/support.h"
+
+using Catch::Matchers::Contains;
+using workspan::test::check_one_line;
+using workspan::test::read_text;
+using workspan::test::run_workspan;
+using workspan::test::ScratchDir;
+using workspan::test::source_path;
+using workspan::test::write_text;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string quoted(const fs::path& p) {
+  return "'" + p.string() + "'";
+}
+
+/// `workspan <args>` in `dir` under a shell's `ulimit -v KB` and `timeout 120`: the exit
+/// status (124 when it ran out of time).
+int run_limited(const fs::path& dir, long long kilobytes, const std::string& args) {
+  const std::string command = "cd " + quoted(dir) + " && (ulimit -v " + std::to_string(kilobytes) +
+                              " && exec timeout 120 '" WORKSPAN_EXE "' " + args +
+                              ") >/dev/null 2>" + quoted(dir / "limited.err");
+  const int status = std::system(command.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+/// The radial map (and the flow map) of the shipped container -> mug demonstrations in `dir`.
+void make_maps(const ScratchDir& dir) {
+  const std::string master = quoted(source_path("datasets/container_demo.csv"));
+  const std::string slave = quoted(source_path("datasets/mug_demo.csv"));
+  REQUIRE(run_workspan("map --master " + master + " --slave " + slave + " -o " +
+                       quoted(dir / "radial.json"))
+              .exit_code == 0);
+  REQUIRE(run_workspan("map --master " + master + " --slave " + slave + " --model flow -o " +
+                       quoted(dir / "flow.json"))
+              .exit_code == 0);
+}
+
+}  // namespace
+
+TEST_CASE("cli hostile 3: threads the system refuses leave the work to the calling thread",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  make_maps(dir);
+  REQUIRE(run_workspan("simulate --scenario container --seed 3 --duration 20 -o p.csv", dir.path())
+              .exit_code == 0);
+  REQUIRE(run_workspan("apply radial.json --in p.csv -o free.csv", dir.path()).exit_code == 0);
+  // 1000 threads of 8 MB stacks do not fit in 3 GB of address space: the loop used to abort
+  // (std::terminate from a vector of joinable threads); now the threads it got and this one
+  // share the work, with the same chunks, so the same bytes.
+  CHECK(run_limited(dir.path(), 3000000,
+                    "--threads 1000 apply radial.json --in p.csv -o limited.csv") == 0);
+  CHECK(read_text(dir / "limited.err").empty());
+  CHECK(read_text(dir / "limited.csv") == read_text(dir / "free.csv"));
+}
+
+TEST_CASE("cli hostile 3: OpenBLAS gets at most the hardware's threads (a memory limit hung it)",
+          "[cli][hardening]") {
+  if (std::thread::hardware_concurrency() >= 64) {
+    WARN("not run: the machine has 64 or more threads, which OpenBLAS would get");
+    return;
+  }
+  ScratchDir dir;
+  // 200 pairs on a sphere and a smooth warp of them: a dense fit, through OpenBLAS.
+  std::string source = "x,y,z\n", target = "x,y,z\n";
+  const Eigen::MatrixX3d P = workspan::test::random_rows(200, 7, 0.1);
+  for (Eigen::Index i = 0; i < P.rows(); ++i) {
+    const Eigen::Vector3d p = P.row(i).transpose(), q = 1.2 * p + 0.01 * p.cwiseAbs2();
+    source +=
+        std::to_string(p.x()) + "," + std::to_string(p.y()) + "," + std::to_string(p.z()) + "\n";
+    target +=
+        std::to_string(q.x()) + "," + std::to_string(q.y()) + "," + std::to_string(q.z()) + "\n";
+  }
+  write_text(dir / "s.csv", source);
+  write_text(dir / "t.csv", target);
+  // With 64 threads OpenBLAS asked for a buffer per thread, failed under the limit and waited
+  // for ever; capped at the hardware's threads it fits.
+  CHECK(run_limited(dir.path(), 8000000,
+                    "--threads 64 tps fit --source s.csv --target t.csv -o f.json") == 0);
+  CHECK(fs::exists(dir / "f.json"));
+}
+
+TEST_CASE("cli hostile 3: a mapping file that no longer hits its landmarks is refused",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  make_maps(dir);
+  const std::string in = quoted(source_path("datasets/container_demo.csv"));
+  CHECK(run_workspan("apply radial.json --in " + in + " -o good.csv", dir.path()).exit_code == 0);
+  CHECK(run_workspan("apply flow.json --in " + in + " -o good_flow.csv", dir.path()).exit_code ==
+        0);
+  const nlohmann::json radial = nlohmann::json::parse(read_text(dir / "radial.json"));
+  const nlohmann::json flow = nlohmann::json::parse(read_text(dir / "flow.json"));
+  // Each number finite and in its range, the whole not the map written: zeroed slave planes
+  // sent a 10 cm pot's points metres away, one plane left open directions, a huge core scale
+  // or frame scale sent everything to infinity, and repeated flow steps far beyond the target.
+  std::vector<std::pair<std::string, nlohmann::json>> edits;
+  nlohmann::json e = radial;
+  for (auto& plane : e["hulls"]["slave_planes"]) plane = {0.0, 0.0, 0.0};
+  edits.emplace_back("zeroed slave planes", e);
+  e = radial;
+  e["hulls"]["slave_planes"] = {{1.0, 0.0, 0.0}};
+  edits.emplace_back("one slave plane", e);
+  e = radial;
+  e["core"]["scale"] = 1e308;
+  edits.emplace_back("core scale 1e308", e);
+  e = radial;
+  e["slave_frame"]["scale"] = {1e300, 1.0, 1.0};
+  edits.emplace_back("slave frame scale 1e300", e);
+  e = flow;
+  nlohmann::json steps = nlohmann::json::array();
+  for (int k = 0; k < 20; ++k)
+    for (const auto& step : flow["steps"]) steps.push_back(step);
+  e["steps"] = steps;
+  edits.emplace_back("flow steps repeated", e);
+  for (const auto& [what, edited] : edits) {
+    INFO(what);
+    write_text(dir / "edited.json", edited.dump());
+    const auto r = run_workspan("apply edited.json --in " + in + " -o q.csv", dir.path());
+    check_one_line(r, 1, "does not send its landmarks onto their targets");
+    CHECK_THAT(r.err, Contains("edited.json: the "));
+    CHECK_FALSE(fs::exists(dir / "q.csv"));
+  }
+}
+
+TEST_CASE("cli hostile 3: replay refuses set points that are not finite", "[cli][hardening]") {
+  ScratchDir dir;
+  make_maps(dir);
+  std::string far = "x,y,z\n";
+  for (int i = 0; i < 50; ++i) far += "0.01,0.01,0.01\n";
+  for (int i = 0; i < 10; ++i) far += "1e308,1e308,1e308\n";
+  write_text(dir / "far.csv", far);
+  // apply refuses the same points ("gives non-finite values"); replay reported success.
+  const auto r = run_workspan("replay radial.json --in far.csv --seconds 0.1", dir.path());
+  check_one_line(r, 1, "not finite at sample 51 of 'far.csv'");
+}
+
+TEST_CASE("cli hostile 3: a spike whose squared distances overflow is an outlier, not the end",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  const Eigen::MatrixX3d P = workspan::test::random_rows(1000, 1, 0.05);
+  std::string text = "x,y,z\n";
+  for (Eigen::Index i = 0; i < P.rows(); ++i) {
+    if (i == 500) {
+      text += "1e200,0.05,0.05\n";  // its neighbours' squared distances are inf
+      continue;
+    }
+    text += std::to_string(P(i, 0)) + "," + std::to_string(P(i, 1)) + "," +
+            std::to_string(P(i, 2)) + "\n";
+  }
+  write_text(dir / "spike.csv", text);
+  // The mean and deviation were inf and NaN, so every point went ("loosen the filter"); now the
+  // spike goes and the others are judged among themselves, as PCL's float reading does.
+  const auto r = run_workspan("filter --in spike.csv -o f.csv --sor 5,1", dir.path());
+  REQUIRE(r.exit_code == 0);
+  const std::string kept = read_text(dir / "f.csv");
+  CHECK_THAT(kept, !Contains("1e+200"));
+  const auto rows = std::count(kept.begin(), kept.end(), '\n') - 1;
+  CHECK(rows > 700);
+  CHECK(rows < 999);
+}
+
+TEST_CASE("cli hostile 3: a CSV with a byte order mark reads as without", "[cli][hardening]") {
+  ScratchDir dir;
+  const std::string rows = "x,y,z\n0,0,0\n1,0,0\n0,1,0\n0,0,1\n";
+  write_text(dir / "bom.csv", "\xEF\xBB\xBF" + rows);
+  write_text(dir / "plain.csv", rows);
+  REQUIRE(run_workspan("convert --in bom.csv -o bom.ply", dir.path()).exit_code == 0);
+  REQUIRE(run_workspan("convert --in plain.csv -o plain.ply", dir.path()).exit_code == 0);
+  CHECK(read_text(dir / "bom.ply") == read_text(dir / "plain.ply"));
+}
+
+TEST_CASE("cli hostile 3: text after an OFF mesh's faces, and a PLY point file's 2-corner face",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  const std::string tetrahedron =
+      "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+  write_text(dir / "end.off", tetrahedron + "# the end\n\n");
+  write_text(dir / "more.off", tetrahedron + "3 0 1 2\n");
+  CHECK(run_workspan("landmarks --method fibonacci --master end.off --slave end.off -o l.csv",
+                     dir.path())
+            .exit_code == 0);
+  // A second copy, a face count too small or garbage after the faces was ignored.
+  const auto more = run_workspan(
+      "landmarks --method fibonacci --master more.off --slave end.off -o m.csv", dir.path());
+  check_one_line(more, 1, "more.off:11:1: '3' follows the last of the 4 faces");
+  CHECK_FALSE(fs::exists(dir / "m.csv"));
+  // The mesh path refused a face of 2 corners; the point path read the file.
+  write_text(dir / "two.ply",
+             "ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\n"
+             "property double z\nelement face 1\nproperty list uchar int vertex_indices\n"
+             "end_header\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n");
+  const auto two = run_workspan("convert --in two.ply -o two.csv", dir.path());
+  check_one_line(two, 1, "two.ply:13:1: face 1 lists 2 corners; a face needs at least 3");
+  CHECK_FALSE(fs::exists(dir / "two.csv"));
+}
+
+TEST_CASE("cli hostile 3: a whole number past 64 bits is a usage error, not the largest",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  write_text(dir / "p.csv", "x,y,z\n0,0,0\n1,0,0\n0,1,0\n0,0,1\n");
+  // strtoll read 99999999999999999999 as 2^63 - 1, and --downsample kept every point.
+  const auto r =
+      run_workspan("filter --in p.csv -o f.csv --downsample 99999999999999999999", dir.path());
+  check_one_line(r, 2, "99999999999999999999 is beyond the range of a whole number");
+  CHECK_FALSE(fs::exists(dir / "f.csv"));
+}
