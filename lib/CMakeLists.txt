@@ -96,6 +96,13 @@ set(WORKSPAN_LIBRARIES ${WORKSPAN_LIBRARIES} PARENT_SCOPE)
 # The command line: each lib/cli/cmd_*.cpp registers its own subcommand (cli/command.h).
 file(GLOB cli_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/lib/cli/*.cpp)
 add_executable(workspan ${cli_sources})
+# One translation unit for the commands: each includes CLI11 2.1, which is header-only and
+# compiles its validators and their std::functions again in every file; the 15 files took 114 s
+# of CPU one by one and 21 s as one (a scratch timing of this machine's compiler, -O3).
+# alloc_count.cpp (the malloc wrappers replay counts with) stays on its own.
+set_target_properties(workspan PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
+set_source_files_properties(${PROJECT_SOURCE_DIR}/lib/cli/alloc_count.cpp PROPERTIES
+                            SKIP_UNITY_BUILD_INCLUSION ON)
 target_link_libraries(workspan PRIVATE ${WORKSPAN_LIBRARIES} CLI11::CLI11 nlohmann_json::nlohmann_json
                                        workspan_warnings)
 set_target_properties(workspan PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

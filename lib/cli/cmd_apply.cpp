@@ -83,7 +83,7 @@ void add_apply(CLI::App& app) {
   cmd->callback([opts] { run_apply(*opts); });
 }
 
-const CommandRegistration registration{310, &add_apply};
+const CommandRegistration apply_registration{310, &add_apply};
 
 }  // namespace
 }  // namespace workspan::cli

@@ -117,7 +117,7 @@ void add_bench(CLI::App& app) {
   cmd->callback([opts] { run_bench(*opts); });
 }
 
-const CommandRegistration registration{850, &add_bench};
+const CommandRegistration bench_registration{850, &add_bench};
 
 }  // namespace
 }  // namespace workspan::cli

@@ -120,7 +120,7 @@ void add_boundary(CLI::App& app) {
   cmd->callback([c] { run_boundary(*c); });
 }
 
-const CommandRegistration registration{300, &add_boundary};
+const CommandRegistration boundary_registration{300, &add_boundary};
 
 }  // namespace
 }  // namespace workspan::cli

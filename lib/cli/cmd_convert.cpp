@@ -39,7 +39,7 @@ void add_convert(CLI::App& app) {
   cmd->callback([opts] { run_convert(*opts); });
 }
 
-const CommandRegistration registration{900, &add_convert};
+const CommandRegistration convert_registration{900, &add_convert};
 
 }  // namespace
 }  // namespace workspan::cli

@@ -196,7 +196,7 @@ void add_filter(CLI::App& app) {
   cmd->callback([opts] { run_filter(*opts); });
 }
 
-const CommandRegistration registration{400, &add_filter};
+const CommandRegistration filter_registration{400, &add_filter};
 
 }  // namespace
 }  // namespace workspan::cli

@@ -137,7 +137,7 @@ void add_landmarks(CLI::App& app) {
   cmd->callback([opts] { run_landmarks(*opts); });
 }
 
-const CommandRegistration registration{420, &add_landmarks};
+const CommandRegistration landmarks_registration{420, &add_landmarks};
 
 }  // namespace
 }  // namespace workspan::cli

@@ -317,7 +317,7 @@ void add_map(CLI::App& app) {
   cmd->callback([c] { run_map(*c); });
 }
 
-const CommandRegistration registration{430, &add_map};
+const CommandRegistration map_registration{430, &add_map};
 
 }  // namespace
 }  // namespace workspan::cli

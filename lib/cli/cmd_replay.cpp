@@ -199,7 +199,7 @@ void add_replay(CLI::App& app) {
   cmd->callback([opts] { run_replay(*opts); });
 }
 
-const CommandRegistration registration{320, &add_replay};
+const CommandRegistration replay_registration{320, &add_replay};
 
 }  // namespace
 }  // namespace workspan::cli

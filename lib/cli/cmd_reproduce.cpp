@@ -62,7 +62,7 @@ void add_reproduce(CLI::App& app) {
   cmd->callback([opts] { run_reproduce(*opts); });
 }
 
-const CommandRegistration registration{800, &add_reproduce};
+const CommandRegistration reproduce_registration{800, &add_reproduce};
 
 }  // namespace
 }  // namespace workspan::cli

@@ -143,7 +143,7 @@ void add_simulate(CLI::App& app) {
   cmd->callback([opts] { run_simulate(*opts); });
 }
 
-const CommandRegistration registration{300, &add_simulate};
+const CommandRegistration simulate_registration{300, &add_simulate};
 
 }  // namespace
 }  // namespace workspan::cli

@@ -102,7 +102,7 @@ void add_tps(CLI::App& app) {
   fit->callback([opts] { run_tps_fit(*opts); });
 }
 
-const CommandRegistration registration{300, &add_tps};
+const CommandRegistration tps_registration{300, &add_tps};
 
 }  // namespace
 }  // namespace workspan::cli
