@@ -8,6 +8,7 @@
 
 #include "common/edge_table.h"
 #include "common/error.h"
+#include "common/format.h"
 
 namespace workspan {
 namespace {
@@ -144,7 +145,17 @@ MeshCheck check_mesh(const TriangleMesh& mesh) {
   c.closed = open_edges == 0 && crowded_edges == 0;
   c.manifold = c.closed && pinched_vertices == 0;
   c.oriented = c.closed && misoriented_edges == 0;
-  const double v = volume(mesh);
+  double v = volume(mesh);
+  if (c.oriented && !(std::isfinite(v) && v != 0.0) && mesh.V.allFinite()) {
+    // Coordinates of 1e300 overflow the triple products, of 1e-300 underflow them: the sign is
+    // taken from the mesh scaled to unit size instead ("oriented inward" was said of both).
+    const Eigen::RowVector3d lo = mesh.V.colwise().minCoeff();
+    const double extent = (mesh.V.colwise().maxCoeff() - lo).maxCoeff();
+    if (extent > 0.0 && std::isfinite(extent)) {
+      const TriangleMesh unit{(mesh.V.rowwise() - lo) / extent, mesh.F};
+      v = six_volume(unit, Eigen::RowVector3d::Zero());
+    }
+  }
   c.outward = c.oriented && v > 0.0;
   if (open_edges > 0) {
     c.message = "not closed: " + std::to_string(open_edges) + " edges have only one face";
@@ -186,6 +197,14 @@ void require_enclosing_boundary(const TriangleMesh& boundary) {
   }
   const Eigen::RowVector3d lo = boundary.V.colwise().minCoeff();
   const double size = (boundary.V.colwise().maxCoeff() - lo).norm();
+  // The range of sizes the boundary methods take of demonstrations (boundary/boundary.cpp):
+  // beyond it volumes over- or underflow (a mesh of 1e300 m was "flat or collapsed").
+  const double span = (boundary.V.colwise().maxCoeff() - lo).stableNorm();  // no overflow
+  if (span > 0.0 && !(span >= 1e-6 && span <= 1e6)) {
+    throw InputError("the slave boundary mesh spans " + format_g(span) +
+                     " m (its bounding box's diagonal); a boundary is 1e-06 to 1e+06 m across: "
+                     "give the coordinates in metres");
+  }
   const double volume6 = six_volume(boundary, lo);
   if (!(std::abs(volume6) > 1e-9 * size * size * size)) {
     throw InputError(
