@@ -51,6 +51,12 @@ std::optional<std::string> tracked_input(const fs::path& path) {
 void check_input_file(const fs::path& path, const std::string& what) {
   std::error_code ec;
   const fs::file_status st = fs::status(path, ec);
+  if (ec && ec != std::errc::no_such_file_or_directory && ec != std::errc::not_a_directory) {
+    // A folder on the way that may not be entered, a loop of links, a name too long: the
+    // system's reason, not "does not exist".
+    throw InputError("cannot open " + what + " '" + path.string() + "': " + ec.message() +
+                     "; check the path and its folders' permissions");
+  }
   if (ec || !fs::exists(st)) {
     throw InputError("cannot open " + what + " '" + path.string() +
                      "': it does not exist; check the path");
