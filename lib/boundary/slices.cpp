@@ -21,6 +21,7 @@
 
 #include "boundary/boundary.h"
 #include "common/error.h"
+#include "common/format.h"
 #include "mesh/exact/measures.h"
 
 namespace workspan {
@@ -83,15 +84,14 @@ void slices_boundary(const Eigen::MatrixX3d& P, const BoundaryOptions& options, 
   if (H > 0.0) {
     const double count = std::ceil(extent / H);
     if (count > 100000.0) {
-      throw InputError("slice thickness " + std::to_string(H) + " m cuts the " +
-                       std::to_string(extent) +
+      throw InputError("slice thickness " + format_g(H) + " m cuts the " + format_g(extent) +
                        " m extent into more than 100000 bands; use a "
                        "larger " +
                        param("boundary.slice_thickness"));
     }
     bands = std::max(1, static_cast<int>(count));
   } else if (H < 0.0 || std::isnan(H)) {
-    throw InputError("slice thickness must be positive (metres), got " + std::to_string(H));
+    throw InputError("slice thickness must be positive (metres), got " + format_g(H));
   } else {
     const auto per_band = static_cast<Eigen::Index>(std::max(options.samples_per_band, 3));
     bands = static_cast<int>(

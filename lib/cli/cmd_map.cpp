@@ -295,8 +295,8 @@ void add_map(CLI::App& app) {
       "radial model: sharpness of the slave hull's inward rounding, 1 to 1e4 (default 200)");
   c->rate_flag = cmd->add_option(
       "--rate", c->rate,
-      "the master recording's sample rate, Hz, for the smoothness per second and its goal "
-      "(default: from its t column; without one, 1000)");
+      "the master recording's sample rate, Hz, 0.01 to 1e6, for the smoothness per second "
+      "and its goal (default: from its t column; without one, 1000)");
   c->smoothness_goal_flag = cmd->add_option(
       "--smoothness-goal", c->smoothness_goal,
       "radial model: soften both roundings (sharpness x 0.8, then x 0.65) while the Jacobian's "

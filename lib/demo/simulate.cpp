@@ -278,7 +278,7 @@ void validate(const SimulationOptions& o) {
                      param("simulate.duration") + " or " + param("simulate.rate"));
   }
   if (samples > static_cast<double>(kMaxSamples)) {
-    throw InputError("duration x rate gives " + format_g(samples) + " samples, more than " +
+    throw InputError("duration x rate gives " + format_g(samples, 12) + " samples, more than " +
                      std::to_string(kMaxSamples) + "; lower " + param("simulate.duration") +
                      " or " + param("simulate.rate"));
   }
@@ -405,6 +405,12 @@ Demonstration simulate(const SimulationOptions& o) {
       demo.positions.row(k) = forward_kinematics(m, q).grip.transpose();
     }
   } else {
+    // The arm's height means nothing to an object (a NaN given for it was taken silently).
+    if (o.body_height != SimulationOptions{}.body_height) {
+      throw InputError(param("simulate.body_height") + " = " + format_g(o.body_height, 6) +
+                       " sets an arm's height; the object scenario '" + o.scenario + "' takes " +
+                       param("simulate.dimensions") + " instead");
+    }
     const ObjectRegion region = object_region(o);
     const double margin = o.tip_radius + std::sqrt(3.0) * o.tremor + o.resolution;
     const Eigen::Matrix<double, 2, 3> b = region_bounds(region);

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
+#include <tuple>
 
 #include "support/cli_checks.h"
 #include "support/support.h"
@@ -220,4 +221,44 @@ TEST_CASE("cli hostile 3: a whole number past 64 bits is a usage error, not the 
       run_workspan("filter --in p.csv -o f.csv --downsample 99999999999999999999", dir.path());
   check_one_line(r, 2, "99999999999999999999 is beyond the range of a whole number");
   CHECK_FALSE(fs::exists(dir / "f.csv"));
+}
+
+TEST_CASE("cli hostile 3: messages that pointed the wrong way, and flags without a bound",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  const std::string demo = quoted(source_path("datasets/container_demo.csv"));
+  // A tetrahedron of 1e300 m and one of 1e-300 m as the object: their volumes over- and
+  // underflowed, and they were "oriented inward" or "flat or collapsed".
+  for (const auto& [name, scale, span] :
+       {std::tuple<std::string, std::string, std::string>{"big", "1e300", "1.73e+300"},
+        std::tuple<std::string, std::string, std::string>{"tiny", "1e-300", "1.73e-300"}}) {
+    write_text(dir / (name + ".off"), "OFF\n4 4 0\n0 0 0\n" + scale + " 0 0\n0 " + scale +
+                                          " 0\n0 0 " + scale +
+                                          "\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
+    const auto r = run_workspan(
+        "map --master " + demo + " --slave-boundary " + name + ".off -o m.json", dir.path());
+    check_one_line(r, 1, "the slave boundary mesh spans " + span + " m");
+    CHECK_THAT(r.err, Contains("give the coordinates in metres"));
+    CHECK_FALSE(fs::exists(dir / "m.json"));
+  }
+  // A loop of links is the system's reason, not "it does not exist".
+  fs::create_symlink("loop_b.csv", dir / "loop_a.csv");
+  fs::create_symlink("loop_a.csv", dir / "loop_b.csv");
+  check_one_line(run_workspan("convert --in loop_a.csv -o x.ply", dir.path()), 1,
+                 "cannot open CSV file 'loop_a.csv': Too many levels of symbolic links");
+  // A slice thickness printed as 0.000000 m; an arm's height for an object taken silently (NaN
+  // too); map's --rate without an upper bound (1e308 Hz accepted).
+  check_one_line(
+      run_workspan("boundary --method slices --slice-thickness 1e-9 --in " + demo + " -o b.ply",
+                   dir.path()),
+      1, "slice thickness 1e-09 m cuts the ");
+  check_one_line(
+      run_workspan("simulate --scenario pot --seed 1 --body-height nan -o s.csv", dir.path()), 1,
+      "--body-height = nan sets an arm's height; the object scenario 'pot' takes --dimensions");
+  CHECK(run_workspan("simulate --scenario pot --seed 1 --duration 1 -o s.csv", dir.path())
+            .exit_code == 0);
+  check_one_line(
+      run_workspan("map --master " + demo + " --slave s.csv --rate 1e308 -o m.json", dir.path()), 1,
+      "--rate 1e+308 must be the master recording's sample rate in Hz, 0.01 to 1e+06");
+  CHECK_FALSE(fs::exists(dir / "m.json"));
 }
