@@ -4,7 +4,6 @@
 #include "tps/system.h"
 
 #include <Eigen/QR>
-#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -23,6 +22,7 @@
 #include "common/threads.h"
 #include "tps/lapack.h"
 #include "tps/simd.h"
+#include "tps/spread.h"
 
 namespace workspan {
 namespace {
@@ -138,8 +138,7 @@ NormalisedSources normalise_sources(const Eigen::MatrixX3d& source, double lambd
 
   // Coplanar (or collinear) sources leave the affine part b1..b3 undetermined.
   {
-    const Eigen::JacobiSVD<Eigen::MatrixX3d> svd(C);
-    const Eigen::Vector3d sv = svd.singularValues();
+    const Eigen::Vector3d sv = singular_values(C);
     if (sv(2) <= 1e-9 * sv(0)) {
       ns.problem =
           "the source landmarks are coplanar (or collinear), so the affine part of "

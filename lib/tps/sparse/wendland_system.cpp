@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "tps/sparse/wendland_system.h"
 
-#include <Eigen/Dense>
+#include <Eigen/Cholesky>
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
@@ -17,6 +17,7 @@
 #include "tps/kernel.h"
 #include "tps/sparse/cholmod_plugin/cholmod_solver.h"
 #include "tps/sparse/neighbour_grid.h"
+#include "tps/spread.h"
 
 namespace workspan {
 namespace {
@@ -129,8 +130,7 @@ void check_inputs(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& target
 /// Schur complement P^T K^-1 P is singular.
 void check_not_coplanar(const Eigen::MatrixX3d& X) {
   const Eigen::MatrixX3d C = X.rowwise() - X.colwise().mean();
-  const Eigen::JacobiSVD<Eigen::MatrixX3d> svd(C);
-  const Eigen::Vector3d s = svd.singularValues();
+  const Eigen::Vector3d s = singular_values(C);
   if (!(s[2] > 1e-9 * s[0])) {
     throw InputError("the source landmarks are coplanar or collinear (singular values " +
                      format_g(s[0]) + ", " + format_g(s[1]) + ", " + format_g(s[2]) +
