@@ -95,12 +95,25 @@ std::string too_few_problem(Eigen::Index rows) {
          " landmark pairs; the affine part of the spline needs at least 4 that are not coplanar";
 }
 
-// The first row of M that is not finite, as a message ("" when all are).
+// Coordinates beyond this (metres, or whatever unit the landmarks share) are refused: the
+// kernel's r^2 ln r^2 and the sums over landmarks overflow a double from about 1e150 (a target
+// at 1e300 gave a spline whose residual was inf, written with exit 0; sources at 1e300 were
+// "coplanar").
+constexpr double kMaxLandmarkCoordinate = 1e100;
+
+// The first row of M that is not finite, or past kMaxLandmarkCoordinate, as a message ("" when
+// none is).
 std::string not_finite_problem(const Eigen::MatrixX3d& M, const char* which) {
   for (Eigen::Index i = 0; i < M.rows(); ++i) {
     if (!M.row(i).allFinite()) {
       return std::string(which) + " landmark " + std::to_string(i + 1) +
              " is not finite (NaN or Inf); fix or remove it";
+    }
+    if (!(M.row(i).cwiseAbs().maxCoeff() <= kMaxLandmarkCoordinate)) {
+      return std::string(which) + " landmark " + std::to_string(i + 1) + " has a coordinate of " +
+             format_g(M.row(i).cwiseAbs().maxCoeff()) + ", beyond " +
+             format_g(kMaxLandmarkCoordinate) +
+             ", where the spline's sums overflow; give the coordinates in metres";
     }
   }
   return {};
