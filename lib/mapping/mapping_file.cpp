@@ -713,13 +713,24 @@ FlowMap flow_from_json(const json& j, const Reader& r) {
 /// maps hit them to rounding (about 1e-15 m; the issue-10 target is 1e-9 m).
 constexpr double kLandmarkTolerance = 1e-9;
 
-/// Refuse a radial or interpolating flow map that does not send its landmarks onto their
-/// targets: every number of the file was finite and in range, but together they are not the
-/// map that was written (an edited or damaged file: zeroed hull planes sent a 10 cm pot's
-/// points 4 m away). A spline (version 1) and a smoothing flow (lambda > 0) need not
-/// interpolate, and are not checked.
+/// Refuse a map that does not send its landmarks onto their targets: every number of the file
+/// was finite and in range, but together they are not the map that was written (an edited or
+/// damaged file: zeroed hull planes sent a 10 cm pot's points 4 m away, spline weights raised
+/// by 0.01 moved points 1.6 m). Radial and flow maps hit them to rounding (kLandmarkTolerance);
+/// an interpolating spline (lambda 0) to about its condition estimate times the rounding of its
+/// targets' extent, which the tolerance allows a thousand times over (at most 1e13, the fits'
+/// limit). A smoothing spline or flow (lambda > 0) need not interpolate, and is not checked.
 void require_landmarks_hit(const Mapping& g, const Reader& r) {
-  if (g.model() == MapModel::Tps || g.source().rows() == 0) return;
+  if (g.source().rows() == 0) return;
+  double tolerance = kLandmarkTolerance;
+  if (const ThinPlateSpline* tps = g.tps()) {
+    const SplineParts& p = tps->parts();
+    if (p.lambda != 0.0) return;
+    const double condition = std::isfinite(p.condition) ? std::clamp(p.condition, 1.0, 1e13) : 1e13;
+    const double extent =
+        (g.target().colwise().maxCoeff() - g.target().colwise().minCoeff()).norm();
+    tolerance = std::max(tolerance, 1e-13 * condition * extent);
+  }
   if (const FlowMap* flow = g.flow()) {
     for (const ThinPlateSpline& step : flow->steps())
       if (step.parts().lambda != 0.0) return;
@@ -733,13 +744,13 @@ void require_landmarks_hit(const Mapping& g, const Reader& r) {
     }
     if (miss(i) > miss(worst)) worst = i;
   }
-  if (!(miss(worst) <= kLandmarkTolerance)) {
+  if (!(miss(worst) <= tolerance)) {
     r.fail("the " + std::string(map_model_name(g.model())) +
            " map does not send its landmarks onto their targets (landmark " +
            std::to_string(worst) + " lands " +
            (std::isfinite(miss(worst)) ? format_g(miss(worst)) + " m from its target"
                                        : std::string("at no finite point")) +
-           "; a written map hits them within " + format_g(kLandmarkTolerance) +
+           "; a written map hits them within " + format_g(tolerance) +
            " m): the file was edited or damaged");
   }
 }
