@@ -224,9 +224,24 @@ double MeshQuery::closest(const Eigen::Vector3d& p, Eigen::Vector3d& best_point,
   return best_d2;
 }
 
+bool MeshQuery::far_search_point(const Eigen::Vector3d& p, Eigen::Vector3d& from) const {
+  if (nodes_.empty()) return false;
+  const Node& root = nodes_[0];
+  const double reach = kFarDiagonals * (root.hi - root.lo).norm();
+  if (!(box_distance2(p, root.lo, root.hi) > reach * reach)) return false;  // also NaN
+  const Eigen::Vector3d centre = 0.5 * (root.lo + root.hi);
+  from = centre + (reach / (p - centre).norm()) * (p - centre);
+  return true;
+}
+
 double MeshQuery::signed_distance(const Eigen::Vector3d& p, Eigen::Vector3d* closest_point) const {
   Eigen::Vector3d best_point;
   const Eigen::Vector3d* best_normal = nullptr;
+  if (Eigen::Vector3d from; far_search_point(p, from)) {
+    closest(from, best_point, best_normal);
+    if (closest_point != nullptr) *closest_point = best_point;
+    return (p - best_point).norm();  // outside the box of a closed mesh: outside it
+  }
   const double best_d2 = closest(p, best_point, best_normal);
   if (closest_point != nullptr) *closest_point = best_point;
   const double d = std::sqrt(best_d2);
@@ -236,13 +251,19 @@ double MeshQuery::signed_distance(const Eigen::Vector3d& p, Eigen::Vector3d* clo
 double MeshQuery::squared_distance(const Eigen::Vector3d& p) const {
   Eigen::Vector3d best_point;
   const Eigen::Vector3d* best_normal = nullptr;
+  if (Eigen::Vector3d from; far_search_point(p, from)) {
+    closest(from, best_point, best_normal);
+    return (p - best_point).squaredNorm();
+  }
   return closest(p, best_point, best_normal);
 }
 
 Eigen::Vector3d MeshQuery::closest_point(const Eigen::Vector3d& p) const {
   Eigen::Vector3d best_point;
   const Eigen::Vector3d* best_normal = nullptr;
-  closest(p, best_point, best_normal);
+  Eigen::Vector3d from = p;
+  far_search_point(p, from);
+  closest(from, best_point, best_normal);
   return best_point;
 }
 

@@ -105,6 +105,14 @@ class MeshQuery {
   // The closest point and its feature's pseudo-normal (null for an open mesh).
   double closest(const Eigen::Vector3d& p, Eigen::Vector3d& point,
                  const Eigen::Vector3d*& normal) const;
+  // A point farther than kFarDiagonals box diagonals from the mesh's box is searched from the
+  // point at that distance on the line from the box's centre to it (`from`; true then): the
+  // region tests of closest_in_face cancel catastrophically about 1e8 edge lengths away (a point
+  // 1e11 m from a 10 cm pot came out inside, and apply --clamp kept it). The point found is on
+  // the mesh, near the true closest one; distances are measured from the point itself, and its
+  // sign is + (outside a closed mesh's box is outside the mesh).
+  static constexpr double kFarDiagonals = 1e3;
+  bool far_search_point(const Eigen::Vector3d& p, Eigen::Vector3d& from) const;
   // One face against the segment: 1 crossed (point filled), 0 not, -1 undecided.
   int cross_face(int f, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                  Eigen::Vector3d& point) const;
