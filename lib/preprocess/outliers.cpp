@@ -81,6 +81,15 @@ FilterResult statistical_outlier_removal(const Eigen::Ref<const Eigen::MatrixX3d
       double largest = 0.0;
       for (const double di : d)
         if (std::isfinite(di)) n += 1.0, sum += di, largest = std::max(largest, di);
+      if (!(2.0 * n > static_cast<double>(d.size()))) {
+        // Not a spike: most of the cloud lies so far apart (coordinates of 1e160) that its
+        // distances overflow, and no statistics are left to judge it by.
+        throw InputError("statistical outlier removal: the distances between " +
+                         std::to_string(d.size() - static_cast<std::size_t>(n)) + " of the " +
+                         std::to_string(d.size()) +
+                         " points and their neighbours overflow a double; give the coordinates "
+                         "in metres");
+      }
       mean = n > 0.0 ? sum / n : 0.0;
       double scaled = 0.0;
       if (largest > 0.0) {
