@@ -14,6 +14,8 @@
 #include <thread>
 #include <tuple>
 
+#include "common/format.h"
+#include "io/points.h"
 #include "support/cli_checks.h"
 #include "support/support.h"
 
@@ -261,4 +263,58 @@ TEST_CASE("cli hostile 3: messages that pointed the wrong way, and flags without
       run_workspan("map --master " + demo + " --slave s.csv --rate 1e308 -o m.json", dir.path()), 1,
       "--rate 1e+308 must be the master recording's sample rate in Hz, 0.01 to 1e+06");
   CHECK_FALSE(fs::exists(dir / "m.json"));
+}
+
+TEST_CASE("cli hostile 3 (recheck): splines, far points under --clamp, overflowing clouds",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  make_maps(dir);
+  std::string source = "x,y,z\n", target = "x,y,z\n", big_target = "x,y,z\n";
+  const Eigen::MatrixX3d P = workspan::test::random_rows(60, 3, 0.1);
+  for (Eigen::Index i = 0; i < P.rows(); ++i) {
+    const Eigen::Vector3d p = P.row(i).transpose(), q = 1.1 * p + 0.02 * p.cwiseAbs2();
+    const auto row = [](const Eigen::Vector3d& v) {
+      return std::to_string(v.x()) + "," + std::to_string(v.y()) + "," + std::to_string(v.z()) +
+             "\n";
+    };
+    source += row(p);
+    target += row(q);
+    big_target += i + 1 == P.rows() ? "1e300,1e300,1e300\n" : row(q);
+  }
+  write_text(dir / "s.csv", source);
+  write_text(dir / "t.csv", target);
+  write_text(dir / "t300.csv", big_target);
+  // A target at 1e300: the spline's sums overflowed, the residual was inf and the file written.
+  check_one_line(run_workspan("tps fit --source s.csv --target t300.csv -o big.json", dir.path()),
+                 1, "target landmark 60 has a coordinate of 1e+300, beyond 1e+100");
+  CHECK_FALSE(fs::exists(dir / "big.json"));
+  // A spline file (version 1) with its weights raised by 0.01 moved points 1.6 m, exit 0.
+  REQUIRE(run_workspan("tps fit --source s.csv --target t.csv -o tps.json", dir.path()).exit_code ==
+          0);
+  REQUIRE(run_workspan("apply tps.json --in s.csv -o q.csv", dir.path()).exit_code == 0);
+  nlohmann::json spline = nlohmann::json::parse(read_text(dir / "tps.json"));
+  for (auto& row : spline["weights"])
+    for (auto& w : row) w = w.get<double>() + 0.01;
+  write_text(dir / "edited.json", spline.dump());
+  const auto edited = run_workspan("apply edited.json --in s.csv -o e.csv", dir.path());
+  check_one_line(edited, 1, "the tps map does not send its landmarks onto their targets");
+  CHECK_FALSE(fs::exists(dir / "e.csv"));
+  // Points 1e11 m and 1e15 m away came out "inside" the slave boundary (the closest-point tests
+  // cancel that far out) and --clamp kept them there.
+  write_text(dir / "far.csv", "x,y,z\n0,0,1e11\n-1e15,0,0\n0,0,5e10\n");
+  REQUIRE(run_workspan("apply radial.json --in far.csv -o c.csv --clamp", dir.path()).exit_code ==
+          0);
+  const Eigen::MatrixX3d clamped = workspan::read_point_file(dir / "c.csv").positions;
+  CHECK(clamped.cwiseAbs().maxCoeff() < 1.0);  // on the mug's boundary, not 3e11 m out
+  // A cloud of coordinates about 1e160: most neighbour distances overflow; it was judged by the
+  // few that did not (82.7 % removed, "mean distance 0 m").
+  std::string huge = "x,y,z\n";
+  const Eigen::MatrixX3d H = workspan::test::random_rows(300, 5, 1e160);
+  for (Eigen::Index i = 0; i < H.rows(); ++i)
+    huge += workspan::format_double(H(i, 0)) + "," + workspan::format_double(H(i, 1)) + "," +
+            workspan::format_double(H(i, 2)) + "\n";
+  write_text(dir / "huge.csv", huge);
+  check_one_line(run_workspan("filter --in huge.csv -o h.csv --sor 5,1", dir.path()), 1,
+                 "points and their neighbours overflow a double");
+  CHECK_FALSE(fs::exists(dir / "h.csv"));
 }
