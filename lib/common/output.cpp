@@ -168,9 +168,15 @@ fs::path OutputTransaction::stage(const fs::path& requested) {
   const fs::path final_path =
       fs::is_symlink(fs::symlink_status(requested, ec)) ? identity(requested) : requested;
   const fs::path parent = final_path.has_parent_path() ? final_path.parent_path() : fs::path(".");
-  if (!fs::is_directory(parent, ec)) {
-    throw InputError("cannot write '" + requested.string() + "': folder '" + parent.string() +
-                     "' does not exist; create it first");
+  if (const fs::file_status ps = fs::status(parent, ec); !fs::is_directory(ps)) {
+    // What stands in the way: a file where the folder should be, or the system's reason (a
+    // loop of links, a folder that may not be entered); else nothing is there.
+    const std::string why =
+        fs::exists(ps) ? "' is a file, not a folder; name a folder"
+        : ec && ec != std::errc::no_such_file_or_directory && ec != std::errc::not_a_directory
+            ? "' cannot be reached (" + ec.message() + "); check the path"
+            : "' does not exist; create it first";
+    throw InputError("cannot write '" + requested.string() + "': folder '" + parent.string() + why);
   }
   const fs::file_status st = fs::status(final_path, ec);
   if (fs::is_directory(st)) {

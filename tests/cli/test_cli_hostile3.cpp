@@ -318,3 +318,19 @@ TEST_CASE("cli hostile 3 (recheck): splines, far points under --clamp, overflowi
                  "points and their neighbours overflow a double");
   CHECK_FALSE(fs::exists(dir / "h.csv"));
 }
+
+TEST_CASE("cli hostile 3: an output folder that is a file or a loop of links says so",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  write_text(dir / "p.csv", "x,y,z\n0,0,0\n1,0,0\n0,1,0\n0,0,1\n");
+  write_text(dir / "afile", "");
+  // Both were "folder ... does not exist; create it first".
+  check_one_line(run_workspan("convert --in p.csv -o afile/o.csv", dir.path()), 1,
+                 "folder 'afile' is a file, not a folder");
+  fs::create_symlink("ldb", dir / "lda");
+  fs::create_symlink("lda", dir / "ldb");
+  check_one_line(run_workspan("convert --in p.csv -o lda/o.csv", dir.path()), 1,
+                 "folder 'lda' cannot be reached (Too many levels of symbolic links)");
+  check_one_line(run_workspan("convert --in p.csv -o none/o.csv", dir.path()), 1,
+                 "folder 'none' does not exist; create it first");
+}
