@@ -164,6 +164,14 @@ fs::path OutputTransaction::stage(const fs::path& requested) {
   static std::atomic<unsigned> counter{0};
   if (requested.empty()) throw InputError("empty output path; name the file to write");
   std::error_code ec;
+  if (fs::is_symlink(fs::symlink_status(requested, ec))) {
+    std::error_code loop;
+    (void)fs::status(requested, loop);
+    if (loop == std::errc::too_many_symbolic_link_levels) {  // it was replaced by a file
+      throw InputError("cannot write '" + requested.string() +
+                       "': it is a loop of symbolic links; remove them or name another file");
+    }
+  }
   // A symlink at the destination stays: its target is the file written.
   const fs::path final_path =
       fs::is_symlink(fs::symlink_status(requested, ec)) ? identity(requested) : requested;

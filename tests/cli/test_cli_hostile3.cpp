@@ -333,4 +333,10 @@ TEST_CASE("cli hostile 3: an output folder that is a file or a loop of links say
                  "folder 'lda' cannot be reached (Too many levels of symbolic links)");
   check_one_line(run_workspan("convert --in p.csv -o none/o.csv", dir.path()), 1,
                  "folder 'none' does not exist; create it first");
+  // An output that is itself a loop of links was replaced by a file, exit 0.
+  fs::create_symlink("lb.csv", dir / "la.csv");
+  fs::create_symlink("la.csv", dir / "lb.csv");
+  check_one_line(run_workspan("convert --in p.csv -o la.csv", dir.path()), 1,
+                 "cannot write 'la.csv': it is a loop of symbolic links");
+  CHECK(fs::is_symlink(fs::symlink_status(dir / "la.csv")));
 }
