@@ -48,15 +48,19 @@ void run_apply(const ApplyOptions& o) {
       for (int c = 1; c <= 3; ++c) columns.push_back("j" + std::to_string(r) + std::to_string(c));
     values.rightCols<9>() = sparse ? sparse->evaluate_jacobians(P) : g.evaluate_jacobians(P);
   }
+  // Before the clamp, which would put an infinite point somewhere on the boundary.
+  for (Eigen::Index i = 0; i < values.rows(); ++i) {
+    if (!values.row(i).allFinite()) {
+      throw ComputeError("the mapping '" + o.mapping + "' gives non-finite values at row " +
+                         std::to_string(i + 1) + " of '" + o.in +
+                         "'; check the points and the mapping file");
+    }
+  }
   if (clamp) {
     Eigen::Index moved = 0;
     values.leftCols<3>() = clamp->clamp(Eigen::MatrixX3d(values.leftCols<3>()), &moved);
     std::cout << "apply: clamped " << moved << " of " << P.rows()
               << " points onto the slave boundary " << slave.source << "\n";
-  }
-  if (!values.allFinite()) {
-    throw ComputeError("the mapping '" + o.mapping + "' gives non-finite values on '" + o.in +
-                       "'; check the points and the mapping file");
   }
   write_csv(out, columns, values);
   tx.commit();
