@@ -230,7 +230,10 @@ bool MeshQuery::far_search_point(const Eigen::Vector3d& p, Eigen::Vector3d& from
   const double reach = kFarDiagonals * (root.hi - root.lo).norm();
   if (!(box_distance2(p, root.lo, root.hi) > reach * reach)) return false;  // also NaN
   const Eigen::Vector3d centre = 0.5 * (root.lo + root.hi);
-  from = centre + (reach / (p - centre).norm()) * (p - centre);
+  // Scaled first: at 1e160 the squares in norm() overflow (the point went to the centre).
+  const Eigen::Vector3d away = p - centre;
+  if (!away.allFinite()) return false;  // NaN or infinite: not a point to search from
+  from = centre + reach * (away / away.cwiseAbs().maxCoeff()).normalized();
   return true;
 }
 
