@@ -42,7 +42,13 @@ struct UnionFind {
 }  // namespace
 
 double volume(const TriangleMesh& mesh) {
-  return six_volume(mesh, Eigen::RowVector3d::Zero()) / 6.0;
+  // About a corner of the bounding box, not the frame's origin: the divergence theorem's
+  // terms are then as small as the mesh, where about the origin they cancel (a 0.165 m hull
+  // 1e5 m from the origin came out 0.469 m^3, 7,000 times its volume; -14 m^3 at 1e6).
+  const Eigen::RowVector3d corner = mesh.V.rows() > 0
+                                        ? Eigen::RowVector3d(mesh.V.colwise().minCoeff())
+                                        : Eigen::RowVector3d::Zero();
+  return six_volume(mesh, corner) / 6.0;
 }
 
 std::vector<EdgeFaces> edge_faces(const Eigen::MatrixX3i& F) {
