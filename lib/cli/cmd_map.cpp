@@ -192,7 +192,14 @@ void run_map(const MapCliOptions& c) {
   // The smoothness is a change per recorded step: its rate is the recording's own, unless
   // --rate gave it (options_from: a file without a t column, or to override it).
   if (c.rate_flag->count() == 0) {
-    if (const double rate = recording_rate(master); rate > 0.0) options.quality.sample_rate = rate;
+    if (const double rate = recording_rate(master); rate > 0.0) {
+      if (!(rate >= 0.01 && rate <= 1e6)) {  // the range of --rate (pipeline's option check)
+        throw InputError("'" + c.master + "': its t column gives a sample rate of " +
+                         format_g(rate) +
+                         " Hz, outside 0.01 to 1e+06; give t in seconds, or the rate with --rate");
+      }
+      options.quality.sample_rate = rate;
+    }
   }
   const std::string master_name = "master demonstration '" + c.master + "'";
   PointSet slave;

@@ -340,3 +340,40 @@ TEST_CASE("cli hostile 3: an output folder that is a file or a loop of links say
                  "cannot write 'la.csv': it is a loop of symbolic links");
   CHECK(fs::is_symlink(fs::symlink_status(dir / "la.csv")));
 }
+
+TEST_CASE("cli hostile 3 (third sweep): a hull far from the origin, a t column out of range",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  // The container demonstration moved 1e5 m along every axis: its hull's volume came out 7,000
+  // times too large (the divergence theorem's terms about the origin cancelled).
+  const workspan::PointSet demo =
+      workspan::read_point_file(source_path("datasets/container_demo.csv"));
+  std::string near = "x,y,z\n", far = "x,y,z\n", slow = "t,x,y,z\n";
+  for (Eigen::Index i = 0; i < demo.positions.rows(); ++i) {
+    const Eigen::RowVector3d p = demo.positions.row(i);
+    const auto row = [](const Eigen::RowVector3d& v) {
+      return workspan::format_double(v.x()) + "," + workspan::format_double(v.y()) + "," +
+             workspan::format_double(v.z()) + "\n";
+    };
+    near += row(p);
+    far += row(p + Eigen::RowVector3d::Constant(1e5));
+    slow += workspan::format_double(double(i) * 1e300) + "," + row(p);
+  }
+  write_text(dir / "near.csv", near);
+  write_text(dir / "far.csv", far);
+  write_text(dir / "slow.csv", slow);
+  for (const char* name : {"near", "far"}) {
+    REQUIRE(run_workspan(std::string("boundary --method convex --in ") + name + ".csv -o " + name +
+                             ".ply --report " + name + ".json",
+                         dir.path())
+                .exit_code == 0);
+  }
+  const double v_near =
+      nlohmann::json::parse(read_text(dir / "near.json"))["volume_m3"].get<double>();
+  const double v_far =
+      nlohmann::json::parse(read_text(dir / "far.json"))["volume_m3"].get<double>();
+  CHECK(v_far == Approx(v_near).epsilon(1e-6));
+  // A t column of 1e300 s per sample was blamed on --rate, which was not given.
+  check_one_line(run_workspan("map --master slow.csv --slave near.csv -o m.json", dir.path()), 1,
+                 "'slow.csv': its t column gives a sample rate of 1e-300 Hz");
+}
