@@ -243,7 +243,7 @@ double MeshQuery::signed_distance(const Eigen::Vector3d& p, Eigen::Vector3d* clo
   if (Eigen::Vector3d from; far_search_point(p, from)) {
     closest(from, best_point, best_normal);
     if (closest_point != nullptr) *closest_point = best_point;
-    return (p - best_point).norm();  // outside the box of a closed mesh: outside it
+    return (p - best_point).stableNorm();  // outside the box of a closed mesh: outside it
   }
   const double best_d2 = closest(p, best_point, best_normal);
   if (closest_point != nullptr) *closest_point = best_point;

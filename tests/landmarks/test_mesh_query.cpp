@@ -153,8 +153,8 @@ TEST_CASE("mesh query: points far beyond the mesh are outside, their closest poi
   // A 10 cm box; points 1e11 to 1e160 m away along each axis. The region tests of the closest
   // point cancel about 1e8 edge lengths out (a point 1e11 m away came out inside and was not
   // clamped), and at 1e160 the squares of its distance overflow.
-  const TriangleMesh box = box_mesh(Eigen::Vector3d(-0.05, -0.05, -0.05),
-                                    Eigen::Vector3d(0.05, 0.05, 0.05));
+  const TriangleMesh box =
+      box_mesh(Eigen::Vector3d(-0.05, -0.05, -0.05), Eigen::Vector3d(0.05, 0.05, 0.05));
   const BoundaryClamp clamp(box);
   for (const double far : {1e11, 1e15, 1e100, 1e160}) {
     for (int axis = 0; axis < 3; ++axis) {
@@ -163,7 +163,7 @@ TEST_CASE("mesh query: points far beyond the mesh are outside, their closest poi
         p(axis) = sign * far;
         INFO("far " << far << " axis " << axis << " sign " << sign);
         CHECK_FALSE(clamp.contains(p));
-        CHECK(clamp.signed_distance(p) > 0.0);
+        CHECK(clamp.signed_distance(p) == Approx(far - 0.05));  // finite at 1e160 too
         const Eigen::Vector3d q = clamp.clamp(p);
         CHECK(q(axis) == Approx(sign * 0.05));  // on the wall facing the point
         CHECK(q.cwiseAbs().maxCoeff() <= 0.05 + 1e-15);
