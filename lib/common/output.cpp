@@ -167,7 +167,7 @@ fs::path OutputTransaction::stage(const fs::path& requested) {
   if (fs::is_symlink(fs::symlink_status(requested, ec))) {
     std::error_code loop;
     (void)fs::status(requested, loop);
-    if (loop == std::errc::too_many_symbolic_link_levels) {  // it was replaced by a file
+    if (loop == std::errc::too_many_symbolic_link_levels) {  // writing replaced the link
       throw InputError("cannot write '" + requested.string() +
                        "': it is a loop of symbolic links; remove them or name another file");
     }
@@ -177,10 +177,10 @@ fs::path OutputTransaction::stage(const fs::path& requested) {
       fs::is_symlink(fs::symlink_status(requested, ec)) ? identity(requested) : requested;
   const fs::path parent = final_path.has_parent_path() ? final_path.parent_path() : fs::path(".");
   if (const fs::file_status ps = fs::status(parent, ec); !fs::is_directory(ps)) {
-    // What stands in the way: a file where the folder should be, or the system's reason (a
-    // loop of links, a folder that may not be entered); else nothing is there.
+    // What stands in the way: something else where the folder should be (a file), or the
+    // system's reason (a loop of links, a folder that may not be entered); else nothing.
     const std::string why =
-        fs::exists(ps) ? "' is a file, not a folder; name a folder"
+        fs::exists(ps) ? "' is not a folder (a file or a device is there); name a folder"
         : ec && ec != std::errc::no_such_file_or_directory && ec != std::errc::not_a_directory
             ? "' cannot be reached (" + ec.message() + "); check the path"
             : "' does not exist; create it first";

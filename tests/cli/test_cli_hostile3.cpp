@@ -326,7 +326,7 @@ TEST_CASE("cli hostile 3: an output folder that is a file or a loop of links say
   write_text(dir / "afile", "");
   // Both were "folder ... does not exist; create it first".
   check_one_line(run_workspan("convert --in p.csv -o afile/o.csv", dir.path()), 1,
-                 "folder 'afile' is a file, not a folder");
+                 "folder 'afile' is not a folder (a file or a device is there)");
   fs::create_symlink("ldb", dir / "lda");
   fs::create_symlink("lda", dir / "ldb");
   check_one_line(run_workspan("convert --in p.csv -o lda/o.csv", dir.path()), 1,
