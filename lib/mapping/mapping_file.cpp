@@ -717,9 +717,14 @@ constexpr double kLandmarkTolerance = 1e-9;
 /// was finite and in range, but together they are not the map that was written (an edited or
 /// damaged file: zeroed hull planes sent a 10 cm pot's points 4 m away, spline weights raised
 /// by 0.01 moved points 1.6 m). Radial and flow maps hit them to rounding (kLandmarkTolerance);
-/// an interpolating spline (lambda 0) to about its condition estimate times the rounding of its
-/// targets' extent, which the tolerance allows a thousand times over (at most 1e13, the fits'
-/// limit). A smoothing spline or flow (lambda > 0) need not interpolate, and is not checked.
+/// an interpolating spline (lambda 0) within about its condition estimate (at most 1e13, the
+/// fits' limit) times the rounding of its targets' extent, which 1e-13 x condition x extent
+/// allows a thousand times over. A smoothing spline or flow (lambda > 0) need not interpolate, and
+/// is not checked. At most kCheckedLandmarks landmarks, evenly spread over the list, are evaluated,
+/// so that reading a map costs at most that many evaluations (a Wendland spline of 1e5 landmarks
+/// would otherwise pay 1e10 kernel terms on every load, a controller's start-up included); an edit
+/// of the map's numbers moves them all.
+constexpr Eigen::Index kCheckedLandmarks = 256;
 void require_landmarks_hit(const Mapping& g, const Reader& r) {
   if (g.source().rows() == 0) return;
   double tolerance = kLandmarkTolerance;
@@ -735,7 +740,13 @@ void require_landmarks_hit(const Mapping& g, const Reader& r) {
     for (const ThinPlateSpline& step : flow->steps())
       if (step.parts().lambda != 0.0) return;
   }
-  const Eigen::VectorXd miss = g.landmark_residuals().rowwise().norm();
+  const Eigen::Index n = g.source().rows(), checked = std::min(n, kCheckedLandmarks);
+  std::vector<Eigen::Index> rows(static_cast<std::size_t>(checked));
+  for (Eigen::Index k = 0; k < checked; ++k)  // first and last included
+    rows[std::size_t(k)] = checked == 1 ? 0 : k * (n - 1) / (checked - 1);
+  const Eigen::MatrixX3d source = g.source()(rows, Eigen::all),
+                         target = g.target()(rows, Eigen::all);
+  const Eigen::VectorXd miss = (g.evaluate(source) - target).rowwise().norm();
   Eigen::Index worst = 0;
   for (Eigen::Index i = 0; i < miss.size(); ++i) {
     if (!std::isfinite(miss(i))) {
@@ -747,7 +758,7 @@ void require_landmarks_hit(const Mapping& g, const Reader& r) {
   if (!(miss(worst) <= tolerance)) {
     r.fail("the " + std::string(map_model_name(g.model())) +
            " map does not send its landmarks onto their targets (landmark " +
-           std::to_string(worst) + " lands " +
+           std::to_string(rows[std::size_t(worst)] + 1) + " lands " +
            (std::isfinite(miss(worst)) ? format_g(miss(worst)) + " m from its target"
                                        : std::string("at no finite point")) +
            "; a written map hits them within " + format_g(tolerance) +
