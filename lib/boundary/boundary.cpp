@@ -10,13 +10,11 @@
 #include "common/csv.h"
 #include "common/error.h"
 #include "common/format.h"
+#include "mesh/check.h"
 #include "mesh/exact/measures.h"
 
 namespace workspan {
 namespace {
-
-/// The sizes of workspace (bounding-box diagonal, metres) a boundary is computed for.
-constexpr double kMinSampleExtent = 1e-6, kMaxSampleExtent = 1e6;
 
 void validate_samples(const Eigen::MatrixX3d& P) {
   if (P.rows() < 4) {
@@ -32,10 +30,10 @@ void validate_samples(const Eigen::MatrixX3d& P) {
   // Volumes and areas go as the cube and square of the extent: outside this range of
   // sizes they under- or overflow a double, and the methods' answers with them.
   const double diagonal = (P.colwise().maxCoeff() - P.colwise().minCoeff()).norm();
-  if (diagonal > 0.0 && !(diagonal >= kMinSampleExtent && diagonal <= kMaxSampleExtent)) {
+  if (diagonal > 0.0 && !(diagonal >= kMinBoundaryExtent && diagonal <= kMaxBoundaryExtent)) {
     throw InputError("the samples span " + format_g(diagonal) +
                      " m (their bounding box's diagonal); a boundary is computed for a workspace " +
-                     format_g(kMinSampleExtent) + " to " + format_g(kMaxSampleExtent) +
+                     format_g(kMinBoundaryExtent) + " to " + format_g(kMaxBoundaryExtent) +
                      " m across: give the coordinates in metres");
   }
   static const char* axes[] = {"x", "y", "z"};

@@ -193,10 +193,12 @@ void run_map(const MapCliOptions& c) {
   // --rate gave it (options_from: a file without a t column, or to override it).
   if (c.rate_flag->count() == 0) {
     if (const double rate = recording_rate(master); rate > 0.0) {
-      if (!(rate >= 0.01 && rate <= 1e6)) {  // the range of --rate (pipeline's option check)
+      if (!(rate >= QualityOptions::kMinSampleRate && rate <= QualityOptions::kMaxSampleRate)) {
         throw InputError("'" + c.master + "': its t column gives a sample rate of " +
-                         format_g(rate) +
-                         " Hz, outside 0.01 to 1e+06; give t in seconds, or the rate with --rate");
+                         format_g(rate) + " Hz, outside " +
+                         format_g(QualityOptions::kMinSampleRate) + " to " +
+                         format_g(QualityOptions::kMaxSampleRate) +
+                         "; give t in seconds, or the rate with --rate");
       }
       options.quality.sample_rate = rate;
     }

@@ -206,10 +206,11 @@ void require_enclosing_boundary(const TriangleMesh& boundary) {
   // The range of sizes the boundary methods take of demonstrations (boundary/boundary.cpp):
   // beyond it volumes over- or underflow (a mesh of 1e300 m was "flat or collapsed").
   const double span = (boundary.V.colwise().maxCoeff() - lo).stableNorm();  // no overflow
-  if (span > 0.0 && !(span >= 1e-6 && span <= 1e6)) {
+  if (span > 0.0 && !(span >= kMinBoundaryExtent && span <= kMaxBoundaryExtent)) {
     throw InputError("the slave boundary mesh spans " + format_g(span) +
-                     " m (its bounding box's diagonal); a boundary is 1e-06 to 1e+06 m across: "
-                     "give the coordinates in metres");
+                     " m (its bounding box's diagonal); a boundary is " +
+                     format_g(kMinBoundaryExtent) + " to " + format_g(kMaxBoundaryExtent) +
+                     " m across: give the coordinates in metres");
   }
   const double volume6 = six_volume(boundary, lo);
   if (!(std::abs(volume6) > 1e-9 * size * size * size)) {

@@ -61,4 +61,9 @@ void require_closed(const TriangleMesh& mesh, const std::string& what);
 /// BoundaryClamp constructor names those.
 void require_enclosing_boundary(const TriangleMesh& boundary);
 
+/// The sizes (bounding-box diagonal, metres) a boundary may have, whether computed from
+/// demonstrations (boundary/boundary.cpp) or given (require_enclosing_boundary): beyond them
+/// volumes and areas over- or underflow a double.
+inline constexpr double kMinBoundaryExtent = 1e-6, kMaxBoundaryExtent = 1e6;
+
 }  // namespace workspan

@@ -302,9 +302,12 @@ void check_map_options(const MapOptions& o) {
                      " must be a finite number >= 0 (per second; 0 keeps the roundings as given; "
                      "the presets use 100)");
   }
-  if (!(o.quality.sample_rate >= 0.01 && o.quality.sample_rate <= 1e6)) {
+  if (!(o.quality.sample_rate >= QualityOptions::kMinSampleRate &&
+        o.quality.sample_rate <= QualityOptions::kMaxSampleRate)) {
     throw InputError(param("map.rate") + " " + format_g(o.quality.sample_rate) +
-                     " must be the master recording's sample rate in Hz, 0.01 to 1e+06");
+                     " must be the master recording's sample rate in Hz, " +
+                     format_g(QualityOptions::kMinSampleRate) + " to " +
+                     format_g(QualityOptions::kMaxSampleRate));
   }
   if (!(o.radial_margin >= 0.0 && o.radial_margin <= 0.05)) {
     throw InputError(

@@ -40,6 +40,8 @@ struct QualityOptions {
   /// change of dg/dx into a change per second. > 0. `workspan map` takes it from the master
   /// recording's t column when it has one (recording_rate, io/points.h).
   double sample_rate = 1000.0;
+  /// The rates `workspan map` takes (check_map_options), Hz.
+  static constexpr double kMinSampleRate = 0.01, kMaxSampleRate = 1e6;
   /// The smoothness leaves out a step between consecutive samples longer than this many
   /// times the 90th percentile of the recording's step lengths (> 1): such a step is a spike
   /// the filter kept or a gap in the recording, not a movement of the hand. (In every clean
