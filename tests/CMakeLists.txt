@@ -19,13 +19,20 @@ foreach(dir IN LISTS test_dirs)
   endif()
 endforeach()
 
+# The test code is compiled at -O1 in Release builds: the library it calls keeps -O3, and
+# floating-point results do not depend on the level (no -ffast-math; no FMA at the x86-64
+# baseline), so only the tests' own loops run slower while their files compile in about a
+# fifth less time (per-file user time, all test files: 252 s at -O3, 205 s at -O1).
+add_library(workspan_test_flags INTERFACE)
+target_compile_options(workspan_test_flags INTERFACE $<$<CONFIG:Release>:-O1>)
+
 # Catch2's main, compiled once for every test binary (tests/, bench/bench_support/): the
 # linker takes main() from the archive.
 add_library(workspan_catch_main STATIC main.cpp)
-target_link_libraries(workspan_catch_main PUBLIC Catch2::Catch2)
+target_link_libraries(workspan_catch_main PUBLIC Catch2::Catch2 PRIVATE workspan_test_flags)
 add_library(workspan_test_support OBJECT support/support.cpp support/voxel_shapes.cpp)
 target_link_libraries(workspan_test_support PUBLIC workspan_catch_main ${WORKSPAN_LIBRARIES}
-                      workspan_test_shapes workspan_warnings)
+                      workspan_test_shapes workspan_warnings workspan_test_flags)
 target_include_directories(workspan_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # VTK's vtkThinPlateSplineTransform is the reference the spline is checked against
 # (tests/tps/test_vtk_agreement.cpp). Tests only: VTK must never enter lib/.
@@ -43,6 +50,8 @@ add_executable(workspan_tests ${all_test_sources})
 # assimp's exporters write the glTF, GLB and STL files tests/io/test_mesh_check.cpp reads back:
 # only the binaries that compile that file link it (this one and workspan_tests_io).
 target_link_libraries(workspan_tests PRIVATE workspan_test_support assimp::assimp)
+# Every test file includes Catch2 and Eigen: parsed once for the binary.
+target_precompile_headers(workspan_tests PRIVATE <catch2/catch.hpp> <Eigen/Core>)
 add_dependencies(workspan_tests workspan)
 catch_discover_tests(workspan_tests DISCOVERY_MODE PRE_TEST WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 

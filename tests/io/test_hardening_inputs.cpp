@@ -211,9 +211,13 @@ TEST_CASE("hardening: a sign after '+' is not a number, in CSV fields and mesh i
 TEST_CASE("hardening: a PCD header line that starts with any blank is refused", "[io][hardening]") {
   ScratchDir dir;
   for (const char blank : {' ', '\t', '\r', '\v', '\f'}) {
-    write_text(dir / "h.pcd", std::string("VERSION 0.7\n") + blank +
-                                  "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\n"
-                                  "HEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n");
+    // Appended piece by piece: GCC 12 reports a false -Warray-bounds on string + char + literal.
+    std::string text = "VERSION 0.7\n";
+    text += blank;
+    text +=
+        "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\n"
+        "DATA ascii\n1 2 3\n";
+    write_text(dir / "h.pcd", text);
     CHECK_THAT(point_error(dir / "h.pcd"), Contains("h.pcd:2:") && Contains("starts with a blank"));
   }
 }
