@@ -112,7 +112,7 @@ std::string own_flag(const CLI::App& top, const CLI::App& leaf, std::string_view
   static const Scopes kScopes[] = {
       {"boundary", {"boundary"}}, {"landmarks", {"landmarks"}},
       {"tps", {"spline"}},        {"simulate", {"simulate"}},
-      {"filter", {"filter"}},     {"map", {"map", "landmarks", "spline", "filter"}},
+      {"filter", {"filter"}},     {"map", {"map", "landmarks", "spline", "filter", "hulls"}},
   };
   const std::size_t dot = name.find('.');
   if (dot == std::string_view::npos) return "";

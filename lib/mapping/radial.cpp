@@ -96,6 +96,26 @@ double floor_inverse(double D, double s0) {
   return D >= -half ? D : -half + half * std::log((D + s0) / half);
 }
 
+// Master sharpnesses tried above the given one when the shell fit fails on the master hull's
+// rounding, up to the top of the range the pipeline takes (1e4).
+constexpr double kSharperMaster[] = {1.5,   2.0,   3.0,   5.0, 10.0, 20.0, 30.0, 60.0,
+                                     100.0, 200.0, 500.0, 1e3, 2e3,  5e3,  1e4};
+
+// Whether the master hull rounded outward at `hull` lets fit_shell go on: every landmark
+// (directions U, master radii rho_m) past the ramp's start, and a positive inverse radius at
+// every cell centre (a positive stretch s0).
+bool master_rounding_fits(const SmoothHullRadius& hull, const ShellRamp& ramp,
+                          const Eigen::MatrixX3d& U, const Eigen::VectorXd& rho_m) {
+  const DirectionCells& cells = DirectionCells::get();
+  for (int c = 0; c < DirectionCells::kCount; ++c)
+    if (!(hull.inverse_radius(cells.centres.col(c)) > 0.0)) return false;
+  for (Eigen::Index j = 0; j < U.rows(); ++j) {
+    const double t = rho_m(j) * hull.inverse_radius(U.row(j).transpose());
+    if (!(ramp(t).Psi > 1e-3 * ramp.h1())) return false;
+  }
+  return true;
+}
+
 std::string point_text(const Eigen::Vector3d& p) {
   return "(" + format_g(p.x(), 6) + ", " + format_g(p.y(), 6) + ", " + format_g(p.z(), 6) + ")";
 }
@@ -285,8 +305,14 @@ void RadialMap::fit_shell(const Eigen::MatrixX3d& U, const Eigen::VectorXd& rho_
   const DirectionCells& cells = DirectionCells::get();
   for (int c = 0; c < DirectionCells::kCount; ++c) s0 = std::min(s0, tau0(cells.centres.col(c)));
   for (Eigen::Index j = 0; j < U.rows(); ++j) s0 = std::min(s0, tau0(U.row(j).transpose()));
-  if (!(s0 > 0.0) || !std::isfinite(s0))
+  if (!(s0 > 0.0) || !std::isfinite(s0)) {
+    if (const std::string why = soft_master_rounding(U, rho_m,
+                                                     "reaches infinity in some "
+                                                     "directions (no positive stretch)");
+        !why.empty())
+      throw ComputeError(why);
     throw ComputeError("radial map: the hulls give no positive stretch; check both boundaries");
+  }
   parts_.core_scale = s0;
   // Landmark j: R(rho_m,j) = rho_s,j fixes D_j; the correction c_j then scales the target
   // radius so that the shell gives that D.
@@ -298,6 +324,16 @@ void RadialMap::fit_shell(const Eigen::MatrixX3d& U, const Eigen::VectorXd& rho_
     const double rho = 1.0 / hm, Psi = ramp_(rho_m(j) * hm).Psi;
     const double D = (rho_s(j) - s0 * rho_m(j)) / (rho * Psi);
     if (!(Psi > 1e-3 * P1) || !(D > -s0) || !std::isfinite(D)) {
+      // On the master boundary, but inside the shell's start of a rounding too soft for this
+      // hull: the sharpness is what to change, not the landmarks.
+      if (const std::string why = soft_master_rounding(
+              U, rho_m,
+              "lies so far outside the boundary that landmark pair " + std::to_string(j) +
+                  " lies where the stretch has hardly begun (at " + format_g(rho_m(j) * hm, 3) +
+                  " of the rounded radius; it begins at " + format_g(parts_.hulls.shell_start) +
+                  ")");
+          !why.empty())
+        throw ComputeError(why);
       throw ComputeError("radial map: landmark pair " + std::to_string(j) +
                          " lies deep inside the master hull (the landmarks must lie on the "
                          "master boundary); cast them on the master boundary");
@@ -305,6 +341,23 @@ void RadialMap::fit_shell(const Eigen::MatrixX3d& U, const Eigen::VectorXd& rho_
     const double tau = s0 + P1 * floor_inverse(D, s0);
     values(j) = std::log(tau * rho * hs / keep);
   }
+}
+
+std::string RadialMap::soft_master_rounding(const Eigen::MatrixX3d& U, const Eigen::VectorXd& rho_m,
+                                            const std::string& what) const {
+  const double beta = parts_.hulls.master_sharpness;
+  if (master_rounding_fits(master_hull_, ramp_, U, rho_m)) return "";  // not the rounding
+  for (const double sharper : kSharperMaster) {
+    if (!(sharper > beta)) continue;
+    const SmoothHullRadius hull(parts_.hulls.master_planes, sharper, SmoothSide::Outer,
+                                kShellMasterWindow, kShellMasterCells);
+    if (master_rounding_fits(hull, ramp_, U, rho_m)) {
+      return "radial map: " + param("hulls.master_sharpness") + " " + format_double(beta) +
+             " is too low for this master hull: its outward rounding " + what + "; raise it to " +
+             format_double(sharper) + " or more";
+    }
+  }
+  return "";  // no sharper rounding helps: the landmarks themselves are off the boundary
 }
 
 void RadialMap::set_weights(const Eigen::VectorXd& weights) {

@@ -55,6 +55,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <string>
 #include <vector>
 
 #include "mapping/hull_radius.h"
@@ -180,6 +181,11 @@ class RadialMap {
   // The shell fit: sets s0, and the correction's value at each landmark direction.
   void fit_shell(const Eigen::MatrixX3d& U, const Eigen::VectorXd& rho_m,
                  const Eigen::VectorXd& rho_s, Eigen::VectorXd& values);
+  // When fit_shell fails because the master hull's outward rounding is too soft (`what` it
+  // does): a message that names the master sharpness and the smallest of a ladder of sharper
+  // ones that passes; "" when none does.
+  std::string soft_master_rounding(const Eigen::MatrixX3d& U, const Eigen::VectorXd& rho_m,
+                                   const std::string& what) const;
   friend RadialMap fit_radial(const Eigen::MatrixX3d&, const Eigen::MatrixX3d&, const RadialFrame&,
                               const RadialFrame&, const RadialOptions&, const RadialHulls&);
   RadialParts parts_;

@@ -1,0 +1,66 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The command line against the fourth hostile-input sweep: each finding reproduced small, on
+// the workspan binary.
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <utility>
+
+#include "common/format.h"
+#include "io/mesh_io.h"
+#include "mesh/check.h"
+#include "mesh/exact/measures.h"
+#include "support/cli_checks.h"
+#include "support/support.h"
+
+using Catch::Matchers::Contains;
+using workspan::test::check_one_line;
+using workspan::test::read_text;
+using workspan::test::run_workspan;
+using workspan::test::ScratchDir;
+using workspan::test::source_path;
+using workspan::test::write_text;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string quoted(const fs::path& p) {
+  return "'" + p.string() + "'";
+}
+
+const std::string kTetrahedron =
+    "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+// Closed and outward, but a sliver along the plane x + y + z = 1 of its bounding box: no point
+// of a grid over that box is inside it.
+const std::string kSliver =
+    "OFF\n4 4 0\n1 0 0\n0 1 0\n0 0 1\n0.334 0.334 0.334\n3 0 2 1\n3 0 1 3\n3 1 2 3\n3 2 0 3\n";
+
+/// The shipped demonstration `name` (columns t,x,y,z) with its t column replaced by t(row).
+template <class T>
+std::string with_times(const std::string& name, T&& t) {
+  std::istringstream in(read_text(source_path("datasets/" + name)));
+  std::string line, out;
+  std::getline(in, line);
+  out = line + "\n";
+  for (int row = 0; std::getline(in, line); ++row)
+    out += workspan::format_double(t(row)) + line.substr(line.find(',')) + "\n";
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("cli hostile 4: a master sharpness too low for the hull says so and what passes",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  const std::string demos = "map --master " + quoted(source_path("datasets/container_demo.csv")) +
+                            " --slave " + quoted(source_path("datasets/mug_demo.csv"));
+  // Was "landmark pair 0 lies deep inside the master hull ...; cast them on the master
+  // boundary": the landmarks were on it, the rounding of sharpness 1 far outside it.
+  const auto r = run_workspan(demos + " --master-sharpness 1 -o m.json", dir.path());
+  check_one_line(r, 1, "--master-sharpness 1 is too low for this master hull");
+  CHECK_THAT(r.err, Contains("raise it to 2 or more") && !Contains("cast them on"));
+  CHECK_FALSE(fs::exists(dir / "m.json"));
+  CHECK(run_workspan(demos + " --master-sharpness 2 -o m.json", dir.path()).exit_code == 0);
+}
