@@ -53,13 +53,11 @@ void run_landmarks(const LandmarksCliOptions& o) {
 
   const TriangleMesh master = read_mesh(o.master);
   const TriangleMesh slave = read_mesh(o.slave);
-  LandmarkPairs pairs;
-  try {
-    pairs = compute_landmarks(master, slave, options);
-  } catch (const InputError& e) {
-    // Name the files: the library speaks of "the master boundary".
-    throw InputError(e.raw() + " (master '" + o.master + "', slave '" + o.slave + "')");
-  }
+  // Named by their files: the library's messages say which boundary is at fault (an open
+  // mesh, no interior point for the rays) by these names.
+  const LandmarkBoundary master_rays(master, options.centre, "master boundary '" + o.master + "'");
+  const LandmarkBoundary slave_rays(slave, options.centre, "slave boundary '" + o.slave + "'");
+  const LandmarkPairs pairs = compute_landmarks(master_rays, slave_rays, options);
 
   Eigen::MatrixXd table(pairs.master.rows(), 6);
   table << pairs.master, pairs.slave;

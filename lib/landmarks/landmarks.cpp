@@ -67,18 +67,25 @@ namespace {
 
 using PreparedBoundary = LandmarkBoundary::Impl;
 
-PreparedBoundary prepare(const TriangleMesh& boundary, CentreMethod centre) {
-  const Normalisation n = normalisation(boundary, centre);
-  TriangleMesh normalised{to_normalised(n, boundary.V), boundary.F};
-  BoundaryRayCaster caster(normalised);
-  // The centre maps to the origin of the normalised frame (the start of every line L_j);
-  // the deepest point is inside by construction, so it is never moved.
-  const InteriorOrigin origin = interior_origin(caster, normalised.V, Eigen::Vector3d::Zero());
-  // The clearance in metres: the normalisation scales the axes differently, so the
-  // normalised distance does not map back; measure on the original boundary.
-  const double radius =
-      surface_distance(boundary, from_normalised(n, origin.point.transpose()).row(0).transpose());
-  return PreparedBoundary{n, std::move(normalised), std::move(caster), origin, radius};
+/// `what` names the boundary ("master boundary") in the message of a centre or ray origin that
+/// cannot be found.
+PreparedBoundary prepare(const TriangleMesh& boundary, CentreMethod centre,
+                         const std::string& what) {
+  try {
+    const Normalisation n = normalisation(boundary, centre);
+    TriangleMesh normalised{to_normalised(n, boundary.V), boundary.F};
+    BoundaryRayCaster caster(normalised);
+    // The centre maps to the origin of the normalised frame (the start of every line L_j);
+    // the deepest point is inside by construction, so it is never moved.
+    const InteriorOrigin origin = interior_origin(caster, normalised.V, Eigen::Vector3d::Zero());
+    // The clearance in metres: the normalisation scales the axes differently, so the
+    // normalised distance does not map back; measure on the original boundary.
+    const double radius =
+        surface_distance(boundary, from_normalised(n, origin.point.transpose()).row(0).transpose());
+    return PreparedBoundary{n, std::move(normalised), std::move(caster), origin, radius};
+  } catch (const ComputeError& e) {
+    throw ComputeError("the " + what + ": " + e.raw());  // which of the two boundaries
+  }
 }
 
 void fill_boundary_report(const PreparedBoundary& b, BoundaryLandmarkReport& r) {
@@ -358,7 +365,7 @@ LandmarkBoundary::LandmarkBoundary(const TriangleMesh& boundary, CentreMethod ce
     throw InputError("the " + what + " is empty; pass a closed triangle mesh");
   }
   require_closed(boundary, what);
-  impl_ = std::make_unique<Impl>(prepare(boundary, centre));
+  impl_ = std::make_unique<Impl>(prepare(boundary, centre, what));
 }
 
 LandmarkBoundary::~LandmarkBoundary() = default;
@@ -421,8 +428,8 @@ LandmarkPairs compute_landmarks(const TriangleMesh& master, const TriangleMesh& 
   const Eigen::MatrixX3d D = checked_directions(o);
   require_closed(master, "master boundary");
   require_closed(slave, "slave boundary");
-  const PreparedBoundary m = prepare(master, o.centre);
-  const PreparedBoundary s = prepare(slave, o.centre);
+  const PreparedBoundary m = prepare(master, o.centre, "master boundary");
+  const PreparedBoundary s = prepare(slave, o.centre, "slave boundary");
   return prepared_landmarks(m, s, D, o);
 }
 
@@ -458,7 +465,7 @@ BoundaryStarCheck check_star_shaped(const TriangleMesh& boundary, CentreMethod c
   }
   const Eigen::MatrixX3d D = fibonacci_directions(directions);  // options before geometry
   require_closed(boundary, "boundary");
-  return star_check(prepare(boundary, centre), D);
+  return star_check(prepare(boundary, centre, "boundary"), D);
 }
 
 BoundaryStarCheck check_star_shaped(const LandmarkBoundary& boundary, int directions) {

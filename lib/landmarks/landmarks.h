@@ -116,7 +116,8 @@ struct LandmarkPairs {
 class LandmarkBoundary {
  public:
   /// Throws InputError for an empty or open boundary ("the <what> is empty ...", and
-  /// require_closed naming `what`), ComputeError when no ray origin is found inside.
+  /// require_closed naming `what`), ComputeError ("the <what>: ...") when no centre or ray
+  /// origin is found inside.
   /// @param[in] boundary  closed boundary mesh (metres; the caster keeps a normalised copy)
   /// @param[in] what      how errors name it, e.g. "master boundary"
   LandmarkBoundary(const TriangleMesh& boundary, CentreMethod centre,

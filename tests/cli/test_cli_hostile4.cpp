@@ -64,3 +64,20 @@ TEST_CASE("cli hostile 4: a master sharpness too low for the hull says so and wh
   CHECK_FALSE(fs::exists(dir / "m.json"));
   CHECK(run_workspan(demos + " --master-sharpness 2 -o m.json", dir.path()).exit_code == 0);
 }
+
+TEST_CASE("cli hostile 4: a boundary without an interior point is named by its file",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  write_text(dir / "tet.off", kTetrahedron);
+  write_text(dir / "sliver.off", kSliver);
+  // "no interior point found for the landmark rays" named neither boundary nor file.
+  check_one_line(
+      run_workspan("landmarks --method fibonacci --master sliver.off --slave tet.off -o l.csv",
+                   dir.path()),
+      1, "the master boundary 'sliver.off': no interior point found for the landmark rays");
+  check_one_line(run_workspan("landmarks --method fibonacci --master tet.off --slave sliver.off "
+                              "--centre deepest -o l.csv",
+                              dir.path()),
+                 1, "the slave boundary 'sliver.off': no interior point found for the deepest");
+  CHECK_FALSE(fs::exists(dir / "l.csv"));
+}
