@@ -128,10 +128,18 @@ std::vector<Eigen::Index> unique_pairs(const Eigen::MatrixX3d& M, const Eigen::M
 
 void require_enough_pairs(Eigen::Index pairs, const LandmarkOptions& o) {
   if (pairs < o.min_pairs) {
+    // The parameter of the method that ran: d sets only the paper's rays, count the others'
+    // (a command without d, such as map, has count).
+    const std::string more = o.method == LandmarkMethod::PaperRays
+                                 ? "cast more rays (" + param("landmarks.d") +
+                                       ", or the fibonacci method with " +
+                                       param("landmarks.count") + ")"
+                             : o.method == LandmarkMethod::Fibonacci
+                                 ? "cast more rays (" + param("landmarks.count") + ")"
+                                 : "seed more directions (" + param("landmarks.count") + ")";
     throw ComputeError("only " + std::to_string(pairs) +
                        " landmark pairs remain, the spline needs " + std::to_string(o.min_pairs) +
-                       "; cast more rays (" + param("landmarks.d") + ", " +
-                       param("landmarks.count") + ") or check that the boundaries are solids");
+                       "; " + more + " or check that the boundaries are solids");
   }
 }
 

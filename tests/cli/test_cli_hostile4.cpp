@@ -81,3 +81,18 @@ TEST_CASE("cli hostile 4: a boundary without an interior point is named by its f
                  1, "the slave boundary 'sliver.off': no interior point found for the deepest");
   CHECK_FALSE(fs::exists(dir / "l.csv"));
 }
+
+TEST_CASE("cli hostile 4: map's advice for too few angle-matched pairs is its own --count",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  // It said "cast more rays (workspan landmarks --d, --count)": map has no --d, and d sets only
+  // the paper's rays.
+  const auto r =
+      run_workspan("map --master " + quoted(source_path("datasets/container_demo.csv")) +
+                       " --slave " + quoted(source_path("datasets/mug_demo.csv")) +
+                       " --landmarks angle-matched --count 5 --model tps --allow-folds -o m.json",
+                   dir.path());
+  check_one_line(r, 1, "landmark pairs remain, the spline needs 5; seed more directions (--count)");
+  CHECK_THAT(r.err, !Contains("--d"));
+  CHECK_FALSE(fs::exists(dir / "m.json"));
+}
