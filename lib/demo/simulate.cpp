@@ -216,8 +216,8 @@ class MeshTargets {
       pool_ = grown;
     }
     if (pool_.rows() < 16) {
-      throw InputError("region mesh '" + r.name + "' is too thin for a " +
-                       std::to_string(margin * 1e3) +
+      // The name of a mesh region says what it is and quotes the file ("region mesh 'a.off'").
+      throw InputError(r.name + " is too thin for a " + std::to_string(margin * 1e3) +
                        " mm stylus tip: almost no point fits inside it; check its units (metres)");
     }
     // Distance to the surface orders the pool: the first fifth lies nearest the walls.
@@ -416,9 +416,13 @@ Demonstration simulate(const SimulationOptions& o) {
     const Eigen::Matrix<double, 2, 3> b = region_bounds(region);
     const double size = (b.row(1) - b.row(0)).maxCoeff();
     if ((b.row(1) - b.row(0)).minCoeff() <= 2.0 * margin) {
-      throw InputError("region '" + region.name + "' is thinner than the stylus tip and its " +
-                       "tremor (" + format_g(2e3 * margin) + " mm across); check its size in " +
-                       "metres (" + param("simulate.dimensions") + ", or the region mesh)");
+      // A mesh region's name is already a phrase that quotes the file (region_name).
+      const bool mesh = region.shape == ObjectShape::Mesh;
+      throw InputError(
+          (mesh ? region.name : "region '" + region.name + "'") +
+          " is thinner than the stylus tip and its tremor (" + format_g(2e3 * margin) +
+          " mm across); check its size in metres (" +
+          (mesh ? std::string("the coordinates of the mesh") : param("simulate.dimensions")) + ")");
     }
     // Mean speeds of 0.25..1 region sizes per second (0.08..0.3 m/s in the container).
     const auto duration_of = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b2) {

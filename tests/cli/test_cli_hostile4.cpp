@@ -96,3 +96,27 @@ TEST_CASE("cli hostile 4: map's advice for too few angle-matched pairs is its ow
   CHECK_THAT(r.err, !Contains("--d"));
   CHECK_FALSE(fs::exists(dir / "m.json"));
 }
+
+TEST_CASE("cli hostile 4: a region mesh's name is quoted once", "[cli][hardening]") {
+  ScratchDir dir;
+  write_text(dir / "tiny.off",
+             "OFF\n4 4 0\n0 0 0\n0.001 0 0\n0 0.001 0\n0 0 0.001\n"
+             "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
+  write_text(dir / "sliver.off", kSliver);
+  // "region 'region mesh 'tiny.off''" and "region mesh 'region mesh 'sliver.off''".
+  const auto tiny =
+      run_workspan("simulate --scenario mesh --region tiny.off --seed 1 -o s.csv", dir.path());
+  check_one_line(tiny, 1, "region mesh 'tiny.off' is thinner than the stylus tip");
+  const auto sliver =
+      run_workspan("simulate --scenario mesh --region sliver.off --seed 1 -o s.csv", dir.path());
+  check_one_line(sliver, 1, "region mesh 'sliver.off' is too thin for a ");
+  for (const std::string& err : {tiny.err, sliver.err}) CHECK_THAT(err, !Contains("'region"));
+  CHECK_FALSE(fs::exists(dir / "s.csv"));
+  // An object of the shipped scenarios keeps its name and its flag.
+  check_one_line(
+      run_workspan("simulate --scenario mug --seed 1 --dimensions 0.001,0.001 -o s.csv",
+                   dir.path()),
+      1,
+      "region 'mug' is thinner than the stylus tip and its tremor (4.41 mm across); check its "
+      "size in metres (--dimensions)");
+}
