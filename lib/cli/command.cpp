@@ -75,8 +75,7 @@ void create_output_folder(const std::string& flag, const std::filesystem::path& 
   // The levels it makes are removed again, when empty, if the command fails (common/output.h).
   std::vector<fs::path> created;
   if (const std::string why = create_folders(dir, created); !why.empty()) {
-    throw InputError("cannot create " + flag + " folder " + why +
-                     "; name a folder you can write to");
+    throw InputError("cannot create " + flag + " folder " + why);
   }
 }
 

@@ -246,6 +246,19 @@ std::string create_folders(const fs::path& dir, std::vector<fs::path>& created) 
     if (p == p.parent_path()) break;
   }
   for (auto it = missing.rbegin(); it != missing.rend(); ++it) {
+    // A link that leads nowhere is not missing: making the folder fails on it with "File
+    // exists", which says nothing of the link.
+    if (fs::is_symlink(fs::symlink_status(*it, ec))) {
+      std::error_code loop;
+      (void)fs::status(*it, loop);
+      if (loop == std::errc::too_many_symbolic_link_levels) {
+        return "'" + it->string() +
+               "': it is a loop of symbolic links; remove them or name another folder";
+      }
+      return "'" + it->string() + "': it is a symbolic link to '" +
+             fs::read_symlink(*it, ec).string() +
+             "', which does not exist (a dangling link); remove the link or name another folder";
+    }
     // Noted before it is made, so that a signal between the two cannot leave it behind (the
     // handler's rmdir of a folder that is not there does nothing); forgotten again if it
     // was there already.
@@ -254,7 +267,9 @@ std::string create_folders(const fs::path& dir, std::vector<fs::path>& created) 
     const bool made = fs::create_directory(*it, ec);
     if (!made && g_folder_count.load() > noted) g_folder_count.store(noted);
     if (ec || !fs::is_directory(*it)) {
-      return "'" + it->string() + "': " + (ec ? ec.message() : "a file of that name is in the way");
+      return "'" + it->string() +
+             "': " + (ec ? ec.message() : "a file of that name is in the way") +
+             "; name a folder you can write to";
     }
     if (made) created.push_back(*it);
   }

@@ -57,8 +57,9 @@ void note_created_folder(const std::filesystem::path& folder);
 void remove_created_folders();
 
 /// Create `dir` and its missing parents, outermost first, each one made noted as above and
-/// appended to `created`. Returns "" when `dir` is a folder afterwards, else why not (the
-/// folder that could not be made and the reason); the levels made before stay in `created`.
+/// appended to `created`. Returns "" when `dir` is a folder afterwards, else why not and what
+/// to do (the folder that could not be made, the reason and the fix: a dangling symbolic link
+/// or a loop of them is named as one); the levels made before stay in `created`.
 std::string create_folders(const std::filesystem::path& dir,
                            std::vector<std::filesystem::path>& created);
 

@@ -25,7 +25,7 @@ ExportFolder::ExportFolder(const fs::path& dir) : dir_(dir) {
   // Each level made is noted, so that a signal removes it too when empty (common/output.h).
   if (const std::string why = create_folders(dir, created_); !why.empty()) {
     remove_created();
-    throw InputError("cannot create export folder " + why + "; name a folder you can write to");
+    throw InputError("cannot create export folder " + why);
   }
 }
 

@@ -120,3 +120,29 @@ TEST_CASE("cli hostile 4: a region mesh's name is quoted once", "[cli][hardening
       "region 'mug' is thinner than the stylus tip and its tremor (4.41 mm across); check its "
       "size in metres (--dimensions)");
 }
+
+TEST_CASE("cli hostile 4: an export folder that is a dangling link says so", "[cli][hardening]") {
+  ScratchDir dir;
+  const std::string demos = "map --master " + quoted(source_path("datasets/container_demo.csv")) +
+                            " --slave " + quoted(source_path("datasets/mug_demo.csv")) +
+                            " -o m.json --export ";
+  fs::create_symlink("nowhere", dir / "dangling");
+  // It said "cannot create export folder 'dangling': File exists".
+  check_one_line(run_workspan(demos + "dangling", dir.path()), 1,
+                 "cannot create export folder 'dangling': it is a symbolic link to 'nowhere', "
+                 "which does not exist (a dangling link); remove the link or name another folder");
+  check_one_line(run_workspan(demos + "dangling/sub", dir.path()), 1,
+                 "folder 'dangling': it is a symbolic link to 'nowhere'");
+  fs::create_symlink("loop_b", dir / "loop_a");
+  fs::create_symlink("loop_a", dir / "loop_b");
+  check_one_line(run_workspan(demos + "loop_a", dir.path()), 1,
+                 "cannot create export folder 'loop_a': it is a loop of symbolic links");
+  CHECK(fs::is_symlink(fs::symlink_status(dir / "dangling")));
+  CHECK_FALSE(fs::exists(fs::symlink_status(dir / "nowhere")));
+  CHECK_FALSE(fs::exists(dir / "m.json"));
+  // Other reasons keep their advice.
+  write_text(dir / "afile", "");
+  check_one_line(run_workspan(demos + "afile/sub", dir.path()), 1,
+                 "cannot create export folder 'afile/sub': Not a directory; name a folder you "
+                 "can write to");
+}
