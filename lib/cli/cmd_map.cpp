@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <iostream>
 #include <optional>
+#include <string>
 
 #include "cli/command.h"
 #include "common/error.h"
@@ -191,8 +192,23 @@ void run_map(const MapCliOptions& c) {
   const PointSet master = read_point_file(c.master);
   // The smoothness is a change per recorded step: its rate is the recording's own, unless
   // --rate gave it (options_from: a file without a t column, or to override it).
-  if (c.rate_flag->count() == 0) {
-    if (const double rate = recording_rate(master); rate > 0.0) {
+  if (c.rate_flag->count() == 0 && master.extra_column("t") >= 0) {
+    // A t column that runs backwards, or stands still, gives no rate (it was 1000 Hz, silently).
+    if (const Eigen::Index row = first_decreasing_time(master); row >= 0) {
+      const int t = master.extra_column("t");
+      throw InputError("'" + c.master + "': its t column decreases at sample " +
+                       std::to_string(row + 1) + " (t = " + format_double(master.extra(row, t)) +
+                       " s after " + format_double(master.extra(row - 1, t)) +
+                       " s); give the samples in the order they were recorded, or the rate "
+                       "with --rate");
+    }
+    const double rate = recording_rate(master);
+    if (!(rate > 0.0) && master.extra.rows() >= 2) {
+      throw InputError("'" + c.master +
+                       "': its t column gives no sample rate (t does not advance between most "
+                       "samples); give t in seconds, or the rate with --rate");
+    }
+    if (rate > 0.0) {
       if (!(rate >= QualityOptions::kMinSampleRate && rate <= QualityOptions::kMaxSampleRate)) {
         throw InputError("'" + c.master + "': its t column gives a sample rate of " +
                          format_g(rate) + " Hz, outside " +

@@ -1444,6 +1444,14 @@ int PointSet::extra_column(const std::string& name) const {
   return -1;
 }
 
+Eigen::Index first_decreasing_time(const PointSet& points) {
+  const int t = points.extra_column("t");
+  if (t < 0) return -1;
+  for (Eigen::Index i = 1; i < points.extra.rows(); ++i)
+    if (points.extra(i, t) < points.extra(i - 1, t)) return i;
+  return -1;
+}
+
 double recording_rate(const PointSet& points) {
   const int t = points.extra_column("t");
   const Eigen::Index n = points.extra.rows();

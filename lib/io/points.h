@@ -53,6 +53,11 @@ PointSet read_point_file(const std::filesystem::path& path);
 /// column, fewer than 2 rows, or that median is not a finite step > 0 (t not increasing).
 double recording_rate(const PointSet& points);
 
+/// The first row (from 0) whose t is smaller than the row before's, or -1 when t never
+/// decreases or there is no t column: a recording whose t runs backwards anywhere is not in
+/// the order it was recorded, and its rate is no rate of it.
+Eigen::Index first_decreasing_time(const PointSet& points);
+
 /// Only the positions of a point file.
 /// @return #P by 3 positions (metres)
 Eigen::MatrixX3d read_points(const std::filesystem::path& path);

@@ -146,3 +146,33 @@ TEST_CASE("cli hostile 4: an export folder that is a dangling link says so", "[c
                  "cannot create export folder 'afile/sub': Not a directory; name a folder you "
                  "can write to");
 }
+
+TEST_CASE("cli hostile 4: a t column that runs backwards or stands still gives no rate",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  write_text(dir / "back.csv",
+             with_times("container_demo.csv", [](int row) { return (4499 - row) / 100.0; }));
+  write_text(dir / "swap.csv", with_times("container_demo.csv", [](int row) {
+               return (row == 7 ? 8 : row == 8 ? 7 : row) / 100.0;
+             }));
+  write_text(dir / "still.csv", with_times("container_demo.csv", [](int) { return 0.0; }));
+  const std::string slave = " --slave " + quoted(source_path("datasets/mug_demo.csv"));
+  // Each was mapped at 1000 Hz, silently (the recording is 100 Hz).
+  check_one_line(run_workspan("map --master back.csv" + slave + " -o m.json", dir.path()), 1,
+                 "'back.csv': its t column decreases at sample 2 (t = 44.98 s after 44.99 s); "
+                 "give the samples in the order they were recorded, or the rate with --rate");
+  check_one_line(run_workspan("map --master swap.csv" + slave + " -o m.json", dir.path()), 1,
+                 "'swap.csv': its t column decreases at sample 9 (t = 0.07 s after 0.08 s)");
+  check_one_line(run_workspan("map --master still.csv" + slave + " -o m.json", dir.path()), 1,
+                 "'still.csv': its t column gives no sample rate (t does not advance between "
+                 "most samples)");
+  CHECK_FALSE(fs::exists(dir / "m.json"));
+  // --rate is the way round, and gives the map of the recording in order.
+  REQUIRE(run_workspan("map --master back.csv" + slave + " --rate 100 -o back.json", dir.path())
+              .exit_code == 0);
+  REQUIRE(run_workspan("map --master " + quoted(source_path("datasets/container_demo.csv")) +
+                           slave + " -o ordered.json",
+                       dir.path())
+              .exit_code == 0);
+  CHECK(read_text(dir / "back.json") == read_text(dir / "ordered.json"));
+}

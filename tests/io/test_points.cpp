@@ -113,6 +113,21 @@ TEST_CASE("points: a recording's rate is the median step of its t column", "[io]
   CHECK(workspan::recording_rate(s) == 0.0);
 }
 
+TEST_CASE("points: the first row where a recording's t decreases", "[io][points]") {
+  PointSet s;
+  s.positions = Eigen::MatrixX3d::Zero(5, 3);
+  CHECK(workspan::first_decreasing_time(s) == -1);  // no t column
+  s.extra_names = {"outlier", "t"};
+  s.extra.resize(5, 2);
+  s.extra.col(0) << 9.0, 8.0, 7.0, 6.0, 5.0;      // not t
+  s.extra.col(1) << 0.0, 0.01, 0.01, 0.03, 0.04;  // a repeated time is no decrease
+  CHECK(workspan::first_decreasing_time(s) == -1);
+  s.extra.col(1) << 0.0, 0.01, 0.03, 0.02, 0.04;
+  CHECK(workspan::first_decreasing_time(s) == 3);
+  s.extra.col(1) << 0.04, 0.03, 0.02, 0.01, 0.0;
+  CHECK(workspan::first_decreasing_time(s) == 1);
+}
+
 TEST_CASE("points: csv puts t first and carries columns in any order", "[io][points]") {
   ScratchDir dir;
   write_text(dir / "in.csv", "# a comment\nz,outlier,x,t,y\n3,0,1,0.5,2\n6,1,4,0.6,5\n");
