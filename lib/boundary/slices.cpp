@@ -2,7 +2,9 @@
 // The paper's boundary (section III-A): the 3D hull approximated by 2D convex hulls of
 // cross-sections. Measured samples never share a coordinate exactly, so a cross-section is
 // a band of thickness H; the paper leaves H and the joining of the polygons open. Here:
-//   - H from the data: about `samples_per_band` samples a band, 2 to `max_bands` bands;
+//   - H from the data: about `samples_per_band` samples a band, 2 to `max_bands` bands, or one
+//     band over the whole extent when those leave a single polygon of samples at one height
+//     (its stack would be flat);
 //   - each band's samples projected onto the slicing plane, CGAL's 2D convex hull
 //     (Akl-Toussaint + Graham-Andrew, the quickhull-like scheme of the paper's Figure 3);
 //   - each polygon placed at its band's centre, the first and last at the extreme heights
@@ -65,6 +67,51 @@ Ring make_ring(std::vector<Point2> hull, double height) {
   return r;
 }
 
+/// The samples cut into `bands` bands of thickness H from `lo` along column `h_col` (u and v
+/// the next two columns, cyclically): the polygon of each band that holds 3 non-collinear
+/// samples, and the others as skipped.
+struct Bands {
+  std::vector<Ring> rings;
+  std::vector<int> ring_band;              ///< the band of each ring
+  std::vector<double> band_min, band_max;  ///< the extreme heights of each band's samples
+  std::vector<SkippedBand> skipped;
+};
+
+Bands cut_bands(const Eigen::MatrixX3d& P, int h_col, double lo, double hi, int bands, double H) {
+  const int u_col = (h_col + 1) % 3, v_col = (h_col + 2) % 3;
+  Bands out;
+  std::vector<std::vector<Point2>> band_points(static_cast<std::size_t>(bands));
+  out.band_min.assign(static_cast<std::size_t>(bands), hi);
+  out.band_max.assign(static_cast<std::size_t>(bands), lo);
+  for (Eigen::Index i = 0; i < P.rows(); ++i) {
+    const double h = P(i, h_col);
+    const auto b = static_cast<std::size_t>(std::min(bands - 1, static_cast<int>((h - lo) / H)));
+    band_points[b].emplace_back(P(i, u_col), P(i, v_col));
+    out.band_min[b] = std::min(out.band_min[b], h);
+    out.band_max[b] = std::max(out.band_max[b], h);
+  }
+  for (int b = 0; b < bands; ++b) {
+    const auto& pts = band_points[static_cast<std::size_t>(b)];
+    SkippedBand skip{b, lo + b * H, std::min(hi, lo + (b + 1) * H), static_cast<int>(pts.size()),
+                     ""};
+    if (pts.size() < 3) {
+      skip.reason = "fewer than 3 samples";
+      out.skipped.push_back(skip);
+      continue;
+    }
+    std::vector<Point2> hull;
+    CGAL::convex_hull_2(pts.begin(), pts.end(), std::back_inserter(hull));
+    if (hull.size() < 3) {
+      skip.reason = "collinear samples";
+      out.skipped.push_back(skip);
+      continue;
+    }
+    out.rings.push_back(make_ring(std::move(hull), lo + (b + 0.5) * H));
+    out.ring_band.push_back(b);
+  }
+  return out;
+}
+
 }  // namespace
 
 void slices_boundary(const Eigen::MatrixX3d& P, const BoundaryOptions& options, Boundary& out) {
@@ -99,39 +146,30 @@ void slices_boundary(const Eigen::MatrixX3d& P, const BoundaryOptions& options, 
     H = extent / bands;
   }
 
-  std::vector<std::vector<Point2>> band_points(static_cast<std::size_t>(bands));
-  std::vector<double> band_min(static_cast<std::size_t>(bands), hi);
-  std::vector<double> band_max(static_cast<std::size_t>(bands), lo);
-  for (Eigen::Index i = 0; i < P.rows(); ++i) {
-    const double h = P(i, h_col);
-    const auto b = static_cast<std::size_t>(std::min(bands - 1, static_cast<int>((h - lo) / H)));
-    band_points[b].emplace_back(P(i, u_col), P(i, v_col));
-    band_min[b] = std::min(band_min[b], h);
-    band_max[b] = std::max(band_max[b], h);
-  }
-
-  std::vector<Ring> rings;
-  std::vector<int> ring_band;
-  out.skipped.clear();
-  for (int b = 0; b < bands; ++b) {
-    const auto& pts = band_points[static_cast<std::size_t>(b)];
-    SkippedBand skip{b, lo + b * H, std::min(hi, lo + (b + 1) * H), static_cast<int>(pts.size()),
-                     ""};
-    if (pts.size() < 3) {
-      skip.reason = "fewer than 3 samples";
-      out.skipped.push_back(skip);
-      continue;
+  Bands cut = cut_bands(P, h_col, lo, hi, bands, H);
+  // One polygon whose samples share one height (every other band too thin to outline: the
+  // apex of a pyramid alone in the band above its base) would stack into a flat prism, no
+  // volume, which the boundary check calls inward-oriented. The data's own thickness gives way
+  // to one band over the whole extent, the prism of every sample; a thickness given is kept,
+  // and refused.
+  if (cut.rings.size() == 1) {
+    const auto only = static_cast<std::size_t>(cut.ring_band.front());
+    if (!(cut.band_max[only] > cut.band_min[only])) {
+      if (options.slice_thickness > 0.0) {
+        throw ComputeError(
+            "slice thickness " + format_g(H) + " m leaves one band that holds 3 non-collinear " +
+            "samples, and they all lie at the height " + format_g(cut.band_min[only]) +
+            " m: the boundary would be flat; use a larger " + param("boundary.slice_thickness") +
+            " (" + format_g(extent) + " m puts every sample in one band) or another " +
+            param("boundary.method"));
+      }
+      bands = 1;
+      H = extent;
+      cut = cut_bands(P, h_col, lo, hi, bands, H);
     }
-    std::vector<Point2> hull;
-    CGAL::convex_hull_2(pts.begin(), pts.end(), std::back_inserter(hull));
-    if (hull.size() < 3) {
-      skip.reason = "collinear samples";
-      out.skipped.push_back(skip);
-      continue;
-    }
-    rings.push_back(make_ring(std::move(hull), lo + (b + 0.5) * H));
-    ring_band.push_back(b);
   }
+  out.skipped = std::move(cut.skipped);
+  std::vector<Ring>& rings = cut.rings;
   if (rings.empty()) {
     throw ComputeError("no band of thickness " + std::to_string(H) +
                        " m holds 3 non-collinear samples; use a larger " +
@@ -139,11 +177,11 @@ void slices_boundary(const Eigen::MatrixX3d& P, const BoundaryOptions& options, 
   }
   // The stack spans its samples: the end polygons move to the extreme heights of their
   // bands' samples.
-  const auto first_band = static_cast<std::size_t>(ring_band.front());
-  const auto last_band = static_cast<std::size_t>(ring_band.back());
-  rings.front().height = band_min[first_band];
+  const auto first_band = static_cast<std::size_t>(cut.ring_band.front());
+  const auto last_band = static_cast<std::size_t>(cut.ring_band.back());
+  rings.front().height = cut.band_min[first_band];
   if (rings.size() == 1) rings.push_back(rings.front());  // one band: a prism
-  rings.back().height = band_max[last_band];
+  rings.back().height = cut.band_max[last_band];
 
   std::vector<int> offset(rings.size());
   int nv = 0;

@@ -95,6 +95,33 @@ TEST_CASE("boundary: slices report the bands they skip", "[boundary]") {
   }
 }
 
+TEST_CASE("boundary: slices of a pyramid's corners are one band's prism, not a flat one",
+          "[boundary]") {
+  // The apex alone in the upper band (skipped) left the base's square stacked on itself at one
+  // height: no volume, which the check calls inward-oriented.
+  Eigen::MatrixX3d P(5, 3);
+  P << 0, 0, 1, -1, -1, 0, 1, -1, 0, 1, 1, 0, -1, 1, 0;
+  for (const auto axis : {workspan::SliceAxis::Z, workspan::SliceAxis::X}) {
+    INFO("axis " << (axis == workspan::SliceAxis::Z ? "z" : "x"));
+    BoundaryOptions o;
+    o.axis = axis;
+    const Boundary b = run(P, BoundaryMethod::Slices, o);
+    CHECK(workspan::check_mesh(b.mesh).ok());
+    CHECK(workspan::volume(b.mesh) > 0.0);
+  }
+  BoundaryOptions o;
+  const Boundary b = run(P, BoundaryMethod::Slices, o);
+  CHECK(b.bands == 1);
+  CHECK(b.slice_thickness == 1.0);
+  CHECK(b.skipped.empty());
+  CHECK(workspan::volume(b.mesh) == Approx(4.0).epsilon(1e-12));  // the 2 x 2 x 1 prism
+  CHECK(b.mesh.V.col(2).minCoeff() == 0.0);                       // from the base up to the apex
+  CHECK(b.mesh.V.col(2).maxCoeff() == 1.0);
+  // A thickness given stays, and the flat stack it gives is refused.
+  o.slice_thickness = 0.3;
+  CHECK_THROWS_AS(run(P, BoundaryMethod::Slices, o), workspan::ComputeError);
+}
+
 TEST_CASE("boundary: the alpha wrap encloses every sample and is a closed manifold", "[boundary]") {
   for (const TestShape s : {TestShape::Sphere, TestShape::CShape}) {
     INFO(workspan::shape_name(s));

@@ -176,3 +176,39 @@ TEST_CASE("cli hostile 4: a t column that runs backwards or stands still gives n
               .exit_code == 0);
   CHECK(read_text(dir / "back.json") == read_text(dir / "ordered.json"));
 }
+
+TEST_CASE("cli hostile 4: slices of a pyramid's 5 corners is a closed outward prism",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  write_text(dir / "apex_up.csv", "x,y,z\n0,0,1\n-1,-1,0\n1,-1,0\n1,1,0\n-1,1,0\n");
+  write_text(dir / "apex_down.csv",
+             "x,y,z\n0,0,0\n-0.1,-0.1,0.1\n0.1,-0.1,0.1\n0.1,0.1,0.1\n"
+             "-0.1,0.1,0.1\n");
+  for (const std::string name : {"apex_up", "apex_down"}) {
+    INFO(name);
+    // The apex alone in its band was skipped and the base's polygon stacked on itself: a flat
+    // prism, refused as "oriented inward (negative volume)".
+    REQUIRE(run_workspan("boundary --method slices --in " + name + ".csv -o " + name + ".ply",
+                         dir.path())
+                .exit_code == 0);
+    const workspan::TriangleMesh mesh = workspan::read_mesh(dir / (name + ".ply"));
+    CHECK(workspan::check_mesh(mesh).ok());
+    // The prism of every sample: what one band over the whole height gives.
+    const double side = name == "apex_up" ? 2.0 : 0.2, height = name == "apex_up" ? 1.0 : 0.1;
+    CHECK(workspan::volume(mesh) == Approx(side * side * height).epsilon(1e-12));
+    REQUIRE(run_workspan("boundary --method slices --slice-thickness 2 --in " + name +
+                             ".csv -o one_band.ply",
+                         dir.path())
+                .exit_code == 0);
+    CHECK(read_text(dir / (name + ".ply")) == read_text(dir / "one_band.ply"));
+  }
+  // A thickness given is kept: the same flat stack is refused for what it is.
+  check_one_line(run_workspan("boundary --method slices --slice-thickness 0.3 --in apex_up.csv "
+                              "-o thin.ply",
+                              dir.path()),
+                 1,
+                 "slice thickness 0.3 m leaves one band that holds 3 non-collinear samples, and "
+                 "they all lie at the height 0 m: the boundary would be flat; use a larger "
+                 "--slice-thickness (1 m puts every sample in one band) or another --method");
+  CHECK_FALSE(fs::exists(dir / "thin.ply"));
+}
