@@ -112,11 +112,13 @@ void add_simulate(CLI::App& app) {
                   "random seed, 0 to 18446744073709551615: the same seed gives the same file")
       ->required()
       ->each([](const std::string& text) {
-        // CLI11 reads "-1" and every overflow as the largest seed; say so instead.
-        std::uint64_t seed = 0;
+        // CLI11 reads "-1" as the largest seed; say so instead. Text that is no whole number
+        // (spaces, 0x10, 1.5) or one past 64 bits is a usage error, as for every number flag
+        // (main.cpp: decimal_numbers_only, which runs after this check).
+        long long seed = 0;
         const char* end = text.data() + text.size();
         const auto [p, ec] = std::from_chars(text.data(), end, seed);
-        if (text.empty() || ec != std::errc() || p != end)
+        if (ec == std::errc() && p == end && seed < 0)
           throw InputError("--seed " + text +
                            " is not a whole number from 0 to 18446744073709551615");
       });

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <iterator>
 #include <string>
+#include <utility>
 
 #include "support/cli_checks.h"
 #include "support/support.h"
@@ -251,11 +252,16 @@ TEST_CASE("cli hostile: an output over an input, in the wrong format or with too
 TEST_CASE("cli hostile: a seed that is no whole number, and 'none' with a filter step",
           "[cli][hardening]") {
   ScratchDir dir;
-  for (const char* seed : {"-1", "18446744073709551616", "1.5", "0x10"}) {
+  // -1 is a number outside the seed's range (a bad value); the others are no whole number of
+  // 64 bits at all, a usage error as for every number flag (cli hostile 4).
+  for (const auto& [seed, status] : {std::pair<const char*, int>{"-1", 1},
+                                     {"18446744073709551616", 2},
+                                     {"1.5", 2},
+                                     {"0x10", 2}}) {
     INFO(seed);
     check_one_line(run_workspan(std::string("simulate --scenario mug --seed ") + seed + " -o s.csv",
                                 dir.path()),
-                   1, "--seed");
+                   status, "--seed");
   }
   CHECK(run_workspan("simulate --scenario mug --seed 18446744073709551615 --duration 1 -o s.csv",
                      dir.path())

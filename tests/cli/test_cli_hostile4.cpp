@@ -212,3 +212,27 @@ TEST_CASE("cli hostile 4: slices of a pyramid's 5 corners is a closed outward pr
                  "--slice-thickness (1 m puts every sample in one band) or another --method");
   CHECK_FALSE(fs::exists(dir / "thin.ply"));
 }
+
+TEST_CASE("cli hostile 4: --seed with spaces or other spellings is a usage error",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  // '  5' was exit 1 ("is not a whole number from 0 to ..."); '--count   5' and every other
+  // number flag's misspelling are usage errors.
+  for (const char* seed : {"'  5'", "' 5 '", "5x", "0x10", "99999999999999999999"}) {
+    INFO(seed);
+    check_one_line(run_workspan(std::string("simulate --scenario mug --seed ") + seed +
+                                    " --duration 1 -o s.csv",
+                                dir.path()),
+                   2, "--seed");
+  }
+  check_one_line(
+      run_workspan("simulate --scenario mug --seed 1 --duration '  5' -o s.csv", dir.path()), 2,
+      "--duration");
+  // A negative seed is a number out of the flag's range: a bad value, as before.
+  check_one_line(
+      run_workspan("simulate --scenario mug --seed -1 --duration 1 -o s.csv", dir.path()), 1,
+      "--seed -1 is not a whole number from 0 to 18446744073709551615");
+  CHECK_FALSE(fs::exists(dir / "s.csv"));
+  CHECK(run_workspan("simulate --scenario mug --seed 5 --duration 1 -o s.csv", dir.path())
+            .exit_code == 0);
+}
