@@ -9,6 +9,7 @@
 #include "common/edge_table.h"
 #include "common/error.h"
 #include "common/format.h"
+#include "mesh/query.h"
 
 namespace workspan {
 namespace {
@@ -38,6 +39,132 @@ struct UnionFind {
   }
   void unite(int a, int b) { parent[find(a)] = find(b); }
 };
+
+/// One connected component of a closed mesh, with its own vertices.
+struct Shell {
+  TriangleMesh mesh;
+  Eigen::Vector3d lo, hi;  // bounding box
+  double volume6 = 0.0;    // six times its signed volume (> 0: it faces outward)
+};
+
+std::vector<Shell> split_shells(const TriangleMesh& m, const std::vector<int>& face_shell,
+                                int shells) {
+  std::vector<Shell> out(static_cast<std::size_t>(shells));
+  std::vector<int> count(static_cast<std::size_t>(shells), 0);
+  for (const int s : face_shell) ++count[static_cast<std::size_t>(s)];
+  std::vector<int> local(static_cast<std::size_t>(m.V.rows()), -1);
+  std::vector<std::vector<int>> vertices(static_cast<std::size_t>(shells));
+  for (int s = 0; s < shells; ++s) out[s].mesh.F.resize(count[s], 3);
+  std::fill(count.begin(), count.end(), 0);
+  for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
+    const auto s = static_cast<std::size_t>(face_shell[static_cast<std::size_t>(f)]);
+    for (int k = 0; k < 3; ++k) {
+      int& l = local[static_cast<std::size_t>(m.F(f, k))];
+      if (l < 0) {  // a vertex belongs to one shell: shells share no edge, a manifold no vertex
+        l = static_cast<int>(vertices[s].size());
+        vertices[s].push_back(m.F(f, k));
+      }
+      out[s].mesh.F(count[s], k) = l;
+    }
+    ++count[s];
+  }
+  for (std::size_t s = 0; s < out.size(); ++s) {
+    Shell& shell = out[s];
+    shell.mesh.V.resize(static_cast<Eigen::Index>(vertices[s].size()), 3);
+    for (std::size_t i = 0; i < vertices[s].size(); ++i) {
+      shell.mesh.V.row(static_cast<Eigen::Index>(i)) = m.V.row(vertices[s][i]);
+    }
+    shell.lo = shell.mesh.V.colwise().minCoeff().transpose();
+    shell.hi = shell.mesh.V.colwise().maxCoeff().transpose();
+    shell.volume6 = six_volume(shell.mesh, shell.lo.transpose());
+  }
+  return out;
+}
+
+bool boxes_overlap(const Shell& a, const Shell& b) {
+  return (a.lo.array() <= b.hi.array()).all() && (b.lo.array() <= a.hi.array()).all();
+}
+
+/// The winding number of a closed shell about p (1 inside an outward shell, -1 inside an
+/// inward one, 0 outside): the signed crossings of a ray from p out of the shell's box. False
+/// when none of three rays in unrelated directions is decided (p on or next to the surface).
+bool winding_number(const MeshQuery& query, const Shell& shell, const Eigen::Vector3d& p,
+                    int& winding) {
+  static const Eigen::Vector3d kDirections[] = {
+      {0.5773, 0.5837, 0.5711}, {-0.7071, 0.3090, 0.6360}, {0.2588, -0.9336, 0.2478}};
+  const double length = 2.0 * ((shell.hi - shell.lo).norm() + (p - shell.lo).norm()) + 1.0;
+  std::vector<MeshHit> hits;
+  for (const Eigen::Vector3d& d : kDirections) {
+    if (!query.ray_hits(p, d, length, hits)) continue;
+    winding = 0;
+    for (const MeshHit& h : hits) {
+      const Eigen::Index f = h.face;
+      const Eigen::Vector3d a = shell.mesh.V.row(shell.mesh.F(f, 0)),
+                            b = shell.mesh.V.row(shell.mesh.F(f, 1)),
+                            c = shell.mesh.V.row(shell.mesh.F(f, 2));
+      winding += (b - a).cross(c - a).dot(d) > 0.0 ? 1 : -1;  // leaving through an outer side
+    }
+    return true;
+  }
+  return false;
+}
+
+/// Where a closed mesh of several shells does not bound one solid, in words ("" when it
+/// does). The solid is where the shells' winding numbers add up to 1 (outside, to 0): so no
+/// two shells may cross or touch, an outward shell must lie where the others add up to 0
+/// (outside the rest of the solid) and an inward one, a cavity, where they add up to 1.
+/// Nested outward shells (a solid inside a solid) bound no solid: point-in-mesh tests by
+/// crossing parity then call the inner one a hole, tests by the nearest face's side call it
+/// solid.
+std::string shell_problem(const std::vector<Shell>& shells) {
+  const auto n = static_cast<int>(shells.size());
+  std::vector<MeshQuery> queries;
+  queries.reserve(shells.size());
+  for (const Shell& s : shells) queries.emplace_back(s.mesh, MeshQueryOptions{false, "a shell"});
+  const auto name = [&](int i) { return "shell " + std::to_string(i + 1); };
+  std::vector<MeshHit> hits;
+  for (int i = 0; i < n; ++i) {
+    const TriangleMesh& m = shells[i].mesh;
+    for (int j = 0; j < n; ++j) {
+      if (j == i || !boxes_overlap(shells[i], shells[j])) continue;
+      for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
+        for (int k = 0; k < 3; ++k) {
+          const int u = m.F(f, k), v = m.F(f, (k + 1) % 3);
+          if (u > v) continue;  // each edge once
+          if (!queries[j].segment_hits(m.V.row(u).transpose(), m.V.row(v).transpose(), hits) ||
+              !hits.empty()) {
+            return name(std::min(i, j)) + " and " + name(std::max(i, j)) + " of " +
+                   std::to_string(n) + " cross or touch";
+          }
+        }
+      }
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d p = shells[i].mesh.V.row(0).transpose();
+    int around = 0;  // the other shells' winding numbers about shell i
+    for (int j = 0; j < n; ++j) {
+      if (j == i || !boxes_overlap(shells[i], shells[j])) continue;
+      int w = 0;
+      if (!winding_number(queries[j], shells[j], p, w)) {
+        return name(std::min(i, j)) + " and " + name(std::max(i, j)) + " of " + std::to_string(n) +
+               " touch";
+      }
+      around += w;
+    }
+    const bool outward = shells[i].volume6 > 0.0;
+    if (outward && around != 0) {
+      return name(i) + " of " + std::to_string(n) +
+             " lies inside another and faces outward too (a solid inside a solid); a shell "
+             "inside the solid faces inward, as a cavity's does";
+    }
+    if (!outward && around != 1) {
+      return name(i) + " of " + std::to_string(n) +
+             " faces inward but is no cavity (it does not lie inside the rest of the solid)";
+    }
+  }
+  return "";
+}
 
 }  // namespace
 
@@ -163,6 +290,21 @@ MeshCheck check_mesh(const TriangleMesh& mesh) {
     }
   }
   c.outward = c.oriented && v > 0.0;
+  std::string shells;  // what is wrong with the shells of a mesh of several
+  if (c.outward && c.manifold && c.components > 1 && mesh.V.allFinite()) {
+    std::vector<int> face_shell(static_cast<std::size_t>(nf));
+    {
+      std::vector<int> shell_of_root(static_cast<std::size_t>(nf), -1);
+      int next = 0;
+      for (Eigen::Index f = 0; f < nf; ++f) {  // shells numbered by their first face
+        int& s = shell_of_root[static_cast<std::size_t>(faces.find(static_cast<int>(f)))];
+        if (s < 0) s = next++;
+        face_shell[static_cast<std::size_t>(f)] = s;
+      }
+    }
+    shells = shell_problem(split_shells(mesh, face_shell, c.components));
+    c.shells_bound_a_solid = shells.empty();
+  }
   if (open_edges > 0) {
     c.message = "not closed: " + std::to_string(open_edges) + " edges have only one face";
   } else if (crowded_edges > 0) {
@@ -174,8 +316,12 @@ MeshCheck check_mesh(const TriangleMesh& mesh) {
   } else if (misoriented_edges > 0) {
     c.message = "inconsistent orientation: " + std::to_string(misoriented_edges) +
                 " edges are traversed the same way by both faces";
+  } else if (!c.outward && v == 0.0) {
+    c.message = "encloses no volume (flat or collapsed)";
   } else if (!c.outward) {
     c.message = "oriented inward (negative volume); flip the faces";
+  } else if (!c.shells_bound_a_solid) {
+    c.message = "its shells bound no single solid: " + shells;
   } else if (c.degenerate_faces > 0) {
     c.message = std::to_string(c.degenerate_faces) + " degenerate faces (a vertex repeated)";
   } else {

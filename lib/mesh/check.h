@@ -32,15 +32,22 @@ std::vector<EdgeFaces> edge_faces(const Eigen::MatrixX3i& F);
 
 /// What check_mesh found.
 struct MeshCheck {
-  bool closed = false;       ///< every edge has exactly two faces
-  bool manifold = false;     ///< closed edges, and the faces around each vertex form one fan
-  bool oriented = false;     ///< neighbouring faces traverse their shared edge in opposite order
-  bool outward = false;      ///< oriented and the signed volume is positive
-  int components = 0;        ///< connected components (by shared edges)
+  bool closed = false;    ///< every edge has exactly two faces
+  bool manifold = false;  ///< closed edges, and the faces around each vertex form one fan
+  bool oriented = false;  ///< neighbouring faces traverse their shared edge in opposite order
+  bool outward = false;   ///< oriented and the signed volume is positive
+  int components = 0;     ///< connected components (by shared edges): its shells
+  /// With several shells: no two cross or touch, and each faces the way its place asks
+  /// (outward outside the others' solid, inward, a cavity, inside it); nested outward shells
+  /// are refused. Checked only on closed, manifold, outward meshes.
+  bool shells_bound_a_solid = true;
   int degenerate_faces = 0;  ///< faces with a repeated vertex index
   int zero_area_faces = 0;   ///< faces of exactly zero area (allowed: flat slivers of hulls)
   std::string message;       ///< "ok", or the first problem found, in words
-  bool ok() const { return closed && manifold && oriented && outward && degenerate_faces == 0; }
+  bool ok() const {
+    return closed && manifold && oriented && outward && shells_bound_a_solid &&
+           degenerate_faces == 0;
+  }
 };
 
 /// Check that `mesh` is a valid boundary: closed, manifold, consistently and outward
