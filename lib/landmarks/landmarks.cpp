@@ -69,12 +69,13 @@ using PreparedBoundary = LandmarkBoundary::Impl;
 
 /// `what` names the boundary ("master boundary") in the message of a centre or ray origin that
 /// cannot be found.
-PreparedBoundary prepare(const TriangleMesh& boundary, CentreMethod centre,
-                         const std::string& what) {
+PreparedBoundary prepare(const TriangleMesh& boundary, CentreMethod centre, const std::string& what,
+                         const MeshQuery* query = nullptr) {
   try {
-    const Normalisation n = normalisation(boundary, centre);
+    const Normalisation n = normalisation(boundary, centre, query);
     TriangleMesh normalised{to_normalised(n, boundary.V), boundary.F};
-    BoundaryRayCaster caster(normalised);
+    BoundaryRayCaster caster =
+        query ? BoundaryRayCaster(*query, n.centre, n.scale) : BoundaryRayCaster(normalised);
     // The centre maps to the origin of the normalised frame (the start of every line L_j);
     // the deepest point is inside by construction, so it is never moved.
     const InteriorOrigin origin = interior_origin(caster, normalised.V, Eigen::Vector3d::Zero());
@@ -368,12 +369,17 @@ LandmarkPairs angle_matched_landmarks(const PreparedBoundary& m, const PreparedB
 }  // namespace
 
 LandmarkBoundary::LandmarkBoundary(const TriangleMesh& boundary, CentreMethod centre,
-                                   const std::string& what) {
+                                   const std::string& what, const MeshQuery* query) {
   if (boundary.V.rows() == 0 || boundary.F.rows() == 0) {
     throw InputError("the " + what + " is empty; pass a closed triangle mesh");
   }
   require_closed(boundary, what);
-  impl_ = std::make_unique<Impl>(prepare(boundary, centre, what));
+  if (query && !(query->mesh().V.rows() == boundary.V.rows() &&
+                 query->mesh().F.rows() == boundary.F.rows() && query->mesh().V == boundary.V &&
+                 query->mesh().F == boundary.F)) {
+    throw ComputeError("landmark boundary: the prepared query is of another mesh");
+  }
+  impl_ = std::make_unique<Impl>(prepare(boundary, centre, what, query));
 }
 
 LandmarkBoundary::~LandmarkBoundary() = default;

@@ -68,7 +68,8 @@ Eigen::Vector3d volume_centroid(const TriangleMesh& mesh) {
   return moment / (4.0 * volume6);
 }
 
-Normalisation normalisation(const TriangleMesh& boundary, CentreMethod method) {
+Normalisation normalisation(const TriangleMesh& boundary, CentreMethod method,
+                            const MeshQuery* query) {
   if (boundary.V.rows() == 0) throw InputError("the boundary mesh has no vertex");
   Normalisation n;
   n.method = method;
@@ -92,7 +93,9 @@ Normalisation normalisation(const TriangleMesh& boundary, CentreMethod method) {
       // same geometry; this one keeps the coordinates small), then move the centre there.
       Normalisation box = n;
       box.centre = 0.5 * (boundary.V.colwise().maxCoeff() + boundary.V.colwise().minCoeff());
-      const BoundaryRayCaster caster(TriangleMesh{to_normalised(box, boundary.V), boundary.F});
+      const BoundaryRayCaster caster =
+          query ? BoundaryRayCaster(*query, box.centre, box.scale)
+                : BoundaryRayCaster(TriangleMesh{to_normalised(box, boundary.V), boundary.F});
       n.centre = box.centre + deepest_point(caster).point.cwiseProduct(n.scale);
       break;
     }

@@ -23,6 +23,7 @@
 #include <string>
 
 #include "mesh/mesh.h"
+#include "mesh/query.h"
 
 namespace workspan {
 
@@ -51,7 +52,10 @@ struct Normalisation {
 /// Deepest, ComputeError when no interior point is found (see deepest_point()).
 /// @param[in] boundary  closed triangle mesh (only V is used for the median; V and F for
 ///                      the centroid and the deepest point)
-Normalisation normalisation(const TriangleMesh& boundary, CentreMethod method);
+/// @param[in] query     the boundary's prepared query, or null: the deepest point's search
+///                      then runs on its hierarchy (MeshQuery::in_frame) instead of a new one
+Normalisation normalisation(const TriangleMesh& boundary, CentreMethod method,
+                            const MeshQuery* query = nullptr);
 
 /// @param[in] P  #P by 3 positions in original coordinates
 /// @return #P by 3 positions in normalised coordinates

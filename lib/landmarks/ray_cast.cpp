@@ -109,8 +109,7 @@ struct TriangleArrays {
 }  // namespace
 
 struct BoundaryRayCaster::Impl {
-  explicit Impl(const TriangleMesh& boundary)
-      : query(boundary, MeshQueryOptions{false, "the boundary mesh"}), exact(boundary) {}
+  explicit Impl(MeshQuery q) : query(std::move(q)), exact(query.mesh()) {}
   // Segment crossings: decided in double precision where that is certain (mesh/query.h),
   // and every distance; exact predicates (mesh/exact/exact_crossings.h) answer only the
   // undecided crossings.
@@ -125,7 +124,19 @@ struct BoundaryRayCaster::Impl {
                                 double length) const;
 };
 
-BoundaryRayCaster::BoundaryRayCaster(const TriangleMesh& boundary) : impl_(new Impl(boundary)) {
+namespace {
+const MeshQueryOptions kCasterQuery{false, "the boundary mesh"};  // any mesh: no check here
+}  // namespace
+
+BoundaryRayCaster::BoundaryRayCaster(const TriangleMesh& boundary)
+    : BoundaryRayCaster(MeshQuery(boundary, kCasterQuery)) {}
+
+BoundaryRayCaster::BoundaryRayCaster(const MeshQuery& world, const Eigen::Vector3d& centre,
+                                     const Eigen::Vector3d& scale)
+    : BoundaryRayCaster(world.in_frame(centre, scale, kCasterQuery)) {}
+
+BoundaryRayCaster::BoundaryRayCaster(MeshQuery query) : impl_(new Impl(std::move(query))) {
+  const TriangleMesh& boundary = impl_->query.mesh();
   const std::vector<Eigen::Index>& faces = impl_->exact.faces();  // of non-zero area
   impl_->lo = boundary.V.colwise().minCoeff();
   impl_->hi = boundary.V.colwise().maxCoeff();

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "mesh/mesh.h"
+#include "mesh/query.h"
 
 namespace workspan {
 
@@ -64,6 +65,11 @@ class BoundaryRayCaster {
   /// Throws InputError when the mesh has no non-degenerate triangle.
   /// @param[in] boundary  closed triangle mesh (the caster keeps its own copy)
   explicit BoundaryRayCaster(const TriangleMesh& boundary);
+  /// The caster of the boundary whose query `world` is prepared already (the pipeline's), in
+  /// the frame q = (p - centre) ./ scale: on that query's hierarchy (MeshQuery::in_frame), and
+  /// as the constructor above on the boundary's vertices mapped to the frame.
+  BoundaryRayCaster(const MeshQuery& world, const Eigen::Vector3d& centre,
+                    const Eigen::Vector3d& scale);
   ~BoundaryRayCaster();
   BoundaryRayCaster(BoundaryRayCaster&&) noexcept;
   BoundaryRayCaster& operator=(BoundaryRayCaster&&) noexcept;
@@ -83,6 +89,7 @@ class BoundaryRayCaster {
   Eigen::Vector3d closest_point(const Eigen::Vector3d& p) const;
 
  private:
+  explicit BoundaryRayCaster(MeshQuery query);
   struct Impl;
   std::unique_ptr<Impl> impl_;
   friend DeepestPoint deepest_point(const BoundaryRayCaster& caster,

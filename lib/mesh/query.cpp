@@ -57,8 +57,39 @@ int orientation(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen:
 
 MeshQuery::MeshQuery(const TriangleMesh& mesh, const MeshQueryOptions& options)
     : mesh_(mesh), closed_(options.closed) {
+  prepare_faces(options.name);
+  const auto nf = static_cast<int>(mesh_.F.rows());
+  order_.resize(static_cast<std::size_t>(nf));
+  std::iota(order_.begin(), order_.end(), 0);
+  nodes_.reserve(static_cast<std::size_t>(2 * nf / kLeafSize + 2));
+  build(0, nf, 0);
+}
+
+MeshQuery MeshQuery::in_frame(const Eigen::Vector3d& centre, const Eigen::Vector3d& scale,
+                              const MeshQueryOptions& options) const {
+  if (!(scale.array() > 0.0).all()) {
+    throw ComputeError("mesh query: a frame's scale must be positive on every axis");
+  }
+  const auto map = [&](const Eigen::Vector3d& p) -> Eigen::Vector3d {
+    return (p - centre).cwiseQuotient(scale);
+  };
+  MeshQuery q;
+  q.mesh_.V =
+      (mesh_.V.rowwise() - centre.transpose()).array().rowwise() / scale.transpose().array();
+  q.mesh_.F = mesh_.F;
+  q.closed_ = options.closed;
+  q.prepare_faces(options.name);
+  q.order_ = order_;
+  q.nodes_ = nodes_;
+  for (Node& node : q.nodes_) {
+    node.lo = map(node.lo);
+    node.hi = map(node.hi);
+  }
+  return q;
+}
+
+void MeshQuery::prepare_faces(const std::string& name) {
   const Eigen::Index nf = mesh_.F.rows(), nv = mesh_.V.rows();
-  const std::string& name = options.name;
   if (closed_) {
     if (nf == 0 || nv == 0) {
       throw InputError(name + " is empty; give a closed triangle mesh");
@@ -109,10 +140,6 @@ MeshQuery::MeshQuery(const TriangleMesh& mesh, const MeshQueryOptions& options)
   double extent = 0.0;
   if (nv > 0 && mesh_.V.allFinite()) extent = mesh_.V.cwiseAbs().maxCoeff();
   margin_ = 1e-9 * extent;
-  order_.resize(nf);
-  std::iota(order_.begin(), order_.end(), 0);
-  nodes_.reserve(static_cast<std::size_t>(2 * nf / kLeafSize + 2));
-  build(0, static_cast<int>(nf), 0);
 }
 
 int MeshQuery::build(int first, int count, int depth) {
@@ -145,7 +172,7 @@ int MeshQuery::build(int first, int count, int depth) {
   return index;
 }
 
-void MeshQuery::closest_in_face(int f, const Eigen::Vector3d& p, double& best_d2,
+void MeshQuery::closest_in_face(int f, const Eigen::Vector3d& p, double& best_d2, int& best_face,
                                 Eigen::Vector3d& best_point,
                                 const Eigen::Vector3d*& best_normal) const {
   // Closest point on a triangle with the feature it lies on (Ericson, Real-Time Collision
@@ -185,8 +212,12 @@ void MeshQuery::closest_in_face(int f, const Eigen::Vector3d& p, double& best_d2
     n = &face_normal_[f];
   }
   const double d2q = (p - q).squaredNorm();
-  if (d2q < best_d2) {
+  // Equal distances go to the lowest face index, not to the face met first: the answer is
+  // then the hierarchy's no matter how it groups the faces (in_frame keeps the grouping made
+  // in another frame), so a tie of two faces' points (on their shared edge) is decided alike.
+  if (d2q < best_d2 || (d2q == best_d2 && f < best_face)) {
     best_d2 = d2q;
+    best_face = f;
     best_point = q;
     best_normal = n;
   }
@@ -195,6 +226,7 @@ void MeshQuery::closest_in_face(int f, const Eigen::Vector3d& p, double& best_d2
 double MeshQuery::closest(const Eigen::Vector3d& p, Eigen::Vector3d& best_point,
                           const Eigen::Vector3d*& best_normal) const {
   double best_d2 = std::numeric_limits<double>::infinity();
+  int best_face = -1;
   best_point = Eigen::Vector3d::Zero();
   best_normal = nullptr;
   if (order_.empty()) return best_d2;
@@ -203,10 +235,10 @@ double MeshQuery::closest(const Eigen::Vector3d& p, Eigen::Vector3d& best_point,
   stack[top++] = 0;
   while (top > 0) {
     const Node& node = nodes_[stack[--top]];
-    if (box_distance2(p, node.lo, node.hi) >= best_d2) continue;
+    if (box_distance2(p, node.lo, node.hi) > best_d2) continue;  // a tie may hold a lower face
     if (node.count > 0) {
       for (int i = node.first; i < node.first + node.count; ++i) {
-        closest_in_face(order_[i], p, best_d2, best_point, best_normal);
+        closest_in_face(order_[i], p, best_d2, best_face, best_point, best_normal);
       }
       continue;
     }

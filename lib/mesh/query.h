@@ -57,6 +57,15 @@ class MeshQuery {
   ///                  (mesh/check.h) first.
   explicit MeshQuery(const TriangleMesh& mesh, const MeshQueryOptions& options = {});
 
+  /// The same mesh in the frame q = (p - centre) ./ scale (every scale > 0), on this query's
+  /// hierarchy: the vertices mapped by that formula, the faces' normals computed there, and the
+  /// hierarchy's boxes mapped, not built again (the map is monotone in each coordinate, so a
+  /// mapped box is the box of the mapped faces). Its queries take and give frame coordinates,
+  /// and answer what a query built on the mapped vertices answers (the landmark rays and the
+  /// deepest point search their boundary's normalised frames on the pipeline's query).
+  MeshQuery in_frame(const Eigen::Vector3d& centre, const Eigen::Vector3d& scale,
+                     const MeshQueryOptions& options) const;
+
   /// Signed distance from `p` to the surface (negative inside), and the closest surface point
   /// in `closest` when it is not null. Closed meshes only. No heap allocation.
   double signed_distance(const Eigen::Vector3d& p, Eigen::Vector3d* closest = nullptr) const;
@@ -99,8 +108,11 @@ class MeshQuery {
     int first = 0, count = 0;   // leaf: faces order_[first, first+count); inner: count = 0
     int left = -1, right = -1;  // children (inner nodes)
   };
+  MeshQuery() = default;
+  // The faces' normals, centroids and pseudo-normals, the closed check and the walk's margin.
+  void prepare_faces(const std::string& name);
   int build(int first, int count, int depth);
-  void closest_in_face(int f, const Eigen::Vector3d& p, double& best_d2,
+  void closest_in_face(int f, const Eigen::Vector3d& p, double& best_d2, int& best_face,
                        Eigen::Vector3d& best_point, const Eigen::Vector3d*& best_normal) const;
   // The closest point and its feature's pseudo-normal (null for an open mesh).
   double closest(const Eigen::Vector3d& p, Eigen::Vector3d& point,

@@ -549,8 +549,11 @@ void finish_map(MapResult& m, const MapNames& names, Clock::time_point start, Pr
                [&] {
                  check_landmark_options(options.landmarks);  // before any geometry
                  const CentreMethod centre = options.landmarks.centre;
-                 p.master_rays.emplace(m.master_boundary.mesh, centre, "master boundary");
-                 p.slave_rays.emplace(m.slave_boundary.mesh, centre, "slave boundary");
+                 // On the queries of the run: one hierarchy a boundary (MeshQuery::in_frame).
+                 p.master_rays.emplace(m.master_boundary.mesh, centre, "master boundary",
+                                       p.master ? &*p.master : nullptr);
+                 p.slave_rays.emplace(m.slave_boundary.mesh, centre, "slave boundary",
+                                      p.slave ? &*p.slave : nullptr);
                  return compute_landmarks(*p.master_rays, *p.slave_rays, options.landmarks);
                });
   r.landmark_seconds = seconds_since(t);

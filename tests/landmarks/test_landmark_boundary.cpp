@@ -7,6 +7,7 @@
 #include "common/error.h"
 #include "landmarks/landmarks.h"
 #include "mesh/primitives.h"
+#include "mesh/query.h"
 #include "support/support.h"
 #include "support/voxel_shapes.h"
 
@@ -34,6 +35,14 @@ TEST_CASE("landmark boundary: prepared once, the same landmarks as the mesh vers
     const LandmarkBoundary m(master, centre, "master boundary");
     const LandmarkBoundary s(slave, centre, "slave boundary");
     CHECK(m.centre() == centre);
+    // On the boundaries' own queries (the pipeline's way: their hierarchies mapped, not built).
+    const MeshQuery master_query(master), slave_query(slave);
+    const LandmarkBoundary mq(master, centre, "master boundary", &master_query);
+    const LandmarkBoundary sq(slave, centre, "slave boundary", &slave_query);
+    check_same_report(m.report(), mq.report());
+    check_same_report(s.report(), sq.report());
+    CHECK_THROWS_AS(LandmarkBoundary(master, centre, "master boundary", &slave_query),
+                    ComputeError);
     for (const LandmarkMethod method :
          {LandmarkMethod::PaperRays, LandmarkMethod::Fibonacci, LandmarkMethod::AngleMatched}) {
       INFO(centre_method_name(centre) << ", " << landmark_method_name(method));
@@ -45,6 +54,10 @@ TEST_CASE("landmark boundary: prepared once, the same landmarks as the mesh vers
       const LandmarkPairs b = compute_landmarks(m, s, o);
       CHECK(test::same_bits(a.master, b.master));
       CHECK(test::same_bits(a.slave, b.slave));
+      const LandmarkPairs c = compute_landmarks(mq, sq, o);
+      CHECK(test::same_bits(a.master, c.master));
+      CHECK(test::same_bits(a.slave, c.slave));
+      CHECK(a.source == c.source);
       CHECK(a.source == b.source);
       CHECK(a.report.merged == b.report.merged);
       check_same_report(a.report.master, b.report.master);
