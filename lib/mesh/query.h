@@ -5,7 +5,8 @@
 //
 // Built once per mesh and passed down: the clamp onto the slave boundary (mapping/clamp.h
 // wraps it), the map's check (pipeline/quality.h) and the landmark rays
-// (landmarks/ray_cast.h) query it. Point queries walk the hierarchy and allocate nothing,
+// (landmarks/ray_cast.h) query it; the rays and the deepest point, which work in a boundary's
+// normalised frame, take it mapped there (in_frame) on the same hierarchy. Point queries walk the hierarchy and allocate nothing,
 // so a controller can call them in its 1 kHz loop.
 //
 // Inside/outside comes from the sign of the distance along the angle-weighted pseudo-normal

@@ -75,8 +75,9 @@ Eigen::MatrixX3d rows_of(const Eigen::MatrixX3d& P, const std::vector<Eigen::Ind
 
 /// The prepared queries of one pipeline run: one per boundary mesh, built once and used by
 /// every stage that searches it (the boundary's measures, the flow model's grid, the check),
-/// and the two boundaries prepared for the landmark rays (their normalised frames), used by
-/// the landmarks and the radial model's star-shapedness check.
+/// and the two boundaries prepared for the landmark rays (their normalised frames, on the
+/// same queries' hierarchies mapped there), used by the landmarks and the radial model's
+/// star-shapedness check.
 struct Prepared {
   std::optional<MeshQuery> master, slave;
   std::optional<LandmarkBoundary> master_rays, slave_rays;
