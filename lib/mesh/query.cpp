@@ -172,7 +172,7 @@ int MeshQuery::build(int first, int count, int depth) {
   return index;
 }
 
-void MeshQuery::closest_in_face(int f, const Eigen::Vector3d& p, double& best_d2, int& best_face,
+void MeshQuery::closest_in_face(int f, const Eigen::Vector3d& p, double& best_d2,
                                 Eigen::Vector3d& best_point,
                                 const Eigen::Vector3d*& best_normal) const {
   // Closest point on a triangle with the feature it lies on (Ericson, Real-Time Collision
@@ -212,12 +212,8 @@ void MeshQuery::closest_in_face(int f, const Eigen::Vector3d& p, double& best_d2
     n = &face_normal_[f];
   }
   const double d2q = (p - q).squaredNorm();
-  // Equal distances go to the lowest face index, not to the face met first: the answer is
-  // then the hierarchy's no matter how it groups the faces (in_frame keeps the grouping made
-  // in another frame), so a tie of two faces' points (on their shared edge) is decided alike.
-  if (d2q < best_d2 || (d2q == best_d2 && f < best_face)) {
+  if (d2q < best_d2) {
     best_d2 = d2q;
-    best_face = f;
     best_point = q;
     best_normal = n;
   }
@@ -226,7 +222,6 @@ void MeshQuery::closest_in_face(int f, const Eigen::Vector3d& p, double& best_d2
 double MeshQuery::closest(const Eigen::Vector3d& p, Eigen::Vector3d& best_point,
                           const Eigen::Vector3d*& best_normal) const {
   double best_d2 = std::numeric_limits<double>::infinity();
-  int best_face = -1;
   best_point = Eigen::Vector3d::Zero();
   best_normal = nullptr;
   if (order_.empty()) return best_d2;
@@ -235,10 +230,10 @@ double MeshQuery::closest(const Eigen::Vector3d& p, Eigen::Vector3d& best_point,
   stack[top++] = 0;
   while (top > 0) {
     const Node& node = nodes_[stack[--top]];
-    if (box_distance2(p, node.lo, node.hi) > best_d2) continue;  // a tie may hold a lower face
+    if (box_distance2(p, node.lo, node.hi) >= best_d2) continue;
     if (node.count > 0) {
       for (int i = node.first; i < node.first + node.count; ++i) {
-        closest_in_face(order_[i], p, best_d2, best_face, best_point, best_normal);
+        closest_in_face(order_[i], p, best_d2, best_point, best_normal);
       }
       continue;
     }

@@ -6,8 +6,8 @@
 // Built once per mesh and passed down: the clamp onto the slave boundary (mapping/clamp.h
 // wraps it), the map's check (pipeline/quality.h) and the landmark rays
 // (landmarks/ray_cast.h) query it; the rays and the deepest point, which work in a boundary's
-// normalised frame, take it mapped there (in_frame) on the same hierarchy. Point queries walk the hierarchy and allocate nothing,
-// so a controller can call them in its 1 kHz loop.
+// normalised frame, take it mapped there (in_frame) on the same hierarchy. Point queries walk the
+// hierarchy and allocate nothing, so a controller can call them in its 1 kHz loop.
 //
 // Inside/outside comes from the sign of the distance along the angle-weighted pseudo-normal
 // of the closest feature (Baerentzen and Aanaes, 2005), exact for closed, manifold,
@@ -61,9 +61,13 @@ class MeshQuery {
   /// The same mesh in the frame q = (p - centre) ./ scale (every scale > 0), on this query's
   /// hierarchy: the vertices mapped by that formula, the faces' normals computed there, and the
   /// hierarchy's boxes mapped, not built again (the map is monotone in each coordinate, so a
-  /// mapped box is the box of the mapped faces). Its queries take and give frame coordinates,
-  /// and answer what a query built on the mapped vertices answers (the landmark rays and the
-  /// deepest point search their boundary's normalised frames on the pipeline's query).
+  /// mapped box is the box of the mapped faces). Its queries take and give frame coordinates.
+  /// Its segment crossings and distances are, bit for bit, those of a query built on the mapped
+  /// vertices; of two faces exactly as near to a point, closest_point (and signed_distance's
+  /// point) takes the one its walk meets first, so there it may give the other face's point, a
+  /// point of their shared edge equal to rounding. The landmark rays and the deepest point,
+  /// which ask only crossings and distances, search their normalised frames this way on the
+  /// pipeline's query.
   MeshQuery in_frame(const Eigen::Vector3d& centre, const Eigen::Vector3d& scale,
                      const MeshQueryOptions& options) const;
 
@@ -113,7 +117,7 @@ class MeshQuery {
   // The faces' normals, centroids and pseudo-normals, the closed check and the walk's margin.
   void prepare_faces(const std::string& name);
   int build(int first, int count, int depth);
-  void closest_in_face(int f, const Eigen::Vector3d& p, double& best_d2, int& best_face,
+  void closest_in_face(int f, const Eigen::Vector3d& p, double& best_d2,
                        Eigen::Vector3d& best_point, const Eigen::Vector3d*& best_normal) const;
   // The closest point and its feature's pseudo-normal (null for an open mesh).
   double closest(const Eigen::Vector3d& p, Eigen::Vector3d& point,
