@@ -208,9 +208,11 @@ fs::path OutputTransaction::stage(const fs::path& requested) {
                        e.requested.string() + "'; give each output its own file");
     }
   }
-  // Hidden, named as temporary, and within the 255 bytes a file name may have.
+  // Hidden, named as temporary, and within the 255 bytes a file name may have. Its extension
+  // is that of the name the caller gave, which the writers choose the format by: a symlink
+  // "link.csv" to "data" (or to "data.ply") gets CSV, as a reader of "link.csv" expects.
   const std::string tail = ".partial-" + std::to_string(::getpid()) + "-" +
-                           std::to_string(counter++) + final_path.extension().string();
+                           std::to_string(counter++) + requested.extension().string();
   std::string stem = final_path.stem().string();
   const std::size_t room = 255 - 1 - tail.size();
   if (stem.size() > room) stem.resize(room);

@@ -25,8 +25,9 @@ class OutputTransaction {
   OutputTransaction& operator=(const OutputTransaction&) = delete;
   ~OutputTransaction();
 
-  /// Reserve `final_path` and return a temporary path beside it with the same extension
-  /// (writers that choose a format by extension keep working). Throws InputError when the
+  /// Reserve `final_path` and return a temporary path beside it with the extension of
+  /// `final_path` as given (writers that choose a format by extension keep working, also
+  /// through a symlink whose target has another extension or none). Throws InputError when the
   /// folder does not exist, `final_path` is a folder, a device, FIFO or socket, or names the
   /// same file as an output staged before (compared by identity: "./x" and "x", or a
   /// symlink, are one file). A symlink at `final_path` stays; its target is replaced.

@@ -236,3 +236,33 @@ TEST_CASE("cli hostile 4: --seed with spaces or other spellings is a usage error
   CHECK(run_workspan("simulate --scenario mug --seed 5 --duration 1 -o s.csv", dir.path())
             .exit_code == 0);
 }
+
+TEST_CASE("cli hostile 4: an output through a link is written in the format of the name given",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  write_text(dir / "tet.csv", "x,y,z\n0,0,0\n1,0,0\n0,1,0\n0,0,1\n");
+  REQUIRE(run_workspan("convert --in tet.csv -o plain.csv", dir.path()).exit_code == 0);
+  // A dangling link to a name without an extension: it said "unknown point file extension
+  // '.partial-PID-0'", the temporary's name. To an existing file, and to a name with another
+  // extension, the format came from the target's name too ("'.bak'", or PLY into link3.csv).
+  fs::create_symlink("target", dir / "link.csv");
+  write_text(dir / "existing", "old");
+  fs::create_symlink("existing", dir / "link2.csv");
+  fs::create_symlink("data.ply", dir / "link3.csv");
+  fs::create_symlink("data.bak", dir / "link4.csv");
+  for (const char* link : {"link.csv", "link2.csv", "link3.csv", "link4.csv"}) {
+    INFO(link);
+    const auto r = run_workspan(std::string("convert --in tet.csv -o ") + link, dir.path());
+    CHECK(r.exit_code == 0);
+    CHECK_THAT(r.err, !Contains("partial"));
+    CHECK(fs::is_symlink(fs::symlink_status(dir / link)));
+    CHECK(read_text(dir / link) == read_text(dir / "plain.csv"));  // CSV, read through the link
+  }
+  for (const char* target : {"target", "existing", "data.ply", "data.bak"})
+    CHECK(read_text(dir / target) == read_text(dir / "plain.csv"));
+  // The name given is still what is checked: a link named .bak is refused, whatever it leads to.
+  fs::create_symlink("t.csv", dir / "link.bak");
+  check_one_line(run_workspan("convert --in tet.csv -o link.bak", dir.path()), 1,
+                 "cannot write 'link.bak': unknown point file extension");
+  CHECK_FALSE(fs::exists(dir / "t.csv"));
+}
