@@ -10,6 +10,7 @@
 #include <cmath>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include "common/error.h"
 #include "common/format.h"
@@ -24,6 +25,12 @@ using ConstBlockMap = Eigen::Map<const Block>;
 
 // The spherical spline f(u) = sum_j c_j |u - u_j|^3 + p0 + p.u and its ambient gradient.
 using SplineValue = RadialMap::LogStretch;
+
+// The landmark pair that gave direction `j` of the fit, counted from 1 as the spline's messages
+// count (the directions are the pairs with repeated directions merged).
+std::string pair_number(const std::vector<Eigen::Index>& pair, Eigen::Index j) {
+  return std::to_string(pair[static_cast<std::size_t>(j)] + 1);
+}
 
 // The shell profile's master hull skips facets beyond this window (hull_radius.h): its lower
 // sharpness would otherwise put several times more facets in every sum, for terms below 1e-11.
@@ -293,7 +300,8 @@ RadialMap::Shell RadialMap::shell(const Eigen::Vector3d& u) const {
 }
 
 void RadialMap::fit_shell(const Eigen::MatrixX3d& U, const Eigen::VectorXd& rho_m,
-                          const Eigen::VectorXd& rho_s, Eigen::VectorXd& values) {
+                          const Eigen::VectorXd& rho_s, const std::vector<Eigen::Index>& pair,
+                          Eigen::VectorXd& values) {
   // s0: the smallest ratio tau of the target radius to the master radius, over the landmarks
   // and the centres of the cube map's cells, so that D >= 0 there and the floor is far away
   // (it engages only below tau = s0 (1 - Psi(1) / 2)).
@@ -328,13 +336,13 @@ void RadialMap::fit_shell(const Eigen::MatrixX3d& U, const Eigen::VectorXd& rho_
       // hull: the sharpness is what to change, not the landmarks.
       if (const std::string why = soft_master_rounding(
               U, rho_m,
-              "lies so far outside the boundary that landmark pair " + std::to_string(j) +
+              "lies so far outside the boundary that landmark pair " + pair_number(pair, j) +
                   " lies where the stretch has hardly begun (at " + format_g(rho_m(j) * hm, 3) +
                   " of the rounded radius; it begins at " + format_g(parts_.hulls.shell_start) +
                   ")");
           !why.empty())
         throw ComputeError(why);
-      throw ComputeError("radial map: landmark pair " + std::to_string(j) +
+      throw ComputeError("radial map: landmark pair " + pair_number(pair, j) +
                          " lies deep inside the master hull (the landmarks must lie on the "
                          "master boundary); cast them on the master boundary");
     }
@@ -514,20 +522,22 @@ RadialMap fit_radial(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& tar
   Eigen::MatrixX3d U(n, 3);
   Eigen::VectorXd rho_m(n), rho_s(n);
   Eigen::Index kept = 0;
+  std::vector<Eigen::Index> pair;  // of each direction kept: the (first) landmark pair giving it
+  pair.reserve(static_cast<std::size_t>(n));
   const double cos_tol = std::cos(options.direction_tolerance);
   for (Eigen::Index i = 0; i < n; ++i) {
     const Eigen::Vector3d qm = (source.row(i).transpose() - master.origin).cwiseProduct(inv_m);
     const Eigen::Vector3d qs = (target.row(i).transpose() - slave.origin).cwiseProduct(inv_s);
     const double rm = qm.norm(), rs = qs.norm();
     if (!(rm > 1e-12) || !(rs > 1e-12)) {
-      throw InputError("radial map: landmark pair " + std::to_string(i) +
+      throw InputError("radial map: landmark pair " + std::to_string(i + 1) +
                        " sits at its ray origin; every landmark must lie on the boundary, away "
                        "from the origin");
     }
     const Eigen::Vector3d um = qm / rm, us = qs / rs;
     if (um.dot(us) < cos_tol) {
       throw InputError(
-          "radial map: landmark pair " + std::to_string(i) + " (master " +
+          "radial map: landmark pair " + std::to_string(i + 1) + " (master " +
           point_text(source.row(i).transpose()) + ", slave " +
           point_text(target.row(i).transpose()) + ") is not on a common ray of the two frames (" +
           std::to_string(std::acos(std::clamp(um.dot(us), -1.0, 1.0)) * 180.0 / std::numbers::pi) +
@@ -539,8 +549,8 @@ RadialMap fit_radial(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& tar
       if (U.row(k).dot(um) < 1.0 - 1e-12) continue;
       const double a = rs / rm, b = rho_s(k) / rho_m(k);
       if (std::abs(a - b) > 1e-9 * std::max(a, b)) {
-        throw InputError("radial map: landmark pairs " + std::to_string(k) + " and " +
-                         std::to_string(i) +
+        throw InputError("radial map: landmark pairs " + pair_number(pair, k) + " and " +
+                         std::to_string(i + 1) +
                          " share a direction but stretch it differently; a star-shaped "
                          "boundary is crossed once per ray (use the flow model otherwise)");
       }
@@ -548,6 +558,7 @@ RadialMap fit_radial(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& tar
     }
     if (merged) continue;
     U.row(kept) = um.transpose();
+    pair.push_back(i);
     rho_m(kept) = rm;
     rho_s(kept) = rs;
     ++kept;
@@ -596,7 +607,7 @@ RadialMap fit_radial(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& tar
     p.target = target;
     RadialMap map(std::move(p));
     if (hulls.profile == RadialProfile::Shell) {
-      map.fit_shell(U, rho_m, rho_s, f);
+      map.fit_shell(U, rho_m, rho_s, pair, f);
     } else {
       for (Eigen::Index j = 0; j < kept; ++j)
         f(j) -= map.hull_part(U.row(j).transpose()).f + std::log1p(-hulls.margin);

@@ -178,9 +178,11 @@ class RadialMap {
   }
   LogStretch log_stretch(const Eigen::Vector3d& u) const;
   void set_weights(const Eigen::VectorXd& weights);  // the fit, once the tables are built
-  // The shell fit: sets s0, and the correction's value at each landmark direction.
+  // The shell fit: sets s0, and the correction's value at each landmark direction (direction j
+  // is landmark pair pair[j], counted from 0, for the messages).
   void fit_shell(const Eigen::MatrixX3d& U, const Eigen::VectorXd& rho_m,
-                 const Eigen::VectorXd& rho_s, Eigen::VectorXd& values);
+                 const Eigen::VectorXd& rho_s, const std::vector<Eigen::Index>& pair,
+                 Eigen::VectorXd& values);
   // When fit_shell fails because the master hull's outward rounding is too soft (`what` it
   // does): a message that names the master sharpness and the smallest of a ladder of sharper
   // ones that passes; "" when none does.

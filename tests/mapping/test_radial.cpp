@@ -203,8 +203,29 @@ TEST_CASE("radial: pairs not on common rays are refused, naming the pair", "[map
     (void)fit_radial(c.source, c.target, c.master, c.slave);
     FAIL("no error");
   } catch (const InputError& e) {
-    CHECK_THAT(e.what(), Catch::Contains("pair 7") && Catch::Contains("common ray"));
+    // Row 7 is pair 8: the radial messages count pairs from 1, as the spline's do.
+    CHECK_THAT(e.what(),
+               Catch::Contains("landmark pair 8 (master") && Catch::Contains("common ray"));
   }
+}
+
+TEST_CASE("radial: the messages count landmark pairs from 1, as the rows of the pairs file",
+          "[mapping][radial]") {
+  // They counted from 0, and a pair after a merged repeat by the directions kept ("pairs 2
+  // and 5" for rows 4 and 6 below).
+  Case c = random_case(2, 3.0, {0.3, 0.2, 0.25}, {0.2, 0.2, 0.3});
+  c.source.row(1) = c.source.row(0);  // a repeat of pair 1, merged with it
+  c.target.row(1) = c.target.row(0);
+  // Pair 6 on pair 4's rays, stretched differently.
+  c.source.row(5) = c.source.row(3);
+  c.target.row(5) =
+      c.slave.origin.transpose() + 1.1 * (c.target.row(3) - c.slave.origin.transpose());
+  CHECK_THROWS_WITH(fit_radial(c.source, c.target, c.master, c.slave),
+                    Catch::StartsWith("radial map: landmark pairs 4 and 6 share a direction"));
+  Case o = random_case(2, 3.0, {0.3, 0.2, 0.25}, {0.2, 0.2, 0.3});
+  o.source.row(0) = o.master.origin.transpose();
+  CHECK_THROWS_WITH(fit_radial(o.source, o.target, o.master, o.slave),
+                    Catch::StartsWith("radial map: landmark pair 1 sits at its ray origin"));
 }
 
 TEST_CASE("radial: the mapping file round-trips bit-identically and old readers refuse it",
