@@ -1023,7 +1023,8 @@ master, slave: closed boundaries (vertices, faces), metres.
 method: "paper-rays" (the d*d rays of eq. 10-11), "fibonacci" (count quasi-uniform rays) or
   "angle-matched" (boundary vertices paired by direction, improved by bending energy; count
   seed directions).
-d: paper-rays per angle (>= 2); c_theta, c_phi: the constants of eq. 11, radians.
+d: paper-rays per angle (>= 2); c_theta, c_phi: the constants of eq. 11, radians, each
+  between -2 pi and 2 pi.
 centre: ray origin, "median" (the paper's), "centroid" or "deepest".
 Returns: (master_landmarks, slave_landmarks, report): (p, 3) float64 each, metres (row i of
 one pairs with row i of the other), and the dict of `workspan landmarks --report`.)doc");

@@ -115,9 +115,11 @@ void add_landmarks(CLI::App& app) {
                   "fibonacci: rays; angle-matched: seed directions (5 <= N <= 20000; seeds that "
                   "pick the same vertex give one pair, so angle-matched needs more than 5)")
       ->capture_default_str();
-  cmd->add_option("--c-theta", opts->c_theta, "paper-rays: constant c of eq. 11 for theta (rad)")
+  cmd->add_option("--c-theta", opts->c_theta,
+                  "paper-rays: constant c of eq. 11 for theta (rad, between -2 pi and 2 pi)")
       ->capture_default_str();
-  cmd->add_option("--c-phi", opts->c_phi, "paper-rays: constant c of eq. 11 for phi (rad)")
+  cmd->add_option("--c-phi", opts->c_phi,
+                  "paper-rays: constant c of eq. 11 for phi (rad, between -2 pi and 2 pi)")
       ->capture_default_str();
   cmd->add_option("--centre", opts->centre,
                   "ray origin: median (per-axis, of the vertices; the paper's) | centroid (of "

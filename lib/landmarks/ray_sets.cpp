@@ -8,6 +8,7 @@
 #include <limits>
 #include <numeric>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "common/error.h"
@@ -36,6 +37,20 @@ Eigen::MatrixX3d paper_ray_directions(const PaperRayOptions& o) {
     throw InputError("the constants of eq. 11 must be finite numbers; got " +
                      param("landmarks.c_theta") + " " + format_g(o.c_theta) + " and " +
                      param("landmarks.c_phi") + " " + format_g(o.c_phi));
+  }
+  // Eq. 11 adds c to the angles 2 pi k / d: c and c + 2 pi cast the same rays, and a c far
+  // beyond a turn drowns 2 pi k / d in rounding (c = 1e17 casts one theta for every k). One
+  // turn either way is all that c can mean.
+  for (const auto& [name, c, fallback] :
+       {std::tuple{"landmarks.c_theta", o.c_theta, PaperRayOptions{}.c_theta},
+        std::tuple{"landmarks.c_phi", o.c_phi, PaperRayOptions{}.c_phi}}) {
+    if (!(std::abs(c) < 2.0 * kPi)) {
+      throw InputError(param(name) + " " + format_double(c) +
+                       " is not an angle within one turn: eq. 11 adds it to the angles 2 pi k / "
+                       "d, so c and c + 2 pi cast the same rays; give it in radians, between -2 "
+                       "pi and 2 pi exclusive (the default is " +
+                       format_g(fallback) + ")");
+    }
   }
   Eigen::MatrixX3d D(static_cast<Eigen::Index>(o.d) * o.d, 3);
   for (int k = 1; k <= o.d; ++k) {

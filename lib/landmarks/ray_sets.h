@@ -12,8 +12,8 @@ namespace workspan {
 /// exactly (c_theta = 0 makes 58 of the 100 rays of d = 10 repeat a direction).
 struct PaperRayOptions {
   int d = 10;            ///< rays per angle; d * d rays in all (the paper uses d = 10)
-  double c_theta = 0.1;  ///< constant added to theta (radians)
-  double c_phi = 0.2;    ///< constant added to phi (radians)
+  double c_theta = 0.1;  ///< constant added to theta (radians, |c_theta| < 2 pi)
+  double c_phi = 0.2;    ///< constant added to phi (radians, |c_phi| < 2 pi)
 };
 
 /// The radius of eq. 10: a ray of this length from a point of the normalised boundary's
@@ -25,7 +25,8 @@ inline constexpr double kPaperRayLength = 1.7320508075688772;  // sqrt(3)
 ///   u = [sin(theta) cos(phi), sin(theta) sin(phi), cos(theta)].
 /// theta runs over a full turn, so (theta, phi) and (2 pi - theta, phi + pi) name the same
 /// direction: the set repeats directions (see ray_set_statistics). Throws InputError when
-/// d < 2 or d > kMaxRayGridD.
+/// d < 2 or d > kMaxRayGridD, or c_theta or c_phi is not within one turn (|c| < 2 pi: c and
+/// c + 2 pi give the same rays, and a far larger c drowns 2 pi k / d in rounding).
 /// @return d*d by 3 unit directions, row (k - 1) * d + (l - 1)
 Eigen::MatrixX3d paper_ray_directions(const PaperRayOptions& options = {});
 

@@ -266,3 +266,17 @@ TEST_CASE("cli hostile 4: an output through a link is written in the format of t
                  "cannot write 'link.bak': unknown point file extension");
   CHECK_FALSE(fs::exists(dir / "t.csv"));
 }
+
+TEST_CASE("cli hostile 4: --c-theta and --c-phi are angles within one turn", "[cli][hardening]") {
+  ScratchDir dir;
+  write_text(dir / "tet.off", kTetrahedron);
+  const std::string landmarks = "landmarks --method paper-rays --master tet.off --slave tet.off ";
+  // 1e308 gave 90 of the 100 rays as repeats, and exit 0.
+  check_one_line(run_workspan(landmarks + "--c-theta 1e308 -o l.csv", dir.path()), 1,
+                 "--c-theta 1e+308 is not an angle within one turn: eq. 11 adds it to the angles "
+                 "2 pi k / d, so c and c + 2 pi cast the same rays; give it in radians, between "
+                 "-2 pi and 2 pi exclusive (the default is 0.1)");
+  check_one_line(run_workspan(landmarks + "--c-phi -7 -o l.csv", dir.path()), 1,
+                 "--c-phi -7 is not an angle within one turn");
+  CHECK_FALSE(fs::exists(dir / "l.csv"));
+}

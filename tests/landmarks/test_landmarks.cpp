@@ -5,6 +5,8 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <string>
+#include <tuple>
 
 #include "common/error.h"
 #include "landmarks/landmarks.h"
@@ -121,6 +123,36 @@ TEST_CASE(
   PaperRayOptions bad;
   bad.d = 1;
   CHECK_THROWS_AS(paper_ray_directions(bad), InputError);
+}
+
+TEST_CASE("landmarks: the constants of eq. 11 are angles within one turn", "[landmarks]") {
+  // Any finite c was taken: c_theta = 1e308 swallowed 2 pi k / d and cast 10 directions 10
+  // times each (90 repeats of 100 rays), reported as repeats only.
+  for (const auto& [ct, cp, name] : std::vector<std::tuple<double, double, std::string>>{
+           {1e308, 0.2, "landmarks.c_theta 1e+308 is not an angle within one turn"},
+           {0.1, -1e17, "landmarks.c_phi -1e+17 is not an angle within one turn"},
+           {2.0 * kPi, 0.2, "landmarks.c_theta 6.283185307179586 is not an angle within one turn"},
+           {0.1, -7.0, "landmarks.c_phi -7 is not an angle within one turn"}}) {
+    INFO("c_theta " << ct << " c_phi " << cp);
+    PaperRayOptions o;
+    o.c_theta = ct;
+    o.c_phi = cp;
+    CHECK_THROWS_WITH(
+        paper_ray_directions(o),
+        Catch::StartsWith(name) && Catch::Contains("between -2 pi and 2 pi exclusive"));
+  }
+  // Within a turn, either way, the grid is eq. 11's; a full turn less gives the same rays.
+  for (const auto& [ct, cp] :
+       std::vector<std::pair<double, double>>{{-0.1, 0.2}, {6.2, -6.2}, {0.1, 0.2 - 2.0 * kPi}}) {
+    INFO("c_theta " << ct << " c_phi " << cp);
+    PaperRayOptions o;
+    o.c_theta = ct;
+    o.c_phi = cp;
+    CHECK(ray_set_statistics(paper_ray_directions(o)).rays == 100);
+  }
+  PaperRayOptions turned;
+  turned.c_phi = 0.2 - 2.0 * kPi;
+  CHECK((paper_ray_directions(turned) - paper_ray_directions()).cwiseAbs().maxCoeff() < 1e-14);
 }
 
 TEST_CASE("landmarks: fibonacci directions are unit, repeat nothing and are well separated",
