@@ -55,7 +55,10 @@ FilterResult radius_outlier_removal(const Eigen::Ref<const Eigen::MatrixX3d>& P,
                                     const RadiusOptions& options = {});
 
 /// The per-point mean distance to the k nearest other points (what the statistical filter
-/// thresholds), from the fast k-d tree.
+/// thresholds), from the fast k-d tree. A point whose squared distances overflow or underflow
+/// (distances above 1.3e154 or below 1.5e-154) is searched again on the cloud scaled by a power
+/// of two, so that scaling the cloud by one scales the distances by it, bit for bit, wherever
+/// both are doubles; inf only where a distance exceeds a double.
 /// @param[in] P  #P by 3 positions
 /// @return #P mean distances (metres)
 Eigen::VectorXd mean_neighbour_distances(const Eigen::Ref<const Eigen::MatrixX3d>& P, int k);

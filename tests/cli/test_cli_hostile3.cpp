@@ -7,6 +7,7 @@
 // PLY point file, and a whole number past 64 bits.
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -158,25 +159,33 @@ TEST_CASE("cli hostile 3: a spike whose squared distances overflow is an outlier
           "[cli][hardening]") {
   ScratchDir dir;
   const Eigen::MatrixX3d P = workspan::test::random_rows(1000, 1, 0.05);
-  std::string text = "x,y,z\n";
-  for (Eigen::Index i = 0; i < P.rows(); ++i) {
-    if (i == 500) {
-      text += "1e200,0.05,0.05\n";  // its neighbours' squared distances are inf
-      continue;
+  const auto write_spike = [&](const std::string& name, const std::string& spike) {
+    std::string text = "x,y,z\n";
+    for (Eigen::Index i = 0; i < P.rows(); ++i) {
+      if (i == 500) {
+        text += spike + ",0.05,0.05\n";
+        continue;
+      }
+      text += std::to_string(P(i, 0)) + "," + std::to_string(P(i, 1)) + "," +
+              std::to_string(P(i, 2)) + "\n";
     }
-    text += std::to_string(P(i, 0)) + "," + std::to_string(P(i, 1)) + "," +
-            std::to_string(P(i, 2)) + "\n";
-  }
-  write_text(dir / "spike.csv", text);
-  // The mean and deviation were inf and NaN, so every point went ("loosen the filter"); now the
-  // spike goes and the others are judged among themselves, as PCL's float reading does.
+    write_text(dir / name, text);
+  };
+  write_spike("spike.csv", "1e200");  // its neighbours' squared distances are inf
+  write_spike("spike100.csv", "1e100");
+  // The mean and deviation were inf and NaN, so every point went ("loosen the filter"); then
+  // the spike went and the others were judged among themselves, unlike a spike at 1e100 whose
+  // squares do not overflow. Now its distance is taken in a scaled frame: the spike goes, and
+  // the rest as with the spike at 1e100.
   const auto r = run_workspan("filter --in spike.csv -o f.csv --sor 5,1", dir.path());
   REQUIRE(r.exit_code == 0);
+  REQUIRE(run_workspan("filter --in spike100.csv -o f100.csv --sor 5,1", dir.path()).exit_code ==
+          0);
   const std::string kept = read_text(dir / "f.csv");
   CHECK_THAT(kept, !Contains("1e+200"));
   const auto rows = std::count(kept.begin(), kept.end(), '\n') - 1;
-  CHECK(rows > 700);
-  CHECK(rows < 999);
+  CHECK(rows == 999);
+  CHECK(kept == read_text(dir / "f100.csv"));
 }
 
 TEST_CASE("cli hostile 3: a CSV with a byte order mark reads as without", "[cli][hardening]") {
@@ -306,17 +315,36 @@ TEST_CASE("cli hostile 3 (recheck): splines, far points under --clamp, overflowi
           0);
   const Eigen::MatrixX3d clamped = workspan::read_point_file(dir / "c.csv").positions;
   CHECK(clamped.cwiseAbs().maxCoeff() < 1.0);  // on the mug's boundary, not 3e11 m out
-  // A cloud of coordinates about 1e160: most neighbour distances overflow; it was judged by the
-  // few that did not (82.7 % removed, "mean distance 0 m").
-  std::string huge = "x,y,z\n";
-  const Eigen::MatrixX3d H = workspan::test::random_rows(300, 5, 1e160);
-  for (Eigen::Index i = 0; i < H.rows(); ++i)
-    huge += workspan::format_double(H(i, 0)) + "," + workspan::format_double(H(i, 1)) + "," +
-            workspan::format_double(H(i, 2)) + "\n";
-  write_text(dir / "huge.csv", huge);
-  check_one_line(run_workspan("filter --in huge.csv -o h.csv --sor 5,1", dir.path()), 1,
-                 "points and their neighbours overflow a double");
-  CHECK_FALSE(fs::exists(dir / "h.csv"));
+  // A cloud of coordinates about 1e160: most squared neighbour distances overflow; it was
+  // judged by the few that did not (82.7 % removed, "mean distance 0 m"), then refused. Its
+  // distances are taken in a scaled frame now: it keeps the points of the same cloud in metres.
+  const Eigen::MatrixX3d M = workspan::test::random_rows(300, 5, 1.0);
+  const auto cloud = [&](int e) {
+    std::string text = "x,y,z\n";
+    for (Eigen::Index i = 0; i < M.rows(); ++i)
+      text += workspan::format_double(std::ldexp(M(i, 0), e)) + "," +
+              workspan::format_double(std::ldexp(M(i, 1), e)) + "," +
+              workspan::format_double(std::ldexp(M(i, 2), e)) + "\n";
+    return text;
+  };
+  write_text(dir / "huge.csv", cloud(532));  // 1.4e160
+  write_text(dir / "metres.csv", cloud(0));
+  REQUIRE(run_workspan("filter --in huge.csv -o h.csv --sor 5,1", dir.path()).exit_code == 0);
+  REQUIRE(run_workspan("filter --in metres.csv -o m.csv --sor 5,1", dir.path()).exit_code == 0);
+  const Eigen::MatrixX3d huge = workspan::read_point_file(dir / "h.csv").positions;
+  const Eigen::MatrixX3d metres = workspan::read_point_file(dir / "m.csv").positions;
+  REQUIRE(metres.rows() < M.rows());
+  CHECK(workspan::test::same_bits(
+      huge, metres.unaryExpr([](double x) { return std::ldexp(x, 532); }).eval()));
+  // Distances beyond a double (the corners of a cube 3e308 m wide) are still refused.
+  std::string corners = "x,y,z\n";
+  for (int i = 0; i < 8; ++i)
+    corners += std::string(i & 1 ? "" : "-") + "1.5e308," + (i & 2 ? "" : "-") + "1.5e308," +
+               (i & 4 ? "" : "-") + "1.5e308\n";
+  write_text(dir / "corners.csv", corners);
+  check_one_line(run_workspan("filter --in corners.csv -o corners_f.csv --sor 2,1", dir.path()), 1,
+                 "the distances between 8 of the 8 points and their neighbours overflow a double");
+  CHECK_FALSE(fs::exists(dir / "corners_f.csv"));
 }
 
 TEST_CASE("cli hostile 3: an output folder that is a file or a loop of links says so",

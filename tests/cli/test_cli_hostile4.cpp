@@ -3,6 +3,7 @@
 // the workspan binary.
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <filesystem>
 #include <sstream>
 #include <string>
@@ -10,6 +11,7 @@
 
 #include "common/format.h"
 #include "io/mesh_io.h"
+#include "io/points.h"
 #include "mesh/check.h"
 #include "mesh/exact/measures.h"
 #include "support/cli_checks.h"
@@ -279,4 +281,36 @@ TEST_CASE("cli hostile 4: --c-theta and --c-phi are angles within one turn", "[c
   check_one_line(run_workspan(landmarks + "--c-phi -7 -o l.csv", dir.path()), 1,
                  "--c-phi -7 is not an angle within one turn");
   CHECK_FALSE(fs::exists(dir / "l.csv"));
+}
+
+TEST_CASE("cli hostile 4: filter --sor keeps the same points of a cloud at 1e155 m or 1e-300 m",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  const Eigen::MatrixX3d P = workspan::test::random_rows(300, 1, 1.0);
+  const auto write_scaled = [&](const std::string& name, int e) {
+    std::string text = "x,y,z\n";
+    for (Eigen::Index i = 0; i < P.rows(); ++i)
+      for (int c = 0; c < 3; ++c)
+        text += workspan::format_double(std::ldexp(P(i, c), e)) + (c < 2 ? "," : "\n");
+    write_text(dir / name, text);
+  };
+  write_scaled("metres.csv", 0);
+  const auto metres = run_workspan("filter --in metres.csv -o metres_f.csv --sor 5,1", dir.path());
+  REQUIRE(metres.exit_code == 0);
+  const Eigen::MatrixX3d kept = workspan::read_point_file(dir / "metres_f.csv").positions;
+  REQUIRE(kept.rows() < P.rows());
+  const std::string removed = "removed " + std::to_string(P.rows() - kept.rows()) + " of 300";
+  // 2^513 (2.7e154 m): some squared distances overflowed and their points went as if
+  // infinitely far; 2^516: most did, and the cloud was refused; 2^-997 (2e-300 m): every
+  // square was 0, "mean distance 0 m", and nothing went.
+  for (const int e : {513, 516, -997}) {
+    INFO("scaled by 2^" << e);
+    write_scaled("scaled.csv", e);
+    const auto r = run_workspan("filter --in scaled.csv -o scaled_f.csv --sor 5,1", dir.path());
+    REQUIRE(r.exit_code == 0);
+    CHECK_THAT(r.out, Contains(removed) && !Contains("mean distance 0 m"));
+    const Eigen::MatrixX3d scaled = workspan::read_point_file(dir / "scaled_f.csv").positions;
+    CHECK(workspan::test::same_bits(
+        scaled, kept.unaryExpr([e](double x) { return std::ldexp(x, e); }).eval()));
+  }
 }

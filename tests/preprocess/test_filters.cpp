@@ -349,3 +349,42 @@ TEST_CASE("filters keep the same points on one thread and on all of them",
   CHECK(sor1.report.note == sor2.report.note);
   CHECK(sor1.report.removed() > 0);
 }
+
+TEST_CASE(
+    "statistical filter: a cloud scaled by a power of two keeps the same points, whatever "
+    "its squares do",
+    "[preprocess]") {
+  // At 2^520 only the spikes' squared distances overflowed, and they were removed as if
+  // infinitely far; from 2^527 more of them, and the cloud was judged by the rest or refused.
+  // At 2^-990 every square underflowed: a mean distance of 0 and nothing removed.
+  Eigen::MatrixX3d P = walk(20000, 11, 0.01, nullptr);
+  P.middleRows(500, 300).rowwise() = P.row(500);  // duplicates: distance 0 at any scale
+  const workspan::StatisticalOptions o{.k = 8, .std_ratio = 1.0};
+  const auto metres = workspan::statistical_outlier_removal(P, o);
+  REQUIRE(metres.report.removed() > 0);
+  const Eigen::VectorXd d = workspan::mean_neighbour_distances(P, o.k);
+  for (const int e : {520, 527, 530, 600, 1020, -960, -990}) {
+    INFO("scaled by 2^" << e);
+    const Eigen::MatrixX3d S = P.unaryExpr([e](double x) { return std::ldexp(x, e); });
+    const Eigen::VectorXd ds = workspan::mean_neighbour_distances(S, o.k);
+    CHECK((ds.array() == d.array().unaryExpr([e](double x) { return std::ldexp(x, e); })).all());
+    const auto scaled = workspan::statistical_outlier_removal(S, o);
+    CHECK(scaled.kept == metres.kept);
+  }
+}
+
+TEST_CASE("statistical filter: a spike is judged alike whether its squares overflow or not",
+          "[preprocess]") {
+  // A spike at 1e200 had an infinite distance and the others were judged among themselves
+  // (about 15 % of them removed); at 1e100 it stays in the statistics and only it goes.
+  Eigen::MatrixX3d P = walk(5000, 3, 0.0, nullptr);
+  std::vector<Eigen::Index> all_but_spike;
+  for (Eigen::Index i = 0; i < P.rows(); ++i)
+    if (i != 2500) all_but_spike.push_back(i);
+  for (const double far : {1e100, 1e200, 1e300}) {
+    INFO("spike at " << far);
+    P.row(2500) << far, 0.05, 0.05;
+    CHECK(workspan::statistical_outlier_removal(P, {.k = 5, .std_ratio = 1.0}).kept ==
+          all_but_spike);
+  }
+}
