@@ -112,8 +112,11 @@ void add_landmarks(CLI::App& app) {
                   "and the spline needs 5 distinct pairs: d = 2 never gives them)")
       ->capture_default_str();
   cmd->add_option("--count", opts->count,
-                  "fibonacci: rays; angle-matched: seed directions (5 <= N <= 20000; seeds that "
-                  "pick the same vertex give one pair, so angle-matched needs more than 5)")
+                  "fibonacci: rays; angle-matched: seed directions (5 <= N <= 20000; a seed "
+                  "pairs only where both boundaries have a vertex within 15 degrees of it, on "
+                  "convex boundaries about 1 in 10, seeds that pick the same vertex give one "
+                  "pair, and each N seeds other directions: a few seeds give few pairs, not "
+                  "always more for a larger N)")
       ->capture_default_str();
   cmd->add_option("--c-theta", opts->c_theta,
                   "paper-rays: constant c of eq. 11 for theta (rad, between -2 pi and 2 pi)")

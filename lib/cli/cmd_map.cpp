@@ -298,7 +298,11 @@ void add_map(CLI::App& app) {
       "(quote it: --filter 'ror;downsample=5000')");
   c->count_flag = cmd->add_option("--count", c->count,
                                   "landmark directions for fibonacci (seed directions for "
-                                  "angle-matched; 5 to 20000); the presets use 100");
+                                  "angle-matched; 5 to 20000); the presets use 100. A seed "
+                                  "pairs only where both boundaries have a vertex within 15 "
+                                  "degrees of it (on convex boundaries about 1 in 10), and each "
+                                  "count seeds other directions, so a few seeds give few "
+                                  "pairs, not always more for a larger count");
   c->model_flag =
       cmd->add_option("--model", c->model,
                       "mapping model: radial (fold-free star-shaped map about the ray origins; "

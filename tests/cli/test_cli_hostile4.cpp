@@ -314,3 +314,25 @@ TEST_CASE("cli hostile 4: filter --sor keeps the same points of a cloud at 1e155
         scaled, kept.unaryExpr([e](double x) { return std::ldexp(x, e); }).eval()));
   }
 }
+
+TEST_CASE("cli hostile 4: --help says why more angle-matched seeds can give fewer pairs",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  REQUIRE(run_workspan("simulate --scenario shoulder --seed 1 -o m.csv", dir.path()).exit_code ==
+          0);
+  REQUIRE(run_workspan("simulate --scenario pot --seed 2 -o s.csv", dir.path()).exit_code == 0);
+  // By design, not a fault: a seed pairs only where both convex hulls have a vertex within 15
+  // degrees of it (about 1 in 10 here), and the seeds of 9 are other directions than those of
+  // 8, so 8 seeds give 3 pairs and 9 give 1. Nothing said so.
+  const std::string map = "map --master m.csv --slave s.csv --landmarks angle-matched --count ";
+  check_one_line(run_workspan(map + "8 -o m.json", dir.path()), 1, "only 3 landmark pairs remain");
+  check_one_line(run_workspan(map + "9 -o m.json", dir.path()), 1, "only 1 landmark pairs remain");
+  CHECK_FALSE(fs::exists(dir / "m.json"));
+  const std::string why = "pairs only where both boundaries have a vertex within 15 degrees of it";
+  for (const char* command : {"map", "landmarks"}) {
+    INFO(command);
+    const auto help = run_workspan(std::string(command) + " --help", dir.path());
+    REQUIRE(help.exit_code == 0);
+    CHECK_THAT(help.out, Contains(why) && Contains("a few seeds give few pairs, not always more"));
+  }
+}
