@@ -4,10 +4,12 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <numeric>
 #include <optional>
 
 #include "common/error.h"
+#include "common/format.h"
 #include "landmarks/ray_cast.h"
 #include "mesh/exact/measures.h"
 #include "tps/spline.h"
@@ -247,7 +249,22 @@ LandmarkPairs angle_matched_landmarks(const PreparedBoundary& m, const PreparedB
     ps.push_back(cand_s[0]);
     out.source.push_back(static_cast<int>(j));
   }
-  require_enough_pairs(static_cast<Eigen::Index>(pm.size()), o);
+  if (static_cast<int>(pm.size()) < o.min_pairs) {
+    // Too few for the spline: say where the seeds went. A seed pairs only where both boundaries
+    // have a vertex within max_angle of it, and the seeds of another count are other
+    // directions, so at a few seeds the count is luck and need not grow with it.
+    throw ComputeError(
+        "only " + std::to_string(pm.size()) + " landmark pairs from " +
+        std::to_string(seeds.rows()) + " seed directions, the spline needs " +
+        std::to_string(o.min_pairs) + ": " + std::to_string(rep.master.misses.size()) +
+        " found no master vertex within " + format_g(a.max_angle * 180.0 / std::numbers::pi) +
+        " degrees, " + std::to_string(rep.slave.misses.size()) + " no slave vertex, " +
+        std::to_string(rep.merged) + " a vertex already paired; another " +
+        param("landmarks.count") +
+        " seeds other directions, so few seeds give few pairs and more need not give more: "
+        "seed many (" +
+        param("landmarks.count") + " 100, as the presets do), or use fibonacci rays");
+  }
 
   // The bending energy of landmark_bending_energy (the paper-kernel spline, as fit_tps fits
   // it) without an exception: TpsSystem::bending_energy is +inf for a candidate that cannot

@@ -94,7 +94,8 @@ TEST_CASE("cli hostile 4: map's advice for too few angle-matched pairs is its ow
                        " --slave " + quoted(source_path("datasets/mug_demo.csv")) +
                        " --landmarks angle-matched --count 5 --model tps --allow-folds -o m.json",
                    dir.path());
-  check_one_line(r, 1, "landmark pairs remain, the spline needs 5; seed more directions (--count)");
+  check_one_line(r, 1, "from 5 seed directions, the spline needs 5: ");
+  CHECK_THAT(r.err, Contains("seed many (--count 100, as the presets do)"));
   CHECK_THAT(r.err, !Contains("--d"));
   CHECK_FALSE(fs::exists(dir / "m.json"));
 }
@@ -325,8 +326,10 @@ TEST_CASE("cli hostile 4: --help says why more angle-matched seeds can give fewe
   // degrees of it (about 1 in 10 here), and the seeds of 9 are other directions than those of
   // 8, so 8 seeds give 3 pairs and 9 give 1. Nothing said so.
   const std::string map = "map --master m.csv --slave s.csv --landmarks angle-matched --count ";
-  check_one_line(run_workspan(map + "8 -o m.json", dir.path()), 1, "only 3 landmark pairs remain");
-  check_one_line(run_workspan(map + "9 -o m.json", dir.path()), 1, "only 1 landmark pairs remain");
+  check_one_line(run_workspan(map + "8 -o m.json", dir.path()), 1,
+                 "only 3 landmark pairs from 8 seed directions");
+  check_one_line(run_workspan(map + "9 -o m.json", dir.path()), 1,
+                 "only 1 landmark pairs from 9 seed directions");
   CHECK_FALSE(fs::exists(dir / "m.json"));
   const std::string why = "pairs only where both boundaries have a vertex within 15 degrees of it";
   for (const char* command : {"map", "landmarks"}) {
