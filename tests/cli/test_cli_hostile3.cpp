@@ -22,6 +22,7 @@
 
 using Catch::Matchers::Contains;
 using workspan::test::check_one_line;
+using workspan::test::quoted;
 using workspan::test::read_text;
 using workspan::test::run_workspan;
 using workspan::test::ScratchDir;
@@ -30,10 +31,6 @@ using workspan::test::write_text;
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string quoted(const fs::path& p) {
-  return "'" + p.string() + "'";
-}
 
 /// `workspan <args>` in `dir` under a shell's `ulimit -v KB` and `timeout 120`: the exit
 /// status (124 when it ran out of time).

@@ -19,6 +19,7 @@
 
 using Catch::Matchers::Contains;
 using workspan::test::check_one_line;
+using workspan::test::quoted;
 using workspan::test::read_text;
 using workspan::test::run_workspan;
 using workspan::test::ScratchDir;
@@ -27,10 +28,6 @@ using workspan::test::write_text;
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string quoted(const fs::path& p) {
-  return "'" + p.string() + "'";
-}
 
 const std::string kTetrahedron =
     "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";

@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "support/cli_checks.h"
 #include "support/support.h"
 
 using Catch::Matchers::Contains;
@@ -14,13 +15,7 @@ using workspan::test::ScratchDir;
 using workspan::test::source_path;
 using workspan::test::write_text;
 
-namespace {
-
-std::string quoted(const std::filesystem::path& p) {
-  return "'" + p.string() + "'";
-}
-
-}  // namespace
+using workspan::test::quoted;
 
 TEST_CASE("replay: the loop over a recording allocates nothing and reports its latency", "[cli]") {
   ScratchDir dir;

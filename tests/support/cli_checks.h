@@ -5,11 +5,17 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <filesystem>
 #include <string>
 
 #include "support/support.h"
 
 namespace workspan::test {
+
+/// A path in single quotes, for a command line that run_workspan hands to the shell.
+inline std::string quoted(const std::filesystem::path& p) {
+  return "'" + p.string() + "'";
+}
 
 /// Exit `exit_code` (1: bad input, 2: bad usage) with one line on stderr, `workspan: error: ...`
 /// or `workspan: usage: ...`, that holds `needle`, is no internal error and names no hidden
