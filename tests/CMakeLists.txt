@@ -50,8 +50,8 @@ add_executable(workspan_tests ${all_test_sources})
 # assimp's exporters write the glTF, GLB and STL files tests/io/test_mesh_check.cpp reads back:
 # only the binaries that compile that file link it (this one and workspan_tests_io).
 target_link_libraries(workspan_tests PRIVATE workspan_test_support assimp::assimp)
-# Every test file includes Catch2 and Eigen: parsed once for the binary.
-target_precompile_headers(workspan_tests PRIVATE <catch2/catch.hpp> <Eigen/Core>)
+# No precompiled header: it saved about a second a test file, but GCC writes the folder into
+# the .gch, so in a fresh clone in another folder (CI) ccache missed every test file.
 add_dependencies(workspan_tests workspan)
 catch_discover_tests(workspan_tests DISCOVERY_MODE PRE_TEST WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
