@@ -11,8 +11,8 @@
 // simulate, hulls for the radial model's RadialHulls) and the field that holds it. what()
 // prints the mark as that name ("landmarks.count 9 is too small"); the command line, which
 // knows which of its flags sets which parameter, prints the flag instead ("--count 9 is too
-// small", cli/main.cpp), through raw() and render_message(). A caller that wraps an error in its own message and throws
-// again takes raw() (raw_message()), so that the marks survive.
+// small", cli/main.cpp), through raw() and render_message(). A caller that wraps an error in its
+// own message and throws again takes raw() (raw_message()), so that the marks survive.
 #pragma once
 
 #include <functional>
