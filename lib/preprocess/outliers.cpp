@@ -52,15 +52,17 @@ Eigen::VectorXd mean_neighbour_distances(const Eigen::Ref<const Eigen::MatrixX3d
         std::vector<double> d2(static_cast<std::size_t>(k + 1));
         for (Eigen::Index i = begin; i < end; ++i) {
           const int found = tree.nearest(P.row(i).transpose(), k + 1, index.data(), d2.data());
-          // Entry 0 is the point itself (or a duplicate of it, at the same distance 0).
+          // Entry 0 is the point itself (or a duplicate of it, at the same distance 0), unless
+          // the squares underflow: then another point at "distance 0" may come first, so entry
+          // 0 is checked too (a cloud at 2^-664 m kept 2 points more than in metres).
           double sum = 0.0;
-          for (int j = 1; j < found; ++j) {
+          for (int j = 0; j < found; ++j) {
             const double s = d2[static_cast<std::size_t>(j)];
             if (!(s <= std::numeric_limits<double>::max()) ||
                 (s < std::numeric_limits<double>::min() &&
                  P.row(index[static_cast<std::size_t>(j)]) != P.row(i)))
               out_of_range[static_cast<std::size_t>(i)] = 1;
-            sum += std::sqrt(s);
+            if (j > 0) sum += std::sqrt(s);
           }
           d[i] = found > 1 ? sum / (found - 1) : 0.0;
         }

@@ -373,6 +373,27 @@ TEST_CASE(
   }
 }
 
+TEST_CASE("statistical filter: duplicates in a cloud whose squares underflow are no neighbours",
+          "[preprocess]") {
+  // Where every square underflows, the k-d tree may put another point first at "distance 0";
+  // only the entries after the first were checked, so a point whose later entries were its own
+  // duplicates kept a mean distance of 0 (a hostile sweep: 3,125 of 3,200 kept at 2^-664 against
+  // 3,123 in metres).
+  Eigen::MatrixX3d P(3200, 3);
+  P.topRows(3000) = walk(3000, 5, 0.0, nullptr);
+  P.bottomRows(200) = P.topRows(200);  // a duplicate of each of the first 200 points
+  const workspan::StatisticalOptions o{.k = 2, .std_ratio = 1.0};
+  const auto metres = workspan::statistical_outlier_removal(P, o);
+  const Eigen::VectorXd d = workspan::mean_neighbour_distances(P, o.k);
+  for (const int e : {-600, -664, -700}) {
+    INFO("scaled by 2^" << e);
+    const Eigen::MatrixX3d S = P.unaryExpr([e](double x) { return std::ldexp(x, e); });
+    const Eigen::VectorXd ds = workspan::mean_neighbour_distances(S, o.k);
+    CHECK((ds.array() == d.array().unaryExpr([e](double x) { return std::ldexp(x, e); })).all());
+    CHECK(workspan::statistical_outlier_removal(S, o).kept == metres.kept);
+  }
+}
+
 TEST_CASE("statistical filter: a spike is judged alike whether its squares overflow or not",
           "[preprocess]") {
   // A spike at 1e200 had an infinite distance and the others were judged among themselves
