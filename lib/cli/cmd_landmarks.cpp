@@ -88,7 +88,7 @@ void run_landmarks(const LandmarksCliOptions& o) {
     std::cout << "landmarks: the " << (r.master.origin_moved ? "master" : "")
               << (r.master.origin_moved && r.slave.origin_moved ? " and " : "")
               << (r.slave.origin_moved ? "slave" : "")
-              << " centre lies outside its boundary; rays start at an interior point\n";
+              << " centre lies outside its boundary or on it; rays start at an interior point\n";
   }
   if (!r.energies.empty()) {
     std::cout << "landmarks: bending energy per sweep:";

@@ -252,13 +252,16 @@ RayCast cast_rays(const BoundaryRayCaster& caster, const Eigen::Vector3d& origin
 InteriorOrigin interior_origin(const BoundaryRayCaster& caster, const Eigen::MatrixX3d& V,
                                const Eigen::Vector3d& preferred, int grid) {
   InteriorOrigin o;
-  if (caster.contains(preferred)) {
+  const Eigen::Vector3d lo = V.colwise().minCoeff();
+  const Eigen::Vector3d hi = V.colwise().maxCoeff();
+  // Inside and off the surface: a median on a face or an edge (a box with one face finely
+  // split) counts as inside, but rays cast from it start on the boundary.
+  const double clearance = 1e-9 * (hi - lo).norm();
+  if (caster.contains(preferred) && caster.squared_distance(preferred) > clearance * clearance) {
     o.point = preferred;
     return o;
   }
   o.moved = true;
-  const Eigen::Vector3d lo = V.colwise().minCoeff();
-  const Eigen::Vector3d hi = V.colwise().maxCoeff();
   double best = -1.0;
   for (int i = 0; i < grid; ++i) {
     for (int j = 0; j < grid; ++j) {

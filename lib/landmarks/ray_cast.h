@@ -116,7 +116,8 @@ struct InteriorOrigin {
 };
 
 /// The origin for the rays of a boundary. `preferred` (the normalised median, the origin of
-/// eq. 10) is used when it lies inside the boundary. Otherwise -- the median of a C-shaped
+/// eq. 10) is used when it lies inside the boundary, farther than 1e-9 of the bounding box's
+/// diagonal from its surface. Otherwise -- the median of a C-shaped
 /// workspace lies in its hollow -- the origin moves to the interior point farthest from the
 /// boundary among a grid of `grid` ^ 3 candidates over the bounding box (a discrete pole of
 /// inaccessibility: the most central point, from which rays see most of the boundary).
