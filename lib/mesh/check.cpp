@@ -85,28 +85,13 @@ bool boxes_overlap(const Shell& a, const Shell& b) {
   return (a.lo.array() <= b.hi.array()).all() && (b.lo.array() <= a.hi.array()).all();
 }
 
-/// The winding number of a closed shell about p (1 inside an outward shell, -1 inside an
-/// inward one, 0 outside): the signed crossings of a ray from p out of the shell's box. False
-/// when none of three rays in unrelated directions is decided (p on or next to the surface).
-bool winding_number(const MeshQuery& query, const Shell& shell, const Eigen::Vector3d& p,
-                    int& winding) {
-  static const Eigen::Vector3d kDirections[] = {
-      {0.5773, 0.5837, 0.5711}, {-0.7071, 0.3090, 0.6360}, {0.2588, -0.9336, 0.2478}};
-  const double length = 2.0 * ((shell.hi - shell.lo).norm() + (p - shell.lo).norm()) + 1.0;
-  std::vector<MeshHit> hits;
-  for (const Eigen::Vector3d& d : kDirections) {
-    if (!query.ray_hits(p, d, length, hits)) continue;
-    winding = 0;
-    for (const MeshHit& h : hits) {
-      const Eigen::Index f = h.face;
-      const Eigen::Vector3d a = shell.mesh.V.row(shell.mesh.F(f, 0)),
-                            b = shell.mesh.V.row(shell.mesh.F(f, 1)),
-                            c = shell.mesh.V.row(shell.mesh.F(f, 2));
-      winding += (b - a).cross(c - a).dot(d) > 0.0 ? 1 : -1;  // leaving through an outer side
-    }
-    return true;
-  }
-  return false;
+/// The winding number of a closed shell about p, a point off its surface: 1 inside an outward
+/// shell, -1 inside an inward one, 0 outside, from the side of its nearest face (an inward
+/// shell's faces point in, so from inside it the side says outside).
+int winding_number(const MeshQuery& query, const Shell& shell, const Eigen::Vector3d& p) {
+  const bool side_inside = query.signed_distance(p) <= 0.0;
+  if (shell.volume6 > 0.0) return side_inside ? 1 : 0;
+  return side_inside ? 0 : -1;
 }
 
 /// Where a closed mesh of several shells does not bound one solid, in words ("" when it
@@ -120,7 +105,7 @@ std::string shell_problem(const std::vector<Shell>& shells) {
   const auto n = static_cast<int>(shells.size());
   std::vector<MeshQuery> queries;
   queries.reserve(shells.size());
-  for (const Shell& s : shells) queries.emplace_back(s.mesh, MeshQueryOptions{false, "a shell"});
+  for (const Shell& s : shells) queries.emplace_back(s.mesh, MeshQueryOptions{true, "a shell"});
   const auto name = [&](int i) { return "shell " + std::to_string(i + 1); };
   std::vector<MeshHit> hits;
   for (int i = 0; i < n; ++i) {
@@ -142,15 +127,10 @@ std::string shell_problem(const std::vector<Shell>& shells) {
   }
   for (int i = 0; i < n; ++i) {
     const Eigen::Vector3d p = shells[i].mesh.V.row(0).transpose();
-    int around = 0;  // the other shells' winding numbers about shell i
-    for (int j = 0; j < n; ++j) {
-      if (j == i || !boxes_overlap(shells[i], shells[j])) continue;
-      int w = 0;
-      if (!winding_number(queries[j], shells[j], p, w)) {
-        return name(std::min(i, j)) + " and " + name(std::max(i, j)) + " of " + std::to_string(n) +
-               " touch";
-      }
-      around += w;
+    int around = 0;                // the other shells' winding numbers about shell i
+    for (int j = 0; j < n; ++j) {  // p is off shell j: the shells neither cross nor touch
+      if (j != i && boxes_overlap(shells[i], shells[j]))
+        around += winding_number(queries[j], shells[j], p);
     }
     const bool outward = shells[i].volume6 > 0.0;
     if (outward && around != 0) {
