@@ -120,9 +120,9 @@ class LandmarkBoundary {
   /// origin is found inside.
   /// @param[in] boundary  closed boundary mesh (metres; the caster keeps a normalised copy)
   /// @param[in] what      how errors name it, e.g. "master boundary"
-  /// @param[in] query     the boundary's prepared query (metres), or null: the caster and the
-  ///                      deepest point's search then map its hierarchy to their frames
-  ///                      (MeshQuery::in_frame) instead of building their own
+  /// @param[in] query     the boundary's prepared query (metres), whose hierarchy the caster
+  ///                      and the deepest point's search map to their frames
+  ///                      (MeshQuery::in_frame); null: they build their own
   LandmarkBoundary(const TriangleMesh& boundary, CentreMethod centre,
                    const std::string& what = "boundary", const MeshQuery* query = nullptr);
   ~LandmarkBoundary();

@@ -52,8 +52,8 @@ struct Normalisation {
 /// Deepest, ComputeError when no interior point is found (see deepest_point()).
 /// @param[in] boundary  closed triangle mesh (only V is used for the median; V and F for
 ///                      the centroid and the deepest point)
-/// @param[in] query     the boundary's prepared query, or null: the deepest point's search
-///                      then runs on its hierarchy (MeshQuery::in_frame) instead of a new one
+/// @param[in] query     the boundary's prepared query, on whose hierarchy the deepest point's
+///                      search runs (MeshQuery::in_frame); null: it builds its own
 Normalisation normalisation(const TriangleMesh& boundary, CentreMethod method,
                             const MeshQuery* query = nullptr);
 
