@@ -11,6 +11,7 @@
 #include <hwy/contrib/math/math-inl.h>
 // clang-format on
 
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <limits>
@@ -202,6 +203,110 @@ void Jacobian(const Centres& c, const double* const x[3], std::size_t m, double*
   }
 }
 
+// Y += A X over the columns [begin, end) of A's lower triangle (tps/simd.h,
+// symmetric_lower_product), for Kc columns of X.
+template <int Kc>
+HWY_INLINE void SymmetricLowerProductT(const double* A, std::size_t lda, std::size_t m,
+                                       const double* X, std::size_t begin, std::size_t end,
+                                       double* Y) {
+  const D d;
+  const std::size_t N = hn::Lanes(d);
+  for (std::size_t j = begin; j < end; ++j) {
+    const double* a = A + j * lda;
+    V xj[Kc], dot[Kc];
+    for (int c = 0; c < Kc; ++c) {
+      xj[c] = hn::Set(d, X[j + c * m]);
+      dot[c] = hn::Zero(d);
+    }
+    std::size_t i = j + 1;
+    for (; i + N <= m; i += N) {
+      const V av = hn::LoadU(d, a + i);
+      for (int c = 0; c < Kc; ++c) {
+        double* y = Y + c * m + i;
+        hn::StoreU(hn::MulAdd(av, xj[c], hn::LoadU(d, y)), d, y);
+        dot[c] = hn::MulAdd(av, hn::LoadU(d, X + c * m + i), dot[c]);
+      }
+    }
+    double tail[Kc] = {};
+    for (; i < m; ++i) {
+      for (int c = 0; c < Kc; ++c) {
+        Y[c * m + i] += a[i] * X[j + c * m];
+        tail[c] += a[i] * X[c * m + i];
+      }
+    }
+    for (int c = 0; c < Kc; ++c)
+      Y[c * m + j] += a[j] * X[j + c * m] + (hn::GetLane(hn::SumOfLanes(d, dot[c])) + tail[c]);
+  }
+}
+
+void SymmetricLowerProduct(const double* A, std::size_t lda, std::size_t m, const double* X,
+                           std::size_t k, std::size_t begin, std::size_t end, double* Y) {
+  switch (k) {
+    case 1:
+      return SymmetricLowerProductT<1>(A, lda, m, X, begin, end, Y);
+    case 2:
+      return SymmetricLowerProductT<2>(A, lda, m, X, begin, end, Y);
+    case 3:
+      return SymmetricLowerProductT<3>(A, lda, m, X, begin, end, Y);
+    default:
+      return SymmetricLowerProductT<4>(A, lda, m, X, begin, end, Y);
+  }
+}
+
+// The columns [begin, end) of the null-space projection (tps/simd.h, project_lower).
+void ProjectLower(double* K, std::size_t n, const double* Vh, const double* X, double sign,
+                  double lambda, std::size_t begin, std::size_t end, double* colsum) {
+  const D d;
+  const std::size_t N = hn::Lanes(d);
+  const V s = hn::Set(d, sign);
+  for (std::size_t j = begin; j < end; ++j) {
+    double* col = K + j * n;
+    V vj[4], xj[4];
+    for (int k = 0; k < 4; ++k) {
+      vj[k] = hn::Set(d, Vh[j + k * n]);
+      xj[k] = hn::Set(d, X[j + k * n]);
+    }
+    const bool in_a = j >= 4;
+    double diagonal = col[j];
+    for (int k = 0; k < 4; ++k)
+      diagonal -= Vh[j + k * n] * X[j + k * n] + X[j + k * n] * Vh[j + k * n];
+    if (in_a) diagonal = sign * diagonal + lambda;
+    col[j] = diagonal;
+    V sum = hn::Zero(d);
+    double tail = 0.0;
+    std::size_t i = j + 1;
+    for (; i + N <= n; i += N) {
+      V v = hn::LoadU(d, col + i);
+      for (int k = 0; k < 4; ++k) {
+        v = hn::NegMulAdd(hn::LoadU(d, Vh + k * n + i), xj[k], v);
+        v = hn::NegMulAdd(hn::LoadU(d, X + k * n + i), vj[k], v);
+      }
+      if (in_a) {
+        v = hn::Mul(v, s);
+        const V a = hn::Abs(v);
+        sum = hn::Add(sum, a);
+        double* c = colsum + (i - 4);
+        hn::StoreU(hn::Add(hn::LoadU(d, c), a), d, c);
+      }
+      hn::StoreU(v, d, col + i);
+    }
+    for (; i < n; ++i) {
+      double v = col[i];
+      for (int k = 0; k < 4; ++k) {
+        v -= Vh[i + k * n] * X[j + k * n];
+        v -= X[i + k * n] * Vh[j + k * n];
+      }
+      if (in_a) {
+        v *= sign;
+        tail += std::abs(v);
+        colsum[i - 4] += std::abs(v);
+      }
+      col[i] = v;
+    }
+    if (in_a) colsum[j - 4] += std::abs(diagonal) + (hn::GetLane(hn::SumOfLanes(d, sum)) + tail);
+  }
+}
+
 std::int64_t ThisTarget() {
   return HWY_TARGET;
 }
@@ -219,6 +324,8 @@ namespace workspan::simd {
 HWY_EXPORT(KernelMatrixLower);
 HWY_EXPORT(Evaluate);
 HWY_EXPORT(Jacobian);
+HWY_EXPORT(SymmetricLowerProduct);
+HWY_EXPORT(ProjectLower);
 HWY_EXPORT(ThisTarget);
 
 namespace {
@@ -315,6 +422,16 @@ std::string describe() {
 void kernel_matrix_lower(Kernel kernel, const double* cx, const double* cy, const double* cz,
                          std::size_t n, double support, double* K) {
   HWY_DYNAMIC_DISPATCH(KernelMatrixLower)(kernel, cx, cy, cz, n, support, K);
+}
+
+void symmetric_lower_product(const double* A, std::size_t lda, std::size_t m, const double* X,
+                             std::size_t k, std::size_t begin, std::size_t end, double* Y) {
+  HWY_DYNAMIC_DISPATCH(SymmetricLowerProduct)(A, lda, m, X, k, begin, end, Y);
+}
+
+void project_lower(double* K, std::size_t n, const double* V, const double* X, double sign,
+                   double lambda, std::size_t begin, std::size_t end, double* colsum) {
+  HWY_DYNAMIC_DISPATCH(ProjectLower)(K, n, V, X, sign, lambda, begin, end, colsum);
 }
 
 void evaluate(const Centres& c, const double* const x[3], std::size_t m, double* const out[3]) {

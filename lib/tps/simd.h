@@ -42,6 +42,24 @@ std::string describe();
 void kernel_matrix_lower(Kernel kernel, const double* cx, const double* cy, const double* cz,
                          std::size_t n, double support, double* K);
 
+/// Y += A X over the columns [begin, end) of A's lower triangle, for a symmetric A (m by m,
+/// column-major, leading dimension lda; only the lower triangle with the diagonal is read)
+/// and X, Y (m by k, column-major, leading dimension m, 1 <= k <= 4). For each column j in
+/// the range: Y_j += A_jj X_j + sum_{i > j} A_ij X_i and Y_i += A_ij X_j for i > j, so that
+/// the sums over a partition of [0, m) into ranges, each into its own Y, add up to A X.
+/// Reads A once (the narrow products of the dense fit are bound by memory).
+void symmetric_lower_product(const double* A, std::size_t lda, std::size_t m, const double* X,
+                             std::size_t k, std::size_t begin, std::size_t end, double* Y);
+
+/// The null-space projection of the dense fit, in place, over the columns [begin, end) of the
+/// lower triangle of K (n by n, column-major): M = K - V X^T - X V^T (V and X n by 4,
+/// column-major), and on rows and columns from 4 on A = sign M + lambda I. colsum (n - 4
+/// entries, A's indices) gains the absolute values of A's entries of these columns, each
+/// entry to its column and, off the diagonal, to its row: over every column, the column sums
+/// of |A|, whose largest is ||A||_1.
+void project_lower(double* K, std::size_t n, const double* V, const double* X, double sign,
+                   double lambda, std::size_t begin, std::size_t end, double* colsum);
+
 /// The evaluation layout of a fitted spline: normalised centres and weights as separate
 /// coordinate arrays of `count` entries, a multiple of kCentreBlock (padding centres have
 /// zero weight), the normalisation x^ = (x - centre) * inv_scale and the affine part.

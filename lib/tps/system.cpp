@@ -19,6 +19,7 @@
 #include "common/error.h"
 #include "common/format.h"
 #include "common/memory.h"
+#include "common/parallel.h"
 #include "common/threads.h"
 #include "tps/lapack.h"
 #include "tps/simd.h"
@@ -276,29 +277,106 @@ const float* float_factor(const Eigen::MatrixXd& M) {
   return reinterpret_cast<const float*>(M.data() + M.rows());
 }
 
-// U(j, i) = float(A(i, j)) for i >= j: the lower triangle of A (m by m, leading dimension lda)
-// into the upper triangle of U (leading dimension ldu floats), in tiles. The floats are
+// U(j, i) = float(A(i, j)) for i >= j and j in [begin, end): those columns of the lower
+// triangle of A (m by m, leading dimension lda) into the upper triangle of U (leading dimension
+// ldu floats), row by row of A (the columns just written are in cache). The floats are
 // written byte-wise (memcpy): the storage is M's doubles, which are never read there.
-void float_upper_from_lower(const double* A, Eigen::Index lda, Eigen::Index m, float* U,
-                            Eigen::Index ldu) {
-  constexpr Eigen::Index kTile = 32;
-  for (Eigen::Index j0 = 0; j0 < m; j0 += kTile)
-    for (Eigen::Index i0 = j0; i0 < m; i0 += kTile)
-      for (Eigen::Index i = i0; i < std::min(m, i0 + kTile); ++i)
-        for (Eigen::Index j = j0; j <= std::min(i, j0 + kTile - 1); ++j) {
-          const float v = static_cast<float>(A[i + j * lda]);
-          std::memcpy(U + j + i * ldu, &v, sizeof v);
-        }
+void float_upper_from_lower(const double* A, Eigen::Index lda, Eigen::Index m, Eigen::Index begin,
+                            Eigen::Index end, float* U, Eigen::Index ldu) {
+  for (Eigen::Index i = begin; i < m; ++i)
+    for (Eigen::Index j = begin; j <= std::min(i, end - 1); ++j) {
+      const float v = static_cast<float>(A[i + j * lda]);
+      std::memcpy(U + j + i * ldu, &v, sizeof v);
+    }
 }
 
-// The float factorisation of A (lower triangle of M from (4, 4), leading dimension n) into
-// float_factor(M). Returns the float factor's condition estimate when it is usable (factored,
-// kappa * 2^-24 < kMixedPrecisionLimit), else NaN; A is left as it was either way.
+// Below this many multiply-adds a narrow product or the projection runs on one thread: the
+// threads' start costs more, and the small fits (the maps' hundred landmarks) then give the
+// same bits whatever the thread count.
+constexpr double kParallelWork = 2e6;
+
+// The boundaries b_0 = 0 < ... < b_parts = m of column ranges [b_t, b_t+1) of an m by m lower
+// triangle holding about equal parts of its entries (column j holds m - j).
+std::vector<Eigen::Index> triangle_split(Eigen::Index m, int parts) {
+  std::vector<Eigen::Index> b(std::size_t(parts) + 1, m);
+  b[0] = 0;
+  for (int t = 1; t < parts; ++t) {
+    const double f = std::sqrt(1.0 - double(t) / double(parts));
+    b[std::size_t(t)] = std::clamp<Eigen::Index>(Eigen::Index(std::llround(double(m) * (1.0 - f))),
+                                                 b[std::size_t(t) - 1], m);
+  }
+  return b;
+}
+
+// How many column ranges a pass over an m by m triangle of `work` multiply-adds is cut into
+// (each its own thread, common/parallel.h).
+int triangle_parts(Eigen::Index m, double work) {
+  if (work < kParallelWork) return 1;
+  return int(
+      std::clamp<Eigen::Index>(Eigen::Index(thread_count()), 1, std::max<Eigen::Index>(m, 1)));
+}
+
+// Y = A X for a symmetric A (m by m, lower triangle, leading dimension lda) and X (m by k,
+// k <= 4), reading A once (simd::symmetric_lower_product) on one thread per column range.
+// The ranges' sums are added in their order: the same bits for a given thread count.
+void symmetric_product(const double* A, Eigen::Index lda, Eigen::Index m, const Eigen::MatrixXd& X,
+                       Eigen::MatrixXd& Y) {
+  const Eigen::Index k = X.cols();
+  const int parts = triangle_parts(m, 0.5 * double(m) * double(m) * double(k));
+  const std::vector<Eigen::Index> b = triangle_split(m, parts);
+  std::vector<Eigen::MatrixXd> partial(std::size_t(parts), Eigen::MatrixXd::Zero(m, k));
+  parallel_for_rows(parts, parts > 1 ? 1e9 : 0.0, [&](Eigen::Index t0, Eigen::Index t1) {
+    for (Eigen::Index t = t0; t < t1; ++t)
+      simd::symmetric_lower_product(A, std::size_t(lda), std::size_t(m), X.data(), std::size_t(k),
+                                    std::size_t(b[std::size_t(t)]),
+                                    std::size_t(b[std::size_t(t) + 1]),
+                                    partial[std::size_t(t)].data());
+  });
+  Y = std::move(partial[0]);
+  for (std::size_t t = 1; t < partial.size(); ++t) Y += partial[t];
+}
+
+// The projection of factor_null_space in one pass over K's lower triangle (n by n), on one
+// thread per column range: K becomes M = Q^T K Q with M22 replaced by A = sign M22 + lambda I
+// (simd::project_lower), and with U non-null A's lower triangle also goes in float into U's
+// upper one (leading dimension ldu floats), each block of columns while it is in cache.
+// Returns ||A||_1.
+double project_and_convert(Eigen::MatrixXd& K, const Eigen::MatrixXd& V, const Eigen::MatrixXd& X,
+                           double sign, double lambda, float* U, Eigen::Index ldu) {
+  const Eigen::Index n = K.rows(), m = n - 4;
+  const int parts = triangle_parts(n, 4.0 * double(n) * double(n));
+  const std::vector<Eigen::Index> b = triangle_split(n, parts);
+  std::vector<Eigen::VectorXd> colsum(std::size_t(parts),
+                                      Eigen::VectorXd::Zero(std::max<Eigen::Index>(m, 0)));
+  constexpr Eigen::Index kBlock = 16;  // columns converted while in cache (16 x 2,000 x 8 bytes)
+  parallel_for_rows(parts, parts > 1 ? 1e9 : 0.0, [&](Eigen::Index t0, Eigen::Index t1) {
+    for (Eigen::Index t = t0; t < t1; ++t) {
+      const Eigen::Index cb = b[std::size_t(t)], ce = b[std::size_t(t) + 1];
+      for (Eigen::Index c0 = cb; c0 < ce; c0 += kBlock) {
+        const Eigen::Index c1 = std::min(ce, c0 + kBlock);
+        simd::project_lower(K.data(), std::size_t(n), V.data(), X.data(), sign, lambda,
+                            std::size_t(c0), std::size_t(c1), colsum[std::size_t(t)].data());
+        if (U && c1 > 4) {
+          const Eigen::Index a0 = std::max<Eigen::Index>(c0, 4) - 4, a1 = c1 - 4;
+          float_upper_from_lower(K.data() + 4 * n + 4, n, m, a0, a1, U, ldu);
+        }
+      }
+    }
+  });
+  if (m <= 0) return 0.0;
+  Eigen::VectorXd sum = colsum[0];
+  for (std::size_t t = 1; t < colsum.size(); ++t) sum += colsum[t];
+  return sum.maxCoeff();
+}
+
+// The float factorisation of A (lower triangle of M from (4, 4), leading dimension n), whose
+// float copy project_and_convert left in float_factor(M), in place there. Returns the float
+// factor's condition estimate when it is usable (factored, kappa * 2^-24 < kMixedPrecisionLimit),
+// else NaN; A is left as it was either way.
 double factor_float(Eigen::MatrixXd& M, double anorm) {
   const Eigen::Index n = M.rows(), m = n - 4;
   const int mm = lapack_int(m), ldu = lapack_int(2 * n);
   float* U = float_factor(M);
-  float_upper_from_lower(M.data() + 4 * n + 4, n, m, U, 2 * n);
   int info = 0;
   lapack().spotrf("U", &mm, U, &ldu, &info, 1);
   if (info != 0) return std::numeric_limits<double>::quiet_NaN();
@@ -325,11 +403,11 @@ constexpr int kMaxRefinementSteps = 10;
 // taken, 0 when that did not happen within kMaxRefinementSteps (g is then not the solution).
 int refine(const NullSpaceFactor& f, const Eigen::MatrixXd& b, Eigen::MatrixXd& g) {
   const Eigen::Index n = f.M.rows(), m = n - 4;
-  const int N = lapack_int(n), mm = lapack_int(m), ldu = lapack_int(2 * n), three = 3;
+  const int mm = lapack_int(m), ldu = lapack_int(2 * n), three = 3;
   const double* A = f.M.data() + 4 * n + 4;
   const float* U = float_factor(f.M);
   const double tol = std::sqrt(double(m)) * std::numeric_limits<double>::epsilon() * f.anorm;
-  Eigen::MatrixXd r = b;
+  Eigen::MatrixXd r = b, Ag;
   Eigen::MatrixXf step(m, 3);
   g.setZero(m, 3);
   double last = std::numeric_limits<double>::infinity();
@@ -338,10 +416,8 @@ int refine(const NullSpaceFactor& f, const Eigen::MatrixXd& b, Eigen::MatrixXd& 
     int info = 0;
     lapack().spotrs("U", &mm, &three, U, &ldu, step.data(), &mm, &info, 1);
     g += step.cast<double>();
-    r = b;
-    const double minus_one = -1.0, one = 1.0;
-    lapack().dsymm("L", "L", &mm, &three, &minus_one, A, &N, g.data(), &mm, &one, r.data(), &mm, 1,
-                   1);
+    symmetric_product(A, n, m, g, Ag);
+    r = b - Ag;
     bool done = true;
     double worst = 0.0;  // the largest of the columns' max |r| / (tol max |g|)
     for (int c = 0; c < 3; ++c) {
@@ -385,44 +461,31 @@ Factorisation factor_null_space(Eigen::MatrixXd K, const Eigen::MatrixXd& P, Ker
   // M = Q^T K Q in place in K's lower triangle, as one symmetric rank-8 update:
   // with Y = K V, Z = Y Tf and S = Tf^T (V^T Y) Tf, Q^T K Q = K - V X^T - X V^T for
   // X = Z - V S / 2 (dsymm and dsyr2k read and write only the lower triangle).
-  Eigen::MatrixXd Y(n, 4);
-  {
-    const int four = 4;
-    const double one = 1.0, zero = 0.0;
-    lapack().dsymm("L", "L", &N, &four, &one, K.data(), &N, V.data(), &N, &zero, Y.data(), &N, 1,
-                   1);
-  }
+  Eigen::MatrixXd Y;
+  symmetric_product(K.data(), n, n, V, Y);
   const Eigen::MatrixXd Z = Y * Tf;
   Eigen::Matrix4d S = Tf.transpose() * (V.transpose() * Y) * Tf;
   S = 0.5 * (S + S.transpose()).eval();
   const Eigen::MatrixXd X = Z - 0.5 * V * S;
-  {
-    const int four = 4;
-    const double minus_one = -1.0, one = 1.0;
-    lapack().dsyr2k("L", "N", &N, &four, &minus_one, V.data(), &N, X.data(), &N, &one, K.data(), &N,
-                    1, 1);
-  }
-  Eigen::MatrixXd& M = K;  // lower triangle: Q^T K Q
-  f.R1 = qr.matrixQR().topRows<4>().triangularView<Eigen::Upper>();
+  // M = Q^T K Q = K - V X^T - X V^T in K's lower triangle, with A = s M22 + lambda I in place
+  // of M22 (factorised in place below), and A in float too when the float factor is tried.
   const Eigen::Index m = n - 4;
+  const bool try_float = precision == Precision::Auto && n >= kMixedPrecisionLandmarks &&
+                         (kernel != Kernel::Paper || n <= kMixedPrecisionPaperLandmarks) && m > 0;
+  const double anorm =
+      project_and_convert(K, V, X, sign, lambda_n, try_float ? float_factor(K) : nullptr, 2 * n);
+  Eigen::MatrixXd& M = K;  // lower triangle: Q^T K Q with A for M22
+  f.R1 = qr.matrixQR().topRows<4>().triangularView<Eigen::Upper>();
   double condition = 0.0;
   if (m > 0) {
     // M21 (lower triangle) first: the factorisation below overwrites M22 in place.
     f.M21 = M.bottomLeftCorner(m, 4);
-    // A = s M22 + lambda I, lower triangle, factorised in place by LAPACK's dpotrf.
     double* A = M.data() + 4 * n + 4;  // M(4, 4), leading dimension n
-    for (Eigen::Index j = 0; j < m; ++j) {
-      double* col = A + j * n;
-      for (Eigen::Index i = j; i < m; ++i) col[i] *= sign;
-      col[j] += lambda_n;
-    }
     const int mm = lapack_int(m);
     int info = 0;
     std::vector<double> work(std::size_t(3 * m));
     std::vector<int> iwork(static_cast<std::size_t>(m));
-    const double anorm = lapack().dlansy("1", "L", &mm, A, &N, work.data(), 1, 1);
-    if (precision == Precision::Auto && n >= kMixedPrecisionLandmarks &&
-        (kernel != Kernel::Paper || n <= kMixedPrecisionPaperLandmarks)) {
+    if (try_float) {
       condition = factor_float(M, anorm);
       f.mixed = std::isfinite(condition);
       f.anorm = anorm;

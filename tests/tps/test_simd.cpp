@@ -92,6 +92,53 @@ TEST_CASE("simd: every target assembles K as the scalar reference does", "[tps][
   }
 }
 
+TEST_CASE("simd: every target's symmetric product and projection agree with dense Eigen",
+          "[tps][simd]") {
+  RestoreTarget restore;
+  const Eigen::Index m = 37, lda = 41;  // 37: a tail in every width; lda > m: a strided A
+  Eigen::MatrixXd full = Eigen::MatrixXd::Random(m, m);
+  full = (full + full.transpose()).eval();
+  Eigen::MatrixXd A = Eigen::MatrixXd::Constant(lda, m, std::nan(""));  // the upper part: NaN
+  for (Eigen::Index j = 0; j < m; ++j) A.col(j).segment(j, m - j) = full.col(j).tail(m - j);
+  const Eigen::MatrixXd X = Eigen::MatrixXd::Random(m, 4);
+  // The projection's inputs: K (n by n, lower), V and X (n by 4).
+  const Eigen::Index n = m;
+  const Eigen::MatrixXd V = Eigen::MatrixXd::Random(n, 4), W = Eigen::MatrixXd::Random(n, 4);
+  const double sign = -1.0, lambda = 0.25;
+  Eigen::MatrixXd M = full - V * W.transpose() - W * V.transpose();
+  M.bottomRightCorner(n - 4, n - 4) *= sign;
+  M.bottomRightCorner(n - 4, n - 4).diagonal().array() += lambda;
+  const Eigen::VectorXd colsum_ref = M.bottomRightCorner(n - 4, n - 4).cwiseAbs().colwise().sum();
+  for (const std::string& target : simd::available_targets()) {
+    simd::select_target(target);
+    for (std::size_t k = 1; k <= 4; ++k) {
+      INFO(target << ", " << k << " columns");
+      const Eigen::MatrixXd Xk = X.leftCols(Eigen::Index(k));
+      const Eigen::MatrixXd ref = full * Xk;
+      // Two column ranges, each into its own sum, add up to A X.
+      Eigen::MatrixXd y1 = Eigen::MatrixXd::Zero(m, Eigen::Index(k)), y2 = y1;
+      simd::symmetric_lower_product(A.data(), std::size_t(lda), std::size_t(m), Xk.data(), k, 0, 13,
+                                    y1.data());
+      simd::symmetric_lower_product(A.data(), std::size_t(lda), std::size_t(m), Xk.data(), k, 13,
+                                    std::size_t(m), y2.data());
+      CHECK(rel_diff(y1 + y2, ref) <= kTol);
+    }
+    INFO(target << ", projection");
+    Eigen::MatrixXd K = Eigen::MatrixXd::Constant(n, n, 5.0);  // the upper part stays 5
+    K.triangularView<Eigen::Lower>() = full;
+    Eigen::VectorXd colsum = Eigen::VectorXd::Zero(n - 4);
+    simd::project_lower(K.data(), std::size_t(n), V.data(), W.data(), sign, lambda, 0, 9,
+                        colsum.data());
+    simd::project_lower(K.data(), std::size_t(n), V.data(), W.data(), sign, lambda, 9,
+                        std::size_t(n), colsum.data());
+    Eigen::MatrixXd lower = K.triangularView<Eigen::Lower>();
+    Eigen::MatrixXd lower_ref = M.triangularView<Eigen::Lower>();
+    CHECK(rel_diff(lower, lower_ref) <= kTol);
+    CHECK(K.triangularView<Eigen::StrictlyUpper>().toDenseMatrix().cwiseAbs().maxCoeff() == 5.0);
+    CHECK(rel_diff(colsum, colsum_ref) <= kTol);
+  }
+}
+
 TEST_CASE("simd: every target evaluates g and dg/dx as the scalar reference does", "[tps][simd]") {
   RestoreTarget restore;
   const Eigen::MatrixX3d S = test::random_points(61, 7, 0.2, 0.3);

@@ -33,8 +33,9 @@ struct RestoreThreads {
 
 TEST_CASE("threads: fits and evaluations agree across thread counts to 1e-13", "[tps][threads]") {
   RestoreThreads restore;
-  // Large enough that OpenBLAS splits the factorisation and the batch is split over threads.
-  const Eigen::MatrixX3d S = test::random_points(700, 21, 0.2);
+  // Large enough that OpenBLAS splits the factorisation, the projection and the refinement's
+  // products are split over threads (tps/system.cpp, kParallelWork) and so is the batch.
+  const Eigen::MatrixX3d S = test::random_points(1100, 21, 0.2);
   const Eigen::MatrixX3d T = S + 0.3 * S.cwiseProduct(S).rowwise().reverse();
   const Eigen::MatrixX3d X = test::random_points(20000, 22, 0.22);
   for (Solver solver : {Solver::NullSpace, Solver::LU}) {
@@ -43,6 +44,9 @@ TEST_CASE("threads: fits and evaluations agree across thread counts to 1e-13", "
       FitOptions o;
       o.kernel = kernel;
       o.solver = solver;
+      // In double: the mixed factorisation's float factor depends on how OpenBLAS splits it, and
+      // its refinement stops at a residual test, not at the same bits (the case below).
+      o.precision = Precision::Double;
       set_thread_count(1);
       const ThinPlateSpline g1 = fit_tps(S, T, o);
       const Eigen::MatrixX3d y1 = g1.evaluate(X);
@@ -59,6 +63,28 @@ TEST_CASE("threads: fits and evaluations agree across thread counts to 1e-13", "
               1e-11 * std::abs(g1.bending_energy()));
       }
     }
+  }
+}
+
+TEST_CASE("threads: mixed-precision fits agree across thread counts to their refinement's test",
+          "[tps][threads]") {
+  RestoreThreads restore;
+  const Eigen::MatrixX3d S = test::random_points(1100, 23, 0.2);
+  const Eigen::MatrixX3d T = S + 0.3 * S.cwiseProduct(S).rowwise().reverse();
+  const Eigen::MatrixX3d X = test::random_points(5000, 24, 0.22);
+  set_thread_count(1);
+  const ThinPlateSpline g1 = fit_tps(S, T, FitOptions{});
+  REQUIRE(g1.refinement_steps() > 0);  // the float factor was kept
+  const Eigen::MatrixX3d y1 = g1.evaluate(X);
+  for (int threads : {2, 3}) {
+    INFO(threads << " threads");
+    set_thread_count(threads);
+    const ThinPlateSpline g = fit_tps(S, T, FitOptions{});
+    // Each refinement stops once max |r| <= sqrt(m) eps ||A||_1 max |g| (tps/spline.h,
+    // Precision::Auto), which bounds g's difference by the condition estimate times that; the
+    // values of g differ far less (1.5e-13 here when this test was written).
+    CHECK(rel_diff(g.evaluate(X), y1) <= 1e-11);
+    CHECK((g.evaluate(S) - T).cwiseAbs().maxCoeff() <= 1e-12);
   }
 }
 
