@@ -15,7 +15,11 @@
 # nlohmann_json is header-only and used inside .cpp files only.
 workspan_module(workspan_core DIRS common mesh tps mapping
   PUBLIC_DEPS Eigen3::Eigen Threads::Threads
-  PRIVATE_DEPS nlohmann_json::nlohmann_json hwy::hwy ${CMAKE_DL_LIBS})
+  PRIVATE_DEPS nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+# Highway's headers only: the dispatch among its targets is ours (tps/dispatch.h), so that
+# libhwy.so, whose static initialiser costs every start of the program about 4 ms, is not linked.
+target_include_directories(workspan_core PRIVATE
+  $<TARGET_PROPERTY:hwy::hwy,INTERFACE_INCLUDE_DIRECTORIES>)
 # OpenBLAS is opened with dlopen by the first dense fit (tps/lapack.h), not linked.
 target_compile_definitions(workspan_core PRIVATE WORKSPAN_VERSION="${PROJECT_VERSION}"
                                                  WORKSPAN_OPENBLAS_PATH="${WORKSPAN_OPENBLAS}")

@@ -31,6 +31,9 @@ target_compile_options(workspan_test_flags INTERFACE $<$<CONFIG:Release>:-O1>)
 add_library(workspan_catch_main STATIC main.cpp)
 target_link_libraries(workspan_catch_main PUBLIC Catch2::Catch2 PRIVATE workspan_test_flags)
 add_library(workspan_test_support OBJECT support/support.cpp support/voxel_shapes.cpp)
+# Highway's library in the tests only: tests/tps/test_simd.cpp checks that the program's own
+# CPU detection (tps/simd.cpp) finds the targets hwy::SupportedTargets() finds.
+target_link_libraries(workspan_test_support PUBLIC hwy::hwy)
 target_link_libraries(workspan_test_support PUBLIC workspan_catch_main ${WORKSPAN_LIBRARIES}
                       workspan_test_shapes workspan_warnings workspan_test_flags)
 target_include_directories(workspan_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -104,14 +104,16 @@ double HullSums(const double* ax, const double* ay, const double* az, std::size_
 HWY_AFTER_NAMESPACE();
 
 #if HWY_ONCE
+#include "tps/dispatch.h"
+
 namespace workspan::simd {
 
-HWY_EXPORT(HullSums);
+WORKSPAN_EXPORT(HullSums);
 
 double hull_sums(const double* ax, const double* ay, const double* az, std::size_t n,
                  std::size_t live, const double u[3], double beta, double window, bool outer,
                  double sums[8]) {
-  return HWY_DYNAMIC_DISPATCH(HullSums)(ax, ay, az, n, live, u, beta, window, outer, sums);
+  return WORKSPAN_DISPATCH(HullSums)(ax, ay, az, n, live, u, beta, window, outer, sums);
 }
 
 }  // namespace workspan::simd

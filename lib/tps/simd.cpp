@@ -2,7 +2,8 @@
 // The spline's hot loops for every instruction set Highway targets (tps/simd.h). This file
 // is compiled once per target through hwy/foreach_target.h (each pass with that target's
 // instruction set enabled by attributes, the rest of the program stays on the baseline);
-// HWY_DYNAMIC_DISPATCH calls the best one the CPU has, or the one select_target chose.
+// WORKSPAN_DISPATCH (tps/dispatch.h) calls the best one the CPU has, or the one select_target
+// chose.
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "tps/simd.cpp"
 // clang-format off
@@ -315,18 +316,24 @@ std::int64_t ThisTarget() {
 HWY_AFTER_NAMESPACE();
 
 #if HWY_ONCE
+#include <atomic>
 #include <mutex>
 
 #include "common/error.h"
+#include "tps/dispatch.h"
+
+#if HWY_ARCH_X86
+#include <cpuid.h>
+#endif
 
 namespace workspan::simd {
 
-HWY_EXPORT(KernelMatrixLower);
-HWY_EXPORT(Evaluate);
-HWY_EXPORT(Jacobian);
-HWY_EXPORT(SymmetricLowerProduct);
-HWY_EXPORT(ProjectLower);
-HWY_EXPORT(ThisTarget);
+WORKSPAN_EXPORT(KernelMatrixLower);
+WORKSPAN_EXPORT(Evaluate);
+WORKSPAN_EXPORT(Jacobian);
+WORKSPAN_EXPORT(SymmetricLowerProduct);
+WORKSPAN_EXPORT(ProjectLower);
+WORKSPAN_EXPORT(ThisTarget);
 
 namespace {
 
@@ -335,21 +342,71 @@ struct TargetName {
   const char* name;
   const char* what;
 };
-// Best first. The last is Highway's portable baseline (one lane; HWY_SCALAR in Highway 1.0.3
-// with GCC 12, HWY_EMU128 elsewhere), compiled for the x86-64 baseline.
-constexpr TargetName kTargets[] = {
+// Best first, in the order of the dispatch tables (tps/dispatch.h). The last is Highway's
+// portable baseline (one lane; HWY_SCALAR in Highway 1.0.3 with GCC 12, HWY_EMU128
+// elsewhere), compiled for the x86-64 baseline.
+constexpr std::int64_t kBaseline = HWY_EMU128 | HWY_SCALAR;
+constexpr TargetName kTargets[kDispatchTargets] = {
     {HWY_AVX3, "avx3", "AVX-512"},
     {HWY_AVX2, "avx2", "AVX2 and FMA"},
     {HWY_SSE4, "sse4", "SSE4.2"},
     {HWY_SSSE3, "ssse3", "SSSE3"},
-    {HWY_EMU128, "scalar", "the x86-64 baseline"},
-    {HWY_SCALAR, "scalar", "the x86-64 baseline"},
+    {kBaseline, "scalar", "the x86-64 baseline"},
 };
 
-// What the CPU supports and this build compiled (hwy::SetSupportedTargetsForTest mocks the
-// CPU in tests).
+// The targets this CPU runs (Highway's bits), from CPUID and the state the OS saves (XCR0):
+// each needs every feature Highway compiles it with (hwy/ops/set_macros-inl.h, 1.0.3:
+// ssse3; sse4 adds sse4.1, sse4.2, pclmul, aes; avx2 adds avx, avx2, bmi, bmi2, fma, f16c; avx3
+// adds avx512f, avx512vl, avx512dq, avx512bw).
+std::int64_t detect_cpu_targets() {
+  std::int64_t mask = kBaseline;
+#if HWY_ARCH_X86
+  unsigned a = 0, b = 0, c = 0, d = 0;
+  if (!__get_cpuid(1, &a, &b, &c, &d)) return mask;
+  const auto has = [](unsigned reg, int bit) { return (reg >> bit) & 1u; };
+  const bool sse2 = has(d, 26), ssse3 = has(c, 9), sse41 = has(c, 19), sse42 = has(c, 20);
+  const bool pclmul = has(c, 1), aes = has(c, 25), fma = has(c, 12), f16c = has(c, 29);
+  const bool osxsave = has(c, 27), avx = has(c, 28);
+  unsigned b7 = 0;
+  if (__get_cpuid_max(0, nullptr) >= 7) {
+    unsigned a7 = 0, c7 = 0, d7 = 0;
+    __cpuid_count(7, 0, a7, b7, c7, d7);
+  }
+  const bool bmi = has(b7, 3), avx2 = has(b7, 5), bmi2 = has(b7, 8);
+  const bool avx512f = has(b7, 16), avx512dq = has(b7, 17), avx512bw = has(b7, 30),
+             avx512vl = has(b7, 31);
+  unsigned xcr0 = 0;
+  if (osxsave) {
+    unsigned hi = 0;
+    __asm__ volatile("xgetbv" : "=a"(xcr0), "=d"(hi) : "c"(0));
+  }
+  const bool os_ymm = (xcr0 & 0x6u) == 0x6u, os_zmm = (xcr0 & 0xe6u) == 0xe6u;
+  const bool t_ssse3 = sse2 && ssse3;
+  const bool t_sse4 = t_ssse3 && sse41 && sse42 && pclmul && aes;
+  const bool t_avx2 = t_sse4 && avx && avx2 && bmi && bmi2 && fma && f16c && os_ymm;
+  const bool t_avx3 = t_avx2 && avx512f && avx512vl && avx512dq && avx512bw && os_zmm;
+  if (t_ssse3) mask |= HWY_SSSE3;
+  if (t_sse4) mask |= HWY_SSE4;
+  if (t_avx2) mask |= HWY_AVX2;
+  if (t_avx3) mask |= HWY_AVX3;
+#endif
+  return mask;
+}
+
+std::atomic<std::int64_t> g_mocked_cpu{0};  // set_cpu_targets_for_test's mask, 0: the CPU's
+std::atomic<int> g_index{-1};               // the dispatch tables' entry in use, -1: not chosen
+
+// What the CPU supports (or the mock says) and this build compiled.
 std::int64_t full_mask() {
-  return hwy::SupportedTargets() & HWY_TARGETS;
+  static const std::int64_t cpu = detect_cpu_targets();
+  const std::int64_t mocked = g_mocked_cpu.load(std::memory_order_relaxed);
+  return ((mocked ? mocked : cpu) | kBaseline) & (HWY_TARGETS | kBaseline);
+}
+
+int best_index(std::int64_t full) {
+  for (int i = 0; i < kDispatchTargets; ++i)
+    if (full & kTargets[i].bit) return i;
+  return kDispatchTargets - 1;
 }
 
 std::string names_of(std::int64_t mask) {
@@ -360,30 +417,43 @@ std::string names_of(std::int64_t mask) {
   return s;
 }
 
-// The dispatch tables index by the chosen-target mask: setting it to the CPU's targets
-// without the better ones makes every HWY_DYNAMIC_DISPATCH call the forced target.
 void select(const std::string& name, const std::string& source) {
   const std::int64_t full = full_mask();
   if (name.empty() || name == "auto") {
-    hwy::GetChosenTarget().Update(full);
+    g_index.store(best_index(full), std::memory_order_relaxed);
     return;
   }
-  const TargetName* found = nullptr;
-  for (const TargetName& t : kTargets)
-    if (!found && name == t.name && (HWY_TARGETS & t.bit)) found = &t;
-  if (!found) {
-    throw InputError(
-        source + "=" + name +
-        " is not an instruction set of this build; use auto or one of: " + names_of(HWY_TARGETS));
+  int found = -1;
+  for (int i = 0; i < kDispatchTargets; ++i)
+    if (found < 0 && name == kTargets[i].name && (kTargets[i].bit & (HWY_TARGETS | kBaseline)))
+      found = i;
+  if (found < 0) {
+    throw InputError(source + "=" + name +
+                     " is not an instruction set of this build; use auto or one of: " +
+                     names_of(HWY_TARGETS | kBaseline));
   }
-  if (!(full & found->bit)) {
-    throw InputError(source + "=" + name + ": this CPU lacks " + found->what + "; it runs " +
-                     names_of(full) + ", so use one of those (or auto)");
+  if (!(full & kTargets[found].bit)) {
+    throw InputError(source + "=" + name + ": this CPU lacks " + kTargets[found].what +
+                     "; it runs " + names_of(full) + ", so use one of those (or auto)");
   }
-  hwy::GetChosenTarget().Update(full & ~(found->bit - 1));  // without every better target
+  g_index.store(found, std::memory_order_relaxed);
 }
 
 }  // namespace
+
+int dispatch_index() {
+  int i = g_index.load(std::memory_order_relaxed);
+  if (i < 0) {
+    i = best_index(full_mask());
+    g_index.store(i, std::memory_order_relaxed);
+  }
+  return i;
+}
+
+void set_cpu_targets_for_test(std::int64_t mask) {
+  g_mocked_cpu.store(mask, std::memory_order_relaxed);
+  g_index.store(best_index(full_mask()), std::memory_order_relaxed);
+}
 
 std::vector<std::string> available_targets() {
   std::vector<std::string> out;
@@ -393,10 +463,10 @@ std::vector<std::string> available_targets() {
 }
 
 std::string current_target() {
-  const std::int64_t bit = HWY_DYNAMIC_DISPATCH(ThisTarget)();
+  const std::int64_t bit = WORKSPAN_DISPATCH(ThisTarget)();
   for (const TargetName& t : kTargets)
-    if (t.bit == bit) return t.name;
-  return hwy::TargetName(bit);
+    if (t.bit & bit) return t.name;
+  return "unknown";
 }
 
 void select_target(const std::string& name) {
@@ -421,25 +491,25 @@ std::string describe() {
 
 void kernel_matrix_lower(Kernel kernel, const double* cx, const double* cy, const double* cz,
                          std::size_t n, double support, double* K) {
-  HWY_DYNAMIC_DISPATCH(KernelMatrixLower)(kernel, cx, cy, cz, n, support, K);
+  WORKSPAN_DISPATCH(KernelMatrixLower)(kernel, cx, cy, cz, n, support, K);
 }
 
 void symmetric_lower_product(const double* A, std::size_t lda, std::size_t m, const double* X,
                              std::size_t k, std::size_t begin, std::size_t end, double* Y) {
-  HWY_DYNAMIC_DISPATCH(SymmetricLowerProduct)(A, lda, m, X, k, begin, end, Y);
+  WORKSPAN_DISPATCH(SymmetricLowerProduct)(A, lda, m, X, k, begin, end, Y);
 }
 
 void project_lower(double* K, std::size_t n, const double* V, const double* X, double sign,
                    double lambda, std::size_t begin, std::size_t end, double* colsum) {
-  HWY_DYNAMIC_DISPATCH(ProjectLower)(K, n, V, X, sign, lambda, begin, end, colsum);
+  WORKSPAN_DISPATCH(ProjectLower)(K, n, V, X, sign, lambda, begin, end, colsum);
 }
 
 void evaluate(const Centres& c, const double* const x[3], std::size_t m, double* const out[3]) {
-  HWY_DYNAMIC_DISPATCH(Evaluate)(c, x, m, out);
+  WORKSPAN_DISPATCH(Evaluate)(c, x, m, out);
 }
 
 void jacobian(const Centres& c, const double* const x[3], std::size_t m, double* const out[9]) {
-  HWY_DYNAMIC_DISPATCH(Jacobian)(c, x, m, out);
+  WORKSPAN_DISPATCH(Jacobian)(c, x, m, out);
 }
 
 }  // namespace workspan::simd

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,11 @@ void select_target(const std::string& name);
 /// Apply WORKSPAN_SIMD from the environment (once per process; later calls do nothing and
 /// select_target still works). Throws InputError as select_target does, naming the variable.
 void select_target_from_environment();
+
+/// For tests: behave as on a CPU that runs only the targets in `mask` (Highway's HWY_AVX3,
+/// HWY_AVX2, HWY_SSE4, HWY_SSSE3 bits; the baseline always), and use the best of them; 0
+/// returns to this CPU's targets.
+void set_cpu_targets_for_test(std::int64_t mask);
 
 /// "avx3 (AVX-512; this CPU: avx3 avx2 sse4 ssse3 scalar)": for --version and bench headers.
 std::string describe();

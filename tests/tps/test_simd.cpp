@@ -52,7 +52,7 @@ Eigen::Matrix3d reference_jacobian(const SplineParts& p, const Eigen::Vector3d& 
 // Restores the best target when a test section ends, also when it fails.
 struct RestoreTarget {
   ~RestoreTarget() {
-    hwy::SetSupportedTargetsForTest(0);
+    simd::set_cpu_targets_for_test(0);
     simd::select_target("auto");
   }
 };
@@ -67,6 +67,20 @@ TEST_CASE("simd: the machine's targets include the portable baseline, best first
   simd::select_target("auto");
   CHECK(simd::current_target() == targets.front());
   CHECK_THAT(simd::describe(), Contains(targets.front()));
+}
+
+TEST_CASE("simd: the program's CPU detection finds the targets Highway's library finds",
+          "[tps][simd]") {
+  // The program dispatches without libhwy.so (tps/dispatch.h); the tests link it to compare.
+  RestoreTarget restore;
+  simd::set_cpu_targets_for_test(0);
+  const std::int64_t hwy_mask = hwy::SupportedTargets() & HWY_TARGETS;
+  std::vector<std::string> expected;
+  for (const auto& [bit, name] : std::vector<std::pair<std::int64_t, std::string>>{
+           {HWY_AVX3, "avx3"}, {HWY_AVX2, "avx2"}, {HWY_SSE4, "sse4"}, {HWY_SSSE3, "ssse3"}})
+    if (hwy_mask & bit) expected.push_back(name);
+  expected.push_back("scalar");
+  CHECK(simd::available_targets() == expected);
 }
 
 TEST_CASE("simd: every target assembles K as the scalar reference does", "[tps][simd]") {
@@ -187,7 +201,7 @@ TEST_CASE("simd: forcing an unknown target or one the CPU lacks is refused", "[t
   CHECK_THROWS_AS(simd::select_target("avx9"), InputError);
   CHECK_THROWS_WITH(simd::select_target("avx9"), Contains("avx9") && Contains("scalar"));
   // A CPU with SSE4 at most (mocked): avx2 is refused, sse4 and scalar are accepted.
-  hwy::SetSupportedTargetsForTest(HWY_SSE4 | HWY_SSSE3 | HWY_SCALAR | HWY_EMU128);
+  simd::set_cpu_targets_for_test(HWY_SSE4 | HWY_SSSE3);
   CHECK_THROWS_WITH(simd::select_target("avx2"), Contains("lacks AVX2") && Contains("sse4"));
   CHECK_NOTHROW(simd::select_target("sse4"));
   CHECK(simd::current_target() == "sse4");
