@@ -265,6 +265,11 @@ struct NullSpaceFactor {
   mutable std::mutex fallback_mutex;
   mutable std::shared_ptr<const Eigen::MatrixXd> fallback;
   mutable bool fallback_failed = false;
+
+  bool has_fallback() const {
+    const std::lock_guard<std::mutex> lock(fallback_mutex);
+    return fallback || fallback_failed;
+  }
 };
 
 // Where the float factor U (m by m, upper triangle) lies in M (n by n): its column j in the
@@ -394,13 +399,18 @@ double factor_float(Eigen::MatrixXd& M, double anorm) {
 }
 
 // Most refinement steps of one solve before it falls back to a double factorisation (dsposv
-// allows 30). Each step reads A and U once; past about 10 steps they cost more than the float
-// factorisation saved, even at 4,000 landmarks (bench/README.md, "dense null-space, double").
-constexpr int kMaxRefinementSteps = 10;
+// allows 30): about what the fallback costs, in steps. A step reads U twice and A once (bound
+// by memory, ~m^2 work), the double factorisation is ~m^3: on the benchmark's machine it took
+// about 17 steps' time at m = 2,000 (a scratch timing: dpotrf 35 ms, a step 2.0 ms), so m / 120
+// steps, at least 10.
+int refinement_budget(Eigen::Index m) {
+  return int(std::clamp<Eigen::Index>(m / 120, 10, 30));
+}
 
 // A g = b by the float factor and refinement in double: g += U^-1 U^-T r, r = b - A g, until
 // every column has max |r| <= sqrt(m) eps ||A||_1 max |g| (dsposv's test). Returns the steps
-// taken, 0 when that did not happen within kMaxRefinementSteps (g is then not the solution).
+// taken, 0 when that did not happen within refinement_budget(m) steps, or when the rate of the
+// steps so far says it would not (g is then not the solution).
 int refine(const NullSpaceFactor& f, const Eigen::MatrixXd& b, Eigen::MatrixXd& g) {
   const Eigen::Index n = f.M.rows(), m = n - 4;
   const int mm = lapack_int(m), ldu = lapack_int(2 * n), three = 3;
@@ -410,8 +420,9 @@ int refine(const NullSpaceFactor& f, const Eigen::MatrixXd& b, Eigen::MatrixXd& 
   Eigen::MatrixXd r = b, Ag;
   Eigen::MatrixXf step(m, 3);
   g.setZero(m, 3);
-  double last = std::numeric_limits<double>::infinity();
-  for (int k = 1; k <= kMaxRefinementSteps; ++k) {
+  double last = std::numeric_limits<double>::infinity(), first = last;
+  const int budget = refinement_budget(m);
+  for (int k = 1; k <= budget; ++k) {
     step = r.cast<float>();
     int info = 0;
     lapack().spotrs("U", &mm, &three, U, &ldu, step.data(), &mm, &info, 1);
@@ -426,9 +437,16 @@ int refine(const NullSpaceFactor& f, const Eigen::MatrixXd& b, Eigen::MatrixXd& 
       worst = std::max(worst, rn / (tol * gn));
     }
     if (done) return k;
-    // Stop when a step no longer halves the residual (or it is not finite): the float
-    // factor is too far from A for the refinement to pay.
-    if (!(worst < 0.5 * last)) break;
+    // Stop when a step no longer shrinks the residual (or it is not finite), or when at the
+    // mean rate of the steps so far the test would pass only after the budget: the float factor
+    // is too far from A for the refinement to pay, and the sooner the fallback starts the less
+    // is lost. (The rate of single steps wanders, 0.2 to 0.55 in one solve of 4,000 landmarks.)
+    if (!(worst < last)) break;
+    if (k == 1) first = worst;
+    if (k >= 3) {
+      const double rate = std::pow(worst / first, 1.0 / double(k - 1));
+      if (!(rate < 1.0) || k + std::ceil(std::log(worst) / -std::log(rate)) > budget) break;
+    }
     last = worst;
   }
   return 0;
@@ -552,7 +570,9 @@ DenseSolution solve_null_space(const NullSpaceFactor& f, const Eigen::MatrixX3d&
   if (m > 0) {
     const int mm = lapack_int(m), three = 3;
     int info = 0;
-    if (f.mixed) out.refinement_steps = refine(f, Qt.bottomRows(m), g);
+    // Once a refinement has failed, the double factor it made solves every later target.
+    const bool refine_first = f.mixed && !f.has_fallback();
+    if (refine_first) out.refinement_steps = refine(f, Qt.bottomRows(m), g);
     if (f.mixed && out.refinement_steps == 0) {
       // The refinement did not converge for this target: solve by A's double factor.
       const std::shared_ptr<const Eigen::MatrixXd> L = double_factor(f);

@@ -342,8 +342,8 @@ TEST_CASE(
     "[tps]") {
   // A cluster of 20 sources within a few millimetres in a 2 m cube: the paper kernel's system
   // has a condition estimate of 1e8 to 1e10. Auto then refines the float factor (up to 10
-  // steps), or, where the float factor's estimate is too large (kMixedPrecisionLimit) or a
-  // refinement stops halving its residual, solves by a double factorisation: what
+  // steps at this size), or, where the float factor's estimate is too large
+  // (kMixedPrecisionLimit) or a refinement stops paying, solves by a double factorisation: what
   // Precision::Double gives (the fallback's condition estimate stays the float one's).
   int fallbacks = 0, doubles = 0, refined = 0;
   for (unsigned seed : {5u, 8u}) {
