@@ -390,7 +390,7 @@ LandmarkBoundary::LandmarkBoundary(const TriangleMesh& boundary, CentreMethod ce
   if (boundary.V.rows() == 0 || boundary.F.rows() == 0) {
     throw InputError("the " + what + " is empty; pass a closed triangle mesh");
   }
-  require_closed(boundary, what);
+  require_single_solid(boundary, what);  // a workspace: one solid, no cavity
   if (query && !(query->mesh().V.rows() == boundary.V.rows() &&
                  query->mesh().F.rows() == boundary.F.rows() && query->mesh().V == boundary.V &&
                  query->mesh().F == boundary.F)) {
@@ -457,8 +457,8 @@ LandmarkPairs compute_landmarks(const TriangleMesh& master, const TriangleMesh& 
     throw InputError("the slave boundary is empty; pass a closed triangle mesh");
   }
   const Eigen::MatrixX3d D = checked_directions(o);
-  require_closed(master, "master boundary");
-  require_closed(slave, "slave boundary");
+  require_single_solid(master, "master boundary");
+  require_single_solid(slave, "slave boundary");
   const PreparedBoundary m = prepare(master, o.centre, "master boundary");
   const PreparedBoundary s = prepare(slave, o.centre, "slave boundary");
   return prepared_landmarks(m, s, D, o);

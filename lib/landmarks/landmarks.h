@@ -115,9 +115,10 @@ struct LandmarkPairs {
 /// landmarks, then the radial model's star-shapedness check on the same boundaries).
 class LandmarkBoundary {
  public:
-  /// Throws InputError for an empty or open boundary ("the <what> is empty ...", and
-  /// require_closed naming `what`), ComputeError ("the <what>: ...") when no centre or ray
-  /// origin is found inside.
+  /// Throws InputError for an empty or open boundary, or one of several solids or with a
+  /// cavity ("the <what> is empty ...", and require_single_solid naming `what`: the rays and
+  /// a mapping take a boundary as one workspace), ComputeError ("the <what>: ...") when no
+  /// centre or ray origin is found inside.
   /// @param[in] boundary  closed boundary mesh (metres; the caster keeps a normalised copy)
   /// @param[in] what      how errors name it, e.g. "master boundary"
   /// @param[in] query     the boundary's prepared query (metres), whose hierarchy the caster
@@ -146,7 +147,8 @@ class LandmarkBoundary {
 void check_landmark_options(const LandmarkOptions& options);
 
 /// Landmark pairs on two closed boundaries. Throws InputError for an empty or open
-/// boundary or bad options (d < 2, N < 5), ComputeError when fewer than
+/// boundary, one that is not a single solid without cavities (require_single_solid) or bad
+/// options (d < 2, N < 5), ComputeError when fewer than
 /// options.min_pairs pairs remain.
 /// @param[in] master  closed boundary of the master (patient) workspace
 /// @param[in] slave   closed boundary of the slave (object) workspace

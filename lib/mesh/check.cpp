@@ -282,8 +282,19 @@ MeshCheck check_mesh(const TriangleMesh& mesh) {
         face_shell[static_cast<std::size_t>(f)] = s;
       }
     }
-    shells = shell_problem(split_shells(mesh, face_shell, c.components));
+    const std::vector<Shell> split = split_shells(mesh, face_shell, c.components);
+    shells = shell_problem(split);
     c.shells_bound_a_solid = shells.empty();
+    if (c.shells_bound_a_solid) {
+      double solid6 = 0.0, cavity6 = 0.0;
+      for (const Shell& s : split) {
+        ++(s.volume6 > 0.0 ? c.solids : c.cavities);
+        (s.volume6 > 0.0 ? solid6 : cavity6) += std::abs(s.volume6);
+      }
+      c.cavity_volume = cavity6 / solid6;
+    }
+  } else if (c.outward && c.manifold && c.components == 1) {
+    c.solids = 1;
   }
   if (open_edges > 0) {
     c.message = "not closed: " + std::to_string(open_edges) + " edges have only one face";
@@ -310,12 +321,43 @@ MeshCheck check_mesh(const TriangleMesh& mesh) {
   return c;
 }
 
-void require_closed(const TriangleMesh& mesh, const std::string& what) {
-  const MeshCheck c = check_mesh(mesh);
+MeshCheck require_closed(const TriangleMesh& mesh, const std::string& what) {
+  MeshCheck c = check_mesh(mesh);
   if (!c.ok()) {
     throw InputError(what + " is not a valid boundary (" + c.message + "); recompute it with " +
                      param("boundary.method") + " alpha-wrap or convex");
   }
+  return c;
+}
+
+void require_single_solid(const TriangleMesh& mesh, const std::string& what) {
+  const MeshCheck c = require_closed(mesh, what);
+  const bool cavities = c.cavities > 0 && c.cavity_volume > kNegligibleCavity;
+  if (c.solids == 1 && !cavities) return;
+  const std::string holes =
+      std::to_string(c.cavities) + (c.cavities == 1 ? " cavity" : " cavities");
+  std::string is, fix;
+  if (c.solids > 1) {
+    is = std::to_string(c.solids) + " separate solids (closed shells apart from each other)";
+    if (cavities) is += " with " + holes + " among them";
+    fix =
+        "keep the shell of the one solid that is the workspace and delete the others, or give "
+        "one closed boundary around them all (their convex hull, say)";
+  } else {
+    is = "a solid with " + holes +
+         (c.cavities == 1 ? " (an inward-facing shell inside it, "
+                          : " (inward-facing shells inside it, ") +
+         format_g(100.0 * c.cavity_volume) + " % of its volume)";
+  }
+  if (cavities) {
+    fix += std::string(fix.empty() ? "" : "; and ") + "fill the " +
+           (c.cavities == 1 ? "cavity: delete its inward-facing shell"
+                            : "cavities: delete their inward-facing shells");
+  }
+  throw InputError(what + " is " + is +
+                   "; a workspace is one solid without cavities (a mapping between several "
+                   "solids, or around a cavity, misses or folds): " +
+                   fix);
 }
 
 void require_enclosing_boundary(const TriangleMesh& boundary) {

@@ -43,7 +43,13 @@ struct MeshCheck {
   bool shells_bound_a_solid = true;
   int degenerate_faces = 0;  ///< faces with a repeated vertex index
   int zero_area_faces = 0;   ///< faces of exactly zero area (allowed: flat slivers of hulls)
-  std::string message;       ///< "ok", or the first problem found, in words
+  /// The shells by the way they face, counted when they bound a solid (closed, manifold,
+  /// outward, shells_bound_a_solid; else 0): the outward ones, each a separate solid (1 for a
+  /// single solid), and the inward ones, the cavities inside them.
+  int solids = 0;
+  int cavities = 0;
+  double cavity_volume = 0.0;  ///< the cavities' volume over the solids' (0 without cavities)
+  std::string message;         ///< "ok", or the first problem found, in words
   bool ok() const {
     return closed && manifold && oriented && outward && shells_bound_a_solid &&
            degenerate_faces == 0;
@@ -56,7 +62,24 @@ MeshCheck check_mesh(const TriangleMesh& mesh);
 
 /// Throw InputError naming `what` (e.g. "master boundary 'm.ply'") unless check_mesh(mesh)
 /// is ok; the message says what is wrong and suggests an alpha wrap (boundary.method).
-void require_closed(const TriangleMesh& mesh, const std::string& what);
+/// @return the check, for a caller that asks more of the mesh (its solids and cavities)
+MeshCheck require_closed(const TriangleMesh& mesh, const std::string& what);
+
+/// The largest MeshCheck::cavity_volume a workspace ignores: a mapping that misses cavities
+/// that small misses at most 0.1 % of the solid, below what the map's check resolves (its
+/// reach). An alpha wrap can leave such a void (the mug demonstration of
+/// scripts/reference-outputs.sh: an inward tetrahedron of 2.3 mm^3, 0.006 % of the wrap).
+inline constexpr double kNegligibleCavity = 1e-3;
+
+/// Throw InputError naming `what` unless `mesh` is a valid boundary (require_closed) of a
+/// single solid without cavities (but negligible ones, kNegligibleCavity): a workspace. A
+/// mapping takes one workspace onto another, so a boundary becomes one for the landmarks and
+/// the map (landmarks/landmarks.h, pipeline/pipeline.h) through this check; the commands that
+/// only describe a mesh (check_mesh, `workspan boundary`) keep taking disjoint solids and
+/// cavities. Several solids gave maps with 58-70 % of the master samples inside, or a
+/// Hausdorff distance of 884 mm to a far speck; a cavity cannot be the image of a ball-like
+/// workspace without folds or misses.
+void require_single_solid(const TriangleMesh& mesh, const std::string& what);
 
 /// Throw InputError unless `boundary` encloses a volume with outward faces: a flat or
 /// collapsed mesh (zero volume, to 1e-9 of its bounding box's diagonal cubed), an inside-out

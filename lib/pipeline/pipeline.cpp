@@ -646,7 +646,7 @@ MapResult build_map(const Eigen::MatrixX3d& master_samples, const Eigen::MatrixX
 MapResult build_map(const Eigen::MatrixX3d& master_samples, const TriangleMesh& slave_boundary,
                     const MapOptions& options, const MapNames& names) {
   const auto start = Clock::now();
-  require_closed(slave_boundary, names.slave);
+  require_single_solid(slave_boundary, names.slave);
   try {
     require_enclosing_boundary(slave_boundary);  // and not flat: the clamp needs a volume
   } catch (const InputError& e) {

@@ -224,7 +224,9 @@ MapResult build_map(const Eigen::MatrixX3d& master_samples, const Eigen::MatrixX
 /// The same onto a known slave boundary (an object's CAD mesh, `map --slave-boundary`)
 /// instead of one computed from a slave demonstration, which reaches only part of the
 /// object. names.slave names the mesh.
-/// @param[in] slave_boundary  closed, outward-oriented mesh of the slave workspace (metres)
+/// @param[in] slave_boundary  closed, outward-oriented mesh of the slave workspace (metres):
+///                            one solid without cavities (require_single_solid, InputError
+///                            naming names.slave before any other work)
 MapResult build_map(const Eigen::MatrixX3d& master_samples, const TriangleMesh& slave_boundary,
                     const MapOptions& options, const MapNames& names = {});
 

@@ -95,3 +95,29 @@ TEST_CASE("landmark boundary: errors name the boundary and the centre", "[landma
   CHECK(test::error_of([&] { compute_landmarks(m, s, o); }) ==
         test::error_of([&] { compute_landmarks(box, box, o); }));
 }
+
+TEST_CASE("landmark boundary: a boundary of several solids or with a cavity is no workspace",
+          "[landmarks]") {
+  const TriangleMesh ball = icosphere_mesh(0.1, 2);
+  const auto joined = [](const TriangleMesh& a, const TriangleMesh& b) {
+    TriangleMesh m;
+    m.V.resize(a.V.rows() + b.V.rows(), 3);
+    m.V << a.V, b.V;
+    m.F.resize(a.F.rows() + b.F.rows(), 3);
+    m.F << a.F, (b.F.array() + static_cast<int>(a.V.rows())).matrix();
+    return m;
+  };
+  TriangleMesh cavity = icosphere_mesh(0.05, 2);
+  cavity.F.col(1).swap(cavity.F.col(2));
+  const TriangleMesh speck = joined(ball, icosphere_mesh(1e-4, 1, Eigen::Vector3d(1, 0, 0)));
+  const TriangleMesh hollow = joined(ball, cavity);
+  // Landmarks were cast on both (the rays of a speck 1 m away missed it or merged).
+  CHECK_THROWS_WITH(LandmarkBoundary(speck, CentreMethod::Deepest, "slave boundary 's.off'"),
+                    Catch::Matchers::StartsWith("slave boundary 's.off' is 2 separate solids"));
+  CHECK_THROWS_WITH(LandmarkBoundary(hollow, CentreMethod::Median, "master boundary"),
+                    Catch::Matchers::StartsWith("master boundary is a solid with 1 cavity"));
+  CHECK_THROWS_AS(compute_landmarks(ball, speck), InputError);
+  CHECK_THROWS_WITH(compute_landmarks(hollow, ball),
+                    Catch::Matchers::StartsWith("master boundary is a solid with 1 cavity"));
+  CHECK_NOTHROW(compute_landmarks(ball, ball));
+}

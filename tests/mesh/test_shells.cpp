@@ -4,8 +4,10 @@
 // that cross, and an inward shell that is no cavity are refused, by the library's check and by
 // the commands that take a mesh from a file.
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <filesystem>
 #include <string>
+#include <utility>
 
 #include "common/error.h"
 #include "io/mesh_io.h"
@@ -103,4 +105,67 @@ TEST_CASE("mesh check: a slave boundary or region of nested shells is refused by
   CHECK_FALSE(fs::exists(dir / "s.csv"));
   REQUIRE_THROWS_WITH(workspan::require_enclosing_boundary(nested),
                       Contains("its shells bound no single solid"));
+}
+
+TEST_CASE("mesh check: the shells of a valid boundary are counted as solids and cavities",
+          "[mesh][check]") {
+  const Eigen::Vector3d o = Eigen::Vector3d::Zero();
+  const auto counts = [](const TriangleMesh& m) {
+    const auto c = workspan::check_mesh(m);
+    REQUIRE(c.ok());
+    return std::pair{c.solids, c.cavities};
+  };
+  CHECK(counts(sphere(1, o)) == std::pair{1, 0});
+  CHECK(counts(joined(sphere(1, o), sphere(0.5, {3, 0, 0}))) == std::pair{2, 0});
+  CHECK(counts(joined(sphere(1, o), flipped(sphere(0.5, {0.1, 0, 0})))) == std::pair{1, 1});
+  // Two solids, one of them hollow, and a far speck.
+  const TriangleMesh hollow_pair =
+      joined(joined(sphere(1, o), flipped(sphere(0.5, o))), sphere(0.5, {3, 0, 0}));
+  CHECK(counts(joined(hollow_pair, sphere(1e-4, {10, 0, 0}))) == std::pair{3, 1});
+  // Shells that bound no solid count nothing: the numbers describe a boundary.
+  const auto crossed = workspan::check_mesh(joined(sphere(1, o), sphere(1, {1, 0, 0})));
+  CHECK_FALSE(crossed.ok());
+  CHECK(crossed.solids == 0);
+  CHECK(crossed.cavities == 0);
+}
+
+TEST_CASE(
+    "mesh check: a workspace is one solid without cavities, other valid boundaries are "
+    "refused naming what they are",
+    "[mesh][check]") {
+  const Eigen::Vector3d o = Eigen::Vector3d::Zero();
+  CHECK_NOTHROW(workspan::require_single_solid(sphere(1, o), "slave boundary 'a.ply'"));
+  const TriangleMesh two = joined(sphere(0.1, o), sphere(1e-4, {1, 0, 0}));  // a ball, a speck
+  CHECK(workspan::check_mesh(two).ok());  // a valid boundary, which describes two solids
+  REQUIRE_THROWS_AS(workspan::require_single_solid(two, "slave boundary 'b.ply'"),
+                    workspan::InputError);
+  REQUIRE_THROWS_WITH(
+      workspan::require_single_solid(two, "slave boundary 'b.ply'"),
+      "slave boundary 'b.ply' is 2 separate solids (closed shells apart from each other); a "
+      "workspace is one solid without cavities (a mapping between several solids, or around a "
+      "cavity, misses or folds): keep the shell of the one solid that is the workspace and delete "
+      "the others, or give one closed boundary around them all (their convex hull, say)");
+  const TriangleMesh hollow = joined(sphere(1, o), flipped(sphere(0.5, o)));
+  REQUIRE_THROWS_WITH(
+      workspan::require_single_solid(hollow, "master boundary"),
+      "master boundary is a solid with 1 cavity (an inward-facing shell inside it, 12.5 % of its "
+      "volume); a workspace is one solid without cavities (a mapping between several solids, or "
+      "around a cavity, misses or folds): fill the cavity: delete its inward-facing shell");
+  REQUIRE_THROWS_WITH(
+      workspan::require_single_solid(joined(hollow, sphere(0.5, {3, 0, 0})), "b"),
+      Contains("b is 2 separate solids (closed shells apart from each other) with 1 cavity among "
+               "them;") &&
+          Contains("their convex hull, say); and fill the cavity: delete its inward-facing shell"));
+  // A cavity of at most 0.1 % of the solid is ignored (an alpha wrap's void): its cube root is
+  // 0.1, so a cavity of radius 0.09 passes and one of 0.11 is refused.
+  const auto with_cavity = [&](double r) { return joined(sphere(1, o), flipped(sphere(r, o))); };
+  CHECK(workspan::check_mesh(with_cavity(0.09)).cavity_volume ==
+        Approx(std::pow(0.09, 3)).epsilon(0.02));
+  CHECK_NOTHROW(workspan::require_single_solid(with_cavity(0.09), "d"));
+  CHECK_THROWS_WITH(workspan::require_single_solid(with_cavity(0.11), "d"),
+                    Contains("d is a solid with 1 cavity (an inward-facing shell inside it, 0.13"));
+  // An invalid boundary keeps require_closed's message.
+  REQUIRE_THROWS_WITH(
+      workspan::require_single_solid(joined(sphere(1, o), sphere(1, {1, 0, 0})), "c"),
+      Contains("c is not a valid boundary (its shells bound no single solid"));
 }

@@ -1,0 +1,130 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// A workspace is one solid (issue 14, the fourth hostile sweep): the meshes a mapping takes as
+// a workspace -- `map --slave-boundary`, `landmarks --master/--slave` -- are refused when they
+// are several disjoint solids or a solid with a cavity, naming the file, the count and the fix.
+// Each mesh is generated here.
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <string>
+
+#include "io/mesh_io.h"
+#include "mesh/primitives.h"
+#include "support/cli_checks.h"
+#include "support/support.h"
+
+using Catch::Matchers::Contains;
+using workspan::TriangleMesh;
+using workspan::test::check_one_line;
+using workspan::test::quoted;
+using workspan::test::run_workspan;
+using workspan::test::ScratchDir;
+using workspan::test::source_path;
+namespace fs = std::filesystem;
+
+namespace {
+
+void append(TriangleMesh& to, const TriangleMesh& shell) {
+  const Eigen::Index v = to.V.rows(), f = to.F.rows();
+  to.V.conservativeResize(v + shell.V.rows(), 3);
+  to.V.bottomRows(shell.V.rows()) = shell.V;
+  to.F.conservativeResize(f + shell.F.rows(), 3);
+  to.F.bottomRows(shell.F.rows()) = (shell.F.array() + static_cast<int>(v)).matrix();
+}
+
+TriangleMesh sphere(double radius, const Eigen::Vector3d& centre, int subdivisions = 2) {
+  return workspan::icosphere_mesh(radius, subdivisions, centre);
+}
+
+/// n cubes of side 2 cm on a 5 cm grid, 20 a row and 400 a layer.
+TriangleMesh cubes(int n) {
+  TriangleMesh m;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d c(i % 20 * 0.05, i / 20 % 20 * 0.05, i / 400 * 0.05);
+    append(m, workspan::box_mesh(c.array() - 0.01, c.array() + 0.01));
+  }
+  return m;
+}
+
+/// The meshes of the last hostile sweep, in `dir`: two.ply (two spheres of 0.1 m, 0.5 m
+/// apart), speck.ply (a 0.1 m sphere and a 0.1 mm speck 1 m away), many50.ply (50 cubes),
+/// cavity.ply (a 0.1 m sphere with a 0.05 m cavity).
+void write_meshes(const ScratchDir& dir) {
+  const Eigen::Vector3d o = Eigen::Vector3d::Zero();
+  TriangleMesh two = sphere(0.1, o), speck = sphere(0.1, o), cavity = sphere(0.1, o);
+  append(two, sphere(0.1, {0.5, 0, 0}));
+  append(speck, sphere(1e-4, {1, 0, 0}, 1));
+  TriangleMesh hole = sphere(0.05, o);
+  hole.F.col(1).swap(hole.F.col(2));
+  append(cavity, hole);
+  workspan::write_mesh_ply(dir / "two.ply", two);
+  workspan::write_mesh_ply(dir / "speck.ply", speck);
+  workspan::write_mesh_ply(dir / "many50.ply", cubes(50));
+  workspan::write_mesh_ply(dir / "cavity.ply", cavity);
+}
+
+const std::string kSolidsFix =
+    " separate solids (closed shells apart from each other); a workspace is one solid without "
+    "cavities (a mapping between several solids, or around a cavity, misses or folds): keep the "
+    "shell of the one solid that is the workspace and delete the others, or give one closed "
+    "boundary around them all (their convex hull, say)";
+const std::string kCavityFix =
+    " is a solid with 1 cavity (an inward-facing shell inside it, 12.5 % of its volume); a "
+    "workspace is one solid "
+    "without cavities (a mapping between several solids, or around a cavity, misses or folds): "
+    "fill the cavity: delete its inward-facing shell";
+
+}  // namespace
+
+TEST_CASE("cli solids: map refuses a slave boundary of several solids or with a cavity",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  write_meshes(dir);
+  const std::string master = "map --master " + quoted(source_path("datasets/container_demo.csv"));
+  // The flow model mapped each (exit 0): 58-70 % of the master samples inside the slave
+  // boundary, a Hausdorff distance of 884 mm to the speck; the radial model refused some as
+  // not star-shaped, which they are not the point of.
+  for (const char* model : {"flow", "radial"}) {
+    for (const auto& [name, count] :
+         {std::pair{"two.ply", "2"}, {"speck.ply", "2"}, {"many50.ply", "50"}}) {
+      INFO(model << " " << name);
+      const auto r = run_workspan(
+          master + " --slave-boundary " + name + " --model " + model + " -o m.json", dir.path());
+      check_one_line(r, 1,
+                     "slave boundary '" + std::string(name) + "' is " + count + kSolidsFix + "\n");
+      CHECK_FALSE(fs::exists(dir / "m.json"));
+    }
+    INFO(model);
+    check_one_line(
+        run_workspan(master + " --slave-boundary cavity.ply --model " + model + " -o m.json",
+                     dir.path()),
+        1, "slave boundary 'cavity.ply'" + kCavityFix + "\n");
+    CHECK_FALSE(fs::exists(dir / "m.json"));
+  }
+}
+
+TEST_CASE(
+    "cli solids: landmarks refuse a master or slave boundary of several solids or with a "
+    "cavity",
+    "[cli][hardening]") {
+  ScratchDir dir;
+  write_meshes(dir);
+  workspan::write_mesh_ply(dir / "ball.ply", sphere(0.1, Eigen::Vector3d::Zero()));
+  workspan::write_mesh_ply(dir / "many5000.ply", cubes(5000));
+  // 5,000 cubes: "no interior point found for the deepest point: the boundary is thinner than
+  // a 10^3 grid over its bounding box; check that it is a closed solid". Two spheres: pairs.
+  check_one_line(run_workspan("landmarks --master ball.ply --slave many5000.ply --method "
+                              "fibonacci --centre deepest -o l.csv",
+                              dir.path()),
+                 1, "slave boundary 'many5000.ply' is 5000" + kSolidsFix + "\n");
+  check_one_line(
+      run_workspan("landmarks --master two.ply --slave ball.ply --method fibonacci -o l.csv",
+                   dir.path()),
+      1, "master boundary 'two.ply' is 2" + kSolidsFix + "\n");
+  check_one_line(run_workspan("landmarks --master ball.ply --slave cavity.ply --method "
+                              "angle-matched --rays r.ply -o l.csv",
+                              dir.path()),
+                 1, "slave boundary 'cavity.ply'" + kCavityFix + "\n");
+  CHECK_FALSE(fs::exists(dir / "l.csv"));
+  CHECK_FALSE(fs::exists(dir / "r.ply"));
+}
