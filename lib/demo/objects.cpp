@@ -63,7 +63,16 @@ ObjectRegion sphere_region(double radius) {
 }
 
 ObjectRegion mesh_region(const TriangleMesh& mesh, const std::string& what) {
-  require_closed(mesh, what);
+  // A demonstration is one continuous motion: in a mesh of several solids it stayed in the one
+  // it started in (two spheres: every sample in one; 50 cubes: 1 visited), without a word. A
+  // cavity is no gap: the motion goes around it (paths are checked inside the mesh).
+  if (const MeshCheck c = require_closed(mesh, what); c.solids > 1) {
+    throw InputError(what + " is " + std::to_string(c.solids) +
+                     " separate solids (closed shells apart from each other); a demonstration "
+                     "is one continuous motion, which cannot pass from one to another: keep the "
+                     "shell of the one solid to demonstrate in and delete the others, or "
+                     "simulate each solid from its own mesh");
+  }
   ObjectRegion r;
   r.shape = ObjectShape::Mesh;
   r.mesh = mesh;

@@ -43,7 +43,8 @@ ObjectRegion pot_region(double diameter = 0.24, double height = 0.14);
 /// The sphere of the paper's Figure 2 (unit radius by default).
 ObjectRegion sphere_region(double radius = 1.0);
 /// Any closed mesh as the region. Throws InputError naming `what` unless the mesh is closed,
-/// manifold and outward-oriented (require_closed of mesh/exact/measures.h).
+/// manifold and outward-oriented (require_closed of mesh/check.h) and one solid (cavities
+/// allowed): the region of one continuous motion.
 ObjectRegion mesh_region(const TriangleMesh& mesh, const std::string& what);
 
 /// For each row of P (#P by 3), true when it lies inside the region at least `margin`

@@ -1,14 +1,16 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // A workspace is one solid (issue 14, the fourth hostile sweep): the meshes a mapping takes as
 // a workspace -- `map --slave-boundary`, `landmarks --master/--slave` -- are refused when they
-// are several disjoint solids or a solid with a cavity, naming the file, the count and the fix.
-// Each mesh is generated here.
+// are several disjoint solids or a solid with a cavity, naming the file, the count and the fix;
+// `simulate --region` refuses several solids (a demonstration is one continuous motion) and
+// keeps a cavity. Each mesh is generated here.
 #include <catch2/catch.hpp>
 
 #include <filesystem>
 #include <string>
 
 #include "io/mesh_io.h"
+#include "io/points.h"
 #include "mesh/primitives.h"
 #include "support/cli_checks.h"
 #include "support/support.h"
@@ -127,4 +129,43 @@ TEST_CASE(
                  1, "slave boundary 'cavity.ply'" + kCavityFix + "\n");
   CHECK_FALSE(fs::exists(dir / "l.csv"));
   CHECK_FALSE(fs::exists(dir / "r.ply"));
+}
+
+TEST_CASE("cli solids: simulate refuses a region of several solids and keeps a cavity's",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  write_meshes(dir);
+  // Two spheres: every sample in one; 50 cubes: one visited; exit 0 without a word.
+  for (const auto& [name, count] : {std::pair{"two.ply", "2"}, {"many50.ply", "50"}}) {
+    INFO(name);
+    check_one_line(
+        run_workspan("simulate --scenario mesh --region " + std::string(name) +
+                         " --seed 1 --duration 5 -o s.csv --truth t.ply",
+                     dir.path()),
+        1,
+        "region mesh '" + std::string(name) + "' is " + count +
+            " separate solids (closed shells apart from each other); a demonstration is one "
+            "continuous motion, which cannot pass from one to another: keep the shell of the one "
+            "solid to demonstrate in and delete the others, or simulate each solid from its own "
+            "mesh\n");
+    CHECK_FALSE(fs::exists(dir / "s.csv"));
+    CHECK_FALSE(fs::exists(dir / "t.ply"));
+  }
+  // A solid with a cavity is one region: the motion goes around the cavity, into every octant.
+  REQUIRE(run_workspan("simulate --scenario mesh --region cavity.ply --seed 1 --duration 20 -o "
+                       "s.csv",
+                       dir.path())
+              .exit_code == 0);
+  const Eigen::MatrixX3d P = workspan::read_points(dir / "s.csv");
+  int in_cavity = 0, outside = 0, octants = 0;
+  for (Eigen::Index i = 0; i < P.rows(); ++i) {
+    const double r = P.row(i).norm();
+    in_cavity += r < 0.05 ? 1 : 0;  // the inward icosphere's vertices are at 0.05 m
+    outside += r > 0.1 ? 1 : 0;
+    octants |= 1 << ((P(i, 0) > 0) + 2 * (P(i, 1) > 0) + 4 * (P(i, 2) > 0));
+  }
+  CHECK(P.rows() == 20000);
+  CHECK(in_cavity == 0);
+  CHECK(outside == 0);
+  CHECK(octants == 255);
 }
