@@ -6,6 +6,7 @@
 #include <iostream>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "cli/command.h"
 #include "common/error.h"
@@ -93,6 +94,33 @@ MapOptions options_from(const MapCliOptions& c) {
   } catch (const InputError& e) {
     throw InputError(std::string("map: ") + e.raw());
   }
+}
+
+/// Why a t column that never decreases gives no sample rate (recording_rate is 0), as
+/// measured: the samples it stands still between, or the median step that has no finite
+/// inverse. A column with every value twice stands still between half the pairs, not "most".
+std::string no_rate_reason(const PointSet& points) {
+  const int t = points.extra_column("t");
+  const Eigen::Index pairs = points.extra.rows() - 1;
+  std::vector<double> steps;
+  steps.reserve(static_cast<std::size_t>(pairs));
+  for (Eigen::Index i = 0; i < pairs; ++i)
+    steps.push_back(points.extra(i + 1, t) - points.extra(i, t));
+  const auto still = std::count(steps.begin(), steps.end(), 0.0);
+  if (still == pairs) {
+    return "t is " + format_double(points.extra(0, t)) + " s at all " + std::to_string(pairs + 1) +
+           " samples";
+  }
+  if (2 * still >= pairs) {
+    return "t stands still between " + std::to_string(still) + " of the " + std::to_string(pairs) +
+           " pairs of consecutive samples (" +
+           format_percent(static_cast<double>(still) / static_cast<double>(pairs)) +
+           "), so the median step is 0";
+  }
+  const auto mid = steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2);
+  std::nth_element(steps.begin(), mid, steps.end());
+  return "the median step of t between consecutive samples, " + format_g(*mid) +
+         " s, gives no finite rate above 0";
 }
 
 std::string litres(double m3) {
@@ -204,9 +232,8 @@ void run_map(const MapCliOptions& c) {
     }
     const double rate = recording_rate(master);
     if (!(rate > 0.0) && master.extra.rows() >= 2) {
-      throw InputError("'" + c.master +
-                       "': its t column gives no sample rate (t does not advance between most "
-                       "samples); give t in seconds, or the rate with --rate");
+      throw InputError("'" + c.master + "': its t column gives no sample rate (" +
+                       no_rate_reason(master) + "); give t in seconds, or the rate with --rate");
     }
     if (rate > 0.0) {
       if (!(rate >= QualityOptions::kMinSampleRate && rate <= QualityOptions::kMaxSampleRate)) {

@@ -164,8 +164,8 @@ TEST_CASE("cli hostile 4: a t column that runs backwards or stands still gives n
   check_one_line(run_workspan("map --master swap.csv" + slave + " -o m.json", dir.path()), 1,
                  "'swap.csv': its t column decreases at sample 9 (t = 0.07 s after 0.08 s)");
   check_one_line(run_workspan("map --master still.csv" + slave + " -o m.json", dir.path()), 1,
-                 "'still.csv': its t column gives no sample rate (t does not advance between "
-                 "most samples)");
+                 "'still.csv': its t column gives no sample rate (t is 0 s at all 4500 samples); "
+                 "give t in seconds, or the rate with --rate");
   CHECK_FALSE(fs::exists(dir / "m.json"));
   // --rate is the way round, and gives the map of the recording in order.
   REQUIRE(run_workspan("map --master back.csv" + slave + " --rate 100 -o back.json", dir.path())
@@ -175,6 +175,27 @@ TEST_CASE("cli hostile 4: a t column that runs backwards or stands still gives n
                        dir.path())
               .exit_code == 0);
   CHECK(read_text(dir / "back.json") == read_text(dir / "ordered.json"));
+}
+
+TEST_CASE("cli hostile 4: a t column that stands still says how often, not 'most'",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  // Every value twice: t stands still between half the pairs of samples (the median step is
+  // 0), which was called "t does not advance between most samples".
+  write_text(dir / "twice.csv",
+             with_times("container_demo.csv", [](int row) { return (row / 2) / 100.0; }));
+  // Two thirds of the pairs.
+  write_text(dir / "thrice.csv",
+             with_times("container_demo.csv", [](int row) { return (row / 3) / 100.0; }));
+  const std::string slave = " --slave " + quoted(source_path("datasets/mug_demo.csv"));
+  check_one_line(run_workspan("map --master twice.csv" + slave + " -o m.json", dir.path()), 1,
+                 "'twice.csv': its t column gives no sample rate (t stands still between 2250 "
+                 "of the 4499 pairs of consecutive samples (50.0 %), so the median step is 0); "
+                 "give t in seconds, or the rate with --rate\n");
+  check_one_line(run_workspan("map --master thrice.csv" + slave + " -o m.json", dir.path()), 1,
+                 "(t stands still between 3000 of the 4499 pairs of consecutive samples (66.7 %), "
+                 "so the median step is 0)");
+  CHECK_FALSE(fs::exists(dir / "m.json"));
 }
 
 TEST_CASE("cli hostile 4: slices of a pyramid's 5 corners is a closed outward prism",
