@@ -164,12 +164,23 @@ int input_error(const std::string& what) {
   return 1;
 }
 
-/// An empty argument (or one of commas only), as a bad value (exit 1): CLI11 reads `--alpha ''`
-/// as the flag without its value, so the default would run. "" when there is none.
+/// An empty argument (or one of commas only), as a missing value: a usage error (exit 2), as
+/// CLI11 makes of `--method=` and of a value that is no number (`--c-theta 0.1abc`; an empty
+/// one exited 1). CLI11 reads `--alpha ''` as the flag without its value, so the default would
+/// run, and `--sor=` or `--sor=,` as `--sor` alone (its default steps ran). "" when there is
+/// none.
 std::string empty_argument(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
+    const std::string_view arg(argv[i]);
+    const std::size_t equals = arg.rfind("--", 0) == 0 ? arg.find('=') : std::string_view::npos;
+    const std::string_view value = equals == std::string_view::npos ? arg : arg.substr(equals + 1);
     // Commas alone are empty too: CLI11 splits `--ror ,` into nothing, the flag's defaults.
-    if (std::string_view(argv[i]).find_first_not_of(',') != std::string_view::npos) continue;
+    if (value.find_first_not_of(',') != std::string_view::npos) continue;
+    if (equals != std::string_view::npos) {
+      return (value.empty() ? std::string("an empty value")
+                            : "a value of commas only ('" + std::string(value) + "')") +
+             " in '" + std::string(arg) + "'; give a value, or leave the flag out for its default";
+    }
     const std::string what = argv[i][0] == '\0'
                                  ? "an empty argument"
                                  : "an argument of commas only ('" + std::string(argv[i]) + "')";
@@ -308,7 +319,7 @@ int main(int argc, char** argv) {
   decimal_numbers_only(app);
 
   if (const std::string empty = empty_argument(argc, argv); !empty.empty())
-    return input_error(empty);
+    return usage_error(empty);
   if (const std::string early = early_usage_error(app, argc, argv); !early.empty())
     return usage_error(early);
   try {

@@ -33,12 +33,17 @@ const char* kTetra = "x,y,z\n0,0,0\n1,0,0\n0,1,0\n0,0,1\n0.2,0.2,0.2\n";
 TEST_CASE("cli hardening: reproduce and bench --out naming a file or nothing", "[cli][hardening]") {
   ScratchDir dir;
   write_text(dir / "afile", "x");
-  for (const char* args : {"reproduce --out afile --only fig2_sphere", "reproduce --out ''",
-                           "bench --out afile --quick --only spline", "bench --out '' --quick"}) {
+  for (const char* args :
+       {"reproduce --out afile --only fig2_sphere", "bench --out afile --quick --only spline"}) {
     INFO(args);
     const auto r = run_workspan(args, dir.path());
     check_one_line(r);
     CHECK_THAT(r.err, Contains("--out"));
+  }
+  // Nothing: a missing value, a usage error as every empty argument is.
+  for (const char* args : {"reproduce --out ''", "bench --out '' --quick"}) {
+    INFO(args);
+    check_one_line(run_workspan(args, dir.path()), 2, "an empty argument after '--out'");
   }
   CHECK(read_text(dir / "afile") == "x");
 }

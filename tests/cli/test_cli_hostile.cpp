@@ -15,6 +15,8 @@
 #include <string>
 #include <utility>
 
+#include "io/mesh_io.h"
+#include "mesh/primitives.h"
 #include "support/cli_checks.h"
 #include "support/support.h"
 
@@ -94,22 +96,49 @@ TEST_CASE("cli hostile: an empty value is refused, not read as the flag's defaul
   ScratchDir dir;
   REQUIRE(run_workspan("simulate --scenario mug --seed 1 --duration 1 -o s.csv", dir.path())
               .exit_code == 0);
+  // A missing value: a usage error (exit 2), as `--method=` and `--c-theta 0.1abc` are (an
+  // empty one exited 1).
   for (const char* args :
        {"boundary --method slices --in s.csv -o e.ply --slice-thickness ''",
         "boundary --method alpha-wrap --in s.csv -o e.ply --alpha ''",
-        "filter --in s.csv -o e.csv --sor ''", "simulate --scenario mug --seed '' -o e.csv"}) {
+        "filter --in s.csv -o e.csv --sor ''", "simulate --scenario mug --seed '' -o e.csv",
+        "boundary --method '' --in s.csv -o e.ply"}) {
     INFO(args);
     const auto r = run_workspan(args, dir.path());
-    check_one_line(r, 1, "an empty argument after '");
+    check_one_line(r, 2, "an empty argument after '");
     CHECK(dir.file_count() == 1);  // s.csv only
   }
   // Commas alone: CLI11 split `--ror ,` into no values, so the defaults ran.
   for (const char* args :
        {"filter --in s.csv -o e.csv --ror ,", "filter --in s.csv -o e.csv --sor ,,"}) {
     INFO(args);
-    check_one_line(run_workspan(args, dir.path()), 1, "an argument of commas only");
+    check_one_line(run_workspan(args, dir.path()), 2, "an argument of commas only");
     CHECK(dir.file_count() == 1);
   }
+  // After '=': `--sor=` and `--sor=,` ran the default steps of `--sor` alone (exit 0).
+  check_one_line(run_workspan("filter --in s.csv -o e.csv --sor=", dir.path()), 2,
+                 "an empty value in '--sor='; give a value, or leave the flag out for its "
+                 "default");
+  check_one_line(run_workspan("filter --in s.csv -o e.csv --ror=,", dir.path()), 2,
+                 "a value of commas only (',') in '--ror=,'");
+  CHECK(dir.file_count() == 1);
+}
+
+TEST_CASE("cli hostile: an empty number is a usage error, as one that does not parse is",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  workspan::write_mesh_ply(dir / "b.ply", workspan::icosphere_mesh(0.1, 2));
+  const std::string landmarks =
+      "landmarks --master b.ply --slave b.ply --method paper-rays -o l.csv --c-theta ";
+  // `--c-theta ''` exited 1 where `--c-theta 0.1abc` exited 2.
+  check_one_line(run_workspan(landmarks + "''", dir.path()), 2,
+                 "workspan: usage: an empty argument after '--c-theta'; give a value, or leave "
+                 "the flag out for its default (workspan --help");
+  check_one_line(run_workspan(landmarks + "0.1abc", dir.path()), 2,
+                 "--c-theta: 0.1abc is not a decimal number");
+  check_one_line(run_workspan(landmarks + "0.1 --c-phi ''", dir.path()), 2,
+                 "an empty argument after '--c-phi'");
+  CHECK(dir.file_count() == 1);  // b.ply only
 }
 
 TEST_CASE("cli hostile: numbers past what a flag can mean are refused", "[cli][hardening]") {
