@@ -926,6 +926,9 @@ outward-oriented boundary.)doc");
         d["oriented"] = c.oriented;
         d["outward"] = c.outward;
         d["components"] = c.components;
+        d["solids"] = c.solids;
+        d["cavities"] = c.cavities;
+        d["cavity_volume"] = c.cavity_volume;
         d["degenerate_faces"] = c.degenerate_faces;
         d["zero_area_faces"] = c.zero_area_faces;
         d["message"] = c.message;
@@ -933,7 +936,10 @@ outward-oriented boundary.)doc");
       },
       py::arg("mesh"),
       R"doc(Whether a mesh (vertices, faces) is a valid boundary. Returns a dict: ok, closed,
-manifold, oriented, outward, components, degenerate_faces, zero_area_faces, message.)doc");
+manifold, oriented, outward, components, solids and cavities (its outward and inward shells,
+when they bound a solid), cavity_volume (the cavities' volume over the solids'; a workspace for
+landmarks and map is 1 solid, cavities of at most 0.001 aside), degenerate_faces,
+zero_area_faces, message.)doc");
   m.def(
       "inside",
       [](const py::handle& mesh, const py::handle& points) {

@@ -84,6 +84,13 @@ def test_measures_on_known_shapes():
     assert workspan.hausdorff(cube, moved) == pytest.approx(0.25, abs=1e-6)
     assert workspan.hausdorff(cube, cube) == pytest.approx(0, abs=1e-12)
     assert workspan.iou(cube, moved) == pytest.approx(0.75 / 1.25, abs=1e-6)
+    # Two cubes apart are a valid boundary of two solids, which landmarks refuse as a workspace.
+    two = (np.vstack([V, V + 3.0]), np.vstack([F, F + len(V)]))
+    check = workspan.check_mesh(two)
+    assert check["ok"] and (check["solids"], check["cavities"], check["cavity_volume"]) == (2, 0, 0)
+    assert (workspan.check_mesh(cube)["solids"], workspan.check_mesh(cube)["cavities"]) == (1, 0)
+    with pytest.raises(workspan.InputError, match="is 2 separate solids"):
+        workspan.landmarks(cube, two)
     # Faces that name missing vertices, and open meshes, are refused.
     with pytest.raises(workspan.InputError, match="face 0 names vertex 99"):
         workspan.volume((V, np.array([[0, 1, 99]])))
