@@ -478,7 +478,8 @@ Factorisation factor_null_space(Eigen::MatrixXd K, const Eigen::MatrixXd& P, Ker
   }
   // M = Q^T K Q in place in K's lower triangle, as one symmetric rank-8 update:
   // with Y = K V, Z = Y Tf and S = Tf^T (V^T Y) Tf, Q^T K Q = K - V X^T - X V^T for
-  // X = Z - V S / 2 (dsymm and dsyr2k read and write only the lower triangle).
+  // X = Z - V S / 2 (symmetric_product and project_and_convert read and write only the lower
+  // triangle).
   Eigen::MatrixXd Y;
   symmetric_product(K.data(), n, n, V, Y);
   const Eigen::MatrixXd Z = Y * Tf;
