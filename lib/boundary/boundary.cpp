@@ -113,10 +113,10 @@ Boundary compute_boundary(const Eigen::MatrixX3d& samples, const BoundaryOptions
       break;
   }
   b.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const MeshCheck check = check_mesh(b.mesh);
-  if (!check.ok()) {
+  b.check = check_mesh(b.mesh);
+  if (!b.check.ok()) {
     throw ComputeError("the " + method_name(options.method) + " boundary is not a closed " +
-                       "outward manifold (" + check.message + "); try another " +
+                       "outward manifold (" + b.check.message + "); try another " +
                        param("boundary.method") + " (alpha-wrap always gives one)");
   }
   return b;

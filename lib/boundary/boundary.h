@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "mesh/check.h"
 #include "mesh/mesh.h"
 
 namespace workspan {
@@ -95,6 +96,9 @@ struct Boundary {
   double offset = 0.0;         ///< alpha-wrap offset used (metres)
   double seconds = 0.0;        ///< wall time of the computation
   std::string notes;           ///< anything the user should know (e.g. alpha was raised)
+  /// check_mesh(mesh) as compute_boundary found it (ok; its solids and cavities), passed along
+  /// to the stages that require a workspace of it, so that they do not check the mesh again.
+  MeshCheck check;
 };
 
 /// Compute the boundary of `samples` with `options.method`. Throws InputError for fewer than

@@ -386,11 +386,17 @@ LandmarkPairs angle_matched_landmarks(const PreparedBoundary& m, const PreparedB
 }  // namespace
 
 LandmarkBoundary::LandmarkBoundary(const TriangleMesh& boundary, CentreMethod centre,
-                                   const std::string& what, const MeshQuery* query) {
+                                   const std::string& what, const MeshQuery* query,
+                                   const MeshCheck* check) {
   if (boundary.V.rows() == 0 || boundary.F.rows() == 0) {
     throw InputError("the " + what + " is empty; pass a closed triangle mesh");
   }
-  require_single_solid(boundary, what);  // a workspace: one solid, no cavity
+  // A workspace: one solid, no cavity.
+  if (check) {
+    require_single_solid(*check, what);
+  } else {
+    require_single_solid(boundary, what);
+  }
   if (query && !(query->mesh().V.rows() == boundary.V.rows() &&
                  query->mesh().F.rows() == boundary.F.rows() && query->mesh().V == boundary.V &&
                  query->mesh().F == boundary.F)) {

@@ -21,6 +21,7 @@
 #include "landmarks/normalisation.h"
 #include "landmarks/ray_cast.h"
 #include "landmarks/ray_sets.h"
+#include "mesh/check.h"
 #include "mesh/mesh.h"
 
 namespace workspan {
@@ -124,8 +125,12 @@ class LandmarkBoundary {
   /// @param[in] query     the boundary's prepared query (metres), whose hierarchy the caster
   ///                      and the deepest point's search map to their frames
   ///                      (MeshQuery::in_frame); null: they build their own
+  /// @param[in] check     check_mesh(boundary), when the caller has it (the pipeline's, from
+  ///                      compute_boundary or its given slave boundary), required to be a
+  ///                      single solid instead of checking the mesh again; null: checked here
   LandmarkBoundary(const TriangleMesh& boundary, CentreMethod centre,
-                   const std::string& what = "boundary", const MeshQuery* query = nullptr);
+                   const std::string& what = "boundary", const MeshQuery* query = nullptr,
+                   const MeshCheck* check = nullptr);
   ~LandmarkBoundary();
   LandmarkBoundary(LandmarkBoundary&&) noexcept;
   LandmarkBoundary& operator=(LandmarkBoundary&&) noexcept;

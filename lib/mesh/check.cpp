@@ -321,26 +321,38 @@ MeshCheck check_mesh(const TriangleMesh& mesh) {
   return c;
 }
 
-MeshCheck require_closed(const TriangleMesh& mesh, const std::string& what) {
-  MeshCheck c = check_mesh(mesh);
+namespace {
+
+void require_valid(const MeshCheck& c, const std::string& what) {
   if (!c.ok()) {
     throw InputError(what + " is not a valid boundary (" + c.message + "); recompute it with " +
                      param("boundary.method") + " alpha-wrap or convex");
   }
+}
+
+}  // namespace
+
+MeshCheck require_closed(const TriangleMesh& mesh, const std::string& what) {
+  MeshCheck c = check_mesh(mesh);
+  require_valid(c, what);
   return c;
 }
 
 void require_single_solid(const TriangleMesh& mesh, const std::string& what) {
-  const MeshCheck c = require_closed(mesh, what);
+  require_single_solid(check_mesh(mesh), what);
+}
+
+void require_single_solid(const MeshCheck& c, const std::string& what) {
+  require_valid(c, what);
   const bool cavities = c.cavities > 0 && c.cavity_volume > kNegligibleCavity;
   if (c.solids == 1 && !cavities) return;
   const std::string holes =
       std::to_string(c.cavities) + (c.cavities == 1 ? " cavity" : " cavities");
-  std::string is, fix;
+  std::string is, edit;
   if (c.solids > 1) {
     is = std::to_string(c.solids) + " separate solids (closed shells apart from each other)";
     if (cavities) is += " with " + holes + " among them";
-    fix =
+    edit =
         "keep the shell of the one solid that is the workspace and delete the others, or give "
         "one closed boundary around them all (their convex hull, say)";
   } else {
@@ -350,17 +362,17 @@ void require_single_solid(const TriangleMesh& mesh, const std::string& what) {
          format_g(100.0 * c.cavity_volume) + " % of its volume)";
   }
   if (cavities) {
-    fix += std::string(fix.empty() ? "" : "; and ") + "fill the " +
-           (c.cavities == 1 ? "cavity: delete its inward-facing shell"
-                            : "cavities: delete their inward-facing shells");
+    edit += std::string(edit.empty() ? "" : "; and ") + "fill the " +
+            (c.cavities == 1 ? "cavity: delete its inward-facing shell"
+                             : "cavities: delete their inward-facing shells");
   }
   throw InputError(what + " is " + is +
                    "; a workspace is one solid without cavities (a mapping between several "
                    "solids, or around a cavity, misses or folds): " +
-                   fix);
+                   edit);
 }
 
-void require_enclosing_boundary(const TriangleMesh& boundary) {
+void require_enclosing_boundary(const TriangleMesh& boundary, const MeshCheck* check) {
   // Closed and manifold is not enough: clamping relies on outward faces around a volume (a
   // flat, collapsed or inside-out mesh clamped 1,994 of 2,000 points, or none, without a
   // word).
@@ -394,7 +406,8 @@ void require_enclosing_boundary(const TriangleMesh& boundary) {
   }
   // One face turned the other way leaves the volume positive but sends the clamp the wrong way
   // near it: the whole check too (closed, manifold, consistently oriented).
-  if (const MeshCheck c = check_mesh(boundary); !c.ok()) {
+  const MeshCheck c = check ? *check : check_mesh(boundary);
+  if (!c.ok()) {
     throw InputError("the slave boundary mesh is not a valid boundary (" + c.message +
                      "); give a closed, consistently outward-oriented boundary (e.g. " +
                      param("boundary.method") + " alpha-wrap or convex)");

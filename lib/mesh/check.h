@@ -81,6 +81,10 @@ inline constexpr double kNegligibleCavity = 1e-3;
 /// workspace without folds or misses.
 void require_single_solid(const TriangleMesh& mesh, const std::string& what);
 
+/// The same on `check`, the verdict check_mesh gave of the mesh, for a caller that has it (a
+/// mesh is checked once a command: check_mesh of a mesh of a million triangles takes 0.15-0.25 s).
+void require_single_solid(const MeshCheck& check, const std::string& what);
+
 /// Throw InputError unless `boundary` encloses a volume with outward faces: a flat or
 /// collapsed mesh (zero volume, to 1e-9 of its bounding box's diagonal cubed), an inside-out
 /// one (negative volume) and one that check_mesh refuses (one face turned, an open edge) are
@@ -89,7 +93,8 @@ void require_single_solid(const TriangleMesh& mesh, const std::string& what);
 /// also serves as a distance structure for meshes that may be inverted (a folded mapping's
 /// image). An empty mesh, non-finite vertices or face indices out of range pass here: the
 /// BoundaryClamp constructor names those.
-void require_enclosing_boundary(const TriangleMesh& boundary);
+/// @param[in] check  check_mesh(boundary), for a caller that has it (null: checked here)
+void require_enclosing_boundary(const TriangleMesh& boundary, const MeshCheck* check = nullptr);
 
 /// The sizes (bounding-box diagonal, metres) a boundary may have, whether computed from
 /// demonstrations (boundary/boundary.cpp) or given (require_enclosing_boundary): beyond them

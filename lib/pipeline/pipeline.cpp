@@ -551,10 +551,11 @@ void finish_map(MapResult& m, const MapNames& names, Clock::time_point start, Pr
                  check_landmark_options(options.landmarks);  // before any geometry
                  const CentreMethod centre = options.landmarks.centre;
                  // On the queries of the run: one hierarchy a boundary (MeshQuery::in_frame).
+                 // And on the boundaries' checks (Boundary::check): a mesh is checked once.
                  p.master_rays.emplace(m.master_boundary.mesh, centre, "master boundary",
-                                       p.master ? &*p.master : nullptr);
+                                       p.master ? &*p.master : nullptr, &m.master_boundary.check);
                  p.slave_rays.emplace(m.slave_boundary.mesh, centre, "slave boundary",
-                                      p.slave ? &*p.slave : nullptr);
+                                      p.slave ? &*p.slave : nullptr, &m.slave_boundary.check);
                  return compute_landmarks(*p.master_rays, *p.slave_rays, options.landmarks);
                });
   r.landmark_seconds = seconds_since(t);
@@ -646,9 +647,12 @@ MapResult build_map(const Eigen::MatrixX3d& master_samples, const Eigen::MatrixX
 MapResult build_map(const Eigen::MatrixX3d& master_samples, const TriangleMesh& slave_boundary,
                     const MapOptions& options, const MapNames& names) {
   const auto start = Clock::now();
-  require_single_solid(slave_boundary, names.slave);
+  // One check of the mesh, for each stage that requires something of it (of a mesh of a
+  // million triangles it takes 0.15-0.25 s; the map checked it three times).
+  MeshCheck check = check_mesh(slave_boundary);
+  require_single_solid(check, names.slave);
   try {
-    require_enclosing_boundary(slave_boundary);  // and not flat: the clamp needs a volume
+    require_enclosing_boundary(slave_boundary, &check);  // and not flat: the clamp needs a volume
   } catch (const InputError& e) {
     throw InputError(names.slave + ": " + e.raw());
   }
@@ -656,6 +660,7 @@ MapResult build_map(const Eigen::MatrixX3d& master_samples, const TriangleMesh& 
   MapResult m = start_map(master_samples, options, names, p);
   MapReport& r = m.report;
   m.slave_boundary.mesh = slave_boundary;
+  m.slave_boundary.check = std::move(check);
   m.slave_boundary.method = options.boundary.method;
   m.slave_boundary.notes = "given: " + names.slave;
   r.slave_boundary_given = true;

@@ -122,6 +122,24 @@ TEST_CASE("boundary: slices of a pyramid's corners are one band's prism, not a f
   CHECK_THROWS_AS(run(P, BoundaryMethod::Slices, o), workspan::ComputeError);
 }
 
+TEST_CASE("boundary: each method's boundary carries its check, for the stages after it",
+          "[boundary]") {
+  const Eigen::MatrixX3d P = workspan::sample_shape(TestShape::CShape, 3000, 5);
+  for (const BoundaryMethod m : {BoundaryMethod::Slices, BoundaryMethod::Convex,
+                                 BoundaryMethod::AlphaShape, BoundaryMethod::AlphaWrap}) {
+    INFO(workspan::method_name(m));
+    const Boundary b = run(P, m);
+    const workspan::MeshCheck c = workspan::check_mesh(b.mesh);
+    CHECK(b.check.ok());
+    CHECK(b.check.message == c.message);
+    CHECK(b.check.components == c.components);
+    CHECK(b.check.solids == c.solids);
+    CHECK(b.check.cavities == c.cavities);
+    CHECK(b.check.cavity_volume == c.cavity_volume);
+    CHECK(b.check.zero_area_faces == c.zero_area_faces);
+  }
+}
+
 TEST_CASE("boundary: the alpha wrap encloses every sample and is a closed manifold", "[boundary]") {
   for (const TestShape s : {TestShape::Sphere, TestShape::CShape}) {
     INFO(workspan::shape_name(s));

@@ -121,3 +121,24 @@ TEST_CASE("landmark boundary: a boundary of several solids or with a cavity is n
                     Catch::Matchers::StartsWith("master boundary is a solid with 1 cavity"));
   CHECK_NOTHROW(compute_landmarks(ball, ball));
 }
+
+TEST_CASE("landmark boundary: a check of the boundary given goes for the mesh, not made again",
+          "[landmarks]") {
+  // The pipeline checks each mesh once (compute_boundary, or build_map on a given slave
+  // boundary) and passes the verdict along (Boundary::check): the constructor goes by it.
+  const TriangleMesh ball = icosphere_mesh(0.1, 2);
+  TriangleMesh two = ball;
+  two.V.resize(2 * ball.V.rows(), 3);
+  two.V << ball.V, ball.V.rowwise() + Eigen::RowVector3d(1, 0, 0);
+  two.F.resize(2 * ball.F.rows(), 3);
+  two.F << ball.F, (ball.F.array() + static_cast<int>(ball.V.rows())).matrix();
+  const MeshCheck of_two = check_mesh(two), of_ball = check_mesh(ball);
+  REQUIRE(of_two.solids == 2);
+  CHECK_THROWS_WITH(
+      LandmarkBoundary(ball, CentreMethod::Median, "slave boundary", nullptr, &of_two),
+      Catch::Matchers::StartsWith("slave boundary is 2 separate solids"));
+  CHECK_NOTHROW(LandmarkBoundary(two, CentreMethod::Median, "slave boundary", nullptr, &of_ball));
+  // With its own verdict, the same boundary as without one.
+  const LandmarkBoundary checked(ball, CentreMethod::Deepest, "b", nullptr, &of_ball);
+  check_same_report(checked.report(), LandmarkBoundary(ball, CentreMethod::Deepest).report());
+}

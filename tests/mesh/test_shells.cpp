@@ -164,6 +164,20 @@ TEST_CASE(
   CHECK_NOTHROW(workspan::require_single_solid(with_cavity(0.09), "d"));
   CHECK_THROWS_WITH(workspan::require_single_solid(with_cavity(0.11), "d"),
                     Contains("d is a solid with 1 cavity (an inward-facing shell inside it, 0.13"));
+  // On a verdict of check_mesh, the same: what it says of the mesh decides.
+  for (const TriangleMesh& m : {two, hollow, with_cavity(0.11), with_cavity(0.09)}) {
+    CHECK(workspan::test::error_of([&] { workspan::require_single_solid(m, "e"); }) ==
+          workspan::test::error_of(
+              [&] { workspan::require_single_solid(workspan::check_mesh(m), "e"); }));
+  }
+  // So does the clamp's requirement, given a verdict: it does not check the mesh again.
+  const workspan::MeshCheck crossed =
+      workspan::check_mesh(joined(sphere(1, o), sphere(1, {1, 0, 0})));
+  CHECK_THROWS_WITH(workspan::require_enclosing_boundary(sphere(1, o), &crossed),
+                    Contains("the slave boundary mesh is not a valid boundary (its shells bound "
+                             "no single solid"));
+  const workspan::MeshCheck ball = workspan::check_mesh(sphere(1, o));
+  CHECK_NOTHROW(workspan::require_enclosing_boundary(sphere(1, o), &ball));
   // An invalid boundary keeps require_closed's message.
   REQUIRE_THROWS_WITH(
       workspan::require_single_solid(joined(sphere(1, o), sphere(1, {1, 0, 0})), "c"),
