@@ -342,7 +342,7 @@ void require_single_solid(const TriangleMesh& mesh, const std::string& what) {
   require_single_solid(check_mesh(mesh), what);
 }
 
-void require_single_solid(const MeshCheck& c, const std::string& what) {
+void require_single_solid(const MeshCheck& c, const std::string& what, const std::string& fix) {
   require_valid(c, what);
   const bool cavities = c.cavities > 0 && c.cavity_volume > kNegligibleCavity;
   if (c.solids == 1 && !cavities) return;
@@ -369,7 +369,7 @@ void require_single_solid(const MeshCheck& c, const std::string& what) {
   throw InputError(what + " is " + is +
                    "; a workspace is one solid without cavities (a mapping between several "
                    "solids, or around a cavity, misses or folds): " +
-                   edit);
+                   (fix.empty() ? edit : fix));
 }
 
 void require_enclosing_boundary(const TriangleMesh& boundary, const MeshCheck* check) {

@@ -83,7 +83,11 @@ void require_single_solid(const TriangleMesh& mesh, const std::string& what);
 
 /// The same on `check`, the verdict check_mesh gave of the mesh, for a caller that has it (a
 /// mesh is checked once a command: check_mesh of a mesh of a million triangles takes 0.15-0.25 s).
-void require_single_solid(const MeshCheck& check, const std::string& what);
+/// `fix`, when not empty, is the advice for several solids or a cavity instead of the one for a
+/// mesh given from a file (keep one solid's shell, delete a cavity's): a boundary computed from
+/// samples is fixed by its method (pipeline/pipeline.cpp), not by editing its shells.
+void require_single_solid(const MeshCheck& check, const std::string& what,
+                          const std::string& fix = "");
 
 /// Throw InputError unless `boundary` encloses a volume with outward faces: a flat or
 /// collapsed mesh (zero volume, to 1e-9 of its bounding box's diagonal cubed), an inside-out

@@ -87,6 +87,29 @@ struct Prepared {
   std::optional<std::pair<Eigen::MatrixX3d, Eigen::MatrixX3d>> radial_planes;
 };
 
+/// What require_single_solid advises for a boundary computed from samples that is several
+/// solids or has a cavity: another boundary method (a given mesh's advice, to edit its shells,
+/// does not apply). Only the alpha methods give one: an alpha wrap of a recording with outliers
+/// (datasets/container_outliers_demo.csv, `--filter none`) or one filtered or recorded sparsely
+/// (20 s at 100 Hz) fell into 2 to 15 solids; a convex hull is one solid around every sample.
+std::string computed_boundary_fix(const Boundary& b) {
+  std::string why;
+  if (b.method == BoundaryMethod::AlphaWrap) {
+    why = "an alpha wrap (alpha " + format_g(1e3 * b.alpha) + " mm) ";
+  } else if (b.method == BoundaryMethod::AlphaShape) {
+    why = "an alpha shape (alpha " + format_g(b.alpha) + " m^2) ";
+  }
+  if (!why.empty()) {
+    why +=
+        "wraps groups of samples farther apart than its alpha as separate solids, and a void "
+        "among them wider than it as a cavity (outliers far from the rest, a sparse or filtered "
+        "recording); ";
+  }
+  return why + "bound the samples with " + param("boundary.method") +
+         " convex, one solid around them all" +
+         (b.method == BoundaryMethod::AlphaWrap ? "" : ", or alpha-wrap");
+}
+
 /// Filter and bound one demonstration; `query` gets the boundary's prepared query.
 void run_side(const Eigen::MatrixX3d& samples, const MapOptions& o, const std::string& name,
               std::vector<Eigen::Index>& kept, Eigen::MatrixX3d& filtered, Boundary& boundary,
@@ -111,8 +134,13 @@ void run_side(const Eigen::MatrixX3d& samples, const MapOptions& o, const std::s
                      param("map.filter") + " none)");
   }
   filtered = rows_of(samples, kept);
-  boundary = in_stage(name + ": boundary (" + method_name(o.boundary.method) + ")",
-                      [&] { return compute_boundary(filtered, o.boundary); });
+  boundary = in_stage(name + ": boundary (" + method_name(o.boundary.method) + ")", [&] {
+    Boundary b = compute_boundary(filtered, o.boundary);
+    // A workspace, as the landmarks will require (on this check: Boundary::check), with the
+    // advice of a computed boundary.
+    require_single_solid(b.check, "the boundary", computed_boundary_fix(b));
+    return b;
+  });
   query.emplace(boundary.mesh);  // closed and outward: compute_boundary checked it
   report.measures = measure_boundary(boundary, *query, filtered);
 }

@@ -169,3 +169,55 @@ TEST_CASE("cli solids: simulate refuses a region of several solids and keeps a c
   CHECK(outside == 0);
   CHECK(octants == 255);
 }
+
+TEST_CASE(
+    "cli solids: map refuses a computed boundary of several solids or with a cavity, advising "
+    "another boundary method",
+    "[cli][hardening]") {
+  ScratchDir dir;
+  const std::string outliers = quoted(source_path("datasets/container_outliers_demo.csv"));
+  const std::string clean = quoted(source_path("datasets/container_demo.csv"));
+  // The advice of a mesh given from a file (keep one solid's shell, delete a cavity's) named
+  // shells the user never had: the boundary was computed by map, from the samples.
+  const std::string workspace =
+      "; a workspace is one solid without cavities (a mapping between several solids, or around "
+      "a cavity, misses or folds): an alpha wrap (alpha ";
+  const std::string fix =
+      " mm) wraps groups of samples farther apart than its alpha as separate solids, and a void "
+      "among them wider than it as a cavity (outliers far from the rest, a sparse or filtered "
+      "recording); bound the samples with --boundary convex, one solid around them all\n";
+  // The outliers' spikes, unfiltered: the master's wrap, refused before the slave's work.
+  check_one_line(run_workspan("map --master " + outliers + " --slave " + clean +
+                                  " --filter none --boundary alpha-wrap -o m.json",
+                              dir.path()),
+                 1,
+                 "master demonstration " + outliers +
+                     ": boundary (alpha-wrap): the boundary is 2 separate solids (closed shells "
+                     "apart from each other) with 1 cavity among them" +
+                     workspace + "22.5" + fix);
+  check_one_line(run_workspan("map --master " + clean + " --slave " + outliers +
+                                  " --filter none --boundary alpha-wrap -o m.json",
+                              dir.path()),
+                 1,
+                 "slave demonstration " + outliers + ": boundary (alpha-wrap): the boundary is 2");
+  // A cavity alone: a simulated sphere with outliers, sparsely recorded.
+  REQUIRE(run_workspan("simulate --scenario sphere --seed 3 --duration 20 --rate 100 --outliers "
+                       "0.01 -o sphere.csv",
+                       dir.path())
+              .exit_code == 0);
+  check_one_line(
+      run_workspan("map --master " + clean +
+                       " --slave sphere.csv --filter none --boundary alpha-wrap -o m.json",
+                   dir.path()),
+      1,
+      "slave demonstration 'sphere.csv': boundary (alpha-wrap): the boundary is a solid with 1 "
+      "cavity (an inward-facing shell inside it, 0.161 % of its volume)" +
+          workspace + "150" + fix);
+  CHECK_FALSE(fs::exists(dir / "m.json"));
+  // The advice holds: the convex hulls map.
+  CHECK(run_workspan("map --master " + outliers + " --slave " + clean +
+                         " --filter none --boundary convex -o m.json",
+                     dir.path())
+            .exit_code == 0);
+  CHECK(fs::exists(dir / "m.json"));
+}

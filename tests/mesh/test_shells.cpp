@@ -170,6 +170,18 @@ TEST_CASE(
           workspan::test::error_of(
               [&] { workspan::require_single_solid(workspan::check_mesh(m), "e"); }));
   }
+  // A boundary computed from samples gets its own advice (its method's), given as `fix`; an
+  // invalid one keeps require_closed's message, and a workspace passes.
+  CHECK_THROWS_WITH(
+      workspan::require_single_solid(workspan::check_mesh(two), "the boundary", "use convex"),
+      "the boundary is 2 separate solids (closed shells apart from each other); a workspace is "
+      "one solid without cavities (a mapping between several solids, or around a cavity, misses "
+      "or folds): use convex");
+  CHECK_THROWS_WITH(
+      workspan::require_single_solid(workspan::check_mesh(hollow), "the boundary", "use convex"),
+      Contains("12.5 % of its volume); a workspace") && Contains("folds): use convex"));
+  CHECK_NOTHROW(
+      workspan::require_single_solid(workspan::check_mesh(sphere(1, o)), "the boundary", "x"));
   // So does the clamp's requirement, given a verdict: it does not check the mesh again.
   const workspan::MeshCheck crossed =
       workspan::check_mesh(joined(sphere(1, o), sphere(1, {1, 0, 0})));
