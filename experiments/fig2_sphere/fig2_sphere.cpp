@@ -21,7 +21,10 @@
 namespace workspan::experiments {
 namespace {
 
-// Enclosed volume of a closed, outward-oriented mesh (divergence theorem).
+// Enclosed volume of a closed, outward-oriented mesh (divergence theorem). Not the library's
+// volume() (mesh/check.h), which sums about a corner of the bounding box: on these spheres it
+// differs in the last one or two digits (2.0898694739973185 -> 2.089869473997316), and the
+// figure's CSV and Markdown keep every digit.
 double enclosed_volume(const TriangleMesh& m) {
   double v = 0.0;
   for (Eigen::Index f = 0; f < m.F.rows(); ++f) {

@@ -54,7 +54,10 @@ void run_landmarks(const LandmarksCliOptions& o) {
   const TriangleMesh master = read_mesh(o.master);
   const TriangleMesh slave = read_mesh(o.slave);
   // Named by their files: the library's messages say which boundary is at fault (an open
-  // mesh, no interior point for the rays) by these names.
+  // mesh, no interior point for the rays) by these names. Without a MeshQuery: none is made
+  // here otherwise, and one made for them (closed = false) cost more than the hierarchies it
+  // saves (a UV sphere of 1,000,000 triangles as --slave: 4.3 -> 4.85 s and 638 -> 798 MB with
+  // --centre deepest, 2.8 -> 3.4 s with median; the landmarks the same to the bit).
   const LandmarkBoundary master_rays(master, options.centre, "master boundary '" + o.master + "'");
   const LandmarkBoundary slave_rays(slave, options.centre, "slave boundary '" + o.slave + "'");
   const LandmarkPairs pairs = compute_landmarks(master_rays, slave_rays, options);
