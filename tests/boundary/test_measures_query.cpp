@@ -24,6 +24,7 @@
 #include "mesh/primitives.h"
 #include "mesh/query.h"
 #include "support/shapes.h"
+#include "support/support.h"
 
 using namespace workspan;
 
@@ -91,15 +92,6 @@ struct Case {
   TriangleMesh mesh;
 };
 
-TriangleMesh merged(const TriangleMesh& a, const TriangleMesh& b) {
-  TriangleMesh m;
-  m.V.resize(a.V.rows() + b.V.rows(), 3);
-  m.V << a.V, b.V;
-  m.F.resize(a.F.rows() + b.F.rows(), 3);
-  m.F << a.F, (b.F.array() + int(a.V.rows())).matrix();
-  return m;
-}
-
 std::vector<Case> make_cases() {
   std::vector<Case> c;
   c.push_back({"icosphere", icosphere_mesh(0.1, 3, Eigen::Vector3d(0.01, -0.02, 0.03))});
@@ -121,7 +113,7 @@ std::vector<Case> make_cases() {
   // crosses itself; the parity of the crossings leaves their overlap outside.
   TriangleMesh b2 = c[1].mesh;
   b2.V.rowwise() += Eigen::RowVector3d(0.1, 0.05, 0.02);
-  c.push_back({"two overlapping boxes", merged(c[1].mesh, b2)});
+  c.push_back({"two overlapping boxes", test::joined(c[1].mesh, b2)});
   return c;
 }
 

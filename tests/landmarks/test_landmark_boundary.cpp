@@ -99,14 +99,7 @@ TEST_CASE("landmark boundary: errors name the boundary and the centre", "[landma
 TEST_CASE("landmark boundary: a boundary of several solids or with a cavity is no workspace",
           "[landmarks]") {
   const TriangleMesh ball = icosphere_mesh(0.1, 2);
-  const auto joined = [](const TriangleMesh& a, const TriangleMesh& b) {
-    TriangleMesh m;
-    m.V.resize(a.V.rows() + b.V.rows(), 3);
-    m.V << a.V, b.V;
-    m.F.resize(a.F.rows() + b.F.rows(), 3);
-    m.F << a.F, (b.F.array() + static_cast<int>(a.V.rows())).matrix();
-    return m;
-  };
+  using test::joined;
   TriangleMesh cavity = icosphere_mesh(0.05, 2);
   cavity.F.col(1).swap(cavity.F.col(2));
   const TriangleMesh speck = joined(ball, icosphere_mesh(1e-4, 1, Eigen::Vector3d(1, 0, 0)));

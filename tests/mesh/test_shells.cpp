@@ -20,16 +20,8 @@ namespace {
 
 using Catch::Matchers::Contains;
 using workspan::TriangleMesh;
+using workspan::test::joined;
 namespace fs = std::filesystem;
-
-TriangleMesh joined(const TriangleMesh& a, const TriangleMesh& b) {
-  TriangleMesh m;
-  m.V.resize(a.V.rows() + b.V.rows(), 3);
-  m.V << a.V, b.V;
-  m.F.resize(a.F.rows() + b.F.rows(), 3);
-  m.F << a.F, (b.F.array() + static_cast<int>(a.V.rows())).matrix();
-  return m;
-}
 
 TriangleMesh flipped(TriangleMesh m) {
   m.F.col(1).swap(m.F.col(2));

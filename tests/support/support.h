@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "mesh/mesh.h"
 
 namespace workspan::test {
 
@@ -104,5 +105,8 @@ std::string point_error(const std::filesystem::path& path);
 /// Write `bytes` to `path`, then error_of(workspan::read_mesh(path)): what the mesh reader
 /// says of that file, "" when it reads.
 std::string written_mesh_error(const std::filesystem::path& path, const std::string& bytes);
+
+/// a and b as one mesh (b's vertex indices shifted past a's): a mesh of several shells.
+TriangleMesh joined(const TriangleMesh& a, const TriangleMesh& b);
 
 }  // namespace workspan::test
