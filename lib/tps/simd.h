@@ -1,12 +1,13 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The spline's hot loops, compiled for several instruction sets in one binary (Google
-// Highway) and chosen at run time: kernel-matrix assembly and the evaluation of g and of its
+// Highway's headers) and chosen at run time (tps/dispatch.h): kernel-matrix assembly, the
+// dense fit's narrow symmetric products and projection, and the evaluation of g and of its
 // Jacobian. Raw pointers and sizes only: no Eigen type crosses into the code compiled for
 // other instruction sets (tps/simd.cpp).
 //
 // The instruction set is the best one the CPU has (AVX-512 "avx3", "avx2", "sse4", "ssse3",
 // or the portable "scalar" baseline, SSE2 on x86-64). The environment variable WORKSPAN_SIMD
-// forces a lower one; select_simd_target does the same from code (tests run every target).
+// forces a lower one; select_target does the same from code (tests run every target).
 #pragma once
 
 #include <cstddef>
