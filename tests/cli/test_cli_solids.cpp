@@ -18,6 +18,7 @@
 using Catch::Matchers::Contains;
 using workspan::TriangleMesh;
 using workspan::test::check_one_line;
+using workspan::test::joined;
 using workspan::test::quoted;
 using workspan::test::run_workspan;
 using workspan::test::ScratchDir;
@@ -25,14 +26,6 @@ using workspan::test::source_path;
 namespace fs = std::filesystem;
 
 namespace {
-
-void append(TriangleMesh& to, const TriangleMesh& shell) {
-  const Eigen::Index v = to.V.rows(), f = to.F.rows();
-  to.V.conservativeResize(v + shell.V.rows(), 3);
-  to.V.bottomRows(shell.V.rows()) = shell.V;
-  to.F.conservativeResize(f + shell.F.rows(), 3);
-  to.F.bottomRows(shell.F.rows()) = (shell.F.array() + static_cast<int>(v)).matrix();
-}
 
 TriangleMesh sphere(double radius, const Eigen::Vector3d& centre, int subdivisions = 2) {
   return workspan::icosphere_mesh(radius, subdivisions, centre);
@@ -43,7 +36,7 @@ TriangleMesh cubes(int n) {
   TriangleMesh m;
   for (int i = 0; i < n; ++i) {
     const Eigen::Vector3d c(i % 20 * 0.05, i / 20 % 20 * 0.05, i / 400 * 0.05);
-    append(m, workspan::box_mesh(c.array() - 0.01, c.array() + 0.01));
+    m = joined(m, workspan::box_mesh(c.array() - 0.01, c.array() + 0.01));
   }
   return m;
 }
@@ -54,11 +47,11 @@ TriangleMesh cubes(int n) {
 void write_meshes(const ScratchDir& dir) {
   const Eigen::Vector3d o = Eigen::Vector3d::Zero();
   TriangleMesh two = sphere(0.1, o), speck = sphere(0.1, o), cavity = sphere(0.1, o);
-  append(two, sphere(0.1, {0.5, 0, 0}));
-  append(speck, sphere(1e-4, {1, 0, 0}, 1));
+  two = joined(two, sphere(0.1, {0.5, 0, 0}));
+  speck = joined(speck, sphere(1e-4, {1, 0, 0}, 1));
   TriangleMesh hole = sphere(0.05, o);
   hole.F.col(1).swap(hole.F.col(2));
-  append(cavity, hole);
+  cavity = joined(cavity, hole);
   workspan::write_mesh_ply(dir / "two.ply", two);
   workspan::write_mesh_ply(dir / "speck.ply", speck);
   workspan::write_mesh_ply(dir / "many50.ply", cubes(50));
