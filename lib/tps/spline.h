@@ -36,10 +36,13 @@ enum class Precision {
   /// until its residual passes LAPACK dsposv's test (max |r| <= sqrt(m) eps ||A||_1 max |x|
   /// per column, what a double factorisation gives). Double instead when the float
   /// factorisation fails or its condition estimate kappa has kappa * 2^-24 >=
-  /// kMixedPrecisionLimit; a solve whose refinement stops shrinking the residual, or whose mean
-  /// rate says it would take more steps than the double factorisation costs (m / 120 steps for
-  /// m kept landmarks, 10 to 30), is redone by a double factorisation (made once, then kept
-  /// and used by the later solves).
+  /// kMixedPrecisionLimit (the estimate, LAPACK's, is made by the first solve: its solves ride
+  /// along the refinement's, tps/inverse_norm.h; TpsSystem::info() and condition_estimate()
+  /// before any solve make it by its own solves); a solve whose refinement stops shrinking the
+  /// residual, or whose mean rate says it would take more steps than the double factorisation
+  /// costs (m / 120 steps for m kept landmarks, 10 to 30), or whose estimate so far already
+  /// fails that limit, is redone by a double factorisation (in place of the float factor for
+  /// the first solve; for a later one, made once, then kept and used by the solves after it).
   /// SplineParts::refinement_steps says which was used; the condition estimate is then the
   /// float factor's (it can be several times the double one's). Near these limits the choice
   /// can differ from one run to the next (the float factor's rounding depends on where the

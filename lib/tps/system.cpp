@@ -21,6 +21,7 @@
 #include "common/memory.h"
 #include "common/parallel.h"
 #include "common/threads.h"
+#include "tps/inverse_norm.h"
 #include "tps/lapack.h"
 #include "tps/simd.h"
 #include "tps/spread.h"
@@ -226,6 +227,11 @@ Eigen::MatrixX3d kept_targets(const NormalisedSources& ns, const Eigen::MatrixX3
 
 // --- The two dense solvers: each factors L for the sources once, then solves for targets.
 
+std::string badly_conditioned(double condition) {
+  return "the spline system is badly conditioned (condition estimate " + format_g(condition) + ")" +
+         fix_advice();
+}
+
 // What a factorisation found: the 1-norm condition estimate, or why it failed.
 struct Factorisation {
   Eigen::ComputationInfo info = Eigen::Success;
@@ -252,16 +258,19 @@ struct DenseSolution {
 // memory beyond the double one (fresh memory is slow to provision: a copy of a 4,000 by 4,000
 // float matrix took longer here than its factorisation).
 struct NullSpaceFactor {
-  Eigen::MatrixXd M;    // n by n, lower triangle: Q^T K Q, with M22 replaced by A, or by
-                        // A's Cholesky factor (double); strictly upper: U (float)
-  Eigen::MatrixXd V;    // n by 4 Householder vectors of Q = I - V Tf V^T
-  Eigen::Matrix4d Tf;   // the compact WY factor
-  Eigen::Matrix4d R1;   // upper triangular
-  Eigen::MatrixXd M21;  // (n - 4) by 4 block of Q^T K Q
-  bool mixed = false;   // U is the factor, A is kept
-  double anorm = 0.0;   // ||A||_1 (mixed)
-  // Mixed: A's double Cholesky factor, made by the first solve whose refinement did not
-  // converge and kept for the solves after it (or that it could not be made).
+  Eigen::MatrixXd M;      // n by n, lower triangle: Q^T K Q, with M22 replaced by A, or by
+                          // A's Cholesky factor (double); strictly upper: U (float)
+  Eigen::MatrixXd V;      // n by 4 Householder vectors of Q = I - V Tf V^T
+  Eigen::Matrix4d Tf;     // the compact WY factor
+  Eigen::Matrix4d R1;     // upper triangular
+  Eigen::MatrixXd M21;    // (n - 4) by 4 block of Q^T K Q
+  bool mixed = false;     // U is the factor, A is kept
+  double anorm = 0.0;     // ||A||_1 (mixed)
+  double r1_ratio = 1.0;  // max / min |diag R1|, a bound on the condition of the affine block
+  // Mixed: A's double Cholesky factor, made by a later solve whose refinement did not converge
+  // and kept for the solves after it (or that it could not be made). (Where the first solve's
+  // does not, or the float factor's condition estimate is too large, State::settle replaces
+  // the float factor by the double one in place.)
   mutable std::mutex fallback_mutex;
   mutable std::shared_ptr<const Eigen::MatrixXd> fallback;
   mutable bool fallback_failed = false;
@@ -375,27 +384,52 @@ double project_and_convert(Eigen::MatrixXd& K, const Eigen::MatrixXd& V, const E
 }
 
 // The float factorisation of A (lower triangle of M from (4, 4), leading dimension n), whose
-// float copy project_and_convert left in float_factor(M), in place there. Returns the float
-// factor's condition estimate when it is usable (factored, kappa * 2^-24 < kMixedPrecisionLimit),
-// else NaN; A is left as it was either way.
-double factor_float(Eigen::MatrixXd& M, double anorm) {
+// float copy project_and_convert left in float_factor(M), in place there. Returns whether it
+// factored; A is left as it was either way. Its condition estimate is made later, by the
+// first solve (InverseNormEstimate), or by State::resolve.
+bool factor_float(Eigen::MatrixXd& M) {
   const Eigen::Index n = M.rows(), m = n - 4;
   const int mm = lapack_int(m), ldu = lapack_int(2 * n);
-  float* U = float_factor(M);
   int info = 0;
-  lapack().spotrf("U", &mm, U, &ldu, &info, 1);
-  if (info != 0) return std::numeric_limits<double>::quiet_NaN();
-  const float anorm_f = static_cast<float>(anorm);
-  float rcond = 0.0f;
-  std::vector<float> work(std::size_t(3 * m));
-  std::vector<int> iwork(static_cast<std::size_t>(m));
-  lapack().spocon("U", &mm, U, &ldu, &anorm_f, &rcond, work.data(), iwork.data(), &info, 1);
-  const double condition = 1.0 / double(rcond);
-  if (info != 0 || !(rcond > 0.0f) ||
-      !(std::ldexp(condition, -std::numeric_limits<float>::digits) < kMixedPrecisionLimit)) {
-    return std::numeric_limits<double>::quiet_NaN();
+  lapack().spotrf("U", &mm, float_factor(M), &ldu, &info, 1);
+  return info == 0;
+}
+
+// OpenBLAS on one thread while it lives (the mixed solves), then on blas_thread_count().
+struct OneBlasThread {
+  OneBlasThread() { lapack().set_num_threads(1); }
+  ~OneBlasThread() { lapack().set_num_threads(blas_thread_count()); }
+  OneBlasThread(const OneBlasThread&) = delete;
+  OneBlasThread& operator=(const OneBlasThread&) = delete;
+};
+
+// One step of the mixed solves: X <- U^-1 U^-T X for X m by 4 (float), on one OpenBLAS
+// thread. Always 4 columns: OpenBLAS's triangular solve takes no longer for 4 than for 3 (its
+// kernels work on 4 columns; one thread beats two at these sizes: 0.21 against 0.30 ms at
+// m = 996, 0.89 against 1.24 ms at m = 1,996, a scratch timing), and each column's result is
+// the same bits whatever the others hold.
+void float_solve(const NullSpaceFactor& f, Eigen::MatrixXf& X) {
+  const Eigen::Index n = f.M.rows(), m = n - 4;
+  const int mm = lapack_int(m), ldu = lapack_int(2 * n), four = 4;
+  int info = 0;
+  lapack().spotrs("U", &mm, &four, float_factor(f.M), &ldu, X.data(), &mm, &info, 1);
+}
+
+// Solves for `estimate` alone, until it is done.
+void finish_estimate(const NullSpaceFactor& f, InverseNormEstimate& estimate) {
+  const Eigen::Index m = f.M.rows() - 4;
+  Eigen::MatrixXf X = Eigen::MatrixXf::Zero(m, 4);
+  const OneBlasThread one;
+  while (!estimate.done()) {
+    X.col(3) = estimate.vector().cast<float>();
+    float_solve(f, X);
+    estimate.take(X.col(3).cast<double>());
   }
-  return condition;
+}
+
+// Whether a float factor of condition estimate kappa serves (kMixedPrecisionLimit).
+bool mixed_condition_ok(double kappa) {
+  return std::ldexp(kappa, -std::numeric_limits<float>::digits) < kMixedPrecisionLimit;
 }
 
 // Most refinement steps of one solve before it falls back to a double factorisation (dsposv
@@ -410,23 +444,34 @@ int refinement_budget(Eigen::Index m) {
 // A g = b by the float factor and refinement in double: g += U^-1 U^-T r, r = b - A g, until
 // every column has max |r| <= sqrt(m) eps ||A||_1 max |g| (dsposv's test). Returns the steps
 // taken, 0 when that did not happen within refinement_budget(m) steps, or when the rate of the
-// steps so far says it would not (g is then not the solution).
-int refine(const NullSpaceFactor& f, const Eigen::MatrixXd& b, Eigen::MatrixXd& g) {
+// steps so far says it would not, or when `estimate` (not null: its vectors are solved as a
+// fourth column of each step) already bounds the float factor's condition above
+// kMixedPrecisionLimit (g is then not the solution).
+int refine(const NullSpaceFactor& f, const Eigen::MatrixXd& b, Eigen::MatrixXd& g,
+           InverseNormEstimate* estimate) {
   const Eigen::Index n = f.M.rows(), m = n - 4;
-  const int mm = lapack_int(m), ldu = lapack_int(2 * n), three = 3;
   const double* A = f.M.data() + 4 * n + 4;
-  const float* U = float_factor(f.M);
   const double tol = std::sqrt(double(m)) * std::numeric_limits<double>::epsilon() * f.anorm;
   Eigen::MatrixXd r = b, Ag;
-  Eigen::MatrixXf step(m, 3);
+  Eigen::MatrixXf step = Eigen::MatrixXf::Zero(m, 4);  // r, and the estimate's vector
   g.setZero(m, 3);
   double last = std::numeric_limits<double>::infinity(), first = last;
   const int budget = refinement_budget(m);
+  const OneBlasThread one;
   for (int k = 1; k <= budget; ++k) {
-    step = r.cast<float>();
-    int info = 0;
-    lapack().spotrs("U", &mm, &three, U, &ldu, step.data(), &mm, &info, 1);
-    g += step.cast<double>();
+    step.leftCols<3>() = r.cast<float>();
+    const bool estimating = estimate && !estimate->done();
+    if (estimating)
+      step.col(3) = estimate->vector().cast<float>();
+    else
+      step.col(3).setZero();
+    float_solve(f, step);
+    if (estimating) {
+      estimate->take(step.col(3).cast<double>());
+      // The float factor's condition is already too large for it to serve (State::settle).
+      if (!mixed_condition_ok(f.anorm * estimate->lower_bound())) return 0;
+    }
+    g += step.leftCols<3>().cast<double>();
     symmetric_product(A, n, m, g, Ag);
     r = b - Ag;
     bool done = true;
@@ -505,8 +550,7 @@ Factorisation factor_null_space(Eigen::MatrixXd K, const Eigen::MatrixXd& P, Ker
     std::vector<double> work(std::size_t(3 * m));
     std::vector<int> iwork(static_cast<std::size_t>(m));
     if (try_float) {
-      condition = factor_float(M, anorm);
-      f.mixed = std::isfinite(condition);
+      f.mixed = factor_float(M);
       f.anorm = anorm;
     }
     if (!f.mixed) {
@@ -525,7 +569,10 @@ Factorisation factor_null_space(Eigen::MatrixXd K, const Eigen::MatrixXd& P, Ker
     }
   }
   const Eigen::Vector4d d = f.R1.diagonal().cwiseAbs();
-  out.condition = std::max(condition, d.maxCoeff() / d.minCoeff());
+  f.r1_ratio = d.maxCoeff() / d.minCoeff();
+  // Mixed: the estimate is made later (State::settle), NaN here.
+  out.condition =
+      f.mixed ? std::numeric_limits<double>::quiet_NaN() : std::max(condition, f.r1_ratio);
   f.M = std::move(K);
   f.V = std::move(V);
   f.Tf = Tf;
@@ -557,8 +604,27 @@ std::shared_ptr<const Eigen::MatrixXd> double_factor(const NullSpaceFactor& f) {
   return f.fallback;
 }
 
+// A mixed factor turned into a double one in place, for when its float factor does not serve:
+// A's Cholesky factor over A's lower triangle in M (dpotrf; the float factor is dropped) and its
+// condition estimate (dpocon; +inf when A is not positive definite in double).
+double factor_double_in_place(NullSpaceFactor& f) {
+  const Eigen::Index n = f.M.rows(), m = n - 4;
+  const int mm = lapack_int(m), N = lapack_int(n);
+  double* A = f.M.data() + 4 * n + 4;
+  int info = 0;
+  lapack().dpotrf("L", &mm, A, &N, &info, 1);
+  f.mixed = false;
+  if (info != 0) return std::numeric_limits<double>::infinity();
+  double rcond = 0.0;
+  std::vector<double> work(std::size_t(3 * m));
+  std::vector<int> iwork(static_cast<std::size_t>(m));
+  lapack().dpocon("L", &mm, A, &N, &f.anorm, &rcond, work.data(), iwork.data(), &info, 1);
+  return 1.0 / rcond;
+}
+
+// `estimate`, when not null, rides along the refinement's solves (InverseNormEstimate).
 DenseSolution solve_null_space(const NullSpaceFactor& f, const Eigen::MatrixX3d& T, double sign,
-                               double lambda_n) {
+                               double lambda_n, InverseNormEstimate* estimate) {
   const Eigen::Index n = f.V.rows();
   const int N = lapack_int(n);
   const Eigen::MatrixXd& V = f.V;
@@ -573,8 +639,11 @@ DenseSolution solve_null_space(const NullSpaceFactor& f, const Eigen::MatrixX3d&
     int info = 0;
     // Once a refinement has failed, the double factor it made solves every later target.
     const bool refine_first = f.mixed && !f.has_fallback();
-    if (refine_first) out.refinement_steps = refine(f, Qt.bottomRows(m), g);
-    if (f.mixed && out.refinement_steps == 0) {
+    if (refine_first) out.refinement_steps = refine(f, Qt.bottomRows(m), g, estimate);
+    if (f.mixed && out.refinement_steps == 0 && estimate) {
+      // The first solve, whose caller turns the factor into a double one (State::settle).
+      g.setConstant(std::numeric_limits<double>::quiet_NaN());
+    } else if (f.mixed && out.refinement_steps == 0) {
       // The refinement did not converge for this target: solve by A's double factor.
       const std::shared_ptr<const Eigen::MatrixXd> L = double_factor(f);
       g = Qt.bottomRows(m);
@@ -655,11 +724,6 @@ DenseSolution solve_lu(const LuFactor& f, const Eigen::MatrixX3d& T) {
   return out;
 }
 
-std::string badly_conditioned(double condition) {
-  return "the spline system is badly conditioned (condition estimate " + format_g(condition) + ")" +
-         fix_advice();
-}
-
 }  // namespace
 
 void check_fit_options(const FitOptions& options) {
@@ -680,25 +744,80 @@ struct TpsSystem::State {
   Eigen::MatrixX3d source;
   NormalisedSources sources;
   Eigen::MatrixX3d centres;  // the kept sources, metres
-  Eigen::ComputationInfo info = Eigen::Success;
-  std::string message;
-  double condition = std::numeric_limits<double>::quiet_NaN();
+  // info, message and condition are settled by the constructor, or for a mixed factor by its
+  // first solve or resolve() (the condition estimate rides along the first refinement).
+  mutable Eigen::ComputationInfo info = Eigen::Success;
+  mutable std::string message;
+  mutable double condition = std::numeric_limits<double>::quiet_NaN();
+  mutable bool pending = false;  // a mixed factor whose condition is not estimated yet
+  mutable std::mutex pending_mutex;
   double sign = 1.0;
   double lambda_n = 0.0;  // lambda in normalised units
   double unit = 1.0;      // bending energy: normalised to original units
-  NullSpaceFactor null_space;
+  // Mutable: settle() may turn a mixed factor into a double one in place (under pending_mutex,
+  // before any other solve of it runs).
+  mutable NullSpaceFactor null_space;
   LuFactor lu;
 
-  void fail(Eigen::ComputationInfo why, std::string text) {
+  void fail(Eigen::ComputationInfo why, std::string text) const {
     info = why;
     message = std::move(text);
+  }
+
+  // A mixed factor's condition from its finished estimate kappa = ||A||_1 ||(U^T U)^-1||_1
+  // (pending_mutex held). The float factor serves when kappa * 2^-24 < kMixedPrecisionLimit
+  // and, for the first solve, its refinement converged (`refined`): the condition estimate is
+  // then kappa (or the affine block's bound, if larger). Otherwise A's double factor replaces
+  // it in place, and its estimate is the system's where kappa was too large (after a
+  // refinement that stopped, the float one's stays, as Precision::Auto says).
+  void settle(const InverseNormEstimate& estimate, bool refined) const {
+    pending = false;
+    const double kappa = null_space.anorm * estimate.value();
+    const bool float_ok = mixed_condition_ok(kappa);
+    if (float_ok && refined) {
+      condition = std::max(kappa, null_space.r1_ratio);
+      return;
+    }
+    const double in_double = factor_double_in_place(null_space);
+    condition = std::max(float_ok ? kappa : in_double, null_space.r1_ratio);
+    if (std::isinf(in_double)) {
+      fail(Eigen::NumericalIssue,
+           "the spline system is singular (its projected kernel matrix is not positive "
+           "definite)" +
+               fix_advice());
+    } else if (!(in_double <= kMaxCondition)) {
+      condition = std::max(in_double, null_space.r1_ratio);
+      fail(Eigen::NumericalIssue, badly_conditioned(condition));
+    }
+  }
+
+  // Settle a pending condition by the estimate's own solves.
+  void resolve() const {
+    const std::lock_guard<std::mutex> lock(pending_mutex);
+    if (!pending) return;
+    InverseNormEstimate estimate(null_space.M.rows() - 4);
+    finish_estimate(null_space, estimate);
+    settle(estimate, true);
   }
 
   DenseSolution solve(const Eigen::MatrixX3d& target) const {
     const Eigen::MatrixX3d T = kept_targets(sources, target);
     lapack().set_num_threads(blas_thread_count());
-    return options.solver == Solver::NullSpace ? solve_null_space(null_space, T, sign, lambda_n)
-                                               : solve_lu(lu, T);
+    if (options.solver == Solver::LU) return solve_lu(lu, T);
+    std::unique_lock<std::mutex> lock(pending_mutex);
+    if (!pending) {
+      lock.unlock();
+      return solve_null_space(null_space, T, sign, lambda_n, nullptr);
+    }
+    // The first solve of a mixed factor: the condition estimate rides along its refinement.
+    InverseNormEstimate estimate(null_space.M.rows() - 4);
+    DenseSolution x = solve_null_space(null_space, T, sign, lambda_n, &estimate);
+    finish_estimate(null_space, estimate);
+    settle(estimate, x.refinement_steps > 0);
+    // Solve again where the factor is now A's double one.
+    if (!null_space.mixed && info == Eigen::Success)
+      x = solve_null_space(null_space, T, sign, lambda_n, nullptr);
+    return x;
   }
 
   SplineParts parts(const Eigen::MatrixX3d& target, DenseSolution&& x) const {
@@ -784,9 +903,11 @@ TpsSystem::TpsSystem(const Eigen::MatrixX3d& source, const FitOptions& options)
                                                   options.precision, st.null_space)
                               : factor_lu(std::move(K), P, st.sign, st.lambda_n, st.lu);
   st.condition = f.condition;
+  st.pending =
+      f.info == Eigen::Success && options.solver == Solver::NullSpace && st.null_space.mixed;
   if (f.info != Eigen::Success) {
     st.fail(f.info, f.message);
-  } else if (!std::isfinite(f.condition) || f.condition > kMaxCondition) {
+  } else if (!st.pending && (!std::isfinite(f.condition) || f.condition > kMaxCondition)) {
     st.fail(Eigen::NumericalIssue, badly_conditioned(f.condition));
   }
 }
@@ -796,12 +917,15 @@ TpsSystem::TpsSystem(TpsSystem&&) noexcept = default;
 TpsSystem& TpsSystem::operator=(TpsSystem&&) noexcept = default;
 
 Eigen::ComputationInfo TpsSystem::info() const {
+  state_->resolve();
   return state_->info;
 }
 std::string TpsSystem::message() const {
+  state_->resolve();
   return plain_message(state_->message);
 }
 double TpsSystem::condition_estimate() const {
+  state_->resolve();
   return state_->condition;
 }
 Eigen::Index TpsSystem::rows() const {
@@ -819,6 +943,7 @@ ThinPlateSpline TpsSystem::solve(const Eigen::MatrixX3d& target) const {
   if (st.info == Eigen::InvalidInput) throw InputError(st.message);
   if (st.info != Eigen::Success) throw ComputeError(st.message);
   DenseSolution x = st.solve(target);
+  if (st.info != Eigen::Success) throw ComputeError(st.message);  // settled by this solve
   if (!x.W.allFinite() || !x.B.allFinite()) throw ComputeError(badly_conditioned(st.condition));
   return ThinPlateSpline(st.parts(target, std::move(x)));
 }
@@ -830,7 +955,7 @@ double TpsSystem::bending_energy(const Eigen::MatrixX3d& target) const {
   if (st.info != Eigen::Success || !target.allFinite()) return kNone;
   if (!target_conflict(st.sources, target).empty()) return kNone;
   DenseSolution x = st.solve(target);
-  if (!x.W.allFinite() || !x.B.allFinite()) return kNone;
+  if (st.info != Eigen::Success || !x.W.allFinite() || !x.B.allFinite()) return kNone;
   const double e = st.sign * x.bending_n * st.unit;
   if (std::isfinite(e)) return e;
   // An energy that overflowed: ThinPlateSpline::bending_energy() sums w^T K w over the
