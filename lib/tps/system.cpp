@@ -791,6 +791,14 @@ struct TpsSystem::State {
     }
   }
 
+  // info (and the message) as it stands, read under pending_mutex: a first solve on another
+  // thread may be settling it.
+  Eigen::ComputationInfo status(std::string* why = nullptr) const {
+    const std::lock_guard<std::mutex> lock(pending_mutex);
+    if (why) *why = message;
+    return info;
+  }
+
   // Settle a pending condition by the estimate's own solves.
   void resolve() const {
     const std::lock_guard<std::mutex> lock(pending_mutex);
@@ -940,8 +948,10 @@ ThinPlateSpline TpsSystem::solve(const Eigen::MatrixX3d& target) const {
   check_counts(st.source.rows(), target.rows());
   if (std::string p = not_finite_problem(target, "target"); !p.empty()) throw InputError(p);
   if (std::string p = target_conflict(st.sources, target); !p.empty()) throw InputError(p);
-  if (st.info == Eigen::InvalidInput) throw InputError(st.message);
-  if (st.info != Eigen::Success) throw ComputeError(st.message);
+  std::string why;
+  const Eigen::ComputationInfo before = st.status(&why);
+  if (before == Eigen::InvalidInput) throw InputError(why);
+  if (before != Eigen::Success) throw ComputeError(why);
   DenseSolution x = st.solve(target);
   if (st.info != Eigen::Success) throw ComputeError(st.message);  // settled by this solve
   if (!x.W.allFinite() || !x.B.allFinite()) throw ComputeError(badly_conditioned(st.condition));
@@ -952,7 +962,7 @@ double TpsSystem::bending_energy(const Eigen::MatrixX3d& target) const {
   const State& st = *state_;
   constexpr double kNone = std::numeric_limits<double>::infinity();
   check_counts(st.source.rows(), target.rows());
-  if (st.info != Eigen::Success || !target.allFinite()) return kNone;
+  if (st.status() != Eigen::Success || !target.allFinite()) return kNone;
   if (!target_conflict(st.sources, target).empty()) return kNone;
   DenseSolution x = st.solve(target);
   if (st.info != Eigen::Success || !x.W.allFinite() || !x.B.allFinite()) return kNone;

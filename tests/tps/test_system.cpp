@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "common/error.h"
@@ -318,6 +319,34 @@ TEST_CASE(
       CHECK(close(system.bending_energy(T), f.bending_energy(), 1e-9));
     }
   }
+}
+
+TEST_CASE(
+    "tps: a mixed TpsSystem's condition estimate is settled once, by whichever comes first: a "
+    "solve (even two at once) or info()",
+    "[tps]") {
+  const ClusteredCase c = clustered(1100, 0.0, 35);
+  const Eigen::MatrixX3d T2 = warp(c.source, 0.05);
+  const ThinPlateSpline f1 = fit_tps(c.source, c.target), f2 = fit_tps(c.source, T2);
+  REQUIRE(f1.refinement_steps() > 0);
+  // The estimate made by the first solve's refinement is the one info() makes by its own
+  // solves (the same vectors through the same factor), and solves after it agree with fit_tps.
+  const TpsSystem by_info(c.source), by_solve(c.source);
+  REQUIRE(by_info.info() == Eigen::Success);
+  const ThinPlateSpline a = by_solve.solve(c.target);
+  CHECK(close(by_info.condition_estimate(), by_solve.condition_estimate(), 1e-6));
+  CHECK(close(a.condition_estimate(), by_solve.condition_estimate(), 1e-15));
+  CHECK(close(by_info.solve(c.target).parts().weights, f1.parts().weights, 1e-9));
+  // Two first solves at once: one settles the estimate, the other waits for it.
+  const TpsSystem system(c.source);
+  Eigen::MatrixXd w1, w2;
+  std::thread t1([&] { w1 = system.solve(c.target).parts().weights; });
+  std::thread t2([&] { w2 = system.solve(T2).parts().weights; });
+  t1.join();
+  t2.join();
+  CHECK(close(w1, f1.parts().weights, 1e-9));
+  CHECK(close(w2, f2.parts().weights, 1e-9));
+  CHECK(close(system.condition_estimate(), f1.condition_estimate(), 1e-6));
 }
 
 TEST_CASE("tps: Precision::Auto keeps double below kMixedPrecisionLandmarks and for the LU",
