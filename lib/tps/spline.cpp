@@ -2,6 +2,7 @@
 // Evaluation of a fitted spline (eq. 2): one point, batches, Jacobians, diagnostics.
 #include "tps/spline.h"
 
+#include "common/memory.h"
 #include "common/parallel.h"
 #include "tps/simd.h"
 
@@ -72,6 +73,7 @@ Eigen::Matrix3d ThinPlateSpline::jacobian(const Eigen::Vector3d& x) const {
 Eigen::MatrixX3d ThinPlateSpline::evaluate(const Eigen::MatrixX3d& X) const {
   const Eigen::Index m = X.rows();
   Eigen::MatrixX3d out(m, 3);
+  advise_huge_pages(out.data(), std::size_t(out.size()) * sizeof(double));  // before first touch
   const simd::Centres c = SplineEval::centres(*this);
   parallel_for_rows(
       m, double(m) * double(std::max<Eigen::Index>(centre_count(), 1)),
@@ -86,6 +88,7 @@ Eigen::MatrixX3d ThinPlateSpline::evaluate(const Eigen::MatrixX3d& X) const {
 Eigen::MatrixXd ThinPlateSpline::evaluate_jacobians(const Eigen::MatrixX3d& X) const {
   const Eigen::Index m = X.rows();
   Eigen::MatrixXd out(m, 9);
+  advise_huge_pages(out.data(), std::size_t(out.size()) * sizeof(double));
   const simd::Centres c = SplineEval::centres(*this);
   parallel_for_rows(
       m, double(m) * double(std::max<Eigen::Index>(3 * centre_count(), 1)),
