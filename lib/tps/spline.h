@@ -55,11 +55,13 @@ enum class Precision {
 /// refinement costs about what the float factorisation saves: bench/README.md).
 inline constexpr long kMixedPrecisionLandmarks = 1000;
 /// The most kept landmarks for which Precision::Auto tries float with the paper kernel, whose
-/// system's condition grows fastest with n: at 8,000 landmarks of the benchmark the float
-/// factor's estimate is near kMixedPrecisionLimit and its refinement, when kept, took 10 steps,
-/// as long as the float factorisation saved, and a float factor not kept cost 80 % more than
-/// the double one alone (bench/README.md).
-inline constexpr long kMixedPrecisionPaperLandmarks = 5000;
+/// system's condition grows fastest with n. On the benchmark's landmarks (bench/spline: an
+/// ellipsoid's Fibonacci spiral, jittered) the float factor is kept at 8,000, just under
+/// kMixedPrecisionLimit (kappa * 2^-24 = 94; 11 refinement steps; the fit 1.40 s against
+/// 2.12 s in double), and not at 10,000 (5.8 s against 3.9 s: a float factor not kept costs
+/// its factorisation, about half the double one). Scratch timings, best of 2-3, other jobs
+/// paused.
+inline constexpr long kMixedPrecisionPaperLandmarks = 8000;
 /// Largest kappa * 2^-24 (the float factor's 1-norm condition estimate times float's unit
 /// roundoff) for which Precision::Auto keeps the float factor. A float factor's estimate runs
 /// high, and refinements converge well past kappa * 2^-24 = 1 (tests/tps/test_system.cpp has
