@@ -289,6 +289,9 @@ int main(int argc, char** argv) {
   // A reader that goes away (`workspan ... | head`) makes writes fail with EPIPE, which the
   // command reports, instead of killing it with SIGPIPE in the middle of an output.
   std::signal(SIGPIPE, SIG_IGN);
+  // A write past the file size limit (ulimit -f) fails with EFBIG, which the command reports
+  // and after which it removes its temporaries, instead of SIGXFSZ killing it mid-write.
+  std::signal(SIGXFSZ, SIG_IGN);
   workspan::track_inputs(true);  // no output may be written over an input (common/input.h)
   try {
     workspan::simd::select_target_from_environment();  // WORKSPAN_SIMD

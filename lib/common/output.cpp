@@ -23,10 +23,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The staged temporaries of the live transactions, for the SIGINT/SIGTERM/SIGHUP handler to
-// remove before the process dies (SIGKILL cannot be caught: its temporaries stay hidden,
-// named .NAME.partial-PID-N). Fixed storage and atomics only: a handler may touch nothing
-// else.
+// The staged temporaries of the live transactions, for the handler of SIGINT, SIGTERM, SIGHUP
+// and the other terminating signals (install_handlers) to remove before the process dies (SIGKILL
+// cannot be caught: its temporaries stay hidden, named .NAME.partial-PID-N). Fixed storage and
+// atomics only: a handler may touch nothing else.
 constexpr int kSlots = 256;
 constexpr std::size_t kPathBytes = 4096;
 char g_staged[kSlots][kPathBytes];
@@ -51,16 +51,31 @@ extern "C" void remove_staged_and_die(int sig) {
   ::raise(sig);
 }
 
+void install_handler(int sig) {
+  struct sigaction sa {};
+  sa.sa_handler = remove_staged_and_die;
+  sigemptyset(&sa.sa_mask);
+  ::sigaction(sig, &sa, nullptr);
+}
+
 void install_handlers() {
   static std::once_flag once;
   std::call_once(once, [] {
     for (const int sig : {SIGINT, SIGTERM, SIGHUP}) {
       struct sigaction old {};
       if (::sigaction(sig, nullptr, &old) == 0 && old.sa_handler == SIG_IGN) continue;
-      struct sigaction sa {};
-      sa.sa_handler = remove_staged_and_die;
-      sigemptyset(&sa.sa_mask);
-      ::sigaction(sig, &sa, nullptr);
+      install_handler(sig);
+    }
+    // The other signals whose default action ends the process (Ctrl-\, ulimit -t and -f,
+    // timers, kill -USR1): taken only where nobody else handles or ignores them (a profiler's
+    // SIGPROF stays its own). The command line ignores SIGXFSZ, so that a write past ulimit -f
+    // fails with EFBIG and is reported.
+    for (const int sig :
+         {SIGQUIT, SIGALRM, SIGUSR1, SIGUSR2, SIGXCPU, SIGXFSZ, SIGVTALRM, SIGPROF}) {
+      struct sigaction old {};
+      if (::sigaction(sig, nullptr, &old) == 0 && old.sa_handler == SIG_DFL &&
+          (old.sa_flags & SA_SIGINFO) == 0)
+        install_handler(sig);
     }
   });
 }

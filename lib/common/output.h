@@ -4,10 +4,12 @@
 // A command stages each output it will write, writes to the staged (temporary) path, and
 // commits once everything succeeded: the files are then renamed onto their final names.
 // If the command throws before commit, the transaction's destructor removes every staged
-// file, so a failed command leaves no output behind, complete or partial. SIGINT, SIGTERM
-// and SIGHUP remove the staged files of live transactions before the process dies; what a
-// SIGKILL leaves (hidden, .NAME.partial-PID-N.EXT) is removed when an output of that name is
-// next staged and process PID no longer exists.
+// file, so a failed command leaves no output behind, complete or partial. SIGINT, SIGTERM,
+// SIGHUP and the other signals that end a process by default (SIGQUIT, SIGALRM, SIGUSR1/2,
+// SIGXCPU, SIGXFSZ, SIGVTALRM, SIGPROF, where nothing else handles them) remove the staged
+// files of live transactions before the process dies; what a SIGKILL leaves (hidden,
+// .NAME.partial-PID-N.EXT) is removed when an output of that name is next staged and process
+// PID no longer exists.
 #pragma once
 
 #include <filesystem>
@@ -50,7 +52,7 @@ class OutputTransaction {
 };
 
 /// A folder the command created for its outputs (the missing levels of `--export DIR`): when
-/// the command fails, or SIGINT, SIGTERM or SIGHUP stop it, it is removed again if it is
+/// the command fails, or a signal stops it (as above), it is removed again if it is
 /// empty (after the staged files), deepest first. Up to 64 folders.
 void note_created_folder(const std::filesystem::path& folder);
 
