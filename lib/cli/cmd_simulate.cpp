@@ -127,8 +127,10 @@ void add_simulate(CLI::App& app) {
   cmd->add_option("--rate", opts->sim.rate, "samples per second (default 1000)");
   cmd->add_option("--outliers", opts->sim.outliers,
                   "fraction of samples replaced by labelled spikes, 0..0.5 (adds column outlier)");
-  cmd->add_option("--dimensions", opts->sim.dimensions,
-                  "object size in metres: container W,D,H; mug/pot DIAMETER,H; sphere R")
+  cmd->add_option(
+         "--dimensions", opts->sim.dimensions,
+         "object size in metres: container W,D,H; mug/pot DIAMETER,H; sphere R (at most 1e6 m "
+         "across, as a boundary)")
       ->delimiter(',');
   cmd->add_option("--region", opts->region, "closed mesh file: the region of --scenario mesh");
   cmd->add_option("--body-height", opts->sim.body_height, "arm scenarios: height in metres (1.75)");

@@ -12,6 +12,7 @@
 #include "demo/arm.h"
 #include "demo/objects.h"
 #include "demo/random.h"
+#include "mesh/check.h"
 #include "mesh/exact/measures.h"
 
 namespace workspan::demo {
@@ -415,6 +416,16 @@ Demonstration simulate(const SimulationOptions& o) {
     const double margin = o.tip_radius + std::sqrt(3.0) * o.tremor + o.resolution;
     const Eigen::Matrix<double, 2, 3> b = region_bounds(region);
     const double size = (b.row(1) - b.row(0)).maxCoeff();
+    // A boundary spans at most kMaxBoundaryExtent (mesh/check.h; a mesh region is checked so
+    // when read): a sphere of 1e308 m gave samples of 3e301 m, a container of 1e200 m samples
+    // within 0.1 mm of its corner, each with exit 0.
+    if (const double across = (b.row(1) - b.row(0)).stableNorm(); !(across <= kMaxBoundaryExtent)) {
+      throw InputError("region '" + region.name + "' spans " + format_g(across) +
+                       " m (its bounding box's diagonal), more than the " +
+                       format_g(kMaxBoundaryExtent) +
+                       " m a boundary may span; check its size in metres (" +
+                       param("simulate.dimensions") + ")");
+    }
     if ((b.row(1) - b.row(0)).minCoeff() <= 2.0 * margin) {
       // A mesh region's name is already a phrase that quotes the file (region_name).
       const bool mesh = region.shape == ObjectShape::Mesh;

@@ -187,6 +187,8 @@ MeshCheck check_mesh(const TriangleMesh& mesh) {
   MeshCheck c;
   const Eigen::Index nf = mesh.F.rows();
   const Eigen::Index nv = mesh.V.rows();
+  if (nv > 0 && mesh.V.allFinite())
+    c.extent = (mesh.V.colwise().maxCoeff() - mesh.V.colwise().minCoeff()).stableNorm();
   if (nf == 0) {
     c.message = "the mesh has no faces";
     return c;
@@ -324,6 +326,15 @@ MeshCheck check_mesh(const TriangleMesh& mesh) {
 namespace {
 
 void require_valid(const MeshCheck& c, const std::string& what) {
+  // The sizes the boundary methods take of demonstrations (boundary/boundary.cpp): a mesh of
+  // 1e200 m gave landmark rays from 'inf m' inside it, and a region mesh as large a
+  // demonstration that every boundary method refuses, each with exit 0.
+  if (c.extent > 0.0 && !(c.extent >= kMinBoundaryExtent && c.extent <= kMaxBoundaryExtent)) {
+    throw InputError(what + " spans " + format_g(c.extent) +
+                     " m (its bounding box's diagonal); a boundary is " +
+                     format_g(kMinBoundaryExtent) + " to " + format_g(kMaxBoundaryExtent) +
+                     " m across: give the coordinates in metres");
+  }
   if (!c.ok()) {
     throw InputError(what + " is not a valid boundary (" + c.message + "); recompute it with " +
                      param("boundary.method") + " alpha-wrap or convex");

@@ -49,7 +49,9 @@ struct MeshCheck {
   int solids = 0;
   int cavities = 0;
   double cavity_volume = 0.0;  ///< the cavities' volume over the solids' (0 without cavities)
-  std::string message;         ///< "ok", or the first problem found, in words
+  /// The diagonal of the vertices' bounding box, metres (0 when a vertex is not finite).
+  double extent = 0.0;
+  std::string message;  ///< "ok", or the first problem found, in words
   bool ok() const {
     return closed && manifold && oriented && outward && shells_bound_a_solid &&
            degenerate_faces == 0;
@@ -61,7 +63,8 @@ struct MeshCheck {
 MeshCheck check_mesh(const TriangleMesh& mesh);
 
 /// Throw InputError naming `what` (e.g. "master boundary 'm.ply'") unless check_mesh(mesh)
-/// is ok; the message says what is wrong and suggests an alpha wrap (boundary.method).
+/// is ok and the mesh spans kMinBoundaryExtent to kMaxBoundaryExtent; the message says what is
+/// wrong and suggests an alpha wrap (boundary.method), or metres.
 /// @return the check, for a caller that asks more of the mesh (its solids and cavities)
 MeshCheck require_closed(const TriangleMesh& mesh, const std::string& what);
 

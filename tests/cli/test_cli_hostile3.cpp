@@ -245,7 +245,7 @@ TEST_CASE("cli hostile 3: messages that pointed the wrong way, and flags without
                                           "\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
     const auto r = run_workspan(
         "map --master " + demo + " --slave-boundary " + name + ".off -o m.json", dir.path());
-    check_one_line(r, 1, "the slave boundary mesh spans " + span + " m");
+    check_one_line(r, 1, "slave boundary '" + name + ".off' spans " + span + " m");
     CHECK_THAT(r.err, Contains("give the coordinates in metres"));
     CHECK_FALSE(fs::exists(dir / "m.json"));
   }

@@ -100,3 +100,55 @@ TEST_CASE("cli hostile 9: SIGUSR1 or SIGALRM in the middle of map --export leave
     fs::remove(dir / "o.json", ignored);
   }
 }
+
+TEST_CASE("cli hostile 9: a boundary or region beyond 1e6 m or under 1e-6 m across is refused",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  // A closed outward cube with its corners at +-s (OFF).
+  const auto scaled = [](const std::string& s) {
+    std::string out = "OFF\n8 12 0\n";
+    for (const char* x : {"-", ""}) {
+      for (const char* y : {"-", ""}) {
+        for (const char* z : {"-", ""}) out += x + s + " " + y + s + " " + z + s + "\n";
+      }
+    }
+    return out +
+           "3 0 1 3\n3 0 3 2\n3 4 6 7\n3 4 7 5\n3 0 4 5\n3 0 5 1\n3 2 3 7\n3 2 7 6\n"
+           "3 0 2 6\n3 0 6 4\n3 1 5 7\n3 1 7 3\n";
+  };
+  workspan::test::write_text(dir / "cube.off", scaled("0.05"));
+  workspan::test::write_text(dir / "huge.off", scaled("1e200"));
+  workspan::test::write_text(dir / "tiny.off", scaled("1e-9"));
+  REQUIRE(run_workspan("landmarks --method fibonacci --master cube.off --slave cube.off -o l.csv",
+                       dir.path())
+              .exit_code == 0);
+  // Were exit 0: landmark rays 'from inf m' inside the huge cube, and a demonstration of
+  // 1e200 m (or, of a sphere of 1e308 m, samples of 3e301 m) that every boundary method refuses.
+  for (const std::string mesh : {"huge.off", "tiny.off"}) {
+    INFO(mesh);
+    check_one_line(
+        run_workspan("landmarks --method fibonacci --master " + mesh + " --slave cube.off -o m.csv",
+                     dir.path()),
+        1, "master boundary '" + mesh + "' spans ");
+    check_one_line(
+        run_workspan("landmarks --method fibonacci --master cube.off --slave " + mesh + " -o m.csv",
+                     dir.path()),
+        1, "a boundary is 1e-06 to 1e+06 m across: give the coordinates in metres");
+    check_one_line(run_workspan("simulate --scenario mesh --region " + mesh + " --seed 1 -o s.csv",
+                                dir.path()),
+                   1, "region mesh '" + mesh + "' spans ");
+  }
+  check_one_line(
+      run_workspan("simulate --scenario sphere --dimensions 1e308 --seed 1 -o s.csv", dir.path()),
+      1, "region 'sphere' spans inf m");
+  check_one_line(run_workspan("simulate --scenario container --dimensions 1e200,1e200,1e200 "
+                              "--seed 1 -o s.csv",
+                              dir.path()),
+                 1,
+                 "more than the 1e+06 m a boundary may span; check its size in metres "
+                 "(--dimensions)");
+  CHECK(run_workspan("simulate --scenario sphere --dimensions 1e5 --seed 1 --duration 1 -o s.csv",
+                     dir.path())
+            .exit_code == 0);
+  CHECK_FALSE(fs::exists(dir / "m.csv"));
+}
