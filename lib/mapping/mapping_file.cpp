@@ -9,7 +9,9 @@
 #include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
+#include <string>
 #include <type_traits>
 #include <vector>
 
@@ -496,9 +498,31 @@ std::string line_column(std::string_view text, std::size_t at) {
 }
 
 json parse_mapping_json(const std::string& text, const Reader& r) {
+  // nlohmann's lexer takes a NUL byte for the end of the text: a whole mapping, a NUL and
+  // anything after it was read as the mapping alone.
+  if (const std::size_t nul = text.find('\0'); nul != std::string::npos) {
+    throw InputError(r.name + ":" + line_column(text, nul) + ": a NUL byte (byte " +
+                     std::to_string(nul) + " of " + std::to_string(text.size()) +
+                     "); a mapping file is JSON text: remove it, or write the mapping file again");
+  }
+  // A member named twice in one object: nlohmann keeps the last, other readers the first (a
+  // second "lambda" or "weights" added by hand was taken without a word).
+  std::vector<std::set<std::string>> open_objects;
+  std::string twice;
+  const json::parser_callback_t find_twice = [&](int, json::parse_event_t event, json& parsed) {
+    if (event == json::parse_event_t::object_start) {
+      open_objects.emplace_back();
+    } else if (event == json::parse_event_t::object_end) {
+      open_objects.pop_back();
+    } else if (event == json::parse_event_t::key && twice.empty() &&
+               !open_objects.back().insert(parsed.get<std::string>()).second) {
+      twice = parsed.get<std::string>();
+    }
+    return true;
+  };
   json j;
   try {
-    j = json::parse(text);
+    j = json::parse(text, find_twice);
   } catch (const json::out_of_range&) {
     ErrorLocator where;
     json::sax_parse(text, &where);
@@ -530,6 +554,10 @@ json parse_mapping_json(const std::string& text, const Reader& r) {
   }
   if (!j.is_object() || !j.contains("format") || j["format"] != kFormat) {
     r.fail("not a workspan mapping file (no \"format\": \"workspan-mapping\")");
+  }
+  if (!twice.empty()) {
+    r.fail("field \"" + twice.substr(0, 40) +
+           "\" appears twice in one object, and JSON readers differ in which one they take");
   }
   const json& version = r.field(j, "version", "");
   if (!version.is_number_integer() || version.get<long long>() < kTpsVersion ||

@@ -406,6 +406,33 @@ TEST_CASE("hostile io: a mapping file with text after its JSON names where the t
   CHECK(error_of([&] { workspan::parse_map(json + " \n\t\n", "b.json"); }).empty());
 }
 
+TEST_CASE("hostile io: a mapping file with a NUL byte or a member named twice is refused",
+          "[io][hostile]") {
+  Eigen::MatrixX3d S(5, 3);
+  S << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 1, 1;
+  const std::string json = workspan::mapping_json(workspan::fit_tps(S, S));
+  REQUIRE(error_of([&] { workspan::parse_map(json, "m.json"); }).empty());
+  // nlohmann stops at a NUL byte: the map and anything after one was read as the map alone.
+  const std::string nul = json + std::string(1, '\0') + "garbage";
+  CHECK_THAT(error_of([&] { workspan::parse_map(nul, "n.json"); }),
+             Contains("n.json:") && Contains(": a NUL byte (byte " + std::to_string(json.size())));
+  CHECK_THAT(error_of([&] { workspan::parse_mapping(nul, "n.json"); }), Contains("a NUL byte"));
+  // A second "lambda" (or "weights") added by hand was taken, the first one ignored.
+  for (const std::string member : {"lambda", "weights", "version"}) {
+    INFO(member);
+    std::string twice = json;
+    const std::size_t at = twice.find("\"" + member + "\":");
+    REQUIRE(at != std::string::npos);
+    twice.insert(at, "\"" + member + "\": 5.0, ");
+    CHECK_THAT(error_of([&] { workspan::parse_map(twice, "t.json"); }),
+               Contains("t.json: field \"" + member + "\" appears twice in one object"));
+  }
+  // The same name in two objects is no repetition.
+  std::string nested = json;
+  nested.insert(nested.find("\"lambda\":"), "\"extra\": {\"lambda\": 1}, ");
+  CHECK(error_of([&] { workspan::parse_map(nested, "x.json"); }).empty());
+}
+
 TEST_CASE("hostile io: C1 controls and bytes that are not UTF-8 from a file are escaped in errors",
           "[io][hostile]") {
   // The escaping is cli/main.cpp's printable (main 9708179); these are the readers' messages
