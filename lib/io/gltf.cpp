@@ -19,6 +19,7 @@
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -232,6 +233,13 @@ class JsonBuilder {
       parent.items.push_back(std::move(v));
       return parent.items.back();
     }
+    // A member named twice: nlohmann keeps the last, this tree's lookups (and assimp) the first
+    // ("scene": 0, "scene": 5 read scene 0 without a word).
+    if (!names_.back().insert(key_).second) {
+      src_.fail(start, "member \"" + key_.substr(0, 40) +
+                           "\" appears twice in one object, and JSON readers differ in which one "
+                           "they take");
+    }
     parent.keys.push_back(std::move(key_));
     parent.values.push_back(std::move(v));
     return parent.values.back();
@@ -260,6 +268,7 @@ class JsonBuilder {
   bool open(Json::Kind kind) {
     Json& v = add(kind);
     stack_.push_back(&v);  // its parent's vectors do not grow while it is open
+    names_.emplace_back();
     end_ = v.offset + 1;
     last_ = Last::Open;
     return true;
@@ -268,6 +277,7 @@ class JsonBuilder {
   bool close() {
     const std::size_t at = next_token();  // the '}' or ']'
     stack_.pop_back();
+    names_.pop_back();
     done(at + 1);
     return true;
   }
@@ -344,8 +354,9 @@ class JsonBuilder {
   std::size_t end_ = 0;       // where the token of the last event ends
   std::size_t root_end_ = 0;  // where the root value ends (0: not yet)
   Last last_ = Last::Open;
-  std::string key_;           // the member name of the next value
-  std::vector<Json*> stack_;  // the open arrays and objects, innermost last
+  std::string key_;                           // the member name of the next value
+  std::vector<Json*> stack_;                  // the open arrays and objects, innermost last
+  std::vector<std::set<std::string>> names_;  // the member names of each open one
   Json root_;
 };
 

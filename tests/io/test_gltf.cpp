@@ -409,6 +409,11 @@ TEST_CASE("gltf: JSON syntax errors found by nlohmann-json name the offending by
              Contains("unexpected text after the end of the JSON object"));
   CHECK_THAT(error("empty.gltf", " \n"), Contains("empty.gltf:2:1: the file holds no JSON"));
   CHECK_THAT(error("trailing.gltf", good + "{}"), Contains("unexpected text after the end"));
+  // "scene": 0, "scene": 5 read scene 0 (the tree's lookups take the first).
+  std::string twice = good;
+  twice.replace(twice.find("\"scene\": 0"), 10, "\"scene\": 0, \"scene\": 5");
+  CHECK_THAT(error("twice.gltf", twice),
+             Contains("twice.gltf:") && Contains("member \"scene\" appears twice in one object"));
   CHECK_THAT(error("literal.gltf", "{\"asset\": tru}"),
              Contains("literal.gltf:1:11: expected a value, found a misspelt true, false or null"));
 }
