@@ -26,6 +26,7 @@
 #include <utility>
 #include <vector>
 
+#include "common/format.h"
 #include "common/input.h"
 
 namespace workspan {
@@ -1115,6 +1116,16 @@ class GltfReader {
       Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
       if (rotation) {
         const double x = (*rotation)[0], y = (*rotation)[1], z = (*rotation)[2], w = (*rotation)[3];
+        // The formula rotates only by a unit quaternion (as glTF 2.0 requires); of another
+        // length it shears and scales: (0.5, 0, 0, 0.5) squashed a cube to half its depth, and
+        // (0, 0, 0, 0) was the identity. Exporters write floats, within 1e-7 of length 1.
+        const double length = std::sqrt(x * x + y * y + z * z + w * w);
+        if (!(std::abs(length - 1.0) <= 1e-3)) {
+          src_.fail(json.find("rotation")->offset,
+                    name + ".rotation (x, y, z, w) has length " + format_g(length) +
+                        ", not 1: glTF rotations are unit quaternions",
+                    "divide it by its length, or re-export the mesh");
+        }
         r << 1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w),  //
             2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w),   //
             2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y);

@@ -318,6 +318,16 @@ TEST_CASE("gltf: faults of nodes, scenes, sparse data and versions are named by 
   check("both.gltf", both, "[2, 2, 2]", 0, "both \"matrix\" and \"scale\"");
   const std::string rotation = tetrahedron(", \"rotation\": [0, 0, \"z\", 1]").gltf();
   check("rotation.gltf", rotation, "[0, 0, \"z\"", 0, "rotation is not an array of 4 numbers");
+  // Of another length the quaternion formula shears and scales ([0.5, 0, 0, 0.5] squashed the
+  // mesh to half its depth; [0, 0, 0, 0] was the identity).
+  for (const std::string q : {"[0.5, 0, 0, 0.5]", "[0, 0, 0, 0]", "[0, 0, 0, 2]"}) {
+    check("norm.gltf", tetrahedron(", \"rotation\": " + q).gltf(), q, 0,
+          "nodes[0].rotation (x, y, z, w) has length ");
+  }
+  check("norm.gltf", tetrahedron(", \"rotation\": [0.5, 0, 0, 0.5]").gltf(), "[0.5", 0,
+        "has length 0.707, not 1: glTF rotations are unit quaternions; divide it by its length");
+  CHECK(error("unit.gltf", tetrahedron(", \"rotation\": [0.70710678, 0, 0, 0.70710678]").gltf())
+            .empty());
   Gltf no_scene = tetrahedron();
   no_scene.scenes = "[]";
   std::string text = no_scene.gltf();
