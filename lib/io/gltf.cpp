@@ -967,6 +967,7 @@ class GltfReader {
   void check_meshes() {
     const Json& meshes = top_level("meshes");
     meshes_.resize(meshes.items.size());
+    morphed_.assign(meshes.items.size(), false);
     for (std::size_t m = 0; m < meshes.items.size(); ++m) {
       const std::string mesh_name = at("meshes", m);
       const Json& primitives = member(meshes.items[m], "primitives", mesh_name);
@@ -976,6 +977,9 @@ class GltfReader {
         const Json& prim = primitives.items[p];
         const std::string name = mesh_name + ".primitives[" + std::to_string(p) + "]";
         if (prim.kind != Json::Kind::Object) src_.fail(prim.offset, name + " is not an object");
+        if (const Json* targets = prim.find("targets");
+            targets != nullptr && !(targets->kind == Json::Kind::Array && targets->items.empty()))
+          morphed_[m] = true;
         const Json& attributes = member(prim, "attributes", name);
         if (attributes.kind != Json::Kind::Object)
           src_.fail(attributes.offset, name + ".attributes is not an object");
@@ -1140,6 +1144,25 @@ class GltfReader {
     node.identity = node.local == Eigen::Matrix4d::Identity();
   }
 
+  /// Refuse a node that places mesh `m` with morph targets at weights other than 0: the
+  /// reader does not add the targets' displacements (a cube with one target of its own
+  /// positions at weight 1, twice its size, was read as the cube, exit 0).
+  void check_morph_weights(const Json& node, const std::string& name, std::size_t m) const {
+    if (!morphed_[m]) return;
+    const Json* weights = node.find("weights");  // the node's, else the mesh's (glTF 2.0)
+    if (weights == nullptr) weights = top_level("meshes").items[m].find("weights");
+    if (weights == nullptr) return;  // every weight 0
+    bool zero = weights->kind == Json::Kind::Array;
+    for (std::size_t i = 0; zero && i < weights->items.size(); ++i)
+      zero = weights->items[i].kind == Json::Kind::Number && weights->items[i].number == 0.0;
+    if (!zero) {
+      src_.fail(weights->offset,
+                name + " places meshes[" + std::to_string(m) +
+                    "] with morph target weights other than 0, which this reader does not apply",
+                "apply the morph targets (shape keys) to the mesh before exporting it");
+    }
+  }
+
   void check_nodes_and_scenes() {
     const Json& nodes = top_level("nodes");
     nodes_.resize(nodes.items.size());
@@ -1147,8 +1170,10 @@ class GltfReader {
     for (std::size_t n = 0; n < nodes.items.size(); ++n) {
       const Json& node = nodes.items[n];
       const std::string name = at("nodes", n);
-      if (const Json* mesh = node.find("mesh"))
+      if (const Json* mesh = node.find("mesh")) {
         nodes_[n].mesh = index(*mesh, name + ".mesh", "meshes");
+        check_morph_weights(node, name, *nodes_[n].mesh);
+      }
       read_transform(node, name, nodes_[n]);
       const Json* children = node.find("children");
       if (children == nullptr) continue;
@@ -1353,6 +1378,7 @@ class GltfReader {
   std::vector<Buffer> buffers_;
   std::vector<View> views_;
   std::vector<std::vector<Primitive>> meshes_;
+  std::vector<bool> morphed_;  // meshes with a primitive with morph targets
   std::vector<Node> nodes_;
   std::vector<std::size_t> scene_nodes_;
 };

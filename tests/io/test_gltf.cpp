@@ -284,6 +284,33 @@ TEST_CASE("gltf: sparse accessors substitute elements into zeros or into a buffe
   check_tetrahedron(read(dir, "over.glb", g.glb()), Eigen::Affine3d::Identity(), 0);
 }
 
+TEST_CASE("gltf: morph targets at weights other than 0 are refused, at 0 read past", "[io][gltf]") {
+  ScratchDir dir;
+  // A tetrahedron with one morph target of its own positions: at weight 1 every vertex doubles,
+  // which the reader does not apply (it read the tetrahedron, exit 0).
+  const auto morphed = [](const std::string& mesh_weights, const std::string& node_weights) {
+    Gltf g;
+    const int position = g.positions(kTetrahedron);
+    const int index = g.indices(kTetrahedronFaces);
+    std::string prim = Gltf::primitive(position, index);
+    prim.insert(prim.size() - 1,
+                ", \"targets\": [{\"POSITION\": " + std::to_string(position) + "}]");
+    g.meshes.push_back("{\"primitives\": [" + prim + "]" + mesh_weights + "}");
+    g.node("\"mesh\": 0" + node_weights);
+    return g.gltf();
+  };
+  CHECK_THAT(written_mesh_error(dir / "m.gltf", morphed(", \"weights\": [1]", "")),
+             Contains("m.gltf:") &&
+                 Contains("nodes[0] places meshes[0] with morph target weights other than 0") &&
+                 Contains("apply the morph targets (shape keys) to the mesh before exporting it"));
+  CHECK_THAT(written_mesh_error(dir / "n.gltf", morphed("", ", \"weights\": [0.5]")),
+             Contains("with morph target weights other than 0"));
+  // The node's weights win over the mesh's; weights of 0, or none, leave the mesh as it is.
+  check_tetrahedron(read(dir, "z.gltf", morphed(", \"weights\": [1]", ", \"weights\": [0]")),
+                    Eigen::Affine3d::Identity(), 0);
+  check_tetrahedron(read(dir, "d.gltf", morphed("", "")), Eigen::Affine3d::Identity(), 0);
+}
+
 TEST_CASE("gltf: faults of nodes, scenes, sparse data and versions are named by position",
           "[io][gltf]") {
   ScratchDir dir;
