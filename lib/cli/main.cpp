@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // workspan's command line. Exit status (docs/command-line.md): 0 done; 2 bad usage, with a
 // usage line; 1 bad input or a failed computation, with one line `workspan: error: ...`.
+#include <cctype>
 #include <cerrno>
 #include <charconv>
 #include <csignal>
@@ -12,6 +13,8 @@
 #include <iostream>
 #include <new>
 #include <regex>
+#include <set>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -191,6 +194,51 @@ std::string empty_argument(int argc, char** argv) {
   return "";
 }
 
+/// The long names (without "--") of the options of `app` and its commands that take
+/// comma-separated values (--sor K,STD, --ror RADIUS,MIN, --dimensions W,D,H).
+void comma_separated_options(const CLI::App& app, std::set<std::string>& names) {
+  for (const CLI::Option* option : app.get_options()) {
+    if (option->get_delimiter() != ',') continue;
+    for (const std::string& name : option->get_lnames()) names.insert(name);
+  }
+  for (const CLI::App* command : app.get_subcommands({})) comma_separated_options(*command, names);
+}
+
+/// A usage error for an empty field in a comma-separated value (`--ror ,8,1`, `--sor 8,,1`,
+/// `--dimensions 0.1,0.2,`): CLI11 drops empty fields, so ',8,1' ran as RADIUS 8, MIN 1 and
+/// '0.01,,2' as 0.01,2. "" when there is none. Values of commas only are empty_argument's.
+std::string empty_field(const CLI::App& app, int argc, char** argv) {
+  std::set<std::string> names;
+  comma_separated_options(app, names);
+  const auto empty_in = [](std::string_view v) {
+    return !v.empty() && (v.front() == ',' || v.back() == ',' || v.find(",,") != v.npos);
+  };
+  const auto message = [](std::string_view value, std::string_view flag) {
+    return "an empty field in '" + std::string(value) + "' of '" + std::string(flag) +
+           "'; give a value between every two commas, with none before the first or after the "
+           "last";
+  };
+  for (int i = 1; i < argc; ++i) {
+    const std::string_view arg(argv[i]);
+    if (arg.rfind("--", 0) != 0) continue;
+    const std::size_t equals = arg.find('=');
+    const std::string_view flag = arg.substr(0, equals);
+    if (names.count(std::string(flag.substr(2))) == 0) continue;
+    if (equals != std::string_view::npos) {
+      if (empty_in(arg.substr(equals + 1))) return message(arg.substr(equals + 1), flag);
+      continue;
+    }
+    // Its values: the arguments up to the next flag (a negative number is a value).
+    for (int k = i + 1; k < argc; ++k) {
+      const std::string_view value(argv[k]);
+      if (value.size() > 1 && value[0] == '-' && !(std::isdigit(value[1]) || value[1] == '.'))
+        break;
+      if (empty_in(value)) return message(value, flag);
+    }
+  }
+  return "";
+}
+
 /// A usage error for a command name that is not one (CLI11 says only that a command is
 /// required), before CLI11 parses; "" when the command words are fine.
 std::string early_usage_error(const CLI::App& app, int argc, char** argv) {
@@ -325,6 +373,8 @@ int main(int argc, char** argv) {
     return usage_error(empty);
   if (const std::string early = early_usage_error(app, argc, argv); !early.empty())
     return usage_error(early);
+  if (const std::string field = empty_field(app, argc, argv); !field.empty())
+    return usage_error(field);
   try {
     app.parse(argc, argv);
     return checked_exit(0);

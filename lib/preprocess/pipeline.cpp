@@ -161,8 +161,15 @@ FilterPipeline parse_filter_spec(const std::string& spec) {
     const std::size_t semi = spec.find(';', start);
     const std::string item = trim(spec.substr(start, semi - start));
     start = semi == std::string::npos ? spec.size() + 1 : semi + 1;
+    // An empty step: ';' alone ran no filter at all (map's presets filter by default), and
+    // 'sor;' or 'sor;;ror' read past it.
+    if (item.empty()) {
+      throw InputError("filter steps '" + spec +
+                       "' hold an empty step (a ';' at either end, or two in a row); remove it, "
+                       "or give none for no filter");
+    }
     if (item == "none") none = true;
-    if (item.empty() || item == "none") continue;
+    if (item == "none") continue;
     steps = true;
     const std::size_t eq = item.find('=');
     const std::string name = trim(item.substr(0, eq));

@@ -152,3 +152,34 @@ TEST_CASE("cli hostile 9: a boundary or region beyond 1e6 m or under 1e-6 m acro
             .exit_code == 0);
   CHECK_FALSE(fs::exists(dir / "m.csv"));
 }
+
+TEST_CASE(
+    "cli hostile 9: an empty field of a comma-separated flag or an empty filter step is a "
+    "usage error",
+    "[cli][hardening]") {
+  ScratchDir dir;
+  REQUIRE(run_workspan("simulate --scenario mug --seed 1 --duration 1 -o m.csv", dir.path())
+              .exit_code == 0);
+  // CLI11 dropped the empty fields: --ror ,8,1 ran as RADIUS 8, MIN 1, exit 0.
+  for (const std::string flag : {"--ror ,8,1", "--ror 0.01,,2", "--sor 8,1,", "--sor=,8,1"}) {
+    INFO(flag);
+    check_one_line(run_workspan("filter --in m.csv -o f.csv " + flag, dir.path()), 2,
+                   "an empty field in '");
+  }
+  check_one_line(run_workspan("simulate --scenario container --dimensions 0.1 0.2, 0.3 --seed 1 "
+                              "-o s.csv",
+                              dir.path()),
+                 2, "an empty field in '0.2,' of '--dimensions'; give a value between every two");
+  // map --filter ';' ran no filter at all, where the preset filters.
+  for (const std::string spec : {";", "ror;", "sor;;ror"}) {
+    INFO(spec);
+    check_one_line(
+        run_workspan("map --master m.csv --slave m.csv -o o.json --filter '" + spec + "'",
+                     dir.path()),
+        1, "--filter: filter steps '" + spec + "' hold an empty step");
+  }
+  CHECK(run_workspan("filter --in m.csv -o f.csv --ror 0.01,2", dir.path()).exit_code == 0);
+  CHECK(run_workspan("convert --in m.csv -o ',,c.csv'", dir.path()).exit_code == 0);
+  CHECK_FALSE(fs::exists(dir / "o.json"));
+  CHECK_FALSE(fs::exists(dir / "s.csv"));
+}

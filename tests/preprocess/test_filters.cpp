@@ -256,6 +256,10 @@ TEST_CASE("filters refuse out-of-range parameters", "[preprocess]") {
   CHECK_THROWS_AS(workspan::parse_filter_spec("ror=-1,3"), InputError);
   CHECK_THROWS_AS(workspan::parse_filter_spec("voxel=x"), InputError);
   CHECK_THROWS_AS(workspan::parse_filter_spec("blur=3"), InputError);
+  // An empty step: ';' ran no filter, 'sor;;ror' read past it.
+  for (const char* spec : {"", ";", "sor;", ";ror", "sor;;ror", " ; "})
+    CHECK_THROWS_WITH(workspan::parse_filter_spec(spec), Catch::Contains("hold an empty step"));
+  CHECK_FALSE(workspan::parse_filter_spec("none").radius);
 }
 
 TEST_CASE("filter_spec writes the steps that parse_filter_spec reads back to the same values",
