@@ -964,8 +964,13 @@ PcdHeader parse_pcd_header(const fs::path& path, std::string_view text) {
   const auto fail = [&](std::size_t line, const std::string& what) {
     throw InputError(where + ":" + std::to_string(line) + ": " + what);
   };
+  // Digits only: PCL reads these with operator>> into an int, which stops at a point or an
+  // exponent ('POINTS 1e1' was 10 points here and 1 to PCL; '10.0' and '+10' are no counts).
   const auto whole = [](std::string_view t, double& v) {
-    return parse_finite_double(t, v) && v >= 0 && v == std::floor(v) && v < 1e12;
+    if (t.empty() || t.size() > 12 ||
+        !std::all_of(t.begin(), t.end(), [](char c) { return c >= '0' && c <= '9'; }))
+      return false;
+    return parse_finite_double(t, v);
   };
   LineReader lines(text);
   std::string_view line;
@@ -1040,7 +1045,11 @@ PcdHeader parse_pcd_header(const fs::path& path, std::string_view text) {
       }
     } else if (key == "WIDTH" || key == "HEIGHT" || key == "POINTS") {
       double v = 0;
-      if (values != 1 || !whole(tok[1], v)) fail(n, std::string(key) + " needs one whole number");
+      if (values != 1 || !whole(tok[1], v)) {
+        fail(n, std::string(key) +
+                    " needs one whole number written in digits (no sign, point or exponent); "
+                    "fix the header");
+      }
       (key == "WIDTH" ? width : key == "HEIGHT" ? height : points) = v;
     } else if (key == "VIEWPOINT") {
       if (values != 7) fail(n, "VIEWPOINT needs 7 numbers (tx ty tz qw qx qy qz)");

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <random>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "common/error.h"
@@ -238,6 +239,24 @@ TEST_CASE("pcd: what PCL's reader read otherwise, or not at all, is refused at i
              "WIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA \vascii\n1 2 3\n");
   CHECK_THAT(error_of([&] { read_point_file(dir / "head.pcd"); }),
              Contains("head.pcd:9:6:") && Contains("vertical tab or form feed in a PCD header"));
+  // PCL reads WIDTH, HEIGHT and POINTS with >> into an int, which stops at a point or an
+  // exponent: 'POINTS 1e1' was 10 points here, 1 to PCL.
+  const std::string good =
+      header("x y z", "4 4 4", "F F F", "1 1 1", 2, "ascii") + "1 2 3\n4 5 6\n";
+  for (const auto& [from, to, line] :
+       {std::tuple<std::string, std::string, int>{"POINTS 2", "POINTS 2e0", 10},
+        {"WIDTH 2", "WIDTH 2.0", 7},
+        {"HEIGHT 1", "HEIGHT +1", 8}}) {
+    INFO(to);
+    std::string text = good;
+    text.replace(text.find(from), from.size(), to);
+    write_text(dir / "count.pcd", text);
+    CHECK_THAT(error_of([&] { read_point_file(dir / "count.pcd"); }),
+               Contains("count.pcd:" + std::to_string(line) + ": ") &&
+                   Contains("needs one whole number written in digits"));
+  }
+  write_text(dir / "count.pcd", good);
+  CHECK(read_point_file(dir / "count.pcd").positions.rows() == 2);
 
   // binary_compressed: padding, corrupt LZF data, sizes LZF cannot reach.
   const std::string plain(12, '\x01');
