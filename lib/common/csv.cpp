@@ -137,6 +137,13 @@ CsvTable read_csv(const std::filesystem::path& path, const std::vector<std::stri
           throw InputError(where + ":" + std::to_string(line_number) + ": column " +
                            std::to_string(i + 1) + " of the header has no name; name every column");
         }
+        // A NUL in a name was carried into every CSV written from the file (a NUL in a value
+        // is refused as no number).
+        if (const std::size_t nul = fields[i].find('\0'); nul != std::string_view::npos) {
+          throw InputError(where + ":" + std::to_string(line_number) + ": column " +
+                           std::to_string(i + 1) +
+                           " of the header holds a NUL byte; remove it from the name");
+        }
         if (!names.insert(fields[i]).second) {
           throw InputError(where + ":" + std::to_string(line_number) + ": column '" +
                            std::string(fields[i]) +

@@ -68,6 +68,9 @@ TEST_CASE("csv: every malformed input is rejected with file, line and column", "
   CHECK_THAT(message("x,y,z\n"), Contains("no data rows"));
   CHECK_THAT(message("x,y,z,x\n1,2,3,4\n"), Contains("named twice"));
   CHECK_THAT(message("x,,z\n1,2,3\n"), Contains("has no name"));
+  // A NUL in a name went into every CSV written from the file.
+  CHECK_THAT(message(std::string("x,y,z,a\0b\n1,2,3,4\n", 18)),
+             Contains("bad.csv:1: column 4 of the header holds a NUL byte"));
   CHECK_THAT(message("x,y,z\n1,2,3 4\n"), Contains("bad.csv:2:3"));
   try {
     read_csv_points(dir / "missing.csv");
