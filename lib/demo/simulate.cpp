@@ -360,6 +360,12 @@ ObjectRegion object_region(const SimulationOptions& o) {
     return need(2, "diameter,height") ? pot_region(d[0], d[1]) : pot_region();
   if (o.scenario == "sphere") return need(1, "radius") ? sphere_region(d[0]) : sphere_region();
   if (o.scenario == "mesh") {
+    // The mesh is the region, at its own size: the dimensions were ignored without a word.
+    if (!d.empty()) {
+      throw InputError(param("simulate.dimensions") +
+                       " sets the size of a built-in object; the scenario 'mesh' has the size of "
+                       "its region mesh: leave the flag out, or scale the mesh");
+    }
     if (o.region.V.rows() == 0) {
       throw InputError("scenario 'mesh' needs a closed region mesh (" + param("simulate.region") +
                        " FILE)");

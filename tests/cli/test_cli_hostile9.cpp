@@ -183,3 +183,21 @@ TEST_CASE(
   CHECK_FALSE(fs::exists(dir / "o.json"));
   CHECK_FALSE(fs::exists(dir / "s.csv"));
 }
+
+TEST_CASE("cli hostile 9: simulate --scenario mesh refuses --dimensions", "[cli][hardening]") {
+  ScratchDir dir;
+  workspan::test::write_text(dir / "tet.off",
+                             "OFF\n4 4 0\n0 0 0\n0.1 0 0\n0 0.1 0\n0 0 0.1\n"
+                             "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
+  // Was exit 0: the region kept the mesh's size and the flag was ignored.
+  check_one_line(run_workspan("simulate --scenario mesh --region tet.off --dimensions 1 --seed 1 "
+                              "--duration 1 -o s.csv",
+                              dir.path()),
+                 1,
+                 "--dimensions sets the size of a built-in object; the scenario 'mesh' has the "
+                 "size of its region mesh");
+  CHECK_FALSE(fs::exists(dir / "s.csv"));
+  CHECK(run_workspan("simulate --scenario mesh --region tet.off --seed 1 --duration 1 -o s.csv",
+                     dir.path())
+            .exit_code == 0);
+}
