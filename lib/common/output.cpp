@@ -346,7 +346,13 @@ void ChunkedWriter::flush() {
 void ChunkedWriter::finish() {
   flush();
   out_.flush();
-  if (!out_) throw InputError("cannot write '" + path_.string() + "': disk full or write error");
+  if (!out_) {
+    // The reason: a full disk (ENOSPC) or a file past the size limit, ulimit -f (EFBIG).
+    const int error = errno;
+    throw InputError("cannot write '" + path_.string() + "' (" +
+                     std::strerror(error != 0 ? error : EIO) +
+                     "); check the free space of the disk and the file size limit (ulimit -f)");
+  }
 }
 
 }  // namespace workspan

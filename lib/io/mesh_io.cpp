@@ -7,6 +7,7 @@
 #include <array>
 #include <bit>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -103,7 +104,12 @@ std::ofstream open_for_writing(const std::filesystem::path& path) {
 
 void finish(std::ofstream& out, const std::filesystem::path& path) {
   out.flush();
-  if (!out) throw InputError("writing " + quoted(path) + " failed; check the free disk space");
+  if (!out) {
+    const int error = errno;  // ENOSPC (a full disk) or EFBIG (past ulimit -f)
+    throw InputError("writing " + quoted(path) + " failed (" +
+                     std::strerror(error != 0 ? error : EIO) +
+                     "); check the free space of the disk and the file size limit (ulimit -f)");
+  }
 }
 
 }  // namespace

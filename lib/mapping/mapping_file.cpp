@@ -387,9 +387,11 @@ void write_mapping(const std::filesystem::path& path, const Mapping& mapping,
   out.flush();
   if (!out) {
     const int error = errno;
-    throw InputError("cannot write mapping file '" + path.string() + "' (" +
-                     std::strerror(error != 0 ? error : EIO) +
-                     "); check the free space of the disk and that its folder is writable");
+    throw InputError(
+        "cannot write mapping file '" + path.string() + "' (" +
+        std::strerror(error != 0 ? error : EIO) +
+        "); check the free space of the disk, the file size limit (ulimit -f) and that its "
+        "folder is writable");
   }
 }
 

@@ -56,16 +56,25 @@ TEST_CASE("cli hostile 9: a write past ulimit -f is an error that leaves no file
               .exit_code == 0);
   REQUIRE(fs::file_size(dir / "m.csv") > 200000);
   // Was: killed by SIGXFSZ (exit 153) with .o.partial-PID-0.csv left beside m.csv.
-  for (const std::string out : {"o.csv", "o.ply"}) {
+  for (const std::string out : {"o.csv", "o.ply", "o.pcd"}) {
     INFO(out);
     workspan::test::RunResult r;
     {
       const FileSizeLimit limit(64 * 1024);
       r = run_workspan("convert --in m.csv -o " + out, dir.path());
     }
-    check_one_line(r, 1, "cannot write '" + out + "'");
+    check_one_line(r, 1, "cannot write '" + out + "' (File too large)");
+    CHECK_THAT(r.err, Catch::Matchers::Contains("the file size limit (ulimit -f)"));
     CHECK(names_in(dir.path()) == std::vector<std::string>{"m.csv"});
   }
+  workspan::test::RunResult mesh;
+  {
+    const FileSizeLimit limit(4 * 1024);
+    mesh = run_workspan("boundary --method convex --in m.csv -o b.ply", dir.path());
+  }
+  // Was "writing 'b.ply' failed; check the free disk space", with the disk far from full.
+  check_one_line(mesh, 1, "writing 'b.ply' failed (File too large); check the free space");
+  CHECK(names_in(dir.path()) == std::vector<std::string>{"m.csv"});
 }
 
 TEST_CASE("cli hostile 9: SIGUSR1 or SIGALRM in the middle of map --export leaves no folder",
