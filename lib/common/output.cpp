@@ -30,6 +30,9 @@ namespace {
 constexpr int kSlots = 256;
 constexpr std::size_t kPathBytes = 4096;
 char g_staged[kSlots][kPathBytes];
+// For a temporary whose absolute path does not fit kPathBytes (a working folder deeper than
+// PATH_MAX): its folder, open, and g_staged holds its file name (unlinkat); else -1.
+int g_staged_folder[kSlots];
 std::atomic<int> g_slot_used[kSlots];
 
 // The folders the command created (note_created_folder), in the order created: removed when
@@ -44,7 +47,12 @@ void remove_empty_folders() {  // async-signal-safe: rmdir fails on a folder tha
 
 extern "C" void remove_staged_and_die(int sig) {
   for (int i = 0; i < kSlots; ++i) {
-    if (g_slot_used[i].load() == 1) ::unlink(g_staged[i]);
+    if (g_slot_used[i].load() != 1) continue;
+    if (g_staged_folder[i] >= 0) {
+      ::unlinkat(g_staged_folder[i], g_staged[i], 0);
+    } else {
+      ::unlink(g_staged[i]);
+    }
   }
   remove_empty_folders();
   ::signal(sig, SIG_DFL);
@@ -80,25 +88,41 @@ void install_handlers() {
   });
 }
 
-/// Register `path` for removal on a signal; -1 when it does not fit (it then stays behind
+/// Register `path` for removal on a signal; -1 when no slot is free (it then stays behind
 /// if the process is interrupted, hidden and named as temporary).
 int register_staged(const fs::path& path) {
   install_handlers();
-  const std::string text = fs::absolute(path).string();
-  if (text.size() >= kPathBytes) return -1;
+  std::string text = fs::absolute(path).string();
+  int folder = -1;
+  if (text.size() >= kPathBytes) {
+    // Deeper than PATH_MAX (a SIGTERM left the temporary behind there): its folder by a
+    // descriptor, opened through the path as given, and its name.
+    const fs::path parent = path.has_parent_path() ? path.parent_path() : fs::path(".");
+    text = path.filename().string();
+    folder = ::open(parent.c_str(), O_PATH | O_DIRECTORY | O_CLOEXEC);
+    if (folder < 0 || text.size() >= kPathBytes) {
+      if (folder >= 0) ::close(folder);
+      return -1;
+    }
+  }
   for (int i = 0; i < kSlots; ++i) {
     int expected = 0;
     if (g_slot_used[i].compare_exchange_strong(expected, 2)) {  // 2: being written
       std::memcpy(g_staged[i], text.c_str(), text.size() + 1);
+      g_staged_folder[i] = folder;
       g_slot_used[i].store(1);
       return i;
     }
   }
+  if (folder >= 0) ::close(folder);
   return -1;
 }
 
 void unregister_staged(int slot) {
-  if (slot >= 0) g_slot_used[slot].store(0);
+  if (slot < 0) return;
+  const int folder = g_staged_folder[slot];
+  g_slot_used[slot].store(0);  // the handler no longer looks at the slot
+  if (folder >= 0) ::close(folder);
 }
 
 /// Whether process `pid` has exited and waits only to be reaped (state Z in /proc/PID/stat):

@@ -3,9 +3,12 @@
 // with an error instead of a signal or an empty file; outputs are compared by file identity.
 #include <catch2/catch.hpp>
 
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <csignal>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -152,4 +155,47 @@ TEST_CASE("output: the temporary of a run killed a moment ago, not yet reaped, i
   CHECK_FALSE(std::filesystem::exists(dir / stale));
   int status = 0;
   ::waitpid(child, &status, 0);
+}
+
+TEST_CASE("output: a signal removes a temporary whose path is longer than PATH_MAX",
+          "[common][output][hardening]") {
+  ScratchDir dir;
+  // 22 folders of 200 bytes below dir: the temporary's absolute path is over 4096 bytes, which
+  // the signal handler's list did not hold (a SIGTERM left .o.partial-PID-0.ply there).
+  const std::string level(200, 'd');
+  const auto descend = [&] {  // in a child: into the deepest folder, making the missing ones
+    if (::chdir(dir.path().c_str()) != 0) ::_exit(90);
+    for (int i = 0; i < 22; ++i) {
+      ::mkdir(level.c_str(), 0755);
+      if (::chdir(level.c_str()) != 0) ::_exit(91);
+    }
+  };
+  const pid_t writer = ::fork();
+  REQUIRE(writer >= 0);
+  if (writer == 0) {
+    descend();
+    OutputTransaction tx;
+    std::ofstream(tx.stage("o.csv")) << "half";
+    ::raise(SIGUSR1);
+    ::_exit(92);
+  }
+  int status = 0;
+  ::waitpid(writer, &status, 0);
+  REQUIRE(WIFSIGNALED(status));
+  CHECK(WTERMSIG(status) == SIGUSR1);
+  const pid_t counter = ::fork();  // exits with the number of entries in the deepest folder
+  REQUIRE(counter >= 0);
+  if (counter == 0) {
+    descend();
+    int entries = 0;
+    for (auto it = std::filesystem::directory_iterator(".");
+         it != std::filesystem::directory_iterator(); ++it)
+      ++entries;
+    ::_exit(entries);
+  }
+  ::waitpid(counter, &status, 0);
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 0);
+  // std::filesystem::remove_all stops at ENAMETOOLONG; rm walks by descriptors.
+  CHECK(std::system(("rm -rf '" + (dir / level).string() + "'").c_str()) == 0);
 }
