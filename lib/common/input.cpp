@@ -10,6 +10,7 @@
 #include <sstream>
 #include <system_error>
 #include <utility>
+#include <vector>
 
 #include "common/error.h"
 
@@ -99,9 +100,10 @@ std::string read_input_file(const fs::path& path, const std::string& what) {
   std::error_code size_error;
   const std::uintmax_t size = fs::file_size(path, size_error);
   if (!size_error && size <= kMaxInputBytes) text.reserve(static_cast<std::size_t>(size));
-  char buffer[1 << 16];
-  while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
-    text.append(buffer, static_cast<std::size_t>(in.gcount()));
+  // On the heap: 64 KiB on the stack was the whole of a 64 KiB stack (ulimit -s 64: SIGSEGV).
+  std::vector<char> buffer(std::size_t{1} << 16);
+  while (in.read(buffer.data(), static_cast<std::streamsize>(buffer.size())) || in.gcount() > 0) {
+    text.append(buffer.data(), static_cast<std::size_t>(in.gcount()));
     if (text.size() > kMaxInputBytes) {  // the file grew while it was read
       throw InputError(what + " '" + path.string() + "' grew past the limit of " +
                        std::to_string(kMaxInputBytes) + " bytes while it was read");

@@ -8,6 +8,7 @@
 #include <unistd.h>
 #include <algorithm>
 #include <csignal>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -209,4 +210,20 @@ TEST_CASE("cli hostile 9: simulate --scenario mesh refuses --dimensions", "[cli]
   CHECK(run_workspan("simulate --scenario mesh --region tet.off --seed 1 --duration 1 -o s.csv",
                      dir.path())
             .exit_code == 0);
+}
+
+TEST_CASE("cli hostile 9: the commands run on a 64 KiB stack (ulimit -s 64)", "[cli][hardening]") {
+  ScratchDir dir;
+  REQUIRE(run_workspan("simulate --scenario mug --seed 1 --duration 5 -o m.csv", dir.path())
+              .exit_code == 0);
+  // Every file was read through a 64 KiB buffer on the stack: SIGSEGV (exit 139) at once.
+  for (const std::string args :
+       {"convert --in m.csv -o o.ply", "boundary --method convex --in m.csv -o b.ply"}) {
+    INFO(args);
+    const std::string command = "cd " + workspan::test::quoted(dir.path()) +
+                                " && (ulimit -s 64 && exec '" WORKSPAN_EXE "' " + args +
+                                ") >/dev/null 2>&1";
+    const int status = std::system(command.c_str());
+    CHECK((WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status)) == 0);
+  }
 }
