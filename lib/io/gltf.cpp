@@ -767,6 +767,14 @@ class GltfReader {
       out.view = index(*v, name + ".bufferView", "bufferViews");
       const View& view = views_[*out.view];
       out.stride = view.stride != 0 ? view.stride : out.element;
+      // Elements that overlap: a stride of 8 for 12-byte positions read each vertex from the
+      // bytes of two, a mesh that was then called "not manifold".
+      if (out.stride < out.element) {
+        src_.fail(v->offset, name + " has elements of " + std::to_string(out.element) +
+                                 " bytes in bufferViews[" + std::to_string(*out.view) +
+                                 "], whose byteStride " + std::to_string(out.stride) +
+                                 " is smaller: glTF needs a stride of at least the element size");
+      }
       const long long end = out.offset + out.stride * (out.count - 1) + out.element;
       if (end > view.length) {
         src_.fail(count.offset, name + " needs " + std::to_string(end) + " bytes of bufferViews[" +
@@ -1113,6 +1121,17 @@ class GltfReader {
       for (int c = 0; c < 4; ++c) {
         for (int r = 0; r < 4; ++r)
           node.local(r, c) = (*matrix)[static_cast<std::size_t>(4 * c + r)];
+      }
+      // The last row is not applied (vertices are transformed as points, w = 1): glTF's node
+      // matrices are affine, and one with another last row (a projection) was read as if it
+      // were (0, 0, 0, 1).
+      if (node.local.row(3) != Eigen::RowVector4d(0, 0, 0, 1)) {
+        src_.fail(json.find("matrix")->offset,
+                  name + ".matrix has the last row (" + format_g(node.local(3, 0)) + ", " +
+                      format_g(node.local(3, 1)) + ", " + format_g(node.local(3, 2)) + ", " +
+                      format_g(node.local(3, 3)) +
+                      "), not (0, 0, 0, 1): glTF node matrices are affine (elements 4, 8, 12 "
+                      "of the 16 are 0 and element 16 is 1)");
       }
     } else {
       // The rotation matrix of the quaternion (x, y, z, w) as assimp and the glTF

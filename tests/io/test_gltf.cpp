@@ -355,6 +355,17 @@ TEST_CASE("gltf: faults of nodes, scenes, sparse data and versions are named by 
         "has length 0.707, not 1: glTF rotations are unit quaternions; divide it by its length");
   CHECK(error("unit.gltf", tetrahedron(", \"rotation\": [0.70710678, 0, 0, 0.70710678]").gltf())
             .empty());
+  // A matrix's last row is not applied: a projective one was read as affine.
+  check("row.gltf", tetrahedron(", \"matrix\": [1,0,0,0.5, 0,1,0,0, 0,0,1,0, 0,0,0,1]").gltf(),
+        "[1,0,0,0.5", 0, "nodes[0].matrix has the last row (0.5, 0, 0, 1), not (0, 0, 0, 1)");
+  check("w.gltf", tetrahedron(", \"matrix\": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,2]").gltf(),
+        "[1,0,0,0,", 0, "glTF node matrices are affine");
+  // A byteStride under the element size read each vertex from the bytes of two.
+  Gltf narrow = tetrahedron();
+  narrow.views[0].insert(narrow.views[0].size() - 1, ", \"byteStride\": 8");
+  CHECK_THAT(error("stride.gltf", narrow.gltf()),
+             Contains("accessors[0] has elements of 12 bytes in bufferViews[0], whose byteStride 8 "
+                      "is smaller"));
   Gltf no_scene = tetrahedron();
   no_scene.scenes = "[]";
   std::string text = no_scene.gltf();
