@@ -261,6 +261,8 @@ MeshCheck check_mesh(const TriangleMesh& mesh) {
   c.manifold = c.closed && pinched_vertices == 0;
   c.oriented = c.closed && misoriented_edges == 0;
   double v = volume(mesh);
+  // The volume over the cube of the extent (the box's diagonal), from v.
+  double per_extent3 = c.extent > 0.0 ? 1.0 / (c.extent * c.extent * c.extent) : 0.0;
   if (c.oriented && !(std::isfinite(v) && v != 0.0) && mesh.V.allFinite()) {
     // Coordinates of 1e300 overflow the triple products, of 1e-300 underflow them: the sign is
     // taken from the mesh scaled to unit size instead ("oriented inward" was said of both).
@@ -268,10 +270,13 @@ MeshCheck check_mesh(const TriangleMesh& mesh) {
     const double extent = (mesh.V.colwise().maxCoeff() - lo).maxCoeff();
     if (extent > 0.0 && std::isfinite(extent)) {
       const TriangleMesh unit{(mesh.V.rowwise() - lo) / extent, mesh.F};
-      v = six_volume(unit, Eigen::RowVector3d::Zero());
+      v = six_volume(unit, Eigen::RowVector3d::Zero()) / 6.0;
+      const double ratio = extent / c.extent;  // the unit mesh's diagonal is 1 / ratio
+      per_extent3 = ratio * ratio * ratio;
     }
   }
   c.outward = c.oriented && v > 0.0;
+  if (c.outward && std::isfinite(v * per_extent3)) c.relative_volume = v * per_extent3;
   std::string shells;  // what is wrong with the shells of a mesh of several
   if (c.outward && c.manifold && c.components > 1 && mesh.V.allFinite()) {
     std::vector<int> face_shell(static_cast<std::size_t>(nf));
@@ -325,6 +330,9 @@ MeshCheck check_mesh(const TriangleMesh& mesh) {
 
 namespace {
 
+// Six times a volume at most this times the cube of the bounding box's diagonal: flat.
+constexpr double kFlatVolume = 1e-9;
+
 void require_valid(const MeshCheck& c, const std::string& what) {
   // The sizes the boundary methods take of demonstrations (boundary/boundary.cpp): a mesh of
   // 1e200 m gave landmark rays from 'inf m' inside it, and a region mesh as large a
@@ -355,6 +363,13 @@ void require_single_solid(const TriangleMesh& mesh, const std::string& what) {
 
 void require_single_solid(const MeshCheck& c, const std::string& what, const std::string& fix) {
   require_valid(c, what);
+  // As require_enclosing_boundary: a closed, outward shell a trillionth of a metre thick was
+  // accepted as a workspace (landmarks on it, exit 0), where map --slave-boundary refused it.
+  if (!(6.0 * c.relative_volume > kFlatVolume)) {
+    throw InputError(what + " encloses no volume (it is flat or collapsed: its volume is " +
+                     format_g(c.relative_volume) +
+                     " times the cube of its size); give a closed boundary around the workspace");
+  }
   const bool cavities = c.cavities > 0 && c.cavity_volume > kNegligibleCavity;
   if (c.solids == 1 && !cavities) return;
   const std::string holes =
@@ -404,7 +419,7 @@ void require_enclosing_boundary(const TriangleMesh& boundary, const MeshCheck* c
                      " m across: give the coordinates in metres");
   }
   const double volume6 = six_volume(boundary, lo);
-  if (!(std::abs(volume6) > 1e-9 * size * size * size)) {
+  if (!(std::abs(volume6) > kFlatVolume * size * size * size)) {
     throw InputError(
         "the slave boundary mesh encloses no volume (it is flat or collapsed); give a closed "
         "boundary around the slave workspace");

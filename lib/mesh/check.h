@@ -51,6 +51,9 @@ struct MeshCheck {
   double cavity_volume = 0.0;  ///< the cavities' volume over the solids' (0 without cavities)
   /// The diagonal of the vertices' bounding box, metres (0 when a vertex is not finite).
   double extent = 0.0;
+  /// The enclosed volume over extent^3 when outward (else 0): near 0 for a flat or collapsed
+  /// solid, which require_single_solid refuses.
+  double relative_volume = 0.0;
   std::string message;  ///< "ok", or the first problem found, in words
   bool ok() const {
     return closed && manifold && oriented && outward && shells_bound_a_solid &&

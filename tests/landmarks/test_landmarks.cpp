@@ -13,6 +13,7 @@
 #include "landmarks/normalisation.h"
 #include "landmarks/ray_cast.h"
 #include "landmarks/ray_sets.h"
+#include "mesh/check.h"
 #include "mesh/exact/measures.h"
 #include "mesh/primitives.h"
 #include "support/voxel_shapes.h"
@@ -325,4 +326,14 @@ TEST_CASE("landmarks: bad boundaries and options are clear errors", "[landmarks]
   LandmarkOptions d2;
   d2.paper.d = 2;
   CHECK_THROWS_AS(compute_landmarks(sphere, sphere, d2), ComputeError);
+  // A closed, outward tetrahedron 1e-12 m thick: a workspace of no volume, refused as map
+  // --slave-boundary refuses it (it was accepted, rays and all).
+  TriangleMesh flat;
+  flat.V.resize(4, 3);
+  flat.V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0.3, 0.3, 1e-12;
+  flat.F.resize(4, 3);
+  flat.F << 0, 2, 1, 0, 1, 3, 1, 2, 3, 2, 0, 3;
+  REQUIRE(check_mesh(flat).ok());
+  CHECK_THROWS_WITH(compute_landmarks(flat, sphere), Catch::Contains("encloses no volume"));
+  CHECK_THROWS_WITH(compute_landmarks(sphere, flat), Catch::Contains("slave boundary"));
 }
