@@ -21,6 +21,7 @@
 #include "cli/command.h"
 #include "common/error.h"
 #include "common/input.h"
+#include "common/memory.h"
 #include "common/output.h"
 #include "common/threads.h"
 #include "common/version.h"
@@ -340,7 +341,8 @@ int main(int argc, char** argv) {
   // A write past the file size limit (ulimit -f) fails with EFBIG, which the command reports
   // and after which it removes its temporaries, instead of SIGXFSZ killing it mid-write.
   std::signal(SIGXFSZ, SIG_IGN);
-  workspan::track_inputs(true);  // no output may be written over an input (common/input.h)
+  workspan::track_inputs(true);    // no output may be written over an input (common/input.h)
+  workspan::use_huge_page_heap();  // arrays of megabytes: fewer page faults (common/memory.h)
   try {
     workspan::simd::select_target_from_environment();  // WORKSPAN_SIMD
     workspan::thread_count();                          // checks WORKSPAN_THREADS
