@@ -543,15 +543,20 @@ Mapping fit_model(MapResult& m, const MapOptions& o, const MapNames& names, Prep
 
 /// MapOptions::radial_smoothness_goal: while the radial hull variant's map is rougher than the
 /// goal along the master recording, refit it with both roundings softened by the next factor.
-void soften_roundings(MapResult& m, const MapNames& names, Prepared& p) {
+/// `image` gets g and dg/dx of the final map at the master samples, where it measured them
+/// (for the check), else it is left empty.
+void soften_roundings(MapResult& m, const MapNames& names, Prepared& p,
+                      std::optional<SampleImage>& image) {
   const MapOptions& o = m.options;
   const RadialMap* radial = m.mapping.radial();
   if (!(o.radial_smoothness_goal > 0.0) || radial == nullptr || radial->parts().hulls.empty() ||
       radial->parts().hulls.profile != RadialProfile::Shell)
     return;
   MapReport& r = m.report;
+  image.emplace();  // each measurement is of the map m holds then: the last one of the final map
   const auto per_second = [&] {
-    return trajectory_smoothness(m.mapping, m.master_samples, o.quality) * o.quality.sample_rate;
+    return trajectory_smoothness(m.mapping, m.master_samples, o.quality, &*image) *
+           o.quality.sample_rate;
   };
   r.rounding_smoothness_per_s.push_back(per_second());
   for (const double factor : kRadialSoftening) {
@@ -597,7 +602,8 @@ void finish_map(MapResult& m, const MapNames& names, Clock::time_point start, Pr
                        [&] { return fit_model(m, options, names, p); });
   r.fit_seconds = seconds_since(t);
   t = Clock::now();
-  soften_roundings(m, names, p);
+  std::optional<SampleImage> sample_image;
+  soften_roundings(m, names, p, sample_image);
   r.rounding_seconds = seconds_since(t);
   r.max_residual = m.mapping.landmark_residuals().rowwise().norm().maxCoeff();
   const ThinPlateSpline* tps = m.mapping.tps();
@@ -615,7 +621,7 @@ void finish_map(MapResult& m, const MapNames& names, Clock::time_point start, Pr
   }
   r.quality = in_stage("check", [&] {
     return measure_map(m.mapping, refined, *p.slave, m.master_samples, options.quality,
-                       &m.mapped_master_boundary.V);
+                       &m.mapped_master_boundary.V, sample_image ? &*sample_image : nullptr);
   });
   const MapQuality& q = r.quality;
   r.boundary_inside = q.boundary_inside;

@@ -414,7 +414,7 @@ namespace {
 MapQuality measure(const Mapping& g, const TriangleMesh& master_boundary,
                    const TriangleMesh& slave_boundary, const MeshQuery* prepared,
                    const Eigen::MatrixX3d& master_samples, const QualityOptions& options,
-                   const Eigen::MatrixX3d* master_image) {
+                   const Eigen::MatrixX3d* master_image, const SampleImage* sample_image) {
   const auto start = Clock::now();
   if (options.grid < kMinGrid || options.grid > kMaxGrid) {
     throw InputError("quality grid = " + std::to_string(options.grid) +
@@ -454,9 +454,12 @@ MapQuality measure(const Mapping& g, const TriangleMesh& master_boundary,
   const MeshQuery& slave = prepared ? *prepared : *built;  // every query against the slave
 
   // Folds, at the samples and on the grid inside the master boundary.
-  Eigen::MatrixX3d mapped_samples;  // g at the samples, for the boundary match below
-  Eigen::MatrixXd JX;
-  g.evaluate(master_samples, mapped_samples, JX);
+  assert(!sample_image || (sample_image->values.rows() == master_samples.rows() &&
+                           sample_image->jacobians.rows() == master_samples.rows()));
+  SampleImage evaluated;  // g at the samples, for the boundary match below
+  if (!sample_image) g.evaluate(master_samples, evaluated.values, evaluated.jacobians);
+  const Eigen::MatrixX3d& mapped_samples = sample_image ? sample_image->values : evaluated.values;
+  const Eigen::MatrixXd& JX = sample_image ? sample_image->jacobians : evaluated.jacobians;
   q.samples = summarise_folds(master_samples, JX, q.volume_change);
   q.smoothness_p999 = smoothness(JX, master_samples, options.jump_factor, q.smoothness_skipped);
   q.smoothness_p999_per_s = q.smoothness_p999 * options.sample_rate;
@@ -518,27 +521,30 @@ MapQuality measure(const Mapping& g, const TriangleMesh& master_boundary,
 
 MapQuality measure_map(const Mapping& g, const TriangleMesh& master_boundary,
                        const TriangleMesh& slave_boundary, const Eigen::MatrixX3d& master_samples,
-                       const QualityOptions& options, const Eigen::MatrixX3d* master_image) {
-  return measure(g, master_boundary, slave_boundary, nullptr, master_samples, options,
-                 master_image);
+                       const QualityOptions& options, const Eigen::MatrixX3d* master_image,
+                       const SampleImage* sample_image) {
+  return measure(g, master_boundary, slave_boundary, nullptr, master_samples, options, master_image,
+                 sample_image);
 }
 
 MapQuality measure_map(const Mapping& g, const TriangleMesh& master_boundary,
                        const MeshQuery& slave, const Eigen::MatrixX3d& master_samples,
-                       const QualityOptions& options, const Eigen::MatrixX3d* master_image) {
+                       const QualityOptions& options, const Eigen::MatrixX3d* master_image,
+                       const SampleImage* sample_image) {
   if (!slave.closed()) {
     throw InputError("the slave boundary's query was prepared for an open mesh; prepare it closed");
   }
-  return measure(g, master_boundary, slave.mesh(), &slave, master_samples, options, master_image);
+  return measure(g, master_boundary, slave.mesh(), &slave, master_samples, options, master_image,
+                 sample_image);
 }
 
 double trajectory_smoothness(const Mapping& g, const Eigen::MatrixX3d& master_samples,
-                             const QualityOptions& options) {
-  Eigen::MatrixX3d mapped;
-  Eigen::MatrixXd J;
-  g.evaluate(master_samples, mapped, J);
+                             const QualityOptions& options, SampleImage* image) {
+  SampleImage local;
+  SampleImage& out = image ? *image : local;
+  g.evaluate(master_samples, out.values, out.jacobians);
   Eigen::Index skipped = 0;
-  return smoothness(J, master_samples, options.jump_factor, skipped);
+  return smoothness(out.jacobians, master_samples, options.jump_factor, skipped);
 }
 
 bool folds(const MapQuality& quality) {

@@ -149,6 +149,13 @@ Eigen::MatrixX3d grid_inside(const TriangleMesh& boundary, int cells);
 /// crossings do not balance.
 Eigen::MatrixX3d grid_inside(const MeshQuery& boundary, int cells);
 
+/// g and dg/dx at the master samples, as measure_map evaluates them (Mapping::evaluate), for a
+/// caller that has them already (the pipeline's smoothness goal evaluates the final map there).
+struct SampleImage {
+  Eigen::MatrixX3d values;    ///< #m by 3: g at the samples
+  Eigen::MatrixXd jacobians;  ///< #m by 9: dg/dx, row-major
+};
+
 /// Measure g against the two workspaces (see MapQuality). Throws InputError naming the value
 /// for options out of range, an empty boundary or one that encloses no positive volume, or
 /// master samples that are not finite; BoundaryClamp's InputError for a slave boundary that is
@@ -163,10 +170,13 @@ Eigen::MatrixX3d grid_inside(const MeshQuery& boundary, int cells);
 /// @param[in] master_samples   #m by 3 kept master samples in time order (metres)
 /// @param[in] master_image     g(master_boundary.V) when the caller has it already (#V by 3;
 ///                             nullptr: measure_map evaluates it)
+/// @param[in] sample_image     g and dg/dx at master_samples when the caller has them already
+///                             (#m rows; nullptr: measure_map evaluates them)
 MapQuality measure_map(const Mapping& g, const TriangleMesh& master_boundary,
                        const TriangleMesh& slave_boundary, const Eigen::MatrixX3d& master_samples,
                        const QualityOptions& options = {},
-                       const Eigen::MatrixX3d* master_image = nullptr);
+                       const Eigen::MatrixX3d* master_image = nullptr,
+                       const SampleImage* sample_image = nullptr);
 
 /// measure_map through a query of the slave boundary prepared once (mesh/query.h, closed),
 /// for callers that measure several mappings against one slave boundary or query it
@@ -174,12 +184,14 @@ MapQuality measure_map(const Mapping& g, const TriangleMesh& master_boundary,
 MapQuality measure_map(const Mapping& g, const TriangleMesh& master_boundary,
                        const MeshQuery& slave, const Eigen::MatrixX3d& master_samples,
                        const QualityOptions& options = {},
-                       const Eigen::MatrixX3d* master_image = nullptr);
+                       const Eigen::MatrixX3d* master_image = nullptr,
+                       const SampleImage* sample_image = nullptr);
 
 /// MapQuality::smoothness_p999 alone: the p99.9 of |J_k+1 - J_k|_F / |J_k|_F along the master
 /// samples (in time order), as measure_map computes it, without the rest of the check.
+/// `image`, when not null, gets g and dg/dx at the samples (for measure_map's sample_image).
 double trajectory_smoothness(const Mapping& g, const Eigen::MatrixX3d& master_samples,
-                             const QualityOptions& options = {});
+                             const QualityOptions& options = {}, SampleImage* image = nullptr);
 
 /// True when g folds somewhere it was measured: at a master sample or a grid point.
 bool folds(const MapQuality& quality);

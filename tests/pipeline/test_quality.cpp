@@ -389,3 +389,27 @@ TEST_CASE("quality: grid_inside through a prepared query is the mesh version's",
   const MeshQuery open(test_box(), MeshQueryOptions{false, "the box"});
   CHECK_THROWS_AS(grid_inside(open, 40), InputError);
 }
+
+TEST_CASE("quality: g at the samples handed in (trajectory_smoothness's) measures as evaluated",
+          "[pipeline][quality]") {
+  const double a = 0.1;
+  const Mapping g = corner_spline(a, Eigen::Vector3d(0.3 * a, 0.2 * a, 0.1 * a));
+  const TriangleMesh cube = box_mesh(Eigen::Vector3d::Constant(-a), Eigen::Vector3d::Constant(a));
+  const Eigen::MatrixX3d X = sphere_trajectory(a);
+  QualityOptions o;
+  o.timing_points = 0;  // no timing fields, which differ from run to run
+  SampleImage image;
+  const double smooth = trajectory_smoothness(g, X, o, &image);
+  REQUIRE(image.values.rows() == X.rows());
+  REQUIRE(image.jacobians.rows() == X.rows());
+  const MapQuality evaluated = measure_map(g, cube, cube, X, o);
+  const MapQuality given = measure_map(g, cube, cube, X, o, nullptr, &image);
+  CHECK(smooth == evaluated.smoothness_p999);
+  auto a_json = nlohmann::json::parse(map_quality_json(evaluated));
+  auto b_json = nlohmann::json::parse(map_quality_json(given));
+  a_json.erase("seconds");
+  b_json.erase("seconds");
+  CHECK(a_json.dump() == b_json.dump());
+  CHECK(given.samples.worst_det == evaluated.samples.worst_det);
+  CHECK(given.max_outside == evaluated.max_outside);
+}
