@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <string>
 
@@ -154,6 +155,51 @@ TEST_CASE("measures on a MeshQuery: inside is CGAL's, on and off the surface", "
     CHECK(inside(c.mesh, P) == in);
     CHECK(fraction_inside(query, P) ==
           double(std::count(in.begin(), in.end(), true)) / double(P.rows()));
+  }
+}
+
+TEST_CASE("measures on a MeshQuery: inside along a path, decided from point to point, is CGAL's",
+          "[boundary]") {
+  // A path in small steps through the grown box, in and out of the mesh, with the points of
+  // points_around (vertices, edge midpoints, points in faces, random points) spliced in and
+  // some repeated: inside() decides most from the point before (the parity along the step);
+  // each must be the answer CGAL gives and the one inside() gives the point alone.
+  for (const Case& c : cases()) {
+    INFO(c.name);
+    const Reference ref(c.mesh);
+    const MeshQuery query(c.mesh);
+    const Eigen::RowVector3d lo = c.mesh.V.colwise().minCoeff(), hi = c.mesh.V.colwise().maxCoeff();
+    const Eigen::RowVector3d mid = 0.5 * (lo + hi), half = 0.6 * (hi - lo);
+    const Eigen::MatrixX3d extra = points_around(c.mesh, 300, 12);
+    const int steps = 6000;
+    Eigen::MatrixX3d P(steps + 2 * extra.rows() + 1, 3);
+    Eigen::Index r = 0, e = 0;
+    for (int k = 0; k < steps; ++k) {
+      const double t = 0.004 * k;
+      P.row(r++) =
+          mid + Eigen::RowVector3d(half.x() * std::sin(1.0 * t), half.y() * std::sin(1.7 * t + 0.4),
+                                   half.z() * std::sin(2.3 * t + 1.1));
+      if (k % 3 == 0 && e < extra.rows()) {
+        P.row(r++) = extra.row(e);
+        if (e % 5 == 0) P.row(r++) = extra.row(e);  // the same point twice in a row
+        ++e;
+      }
+    }
+    P.row(r++) = Eigen::RowVector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+    P.conservativeResize(r, 3);
+    const std::vector<bool> in = inside(query, P);
+    int disagree = 0, alone = 0, inside_count = 0;
+    for (Eigen::Index i = 0; i < P.rows(); ++i) {
+      const Eigen::Vector3d p = P.row(i).transpose();
+      const bool truth = p.allFinite() && ref.inside(p);
+      disagree += in[std::size_t(i)] != truth;
+      alone += in[std::size_t(i)] != inside(query, Eigen::MatrixX3d(P.row(i)))[0];
+      inside_count += truth;
+    }
+    CHECK(disagree == 0);
+    CHECK(alone == 0);
+    CHECK(inside_count > 500);
+    CHECK(inside_count < P.rows() - 500);
   }
 }
 

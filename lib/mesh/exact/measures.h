@@ -34,7 +34,9 @@ double area(const TriangleMesh& mesh);
 /// orientation. Points on the boundary count as inside; a point no segment decides (on the
 /// surface or within rounding of it) is decided by the same parity with CGAL's exact
 /// predicates, face by face (a loop over the faces per such point). Non-finite points are
-/// outside.
+/// outside. A point whose segment from the point before it (off the surface) is no longer than
+/// its own way out is decided along that segment: the side there, changed at each crossing
+/// (the same parity, so the same answer; along a recording, a much shorter walk).
 /// @param[in] query  prepared on a closed mesh (MeshQueryOptions::closed, the default); an
 ///                   open one is refused (InputError)
 /// @param[in] P      #P by 3 query points

@@ -195,10 +195,22 @@ std::vector<bool> inside(const MeshQuery& query, const Eigen::MatrixX3d& P) {
   parallel_for_rows(P.rows(), 2000.0 * double(P.rows()), [&](Eigen::Index begin, Eigen::Index end) {
     std::vector<MeshHit> hits;
     bool undecided = false;
+    // The last point of this chunk whose side a segment decided (or that lies outside the box),
+    // off the surface: the side of the next point is its side, changed by each crossing of the
+    // segment between them (the parity of a closed mesh's crossings changes by one at each,
+    // whatever the path), and where the points follow a recording that segment is much
+    // shorter than any out of the box.
+    bool have_last = false;
+    Eigen::Vector3d last;
+    char last_side = kOutside;
     for (Eigen::Index i = begin; i < end; ++i) {
       const Eigen::Vector3d p = P.row(i).transpose();
-      // Not finite: nowhere, so outside; outside the box that holds the surface: outside.
-      if (!p.allFinite() || (p.array() < lo.array()).any() || (p.array() > hi.array()).any()) {
+      if (!p.allFinite()) continue;  // nowhere, so outside
+      // Outside the box that holds the surface: outside.
+      if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any()) {
+        have_last = true;
+        last = p;
+        last_side = kOutside;
         continue;
       }
       // The six directions +-u, shortest way out of the box first (a shorter segment meets
@@ -214,14 +226,23 @@ std::vector<bool> inside(const MeshQuery& query, const Eigen::MatrixX3d& P) {
       std::sort(ways.begin(), ways.end(),
                 [](const auto& x, const auto& y) { return x.first < y.first; });
       char s = kUndecided;
-      for (const auto& [exit, u] : ways) {
-        if (query.segment_hits(p, Eigen::Vector3d(p + (exit + pad) * u), hits)) {
+      // From the last point, when that segment is no longer than the shortest way out.
+      if (have_last && (p - last).norm() <= ways[0].first + pad &&
+          query.segment_hits(last, p, hits)) {
+        s = hits.size() % 2 == 1 ? char(kInside + kOutside - last_side) : last_side;
+      }
+      for (std::size_t j = 0; j < ways.size() && s == kUndecided; ++j) {
+        const auto& [exit, u] = ways[j];
+        if (query.segment_hits(p, Eigen::Vector3d(p + (exit + pad) * u), hits))
           s = hits.size() % 2 == 1 ? kInside : kOutside;
-          break;
-        }
       }
       side[static_cast<std::size_t>(i)] = s;
       undecided = undecided || s == kUndecided;
+      if (s != kUndecided) {
+        have_last = true;
+        last = p;
+        last_side = s;
+      }
     }
     if (undecided) any_undecided = true;
   });
