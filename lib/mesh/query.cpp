@@ -404,6 +404,15 @@ bool MeshQuery::segment_hits(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
   return true;
 }
 
+void MeshQuery::segment_faces(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                              std::vector<int>& faces) const {
+  faces.clear();
+  walk_segment(a, b, [&](int f) {
+    faces.push_back(f);
+    return true;
+  });
+}
+
 bool MeshQuery::first_hit(const Eigen::Vector3d& a, const Eigen::Vector3d& b, MeshHit& hit,
                           bool& found) const {
   const Eigen::Vector3d d = b - a;

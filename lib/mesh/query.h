@@ -97,6 +97,13 @@ class MeshQuery {
   bool first_hit(const Eigen::Vector3d& a, const Eigen::Vector3d& b, MeshHit& hit,
                  bool& found) const;
 
+  /// Every face whose box in the hierarchy the segment from `a` to `b` meets, widened as
+  /// segment_hits widens it, in the order segment_hits visits them (into `faces`, cleared
+  /// first): every face the segment touches is among them. For a caller that decides the
+  /// crossings itself, with exact predicates (inside(), mesh/exact/measures.h).
+  void segment_faces(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                     std::vector<int>& faces) const;
+
   /// All crossings of the ray origin + s u, s in [0, length] (u need not be unit): segment_hits
   /// of the segment from `origin` to origin + length u.
   bool ray_hits(const Eigen::Vector3d& origin, const Eigen::Vector3d& u, double length,

@@ -41,16 +41,31 @@ struct Counts {
 Counts compare_with_cgal(const TriangleMesh& mesh, const std::vector<Eigen::Vector3d>& from,
                          const std::vector<Eigen::Vector3d>& to) {
   std::vector<Triangle> triangles;
+  std::vector<int> face_of;  // row in mesh.F of each triangle
   for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
     const Triangle t(to_point(mesh.V.row(mesh.F(f, 0))), to_point(mesh.V.row(mesh.F(f, 1))),
                      to_point(mesh.V.row(mesh.F(f, 2))));
-    if (!t.is_degenerate()) triangles.push_back(t);
+    if (!t.is_degenerate()) {
+      triangles.push_back(t);
+      face_of.push_back(int(f));
+    }
   }
   Tree tree(triangles.begin(), triangles.end());
   const MeshQuery query(mesh, MeshQueryOptions{false, "the mesh"});
   Counts c;
   std::vector<MeshHit> hits;
+  std::vector<int> faces;
   for (std::size_t i = 0; i < from.size(); ++i) {
+    // Every face the segment touches (exactly, decided or not) is among segment_faces.
+    query.segment_faces(from[i], to[i], faces);
+    std::sort(faces.begin(), faces.end());
+    std::vector<Tree::Primitive_id> touched;
+    tree.all_intersected_primitives(Segment(to_point(from[i]), to_point(to[i])),
+                                    std::back_inserter(touched));
+    for (const Tree::Primitive_id& id : touched) {
+      const int f = face_of[std::size_t(id - triangles.begin())];
+      CHECK(std::binary_search(faces.begin(), faces.end(), f));
+    }
     if (!query.segment_hits(from[i], to[i], hits)) {
       ++c.undecided;
       continue;

@@ -33,10 +33,11 @@ double area(const TriangleMesh& mesh);
 /// exact, and the same answer as CGAL's Side_of_triangle_mesh for any closed mesh, whatever its
 /// orientation. Points on the boundary count as inside; a point no segment decides (on the
 /// surface or within rounding of it) is decided by the same parity with CGAL's exact
-/// predicates, face by face (a loop over the faces per such point). Non-finite points are
-/// outside. A point whose segment from the point before it (off the surface) is no longer than
-/// its own way out is decided along that segment: the side there, changed at each crossing
-/// (the same parity, so the same answer; along a recording, a much shorter walk).
+/// predicates, face by face (over the faces whose boxes in the query's hierarchy its segment
+/// meets). Non-finite points are outside. A point whose segment from the point before it (off the
+/// surface) is no longer than its own way out is decided along that segment: the side there,
+/// changed at each crossing (the same parity, so the same answer; along a recording, a much shorter
+/// walk).
 /// @param[in] query  prepared on a closed mesh (MeshQueryOptions::closed, the default); an
 ///                   open one is refused (InputError)
 /// @param[in] P      #P by 3 query points

@@ -9,7 +9,8 @@
 // (inward or self-intersecting ones too, which a pseudo-normal sign would get wrong). A point
 // no segment decides lies on the surface or within rounding of it (a sample on the flat side of
 // a hull, on or a rounding off it): a vertex of the mesh is on it (inside); any other is decided
-// by the same parity with CGAL's exact predicates, face by face (no tree: a few points). Only a
+// by the same parity with CGAL's exact predicates, face by face over the faces whose boxes the
+// segment meets (a hull of a 45 s recording leaves hundreds of such samples). Only a
 // point whose three segments all run through an edge, a vertex or a face's plane would go to
 // CGAL's Side_of_triangle_mesh.
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -85,16 +86,20 @@ enum Side : char { kOutside = 0, kInside = 1, kUndecided = 2 };
 /// lies in a face (on the surface) or the crossings are odd, kOutside when they are even,
 /// kUndecided when the segment runs through an edge, a vertex or a face's plane, or t lies in
 /// one. Degenerate (collinear) faces are left out: in a closed mesh their points lie on the
-/// edges of the faces around them.
-Side exact_parity(const TriangleMesh& mesh, const Eigen::Vector3d& from,
-                  const Eigen::Vector3d& to) {
+/// edges of the faces around them. Only the faces that the segment may touch are looked at
+/// (MeshQuery::segment_faces of `query`, prepared on the mesh: `faces` is its buffer); the
+/// others cannot change the parity, nor hold p or t.
+Side exact_parity(const MeshQuery& query, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
+                  std::vector<int>& faces) {
+  const TriangleMesh& mesh = query.mesh();
   const Point p(from.x(), from.y(), from.z()), t(to.x(), to.y(), to.z());
   const auto corner = [&](Eigen::Index f, int k) {
     const Eigen::Index v = mesh.F(f, k);
     return Point(mesh.V(v, 0), mesh.V(v, 1), mesh.V(v, 2));
   };
+  query.segment_faces(from, to, faces);
   int crossings = 0;
-  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+  for (const int f : faces) {
     const Point a = corner(f, 0), b = corner(f, 1), c = corner(f, 2);
     if (CGAL::collinear(a, b, c)) continue;
     const CGAL::Orientation op = CGAL::orientation(a, b, c, p), ot = CGAL::orientation(a, b, c, t);
@@ -248,9 +253,11 @@ std::vector<bool> inside(const MeshQuery& query, const Eigen::MatrixX3d& P) {
   });
   if (any_undecided) {
     // On the surface or within rounding of it. A vertex of a face is on the surface, which
-    // counts as inside; the others are decided by exact predicates, face by face.
+    // counts as inside; the others are decided by exact predicates, face by face along the
+    // segment.
     const std::vector<std::array<double, 3>> vertices = face_vertices(mesh);
     std::vector<Eigen::Index> exact;
+    std::vector<int> faces;
     for (Eigen::Index i = 0; i < P.rows(); ++i) {
       char& s = side[static_cast<std::size_t>(i)];
       if (s != kUndecided) continue;
@@ -262,7 +269,7 @@ std::vector<bool> inside(const MeshQuery& query, const Eigen::MatrixX3d& P) {
       const Eigen::Vector3d p = P.row(i).transpose();
       const double length = 2.0 * ((p - centre).norm() + diagonal) + 1.0;
       for (const Eigen::Vector3d& u : parity_directions()) {
-        s = exact_parity(mesh, p, Eigen::Vector3d(p + length * u));
+        s = exact_parity(query, p, Eigen::Vector3d(p + length * u), faces);
         if (s != kUndecided) break;
       }
       if (s == kUndecided) exact.push_back(i);
