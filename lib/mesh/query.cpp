@@ -58,6 +58,7 @@ int orientation(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen:
 MeshQuery::MeshQuery(const TriangleMesh& mesh, const MeshQueryOptions& options)
     : mesh_(mesh), closed_(options.closed) {
   prepare_faces(options.name);
+  finite_ = mesh_.V.allFinite();
   const auto nf = static_cast<int>(mesh_.F.rows());
   order_.resize(static_cast<std::size_t>(nf));
   std::iota(order_.begin(), order_.end(), 0);
@@ -145,18 +146,24 @@ void MeshQuery::prepare_faces(const std::string& name) {
 int MeshQuery::build(int first, int count, int depth) {
   const int index = static_cast<int>(nodes_.size());
   nodes_.push_back({});
+  const bool leaf = count <= kLeafSize || depth >= kMaxDepth;
+  // The box of the faces' corners: a leaf's from its faces, an inner node's as the union of
+  // its children's when every vertex is finite (the same box: min and max are exact), which
+  // spares a pass over the corners of every face at every level.
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
   Eigen::Vector3d hi = -lo, clo = lo, chi = hi;
   for (int i = first; i < first + count; ++i) {
-    for (int k = 0; k < 3; ++k) {
-      const Eigen::Vector3d v = mesh_.V.row(mesh_.F(order_[i], k));
-      lo = lo.cwiseMin(v);
-      hi = hi.cwiseMax(v);
+    if (leaf || !finite_) {
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::Vector3d v = mesh_.V.row(mesh_.F(order_[i], k));
+        lo = lo.cwiseMin(v);
+        hi = hi.cwiseMax(v);
+      }
     }
     clo = clo.cwiseMin(centroid_[order_[i]]);
     chi = chi.cwiseMax(centroid_[order_[i]]);
   }
-  if (count <= kLeafSize || depth >= kMaxDepth) {
+  if (leaf) {
     nodes_[index] = {lo, hi, first, count, -1, -1};
     return index;
   }
@@ -168,6 +175,10 @@ int MeshQuery::build(int first, int count, int depth) {
                    [&](int a, int b) { return centroid_[a][axis] < centroid_[b][axis]; });
   const int left = build(first, half, depth + 1);
   const int right = build(first + half, count - half, depth + 1);
+  if (finite_) {
+    lo = nodes_[left].lo.cwiseMin(nodes_[right].lo);
+    hi = nodes_[left].hi.cwiseMax(nodes_[right].hi);
+  }
   nodes_[index] = {lo, hi, first, 0, left, right};
   return index;
 }

@@ -145,6 +145,7 @@ class MeshQuery {
 
   TriangleMesh mesh_;
   bool closed_ = true;
+  bool finite_ = true;  // every vertex finite (build: the boxes of inner nodes from their children)
   double margin_ = 0.0;  // box inflation of the segment walk, above any rounding of its test
   std::vector<Node> nodes_;
   std::vector<int> order_;                      // face indices, grouped by leaf
