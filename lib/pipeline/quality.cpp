@@ -20,6 +20,7 @@
 #include "common/format.h"
 #include "common/parallel.h"
 #include "common/quantile.h"
+#include "common/threads.h"
 #include "mapping/clamp.h"
 #include "mesh/exact/measures.h"
 
@@ -183,7 +184,7 @@ std::vector<char> inside_cells(const TriangleMesh& mesh, const Grid& grid,
     int sign;  // +1: the face looks up (the ray leaves), -1: it looks down (the ray enters)
   };
   const int n = grid.n;
-  std::vector<std::vector<Crossing>> columns(static_cast<std::size_t>(n) * n);
+  using Columns = std::vector<std::vector<Crossing>>;  // n * n columns, x fastest
   // Columns whose centre may lie over [lo, hi] on one axis, one more each side (the edge test
   // decides); clamped in double first, so a far-away face cannot overflow the int.
   const auto column_range = [&](double lo, double hi, int axis, int& first, int& last) {
@@ -193,38 +194,56 @@ std::vector<char> inside_cells(const TriangleMesh& mesh, const Grid& grid,
     first = std::max(0, int(std::floor(column(lo))));
     last = std::min(n - 1, int(std::ceil(column(hi))));
   };
-  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
-    const int v[3] = {mesh.F(f, 0), mesh.F(f, 1), mesh.F(f, 2)};
-    Eigen::Vector3d p[3];
-    for (int k = 0; k < 3; ++k) p[k] = mesh.V.row(v[k]).transpose();
-    const Eigen::Vector3d lo = p[0].cwiseMin(p[1]).cwiseMin(p[2]);
-    const Eigen::Vector3d hi = p[0].cwiseMax(p[1]).cwiseMax(p[2]);
-    int i0, i1, j0, j1;
-    column_range(lo.x(), hi.x(), 0, i0, i1);
-    column_range(lo.y(), hi.y(), 1, j0, j1);
-    for (int j = j0; j <= j1; ++j) {
-      for (int i = i0; i <= i1; ++i) {
-        const Eigen::Vector3d c = grid.centre(i, j, 0);
-        // Edge k runs p[k] -> p[k+1]; e[k] is twice the signed area (p[k], p[k+1], c), the
-        // barycentric weight of the opposite vertex p[k+2].
-        double e[3];
-        int side = 0;
-        bool hit = true;
-        for (int k = 0; k < 3 && hit; ++k) {
-          const int a = v[k], b = v[(k + 1) % 3];
-          const int s = a < b ? edge_side(p[k], p[(k + 1) % 3], c.x(), c.y(), e[k])
-                              : -edge_side(p[(k + 1) % 3], p[k], c.x(), c.y(), e[k]);
-          if (a > b) e[k] = -e[k];
-          if (s == 0 || (side != 0 && s != side)) hit = false;
-          side = s;
+  // The crossings of the faces [first, last) into `columns`, face by face.
+  const auto cross = [&](Eigen::Index first, Eigen::Index last, Columns& columns) {
+    for (Eigen::Index f = first; f < last; ++f) {
+      const int v[3] = {mesh.F(f, 0), mesh.F(f, 1), mesh.F(f, 2)};
+      Eigen::Vector3d p[3];
+      for (int k = 0; k < 3; ++k) p[k] = mesh.V.row(v[k]).transpose();
+      const Eigen::Vector3d lo = p[0].cwiseMin(p[1]).cwiseMin(p[2]);
+      const Eigen::Vector3d hi = p[0].cwiseMax(p[1]).cwiseMax(p[2]);
+      int i0, i1, j0, j1;
+      column_range(lo.x(), hi.x(), 0, i0, i1);
+      column_range(lo.y(), hi.y(), 1, j0, j1);
+      for (int j = j0; j <= j1; ++j) {
+        for (int i = i0; i <= i1; ++i) {
+          const Eigen::Vector3d c = grid.centre(i, j, 0);
+          // Edge k runs p[k] -> p[k+1]; e[k] is twice the signed area (p[k], p[k+1], c), the
+          // barycentric weight of the opposite vertex p[k+2].
+          double e[3];
+          int side = 0;
+          bool hit = true;
+          for (int k = 0; k < 3 && hit; ++k) {
+            const int a = v[k], b = v[(k + 1) % 3];
+            const int s = a < b ? edge_side(p[k], p[(k + 1) % 3], c.x(), c.y(), e[k])
+                                : -edge_side(p[(k + 1) % 3], p[k], c.x(), c.y(), e[k]);
+            if (a > b) e[k] = -e[k];
+            if (s == 0 || (side != 0 && s != side)) hit = false;
+            side = s;
+          }
+          if (!hit) continue;
+          const double sum = e[0] + e[1] + e[2];
+          const double z =
+              sum != 0.0 ? (e[1] * p[0].z() + e[2] * p[1].z() + e[0] * p[2].z()) / sum : p[0].z();
+          columns[static_cast<std::size_t>(j) * n + i].push_back({z, side});
         }
-        if (!hit) continue;
-        const double sum = e[0] + e[1] + e[2];
-        const double z =
-            sum != 0.0 ? (e[1] * p[0].z() + e[2] * p[1].z() + e[0] * p[2].z()) / sum : p[0].z();
-        columns[static_cast<std::size_t>(j) * n + i].push_back({z, side});
       }
     }
+  };
+  // One run of faces per thread, each into its own columns, joined in face order: every column
+  // lists its crossings in the order one pass over the faces would.
+  const Eigen::Index nf = mesh.F.rows();
+  const auto parts = static_cast<Eigen::Index>(std::max(1, thread_count()));
+  std::vector<Columns> part(static_cast<std::size_t>(parts),
+                            Columns(static_cast<std::size_t>(n) * n));
+  parallel_for_rows(parts, 100.0 * double(nf), [&](Eigen::Index begin, Eigen::Index end) {
+    for (Eigen::Index t = begin; t < end; ++t)
+      cross(t * nf / parts, (t + 1) * nf / parts, part[static_cast<std::size_t>(t)]);
+  });
+  Columns& columns = part[0];
+  for (std::size_t t = 1; t < part.size(); ++t) {
+    for (std::size_t c = 0; c < columns.size(); ++c)
+      columns[c].insert(columns[c].end(), part[t][c].begin(), part[t][c].end());
   }
   std::vector<char> in(static_cast<std::size_t>(grid.cells()), 0);
   std::vector<Eigen::Index> unsure;  // cells of columns whose crossings do not balance

@@ -9,6 +9,7 @@
 #include <regex>
 
 #include "common/error.h"
+#include "common/threads.h"
 #include "mapping/mapping.h"
 #include "mesh/exact/measures.h"
 #include "mesh/primitives.h"
@@ -412,4 +413,21 @@ TEST_CASE("quality: g at the samples handed in (trajectory_smoothness's) measure
   CHECK(a_json.dump() == b_json.dump());
   CHECK(given.samples.worst_det == evaluated.samples.worst_det);
   CHECK(given.max_outside == evaluated.max_outside);
+}
+
+TEST_CASE("quality: grid_inside of a fine mesh is the same on 1, 2 and 3 threads",
+          "[pipeline][quality]") {
+  // 20,480 faces: enough for inside_cells to split its faces over the threads.
+  const TriangleMesh sphere = icosphere_mesh(0.1, 5, Eigen::Vector3d(0.003, -0.002, 0.001));
+  REQUIRE(sphere.F.rows() > 10000);
+  set_thread_count(1);
+  const Eigen::MatrixX3d one = grid_inside(sphere, 41);
+  set_thread_count(2);
+  const Eigen::MatrixX3d two = grid_inside(sphere, 41);
+  set_thread_count(3);
+  const Eigen::MatrixX3d three = grid_inside(sphere, 41);
+  set_thread_count(0);
+  REQUIRE(one.rows() > 1000);
+  CHECK(test::same_bits(two, one));
+  CHECK(test::same_bits(three, one));
 }
