@@ -336,7 +336,8 @@ TEST_CASE("cli hostile: a signal in the middle of map --export leaves no folder 
   ScratchDir dir;
   REQUIRE(run_workspan("simulate --scenario wrist --seed 1 -o m.csv", dir.path()).exit_code == 0);
   REQUIRE(run_workspan("simulate --scenario pot --seed 2 -o s.csv", dir.path()).exit_code == 0);
-  for (const int sig : {SIGINT, SIGTERM}) {
+  // SIGUSR1 and SIGALRM left exp/ behind until the handler took every terminating signal.
+  for (const int sig : {SIGINT, SIGTERM, SIGUSR1, SIGALRM}) {
     INFO(sig);
     const pid_t pid = workspan::test::start_workspan(
         dir.path(),

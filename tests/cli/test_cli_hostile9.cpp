@@ -78,39 +78,6 @@ TEST_CASE("cli hostile 9: a write past ulimit -f is an error that leaves no file
   CHECK(names_in(dir.path()) == std::vector<std::string>{"m.csv"});
 }
 
-TEST_CASE("cli hostile 9: SIGUSR1 or SIGALRM in the middle of map --export leaves no folder",
-          "[cli][hardening]") {
-  ScratchDir dir;
-  REQUIRE(run_workspan("simulate --scenario wrist --seed 1 -o m.csv", dir.path()).exit_code == 0);
-  REQUIRE(run_workspan("simulate --scenario pot --seed 2 -o s.csv", dir.path()).exit_code == 0);
-  // Only SIGINT, SIGTERM and SIGHUP removed what the command had made: these left exp/.
-  for (const int sig : {SIGUSR1, SIGALRM}) {
-    INFO(sig);
-    const pid_t pid = workspan::test::start_workspan(
-        dir.path(),
-        {"map", "--master", "m.csv", "--slave", "s.csv", "-o", "o.json", "--export", "exp/deep"});
-    REQUIRE(pid > 0);
-    bool seen = false;
-    for (int i = 0; i < 30000 && !seen; ++i) {
-      seen = fs::exists(dir / "exp" / "deep");
-      if (!seen) ::usleep(1000);
-    }
-    ::kill(pid, sig);
-    int status = 0;
-    ::waitpid(pid, &status, 0);
-    CHECK(seen);
-    if (WIFSIGNALED(status)) {  // interrupted: nothing of it stays
-      CHECK(WTERMSIG(status) == sig);
-      CHECK(names_in(dir.path()) == std::vector<std::string>{"m.csv", "s.csv"});
-    } else {  // the map was done before the signal came: all of it stays
-      CHECK(fs::exists(dir / "o.json"));
-    }
-    std::error_code ignored;
-    fs::remove_all(dir / "exp", ignored);
-    fs::remove(dir / "o.json", ignored);
-  }
-}
-
 TEST_CASE("cli hostile 9: a boundary or region beyond 1e6 m or under 1e-6 m across is refused",
           "[cli][hardening]") {
   ScratchDir dir;
