@@ -19,6 +19,7 @@
 #include "common/error.h"
 #include "common/format.h"
 #include "common/input.h"
+#include "tps/kernel.h"
 
 namespace workspan {
 namespace {
@@ -749,8 +750,12 @@ constexpr double kLandmarkTolerance = 1e-9;
 /// by 0.01 moved points 1.6 m). Radial and flow maps hit them to rounding (kLandmarkTolerance);
 /// an interpolating spline (lambda 0) within about its condition estimate (at most 1e13, the
 /// fits' limit) times the rounding of its targets' extent, which 1e-13 x condition x extent
-/// allows a thousand times over. A smoothing spline or flow (lambda > 0) need not interpolate, and
-/// is not checked. At most kCheckedLandmarks landmarks, evenly spread over the list, are evaluated,
+/// allows a thousand times over. A smoothing spline (lambda > 0) misses each landmark by what its
+/// system says, t_i - g(r_i) = s lambda_n w_i (eq. 6 with K + s lambda I, in the normalised frame:
+/// lambda_n = lambda / scale^2 for the paper kernel, / scale for the biharmonic, lambda for
+/// Wendland; w_i its weight; s the kernel's sign), and is held to that within the same tolerance
+/// when its sources are its centres (none merged); a flow of smoothing steps is not checked.
+/// At most kCheckedLandmarks landmarks, evenly spread over the list, are evaluated,
 /// so that reading a map costs at most that many evaluations (a Wendland spline of 1e5 landmarks
 /// would otherwise pay 1e10 kernel terms on every load, a controller's start-up included); an edit
 /// of the map's numbers moves them all.
@@ -758,9 +763,18 @@ constexpr Eigen::Index kCheckedLandmarks = 256;
 void require_landmarks_hit(const Mapping& g, const Reader& r) {
   if (g.source().rows() == 0) return;
   double tolerance = kLandmarkTolerance;
+  const Eigen::MatrixX3d* smoothing_weights = nullptr;  // w, when t_i - g(r_i) = s lambda_n w_i
+  double smoothing = 0.0;                               // s lambda_n
   if (const ThinPlateSpline* tps = g.tps()) {
     const SplineParts& p = tps->parts();
-    if (p.lambda != 0.0) return;
+    if (p.lambda != 0.0) {
+      if (p.centres.rows() != g.source().rows()) return;  // merged sources: rows differ
+      smoothing_weights = &p.weights;
+      const double unit = p.kernel == Kernel::Paper        ? p.scale * p.scale
+                          : p.kernel == Kernel::Biharmonic ? p.scale
+                                                           : 1.0;
+      smoothing = kernel_sign(p.kernel) * p.lambda / unit;
+    }
     const double condition = std::isfinite(p.condition) ? std::clamp(p.condition, 1.0, 1e13) : 1e13;
     const double extent =
         (g.target().colwise().maxCoeff() - g.target().colwise().minCoeff()).norm();
@@ -776,7 +790,9 @@ void require_landmarks_hit(const Mapping& g, const Reader& r) {
     rows[std::size_t(k)] = checked == 1 ? 0 : k * (n - 1) / (checked - 1);
   const Eigen::MatrixX3d source = g.source()(rows, Eigen::all),
                          target = g.target()(rows, Eigen::all);
-  const Eigen::VectorXd miss = (g.evaluate(source) - target).rowwise().norm();
+  Eigen::MatrixX3d expected = target;  // g(r_i): t_i, less s lambda_n w_i when smoothing
+  if (smoothing_weights) expected -= smoothing * (*smoothing_weights)(rows, Eigen::all);
+  const Eigen::VectorXd miss = (g.evaluate(source) - expected).rowwise().norm();
   Eigen::Index worst = 0;
   for (Eigen::Index i = 0; i < miss.size(); ++i) {
     if (!std::isfinite(miss(i))) {
@@ -786,13 +802,17 @@ void require_landmarks_hit(const Mapping& g, const Reader& r) {
     if (miss(i) > miss(worst)) worst = i;
   }
   if (!(miss(worst) <= tolerance)) {
-    r.fail("the " + std::string(map_model_name(g.model())) +
-           " map does not send its landmarks onto their targets (landmark " +
-           std::to_string(rows[std::size_t(worst)] + 1) + " lands " +
-           (std::isfinite(miss(worst)) ? format_g(miss(worst)) + " m from its target"
-                                       : std::string("at no finite point")) +
-           "; a written map hits them within " + format_g(tolerance) +
-           " m): the file was edited or damaged");
+    r.fail(
+        "the " + std::string(map_model_name(g.model())) +
+        (smoothing_weights ? " map does not send its landmarks where its smoothing puts them "
+                             "(landmark "
+                           : " map does not send its landmarks onto their targets (landmark ") +
+        std::to_string(rows[std::size_t(worst)] + 1) + " lands " +
+        (std::isfinite(miss(worst))
+             ? format_g(miss(worst)) + (smoothing_weights ? " m from there" : " m from its target")
+             : std::string("at no finite point")) +
+        "; a written map hits them within " + format_g(tolerance) +
+        " m): the file was edited or damaged");
   }
 }
 

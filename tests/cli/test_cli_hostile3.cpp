@@ -305,6 +305,24 @@ TEST_CASE("cli hostile 3 (recheck): splines, far points under --clamp, overflowi
   const auto edited = run_workspan("apply edited.json --in s.csv -o e.csv", dir.path());
   check_one_line(edited, 1, "the tps map does not send its landmarks onto their targets");
   CHECK_FALSE(fs::exists(dir / "e.csv"));
+  // A smoothing spline (lambda > 0) was not checked at all: one weight moved by a millionth of
+  // itself was read and applied. It misses its landmarks by s lambda_n w_i, and is held to that.
+  for (const std::string fit :
+       {"--lambda 1e-3", "--lambda 10", "--kernel biharmonic --lambda 1e-3",
+        "--solver lu --lambda 1e-3", "--kernel wendland --support 0.5 --lambda 1e-3"}) {
+    INFO(fit);
+    REQUIRE(
+        run_workspan("tps fit --source s.csv --target t.csv " + fit + " -o smooth.json", dir.path())
+            .exit_code == 0);
+    REQUIRE(run_workspan("apply smooth.json --in s.csv -o q.csv", dir.path()).exit_code == 0);
+    nlohmann::json smooth = nlohmann::json::parse(read_text(dir / "smooth.json"));
+    double& w = smooth["weights"][5][0].get_ref<double&>();
+    w += 1e-6 * std::abs(w) + 1e-9;
+    write_text(dir / "smooth-edited.json", smooth.dump());
+    check_one_line(run_workspan("apply smooth-edited.json --in s.csv -o e.csv", dir.path()), 1,
+                   "the tps map does not send its landmarks where its smoothing puts them");
+    CHECK_FALSE(fs::exists(dir / "e.csv"));
+  }
   // Points 1e11 m and 1e15 m away came out "inside" the slave boundary (the closest-point tests
   // cancel that far out) and --clamp kept them there.
   write_text(dir / "far.csv", "x,y,z\n0,0,1e11\n-1e15,0,0\n0,0,5e10\n");
