@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <optional>
 
 #include "common/edge_table.h"
 #include "common/error.h"
@@ -103,20 +104,46 @@ int winding_number(const MeshQuery& query, const Shell& shell, const Eigen::Vect
 /// solid.
 std::string shell_problem(const std::vector<Shell>& shells) {
   const auto n = static_cast<int>(shells.size());
-  std::vector<MeshQuery> queries;
-  queries.reserve(shells.size());
-  for (const Shell& s : shells) queries.emplace_back(s.mesh, MeshQueryOptions{true, "a shell"});
+  // The shells whose boxes overlap each one's, ascending: a sweep over the boxes sorted by
+  // their low x (the pairs of a mesh of 2e5 separate cubes took minutes, all n^2 of them).
+  std::vector<std::vector<int>> overlapping(static_cast<std::size_t>(n));
+  {
+    std::vector<int> order(static_cast<std::size_t>(n));
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](int a, int b) {
+      return shells[std::size_t(a)].lo.x() < shells[std::size_t(b)].lo.x() ||
+             (shells[std::size_t(a)].lo.x() == shells[std::size_t(b)].lo.x() && a < b);
+    });
+    for (std::size_t a = 0; a < order.size(); ++a) {
+      const int i = order[a];
+      for (std::size_t b = a + 1; b < order.size(); ++b) {
+        const int j = order[b];
+        if (shells[std::size_t(j)].lo.x() > shells[std::size_t(i)].hi.x()) break;
+        if (boxes_overlap(shells[std::size_t(i)], shells[std::size_t(j)])) {
+          overlapping[std::size_t(i)].push_back(j);
+          overlapping[std::size_t(j)].push_back(i);
+        }
+      }
+    }
+    for (std::vector<int>& o : overlapping) std::sort(o.begin(), o.end());
+  }
+  // A query of each shell that another's box overlaps, made when first needed.
+  std::vector<std::optional<MeshQuery>> queries(static_cast<std::size_t>(n));
+  const auto query = [&](int j) -> const MeshQuery& {
+    std::optional<MeshQuery>& q = queries[std::size_t(j)];
+    if (!q) q.emplace(shells[std::size_t(j)].mesh, MeshQueryOptions{true, "a shell"});
+    return *q;
+  };
   const auto name = [&](int i) { return "shell " + std::to_string(i + 1); };
   std::vector<MeshHit> hits;
   for (int i = 0; i < n; ++i) {
     const TriangleMesh& m = shells[i].mesh;
-    for (int j = 0; j < n; ++j) {
-      if (j == i || !boxes_overlap(shells[i], shells[j])) continue;
+    for (const int j : overlapping[std::size_t(i)]) {
       for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
         for (int k = 0; k < 3; ++k) {
           const int u = m.F(f, k), v = m.F(f, (k + 1) % 3);
           if (u > v) continue;  // each edge once
-          if (!queries[j].segment_hits(m.V.row(u).transpose(), m.V.row(v).transpose(), hits) ||
+          if (!query(j).segment_hits(m.V.row(u).transpose(), m.V.row(v).transpose(), hits) ||
               !hits.empty()) {
             return name(std::min(i, j)) + " and " + name(std::max(i, j)) + " of " +
                    std::to_string(n) + " cross or touch";
@@ -127,11 +154,10 @@ std::string shell_problem(const std::vector<Shell>& shells) {
   }
   for (int i = 0; i < n; ++i) {
     const Eigen::Vector3d p = shells[i].mesh.V.row(0).transpose();
-    int around = 0;                // the other shells' winding numbers about shell i
-    for (int j = 0; j < n; ++j) {  // p is off shell j: the shells neither cross nor touch
-      if (j != i && boxes_overlap(shells[i], shells[j]))
-        around += winding_number(queries[j], shells[j], p);
-    }
+    int around = 0;  // the other shells' winding numbers about shell i (0 where boxes do not
+                     // overlap); p is off shell j: the shells neither cross nor touch
+    for (const int j : overlapping[std::size_t(i)])
+      around += winding_number(query(j), shells[j], p);
     const bool outward = shells[i].volume6 > 0.0;
     if (outward && around != 0) {
       return name(i) + " of " + std::to_string(n) +
@@ -363,15 +389,17 @@ void require_single_solid(const TriangleMesh& mesh, const std::string& what) {
 
 void require_single_solid(const MeshCheck& c, const std::string& what, const std::string& fix) {
   require_valid(c, what);
-  // As require_enclosing_boundary: a closed, outward shell a trillionth of a metre thick was
-  // accepted as a workspace (landmarks on it, exit 0), where map --slave-boundary refused it.
-  if (!(6.0 * c.relative_volume > kFlatVolume)) {
-    throw InputError(what + " encloses no volume (it is flat or collapsed: its volume is " +
-                     format_g(c.relative_volume) +
-                     " times the cube of its size); give a closed boundary around the workspace");
-  }
   const bool cavities = c.cavities > 0 && c.cavity_volume > kNegligibleCavity;
-  if (c.solids == 1 && !cavities) return;
+  if (c.solids == 1 && !cavities) {
+    // As require_enclosing_boundary: a closed, outward shell a trillionth of a metre thick was
+    // accepted as a workspace (landmarks on it, exit 0), where map --slave-boundary refused it.
+    if (!(6.0 * c.relative_volume > kFlatVolume)) {
+      throw InputError(what + " encloses no volume (it is flat or collapsed: its volume is " +
+                       format_g(c.relative_volume) +
+                       " times the cube of its size); give a closed boundary around the workspace");
+    }
+    return;
+  }
   const std::string holes =
       std::to_string(c.cavities) + (c.cavities == 1 ? " cavity" : " cavities");
   std::string is, edit;

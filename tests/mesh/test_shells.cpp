@@ -121,6 +121,33 @@ TEST_CASE("mesh check: the shells of a valid boundary are counted as solids and 
   CHECK(crossed.cavities == 0);
 }
 
+TEST_CASE("mesh check: shells far down a long list are paired by their boxes, not all with all",
+          "[mesh][check]") {
+  // 2,000 small balls in a row (only neighbours' boxes can meet), with a cavity in ball 1,200
+  // and, in another mesh, ball 1,500 moved onto ball 1,501: the pairs the sweep over the
+  // boxes finds are the ones that matter.
+  TriangleMesh row, hollow, touching;
+  const auto ball = [](int i, double dx = 0.0) {
+    return workspan::icosphere_mesh(0.4, 0, Eigen::Vector3d(double(i) + dx, 0.0, 0.0));
+  };
+  for (int i = 0; i < 2000; ++i) {
+    row = i == 0 ? ball(i) : joined(row, ball(i));
+    hollow = i == 0 ? ball(i) : joined(hollow, ball(i));
+    if (i == 1200) hollow = joined(hollow, flipped(workspan::icosphere_mesh(0.1, 0, {1200, 0, 0})));
+    touching = i == 0 ? ball(i) : joined(touching, ball(i, i == 1500 ? 0.5 : 0.0));
+  }
+  const auto c = workspan::check_mesh(row);
+  REQUIRE(c.ok());
+  CHECK(c.solids == 2000);
+  const auto h = workspan::check_mesh(hollow);
+  REQUIRE(h.ok());
+  CHECK(h.solids == 2000);
+  CHECK(h.cavities == 1);
+  const auto t = workspan::check_mesh(touching);
+  CHECK_FALSE(t.ok());
+  CHECK_THAT(t.message, Contains("shell 1501 and shell 1502 of 2000 cross or touch"));
+}
+
 TEST_CASE(
     "mesh check: a workspace is one solid without cavities, other valid boundaries are "
     "refused naming what they are",
