@@ -1,14 +1,16 @@
 # workspan_bench_cli: `workspan tps fit` and `workspan apply` as whole processes against the
 # library's own calls in one process (issue 11: the command line must not waste what the
-# library gains).
+# library gains), and `workspan apply` against scipy's in-process evaluation
+# (bench/peers/scipy_rbf.py).
 if(NOT TARGET workspan_pipeline)
   return()
 endif()
 add_executable(workspan_bench_cli main.cpp)
 target_link_libraries(workspan_bench_cli PRIVATE ${WORKSPAN_LIBRARIES} workspan_bench_support
-                      workspan_warnings)
+                      nlohmann_json::nlohmann_json workspan_warnings)
 target_compile_definitions(workspan_bench_cli PRIVATE
-  WORKSPAN_EXECUTABLE="$<TARGET_FILE:workspan>")
+  WORKSPAN_EXECUTABLE="$<TARGET_FILE:workspan>"
+  WORKSPAN_SCIPY_PEER="${PROJECT_SOURCE_DIR}/bench/peers/scipy_rbf.py")
 add_dependencies(workspan_bench_cli workspan)
 set_target_properties(workspan_bench_cli PROPERTIES RUNTIME_OUTPUT_DIRECTORY
                                                     ${PROJECT_BINARY_DIR}/bin)

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <string>
 #include <thread>
@@ -41,6 +42,55 @@ std::string workspan_executable = WORKSPAN_EXECUTABLE;
 // A pause before each spawned run, a precaution: OpenBLAS's idle threads keep polling for a
 // while after a call, and this process's would share the two cores with the child.
 constexpr auto kSettle = std::chrono::milliseconds(250);
+
+// Raw little-endian float64, row-major, 3 columns (what bench/peers/scipy_rbf.py reads).
+void write_f64(const fs::path& path, const Eigen::MatrixX3d& P) {
+  const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> rows = P;
+  std::ofstream(path, std::ios::binary)
+      .write(reinterpret_cast<const char*>(rows.data()),
+             static_cast<std::streamsize>(rows.size() * sizeof(double)));
+}
+
+// scipy's in-process evaluation of work/points-scipy.f64 through the pairs map-source.f64 ->
+// map-target.f64 (thin_plate_spline, degree 1: the paper kernel's interpolant): the median of
+// `repeats` calls, or a note when scipy could not run.
+struct ScipyEval {
+  bool ok = false;
+  double seconds = 0.0;
+  std::string note;
+};
+ScipyEval scipy_eval(const fs::path& work, int repeats) {
+  ScipyEval e;
+  nlohmann::json task;
+  task["id"] = "apply";
+  task["kind"] = "eval";
+  task["kernel"] = "thin_plate_spline";
+  task["repeats"] = repeats;
+  task["source"] = (work / "map-source.f64").string();
+  task["target"] = (work / "map-target.f64").string();
+  task["query"] = (work / "points-scipy.f64").string();
+  nlohmann::json job;
+  job["tasks"] = nlohmann::json::array({task});
+  const fs::path job_path = work / "scipy-job.json", result_path = work / "scipy-result.json";
+  std::ofstream(job_path) << job.dump();
+  workspan::bench::PeerOptions o;
+  o.timeout = 600.0;
+  const workspan::bench::PeerResult r = workspan::bench::run_peer(
+      {workspan::bench::kPython, WORKSPAN_SCIPY_PEER, job_path.string(), result_path.string()}, o);
+  if (!r.ok()) {
+    e.note = "scipy did not run (" + r.error + ")";
+    return e;
+  }
+  try {
+    std::ifstream f(result_path);
+    const nlohmann::json info = nlohmann::json::parse(f);
+    e.seconds = info["results"].at(0).at("eval_s").get<double>();
+    e.ok = true;
+  } catch (const std::exception& x) {
+    e.note = std::string("scipy's result was not read (") + x.what() + ")";
+  }
+  return e;
+}
 
 double run_program(const std::string& program, const std::vector<std::string>& args) {
   std::this_thread::sleep_for(kSettle);
@@ -103,6 +153,7 @@ int main(int argc, char** argv) {
   const Eigen::Index n_fit = quick ? 200 : 2000;
   const Eigen::Index n_map = quick ? 100 : 1000;
   const Eigen::Index m = quick ? 10000 : 1000000;
+  const Eigen::Index m_scipy = quick ? 2000 : 200000;  // apply against scipy (issue 11: >= 8x)
   if (repeats == 0) repeats = quick ? 1 : 5;
   const std::string load_before = workspan::bench::load_average();
   fs::create_directories(out);
@@ -124,6 +175,12 @@ int main(int argc, char** argv) {
     for (Eigen::Index i = 0; i < m; ++i)
       for (int k = 0; k < 3; ++k) P(i, k) = box(rng);
     write_csv_points(work / "points.csv", P);
+    // The first m_scipy of them for the row against scipy (CSV for apply, float64 for scipy),
+    // with the landmark pairs of map.json.
+    write_csv_points(work / "points-scipy.csv", P.topRows(m_scipy));
+    write_f64(work / "points-scipy.f64", P.topRows(m_scipy));
+    write_f64(work / "map-source.f64", S2);
+    write_f64(work / "map-target.f64", T2);
   }
 
   // The inputs on disk before anything is timed: `workspan tps fit` syncs its output, and on
@@ -161,6 +218,16 @@ int main(int argc, char** argv) {
         run_workspan({"apply", (work / "map.json").string(), "--in", (work / "points.csv").string(),
                       "-o", (work / "apply-cli.csv").string()}));
   }
+  // apply of m_scipy points, whole process, against scipy's RBFInterpolator evaluating the same
+  // points through the same landmark pairs in its own process (bench/peers/scipy_rbf.py: the
+  // median of `repeats` calls, the fit not counted).
+  std::vector<double> ap_scipy_cli;
+  for (int r = 0; r < repeats; ++r) {
+    ap_scipy_cli.push_back(run_workspan({"apply", (work / "map.json").string(), "--in",
+                                         (work / "points-scipy.csv").string(), "-o",
+                                         (work / "apply-scipy-cli.csv").string()}));
+  }
+  const ScipyEval scipy = scipy_eval(work, repeats);
   // map: wrist -> pot (simulate seeds 1 and 2), the recommended preset. In process, each
   // stage's wall time from the report; the check split into g(master boundary) (its
   // refinement through g) and the measures (folds, distances, reach, timing).
@@ -214,6 +281,12 @@ int main(int argc, char** argv) {
   csv << "tps fit against a fresh process," << n_fit << ",," << ff << "," << fc << "," << fc / ff
       << ",\n";
   csv << "apply," << n_map << "," << m << "," << base << "," << ac << "," << ac / base << ",1.5\n";
+  const double as = median(ap_scipy_cli);
+  csv << "apply against scipy's in-process evaluation," << n_map << "," << m_scipy << ",";
+  if (scipy.ok) csv << scipy.seconds;
+  csv << "," << as << ",";
+  if (scipy.ok) csv << scipy.seconds / as;
+  csv << ",8 (scipy / cli)\n";
   const double map_total = median(stage[kStages - 1]), map_whole = median(map_cli);
   csv << "map," << master.rows() << "," << slave.rows() << "," << map_total << "," << map_whole
       << "," << map_whole / map_total << ",0.05 s whole process\n";
@@ -237,7 +310,17 @@ int main(int argc, char** argv) {
      << "| apply | " << n_map << " | " << m << " | " << fixed(1e3 * base, 1) << " | read "
      << fixed(1e3 * r0, 1) << ", evaluate " << fixed(1e3 * e0, 1) << ", write "
      << fixed(1e3 * w0, 1) << " | " << fixed(1e3 * ac, 1) << " | " << fixed(ac / base, 2)
-     << " | <= 1.5: " << (ac / base <= 1.5 ? "met" : "missed") << " |\n";
+     << " | <= 1.5: " << (ac / base <= 1.5 ? "met" : "missed") << " |\n"
+     << "| apply, against scipy | " << n_map << " | " << m_scipy << " |  | "
+     << (scipy.ok ? "scipy's RBFInterpolator evaluation in its own process " +
+                        fixed(1e3 * scipy.seconds, 1) + " (the ratio is scipy / whole process)"
+                  : scipy.note)
+     << " | " << fixed(1e3 * as, 1) << " | " << (scipy.ok ? fixed(scipy.seconds / as, 2) : "")
+     << " | >= 8: "
+     << (!scipy.ok                   ? "not measured"
+         : scipy.seconds / as >= 8.0 ? "met"
+                                     : "missed")
+     << " |\n";
   md << "\n`workspan map --master wrist.csv --slave pot.csv` (recommended preset; simulate seeds 1 "
         "and 2, "
      << fixed(map_duration, 0) << " s at 1 kHz: " << master.rows() << " and " << slave.rows()
