@@ -179,6 +179,12 @@ class JsonBuilder {
 
  private:
   static constexpr std::size_t kMaxDepth = 256;
+  // Values (objects, arrays, numbers, strings, ...) in one document. The geometry of a glTF
+  // lies in its buffers; its JSON holds nodes, meshes, accessors and materials, a few values
+  // each. A GLB placing a cube from 4,194,305 nodes (25 million values) grew this tree to 7.7
+  // GB over 38 s before its vertex count was refused; at this limit the tree stays near 0.5 GB.
+  static constexpr std::size_t kMaxValues = std::size_t{1} << 22;
+  std::size_t values_ = 0;
   enum class Last { Open, Key, Value };  // the last event: '{' or '[', a member name, a value
 
   std::size_t skip_blanks(std::size_t i) const {
@@ -222,6 +228,13 @@ class JsonBuilder {
     const std::size_t start = next_token();
     if (stack_.size() > kMaxDepth)
       src_.fail(start, "JSON nested more than " + std::to_string(kMaxDepth) + " levels deep");
+    if (++values_ > kMaxValues) {
+      src_.fail(start,
+                "the JSON holds more than " + std::to_string(kMaxValues) +
+                    " values (objects, arrays, numbers, strings), more than workspan reads",
+                "export the mesh with fewer nodes (one mesh, the scene flattened), or as PLY, "
+                "OFF or STL");
+    }
     Json v;
     v.kind = kind;
     v.offset = start;

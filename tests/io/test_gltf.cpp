@@ -464,4 +464,11 @@ TEST_CASE("gltf: JSON syntax errors found by nlohmann-json name the offending by
              Contains("twice.gltf:") && Contains("member \"scene\" appears twice in one object"));
   CHECK_THAT(error("literal.gltf", "{\"asset\": tru}"),
              Contains("literal.gltf:1:11: expected a value, found a misspelt true, false or null"));
+  // Millions of JSON values (a cube placed from 4 million nodes) grew the tree to 7.7 GB over
+  // 38 s before the vertex count was refused: the count of values stops the parse first.
+  std::string many = good;
+  std::string zeros = "\"extras\": [0";
+  for (int i = 0; i < (1 << 22); ++i) zeros += ",0";
+  many.insert(many.find("\"scene\": 0"), zeros + "], ");
+  CHECK_THAT(error("many.gltf", many), Contains("the JSON holds more than 4194304 values"));
 }
