@@ -383,6 +383,26 @@ double project_and_convert(Eigen::MatrixXd& K, const Eigen::MatrixXd& V, const E
   return sum.maxCoeff();
 }
 
+// A (m by m, lower triangle, leading dimension lda, ||A||_1 = anorm) replaced in place by its
+// double Cholesky factor (dpotrf); returns its condition estimate (dpocon), +inf when A is not
+// positive definite in double.
+double cholesky_lower(double* A, Eigen::Index m, Eigen::Index lda, double anorm) {
+  const int mm = lapack_int(m), ld = lapack_int(lda);
+  int info = 0;
+  lapack().dpotrf("L", &mm, A, &ld, &info, 1);
+  if (info != 0) return std::numeric_limits<double>::infinity();
+  double rcond = 0.0;
+  std::vector<double> work(std::size_t(3 * m));
+  std::vector<int> iwork(static_cast<std::size_t>(m));
+  lapack().dpocon("L", &mm, A, &ld, &anorm, &rcond, work.data(), iwork.data(), &info, 1);
+  return 1.0 / rcond;
+}
+
+std::string singular_message() {
+  return "the spline system is singular (its projected kernel matrix is not positive definite)" +
+         fix_advice();
+}
+
 // The float factorisation of A (lower triangle of M from (4, 4), leading dimension n), whose
 // float copy project_and_convert left in float_factor(M), in place there. Returns whether it
 // factored; A is left as it was either way. Its condition estimate is made later, by the
@@ -501,7 +521,6 @@ Factorisation factor_null_space(Eigen::MatrixXd K, const Eigen::MatrixXd& P, Ker
                                 double sign, double lambda_n, Precision precision,
                                 NullSpaceFactor& f) {
   const Eigen::Index n = K.rows();
-  const int N = lapack_int(n);
   Factorisation out;
   const Eigen::HouseholderQR<Eigen::MatrixXd> qr(P);
   // Q = H0 H1 H2 H3 = I - V Tf V^T (H_k = I - tau_k v_k v_k^T; the compact WY form, Tf upper
@@ -544,28 +563,17 @@ Factorisation factor_null_space(Eigen::MatrixXd K, const Eigen::MatrixXd& P, Ker
   if (m > 0) {
     // M21 (lower triangle) first: the factorisation below overwrites M22 in place.
     f.M21 = M.bottomLeftCorner(m, 4);
-    double* A = M.data() + 4 * n + 4;  // M(4, 4), leading dimension n
-    const int mm = lapack_int(m);
-    int info = 0;
-    std::vector<double> work(std::size_t(3 * m));
-    std::vector<int> iwork(static_cast<std::size_t>(m));
     if (try_float) {
       f.mixed = factor_float(M);
       f.anorm = anorm;
     }
     if (!f.mixed) {
-      lapack().dpotrf("L", &mm, A, &N, &info, 1);
-      if (info != 0) {
+      condition = cholesky_lower(M.data() + 4 * n + 4, m, n, anorm);  // M(4, 4) on
+      if (std::isinf(condition)) {
         out.info = Eigen::NumericalIssue;
-        out.message = std::string(
-                          "the spline system is singular (its projected kernel matrix is not "
-                          "positive definite)") +
-                      fix_advice();
+        out.message = singular_message();
         return out;
       }
-      double rcond = 0.0;
-      lapack().dpocon("L", &mm, A, &N, &anorm, &rcond, work.data(), iwork.data(), &info, 1);
-      condition = 1.0 / rcond;
     }
   }
   const Eigen::Vector4d d = f.R1.diagonal().cwiseAbs();
@@ -585,18 +593,8 @@ std::shared_ptr<const Eigen::MatrixXd> double_factor(const NullSpaceFactor& f) {
   const std::lock_guard<std::mutex> lock(f.fallback_mutex);
   if (f.fallback || f.fallback_failed) return f.fallback;
   const Eigen::Index m = f.M.rows() - 4;
-  const int mm = lapack_int(m);
   auto L = std::make_shared<Eigen::MatrixXd>(f.M.bottomRightCorner(m, m));  // A, lower
-  int info = 0;
-  lapack().dpotrf("L", &mm, L->data(), &mm, &info, 1);
-  double rcond = 0.0;
-  if (info == 0) {
-    std::vector<double> work(std::size_t(3 * m));
-    std::vector<int> iwork(static_cast<std::size_t>(m));
-    lapack().dpocon("L", &mm, L->data(), &mm, &f.anorm, &rcond, work.data(), iwork.data(), &info,
-                    1);
-  }
-  if (info != 0 || !(1.0 / rcond <= kMaxCondition)) {
+  if (!(cholesky_lower(L->data(), m, m, f.anorm) <= kMaxCondition)) {
     f.fallback_failed = true;
     return nullptr;
   }
@@ -608,18 +606,9 @@ std::shared_ptr<const Eigen::MatrixXd> double_factor(const NullSpaceFactor& f) {
 // A's Cholesky factor over A's lower triangle in M (dpotrf; the float factor is dropped) and its
 // condition estimate (dpocon; +inf when A is not positive definite in double).
 double factor_double_in_place(NullSpaceFactor& f) {
-  const Eigen::Index n = f.M.rows(), m = n - 4;
-  const int mm = lapack_int(m), N = lapack_int(n);
-  double* A = f.M.data() + 4 * n + 4;
-  int info = 0;
-  lapack().dpotrf("L", &mm, A, &N, &info, 1);
+  const Eigen::Index n = f.M.rows();
   f.mixed = false;
-  if (info != 0) return std::numeric_limits<double>::infinity();
-  double rcond = 0.0;
-  std::vector<double> work(std::size_t(3 * m));
-  std::vector<int> iwork(static_cast<std::size_t>(m));
-  lapack().dpocon("L", &mm, A, &N, &f.anorm, &rcond, work.data(), iwork.data(), &info, 1);
-  return 1.0 / rcond;
+  return cholesky_lower(f.M.data() + 4 * n + 4, n - 4, n, f.anorm);
 }
 
 // `estimate`, when not null, rides along the refinement's solves (InverseNormEstimate).
@@ -781,10 +770,7 @@ struct TpsSystem::State {
     const double in_double = factor_double_in_place(null_space);
     condition = std::max(float_ok ? kappa : in_double, null_space.r1_ratio);
     if (std::isinf(in_double)) {
-      fail(Eigen::NumericalIssue,
-           "the spline system is singular (its projected kernel matrix is not positive "
-           "definite)" +
-               fix_advice());
+      fail(Eigen::NumericalIssue, singular_message());
     } else if (!(in_double <= kMaxCondition)) {
       condition = std::max(in_double, null_space.r1_ratio);
       fail(Eigen::NumericalIssue, badly_conditioned(condition));
