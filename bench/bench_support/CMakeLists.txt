@@ -1,16 +1,20 @@
 # workspan_bench_support: what the benchmarks share (bench_support/*.h, included as
 # "bench_support/..."): timing and percentiles (timing.h), the machine header (machine.h;
 # runtime.h, header-only, for benchmarks that link workspan_core), the command line (args.h),
-# the peer runner (peer.h: posix_spawn, a pipe, a timeout), table cells (report.h) and the
-# machine's own stalls under a real-time thread (stalls.h).
+# the peer runner (peer.h: posix_spawn, a pipe, a timeout), the scipy peer's job and arrays
+# (scipy_peer.h), table cells (report.h) and the machine's own stalls under a real-time thread
+# (stalls.h).
 # It links no workspan library: lib/ only for the header-only common/format.h and quantile.h.
-add_library(workspan_bench_support STATIC args.cpp machine.cpp peer.cpp stalls.cpp timing.cpp)
+add_library(workspan_bench_support STATIC args.cpp machine.cpp peer.cpp scipy_peer.cpp stalls.cpp
+                                          timing.cpp)
 target_include_directories(workspan_bench_support PUBLIC ${PROJECT_SOURCE_DIR}/bench
                                                          ${PROJECT_SOURCE_DIR}/lib)
 target_compile_definitions(workspan_bench_support PRIVATE
   WORKSPAN_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}"
-  WORKSPAN_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
-target_link_libraries(workspan_bench_support PRIVATE workspan_warnings Threads::Threads)
+  WORKSPAN_BUILD_TYPE="${CMAKE_BUILD_TYPE}"
+  WORKSPAN_SCIPY_PEER="${PROJECT_SOURCE_DIR}/bench/peers/scipy_rbf.py")
+target_link_libraries(workspan_bench_support PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+                      PRIVATE workspan_warnings Threads::Threads)
 
 if(WORKSPAN_BUILD_TESTS)
   find_package(Catch2 2.13 REQUIRED)

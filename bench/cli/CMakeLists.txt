@@ -7,10 +7,9 @@ if(NOT TARGET workspan_pipeline)
 endif()
 add_executable(workspan_bench_cli main.cpp)
 target_link_libraries(workspan_bench_cli PRIVATE ${WORKSPAN_LIBRARIES} workspan_bench_support
-                      nlohmann_json::nlohmann_json workspan_warnings)
+                      workspan_warnings)
 target_compile_definitions(workspan_bench_cli PRIVATE
-  WORKSPAN_EXECUTABLE="$<TARGET_FILE:workspan>"
-  WORKSPAN_SCIPY_PEER="${PROJECT_SOURCE_DIR}/bench/peers/scipy_rbf.py")
+  WORKSPAN_EXECUTABLE="$<TARGET_FILE:workspan>")
 add_dependencies(workspan_bench_cli workspan)
 set_target_properties(workspan_bench_cli PROPERTIES RUNTIME_OUTPUT_DIRECTORY
                                                     ${PROJECT_BINARY_DIR}/bin)

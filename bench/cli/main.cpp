@@ -23,6 +23,7 @@
 #include "bench_support/machine.h"
 #include "bench_support/peer.h"
 #include "bench_support/report.h"
+#include "bench_support/scipy_peer.h"
 #include "bench_support/timing.h"
 #include "common/csv.h"
 #include "demo/simulate.h"
@@ -43,14 +44,6 @@ std::string workspan_executable = WORKSPAN_EXECUTABLE;
 // while after a call, and this process's would share the two cores with the child.
 constexpr auto kSettle = std::chrono::milliseconds(250);
 
-// Raw little-endian float64, row-major, 3 columns (what bench/peers/scipy_rbf.py reads).
-void write_f64(const fs::path& path, const Eigen::MatrixX3d& P) {
-  const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> rows = P;
-  std::ofstream(path, std::ios::binary)
-      .write(reinterpret_cast<const char*>(rows.data()),
-             static_cast<std::streamsize>(rows.size() * sizeof(double)));
-}
-
 // scipy's in-process evaluation of work/points-scipy.f64 through the pairs map-source.f64 ->
 // map-target.f64 (thin_plate_spline, degree 1: the paper kernel's interpolant): the median of
 // `repeats` calls, or a note when scipy could not run.
@@ -61,33 +54,23 @@ struct ScipyEval {
 };
 ScipyEval scipy_eval(const fs::path& work, int repeats) {
   ScipyEval e;
+  workspan::bench::ScipyPeer scipy;
+  scipy.dir = work;
+  scipy.available = workspan::bench::python_can_import("scipy");
   nlohmann::json task;
-  task["id"] = "apply";
   task["kind"] = "eval";
   task["kernel"] = "thin_plate_spline";
   task["repeats"] = repeats;
   task["source"] = (work / "map-source.f64").string();
   task["target"] = (work / "map-target.f64").string();
   task["query"] = (work / "points-scipy.f64").string();
-  nlohmann::json job;
-  job["tasks"] = nlohmann::json::array({task});
-  const fs::path job_path = work / "scipy-job.json", result_path = work / "scipy-result.json";
-  std::ofstream(job_path) << job.dump();
-  workspan::bench::PeerOptions o;
-  o.timeout = 600.0;
-  const workspan::bench::PeerResult r = workspan::bench::run_peer(
-      {workspan::bench::kPython, WORKSPAN_SCIPY_PEER, job_path.string(), result_path.string()}, o);
-  if (!r.ok()) {
-    e.note = "scipy did not run (" + r.error + ")";
-    return e;
-  }
-  try {
-    std::ifstream f(result_path);
-    const nlohmann::json info = nlohmann::json::parse(f);
-    e.seconds = info["results"].at(0).at("eval_s").get<double>();
+  const std::string id = scipy.add(task);
+  scipy.run(600.0);
+  if (const auto res = scipy.result(id); res && res->contains("eval_s")) {
+    e.seconds = (*res)["eval_s"].get<double>();
     e.ok = true;
-  } catch (const std::exception& x) {
-    e.note = std::string("scipy's result was not read (") + x.what() + ")";
+  } else {
+    e.note = scipy.note.empty() ? "scipy is not installed" : scipy.note;
   }
   return e;
 }
@@ -178,9 +161,9 @@ int main(int argc, char** argv) {
     // The first m_scipy of them for the row against scipy (CSV for apply, float64 for scipy),
     // with the landmark pairs of map.json.
     write_csv_points(work / "points-scipy.csv", P.topRows(m_scipy));
-    write_f64(work / "points-scipy.f64", P.topRows(m_scipy));
-    write_f64(work / "map-source.f64", S2);
-    write_f64(work / "map-target.f64", T2);
+    bench::write_f64(work / "points-scipy.f64", P.topRows(m_scipy));
+    bench::write_f64(work / "map-source.f64", S2);
+    bench::write_f64(work / "map-target.f64", T2);
   }
 
   // The inputs on disk before anything is timed: `workspan tps fit` syncs its output, and on

@@ -13,8 +13,6 @@ add_executable(workspan_bench_spline main.cpp)
 target_link_libraries(workspan_bench_spline PRIVATE workspan_sparse workspan_bench_support
                                                     VTK::CommonCore VTK::CommonTransforms
                                                     nlohmann_json::nlohmann_json workspan_warnings)
-target_compile_definitions(workspan_bench_spline PRIVATE
-  WORKSPAN_SCIPY_PEER="${PROJECT_SOURCE_DIR}/bench/peers/scipy_rbf.py")
 set_target_properties(workspan_bench_spline PROPERTIES RUNTIME_OUTPUT_DIRECTORY
                                                        ${PROJECT_BINARY_DIR}/bin)
 if(WORKSPAN_BUILD_TESTS)

@@ -38,6 +38,7 @@
 #include "bench_support/machine.h"
 #include "bench_support/peer.h"
 #include "bench_support/runtime.h"
+#include "bench_support/scipy_peer.h"
 #include "bench_support/timing.h"
 #include "common/error.h"
 #include "common/format.h"
@@ -52,8 +53,10 @@ namespace fs = std::filesystem;
 namespace bench = workspan::bench;
 using bench::Clock;
 using bench::percentile;
+using bench::ScipyPeer;
 using bench::seconds_between;
 using bench::time_median;
+using bench::write_f64;
 using workspan::FitOptions;
 using workspan::format_g;
 using workspan::Kernel;
@@ -112,13 +115,6 @@ double wendland_support(Eigen::Index n, double neighbours = 40.0) {
       4 * M_PI *
       std::pow((std::pow(a * b, p) + std::pow(a * c, p) + std::pow(b * c, p)) / 3.0, 1.0 / p);
   return std::sqrt(neighbours * area / (M_PI * static_cast<double>(n)));
-}
-
-void write_f64(const fs::path& path, const Eigen::MatrixX3d& P) {
-  const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> R = P;
-  std::ofstream f(path, std::ios::binary);
-  f.write(reinterpret_cast<const char*>(R.data()), static_cast<std::streamsize>(R.size() * 8));
-  if (!f) throw workspan::InputError("cannot write " + path.string());
 }
 
 Eigen::MatrixX3d read_f64(const fs::path& path) {
@@ -288,52 +284,6 @@ SparseRun run_child_wendland(long n) {
   }
   return r;
 }
-
-// ---------------------------------------------------------------------------------------
-// The scipy peer: one process runs every task (one import), before any of our timing.
-
-struct ScipyPeer {
-  bool available = false;
-  std::string note;
-  nlohmann::json info;
-  std::map<std::string, nlohmann::json> results;
-  std::vector<nlohmann::json> tasks;
-  fs::path dir;
-
-  // Adds a task and returns its id; the files it needs must already be written in dir.
-  std::string add(nlohmann::json task) {
-    std::string id = "t";
-    id += std::to_string(tasks.size());  // not "t" + ...: GCC 12 -Wrestrict false positive
-    task["id"] = id;
-    tasks.push_back(std::move(task));
-    return id;
-  }
-  void run() {
-    if (!available || tasks.empty()) return;
-    nlohmann::json job;
-    job["tasks"] = tasks;
-    const fs::path job_path = dir / "scipy-job.json", result_path = dir / "scipy-result.json";
-    std::ofstream(job_path) << job.dump();
-    bench::PeerOptions o;
-    o.timeout = 7200.0;
-    const bench::PeerResult r = bench::run_peer(
-        {bench::kPython, WORKSPAN_SCIPY_PEER, job_path.string(), result_path.string()}, o);
-    std::cerr << r.out;  // it writes its results to result_path; anything else it says, here
-    if (!r.ok()) {
-      available = false;
-      note = "scipy peer failed (" + r.error + "); its columns are empty";
-      return;
-    }
-    std::ifstream f(result_path);
-    info = nlohmann::json::parse(f);
-    for (const auto& res : info["results"]) results[res["id"].get<std::string>()] = res;
-  }
-  std::optional<nlohmann::json> result(const std::string& id) const {
-    const auto it = results.find(id);
-    if (it == results.end()) return std::nullopt;
-    return it->second;
-  }
-};
 
 const char* scipy_kernel(Kernel k) {
   return k == Kernel::Biharmonic ? "linear" : "thin_plate_spline";
