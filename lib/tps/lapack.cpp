@@ -7,6 +7,7 @@
 #include <type_traits>
 
 #include "common/error.h"
+#include "common/threads.h"
 
 namespace workspan {
 namespace {
@@ -47,6 +48,12 @@ Lapack open_lapack() {
   get(l.dlange, "dlange_");
   get(l.dsymm, "dsymm_");
   get(l.dsyr2k, "dsyr2k_");
+  get(l.sgemm, "sgemm_");
+  get(l.ssyrk, "ssyrk_");
+  get(l.strsm, "strsm_");
+  get(l.dgemm, "dgemm_");
+  get(l.dsyrk, "dsyrk_");
+  get(l.dtrsm, "dtrsm_");
   get(l.set_num_threads, "openblas_set_num_threads");
   get(l.get_config, "openblas_get_config");
   get(l.get_corename, "openblas_get_corename");
@@ -58,6 +65,13 @@ Lapack open_lapack() {
 const Lapack& lapack() {
   static const Lapack l = open_lapack();
   return l;
+}
+
+OneBlasThread::OneBlasThread() {
+  lapack().set_num_threads(1);
+}
+OneBlasThread::~OneBlasThread() {
+  lapack().set_num_threads(blas_thread_count());
 }
 
 }  // namespace workspan

@@ -40,6 +40,25 @@ struct Lapack {
                  const double* alpha, const double* a, const int* lda, const double* b,
                  const int* ldb, const double* beta, double* c, const int* ldc, std::size_t,
                  std::size_t);
+  void (*sgemm)(const char* transa, const char* transb, const int* m, const int* n, const int* k,
+                const float* alpha, const float* a, const int* lda, const float* b, const int* ldb,
+                const float* beta, float* c, const int* ldc, std::size_t, std::size_t);
+  void (*ssyrk)(const char* uplo, const char* trans, const int* n, const int* k, const float* alpha,
+                const float* a, const int* lda, const float* beta, float* c, const int* ldc,
+                std::size_t, std::size_t);
+  void (*strsm)(const char* side, const char* uplo, const char* transa, const char* diag,
+                const int* m, const int* n, const float* alpha, const float* a, const int* lda,
+                float* b, const int* ldb, std::size_t, std::size_t, std::size_t, std::size_t);
+  void (*dgemm)(const char* transa, const char* transb, const int* m, const int* n, const int* k,
+                const double* alpha, const double* a, const int* lda, const double* b,
+                const int* ldb, const double* beta, double* c, const int* ldc, std::size_t,
+                std::size_t);
+  void (*dsyrk)(const char* uplo, const char* trans, const int* n, const int* k,
+                const double* alpha, const double* a, const int* lda, const double* beta, double* c,
+                const int* ldc, std::size_t, std::size_t);
+  void (*dtrsm)(const char* side, const char* uplo, const char* transa, const char* diag,
+                const int* m, const int* n, const double* alpha, const double* a, const int* lda,
+                double* b, const int* ldb, std::size_t, std::size_t, std::size_t, std::size_t);
   void (*set_num_threads)(int);  ///< openblas_set_num_threads
   char* (*get_config)();         ///< openblas_get_config
   char* (*get_corename)();       ///< openblas_get_corename
@@ -48,5 +67,14 @@ struct Lapack {
 /// OpenBLAS's functions, the library opened on the first call (thread-safe). Throws
 /// ComputeError naming the library when it cannot be opened or lacks a function.
 const Lapack& lapack();
+
+/// OpenBLAS on one thread while it lives (calls made from several of workspan's threads at
+/// once, or too small to gain from more), then on blas_thread_count() again.
+struct OneBlasThread {
+  OneBlasThread();
+  ~OneBlasThread();
+  OneBlasThread(const OneBlasThread&) = delete;
+  OneBlasThread& operator=(const OneBlasThread&) = delete;
+};
 
 }  // namespace workspan

@@ -21,6 +21,7 @@
 #include "common/memory.h"
 #include "common/parallel.h"
 #include "common/threads.h"
+#include "tps/cholesky.h"
 #include "tps/inverse_norm.h"
 #include "tps/lapack.h"
 #include "tps/simd.h"
@@ -384,12 +385,11 @@ double project_and_convert(Eigen::MatrixXd& K, const Eigen::MatrixXd& V, const E
 }
 
 // A (m by m, lower triangle, leading dimension lda, ||A||_1 = anorm) replaced in place by its
-// double Cholesky factor (dpotrf); returns its condition estimate (dpocon), +inf when A is not
-// positive definite in double.
+// double Cholesky factor (blocked_cholesky_lower); returns its condition estimate (dpocon), +inf
+// when A is not positive definite in double.
 double cholesky_lower(double* A, Eigen::Index m, Eigen::Index lda, double anorm) {
   const int mm = lapack_int(m), ld = lapack_int(lda);
-  int info = 0;
-  lapack().dpotrf("L", &mm, A, &ld, &info, 1);
+  int info = blocked_cholesky_lower(A, mm, ld, blas_thread_count());
   if (info != 0) return std::numeric_limits<double>::infinity();
   double rcond = 0.0;
   std::vector<double> work(std::size_t(3 * m));
@@ -409,19 +409,9 @@ std::string singular_message() {
 // first solve (InverseNormEstimate), or by State::resolve.
 bool factor_float(Eigen::MatrixXd& M) {
   const Eigen::Index n = M.rows(), m = n - 4;
-  const int mm = lapack_int(m), ldu = lapack_int(2 * n);
-  int info = 0;
-  lapack().spotrf("U", &mm, float_factor(M), &ldu, &info, 1);
-  return info == 0;
+  return blocked_cholesky_upper(float_factor(M), lapack_int(m), lapack_int(2 * n),
+                                blas_thread_count()) == 0;
 }
-
-// OpenBLAS on one thread while it lives (the mixed solves), then on blas_thread_count().
-struct OneBlasThread {
-  OneBlasThread() { lapack().set_num_threads(1); }
-  ~OneBlasThread() { lapack().set_num_threads(blas_thread_count()); }
-  OneBlasThread(const OneBlasThread&) = delete;
-  OneBlasThread& operator=(const OneBlasThread&) = delete;
-};
 
 // One step of the mixed solves: X <- U^-1 U^-T X for X m by 4 (float), on one OpenBLAS
 // thread. Always 4 columns: OpenBLAS's triangular solve takes no longer for 4 than for 3 (its

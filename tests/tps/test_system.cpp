@@ -8,6 +8,7 @@
 #include <limits>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "common/error.h"
@@ -374,28 +375,34 @@ TEST_CASE(
   // steps at this size), or, where the float factor's estimate is too large
   // (kMixedPrecisionLimit) or a refinement stops paying, solves by a double factorisation: what
   // Precision::Double gives (the fallback's condition estimate stays the float one's).
+  // Seed 19 with clusters of 3.7 and 3.9 mm are two of the few cases (2 of 600 fits over seeds
+  // 1 to 40 and clusters of 3.5 to 4.2 mm) where a refinement whose float factor passes the
+  // limit stops: the fallback, which the float factor's rounding decides.
   int fallbacks = 0, doubles = 0, refined = 0;
-  for (unsigned seed : {5u, 8u}) {
-    for (double cluster : {0.008, 0.005, 0.0035, 0.003, 0.002}) {
-      INFO("seed " << seed << ", cluster " << cluster);
-      const ClusteredCase c = clustered(1000, cluster, seed);
-      FitOptions dbl;
-      dbl.precision = Precision::Double;
-      const ThinPlateSpline g = fit_tps(c.source, c.target);
-      const ThinPlateSpline h = fit_tps(c.source, c.target, dbl);
-      CHECK(g.landmark_residuals().cwiseAbs().maxCoeff() <= 1e-9);
-      // The two answers differ by about the condition number times eps, as two double
-      // solves in another order of summation would.
-      const double tol = 1e-16 * h.condition_estimate() * 100.0;
-      CHECK(close(g.parts().weights, h.parts().weights, tol));
-      CHECK(close(g.parts().affine, h.parts().affine, tol));
-      if (g.refinement_steps() > 0) {
-        ++refined;
-      } else {
-        // Double from the start (the double condition estimate), or after a refinement that
-        // stopped (the float factor's, which differs by far more than rounding).
-        (close(g.condition_estimate(), h.condition_estimate(), 1e-6) ? doubles : fallbacks) += 1;
-      }
+  std::vector<std::pair<unsigned, double>> cases;
+  for (unsigned seed : {5u, 8u})
+    for (double cluster : {0.008, 0.005, 0.0035, 0.003, 0.002}) cases.emplace_back(seed, cluster);
+  cases.emplace_back(19u, 0.0037);
+  cases.emplace_back(19u, 0.0039);
+  for (const auto& [seed, cluster] : cases) {
+    INFO("seed " << seed << ", cluster " << cluster);
+    const ClusteredCase c = clustered(1000, cluster, seed);
+    FitOptions dbl;
+    dbl.precision = Precision::Double;
+    const ThinPlateSpline g = fit_tps(c.source, c.target);
+    const ThinPlateSpline h = fit_tps(c.source, c.target, dbl);
+    CHECK(g.landmark_residuals().cwiseAbs().maxCoeff() <= 1e-9);
+    // The two answers differ by about the condition number times eps, as two double
+    // solves in another order of summation would.
+    const double tol = 1e-16 * h.condition_estimate() * 100.0;
+    CHECK(close(g.parts().weights, h.parts().weights, tol));
+    CHECK(close(g.parts().affine, h.parts().affine, tol));
+    if (g.refinement_steps() > 0) {
+      ++refined;
+    } else {
+      // Double from the start (the double condition estimate), or after a refinement that
+      // stopped (the float factor's, which differs by far more than rounding).
+      (close(g.condition_estimate(), h.condition_estimate(), 1e-6) ? doubles : fallbacks) += 1;
     }
   }
   INFO("refined " << refined << ", double " << doubles << ", fallback " << fallbacks);
