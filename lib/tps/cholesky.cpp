@@ -84,6 +84,11 @@ bool small(int m) {
   return m < 2 * kCholeskyBlock;
 }
 
+// At most one thread per 96 columns: narrower parts cost more in calls than they share.
+int team_threads(int m, int threads) {
+  return std::clamp(m / 96, 1, std::max(threads, 1));
+}
+
 }  // namespace
 
 int blocked_cholesky_upper(float* A, int m, int lda, int threads) {
@@ -94,7 +99,7 @@ int blocked_cholesky_upper(float* A, int m, int lda, int threads) {
     return info;
   }
   const OneBlasThread one;
-  Team team(threads);
+  Team team(team_threads(m, threads));
   const int parts = team.size();
   const float plus = 1.0f, minus = -1.0f;
   for (int k = 0; k < m; k += kCholeskyBlock) {
@@ -137,7 +142,7 @@ int blocked_cholesky_lower(double* A, int m, int lda, int threads) {
     return info;
   }
   const OneBlasThread one;
-  Team team(threads);
+  Team team(team_threads(m, threads));
   const int parts = team.size();
   const double plus = 1.0, minus = -1.0;
   for (int k = 0; k < m; k += kCholeskyBlock) {
