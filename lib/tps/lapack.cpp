@@ -3,7 +3,9 @@
 
 #include <dlfcn.h>
 
+#include <atomic>
 #include <string>
+#include <system_error>
 #include <type_traits>
 
 #include "common/error.h"
@@ -11,6 +13,8 @@
 
 namespace workspan {
 namespace {
+
+std::atomic<bool> g_open{false};  // lapack() has opened OpenBLAS
 
 Lapack open_lapack() {
   // The OpenBLAS the build found (WORKSPAN_OPENBLAS_PATH, the pthread build on Debian, named so
@@ -63,7 +67,11 @@ Lapack open_lapack() {
 }  // namespace
 
 const Lapack& lapack() {
-  static const Lapack l = open_lapack();
+  static const Lapack l = [] {
+    const Lapack opened = open_lapack();
+    g_open.store(true, std::memory_order_release);
+    return opened;
+  }();
   return l;
 }
 
@@ -72,6 +80,23 @@ OneBlasThread::OneBlasThread() {
 }
 OneBlasThread::~OneBlasThread() {
   lapack().set_num_threads(blas_thread_count());
+}
+
+LapackPreload::LapackPreload() {
+  if (g_open.load(std::memory_order_acquire)) return;
+  try {
+    thread_ = std::thread([] {
+      try {
+        (void)lapack();
+      } catch (...) {  // the caller's own lapack() tries again and reports it
+      }
+    });
+  } catch (const std::system_error&) {  // no thread: lapack() opens it when called
+  }
+}
+
+LapackPreload::~LapackPreload() {
+  if (thread_.joinable()) thread_.join();
 }
 
 }  // namespace workspan

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstddef>
+#include <thread>
 
 namespace workspan {
 
@@ -75,6 +76,23 @@ struct OneBlasThread {
   ~OneBlasThread();
   OneBlasThread(const OneBlasThread&) = delete;
   OneBlasThread& operator=(const OneBlasThread&) = delete;
+};
+
+/// While it lives, opens OpenBLAS (lapack()) on a thread of its own, where it is not open yet:
+/// a fresh process's first dense fit then does not wait for it (the dlopen of OpenBLAS and
+/// libgfortran, their relocations and OpenBLAS's thread pool took about 5 ms here), which runs
+/// beside the work before the factorisation (the kernel matrix). The destructor waits for that
+/// thread. A failure to open is left to the next lapack() call, which reports it; where the
+/// system refuses the thread, nothing is done.
+class LapackPreload {
+ public:
+  LapackPreload();
+  ~LapackPreload();
+  LapackPreload(const LapackPreload&) = delete;
+  LapackPreload& operator=(const LapackPreload&) = delete;
+
+ private:
+  std::thread thread_;
 };
 
 }  // namespace workspan

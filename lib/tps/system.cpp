@@ -877,8 +877,12 @@ TpsSystem::TpsSystem(const Eigen::MatrixX3d& source, const FitOptions& options)
                                                : options.lambda;
   st.unit = kernel == Kernel::Paper ? 1.0 / (s * s) : kernel == Kernel::Biharmonic ? 1.0 / s : 1.0;
 
-  Eigen::MatrixXd K = kernel_matrix_lower(kernel, C, support_n);  // eq. 4, lower triangle
-  Eigen::MatrixXd P(n, 4);                                        // R of eq. 5
+  Eigen::MatrixXd K;
+  {
+    const LapackPreload preload;                    // OpenBLAS opens meanwhile (tps/lapack.h)
+    K = kernel_matrix_lower(kernel, C, support_n);  // eq. 4, lower triangle
+  }
+  Eigen::MatrixXd P(n, 4);  // R of eq. 5
   P.col(0).setOnes();
   P.rightCols<3>() = C;
   lapack().set_num_threads(blas_thread_count());
