@@ -14,10 +14,10 @@
 
 namespace workspan {
 
-/// Call f(begin, end) on contiguous chunks of [0, rows) in parallel. `work` estimates the
-/// whole batch's cost in elementary operations: below about 2e5 threads do not pay for their
-/// start-up, and f runs once on this thread. At most
-/// thread_count() threads (common/threads.h).
+/// Call f(begin, end) on contiguous chunks of [0, rows) in parallel, the first chunk on this
+/// thread. `work` estimates the whole batch's cost in elementary operations: below about 2e5
+/// threads do not pay for their start-up, and f runs once on this thread. At most
+/// thread_count() threads (common/threads.h), this one among them.
 /// Where the system refuses another thread (a process or memory limit), this thread runs the
 /// chunks that have none, one after the other: the chunks, and so the results, stay the same.
 /// An exception thrown by f in any chunk is rethrown here, once every thread has been joined
@@ -44,10 +44,11 @@ void parallel_for_rows(Eigen::Index rows, double work, const F& f) {
       if (!error) error = std::current_exception();
     }
   };
+  // Chunk 0 runs on this thread, each other chunk on a thread of its own.
   std::vector<std::thread> pool;
-  pool.reserve(threads);
+  pool.reserve(threads - 1);
   const Eigen::Index chunk = (rows + threads - 1) / threads;
-  unsigned started = 0;
+  unsigned started = 1;
   for (; started < threads; ++started) {
     const Eigen::Index begin = started * chunk, end = std::min(rows, begin + chunk);
     if (begin >= end) continue;
@@ -57,6 +58,7 @@ void parallel_for_rows(Eigen::Index rows, double work, const F& f) {
       break;  // no thread for this chunk (the vector is unchanged): the rest run here
     }
   }
+  run(Eigen::Index{0}, std::min(rows, chunk));
   for (unsigned t = started; t < threads; ++t) {
     const Eigen::Index begin = t * chunk, end = std::min(rows, begin + chunk);
     if (begin < end) run(begin, end);

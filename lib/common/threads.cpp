@@ -35,16 +35,23 @@ int from_environment() {
   return n;
 }
 
+// The hardware's threads, asked once: glibc reads /sys/devices/system/cpu/online at each call,
+// and every batch loop and dense fit asks.
+int hardware_threads() {
+  static const int n = int(std::max(1u, std::thread::hardware_concurrency()));
+  return n;
+}
+
 }  // namespace
 
 int thread_count() {
   if (const int n = forced.load(std::memory_order_relaxed); n > 0) return n;
   if (const int n = from_environment(); n > 0) return n;
-  return int(std::max(1u, std::thread::hardware_concurrency()));
+  return hardware_threads();
 }
 
 int blas_thread_count() {
-  return std::min(thread_count(), int(std::max(1u, std::thread::hardware_concurrency())));
+  return std::min(thread_count(), hardware_threads());
 }
 
 void set_thread_count(int n) {
