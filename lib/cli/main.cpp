@@ -341,6 +341,12 @@ int main(int argc, char** argv) {
   // A write past the file size limit (ulimit -f) fails with EFBIG, which the command reports
   // and after which it removes its temporaries, instead of SIGXFSZ killing it mid-write.
   std::signal(SIGXFSZ, SIG_IGN);
+  // OpenBLAS (opened by the dense fit, tps/lapack.h) keeps its idle threads polling with
+  // sched_yield for 2^28 cycles, about 0.1 s, after each parallel call before they sleep: through
+  // the whole refinement and the residual check of `tps fit`, whose own threads then shared the
+  // cores with them. 2^20 cycles (about 0.4 ms) keeps them awake between the factorisation's
+  // calls. Read when OpenBLAS is opened; one set by the user stays. (Here, before any thread.)
+  (void)::setenv("OPENBLAS_THREAD_TIMEOUT", "20", 0);
   workspan::track_inputs(true);    // no output may be written over an input (common/input.h)
   workspan::use_huge_page_heap();  // arrays of megabytes: fewer page faults (common/memory.h)
   try {
