@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // workspan tps fit: fit the spline of section II to landmark pairs and write a mapping file.
 #include <cstdio>
+#include <future>
 #include <iostream>
+#include <system_error>
 
 #include "cli/command.h"
 #include "common/csv.h"
@@ -56,9 +58,17 @@ void run_tps_fit(const TpsFitOptions& o) {
       throw ComputeError(pairs + e.raw());
     }
   }();
+  // The landmark residuals (an evaluation of g at every source) are checked on another thread
+  // while the file is written and synced; where the system refuses the thread, after them.
+  const auto max_residual = [&g] { return g.landmark_residuals().rowwise().norm().maxCoeff(); };
+  std::future<double> checking;
+  try {
+    checking = std::async(std::launch::async, max_residual);
+  } catch (const std::system_error&) {
+  }
   write_mapping(out, g);
   tx.commit();
-  const double residual = g.landmark_residuals().rowwise().norm().maxCoeff();
+  const double residual = checking.valid() ? checking.get() : max_residual();
   const std::string factor =
       g.refinement_steps() > 0
           ? " (float factor, " + std::to_string(g.refinement_steps()) + " refinement steps)"
