@@ -53,6 +53,27 @@ int orientation(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen:
   return 0;
 }
 
+// How many nodes MeshQuery::build makes for `count` faces: it halves a range (count / 2 and
+// the rest) until it holds at most kLeafSize faces or is kMaxDepth deep. The ranges of one
+// depth differ in size by at most one, so each depth is two sizes and their numbers.
+std::size_t node_count(int count) {
+  std::size_t nodes = 0;
+  std::array<std::pair<int, std::size_t>, 2> level{{{count, 1}, {count + 1, 0}}};
+  for (int depth = 0; level[0].second + level[1].second > 0; ++depth) {
+    std::array<std::pair<int, std::size_t>, 2> next{{{level[0].first / 2, 0}, {0, 0}}};
+    next[1].first = next[0].first + 1;
+    for (const auto& [size, many] : level) {
+      if (many == 0) continue;
+      nodes += many;
+      if (size <= kLeafSize || depth >= kMaxDepth) continue;
+      for (const int part : {size / 2, size - size / 2})
+        next[std::size_t(part - next[0].first)].second += many;
+    }
+    level = next;
+  }
+  return nodes;
+}
+
 }  // namespace
 
 MeshQuery::MeshQuery(const TriangleMesh& mesh, const MeshQueryOptions& options)
@@ -62,7 +83,7 @@ MeshQuery::MeshQuery(const TriangleMesh& mesh, const MeshQueryOptions& options)
   const auto nf = static_cast<int>(mesh_.F.rows());
   order_.resize(static_cast<std::size_t>(nf));
   std::iota(order_.begin(), order_.end(), 0);
-  nodes_.reserve(static_cast<std::size_t>(2 * nf / kLeafSize + 2));
+  nodes_.reserve(node_count(nf));  // exactly: no copy of a growing vector
   build(0, nf, 0);
 }
 
@@ -183,7 +204,7 @@ int MeshQuery::build(int first, int count, int depth) {
   return index;
 }
 
-void MeshQuery::closest_in_face(int f, const Eigen::Vector3d& p, double& best_d2,
+bool MeshQuery::closest_in_face(int f, const Eigen::Vector3d& p, double& best_d2,
                                 Eigen::Vector3d& best_point,
                                 const Eigen::Vector3d*& best_normal) const {
   // Closest point on a triangle with the feature it lies on (Ericson, Real-Time Collision
@@ -223,28 +244,35 @@ void MeshQuery::closest_in_face(int f, const Eigen::Vector3d& p, double& best_d2
     n = &face_normal_[f];
   }
   const double d2q = (p - q).squaredNorm();
-  if (d2q < best_d2) {
-    best_d2 = d2q;
-    best_point = q;
-    best_normal = n;
-  }
+  if (!(d2q < best_d2)) return false;
+  best_d2 = d2q;
+  best_point = q;
+  best_normal = n;
+  return true;
 }
 
 double MeshQuery::closest(const Eigen::Vector3d& p, Eigen::Vector3d& best_point,
-                          const Eigen::Vector3d*& best_normal) const {
+                          const Eigen::Vector3d*& best_normal, double bound, int* face) const {
   double best_d2 = std::numeric_limits<double>::infinity();
   best_point = Eigen::Vector3d::Zero();
   best_normal = nullptr;
+  if (face != nullptr) *face = -1;
   if (order_.empty()) return best_d2;
+  // A node beyond the bound holds no face as near as the bound's: left out, as the walk would
+  // leave it once it had found that face (nothing nearer is missed, and the faces it does look
+  // at, it looks at in the same order).
+  const double bound2 = bound * bound;
   std::array<int, 2 * kMaxDepth + 4> stack;
   int top = 0;
   stack[top++] = 0;
   while (top > 0) {
     const Node& node = nodes_[stack[--top]];
-    if (box_distance2(p, node.lo, node.hi) >= best_d2) continue;
+    const double box2 = box_distance2(p, node.lo, node.hi);
+    if (box2 >= best_d2 || box2 > bound2) continue;
     if (node.count > 0) {
       for (int i = node.first; i < node.first + node.count; ++i) {
-        closest_in_face(order_[i], p, best_d2, best_point, best_normal);
+        if (closest_in_face(order_[i], p, best_d2, best_point, best_normal) && face != nullptr)
+          *face = order_[i];
       }
       continue;
     }
@@ -285,6 +313,29 @@ double MeshQuery::signed_distance(const Eigen::Vector3d& p, Eigen::Vector3d* clo
   }
   const double best_d2 = closest(p, best_point, best_normal);
   if (closest_point != nullptr) *closest_point = best_point;
+  const double d = std::sqrt(best_d2);
+  return best_normal != nullptr && (p - best_point).dot(*best_normal) > 0.0 ? d : -d;
+}
+
+double MeshQuery::hint_bound(int f, const Eigen::Vector3d& p) const {
+  if (f < 0 || f >= mesh_.F.rows()) return std::numeric_limits<double>::infinity();
+  double d2 = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d point;
+  const Eigen::Vector3d* normal = nullptr;
+  closest_in_face(f, p, d2, point, normal);
+  // Relative 1e-9 and the walk's margin (1e-9 of the mesh's extent): the roundings of a face's
+  // distance and of a box's are about 1e-16 of them.
+  return std::sqrt(d2) * (1.0 + 1e-9) + margin_;
+}
+
+double MeshQuery::signed_distance(const Eigen::Vector3d& p, int& hint) const {
+  Eigen::Vector3d best_point;
+  const Eigen::Vector3d* best_normal = nullptr;
+  if (Eigen::Vector3d from; far_search_point(p, from)) {
+    closest(from, best_point, best_normal, hint_bound(hint, from), &hint);
+    return (p - best_point).stableNorm();  // outside the box of a closed mesh: outside it
+  }
+  const double best_d2 = closest(p, best_point, best_normal, hint_bound(hint, p), &hint);
   const double d = std::sqrt(best_d2);
   return best_normal != nullptr && (p - best_point).dot(*best_normal) > 0.0 ? d : -d;
 }

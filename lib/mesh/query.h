@@ -24,6 +24,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -75,6 +76,13 @@ class MeshQuery {
   /// in `closest` when it is not null. Closed meshes only. No heap allocation.
   double signed_distance(const Eigen::Vector3d& p, Eigen::Vector3d* closest = nullptr) const;
 
+  /// signed_distance(p) searched with the face `hint` names (a face near `p`, e.g. the one the
+  /// previous point of a sequence found; -1 for none) as a bound: the same distance, bit for
+  /// bit, in fewer steps where that face is near, since every part of the hierarchy farther
+  /// than it is left out (the search is otherwise the one of signed_distance, so of two faces
+  /// exactly as near it finds the same one). `hint` gets the face found. Closed meshes only.
+  double signed_distance(const Eigen::Vector3d& p, int& hint) const;
+
   /// True when `p` lies inside or on the surface (signed_distance(p) <= 0). Closed meshes only.
   bool inside(const Eigen::Vector3d& p) const { return signed_distance(p) <= 0.0; }
 
@@ -124,11 +132,17 @@ class MeshQuery {
   // The faces' normals, centroids and pseudo-normals, the closed check and the walk's margin.
   void prepare_faces(const std::string& name);
   int build(int first, int count, int depth);
-  void closest_in_face(int f, const Eigen::Vector3d& p, double& best_d2,
+  // Whether face f is nearer to p than best_d2 (best_* then updated).
+  bool closest_in_face(int f, const Eigen::Vector3d& p, double& best_d2,
                        Eigen::Vector3d& best_point, const Eigen::Vector3d*& best_normal) const;
-  // The closest point and its feature's pseudo-normal (null for an open mesh).
-  double closest(const Eigen::Vector3d& p, Eigen::Vector3d& point,
-                 const Eigen::Vector3d*& normal) const;
+  // The closest point and its feature's pseudo-normal (null for an open mesh). Nodes farther
+  // than `bound` (an upper bound of the distance, with room for rounding) are left out; `face`,
+  // when not null, gets the closest face (-1 where none).
+  double closest(const Eigen::Vector3d& p, Eigen::Vector3d& point, const Eigen::Vector3d*& normal,
+                 double bound = std::numeric_limits<double>::infinity(), int* face = nullptr) const;
+  // The bound of closest() from face f's distance to p (infinity for no face): above it by
+  // far more than the rounding of the distances and boxes compared with it.
+  double hint_bound(int f, const Eigen::Vector3d& p) const;
   // A point farther than kFarDiagonals box diagonals from the mesh's box is searched from the
   // point at that distance on the line from the box's centre to it (`from`; true then): the
   // region tests of closest_in_face cancel catastrophically about 1e8 edge lengths away (a point

@@ -122,13 +122,16 @@ double smoothness(const Eigen::MatrixXd& J, const Eigen::MatrixX3d& X, double ju
 }
 
 /// Signed distance of every row of P to the boundary (negative inside), on all cores; inf for
-/// a row that is not finite (it is nowhere, so outside).
+/// a row that is not finite (it is nowhere, so outside). Each search starts from the face the
+/// row before found (MeshQuery::signed_distance with a hint): the rows here are mostly near
+/// each other in turn (a recording, a refined mesh's vertices).
 std::vector<double> signed_distances(const MeshQuery& boundary, const Eigen::MatrixX3d& P) {
   std::vector<double> d(static_cast<std::size_t>(P.rows()));
   parallel_for_rows(P.rows(), 2000.0 * double(P.rows()), [&](Eigen::Index begin, Eigen::Index end) {
+    int hint = -1;
     for (Eigen::Index i = begin; i < end; ++i) {
       const Eigen::Vector3d p = P.row(i).transpose();
-      d[static_cast<std::size_t>(i)] = p.allFinite() ? boundary.signed_distance(p) : kInf;
+      d[static_cast<std::size_t>(i)] = p.allFinite() ? boundary.signed_distance(p, hint) : kInf;
     }
   });
   return d;
