@@ -8,8 +8,12 @@
 #include <limits>
 #include <numeric>
 #include <string>
+#include <system_error>
+#include <thread>
 
 #include "common/error.h"
+#include "common/parallel.h"
+#include "common/threads.h"
 #include "mesh/check.h"
 
 namespace workspan {
@@ -18,6 +22,9 @@ namespace {
 
 constexpr int kLeafSize = 4;
 constexpr int kMaxDepth = 60;  // the traversal stacks below hold 2 entries per level
+// From this many faces the hierarchy's subtrees are built on several threads (a thread's start
+// is about the cost of splitting a few thousand faces).
+constexpr int kParallelBuildFaces = 20000;
 
 double box_distance2(const Eigen::Vector3d& p, const Eigen::Vector3d& lo,
                      const Eigen::Vector3d& hi) {
@@ -53,13 +60,13 @@ int orientation(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen:
   return 0;
 }
 
-// How many nodes MeshQuery::build makes for `count` faces: it halves a range (count / 2 and
-// the rest) until it holds at most kLeafSize faces or is kMaxDepth deep. The ranges of one
-// depth differ in size by at most one, so each depth is two sizes and their numbers.
-std::size_t node_count(int count) {
+// How many nodes MeshQuery::build makes for `count` faces at depth `depth0`: it halves a range
+// (count / 2 and the rest) until it holds at most kLeafSize faces or is kMaxDepth deep. The ranges
+// of one depth differ in size by at most one, so each depth is two sizes and their numbers.
+std::size_t node_count(int count, int depth0 = 0) {
   std::size_t nodes = 0;
   std::array<std::pair<int, std::size_t>, 2> level{{{count, 1}, {count + 1, 0}}};
-  for (int depth = 0; level[0].second + level[1].second > 0; ++depth) {
+  for (int depth = depth0; level[0].second + level[1].second > 0; ++depth) {
     std::array<std::pair<int, std::size_t>, 2> next{{{level[0].first / 2, 0}, {0, 0}}};
     next[1].first = next[0].first + 1;
     for (const auto& [size, many] : level) {
@@ -83,8 +90,11 @@ MeshQuery::MeshQuery(const TriangleMesh& mesh, const MeshQueryOptions& options)
   const auto nf = static_cast<int>(mesh_.F.rows());
   order_.resize(static_cast<std::size_t>(nf));
   std::iota(order_.begin(), order_.end(), 0);
-  nodes_.reserve(node_count(nf));  // exactly: no copy of a growing vector
-  build(0, nf, 0);
+  // Every node at the place build gives it (the nodes in depth-first order, as they were made
+  // one after the other), so that subtrees can be built on threads of their own.
+  nodes_.resize(node_count(nf));
+  int spare = nf >= kParallelBuildFaces ? thread_count() - 1 : 0;  // threads build may start
+  build(0, 0, nf, 0, spare);
 }
 
 MeshQuery MeshQuery::in_frame(const Eigen::Vector3d& centre, const Eigen::Vector3d& scale,
@@ -124,19 +134,26 @@ void MeshQuery::prepare_faces(const std::string& name) {
   face_normal_.resize(nf);
   centroid_.resize(nf);
   vertex_normal_.assign(nv, Eigen::Vector3d::Zero());
-  edge_normal_.assign(3 * nf, Eigen::Vector3d::Zero());
-  for (Eigen::Index f = 0; f < nf; ++f) {
-    const Eigen::Vector3d a = mesh_.V.row(mesh_.F(f, 0)), b = mesh_.V.row(mesh_.F(f, 1)),
-                          c = mesh_.V.row(mesh_.F(f, 2));
-    const Eigen::Vector3d n = (b - a).cross(c - a);
-    face_normal_[f] = n.norm() > 0 ? Eigen::Vector3d(n.normalized()) : Eigen::Vector3d::Zero();
-    centroid_[f] = (a + b + c) / 3.0;
-    const std::array<Eigen::Vector3d, 3> p = {a, b, c};
-    for (int k = 0; k < 3; ++k) {
-      vertex_normal_[mesh_.F(f, k)] +=
-          corner_angle(p[k], p[(k + 1) % 3], p[(k + 2) % 3]) * face_normal_[f];
+  edge_normal_.resize(3 * nf);
+  // Each face's normal, centroid and its corners' angle-weighted normals (in edge_normal_'s
+  // places, which get the edges' own below) on all threads; the corners' sums in face order,
+  // on this one (the same sums, in the same order, as one loop made them).
+  parallel_for_rows(nf, 300.0 * double(nf), [&](Eigen::Index begin, Eigen::Index end) {
+    for (Eigen::Index f = begin; f < end; ++f) {
+      const Eigen::Vector3d a = mesh_.V.row(mesh_.F(f, 0)), b = mesh_.V.row(mesh_.F(f, 1)),
+                            c = mesh_.V.row(mesh_.F(f, 2));
+      const Eigen::Vector3d n = (b - a).cross(c - a);
+      face_normal_[f] = n.norm() > 0 ? Eigen::Vector3d(n.normalized()) : Eigen::Vector3d::Zero();
+      centroid_[f] = (a + b + c) / 3.0;
+      const std::array<Eigen::Vector3d, 3> p = {a, b, c};
+      for (int k = 0; k < 3; ++k)
+        edge_normal_[3 * f + k] =
+            corner_angle(p[k], p[(k + 1) % 3], p[(k + 2) % 3]) * face_normal_[f];
     }
-  }
+  });
+  for (Eigen::Index f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) vertex_normal_[mesh_.F(f, k)] += edge_normal_[3 * f + k];
+  if (!closed_) std::fill(edge_normal_.begin(), edge_normal_.end(), Eigen::Vector3d::Zero());
   if (closed_) {
     // Edges in the order the faces first name them (mesh/check.h), so that the edge an error
     // names does not depend on a hash order.
@@ -164,9 +181,7 @@ void MeshQuery::prepare_faces(const std::string& name) {
   margin_ = 1e-9 * extent;
 }
 
-int MeshQuery::build(int first, int count, int depth) {
-  const int index = static_cast<int>(nodes_.size());
-  nodes_.push_back({});
+int MeshQuery::build(int index, int first, int count, int depth, int& spare) {
   const bool leaf = count <= kLeafSize || depth >= kMaxDepth;
   // The box of the faces' corners: a leaf's from its faces, an inner node's as the union of
   // its children's when every vertex is finite (the same box: min and max are exact), which
@@ -185,8 +200,8 @@ int MeshQuery::build(int first, int count, int depth) {
     chi = chi.cwiseMax(centroid_[order_[i]]);
   }
   if (leaf) {
-    nodes_[index] = {lo, hi, first, count, -1, -1};
-    return index;
+    nodes_[std::size_t(index)] = {lo, hi, first, count, -1, -1};
+    return index + 1;
   }
   int axis = 0;
   (chi - clo).maxCoeff(&axis);
@@ -194,14 +209,36 @@ int MeshQuery::build(int first, int count, int depth) {
   std::nth_element(order_.begin() + first, order_.begin() + first + half,
                    order_.begin() + first + count,
                    [&](int a, int b) { return centroid_[a][axis] < centroid_[b][axis]; });
-  const int left = build(first, half, depth + 1);
-  const int right = build(first + half, count - half, depth + 1);
-  if (finite_) {
-    lo = nodes_[left].lo.cwiseMin(nodes_[right].lo);
-    hi = nodes_[left].hi.cwiseMax(nodes_[right].hi);
+  // The children: the left one next, the right one after the left's subtree. The subtrees
+  // share nothing (their own nodes and faces), so while `spare` allows, a large right one is
+  // built on a thread of its own, at the place the left one's size gives it: the same tree.
+  const int left = index + 1;
+  int right = -1, end = -1;
+  std::thread other;
+  if (spare > 0 && count - half >= kParallelBuildFaces / 2) {
+    right = left + int(node_count(half, depth + 1));
+    int spare_right = (spare - 1) / 2;
+    try {
+      other = std::thread([this, right, first, half, count, depth, spare_right, &end]() mutable {
+        end = build(right, first + half, count - half, depth + 1, spare_right);
+      });
+      spare -= 1 + spare_right;
+    } catch (const std::system_error&) {  // no thread: both here
+    }
   }
-  nodes_[index] = {lo, hi, first, 0, left, right};
-  return index;
+  const int left_end = build(left, first, half, depth + 1, spare);
+  if (other.joinable()) {
+    other.join();
+  } else {
+    right = left_end;
+    end = build(right, first + half, count - half, depth + 1, spare);
+  }
+  if (finite_) {
+    lo = nodes_[std::size_t(left)].lo.cwiseMin(nodes_[std::size_t(right)].lo);
+    hi = nodes_[std::size_t(left)].hi.cwiseMax(nodes_[std::size_t(right)].hi);
+  }
+  nodes_[std::size_t(index)] = {lo, hi, first, 0, left, right};
+  return end;
 }
 
 bool MeshQuery::closest_in_face(int f, const Eigen::Vector3d& p, double& best_d2,

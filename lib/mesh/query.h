@@ -131,7 +131,9 @@ class MeshQuery {
   MeshQuery() = default;
   // The faces' normals, centroids and pseudo-normals, the closed check and the walk's margin.
   void prepare_faces(const std::string& name);
-  int build(int first, int count, int depth);
+  // The subtree of faces order_[first, first + count) at nodes_[index] on; returns the index
+  // after its last node. It may start up to `spare` threads (and takes them off it).
+  int build(int index, int first, int count, int depth, int& spare);
   // Whether face f is nearer to p than best_d2 (best_* then updated).
   bool closest_in_face(int f, const Eigen::Vector3d& p, double& best_d2,
                        Eigen::Vector3d& best_point, const Eigen::Vector3d*& best_normal) const;

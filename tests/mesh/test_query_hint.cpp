@@ -5,7 +5,9 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <random>
+#include <vector>
 
+#include "common/threads.h"
 #include "mesh/primitives.h"
 #include "mesh/query.h"
 
@@ -56,6 +58,44 @@ TEST_CASE("mesh query: a hinted signed distance is the unhinted one, bit for bit
          {Eigen::Vector3d(1e9, -3e8, 2e8), Eigen::Vector3d(mesh.V.row(0))}) {
       int hint = any_face(rng);
       CHECK(query.signed_distance(q, hint) == query.signed_distance(q));
+    }
+  }
+}
+
+TEST_CASE("mesh query: a hierarchy built on several threads is the one built on one",
+          "[mesh][query][threads]") {
+  struct RestoreThreads {
+    ~RestoreThreads() { set_thread_count(0); }
+  } restore;
+  // Past the size from which subtrees are built on threads of their own (81,920 faces), with
+  // faces in a shuffled order so that the splits move them.
+  TriangleMesh mesh = icosphere_mesh(0.1, 6);
+  std::mt19937 rng(5);
+  for (Eigen::Index f = mesh.F.rows() - 1; f > 0; --f)
+    mesh.F.row(f).swap(mesh.F.row(std::uniform_int_distribution<Eigen::Index>(0, f)(rng)));
+  set_thread_count(1);
+  const MeshQuery one(mesh);
+  for (const int threads : {2, 3, 8}) {
+    INFO(threads << " threads");
+    set_thread_count(threads);
+    const MeshQuery several(mesh);
+    std::uniform_real_distribution<double> u(-0.15, 0.15);
+    std::vector<MeshHit> a, b;
+    for (int k = 0; k < 3000; ++k) {
+      const Eigen::Vector3d p(u(rng), u(rng), u(rng)), q(u(rng), u(rng), u(rng));
+      Eigen::Vector3d ca, cb;
+      REQUIRE(one.signed_distance(p, &ca) == several.signed_distance(p, &cb));
+      REQUIRE(ca == cb);
+      int ha = -1, hb = -1;
+      CHECK(one.signed_distance(q, ha) == several.signed_distance(q, hb));
+      CHECK(ha == hb);
+      const bool da = one.segment_hits(p, q, a), db = several.segment_hits(p, q, b);
+      REQUIRE(da == db);
+      REQUIRE(a.size() == b.size());
+      for (std::size_t i = 0; i < a.size(); ++i) {
+        CHECK(a[i].face == b[i].face);
+        CHECK(a[i].point == b[i].point);
+      }
     }
   }
 }
