@@ -70,13 +70,14 @@ HWY_INLINE V DerivativeOverR(D d, V r2, V support) {
 
 template <Kernel K>
 HWY_INLINE void KernelMatrixLowerT(const double* cx, const double* cy, const double* cz,
-                                   std::size_t n, double support, double* out) {
+                                   std::size_t n, double support, std::size_t begin,
+                                   std::size_t end, double* out) {
   const D d;
   const std::size_t N = hn::Lanes(d);
   const V sup = hn::Set(d, support);
   HWY_ALIGN double bx[HWY_MAX_BYTES / sizeof(double)], by[HWY_MAX_BYTES / sizeof(double)],
       bz[HWY_MAX_BYTES / sizeof(double)], bu[HWY_MAX_BYTES / sizeof(double)];
-  for (std::size_t j = 0; j < n; ++j) {
+  for (std::size_t j = begin; j < end; ++j) {
     const V xj = hn::Set(d, cx[j]), yj = hn::Set(d, cy[j]), zj = hn::Set(d, cz[j]);
     double* col = out + j * n;
     std::size_t i = j;
@@ -105,14 +106,15 @@ HWY_INLINE void KernelMatrixLowerT(const double* cx, const double* cy, const dou
 }
 
 void KernelMatrixLower(Kernel kernel, const double* cx, const double* cy, const double* cz,
-                       std::size_t n, double support, double* K) {
+                       std::size_t n, double support, std::size_t begin, std::size_t end,
+                       double* K) {
   switch (kernel) {
     case Kernel::Paper:
-      return KernelMatrixLowerT<Kernel::Paper>(cx, cy, cz, n, support, K);
+      return KernelMatrixLowerT<Kernel::Paper>(cx, cy, cz, n, support, begin, end, K);
     case Kernel::Biharmonic:
-      return KernelMatrixLowerT<Kernel::Biharmonic>(cx, cy, cz, n, support, K);
+      return KernelMatrixLowerT<Kernel::Biharmonic>(cx, cy, cz, n, support, begin, end, K);
     case Kernel::Wendland:
-      return KernelMatrixLowerT<Kernel::Wendland>(cx, cy, cz, n, support, K);
+      return KernelMatrixLowerT<Kernel::Wendland>(cx, cy, cz, n, support, begin, end, K);
   }
 }
 
@@ -490,8 +492,9 @@ std::string describe() {
 }
 
 void kernel_matrix_lower(Kernel kernel, const double* cx, const double* cy, const double* cz,
-                         std::size_t n, double support, double* K) {
-  WORKSPAN_DISPATCH(KernelMatrixLower)(kernel, cx, cy, cz, n, support, K);
+                         std::size_t n, double support, std::size_t begin, std::size_t end,
+                         double* K) {
+  WORKSPAN_DISPATCH(KernelMatrixLower)(kernel, cx, cy, cz, n, support, begin, end, K);
 }
 
 void symmetric_lower_product(const double* A, std::size_t lda, std::size_t m, const double* X,

@@ -45,9 +45,16 @@ void set_cpu_targets_for_test(std::int64_t mask);
 std::string describe();
 
 /// K (eq. 4) for centres (cx, cy, cz)[0..n): K[i + j * n] = U(||c_i - c_j||) for i >= j
-/// (column-major lower triangle with the diagonal; the strictly upper part is not written).
+/// (column-major lower triangle with the diagonal; the strictly upper part is not written),
+/// the columns j in [begin, end) only (each entry the same bits whatever the range).
 void kernel_matrix_lower(Kernel kernel, const double* cx, const double* cy, const double* cz,
-                         std::size_t n, double support, double* K);
+                         std::size_t n, double support, std::size_t begin, std::size_t end,
+                         double* K);
+/// All n columns.
+inline void kernel_matrix_lower(Kernel kernel, const double* cx, const double* cy, const double* cz,
+                                std::size_t n, double support, double* K) {
+  kernel_matrix_lower(kernel, cx, cy, cz, n, support, 0, n, K);
+}
 
 /// Y += A X over the columns [begin, end) of A's lower triangle, for a symmetric A (m by m,
 /// column-major, leading dimension lda; only the lower triangle with the diagonal is read)

@@ -45,18 +45,6 @@ std::string fix_advice() {
          " > 0 (e.g. 1e-6)";
 }
 
-// K (eq. 4) for normalised centres C (#n by 3): K_ij = U(||c_i - c_j||), diagonal U(0), in
-// the lower triangle (from the run-time dispatched loops, tps/simd.h); the strictly upper
-// part is left unset (the null-space solve reads only the lower one).
-Eigen::MatrixXd kernel_matrix_lower(Kernel kernel, const Eigen::MatrixX3d& C, double support) {
-  const Eigen::Index n = C.rows();
-  Eigen::MatrixXd K(n, n);
-  advise_huge_pages(K.data(), std::size_t(K.size()) * sizeof(double));
-  simd::kernel_matrix_lower(kernel, C.col(0).data(), C.col(1).data(), C.col(2).data(),
-                            std::size_t(n), support, K.data());
-  return K;
-}
-
 // Copy the lower triangle of K into the upper one, in tiles.
 void mirror_lower(Eigen::MatrixXd& K) {
   const Eigen::Index n = K.rows();
@@ -329,6 +317,45 @@ int triangle_parts(Eigen::Index m, double work) {
   if (work < kParallelWork) return 1;
   return int(
       std::clamp<Eigen::Index>(Eigen::Index(thread_count()), 1, std::max<Eigen::Index>(m, 1)));
+}
+
+// The boundaries 0 = b_0 <= ... <= b_parts = n of column ranges of about equal cost for the
+// assembly of an n by n kernel matrix's lower triangle, column j costing its n - j entries
+// and the first touch of its memory, reckoned as n entries more: in a fresh process the
+// kernel's zeroing of the matrix's pages, on the thread that touches them first, can take
+// longer than the entries (16 % of the samples of a whole `tps fit` of 2,000 pairs here, in
+// perf record, where the assembly was on one thread).
+std::vector<Eigen::Index> assembly_split(Eigen::Index n, int parts) {
+  std::vector<Eigen::Index> b(std::size_t(parts) + 1, n);
+  b[0] = 0;
+  const double total = 1.5 * double(n) * double(n);  // sum of 2n - j over the columns
+  double done = 0.0;
+  int next = 1;
+  for (Eigen::Index j = 0; j < n && next < parts; ++j) {
+    done += double(2 * n - j);
+    while (next < parts && done >= total * double(next) / double(parts))
+      b[std::size_t(next++)] = j + 1;
+  }
+  return b;
+}
+
+// K (eq. 4) for normalised centres C (#n by 3): K_ij = U(||c_i - c_j||), diagonal U(0), in
+// the lower triangle (from the run-time dispatched loops, tps/simd.h), on one thread per
+// column range (assembly_split; the entries are the same bits on any); the strictly upper
+// part is left unset (the null-space solve reads only the lower one).
+Eigen::MatrixXd kernel_matrix_lower(Kernel kernel, const Eigen::MatrixX3d& C, double support) {
+  const Eigen::Index n = C.rows();
+  Eigen::MatrixXd K(n, n);
+  advise_huge_pages(K.data(), std::size_t(K.size()) * sizeof(double));
+  const int parts = triangle_parts(n, 8.0 * double(n) * double(n));
+  const std::vector<Eigen::Index> b = assembly_split(n, parts);
+  parallel_for_rows(parts, parts > 1 ? 1e9 : 0.0, [&](Eigen::Index t0, Eigen::Index t1) {
+    for (Eigen::Index t = t0; t < t1; ++t)
+      simd::kernel_matrix_lower(kernel, C.col(0).data(), C.col(1).data(), C.col(2).data(),
+                                std::size_t(n), support, std::size_t(b[std::size_t(t)]),
+                                std::size_t(b[std::size_t(t) + 1]), K.data());
+  });
+  return K;
 }
 
 // Y = A X for a symmetric A (m by m, lower triangle, leading dimension lda) and X (m by k,

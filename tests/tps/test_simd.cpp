@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "common/error.h"
@@ -102,6 +103,13 @@ TEST_CASE("simd: every target assembles K as the scalar reference does", "[tps][
           ref(i, j) = kernel_value(kernel, (C.row(i) - C.row(j)).norm(), support);
       CHECK(rel_diff(K, ref) <= kTol);  // the upper triangle is untouched (-7 in both)
       CHECK(K.diagonal().cwiseAbs().maxCoeff() == kernel_value(kernel, 0.0, support));
+      // In column ranges (the fit's threads), the same bits.
+      Eigen::MatrixXd parts = Eigen::MatrixXd::Constant(n, n, -7.0);
+      for (const auto& [begin, end] : {std::pair<int, int>{0, 1}, {1, 12}, {12, 13}, {13, 37}})
+        simd::kernel_matrix_lower(kernel, C.col(0).data(), C.col(1).data(), C.col(2).data(),
+                                  std::size_t(n), support, std::size_t(begin), std::size_t(end),
+                                  parts.data());
+      CHECK(test::same_bits(parts, K));
     }
   }
 }
