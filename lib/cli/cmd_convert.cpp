@@ -15,6 +15,7 @@ struct ConvertOptions {
 };
 
 void run_convert(const ConvertOptions& o) {
+  check_binary_output(o.binary, o.out);
   OutputTransaction tx;  // stage first: a bad output path fails before any work
   if (!is_point_file(o.out)) {
     throw InputError("cannot write '" + o.out +

@@ -104,6 +104,7 @@ FilterPipeline pipeline_from(const FilterCommandOptions& o) {
 }
 
 void run_filter(const FilterCommandOptions& o) {
+  check_binary_output(o.binary, o.out);
   const FilterPipeline pipeline = pipeline_from(o);
   if (pipeline.empty()) {
     throw CLI::ValidationError("filter",

@@ -28,6 +28,10 @@ struct LandmarksCliOptions {
   std::string out;
   std::string rays;
   std::string report;
+  CLI::Option* d_flag = nullptr;  // paper-rays only
+  CLI::Option* c_theta_flag = nullptr;
+  CLI::Option* c_phi_flag = nullptr;
+  CLI::Option* count_flag = nullptr;  // fibonacci and angle-matched
 };
 
 void run_landmarks(const LandmarksCliOptions& o) {
@@ -38,6 +42,15 @@ void run_landmarks(const LandmarksCliOptions& o) {
   options.paper.c_theta = o.c_theta;
   options.paper.c_phi = o.c_phi;
   options.count = o.count;
+  // A flag of the other methods was ignored (`--method fibonacci --d 5` cast 100 rays).
+  const std::string chosen = "--method " + o.method;
+  if (options.method == LandmarkMethod::PaperRays) {
+    refuse_unused_flag(o.count_flag, "--count", "--method fibonacci or angle-matched", chosen);
+  } else {
+    refuse_unused_flag(o.d_flag, "--d", "--method paper-rays", chosen);
+    refuse_unused_flag(o.c_theta_flag, "--c-theta", "--method paper-rays", chosen);
+    refuse_unused_flag(o.c_phi_flag, "--c-phi", "--method paper-rays", chosen);
+  }
   // Check the numbers before any file work, so that a bad flag costs nothing.
   if (options.method == LandmarkMethod::PaperRays) {
     (void)paper_ray_directions(options.paper);
@@ -110,23 +123,28 @@ void add_landmarks(CLI::App& app) {
       ->required();
   cmd->add_option("--slave", opts->slave, "slave boundary mesh (closed)")->required();
   cmd->add_option("--method", opts->method, "paper-rays | fibonacci | angle-matched")->required();
-  cmd->add_option("--d", opts->d,
-                  "paper-rays: d*d rays of eq. 10-11 (2 <= d <= 141; the rays repeat directions, "
-                  "and the spline needs 5 distinct pairs: d = 2 never gives them)")
-      ->capture_default_str();
-  cmd->add_option("--count", opts->count,
-                  "fibonacci: rays; angle-matched: seed directions (5 <= N <= 20000; a seed "
-                  "pairs only where both boundaries have a vertex within 15 degrees of it, on "
-                  "convex boundaries about 1 in 10, seeds that pick the same vertex give one "
-                  "pair, and each N seeds other directions: a few seeds give few pairs, not "
-                  "always more for a larger N)")
-      ->capture_default_str();
-  cmd->add_option("--c-theta", opts->c_theta,
-                  "paper-rays: constant c of eq. 11 for theta (rad, between -2 pi and 2 pi)")
-      ->capture_default_str();
-  cmd->add_option("--c-phi", opts->c_phi,
-                  "paper-rays: constant c of eq. 11 for phi (rad, between -2 pi and 2 pi)")
-      ->capture_default_str();
+  opts->d_flag =
+      cmd->add_option(
+             "--d", opts->d,
+             "paper-rays: d*d rays of eq. 10-11 (2 <= d <= 141; the rays repeat directions, "
+             "and the spline needs 5 distinct pairs: d = 2 never gives them)")
+          ->capture_default_str();
+  opts->count_flag =
+      cmd->add_option("--count", opts->count,
+                      "fibonacci: rays; angle-matched: seed directions (5 <= N <= 20000; a seed "
+                      "pairs only where both boundaries have a vertex within 15 degrees of it, on "
+                      "convex boundaries about 1 in 10, seeds that pick the same vertex give one "
+                      "pair, and each N seeds other directions: a few seeds give few pairs, not "
+                      "always more for a larger N)")
+          ->capture_default_str();
+  opts->c_theta_flag =
+      cmd->add_option("--c-theta", opts->c_theta,
+                      "paper-rays: constant c of eq. 11 for theta (rad, between -2 pi and 2 pi)")
+          ->capture_default_str();
+  opts->c_phi_flag =
+      cmd->add_option("--c-phi", opts->c_phi,
+                      "paper-rays: constant c of eq. 11 for phi (rad, between -2 pi and 2 pi)")
+          ->capture_default_str();
   cmd->add_option("--centre", opts->centre,
                   "ray origin: median (per-axis, of the vertices; the paper's) | centroid (of "
                   "the volume) | deepest (centre of the largest inscribed ball)")

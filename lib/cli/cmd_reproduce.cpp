@@ -56,9 +56,12 @@ void add_reproduce(CLI::App& app) {
   auto opts = std::make_shared<ReproduceOptions>();
   CLI::App* cmd = app.add_subcommand(
       "reproduce", "run the experiments (one per figure or table) and write results/");
-  cmd->add_option("--out", opts->out, "output folder")->capture_default_str();
-  cmd->add_option("--only", opts->only, "run only these experiments");
-  cmd->add_flag("--list", opts->list, "list the experiments and stop");
+  CLI::Option* out = cmd->add_option("--out", opts->out, "output folder")->capture_default_str();
+  CLI::Option* only = cmd->add_option("--only", opts->only, "run only these experiments");
+  // --list runs nothing: an --out or --only beside it was ignored.
+  cmd->add_flag("--list", opts->list, "list the experiments and stop")
+      ->excludes(out)
+      ->excludes(only);
   cmd->callback([opts] { run_reproduce(*opts); });
 }
 

@@ -26,9 +26,28 @@ struct TpsFitOptions {
   std::string solver = "nullspace";
   std::string precision = "auto";
   std::string out;
+  CLI::Option* support_flag = nullptr;
+  CLI::Option* solver_flag = nullptr;
+  CLI::Option* precision_flag = nullptr;
 };
 
+/// A flag the chosen fit does not use was ignored (`--kernel paper --support 0.1`): the
+/// support is the Wendland kernel's, whose sparse fit (CHOLMOD) takes neither --solver nor
+/// --precision, and the LU solver is always double.
+void check_fit_flags(const TpsFitOptions& o) {
+  const std::string kernel = "--kernel " + o.kernel;
+  if (o.kernel == "wendland") {
+    refuse_unused_flag(o.solver_flag, "--solver", "--kernel paper or biharmonic", kernel);
+    refuse_unused_flag(o.precision_flag, "--precision", "--kernel paper or biharmonic", kernel);
+  } else {
+    refuse_unused_flag(o.support_flag, "--support", "--kernel wendland", kernel);
+  }
+  if (o.solver == "lu")
+    refuse_unused_flag(o.precision_flag, "--precision", "--solver nullspace", "--solver lu");
+}
+
 void run_tps_fit(const TpsFitOptions& o) {
+  check_fit_flags(o);
   OutputTransaction tx;  // stage first: a bad output path fails before any work
   const auto out = tx.stage(o.out);
   FitOptions fit;
@@ -96,16 +115,19 @@ void add_tps(CLI::App& app) {
                   "paper: U = r^2 ln r^2 (eq. 3, default); biharmonic: U = r (the 3D minimiser "
                   "of eq. 1); wendland: compact support --support")
       ->check(CLI::IsMember({"paper", "biharmonic", "wendland"}));
-  fit->add_option("--support", opts->support, "wendland support radius, metres");
+  opts->support_flag =
+      fit->add_option("--support", opts->support, "wendland support radius, metres");
   fit->add_option("--lambda", opts->lambda, "smoothing >= 0 (0 interpolates the landmarks)");
-  fit->add_option("--solver", opts->solver,
-                  "nullspace (QR projection + Cholesky, default) or lu (the paper's L^-1 Q)")
-      ->check(CLI::IsMember({"nullspace", "lu"}));
-  fit->add_option("--precision", opts->precision,
-                  "auto (default: from 1,000 landmarks the nullspace Cholesky is factored in "
-                  "float and refined in double, where the system is well enough conditioned) "
-                  "or double")
-      ->check(CLI::IsMember({"auto", "double"}));
+  opts->solver_flag =
+      fit->add_option("--solver", opts->solver,
+                      "nullspace (QR projection + Cholesky, default) or lu (the paper's L^-1 Q)")
+          ->check(CLI::IsMember({"nullspace", "lu"}));
+  opts->precision_flag =
+      fit->add_option("--precision", opts->precision,
+                      "auto (default: from 1,000 landmarks the nullspace Cholesky is factored in "
+                      "float and refined in double, where the system is well enough conditioned) "
+                      "or double")
+          ->check(CLI::IsMember({"auto", "double"}));
   fit->add_option("-o,--out", opts->out, "mapping file to write (JSON)")
       ->required()
       ->each(output_extension("-o", ".json", "a JSON mapping file"));

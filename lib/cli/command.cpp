@@ -46,6 +46,21 @@ std::function<void(const std::string&)> finite_number(const std::string& flag, d
   };
 }
 
+void refuse_unused_flag(const CLI::Option* option, const std::string& flag, const std::string& used,
+                        const std::string& chosen) {
+  if (option->count() == 0) return;
+  throw InputError(flag + " is only used with " + used + " (got " + chosen + "); leave it out");
+}
+
+void check_binary_output(bool binary, const std::string& out) {
+  if (!binary) return;
+  std::string ext = std::filesystem::path(out).extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".ply") return;
+  throw InputError("--binary is only used with a .ply output (got -o '" + out +
+                   "', which is written as text); leave it out");
+}
+
 std::function<void(const std::string&)> output_extension(const std::string& flag,
                                                          const std::string& extension,
                                                          const std::string& format) {

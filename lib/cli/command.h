@@ -41,6 +41,16 @@ std::function<void(const std::string&)> output_extension(const std::string& flag
                                                          const std::string& extension,
                                                          const std::string& format);
 
+/// Refuse a flag that the command's choice does not use, rather than ignore it: when `option`
+/// was given on the command line, InputError (exit 1) "FLAG is only used with USED (got
+/// CHOSEN); leave it out" (`--axis is only used with --method slices (got --method convex)`).
+void refuse_unused_flag(const CLI::Option* option, const std::string& flag, const std::string& used,
+                        const std::string& chosen);
+
+/// Refuse --binary (`binary` true) for an output `out` that is not a .ply file (any case): only
+/// PLY has a binary form here, and `convert -o o.csv --binary` wrote text without a word.
+void check_binary_output(bool binary, const std::string& out);
+
 /// Create the output folder `dir` named by `flag` (and its parents), or throw InputError
 /// naming the flag and the folder: an empty path, a path that is a file, or one that cannot
 /// be created (instead of a raw filesystem exception).

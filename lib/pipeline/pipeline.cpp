@@ -287,7 +287,19 @@ MapOptions map_options(MapPreset preset, const MapOverrides& overrides) {
         "the radial model has no kernel, lambda or support (it interpolates the landmark "
         "stretches over the sphere of directions); choose the tps or flow model to use them");
   }
+  if (overrides.support && o.model != MapModel::Radial && o.fit.kernel != Kernel::Wendland) {
+    throw InputError(param("spline.support") + " is the wendland kernel's radius, and " +
+                     param("map.kernel") + " " + kernel_name(o.fit.kernel) +
+                     " has none; leave it out, or choose " + param("map.kernel") + " wendland");
+  }
   if (overrides.centre) o.landmarks.centre = *overrides.centre;
+  if (overrides.landmark_count && o.landmarks.method == LandmarkMethod::PaperRays) {
+    throw InputError(param("map.count") +
+                     " sets the fibonacci directions or angle-matched seeds; " +
+                     "the paper rays are d = " + std::to_string(o.landmarks.paper.d) +
+                     " (d x d rays): leave it out, or choose " + param("map.landmarks") +
+                     " fibonacci or angle-matched");
+  }
   if (overrides.landmark_count) o.landmarks.count = *overrides.landmark_count;
   if (overrides.master_sharpness || overrides.slave_sharpness || overrides.margin ||
       overrides.smoothness_goal) {
