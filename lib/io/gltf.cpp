@@ -641,7 +641,16 @@ class GltfReader {
           src_.fail(uri->offset, name + ".uri holds characters that are not base64");
         available = static_cast<long long>(buffer.data->size());
       } else {
-        buffer.file = path_.parent_path() / percent_decoded(uri->text);
+        const std::string file = percent_decoded(uri->text);
+        // A file name ends at a NUL: "cube.bin\u0000x" (or %00) read cube.bin.
+        if (file.find('\0') != std::string::npos) {
+          src_.fail(uri->offset,
+                    name +
+                        ".uri holds a NUL character (\\u0000 or %00), which no file "
+                        "name can",
+                    "name the .bin file beside the .gltf");
+        }
+        buffer.file = path_.parent_path() / file;
         std::error_code ec;
         const std::filesystem::file_status st = std::filesystem::status(buffer.file, ec);
         if (!std::filesystem::is_regular_file(st)) {

@@ -323,6 +323,15 @@ TEST_CASE("hostile io: a glTF buffer uri naming a FIFO, a folder or a device say
   std::filesystem::remove(dir / "t.bin");
   write_text(dir / "t.bin", tetrahedron_bin());
   CHECK(workspan::read_mesh(dir / "t.gltf").F.rows() == 4);
+  // A NUL ends the name where the system reads it: each of these read t.bin (hostile pass 10).
+  for (const std::string uri : {"t.bin\\u0000x", "t.bin\\u0000", "t.bin%00.other"}) {
+    INFO(uri);
+    write_text(dir / "nul.gltf",
+               tetrahedron_gltf("{\"byteLength\": 72, \"uri\": \"" + uri + "\"}"));
+    CHECK_THAT(mesh_error(dir / "nul.gltf"),
+               Contains("nul.gltf:4:39: buffers[0].uri holds a NUL character (\\u0000 or %00), "
+                        "which no file name can; name the .bin file beside the .gltf"));
+  }
 }
 
 TEST_CASE("hostile io: a CSV value past a double's range says which way it is past",
