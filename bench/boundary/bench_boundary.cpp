@@ -13,6 +13,7 @@
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -23,6 +24,7 @@
 #include "bench_support/report.h"
 #include "bench_support/timing.h"
 #include "boundary/boundary.h"
+#include "common/output.h"
 #include "mesh/exact/measures.h"
 #include "support/shapes.h"
 
@@ -42,9 +44,7 @@ struct Result {
 
 using bench::fixed;
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   bool quick = false, peers = true;
   std::filesystem::path out_dir = "results/bench";
   if (!bench::Args("workspan_bench_boundary")
@@ -54,6 +54,11 @@ int main(int argc, char** argv) {
            .parse(argc, argv))
     return 2;
   std::filesystem::create_directories(out_dir);
+  // The tables are written whole or not at all, each write checked: a full disk left boundary.md
+  // cut short, and the run exit 0.
+  workspan::OutputTransaction tx;
+  const std::filesystem::path csv_path = tx.stage(out_dir / "boundary.csv");
+  const std::filesystem::path md_path = tx.stage(out_dir / "boundary.md");
   const std::string load_before = bench::load_average();
   const std::vector<int> sizes =
       quick ? std::vector<int>{2000} : std::vector<int>{10000, 45000, 100000, 1000000};
@@ -191,7 +196,7 @@ int main(int argc, char** argv) {
     return "";
   };
 
-  std::ofstream csv(out_dir / "boundary.csv");
+  std::ostringstream csv;
   csv << "cloud,samples,method,seconds,volume_m3,faces,ratio_peer_over_workspan,target,note\n";
   for (const Result& r : results) {
     csv << '"' << r.cloud << "\"," << r.samples << ",\"" << r.method << "\"," << fixed(r.seconds, 6)
@@ -199,7 +204,7 @@ int main(int argc, char** argv) {
         << (std::isnan(ratio(r)) ? "" : fixed(ratio(r), 3)) << ",\"" << target(r) << "\",\""
         << r.note << "\"\n";
   }
-  std::ofstream md(out_dir / "boundary.md");
+  std::ostringstream md;
   md << "# Boundary benchmark\n\n";
   bench::write_header(
       md,
@@ -220,7 +225,21 @@ int main(int argc, char** argv) {
        << (std::isnan(ratio(r)) ? "" : fixed(ratio(r), 2)) << " | " << target(r) << " | " << r.note
        << " |\n";
   }
+  workspan::write_text_file(csv_path, csv.str());
+  workspan::write_text_file(md_path, md.str());
+  tx.commit();
   std::cout << "wrote " << (out_dir / "boundary.csv").string() << " and "
             << (out_dir / "boundary.md").string() << "\n";
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {  // a table that cannot be written: no abort, no table
+    std::cerr << "workspan_bench_boundary: error: " << e.what() << "\n";
+    return 1;
+  }
 }

@@ -15,6 +15,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -26,6 +27,7 @@
 #include "bench_support/scipy_peer.h"
 #include "bench_support/timing.h"
 #include "common/csv.h"
+#include "common/output.h"
 #include "demo/simulate.h"
 #include "io/points.h"
 #include "mapping/mapping_file.h"
@@ -110,9 +112,7 @@ void landmarks(Eigen::Index n, Eigen::MatrixX3d& S, Eigen::MatrixX3d& T) {
   }
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   // A fresh process of the library (this executable) reading, fitting and writing what `workspan
   // tps fit` does: what the command line adds is the difference.
   if (argc == 5 && std::string(argv[1]) == "--fit-once") {
@@ -140,8 +140,22 @@ int main(int argc, char** argv) {
   if (repeats == 0) repeats = quick ? 1 : 5;
   const std::string load_before = workspan::bench::load_average();
   fs::create_directories(out);
-  const fs::path work = out / "cli-inputs";
+  // The inputs and outputs of the timed commands, in a scratch folder: in --out (cli-inputs/), a
+  // signal that ended the run left them there beside the tables.
+  const fs::path work =
+      fs::temp_directory_path() / ("workspan-bench-cli-" + std::to_string(::getpid()));
   fs::create_directories(work);
+  struct RemovedAtExit {  // also when a write into it fails (a full disk)
+    fs::path path;
+    ~RemovedAtExit() {
+      std::error_code ignored;
+      fs::remove_all(path, ignored);
+    }
+  } const work_removed{work};
+  // The tables are written whole or not at all, each write checked.
+  workspan::OutputTransaction tx;
+  const fs::path csv_path = tx.stage(out / "cli.csv");
+  const fs::path md_path = tx.stage(out / "cli.md");
   using namespace workspan;
 
   Eigen::MatrixX3d S, T;
@@ -258,7 +272,7 @@ int main(int argc, char** argv) {
     return v;
   }());
 
-  std::ofstream csv(out / "cli.csv");
+  std::ostringstream csv;
   csv << "command,n,m,in_process_s,cli_s,ratio,target\n";
   csv << "tps fit," << n_fit << ",," << f << "," << fc << "," << fc / f << ",1.5\n";
   csv << "tps fit against a fresh process," << n_fit << ",," << ff << "," << fc << "," << fc / ff
@@ -273,7 +287,7 @@ int main(int argc, char** argv) {
   const double map_total = median(stage[kStages - 1]), map_whole = median(map_cli);
   csv << "map," << master.rows() << "," << slave.rows() << "," << map_total << "," << map_whole
       << "," << map_whole / map_total << ",0.05 s whole process\n";
-  std::ofstream md(out / "cli.md");
+  std::ostringstream md;
   using bench::fixed;
   md << "# Command line benchmark\n\n";
   bench::Header header =
@@ -325,8 +339,20 @@ int main(int argc, char** argv) {
        << fixed(100.0 * t / map_total, 1) << " % |\n";
   }
   md << "| whole process (`workspan map`) | " << fixed(1e3 * map_whole, 1) << " | |\n";
-  md.close();
-  std::cout << std::ifstream(out / "cli.md").rdbuf();
-  fs::remove_all(work);
+  write_text_file(csv_path, csv.str());
+  write_text_file(md_path, md.str());
+  tx.commit();
+  std::cout << md.str();
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {  // was std::terminate: an abort, cli-inputs/ left behind
+    std::cerr << "workspan_bench_cli: error: " << e.what() << "\n";
+    return 1;
+  }
 }

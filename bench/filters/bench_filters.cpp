@@ -18,6 +18,7 @@
 #include <functional>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -104,7 +105,7 @@ int sweep_defaults(const fs::path& out_dir, bool quick) {
   OutputTransaction tx;
   const fs::path csv_path = tx.stage(out_dir / "filter_defaults.csv");
   const fs::path md_path = tx.stage(out_dir / "filter_defaults.md");
-  std::ofstream csv(csv_path), md(md_path);
+  std::ostringstream csv, md;  // written below, each write checked
   csv << "filter,parameters,worst_outliers_removed,worst_inliers_kept,meets_issue_5,"
          "worst_removed_without_outliers\n";
   md << "# Filter defaults: outliers removed and inliers kept, worst case\n\n"
@@ -125,8 +126,8 @@ int sweep_defaults(const fs::path& out_dir, bool quick) {
        << " % | " << fixed(100 * c.worst_kept, 2) << " % | " << (meets ? "yes" : "no") << " | "
        << fixed(100 * c.worst_clean_removed, 2) << " % |\n";
   }
-  csv.close();
-  md.close();
+  write_text_file(csv_path, csv.str());
+  write_text_file(md_path, md.str());
   tx.commit();
   std::cout << "wrote " << (out_dir / "filter_defaults.md").string() << "\n";
   return 0;
@@ -154,6 +155,13 @@ int main(int argc, char** argv) {
     const fs::path scratch =
         fs::temp_directory_path() / ("workspan-bench-filters-" + std::to_string(::getpid()));
     fs::create_directories(scratch);
+    struct RemovedAtExit {  // also when a write into it fails (a full disk)
+      fs::path path;
+      ~RemovedAtExit() {
+        std::error_code ignored;
+        fs::remove_all(path, ignored);
+      }
+    } const scratch_removed{scratch};
 
     const StatisticalOptions sor;  // the defaults: what a user gets
     const RadiusOptions ror;
@@ -263,7 +271,7 @@ int main(int argc, char** argv) {
     OutputTransaction tx;
     const fs::path csv_path = tx.stage(out_dir / "filters.csv");
     const fs::path md_path = tx.stage(out_dir / "filters.md");
-    std::ofstream csv(csv_path), md(md_path);
+    std::ostringstream csv, md;  // written below, each write checked
     csv << "cloud,samples,filter,parameters,workspan_s,pcl_s,open3d_s,open3d_over_workspan,"
            "pcl_over_workspan,kept_workspan,kept_pcl,kept_open3d,target,note\n";
     md << "# Filters: workspan (fast) beside PCL and Open3D\n\n";
@@ -295,8 +303,8 @@ int main(int argc, char** argv) {
     }
     md << "\nVoxel: Open3D keeps one centroid per voxel, workspan and PCL (UniformSampling) the "
           "sample nearest each voxel centre, so the kept counts agree but the points differ.\n";
-    csv.close();
-    md.close();
+    write_text_file(csv_path, csv.str());
+    write_text_file(md_path, md.str());
     tx.commit();
     std::cout << "wrote " << (out_dir / "filters.csv").string() << " and "
               << (out_dir / "filters.md").string() << "\n";

@@ -17,6 +17,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -25,6 +27,7 @@
 #include "bench_support/peer.h"
 #include "bench_support/report.h"
 #include "bench_support/stalls.h"
+#include "bench_support/tables.h"
 
 namespace {
 
@@ -32,7 +35,7 @@ namespace fs = std::filesystem;
 using workspan::format_g;
 
 // Runs the workspan beside this program with `args` (at most `timeout` seconds); its standard
-// output and error, or exits.
+// output and error, or throws std::runtime_error with them.
 std::string run_workspan(const std::vector<std::string>& args, double timeout = 600.0) {
   std::vector<std::string> argv = {WORKSPAN_EXECUTABLE};
   argv.insert(argv.end(), args.begin(), args.end());
@@ -40,10 +43,7 @@ std::string run_workspan(const std::vector<std::string>& args, double timeout = 
   o.stderr_to = workspan::bench::PeerOptions::Stderr::Merge;
   o.timeout = timeout;
   const workspan::bench::PeerResult r = workspan::bench::run_peer(argv, o);
-  if (!r.ok()) {
-    std::cerr << "workspan_bench_replay: " << r.error << "\n" << r.out;
-    std::exit(1);
-  }
+  if (!r.ok()) throw std::runtime_error(r.error + "\n" + r.out);
   return r.out;
 }
 
@@ -83,17 +83,14 @@ Replay parse_replay(const std::string& report) {
                   " deadline misses (set point after the next tick): %llu (%llu woke only after "
                   "the next tick was due); heap allocations in the loop: %lld",
                   &r.misses, &r.woke_late, &r.allocations) != 3) {
-    std::cerr << "workspan_bench_replay: cannot read the replay's report:\n" << report;
-    std::exit(1);
+    throw std::runtime_error("cannot read the replay's report:\n" + report);
   }
   const std::string first = report.substr(0, report.find('\n'));
   r.scheduling = first.substr(first.rfind("; ") + 2);
   return r;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   fs::path out = "results/bench";
   double seconds = 600.0;
   if (!workspan::bench::Args("workspan_bench_replay")
@@ -107,13 +104,22 @@ int main(int argc, char** argv) {
     return 1;
   }
   fs::create_directories(out);
-  char scratch_template[] = "/tmp/workspan_bench_replay.XXXXXX";
-  const char* scratch = mkdtemp(scratch_template);
-  if (scratch == nullptr) {
-    std::cerr << "workspan_bench_replay: cannot make a scratch folder in /tmp\n";
+  // In the temporary folder ($TMPDIR, else /tmp), as the other benchmarks' scratch folders.
+  std::string scratch_template =
+      (fs::temp_directory_path() / "workspan_bench_replay.XXXXXX").string();
+  if (mkdtemp(scratch_template.data()) == nullptr) {
+    std::cerr << "workspan_bench_replay: cannot make a scratch folder in "
+              << fs::temp_directory_path().string() << "\n";
     return 1;
   }
-  const fs::path dir = scratch;
+  const fs::path dir = scratch_template;
+  struct RemovedAtExit {  // also when a command fails (a full disk)
+    fs::path path;
+    ~RemovedAtExit() {
+      std::error_code ignored;
+      fs::remove_all(path, ignored);
+    }
+  } const scratch_removed{dir};
   const std::string master = (dir / "wrist.csv").string(), slave = (dir / "pot.csv").string(),
                     map = (dir / "map.json").string();
   run_workspan({"simulate", "--scenario", "wrist", "--seed", "1", "-o", master});
@@ -167,12 +173,12 @@ int main(int argc, char** argv) {
        false},
   };
   const auto met = [](const Row& r, bool m) { return r.judged ? (m ? "yes" : "no") : ""; };
-  std::ofstream csv(fs::path(out) / "replay.csv");
+  std::ostringstream csv;
   csv << "measure,unit,sleeping,spinning,target,met_sleeping,met_spinning\n";
   for (const Row& r : rows)
     csv << r.measure << "," << r.unit << "," << r.sleeping << "," << r.spinning << "," << r.target
         << "," << met(r, r.met_sleeping) << "," << met(r, r.met_spinning) << "\n";
-  std::ofstream md(fs::path(out) / "replay.md");
+  std::ostringstream md;
   md << "# Real-time replay\n\n"
      << "`workspan replay MAP --in wrist.csv --seconds " << seconds_text
      << " --clamp`: the 1 kHz loop of examples/control_loop.cpp (g, dg/dx and the clamp onto the "
@@ -205,6 +211,9 @@ int main(int argc, char** argv) {
       md << (r.met_sleeping ? "yes" : "missed") << " / " << (r.met_spinning ? "yes" : "missed");
     md << " |\n";
   }
+  if (const std::string failed = workspan::bench::write_tables(out, "replay", csv.str(), md.str());
+      !failed.empty())
+    throw std::runtime_error(failed);
   std::cout << "workspan_bench_replay: " << seconds_text << " s of replay each; deadline misses "
             << sleep.misses << " sleeping, " << spin.misses << " spinning; compute p99.9 "
             << fixed(sleep.c999, 3) << " / " << fixed(spin.c999, 3) << " us; allocations "
@@ -213,4 +222,15 @@ int main(int argc, char** argv) {
             << format_g(stalls.seconds, 3) << " s -> " << (fs::path(out) / "replay.md").string()
             << "\n";
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << "workspan_bench_replay: " << e.what() << "\n";
+    return 1;
+  }
 }

@@ -197,7 +197,7 @@ std::string ratio(double peer, double ours) {
 }
 
 void write_csv(const fs::path& path, const std::vector<Row>& rows) {
-  std::ofstream f(path);
+  std::ostringstream f;
   f << "group,case,n,m,unit,workspan,scipy,scipy_over_workspan,scipy_max_rel_diff,vtk,"
        "vtk_over_workspan,vtk_max_rel_diff,target,met,note\n";
   const auto q = [](const std::string& s) { return "\"" + s + "\""; };
@@ -207,12 +207,12 @@ void write_csv(const fs::path& path, const std::vector<Row>& rows) {
       << fmt(r.scipy_agree, 2) << "," << fmt(r.vtk, 6) << "," << ratio(r.vtk, r.ours) << ","
       << fmt(r.vtk_agree, 2) << "," << q(r.target) << "," << r.met << "," << q(r.note) << "\n";
   }
-  if (!f) throw workspan::InputError("cannot write " + path.string());
+  workspan::write_text_file(path, f.str());  // checked: a full disk is an error, not a short table
 }
 
 void write_md(const fs::path& path, const std::vector<Row>& rows, const bench::Header& header,
               const std::vector<std::string>& notes) {
-  std::ofstream f(path);
+  std::ostringstream f;
   f << "# Spline benchmark\n\n";
   bench::write_header(f, header);
   f << "\n| group | case | n | m | unit | workspan | scipy | scipy/ws | scipy diff | vtk | vtk/ws "
@@ -227,7 +227,7 @@ void write_md(const fs::path& path, const std::vector<Row>& rows, const bench::H
   }
   f << "\n";
   for (const auto& n : notes) f << "- " << n << "\n";
-  if (!f) throw workspan::InputError("cannot write " + path.string());
+  workspan::write_text_file(path, f.str());
 }
 
 double peak_rss_bytes() {

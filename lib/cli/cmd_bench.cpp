@@ -2,10 +2,12 @@
 // workspan bench: run every benchmark built beside this executable (bin/workspan_bench_*).
 // The benchmarks are separate programs because they link peers (VTK) that the command line
 // must not depend on; each writes <name>.csv and <name>.md into the output folder.
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <csignal>
 #include <filesystem>
 #include <iostream>
 
@@ -42,9 +44,15 @@ int run_program(const fs::path& program, const std::vector<std::string>& args) {
   std::vector<std::string> copies = args;
   for (std::string& a : copies) argv.push_back(a.data());
   argv.push_back(nullptr);
+  const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) throw ComputeError("cannot start '" + name + "': fork failed");
   if (pid == 0) {
+    // The benchmark ends with this process: a SIGTERM or SIGHUP that ended `workspan bench`
+    // left it running, and it went on to write its tables into --out after the command was gone.
+    // SIGTERM lets it remove its staged tables (common/output.h) on the way out.
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() != parent) ::_exit(128 + SIGTERM);  // this process died before the prctl
     ::execv(name.c_str(), argv.data());
     ::_exit(127);
   }

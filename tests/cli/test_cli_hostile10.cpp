@@ -3,8 +3,14 @@
 // the workspan binary.
 #include <catch2/catch.hpp>
 
+#include <sys/wait.h>
+#include <unistd.h>
 #include <algorithm>
+#include <csignal>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -95,4 +101,89 @@ TEST_CASE("cli hostile 10: a flag that the chosen method does not use is refused
                      dir.path())
             .exit_code == 0);
   CHECK(run_workspan("convert --in m.csv -o o.PLY --binary", dir.path()).exit_code == 0);
+}
+
+namespace {
+
+/// The last line of `text` (without its newline).
+std::string last_line(const std::string& text) {
+  const std::size_t end = text.find_last_not_of('\n');
+  if (end == std::string::npos) return "";
+  const std::size_t start = text.rfind('\n', end);
+  return text.substr(start == std::string::npos ? 0 : start + 1, end - (start + 1) + 1);
+}
+
+/// The processes whose command line holds `needle` (from /proc/PID/cmdline, arguments joined
+/// by spaces).
+std::vector<std::string> processes_with(const std::string& needle) {
+  std::vector<std::string> found;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string pid = e.path().filename().string();
+    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream f(e.path() / "cmdline", std::ios::binary);
+    std::string cmdline((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    std::replace(cmdline.begin(), cmdline.end(), '\0', ' ');
+    if (cmdline.find(needle) != std::string::npos) found.push_back(pid + ": " + cmdline);
+  }
+  return found;
+}
+
+}  // namespace
+
+TEST_CASE("cli hostile 10: a benchmark's tables are written whole or not at all",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  for (const std::string bench : {"boundary", "cli"}) {
+    INFO(bench);
+    workspan::test::RunResult r;
+    {
+      // Was, for boundary: exit 0 with boundary.md cut at 1,024 bytes; for cli: the benchmark
+      // aborted (an uncaught exception, exit status 134), its inputs left in b/cli-inputs/.
+      const workspan::test::FileSizeLimit limit(1024);
+      r = run_workspan("bench --quick --only " + bench + " --out b", dir.path());
+    }
+    CHECK(r.exit_code == 1);
+    CHECK(last_line(r.err) ==
+          "workspan: error: benchmark '" + bench + "' failed with exit status 1; run " +
+              (fs::path(WORKSPAN_EXE).parent_path() / ("workspan_bench_" + bench)).string() +
+              " --out b to see why");
+    CHECK_THAT(r.err, Catch::Matchers::Contains("File too large") ||
+                          Catch::Matchers::Contains("the disk has room"));
+    CHECK_FALSE(fs::exists(dir / "b"));  // the folder bench made is removed again
+  }
+}
+
+TEST_CASE("cli hostile 10: a signal that ends workspan bench ends the benchmark it runs",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  const std::string out = (dir / "tables").string();
+  // The benchmark's own scratch folder in `dir`: a benchmark ended by a signal leaves it.
+  fs::create_directory(dir / "tmp");
+  const char* tmpdir = std::getenv("TMPDIR");
+  const std::string old_tmpdir = tmpdir ? tmpdir : "";
+  ::setenv("TMPDIR", (dir / "tmp").c_str(), 1);
+  // The replay benchmark runs about 7 s: a SIGTERM after 1 s ended workspan, and the benchmark
+  // ran on without it, writing replay.csv and replay.md into the folder afterwards.
+  const pid_t pid = workspan::test::start_workspan(
+      dir.path(), {"bench", "--quick", "--only", "replay", "--out", out});
+  if (tmpdir) {
+    ::setenv("TMPDIR", old_tmpdir.c_str(), 1);
+  } else {
+    ::unsetenv("TMPDIR");
+  }
+  REQUIRE(pid > 0);
+  ::usleep(1000 * 1000);
+  REQUIRE(!processes_with("workspan_bench_replay --out " + out).empty());
+  ::kill(pid, SIGTERM);
+  int status = 0;
+  REQUIRE(::waitpid(pid, &status, 0) == pid);
+  CHECK((WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM));
+  std::vector<std::string> left;
+  for (int i = 0; i < 40; ++i) {  // up to 2 s for the benchmark to go
+    left = processes_with("workspan_bench_replay --out " + out);
+    if (left.empty()) break;
+    ::usleep(50 * 1000);
+  }
+  CHECK(left == std::vector<std::string>{});
+  CHECK_FALSE(fs::exists(dir / "tables"));
 }

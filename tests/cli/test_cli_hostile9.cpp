@@ -17,6 +17,7 @@
 #include "support/support.h"
 
 using workspan::test::check_one_line;
+using workspan::test::FileSizeLimit;
 using workspan::test::run_workspan;
 using workspan::test::ScratchDir;
 namespace fs = std::filesystem;
@@ -30,23 +31,6 @@ std::vector<std::string> names_in(const fs::path& dir) {
   std::sort(names.begin(), names.end());
   return names;
 }
-
-/// A file size limit (ulimit -f) for the processes started while it lives.
-class FileSizeLimit {
- public:
-  explicit FileSizeLimit(rlim_t bytes) {
-    ::getrlimit(RLIMIT_FSIZE, &old_);
-    rlimit limit = old_;
-    limit.rlim_cur = bytes;
-    ::setrlimit(RLIMIT_FSIZE, &limit);
-  }
-  ~FileSizeLimit() { ::setrlimit(RLIMIT_FSIZE, &old_); }
-  FileSizeLimit(const FileSizeLimit&) = delete;
-  FileSizeLimit& operator=(const FileSizeLimit&) = delete;
-
- private:
-  rlimit old_{};
-};
 
 }  // namespace
 

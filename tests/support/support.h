@@ -2,6 +2,7 @@
 // Helpers shared by the tests: a scratch folder per test and running the workspan binary.
 #pragma once
 
+#include <sys/resource.h>
 #include <sys/types.h>
 
 #include <Eigen/Core>
@@ -47,6 +48,23 @@ RunResult run_workspan(const std::string& args, const std::filesystem::path& cwd
 /// error to the file `err_file` in `cwd` (empty: /dev/null).
 pid_t start_workspan(const std::filesystem::path& cwd, const std::vector<std::string>& args,
                      int out_fd = -1, const std::string& err_file = "");
+
+/// A file size limit (ulimit -f) of `bytes` for the processes started while it lives.
+class FileSizeLimit {
+ public:
+  explicit FileSizeLimit(rlim_t bytes) {
+    ::getrlimit(RLIMIT_FSIZE, &old_);
+    rlimit limit = old_;
+    limit.rlim_cur = bytes;
+    ::setrlimit(RLIMIT_FSIZE, &limit);
+  }
+  ~FileSizeLimit() { ::setrlimit(RLIMIT_FSIZE, &old_); }
+  FileSizeLimit(const FileSizeLimit&) = delete;
+  FileSizeLimit& operator=(const FileSizeLimit&) = delete;
+
+ private:
+  rlimit old_{};
+};
 
 /// Write `text` to `path`.
 void write_text(const std::filesystem::path& path, const std::string& text);
