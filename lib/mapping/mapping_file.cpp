@@ -761,7 +761,13 @@ constexpr double kLandmarkTolerance = 1e-9;
 /// of the map's numbers moves them all.
 constexpr Eigen::Index kCheckedLandmarks = 256;
 void require_landmarks_hit(const Mapping& g, const Reader& r) {
-  if (g.source().rows() == 0) return;
+  // Every map is fitted to its landmarks and written with them; without them nothing can be
+  // checked (a file whose landmarks were deleted and whose weights were edited was evaluated).
+  if (g.source().rows() == 0) {
+    r.fail(
+        "field \"landmarks.source\" is empty: a mapping holds the landmark pairs it was fitted "
+        "to, which reading checks it against");
+  }
   double tolerance = kLandmarkTolerance;
   const Eigen::MatrixX3d* smoothing_weights = nullptr;  // w, when t_i - g(r_i) = s lambda_n w_i
   double smoothing = 0.0;                               // s lambda_n

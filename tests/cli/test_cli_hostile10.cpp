@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -186,4 +187,45 @@ TEST_CASE("cli hostile 10: a signal that ends workspan bench ends the benchmark 
   }
   CHECK(left == std::vector<std::string>{});
   CHECK_FALSE(fs::exists(dir / "tables"));
+}
+
+namespace {
+
+/// The maps of `workspan map` (radial, the default; a flow of smoothing steps; the spline) from
+/// two simulated demonstrations, in `dir` as radial.json, smooth_flow.json and tps.json.
+void make_maps(const ScratchDir& dir) {
+  REQUIRE(run_workspan("simulate --scenario mug --seed 1 --duration 2 -o m.csv", dir.path())
+              .exit_code == 0);
+  REQUIRE(run_workspan("simulate --scenario pot --seed 2 --duration 2 -o s.csv", dir.path())
+              .exit_code == 0);
+  REQUIRE(run_workspan("map --master m.csv --slave s.csv -o radial.json", dir.path()).exit_code ==
+          0);
+  REQUIRE(run_workspan("map --master m.csv --slave s.csv --model flow --lambda 1e-3 -o "
+                       "smooth_flow.json",
+                       dir.path())
+              .exit_code == 0);
+  REQUIRE(run_workspan("map --master m.csv --slave s.csv --model tps --allow-folds -o tps.json",
+                       dir.path())
+              .exit_code == 0);
+}
+
+}  // namespace
+
+TEST_CASE("cli hostile 10: a mapping file without its landmarks is refused", "[cli][hardening]") {
+  ScratchDir dir;
+  make_maps(dir);
+  for (const std::string map : {"radial.json", "smooth_flow.json", "tps.json"}) {
+    INFO(map);
+    REQUIRE(run_workspan("apply " + map + " --in m.csv -o q.csv", dir.path()).exit_code == 0);
+    // Was exit 0: with the landmarks deleted nothing was checked, and an edited weight applied.
+    nlohmann::json j = nlohmann::json::parse(workspan::test::read_text(dir / map));
+    j["landmarks"] = {{"source", nlohmann::json::array()}, {"target", nlohmann::json::array()}};
+    nlohmann::json& weights = map == "smooth_flow.json" ? j["steps"][0]["weights"] : j["weights"];
+    weights[0] = map == "radial.json" ? nlohmann::json(0.5) : nlohmann::json({0.5, 0.5, 0.5});
+    workspan::test::write_text(dir / "edited.json", j.dump());
+    check_one_line(run_workspan("apply edited.json --in m.csv -o e.csv", dir.path()), 1,
+                   "edited.json: field \"landmarks.source\" is empty: a mapping holds the landmark "
+                   "pairs it was fitted to, which reading checks it against");
+    CHECK_FALSE(fs::exists(dir / "e.csv"));
+  }
 }
