@@ -744,22 +744,68 @@ FlowMap flow_from_json(const json& j, const Reader& r) {
 /// maps hit them to rounding (about 1e-15 m; the issue-10 target is 1e-9 m).
 constexpr double kLandmarkTolerance = 1e-9;
 
+/// At most this many landmarks, evenly spread over the list, are evaluated, so that reading a map
+/// costs at most that many evaluations (a Wendland spline of 1e5 landmarks would otherwise pay
+/// 1e10 kernel terms on every load, a controller's start-up included); an edit of the map's
+/// numbers moves them all.
+constexpr Eigen::Index kCheckedLandmarks = 256;
+
+/// Where a spline read back sends its landmarks `source` (the rows `rows` of the map's list),
+/// against where it must: their `target`s, less s lambda_n w_i for a smoothing spline (lambda >
+/// 0: t_i - g(r_i) = s lambda_n w_i, eq. 6 with K + s lambda I in the normalised frame, lambda_n =
+/// lambda / scale^2 for the paper kernel, / scale for the biharmonic, lambda for Wendland; w_i
+/// its weight; s the kernel's sign), which holds when its sources are its centres (none merged;
+/// else `checked` is false). An interpolating spline hits them within about its condition
+/// estimate (at most 1e13, the fits' limit) times the rounding of its targets' extent, which
+/// 1e-13 x condition x extent allows a thousand times over (at least kLandmarkTolerance).
+struct SplineMisses {
+  bool checked = true;
+  bool smoothing = false;
+  double tolerance = kLandmarkTolerance;
+  Eigen::VectorXd miss;  // per row of `rows`, metres (inf or NaN where g is not finite)
+};
+SplineMisses spline_misses(const ThinPlateSpline& spline, const Eigen::MatrixX3d& source,
+                           const Eigen::MatrixX3d& target, const std::vector<Eigen::Index>& rows) {
+  SplineMisses m;
+  const SplineParts& p = spline.parts();
+  Eigen::MatrixX3d expected = target(rows, Eigen::all);
+  if (p.lambda != 0.0) {
+    if (p.centres.rows() != source.rows()) {  // merged sources: rows differ
+      m.checked = false;
+      return m;
+    }
+    m.smoothing = true;
+    const double unit = p.kernel == Kernel::Paper        ? p.scale * p.scale
+                        : p.kernel == Kernel::Biharmonic ? p.scale
+                                                         : 1.0;
+    expected -= kernel_sign(p.kernel) * p.lambda / unit * p.weights(rows, Eigen::all);
+  }
+  const double condition = std::isfinite(p.condition) ? std::clamp(p.condition, 1.0, 1e13) : 1e13;
+  const double extent = (target.colwise().maxCoeff() - target.colwise().minCoeff()).norm();
+  m.tolerance = std::max(m.tolerance, 1e-13 * condition * extent);
+  m.miss = (spline.evaluate(source(rows, Eigen::all)) - expected).rowwise().norm();
+  return m;
+}
+
+/// The row of `miss` that misses most: the first that is not finite, else the largest.
+Eigen::Index worst_row(const Eigen::VectorXd& miss) {
+  Eigen::Index worst = 0;
+  for (Eigen::Index i = 0; i < miss.size(); ++i) {
+    if (!std::isfinite(miss(i))) return i;
+    if (miss(i) > miss(worst)) worst = i;
+  }
+  return worst;
+}
+
 /// Refuse a map that does not send its landmarks onto their targets: every number of the file
 /// was finite and in range, but together they are not the map that was written (an edited or
 /// damaged file: zeroed hull planes sent a 10 cm pot's points 4 m away, spline weights raised
-/// by 0.01 moved points 1.6 m). Radial and flow maps hit them to rounding (kLandmarkTolerance);
-/// an interpolating spline (lambda 0) within about its condition estimate (at most 1e13, the
-/// fits' limit) times the rounding of its targets' extent, which 1e-13 x condition x extent
-/// allows a thousand times over. A smoothing spline (lambda > 0) misses each landmark by what its
-/// system says, t_i - g(r_i) = s lambda_n w_i (eq. 6 with K + s lambda I, in the normalised frame:
-/// lambda_n = lambda / scale^2 for the paper kernel, / scale for the biharmonic, lambda for
-/// Wendland; w_i its weight; s the kernel's sign), and is held to that within the same tolerance
-/// when its sources are its centres (none merged); a flow of smoothing steps is not checked.
-/// At most kCheckedLandmarks landmarks, evenly spread over the list, are evaluated,
-/// so that reading a map costs at most that many evaluations (a Wendland spline of 1e5 landmarks
-/// would otherwise pay 1e10 kernel terms on every load, a controller's start-up included); an edit
-/// of the map's numbers moves them all.
-constexpr Eigen::Index kCheckedLandmarks = 256;
+/// by 0.01 moved points 1.6 m). Radial maps and flows of interpolating steps hit them to
+/// rounding (kLandmarkTolerance), a spline as spline_misses says. A flow with smoothing steps
+/// misses them by what its steps' smoothing adds up to through the later steps, so each of its
+/// steps is held to its own landmarks instead: step k of K (fit_flow) sends the path points
+/// r_i + (k-1)/K (t_i - r_i) to r_i + k/K (t_i - r_i), the last to t_i, as spline_misses says.
+/// At most kCheckedLandmarks landmarks are evaluated (per step of a flow).
 void require_landmarks_hit(const Mapping& g, const Reader& r) {
   // Every map is fitted to its landmarks and written with them; without them nothing can be
   // checked (a file whose landmarks were deleted and whose weights were edited was evaluated).
@@ -768,58 +814,55 @@ void require_landmarks_hit(const Mapping& g, const Reader& r) {
         "field \"landmarks.source\" is empty: a mapping holds the landmark pairs it was fitted "
         "to, which reading checks it against");
   }
-  double tolerance = kLandmarkTolerance;
-  const Eigen::MatrixX3d* smoothing_weights = nullptr;  // w, when t_i - g(r_i) = s lambda_n w_i
-  double smoothing = 0.0;                               // s lambda_n
-  if (const ThinPlateSpline* tps = g.tps()) {
-    const SplineParts& p = tps->parts();
-    if (p.lambda != 0.0) {
-      if (p.centres.rows() != g.source().rows()) return;  // merged sources: rows differ
-      smoothing_weights = &p.weights;
-      const double unit = p.kernel == Kernel::Paper        ? p.scale * p.scale
-                          : p.kernel == Kernel::Biharmonic ? p.scale
-                                                           : 1.0;
-      smoothing = kernel_sign(p.kernel) * p.lambda / unit;
-    }
-    const double condition = std::isfinite(p.condition) ? std::clamp(p.condition, 1.0, 1e13) : 1e13;
-    const double extent =
-        (g.target().colwise().maxCoeff() - g.target().colwise().minCoeff()).norm();
-    tolerance = std::max(tolerance, 1e-13 * condition * extent);
-  }
-  if (const FlowMap* flow = g.flow()) {
-    for (const ThinPlateSpline& step : flow->steps())
-      if (step.parts().lambda != 0.0) return;
-  }
   const Eigen::Index n = g.source().rows(), checked = std::min(n, kCheckedLandmarks);
   std::vector<Eigen::Index> rows(static_cast<std::size_t>(checked));
   for (Eigen::Index k = 0; k < checked; ++k)  // first and last included
     rows[std::size_t(k)] = checked == 1 ? 0 : k * (n - 1) / (checked - 1);
-  const Eigen::MatrixX3d source = g.source()(rows, Eigen::all),
-                         target = g.target()(rows, Eigen::all);
-  Eigen::MatrixX3d expected = target;  // g(r_i): t_i, less s lambda_n w_i when smoothing
-  if (smoothing_weights) expected -= smoothing * (*smoothing_weights)(rows, Eigen::all);
-  const Eigen::VectorXd miss = (g.evaluate(source) - expected).rowwise().norm();
-  Eigen::Index worst = 0;
-  for (Eigen::Index i = 0; i < miss.size(); ++i) {
-    if (!std::isfinite(miss(i))) {
-      worst = i;
-      break;
+  const auto fail = [&](const std::string& what, const SplineMisses& m, Eigen::Index worst) {
+    const double miss = m.miss(worst);
+    r.fail(what +
+           (m.smoothing ? " does not send its landmarks where its smoothing puts them (landmark "
+                        : " does not send its landmarks onto their targets (landmark ") +
+           std::to_string(rows[std::size_t(worst)] + 1) + " lands " +
+           (std::isfinite(miss)
+                ? format_g(miss) + (m.smoothing ? " m from there" : " m from its target")
+                : std::string("at no finite point")) +
+           "; a written map hits them within " + format_g(m.tolerance) +
+           " m): the file was edited or damaged");
+  };
+  if (const FlowMap* flow = g.flow()) {
+    const std::vector<ThinPlateSpline>& steps = flow->steps();
+    if (std::any_of(steps.begin(), steps.end(),
+                    [](const ThinPlateSpline& s) { return s.parts().lambda != 0.0; })) {
+      const Eigen::MatrixX3d path = g.target() - g.source();
+      const int K = static_cast<int>(steps.size());
+      Eigen::MatrixX3d from = g.source();
+      for (int k = 1; k <= K; ++k) {  // the path points as fit_flow computes them
+        Eigen::MatrixX3d to =
+            k == K ? g.target() : Eigen::MatrixX3d(g.source() + (double(k) / K) * path);
+        const SplineMisses m = spline_misses(steps[std::size_t(k - 1)], from, to, rows);
+        if (m.checked) {
+          const Eigen::Index worst = worst_row(m.miss);
+          if (!(m.miss(worst) <= m.tolerance))
+            fail("step " + std::to_string(k) + " of " + std::to_string(K) + " of the flow map", m,
+                 worst);
+        }
+        from = std::move(to);
+      }
+      return;
     }
-    if (miss(i) > miss(worst)) worst = i;
   }
-  if (!(miss(worst) <= tolerance)) {
-    r.fail(
-        "the " + std::string(map_model_name(g.model())) +
-        (smoothing_weights ? " map does not send its landmarks where its smoothing puts them "
-                             "(landmark "
-                           : " map does not send its landmarks onto their targets (landmark ") +
-        std::to_string(rows[std::size_t(worst)] + 1) + " lands " +
-        (std::isfinite(miss(worst))
-             ? format_g(miss(worst)) + (smoothing_weights ? " m from there" : " m from its target")
-             : std::string("at no finite point")) +
-        "; a written map hits them within " + format_g(tolerance) +
-        " m): the file was edited or damaged");
+  SplineMisses m;
+  if (const ThinPlateSpline* tps = g.tps()) {
+    m = spline_misses(*tps, g.source(), g.target(), rows);
+    if (!m.checked) return;
+  } else {
+    m.miss =
+        (g.evaluate(g.source()(rows, Eigen::all)) - g.target()(rows, Eigen::all)).rowwise().norm();
   }
+  const Eigen::Index worst = worst_row(m.miss);
+  if (!(m.miss(worst) <= m.tolerance))
+    fail("the " + std::string(map_model_name(g.model())) + " map", m, worst);
 }
 
 Mapping mapping_from_json(const json& j, const Reader& r) {

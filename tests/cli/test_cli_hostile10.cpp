@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 #include <algorithm>
+#include <cmath>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
@@ -228,4 +229,41 @@ TEST_CASE("cli hostile 10: a mapping file without its landmarks is refused", "[c
                    "pairs it was fitted to, which reading checks it against");
     CHECK_FALSE(fs::exists(dir / "e.csv"));
   }
+}
+
+TEST_CASE("cli hostile 10: each step of a flow of smoothing steps is held to its landmarks",
+          "[cli][hardening]") {
+  ScratchDir dir;
+  make_maps(dir);
+  REQUIRE(run_workspan("apply smooth_flow.json --in m.csv -o q.csv", dir.path()).exit_code == 0);
+  REQUIRE(run_workspan("replay smooth_flow.json --in m.csv --seconds 0.01", dir.path()).exit_code ==
+          0);
+  const nlohmann::json flow =
+      nlohmann::json::parse(workspan::test::read_text(dir / "smooth_flow.json"));
+  const std::size_t steps = flow["steps"].size();
+  REQUIRE(steps >= 2);
+  // Was exit 0: a flow whose steps smooth (lambda > 0) was not checked at all, and a weight of
+  // any step moved by a millionth of itself was applied.
+  for (const std::size_t k : {std::size_t{0}, steps - 1}) {
+    INFO(k);
+    nlohmann::json edited = flow;
+    double& w = edited["steps"][k]["weights"][5][1].get_ref<double&>();
+    w += 1e-6 * std::abs(w) + 1e-9;
+    workspan::test::write_text(dir / "edited.json", edited.dump());
+    check_one_line(run_workspan("apply edited.json --in m.csv -o e.csv", dir.path()), 1,
+                   "edited.json: step " + std::to_string(k + 1) + " of " + std::to_string(steps) +
+                       " of the flow map does not send its landmarks where its smoothing puts "
+                       "them (landmark ");
+    CHECK_FALSE(fs::exists(dir / "e.csv"));
+  }
+  // Steps that interpolate (lambda 0) are still held to the landmarks of the whole flow.
+  REQUIRE(run_workspan("map --master m.csv --slave s.csv --model flow -o flow.json", dir.path())
+              .exit_code == 0);
+  nlohmann::json interpolating =
+      nlohmann::json::parse(workspan::test::read_text(dir / "flow.json"));
+  double& w = interpolating["steps"][0]["weights"][5][1].get_ref<double&>();
+  w += 1e-3 * std::abs(w) + 1e-6;
+  workspan::test::write_text(dir / "edited.json", interpolating.dump());
+  check_one_line(run_workspan("apply edited.json --in m.csv -o e.csv", dir.path()), 1,
+                 "edited.json: the flow map does not send its landmarks onto their targets");
 }
