@@ -512,7 +512,20 @@ json parse_mapping_json(const std::string& text, const Reader& r) {
   // second "lambda" or "weights" added by hand was taken without a word).
   std::vector<std::set<std::string>> open_objects;
   std::string twice;
+  // Values (objects, arrays, numbers, strings) in the document, counted as they are parsed: the
+  // tree takes about 50 bytes a value, and a 1 GiB file of "0," (5e8 values) grew it past the
+  // memory of the machine (a 67 MB file of 2^25 values: 1.7 GB and 10 s before it was read).
+  // A Wendland map of 10^6 landmarks (source, target, centres and weights: 1.6e7 values) fits.
+  constexpr std::size_t kMaxValues = std::size_t{1} << 24;
+  std::size_t values = 0;
   const json::parser_callback_t find_twice = [&](int, json::parse_event_t event, json& parsed) {
+    if ((event == json::parse_event_t::value || event == json::parse_event_t::object_start ||
+         event == json::parse_event_t::array_start) &&
+        ++values > kMaxValues) {
+      r.fail("the JSON holds more than " + std::to_string(kMaxValues) +
+             " values (objects, arrays, numbers, strings), more than a mapping of 10^6 "
+             "landmarks holds (1.6e7)");
+    }
     if (event == json::parse_event_t::object_start) {
       open_objects.emplace_back();
     } else if (event == json::parse_event_t::object_end) {

@@ -415,6 +415,26 @@ TEST_CASE("hostile io: a mapping file with text after its JSON names where the t
   CHECK(error_of([&] { workspan::parse_map(json + " \n\t\n", "b.json"); }).empty());
 }
 
+TEST_CASE("hostile io: a mapping file of more than 2^24 JSON values is refused as it is parsed",
+          "[io][hostile]") {
+  Eigen::MatrixX3d S(5, 3);
+  S << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 1, 1;
+  const std::string json = workspan::mapping_json(workspan::fit_tps(S, S));
+  // A member the reader ignores, of 2^24 numbers: with the object, the array and the map's own
+  // values past the limit. A 1 GiB file of such values grew the tree past the machine's memory
+  // (2^25 of them: 1.7 GB and 10 s) before anything was checked.
+  std::string many = json.substr(0, json.rfind('}')) + ", \"extra\": [0";
+  many.reserve(many.size() + 2 * (std::size_t{1} << 24) + 4);
+  for (std::size_t i = 1; i < (std::size_t{1} << 24); ++i) many += ",0";
+  many += "]}";
+  CHECK_THAT(error_of([&] { workspan::parse_map(many, "many.json"); }),
+             Contains("many.json: the JSON holds more than 16777216 values (objects, arrays, "
+                      "numbers, strings), more than a mapping of 10^6 landmarks holds (1.6e7); "
+                      "write the mapping file again"));
+  // The map alone still reads.
+  CHECK(error_of([&] { workspan::parse_map(json, "m.json"); }).empty());
+}
+
 TEST_CASE("hostile io: a mapping file with a NUL byte or a member named twice is refused",
           "[io][hostile]") {
   Eigen::MatrixX3d S(5, 3);
