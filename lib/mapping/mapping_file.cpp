@@ -946,7 +946,9 @@ ThinPlateSpline parse_mapping(const std::string& text, const std::string& name) 
                      "), not a thin plate spline; read it with read_map "
                      "(mapping/mapping_file.h), which evaluates every model");
   }
-  return spline_from_json(j, r);
+  ThinPlateSpline g = spline_from_json(j, r);
+  require_landmarks_hit(Mapping(g), r);  // as read_map: an edited or damaged spline is refused
+  return g;
 }
 
 ThinPlateSpline read_mapping(const std::filesystem::path& path) {

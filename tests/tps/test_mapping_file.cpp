@@ -69,15 +69,17 @@ TEST_CASE(
   p.kernel = Kernel::Paper;
   p.centres = random_points(3000, 21, 0.3);
   p.weights = random_points(3000, 22, 1e-9);
-  p.weights.row(0) << 1.0, -2.0, 0.0;       // integral doubles keep a decimal point
-  p.weights.row(1) << 1e300, 5e-324, -0.0;  // the extremes: largest, subnormal, negative zero
+  p.weights.row(0) << 1.0, -2.0, 0.0;        // integral doubles keep a decimal point
+  p.weights.row(1) << 1e-300, 5e-324, -0.0;  // the extremes: tiny, subnormal, negative zero
   p.source = p.centres;
-  p.target = p.centres * 1.5;
   p.affine.setZero();
   p.affine.row(1) << 1.5, 0.0, 0.0;
   p.affine.row(2) << 0.0, 1.5, 0.0;
   p.affine.row(3) << 0.0, 0.0, 1.5;
   p.condition = std::numeric_limits<double>::quiet_NaN();  // written as null
+  // The targets where the spline sends its sources, as a fitted spline's are (to rounding):
+  // reading checks that it hits them.
+  p.target = ThinPlateSpline(p).evaluate(p.source);
   const ThinPlateSpline g(p);
   ScratchDir dir;
   write_mapping(dir / "big.json", g);
@@ -85,7 +87,7 @@ TEST_CASE(
   CHECK(text == mapping_json(g));
   CHECK(text.size() > 100000);
   CHECK_THAT(text, Contains("  [1.0, -2.0, 0.0],\n"));
-  CHECK_THAT(text, Contains("[1e+300, 5e-324, -0.0]"));
+  CHECK_THAT(text, Contains("[1e-300, 5e-324, -0.0]"));
   CHECK_THAT(text, Contains("\"condition\": null"));
   const nlohmann::json j = nlohmann::json::parse(text);  // valid JSON
   CHECK(j["centres"].size() == 3000);
@@ -94,6 +96,18 @@ TEST_CASE(
   CHECK(same_bits(h.parts().weights, p.weights));
   CHECK(same_bits(h.parts().target, p.target));
   CHECK(std::signbit(h.parts().weights(1, 2)));
+}
+
+TEST_CASE("mapping file: read_mapping refuses a spline whose weights were edited, as read_map does",
+          "[tps][mapping_file]") {
+  const ThinPlateSpline g = example_spline(Kernel::Paper);
+  nlohmann::json j = nlohmann::json::parse(mapping_json(g));
+  j["weights"][0][0] = j["weights"][0][0].get<double>() + 0.01;
+  const std::string edited = j.dump();
+  CHECK_THROWS_WITH(parse_mapping(edited, "edited.json"),
+                    Contains("edited.json") && Contains("does not send its landmarks"));
+  CHECK_THROWS_AS(parse_map(edited, "edited.json"), InputError);
+  CHECK_NOTHROW(parse_mapping(mapping_json(g), "good.json"));
 }
 
 TEST_CASE("mapping file: unknown fields are ignored and extra fields can be added",
