@@ -515,16 +515,28 @@ json parse_mapping_json(const std::string& text, const Reader& r) {
   // Values (objects, arrays, numbers, strings) in the document, counted as they are parsed: the
   // tree takes about 50 bytes a value, and a 1 GiB file of "0," (5e8 values) grew it past the
   // memory of the machine (a 67 MB file of 2^25 values: 1.7 GB and 10 s before it was read).
-  // A Wendland map of 10^6 landmarks (source, target, centres and weights: 1.6e7 values) fits.
-  constexpr std::size_t kMaxValues = std::size_t{1} << 24;
-  std::size_t values = 0;
-  const json::parser_callback_t find_twice = [&](int, json::parse_event_t event, json& parsed) {
-    if ((event == json::parse_event_t::value || event == json::parse_event_t::object_start ||
-         event == json::parse_event_t::array_start) &&
-        ++values > kMaxValues) {
-      r.fail("the JSON holds more than " + std::to_string(kMaxValues) +
-             " values (objects, arrays, numbers, strings), more than a mapping of 10^6 "
-             "landmarks holds (1.6e7)");
+  // The map itself at most 2^24 (a Wendland map of 10^6 landmarks, source, target, centres and
+  // weights, holds 1.6e7); the slave boundary it carries for apply --clamp at most 2^26 (an
+  // object of about 10 million faces: `map --slave-boundary` of a UV sphere of 4 million
+  // triangles writes 2.4e7 values in 262 MB, read in about 12 s and 1 GB).
+  constexpr std::size_t kMaxValues = std::size_t{1} << 24,
+                        kMaxBoundaryValues = std::size_t{1} << 26;
+  std::size_t values = 0, boundary_values = 0;
+  bool in_boundary = false;  // between the top-level key "slave_boundary" and the next one
+  const json::parser_callback_t find_twice = [&](int depth, json::parse_event_t event,
+                                                 json& parsed) {
+    if (event == json::parse_event_t::key && depth == 1)
+      in_boundary = parsed.get<std::string>() == "slave_boundary";
+    if (event == json::parse_event_t::value || event == json::parse_event_t::object_start ||
+        event == json::parse_event_t::array_start) {
+      if (in_boundary ? ++boundary_values > kMaxBoundaryValues : ++values > kMaxValues) {
+        r.fail(in_boundary ? "field \"slave_boundary\" holds more than " +
+                                 std::to_string(kMaxBoundaryValues) +
+                                 " JSON values, more than an object of 10 million faces"
+                           : "the JSON holds more than " + std::to_string(kMaxValues) +
+                                 " values (objects, arrays, numbers, strings) outside its slave "
+                                 "boundary, more than a mapping of 10^6 landmarks holds (1.6e7)");
+      }
     }
     if (event == json::parse_event_t::object_start) {
       open_objects.emplace_back();

@@ -429,8 +429,18 @@ TEST_CASE("hostile io: a mapping file of more than 2^24 JSON values is refused a
   many += "]}";
   CHECK_THAT(error_of([&] { workspan::parse_map(many, "many.json"); }),
              Contains("many.json: the JSON holds more than 16777216 values (objects, arrays, "
-                      "numbers, strings), more than a mapping of 10^6 landmarks holds (1.6e7); "
-                      "write the mapping file again"));
+                      "numbers, strings) outside its slave boundary, more than a mapping of "
+                      "10^6 landmarks holds (1.6e7); write the mapping file again"));
+  // The slave boundary a map carries is counted apart, to 2^26 values (an object of about 10
+  // million faces): `map --slave-boundary` of 4 million triangles writes 2.4e7, which the map's
+  // own limit refused. The same values there pass the count: the map reads, and the boundary
+  // is refused as no mesh.
+  const std::size_t at = many.rfind("\"extra\"");
+  std::string boundary = many;
+  boundary.replace(at, 7, "\"slave_boundary\"");
+  CHECK(error_of([&] { workspan::parse_map(boundary, "b.json"); }).empty());
+  CHECK_THAT(error_of([&] { workspan::parse_mapping_boundary(boundary, "b.json"); }),
+             Contains("b.json") && Contains("\"slave_boundary\" must be an object"));
   // The map alone still reads.
   CHECK(error_of([&] { workspan::parse_map(json, "m.json"); }).empty());
 }
