@@ -59,6 +59,7 @@ Lapack open_lapack() {
   get(l.dsyrk, "dsyrk_");
   get(l.dtrsm, "dtrsm_");
   get(l.set_num_threads, "openblas_set_num_threads");
+  get(l.get_num_threads, "openblas_get_num_threads");
   get(l.get_config, "openblas_get_config");
   get(l.get_corename, "openblas_get_corename");
   return l;
@@ -75,11 +76,11 @@ const Lapack& lapack() {
   return l;
 }
 
-OneBlasThread::OneBlasThread() {
-  lapack().set_num_threads(1);
+OneBlasThread::OneBlasThread() : before_(lapack().get_num_threads()) {
+  if (before_ != 1) lapack().set_num_threads(1);
 }
 OneBlasThread::~OneBlasThread() {
-  lapack().set_num_threads(blas_thread_count());
+  if (before_ != 1) lapack().set_num_threads(before_);
 }
 
 LapackPreload::LapackPreload() {

@@ -61,6 +61,7 @@ struct Lapack {
                 const int* m, const int* n, const double* alpha, const double* a, const int* lda,
                 double* b, const int* ldb, std::size_t, std::size_t, std::size_t, std::size_t);
   void (*set_num_threads)(int);  ///< openblas_set_num_threads
+  int (*get_num_threads)();      ///< openblas_get_num_threads
   char* (*get_config)();         ///< openblas_get_config
   char* (*get_corename)();       ///< openblas_get_corename
 };
@@ -70,12 +71,15 @@ struct Lapack {
 const Lapack& lapack();
 
 /// OpenBLAS on one thread while it lives (calls made from several of workspan's threads at
-/// once, or too small to gain from more), then on blas_thread_count() again.
+/// once, or too small to gain from more), then on as many as before.
 struct OneBlasThread {
   OneBlasThread();
   ~OneBlasThread();
   OneBlasThread(const OneBlasThread&) = delete;
   OneBlasThread& operator=(const OneBlasThread&) = delete;
+
+ private:
+  int before_;
 };
 
 /// While it lives, opens OpenBLAS (lapack()) on a thread of its own, where it is not open yet:

@@ -246,6 +246,25 @@ struct DenseSolution {
 // lies in the strictly upper part of M, which nothing else uses, so the mixed path needs no
 // memory beyond the double one (fresh memory is slow to provision: a copy of a 4,000 by 4,000
 // float matrix took longer here than its factorisation).
+// Whether the null-space factorisation of n landmarks tries the float factor (spline.h).
+bool tries_float(Kernel kernel, Eigen::Index n, Precision precision) {
+  return precision == Precision::Auto && n >= kMixedPrecisionLandmarks &&
+         (kernel != Kernel::Paper || n <= kMixedPrecisionPaperLandmarks) && n > 4;
+}
+
+// OpenBLAS's threads for the fit and the solves of n landmarks: one for the null-space path
+// where the float factor is tried or kept or the Cholesky is blocked (its factorisation runs on
+// workspan's own threads, tps/cholesky.h, and the solves are bound by memory),
+// blas_thread_count() elsewhere (the LU reference, the small systems, which keep the bits they
+// had). OpenBLAS's pool, once woken by a call on two threads, polls (sched_yield) for about
+// 0.1 s beside workspan's threads: 4 of 10 fresh processes fitting 1,000 landmarks 20 times took
+// 7.0-7.5 ms a fit instead of 5.9-6.3 (best of 20; with OPENBLAS_THREAD_TIMEOUT=20, which the
+// command line sets, 10 of 10 fast).
+int blas_threads(Solver solver, Eigen::Index n, bool mixed) {
+  const bool own = solver == Solver::NullSpace && (mixed || n - 4 >= 2 * kCholeskyBlock);
+  return own ? 1 : blas_thread_count();
+}
+
 struct NullSpaceFactor {
   Eigen::MatrixXd M;      // n by n, lower triangle: Q^T K Q, with M22 replaced by A, or by
                           // A's Cholesky factor (double); strictly upper: U (float)
@@ -570,8 +589,7 @@ Factorisation factor_null_space(Eigen::MatrixXd K, const Eigen::MatrixXd& P, Ker
   // M = Q^T K Q = K - V X^T - X V^T in K's lower triangle, with A = s M22 + lambda I in place
   // of M22 (factorised in place below), and A in float too when the float factor is tried.
   const Eigen::Index m = n - 4;
-  const bool try_float = precision == Precision::Auto && n >= kMixedPrecisionLandmarks &&
-                         (kernel != Kernel::Paper || n <= kMixedPrecisionPaperLandmarks) && m > 0;
+  const bool try_float = tries_float(kernel, n, precision);
   const double anorm =
       project_and_convert(K, V, X, sign, lambda_n, try_float ? float_factor(K) : nullptr, 2 * n);
   Eigen::MatrixXd& M = K;  // lower triangle: Q^T K Q with A for M22
@@ -813,7 +831,7 @@ struct TpsSystem::State {
 
   DenseSolution solve(const Eigen::MatrixX3d& target) const {
     const Eigen::MatrixX3d T = kept_targets(sources, target);
-    lapack().set_num_threads(blas_thread_count());
+    lapack().set_num_threads(blas_threads(options.solver, null_space.M.rows(), null_space.mixed));
     if (options.solver == Solver::LU) return solve_lu(lu, T);
     std::unique_lock<std::mutex> lock(pending_mutex);
     if (!pending) {
@@ -912,7 +930,8 @@ TpsSystem::TpsSystem(const Eigen::MatrixX3d& source, const FitOptions& options)
   Eigen::MatrixXd P(n, 4);  // R of eq. 5
   P.col(0).setOnes();
   P.rightCols<3>() = C;
-  lapack().set_num_threads(blas_thread_count());
+  lapack().set_num_threads(
+      blas_threads(options.solver, n, tries_float(kernel, n, options.precision)));
   const Factorisation f = options.solver == Solver::NullSpace
                               ? factor_null_space(std::move(K), P, kernel, st.sign, st.lambda_n,
                                                   options.precision, st.null_space)
