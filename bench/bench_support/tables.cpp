@@ -50,4 +50,9 @@ std::string write_tables(const std::filesystem::path& dir, const std::string& na
   return "";
 }
 
+RemovedWhenDone::~RemovedWhenDone() {
+  std::error_code ignored;
+  std::filesystem::remove_all(path, ignored);
+}
+
 }  // namespace workspan::bench

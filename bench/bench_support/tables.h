@@ -16,4 +16,11 @@ namespace workspan::bench {
 std::string write_tables(const std::filesystem::path& dir, const std::string& name,
                          const std::string& csv, const std::string& md);
 
+/// Removes a folder and what it holds when it goes out of scope: a benchmark's scratch folder,
+/// also when a write into it failed (a full disk) or a command it ran did.
+struct RemovedWhenDone {
+  std::filesystem::path path;
+  ~RemovedWhenDone();
+};
+
 }  // namespace workspan::bench

@@ -25,6 +25,7 @@
 #include "bench_support/peer.h"
 #include "bench_support/report.h"
 #include "bench_support/scipy_peer.h"
+#include "bench_support/tables.h"
 #include "bench_support/timing.h"
 #include "common/csv.h"
 #include "common/output.h"
@@ -145,13 +146,7 @@ int run(int argc, char** argv) {
   const fs::path work =
       fs::temp_directory_path() / ("workspan-bench-cli-" + std::to_string(::getpid()));
   fs::create_directories(work);
-  struct RemovedAtExit {  // also when a write into it fails (a full disk)
-    fs::path path;
-    ~RemovedAtExit() {
-      std::error_code ignored;
-      fs::remove_all(path, ignored);
-    }
-  } const work_removed{work};
+  const workspan::bench::RemovedWhenDone work_removed{work};  // also when a write fails
   // The tables are written whole or not at all, each write checked.
   workspan::OutputTransaction tx;
   const fs::path csv_path = tx.stage(out / "cli.csv");

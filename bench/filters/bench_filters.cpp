@@ -27,6 +27,7 @@
 #include "bench_support/machine.h"
 #include "bench_support/peer.h"
 #include "bench_support/report.h"
+#include "bench_support/tables.h"
 #include "bench_support/timing.h"
 #include "common/output.h"
 #include "demo/simulate.h"
@@ -155,13 +156,7 @@ int main(int argc, char** argv) {
     const fs::path scratch =
         fs::temp_directory_path() / ("workspan-bench-filters-" + std::to_string(::getpid()));
     fs::create_directories(scratch);
-    struct RemovedAtExit {  // also when a write into it fails (a full disk)
-      fs::path path;
-      ~RemovedAtExit() {
-        std::error_code ignored;
-        fs::remove_all(path, ignored);
-      }
-    } const scratch_removed{scratch};
+    const workspan::bench::RemovedWhenDone scratch_removed{scratch};  // also when a write fails
 
     const StatisticalOptions sor;  // the defaults: what a user gets
     const RadiusOptions ror;

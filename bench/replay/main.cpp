@@ -113,13 +113,7 @@ int run(int argc, char** argv) {
     return 1;
   }
   const fs::path dir = scratch_template;
-  struct RemovedAtExit {  // also when a command fails (a full disk)
-    fs::path path;
-    ~RemovedAtExit() {
-      std::error_code ignored;
-      fs::remove_all(path, ignored);
-    }
-  } const scratch_removed{dir};
+  const workspan::bench::RemovedWhenDone scratch_removed{dir};  // also when a write fails
   const std::string master = (dir / "wrist.csv").string(), slave = (dir / "pot.csv").string(),
                     map = (dir / "map.json").string();
   run_workspan({"simulate", "--scenario", "wrist", "--seed", "1", "-o", master});
