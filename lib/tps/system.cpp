@@ -236,16 +236,6 @@ struct DenseSolution {
   int refinement_steps = 0;  // SplineParts::refinement_steps
 };
 
-// Solver::NullSpace. P = Q [R1; 0]. With w = Q2 g the side conditions P^T w = 0 hold for
-// every g, and eq. 6 splits into (Q2^T (K + s lambda I) Q2) g = Q2^T t and
-// R1 b = Q1^T (t - K w).
-//
-// A = s M22 + lambda I is factored in double (dpotrf, in place of A), or, under
-// Precision::Auto for a large and well enough conditioned A, in float: A is then kept in
-// double for the residuals of the refinement, and its float Cholesky factor U (A = U^T U)
-// lies in the strictly upper part of M, which nothing else uses, so the mixed path needs no
-// memory beyond the double one (fresh memory is slow to provision: a copy of a 4,000 by 4,000
-// float matrix took longer here than its factorisation).
 // Whether the null-space factorisation of n landmarks tries the float factor (spline.h).
 bool tries_float(Kernel kernel, Eigen::Index n, Precision precision) {
   return precision == Precision::Auto && n >= kMixedPrecisionLandmarks &&
@@ -265,6 +255,16 @@ int blas_threads(Solver solver, Eigen::Index n, bool mixed) {
   return own ? 1 : blas_thread_count();
 }
 
+// Solver::NullSpace. P = Q [R1; 0]. With w = Q2 g the side conditions P^T w = 0 hold for
+// every g, and eq. 6 splits into (Q2^T (K + s lambda I) Q2) g = Q2^T t and
+// R1 b = Q1^T (t - K w).
+//
+// A = s M22 + lambda I is factored in double (tps/cholesky.h, in place of A), or, under
+// Precision::Auto for a large and well enough conditioned A, in float: A is then kept in
+// double for the residuals of the refinement, and its float Cholesky factor U (A = U^T U)
+// lies in the strictly upper part of M, which nothing else uses, so the mixed path needs no
+// memory beyond the double one (fresh memory is slow to provision: a copy of a 4,000 by 4,000
+// float matrix took longer here than its factorisation).
 struct NullSpaceFactor {
   Eigen::MatrixXd M;      // n by n, lower triangle: Q^T K Q, with M22 replaced by A, or by
                           // A's Cholesky factor (double); strictly upper: U (float)
