@@ -572,7 +572,7 @@ options. Written whole or not at all.)doc")
          const py::object& support, const py::object& model, const py::object& count,
          const py::object& centre, bool allow_folds, const py::object& master_sharpness,
          const py::object& slave_sharpness, const py::object& margin,
-         const py::object& smoothness_goal, const py::object& rate) {
+         const py::object& smoothness_goal, const py::object& rate, const py::object& end_slope) {
         MapOptions options;
         try {
           MapOverrides o;
@@ -589,6 +589,7 @@ options. Written whole or not at all.)doc")
           if (!master_sharpness.is_none()) o.master_sharpness = master_sharpness.cast<double>();
           if (!slave_sharpness.is_none()) o.slave_sharpness = slave_sharpness.cast<double>();
           if (!margin.is_none()) o.margin = margin.cast<double>();
+          if (!end_slope.is_none()) o.end_slope = end_slope.cast<double>();
           if (!smoothness_goal.is_none()) o.smoothness_goal = smoothness_goal.cast<double>();
           options = map_options(parse_map_preset(preset), o);
           options.allow_folds = allow_folds;
@@ -628,7 +629,7 @@ options. Written whole or not at all.)doc")
       py::arg("count") = py::none(), py::arg("centre") = py::none(), py::arg("allow_folds") = false,
       py::arg("master_sharpness") = py::none(), py::arg("slave_sharpness") = py::none(),
       py::arg("margin") = py::none(), py::arg("smoothness_goal") = py::none(),
-      py::arg("rate") = py::none(),
+      py::arg("rate") = py::none(), py::arg("end_slope") = py::none(),
       R"doc(The whole pipeline, as `workspan map`: filter -> boundaries -> landmark pairs -> mapping
 model -> check.
 
@@ -649,6 +650,8 @@ allow_folds: keep a mapping that folds (det dg/dx <= 0) instead of raising Compu
 master_sharpness, slave_sharpness, margin: the radial model's roundings of the two hulls
   (1 to 1e4; 60 and 200) and margin (0 to 0.05; 0.003), as `workspan map --master-sharpness`,
   `--slave-sharpness`, `--margin`.
+end_slope: the radial model's dR/dr on the rounded master boundary over R / r there (0.05 to
+  1; 0.5), as `workspan map --end-slope`.
 smoothness_goal: soften both roundings (x 0.8, then x 0.65) while the map is rougher than this
   along the master recording (the Jacobian's p99.9 relative change per second; 100, i.e. 0.1
   per sample at 1 kHz; 0 keeps them), as `workspan map --smoothness-goal`.

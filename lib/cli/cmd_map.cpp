@@ -38,9 +38,11 @@ struct MapCliOptions {
   bool allow_folds = false;
   int count = 0;
   double master_sharpness = 0.0, slave_sharpness = 0.0, margin = 0.0, smoothness_goal = 0.0;
+  double end_slope = 0.0;
   double rate = 0.0;  // --rate; 0: the master recording's t column, else QualityOptions'
   CLI::Option* rate_flag = nullptr;
   CLI::Option* margin_flag = nullptr;
+  CLI::Option* end_slope_flag = nullptr;
   CLI::Option* smoothness_goal_flag = nullptr;
   CLI::Option* master_sharpness_flag = nullptr;
   CLI::Option* slave_sharpness_flag = nullptr;
@@ -83,6 +85,7 @@ MapOptions options_from(const MapCliOptions& c) {
     if (c.master_sharpness_flag->count() > 0) o.master_sharpness = c.master_sharpness;
     if (c.slave_sharpness_flag->count() > 0) o.slave_sharpness = c.slave_sharpness;
     if (c.margin_flag->count() > 0) o.margin = c.margin;
+    if (c.end_slope_flag->count() > 0) o.end_slope = c.end_slope;
     if (c.smoothness_goal_flag->count() > 0) o.smoothness_goal = c.smoothness_goal;
     MapOptions options = map_options(parse_map_preset(c.preset), o);
     options.allow_folds = c.allow_folds;
@@ -362,6 +365,11 @@ void add_map(CLI::App& app) {
   c->margin_flag = cmd->add_option("--margin", c->margin,
                                    "radial model: the master boundary goes this fraction of the "
                                    "slave radius inside the slave boundary, 0 to 0.05 (0.003)");
+  c->end_slope_flag = cmd->add_option(
+      "--end-slope", c->end_slope,
+      "radial model: dR/dr on the rounded master boundary over R / r there, 0.05 to 1 (default "
+      "0.5); lower presses the samples near the master boundary onto the slave boundary, 1 "
+      "stretches the normal as much as the tangents there (mapping files of version 3)");
   cmd->add_flag("--allow-folds", c->allow_folds,
                 "write the mapping even where it folds (det dg/dx <= 0 on the master workspace); "
                 "without it such a mapping is refused");

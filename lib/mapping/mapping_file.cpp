@@ -27,9 +27,10 @@ namespace {
 using nlohmann::json;
 
 constexpr const char* kFormat = "workspan-mapping";
-constexpr int kTpsVersion = 1;    // the paper's spline: what every workspan reads
-constexpr int kModelVersion = 2;  // the fold-free models (mapping/mapping.h)
-constexpr int kShellVersion = 3;  // version 2 with the radial hull variant's shell profile
+constexpr int kTpsVersion = 1;       // the paper's spline: what every workspan reads
+constexpr int kModelVersion = 2;     // the fold-free models (mapping/mapping.h)
+constexpr int kShellVersion = 3;     // version 2 with the radial hull variant's shell profile
+constexpr int kEndSlopeVersion = 4;  // version 3 with the shell's end slope (3: end slope 1)
 
 // NaN (an unknown diagnostic) is written as null.
 json number(double v) {
@@ -306,9 +307,11 @@ json model_json(const Mapping& mapping, MatrixSlots& m) {
   const RadialMap* radial = mapping.radial();
   const bool shell = radial && !radial->parts().hulls.empty() &&
                      radial->parts().hulls.profile == RadialProfile::Shell;
-  // A version 2 reader would evaluate a shell map with the core profile: a new version makes
-  // it refuse the file instead.
-  j["version"] = shell ? kShellVersion : kModelVersion;
+  // A version 2 reader would evaluate a shell map with the core profile, and a version 3
+  // reader one with an end slope below 1 as if it were 1: a new version makes each refuse the
+  // file instead (and a map that an older reader evaluates the same keeps its older version).
+  const bool end_slope = shell && radial->parts().hulls.shell_end_slope != 1.0;
+  j["version"] = end_slope ? kEndSlopeVersion : shell ? kShellVersion : kModelVersion;
   j["model"] = map_model_name(mapping.model());
   j["units"] = "m";
   if (const RadialMap* r = mapping.radial()) {
@@ -330,6 +333,7 @@ json model_json(const Mapping& mapping, MatrixSlots& m) {
         j["hulls"]["master_sharpness"] = p.hulls.master_sharpness;
         j["hulls"]["shell_start"] = p.hulls.shell_start;
         j["hulls"]["shell_peak"] = p.hulls.shell_peak;
+        if (end_slope) j["hulls"]["shell_end_slope"] = p.hulls.shell_end_slope;
       }
     }
   } else {
@@ -589,9 +593,9 @@ json parse_mapping_json(const std::string& text, const Reader& r) {
   }
   const json& version = r.field(j, "version", "");
   if (!version.is_number_integer() || version.get<long long>() < kTpsVersion ||
-      version.get<long long>() > kShellVersion) {
+      version.get<long long>() > kEndSlopeVersion) {
     r.fail("mapping file version " + version.dump() + " is not supported (this workspan reads " +
-           "versions " + std::to_string(kTpsVersion) + " to " + std::to_string(kShellVersion) +
+           "versions " + std::to_string(kTpsVersion) + " to " + std::to_string(kEndSlopeVersion) +
            ")");
   }
   const json& units = r.field(j, "units", "");
@@ -608,7 +612,7 @@ MapModel model_of(const json& j, const Reader& r) {
     if (m == "flow" && j["version"].get<long long>() == kModelVersion) return MapModel::Flow;
   }
   r.fail("field \"model\" = " + model.dump() +
-         " is not a model this workspan knows (radial in versions 2 and 3, flow in version 2)");
+         " is not a model this workspan knows (radial in versions 2 to 4, flow in version 2)");
 }
 
 Eigen::Vector3d vector3(const json& v, const std::string& where, const Reader& r) {
@@ -727,9 +731,10 @@ RadialMap radial_from_json(const json& j, const Reader& r) {
       r.fail("field \"hulls\" needs planes on both sides and a sharpness > 0");
     }
     p.hulls.profile = RadialProfile::Core;
-    if (j["version"].get<long long>() == kShellVersion) {
+    const long long version = j["version"].get<long long>();
+    if (version >= kShellVersion) {
       if (r.field(*h, "profile", "hulls.") != "shell")
-        r.fail("field \"hulls.profile\" must be \"shell\" in version 3");
+        r.fail("field \"hulls.profile\" must be \"shell\" in version " + std::to_string(version));
       p.hulls.profile = RadialProfile::Shell;
       p.hulls.master_sharpness =
           r.finite(r.field(*h, "master_sharpness", "hulls."), "hulls.master_sharpness");
@@ -741,10 +746,19 @@ RadialMap radial_from_json(const json& j, const Reader& r) {
         r.fail(
             "field \"hulls\": master_sharpness must be > 0 and 0 < shell_start < "
             "shell_peak < 1");
+      p.hulls.shell_end_slope = 1.0;  // version 3
+      if (version == kEndSlopeVersion) {
+        p.hulls.shell_end_slope =
+            r.finite(r.field(*h, "shell_end_slope", "hulls."), "hulls.shell_end_slope");
+        // 1 is written as version 3.
+        if (!(p.hulls.shell_end_slope >= 0.05 && p.hulls.shell_end_slope < 1.0))
+          r.fail("field \"hulls.shell_end_slope\" must lie in [0.05, 1) in version 4");
+      }
     }
   }
-  if (j["version"].get<long long>() == kShellVersion && p.hulls.empty())
-    r.fail("version 3 is a radial map with hulls; field \"hulls\" is missing");
+  if (j["version"].get<long long>() >= kShellVersion && p.hulls.empty())
+    r.fail("version " + j["version"].dump() +
+           " is a radial map with hulls; field \"hulls\" is missing");
   landmarks_from_json(j, r, p.source, p.target);
   return RadialMap(std::move(p));
 }

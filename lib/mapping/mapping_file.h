@@ -5,7 +5,8 @@
 // models (mapping/mapping.h) as version 2, which a version-1 reader refuses by its version
 // check instead of evaluating something else, and the radial hull map with its shell profile
 // (mapping/radial.h) as version 3, which a version-2 reader refuses the same way (it would
-// evaluate the core profile). Version 1 (unknown fields are ignored, so
+// evaluate the core profile), or as version 4 when its end slope is below 1 (a version-3
+// reader would take it as 1). Version 1 (unknown fields are ignored, so
 // optional members such as a slave boundary do not break readers of version 1):
 //
 //   { "format": "workspan-mapping", "version": 1, "units": "m",

@@ -60,9 +60,15 @@ Blend blend(double r, double eps) {
 }  // namespace
 
 // The shell ramp (radial.h): H = Psi' rises from 0 to 1 over [a, b] and falls to h1 over
-// [b, 1], both by smoothsteps, and stays h1 beyond; h1 = Psi(1) = (1 - a) / (1 + b), so that
-// dR/dr on the boundary is R / r there, the stretch of the two radii.
-ShellRamp::ShellRamp(double a, double b) : a_(a), b_(b), h1_((1.0 - a) / (1.0 + b)) {}
+// [b, 1], both by smoothsteps, and stays h1 beyond; h1 = Psi(1) = (1 - a) / (1 + b). S = E'
+// rises from 0 to 1 over [b, 1] by the same smoothstep, E(1) = c = (1 - b) / 2. dip and beta
+// make R = T and dR/dr = kappa R / r on the boundary (kappa = 1: dip = 0, beta = 1, E unused).
+ShellRamp::ShellRamp(double a, double b, double kappa)
+    : a_(a),
+      b_(b),
+      h1_((1.0 - a) / (1.0 + b)),
+      dip_((1.0 - kappa) / (1.0 - kappa * 0.5 * (1.0 - b))),
+      beta_((1.0 - kappa * 0.5 * (1.0 - b)) / (1.0 - 0.5 * (1.0 - b))) {}
 
 ShellRamp::Value ShellRamp::operator()(double t) const {
   Value out;
@@ -76,9 +82,13 @@ ShellRamp::Value ShellRamp::operator()(double t) const {
     const double w = 1.0 - b_, y = (t - b_) / w;
     out.Psi = 0.5 * (b_ - a_) + w * (y - k * y * y * y * (1.0 - 0.5 * y));
     out.H = 1.0 - k * y * y * (3.0 - 2.0 * y);
+    out.E = w * y * y * y * (1.0 - 0.5 * y);
+    out.S = y * y * (3.0 - 2.0 * y);
   } else {
     out.Psi = h1_ * t;  // Psi(1) = h1, slope h1
     out.H = h1_;
+    out.E = 0.5 * (1.0 - b_) + (t - 1.0);
+    out.S = 1.0;
   }
   return out;
 }
@@ -153,12 +163,13 @@ RadialMap::RadialMap(RadialParts parts) : parts_(std::move(parts)) {
     const RadialHulls& h = parts_.hulls;
     if (h.profile == RadialProfile::Shell) {
       if (!(h.master_sharpness > 0.0) || !std::isfinite(h.master_sharpness) ||
-          !(h.shell_start > 0.0 && h.shell_start < h.shell_peak && h.shell_peak < 1.0)) {
+          !(h.shell_start > 0.0 && h.shell_start < h.shell_peak && h.shell_peak < 1.0) ||
+          !(h.shell_end_slope >= 0.05 && h.shell_end_slope <= 1.0)) {
         throw InputError(
-            "radial map: the shell profile needs a master sharpness > 0 and 0 < shell start < "
-            "shell peak < 1");
+            "radial map: the shell profile needs a master sharpness > 0, 0 < shell start < "
+            "shell peak < 1 and an end slope in [0.05, 1]");
       }
-      ramp_ = ShellRamp(h.shell_start, h.shell_peak);
+      ramp_ = ShellRamp(h.shell_start, h.shell_peak, h.shell_end_slope);
       master_hull_ = SmoothHullRadius(h.master_planes, h.master_sharpness, SmoothSide::Outer,
                                       kShellMasterWindow, kShellMasterCells);
     } else {
@@ -292,8 +303,12 @@ RadialMap::Shell RadialMap::shell(const Eigen::Vector3d& u) const {
   const double inv_P1 = 1.0 / ramp_.h1();  // 1 / Psi(1)
   Shell out;
   double slope = 1.0;
-  out.D = floor_D((tau - p.core_scale) * inv_P1, p.core_scale, &slope);
-  out.grad_D = (slope * inv_P1) * grad_tau;
+  out.D = floor_D((ramp_.beta() * tau - p.core_scale) * inv_P1, p.core_scale, &slope);
+  out.grad_D = (slope * inv_P1 * ramp_.beta()) * grad_tau;
+  // e = dip (s0 + h1 D): dip beta tau where the floor is not engaged, and the end slope
+  // s0 + h1 D - e = (1 - dip) (s0 + h1 D) > 0 wherever it is (D > -s0).
+  out.e = ramp_.dip() * (p.core_scale + ramp_.h1() * out.D);
+  out.grad_e = (ramp_.dip() * ramp_.h1()) * out.grad_D;
   out.rho = 1.0 / hm;
   out.grad_rho = -gm / (hm * hm);
   return out;
@@ -322,15 +337,17 @@ void RadialMap::fit_shell(const Eigen::MatrixX3d& U, const Eigen::VectorXd& rho_
     throw ComputeError("radial map: the hulls give no positive stretch; check both boundaries");
   }
   parts_.core_scale = s0;
-  // Landmark j: R(rho_m,j) = rho_s,j fixes D_j; the correction c_j then scales the target
-  // radius so that the shell gives that D.
-  const double P1 = ramp_.h1();
+  // Landmark j: R(rho_m,j) = rho_s,j fixes D_j (R is affine in D, e = dip (s0 + h1 D)); the
+  // correction c_j then scales the target radius so that the shell gives that D.
+  const double P1 = ramp_.h1(), dip = ramp_.dip();
   values.resize(U.rows());
   for (Eigen::Index j = 0; j < U.rows(); ++j) {
     const Eigen::Vector3d u = U.row(j).transpose();
     const double hm = master_hull_.inverse_radius(u), hs = slave_hull_.inverse_radius(u);
-    const double rho = 1.0 / hm, Psi = ramp_(rho_m(j) * hm).Psi;
-    const double D = (rho_s(j) - s0 * rho_m(j)) / (rho * Psi);
+    const ShellRamp::Value w = ramp_(rho_m(j) * hm);
+    const double rho = 1.0 / hm, Psi = w.Psi;
+    const double D =
+        (rho_s(j) - s0 * rho_m(j) + dip * s0 * rho * w.E) / (rho * (Psi - dip * P1 * w.E));
     if (!(Psi > 1e-3 * P1) || !(D > -s0) || !std::isfinite(D)) {
       // On the master boundary, but inside the shell's start of a rounding too soft for this
       // hull: the sharpness is what to change, not the landmarks.
@@ -346,7 +363,7 @@ void RadialMap::fit_shell(const Eigen::MatrixX3d& U, const Eigen::VectorXd& rho_
                          " lies deep inside the master hull (the landmarks must lie on the "
                          "master boundary); cast them on the master boundary");
     }
-    const double tau = s0 + P1 * floor_inverse(D, s0);
+    const double tau = (s0 + P1 * floor_inverse(D, s0)) / ramp_.beta();
     values(j) = std::log(tau * rho * hs / keep);
   }
 }
@@ -406,11 +423,13 @@ void RadialMap::evaluate(const Eigen::Vector3d& x, Eigen::Vector3d& y, Eigen::Ma
     const Shell sh = shell(u);
     const double t = r / sh.rho;
     const ShellRamp::Value w = ramp_(t);
-    // R = s0 r + D rho Psi(t); at fixed r, d(rho Psi(r / rho)) / d rho = Psi - t H.
-    const double R_over_r = s0 + sh.D * w.Psi / t;
-    const double dR_dr = s0 + sh.D * w.H;
+    // R = s0 r + rho (D Psi(t) - e E(t)); at fixed r, d(rho Psi(r / rho)) / d rho = Psi - t H,
+    // and the same for E and S.
+    const double R_over_r = s0 + (sh.D * w.Psi - sh.e * w.E) / t;
+    const double dR_dr = s0 + sh.D * w.H - sh.e * w.S;
     const Eigen::Vector3d grad_R =
-        (sh.rho * w.Psi) * sh.grad_D + (sh.D * (w.Psi - t * w.H)) * sh.grad_rho;
+        (sh.rho * w.Psi) * sh.grad_D - (sh.rho * w.E) * sh.grad_e +
+        (sh.D * (w.Psi - t * w.H) - sh.e * (w.E - t * w.S)) * sh.grad_rho;
     const Eigen::Vector3d tangential = (grad_R - u * u.dot(grad_R)) / r;
     qs = R_over_r * q;
     Jq = R_over_r * Eigen::Matrix3d::Identity() + (dR_dr - R_over_r) * (u * u.transpose()) +
@@ -457,12 +476,15 @@ Eigen::Vector3d RadialMap::inverse(const Eigen::Vector3d& y) const {
   if (is_shell()) {
     const Shell sh = shell(u);
     const double s0 = p.core_scale, a = p.hulls.shell_start;
-    const auto R = [&](double r) { return s0 * r + sh.D * sh.rho * ramp_(r / sh.rho).Psi; };
+    const auto R = [&](double r) {
+      const ShellRamp::Value w = ramp_(r / sh.rho);
+      return s0 * r + sh.D * sh.rho * w.Psi - sh.e * sh.rho * w.E;
+    };
     double r = 0.0;
     if (rho <= s0 * a * sh.rho) {
       r = rho / s0;  // inside the shell's start the map is s0 q
     } else if (const double R1 = R(sh.rho); rho >= R1) {
-      r = sh.rho + (rho - R1) / (s0 + sh.D * ramp_.h1());  // beyond, R is affine in r
+      r = sh.rho + (rho - R1) / (s0 + sh.D * ramp_.h1() - sh.e);  // beyond, R is affine in r
     } else {  // R is increasing in r: bisect over the shell
       double lo = a * sh.rho, hi = sh.rho;
       for (int it = 0; it < 200 && hi - lo > 1e-16 * sh.rho; ++it) {

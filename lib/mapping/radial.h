@@ -30,27 +30,39 @@
 //    The Jacobian then depends on the direction alone at every radius, so a hand crossing the
 //    direction of a hull edge feels the edge's rounding as much in the middle of the workspace
 //    as at its boundary, and more the nearer the origin (one step turns u the most there).
-//  - shell (version 3, the default): the stretch comes in over the outer shell only,
+//  - shell (versions 3 and 4, the default): the stretch comes in over the outer shell only,
 //
-//      R(r, u) = s0 r + D(u) rho(u) Psi(r / rho(u)),   t = r / rho(u),   Psi(0) = 0,
+//      R(r, u) = s0 r + rho(u) (D(u) Psi(t) - e(u) E(t)),   t = r / rho(u),
 //
 //    with rho(u) the smoothed master radius (t = 1 on the smoothed master boundary) and
 //    H = Psi' in [0, 1]: 0 for t <= a (inside, the map is the uniform scaling s0 q_m), rising to
-//    1 over [a, b] and falling to h1 = (1 - a) / (1 + b) over [b, 1] (smoothsteps), h1 beyond.
-//    Then Psi(1) = h1 = H(1), so on the boundary dR/dr = R / r: the map stretches the normal
-//    no more than the tangents there, and a sample a fraction inside the master boundary
-//    lands that fraction inside the slave boundary, no farther. s0 is the smallest ratio of the
-//    target radius to rho over the landmarks and a cube map of directions; D = s - s0 puts the
-//    smoothed master boundary on the target radius (the smoothed slave radius shrunk by the
-//    margin, times the landmarks' Wendland correction e^c), kept above -s0 by a smooth floor,
-//    so that s = s0 + D > 0 whatever the values. The master hull is rounded more than the
-//    slave hull (master_sharpness): the recording touches the master hull at its vertices, so
-//    its rounding is what a hand there feels.
+//    1 over [a, b] and falling to h1 = (1 - a) / (1 + b) over [b, 1] (smoothsteps), h1 beyond,
+//    so that Psi(1) = h1 = H(1); and S = E' rising from 0 at b to 1 at 1 (a smoothstep), 1
+//    beyond, E(1) = c = (1 - b) / 2. On the boundary R = T, the target radius (the smoothed
+//    slave radius shrunk by the margin, times the landmarks' Wendland correction e^c), and
+//    dR/dr = kappa R / r, kappa the end slope in [0.05, 1]: with tau = T / rho,
+//
+//      D = (beta' tau - s0) / h1,   e = dip (s0 + h1 D) = dip beta' tau,
+//      beta' = (1 - kappa c) / (1 - c),   dip = (1 - kappa) / (1 - kappa c).
+//
+//    kappa = 1 (mapping files of version 3: e = 0) stretches the normal no more than the
+//    tangents on the boundary, and a sample a fraction inside the master boundary lands that
+//    fraction inside the slave boundary. A smaller kappa presses the outer shell onto the slave
+//    boundary: such a sample lands about kappa times that fraction inside it, which is what the
+//    master hull's outward rounding costs at its corners (where the recording's extreme samples
+//    lie a percent or two inside the rounded radius), at the price of a radial gain kappa on the
+//    boundary itself. s0 is the smallest ratio tau over the landmarks and a cube map of
+//    directions; D is kept above -s0 by a smooth floor. The master hull is rounded more than
+//    the slave hull (master_sharpness): the recording touches the master hull at its vertices,
+//    so its rounding is what a hand there feels.
 // For a map that keeps directions, det dR-map = (R / r)^2 dR/dr (in the frame of u and two
-// tangents the Jacobian is triangular), and with either profile
-//   dR/dr = s0 (1 - H) + s(u) H > 0,   R / r > 0,
-// so det dg/dx = prod(a_s) / prod(a_m) (R / r)^2 dR/dr > 0 everywhere: no fold anywhere in
-// R^3, whatever the landmarks. The image of the master boundary is the slave boundary up to
+// tangents the Jacobian is triangular). With the core profile dR/dr = s0 (1 - H) + s(u) H
+// > 0; with the shell profile dR/dr = s0 + D H - e S lies between s0 and s0 + D on [a, b],
+// and on [b, 1], where H = 1 - (1 - h1) S, it is linear in S, so smallest at b or at 1 and
+// beyond: s0 + D > 0 (the floor keeps D > -s0) and s0 + h1 D - e = (1 - dip) (s0 + h1 D) > 0
+// (kappa tau where the floor is not engaged). So dR/dr > 0 and R / r > 0, and det dg/dx =
+// prod(a_s) / prod(a_m) (R / r)^2 dR/dr > 0 everywhere: no fold anywhere in R^3, whatever the
+// landmarks. The image of the master boundary is the slave boundary up to
 // the spline's error between landmark directions (measured: docs/mapping.md, "Mapping models").
 #pragma once
 
@@ -71,7 +83,7 @@ struct RadialFrame {
 /// How the hull variant's stretch comes in between the origin and the boundary (above).
 enum class RadialProfile {
   Core,   ///< the full stretch beyond a small core (mapping files of version 2)
-  Shell,  ///< ramped in over the shell t in [shell_start, 1] (version 3)
+  Shell,  ///< ramped in over the shell t in [shell_start, 1] (versions 3 and 4)
 };
 
 /// The hull variant's input: the facet planes of both convex boundaries in their frames.
@@ -97,6 +109,9 @@ struct RadialHulls {
   /// smoothed master radius, 0 < a < b < 1.
   double shell_start = 0.6;
   double shell_peak = 0.9;
+  /// Shell: kappa, dR/dr on the smoothed master boundary over R / r there, in [0.05, 1]
+  /// (1 in mapping files of version 3).
+  double shell_end_slope = 0.5;
   /// What the core profile used for sharpness (both sides), margin and correction_support
   /// (mapping files of version 2 store their own).
   static constexpr double kCoreSharpness = 400.0, kCoreMargin = 0.003, kCoreSupport = 0.3;
@@ -111,19 +126,23 @@ struct RadialOptions {
   double direction_tolerance = 1e-6;
 };
 
-/// The shell profile's Psi(t) and H(t) = Psi'(t) (above), t = r / rho(u).
+/// The shell profile's Psi(t), H(t) = Psi'(t), E(t) and S(t) = E'(t) (above), t = r / rho(u),
+/// and the coefficients that give the end slope kappa.
 class ShellRamp {
  public:
   ShellRamp() = default;
-  ShellRamp(double a, double b);  ///< 0 < a < b < 1
+  ShellRamp(double a, double b, double kappa);  ///< 0 < a < b < 1, 0 < kappa <= 1
   struct Value {
-    double Psi = 0.0, H = 0.0;
+    double Psi = 0.0, H = 0.0, E = 0.0, S = 0.0;
   };
   Value operator()(double t) const;
-  double h1() const { return h1_; }  ///< Psi(1) = H(1)
+  double h1() const { return h1_; }      ///< Psi(1) = H(1)
+  double dip() const { return dip_; }    ///< e = dip (s0 + h1 D)
+  double beta() const { return beta_; }  ///< D = (beta tau - s0) / h1
 
  private:
   double a_ = 0.6, b_ = 0.9, h1_ = 0.4 / 1.9;
+  double dip_ = 0.0, beta_ = 1.0;
 };
 
 /// Everything a radial map consists of (the mapping file stores these).
@@ -167,10 +186,11 @@ class RadialMap {
 
  private:
   LogStretch hull_part(const Eigen::Vector3d& u) const;
-  /// The shell profile at a direction: rho, D and their ambient gradients.
+  /// The shell profile at a direction: rho, D, e and their ambient gradients.
   struct Shell {
-    double rho = 0.0, D = 0.0;
-    Eigen::Vector3d grad_rho = Eigen::Vector3d::Zero(), grad_D = Eigen::Vector3d::Zero();
+    double rho = 0.0, D = 0.0, e = 0.0;
+    Eigen::Vector3d grad_rho = Eigen::Vector3d::Zero(), grad_D = Eigen::Vector3d::Zero(),
+                    grad_e = Eigen::Vector3d::Zero();
   };
   Shell shell(const Eigen::Vector3d& u) const;
   bool is_shell() const {

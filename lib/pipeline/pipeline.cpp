@@ -213,6 +213,7 @@ json pipeline_object(const MapResult& m) {
         model["master_sharpness"] = h.master_sharpness;
         model["shell_start"] = h.shell_start;
         model["shell_peak"] = h.shell_peak;
+        model["shell_end_slope"] = h.shell_end_slope;
       }
     }
   }
@@ -302,12 +303,14 @@ MapOptions map_options(MapPreset preset, const MapOverrides& overrides) {
   }
   if (overrides.landmark_count) o.landmarks.count = *overrides.landmark_count;
   if (overrides.master_sharpness || overrides.slave_sharpness || overrides.margin ||
-      overrides.smoothness_goal) {
+      overrides.smoothness_goal || overrides.end_slope) {
     if (o.model != MapModel::Radial) {
       throw InputError("only the radial model rounds the hulls; " + param("map.master_sharpness") +
-                       ", " + param("map.slave_sharpness") + ", " + param("map.margin") + " and " +
-                       param("map.smoothness_goal") + " need " + param("map.model") + " radial");
+                       ", " + param("map.slave_sharpness") + ", " + param("map.margin") + ", " +
+                       param("map.end_slope") + " and " + param("map.smoothness_goal") + " need " +
+                       param("map.model") + " radial");
     }
+    if (overrides.end_slope) o.radial_shell_end_slope = *overrides.end_slope;
     if (overrides.master_sharpness) o.radial_master_sharpness = *overrides.master_sharpness;
     if (overrides.slave_sharpness) o.radial_sharpness = *overrides.slave_sharpness;
     if (overrides.margin) o.radial_margin = *overrides.margin;
@@ -337,6 +340,11 @@ void check_map_options(const MapOptions& o) {
                        " is outside [1, 1e4] (the presets use 60 for the master hull and 200 for "
                        "the slave hull)");
     }
+  }
+  if (!(o.radial_shell_end_slope >= 0.05 && o.radial_shell_end_slope <= 1.0)) {
+    throw InputError(param("map.end_slope") + " " + format_double(o.radial_shell_end_slope) +
+                     " is outside [0.05, 1] (the recommended preset uses 0.5; 1 is the profile "
+                     "of mapping files of version 3)");
   }
   if (!(o.radial_smoothness_goal >= 0.0 && std::isfinite(o.radial_smoothness_goal))) {
     throw InputError(param("map.smoothness_goal") + " " + format_double(o.radial_smoothness_goal) +
@@ -523,6 +531,7 @@ Mapping fit_model(MapResult& m, const MapOptions& o, const MapNames& names, Prep
       hulls.master_sharpness = soften * o.radial_master_sharpness;
       hulls.shell_start = o.radial_shell_start;
       hulls.shell_peak = o.radial_shell_peak;
+      hulls.shell_end_slope = o.radial_shell_end_slope;
       hulls.margin = o.radial_margin;
       if (o.radial_profile == RadialProfile::Core) {  // the version-2 map, as it was
         hulls.sharpness = hulls.master_sharpness = RadialHulls::kCoreSharpness;

@@ -84,13 +84,14 @@ struct MapOptions {
   /// or a boundary that is not convex: the spline variant.
   bool radial_hull = true;
   double radial_sharpness = 200.0;  ///< RadialHulls::sharpness of the hull variant (slave hull)
-  /// RadialHulls::profile, master_sharpness, shell_start and shell_peak of the hull variant
-  /// (the core profile ignores these and radial_sharpness: it takes the sharpness, margin and
-  /// support it had, RadialHulls::kCore*).
+  /// RadialHulls::profile, master_sharpness, shell_start, shell_peak and shell_end_slope of
+  /// the hull variant (the core profile ignores these and radial_sharpness: it takes the
+  /// sharpness, margin and support it had, RadialHulls::kCore*).
   RadialProfile radial_profile = RadialProfile::Shell;
   double radial_master_sharpness = 60.0;
   double radial_shell_start = 0.6;
   double radial_shell_peak = 0.9;
+  double radial_shell_end_slope = 0.5;
   /// RadialHulls::margin of the hull variant: the master boundary is sent this fraction of the
   /// slave radius inside the slave boundary between the landmarks.
   double radial_margin = 0.003;
@@ -125,6 +126,7 @@ struct MapOverrides {
   /// follows the boundaries more closely, at the price of smoothness (docs/mapping.md).
   std::optional<double> master_sharpness, slave_sharpness;
   std::optional<double> margin;           ///< radial_margin
+  std::optional<double> end_slope;        ///< radial_shell_end_slope
   std::optional<double> smoothness_goal;  ///< radial_smoothness_goal (0: off)
 };
 
@@ -133,7 +135,8 @@ MapOptions map_options(MapPreset preset, const MapOverrides& overrides = {});
 
 /// Throws InputError for options no stage can run with: a filter step that cannot run
 /// (check_filters, naming the step), lambda not a finite number >= 0, a Wendland kernel without a
-/// support radius > 0, a radial sharpness outside [1, 1e4] or margin outside [0, 0.05], a
+/// support radius > 0, a radial sharpness outside [1, 1e4], margin outside [0, 0.05] or end
+/// slope outside [0.05, 1], a
 /// smoothness goal that is negative or not finite, a quality sample rate that is not > 0,
 /// min_samples < 5. Cheap: run it
 /// before reading any file.

@@ -493,10 +493,13 @@ TEST_CASE(
   const Eigen::MatrixX3d Am =
       ellipsoid_planes(3, 400, {1.0, 0.3, 0.05}, Eigen::Vector3d(0.8, 0.05, 0.0));
   const Eigen::MatrixX3d As = ellipsoid_planes(4, 150, {0.2, 1.0, 0.4}, Eigen::Vector3d::Zero());
-  for (RadialProfile profile : {RadialProfile::Shell, RadialProfile::Core}) {
+  for (const auto& [profile, kappa] :
+       {std::pair{RadialProfile::Shell, 0.5}, std::pair{RadialProfile::Shell, 1.0},
+        std::pair{RadialProfile::Shell, 0.05}, std::pair{RadialProfile::Core, 1.0}}) {
     const bool shell = profile == RadialProfile::Shell;
-    CAPTURE(shell);
-    const HullCase c = hull_case(Am, As, profile);
+    CAPTURE(shell, kappa);
+    HullCase c = hull_case(Am, As, profile);
+    c.hulls.shell_end_slope = kappa;
     const Mapping g = fit_radial(c.source, c.target, c.master, c.slave, RadialOptions{}, c.hulls);
     const RadialMap& r = *g.radial();
     CHECK(g.landmark_residuals().rowwise().norm().maxCoeff() <= 1e-9);
@@ -526,12 +529,36 @@ TEST_CASE(
       CHECK((J - F).norm() <= 1e-5 * J.norm());
       CHECK((r.inverse(r(x)) - x).norm() <= 1e-12 * (1.0 + x.norm()));
     }
-    // Through the file: the shell needs version 3, which a version-2 reader refuses.
+    // On the rounded master boundary (and beyond it, where R is affine in r) dR/dr = kappa R(1)
+    // / rho~, along 500 directions: in the frames, dR/dr = u . (A_s^-1 J A_m u).
+    if (shell) {
+      const SmoothHullRadius rounded(Am, c.hulls.master_sharpness, SmoothSide::Outer);
+      const Eigen::MatrixX3d E = fibonacci_directions(500);
+      for (Eigen::Index i = 0; i < E.rows(); ++i) {
+        const Eigen::Vector3d u = E.row(i).transpose();
+        const double rho = 1.0 / rounded.inverse_radius(u);
+        const auto at = [&](double t) {
+          return Eigen::Vector3d(c.master.origin + c.master.scale.cwiseProduct(t * rho * u));
+        };
+        const double R1 = (r(at(1.0)) - c.slave.origin).cwiseQuotient(c.slave.scale).norm();
+        for (double t : {1.0, 1.2}) {
+          const Eigen::Matrix3d J = r.jacobian(at(t));
+          const double dR_dr = u.dot(c.slave.scale.cwiseInverse().asDiagonal() * J *
+                                     c.master.scale.asDiagonal() * u);
+          CHECK(dR_dr == Approx(kappa * R1 / rho).epsilon(1e-7));
+        }
+      }
+    }
+    // Through the file: the shell needs version 3, which a version-2 reader refuses, and an end
+    // slope below 1 version 4, which a version-3 reader refuses.
     test::ScratchDir dir;
     write_mapping(dir / "hull.json", g);
     const std::string text = test::read_text(dir / "hull.json");
-    CHECK_THAT(text, Catch::Contains(shell ? "\"version\": 3" : "\"version\": 2"));
+    CHECK_THAT(text, Catch::Contains(!shell        ? "\"version\": 2"
+                                     : kappa < 1.0 ? "\"version\": 4"
+                                                   : "\"version\": 3"));
     CHECK((text.find("\"shell\"") != std::string::npos) == shell);
+    CHECK((text.find("\"shell_end_slope\"") != std::string::npos) == (shell && kappa < 1.0));
     const Mapping back = read_map(dir / "hull.json");
     const Eigen::MatrixX3d X = test::random_points(300, 6, 0.3, 0.1);
     CHECK(test::same_bits(back.evaluate(X), g.evaluate(X)));
@@ -572,25 +599,85 @@ TEST_CASE("radial shell: a version-3 file without its profile fields is refused,
   }
 }
 
-TEST_CASE("radial shell: Psi is C1 with Psi' = H in [0, 1], and Psi(1) = H(1) = h1",
-          "[mapping][radial]") {
+TEST_CASE(
+    "radial shell: a version-4 file needs an end slope from 0.05 to below 1, and the library "
+    "refuses one outside its range",
+    "[mapping][radial][mapping_file]") {
+  const Eigen::MatrixX3d Am = ellipsoid_planes(5, 100, {0.5, 0.4, 0.3}, Eigen::Vector3d::Zero());
+  HullCase c = hull_case(Am, Am, RadialProfile::Shell);
+  c.hulls.shell_end_slope = 0.5;
+  const std::string good =
+      mapping_json(fit_radial(c.source, c.target, c.master, c.slave, RadialOptions{}, c.hulls));
+  REQUIRE_THAT(good,
+               Catch::Contains("\"version\": 4") && Catch::Contains("\"shell_end_slope\": 0.5"));
+  const auto with = [&](const std::string& from, const std::string& to) {
+    std::string bad = good;
+    const auto at = bad.find(from);
+    REQUIRE(at != std::string::npos);
+    bad.replace(at, from.size(), to);
+    return bad;
+  };
+  for (const char* value : {"0.01", "1", "1.5", "-0.5", "null", "\"0.5\""}) {
+    CAPTURE(value);
+    CHECK_THROWS_WITH(
+        parse_map(with("\"shell_end_slope\": 0.5", std::string("\"shell_end_slope\": ") + value),
+                  "slope.json"),
+        Catch::Contains("slope.json") && Catch::Contains("shell_end_slope"));
+  }
+  CHECK_THROWS_WITH(parse_map(with("\"shell_end_slope\"", "\"xshell_end_slope\""), "slope.json"),
+                    Catch::Contains("slope.json") && Catch::Contains("shell_end_slope"));
+  // The same map as version 3 would be read with end slope 1, so the version stays 4 and a
+  // reader that knows only 1 to 3 refuses it; the library refuses the slope outside its range.
+  c.hulls.shell_end_slope = 0.04;
+  CHECK_THROWS_WITH(fit_radial(c.source, c.target, c.master, c.slave, RadialOptions{}, c.hulls),
+                    Catch::Contains("end slope"));
+}
+
+TEST_CASE(
+    "radial shell: Psi and E are C1 with Psi' = H and E' = S in [0, 1], Psi(1) = H(1) = h1, "
+    "and the end slope's coefficients put R = T and dR/dr = kappa R / r on the boundary",
+    "[mapping][radial]") {
   for (const auto& [a, b] : {std::pair{0.5, 0.85}, std::pair{0.2, 0.4}, std::pair{0.7, 0.95}}) {
-    const ShellRamp ramp(a, b);
-    CHECK(ramp.h1() == Approx((1.0 - a) / (1.0 + b)));
-    CHECK(ramp(1.0).Psi == Approx(ramp.h1()).epsilon(1e-14));
-    CHECK(ramp(1.0).H == Approx(ramp.h1()).epsilon(1e-14));
-    const double h = 1e-6;
-    for (double t = 0.0; t <= 1.6; t += 0.0137) {
-      const ShellRamp::Value v = ramp(t);
-      CHECK(v.H >= 0.0);
-      CHECK(v.H <= 1.0);
-      CHECK((ramp(t + h).Psi - ramp(t - h).Psi) / (2 * h) == Approx(v.H).margin(1e-8));
-      // H itself continuous (|H'| <= 1.5 / the narrower piece): no jump at the pieces' ends.
-      CHECK(std::abs(ramp(t + h).H - ramp(t - h).H) <= 4.0 * h / std::min(b - a, 1.0 - b));
-    }
-    for (double end : {a, b, 1.0}) {
-      CHECK(std::abs(ramp(end + 1e-12).Psi - ramp(end - 1e-12).Psi) <= 1e-11);
-      CHECK(std::abs(ramp(end + 1e-12).H - ramp(end - 1e-12).H) <= 1e-10);
+    for (const double kappa : {1.0, 0.5, 0.05}) {
+      CAPTURE(a, b, kappa);
+      const ShellRamp ramp(a, b, kappa);
+      CHECK(ramp.h1() == Approx((1.0 - a) / (1.0 + b)));
+      CHECK(ramp(1.0).Psi == Approx(ramp.h1()).epsilon(1e-14));
+      CHECK(ramp(1.0).H == Approx(ramp.h1()).epsilon(1e-14));
+      const double c = 0.5 * (1.0 - b);
+      CHECK(ramp(1.0).E == Approx(c).epsilon(1e-14));
+      CHECK(ramp(1.0).S == 1.0);
+      CHECK(ramp(b).E == 0.0);
+      if (kappa == 1.0) CHECK((ramp.dip() == 0.0 && ramp.beta() == 1.0));
+      // On the boundary, for any tau and s0 the shell is given: R(1) = s0 + h1 D - e c = tau
+      // and dR/dr = s0 + h1 D - e = kappa tau (rho = 1).
+      for (const auto& [tau, s0] :
+           {std::pair{1.0, 1.0}, std::pair{2.5, 0.7}, std::pair{0.9, 0.4}}) {
+        const double D = (ramp.beta() * tau - s0) / ramp.h1(),
+                     e = ramp.dip() * (s0 + ramp.h1() * D);
+        CHECK(s0 + D * ramp(1.0).Psi - e * ramp(1.0).E == Approx(tau).epsilon(1e-13));
+        CHECK(s0 + D * ramp(1.0).H - e * ramp(1.0).S == Approx(kappa * tau).epsilon(1e-13));
+      }
+      const double h = 1e-6;
+      for (double t = 0.0; t <= 1.6; t += 0.0137) {
+        const ShellRamp::Value v = ramp(t);
+        CHECK(v.H >= 0.0);
+        CHECK(v.H <= 1.0);
+        CHECK(v.S >= 0.0);
+        CHECK(v.S <= 1.0);
+        CHECK((ramp(t + h).Psi - ramp(t - h).Psi) / (2 * h) == Approx(v.H).margin(1e-8));
+        CHECK((ramp(t + h).E - ramp(t - h).E) / (2 * h) == Approx(v.S).margin(1e-8));
+        // H and S themselves continuous (|H'| <= 1.5 / the narrower piece): no jump at the
+        // pieces' ends.
+        CHECK(std::abs(ramp(t + h).H - ramp(t - h).H) <= 4.0 * h / std::min(b - a, 1.0 - b));
+        CHECK(std::abs(ramp(t + h).S - ramp(t - h).S) <= 4.0 * h / (1.0 - b));
+      }
+      for (double end : {a, b, 1.0}) {
+        CHECK(std::abs(ramp(end + 1e-12).Psi - ramp(end - 1e-12).Psi) <= 1e-11);
+        CHECK(std::abs(ramp(end + 1e-12).H - ramp(end - 1e-12).H) <= 1e-10);
+        CHECK(std::abs(ramp(end + 1e-12).E - ramp(end - 1e-12).E) <= 1e-11);
+        CHECK(std::abs(ramp(end + 1e-12).S - ramp(end - 1e-12).S) <= 1e-10);
+      }
     }
   }
 }

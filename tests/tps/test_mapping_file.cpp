@@ -146,7 +146,7 @@ TEST_CASE("mapping file: bad files are rejected with a message naming the file",
   rejects("{\"a\": 1}", "not a workspan mapping file");
   rejects("[1, 2]", "not a workspan mapping file");
   rejects("{\"format\": \"workspan-mapping\", \"version\": 1, ]", "not valid JSON");
-  rejects(replaced("\"version\": 1", "\"version\": 4"), "version 4 is not supported");
+  rejects(replaced("\"version\": 1", "\"version\": 5"), "version 5 is not supported");
   rejects(replaced("\"version\": 1", "\"version\": 2"), "missing field \"model\"");
   rejects(replaced("\"kernel\": \"paper\"", "\"kernel\": \"gaussian\""), "kernel");
   rejects(replaced("\"units\": \"m\"", "\"units\": \"mm\""), "units");
