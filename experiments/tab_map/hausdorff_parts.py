@@ -9,17 +9,19 @@ docs/mapping.md, "Measured: the tab_map table" (the rows that miss the Hausdorff
   PYTHONPATH=build/python /usr/bin/python3 experiments/tab_map/hausdorff_parts.py map.json exp [m.csv]
 
 Along a direction u of the frames (the radial model keeps directions, mapping/radial.h), the
-master boundary's point at radius rho(u) lands at about T(u) rho(u) / rho~(u), T the target
-radius (1 - margin) rho~_s(u) between the landmarks (where the Wendland correction is zero),
-because the shell profile's dR/dr = R / r near the boundary. So the image falls short of the
-slave boundary's rho_s(u) by the relative amount
+master boundary's point at radius rho(u), a fraction t = rho / rho~ of the rounded master
+radius rho~(u), lands at R(t) = T(u) P(t), T the target radius (1 - margin) rho~_s(u) between
+the landmarks (where the Wendland correction is zero) and P the shell profile's R / T along
+u (P(1) = 1, P'(1) = kappa, the end slope; P(t) = t when kappa = 1). So the image falls short
+of the slave boundary's rho_s(u) by the relative amount
 
-  log(rho_s / rho~_s) + log(rho~_m / rho_m) - log(1 - margin),
+  log(rho_s / rho~_s) - log P(rho_m / rho~_m) - log(1 - margin),
 
 split here into the slave hull's inward rounding (its log-sum-exp, hull_radius.h), the master
-side's outward rounding (the Boltzmann average over the mapping file's master planes), the
-master planes' own excess over the master hull (the thinned, pushed-out polytope the shell
-profile is given; exp/master_boundary.ply is the hull) and the margin, over 20,000 directions.
+side (the gap -log t, the sum of the master planes' own excess over the master hull, the
+thinned, pushed-out polytope the shell profile is given, exp/master_boundary.ply being the
+hull, and their outward rounding, the Boltzmann average; and -log P(t), what the shell makes of
+that gap on the image) and the margin, over 20,000 directions.
 Each is printed as a relative radius and in millimetres (times the slave radius in that
 direction), mean and largest, and at the direction where their sum is largest: how many master
 planes come within 6 / beta of the maximum there and how far apart their normals are (a corner
@@ -76,20 +78,37 @@ def main(mapping_path, export, recording=None):
     h_slave_exact = ds.max(axis=1)
     h_slave = h_slave_exact + np.log(np.exp(bs * (ds - h_slave_exact[:, None])).sum(axis=1)) / bs
 
+    # The shell profile along each direction (mapping/radial.h): R / T = (s0 t + D Psi(t) -
+    # e E(t)) / tau with tau = T / rho~ and t the master boundary's fraction of rho~.
+    kappa = h.get("shell_end_slope", 1.0)
+    a, b = h["shell_start"], h["shell_peak"]
+    h1, c = (1 - a) / (1 + b), 0.5 * (1 - b)
+    beta, dip = (1 - kappa * c) / (1 - c), (1 - kappa) / (1 - kappa * c)
+    s0 = m["core"]["scale"]
+    tau = (1.0 - h["margin"]) * h_master / h_slave
+    t = h_master / h_hull
+    y = np.clip((t - b) / (1 - b), 0.0, 1.0)  # the master boundary lies past the ramp's peak
+    Psi = 0.5 * (b - a) + (1 - b) * (y - (1 - h1) * y**3 * (1 - 0.5 * y))
+    E = (1 - b) * y**3 * (1 - 0.5 * y)
+    D = (beta * tau - s0) / h1
+    P = (s0 * t + D * Psi - dip * (s0 + h1 * D) * E) / tau
     parts = {
         "master planes beyond the hull": np.log(h_hull / h_planes),
         "master rounding (outward)": np.log(h_planes / h_master),
+        f"master side on the image (x{kappa:g})": -np.log(P),
         "slave rounding (inward)": np.log(h_slave / h_slave_exact),
         "margin": np.full(len(U), -np.log(1.0 - h["margin"])),
     }
-    total = sum(parts.values())
+    total = sum(v for k, v in parts.items() if not k.startswith("master ") or "image" in k)
     radius = np.linalg.norm(slave_scale * U / h_slave_exact[:, None], axis=1)  # metres
     worst = int(np.argmax(total * radius))
     print(f"{mapping_path}: the image's shortfall along 20000 directions")
-    print(f"{'part':32s} {'mean':>8s} {'max':>8s} {'mean mm':>8s} {'max mm':>8s} {'at worst mm':>11s}")
-    for name, f in list(parts.items()) + [("sum", total)]:
+    if np.any(t <= b):
+        print(f"note: the master boundary lies inside the ramp's peak in {np.sum(t <= b)} directions")
+    print(f"{'part':36s} {'mean':>8s} {'max':>8s} {'mean mm':>8s} {'max mm':>8s} {'at worst mm':>11s}")
+    for name, f in list(parts.items()) + [("sum (the image, the slave side, the margin)", total)]:
         mm = f * radius * 1e3
-        print(f"{name:32s} {f.mean():8.4f} {f.max():8.4f} {mm.mean():8.2f} {mm.max():8.2f}"
+        print(f"{name:36s} {f.mean():8.4f} {f.max():8.4f} {mm.mean():8.2f} {mm.max():8.2f}"
               f" {mm[worst]:11.2f}")
     u = U[worst]
     gap = bm * (dm[worst].max() - dm[worst])

@@ -122,6 +122,10 @@ std::vector<Variant> variants() {
     core.options.radial_profile = RadialProfile::Core;
     v.push_back(core);
   }
+  // The shell profile with end slope 1 (mapping files of version 3): dR/dr = R / r on the
+  // rounded master boundary, so the master hull's rounding reaches the image in full.
+  v.push_back(pipeline(MapPreset::Recommended, "recommended, --end-slope 1 (version 3)",
+                       [](MapOverrides& o) { o.end_slope = 1.0; }));
   v.push_back(pipeline(MapPreset::Recommended, "recommended, --model flow",
                        [](MapOverrides& o) { o.model = MapModel::Flow; }));
   v.push_back(pipeline(MapPreset::Recommended, "recommended, --model tps",
@@ -548,23 +552,29 @@ std::vector<Cell> targets_cells(const std::string& label, std::uint64_t ms, std:
           missed.empty() ? "none" : markdown_escape(missed)};
 }
 
-/// The radial model's roundings (map --master-sharpness, --slave-sharpness, --margin): the
-/// preset's, softer ones, then sharper ones, on recordings that miss the Hausdorff or the
-/// smoothness target and on scenario 2. What a sharper rounding buys in boundary match it costs
-/// in smoothness.
+/// The radial model's roundings (map --master-sharpness, --slave-sharpness, --margin,
+/// --end-slope): the preset's, softer ones, then sharper ones, and the preset's with the shell's
+/// end slope 1 (the profile of mapping files of version 3) and 0.25, on the recordings whose
+/// targets were hardest and on scenario 2. What a sharper rounding buys in boundary match it
+/// costs in smoothness.
 struct Rounding {
-  double master, slave, margin;
+  double master, slave, margin, end_slope;
 };
 
 std::vector<Rounding> roundings() {
   const MapOptions preset = map_options(MapPreset::Recommended);
-  const auto scaled = [&](double f) -> Rounding {
-    return {f * preset.radial_master_sharpness, f * preset.radial_sharpness, preset.radial_margin};
-  };
-  return {scaled(1.0),         scaled(0.8),
-          scaled(0.65),        {preset.radial_master_sharpness, preset.radial_sharpness, 0.0},
-          {120.0, 400.0, 0.0}, {200.0, 600.0, 0.0},
-          {300.0, 800.0, 0.0}};
+  const double ms = preset.radial_master_sharpness, ss = preset.radial_sharpness,
+               margin = preset.radial_margin, slope = preset.radial_shell_end_slope;
+  const auto scaled = [&](double f) -> Rounding { return {f * ms, f * ss, margin, slope}; };
+  return {scaled(1.0),
+          scaled(0.8),
+          scaled(0.65),
+          {ms, ss, 0.0, slope},
+          {120.0, 400.0, 0.0, slope},
+          {200.0, 600.0, 0.0, slope},
+          {300.0, 800.0, 0.0, slope},
+          {ms, ss, margin, 1.0},
+          {ms, ss, margin, 0.25}};
 }
 
 /// targets_table with the roundings after the seeds.
@@ -573,7 +583,8 @@ Table rounding_table() {
   const std::vector<Column> more = {{"master_sharpness", ""},
                                     {"slave_sharpness", ""},
                                     {"margin", ""},
-                                    {"", "sharpness master / slave, margin"}};
+                                    {"end_slope", ""},
+                                    {"", "sharpness master / slave, margin, end slope"}};
   t.columns.insert(t.columns.begin() + 4, more.begin(), more.end());
   return t;
 }
@@ -581,9 +592,9 @@ Table rounding_table() {
 std::vector<Cell> rounding_cells(const std::string& label, std::uint64_t ms, std::uint64_t ss,
                                  const Rounding& k, const Row& r) {
   std::vector<Cell> cells = targets_cells(label, ms, ss, r);
-  const std::vector<Cell> more = {
-      k.master, k.slave, k.margin,
-      format_g(k.master) + " / " + format_g(k.slave) + ", " + format_g(k.margin)};
+  const std::vector<Cell> more = {k.master, k.slave, k.margin, k.end_slope,
+                                  format_g(k.master) + " / " + format_g(k.slave) + ", " +
+                                      format_g(k.margin) + ", " + format_g(k.end_slope)};
   cells.insert(cells.begin() + 4, more.begin(), more.end());
   return cells;
 }
@@ -728,12 +739,13 @@ void run_tab_map(const std::filesystem::path& out_dir) {
     const Eigen::MatrixX3d master = demonstration(rec.master, rec.master_seed, 0.0);
     const Eigen::MatrixX3d slave = demonstration(rec.slave, rec.slave_seed, 0.0);
     for (const Rounding& k : roundings()) {
-      std::fprintf(stderr, "tab_map: %s, sharpness %g / %g, margin %g\n", label.c_str(), k.master,
-                   k.slave, k.margin);
+      std::fprintf(stderr, "tab_map: %s, sharpness %g / %g, margin %g, end slope %g\n",
+                   label.c_str(), k.master, k.slave, k.margin, k.end_slope);
       MapOverrides o;
       o.master_sharpness = k.master;
       o.slave_sharpness = k.slave;
       o.margin = k.margin;
+      o.end_slope = k.end_slope;
       Row row;
       try {
         const MapResult m =
@@ -760,7 +772,9 @@ void run_tab_map(const std::filesystem::path& out_dir) {
      << "); truths from `demo::scenario_truth`. Rows: the two presets (*paper*: slices, paper "
         "rays from the boundaries' vertex medians, the paper's thin plate spline; "
         "*recommended*: convex hull, Fibonacci rays from each boundary's deepest point, the "
-        "radial model), the recommended preset with one or two flags changed (the mapping "
+        "radial model), the radial model's two earlier profiles (the core profile of mapping "
+        "files of version 2, and the shell profile with end slope 1 of version 3), the "
+        "recommended preset with one or two flags changed (the mapping "
         "model, the ray origin, the kernel, the boundary, and on the spiky "
         "recording the filter), the recommended preset onto the object's true boundary instead "
         "of the slave demonstration's (`map --slave-boundary`), and two affine baselines scored "
@@ -846,9 +860,11 @@ void run_tab_map(const std::filesystem::path& out_dir) {
         "margin are fractions of the radius, so on a large object (the sphere of radius 1 m) "
         "they are millimetres. The preset's first, then softer (the preset's sharpness times "
         "0.8 and 0.65) and sharper ones, each as given (a sharpness given is not softened "
-        "further), on recordings that miss the Hausdorff or the smoothness target above and on "
-        "scenario 2, against the same targets and with the same held-out recordings "
-        "(tab_map_rounding.csv has the same rows).\n\n"
+        "further), then the preset's with the shell profile's end slope 1 (`map --end-slope`: "
+        "dR/dr on the rounded master boundary over R / r there; 1 is the profile of mapping "
+        "files of version 3) and 0.25, on the recordings whose targets were hardest (the "
+        "sphere's, the healthy arm's fast sweeps) and on scenario 2, against the same targets "
+        "and with the same held-out recordings (tab_map_rounding.csv has the same rows).\n\n"
      << markdown_text(rounding);
 
   write_text_file(csv_path, csv_text(runs));
