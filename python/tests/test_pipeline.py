@@ -223,6 +223,17 @@ def test_map_onto_a_known_slave_boundary(demos, cli, tmp_path):
     assert hulls["margin"] == 0.0
     with pytest.raises(workspan.InputError, match="master_sharpness"):
         workspan.map(master, slave_boundary=pot, master_sharpness=0.0)
+    # The shell's end slope: 1 writes the version-3 file, the default 0.5 version 4.
+    cli("map", "--master", demos / "master.csv", "--slave-boundary", demos / "pot.ply",
+        "--end-slope", "1", "-o", tmp_path / "cli_v3.json")
+    v3 = workspan.map(master, slave_boundary=pot, end_slope=1.0, rate=500)
+    v3.save(str(tmp_path / "py_v3.json"))
+    assert (tmp_path / "py_v3.json").read_bytes() == (tmp_path / "cli_v3.json").read_bytes()
+    assert json.loads((tmp_path / "py_v3.json").read_text())["version"] == 3
+    default = json.loads((tmp_path / "py.json").read_text())
+    assert default["version"] == 4 and default["hulls"]["shell_end_slope"] == 0.5
+    with pytest.raises(workspan.InputError, match="end_slope"):
+        workspan.map(master, slave_boundary=pot, end_slope=0.0)
 
 
 def test_clamp_is_apply_clamp(demos, cli, tmp_path):
