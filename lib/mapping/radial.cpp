@@ -61,7 +61,7 @@ Blend blend(double r, double eps) {
 
 // The shell ramp (radial.h): H = Psi' rises from 0 to 1 over [a, b] and falls to h1 over
 // [b, 1], both by smoothsteps, and stays h1 beyond; h1 = Psi(1) = (1 - a) / (1 + b). S = E'
-// rises from 0 to 1 over [b, 1] by the same smoothstep, E(1) = c = (1 - b) / 2. dip and beta
+// rises from 0 to 1 over [b, 1] by the same smoothstep, E(1) = c_E = (1 - b) / 2. dip and beta
 // make R = T and dR/dr = kappa R / r on the boundary (kappa = 1: dip = 0, beta = 1, E unused).
 ShellRamp::ShellRamp(double a, double b, double kappa)
     : a_(a),

@@ -38,12 +38,12 @@
 //    H = Psi' in [0, 1]: 0 for t <= a (inside, the map is the uniform scaling s0 q_m), rising to
 //    1 over [a, b] and falling to h1 = (1 - a) / (1 + b) over [b, 1] (smoothsteps), h1 beyond,
 //    so that Psi(1) = h1 = H(1); and S = E' rising from 0 at b to 1 at 1 (a smoothstep), 1
-//    beyond, E(1) = c = (1 - b) / 2. On the boundary R = T, the target radius (the smoothed
+//    beyond, E(1) = c_E = (1 - b) / 2. On the boundary R = T, the target radius (the smoothed
 //    slave radius shrunk by the margin, times the landmarks' Wendland correction e^c), and
 //    dR/dr = kappa R / r, kappa the end slope in [0.05, 1]: with tau = T / rho,
 //
 //      D = (beta' tau - s0) / h1,   e = dip (s0 + h1 D) = dip beta' tau,
-//      beta' = (1 - kappa c) / (1 - c),   dip = (1 - kappa) / (1 - kappa c).
+//      beta' = (1 - kappa c_E) / (1 - c_E),   dip = (1 - kappa) / (1 - kappa c_E).
 //
 //    kappa = 1 (mapping files of version 3: e = 0) stretches the normal no more than the
 //    tangents on the boundary, and a sample a fraction inside the master boundary lands that
