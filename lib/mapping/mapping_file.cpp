@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -689,6 +690,100 @@ RadialFrame frame_from_json(const json& j, const char* key, const Reader& r) {
   return frame;
 }
 
+/// Relative rounding by which a value the reader computes again as the fit did (a direction, a
+/// normalisation, a stretch) may differ from the one stored: the same arithmetic, so a written
+/// file differs by rounding only (1e-16 measured), and an edit of its inputs shows.
+constexpr double kRecomputed = 1e-12;
+
+/// Refuse a radial map whose stored values are not what fit_radial makes of its landmarks and
+/// frames (tests/mapping/test_mapping_file_consistency.cpp): numbers that the landmark check
+/// cannot see, because every landmark is still hit.
+///  - The directions are the landmarks' master directions, pairs on one ray merged (as the
+///    fit merges them); the core radius is a fraction (< 1) of the nearest landmark radius.
+///  - The spline variant and the core profile: the core scale is the geometric mean of the
+///    landmarks' radius ratios, and the spline's weights c satisfy its side conditions
+///    sum c_j = 0 and sum c_j u_j = 0 (the interpolating system of fit_radial).
+///  - The hull variant: no polynomial (it has none), and the correction support of its profile
+///    (RadialHulls::support_of; an edit of it moved points by 0.3 mm and hit every landmark).
+void require_radial_fit(const RadialParts& p, const Reader& r) {
+  const Eigen::Index n = p.source.rows();
+  if (n == 0) return;  // refused by require_landmarks_hit, which names the empty list
+  const Eigen::Vector3d inv_m = p.master.scale.cwiseInverse(), inv_s = p.slave.scale.cwiseInverse();
+  Eigen::MatrixX3d U(n, 3);
+  Eigen::VectorXd rho_m(n), rho_s(n);
+  Eigen::Index kept = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Vector3d qm = (p.source.row(i).transpose() - p.master.origin).cwiseProduct(inv_m);
+    const Eigen::Vector3d qs = (p.target.row(i).transpose() - p.slave.origin).cwiseProduct(inv_s);
+    const double rm = qm.norm(), rs = qs.norm();
+    if (!(rm > 1e-12) || !(rs > 1e-12)) {
+      r.fail("landmark pair " + std::to_string(i + 1) +
+             " sits at the ray origin of its frame, where a radial map has no direction");
+    }
+    const Eigen::Vector3d um = qm / rm;
+    bool merged = false;
+    for (Eigen::Index k = 0; k < kept && !merged; ++k) merged = U.row(k).dot(um) >= 1.0 - 1e-12;
+    if (merged) continue;
+    U.row(kept) = um.transpose();
+    rho_m(kept) = rm;
+    rho_s(kept) = rs;
+    ++kept;
+  }
+  if (p.directions.rows() != kept) {
+    r.fail("field \"directions\" has " + std::to_string(p.directions.rows()) +
+           " rows, but the landmarks give " + std::to_string(kept) +
+           " distinct master directions (a radial map has one per direction)");
+  }
+  for (Eigen::Index k = 0; k < kept; ++k) {
+    if ((p.directions.row(k) - U.row(k)).norm() > kRecomputed) {
+      r.fail("field \"directions[" + std::to_string(k) +
+             "]\" is not the direction of its landmark in the master frame (" +
+             format_g((p.directions.row(k) - U.row(k)).norm()) +
+             " apart): the landmarks, the master frame or the directions were edited");
+    }
+  }
+  U.conservativeResize(kept, 3);
+  rho_m.conservativeResize(kept);
+  rho_s.conservativeResize(kept);
+  const double mean_scale = std::exp((rho_s.array() / rho_m.array()).log().mean());
+  const double nearest = std::min(rho_m.minCoeff(), rho_s.minCoeff() / mean_scale);
+  if (!(p.core_radius < nearest)) {
+    r.fail("field \"core.radius\" = " + format_g(p.core_radius) +
+           " is not inside the nearest landmark (radius " + format_g(nearest) +
+           " in the master frame), where the fit puts the core");
+  }
+  if (p.hulls.empty() || p.hulls.profile == RadialProfile::Core) {
+    if (!(std::abs(p.core_scale - mean_scale) <= kRecomputed * mean_scale)) {
+      r.fail("field \"core.scale\" = " + format_double(p.core_scale) +
+             " is not the geometric mean of the landmarks' radius ratios (" +
+             format_double(mean_scale) + "), which the fit puts there");
+    }
+  }
+  if (p.hulls.empty()) {
+    // The side conditions of the interpolating system (fit_radial: [K P; P^T 0]), which the
+    // fit's solve meets to its own residual test (1e-9 relative).
+    const double total = p.weights.cwiseAbs().sum();
+    const Eigen::Vector4d side(p.weights.sum(), U.col(0).dot(p.weights), U.col(1).dot(p.weights),
+                               U.col(2).dot(p.weights));
+    if (!(side.cwiseAbs().maxCoeff() <= 1e-9 * (1.0 + total))) {
+      r.fail(
+          "field \"weights\" does not meet the spline's side conditions (sum c_j = 0 and "
+          "sum c_j u_j = 0; off by " +
+          format_g(side.cwiseAbs().maxCoeff()) + "): the weights or the polynomial were edited");
+    }
+    return;
+  }
+  if (!p.polynomial.isZero(0.0))
+    r.fail("field \"polynomial\" must be [0, 0, 0, 0] in a radial map with hulls, which has none");
+  if (const double support = RadialHulls::support_of(p.hulls.profile);
+      p.hulls.correction_support != support) {
+    r.fail("field \"hulls.correction_support\" = " + format_double(p.hulls.correction_support) +
+           " is not the " + (p.hulls.profile == RadialProfile::Shell ? "shell" : "core") +
+           " profile's (" + format_double(support) +
+           "); the landmarks cannot show another support, so only that one is read");
+  }
+}
+
 RadialMap radial_from_json(const json& j, const Reader& r) {
   RadialParts p;
   p.master = frame_from_json(j, "master_frame", r);
@@ -724,8 +819,8 @@ RadialMap radial_from_json(const json& j, const Reader& r) {
     p.hulls.margin = r.finite(r.field(*h, "margin", "hulls."), "hulls.margin");
     p.hulls.correction_support =
         r.finite(r.field(*h, "correction_support", "hulls."), "hulls.correction_support");
-    if (!(p.hulls.margin >= 0.0 && p.hulls.margin < 0.1) || !(p.hulls.correction_support > 0.0))
-      r.fail("field \"hulls\": margin must lie in [0, 0.1) and correction_support be > 0");
+    if (!(p.hulls.margin >= 0.0 && p.hulls.margin < 0.1))
+      r.fail("field \"hulls\": margin must lie in [0, 0.1)");
     if (p.hulls.master_planes.rows() == 0 || p.hulls.slave_planes.rows() == 0 ||
         !(p.hulls.sharpness > 0.0)) {
       r.fail("field \"hulls\" needs planes on both sides and a sharpness > 0");
@@ -789,62 +884,144 @@ constexpr double kLandmarkTolerance = 1e-9;
 /// numbers moves them all.
 constexpr Eigen::Index kCheckedLandmarks = 256;
 
+/// The rounding of a spline's value at a landmark relative to the sum of the magnitudes of its
+/// terms there (term_magnitudes): the fits' backward-stable solves leave residuals of a few
+/// units of double rounding of that sum (at most 1.5e-14 measured, over the three kernels, 100
+/// to 20,000 landmarks, near-coincident pairs with condition estimates up to 1.7e12, float
+/// factors refined, LU, smoothing), so a written spline hits its landmarks within this a
+/// thousand times over. It takes the place of the stored condition estimate, which a file may
+/// say anything about (null or 1e13 let weights edited by 1e-2 through).
+constexpr double kEvaluationRounding = 1e-11;
+
+/// Per row of X (metres): |b0| + |x^|^T |B| + sum_i |w_i| |U(|x^ - c^_i|)| componentwise (the
+/// terms g(x) sums, tps/spline.h), as a norm: the scale of the rounding of g(x).
+Eigen::VectorXd term_magnitudes(const SplineParts& p, const Eigen::MatrixX3d& X) {
+  const double inv = 1.0 / p.scale, support = p.support * inv;
+  const double reach2 =
+      p.kernel == Kernel::Wendland ? support * support : std::numeric_limits<double>::infinity();
+  const Eigen::MatrixX3d C = (p.centres.rowwise() - p.centre.transpose()) * inv;
+  const Eigen::MatrixX3d W = p.weights.cwiseAbs();
+  const Eigen::Matrix<double, 4, 3> A = p.affine.cwiseAbs();
+  Eigen::VectorXd S(X.rows());
+  for (Eigen::Index i = 0; i < X.rows(); ++i) {
+    const Eigen::RowVector3d x = (X.row(i) - p.centre.transpose()) * inv;
+    Eigen::RowVector3d sum = A.row(0) + x.cwiseAbs() * A.bottomRows<3>();
+    for (Eigen::Index j = 0; j < C.rows(); ++j) {
+      const double d2 = (C.row(j) - x).squaredNorm();
+      if (d2 >= reach2) continue;  // beyond a Wendland kernel's support: U = 0
+      sum += std::abs(kernel_value(p.kernel, std::sqrt(d2), support)) * W.row(j);
+    }
+    S(i) = sum.norm();
+  }
+  return S;
+}
+
 /// Where a spline read back sends its landmarks `source` (the rows `rows` of the map's list),
 /// against where it must: their `target`s, less s lambda_n w_i for a smoothing spline (lambda >
 /// 0: t_i - g(r_i) = s lambda_n w_i, eq. 6 with K + s lambda I in the normalised frame, lambda_n =
 /// lambda / scale^2 for the paper kernel, / scale for the biharmonic, lambda for Wendland; w_i
-/// its weight; s the kernel's sign), which holds when its sources are its centres (none merged;
-/// else `checked` is false). An interpolating spline hits them within about its condition
-/// estimate (at most 1e13, the fits' limit) times the rounding of its targets' extent, which
-/// 1e-13 x condition x extent allows a thousand times over (at least kLandmarkTolerance).
+/// its weight; s the kernel's sign; require_spline_fit has checked that its centres are its
+/// sources, row for row, as a smoothing fit keeps them), within kEvaluationRounding times the
+/// magnitude of its terms there, or kLandmarkTolerance if that is more.
 struct SplineMisses {
-  bool checked = true;
   bool smoothing = false;
-  double tolerance = kLandmarkTolerance;
-  Eigen::VectorXd miss;  // per row of `rows`, metres (inf or NaN where g is not finite)
+  Eigen::VectorXd miss;       // per row of `rows`, metres (inf or NaN where g is not finite)
+  Eigen::VectorXd tolerance;  // per row of `rows`, metres
 };
 SplineMisses spline_misses(const ThinPlateSpline& spline, const Eigen::MatrixX3d& source,
                            const Eigen::MatrixX3d& target, const std::vector<Eigen::Index>& rows) {
   SplineMisses m;
   const SplineParts& p = spline.parts();
+  const Eigen::MatrixX3d X = source(rows, Eigen::all);
   Eigen::MatrixX3d expected = target(rows, Eigen::all);
   if (p.lambda != 0.0) {
-    if (p.centres.rows() != source.rows()) {  // merged sources: rows differ
-      m.checked = false;
-      return m;
-    }
     m.smoothing = true;
     const double unit = p.kernel == Kernel::Paper        ? p.scale * p.scale
                         : p.kernel == Kernel::Biharmonic ? p.scale
                                                          : 1.0;
     expected -= kernel_sign(p.kernel) * p.lambda / unit * p.weights(rows, Eigen::all);
   }
-  const double condition = std::isfinite(p.condition) ? std::clamp(p.condition, 1.0, 1e13) : 1e13;
-  const double extent = (target.colwise().maxCoeff() - target.colwise().minCoeff()).norm();
-  m.tolerance = std::max(m.tolerance, 1e-13 * condition * extent);
-  m.miss = (spline.evaluate(source(rows, Eigen::all)) - expected).rowwise().norm();
+  m.miss = (spline.evaluate(X) - expected).rowwise().norm();
+  m.tolerance = (kEvaluationRounding * term_magnitudes(p, X)).cwiseMax(kLandmarkTolerance);
   return m;
 }
 
-/// The row of `miss` that misses most: the first that is not finite, else the largest.
-Eigen::Index worst_row(const Eigen::VectorXd& miss) {
+/// The row that misses most against its tolerance: the first that is not finite, else the one
+/// of the largest miss / tolerance.
+Eigen::Index worst_row(const SplineMisses& m) {
   Eigen::Index worst = 0;
-  for (Eigen::Index i = 0; i < miss.size(); ++i) {
-    if (!std::isfinite(miss(i))) return i;
-    if (miss(i) > miss(worst)) worst = i;
+  for (Eigen::Index i = 0; i < m.miss.size(); ++i) {
+    if (!std::isfinite(m.miss(i)) || !std::isfinite(m.tolerance(i))) return i;
+    if (m.miss(i) / m.tolerance(i) > m.miss(worst) / m.tolerance(worst)) worst = i;
   }
   return worst;
+}
+
+/// Refuse a spline whose stored frame and centres are not what the fit makes of its landmarks
+/// `source` -> `target` (a version-1 spline's own, or a flow step's path points): the fit
+/// centres them on the sources' mean, scales them by their largest distance from it, and puts a
+/// centre on each distinct source (normalise_landmarks, which is run again here), its weights
+/// meeting the side conditions sum w_i = 0 and sum w_i c^_i = 0; the kernel's support is 0 but
+/// for Wendland's. With these and its landmarks hit, the spline is the one fitted: a centre
+/// added with weights that keep every landmark, or a moved normalisation, is otherwise a map
+/// the landmark check cannot tell from it. `at` prefixes field names ("" or "steps[3].").
+void require_spline_fit(const SplineParts& p, const Eigen::MatrixX3d& source,
+                        const Eigen::MatrixX3d& target, const Reader& r, const std::string& at) {
+  if (p.kernel != Kernel::Wendland && p.support != 0.0) {
+    r.fail("field \"" + at + "support\" = " + format_double(p.support) + " in a " +
+           kernel_name(p.kernel) +
+           " spline, which has no support radius (a fit writes 0; only wendland has one)");
+  }
+  NormalisedLandmarks nl;
+  try {
+    nl = normalise_landmarks(source, target, p.lambda);
+  } catch (const InputError& e) {
+    r.fail("its landmark pairs cannot be the ones " + (at.empty() ? "the spline" : at) +
+           " was fitted to: " + raw_message(e));
+  }
+  const double tol = kRecomputed * nl.scale;
+  if (!((p.centre - nl.centre).norm() <= tol) || !(std::abs(p.scale - nl.scale) <= tol)) {
+    r.fail("field \"" + at +
+           "normalisation\" is not the landmarks' (the fit centres them on the sources' mean " +
+           "and scales them by their largest distance from it, scale " + format_double(nl.scale) +
+           "): the normalisation or the landmarks were edited");
+  }
+  if (p.centres.rows() != nl.C.rows()) {
+    r.fail("field \"" + at + "centres\" has " + std::to_string(p.centres.rows()) +
+           " rows, but the landmarks have " + std::to_string(nl.C.rows()) +
+           " distinct sources (the fit puts a centre on each)");
+  }
+  const Eigen::MatrixX3d C = (nl.C * nl.scale).rowwise() + nl.centre.transpose();
+  for (Eigen::Index i = 0; i < C.rows(); ++i) {
+    if (!((p.centres.row(i) - C.row(i)).norm() <= tol)) {
+      r.fail("field \"" + at + "centres[" + std::to_string(i) +
+             "]\" is not the source landmark the fit puts there (" +
+             format_g((p.centres.row(i) - C.row(i)).norm()) +
+             " m away): the centres or the landmarks were edited");
+    }
+  }
+  const Eigen::MatrixX3d Cn = (p.centres.rowwise() - p.centre.transpose()) / p.scale;
+  const double total = p.weights.cwiseAbs().sum();
+  const double side = std::max(p.weights.colwise().sum().cwiseAbs().maxCoeff(),
+                               (Cn.transpose() * p.weights).cwiseAbs().maxCoeff());
+  if (!(side <= kEvaluationRounding * total)) {
+    r.fail("field \"" + at +
+           "weights\" does not meet the spline's side conditions (sum w_i = 0 and sum w_i c_i = "
+           "0, off by " +
+           format_g(side / total) + " of their sum): the weights were edited");
+  }
 }
 
 /// Refuse a map that does not send its landmarks onto their targets: every number of the file
 /// was finite and in range, but together they are not the map that was written (an edited or
 /// damaged file: zeroed hull planes sent a 10 cm pot's points 4 m away, spline weights raised
 /// by 0.01 moved points 1.6 m). Radial maps and flows of interpolating steps hit them to
-/// rounding (kLandmarkTolerance), a spline as spline_misses says. A flow with smoothing steps
-/// misses them by what its steps' smoothing adds up to through the later steps, so each of its
-/// steps is held to its own landmarks instead: step k of K (fit_flow) sends the path points
-/// r_i + (k-1)/K (t_i - r_i) to r_i + k/K (t_i - r_i), the last to t_i, as spline_misses says.
-/// At most kCheckedLandmarks landmarks are evaluated (per step of a flow).
+/// rounding (kLandmarkTolerance), a spline as spline_misses says. Each step of a flow is also
+/// held to its own landmarks (require_spline_fit and spline_misses): step k of K (fit_flow)
+/// sends the path points r_i + (k-1)/K (t_i - r_i) to r_i + k/K (t_i - r_i), the last to t_i
+/// (a flow with smoothing steps misses the landmarks by what its steps' smoothing adds up to,
+/// so that is all it is held to). At most kCheckedLandmarks landmarks are evaluated (per step
+/// of a flow).
 void require_landmarks_hit(const Mapping& g, const Reader& r) {
   // Every map is fitted to its landmarks and written with them; without them nothing can be
   // checked (a file whose landmarks were deleted and whose weights were edited was evaluated).
@@ -866,42 +1043,60 @@ void require_landmarks_hit(const Mapping& g, const Reader& r) {
            (std::isfinite(miss)
                 ? format_g(miss) + (m.smoothing ? " m from there" : " m from its target")
                 : std::string("at no finite point")) +
-           "; a written map hits them within " + format_g(m.tolerance) +
+           "; a written map hits them within " + format_g(m.tolerance(worst)) +
            " m): the file was edited or damaged");
+  };
+  const auto check = [&](const std::string& what, const SplineMisses& m) {
+    const Eigen::Index worst = worst_row(m);
+    if (!(m.miss(worst) <= m.tolerance(worst))) fail(what, m, worst);
+  };
+  // A spline against its landmarks, then against what the fit makes of them (the landmark
+  // check first: for most edits it says more, how far a landmark lands).
+  const auto check_spline = [&](const ThinPlateSpline& spline, const Eigen::MatrixX3d& from,
+                                const Eigen::MatrixX3d& to, const std::string& at,
+                                const std::string& what) {
+    const SplineParts& p = spline.parts();
+    // A smoothing spline's weights pair with its sources row for row: another count of centres
+    // is refused by name first (spline_misses reads the weights by the landmarks' rows).
+    if (p.lambda != 0.0 && p.centres.rows() != from.rows()) require_spline_fit(p, from, to, r, at);
+    check(what, spline_misses(spline, from, to, rows));
+    require_spline_fit(p, from, to, r, at);
   };
   if (const FlowMap* flow = g.flow()) {
     const std::vector<ThinPlateSpline>& steps = flow->steps();
-    if (std::any_of(steps.begin(), steps.end(),
-                    [](const ThinPlateSpline& s) { return s.parts().lambda != 0.0; })) {
-      const Eigen::MatrixX3d path = g.target() - g.source();
-      const int K = static_cast<int>(steps.size());
-      Eigen::MatrixX3d from = g.source();
-      for (int k = 1; k <= K; ++k) {  // the path points as fit_flow computes them
-        Eigen::MatrixX3d to =
-            k == K ? g.target() : Eigen::MatrixX3d(g.source() + (double(k) / K) * path);
-        const SplineMisses m = spline_misses(steps[std::size_t(k - 1)], from, to, rows);
-        if (m.checked) {
-          const Eigen::Index worst = worst_row(m.miss);
-          if (!(m.miss(worst) <= m.tolerance))
-            fail("step " + std::to_string(k) + " of " + std::to_string(K) + " of the flow map", m,
-                 worst);
-        }
-        from = std::move(to);
-      }
-      return;
+    const bool smoothing = std::any_of(steps.begin(), steps.end(), [](const ThinPlateSpline& s) {
+      return s.parts().lambda != 0.0;
+    });
+    if (!smoothing) {  // the whole flow hits the landmarks to rounding
+      SplineMisses m;
+      m.miss = (g.evaluate(g.source()(rows, Eigen::all)) - g.target()(rows, Eigen::all))
+                   .rowwise()
+                   .norm();
+      m.tolerance = Eigen::VectorXd::Constant(m.miss.size(), kLandmarkTolerance);
+      check("the flow map", m);
     }
+    const Eigen::MatrixX3d path = g.target() - g.source();
+    const int K = static_cast<int>(steps.size());
+    Eigen::MatrixX3d from = g.source();
+    for (int k = 1; k <= K; ++k) {  // the path points as fit_flow computes them
+      Eigen::MatrixX3d to =
+          k == K ? g.target() : Eigen::MatrixX3d(g.source() + (double(k) / K) * path);
+      check_spline(steps[std::size_t(k - 1)], from, to, "steps[" + std::to_string(k - 1) + "].",
+                   "step " + std::to_string(k) + " of " + std::to_string(K) + " of the flow map");
+      from = std::move(to);
+    }
+    return;
+  }
+  if (const ThinPlateSpline* tps = g.tps()) {
+    check_spline(*tps, g.source(), g.target(), "", "the tps map");
+    return;
   }
   SplineMisses m;
-  if (const ThinPlateSpline* tps = g.tps()) {
-    m = spline_misses(*tps, g.source(), g.target(), rows);
-    if (!m.checked) return;
-  } else {
-    m.miss =
-        (g.evaluate(g.source()(rows, Eigen::all)) - g.target()(rows, Eigen::all)).rowwise().norm();
-  }
-  const Eigen::Index worst = worst_row(m.miss);
-  if (!(m.miss(worst) <= m.tolerance))
-    fail("the " + std::string(map_model_name(g.model())) + " map", m, worst);
+  m.miss =
+      (g.evaluate(g.source()(rows, Eigen::all)) - g.target()(rows, Eigen::all)).rowwise().norm();
+  m.tolerance = Eigen::VectorXd::Constant(m.miss.size(), kLandmarkTolerance);
+  check("the " + std::string(map_model_name(g.model())) + " map", m);
+  require_radial_fit(g.radial()->parts(), r);
 }
 
 Mapping mapping_from_json(const json& j, const Reader& r) {

@@ -615,10 +615,16 @@ RadialMap fit_radial(const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& tar
     if (hulls.slave_planes.rows() == 0) {
       throw InputError("radial map: the hull variant needs the planes of both boundaries");
     }
-    if (!(hulls.margin >= 0.0 && hulls.margin < 0.1) || !(hulls.correction_support > 0.0)) {
+    if (!(hulls.margin >= 0.0 && hulls.margin < 0.1)) {
+      throw InputError("radial map: the hull variant's margin must lie in [0, 0.1)");
+    }
+    if (const double support = RadialHulls::support_of(hulls.profile);
+        hulls.correction_support != support) {
       throw InputError(
-          "radial map: the hull variant's margin must lie in [0, 0.1) and its "
-          "correction support be > 0");
+          "radial map: the hull variant's correction support is " + format_double(support) +
+          " with the " + (hulls.profile == RadialProfile::Shell ? "shell" : "core") +
+          " profile, not " + format_double(hulls.correction_support) +
+          " (RadialHulls::correction_support: a mapping file's reader takes that value only)");
     }
     // The map with no correction yet builds the two hulls' cell tables once.
     p.hulls = hulls;

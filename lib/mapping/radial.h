@@ -100,8 +100,11 @@ struct RadialHulls {
   /// smoothed slave hull between the landmarks (the hulls' rounding is smaller at this
   /// sharpness), so that samples at the limits of the recording land inside the object.
   double margin = 0.003;
-  /// Chordal radius of the Wendland bumps that make every landmark exact (zero beyond).
-  double correction_support = 0.15;
+  /// Chordal radius of the Wendland bumps that make every landmark exact (zero beyond): fixed
+  /// by the profile, kShellSupport or kCoreSupport (fit_radial refuses another). The landmarks
+  /// cannot show it (bumps that reach no other landmark direction hit every landmark at any
+  /// support), so a mapping file's reader takes these values only.
+  double correction_support = kShellSupport;
   RadialProfile profile = RadialProfile::Shell;
   /// Shell: the master hull's beta (Core: `sharpness` on both sides).
   double master_sharpness = 60.0;
@@ -115,6 +118,12 @@ struct RadialHulls {
   /// What the core profile used for sharpness (both sides), margin and correction_support
   /// (mapping files of version 2 store their own).
   static constexpr double kCoreSharpness = 400.0, kCoreMargin = 0.003, kCoreSupport = 0.3;
+  /// The shell profile's correction support.
+  static constexpr double kShellSupport = 0.15;
+  /// The correction support of `profile`.
+  static constexpr double support_of(RadialProfile profile) {
+    return profile == RadialProfile::Shell ? kShellSupport : kCoreSupport;
+  }
   bool empty() const { return master_planes.rows() == 0; }
 };
 

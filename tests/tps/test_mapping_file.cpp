@@ -77,6 +77,18 @@ TEST_CASE(
   p.affine.row(2) << 0.0, 1.5, 0.0;
   p.affine.row(3) << 0.0, 0.0, 1.5;
   p.condition = std::numeric_limits<double>::quiet_NaN();  // written as null
+  // What a fit makes of its sources, which reading checks: normalised on their mean and largest
+  // distance from it, the weights meeting the side conditions sum w_i = 0, sum w_i c_i = 0 (the
+  // rows after the first two corrected, so that those keep their extremes).
+  p.centre = p.centres.colwise().mean().transpose();
+  p.scale = (p.centres.rowwise() - p.centre.transpose()).rowwise().norm().maxCoeff();
+  {
+    Eigen::MatrixXd P(3000, 4);
+    P << Eigen::VectorXd::Ones(3000), (p.centres.rowwise() - p.centre.transpose()) / p.scale;
+    const Eigen::MatrixXd rest = P.bottomRows(2998);
+    const Eigen::MatrixXd side = P.transpose() * p.weights;
+    p.weights.bottomRows(2998) -= rest * (rest.transpose() * rest).ldlt().solve(side);
+  }
   // The targets where the spline sends its sources, as a fitted spline's are (to rounding):
   // reading checks that it hits them.
   p.target = ThinPlateSpline(p).evaluate(p.source);
