@@ -304,7 +304,9 @@ std::shared_ptr<const BoundaryClamp> clamp_for(const PyMap& g, bool clamp,
   }
   if (!g.clamp) {
     try {
-      g.clamp = std::make_shared<const BoundaryClamp>(*g.slave_boundary);
+      auto c = std::make_shared<const BoundaryClamp>(*g.slave_boundary);
+      require_landmarks_on(*c, g.mapping.target(), "it");  // as apply --clamp (cli/slave_clamp)
+      g.clamp = std::move(c);
     } catch (const InputError& e) {
       throw InputError(std::string("the mapping's \"slave_boundary\": ") + e.what() +
                        "; write the mapping again with 'workspan map' or pass "

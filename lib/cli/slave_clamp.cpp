@@ -29,6 +29,9 @@ SlaveClamp slave_clamp(bool clamp, const std::string& boundary, const MappingFil
     try {
       require_enclosing_boundary(*file.slave_boundary);
       out.clamp.emplace(*file.slave_boundary);
+      // The landmarks were cast on it: one moved or swapped for another mesh clamped onto
+      // wherever it was put (5 m away, and every point went there).
+      require_landmarks_on(*out.clamp, file.mapping.target(), "it");
     } catch (const InputError& e) {
       throw InputError(mapping + ": its \"slave_boundary\": " + e.raw() +
                        "; write the mapping again with 'workspan map' or name a mesh with "

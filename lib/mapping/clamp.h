@@ -13,6 +13,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <string>
 
 #include "mesh/mesh.h"
 #include "mesh/query.h"
@@ -45,5 +46,19 @@ class BoundaryClamp : public MeshQuery {
     return clamp_onto(*this, P, moved);
   }
 };
+
+/// How far, relative to the diagonal of its bounding box, a slave landmark may lie from the
+/// slave boundary a mapping file carries: the landmarks were cast on that boundary, and the
+/// maps `workspan map` writes have them on it within 8e-13 of the diagonal (54 maps: both
+/// presets, every boundary and landmark method and model, --slave-boundary).
+inline constexpr double kLandmarkOnBoundary = 1e-9;
+
+/// Throws InputError when a row of `landmarks` (a mapping's slave landmarks, metres) lies
+/// farther than kLandmarkOnBoundary times the diagonal of `boundary` from its surface: a
+/// boundary that is not the one the mapping was fitted to (moved, scaled or replaced), which
+/// the clamp would clamp onto. The message names `what` (the boundary), the landmark and its
+/// distance.
+void require_landmarks_on(const MeshQuery& boundary, const Eigen::MatrixX3d& landmarks,
+                          const std::string& what);
 
 }  // namespace workspan
