@@ -3,6 +3,7 @@
 // (pipeline/pipeline.h): filter, boundaries, landmark pairs, spline, check.
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -213,12 +214,19 @@ void run_map(const MapCliOptions& c) {
 
   std::optional<ExportFolder> folder;  // before the transaction: removed after its files
   OutputTransaction tx;                // stage first: a bad output path fails before any work
-  const auto map_path = tx.stage(c.out);
   std::optional<MapExportPaths> exports;
   if (!c.export_dir.empty()) {
+    // The export folder before -o, which may lie in it: --export creates a missing folder,
+    // and -o in it was refused ("create it first") only when it did not exist yet.
     folder.emplace(c.export_dir);
     exports = stage_map_export(tx, c.export_dir);
+    if (tx.stages(c.out)) {
+      throw InputError("-o '" + c.out + "' is " + std::filesystem::path(c.out).filename().string() +
+                       ", a file that --export '" + c.export_dir +
+                       "' writes; name a file outside the export folder, or another name");
+    }
   }
+  const auto map_path = tx.stage(c.out);
 
   const PointSet master = read_point_file(c.master);
   // The smoothness is a change per recorded step: its rate is the recording's own, unless

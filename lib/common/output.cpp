@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <unistd.h>
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <charconv>
@@ -197,6 +198,12 @@ OutputTransaction::~OutputTransaction() {
     }
     unregister_staged(e.slot);
   }
+}
+
+bool OutputTransaction::stages(const fs::path& path) const {
+  const fs::path id = identity(path);
+  return std::any_of(entries_.begin(), entries_.end(),
+                     [&](const Entry& e) { return identity(e.final_path) == id; });
 }
 
 fs::path OutputTransaction::stage(const fs::path& requested) {

@@ -35,6 +35,9 @@ class OutputTransaction {
   /// symlink, are one file). A symlink at `final_path` stays; its target is replaced.
   std::filesystem::path stage(const std::filesystem::path& final_path);
 
+  /// Whether `path` names (by identity, as stage() compares) a file staged before.
+  bool stages(const std::filesystem::path& path) const;
+
   /// Flush every staged file to the disk (fsync), then rename each onto its final path.
   /// Throws InputError when a staged file was never written, cannot be flushed (a full
   /// disk) or a rename fails; then nothing more is renamed.

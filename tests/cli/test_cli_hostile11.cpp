@@ -67,3 +67,27 @@ TEST_CASE(
     fs::remove(dir / "z.csv");
   }
 }
+
+TEST_CASE(
+    "cli hostile 11: -o inside a missing --export folder is written, or refused as one of "
+    "its files",
+    "[cli][hardening]") {
+  ScratchDir dir;
+  make_map(dir);
+  // Was "folder 'ex' does not exist; create it first", though --export creates it (and with ex
+  // there, -o ex/map.json was written).
+  REQUIRE(run_workspan("map --master m.csv --slave s.csv -o ex/map.json --export ex", dir.path())
+              .exit_code == 0);
+  CHECK(fs::is_regular_file(dir / "ex" / "map.json"));
+  CHECK(fs::is_regular_file(dir / "ex" / "report.json"));
+  for (const std::string folder : {"ex2", "ex"}) {  // missing, then there
+    INFO(folder);
+    const auto r = run_workspan(
+        "map --master m.csv --slave s.csv -o " + folder + "/report.json --export " + folder,
+        dir.path());
+    check_one_line(r, 1,
+                   "-o '" + folder + "/report.json' is report.json, a file that --export '" +
+                       folder + "' writes; name a file outside the export folder");
+  }
+  CHECK_FALSE(fs::exists(dir / "ex2"));  // made for the export, removed again
+}
