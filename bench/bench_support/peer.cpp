@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "bench_support/interrupt.h"
 #include "common/format.h"
 
 extern char** environ;
@@ -129,9 +130,25 @@ PeerResult run_peer(const std::vector<std::string>& argv, const PeerOptions& opt
   std::vector<std::string> copies = argv;
   for (std::string& a : copies) args.push_back(a.data());
   args.push_back(nullptr);
+  // The peer is noted for the signal handler (interrupt.h) before a signal can end this process:
+  // the signals that end it wait while it starts; the peer starts with the mask as it was.
+  sigset_t ending, before;
+  sigemptyset(&ending);
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&ending, sig);
+  ::pthread_sigmask(SIG_BLOCK, &ending, &before);
+  posix_spawnattr_t attributes;
+  posix_spawnattr_init(&attributes);
+  posix_spawnattr_setsigmask(&attributes, &before);
+  posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETSIGMASK);
   pid_t pid = 0;
-  const int spawned = ::posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
+  const int spawned = ::posix_spawn(&pid, args[0], &actions, &attributes, args.data(), environ);
+  posix_spawnattr_destroy(&attributes);
   posix_spawn_file_actions_destroy(&actions);
+  struct Noted {
+    int slot;
+    ~Noted() { forget_peer(slot); }
+  } noted{spawned == 0 ? note_peer(pid) : -1};
+  ::pthread_sigmask(SIG_SETMASK, &before, nullptr);
   write_end.reset();  // the peer holds the only write end: end of file when it exits
   if (spawned != 0) {
     r.error = "cannot start " + argv[0] + ": " + std::strerror(spawned) + " (to run " + name + ")";

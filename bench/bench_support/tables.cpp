@@ -9,6 +9,8 @@
 #include <fstream>
 #include <system_error>
 
+#include "bench_support/interrupt.h"
+
 namespace workspan::bench {
 
 std::string write_tables(const std::filesystem::path& dir, const std::string& name,
@@ -21,6 +23,14 @@ std::string write_tables(const std::filesystem::path& dir, const std::string& na
   const std::string hidden = "." + name + ".partial-" + std::to_string(::getpid()) + "-0";
   Table tables[] = {{dir / (name + ".csv"), dir / (hidden + ".csv"), csv},
                     {dir / (name + ".md"), dir / (hidden + ".md"), md}};
+  // Removed by a signal too (interrupt.h), and forgotten once renamed or removed.
+  int slots[] = {note_scratch(tables[0].temporary), note_scratch(tables[1].temporary)};
+  struct Forget {
+    int* slots;
+    ~Forget() {
+      for (int k = 0; k < 2; ++k) forget_scratch(slots[k]);
+    }
+  } forget{slots};
   const auto remove_temporaries = [&] {
     for (const Table& t : tables) {
       std::error_code ignored;
@@ -50,9 +60,13 @@ std::string write_tables(const std::filesystem::path& dir, const std::string& na
   return "";
 }
 
+RemovedWhenDone::RemovedWhenDone(std::filesystem::path folder)
+    : path(std::move(folder)), slot_(note_scratch(path)) {}
+
 RemovedWhenDone::~RemovedWhenDone() {
   std::error_code ignored;
   std::filesystem::remove_all(path, ignored);
+  forget_scratch(slot_);
 }
 
 }  // namespace workspan::bench

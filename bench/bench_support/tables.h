@@ -17,10 +17,17 @@ std::string write_tables(const std::filesystem::path& dir, const std::string& na
                          const std::string& csv, const std::string& md);
 
 /// Removes a folder and what it holds when it goes out of scope: a benchmark's scratch folder,
-/// also when a write into it failed (a full disk) or a command it ran did.
+/// also when a write into it failed (a full disk) or a command it ran did, and when SIGINT,
+/// SIGTERM or SIGHUP ends the benchmark (bench_support/interrupt.h).
 struct RemovedWhenDone {
-  std::filesystem::path path;
+  explicit RemovedWhenDone(std::filesystem::path folder);
+  RemovedWhenDone(const RemovedWhenDone&) = delete;
+  RemovedWhenDone& operator=(const RemovedWhenDone&) = delete;
   ~RemovedWhenDone();
+  std::filesystem::path path;
+
+ private:
+  int slot_ = -1;
 };
 
 }  // namespace workspan::bench

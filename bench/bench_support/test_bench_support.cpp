@@ -1,16 +1,27 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // ctest bench_support: the peer runner (argument vectors reach the peer as they are, output
 // through the pipe, a missing or failing peer and a timeout each said in one line), the
-// timing helpers, the command line and the header lines of the tables.
+// timing helpers, the command line and the header lines of the tables; a signal ends the
+// running peers and removes the scratch folders (interrupt.h).
 #include <catch2/catch.hpp>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <chrono>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "bench_support/args.h"
+#include "bench_support/interrupt.h"
 #include "bench_support/machine.h"
 #include "bench_support/peer.h"
+#include "bench_support/tables.h"
 #include "bench_support/timing.h"
 
 using namespace workspan::bench;
@@ -104,4 +115,60 @@ TEST_CASE("command_line, run_header and write_header") {
   CHECK(h[2].second == machine());
   CHECK(h[3].second.rfind("0.10 0.20 0.30; at end ", 0) == 0);
   CHECK(h[5].first == "build type");
+}
+
+TEST_CASE("a signal that ends a benchmark ends its peer and removes its scratch folder") {
+  namespace fs = std::filesystem;
+  const fs::path scratch =
+      fs::temp_directory_path() / ("workspan-test-interrupt-" + std::to_string(::getpid()));
+  const fs::path pid_file = fs::temp_directory_path() /
+                            ("workspan-test-interrupt-" + std::to_string(::getpid()) + ".pid");
+  fs::remove_all(scratch);
+  fs::remove(pid_file);
+  for (const int sig : {SIGTERM, SIGINT}) {
+    CAPTURE(sig);
+    const pid_t bench = ::fork();
+    REQUIRE(bench >= 0);
+    if (bench == 0) {  // a benchmark: a scratch folder with a file and a folder in it, a peer
+      fs::create_directories(scratch / "inputs" / "deeper");
+      std::ofstream(scratch / "inputs" / "deeper" / "a.csv") << "x,y,z\n";
+      std::ofstream(scratch / "b.json") << "{}";
+      const RemovedWhenDone removed{scratch};
+      run_peer({"/bin/sh", "-c", "echo $$ > " + pid_file.string() + "; exec sleep 30"});
+      ::_exit(0);  // not reached: the signal ends it first
+    }
+    pid_t peer = 0;
+    for (int i = 0; i < 200 && peer == 0; ++i) {  // up to 10 s for the peer to start
+      std::ifstream in(pid_file);
+      if (!(in >> peer)) peer = 0;
+      if (peer == 0) ::usleep(50 * 1000);
+    }
+    REQUIRE(peer > 0);
+    // Was: the benchmark died at once, its scratch folder stayed and `sleep 30` ran on.
+    ::kill(bench, sig);
+    int status = 0;
+    REQUIRE(::waitpid(bench, &status, 0) == bench);
+    CHECK((WIFSIGNALED(status) && WTERMSIG(status) == sig));
+    CHECK_FALSE(fs::exists(scratch));
+    CHECK((::kill(peer, 0) != 0 && errno == ESRCH));  // reaped by the benchmark, gone
+    fs::remove(pid_file);
+  }
+}
+
+TEST_CASE("remove_tree_in_handler removes a folder tree, a file, and nothing there") {
+  namespace fs = std::filesystem;
+  const fs::path root =
+      fs::temp_directory_path() / ("workspan-test-tree-" + std::to_string(::getpid()));
+  fs::create_directories(root / "a" / "b" / "c");
+  for (int i = 0; i < 300; ++i)  // more entries than one read of the listing holds
+    std::ofstream(root / "a" / ("file-with-a-long-name-" + std::to_string(i) + ".csv")) << i;
+  std::ofstream(root / "a" / "b" / "c" / "d.txt") << "d";
+  fs::create_symlink("/", root / "a" / "link");  // removed, not followed
+  CHECK(remove_tree_in_handler(root.c_str()));
+  CHECK_FALSE(fs::exists(root));
+  CHECK(fs::exists("/bin/sh"));
+  CHECK(remove_tree_in_handler(root.c_str()));  // nothing there: done
+  std::ofstream(root.string() + ".f") << "f";
+  CHECK(remove_tree_in_handler((root.string() + ".f").c_str()));
+  CHECK_FALSE(fs::exists(root.string() + ".f"));
 }

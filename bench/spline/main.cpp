@@ -39,6 +39,7 @@
 #include "bench_support/peer.h"
 #include "bench_support/runtime.h"
 #include "bench_support/scipy_peer.h"
+#include "bench_support/tables.h"
 #include "bench_support/timing.h"
 #include "common/error.h"
 #include "common/format.h"
@@ -345,19 +346,13 @@ std::string eval_key(Kernel k, long n, long m) {
   return std::string(workspan::kernel_name(k)) + "-" + std::to_string(n) + "-" + std::to_string(m);
 }
 
-// A scratch folder removed with everything in it when the run ends.
+// A scratch folder removed with everything in it when the run ends, also by a signal
+// (bench_support/tables.h).
 struct ScratchDir {
-  fs::path path;
-  ScratchDir()
-      : path(fs::temp_directory_path() / ("workspan-bench-spline-" + std::to_string(::getpid()))) {
-    fs::create_directories(path);
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
+  workspan::bench::RemovedWhenDone removed{fs::temp_directory_path() /
+                                           ("workspan-bench-spline-" + std::to_string(::getpid()))};
+  const fs::path& path = removed.path;
+  ScratchDir() { fs::create_directories(path); }
 };
 
 using LandmarkSet = std::pair<Eigen::MatrixX3d, Eigen::MatrixX3d>;

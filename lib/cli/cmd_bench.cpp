@@ -7,6 +7,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
+#include <cerrno>
 #include <csignal>
 #include <filesystem>
 #include <iostream>
@@ -37,6 +39,45 @@ std::vector<fs::path> find_benchmarks() {
   return found;
 }
 
+// The benchmark running, for the handler below (0: none), and the handlers it replaced.
+std::atomic<pid_t> g_benchmark{0};
+struct sigaction g_replaced[NSIG];
+
+// SIGINT, SIGTERM or SIGHUP to `workspan bench`: the benchmark gets SIGTERM and is waited for
+// (it ends its own peers and removes its scratch folders, bench_support/interrupt.h), then this
+// process dies by the signal (through the handler this one replaced, workspan's own, which
+// removes the --out folder it made: common/output.h); before, it died at once and the
+// benchmark's cleanup ran after it.
+extern "C" void end_benchmark(int sig) {
+  if (const pid_t pid = g_benchmark.load(); pid > 0) {
+    ::kill(pid, SIGTERM);
+    int status = 0;
+    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+  }
+  const struct sigaction& before = g_replaced[sig];
+  if ((before.sa_flags & SA_SIGINFO) == 0 && before.sa_handler != SIG_DFL &&
+      before.sa_handler != SIG_IGN && before.sa_handler != end_benchmark)
+    before.sa_handler(sig);
+  ::signal(sig, SIG_DFL);
+  ::raise(sig);
+}
+
+void install_end_benchmark() {
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP}) {
+    struct sigaction old {};
+    if (::sigaction(sig, nullptr, &old) != 0 || old.sa_handler == SIG_IGN ||
+        old.sa_handler == end_benchmark)
+      continue;
+    g_replaced[sig] = old;
+    struct sigaction sa {};
+    sa.sa_handler = end_benchmark;
+    sigemptyset(&sa.sa_mask);
+    for (const int other : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&sa.sa_mask, other);
+    ::sigaction(sig, &sa, nullptr);
+  }
+}
+
 int run_program(const fs::path& program, const std::vector<std::string>& args) {
   std::vector<char*> argv;
   std::string name = program.string();
@@ -45,9 +86,19 @@ int run_program(const fs::path& program, const std::vector<std::string>& args) {
   for (std::string& a : copies) argv.push_back(a.data());
   argv.push_back(nullptr);
   const pid_t parent = ::getpid();
+  install_end_benchmark();
+  // The signals wait while the child starts, so that the handler knows it once it exists.
+  sigset_t ending, before;
+  sigemptyset(&ending);
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&ending, sig);
+  ::sigprocmask(SIG_BLOCK, &ending, &before);
   const pid_t pid = ::fork();
-  if (pid < 0) throw ComputeError("cannot start '" + name + "': fork failed");
+  if (pid < 0) {
+    ::sigprocmask(SIG_SETMASK, &before, nullptr);
+    throw ComputeError("cannot start '" + name + "': fork failed");
+  }
   if (pid == 0) {
+    ::sigprocmask(SIG_SETMASK, &before, nullptr);  // execv then resets the handlers
     // The benchmark ends with this process: a SIGTERM or SIGHUP that ended `workspan bench`
     // left it running, and it went on to write its tables into --out after the command was gone.
     // SIGTERM lets it remove its staged tables (common/output.h) on the way out.
@@ -56,8 +107,12 @@ int run_program(const fs::path& program, const std::vector<std::string>& args) {
     ::execv(name.c_str(), argv.data());
     ::_exit(127);
   }
+  g_benchmark.store(pid);
+  ::sigprocmask(SIG_SETMASK, &before, nullptr);
   int status = 0;
-  ::waitpid(pid, &status, 0);
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  g_benchmark.store(0);
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 

@@ -188,6 +188,10 @@ TEST_CASE("cli hostile 10: a signal that ends workspan bench ends the benchmark 
   }
   CHECK(left == std::vector<std::string>{});
   CHECK_FALSE(fs::exists(dir / "tables"));
+  // workspan bench waits for it, and it removes its scratch folder and ends its peer first (it
+  // died at once, leaving workspan_bench_replay.XXXXXX/ and the peer replaying; pass 11).
+  CHECK(fs::is_empty(dir / "tmp"));
+  CHECK(processes_with((dir / "tmp").string()).empty());
 }
 
 namespace {
