@@ -174,6 +174,14 @@ FilterPipeline parse_filter_spec(const std::string& spec) {
     const std::size_t eq = item.find('=');
     const std::string name = trim(item.substr(0, eq));
     const std::string args = eq == std::string::npos ? "" : trim(item.substr(eq + 1));
+    // Each step runs once, in a fixed order: a step named twice kept the last of its settings
+    // and dropped the other without a word ('sor=8,1;sor=4,3' ran sor=4,3 alone).
+    if ((name == "sor" && p.statistical) || (name == "ror" && p.radius) ||
+        (name == "voxel" && p.voxel) || (name == "downsample" && p.downsample)) {
+      throw InputError("filter steps '" + spec + "' name '" + name +
+                       "' twice; each step runs once (in the order sor, ror, voxel, "
+                       "downsample): give it once, with the settings you want");
+    }
     if (name == "sor") {
       const auto v = parse_values(name, args, 2, 2);
       StatisticalOptions o;

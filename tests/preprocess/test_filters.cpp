@@ -260,6 +260,11 @@ TEST_CASE("filters refuse out-of-range parameters", "[preprocess]") {
   for (const char* spec : {"", ";", "sor;", ";ror", "sor;;ror", " ; "})
     CHECK_THROWS_WITH(workspan::parse_filter_spec(spec), Catch::Contains("hold an empty step"));
   CHECK_FALSE(workspan::parse_filter_spec("none").radius);
+  // A step named twice: the last one's settings ran alone (hostile pass 11).
+  for (const char* spec :
+       {"sor=8,1;sor=4,3", "ror;voxel;ror=0.01,3", "voxel;voxel", "downsample=5; downsample=9"})
+    CHECK_THROWS_WITH(workspan::parse_filter_spec(spec),
+                      Catch::Contains("twice; each step runs once"));
 }
 
 TEST_CASE("filter_spec writes the steps that parse_filter_spec reads back to the same values",
