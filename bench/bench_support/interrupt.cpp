@@ -7,12 +7,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <ctime>
 #include <mutex>
 #include <string>
+#include <vector>
 
 namespace workspan::bench {
 namespace {
@@ -23,6 +25,11 @@ constexpr std::size_t kPathBytes = 4096;
 std::atomic<pid_t> g_peers[kSlots];
 std::atomic<int> g_scratch_used[kSlots];  // 0 free, 2 being written, 1 noted
 char g_scratch[kSlots][kPathBytes];
+
+// The levels make_out_folder made, outermost first: removed by the handler when empty.
+constexpr int kMadeSlots = 16;
+char g_made[kMadeSlots][kPathBytes];
+std::atomic<int> g_made_count{0};
 
 constexpr int kSignals[] = {SIGINT, SIGTERM, SIGHUP};
 struct sigaction g_previous[NSIG];
@@ -109,6 +116,7 @@ extern "C" void end_peers_and_scratch(int sig) {
   }
   for (int i = 0; i < kSlots; ++i)
     if (g_scratch_used[i].load() == 1) remove_tree_in_handler(g_scratch[i]);
+  for (int i = std::min(g_made_count.load(), kMadeSlots); i-- > 0;) ::rmdir(g_made[i]);
   errno = saved;
   // The handler this one replaced (workspan's, which removes the staged outputs and dies by the
   // signal), else the default action.
@@ -149,6 +157,26 @@ bool remove_tree_in_handler(const char* path) {
   remove_contents(folder, 0);
   ::close(folder);
   return ::rmdir(path) == 0 || errno == ENOENT;
+}
+
+void make_out_folder(const std::filesystem::path& dir) {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> missing;  // innermost first
+  for (fs::path p = fs::absolute(dir); !p.empty() && !fs::exists(p); p = p.parent_path()) {
+    missing.push_back(p);
+    if (p == p.parent_path()) break;
+  }
+  install();
+  for (auto it = missing.rbegin(); it != missing.rend(); ++it) {
+    const std::string text = it->string();
+    const int slot = g_made_count.load();
+    if (slot < kMadeSlots && text.size() < kPathBytes) {
+      std::memcpy(g_made[slot], text.c_str(), text.size() + 1);
+      g_made_count.store(slot + 1);  // noted before it is made: the handler's rmdir of a
+    }                                // folder not made yet does nothing
+    fs::create_directory(*it);
+  }
+  fs::create_directories(dir);  // what is still missing (a level made meanwhile), or nothing
 }
 
 int note_peer(pid_t pid) {

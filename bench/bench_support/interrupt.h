@@ -27,6 +27,11 @@ void forget_peer(int slot);
 int note_scratch(const std::filesystem::path& path);
 void forget_scratch(int slot);
 
+/// Create the benchmark's output folder `dir` and its missing parents, each level made noted so
+/// that a signal removes it again while it is empty (a benchmark stopped before its tables left
+/// the folder it had made). Throws std::filesystem::filesystem_error as create_directories.
+void make_out_folder(const std::filesystem::path& dir);
+
 /// Remove `path` and everything under it with system calls that a signal handler may make
 /// (no allocation): what the handler does to each scratch folder. Returns whether it is gone.
 bool remove_tree_in_handler(const char* path);

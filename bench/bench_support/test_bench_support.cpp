@@ -123,7 +123,10 @@ TEST_CASE("a signal that ends a benchmark ends its peer and removes its scratch 
       fs::temp_directory_path() / ("workspan-test-interrupt-" + std::to_string(::getpid()));
   const fs::path pid_file = fs::temp_directory_path() /
                             ("workspan-test-interrupt-" + std::to_string(::getpid()) + ".pid");
+  const fs::path out =
+      fs::temp_directory_path() / ("workspan-test-interrupt-out-" + std::to_string(::getpid()));
   fs::remove_all(scratch);
+  fs::remove_all(out);
   fs::remove(pid_file);
   for (const int sig : {SIGTERM, SIGINT}) {
     CAPTURE(sig);
@@ -134,6 +137,7 @@ TEST_CASE("a signal that ends a benchmark ends its peer and removes its scratch 
       std::ofstream(scratch / "inputs" / "deeper" / "a.csv") << "x,y,z\n";
       std::ofstream(scratch / "b.json") << "{}";
       const RemovedWhenDone removed{scratch};
+      make_out_folder(out / "tables");  // its --out, made here: removed again while empty
       run_peer({"/bin/sh", "-c", "echo $$ > " + pid_file.string() + "; exec sleep 30"});
       ::_exit(0);  // not reached: the signal ends it first
     }
@@ -150,6 +154,7 @@ TEST_CASE("a signal that ends a benchmark ends its peer and removes its scratch 
     REQUIRE(::waitpid(bench, &status, 0) == bench);
     CHECK((WIFSIGNALED(status) && WTERMSIG(status) == sig));
     CHECK_FALSE(fs::exists(scratch));
+    CHECK_FALSE(fs::exists(out));
     CHECK((::kill(peer, 0) != 0 && errno == ESRCH));  // reaped by the benchmark, gone
     fs::remove(pid_file);
   }

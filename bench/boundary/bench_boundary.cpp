@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "bench_support/args.h"
+#include "bench_support/interrupt.h"
 #include "bench_support/machine.h"
 #include "bench_support/peer.h"
 #include "bench_support/report.h"
@@ -53,7 +54,7 @@ int run(int argc, char** argv) {
            .flag("--no-peers", [&] { peers = false; })
            .parse(argc, argv))
     return 2;
-  std::filesystem::create_directories(out_dir);
+  workspan::bench::make_out_folder(out_dir);  // removed again when a signal stops the run
   // The tables are written whole or not at all, each write checked: a full disk left boundary.md
   // cut short, and the run exit 0.
   workspan::OutputTransaction tx;

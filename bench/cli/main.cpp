@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "bench_support/args.h"
+#include "bench_support/interrupt.h"
 #include "bench_support/machine.h"
 #include "bench_support/peer.h"
 #include "bench_support/report.h"
@@ -140,7 +141,7 @@ int run(int argc, char** argv) {
   const Eigen::Index m_scipy = quick ? 2000 : 200000;  // apply against scipy (issue 11: >= 8x)
   if (repeats == 0) repeats = quick ? 1 : 5;
   const std::string load_before = workspan::bench::load_average();
-  fs::create_directories(out);
+  workspan::bench::make_out_folder(out);  // removed again when a signal stops the run
   // The inputs and outputs of the timed commands, in a scratch folder: in --out (cli-inputs/), a
   // signal that ended the run left them there beside the tables.
   const fs::path work =

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "bench_support/args.h"
+#include "bench_support/interrupt.h"
 #include "bench_support/machine.h"
 #include "bench_support/peer.h"
 #include "bench_support/report.h"
@@ -147,7 +148,7 @@ int main(int argc, char** argv) {
            .parse(argc, argv))
     return 2;
   try {
-    fs::create_directories(out_dir);
+    workspan::bench::make_out_folder(out_dir);  // removed again when a signal stops the run
     if (defaults) return sweep_defaults(out_dir, quick);
     const std::string load_before = bench::load_average();
     const std::string peer_script =

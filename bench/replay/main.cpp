@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "bench_support/args.h"
+#include "bench_support/interrupt.h"
 #include "bench_support/machine.h"
 #include "bench_support/peer.h"
 #include "bench_support/report.h"
@@ -103,7 +104,7 @@ int run(int argc, char** argv) {
     std::cerr << "workspan_bench_replay: --seconds must lie in (0, 1e5]\n";
     return 1;
   }
-  fs::create_directories(out);
+  workspan::bench::make_out_folder(out);  // removed again when a signal stops the run
   // In the temporary folder ($TMPDIR, else /tmp), as the other benchmarks' scratch folders.
   std::string scratch_template =
       (fs::temp_directory_path() / "workspan_bench_replay.XXXXXX").string();
