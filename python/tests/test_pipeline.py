@@ -264,6 +264,15 @@ def test_clamp_is_apply_clamp(demos, cli, tmp_path):
     fitted = workspan.Spline.fit(g.source, g.target, kernel="paper")
     with pytest.raises(workspan.InputError, match="needs the slave boundary"):
         fitted(P, clamp=True)
+    # A carried boundary moved off the slave landmarks is refused, as apply --clamp refuses it.
+    j = json.loads((tmp_path / "m.json").read_text())
+    for v in j["slave_boundary"]["vertices"]:
+        v[0] += 5.0
+    (tmp_path / "moved.json").write_text(json.dumps(j))
+    moved_map = workspan.Map.load(str(tmp_path / "moved.json"))
+    with pytest.raises(workspan.InputError, match="not the boundary the mapping was fitted to"):
+        moved_map(P, clamp=True)
+    assert np.array_equal(moved_map(P), g(P))  # without clamp=True it is not used
 
 
 def test_map_softens_its_roundings_as_the_cli_does(demos, cli, tmp_path):
