@@ -9,6 +9,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -184,4 +185,18 @@ TEST_CASE("mapping file: a spline's normalisation, centres and support are the f
                                          }),
                                   "s.json"),
                     Contains("normalisation"));
+}
+
+TEST_CASE("mapping file: the mapping seeds of the fuzz corpus are maps the reader takes",
+          "[mapping][mapping_file]") {
+  // A seed the reader refuses fuzzes only the refusal: the radial seed had gone stale (its
+  // landmark 6 missed by 0.3 mm under the current radial map) and reached no evaluation.
+  for (const char* target : {"mapping_file", "mapping_eval"}) {
+    for (const char* seed : {"flow.json", "radial.json", "tps_paper.json", "tps_wendland.json"}) {
+      const std::filesystem::path path =
+          std::filesystem::path(WORKSPAN_SOURCE_DIR) / "tests/fuzz/corpus" / target / seed;
+      CAPTURE(path.string());
+      CHECK_NOTHROW(read_map(path));
+    }
+  }
 }
