@@ -80,8 +80,10 @@ if(WORKSPAN_SANITIZE MATCHES "thread" AND TARGET workspan_sparse AND TARGET work
                  ${tsan_sources} ${CMAKE_CURRENT_SOURCE_DIR}/preprocess/test_filters.cpp
                  ${PROJECT_SOURCE_DIR}/lib/landmarks/ray_sets.cpp)
   target_include_directories(workspan_tests_threads PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # hwy: tps/test_simd.cpp compares the CPU detection with hwy::SupportedTargets(), as
+  # workspan_test_support links it for the other test binaries (without it the link failed).
   target_link_libraries(workspan_tests_threads PRIVATE Catch2::Catch2 workspan_core workspan_sparse
-                        workspan_io workspan_preprocess workspan_warnings)
+                        workspan_io workspan_preprocess workspan_warnings hwy::hwy)
   target_compile_definitions(workspan_tests_threads PRIVATE
     WORKSPAN_EXE="$<TARGET_FILE:workspan>"
     WORKSPAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
