@@ -25,6 +25,12 @@ constexpr int kMaxDepth = 60;  // the traversal stacks below hold 2 entries per 
 // From this many faces the hierarchy's subtrees are built on several threads (a thread's start
 // is about the cost of splitting a few thousand faces).
 constexpr int kParallelBuildFaces = 20000;
+// Up to this many faces closest() tests a face's plane before the face (prepare_planes). On a
+// hull of a few hundred faces, whose boxes hold much of the inside, it leaves out most faces
+// a point inside would look at; on a fine mesh the boxes are tight, the test leaves out few
+// and its table no longer stays in the cache (timed on the map's check: a 196-face hull and
+// the 70,000-face g(master boundary)).
+constexpr std::size_t kPlaneTestFaces = 16384;
 
 double box_distance2(const Eigen::Vector3d& p, const Eigen::Vector3d& lo,
                      const Eigen::Vector3d& hi) {
@@ -95,6 +101,7 @@ MeshQuery::MeshQuery(const TriangleMesh& mesh, const MeshQueryOptions& options)
   nodes_.resize(node_count(nf));
   int spare = nf >= kParallelBuildFaces ? thread_count() - 1 : 0;  // threads build may start
   build(0, 0, nf, 0, spare);
+  prepare_planes();
 }
 
 MeshQuery MeshQuery::in_frame(const Eigen::Vector3d& centre, const Eigen::Vector3d& scale,
@@ -117,6 +124,7 @@ MeshQuery MeshQuery::in_frame(const Eigen::Vector3d& centre, const Eigen::Vector
     node.lo = map(node.lo);
     node.hi = map(node.hi);
   }
+  q.prepare_planes();
   return q;
 }
 
@@ -179,6 +187,45 @@ void MeshQuery::prepare_faces(const std::string& name) {
   double extent = 0.0;
   if (nv > 0 && mesh_.V.allFinite()) extent = mesh_.V.cwiseAbs().maxCoeff();
   margin_ = 1e-9 * extent;
+}
+
+void MeshQuery::prepare_planes() {
+  // The bound of the plane test in closest(). closest_in_face's point q lies in the plane
+  // through a spanned by the rounded edges ab = b - a, ac = c - a, up to its own rounding, so
+  // p's distance to that plane, less the roundings, bounds |p - q| from below. Each term below
+  // is taken 16 times over (u is the unit roundoff): the unit normal computed from the edges is
+  // off that plane's by at most about 10 u |ab| |ac| / |ab x ac| + 3 u radians and the rounded
+  // (p - a) . n by 5 u |p - a|_1 more, and q's barycentric weights are rounded by about
+  // 4 u l^2 / |ab x ac| (l the longest edge) times |p - a|: the slope, times |p - a|_1; q's
+  // sums are rounded by at most about 8 u (|a|_1 + |b|_1 + |c|_1): the slack. A face thinner
+  // than 1e-4 l^2 / 2 (its weights ill-conditioned), degenerate, or with a corner that is not
+  // finite has no bound (slope infinite): it is never left out.
+  constexpr double u = 0.5 * std::numeric_limits<double>::epsilon();
+  planes_.clear();
+  if (order_.size() > kPlaneTestFaces) return;
+  planes_.resize(order_.size());
+  parallel_for_rows(
+      Eigen::Index(order_.size()), 100.0 * double(order_.size()),
+      [&](Eigen::Index begin, Eigen::Index end) {
+        for (Eigen::Index i = begin; i < end; ++i) {
+          const int f = order_[std::size_t(i)];
+          const Eigen::Vector3d a = mesh_.V.row(mesh_.F(f, 0)), b = mesh_.V.row(mesh_.F(f, 1)),
+                                c = mesh_.V.row(mesh_.F(f, 2));
+          const Eigen::Vector3d ab = b - a, ac = c - a, &n = face_normal_[f];
+          const double twice_area = ab.cross(ac).norm();
+          const double longest2 =
+              std::max({ab.squaredNorm(), ac.squaredNorm(), (c - b).squaredNorm()});
+          FacePlane& fp = planes_[std::size_t(i)];
+          fp = {a.x(), a.y(), a.z(), n.x(), n.y(), n.z(), std::numeric_limits<double>::infinity(),
+                0.0};
+          if (!a.allFinite() || !b.allFinite() || !c.allFinite() || !(n.squaredNorm() > 0.0) ||
+              !std::isfinite(twice_area) || !(twice_area >= 1e-4 * longest2) || !(twice_area > 0.0))
+            continue;
+          fp.slope = 16.0 * (10.0 * u * ab.norm() * ac.norm() / twice_area +
+                             4.0 * u * longest2 / twice_area + 8.0 * u);
+          fp.slack = 16.0 * 8.0 * u * (a.lpNorm<1>() + b.lpNorm<1>() + c.lpNorm<1>());
+        }
+      });
 }
 
 int MeshQuery::build(int index, int first, int count, int depth, int& spare) {
@@ -299,6 +346,7 @@ double MeshQuery::closest(const Eigen::Vector3d& p, Eigen::Vector3d& best_point,
   // leave it once it had found that face (nothing nearer is missed, and the faces it does look
   // at, it looks at in the same order).
   const double bound2 = bound * bound;
+  const bool planes = !planes_.empty();
   std::array<int, 2 * kMaxDepth + 4> stack;
   int top = 0;
   stack[top++] = 0;
@@ -308,6 +356,16 @@ double MeshQuery::closest(const Eigen::Vector3d& p, Eigen::Vector3d& best_point,
     if (box2 >= best_d2 || box2 > bound2) continue;
     if (node.count > 0) {
       for (int i = node.first; i < node.first + node.count; ++i) {
+        if (planes) {
+          // The face's plane first: where p's distance to it, less its rounding
+          // (prepare_planes), is already beyond the best, closest_in_face would find the face
+          // no nearer.
+          const FacePlane& fp = planes_[std::size_t(i)];
+          const double dx = p.x() - fp.ax, dy = p.y() - fp.ay, dz = p.z() - fp.az;
+          const double lower = std::abs(dx * fp.nx + dy * fp.ny + dz * fp.nz) -
+                               (fp.slope * (std::abs(dx) + std::abs(dy) + std::abs(dz)) + fp.slack);
+          if (lower > 0.0 && lower * lower * (1.0 - 1e-12) > best_d2) continue;  // NaN: looked at
+        }
         if (closest_in_face(order_[i], p, best_d2, best_point, best_normal) && face != nullptr)
           *face = order_[i];
       }

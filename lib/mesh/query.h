@@ -131,6 +131,8 @@ class MeshQuery {
   MeshQuery() = default;
   // The faces' normals, centroids and pseudo-normals, the closed check and the walk's margin.
   void prepare_faces(const std::string& name);
+  // planes_, once order_ is final.
+  void prepare_planes();
   // The subtree of faces order_[first, first + count) at nodes_[index] on; returns the index
   // after its last node. It may start up to `spare` threads (and takes them off it).
   int build(int index, int first, int count, int depth, int& spare);
@@ -169,6 +171,13 @@ class MeshQuery {
   std::vector<Eigen::Vector3d> vertex_normal_;  // angle-weighted pseudo-normals (closed)
   std::vector<Eigen::Vector3d> edge_normal_;    // per face edge (3 per face): sum of the two faces
   std::vector<Eigen::Vector3d> centroid_;
+  // Per place in order_ (leaf by leaf, as closest() reads them): a corner of the face, its
+  // unit normal and the bound on the rounding of its plane distance (prepare_planes), for a
+  // test that leaves out a face whose plane is already farther than the nearest face found.
+  struct FacePlane {
+    double ax, ay, az, nx, ny, nz, slope, slack;
+  };
+  std::vector<FacePlane> planes_;
 };
 
 }  // namespace workspan
