@@ -203,6 +203,53 @@ TEST_CASE("measures on a MeshQuery: inside along a path, decided from point to p
   }
 }
 
+TEST_CASE("measures on a MeshQuery: many points, most decided by a free cell's set, are CGAL's",
+          "[boundary]") {
+  // From 4096 points (and twice the faces) inside() decides a point in a cell of a grid that
+  // no face meets by the side of that cell's connected set. Random points and a path through
+  // the grown box (in and out, through the cells' walls) and the surface points of
+  // points_around, on every case and on a box with a cavity (three sets: outside, the wall,
+  // the cavity), each against CGAL and against inside() of the point alone.
+  std::vector<Case> all = cases();
+  const TriangleMesh outer =
+      box_mesh(Eigen::Vector3d(-0.2, -0.2, -0.2), Eigen::Vector3d(0.2, 0.2, 0.2));
+  TriangleMesh inner =
+      box_mesh(Eigen::Vector3d(-0.1, -0.12, -0.05), Eigen::Vector3d(0.1, 0.1, 0.15));
+  inner.F.col(1).swap(inner.F.col(2));  // inward: a cavity
+  all.push_back({"box with a cavity", test::joined(outer, inner)});
+  for (const Case& c : all) {
+    INFO(c.name);
+    const Reference ref(c.mesh);
+    const MeshQuery query(c.mesh);
+    const Eigen::MatrixX3d around = points_around(c.mesh, 12000, 21);
+    const Eigen::RowVector3d lo = c.mesh.V.colwise().minCoeff(), hi = c.mesh.V.colwise().maxCoeff();
+    const Eigen::RowVector3d mid = 0.5 * (lo + hi), half = 0.6 * (hi - lo);
+    const int steps = 8000;
+    Eigen::MatrixX3d P(around.rows() + steps, 3);
+    P.topRows(around.rows()) = around;
+    for (int k = 0; k < steps; ++k) {
+      const double t = 0.003 * k;
+      P.row(around.rows() + k) =
+          mid + Eigen::RowVector3d(half.x() * std::sin(1.3 * t), half.y() * std::sin(0.7 * t + 0.4),
+                                   half.z() * std::sin(1.9 * t + 1.1));
+    }
+    REQUIRE(P.rows() >= 4096);
+    REQUIRE(P.rows() >= 2 * c.mesh.F.rows());
+    const std::vector<bool> in = inside(query, P);
+    int disagree = 0, alone = 0, inside_count = 0;
+    for (Eigen::Index i = 0; i < P.rows(); ++i) {
+      const bool truth = ref.inside(P.row(i).transpose());
+      disagree += in[std::size_t(i)] != truth;
+      if (i % 7 == 0) alone += in[std::size_t(i)] != inside(query, Eigen::MatrixX3d(P.row(i)))[0];
+      inside_count += truth;
+    }
+    CHECK(disagree == 0);
+    CHECK(alone == 0);
+    CHECK(inside_count > 1000);
+    CHECK(inside_count < P.rows() - 1000);
+  }
+}
+
 TEST_CASE("measures on a MeshQuery: the samples of a hull are counted as CGAL counts them",
           "[boundary]") {
   // Samples at a recording's resolution (0.03 mm, as `workspan simulate` writes them): many lie

@@ -23,6 +23,7 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <random>
 #include <utility>
 
@@ -80,6 +81,10 @@ const std::array<Eigen::Vector3d, 3>& parity_directions() {
 }
 
 enum Side : char { kOutside = 0, kInside = 1, kUndecided = 2 };
+
+/// From this many points (and twice as many as the mesh has faces) inside() decides the points
+/// in free cells of a grid (FreeCells) by their cell's set.
+constexpr Eigen::Index kFreeCellsPoints = 4096;
 
 /// The side of p by the parity of the crossings of the segment p -> t with the faces of a
 /// closed mesh, every predicate exact (CGAL's filtered kernel), face by face: kInside when p
@@ -141,6 +146,104 @@ std::vector<std::array<double, 3>> face_vertices(const TriangleMesh& mesh) {
   return v;
 }
 
+/// The cells of an n x n x n grid over a closed mesh's box that no face meets, in connected
+/// sets: a set holds no point of the surface and is connected (its cells share faces), so every
+/// point in it has the side of any other, and one point's exact side decides them all. A cell
+/// is found by the rounded index floor((x - lo) / h) per axis, which never decreases as x
+/// grows, so the points that land in one cell make a box, next to its neighbours' boxes. A
+/// face is taken to meet every cell of its corners' box of cells, one more each side, unless
+/// the cell's box (grown by far more than the rounding of where its walls lie) lies strictly
+/// on one side of the face's plane: the face is the hull of its corners, so their projections
+/// on the normal (to their rounding, far less than the margin kept) hold its own.
+class FreeCells {
+ public:
+  FreeCells(const TriangleMesh& mesh, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, int n)
+      : lo_(lo), n_(n) {
+    const Eigen::Vector3d h = (hi - lo) / double(n);
+    inv_h_ = h.cwiseInverse();
+    if (!(h.minCoeff() > 0.0) || !inv_h_.allFinite()) return;  // flat: no grid
+    const std::size_t cells = std::size_t(n) * std::size_t(n) * std::size_t(n);
+    std::vector<char> met(cells, 0);
+    const double scale = lo.cwiseAbs().cwiseMax(hi.cwiseAbs()).maxCoeff() + h.maxCoeff();
+    const Eigen::Vector3d grown = 0.5 * h + Eigen::Vector3d::Constant(1e-9 * scale);
+    for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+      const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0)), b = mesh.V.row(mesh.F(f, 1)),
+                            c = mesh.V.row(mesh.F(f, 2));
+      const Eigen::Vector3d w = (b - a).cross(c - a);
+      const double wa = w.dot(a), wb = w.dot(b), wc = w.dot(c);
+      const double tol = 1e-12 * w.lpNorm<1>() * scale;
+      const double below = std::min({wa, wb, wc}) - tol, above = std::max({wa, wb, wc}) + tol;
+      const bool plane = std::isfinite(below) && std::isfinite(above) && w.squaredNorm() > 0.0;
+      int first[3], last[3];
+      for (int k = 0; k < 3; ++k) {
+        first[k] = std::max(0, index(std::min({a[k], b[k], c[k]}), k) - 1);
+        last[k] = std::min(n - 1, index(std::max({a[k], b[k], c[k]}), k) + 1);
+      }
+      for (int z = first[2]; z <= last[2]; ++z)
+        for (int y = first[1]; y <= last[1]; ++y)
+          for (int x = first[0]; x <= last[0]; ++x) {
+            char& m = met[cell(x, y, z)];
+            if (m) continue;
+            if (plane) {
+              const Eigen::Vector3d centre =
+                  lo + Eigen::Vector3d(x + 0.5, y + 0.5, z + 0.5).cwiseProduct(h);
+              const double at = w.dot(centre), reach = w.cwiseAbs().dot(grown);
+              if (at + reach < below || at - reach > above) continue;  // one side of the plane
+            }
+            m = 1;
+          }
+    }
+    // Connected sets of the free cells (sharing a face), by a flood from each unlabelled one.
+    set_.assign(cells, -1);
+    std::vector<std::size_t> todo;
+    for (std::size_t start = 0; start < cells; ++start) {
+      if (met[start] || set_[start] >= 0) continue;
+      const int label = sets_++;
+      set_[start] = label;
+      todo.assign(1, start);
+      while (!todo.empty()) {
+        const std::size_t c = todo.back();
+        todo.pop_back();
+        const int x = int(c % std::size_t(n)), y = int(c / std::size_t(n) % std::size_t(n)),
+                  z = int(c / (std::size_t(n) * std::size_t(n)));
+        const auto visit = [&](int i, int j, int k) {
+          if (i < 0 || j < 0 || k < 0 || i >= n || j >= n || k >= n) return;
+          const std::size_t d = cell(i, j, k);
+          if (met[d] || set_[d] >= 0) return;
+          set_[d] = label;
+          todo.push_back(d);
+        };
+        visit(x - 1, y, z);
+        visit(x + 1, y, z);
+        visit(x, y - 1, z);
+        visit(x, y + 1, z);
+        visit(x, y, z - 1);
+        visit(x, y, z + 1);
+      }
+    }
+  }
+  /// The set of the cell that holds p (a finite point in the box), or -1 where a face may
+  /// meet that cell (or there is no grid).
+  int set_of(const Eigen::Vector3d& p) const {
+    if (set_.empty()) return -1;
+    return set_[cell(index(p.x(), 0), index(p.y(), 1), index(p.z(), 2))];
+  }
+  int sets() const { return sets_; }
+
+ private:
+  int index(double x, int axis) const {
+    const double t = std::floor((x - lo_[axis]) * inv_h_[axis]);
+    if (!(t >= 0.0)) return 0;  // NaN too (never asked: the points and corners are finite)
+    return t >= double(n_) ? n_ - 1 : int(t);
+  }
+  std::size_t cell(int x, int y, int z) const {
+    return (std::size_t(z) * std::size_t(n_) + std::size_t(y)) * std::size_t(n_) + std::size_t(x);
+  }
+  Eigen::Vector3d lo_, inv_h_;
+  int n_ = 0, sets_ = 0;
+  std::vector<int> set_;  // per cell: its set, or -1 where a face may meet it
+};
+
 double one_sided(const TriangleMesh& A, const MeshQuery& b, int samples) {
   const Eigen::MatrixX3d S = surface_samples(A, samples);
   std::vector<double> d2(static_cast<std::size_t>(S.rows()));
@@ -197,6 +300,15 @@ std::vector<bool> inside(const MeshQuery& query, const Eigen::MatrixX3d& P) {
   const double pad = 0.01 * diagonal + 1e-300;  // beyond the box by that much
   std::vector<char> side(static_cast<std::size_t>(P.rows()), kOutside);
   std::atomic<bool> any_undecided{false};
+  // Many points against few faces: the free cells of a grid over the box decide most points by
+  // one exact side per connected set (FreeCells), found for the first point that lands in it.
+  std::optional<FreeCells> free;
+  if (P.rows() >= kFreeCellsPoints && P.rows() >= 2 * mesh.F.rows()) {
+    // 32 cells a side at most: for a 45 s recording against its hull a finer grid takes longer
+    // to build than it saves.
+    const int n = std::clamp(int(std::cbrt(double(P.rows()))), 8, 32);
+    free.emplace(mesh, lo, hi, n);
+  }
   parallel_for_rows(P.rows(), 2000.0 * double(P.rows()), [&](Eigen::Index begin, Eigen::Index end) {
     std::vector<MeshHit> hits;
     bool undecided = false;
@@ -208,6 +320,8 @@ std::vector<bool> inside(const MeshQuery& query, const Eigen::MatrixX3d& P) {
     bool have_last = false;
     Eigen::Vector3d last;
     char last_side = kOutside;
+    // The side of each free set, once a point of this chunk in it was decided.
+    std::vector<char> set_side(free ? std::size_t(free->sets()) : 0, kUndecided);
     for (Eigen::Index i = begin; i < end; ++i) {
       const Eigen::Vector3d p = P.row(i).transpose();
       if (!p.allFinite()) continue;  // nowhere, so outside
@@ -216,6 +330,14 @@ std::vector<bool> inside(const MeshQuery& query, const Eigen::MatrixX3d& P) {
         have_last = true;
         last = p;
         last_side = kOutside;
+        continue;
+      }
+      const int set = free ? free->set_of(p) : -1;
+      if (set >= 0 && set_side[std::size_t(set)] != kUndecided) {
+        side[static_cast<std::size_t>(i)] = set_side[std::size_t(set)];
+        have_last = true;
+        last = p;
+        last_side = set_side[std::size_t(set)];
         continue;
       }
       // The six directions +-u, shortest way out of the box first (a shorter segment meets
@@ -247,6 +369,7 @@ std::vector<bool> inside(const MeshQuery& query, const Eigen::MatrixX3d& P) {
         have_last = true;
         last = p;
         last_side = s;
+        if (set >= 0) set_side[std::size_t(set)] = s;
       }
     }
     if (undecided) any_undecided = true;
