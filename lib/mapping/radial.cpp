@@ -211,6 +211,7 @@ namespace {
 // The hull variant's correction: Wendland's C2 kernel phi(d) = (1 - d/R)^4 (4 d/R + 1) of the
 // chordal distance d = |u - u_j|, zero beyond R (positive definite in R^3, so on the sphere),
 // summed over the bumps that reach u's cell.
+template <bool kGradient = true>  // false: the value alone (grad left 0), the same value
 SplineValue wendland_correction(const CellLists& cells, const std::vector<double>& weights,
                                 double support, const Eigen::Vector3d& u) {
   Block f = Block::Zero(), gx = Block::Zero(), gy = Block::Zero(), gz = Block::Zero();
@@ -227,17 +228,20 @@ SplineValue wendland_correction(const CellLists& cells, const std::vector<double
     const Block a3 = a * a * a;
     const Block w = ConstBlockMap(weights.data() + j);
     f += w * a3 * a * (4.0 * q + 1.0);
-    const Block g = (-20.0 * inv * inv) * w * a3;  // d phi / du = -20 / R^2 (1 - q)^3 (u - u_j)
-    gx += g * dx;
-    gy += g * dy;
-    gz += g * dz;
+    if constexpr (kGradient) {
+      const Block g = (-20.0 * inv * inv) * w * a3;  // d phi / du = -20 / R^2 (1 - q)^3 (u - u_j)
+      gx += g * dx;
+      gy += g * dy;
+      gz += g * dz;
+    }
   }
   SplineValue v;
   v.f = f.sum();
-  v.grad = Eigen::Vector3d(gx.sum(), gy.sum(), gz.sum());
+  if constexpr (kGradient) v.grad = Eigen::Vector3d(gx.sum(), gy.sum(), gz.sum());
   return v;
 }
 
+template <bool kGradient = true>  // false: the value alone (grad left 0), the same value
 SplineValue spherical_spline(const std::vector<double>& cx, const std::vector<double>& cy,
                              const std::vector<double>& cz, const std::vector<double>& cw,
                              const Eigen::Vector4d& p, const Eigen::Vector3d& u) {
@@ -249,15 +253,17 @@ SplineValue spherical_spline(const std::vector<double>& cx, const std::vector<do
     const Block r = (dx * dx + dy * dy + dz * dz).sqrt();
     const Block w = ConstBlockMap(cw.data() + j);
     const Block wr = w * r;
-    f += wr * r * r;           // c_j |u - u_j|^3
-    const Block g = 3.0 * wr;  // gradient: 3 c_j |u - u_j| (u - u_j)
-    gx += g * dx;
-    gy += g * dy;
-    gz += g * dz;
+    f += wr * r * r;  // c_j |u - u_j|^3
+    if constexpr (kGradient) {
+      const Block g = 3.0 * wr;  // gradient: 3 c_j |u - u_j| (u - u_j)
+      gx += g * dx;
+      gy += g * dy;
+      gz += g * dz;
+    }
   }
   SplineValue v;
   v.f = f.sum() + p(0) + p.tail<3>().dot(u);
-  v.grad = Eigen::Vector3d(gx.sum(), gy.sum(), gz.sum()) + p.tail<3>();
+  if constexpr (kGradient) v.grad = Eigen::Vector3d(gx.sum(), gy.sum(), gz.sum()) + p.tail<3>();
   return v;
 }
 
@@ -268,15 +274,17 @@ namespace {
 // The hull variant's part of log s and its gradient: beyond the core a master radius r goes to
 // R = s (r - eps/2) + s0 eps/2 (radial.h), so the smoothed master radius rho~_m = 1 / h_m
 // goes to rho~_s when s = (rho~_s - cs) / (rho~_m - cm), cm = eps/2, cs = s0 eps/2.
+template <bool kGradient = true>  // false: the value alone (grad left 0), the same value
 SplineValue hull_log_ratio(const SmoothHullRadius& m, const SmoothHullRadius& s,
                            const Eigen::Vector3d& u, double cm, double cs) {
   Eigen::Vector3d gm, gs;
-  const double hm = m.inverse_radius(u, &gm), hs = s.inverse_radius(u, &gs);
+  const double hm = m.inverse_radius(u, kGradient ? &gm : nullptr),
+               hs = s.inverse_radius(u, kGradient ? &gs : nullptr);
   // d/du log(1/h - c) = -grad h / (h (1 - c h))
   const double km = 1.0 - cm * hm, ks = 1.0 - cs * hs;
   SplineValue v;
   v.f = std::log(ks / hs) - std::log(km / hm);
-  v.grad = gm / (hm * km) - gs / (hs * ks);
+  if constexpr (kGradient) v.grad = gm / (hm * km) - gs / (hs * ks);
   return v;
 }
 
@@ -454,10 +462,51 @@ void RadialMap::evaluate(const Eigen::Vector3d& x, Eigen::Vector3d& y, Eigen::Ma
 }
 
 Eigen::Vector3d RadialMap::operator()(const Eigen::Vector3d& x) const {
-  Eigen::Vector3d y;
-  Eigen::Matrix3d J;
-  evaluate(x, y, J);
-  return y;
+  // g(x) alone: evaluate()'s y, step for step and so bit for bit, with the value-only forms of
+  // the hull radii, the correction and the spline (what only the Jacobian needs, their
+  // gradients, left out).
+  const RadialParts& p = parts_;
+  const Eigen::Vector3d q = (x - p.master.origin).cwiseProduct(inv_master_scale_);
+  const double r = q.norm();
+  const double s0 = p.core_scale;
+  Eigen::Vector3d qs;
+  if (!(r > 0.0)) {
+    qs = s0 * q;
+  } else if (is_shell()) {
+    // shell(u)'s D and rho, and R / r.
+    const Eigen::Vector3d u = q / r;
+    master_hull_.prefetch(u);
+    slave_hull_.prefetch(u);
+    bump_cells_.prefetch(DirectionCells::cell_of(u), bump_w_.data());
+    const double hm = master_hull_.inverse_radius(u), hs = slave_hull_.inverse_radius(u);
+    const double c =
+        wendland_correction<false>(bump_cells_, bump_w_, p.hulls.correction_support, u).f;
+    const double tau = (1.0 - p.hulls.margin) * std::exp(c) * hm / hs;
+    const double inv_P1 = 1.0 / ramp_.h1();
+    double slope = 1.0;
+    const double D = floor_D((tau - p.core_scale) * inv_P1, p.core_scale, &slope);
+    const double rho = 1.0 / hm;
+    const double t = r / rho;
+    const ShellRamp::Value w = ramp_(t);
+    qs = (s0 + D * w.Psi / t) * q;
+  } else {
+    // log_stretch(u).f, then R / r.
+    const Eigen::Vector3d u = q / r;
+    double f = 0.0;
+    if (master_hull_.empty()) {
+      f = spherical_spline<false>(cx_, cy_, cz_, cw_, p.polynomial, u).f;
+    } else {
+      const double half = 0.5 * p.core_radius;
+      f = hull_log_ratio<false>(master_hull_, slave_hull_, u, half, p.core_scale * half).f;
+      f += wendland_correction<false>(bump_cells_, bump_w_, p.hulls.correction_support, u).f +
+           std::log1p(-p.hulls.margin);
+    }
+    const double s = std::exp(f);
+    const Blend b = blend(r, p.core_radius);
+    const double delta = s - s0;
+    qs = (s0 + delta * b.psi_over_r) * q;
+  }
+  return p.slave.origin + p.slave.scale.cwiseProduct(qs);
 }
 
 Eigen::Matrix3d RadialMap::jacobian(const Eigen::Vector3d& x) const {

@@ -717,3 +717,94 @@ TEST_CASE(
   CHECK_THROWS_WITH(hull_planes(coarse_dent, origin, scale),
                     Catch::Matchers::Contains("not convex"));
 }
+
+namespace {
+
+/// Mapping::operator() (for the radial model its value-only path, RadialMap::value) and the
+/// batch evaluate(X) against the value that comes with the Jacobian, bit for bit, at `X`.
+void check_value_alone(const Mapping& g, const Eigen::MatrixX3d& X) {
+  int differ = 0;
+  for (Eigen::Index i = 0; i < X.rows(); ++i) {
+    const Eigen::Vector3d x = X.row(i).transpose();
+    Eigen::Vector3d y;
+    Eigen::Matrix3d J;
+    g.evaluate(x, y, J);
+    differ += !test::same_bits(g(x), y);
+  }
+  CHECK(differ == 0);
+  Eigen::MatrixX3d Y;
+  Eigen::MatrixXd JX;
+  g.evaluate(X, Y, JX);
+  CHECK(test::same_bits(g.evaluate(X), Y));
+}
+
+/// Points about a frame's origin: the origin itself, within 1e-9 of it, in the core, across
+/// the shell's pieces and beyond the boundary (radius t * rho_hint along random directions),
+/// far away, and random points of the box.
+Eigen::MatrixX3d points_about(const RadialFrame& f, double rho_hint, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n(0, 1);
+  std::uniform_real_distribution<double> t(0.0, 1.6);
+  Eigen::MatrixX3d X(4000, 3);
+  X.row(0) = f.origin.transpose();
+  X.row(1) = (f.origin + Eigen::Vector3d(1e-9, -2e-10, 0.0)).transpose();
+  X.row(2) = (f.origin + Eigen::Vector3d(1e3, -2e3, 5e2)).transpose();
+  for (Eigen::Index i = 3; i < X.rows(); ++i) {
+    const Eigen::Vector3d u = Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
+    const double r = i % 10 == 0 ? 1e-3 * t(rng) : t(rng);  // a tenth near the origin
+    X.row(i) = (f.origin + f.scale.cwiseProduct(r * rho_hint * u)).transpose();
+  }
+  X.bottomRows(500) =
+      test::random_points(500, seed + 1, 2.0 * f.scale.maxCoeff() * rho_hint).rowwise() +
+      f.origin.transpose();
+  return X;
+}
+
+}  // namespace
+
+TEST_CASE(
+    "radial, flow, tps: the value alone is the value evaluated with the Jacobian, bit for bit",
+    "[mapping][radial]") {
+  // The spline variant (star-shaped pairs, extreme aspect too), the hull variant with both
+  // profiles, the flow and the thin plate spline, all through Mapping.
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    INFO("seed " << seed);
+    const Case c =
+        random_case(seed, seed == 3 ? 50.0 : 3.0, {0.3, 0.2, 0.25},
+                    seed == 2 ? Eigen::Vector3d(0.02, 0.6, 0.05) : Eigen::Vector3d(0.2, 0.2, 0.3));
+    const Mapping spline = fit_radial(c.source, c.target, c.master, c.slave);
+    REQUIRE(spline.radial()->parts().hulls.empty());
+    check_value_alone(spline, points_about(c.master, 1.0, seed));
+  }
+  const Eigen::MatrixX3d Am =
+      ellipsoid_planes(3, 400, {1.0, 0.3, 0.05}, Eigen::Vector3d(0.8, 0.05, 0.0));
+  const Eigen::MatrixX3d As = ellipsoid_planes(4, 150, {0.2, 1.0, 0.4}, Eigen::Vector3d::Zero());
+  for (RadialProfile profile : {RadialProfile::Shell, RadialProfile::Core}) {
+    INFO((profile == RadialProfile::Shell ? "shell" : "core"));
+    const HullCase c = hull_case(Am, As, profile);
+    const Mapping g = fit_radial(c.source, c.target, c.master, c.slave, RadialOptions{}, c.hulls);
+    REQUIRE(!g.radial()->parts().hulls.empty());
+    // rho about 1 / max a_f . u: the ellipsoid's radii in the frame, up to 1 / 0.05.
+    check_value_alone(g, points_about(c.master, 0.2, 7));
+    check_value_alone(g, points_about(c.master, 1.0, 8));
+  }
+  {
+    // A dense master hull (1,500 facets, like a hull of a long recording) rounded softly, so
+    // that many facets count in each sum, with a denser slave: where a value path that summed
+    // in another order (a fused multiply-add where the full path rounds twice) differed.
+    const Eigen::MatrixX3d Dm =
+        ellipsoid_planes(12, 1500, {0.6, 0.5, 0.4}, Eigen::Vector3d(0.05, -0.02, 0.03));
+    const Eigen::MatrixX3d Ds = ellipsoid_planes(13, 300, {0.5, 0.8, 0.6}, Eigen::Vector3d::Zero());
+    const HullCase c = hull_case(Dm, Ds, RadialProfile::Shell);
+    const Mapping g = fit_radial(c.source, c.target, c.master, c.slave, RadialOptions{}, c.hulls);
+    for (unsigned seed : {14u, 15u, 16u, 17u, 18u})
+      check_value_alone(g, points_about(c.master, 1.5, seed));
+  }
+  const Case c = random_case(5, 3.0, {0.3, 0.2, 0.25}, {0.2, 0.2, 0.3}, 60);
+  FitOptions o;
+  o.kernel = Kernel::Biharmonic;
+  check_value_alone(fit_tps(c.source, c.target, o), points_about(c.master, 1.0, 9));
+  const Eigen::MatrixX3d near = points_about(c.master, 1.0, 10).topRows(300);
+  check_value_alone(fit_flow(c.source, c.target, near, FlowOptions{}),
+                    points_about(c.master, 1.0, 11));
+}
