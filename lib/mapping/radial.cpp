@@ -473,7 +473,7 @@ Eigen::Vector3d RadialMap::operator()(const Eigen::Vector3d& x) const {
   if (!(r > 0.0)) {
     qs = s0 * q;
   } else if (is_shell()) {
-    // shell(u)'s D and rho, and R / r.
+    // shell(u)'s D, e and rho, and R / r.
     const Eigen::Vector3d u = q / r;
     master_hull_.prefetch(u);
     slave_hull_.prefetch(u);
@@ -484,11 +484,12 @@ Eigen::Vector3d RadialMap::operator()(const Eigen::Vector3d& x) const {
     const double tau = (1.0 - p.hulls.margin) * std::exp(c) * hm / hs;
     const double inv_P1 = 1.0 / ramp_.h1();
     double slope = 1.0;
-    const double D = floor_D((tau - p.core_scale) * inv_P1, p.core_scale, &slope);
+    const double D = floor_D((ramp_.beta() * tau - p.core_scale) * inv_P1, p.core_scale, &slope);
+    const double e = ramp_.dip() * (p.core_scale + ramp_.h1() * D);
     const double rho = 1.0 / hm;
     const double t = r / rho;
     const ShellRamp::Value w = ramp_(t);
-    qs = (s0 + D * w.Psi / t) * q;
+    qs = (s0 + (D * w.Psi - e * w.E) / t) * q;
   } else {
     // log_stretch(u).f, then R / r.
     const Eigen::Vector3d u = q / r;
