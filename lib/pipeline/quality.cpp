@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <numeric>
@@ -125,11 +126,52 @@ double smoothness(const Eigen::MatrixXd& J, const Eigen::MatrixX3d& X, double ju
 /// a row that is not finite (it is nowhere, so outside). Each search starts from the face the
 /// row before found (MeshQuery::signed_distance with a hint): the rows here are mostly near
 /// each other in turn (a recording, a refined mesh's vertices).
+/// The rows of P in the order of a Z-order curve over their box (10 bits an axis; non-finite
+/// rows last), so that each point lies near the one before it.
+std::vector<Eigen::Index> z_order(const Eigen::MatrixX3d& P) {
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(kInf), hi = -lo;
+  for (Eigen::Index i = 0; i < P.rows(); ++i) {
+    const Eigen::Vector3d p = P.row(i).transpose();
+    if (!p.allFinite()) continue;
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const Eigen::Vector3d scale = (1023.0 / (hi - lo).array().max(1e-300)).matrix();
+  std::vector<std::pair<std::uint32_t, Eigen::Index>> key(static_cast<std::size_t>(P.rows()));
+  for (Eigen::Index i = 0; i < P.rows(); ++i) {
+    std::uint32_t code = 0xFFFFFFFFu;  // not finite: last
+    if (const Eigen::Vector3d p = P.row(i).transpose(); p.allFinite()) {
+      code = 0;
+      for (int axis = 0; axis < 3; ++axis) {
+        const auto q =
+            static_cast<std::uint32_t>(std::clamp((p[axis] - lo[axis]) * scale[axis], 0.0, 1023.0));
+        for (int bit = 0; bit < 10; ++bit) code |= ((q >> bit) & 1u) << (3 * bit + axis);
+      }
+    }
+    key[static_cast<std::size_t>(i)] = {code, i};
+  }
+  std::sort(key.begin(), key.end());
+  std::vector<Eigen::Index> order(key.size());
+  for (std::size_t k = 0; k < key.size(); ++k) order[k] = key[k].second;
+  return order;
+}
+
+/// Signed distances of the rows of P to `boundary`. Each point's search starts from the face
+/// the point before it found (MeshQuery::signed_distance with a hint: the same distance, bit
+/// for bit, whatever the hint). Against a fine mesh (more than 16384 faces) and from 4096
+/// rows they are visited along a Z-order curve, so that the point before is near and the
+/// parts of the hierarchy it read are still in the cache: the surface samples of the slave
+/// boundary come in random order, and searching g(master boundary) for them took a third
+/// longer so. Against a coarse mesh the order is kept (the recording's samples come in time
+/// order already, and sorting costs more than it saves).
 std::vector<double> signed_distances(const MeshQuery& boundary, const Eigen::MatrixX3d& P) {
   std::vector<double> d(static_cast<std::size_t>(P.rows()));
+  std::vector<Eigen::Index> order;
+  if (P.rows() >= 4096 && boundary.mesh().F.rows() > 16384) order = z_order(P);
   parallel_for_rows(P.rows(), 2000.0 * double(P.rows()), [&](Eigen::Index begin, Eigen::Index end) {
     int hint = -1;
-    for (Eigen::Index i = begin; i < end; ++i) {
+    for (Eigen::Index k = begin; k < end; ++k) {
+      const Eigen::Index i = order.empty() ? k : order[static_cast<std::size_t>(k)];
       const Eigen::Vector3d p = P.row(i).transpose();
       d[static_cast<std::size_t>(i)] = p.allFinite() ? boundary.signed_distance(p, hint) : kInf;
     }

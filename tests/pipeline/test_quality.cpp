@@ -431,3 +431,36 @@ TEST_CASE("quality: grid_inside of a fine mesh is the same on 1, 2 and 3 threads
   CHECK(test::same_bits(two, one));
   CHECK(test::same_bits(three, one));
 }
+
+TEST_CASE(
+    "quality: distances to a fine image (searched in Z-order) are each point's searched alone",
+    "[pipeline][quality]") {
+  // g(master boundary) of 20,480 faces, past the size from which the slave boundary's surface
+  // samples search it along a Z-order curve (each from the face the point before found): the
+  // Hausdorff and mean distances are those of every sample searched alone, bit for bit.
+  const TriangleMesh ball = icosphere_mesh(0.1, 5);
+  REQUIRE(ball.F.rows() > 16384);
+  const Mapping g = affine_map(Eigen::Vector3d(0.9, 1.1, 0.8).asDiagonal());
+  const TriangleMesh slave = icosphere_mesh(0.095, 2, Eigen::Vector3d(0.002, -0.001, 0.003));
+  const MapQuality q = measure_map(g, ball, slave, sphere_trajectory(0.08));
+  const TriangleMesh image{g.evaluate(ball.V), ball.F};
+  const MeshQuery to_image(image), to_slave(slave);
+  // One side: the larger of the vertices' and the samples' distances, the mean over the
+  // samples (quality.h).
+  const auto side = [](const TriangleMesh& from, const MeshQuery& onto, double& mean) {
+    const Eigen::MatrixX3d S = surface_samples(from, 20000);
+    double largest = 0.0, sum = 0.0;
+    for (Eigen::Index i = 0; i < S.rows(); ++i) {
+      const double d = std::abs(onto.signed_distance(S.row(i).transpose()));
+      largest = std::max(largest, d);
+      if (i >= from.V.rows()) sum += d;
+    }
+    mean = sum / double(S.rows() - from.V.rows());
+    return largest;
+  };
+  double mean_a = 0.0, mean_b = 0.0;
+  const double a = side(image, to_slave, mean_a), b = side(slave, to_image, mean_b);
+  CHECK(q.hausdorff == std::max(a, b));
+  CHECK(q.mean_distance == 0.5 * (mean_a + mean_b));
+  CHECK(b > 0.0);
+}
