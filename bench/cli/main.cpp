@@ -235,25 +235,28 @@ int run(int argc, char** argv) {
   const Eigen::MatrixX3d slave = demo::simulate(so).positions;
   write_csv_points(work / "master.csv", master);
   write_csv_points(work / "slave.csv", slave);
-  const char* stage_names[] = {"master: filter",     "master: boundary", "slave: filter",
-                               "slave: boundary",    "landmarks",        "fit",
-                               "g(master boundary)", "check measures",   "whole build_map"};
-  constexpr int kStages = 9;
+  const char* stage_names[] = {"master: filter",
+                               "master: boundary",
+                               "slave: filter",
+                               "slave: boundary",
+                               "landmarks",
+                               "fit",
+                               "rounding (the smoothness goal's passes and refits)",
+                               "g(master boundary)",
+                               "check measures",
+                               "whole build_map"};
+  constexpr int kStages = 10;
   std::vector<std::vector<double>> stage(kStages);
   std::vector<double> map_cli;
   const MapOptions map_opts = map_options(MapPreset::Recommended);
   for (int r = 0; r < repeats; ++r) {
     const MapResult res = build_map(master, slave, map_opts);
     const MapReport& mr = res.report;
-    const double parts[kStages] = {mr.master.filter_seconds,
-                                   res.master_boundary.seconds,
-                                   mr.slave.filter_seconds,
-                                   res.slave_boundary.seconds,
-                                   mr.landmark_seconds,
-                                   mr.fit_seconds,
-                                   mr.check_seconds - mr.quality.seconds,
-                                   mr.quality.seconds,
-                                   mr.total_seconds};
+    const double parts[kStages] = {mr.master.filter_seconds, res.master_boundary.seconds,
+                                   mr.slave.filter_seconds,  res.slave_boundary.seconds,
+                                   mr.landmark_seconds,      mr.fit_seconds,
+                                   mr.rounding_seconds,      mr.check_seconds - mr.quality.seconds,
+                                   mr.quality.seconds,       mr.total_seconds};
     for (int k = 0; k < kStages; ++k) stage[std::size_t(k)].push_back(parts[k]);
     map_cli.push_back(
         run_workspan({"map", "--master", (work / "master.csv").string(), "--slave",
@@ -325,9 +328,10 @@ int run(int argc, char** argv) {
   double listed = 0.0;
   for (int k = 0; k < kStages; ++k) {
     const double t = median(stage[std::size_t(k)]);
-    if (k == kStages - 1) {  // what no stage above times: the boundaries' measures, checks
-      md << "| the rest (boundary measures, option checks) | " << fixed(1e3 * (t - listed), 1)
-         << " | " << fixed(100.0 * (t - listed) / map_total, 1) << " % |\n";
+    if (k == kStages - 1) {  // what no stage above times: mostly the boundaries' measures
+      md << "| the rest (each boundary's samples-inside measure, option checks) | "
+         << fixed(1e3 * (t - listed), 1) << " | " << fixed(100.0 * (t - listed) / map_total, 1)
+         << " % |\n";
     } else {
       listed += t;
     }
