@@ -50,6 +50,17 @@ target_compile_definitions(workspan_test_support PUBLIC
   WORKSPAN_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
 add_executable(workspan_tests ${all_test_sources})
+# Tests that a sanitizer build cannot run as written (they WARN and return there): an
+# address-space or stack limit that ASan's shadow memory and frames exceed, and the benchmark
+# programs, which `make sanitize` does not build. Per file, so no other test object changes.
+if(WORKSPAN_SANITIZE MATCHES "address")
+  set_property(SOURCE cli/test_cli_hostile3.cpp cli/test_cli_hostile9.cpp APPEND
+               PROPERTY COMPILE_DEFINITIONS WORKSPAN_TESTS_ASAN=1)
+endif()
+if(NOT WORKSPAN_BUILD_BENCH)
+  set_property(SOURCE cli/test_cli_hostile10.cpp APPEND
+               PROPERTY COMPILE_DEFINITIONS WORKSPAN_TESTS_NO_BENCH=1)
+endif()
 # assimp's exporters write the glTF, GLB and STL files tests/io/test_mesh_check.cpp reads back:
 # only the binaries that compile that file link it (this one and workspan_tests_io).
 target_link_libraries(workspan_tests PRIVATE workspan_test_support assimp::assimp)

@@ -134,6 +134,10 @@ std::vector<std::string> processes_with(const std::string& needle) {
 
 TEST_CASE("cli hostile 10: a benchmark's tables are written whole or not at all",
           "[cli][hardening]") {
+#ifdef WORKSPAN_TESTS_NO_BENCH
+  WARN("not run: built without the benchmark programs (WORKSPAN_BUILD_BENCH=OFF)");
+  return;
+#endif
   ScratchDir dir;
   for (const std::string bench : {"boundary", "cli"}) {
     INFO(bench);
@@ -157,6 +161,10 @@ TEST_CASE("cli hostile 10: a benchmark's tables are written whole or not at all"
 
 TEST_CASE("cli hostile 10: a signal that ends workspan bench ends the benchmark it runs",
           "[cli][hardening]") {
+#ifdef WORKSPAN_TESTS_NO_BENCH
+  WARN("not run: built without the benchmark programs (WORKSPAN_BUILD_BENCH=OFF)");
+  return;
+#endif
   ScratchDir dir;
   const std::string out = (dir / "tables").string();
   // The benchmark's own scratch folder in `dir`: a benchmark ended by a signal leaves it.

@@ -58,6 +58,10 @@ void make_maps(const ScratchDir& dir) {
 
 TEST_CASE("cli hostile 3: threads the system refuses leave the work to the calling thread",
           "[cli][hardening]") {
+#ifdef WORKSPAN_TESTS_ASAN
+  WARN("not run under AddressSanitizer: its shadow memory exceeds the address-space limit");
+  return;
+#endif
   ScratchDir dir;
   make_maps(dir);
   REQUIRE(run_workspan("simulate --scenario container --seed 3 --duration 20 -o p.csv", dir.path())
@@ -74,6 +78,10 @@ TEST_CASE("cli hostile 3: threads the system refuses leave the work to the calli
 
 TEST_CASE("cli hostile 3: OpenBLAS gets at most the hardware's threads (a memory limit hung it)",
           "[cli][hardening]") {
+#ifdef WORKSPAN_TESTS_ASAN
+  WARN("not run under AddressSanitizer: its shadow memory exceeds the address-space limit");
+  return;
+#endif
   if (std::thread::hardware_concurrency() >= 64) {
     WARN("not run: the machine has 64 or more threads, which OpenBLAS would get");
     return;

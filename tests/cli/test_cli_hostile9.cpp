@@ -164,6 +164,10 @@ TEST_CASE("cli hostile 9: simulate --scenario mesh refuses --dimensions", "[cli]
 }
 
 TEST_CASE("cli hostile 9: the commands run on a 64 KiB stack (ulimit -s 64)", "[cli][hardening]") {
+#ifdef WORKSPAN_TESTS_ASAN
+  WARN("not run under AddressSanitizer: its larger stack frames do not fit in 64 KiB");
+  return;
+#endif
   ScratchDir dir;
   REQUIRE(run_workspan("simulate --scenario mug --seed 1 --duration 5 -o m.csv", dir.path())
               .exit_code == 0);
