@@ -133,6 +133,22 @@ bool master_rounding_fits(const SmoothHullRadius& hull, const ShellRamp& ramp,
   return true;
 }
 
+}  // namespace
+
+ShellRamp::Coefficients ShellRamp::coefficients(double tau, double s0) const {
+  const double inv_P1 = 1.0 / h1_;  // 1 / Psi(1)
+  Coefficients out;
+  double slope = 1.0;
+  out.D = floor_D((beta_ * tau - s0) * inv_P1, s0, &slope);
+  out.dD_dtau = slope * inv_P1 * beta_;
+  // e = dip (s0 + h1 D): dip beta tau where the floor is not engaged, and the end slope
+  // s0 + h1 D - e = (1 - dip) (s0 + h1 D) > 0 wherever it is (D > -s0).
+  out.e = dip_ * (s0 + h1_ * out.D);
+  return out;
+}
+
+namespace {
+
 std::string point_text(const Eigen::Vector3d& p) {
   return "(" + format_g(p.x(), 6) + ", " + format_g(p.y(), 6) + ", " + format_g(p.z(), 6) + ")";
 }
@@ -308,14 +324,11 @@ RadialMap::Shell RadialMap::shell(const Eigen::Vector3d& u) const {
   // The target radius T = (1 - margin) e^c / h_s, and tau = T / rho = T h_m.
   const double tau = (1.0 - p.hulls.margin) * std::exp(c.f) * hm / hs;
   const Eigen::Vector3d grad_tau = tau * (c.grad - gs / hs + gm / hm);
-  const double inv_P1 = 1.0 / ramp_.h1();  // 1 / Psi(1)
+  const ShellRamp::Coefficients k = ramp_.coefficients(tau, p.core_scale);
   Shell out;
-  double slope = 1.0;
-  out.D = floor_D((ramp_.beta() * tau - p.core_scale) * inv_P1, p.core_scale, &slope);
-  out.grad_D = (slope * inv_P1 * ramp_.beta()) * grad_tau;
-  // e = dip (s0 + h1 D): dip beta tau where the floor is not engaged, and the end slope
-  // s0 + h1 D - e = (1 - dip) (s0 + h1 D) > 0 wherever it is (D > -s0).
-  out.e = ramp_.dip() * (p.core_scale + ramp_.h1() * out.D);
+  out.D = k.D;
+  out.grad_D = k.dD_dtau * grad_tau;
+  out.e = k.e;
   out.grad_e = (ramp_.dip() * ramp_.h1()) * out.grad_D;
   out.rho = 1.0 / hm;
   out.grad_rho = -gm / (hm * hm);
@@ -482,10 +495,8 @@ Eigen::Vector3d RadialMap::operator()(const Eigen::Vector3d& x) const {
     const double c =
         wendland_correction<false>(bump_cells_, bump_w_, p.hulls.correction_support, u).f;
     const double tau = (1.0 - p.hulls.margin) * std::exp(c) * hm / hs;
-    const double inv_P1 = 1.0 / ramp_.h1();
-    double slope = 1.0;
-    const double D = floor_D((ramp_.beta() * tau - p.core_scale) * inv_P1, p.core_scale, &slope);
-    const double e = ramp_.dip() * (p.core_scale + ramp_.h1() * D);
+    const ShellRamp::Coefficients k = ramp_.coefficients(tau, p.core_scale);
+    const double D = k.D, e = k.e;
     const double rho = 1.0 / hm;
     const double t = r / rho;
     const ShellRamp::Value w = ramp_(t);

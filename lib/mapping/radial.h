@@ -148,6 +148,12 @@ class ShellRamp {
   double h1() const { return h1_; }      ///< Psi(1) = H(1)
   double dip() const { return dip_; }    ///< e = dip (s0 + h1 D)
   double beta() const { return beta_; }  ///< D = (beta tau - s0) / h1
+  /// D (kept above -s0 by the smooth floor) and e at a direction whose target over rounded
+  /// master radius is tau, with dD/dtau; de/dtau is dip h1 dD/dtau.
+  struct Coefficients {
+    double D = 0.0, dD_dtau = 0.0, e = 0.0;
+  };
+  Coefficients coefficients(double tau, double s0) const;
 
  private:
   double a_ = 0.6, b_ = 0.9, h1_ = 0.4 / 1.9;
