@@ -4,10 +4,11 @@
 # the peer runner (peer.h: posix_spawn, a pipe, a timeout), what a signal ends (interrupt.h: the
 # running peers and the scratch folders), the scipy peer's job and arrays
 # (scipy_peer.h), table cells (report.h), the two tables written whole or not at all (tables.h)
-# and the machine's own stalls under a real-time thread (stalls.h).
+# the machine's own stalls under a real-time thread (stalls.h) and how fast it hands out fresh
+# memory (first_touch.h).
 # It links no workspan library: lib/ only for the header-only common/format.h and quantile.h.
-add_library(workspan_bench_support STATIC args.cpp interrupt.cpp machine.cpp peer.cpp scipy_peer.cpp
-                                          stalls.cpp tables.cpp timing.cpp)
+add_library(workspan_bench_support STATIC args.cpp first_touch.cpp interrupt.cpp machine.cpp peer.cpp
+                                          scipy_peer.cpp stalls.cpp tables.cpp timing.cpp)
 target_include_directories(workspan_bench_support PUBLIC ${PROJECT_SOURCE_DIR}/bench
                                                          ${PROJECT_SOURCE_DIR}/lib)
 target_compile_definitions(workspan_bench_support PRIVATE

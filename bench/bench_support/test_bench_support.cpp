@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "bench_support/args.h"
+#include "bench_support/first_touch.h"
 #include "bench_support/interrupt.h"
 #include "bench_support/machine.h"
 #include "bench_support/peer.h"
@@ -81,6 +82,15 @@ TEST_CASE("median, percentile and time_median") {
   runs = 0;
   time_median([&] { ++runs; }, 1, 1e9, 5);
   CHECK(runs == 5);
+}
+
+TEST_CASE("probe_first_touch times fresh mappings of both page kinds") {
+  const workspan::bench::FirstTouch t = workspan::bench::probe_first_touch(std::size_t(4) << 20, 3);
+  // Each a real time: positive (a failed mapping is -1) and far below a second for 4 MiB.
+  CHECK(t.small_pages_s > 0.0);
+  CHECK(t.small_pages_s < 1.0);
+  CHECK(t.huge_pages_s > 0.0);
+  CHECK(t.huge_pages_s < 1.0);
 }
 
 TEST_CASE("Args: flags, options, usage") {

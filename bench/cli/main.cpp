@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "bench_support/args.h"
+#include "bench_support/first_touch.h"
 #include "bench_support/interrupt.h"
 #include "bench_support/machine.h"
 #include "bench_support/peer.h"
@@ -271,6 +272,11 @@ int run(int argc, char** argv) {
     return v;
   }());
 
+  // What a fresh process pays for memory that a repeat in one process already has: the fit's
+  // kernel matrix alone is n_fit^2 doubles (first_touch.h).
+  const std::size_t kernel_bytes = std::size_t(n_fit) * std::size_t(n_fit) * sizeof(double);
+  const bench::FirstTouch touch = bench::probe_first_touch(kernel_bytes, repeats);
+
   std::ostringstream csv;
   csv << "command,n,m,in_process_s,cli_s,ratio,target\n";
   csv << "tps fit," << n_fit << ",," << f << "," << fc << "," << fc / f << ",1.5\n";
@@ -317,6 +323,17 @@ int run(int argc, char** argv) {
          : scipy.seconds / as >= 8.0 ? "met"
                                      : "missed")
      << " |\n";
+  const auto rate = [&](double seconds) {
+    return seconds > 0.0 ? fixed(1e3 * seconds, 1) + " ms (" +
+                               fixed(double(kernel_bytes) / seconds / 1e9, 2) + " GB/s)"
+                         : std::string("not measured (the mapping failed)");
+  };
+  md << "\nFresh memory (bench_support/first_touch.h, median of " << repeats
+     << "): a new mapping of " << fixed(double(kernel_bytes) / 1e6, 0)
+     << " MB, the size of the tps fit's kernel matrix, first written in "
+     << rate(touch.small_pages_s) << " with 4 KiB pages and " << rate(touch.huge_pages_s)
+     << " with huge pages advised" << (touch.huge_advised ? "" : " (the advice was refused)")
+     << ". A fresh process pays this for every buffer it fills; the in-process repeats do not.\n";
   md << "\n`workspan map --master wrist.csv --slave pot.csv` (recommended preset; simulate seeds 1 "
         "and 2, "
      << fixed(map_duration, 0) << " s at 1 kHz: " << master.rows() << " and " << slave.rows()
