@@ -20,6 +20,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -90,6 +91,48 @@ std::string shape_text(const py::array& a) {
 
 std::string dtype_text(const py::array& a) {
   return py::str(a.dtype()).cast<std::string>();
+}
+
+// A keyword argument's value as what it stands for, or an InputError that names the argument
+// and what it got: pybind11's own cast fails with "Unable to cast Python instance to C++
+// type", which names neither. A bool is refused where a number is meant (True would pass as 1).
+std::string type_name(const py::handle& v) {
+  return py::str(py::type::of(v).attr("__name__")).cast<std::string>();
+}
+
+double number_arg(const py::handle& v, const std::string& name) {
+  if (!py::isinstance<py::bool_>(v)) {
+    try {
+      return v.cast<double>();
+    } catch (const py::cast_error&) {
+    }
+  }
+  throw InputError("'" + name + "' must be a number; got " + type_name(v) + " " +
+                   py::repr(v).cast<std::string>());
+}
+
+long long integer_arg(const py::handle& v, const std::string& name) {
+  if (!py::isinstance<py::bool_>(v)) {
+    try {
+      return v.cast<long long>();
+    } catch (const py::cast_error&) {
+    }
+  }
+  throw InputError("'" + name + "' must be an integer; got " + type_name(v) + " " +
+                   py::repr(v).cast<std::string>());
+}
+
+int int_arg(const py::handle& v, const std::string& name) {
+  const long long x = integer_arg(v, name);
+  if (x < std::numeric_limits<int>::min() || x > std::numeric_limits<int>::max())
+    throw InputError("'" + name + "' " + std::to_string(x) + " is out of range");
+  return int(x);
+}
+
+std::string text_arg(const py::handle& v, const std::string& name) {
+  if (py::isinstance<py::str>(v)) return v.cast<std::string>();
+  throw InputError("'" + name + "' must be a string; got " + type_name(v) + " " +
+                   py::repr(v).cast<std::string>());
 }
 
 /// `obj` as an (n, 3) float64 point array, checked: the right dtype (a Python list is
@@ -578,25 +621,29 @@ options. Written whole or not at all.)doc")
         MapOptions options;
         try {
           MapOverrides o;
-          if (!filter.is_none()) o.filter = parse_filter_spec(filter.cast<std::string>());
-          if (!boundary.is_none()) o.boundary = parse_boundary_method(boundary.cast<std::string>());
+          if (!filter.is_none()) o.filter = parse_filter_spec(text_arg(filter, "filter"));
+          if (!boundary.is_none())
+            o.boundary = parse_boundary_method(text_arg(boundary, "boundary"));
           if (!landmarks.is_none())
-            o.landmarks = parse_landmark_method(landmarks.cast<std::string>());
-          if (!kernel.is_none()) o.kernel = kernel_arg(kernel.cast<std::string>());
-          if (!lam.is_none()) o.lambda = lam.cast<double>();
-          if (!support.is_none()) o.support = support.cast<double>();
-          if (!model.is_none()) o.model = parse_map_model(model.cast<std::string>());
-          if (!centre.is_none()) o.centre = parse_centre_method(centre.cast<std::string>());
-          if (!count.is_none()) o.landmark_count = count.cast<int>();
-          if (!master_sharpness.is_none()) o.master_sharpness = master_sharpness.cast<double>();
-          if (!slave_sharpness.is_none()) o.slave_sharpness = slave_sharpness.cast<double>();
-          if (!margin.is_none()) o.margin = margin.cast<double>();
-          if (!end_slope.is_none()) o.end_slope = end_slope.cast<double>();
-          if (!smoothness_goal.is_none()) o.smoothness_goal = smoothness_goal.cast<double>();
+            o.landmarks = parse_landmark_method(text_arg(landmarks, "landmarks"));
+          if (!kernel.is_none()) o.kernel = kernel_arg(text_arg(kernel, "kernel"));
+          if (!lam.is_none()) o.lambda = number_arg(lam, "lam");
+          if (!support.is_none()) o.support = number_arg(support, "support");
+          if (!model.is_none()) o.model = parse_map_model(text_arg(model, "model"));
+          if (!centre.is_none()) o.centre = parse_centre_method(text_arg(centre, "centre"));
+          if (!count.is_none()) o.landmark_count = int_arg(count, "count");
+          if (!master_sharpness.is_none())
+            o.master_sharpness = number_arg(master_sharpness, "master_sharpness");
+          if (!slave_sharpness.is_none())
+            o.slave_sharpness = number_arg(slave_sharpness, "slave_sharpness");
+          if (!margin.is_none()) o.margin = number_arg(margin, "margin");
+          if (!end_slope.is_none()) o.end_slope = number_arg(end_slope, "end_slope");
+          if (!smoothness_goal.is_none())
+            o.smoothness_goal = number_arg(smoothness_goal, "smoothness_goal");
           options = map_options(parse_map_preset(preset), o);
           options.allow_folds = allow_folds;
           if (!rate.is_none()) {
-            options.quality.sample_rate = rate.cast<double>();
+            options.quality.sample_rate = number_arg(rate, "rate");
             check_map_options(options);
           }
         } catch (const InputError& e) {
@@ -784,10 +831,10 @@ volume (m^3), analytic_volume (m^3, objects), joint_samples, alpha and offset (m
           std::string s = step;
           if (v.is_none() || (py::isinstance<py::bool_>(v) && v.cast<bool>())) return s;
           std::vector<double> x;
-          if (py::isinstance<py::sequence>(v)) {
-            x = v.cast<std::vector<double>>();
+          if (py::isinstance<py::sequence>(v) && !py::isinstance<py::str>(v)) {
+            for (const py::handle item : v) x.push_back(number_arg(item, step));
           } else {
-            x.push_back(v.cast<double>());
+            x.push_back(number_arg(v, step));
           }
           if (x.size() != count) {
             throw InputError(std::string(step) + " takes " + std::to_string(count) +
@@ -807,7 +854,7 @@ volume (m^3), analytic_volume (m^3, objects), joint_samples, alpha and offset (m
         add(voxel, "voxel", 1);
         if (!downsample.is_none()) {
           spec += (spec.empty() ? "" : ";") + std::string("downsample=") +
-                  std::to_string(downsample.cast<long long>());
+                  std::to_string(integer_arg(downsample, "downsample"));
         }
         if (spec.empty()) {
           throw InputError(
@@ -1203,7 +1250,7 @@ A Spline is a Map: it evaluates, differentiates and inverts the same way.)doc")
             FitOptions fit;
             fit.kernel = kernel_arg(kernel);
             fit.lambda = lam;
-            fit.support = support.is_none() ? 0.0 : support.cast<double>();
+            fit.support = support.is_none() ? 0.0 : number_arg(support, "support");
             if (solver != "nullspace" && solver != "lu") {
               throw InputError("unknown solver '" + solver + "'; use nullspace or lu");
             }

@@ -144,6 +144,20 @@ def test_filter_bad_steps():
         workspan.filter(P, ror=(-1.0, 2))
 
 
+@pytest.mark.parametrize("kwargs,message", [
+    ({"sor": ("a", 2)}, "'sor' must be a number; got str 'a'"),
+    ({"ror": "abc"}, "'ror' must be a number; got str 'abc'"),
+    ({"voxel": [0.01, None]}, "'voxel' must be a number; got NoneType None"),
+    ({"downsample": 2.5}, "'downsample' must be an integer; got float 2.5"),
+    ({"downsample": True}, "'downsample' must be an integer; got bool True"),
+])
+def test_filter_arguments_of_the_wrong_type(kwargs, message):
+    P = workspan.simulate("mug", 1, duration=2, rate=200).positions
+    with pytest.raises(workspan.InputError) as e:
+        workspan.filter(P, **kwargs)
+    assert str(e.value) == message
+
+
 # The recommended preset's radial model on a demonstration's slave boundary takes a minute
 # here (the refinement of g(master boundary) reaches 100,002 vertices); it runs on the known
 # slave boundary below, in seconds.
@@ -198,6 +212,35 @@ def test_map_errors_are_the_clis(demos, cli, tmp_path):
         workspan.map(master, master, lam=-1.0)
     from conftest import cli_error
     assert str(e.value) == cli_error(r)
+
+
+# A keyword argument of the wrong type is named with what it got (pybind11's own cast says
+# "Unable to cast Python instance to C++ type", naming neither); a bool is not a number.
+@pytest.mark.parametrize("kwargs,message", [
+    ({"end_slope": "0.5"}, "map: 'end_slope' must be a number; got str '0.5'"),
+    ({"master_sharpness": True}, "map: 'master_sharpness' must be a number; got bool True"),
+    ({"slave_sharpness": [200]}, "map: 'slave_sharpness' must be a number; got list [200]"),
+    ({"margin": "0"}, "map: 'margin' must be a number; got str '0'"),
+    ({"smoothness_goal": None, "rate": "1000"}, "map: 'rate' must be a number; got str '1000'"),
+    ({"lam": "0"}, "map: 'lam' must be a number; got str '0'"),
+    ({"count": 100.5}, "map: 'count' must be an integer; got float 100.5"),
+    ({"count": 2**40}, "map: 'count' 1099511627776 is out of range"),
+    ({"model": 3}, "map: 'model' must be a string; got int 3"),
+    ({"filter": 5}, "map: 'filter' must be a string; got int 5"),
+    ({"centre": b"deepest"}, "map: 'centre' must be a string; got bytes b'deepest'"),
+])
+def test_map_arguments_of_the_wrong_type(demos, kwargs, message):
+    master = workspan.read_points(str(demos / "master.csv"))
+    with pytest.raises(workspan.InputError) as e:
+        workspan.map(master, master, **kwargs)
+    assert str(e.value) == message
+
+
+def test_map_takes_numpy_scalars_as_numbers(demos):
+    master = workspan.read_points(str(demos / "master.csv"))
+    # Refused for its value, not its type: the numpy scalars are read as the numbers they are.
+    with pytest.raises(workspan.InputError, match="end_slope 2 is outside"):
+        workspan.map(master, master, end_slope=np.float64(2.0), count=np.int64(50))
 
 
 def test_map_onto_a_known_slave_boundary(demos, cli, tmp_path):
