@@ -21,3 +21,5 @@ cd "$here/datasets"
 "$workspan" simulate --scenario sphere --seed 501 --rate 100 -o sphere_demo.csv --truth sphere_truth.ply
 # For the outlier filters: the container with 1 % labelled spikes.
 "$workspan" simulate --scenario container --seed 601 --rate 100 --outliers 0.01 -o container_outliers_demo.csv
+# For map --slave-boundary: an object that is star-shaped but not convex, an L-shaped prism.
+/usr/bin/python3 -c "P=[(0,0),(.3,0),(.3,.1),(.1,.1),(.1,.3),(0,.3)];n=6;V=[(x,y,0) for x,y in P]+[(x,y,.1) for x,y in P];F=[f for i in range(n) for f in ((i,(i+1)%n,n+(i+1)%n),(i,n+(i+1)%n,n+i))]+[f for t in ((0,2,1),(0,3,2),(0,5,3),(3,5,4)) for f in (t,(n+t[0],n+t[2],n+t[1]))];open('lshape_prism.off','w').write('OFF\n%d %d 0\n'%(len(V),len(F))+''.join('%g %g %g\n'%v for v in V)+''.join('3 %d %d %d\n'%f for f in F))"
