@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "mapping/mapping_file.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
@@ -10,6 +11,7 @@
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -1099,6 +1101,69 @@ void require_landmarks_hit(const Mapping& g, const Reader& r) {
   require_radial_fit(g.radial()->parts(), r);
 }
 
+// The slave planes a radial hull map's file may hold for the slave boundary it carries: the
+// plane of every face of that boundary (hull_planes in the slave frame, what `map` makes
+// them from). A plane removed or moved where no landmark direction sees it hits every landmark
+// still (hostile pass 12: 27 of 174 single removals of one file were read), but it is no
+// longer the carried object's hull there. A boundary of more planes than the pipeline keeps
+// as they are (RadialHulls::kMaxSlavePlanes; it thins more to an inner polytope) is not compared.
+
+std::optional<TriangleMesh> boundary_from_json(const json& j, const Reader& r);
+
+void require_slave_planes_of_boundary(const RadialParts& parts, const TriangleMesh& boundary,
+                                      const Reader& r) {
+  const Eigen::MatrixX3d& stored = parts.hulls.slave_planes;
+  // Each face's plane a = n / d in the slave frame, as hull_planes makes them (without its
+  // convexity tests, which the fit made: about 0.1 s for a mesh of 20,000 faces).
+  const Eigen::MatrixX3d Q =
+      (boundary.V.rowwise() - parts.slave.origin.transpose()).array().rowwise() /
+      parts.slave.scale.transpose().array();
+  Eigen::MatrixX3d made(boundary.F.rows(), 3);
+  Eigen::Index count = 0;
+  for (Eigen::Index f = 0; f < boundary.F.rows(); ++f) {
+    const Eigen::Vector3d a = Q.row(boundary.F(f, 0)), b = Q.row(boundary.F(f, 1)),
+                          c = Q.row(boundary.F(f, 2));
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    if (!(n.norm() > 1e-14)) continue;  // a degenerate triangle has no plane
+    const double d = n.normalized().dot(a);
+    if (!(d > 0.0)) {
+      r.fail("field \"slave_boundary\" face " + std::to_string(f) +
+             " faces the slave frame's origin: not the convex boundary the hull planes describe");
+    }
+    made.row(count++) = (n.normalized() / d).transpose();
+  }
+  made.conservativeResize(count, 3);
+  if (made.rows() > RadialHulls::kMaxSlavePlanes) return;
+  // Each plane of one set within a relative 1e-9 of a plane of the other: sorted by the first
+  // coordinate, candidates lie within the tolerance of it.
+  const double largest =
+      std::max(stored.rowwise().norm().maxCoeff(), made.rowwise().norm().maxCoeff());
+  const double tol = 1e-9 * largest;
+  const auto covered = [tol](const Eigen::MatrixX3d& A, const Eigen::MatrixX3d& B) {
+    std::vector<Eigen::Index> order(static_cast<std::size_t>(B.rows()));
+    for (Eigen::Index i = 0; i < B.rows(); ++i) order[std::size_t(i)] = i;
+    std::sort(order.begin(), order.end(),
+              [&](Eigen::Index i, Eigen::Index k) { return B(i, 0) < B(k, 0); });
+    for (Eigen::Index a = 0; a < A.rows(); ++a) {
+      auto it = std::lower_bound(order.begin(), order.end(), A(a, 0) - tol,
+                                 [&](Eigen::Index i, double v) { return B(i, 0) < v; });
+      bool found = false;
+      for (; it != order.end() && B(*it, 0) <= A(a, 0) + tol && !found; ++it)
+        found = (B.row(*it) - A.row(a)).cwiseAbs().maxCoeff() <= tol;
+      if (!found) return a;
+    }
+    return Eigen::Index(-1);
+  };
+  const Eigen::Index missing = covered(made, stored), extra = covered(stored, made);
+  if (missing < 0 && extra < 0) return;
+  r.fail(missing >= 0
+             ? "field \"hulls.slave_planes\" lacks the plane of a face of the slave boundary the "
+               "file carries: the file was edited or damaged"
+             : "field \"hulls.slave_planes\" row " + std::to_string(extra) +
+                   " is the plane of no face of the slave boundary the file carries: the file "
+                   "was edited or damaged");
+}
+
 Mapping mapping_from_json(const json& j, const Reader& r) {
   Mapping g = [&]() -> Mapping {
     switch (model_of(j, r)) {
@@ -1112,6 +1177,10 @@ Mapping mapping_from_json(const json& j, const Reader& r) {
     r.fail("unknown model");
   }();
   require_landmarks_hit(g, r);
+  if (const RadialMap* radial = g.radial(); radial && !radial->parts().hulls.empty()) {
+    if (const std::optional<TriangleMesh> boundary = boundary_from_json(j, r))
+      require_slave_planes_of_boundary(radial->parts(), *boundary, r);
+  }
   return g;
 }
 

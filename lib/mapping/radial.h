@@ -120,6 +120,10 @@ struct RadialHulls {
   static constexpr double kCoreSharpness = 400.0, kCoreMargin = 0.003, kCoreSupport = 0.3;
   /// The shell profile's correction support.
   static constexpr double kShellSupport = 0.15;
+  /// The most slave planes a map keeps as its slave boundary's own faces' planes: `workspan map`
+  /// thins a boundary of more to an inner polytope (pipeline.cpp), and a mapping file's reader
+  /// compares the planes of no more with the slave boundary the file carries.
+  static constexpr Eigen::Index kMaxSlavePlanes = 20000;
   /// The correction support of `profile`.
   static constexpr double support_of(RadialProfile profile) {
     return profile == RadialProfile::Shell ? kShellSupport : kCoreSupport;

@@ -465,11 +465,10 @@ Eigen::MatrixX3d coarse_outer_planes(const TriangleMesh& hull, const Eigen::Matr
   return A;
 }
 
-/// Slave planes above this many (a fine CAD or scanned mesh given as --slave-boundary, not the
-/// hull of a demonstration) are thinned to an inner polytope (coarse_inner_planes): a cube-map
-/// cell of the slave hull's rounding would list tens of thousands of them, and the evaluation
-/// go through every one.
-constexpr Eigen::Index kMaxSlavePlanes = 20000;
+/// Slave planes above RadialHulls::kMaxSlavePlanes (a fine CAD or scanned mesh given as
+/// --slave-boundary, not the hull of a demonstration) are thinned to an inner polytope
+/// (coarse_inner_planes): a cube-map cell of the slave hull's rounding would list tens of
+/// thousands of them, and the evaluation go through every one.
 
 /// Grid cell (normalised slave units) of that thinning. With a UV sphere of 4 million triangles
 /// (2 million planes, radius 0.12 m) as the object of the simulated shoulder (docs/mapping.md
@@ -519,7 +518,7 @@ Mapping fit_model(MapResult& m, const MapOptions& o, const MapNames& names, Prep
         };
         Eigen::MatrixX3d master = planes(m.master_boundary.mesh, fm);
         Eigen::MatrixX3d slave = planes(m.slave_boundary.mesh, fs);
-        if (slave.rows() > kMaxSlavePlanes)
+        if (slave.rows() > RadialHulls::kMaxSlavePlanes)
           slave = coarse_inner_planes(m.slave_boundary.mesh, slave, fs, kSlaveThinCell);
         if (o.radial_profile == RadialProfile::Shell && master.rows() > 0)
           master = coarse_outer_planes(m.master_boundary.mesh, master, fm, kShellMasterCell);

@@ -16,6 +16,7 @@
 
 #include "common/error.h"
 #include "landmarks/ray_sets.h"
+#include "mapping/hull_radius.h"
 #include "mapping/mapping.h"
 #include "mapping/mapping_file.h"
 #include "mapping/radial.h"
@@ -199,4 +200,60 @@ TEST_CASE("mapping file: the mapping seeds of the fuzz corpus are maps the reade
       CHECK_NOTHROW(read_map(path));
     }
   }
+}
+
+namespace {
+
+// The octahedron of box_to_octahedron's slave side as a mesh in metres, its faces outward:
+// the vertices +-`reach` e_k of the slave frame (1.2 is the one its planes describe).
+TriangleMesh slave_octahedron(const Mapping& g, double reach) {
+  const RadialFrame& f = g.radial()->parts().slave;
+  TriangleMesh m;
+  m.V.resize(6, 3);
+  for (int k = 0; k < 3; ++k) {
+    Eigen::Vector3d e = Eigen::Vector3d::Zero();
+    e(k) = reach;
+    m.V.row(2 * k) = (f.origin + f.scale.cwiseProduct(e)).transpose();
+    m.V.row(2 * k + 1) = (f.origin - f.scale.cwiseProduct(e)).transpose();
+  }
+  m.F.resize(8, 3);
+  int row = 0;
+  for (int x : {0, 1})
+    for (int y : {2, 3})
+      for (int z : {4, 5}) {
+        // Outward when (x, y, z) is of positive orientation: an odd count of minus signs flips.
+        const bool flip = ((x & 1) + (y & 1) + (z & 1)) % 2 == 1;
+        m.F.row(row++) = flip ? Eigen::RowVector3i(x, z, y) : Eigen::RowVector3i(x, y, z);
+      }
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE(
+    "mapping file: a radial hull map's slave planes are those of the slave boundary it carries",
+    "[mapping][mapping_file]") {
+  const Mapping g = box_to_octahedron(true);
+  const TriangleMesh octahedron = slave_octahedron(g, 1.2);
+  REQUIRE(hull_planes(octahedron, g.radial()->parts().slave.origin, g.radial()->parts().slave.scale)
+              .rows() == 8);
+  const std::string written = mapping_json(g, {}, &octahedron);
+  CHECK_NOTHROW(parse_map(written, "m.json"));
+  const json j = json::parse(written);
+  // A plane beyond every other (a / 10: outside the rounding's window in every direction)
+  // changes no value, so every landmark is still hit; it is no face's plane.
+  json extra = j;
+  extra["hulls"]["slave_planes"].push_back({0.1 / 1.2, 0.1 / 1.2, 0.1 / 1.2});
+  CHECK_THROWS_WITH(parse_map(extra.dump(), "m.json"),
+                    Contains("m.json") && Contains("hulls.slave_planes") && Contains("row 8") &&
+                        Contains("plane of no face"));
+  // A carried boundary grown by 1 %: none of its faces' planes is in the file.
+  const TriangleMesh grown = slave_octahedron(g, 1.2 * 1.01);
+  CHECK_THROWS_WITH(parse_map(mapping_json(g, {}, &grown), "m.json"),
+                    Contains("hulls.slave_planes") && Contains("lacks the plane"));
+  // Without a carried boundary the planes are not compared (a file of `tps fit`'s kind has
+  // none; every radial file `map` writes carries one).
+  json bare = extra;
+  bare.erase("slave_boundary");
+  CHECK_NOTHROW(parse_map(bare.dump(), "m.json"));
 }
