@@ -1102,11 +1102,14 @@ void require_landmarks_hit(const Mapping& g, const Reader& r) {
 }
 
 // The slave planes a radial hull map's file may hold for the slave boundary it carries: the
-// plane of every face of that boundary (hull_planes in the slave frame, what `map` makes
-// them from). A plane removed or moved where no landmark direction sees it hits every landmark
-// still (hostile pass 12: 27 of 174 single removals of one file were read), but it is no
-// longer the carried object's hull there. A boundary of more planes than the pipeline keeps
-// as they are (RadialHulls::kMaxSlavePlanes; it thins more to an inner polytope) is not compared.
+// plane of every face of that boundary (as hull_planes makes them in the slave frame, from
+// which `map` made them). A plane removed or added where no landmark direction sees it hits
+// every landmark still (hostile pass 12: 27 of 174 single removals of one file were read), but
+// the slave hull is then no longer the carried object's there. Compared only where the carried
+// boundary is the one the landmarks were cast on (each slave landmark on it, to 1e-9): a
+// boundary edited on its own is the clamp's to refuse (apply and replay --clamp), and without
+// --clamp it is not used. A boundary of more faces than the pipeline keeps planes of
+// (RadialHulls::kMaxSlavePlanes; it thins more to an inner polytope) is not compared.
 
 std::optional<TriangleMesh> boundary_from_json(const json& j, const Reader& r);
 
@@ -1126,14 +1129,17 @@ void require_slave_planes_of_boundary(const RadialParts& parts, const TriangleMe
     const Eigen::Vector3d n = (b - a).cross(c - a);
     if (!(n.norm() > 1e-14)) continue;  // a degenerate triangle has no plane
     const double d = n.normalized().dot(a);
-    if (!(d > 0.0)) {
-      r.fail("field \"slave_boundary\" face " + std::to_string(f) +
-             " faces the slave frame's origin: not the convex boundary the hull planes describe");
-    }
+    if (!(d > 0.0)) return;  // not convex about the slave origin: not the fitted boundary
     made.row(count++) = (n.normalized() / d).transpose();
   }
   made.conservativeResize(count, 3);
-  if (made.rows() > RadialHulls::kMaxSlavePlanes) return;
+  if (count == 0 || count > RadialHulls::kMaxSlavePlanes) return;
+  // The slave landmarks on the carried boundary: max_f a_f . q = 1 for q in the slave frame.
+  for (Eigen::Index i = 0; i < parts.target.rows(); ++i) {
+    const Eigen::Vector3d q =
+        (parts.target.row(i).transpose() - parts.slave.origin).cwiseQuotient(parts.slave.scale);
+    if (!(std::abs((made * q).maxCoeff() - 1.0) <= 1e-9)) return;  // the boundary was edited
+  }
   // Each plane of one set within a relative 1e-9 of a plane of the other: sorted by the first
   // coordinate, candidates lie within the tolerance of it.
   const double largest =

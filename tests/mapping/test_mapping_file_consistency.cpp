@@ -247,10 +247,10 @@ TEST_CASE(
   CHECK_THROWS_WITH(parse_map(extra.dump(), "m.json"),
                     Contains("m.json") && Contains("hulls.slave_planes") && Contains("row 8") &&
                         Contains("plane of no face"));
-  // A carried boundary grown by 1 %: none of its faces' planes is in the file.
+  // A carried boundary grown by 1 % is not the one the landmarks were cast on: not compared
+  // here (the clamp refuses it, and evaluation does not use it).
   const TriangleMesh grown = slave_octahedron(g, 1.2 * 1.01);
-  CHECK_THROWS_WITH(parse_map(mapping_json(g, {}, &grown), "m.json"),
-                    Contains("hulls.slave_planes") && Contains("lacks the plane"));
+  CHECK_NOTHROW(parse_map(mapping_json(g, {}, &grown), "m.json"));
   // Without a carried boundary the planes are not compared (a file of `tps fit`'s kind has
   // none; every radial file `map` writes carries one).
   json bare = extra;
