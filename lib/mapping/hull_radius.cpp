@@ -136,22 +136,39 @@ constexpr double kGlobalConvexityPairs = 2e8;
 
 }  // namespace
 
+Eigen::MatrixX3d face_planes(const Eigen::MatrixX3d& Q, const Eigen::MatrixX3i& F,
+                             Eigen::VectorXd& offsets) {
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  Eigen::MatrixX3d planes(F.rows(), 3);
+  offsets.resize(F.rows());
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const Eigen::Vector3d a = Q.row(F(f, 0)), b = Q.row(F(f, 1)), c = Q.row(F(f, 2));
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    if (!(n.norm() > 1e-14)) {  // a degenerate triangle has no plane
+      planes.row(f).setConstant(nan);
+      offsets(f) = nan;
+      continue;
+    }
+    const Eigen::Vector3d unit = n.normalized();
+    offsets(f) = unit.dot(a);
+    planes.row(f) = (unit / offsets(f)).transpose();
+  }
+  return planes;
+}
+
 Eigen::MatrixX3d hull_planes(const TriangleMesh& boundary, const Eigen::Vector3d& origin,
                              const Eigen::Vector3d& scale, double tolerance) {
   const Eigen::MatrixX3d Q =
       (boundary.V.rowwise() - origin.transpose()).array().rowwise() / scale.transpose().array();
   const Eigen::Index F = boundary.F.rows();
-  Eigen::MatrixX3d all(F, 3);
+  Eigen::VectorXd offsets;
+  const Eigen::MatrixX3d all = face_planes(Q, boundary.F, offsets);
   std::vector<Eigen::Index> faces;  // the faces with a plane
   faces.reserve(std::size_t(F));
   std::vector<bool> has_plane(std::size_t(F), false);
   for (Eigen::Index f = 0; f < F; ++f) {
-    const Eigen::Vector3d a = Q.row(boundary.F(f, 0)), b = Q.row(boundary.F(f, 1)),
-                          c = Q.row(boundary.F(f, 2));
-    const Eigen::Vector3d n = (b - a).cross(c - a);
-    if (!(n.norm() > 1e-14)) continue;  // a degenerate triangle has no plane
-    const Eigen::Vector3d unit = n.normalized();
-    const double d = unit.dot(a);
+    const double d = offsets(f);
+    if (std::isnan(d)) continue;  // a degenerate triangle has no plane
     if (!(d > tolerance)) {
       throw InputError("the boundary is not convex about its ray origin: face " +
                        std::to_string(f) +
@@ -159,7 +176,6 @@ Eigen::MatrixX3d hull_planes(const TriangleMesh& boundary, const Eigen::Vector3d
                        "radial model needs a convex boundary (" +
                        param("boundary.method") + " convex)");
     }
-    all.row(f) = (unit / d).transpose();
     faces.push_back(f);
     has_plane[std::size_t(f)] = true;
   }

@@ -84,6 +84,14 @@ class SmoothHullRadius {
   CellLists cells_;
 };
 
+/// The plane of each face of a triangle mesh, row f of the result a_f = n_f / d_f and d_f in
+/// `offsets` (n_f the unit normal by the face's winding, d_f = n_f . q on the face), both NaN for
+/// a degenerate face (area below rounding), in the frame of `Q`, the mesh's vertices as
+/// q = (x - origin) ./ scale. Checks nothing: hull_planes checks and merges them, and a mapping
+/// file's reader compares them with the planes the file stores.
+Eigen::MatrixX3d face_planes(const Eigen::MatrixX3d& Q, const Eigen::MatrixX3i& F,
+                             Eigen::VectorXd& offsets);
+
 /// The facet planes a_f = n_f / d_f of a closed convex boundary in a frame
 /// q = (x - origin) ./ scale, one per distinct plane (coplanar triangles merged).
 /// @param[in] boundary  closed, manifold, outward-oriented convex triangle mesh (metres)

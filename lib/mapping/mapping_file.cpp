@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "mapping/mapping_file.h"
 
-#include <Eigen/Geometry>
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
@@ -1116,21 +1115,19 @@ std::optional<TriangleMesh> boundary_from_json(const json& j, const Reader& r);
 void require_slave_planes_of_boundary(const RadialParts& parts, const TriangleMesh& boundary,
                                       const Reader& r) {
   const Eigen::MatrixX3d& stored = parts.hulls.slave_planes;
-  // Each face's plane a = n / d in the slave frame, as hull_planes makes them (without its
-  // convexity tests, which the fit made: about 0.1 s for a mesh of 20,000 faces).
+  // Each face's plane in the slave frame, as hull_planes makes them (without its convexity
+  // tests, which the fit made: about 0.1 s for a mesh of 20,000 faces).
   const Eigen::MatrixX3d Q =
       (boundary.V.rowwise() - parts.slave.origin.transpose()).array().rowwise() /
       parts.slave.scale.transpose().array();
-  Eigen::MatrixX3d made(boundary.F.rows(), 3);
+  Eigen::VectorXd offsets;
+  const Eigen::MatrixX3d all = face_planes(Q, boundary.F, offsets);
+  Eigen::MatrixX3d made(all.rows(), 3);
   Eigen::Index count = 0;
-  for (Eigen::Index f = 0; f < boundary.F.rows(); ++f) {
-    const Eigen::Vector3d a = Q.row(boundary.F(f, 0)), b = Q.row(boundary.F(f, 1)),
-                          c = Q.row(boundary.F(f, 2));
-    const Eigen::Vector3d n = (b - a).cross(c - a);
-    if (!(n.norm() > 1e-14)) continue;  // a degenerate triangle has no plane
-    const double d = n.normalized().dot(a);
-    if (!(d > 0.0)) return;  // not convex about the slave origin: not the fitted boundary
-    made.row(count++) = (n.normalized() / d).transpose();
+  for (Eigen::Index f = 0; f < all.rows(); ++f) {
+    if (std::isnan(offsets(f))) continue;  // a degenerate triangle has no plane
+    if (!(offsets(f) > 0.0)) return;       // not convex about the slave origin: not the fitted one
+    made.row(count++) = all.row(f);
   }
   made.conservativeResize(count, 3);
   if (count == 0 || count > RadialHulls::kMaxSlavePlanes) return;
